@@ -1,0 +1,41 @@
+# Bootstrap: a fresh machine with only python3 needs nothing else.
+#   make design   - the main job: design the worked example and write its report
+#   make test     - lint, type check and the default test suite
+#   make test-slow - the slow tests (CI runs them too)
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: venv design test test-slow lint bench reproduce clean
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+design: $(STAMP)
+	$(BIN)/centripush report design/cases/worked-example.toml --out reports/worked-example
+
+lint: $(STAMP)
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/mypy
+
+test: lint
+	$(BIN)/python -m pytest -q
+
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -q -m slow
+
+reproduce: $(STAMP)
+	$(BIN)/centripush reproduce --out reports/reproduction
+
+bench: $(STAMP)
+	for f in benchmarks/bench_*.py; do $(BIN)/python $$f || exit 1; done
+
+clean:
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache

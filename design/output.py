@@ -1,0 +1,100 @@
+"""Shared helpers of the command layer: JSON on stdout, atomic file writes, progress."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, TextIO
+
+
+def jsonable(value: Any) -> Any:
+    """Plain JSON types: numpy scalars to float/int, non-finite floats to None."""
+    if isinstance(value, Mapping):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [jsonable(v) for v in value]
+    if isinstance(value, bool) or value is None or isinstance(value, str):
+        return value
+    if isinstance(value, int):
+        return value
+    if hasattr(value, "item") and callable(value.item):  # numpy scalar or 0-d array
+        return jsonable(value.item())
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    raise TypeError(f"not JSON-serialisable: {type(value).__name__}")
+
+
+def print_json(obj: Mapping[str, Any], stream: TextIO | None = None) -> None:
+    """Write one JSON object to stdout (the ``--json`` contract of MODEL.md §8)."""
+    out = stream or sys.stdout
+    json.dump(jsonable(obj), out, indent=2, allow_nan=False)
+    out.write("\n")
+
+
+def atomic_write(path: str | Path, data: str | bytes) -> Path:
+    """Write ``data`` to ``path`` through a temporary file and a rename: never half-way."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data.encode("utf-8") if isinstance(data, str) else data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+class Progress:
+    """A one-line progress bar with ETA on stderr, shown only after ``delay`` seconds.
+
+    Silent when stderr is not a terminal unless ``force``; never writes to stdout.
+    """
+
+    def __init__(self, total: float, label: str, delay: float = 2.0, force: bool = False):
+        self.total = max(float(total), 1e-300)
+        self.label = label
+        self.delay = delay
+        self.start = time.perf_counter()
+        self.enabled = force or sys.stderr.isatty()
+        self._shown = False
+        self._last = 0.0
+
+    def update(self, done: float) -> None:
+        now = time.perf_counter()
+        elapsed = now - self.start
+        if not self.enabled or elapsed < self.delay or now - self._last < 0.2:
+            return
+        self._last = now
+        frac = min(max(done / self.total, 0.0), 1.0)
+        eta = elapsed * (1.0 - frac) / frac if frac > 0 else math.inf
+        bar = "#" * int(30 * frac)
+        eta_text = f"{eta:5.1f}s" if math.isfinite(eta) else "  ?  "
+        sys.stderr.write(f"\r{self.label} [{bar:<30}] {100 * frac:5.1f}% ETA {eta_text}")
+        sys.stderr.flush()
+        self._shown = True
+
+    def close(self) -> None:
+        if self._shown:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+@contextmanager
+def progress(total: float, label: str, **kw: Any) -> Iterator[Progress]:
+    bar = Progress(total, label, **kw)
+    try:
+        yield bar
+    finally:
+        bar.close()

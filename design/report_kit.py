@@ -1,0 +1,143 @@
+"""Report building blocks: sections of text, tables and figures, rendered twice.
+
+A report is a title and a list of :class:`Section`; each section holds blocks that are
+markdown text (``str``), :class:`Table` or :class:`Figure`.  :func:`render_report`
+writes a self-contained ``report.html`` (figures inline as SVG) and a Markdown twin
+``report.md`` (figures as SVG files under ``figures/``), both atomically.
+"""
+
+from __future__ import annotations
+
+import html
+import io
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.figure  # noqa: E402
+
+from design.output import atomic_write  # noqa: E402
+
+
+@dataclass
+class Figure:
+    """A matplotlib figure with a file stem and a caption."""
+
+    name: str  # file stem under figures/, e.g. "fig4a-blocking-force"
+    fig: matplotlib.figure.Figure
+    caption: str
+
+
+@dataclass
+class Table:
+    """A table of already formatted cells."""
+
+    header: list[str]
+    rows: list[list[str]]
+    caption: str = ""
+
+
+Block = str | Table | Figure
+
+
+@dataclass
+class Section:
+    """A titled part of a report."""
+
+    title: str
+    blocks: list[Block] = field(default_factory=list)
+
+
+def _svg(fig: matplotlib.figure.Figure) -> str:
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", bbox_inches="tight")
+    text = buf.getvalue()
+    return text[text.index("<svg") :]
+
+
+def _md_inline(text: str) -> str:
+    """The small Markdown subset used in report text, as HTML (bold, code, italics)."""
+    out = html.escape(text)
+    out = re.sub(r"\*\*(.+?)\*\*", r"<b>\1</b>", out)
+    out = re.sub(r"`(.+?)`", r"<code>\1</code>", out)
+    out = re.sub(r"(?<![\w*])\*(?!\s)(.+?)(?<!\s)\*(?![\w*])", r"<i>\1</i>", out)
+    return out
+
+
+def _html_text(block: str) -> str:
+    parts = []
+    for para in block.strip().split("\n\n"):
+        lines = para.splitlines()
+        if all(line.lstrip().startswith(("- ", "* ")) for line in lines):
+            items = "".join(f"<li>{_md_inline(ln.lstrip()[2:])}</li>" for ln in lines)
+            parts.append(f"<ul>{items}</ul>")
+        else:
+            parts.append(f"<p>{_md_inline(' '.join(lines))}</p>")
+    return "\n".join(parts)
+
+
+def _md_table(t: Table) -> str:
+    lines = ["| " + " | ".join(t.header) + " |", "|" + "---|" * len(t.header)]
+    lines += ["| " + " | ".join(r) + " |" for r in t.rows]
+    text = "\n".join(lines)
+    return f"{text}\n\n*{t.caption}*" if t.caption else text
+
+
+def _html_table(t: Table) -> str:
+    head = "".join(f"<th>{_md_inline(h)}</th>" for h in t.header)
+    body = "".join(
+        "<tr>" + "".join(f"<td>{_md_inline(c)}</td>" for c in r) + "</tr>" for r in t.rows
+    )
+    cap = f"<caption>{_md_inline(t.caption)}</caption>" if t.caption else ""
+    return f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+_CSS = """
+body{font-family:system-ui,sans-serif;max-width:60rem;margin:2rem auto;padding:0 1rem;
+line-height:1.45;color:#222}
+table{border-collapse:collapse;margin:1rem 0}td,th{border:1px solid #bbb;padding:.25rem .6rem;
+text-align:left}th{background:#eee}caption{caption-side:bottom;font-style:italic;
+text-align:left;padding-top:.3rem}figure{margin:1.5rem 0}figcaption{font-style:italic}
+svg{max-width:100%;height:auto}code{background:#f3f3f3;padding:0 .2rem}
+"""
+
+
+def render_report(title: str, sections: list[Section], out_dir: str | Path) -> tuple[Path, Path]:
+    """Write ``report.html`` and ``report.md`` (+ ``figures/*.svg``) into ``out_dir``."""
+    out = Path(out_dir)
+    md: list[str] = [f"# {title}"]
+    body: list[str] = [f"<h1>{html.escape(title)}</h1>"]
+    toc = [
+        f'<li><a href="#s{i}">{html.escape(s.title)}</a></li>' for i, s in enumerate(sections)
+    ]
+    body.append("<nav><ol>" + "".join(toc) + "</ol></nav>")
+    for i, section in enumerate(sections):
+        md.append(f"## {section.title}")
+        body.append(f'<h2 id="s{i}">{html.escape(section.title)}</h2>')
+        for block in section.blocks:
+            if isinstance(block, str):
+                md.append(block.strip())
+                body.append(_html_text(block))
+            elif isinstance(block, Table):
+                md.append(_md_table(block))
+                body.append(_html_table(block))
+            else:
+                svg = _svg(block.fig)
+                atomic_write(out / "figures" / f"{block.name}.svg", svg)
+                md.append(f"![{block.caption}](figures/{block.name}.svg)\n\n*{block.caption}*")
+                body.append(
+                    f"<figure>{svg}<figcaption>{_md_inline(block.caption)}</figcaption></figure>"
+                )
+                matplotlib.pyplot.close(block.fig) if hasattr(matplotlib, "pyplot") else None
+    page = (
+        "<!DOCTYPE html><html><head><meta charset='utf-8'>"
+        f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"
+        + "\n".join(body)
+        + "</body></html>\n"
+    )
+    html_path = atomic_write(out / "report.html", page)
+    md_path = atomic_write(out / "report.md", "\n\n".join(md) + "\n")
+    return html_path, md_path

@@ -1,0 +1,383 @@
+"""Parameters of a centripush case: frozen dataclasses in SI units.
+
+Symbols follow ``MODEL.md`` §1.  Every field carries its unit in the comment beside it.
+Invariants are checked at construction (``__post_init__``) and raise
+:class:`ParameterError`, a ``ValueError`` that names the dotted case key, so that the
+file layer (``design.case``) can prefix the file name and nothing else has to know
+about validation.  Conversion from a TOML file happens only in ``design.case``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+#: acceleration of gravity [m/s²] (MODEL.md §1)
+G = 9.81
+
+
+class ParameterError(ValueError):
+    """An invalid parameter value; ``key`` is the dotted case key (``platform.mass``)."""
+
+    def __init__(self, key: str, reason: str) -> None:
+        super().__init__(f"{key}: {reason}")
+        self.key = key
+        self.reason = reason
+
+
+def _finite(key: str, value: float) -> None:
+    if not math.isfinite(value):
+        raise ParameterError(key, f"must be a finite number, got {value!r}")
+
+
+def _positive(key: str, value: float) -> None:
+    _finite(key, value)
+    if value <= 0.0:
+        raise ParameterError(key, f"must be > 0, got {value!r}")
+
+
+def _nonnegative(key: str, value: float) -> None:
+    _finite(key, value)
+    if value < 0.0:
+        raise ParameterError(key, f"must be >= 0, got {value!r}")
+
+
+def _fraction(key: str, value: float) -> None:
+    _finite(key, value)
+    if not 0.0 < value <= 1.0:
+        raise ParameterError(key, f"must lie in (0, 1], got {value!r}")
+
+
+@dataclass(frozen=True)
+class SupportGeometry:
+    """Planar support geometry of the platform for the tipping check (MODEL.md §2).
+
+    Horizontal positions are measured along the direction of travel x from the
+    centre of mass; heights from the ground.
+    """
+
+    support_front: float  # m, x of the front support line (> 0, ahead of the CoM)
+    support_rear: float  # m, x of the rear support line (< 0, behind the CoM)
+    motor_height: float  # m, height of the motor axes above the ground
+    com_height: float  # m, height of the centre of mass above the ground
+    motor_offset: float = 0.0  # m, x of the motor axes relative to the CoM
+
+    def __post_init__(self) -> None:
+        p = "platform.geometry"
+        for name in ("support_front", "support_rear", "motor_height", "com_height", "motor_offset"):
+            _finite(f"{p}.{name}", getattr(self, name))
+        if self.support_front <= 0.0:
+            raise ParameterError(f"{p}.support_front", "must be > 0 (ahead of the CoM)")
+        if self.support_rear >= 0.0:
+            raise ParameterError(f"{p}.support_rear", "must be < 0 (behind the CoM)")
+        _positive(f"{p}.motor_height", self.motor_height)
+        _positive(f"{p}.com_height", self.com_height)
+        if not self.support_rear < self.motor_offset < self.support_front:
+            raise ParameterError(f"{p}.motor_offset", "must lie between the supports")
+
+
+@dataclass(frozen=True)
+class Platform:
+    """The platform body (MODEL.md §1)."""
+
+    mass: float  # kg, M: body *without* the eccentric masses
+    friction: float  # –, kinetic Coulomb coefficient μ platform–surface
+    friction_static: float | None = None  # –, μ_s (defaults to μ)
+    geometry: SupportGeometry | None = None
+
+    def __post_init__(self) -> None:
+        _positive("platform.mass", self.mass)
+        _nonnegative("platform.friction", self.friction)
+        if self.friction_static is not None:
+            _nonnegative("platform.friction_static", self.friction_static)
+            if self.friction_static < self.friction:
+                raise ParameterError(
+                    "platform.friction_static",
+                    f"must be >= platform.friction ({self.friction}), got {self.friction_static}",
+                )
+
+    @property
+    def mu_s(self) -> float:
+        """Static friction coefficient μ_s [–]: ``friction_static``, else ``friction``."""
+        return self.friction if self.friction_static is None else self.friction_static
+
+
+@dataclass(frozen=True)
+class Actuator:
+    """The n synchronised eccentric-mass motors (Eq. 1)."""
+
+    motors: int  # –, n synchronised motors, in phase
+    eccentric_mass: float  # kg, m_e of one motor
+    eccentricity: float  # m, r of one motor
+    speed: float  # rad/s, ω
+    phase: float = 0.0  # rad, θ0: θ = ω t + θ0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.motors, bool) or not isinstance(self.motors, int) or self.motors < 1:
+            raise ParameterError("actuator.motors", f"must be a whole number >= 1, got {self.motors!r}")
+        _positive("actuator.eccentric_mass", self.eccentric_mass)
+        _positive("actuator.eccentricity", self.eccentricity)
+        _positive("actuator.speed", self.speed)
+        _finite("actuator.phase", self.phase)
+
+    @property
+    def unbalance(self) -> float:
+        """n·m_e·r [kg·m]: the force amplitude is F0 = n m_e r ω²."""
+        return self.motors * self.eccentric_mass * self.eccentricity
+
+
+DampingModel = Literal["viscous", "loss_factor"]
+
+
+@dataclass(frozen=True)
+class Manipulator:
+    """The compliant manipulator: Kelvin–Voigt spring and damper (MODEL.md §3, §5)."""
+
+    stiffness: float  # N/m, k
+    damping: float  # N·s/m, b (for damping_model = "loss_factor": b = η k / ω, set by Case)
+    natural_length: float | None = None  # m, l0 (only for the geometric form of Eq. 5)
+    damping_model: DampingModel = "viscous"
+    loss_factor: float | None = None  # –, η, only with damping_model = "loss_factor"
+
+    def __post_init__(self) -> None:
+        _positive("manipulator.stiffness", self.stiffness)
+        _nonnegative("manipulator.damping", self.damping)
+        if self.natural_length is not None:
+            _positive("manipulator.natural_length", self.natural_length)
+        if self.damping_model not in ("viscous", "loss_factor"):
+            raise ParameterError(
+                "manipulator.damping_model",
+                f'must be "viscous" or "loss_factor", got {self.damping_model!r}',
+            )
+        if self.damping_model == "loss_factor":
+            if self.loss_factor is None:
+                raise ParameterError(
+                    "manipulator.loss_factor", 'is required with damping_model = "loss_factor"'
+                )
+            _nonnegative("manipulator.loss_factor", self.loss_factor)
+
+
+@dataclass(frozen=True)
+class PushedObject:
+    """The pushed object (or a wall / force sensor when ``fixed``)."""
+
+    mass: float  # kg, m_o (the tip mass is counted in it during contact)
+    friction: float  # –, μ_o object–surface (static = kinetic)
+    fixed: bool = False  # a wall or a force sensor: the object never moves
+
+    def __post_init__(self) -> None:
+        _positive("object.mass", self.mass)
+        _nonnegative("object.friction", self.friction)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Initial conditions and run length of a simulation (MODEL.md §7)."""
+
+    gap: float = 0.0  # m, initial distance tip–object (0: touching at t = 0)
+    duration: float | None = None  # s, None: chosen by the simulator (long enough for steady state)
+    object_start_velocity: float = 0.0  # m/s
+
+    def __post_init__(self) -> None:
+        _nonnegative("scenario.gap", self.gap)
+        if self.duration is not None:
+            _positive("scenario.duration", self.duration)
+        _finite("scenario.object_start_velocity", self.object_start_velocity)
+
+
+Detachment = Literal["force", "geometric"]
+
+
+@dataclass(frozen=True)
+class Requirements:
+    """What the user asks of the design (MODEL.md §7)."""
+
+    mean_force: float | None = None  # N, target steady mean force
+    mean_force_tolerance: float = 0.05  # –, relative tolerance on the mean force
+    time_constant_max: float | None = None  # s, τ_max
+    liftoff_margin: float = 0.95  # –, ω <= liftoff_margin · ω_lift
+    detachment: Detachment = "force"  # which non-detachment notion constrains the design
+    force_margin: float = 0.0  # N, min F_c >= force_margin (detachment = "force")
+    onset_margin: float = 1.02  # –, ω >= onset_margin · motion-onset speed
+
+    def __post_init__(self) -> None:
+        if self.mean_force is not None:
+            _positive("requirements.mean_force", self.mean_force)
+        _finite("requirements.mean_force_tolerance", self.mean_force_tolerance)
+        if not 0.0 < self.mean_force_tolerance < 1.0:
+            raise ParameterError("requirements.mean_force_tolerance", "must lie in (0, 1)")
+        if self.time_constant_max is not None:
+            _positive("requirements.time_constant_max", self.time_constant_max)
+        _fraction("requirements.liftoff_margin", self.liftoff_margin)
+        if self.detachment not in ("force", "geometric"):
+            raise ParameterError(
+                "requirements.detachment", f'must be "force" or "geometric", got {self.detachment!r}'
+            )
+        _nonnegative("requirements.force_margin", self.force_margin)
+        _finite("requirements.onset_margin", self.onset_margin)
+        if self.onset_margin < 1.0:
+            raise ParameterError("requirements.onset_margin", "must be >= 1")
+
+
+Interval = tuple[float, float]
+
+
+def _interval(key: str, value: Interval | None, *, positive: bool) -> None:
+    if value is None:
+        return
+    lo, hi = value
+    _finite(key, lo)
+    _finite(key, hi)
+    if positive and lo <= 0.0:
+        raise ParameterError(key, f"lower bound must be > 0, got {lo}")
+    if not positive and lo < 0.0:
+        raise ParameterError(key, f"lower bound must be >= 0, got {lo}")
+    if lo > hi:
+        raise ParameterError(key, f"low > high ({lo} > {hi})")
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Bounds of the design variables; ``None``: that variable is fixed by the case."""
+
+    stiffness: Interval | None = None  # N/m
+    damping: Interval | None = None  # N·s/m
+    speed: Interval | None = None  # rad/s
+    base_length: Interval | None = None  # m
+    base_width: Interval | None = None  # m
+    base_thickness: Interval | None = None  # m
+    needle_length: Interval | None = None  # m
+
+    def __post_init__(self) -> None:
+        for name in (
+            "stiffness",
+            "speed",
+            "base_length",
+            "base_width",
+            "base_thickness",
+            "needle_length",
+        ):
+            _interval(f"bounds.{name}", getattr(self, name), positive=True)
+        _interval("bounds.damping", self.damping, positive=False)
+
+
+@dataclass(frozen=True)
+class Base:
+    """The aluminium cantilever base and the needle on it (MODEL.md §5).
+
+    Dimensions left ``None`` are to be chosen by the base-sizing problem.
+    """
+
+    material: str = "Al 6061-T6"  # key of design.materials.MATERIALS
+    length: float | None = None  # m, L (free length of the cantilever sheet)
+    width: float | None = None  # m, w
+    thickness: float | None = None  # m, t
+    needle_material: str = "stainless 304"  # key of design.materials.MATERIALS
+    needle_diameter: float = 350e-6  # m, body diameter (ICRA 2007: 350 µm)
+    needle_length: float = 5e-3  # m (ICRA 2007: 5 mm)
+    safety_factor: float = 2.0  # –, on the fatigue limit (root stress)
+    frequency_factor: float = 3.0  # –, first bending frequency >= factor · ω
+    buckling_factor: float = 3.0  # –, needle buckling load >= factor · peak force
+
+    def __post_init__(self) -> None:
+        for name in ("length", "width", "thickness"):
+            value = getattr(self, name)
+            if value is not None:
+                _positive(f"base.{name}", value)
+        _positive("base.needle_diameter", self.needle_diameter)
+        _positive("base.needle_length", self.needle_length)
+        for name in ("safety_factor", "frequency_factor", "buckling_factor"):
+            _positive(f"base.{name}", getattr(self, name))
+
+
+@dataclass(frozen=True)
+class Case:
+    """One complete case: what a case file describes (MODEL.md §7)."""
+
+    platform: Platform
+    actuator: Actuator
+    manipulator: Manipulator
+    object: PushedObject
+    scenario: Scenario = field(default_factory=Scenario)
+    requirements: Requirements = field(default_factory=Requirements)
+    bounds: Bounds = field(default_factory=Bounds)
+    base: Base | None = None
+    name: str = "case"
+
+    def __post_init__(self) -> None:
+        m = self.manipulator
+        if m.damping_model == "loss_factor":
+            assert m.loss_factor is not None
+            b = m.loss_factor * m.stiffness / self.actuator.speed
+            object.__setattr__(self, "manipulator", replace(m, damping=b))
+        for name in ("stiffness", "damping", "speed"):
+            bound = getattr(self.bounds, name)
+            if bound is None:
+                continue
+            value = (
+                self.actuator.speed if name == "speed" else getattr(self.manipulator, name)
+            )
+            lo, hi = bound
+            if not lo <= value <= hi:
+                where = "actuator.speed" if name == "speed" else f"manipulator.{name}"
+                raise ParameterError(
+                    f"bounds.{name}",
+                    f"the case's {where} = {value} lies outside [{lo}, {hi}]",
+                )
+        if self.requirements.detachment == "geometric" and self.manipulator.natural_length is None:
+            raise ParameterError(
+                "manipulator.natural_length",
+                'is required with requirements.detachment = "geometric" (Eq. 5)',
+            )
+
+    # -- derived quantities (MODEL.md §1) ------------------------------------------
+    @property
+    def total_mass(self) -> float:
+        """M_t = M + n m_e [kg]."""
+        return self.platform.mass + self.actuator.motors * self.actuator.eccentric_mass
+
+    @property
+    def force_amplitude(self) -> float:
+        """F0 = n m_e r ω² [N] at the case's speed (Eq. 1)."""
+        return self.actuator.unbalance * self.actuator.speed**2
+
+    @property
+    def period(self) -> float:
+        """Actuation period T = 2π/ω [s]."""
+        return 2.0 * math.pi / self.actuator.speed
+
+    def with_values(self, **dotted: float) -> Case:
+        """A copy with some values replaced by dotted key (``{"actuator.speed": 950.0}``).
+
+        Keys are given with ``__`` for the dot so that they can be keyword arguments,
+        or use :func:`replace_dotted`.
+        """
+        return replace_dotted(self, {k.replace("__", "."): v for k, v in dotted.items()})
+
+
+def replace_dotted(case: Case, values: dict[str, object]) -> Case:
+    """A copy of ``case`` with values replaced by dotted key (``"manipulator.stiffness"``).
+
+    The copy is validated like any case; when the stiffness or speed changes under a
+    loss-factor damping model the damping follows (b = η k / ω).
+    """
+    tables: dict[str, dict[str, object]] = {}
+    for key, value in values.items():
+        table, _, name = key.partition(".")
+        if not name or table not in ("platform", "actuator", "manipulator", "object",
+                                     "scenario", "requirements", "bounds", "base"):
+            raise ParameterError(key, "is not a dotted case key such as 'actuator.speed'")
+        tables.setdefault(table, {})[name] = value
+    changes: dict[str, object] = {}
+    for table, fields in tables.items():
+        current = getattr(case, table)
+        if current is None:
+            raise ParameterError(f"{table}", "the case has no such table to change")
+        try:
+            changes[table] = replace(current, **fields)
+        except TypeError as exc:
+            raise ParameterError(f"{table}", f"unknown key: {exc}") from None
+    if case.manipulator.damping_model == "loss_factor" and "manipulator" not in changes:
+        changes["manipulator"] = case.manipulator
+    return replace(case, **changes)  # type: ignore[arg-type]

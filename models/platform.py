@@ -1,0 +1,157 @@
+"""Actuation and platform closed forms (Eq. 1–2, Fig. 4; MODEL.md §2).
+
+Each formula is written once and works on floats, numpy arrays and CasADi symbols
+alike: the math module is chosen from the argument types (:func:`_ops`).  The
+case-level summary :func:`platform_limits` evaluates them for one case.
+
+Symbols: M_t total platform mass [kg], n m_e r the unbalance [kg·m], ω speed [rad/s],
+μ Coulomb coefficient [–], g = 9.81 m/s².
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from models.parameters import G, Case, SupportGeometry
+
+_CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
+
+
+def _ops(*args: Any) -> Any:
+    """The math namespace for these arguments: ``casadi`` for symbols, else ``numpy``."""
+    return ca if any(isinstance(a, _CASADI_TYPES) for a in args) else np
+
+
+def force_amplitude(unbalance: Any, speed: Any) -> Any:
+    """F0 = n m_e r ω² [N], the amplitude of the motors' force (Eq. 1)."""
+    return unbalance * speed**2
+
+
+def actuation_force(unbalance: Any, speed: Any, theta: Any) -> Any:
+    """Horizontal force of the motors on the platform, u = F0 sin θ [N] (Eq. 1)."""
+    return force_amplitude(unbalance, speed) * _ops(theta, speed).sin(theta)
+
+
+def normal_force(total_mass: Any, unbalance: Any, speed: Any, theta: Any) -> Any:
+    """Normal force of the ground on the platform, N = M_t g + F0 cos θ [N] (Eq. 1)."""
+    return total_mass * G + force_amplitude(unbalance, speed) * _ops(theta, speed).cos(theta)
+
+
+def liftoff_speed(total_mass: Any, unbalance: Any) -> Any:
+    """ω_lift = sqrt(M_t g / (n m_e r)) [rad/s]: above it N < 0 somewhere in the cycle."""
+    return _ops(total_mass, unbalance).sqrt(total_mass * G / unbalance)
+
+
+def slip_onset_speed(total_mass: Any, unbalance: Any, friction_static: Any) -> Any:
+    """ω_slip = sqrt(μ M_t g / (n m_e r sqrt(1+μ²))) [rad/s] (TRO 2008 eq. 7).
+
+    The smallest speed at which u can exceed the static friction μ_s N at some θ.
+    """
+    xp = _ops(total_mass, unbalance, friction_static)
+    mu = friction_static
+    return xp.sqrt(mu * total_mass * G / (unbalance * xp.sqrt(1.0 + mu**2)))
+
+
+def blocking_force(total_mass: Any, unbalance: Any, speed: Any, friction_static: Any) -> Any:
+    """F_b(ω) = F0 sqrt(1+μ²) − μ M_t g [N] (Fig. 4a).
+
+    Negative below the slip-onset speed (the platform cannot press at all there);
+    :func:`platform_limits` reports it clipped at zero.
+    """
+    xp = _ops(total_mass, unbalance, speed, friction_static)
+    mu = friction_static
+    return force_amplitude(unbalance, speed) * xp.sqrt(1.0 + mu**2) - mu * total_mass * G
+
+
+def max_load_mass(
+    total_mass: Any, unbalance: Any, speed: Any, friction_static: Any, object_friction: Any
+) -> Any:
+    """m_max = F_b / (μ_o g) [kg] (Fig. 4b; the paper's figure uses μ_o = μ)."""
+    return blocking_force(total_mass, unbalance, speed, friction_static) / (object_friction * G)
+
+
+def support_normal_forces(
+    geometry: SupportGeometry,
+    total_mass: Any,
+    unbalance: Any,
+    speed: Any,
+    theta: Any,
+    ground_friction: Any | None = None,
+) -> tuple[Any, Any]:
+    """Front and rear support normal forces (N_f, N_r) [N] from planar moment balance.
+
+    Forces on the platform: gravity M_t g at the CoM, the motors' force
+    (F0 sin θ, −F0 cos θ) at (motor_offset, motor_height), the ground normals at the two
+    support lines and the ground friction ``ground_friction`` (horizontal, +x) at ground
+    level.  Without ``ground_friction`` the platform is taken as held (sticking, no
+    contact): the friction balances the drive, f = −F0 sin θ, and the CoM height drops
+    out of the balance.  Rotational inertia is neglected (quasi-static).
+    """
+    xp = _ops(speed, theta)
+    f0 = force_amplitude(unbalance, speed)
+    s, c = xp.sin(theta), xp.cos(theta)
+    if ground_friction is None:
+        ground_friction = -f0 * s
+    xf, xr = geometry.support_front, geometry.support_rear
+    xm, hm, hc = geometry.motor_offset, geometry.motor_height, geometry.com_height
+    normal = total_mass * G + f0 * c
+    # moment about the CoM: xf N_f + xr N_r + hc f - xm F0 c - (hm - hc) F0 s = 0
+    moment = xm * f0 * c + (hm - hc) * f0 * s - hc * ground_friction
+    front = (moment - xr * normal) / (xf - xr)
+    rear = (xf * normal - moment) / (xf - xr)
+    return front, rear
+
+
+def tipping_speed(geometry: SupportGeometry, total_mass: float, unbalance: float) -> float:
+    """The smallest ω at which a support's normal force reaches zero in the cycle [rad/s].
+
+    Closed form of :func:`support_normal_forces` for the held platform: with
+    W = M_t g, N_f >= 0 for all θ iff F0 <= −x_r W / sqrt((x_m − x_r)² + h_m²), and
+    N_r >= 0 iff F0 <= x_f W / sqrt((x_f − x_m)² + h_m²).  With h_m = x_m = 0 both reduce
+    to the lift-off condition F0 <= W.
+    """
+    w = total_mass * G
+    xf, xr = geometry.support_front, geometry.support_rear
+    xm, hm = geometry.motor_offset, geometry.motor_height
+    f_front = -xr * w / math.hypot(xm - xr, hm)
+    f_rear = xf * w / math.hypot(xf - xm, hm)
+    return math.sqrt(min(f_front, f_rear) / unbalance)
+
+
+@dataclass(frozen=True)
+class PlatformLimits:
+    """Closed-form operating window and force capability of one case (MODEL.md §2)."""
+
+    slip_onset_speed: float  # rad/s
+    liftoff_speed: float  # rad/s
+    tipping_speed: float | None  # rad/s, None without platform geometry
+    upper_speed: float  # rad/s, min(lift-off, tipping)
+    blocking_force: float  # N, at the case speed, clipped at 0
+    max_load_mass: float  # kg, at the case speed, clipped at 0 (inf for μ_o = 0)
+    force_amplitude: float  # N, F0 at the case speed
+
+
+def platform_limits(case: Case) -> PlatformLimits:
+    """Evaluate the closed forms of MODEL.md §2 for ``case`` at its speed."""
+    mt, ub = case.total_mass, case.actuator.unbalance
+    mu_s, w = case.platform.mu_s, case.actuator.speed
+    lift = float(liftoff_speed(mt, ub))
+    geometry = case.platform.geometry
+    tip = tipping_speed(geometry, mt, ub) if geometry is not None else None
+    fb = max(0.0, float(blocking_force(mt, ub, w, mu_s)))
+    mu_o = case.object.friction
+    load = fb / (mu_o * G) if mu_o > 0 else (math.inf if fb > 0 else 0.0)
+    return PlatformLimits(
+        slip_onset_speed=float(slip_onset_speed(mt, ub, mu_s)),
+        liftoff_speed=lift,
+        tipping_speed=tip,
+        upper_speed=lift if tip is None else min(lift, tip),
+        blocking_force=fb,
+        max_load_mass=load,
+        force_amplitude=float(force_amplitude(ub, w)),
+    )
