@@ -29,7 +29,7 @@ test: lint
 	$(BIN)/python -m pytest -q
 
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -q -m slow
+	$(BIN)/python -m pytest -q -m slow; rc=$$?; [ $$rc -eq 0 ] || [ $$rc -eq 5 ]
 
 reproduce: $(STAMP)
 	$(BIN)/centripush reproduce --out reports/reproduction
