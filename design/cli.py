@@ -16,9 +16,7 @@ from collections.abc import Sequence
 from design.case import CaseError
 
 #: subcommand modules, in the order ``--help`` lists them
-COMMANDS = (
-    "design.commands.limits",
-)
+COMMANDS = ("design.commands.limits",)
 
 
 class _Parser(argparse.ArgumentParser):

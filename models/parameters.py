@@ -115,7 +115,9 @@ class Actuator:
 
     def __post_init__(self) -> None:
         if isinstance(self.motors, bool) or not isinstance(self.motors, int) or self.motors < 1:
-            raise ParameterError("actuator.motors", f"must be a whole number >= 1, got {self.motors!r}")
+            raise ParameterError(
+                "actuator.motors", f"must be a whole number >= 1, got {self.motors!r}"
+            )
         _positive("actuator.eccentric_mass", self.eccentric_mass)
         _positive("actuator.eccentricity", self.eccentricity)
         _positive("actuator.speed", self.speed)
@@ -212,7 +214,8 @@ class Requirements:
         _fraction("requirements.liftoff_margin", self.liftoff_margin)
         if self.detachment not in ("force", "geometric"):
             raise ParameterError(
-                "requirements.detachment", f'must be "force" or "geometric", got {self.detachment!r}'
+                "requirements.detachment",
+                f'must be "force" or "geometric", got {self.detachment!r}',
             )
         _nonnegative("requirements.force_margin", self.force_margin)
         _finite("requirements.onset_margin", self.onset_margin)
@@ -315,9 +318,7 @@ class Case:
             bound = getattr(self.bounds, name)
             if bound is None:
                 continue
-            value = (
-                self.actuator.speed if name == "speed" else getattr(self.manipulator, name)
-            )
+            value = self.actuator.speed if name == "speed" else getattr(self.manipulator, name)
             lo, hi = bound
             if not lo <= value <= hi:
                 where = "actuator.speed" if name == "speed" else f"manipulator.{name}"
@@ -365,8 +366,16 @@ def replace_dotted(case: Case, values: dict[str, object]) -> Case:
     tables: dict[str, dict[str, object]] = {}
     for key, value in values.items():
         table, _, name = key.partition(".")
-        if not name or table not in ("platform", "actuator", "manipulator", "object",
-                                     "scenario", "requirements", "bounds", "base"):
+        if not name or table not in (
+            "platform",
+            "actuator",
+            "manipulator",
+            "object",
+            "scenario",
+            "requirements",
+            "bounds",
+            "base",
+        ):
             raise ParameterError(key, "is not a dotted case key such as 'actuator.speed'")
         tables.setdefault(table, {})[name] = value
     changes: dict[str, object] = {}

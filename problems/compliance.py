@@ -1,0 +1,527 @@
+"""Choose the manipulator stiffness k, damping b and the motor speed ω (issue 5, item 1).
+
+The problem (CasADi Opti, IPOPT), built in labelled blocks:
+
+- **variables**: k [N/m], b [N·s/m], ω [rad/s]; each is free where the case gives a
+  ``[bounds]`` entry for it and fixed at the case value otherwise.  k and b are
+  optimised in log scale (their bounds span decades);
+- **model**: the exact periodic orbit (``models.periodic.steady_state_function``), a
+  CasADi function of (k, b, ω) with exact derivatives through the switching equations;
+- **constraints**: mean force within ``target (1 ± tolerance)``; non-detachment, either
+  force-based (min F_c >= ``force_margin``) or geometric (min δ >= 0, Eq. 5); speed
+  window ``onset_margin · ω_onset <= ω <= liftoff_margin · min(ω_lift, ω_tip)``;
+  τ <= τ_max; bounds;
+- **objective**: the peak-to-peak force ripple over the steady period.
+
+The periodic function is exact only for the mode sequence (stick/slip pattern) it was
+built for, so the solve is a sequence of trust-region steps: each IPOPT solve is boxed
+to a neighbourhood of the current point, the result is re-solved with mode-sequence
+detection (``SteadyStateModel.solve``), and the model is rebuilt when the sequence
+changed.  Local optima are guarded against by starting from the best point of a
+coarse grid scan over the free variables.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from models.parameters import Case, replace_dotted
+from models.platform import platform_limits
+
+#: names of the design variables, their case keys and bound names
+VARIABLES = (
+    ("stiffness", "manipulator.stiffness"),
+    ("damping", "manipulator.damping"),
+    ("speed", "actuator.speed"),
+)
+
+
+@dataclass(frozen=True)
+class ConstraintReport:
+    """One constraint at the returned design."""
+
+    name: str  # e.g. "mean_force_low", "time_constant", "speed_max"
+    value: float  # the constrained quantity, SI
+    bound: float  # its limit, SI
+    sense: str  # "<=" or ">="
+    margin: float  # bound - value for "<=", value - bound for ">=" (>= 0 when satisfied)
+    multiplier: float  # Lagrange multiplier: d(ripple)/d(bound) [N per unit of the bound]
+    active: bool
+
+
+@dataclass(frozen=True)
+class SpeedWindow:
+    """The admissible speeds of the platform [rad/s]."""
+
+    low: float  # max(bounds.speed low, onset_margin · motion onset)
+    high: float  # min(bounds.speed high, liftoff_margin · min(lift-off, tipping))
+    motion_onset: float
+    upper_limit: float  # min(lift-off, tipping)
+
+    @property
+    def empty(self) -> bool:
+        return self.low > self.high
+
+
+@dataclass(frozen=True)
+class ComplianceResult:
+    """Outcome of :func:`optimise_compliance`."""
+
+    status: str  # "optimal" | "infeasible" | "failed"
+    message: str
+    design: dict[str, float]  # stiffness, damping, speed
+    predicted: Any | None  # models.periodic.PeriodicResult at the design
+    constraints: tuple[ConstraintReport, ...] = ()
+    binding: tuple[str, ...] = ()  # the requirement(s) that make it infeasible / are active
+    reachable: dict[str, float] = field(default_factory=dict)
+    window: SpeedWindow | None = None
+    diagnostics: dict[str, Any] = field(default_factory=dict)
+
+
+def _motion_onset_speed(case: Case) -> float:
+    """Motion-onset speed from the dynamics when available, else the slip-onset bound."""
+    try:
+        from models.hybrid import motion_onset_speed
+    except ImportError:  # pragma: no cover - the simulator is part of the package
+        return platform_limits(case).slip_onset_speed
+    return float(motion_onset_speed(case))
+
+
+def speed_window(case: Case) -> SpeedWindow:
+    """The admissible speed interval for this case's platform and requirements."""
+    lim = platform_limits(case)
+    req = case.requirements
+    onset = _motion_onset_speed(case)
+    low = req.onset_margin * onset
+    high = req.liftoff_margin * lim.upper_speed
+    if case.bounds.speed is not None:
+        low = max(low, case.bounds.speed[0])
+        high = min(high, case.bounds.speed[1])
+    else:
+        low = high = case.actuator.speed if low <= case.actuator.speed <= high else math.nan
+    return SpeedWindow(low=low, high=high, motion_onset=onset, upper_limit=lim.upper_speed)
+
+
+def _free(case: Case) -> dict[str, tuple[float, float] | None]:
+    return {name: getattr(case.bounds, name) for name, _ in VARIABLES}
+
+
+def _with_design(case: Case, design: dict[str, float]) -> Case:
+    return replace_dotted(case, {key: design[name] for name, key in VARIABLES})
+
+
+def _value(result: Any, name: str) -> float:
+    v = getattr(result, name)
+    return math.nan if v is None else float(v)
+
+
+@dataclass
+class _Evaluation:
+    design: dict[str, float]
+    result: Any
+    feasible: bool
+    violation: float
+    ripple: float
+
+
+def _evaluate(model: Any, case: Case, design: dict[str, float]) -> _Evaluation:
+    """Periodic solve at one design and its constraint violation (scaled, >= 0)."""
+    res = model.solve(design["stiffness"], design["damping"], design["speed"])
+    req = case.requirements
+    if res.status != "ok":
+        return _Evaluation(design, res, False, math.inf, math.inf)
+    target = req.mean_force or 0.0
+    tol = req.mean_force_tolerance
+    viol = 0.0
+    fbar = _value(res, "mean_force")
+    viol += max(0.0, abs(fbar - target) / target - tol) if target else 0.0
+    if req.detachment == "force":
+        viol += max(0.0, (req.force_margin - _value(res, "min_force")) / max(target, 1e-3))
+    else:
+        viol += max(0.0, -_value(res, "min_compression") / 1e-6)
+    if req.time_constant_max is not None:
+        tau = _value(res, "time_constant")
+        viol += max(0.0, tau / req.time_constant_max - 1.0) if math.isfinite(tau) else 1.0
+    ripple = _value(res, "ripple")
+    return _Evaluation(design, res, viol <= 1e-9, viol, ripple)
+
+
+def _grid(lo: float, hi: float, n: int, log: bool) -> np.ndarray:
+    if lo == hi:
+        return np.array([lo])
+    return np.geomspace(lo, hi, n) if log else np.linspace(lo, hi, n)
+
+
+def _scan(
+    model: Any, case: Case, window: SpeedWindow, sizes: tuple[int, int, int]
+) -> list[_Evaluation]:
+    free = _free(case)
+    axes = []
+    for (name, _), n in zip(VARIABLES, sizes, strict=True):
+        if name == "speed":
+            lo, hi = (window.low, window.high)
+            axes.append(_grid(lo, hi, n, log=False))
+        elif free[name] is None:
+            axes.append(np.array([getattr(case.manipulator, name)]))
+        else:
+            lo, hi = free[name]  # type: ignore[misc]
+            axes.append(_grid(max(lo, 1e-9), hi, n, log=True))
+    out = []
+    for k in axes[0]:
+        for b in axes[1]:
+            for w in axes[2]:
+                out.append(_evaluate(model, case, {"stiffness": k, "damping": b, "speed": w}))
+    return out
+
+
+def _infeasibility(
+    case: Case, evaluations: list[_Evaluation], window: SpeedWindow
+) -> ComplianceResult:
+    """Name the binding requirement and what is reachable, from the scan."""
+    req = case.requirements
+    ok = [e for e in evaluations if e.result.status == "ok"]
+    reachable: dict[str, float] = {}
+    if ok:
+        forces = [_value(e.result, "mean_force") for e in ok]
+        reachable["mean_force_min"] = float(np.nanmin(forces))
+        reachable["mean_force_max"] = float(np.nanmax(forces))
+        taus = [_value(e.result, "time_constant") for e in ok]
+        if np.isfinite(taus).any():
+            reachable["time_constant_min"] = float(np.nanmin(taus))
+    target = req.mean_force or 0.0
+    tol = req.mean_force_tolerance
+    if not ok:
+        binding = ("speed window",)
+        message = (
+            "no admissible periodic push anywhere in the design space "
+            f"(speeds {window.low:.1f}-{window.high:.1f} rad/s)"
+        )
+    elif target * (1 - tol) > reachable["mean_force_max"]:
+        binding = ("requirements.mean_force",)
+        message = (
+            f"the target mean force {target * 1e3:.2f} mN exceeds what the platform can "
+            f"push between motion onset and lift-off: at most "
+            f"{reachable['mean_force_max'] * 1e3:.2f} mN "
+            f"(reachable {reachable['mean_force_min'] * 1e3:.2f}-"
+            f"{reachable['mean_force_max'] * 1e3:.2f} mN over speeds "
+            f"{window.low:.1f}-{window.high:.1f} rad/s)"
+        )
+    elif target * (1 + tol) < reachable["mean_force_min"]:
+        binding = ("requirements.mean_force",)
+        message = (
+            f"the target mean force {target * 1e3:.2f} mN is below the smallest reachable "
+            f"{reachable['mean_force_min'] * 1e3:.2f} mN within the speed window"
+        )
+    else:
+        near = [e for e in ok if abs(_value(e.result, "mean_force") / target - 1) <= 2 * tol]
+        taus = [_value(e.result, "time_constant") for e in near] or [math.inf]
+        tau_min = float(np.nanmin(taus))
+        if req.time_constant_max is not None and tau_min > req.time_constant_max:
+            binding = ("requirements.time_constant_max",)
+            reachable["time_constant_min_at_target"] = tau_min
+            message = (
+                f"time_constant_max = {req.time_constant_max:g} s is too short: the shortest "
+                f"time constant the stiffness bounds allow at the target force is "
+                f"{tau_min:.3g} s"
+            )
+        else:
+            binding = (f"requirements.detachment ({req.detachment})",)
+            message = "every design near the target force detaches from the object"
+    return ComplianceResult(
+        status="infeasible",
+        message=message,
+        design={},
+        predicted=None,
+        binding=binding,
+        reachable=reachable,
+        window=window,
+    )
+
+
+def _ipopt_step(
+    model: Any,
+    case: Case,
+    start: dict[str, float],
+    box: dict[str, tuple[float, float]],
+) -> tuple[dict[str, float], dict[str, Any]]:
+    """One IPOPT solve of the problem within ``box`` around ``start``."""
+    req = case.requirements
+    opti = ca.Opti()
+    # -- variables (k, b in log scale) ---------------------------------------------
+    lk = opti.variable()
+    lb = opti.variable()
+    w = opti.variable()
+    k, b = ca.exp(lk), ca.exp(lb)
+    opti.set_initial(lk, math.log(start["stiffness"]))
+    opti.set_initial(lb, math.log(max(start["damping"], 1e-12)))
+    opti.set_initial(w, start["speed"])
+    # -- model ---------------------------------------------------------------------
+    mean_force, ripple, min_force, min_compression, tau = model.function(k, b, w)
+    # -- constraints ---------------------------------------------------------------
+    named: dict[str, Any] = {}
+    target = req.mean_force
+    assert target is not None
+    tol = req.mean_force_tolerance
+    named["mean_force_low"] = mean_force / target >= 1 - tol
+    named["mean_force_high"] = mean_force / target <= 1 + tol
+    if req.detachment == "force":
+        named["force_detachment"] = min_force / target >= req.force_margin / target
+    else:
+        named["geometric_detachment"] = min_compression * 1e6 >= 0.0
+    if req.time_constant_max is not None:
+        named["time_constant"] = tau / req.time_constant_max <= 1.0
+    for c in named.values():
+        opti.subject_to(c)
+    for name, var, scale in (("stiffness", lk, "log"), ("damping", lb, "log"), ("speed", w, "")):
+        lo, hi = box[name]
+        if scale == "log":
+            lo, hi = math.log(max(lo, 1e-12)), math.log(max(hi, 1e-12))
+        if lo == hi:
+            opti.subject_to(var == lo)
+        else:
+            opti.subject_to(opti.bounded(lo, var, hi))
+    # -- objective -----------------------------------------------------------------
+    opti.minimize(ripple / target)
+    opti.solver(
+        "ipopt",
+        {"print_time": False},
+        {"print_level": 0, "sb": "yes", "tol": 1e-10, "max_iter": 200},
+    )
+    try:
+        sol = opti.solve()
+        stats = sol.stats()
+        value = sol.value
+        dual = sol.value
+    except RuntimeError:
+        stats = opti.stats()
+        value = opti.debug.value
+        dual = opti.debug.value
+    design = {
+        "stiffness": float(math.exp(float(value(lk)))),
+        "damping": float(math.exp(float(value(lb)))),
+        "speed": float(value(w)),
+    }
+    duals = {name: float(dual(opti.dual(c))) for name, c in named.items()}
+    return design, {"stats": stats, "duals": duals, "target": target}
+
+
+def optimise_compliance(
+    case: Case,
+    *,
+    grid: tuple[int, int, int] = (6, 4, 9),
+    max_steps: int = 8,
+    trust: float = 0.5,
+) -> ComplianceResult:
+    """Minimum-ripple (k, b, ω) for the case's target mean force (MODEL.md §7, §8).
+
+    Parameters
+    ----------
+    case
+        The case; ``requirements.mean_force`` must be set.  Design variables with an
+        entry in ``[bounds]`` are free, the others are fixed at the case's values.
+    grid
+        Points per variable (k, b, ω) of the starting scan.
+    max_steps
+        Trust-region steps (IPOPT solve, sequence re-detection) at most.
+    trust
+        Half-width of the trust box in log(k), log(b) and relative ω.
+    """
+    from models.periodic import steady_state_function
+
+    started = time.perf_counter()
+    req = case.requirements
+    if req.mean_force is None:
+        raise ValueError("requirements.mean_force is required to optimise")
+    window = speed_window(case)
+    if window.empty or math.isnan(window.low):
+        lim = platform_limits(case)
+        return ComplianceResult(
+            status="infeasible",
+            message=(
+                f"empty speed window: motion onset x onset_margin = "
+                f"{req.onset_margin * window.motion_onset:.1f} rad/s, lift-off x "
+                f"liftoff_margin = {req.liftoff_margin * lim.upper_speed:.1f} rad/s"
+                + (
+                    f", bounds.speed = {list(case.bounds.speed)}"
+                    if case.bounds.speed
+                    else f", fixed actuator.speed = {case.actuator.speed}"
+                )
+            ),
+            design={},
+            predicted=None,
+            binding=("speed window",),
+            window=window,
+        )
+    model = steady_state_function(case)
+    scan = _scan(model, case, window, grid)
+    feasible = [e for e in scan if e.feasible]
+    if not feasible:
+        near = sorted(scan, key=lambda e: e.violation)[:3]
+        feasible_after = []
+        for e in near:  # a feasible point may lie between grid points: try IPOPT from them
+            if not math.isfinite(e.violation):
+                continue
+            refined = _refine(model, case, window, e.design, max_steps, trust)
+            if refined is not None and refined[0].feasible:
+                feasible_after.append(refined)
+        if not feasible_after:
+            return _infeasibility(case, scan, window)
+        best_eval, info = min(feasible_after, key=lambda r: r[0].ripple)
+    else:
+        start = min(feasible, key=lambda e: e.ripple)
+        refined = _refine(model, case, window, start.design, max_steps, trust)
+        if refined is None or not refined[0].feasible or refined[0].ripple > start.ripple:
+            best_eval, info = start, {"steps": 0, "duals": {}, "note": "grid point kept"}
+        else:
+            best_eval, info = refined
+    constraints = _constraint_report(case, best_eval, info.get("duals", {}), window)
+    active = tuple(c.name for c in constraints if c.active)
+    info["scan_points"] = len(scan)
+    info["scan_feasible"] = len(feasible)
+    info["wall_time"] = time.perf_counter() - started
+    return ComplianceResult(
+        status="optimal",
+        message="optimal design found" + (f"; active: {', '.join(active)}" if active else ""),
+        design=dict(best_eval.design),
+        predicted=best_eval.result,
+        constraints=constraints,
+        binding=active,
+        window=window,
+        diagnostics=info,
+    )
+
+
+def _box(
+    case: Case, window: SpeedWindow, centre: dict[str, float], trust: float
+) -> dict[str, tuple[float, float]]:
+    free = _free(case)
+    box: dict[str, tuple[float, float]] = {}
+    for name, _ in VARIABLES:
+        c = centre[name]
+        if name == "speed":
+            lo, hi = window.low, window.high
+            box[name] = (max(lo, c * (1 - 0.1 * trust)), min(hi, c * (1 + 0.1 * trust)))
+        elif free[name] is None:
+            box[name] = (c, c)
+        else:
+            lo, hi = free[name]  # type: ignore[misc]
+            f = math.exp(trust)
+            box[name] = (max(lo, c / f), min(hi, c * f))
+    return box
+
+
+def _refine(
+    model: Any,
+    case: Case,
+    window: SpeedWindow,
+    start: dict[str, float],
+    max_steps: int,
+    trust: float,
+) -> tuple[_Evaluation, dict[str, Any]] | None:
+    """Trust-region IPOPT steps from ``start``, re-detecting the mode sequence each time."""
+    current = _evaluate(model, case, start)
+    info: dict[str, Any] = {"steps": 0, "duals": {}, "ipopt": []}
+    for step in range(max_steps):
+        box = _box(case, window, current.design, trust)
+        design, step_info = _ipopt_step(model, case, current.design, box)
+        info["ipopt"].append(step_info["stats"].get("return_status"))
+        candidate = _evaluate(model, case, design)  # re-detects the sequence
+        info["steps"] = step + 1
+        better = candidate.feasible and (
+            not current.feasible or candidate.ripple < current.ripple * (1 - 1e-9)
+        )
+        improved_feasibility = not current.feasible and candidate.violation < current.violation
+        if better or improved_feasibility:
+            moved = max(
+                abs(math.log(candidate.design[n] / max(current.design[n], 1e-300)))
+                for n, _ in VARIABLES
+            )
+            current = candidate
+            info["duals"] = step_info["duals"]
+            at_edge = any(
+                lo < hi and not (lo * (1 + 1e-6) < design[n] < hi * (1 - 1e-6))
+                for n, (lo, hi) in box.items()
+                if _free(case).get(n) is not None or n == "speed"
+            )
+            if moved < 1e-7 or not at_edge:
+                info["duals"] = step_info["duals"]
+                break
+        else:
+            trust *= 0.5
+            if trust < 1e-3:
+                break
+    return current, info
+
+
+def _constraint_report(
+    case: Case, ev: _Evaluation, duals: dict[str, float], window: SpeedWindow
+) -> tuple[ConstraintReport, ...]:
+    """Margins and multipliers at the design; multipliers in N of ripple per unit bound."""
+    req = case.requirements
+    res = ev.result
+    target = req.mean_force or 1.0
+    tol = req.mean_force_tolerance
+    rows: list[tuple[str, float, float, str, float]] = []
+    fbar = _value(res, "mean_force")
+    # multipliers: the problem was scaled by 1/target (objective and force constraints)
+    rows.append(
+        ("mean_force_low", fbar, target * (1 - tol), ">=", duals.get("mean_force_low", 0.0))
+    )
+    rows.append(
+        ("mean_force_high", fbar, target * (1 + tol), "<=", duals.get("mean_force_high", 0.0))
+    )
+    if req.detachment == "force":
+        rows.append(
+            (
+                "force_detachment",
+                _value(res, "min_force"),
+                req.force_margin,
+                ">=",
+                duals.get("force_detachment", 0.0),
+            )
+        )
+    else:
+        rows.append(
+            (
+                "geometric_detachment",
+                _value(res, "min_compression"),
+                0.0,
+                ">=",
+                duals.get("geometric_detachment", 0.0) * 1e6 * target,
+            )
+        )
+    if req.time_constant_max is not None:
+        rows.append(
+            (
+                "time_constant",
+                _value(res, "time_constant"),
+                req.time_constant_max,
+                "<=",
+                duals.get("time_constant", 0.0) * target / req.time_constant_max,
+            )
+        )
+    w = ev.design["speed"]
+    rows.append(("speed_min", w, window.low, ">=", 0.0))
+    rows.append(("speed_max", w, window.high, "<=", 0.0))
+    out = []
+    for name, value, bound, sense, mult in rows:
+        margin = bound - value if sense == "<=" else value - bound
+        scale = max(abs(bound), 1e-12)
+        out.append(
+            ConstraintReport(
+                name=name,
+                value=value,
+                bound=bound,
+                sense=sense,
+                margin=margin,
+                multiplier=abs(mult),
+                active=margin <= 1e-4 * scale or abs(mult) > 1e-8,
+            )
+        )
+    return tuple(out)
