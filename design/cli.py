@@ -12,15 +12,20 @@ import argparse
 import importlib
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from design.case import CaseError
 
 #: subcommand modules, in the order ``--help`` lists them
-COMMANDS = ("design.commands.limits",)
+COMMANDS = (
+    "design.commands.limits",
+    "design.commands.report",
+    "design.commands.reproduce",
+)
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # argparse's own errors: one line, exit 2
+    def error(self, message: str) -> NoReturn:  # argparse's own errors: one line, exit 2
         self.print_usage(sys.stderr)
         print(f"centripush: error: {message}", file=sys.stderr)
         raise SystemExit(2)

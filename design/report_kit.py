@@ -11,15 +11,17 @@ from __future__ import annotations
 import html
 import io
 import re
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.figure  # noqa: E402
+import matplotlib.figure
 
-from design.output import atomic_write  # noqa: E402
+from design.output import atomic_write
 
 
 @dataclass
@@ -51,9 +53,16 @@ class Section:
     blocks: list[Block] = field(default_factory=list)
 
 
-def _svg(fig: matplotlib.figure.Figure) -> str:
+#: SVG settings that make the output reproducible (no date, fixed id salt) and small
+#: (text kept as text, not glyph paths: no duplicate glyph ids between inline figures)
+_SVG_RC: dict[str, Any] = {"svg.hashsalt": "centripush", "svg.fonttype": "none"}
+
+
+def _svg(fig: matplotlib.figure.Figure, name: str) -> str:
     buf = io.StringIO()
-    fig.savefig(buf, format="svg", bbox_inches="tight")
+    rc: Any = _SVG_RC | {"svg.id": name}
+    with matplotlib.rc_context(rc):
+        fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
     text = buf.getvalue()
     return text[text.index("<svg") :]
 
@@ -110,9 +119,7 @@ def render_report(title: str, sections: list[Section], out_dir: str | Path) -> t
     out = Path(out_dir)
     md: list[str] = [f"# {title}"]
     body: list[str] = [f"<h1>{html.escape(title)}</h1>"]
-    toc = [
-        f'<li><a href="#s{i}">{html.escape(s.title)}</a></li>' for i, s in enumerate(sections)
-    ]
+    toc = [f'<li><a href="#s{i}">{html.escape(s.title)}</a></li>' for i, s in enumerate(sections)]
     body.append("<nav><ol>" + "".join(toc) + "</ol></nav>")
     for i, section in enumerate(sections):
         md.append(f"## {section.title}")
@@ -125,13 +132,14 @@ def render_report(title: str, sections: list[Section], out_dir: str | Path) -> t
                 md.append(_md_table(block))
                 body.append(_html_table(block))
             else:
-                svg = _svg(block.fig)
+                svg = _svg(block.fig, block.name)
                 atomic_write(out / "figures" / f"{block.name}.svg", svg)
                 md.append(f"![{block.caption}](figures/{block.name}.svg)\n\n*{block.caption}*")
                 body.append(
                     f"<figure>{svg}<figcaption>{_md_inline(block.caption)}</figcaption></figure>"
                 )
-                matplotlib.pyplot.close(block.fig) if hasattr(matplotlib, "pyplot") else None
+                if "matplotlib.pyplot" in sys.modules:  # figures made with pyplot: free them
+                    sys.modules["matplotlib.pyplot"].close(block.fig)
     page = (
         "<!DOCTYPE html><html><head><meta charset='utf-8'>"
         f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"

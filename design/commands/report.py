@@ -1,0 +1,40 @@
+"""``centripush report CASE [--out DIR] [--json]``: the design report of one case."""
+
+from __future__ import annotations
+
+import argparse
+
+from design.case import load_case
+from design.output import print_json
+
+NAME = "report"
+HELP = "write the design report of a case (HTML with inline SVG, Markdown, result.json)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("case", help="case file (TOML)")
+    parser.add_argument(
+        "--out", metavar="DIR", default=None, help="output folder (default: reports/<case name>/)"
+    )
+    parser.add_argument(
+        "--json", action="store_true", help="print the written paths as one JSON object"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from design.report import default_out_dir, write_case_report
+
+    case = load_case(args.case)
+    out = args.out if args.out is not None else default_out_dir(case)
+    html_path, md_path = write_case_report(case, out)
+    if args.json:
+        print_json(
+            {
+                "report": str(html_path),
+                "markdown": str(md_path),
+                "result": str(html_path.parent / "result.json"),
+            }
+        )
+    else:
+        print(html_path)
+    return 0

@@ -1,0 +1,30 @@
+"""``centripush reproduce [--out DIR] [--json]``: the paper reproduction report."""
+
+from __future__ import annotations
+
+import argparse
+
+from design.output import print_json
+
+NAME = "reproduce"
+HELP = "rebuild the paper reproduction report (default: reports/reproduction/)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--out", metavar="DIR", default=None, help="output folder (default: reports/reproduction/)"
+    )
+    parser.add_argument(
+        "--json", action="store_true", help="print the written paths as one JSON object"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from design.reproduce import DEFAULT_OUT, write_reproduction
+
+    html_path, md_path = write_reproduction(args.out if args.out is not None else DEFAULT_OUT)
+    if args.json:
+        print_json({"report": str(html_path), "markdown": str(md_path)})
+    else:
+        print(html_path)
+    return 0

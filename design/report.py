@@ -1,0 +1,473 @@
+"""The design report of one case: ``centripush report CASE``.
+
+The report is a list of :class:`~design.report_kit.Section` built by *providers*, each a
+function ``(case) -> list[Section]`` named in :data:`PROVIDERS` as ``"module:function"``.
+A later part of centripush (simulation, periodic orbit, optimisation) adds its sections
+by adding ONE line to that tuple; the providers are imported lazily, in order.
+
+:func:`write_case_report` renders the sections to ``report.html`` (figures inline as
+SVG) and ``report.md`` and writes ``result.json`` (the ``limits`` JSON of MODEL.md §8)
+beside them.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import json
+from collections.abc import Callable
+from dataclasses import MISSING, fields
+from pathlib import Path
+from typing import Any
+
+import matplotlib.figure
+import numpy as np
+
+from design.case import SCHEMA
+from design.commands.limits import limits_json
+from design.output import atomic_write, jsonable
+from design.report_kit import Figure, Section, Table, render_report
+from models.parameters import Case
+from models.platform import blocking_force, max_load_mass, platform_limits
+
+Provider = Callable[[Case], list[Section]]
+
+#: the report's providers, in order, as "module:function" (imported when the report is
+#: built, so a provider's module may import this one) or as a function; add one line
+#: for a new part
+PROVIDERS: tuple[str | Provider, ...] = (
+    "design.report:case_sections",
+    "design.report:operating_window_sections",
+    "design.report:force_capability_sections",
+    "design.report:hardware_sections",
+)
+
+#: unit of every case key (dotted, as in ``design.case.SCHEMA``); "–" for pure numbers
+UNITS: dict[str, str] = {
+    "platform.mass": "kg",
+    "platform.friction": "–",
+    "platform.friction_static": "–",
+    "platform.geometry.support_front": "m",
+    "platform.geometry.support_rear": "m",
+    "platform.geometry.motor_height": "m",
+    "platform.geometry.com_height": "m",
+    "platform.geometry.motor_offset": "m",
+    "actuator.motors": "–",
+    "actuator.eccentric_mass": "kg",
+    "actuator.eccentricity": "m",
+    "actuator.speed": "rad/s",
+    "actuator.phase": "rad",
+    "manipulator.stiffness": "N/m",
+    "manipulator.damping": "N·s/m",
+    "manipulator.natural_length": "m",
+    "manipulator.damping_model": "–",
+    "manipulator.loss_factor": "–",
+    "object.mass": "kg",
+    "object.friction": "–",
+    "object.fixed": "–",
+    "scenario.gap": "m",
+    "scenario.duration": "s",
+    "scenario.object_start_velocity": "m/s",
+    "requirements.mean_force": "N",
+    "requirements.mean_force_tolerance": "– (relative)",
+    "requirements.time_constant_max": "s",
+    "requirements.liftoff_margin": "– (fraction of ω_lift)",
+    "requirements.detachment": "–",
+    "requirements.force_margin": "N",
+    "requirements.onset_margin": "– (factor on the motion-onset speed)",
+    "bounds.stiffness": "N/m",
+    "bounds.damping": "N·s/m",
+    "bounds.speed": "rad/s",
+    "bounds.base_length": "m",
+    "bounds.base_width": "m",
+    "bounds.base_thickness": "m",
+    "bounds.needle_length": "m",
+    "base.material": "–",
+    "base.length": "m",
+    "base.width": "m",
+    "base.thickness": "m",
+    "base.needle_material": "–",
+    "base.needle_diameter": "m",
+    "base.needle_length": "m",
+    "base.safety_factor": "–",
+    "base.frequency_factor": "–",
+    "base.buckling_factor": "–",
+}
+
+#: what an unset optional value (``None``) means, by dotted key
+UNSET: dict[str, str] = {
+    "platform.friction_static": "= platform.friction",
+    "manipulator.natural_length": "not given (needed only for Eq. 5)",
+    "manipulator.loss_factor": "not used (viscous damping)",
+    "scenario.duration": "chosen by the simulator",
+    "requirements.mean_force": "none",
+    "requirements.time_constant_max": "none",
+    "base.length": "to be chosen (base sizing)",
+    "base.width": "to be chosen (base sizing)",
+    "base.thickness": "to be chosen (base sizing)",
+}
+
+
+def fmt(value: Any) -> str:
+    """A case value as a table cell: numbers with 6 significant digits."""
+    if value is None:
+        return "–"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, tuple):
+        return "[" + ", ".join(fmt(v) for v in value) + "]"
+    return str(value)
+
+
+def _holder(case: Case, table: str) -> Any:
+    """The dataclass instance behind the dotted table name (None when absent)."""
+    if table == "platform.geometry":
+        return case.platform.geometry
+    return getattr(case, table)
+
+
+def _holder_class(table: str) -> type:
+    from models import parameters as p
+
+    classes: dict[str, type] = {
+        "platform": p.Platform,
+        "platform.geometry": p.SupportGeometry,
+        "actuator": p.Actuator,
+        "manipulator": p.Manipulator,
+        "object": p.PushedObject,
+        "scenario": p.Scenario,
+        "requirements": p.Requirements,
+        "bounds": p.Bounds,
+        "base": p.Base,
+    }
+    return classes[table]
+
+
+def case_rows(case: Case) -> list[list[str]]:
+    """One row per key of the case-file schema: key, value, unit, default.
+
+    Every key appears, whether the file gave it or its default applies; the value is
+    the one the case holds after validation (for ``damping_model = "loss_factor"`` the
+    damping is b = η k / ω).
+    """
+    rows: list[list[str]] = [["`name`", case.name, "–", "file stem"]]
+    for table, schema in SCHEMA.items():
+        holder = _holder(case, table)
+        defaults = {f.name: f.default for f in fields(_holder_class(table))}
+        for key in schema:
+            dotted = f"{table}.{key}"
+            default = defaults.get(key, MISSING)
+            default_text = "required" if default is MISSING else fmt(default)
+            if default is None:
+                default_text = UNSET.get(dotted, "none")
+            if holder is None:
+                value = f"no [{table}] table"
+            else:
+                raw = getattr(holder, key)
+                value = UNSET.get(dotted, "none") if raw is None else fmt(raw)
+            rows.append([f"`{dotted}`", value, UNITS[dotted], default_text])
+    return rows
+
+
+def case_sections(case: Case) -> list[Section]:
+    """The case table (every key with its unit) and the derived quantities."""
+    lim = platform_limits(case)
+    derived = Table(
+        ["quantity", "symbol", "value", "unit"],
+        [
+            ["total platform mass M + n m_e", "M_t", f"{case.total_mass:.6g}", "kg"],
+            ["unbalance n m_e r", "n m_e r", f"{case.actuator.unbalance:.6g}", "kg·m"],
+            ["force amplitude at ω (Eq. 1)", "F0", f"{lim.force_amplitude:.6g}", "N"],
+            ["weight of the platform", "M_t g", f"{case.total_mass * 9.81:.6g}", "N"],
+            ["actuation period 2π/ω", "T", f"{case.period:.6g}", "s"],
+        ],
+        "Derived quantities (MODEL.md §1).",
+    )
+    return [
+        Section(
+            "Case",
+            [
+                f"Case **{case.name}**. All values in SI units; the *default* column says "
+                "what applies when the file leaves a key out.",
+                Table(["key", "value", "unit", "default"], case_rows(case), "The case file."),
+                derived,
+            ],
+        )
+    ]
+
+
+def operating_window_sections(case: Case) -> list[Section]:
+    """Slip onset, lift-off, tipping and the case's speed (MODEL.md §2)."""
+    lim = platform_limits(case)
+    w = case.actuator.speed
+    req = case.requirements
+    rows = [
+        [
+            "slip-onset speed (TRO 2008 eq. 7)",
+            "ω_slip",
+            f"{lim.slip_onset_speed:.1f}",
+            "u can exceed the static friction μ_s N",
+        ],
+        [
+            "motion-onset speed",
+            "–",
+            "not computed",
+            "needs the dynamics (hybrid simulation)",
+        ],
+        [
+            "lift-off speed",
+            "ω_lift",
+            f"{lim.liftoff_speed:.1f}",
+            "N = M_t g + F0 cos θ reaches 0",
+        ],
+    ]
+    if lim.tipping_speed is not None:
+        rows.append(
+            [
+                "tipping speed (support moment balance)",
+                "ω_tip",
+                f"{lim.tipping_speed:.1f}",
+                "a support's normal force reaches 0",
+            ]
+        )
+    else:
+        rows.append(["tipping speed", "ω_tip", "–", "no [platform.geometry]: lift-off limits"])
+    rows += [
+        ["upper speed", "ω_max", f"{lim.upper_speed:.1f}", "min(lift-off, tipping)"],
+        [
+            "lift-off margin × ω_lift",
+            "–",
+            f"{req.liftoff_margin * lim.liftoff_speed:.1f}",
+            f"requirements.liftoff_margin = {req.liftoff_margin:g}",
+        ],
+        ["case speed", "ω", f"{w:.1f}", f"ω / ω_lift = {w / lim.liftoff_speed:.3f}"],
+    ]
+    if case.bounds.speed is not None:
+        lo, hi = case.bounds.speed
+        rows.append(["speed bounds", "–", f"[{lo:.1f}, {hi:.1f}]", "bounds.speed"])
+    if w < lim.slip_onset_speed:
+        verdict = (
+            f"The case speed {w:.1f} rad/s is **below** the slip-onset speed: the motors "
+            "cannot overcome static friction, the platform does not move or push."
+        )
+    elif w > lim.upper_speed:
+        verdict = (
+            f"The case speed {w:.1f} rad/s is **above** the upper speed "
+            f"{lim.upper_speed:.1f} rad/s: the platform lifts off or tips."
+        )
+    else:
+        verdict = (
+            f"The case speed {w:.1f} rad/s lies **inside** the window "
+            f"[{lim.slip_onset_speed:.1f}, {lim.upper_speed:.1f}] rad/s."
+        )
+    return [
+        Section(
+            "Operating window",
+            [
+                verdict,
+                Table(["limit", "symbol", "rad/s", "meaning"], rows, "Closed forms, MODEL.md §2."),
+            ],
+        )
+    ]
+
+
+def _speed_grid(case: Case) -> np.ndarray:
+    lim = platform_limits(case)
+    w = case.actuator.speed
+    lo = 0.95 * min(lim.slip_onset_speed, w)
+    hi = 1.03 * max(lim.upper_speed, w)
+    return np.linspace(lo, hi, 400)
+
+
+def _window_plot(
+    case: Case, curve: np.ndarray, at_case: float, ylabel: str, title: str
+) -> matplotlib.figure.Figure:
+    """One curve over the speed grid: solid inside the window, the case speed marked."""
+    lim = platform_limits(case)
+    speeds = _speed_grid(case)
+    inside = (speeds >= lim.slip_onset_speed) & (speeds <= lim.upper_speed)
+    fig = matplotlib.figure.Figure(figsize=(6.0, 3.6))
+    ax = fig.add_subplot()
+    ax.plot(speeds, np.where(inside, curve, np.nan), color="C0", label="operating window")
+    ax.plot(speeds, np.where(inside, np.nan, curve), color="C0", ls=":", alpha=0.6)
+    ax.axvline(lim.slip_onset_speed, color="0.5", ls="--", lw=0.8, label="slip onset")
+    if case.bounds.speed is not None:
+        ax.axvspan(*case.bounds.speed, color="C2", alpha=0.08, label="bounds.speed")
+    ax.axvline(lim.liftoff_speed, color="C3", ls="--", lw=0.8, label="lift-off")
+    if lim.tipping_speed is not None:
+        ax.axvline(lim.tipping_speed, color="C1", ls="--", lw=0.8, label="tipping")
+    ax.plot([case.actuator.speed], [at_case], "o", color="C2", label="case speed")
+    ax.set_xlabel("actuation speed ω [rad/s]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    fig.tight_layout()
+    return fig
+
+
+def force_capability_sections(case: Case) -> list[Section]:
+    """Blocking force and max load over the window with the case's speed (Fig. 4)."""
+    lim = platform_limits(case)
+    mt, ub, mu_s = case.total_mass, case.actuator.unbalance, case.platform.mu_s
+    mu_o = case.object.friction
+    speeds = _speed_grid(case)
+    fb = np.maximum(blocking_force(mt, ub, speeds, mu_s), 0.0)
+    w = case.actuator.speed
+    rows = [
+        ["blocking force (Fig. 4a)", "F_b", f"{lim.blocking_force * 1e3:.4g}", "mN"],
+        ["max load mass (Fig. 4b)", "m_max", f"{lim.max_load_mass * 1e3:.4g}", "g"],
+        ["force amplitude (Eq. 1)", "F0", f"{lim.force_amplitude * 1e3:.4g}", "mN"],
+    ]
+    blocks: list[Any] = [
+        "The blocking force is the largest force the platform, held by a rigid stop, "
+        "presses on it quasi-statically: F_b = F0 sqrt(1+μ_s²) − μ_s M_t g. The max load "
+        "mass is the object mass at which platform and object sliding together is "
+        "impending: m_max = F_b / (μ_o g). Both are clipped at zero below slip onset; "
+        "dotted parts of the curves lie outside the operating window.",
+        Table(["quantity", "symbol", "value at ω", "unit"], rows, f"At ω = {w:.1f} rad/s."),
+        Figure(
+            "blocking-force",
+            _window_plot(
+                case,
+                fb * 1e3,
+                lim.blocking_force * 1e3,
+                "blocking force F_b [mN]",
+                "Blocking force",
+            ),
+            f"Blocking force over the speed window; the case speed {w:.1f} rad/s is marked.",
+        ),
+    ]
+    if mu_o > 0:
+        load = np.maximum(max_load_mass(mt, ub, speeds, mu_s, mu_o), 0.0)
+        blocks.append(
+            Figure(
+                "max-load-mass",
+                _window_plot(
+                    case, load * 1e3, lim.max_load_mass * 1e3, "max load mass [g]", "Max load mass"
+                ),
+                f"Max load mass (μ_o = {mu_o:g}) over the speed window; the case speed is marked.",
+            )
+        )
+    else:
+        blocks.append("object.friction = 0: any object mass can be pushed (m_max is unbounded).")
+    return [Section("Force capability", blocks)]
+
+
+#: the hardware numbers to show, if the summary has them: attribute, label, unit, scale
+_HARDWARE_FIELDS: tuple[tuple[str, str, str, float], ...] = (
+    ("base_stiffness", "base stiffness E w t³/(4 L³) (TRO 2008 eq. 35)", "N/m", 1.0),
+    ("needle_stiffness", "needle axial stiffness E_n A_n / L_n", "N/m", 1.0),
+    ("needle_axial_stiffness", "needle axial stiffness E_n A_n / L_n", "N/m", 1.0),
+    ("assembly_stiffness", "assembly stiffness (base and needle in series)", "N/m", 1.0),
+    ("stiffness", "assembly stiffness (base and needle in series)", "N/m", 1.0),
+    ("root_stress", "root bending stress at the peak force", "MPa", 1e-6),
+    ("natural_frequency", "first bending natural frequency", "rad/s", 1.0),
+    ("first_natural_frequency", "first bending natural frequency", "rad/s", 1.0),
+    ("buckling_load", "needle Euler buckling load", "N", 1.0),
+    ("needle_buckling_load", "needle Euler buckling load", "N", 1.0),
+)
+
+
+def hardware_sections(case: Case) -> list[Section]:
+    """Manipulator hardware numbers of the case's ``[base]`` (MODEL.md §5)."""
+    title = "Manipulator hardware"
+    base = case.base
+    if base is None:
+        return [Section(title, ["The case has no `[base]` table: no hardware numbers."])]
+    missing = [n for n in ("length", "width", "thickness") if getattr(base, n) is None]
+    if missing or base.length is None or base.width is None or base.thickness is None:
+        return [
+            Section(
+                title,
+                [
+                    "The base dimensions "
+                    + ", ".join(f"`base.{n}`" for n in missing)
+                    + " are left to the base-sizing problem (optimisation): no hardware "
+                    "numbers for a base that is not chosen yet."
+                ],
+            )
+        ]
+    if importlib.util.find_spec("design.hardware") is None:
+        return [
+            Section(
+                title,
+                ["Manipulator hardware numbers are not available: `design.hardware` is missing."],
+            )
+        ]
+    hardware = importlib.import_module("design.hardware")
+    lim = platform_limits(case)
+    peak = lim.blocking_force
+    summary = hardware.hardware_summary(base, peak, case.actuator.speed)
+    rows: list[list[str]] = []
+    shown: set[str] = set()
+    for attr, label, unit, scale in _HARDWARE_FIELDS:
+        value = getattr(summary, attr, None)
+        if isinstance(value, int | float) and label not in shown:
+            shown.add(label)
+            rows.append([label, f"{value * scale:.4g}", unit])
+    known = {attr for attr, *_ in _HARDWARE_FIELDS}
+    for f in fields(summary):  # anything else the summary carries, SI units
+        value = getattr(summary, f.name)
+        if f.name not in known and isinstance(value, int | float | str):
+            rows.append([f.name.replace("_", " "), fmt(value), "SI"])
+    stiff = getattr(summary, "assembly_stiffness", getattr(summary, "stiffness", None))
+    text = [
+        f"Base: {base.material}, L = {base.length * 1e3:.3g} mm, w = {base.width * 1e3:.3g} mm, "
+        f"t = {base.thickness * 1e6:.4g} µm; needle: {base.needle_material}, "
+        f"d = {base.needle_diameter * 1e6:.4g} µm, L_n = {base.needle_length * 1e3:.3g} mm. "
+        f"Stress and buckling at the peak force {peak * 1e3:.4g} mN, the blocking force at "
+        f"the case speed (the largest quasi-static force the platform can press)."
+    ]
+    if isinstance(stiff, int | float) and stiff > 0:
+        k = case.manipulator.stiffness
+        text.append(
+            f"The case's manipulator.stiffness is {k:.4g} N/m; this hardware gives "
+            f"{stiff:.4g} N/m ({stiff / k:.3g} × the case's value)."
+        )
+    return [Section(title, [*text, Table(["quantity", "value", "unit"], rows)])]
+
+
+def _resolve(spec: str | Provider) -> Provider:
+    if callable(spec):
+        return spec
+    module, _, attr = spec.partition(":")
+    provider: Provider = getattr(importlib.import_module(module), attr)
+    return provider
+
+
+def case_report_sections(case: Case) -> list[Section]:
+    """All sections of the design report of ``case``, provider by provider."""
+    sections: list[Section] = []
+    for spec in PROVIDERS:
+        sections.extend(_resolve(spec)(case))
+    return sections
+
+
+def case_result(case: Case) -> dict[str, Any]:
+    """The machine-readable result beside the report: the ``limits`` JSON (MODEL.md §8)."""
+    return limits_json(case)
+
+
+def write_case_report(case: Case, out_dir: str | Path) -> tuple[Path, Path]:
+    """Write ``report.html``, ``report.md``, ``figures/`` and ``result.json`` to ``out_dir``.
+
+    Returns the paths of the HTML and the Markdown report.
+    """
+    out = Path(out_dir)
+    html_path, md_path = render_report(
+        f"centripush design report: {case.name}", case_report_sections(case), out
+    )
+    result = json.dumps(jsonable(case_result(case)), indent=2, allow_nan=False) + "\n"
+    atomic_write(out / "result.json", result)
+    return html_path, md_path
+
+
+def default_out_dir(case: Case) -> Path:
+    """``reports/<case name>/``, relative to the working directory."""
+    safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in case.name) or "case"
+    return Path("reports") / safe

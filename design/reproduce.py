@@ -1,0 +1,49 @@
+"""The paper reproduction report: ``centripush reproduce``.
+
+Assembled from topic modules ``design/repro/<topic>.py``, each exposing
+``sections() -> list[Section]``.  A new topic adds ONE line to :data:`TOPICS`.  The
+report is written to ``reports/reproduction/`` by default and kept in git; regenerate
+it with ``centripush reproduce`` (or ``make reproduce``), never edit it by hand.
+"""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+
+from design.report_kit import Section, render_report
+
+#: topic modules of the reproduction report, in order; add one line for a new topic
+TOPICS: tuple[str, ...] = (
+    # one line per topic, in report order
+    "design.repro.platform",
+)
+
+#: where ``centripush reproduce`` writes by default (relative to the working directory)
+DEFAULT_OUT = Path("reports") / "reproduction"
+
+TITLE = "centripush: reproduction of the paper"
+
+_INTRO = """\
+This report sets centripush's models beside the numbers of the seed paper, "On the
+Force Capabilities of Centripetal Force-actuated Microrobotic Platforms" (ICRA 2007),
+and of its companions (ICRA 2006 for the platform parameters, TRO 2008 for the soft
+manipulator). Every section says which parameter set it used and shows each difference
+between model and paper; nothing here is tuned to hide one.
+
+It is generated: run `centripush reproduce` (or `make reproduce`) to rebuild it from the
+code. Each topic lives in its own module under `design/repro/`."""
+
+
+def reproduction_sections() -> list[Section]:
+    """The introduction and the sections of every topic in :data:`TOPICS`."""
+    topics = ", ".join(f"`{t}`" for t in TOPICS)
+    sections = [Section("About this report", [_INTRO, f"Topics: {topics}."])]
+    for name in TOPICS:
+        sections.extend(importlib.import_module(name).sections())
+    return sections
+
+
+def write_reproduction(out_dir: str | Path = DEFAULT_OUT) -> tuple[Path, Path]:
+    """Write the reproduction report (``report.html``, ``report.md``, ``figures/``)."""
+    return render_report(TITLE, reproduction_sections(), out_dir)
