@@ -1,0 +1,200 @@
+"""``centripush report`` and ``centripush reproduce``: files written, numbers as computed.
+
+The numbers in the Markdown are parsed back and compared with the closed forms of
+MODEL.md §2 / §5 computed here, to the precision the report prints them with.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import re
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from design.case import SCHEMA, bundled_case, load_case
+from design.cli import main
+from design.commands.limits import limits_json
+from design.report import UNITS, case_report_sections
+from models.parameters import G, SupportGeometry
+from models.platform import blocking_force, liftoff_speed, slip_onset_speed
+
+
+def _row(md: str, label: str) -> list[str]:
+    """The cells of the first Markdown table row whose first cell starts with ``label``."""
+    for line in md.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if line.startswith("|") and cells[0].startswith(label):
+            return cells
+    raise AssertionError(f"no table row {label!r}")
+
+
+def _close(text: str, value: float, digits: int) -> bool:
+    """``text`` is ``value`` printed to ``digits`` significant digits (half-ulp tolerance)."""
+    return math.isclose(float(text), value, rel_tol=0.51 * 10 ** (1 - digits))
+
+
+@pytest.fixture(scope="module")
+def paper_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("report")
+    assert main(["report", str(bundled_case("paper-platform")), "--out", str(out)]) == 0
+    return out
+
+
+def test_report_writes_html_markdown_figures_and_result(
+    paper_report: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    for name in ("report.html", "report.md", "result.json"):
+        assert (paper_report / name).is_file()
+    svgs = sorted(p.name for p in (paper_report / "figures").glob("*.svg"))
+    assert svgs == ["blocking-force.svg", "max-load-mass.svg"]
+    html = (paper_report / "report.html").read_text()
+    # self-contained: the figures are inline SVG, nothing is loaded from elsewhere
+    assert html.count("<svg") == len(svgs)
+    assert "<img" not in html and "src=" not in html
+    assert "<link" not in html and 'href="http' not in html and "url(http" not in html
+
+
+def test_report_prints_the_html_path(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "r"
+    assert main(["report", str(bundled_case("needle-fig10")), "--out", str(out)]) == 0
+    assert capsys.readouterr().out.strip() == str(out / "report.html")
+
+
+def test_result_json_is_the_limits_json(paper_report: Path) -> None:
+    data = json.loads((paper_report / "result.json").read_text())
+    assert data == limits_json(load_case(bundled_case("paper-platform")))
+
+
+def test_case_table_lists_every_key_with_its_unit(paper_report: Path) -> None:
+    md = (paper_report / "report.md").read_text()
+    keys = [f"{t}.{k}" for t, schema in SCHEMA.items() for k in schema]
+    assert set(UNITS) == set(keys)  # a new schema key needs a unit in the report
+    for key in keys:
+        cells = _row(md, f"`{key}`")
+        assert cells[2] == UNITS[key]
+    # given values and defaults
+    assert _row(md, "`actuator.speed`")[1:3] == ["900", "rad/s"]
+    assert _row(md, "`actuator.phase`")[1] == "0"  # default θ0
+    assert _row(md, "`requirements.liftoff_margin`")[1] == "0.95"  # default
+
+
+def test_markdown_numbers_match_the_closed_forms(paper_report: Path) -> None:
+    md = (paper_report / "report.md").read_text()
+    c = load_case(bundled_case("paper-platform"))
+    mt, ub, mu = c.total_mass, c.actuator.unbalance, c.platform.mu_s
+    fb = blocking_force(mt, ub, 900.0, mu)  # N
+    assert _close(_row(md, "blocking force (Fig. 4a)")[2], fb * 1e3, 4)  # mN
+    assert _close(_row(md, "max load mass (Fig. 4b)")[2], fb / (0.4 * G) * 1e3, 4)  # g
+    assert _close(_row(md, "force amplitude (Eq. 1)")[2], ub * 900.0**2 * 1e3, 4)  # mN
+    assert math.isclose(
+        float(_row(md, "slip-onset speed")[2]), slip_onset_speed(mt, ub, mu), abs_tol=0.051
+    )
+    assert math.isclose(float(_row(md, "lift-off speed")[2]), liftoff_speed(mt, ub), abs_tol=0.051)
+    assert "lies **inside** the window" in md
+
+
+def test_report_shows_tipping_when_the_case_has_geometry() -> None:
+    c = load_case(bundled_case("paper-platform"))
+    geom = SupportGeometry(0.01, -0.01, 0.015, 0.008)
+    case = replace(c, platform=replace(c.platform, geometry=geom))
+    window = next(s for s in case_report_sections(case) if s.title == "Operating window")
+    table = next(b for b in window.blocks if not isinstance(b, str))
+    rows = {r[0]: r for r in table.rows}  # type: ignore[union-attr]
+    # closed form (MODEL.md §2): F0 <= x_f W / hypot(x_f - x_m, h_m), symmetric supports
+    tip = math.sqrt(0.01 * c.total_mass * G / math.hypot(0.01, 0.015) / c.actuator.unbalance)
+    assert math.isclose(
+        float(rows["tipping speed (support moment balance)"][2]), tip, abs_tol=0.051
+    )
+    assert math.isclose(float(rows["upper speed"][2]), tip, abs_tol=0.051)
+
+
+def test_case_speed_outside_the_window_is_flagged(tmp_path: Path) -> None:
+    c = load_case(bundled_case("paper-platform"))
+    for speed, word in ((650.0, "below"), (1200.0, "above")):
+        sections = case_report_sections(c.with_values(actuator__speed=speed))
+        window = next(s for s in sections if s.title == "Operating window")
+        assert f"**{word}**" in str(window.blocks[0])
+
+
+def test_hardware_section(tmp_path: Path) -> None:
+    out = tmp_path / "tro"
+    assert main(["report", str(bundled_case("tro2008-soft")), "--out", str(out)]) == 0
+    md = (out / "report.md").read_text()
+    hardware = md.split("## Manipulator hardware", 1)[1]
+    if importlib.util.find_spec("design.hardware") is None:
+        assert "not available" in hardware
+        return
+    from design.materials import MATERIALS
+
+    # TRO 2008 eq. 35 with the case's base (Al 5052-H32, 15 mm x 8 mm x 100 µm)
+    e = MATERIALS["Al 5052-H32"].youngs_modulus
+    k = e * 8e-3 * (100e-6) ** 3 / (4 * (15e-3) ** 3)
+    assert _close(_row(hardware, "base stiffness")[1], k, 4)
+
+
+def test_hardware_section_without_base_or_dimensions() -> None:
+    paper = load_case(bundled_case("paper-platform"))
+    section = next(s for s in case_report_sections(paper) if s.title == "Manipulator hardware")
+    assert "no `[base]` table" in str(section.blocks[0])
+    worked = load_case(bundled_case("worked-example"))
+    section = next(s for s in case_report_sections(worked) if s.title == "Manipulator hardware")
+    assert "base-sizing" in str(section.blocks[0])
+
+
+# -- the reproduction report ---------------------------------------------------------
+@pytest.fixture(scope="module")
+def reproduction(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("repro")
+    assert main(["reproduce", "--out", str(out)]) == 0
+    return out
+
+
+def test_reproduce_writes_the_report(reproduction: Path) -> None:
+    html = (reproduction / "report.html").read_text()
+    assert html.count("<svg") >= 2
+    for stem in ("fig4a-blocking-force", "fig4b-max-load-mass"):
+        assert (reproduction / "figures" / f"{stem}.svg").is_file()
+        assert f'id="{stem}"' in html  # the inline SVG carries its name
+
+
+def test_reproduction_fig4_table_matches_the_closed_forms(reproduction: Path) -> None:
+    md = (reproduction / "report.md").read_text()
+    c = load_case(bundled_case("paper-platform"))
+    mt, ub, mu = c.total_mass, c.actuator.unbalance, c.platform.mu_s
+    rows = [
+        [c.strip() for c in line.strip("|").split("|")]
+        for line in md.splitlines()
+        if line.startswith("| blocking force F_b [N] (Fig. 4a)")
+    ]
+    assert [r[1] for r in rows] == ["800", "900", "1000"]
+    for r, paper in zip(rows, (0.12, 0.25, 0.41), strict=True):
+        model = blocking_force(mt, ub, float(r[1]), mu)
+        assert float(r[2]) == paper  # paper Fig. 4a
+        assert math.isclose(float(r[3]), model, abs_tol=5.1e-5)
+        assert math.isclose(float(r[4]), model - paper, abs_tol=5.1e-5)
+
+
+def test_reproduction_tro_base_numbers(reproduction: Path) -> None:
+    md = (reproduction / "report.md").read_text()
+    # TRO 2008 eq. 35 with Table III: E = 70 GPa, w = 8 mm, t = 100 µm, L = 15 mm
+    k = 70e9 * 8e-3 * (100e-6) ** 3 / (4 * (15e-3) ** 3)
+    assert 41.0 < k < 42.0  # MODEL.md §5: "about 41 N/m"
+    assert _close(_row(md, "k from eq. 35")[1], k, 4)
+    assert _row(md, "k stated in Table III")[1] == "130"
+    # the thickness that gives 130 N/m: t' = t (130 / k)^(1/3)
+    t130 = 100e-6 * (130.0 / k) ** (1 / 3)
+    cell = _row(md, "thickness t")[2]
+    assert math.isclose(float(re.sub(r"[^\d.]", "", cell)) * 1e-6, t130, rel_tol=1e-3)
+
+
+def test_written_files_are_readable_like_any_new_file(paper_report: Path) -> None:
+    import os
+
+    umask = os.umask(0)
+    os.umask(umask)
+    for name in ("report.html", "report.md", "result.json"):
+        assert (paper_report / name).stat().st_mode & 0o777 == 0o666 & ~umask
