@@ -40,8 +40,10 @@ constraint is a log–log sensitivity.  For an inequality (``root_stress``,
 ``frequency``, ``stiffness_min``/``stiffness_max``, the bounds) it is
 λ = −∂ log f* / ∂ log(relaxation) >= 0: relaxing the constraint by 1 % (e.g. a 1 %
 higher stress limit) lowers the optimal objective by about λ %.  For the exact target
-(``stiffness``) it is ν = ∂ log f* / ∂ log k_req: raising the required base stiffness by
-1 % raises the optimum by ν % (negative ν: it lowers it).  Duals are zero on inactive
+(``stiffness``, k_base = k_req) it is ν = −∂ log f* / ∂ log k_req: raising the required
+base stiffness by 1 % lowers the optimum by ν % (ν < 0: it raises it).  ν > 0 is
+typical when the stress limit binds: a stiffer spring at the same stress is lighter
+(m = 9 ρ E F² / (σ_a² k_req) with both active).  Duals are zero on inactive
 constraints (complementary slackness); ``tests/test_base_sizing.py`` checks both.
 """
 
