@@ -1,0 +1,682 @@
+"""Exact periodic orbit of the static-object push with set-valued Coulomb friction (MODEL.md §4).
+
+The object is fixed, the tip attached (δ > 0, F_c = k δ + b v > 0); the state is
+(δ, v) with δ̇ = v and the friction is set-valued with the normal force modulated by
+the motors, N(θ) = M_t g + F0 cos θ.  Every mode is linear with sinusoidal forcing, so
+the orbit is a chain of closed-form segments (:mod:`models.periodic_segments`) fixed by
+its switching phases (TRO 2008 eqs. 15–31 do this for one sequence).  Here:
+
+1. the mode sequence is *found*: exact event-driven shooting of the return map from a
+   good guess (the stall force of the loaded platform), Newton on P^m(x) = x for period
+   multiples m = 1..4, the first stable orbit kept, its sequence read off;
+2. the switching equations of that sequence are set up in CasADi (unknowns: the start
+   phase φ_i and spring force y_i = k δ_i of every segment, plus the phases of interior
+   force extrema) and solved by ``casadi.rootfinder`` (Newton), so that every metric is
+   a differentiable CasADi expression of (k, b, ω, M_t, n m_e r, μ, μ_s): derivatives
+   come from the implicit-function theorem;
+3. after every solve the orbit is validated: positive segment durations, velocity sign
+   in every slip, the stick inequality throughout every stick, the stick or reversal
+   condition at every slip end, N >= 0, the tip attached (min F_c > 0, min δ > 0), and
+   the force extrema being the ones tracked.  A failed check triggers re-detection.
+
+The mean force is an output: over a slip between two zeros of v the impulse of F_c
+equals that of u − f (momentum balance), over a stick it is k δ Δt.  The time constant
+τ (MODEL.md §4) is predicted without time marching from the loaded platform's
+force–velocity characteristic v̄(F; ω) (:mod:`models.periodic_platform`): after first
+contact the window-averaged force rises as dF̄/dt = k v̄(F̄), so
+
+    τ = (1/k) ∫_0^{0.632 F̄} dF / v̄(F),
+
+evaluated by 6-point Gauss–Legendre quadrature whose nodes are themselves CasADi
+rootfinder solutions (differentiable too).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import casadi as ca
+import numpy as np
+from scipy.optimize import brentq
+
+from models.parameters import Case, G, replace_dotted
+from models.periodic_platform import (
+    LoadOrbit,
+    mean_velocity_symbolic,
+    platform_orbit,
+)
+from models.periodic_platform import (
+    mean_velocity as _mean_velocity,
+)
+from models.periodic_platform import (
+    stall_force as _stall_force,
+)
+from models.periodic_segments import (
+    PARAM_NAMES,
+    STICK,
+    TWO_PI,
+    Params,
+    Stuck,
+    find_orbit,
+    slip_impulse,
+    slip_state,
+    stick_margin,
+)
+
+#: fraction of the steady mean force that defines τ (MODEL.md §4)
+TAU_FRACTION = 1.0 - math.exp(-1.0)  # 0.632
+_GAUSS_NODES = 6
+_MODE_NAMES = {STICK: "stick", 1: "slip+", -1: "slip-"}
+METRICS = ("mean_force", "ripple", "min_force", "min_compression", "time_constant", "max_force")
+
+
+@dataclass(frozen=True)
+class PeriodicResult:
+    """The steady periodic push of one design (MODEL.md §4); numbers None unless status "ok"."""
+
+    status: str  # "ok" | "below_onset" | "liftoff" | "detached" | "failed"
+    message: str
+    mean_force: float | None = None  # N, F̄ = (1/mT) ∫ F_c dt
+    ripple: float | None = None  # N, max F_c − min F_c
+    max_force: float | None = None  # N
+    min_force: float | None = None  # N, force-detachment margin
+    min_compression: float | None = None  # m, geometric-detachment margin (min δ)
+    period_multiple: int | None = None  # –, m: the orbit's period is m T
+    mode_sequence: tuple[str, ...] = ()  # "stick" | "slip+" | "slip-", from φ_0
+    switching_angles: tuple[float, ...] = ()  # rad, start phase of each mode, in [0, 2π m)
+    time_constant: float | None = None  # s, τ predicted from v̄(F) (MODEL.md §4)
+    free_velocity: float | None = None  # m/s, v̄(0) of the platform alone
+    derivatives: dict[str, dict[str, float]] = field(default_factory=dict)
+    #  d(metric)/d(parameter): metric in METRICS, parameter in k, b, omega, total_mass,
+    #  unbalance, friction, friction_static (SI units of metric per unit of parameter)
+    diagnostics: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.status not in ("ok", "below_onset", "liftoff", "detached", "failed"):
+            raise ValueError(f"unknown status {self.status!r}")
+        if self.status != "ok" and self.mean_force is not None:
+            raise ValueError("only an 'ok' result carries orbit metrics")
+
+
+def _params(
+    case: Case, k: float | None = None, b: float | None = None, w: float | None = None
+) -> Params:
+    m = case.manipulator
+    return Params(
+        k=float(m.stiffness if k is None else k),
+        b=float(m.damping if b is None else b),
+        w=float(case.actuator.speed if w is None else w),
+        m=case.total_mass,
+        ub=case.actuator.unbalance,
+        mu=case.platform.friction,
+        mus=case.platform.mu_s,
+    )
+
+
+# ---------------------------------------------------------------------------------------
+# the switching equations of one mode sequence (numpy or CasADi)
+# ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Layout:
+    """What the rootfinder solves for: one mode sequence and its tracked extrema."""
+
+    modes: tuple[int, ...]
+    multiple: int
+    max_at: tuple[str, int]  # ("interior", slip segment j) or ("boundary", i: y_i)
+    min_at: tuple[str, int]
+    dmin_index: int  # i of min δ = y_i / k (δ is monotone in every slip)
+
+    @property
+    def n(self) -> int:
+        return len(self.modes)
+
+    @property
+    def size(self) -> int:
+        return 2 * self.n + (self.max_at[0] == "interior") + (self.min_at[0] == "interior")
+
+
+def _ends(layout: _Layout, phis: Any) -> list[Any]:
+    n = layout.n
+    return [phis[i + 1] if i + 1 < n else phis[0] + TWO_PI * layout.multiple for i in range(n)]
+
+
+def _extremum_slot(layout: _Layout, which: str) -> int:
+    slot = 2 * layout.n
+    if which == "min" and layout.max_at[0] == "interior":
+        slot += 1
+    return slot
+
+
+def _residuals(layout: _Layout, x: Any, p: Any) -> list[Any]:
+    n = layout.n
+    phis = [x[i] for i in range(n)]
+    ys = [x[n + i] for i in range(n)]
+    ends = _ends(layout, phis)
+    k, b, w, m = p[0], p[1], p[2], p[3]
+    res: list[Any] = []
+    for i, mode in enumerate(layout.modes):
+        nxt = layout.modes[(i + 1) % n]
+        ynext = ys[(i + 1) % n]
+        if mode == STICK:
+            res.append(ynext - ys[i])
+            res.append(stick_margin(p, float(nxt), ends[i], ys[i]))
+        else:
+            d1, v1, _ = slip_state(p, float(mode), phis[i], ys[i] / k, 0.0, (ends[i] - phis[i]) / w)
+            res.append(m * w * v1)
+            res.append(k * d1 - ynext)
+    for which, at in (("max", layout.max_at), ("min", layout.min_at)):
+        if at[0] == "interior":
+            j = at[1]
+            psi = x[_extremum_slot(layout, which)]
+            _, v, acc = slip_state(p, float(layout.modes[j]), phis[j], ys[j] / k, 0.0, psi / w)
+            res.append((k * v + b * acc) / w)
+    return res
+
+
+def _extremum(layout: _Layout, x: Any, p: Any, which: str) -> Any:
+    at = layout.max_at if which == "max" else layout.min_at
+    n = layout.n
+    if at[0] == "boundary":
+        return x[n + at[1]]
+    j = at[1]
+    k, b, w = p[0], p[1], p[2]
+    psi = x[_extremum_slot(layout, which)]
+    d, v, _ = slip_state(p, float(layout.modes[j]), x[j], x[n + j] / k, 0.0, psi / w)
+    return k * d + b * v
+
+
+def _metrics(layout: _Layout, x: Any, p: Any) -> dict[str, Any]:
+    n = layout.n
+    phis = [x[i] for i in range(n)]
+    ys = [x[n + i] for i in range(n)]
+    ends = _ends(layout, phis)
+    imp: Any = 0.0
+    for i, mode in enumerate(layout.modes):
+        if mode == STICK:
+            imp = imp + ys[i] * (ends[i] - phis[i])
+        else:
+            imp = imp + slip_impulse(p, float(mode), phis[i], ends[i])
+    fmax = _extremum(layout, x, p, "max")
+    fmin = _extremum(layout, x, p, "min")
+    return {
+        "mean_force": imp / (TWO_PI * layout.multiple),
+        "ripple": fmax - fmin,
+        "min_force": fmin,
+        "min_compression": ys[layout.dmin_index] / p[0],
+        "max_force": fmax,
+    }
+
+
+# ---------------------------------------------------------------------------------------
+# numeric evaluation and validation of a solved orbit
+# ---------------------------------------------------------------------------------------
+_GRID = 48
+
+
+def _trace(layout: _Layout, x: np.ndarray, p: Params) -> list[dict[str, np.ndarray]]:
+    """Per segment: phases, δ, v, F_c on a grid including both ends."""
+    n = layout.n
+    pv = p.vector()
+    ends = _ends(layout, list(x[:n]))
+    out = []
+    for i, mode in enumerate(layout.modes):
+        th = np.linspace(x[i], ends[i], _GRID + 1)
+        y = x[n + i]
+        if mode == STICK:
+            d = np.full_like(th, y / p.k)
+            v = np.zeros_like(th)
+        else:
+            d, v, _ = slip_state(pv, float(mode), x[i], y / p.k, 0.0, (th - x[i]) / p.w)
+        out.append({"theta": th, "delta": d, "v": v, "force": p.k * d + p.b * v})
+    return out
+
+
+def _validate(layout: _Layout, x: np.ndarray, p: Params) -> tuple[list[str], dict[str, float]]:
+    """Admissibility of a root of the switching equations; returns (violations, extremes)."""
+    bad: list[str] = []
+    n = layout.n
+    ends = _ends(layout, list(x[:n]))
+    tol_f = 1e-9 * p.f0
+    tol_v = 1e-9 * p.f0 / (p.m * p.w)
+    for i in range(n):
+        if not ends[i] - x[i] > 1e-10:
+            bad.append(f"segment {i} ({_MODE_NAMES[layout.modes[i]]}) has no duration")
+    if bad:
+        return bad, {}
+    tr = _trace(layout, x, p)
+    pv = p.vector()
+    for i, mode in enumerate(layout.modes):
+        seg = tr[i]
+        nxt = layout.modes[(i + 1) % n]
+        if mode == STICK:
+            for s in (1.0, -1.0):
+                if np.max(stick_margin(pv, s, seg["theta"][:-1], x[n + i])) > tol_f:
+                    bad.append(f"stick {i} breaks before its switching angle")
+        else:
+            if np.min(mode * seg["v"][1:-1]) <= -tol_v:
+                bad.append(f"slip {i} ({_MODE_NAMES[mode]}) reverses its velocity")
+            yend = x[n + (i + 1) % n]
+            th_end = seg["theta"][-1]
+            if nxt == STICK:
+                if max(stick_margin(pv, s, th_end, yend) for s in (1.0, -1.0)) > tol_f:
+                    bad.append(f"slip {i} ends where the platform cannot stick")
+            elif nxt == -mode:
+                if stick_margin(pv, float(nxt), th_end, yend) < -tol_f:
+                    bad.append(f"slip {i} reverses where static friction would hold")
+            else:
+                bad.append(f"slip {i} is followed by a slip in the same direction")
+    forces = np.concatenate([s["force"] for s in tr])
+    deltas = np.concatenate([s["delta"] for s in tr])
+    ext = {
+        "grid_max_force": float(np.max(forces)),
+        "grid_min_force": float(np.min(forces)),
+        "grid_min_delta": float(np.min(deltas)),
+    }
+    return bad, ext
+
+
+def _layout_from_orbit(segments: Any, multiple: int, p: Params) -> tuple[_Layout, np.ndarray]:
+    """Layout and initial guess from an orbit found by shooting."""
+    modes = tuple(sg.mode for sg in segments)
+    x = [sg.phi0 for sg in segments] + [p.k * sg.delta0 for sg in segments]
+    base = _Layout(modes, multiple, ("boundary", 0), ("boundary", 0), 0)
+    layout, extra = _choose_extrema(base, np.array(x), p)
+    return layout, np.array(x + extra)
+
+
+def _choose_extrema(base: _Layout, x: np.ndarray, p: Params) -> tuple[_Layout, list[float]]:
+    """Locate the global max/min of F_c (interior of a slip or at a segment boundary)."""
+    n = base.n
+    tr = _trace(base, x[: 2 * n], p)
+    ys = x[n : 2 * n]
+    picks: list[tuple[str, int]] = []
+    extra: list[float] = []
+    for sign in (1.0, -1.0):
+        best_val, best = sign * np.max(sign * ys), ("boundary", int(np.argmax(sign * ys)))
+        best_psi = 0.0
+        for j, mode in enumerate(base.modes):
+            if mode == STICK or p.b == 0.0:
+                continue
+            f = tr[j]["force"]
+            idx = int(np.argmax(sign * f[1:-1])) + 1
+            if sign * f[idx] > sign * best_val + 1e-14 * p.f0:
+                best_val = f[idx]
+                best = ("interior", j)
+                best_psi = float(tr[j]["theta"][idx] - x[j])
+        picks.append(best)
+        if best[0] == "interior":
+            extra.append(best_psi)
+    deltas = [float(y) for y in ys]
+    layout = _Layout(base.modes, base.multiple, picks[0], picks[1], int(np.argmin(deltas)))
+    return layout, extra
+
+
+# ---------------------------------------------------------------------------------------
+# the structure: rootfinder + metrics for one layout (and the τ quadrature nodes)
+# ---------------------------------------------------------------------------------------
+class _Structure:
+    def __init__(self, layout: _Layout, nodes: list[LoadOrbit], x0: np.ndarray, nodes_w: float):
+        self.layout = layout
+        self.nodes = nodes
+        self.nodes_w = nodes_w  # rad/s, ω at which the τ node sequences were detected
+        xs = ca.SX.sym("x", layout.size)
+        ps = ca.SX.sym("p", 7)
+        g = ca.vertcat(*_residuals(layout, xs, ps))
+        self.residual = ca.Function("switching", [xs, ps], [g])
+        self.rootfinder = ca.rootfinder(
+            "orbit",
+            "newton",
+            {"x": xs, "p": ps, "g": g},
+            {"abstol": 1e-12, "abstolStep": 1e-16, "max_iter": 40, "error_on_fail": False},
+        )
+        met = _metrics(layout, xs, ps)
+        self.metric_fn = ca.Function("metrics", [xs, ps], [ca.vertcat(*met.values())])
+        # symbolic chain x0, p -> x -> metrics, τ; and the jacobian
+        x0m = ca.MX.sym("x0", layout.size)
+        pm = ca.MX.sym("p", 7)
+        xm = self.rootfinder(x0m, pm)
+        mm = self.metric_fn(xm, pm)
+        tau = self._tau_expr(pm, mm[0]) if nodes else ca.MX(math.nan)
+        out = ca.vertcat(mm[0], mm[1], mm[2], mm[3], tau, mm[4])
+        self.full = ca.Function("steady_full", [x0m, pm], [xm, out])
+        self.full_jac = ca.Function("steady_full_jac", [x0m, pm], [xm, out, ca.jacobian(out, pm)])
+        self.x = np.array(x0, dtype=float)
+
+    def _tau_expr(self, p: Any, fbar: Any) -> Any:
+        xg, wg = np.polynomial.legendre.leggauss(_GAUSS_NODES)
+        upper = TAU_FRACTION * fbar
+        acc: Any = 0.0
+        for j, orbit in enumerate(self.nodes):
+            fj = upper * (1.0 + xg[j]) / 2.0
+            vj = mean_velocity_symbolic(p, fj, orbit, name=f"vbar{j}")
+            acc = acc + wg[j] / vj
+        return upper / 2.0 * acc / p[0]
+
+    def function(self, platform: list[float]) -> ca.Function:
+        """casadi.Function("steady", [k, b, omega], [F̄, ripple, min F, min δ, τ]) warm at self.x."""
+        k, b, w = ca.MX.sym("k"), ca.MX.sym("b"), ca.MX.sym("omega")
+        p = ca.vertcat(k, b, w, *[ca.MX(v) for v in platform])
+        _, out = self.full(ca.DM(self.x), p)
+        return ca.Function(
+            "steady",
+            [k, b, w],
+            [out[0], out[1], out[2], out[3], out[4]],
+            ["k", "b", "omega"],
+            ["mean_force", "ripple", "min_force", "min_compression", "time_constant"],
+        )
+
+
+def _tau_nodes(p: Params, fbar: float) -> list[LoadOrbit]:
+    xg, _ = np.polynomial.legendre.leggauss(_GAUSS_NODES)
+    return [platform_orbit(p, TAU_FRACTION * fbar * (1 + x) / 2) for x in xg]
+
+
+def _nodes_valid(struct: _Structure, p: Params, fbar: float) -> bool:
+    """Check the τ quadrature nodes still follow their sequences (cheap re-shoot of one node)."""
+    # the node sequences change only slowly with F̄ and ω; re-detect when the
+    # force at the outermost node moved by more than 5 %
+    last = struct.nodes[-1].force
+    xg, _ = np.polynomial.legendre.leggauss(_GAUSS_NODES)
+    now = TAU_FRACTION * fbar * (1 + xg[-1]) / 2
+    return abs(now - last) <= 0.05 * abs(last) and abs(p.w - struct.nodes_w) <= 0.01 * p.w
+
+
+# ---------------------------------------------------------------------------------------
+# public API
+# ---------------------------------------------------------------------------------------
+class SteadyStateModel:
+    """The exact periodic orbit of one case as a CasADi function of (k, b, ω).
+
+    Built once for the mode sequence found at the case's (k, b, ω).  ``function`` is a
+    ``casadi.Function("steady", [k, b, omega], [mean_force, ripple, min_force,
+    min_compression, time_constant])`` (N, N, N, m, s), differentiable through the
+    switching equations (implicit-function theorem), usable inside Opti/nlpsol; it is
+    exact where the sequence it was built for holds.  ``solve(k, b, omega)`` returns a
+    validated :class:`PeriodicResult`, re-detecting the sequence and rebuilding when it
+    changed (``function`` then follows the new sequence).
+    """
+
+    def __init__(self, case: Case):
+        self.case = case
+        self._platform = [
+            case.total_mass,
+            case.actuator.unbalance,
+            case.platform.friction,
+            case.platform.mu_s,
+        ]
+        self._struct: _Structure | None = None
+        self._fn: ca.Function | None = None
+        self._fn_x: np.ndarray | None = None
+        self.rebuilds = 0
+        self.last: PeriodicResult = self.solve(
+            case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
+        )
+
+    # -- the CasADi function -------------------------------------------------------
+    @property
+    def function(self) -> ca.Function:
+        if self._struct is None:
+            raise RuntimeError(f"no periodic orbit to build on: {self.last.message}")
+        if self._fn is None or self._fn_x is not self._struct.x:
+            self._fn = self._struct.function(self._platform)
+            self._fn_x = self._struct.x
+        return self._fn
+
+    @property
+    def mode_sequence(self) -> tuple[str, ...]:
+        return (
+            () if self._struct is None else tuple(_MODE_NAMES[m] for m in self._struct.layout.modes)
+        )
+
+    # -- solving -------------------------------------------------------------------
+    def solve(self, k: float, b: float, omega: float) -> PeriodicResult:
+        """Validated periodic orbit at (k [N/m], b [N·s/m], ω [rad/s])."""
+        p = _params(self.case, k, b, omega)
+        pre = _precheck(p)
+        if pre is not None:
+            return pre
+        vfree = _mean_velocity(p, 0.0)
+        if vfree <= 0.0:
+            return PeriodicResult(
+                "below_onset",
+                f"the free platform does not advance at {omega:.1f} rad/s "
+                f"(v_free = {vfree:.3g} m/s)",
+                free_velocity=vfree,
+            )
+        notes: list[str] = []
+        if self._struct is not None:
+            res = self._try(p, vfree, notes)
+            if res is not None:
+                return res
+        # (re-)detect the mode sequence by shooting
+        guess = (
+            self.last.mean_force
+            if getattr(self, "last", None) is not None and self.last.mean_force
+            else _stall_force(p)
+        )
+        try:
+            orbit = find_orbit(p, float(guess) if math.isfinite(guess) else 0.5 * p.f0)
+        except Stuck:
+            return PeriodicResult(
+                "below_onset", "the platform sticks for ever", free_velocity=vfree
+            )
+        except RuntimeError as exc:
+            return PeriodicResult("failed", f"no periodic orbit found: {exc}", free_velocity=vfree)
+        layout, x0 = _layout_from_orbit(orbit.segments, orbit.multiple, p)
+        fbar0 = float(_metrics(layout, x0, p.vector())["mean_force"])
+        try:
+            nodes = _tau_nodes(p, fbar0) if fbar0 > 0 else []
+        except (Stuck, RuntimeError):
+            nodes = []
+        self._struct = _Structure(layout, nodes, x0, p.w)
+        self.rebuilds += 1
+        res = self._try(p, vfree, notes, fresh=True, orbit_info=orbit)
+        if res is None:
+            res = PeriodicResult(
+                "failed",
+                "the switching equations of the detected sequence have no admissible root: "
+                + "; ".join(notes),
+                free_velocity=vfree,
+            )
+        return res
+
+    def _try(
+        self,
+        p: Params,
+        vfree: float,
+        notes: list[str],
+        fresh: bool = False,
+        orbit_info: Any = None,
+    ) -> PeriodicResult | None:
+        struct = self._struct
+        assert struct is not None
+        pv = p.vector()
+        x, out, jac = struct.full_jac(struct.x, pv)
+        x = np.array(x).ravel()
+        out = np.array(out).ravel()
+        jac = np.array(jac)
+        r = np.max(np.abs(np.array(struct.residual(x, pv)).ravel()))
+        if not np.all(np.isfinite(x)) or r > 1e-9 * p.f0:
+            notes.append(f"Newton did not converge (residual {r:.2e} N)")
+            return None
+        bad, ext = _validate(struct.layout, x, p)
+        if not bad:
+            tol = 1e-7 * p.f0
+            if ext["grid_max_force"] > out[5] + tol or ext["grid_min_force"] < out[2] - tol:
+                if not fresh:
+                    # same sequence, other extrema: re-layout around this root and retry
+                    layout, extra = _choose_extrema(struct.layout, x[: 2 * struct.layout.n], p)
+                    x0 = np.concatenate([x[: 2 * struct.layout.n], extra])
+                    self._struct = _Structure(layout, struct.nodes, x0, struct.nodes_w)
+                    self.rebuilds += 1
+                    return self._try(p, vfree, notes, fresh=True)
+                bad.append("the tracked force extremum is not the global one")
+        if bad:
+            notes.extend(bad)
+            return None
+        if struct.nodes and not _nodes_valid(struct, p, float(out[0])) and not fresh:
+            try:
+                struct.nodes = _tau_nodes(p, float(out[0]))
+            except (Stuck, RuntimeError):
+                struct.nodes = []
+            self._struct = _Structure(struct.layout, struct.nodes, x, p.w)
+            self.rebuilds += 1
+            return self._try(p, vfree, notes, fresh=True)
+        struct.x = x
+        return _result(struct.layout, x, out, jac, p, vfree, self.case, self.rebuilds)
+
+
+def _precheck(p: Params) -> PeriodicResult | None:
+    lift = math.sqrt(p.m * G / p.ub)
+    if p.w >= lift:
+        return PeriodicResult(
+            "liftoff",
+            f"omega = {p.w:.1f} rad/s is at or above lift-off ({lift:.1f} rad/s): "
+            "N < 0 in the cycle",
+        )
+    fb = p.f0 * math.hypot(1.0, p.mus) - p.mus * p.m * G
+    if fb <= 0:
+        return PeriodicResult(
+            "below_onset", f"omega = {p.w:.1f} rad/s is below slip onset: the platform never slips"
+        )
+    return None
+
+
+def _result(
+    layout: _Layout,
+    x: np.ndarray,
+    out: np.ndarray,
+    jac: np.ndarray,
+    p: Params,
+    vfree: float,
+    case: Case,
+    rebuilds: int,
+) -> PeriodicResult:
+    n = layout.n
+    fbar, ripple, fmin, dmin, tau, fmax = (float(v) for v in out)
+    tied = case.platform.friction_static is None
+    derivs: dict[str, dict[str, float]] = {}
+    for i, metric in enumerate(METRICS):
+        row = {name: float(jac[i, j]) for j, name in enumerate(PARAM_NAMES)}
+        if tied:  # μ_s = μ: one parameter
+            row["friction"] = row["friction"] + row["friction_static"]
+            row["friction_static"] = row["friction"]
+        derivs[metric] = row
+    phis = x[:n]
+    shift = math.floor(phis[0] / TWO_PI) * TWO_PI
+    diag: dict[str, Any] = {
+        "spring_forces": [float(v) for v in x[n : 2 * n]],  # N, k δ at each segment start
+        "extrema": {"max": layout.max_at, "min": layout.min_at},
+        "rebuilds": rebuilds,
+        "bilateral": {"min_force": fmin, "min_compression": dmin, "mean_force": fbar},
+    }
+    if fmin <= 0.0 or dmin <= 0.0:
+        which = "force (min F_c <= 0)" if fmin <= 0.0 else "geometric (min δ <= 0)"
+        return PeriodicResult(
+            "detached",
+            f"the tip detaches: {which}; bilateral orbit min F_c = {fmin:.4g} N, "
+            f"min δ = {dmin:.4g} m",
+            free_velocity=vfree,
+            period_multiple=None,
+            diagnostics=diag,
+        )
+    return PeriodicResult(
+        status="ok",
+        message="periodic orbit found and validated"
+        + (f" (period {layout.multiple} T)" if layout.multiple > 1 else ""),
+        mean_force=fbar,
+        ripple=ripple,
+        max_force=fmax,
+        min_force=fmin,
+        min_compression=dmin,
+        period_multiple=layout.multiple,
+        mode_sequence=tuple(_MODE_NAMES[m] for m in layout.modes),
+        switching_angles=tuple(float(v - shift) for v in phis),
+        time_constant=tau if math.isfinite(tau) else None,
+        free_velocity=vfree,
+        derivatives=derivs,
+        diagnostics=diag,
+    )
+
+
+def steady_state_function(case: Case) -> SteadyStateModel:
+    """The CasADi periodic model of ``case`` built at its (k, b, ω): :class:`SteadyStateModel`."""
+    return SteadyStateModel(case)
+
+
+def periodic_orbit(case: Case) -> PeriodicResult:
+    """The validated exact periodic orbit of ``case`` (object held static, tip attached)."""
+    return SteadyStateModel(case).last
+
+
+def force_velocity(case: Case, force: float) -> float:
+    """v̄(F; ω) [m/s] of the platform alone under a constant opposing force F [N]."""
+    return _mean_velocity(_params(case), float(force))
+
+
+def free_velocity(case: Case) -> float:
+    """Mean velocity of the free platform v̄(0) [m/s] at the case's speed."""
+    return force_velocity(case, 0.0)
+
+
+def stall_force(case: Case) -> float:
+    """The constant load at which the platform stops on average, v̄(F) = 0 [N]."""
+    return _stall_force(_params(case))
+
+
+def time_constant(case: Case) -> float | None:
+    """τ [s] of MODEL.md §4 predicted from v̄(F) (no time marching); None if no orbit."""
+    return periodic_orbit(case).time_constant
+
+
+def critical_stiffness(case: Case, notion: str = "force") -> float:
+    """k_c(ω) [N/m]: the largest k that keeps the tip attached at the case's b and ω.
+
+    ``notion``: "force" (min F_c > 0) or "geometric" (min δ > 0), both from the
+    bilateral orbit (the spring may pull) whose margins cross zero at k_c.  nan when no
+    stiffness in [1, M_t ω²/2] N/m is attached.
+    """
+    if notion not in ("force", "geometric"):
+        raise ValueError('notion must be "force" or "geometric"')
+    key = "min_force" if notion == "force" else "min_compression"
+
+    def margin(k: float) -> float:
+        res = periodic_orbit(replace_dotted(case, {"manipulator.stiffness": k}))
+        if res.status == "ok":
+            return float(getattr(res, key))
+        bil = res.diagnostics.get("bilateral")
+        if bil is None:
+            return math.nan
+        return float(bil[key])
+
+    k_hi_limit = 0.5 * case.total_mass * case.actuator.speed**2
+    k = 10.0
+    last_ok = None
+    while k < k_hi_limit:
+        mk = margin(k)
+        if math.isnan(mk):
+            return math.nan
+        if mk <= 0:
+            if last_ok is None:
+                return math.nan
+            lo, hi = last_ok, k
+            return float(brentq(margin, lo, hi, xtol=1e-6 * lo, rtol=1e-10))
+        last_ok = k
+        k *= 1.5
+    return math.nan
+
+
+def periodic_json(result: PeriodicResult, critical: float | None = None) -> dict[str, Any]:
+    """The ``periodic`` keys of MODEL.md §8 (SI units; None where they do not apply)."""
+    return {
+        "mean_force": result.mean_force,
+        "ripple": result.ripple,
+        "min_force": result.min_force,
+        "min_compression": result.min_compression,
+        "time_constant": result.time_constant,
+        "free_velocity": result.free_velocity,
+        "critical_stiffness": critical,
+        "period_multiple": result.period_multiple,
+    }

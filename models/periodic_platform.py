@@ -1,0 +1,246 @@
+"""The platform alone under a constant opposing force F: its periodic orbit and v̄(F; ω).
+
+M_t v̇ = F0 sin θ − F − μ N(θ) sgn v while slipping, stick while
+|F0 sin θ − F| <= μ_s N(θ), N = M_t g + F0 cos θ (MODEL.md §2–4).  Slips starting from
+v = 0 at φa have the closed form
+
+    M_t ω v(θ) = F0 (cos φa − cos θ) − (F + s μ M_t g)(θ − φa) − s μ F0 (sin θ − sin φa),
+
+and their displacement is its integral, so the orbit is fixed by its switching phases.
+:func:`platform_orbit` finds it (exact event-driven shooting, the state at θ ≡ 0 is v
+alone); :func:`mean_velocity_symbolic` sets up the switching equations of the found
+sequence in CasADi so v̄ is differentiable in F, ω and the platform parameters.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+from scipy.optimize import brentq
+
+from models.parameters import G
+from models.periodic_segments import STICK, TWO_PI, Params, Stuck, stick_exit, stick_margin
+
+
+def _xp(*args: Any) -> Any:
+    return ca if any(isinstance(a, ca.SX | ca.MX | ca.DM) for a in args) else np
+
+
+def load_slip(p: Any, s: float, force: Any, phi0: Any, v0: Any, theta: Any) -> tuple[Any, Any]:
+    """(v [m/s], x [m]) at phase θ of a slip in direction s from (φ0, v0)."""
+    w, m, ub, mu = p[2], p[3], p[4], p[5]
+    xp = _xp(w, m, ub, mu, force, phi0, v0, theta)
+    f0 = ub * w**2
+    c = force + s * mu * m * G
+    d = theta - phi0
+    mw = m * w
+    v = (
+        v0
+        + (
+            f0 * (xp.cos(phi0) - xp.cos(theta))
+            - c * d
+            - s * mu * f0 * (xp.sin(theta) - xp.sin(phi0))
+        )
+        / mw
+    )
+    # x = (1/ω) ∫ v dθ
+    ix = (
+        f0 * (xp.cos(phi0) * d - (xp.sin(theta) - xp.sin(phi0)))
+        - c * d * d / 2.0
+        + s * mu * f0 * ((xp.cos(theta) - xp.cos(phi0)) + xp.sin(phi0) * d)
+    )
+    x = (v0 * d + ix / mw) / w
+    return v, x
+
+
+@dataclass(frozen=True)
+class LoadOrbit:
+    """Periodic orbit of the platform under constant load."""
+
+    force: float  # N, the opposing load F
+    mean_velocity: float  # m/s, v̄
+    modes: tuple[int, ...]  # mode sequence (0 stick, ±1 slip), from a segment start
+    phases: tuple[float, ...]  # rad, start phase of each segment (one period)
+    multiple: int  # period multiple
+
+
+def _slip_end(p: Params, s: int, force: float, phi0: float, v0: float, stop: float) -> float | None:
+    pv = p.vector()
+
+    def vel(th: Any) -> Any:
+        return load_slip(pv, s, force, phi0, v0, th)[0]
+
+    dth = TWO_PI / 96.0
+    if v0 == 0.0:
+        early = phi0 + dth * 2.0 ** -np.arange(12, 0, -1)
+        ve = s * vel(early)
+        pos = np.nonzero(ve > 0)[0]
+        if len(pos) == 0:
+            return phi0
+        anchor = float(early[pos[0]])
+        neg = np.nonzero(ve[pos[0] :] <= 0)[0]
+        if len(neg):
+            return float(brentq(vel, anchor, early[pos[0] + neg[0]], xtol=1e-15, rtol=1e-14))
+    else:
+        anchor = phi0
+    start = anchor
+    while start < stop:
+        ths = start + dth * np.arange(1, 257)
+        vs = s * vel(ths)
+        neg = np.nonzero(vs <= 0)[0]
+        if len(neg):
+            j = neg[0]
+            lo = start if j == 0 else float(ths[j - 1])
+            end = float(brentq(vel, lo, float(ths[j]), xtol=1e-15, rtol=1e-14))
+            return end if end <= stop else None
+        start = float(ths[-1])
+    return None
+
+
+def _advance(
+    p: Params, force: float, theta: float, v: float, stop: float
+) -> tuple[float, float, list[tuple[int, float]]]:
+    """Exact trajectory to ``stop``: (v, displacement, [(mode, start phase), ...])."""
+    segs: list[tuple[int, float]] = []
+    x = 0.0
+    if v > 0:
+        mode = 1
+    elif v < 0:
+        mode = -1
+    elif stick_margin(p, 1.0, theta, force) > 0:
+        mode = 1
+    elif stick_margin(p, -1.0, theta, force) > 0:
+        mode = -1
+    else:
+        mode = STICK
+    pv = p.vector()
+    while theta < stop - 1e-14:
+        if len(segs) > 10000:
+            raise RuntimeError("too many segments")
+        if mode == STICK:
+            ex = stick_exit(p, theta, force)
+            if ex is None:
+                raise Stuck
+            segs.append((STICK, theta))
+            if ex[0] >= stop:
+                return 0.0, x, segs
+            theta, mode = ex
+            continue
+        s = mode
+        end = _slip_end(p, s, force, theta, v, stop)
+        segs.append((s, theta))
+        if end is None:
+            v1, dx = load_slip(pv, s, force, theta, v, stop)
+            return float(v1), x + float(dx), segs
+        x += float(load_slip(pv, s, force, theta, v, end)[1])
+        theta, v = end, 0.0
+        mode = -s if stick_margin(p, -s, theta, force) > 0 else STICK
+    return v, x, segs
+
+
+def platform_orbit(p: Params, force: float) -> LoadOrbit:
+    """Periodic orbit and mean velocity v̄(F) of the platform under constant load F [N].
+
+    Raises :class:`Stuck` when the platform never slips (below onset, or |F| beyond the
+    blocking force so that it only sticks).
+    """
+    scale = p.m * p.w
+
+    def pmap(u: float, m: int = 1) -> float:
+        return scale * _advance(p, force, 0.0, u / scale, TWO_PI * m)[0]
+
+    u = 0.0
+    for _ in range(6):
+        u = pmap(u)
+    m = 1
+    for _ in range(60):  # secant / Newton on the 1-D map
+        fu = pmap(u) - u
+        if abs(fu) < 1e-13 * max(p.f0, 1e-12):
+            break
+        h = 1e-7 * max(p.f0, 1e-12)
+        slope = (pmap(u + h) - (u + h) - fu) / h
+        if slope == 0:
+            break
+        u -= fu / slope
+    else:
+        raise RuntimeError("no periodic orbit of the loaded platform")
+    v0 = u / scale
+    _, _, segs = _advance(p, force, 0.0, v0, TWO_PI * (m + 1))
+    starts = [sg for sg in segs if sg[1] > 0.0]
+    first = starts[0][1]
+    orbit = [sg for sg in starts if sg[1] < first + TWO_PI * m - 1e-10]
+    _, x1, _ = _advance(p, force, 0.0, v0, TWO_PI * m)
+    return LoadOrbit(
+        force=force,
+        mean_velocity=x1 * p.w / (TWO_PI * m),
+        modes=tuple(sg[0] for sg in orbit),
+        phases=tuple(sg[1] for sg in orbit),
+        multiple=m,
+    )
+
+
+def load_residuals(
+    p: Any, force: Any, modes: tuple[int, ...], phases: Any, multiple: int
+) -> tuple[list[Any], Any]:
+    """Switching equations of a constant-load orbit and its mean velocity (CasADi or numpy).
+
+    ``phases`` are the n segment start phases; segment i ends at phase i+1 (the last at
+    φ_0 + 2π m).  Residuals [N]: stick → slip s: s(F0 sin φ − F) − μ_s N(φ) = 0; slip end:
+    M_t ω v = 0.  Returns (residuals, v̄).
+    """
+    n = len(modes)
+    res: list[Any] = []
+    disp: Any = 0.0
+    w, m = p[2], p[3]
+    for i in range(n):
+        a = phases[i]
+        b = phases[i + 1] if i + 1 < n else phases[0] + TWO_PI * multiple
+        nxt = modes[(i + 1) % n]
+        if modes[i] == STICK:
+            res.append(stick_margin(p, float(nxt), b, force))
+        else:
+            v, x = load_slip(p, float(modes[i]), force, a, 0.0, b)
+            res.append(m * w * v)
+            disp = disp + x
+    return res, disp * w / (TWO_PI * multiple)
+
+
+def mean_velocity_symbolic(p_sym: Any, force_sym: Any, orbit: LoadOrbit, name: str = "vbar") -> Any:
+    """v̄ as a CasADi MX expression of (p, F) through a rootfinder on the switching phases."""
+    n = len(orbit.modes)
+    ph = ca.SX.sym("ph", n)
+    ps = ca.SX.sym("p", 7)
+    fs = ca.SX.sym("F")
+    res, vbar = load_residuals(ps, fs, orbit.modes, ph, orbit.multiple)
+    rf = ca.rootfinder(
+        name,
+        "newton",
+        {"x": ph, "p": ca.vertcat(ps, fs), "g": ca.vertcat(*res)},
+        {"abstol": 1e-13, "abstolStep": 1e-15, "max_iter": 30, "error_on_fail": False},
+    )
+    vfun = ca.Function(name + "_v", [ph, ps, fs], [vbar])
+    sol = rf(ca.DM(list(orbit.phases)), ca.vertcat(p_sym, force_sym))
+    return vfun(sol, p_sym, force_sym)
+
+
+def mean_velocity(p: Params, force: float) -> float:
+    """v̄(F) [m/s] of the platform under constant opposing load F [N]; 0 when it sticks for ever."""
+    try:
+        return platform_orbit(p, force).mean_velocity
+    except Stuck:
+        return 0.0
+
+
+def stall_force(p: Params) -> float:
+    """The load F at which v̄(F) = 0 [N] (between 0 and the blocking force); nan if v̄(0) <= 0."""
+    fb = p.f0 * math.hypot(1.0, p.mus) - p.mus * p.m * G
+    if fb <= 0:
+        return math.nan
+    v0 = mean_velocity(p, 0.0)
+    if v0 <= 0:
+        return math.nan
+    return float(brentq(lambda f: mean_velocity(p, f), 0.0, fb * (1 - 1e-9), xtol=1e-12))
