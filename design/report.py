@@ -358,29 +358,23 @@ def force_capability_sections(case: Case) -> list[Section]:
     return [Section("Force capability", blocks)]
 
 
-#: the hardware numbers to show, if the summary has them: attribute, label, unit, scale
-_HARDWARE_FIELDS: tuple[tuple[str, str, str, float], ...] = (
-    ("base_stiffness", "base stiffness E w t³/(4 L³) (TRO 2008 eq. 35)", "N/m", 1.0),
-    ("needle_stiffness", "needle axial stiffness E_n A_n / L_n", "N/m", 1.0),
-    ("needle_axial_stiffness", "needle axial stiffness E_n A_n / L_n", "N/m", 1.0),
-    ("assembly_stiffness", "assembly stiffness (base and needle in series)", "N/m", 1.0),
-    ("stiffness", "assembly stiffness (base and needle in series)", "N/m", 1.0),
-    ("root_stress", "root bending stress at the peak force", "MPa", 1e-6),
-    ("natural_frequency", "first bending natural frequency", "rad/s", 1.0),
-    ("first_natural_frequency", "first bending natural frequency", "rad/s", 1.0),
-    ("buckling_load", "needle Euler buckling load", "N", 1.0),
-    ("needle_buckling_load", "needle Euler buckling load", "N", 1.0),
-)
+def _verdict(ok: bool) -> str:
+    return "ok" if ok else "**fails**"
 
 
 def hardware_sections(case: Case) -> list[Section]:
-    """Manipulator hardware numbers of the case's ``[base]`` (MODEL.md §5)."""
+    """Manipulator hardware numbers of the case's ``[base]`` (MODEL.md §5).
+
+    The base and needle are evaluated by :func:`design.hardware.hardware_summary` at
+    the case speed and at a peak force equal to the blocking force there (the largest
+    force the platform can press quasi-statically; F0 when it cannot press at all).
+    """
     title = "Manipulator hardware"
     base = case.base
     if base is None:
         return [Section(title, ["The case has no `[base]` table: no hardware numbers."])]
     missing = [n for n in ("length", "width", "thickness") if getattr(base, n) is None]
-    if missing or base.length is None or base.width is None or base.thickness is None:
+    if missing:
         return [
             Section(
                 title,
@@ -399,37 +393,60 @@ def hardware_sections(case: Case) -> list[Section]:
                 ["Manipulator hardware numbers are not available: `design.hardware` is missing."],
             )
         ]
-    hardware = importlib.import_module("design.hardware")
+    from design.hardware import hardware_summary
+
     lim = platform_limits(case)
-    peak = lim.blocking_force
-    summary = hardware.hardware_summary(base, peak, case.actuator.speed)
-    rows: list[list[str]] = []
-    shown: set[str] = set()
-    for attr, label, unit, scale in _HARDWARE_FIELDS:
-        value = getattr(summary, attr, None)
-        if isinstance(value, int | float) and label not in shown:
-            shown.add(label)
-            rows.append([label, f"{value * scale:.4g}", unit])
-    known = {attr for attr, *_ in _HARDWARE_FIELDS}
-    for f in fields(summary):  # anything else the summary carries, SI units
-        value = getattr(summary, f.name)
-        if f.name not in known and isinstance(value, int | float | str):
-            rows.append([f.name.replace("_", " "), fmt(value), "SI"])
-    stiff = getattr(summary, "assembly_stiffness", getattr(summary, "stiffness", None))
-    text = [
-        f"Base: {base.material}, L = {base.length * 1e3:.3g} mm, w = {base.width * 1e3:.3g} mm, "
-        f"t = {base.thickness * 1e6:.4g} µm; needle: {base.needle_material}, "
-        f"d = {base.needle_diameter * 1e6:.4g} µm, L_n = {base.needle_length * 1e3:.3g} mm. "
-        f"Stress and buckling at the peak force {peak * 1e3:.4g} mN, the blocking force at "
-        f"the case speed (the largest quasi-static force the platform can press)."
-    ]
-    if isinstance(stiff, int | float) and stiff > 0:
-        k = case.manipulator.stiffness
-        text.append(
-            f"The case's manipulator.stiffness is {k:.4g} N/m; this hardware gives "
-            f"{stiff:.4g} N/m ({stiff / k:.3g} × the case's value)."
+    w = case.actuator.speed
+    if lim.blocking_force > 0.0:
+        peak = lim.blocking_force
+        peak_text = "the blocking force at the case speed"
+    else:
+        peak = lim.force_amplitude
+        peak_text = "F0 (the platform cannot press at this speed; F0 bounds the drive)"
+    try:
+        hw = hardware_summary(base, peak, w)
+    except ValueError as exc:
+        return [Section(title, [f"No hardware numbers: {exc}."])]
+    k = case.manipulator.stiffness
+    rows = [
+        ["base stiffness E w t³/(4 L³) (TRO 2008 eq. 35)", f"{hw.base_stiffness:.4g}", "N/m",
+         "–", ""],
+        ["needle axial stiffness E_n A_n / L_n", f"{hw.needle_stiffness:.4g}", "N/m", "–", ""],
+        ["assembly stiffness (in series)", f"{hw.assembly_stiffness:.4g}", "N/m",
+         f"case: manipulator.stiffness = {k:.4g}", f"{hw.assembly_stiffness / k:.3g} × case"],
+        ["root bending stress 6 F L/(w t²)", f"{hw.root_stress / 1e6:.4g}", "MPa",
+         f"<= fatigue limit / {base.safety_factor:g} = {hw.stress_limit / 1e6:.4g} MPa",
+         f"{_verdict(hw.stress_ok)} ({hw.stress_ratio:.3g})"],
+        ["first bending frequency (needle as tip mass)", f"{hw.natural_frequency:.4g}", "rad/s",
+         f">= {hw.frequency_factor:g} ω = {hw.frequency_factor * w:.4g} rad/s",
+         f"{_verdict(hw.frequency_ok)} ({hw.frequency_ratio:.3g} ω)"],
+        ["needle Euler buckling load (K = 2)", f"{hw.buckling_load:.4g}", "N",
+         f">= {hw.buckling_factor:g} × peak = {hw.buckling_factor * peak:.4g} N",
+         f"{_verdict(hw.buckling_ok)} ({hw.buckling_ratio:.3g} × peak)"],
+        ["base mass ρ L w t", f"{hw.base_mass * 1e6:.4g}", "mg", "–", ""],
+        ["needle mass", f"{hw.needle_mass * 1e6:.4g}", "mg", "–", ""],
+    ]  # fmt: skip
+    text = (
+        f"Base: {hw.material}, L = {hw.length * 1e3:.4g} mm, w = {hw.width * 1e3:.4g} mm, "
+        f"t = {hw.thickness * 1e6:.4g} µm; needle: {hw.needle_material}, "
+        f"d = {hw.needle_diameter * 1e6:.4g} µm, L_n = {hw.needle_length * 1e3:.4g} mm. "
+        f"Evaluated at ω = {w:.1f} rad/s and a peak force of {peak * 1e3:.4g} mN, "
+        f"{peak_text} (an upper bound of the quasi-static force, so the checks err on the "
+        "safe side). " + ("All three checks pass." if hw.ok else "**At least one check fails.**")
+    )
+    return [
+        Section(
+            title,
+            [
+                text,
+                Table(
+                    ["quantity", "value", "unit", "requirement", "verdict"],
+                    rows,
+                    "Hardware of the case's [base] (MODEL.md §5).",
+                ),
+            ],
         )
-    return [Section(title, [*text, Table(["quantity", "value", "unit"], rows)])]
+    ]
 
 
 def _resolve(spec: str | Provider) -> Provider:

@@ -130,10 +130,24 @@ def test_hardware_section(tmp_path: Path) -> None:
         return
     from design.materials import MATERIALS
 
-    # TRO 2008 eq. 35 with the case's base (Al 5052-H32, 15 mm x 8 mm x 100 µm)
-    e = MATERIALS["Al 5052-H32"].youngs_modulus
-    k = e * 8e-3 * (100e-6) ** 3 / (4 * (15e-3) ** 3)
-    assert _close(_row(hardware, "base stiffness")[1], k, 4)
+    case = load_case(bundled_case("tro2008-soft"))
+    peak = blocking_force(case.total_mass, case.actuator.unbalance, 947.0, 0.4)  # N
+    # TRO 2008 eq. 35 with the case's base (Al 5052-H32, L = 15 mm, w = 8 mm, t = 100 µm)
+    e, length, width, t = MATERIALS["Al 5052-H32"].youngs_modulus, 15e-3, 8e-3, 100e-6
+    k_base = e * width * t**3 / (4 * length**3)
+    # needle: stainless 304, d = 300 µm, 5 mm; axial E A / L; in series with the base
+    e_n = MATERIALS["stainless 304"].youngs_modulus
+    k_needle = e_n * math.pi * (150e-6) ** 2 / 5e-3
+    k_series = 1.0 / (1.0 / k_base + 1.0 / k_needle)
+    assert _close(_row(hardware, "base stiffness")[1], k_base, 4)
+    assert _close(_row(hardware, "needle axial stiffness")[1], k_needle, 4)
+    assert _close(_row(hardware, "assembly stiffness")[1], k_series, 4)
+    # root stress of an end-loaded sheet, 6 F L / (w t²), in MPa
+    stress = 6 * peak * length / (width * t**2)
+    assert _close(_row(hardware, "root bending stress")[1], stress / 1e6, 4)
+    # Euler buckling of a clamped-free needle: π² E I / (2 L)², I = π d⁴ / 64
+    p_cr = math.pi**2 * e_n * (math.pi * (300e-6) ** 4 / 64) / (2 * 5e-3) ** 2
+    assert _close(_row(hardware, "needle Euler buckling load")[1], p_cr, 4)
 
 
 def test_hardware_section_without_base_or_dimensions() -> None:
