@@ -55,7 +55,7 @@ def main() -> None:
     print("-" * len(header))
     for label, target, force, objective, bounds in CASES:
         gp, t_gp = _time(partial(size_base, BASE, bounds, target, force, SPEED, objective))
-        assert gp.objective is not None, gp.message
+        assert gp.objective is not None and gp.thickness is not None, gp.message
         band = isinstance(target, tuple)
         for points in (300, 1500) if band else (20, 60):
             brute, t_bf = _time(
