@@ -173,7 +173,8 @@ def _fig4_section() -> Section:
             window,
             "The TRO 2008 platform is heavier (M = 0.12 kg, TRO 2008 Table I). With it the "
             "blocking force drops by μ g ΔM = "
-            f"{mu * G * 0.02 * 1e3:.1f} mN at every speed and lift-off moves to "
+            f"{mu * G * (tro.total_mass - case.total_mass) * 1e3:.1f} mN at every speed and "
+            "lift-off moves to "
             f"{tro_lim.liftoff_speed:.1f} rad/s: the paper's Fig. 4 matches M = 0.1 kg.",
             Table(
                 ["ω [rad/s]", "F_b, M = 0.1 kg [N]", "F_b, M = 0.12 kg [N]", "paper [N]"],
