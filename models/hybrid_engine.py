@@ -1,0 +1,620 @@
+"""Event-driven engine of the hybrid pushing model (MODEL.md §3, paper Fig. 3b, Eq. 3).
+
+Exact piecewise-linear integration
+----------------------------------
+The phase θ = ωt + θ0 enters only through sin θ and cos θ, which obey the linear ODE
+s' = ω c, c' = −ω s.  The state is augmented to
+
+    z = [x_M, v_M, x_o, v_o, 1, sin θ, cos θ, I]          (I = ∫ F_c dt, N·s)
+
+and in every hybrid mode (platform stick / slip+ / slip−, object stick / slip+ / slip−
+or fixed, contact on / off) the dynamics are *exactly* z' = Ã z with a constant 8×8
+matrix Ã.  A segment is therefore z(t0 + τ) = expm(Ã τ) z(t0) with no truncation
+error.  Propagators expm(Ã h j), j = 1..n_chunk, are cached per mode and step h, so a
+chunk of n_chunk grid points costs one batched matrix–vector product.
+
+Events
+------
+Every event function is linear in z, g = c·z, and so is its derivative g' = (c Ã)·z.
+Sign changes on the grid bracket a root; a cubic Hermite check on (g, g') at the two
+ends of each grid interval catches functions that dip to the wrong side and return
+between grid points; the root itself is found by a safeguarded Newton–bisection
+(``rtsafe``) on the exact propagation g(τ) = c·expm(Ã τ) z_i.  The step h is
+h = min(T / steps_per_period, 0.25 / |λ|_max) for the fastest eigenvalue λ of the
+mode, so the grid resolves both the actuation period and the contact dynamics
+(stiff pin: |λ|_max ≈ 1.9e5 1/s, h ≈ 1.3 µs).
+
+Non-mode-changing "watch" functions locate the extrema of F_c (F_c' = 0) and of the
+compression δ (δ̇ = 0, movable objects) exactly, so peak force, ripple and minimum
+compression are exact values, not grid samples.
+
+Zeno-like cascades (many events within a vanishing time) are detected: a run of
+more than ``zeno_events`` consecutive events closer than ``zeno_dt`` stops the run
+with status "zeno" and a message, never a stall.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+from models.parameters import Case, G
+
+# indices of the augmented state z
+XM, VM, XO, VO, ONE, SIN, COS, IFC = range(8)
+NZ = 8
+
+# platform / object modes
+STICK, SLIP_P, SLIP_M = 0, 1, -1
+FIXED = 2  # object only: a wall or force sensor
+_MODE_NAME = {STICK: "stick", SLIP_P: "slip+", SLIP_M: "slip-", FIXED: "fixed"}
+
+
+@dataclass(frozen=True)
+class Modes:
+    """Hybrid mode: platform and object friction state, contact on/off."""
+
+    platform: int  # STICK, SLIP_P, SLIP_M
+    object: int  # STICK, SLIP_P, SLIP_M or FIXED
+    contact: bool
+
+    def __str__(self) -> str:
+        c = "contact" if self.contact else "free"
+        return f"platform={_MODE_NAME[self.platform]},object={_MODE_NAME[self.object]},{c}"
+
+
+@dataclass(frozen=True)
+class Event:
+    """One logged event of a hybrid run."""
+
+    time: float  # s
+    kind: str  # e.g. "contact_on", "contact_off", "platform_stop", "platform_unstick+"
+    modes_before: Modes
+    modes_after: Modes
+
+
+@dataclass
+class System:
+    """The linear mode matrices and event rows of one case.
+
+    ``load`` is a constant force opposing the platform (N, for v̄(F));
+    ``with_object = False`` removes the object (free platform, no contact possible).
+    """
+
+    case: Case
+    load: float = 0.0  # N, constant force on the platform in −x
+    with_object: bool = True
+    steps_per_period: int = 96
+    n_chunk: int = 32
+    mt: float = field(init=False)  # kg, M_t
+    f0: float = field(init=False)  # N, F0
+    omega: float = field(init=False)  # rad/s
+    period: float = field(init=False)  # s
+
+    def __post_init__(self) -> None:
+        c = self.case
+        self.mt = c.total_mass
+        self.f0 = c.force_amplitude
+        self.omega = c.actuator.speed
+        self.period = c.period
+        self.mu = c.platform.friction
+        self.mu_s = c.platform.mu_s
+        self.k = c.manipulator.stiffness
+        self.b = c.manipulator.damping
+        self.mo = c.object.mass
+        self.fo = c.object.friction * c.object.mass * G  # N, object friction μ_o m_o g
+        self.fixed = c.object.fixed or not self.with_object
+        e = np.eye(NZ)
+        self.row_u = self.f0 * e[SIN]  # u = F0 sin θ
+        self.row_n = self.mt * G * e[ONE] + self.f0 * e[COS]  # N = M_t g + F0 cos θ
+        self.row_delta = e[XM] - e[XO]  # δ = x_M − x_o
+        self.row_ddelta = e[VM] - e[VO]  # δ̇
+        self.row_phi = self.k * self.row_delta + self.b * self.row_ddelta  # kδ + bδ̇
+        self._cache: dict[Modes, _ModeData] = {}
+
+    # -- per-mode data -----------------------------------------------------------------
+    def fc_row(self, contact: bool) -> np.ndarray:
+        return self.row_phi if contact else np.zeros(NZ)
+
+    def hold_row(self, contact: bool) -> np.ndarray:
+        """R = u − F_c − load: the force the platform friction must balance to stick."""
+        return self.row_u - self.fc_row(contact) - self.load * np.eye(NZ)[ONE]
+
+    def matrix(self, m: Modes) -> np.ndarray:
+        a = np.zeros((NZ, NZ))
+        a[XM, VM] = 1.0
+        a[XO, VO] = 1.0
+        a[SIN, COS] = self.omega
+        a[COS, SIN] = -self.omega
+        fc = self.fc_row(m.contact)
+        if m.platform != STICK:
+            a[VM] = (self.hold_row(m.contact) - m.platform * self.mu * self.row_n) / self.mt
+        if m.object in (SLIP_P, SLIP_M):
+            a[VO] = (fc - m.object * self.fo * np.eye(NZ)[ONE]) / self.mo
+        a[IFC] = fc
+        return a
+
+    def mode_data(self, m: Modes) -> _ModeData:
+        d = self._cache.get(m)
+        if d is None:
+            d = _ModeData.build(self, m)
+            self._cache[m] = d
+        return d
+
+    # -- consistent mode selection -----------------------------------------------------
+    def platform_mode_at_rest(self, z: np.ndarray, contact: bool) -> int:
+        """Stick if |R| <= μ_s N, else slip in the direction of R (v_M = 0)."""
+        r = float(self.hold_row(contact) @ z)
+        n = float(self.row_n @ z)
+        lim = self.mu_s * n
+        if abs(r) <= lim * (1.0 + 1e-12):
+            return STICK
+        return SLIP_P if r > 0 else SLIP_M
+
+    def object_mode_at_rest(self, z: np.ndarray, contact: bool) -> int:
+        if self.fixed:
+            return FIXED
+        fc = float(self.fc_row(contact) @ z)
+        if abs(fc) <= self.fo * (1.0 + 1e-12):
+            return STICK
+        return SLIP_P if fc > 0 else SLIP_M
+
+    def contact_force(self, z: np.ndarray, contact: bool) -> float:
+        return max(float(self.row_phi @ z), 0.0) if contact else 0.0
+
+
+@dataclass
+class _ModeData:
+    modes: Modes
+    a: np.ndarray  # Ã
+    h: float  # s, grid step
+    powers: np.ndarray  # (n_chunk, NZ, NZ): expm(Ã h j), j = 1..n_chunk
+    rows: np.ndarray  # (m, NZ) event/watch rows c
+    drows: np.ndarray  # (m, NZ) their derivatives c Ã
+    kinds: tuple[str, ...]
+    nominal: np.ndarray  # (m,) +1/−1 for mode events, 0 for watches (sign set at start)
+    is_watch: np.ndarray  # (m,) bool
+
+    @staticmethod
+    def build(sys: System, m: Modes) -> _ModeData:
+        a = sys.matrix(m)
+        core = a[:4, :4]
+        lam = float(np.max(np.abs(np.linalg.eigvals(core)))) if np.any(core) else 0.0
+        h = sys.period / sys.steps_per_period
+        if lam > 0:
+            h = min(h, 0.25 / lam)
+        n = sys.n_chunk
+        powers = np.stack([scipy.linalg.expm(a * (h * j)) for j in range(1, n + 1)])
+        rows: list[np.ndarray] = []
+        kinds: list[str] = []
+        nominal: list[float] = []
+        watch: list[bool] = []
+
+        def add(kind: str, row: np.ndarray, sign: float, is_watch: bool = False) -> None:
+            kinds.append(kind)
+            rows.append(row)
+            nominal.append(sign)
+            watch.append(is_watch)
+
+        e = np.eye(NZ)
+        # lift-off: N reaches 0 (only possible when F0 > M_t g)
+        if sys.f0 > sys.mt * G:
+            add("liftoff", sys.row_n, 1.0)
+        # platform friction
+        if m.platform == STICK:
+            hold = sys.hold_row(m.contact)
+            add("platform_unstick+", hold - sys.mu_s * sys.row_n, -1.0)
+            add("platform_unstick-", hold + sys.mu_s * sys.row_n, 1.0)
+        else:
+            add("platform_stop", e[VM], float(m.platform))
+        # object friction
+        if m.object in (SLIP_P, SLIP_M):
+            add("object_stop", e[VO], float(m.object))
+        elif m.object == STICK and m.contact:
+            add("object_unstick+", sys.row_phi - sys.fo * e[ONE], -1.0)
+        # contact
+        if sys.with_object:
+            if m.contact:
+                add("contact_off", sys.row_phi, 1.0)
+            else:
+                add("delta_zero", sys.row_delta, -1.0)  # sign set at segment start
+                add("force_zero", sys.row_phi, -1.0)  # re-contact while δ > 0
+        # watches: extrema of F_c and δ
+        if m.contact and not (m.platform == STICK and m.object in (STICK, FIXED)):
+            add("fc_extremum", sys.row_phi @ a, 0.0, True)
+        moving = not (m.platform == STICK and m.object in (STICK, FIXED))
+        if sys.with_object and not sys.fixed and moving:
+            add("delta_extremum", sys.row_ddelta, 0.0, True)
+        r = np.array(rows)
+        return _ModeData(
+            modes=m,
+            a=a,
+            h=h,
+            powers=powers,
+            rows=r,
+            drows=r @ a,
+            kinds=tuple(kinds),
+            nominal=np.array(nominal),
+            is_watch=np.array(watch),
+        )
+
+
+@dataclass
+class RunLog:
+    """Raw output of :func:`run`: samples (in blocks), events, segments and counts."""
+
+    t_blocks: list[np.ndarray] = field(default_factory=list)
+    z_blocks: list[np.ndarray] = field(default_factory=list)
+    c_blocks: list[np.ndarray] = field(default_factory=list)
+    events: list[Event] = field(default_factory=list)
+    seg_t0: list[float] = field(default_factory=list)
+    seg_t1: list[float] = field(default_factory=list)
+    seg_modes: list[Modes] = field(default_factory=list)
+    seg_z0: list[np.ndarray] = field(default_factory=list)
+    counts: dict[str, int] = field(default_factory=dict)
+    status: str = "ok"
+    message: str = ""
+    t_final: float = 0.0
+    z_final: np.ndarray = field(default_factory=lambda: np.zeros(NZ))
+    modes_final: Modes | None = None
+
+    def add(self, t: np.ndarray, z: np.ndarray, contact: bool) -> None:
+        if len(t):
+            self.t_blocks.append(t)
+            self.z_blocks.append(z)
+            self.c_blocks.append(np.full(len(t), contact))
+
+    def add_point(self, t: float, z: np.ndarray, contact: bool) -> None:
+        self.add(np.array([t]), z[None, :].copy(), contact)
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, z, contact) of all samples, in time order (event instants twice)."""
+        if not self.t_blocks:
+            return np.zeros(0), np.zeros((0, NZ)), np.zeros(0, dtype=bool)
+        return (
+            np.concatenate(self.t_blocks),
+            np.concatenate(self.z_blocks),
+            np.concatenate(self.c_blocks),
+        )
+
+    def bump(self, key: str, n: int = 1) -> None:
+        self.counts[key] = self.counts.get(key, 0) + n
+
+
+Fn = Callable[[float], tuple[float, float]]
+
+
+def _rtsafe(f: Fn, lo: float, hi: float, flo: float, fhi: float, xtol: float, log: RunLog) -> float:
+    """Safeguarded Newton–bisection for f(τ) with f(lo) > 0 >= f(hi); f returns (g, g').
+
+    Returns the right end of the final bracket: a point at or just past the root, so
+    the state handed to the next mode is on the far side of the switching surface.
+    """
+    log.bump("root_calls")
+    x = lo - flo * (hi - lo) / (fhi - flo)  # regula falsi start
+    for _ in range(200):
+        if not lo < x < hi:
+            x = 0.5 * (lo + hi)
+        g, dg = f(x)
+        log.bump("root_evaluations")
+        if g > 0:
+            lo = x
+        else:
+            hi = x
+        if hi - lo <= xtol:
+            break
+        xn = x - g / dg if dg != 0.0 else 0.5 * (lo + hi)
+        if not lo < xn < hi:
+            xn = 0.5 * (lo + hi)
+        # Newton converged to within the tolerance: probe the other side of the root
+        if abs(xn - x) < 0.5 * xtol:
+            xn = min(x + 0.5 * xtol, hi) if g > 0 else max(x - 0.5 * xtol, lo)
+            if xn in (lo, hi):
+                break
+        x = xn
+    return hi
+
+
+def run(
+    sys: System,
+    z0: np.ndarray,
+    modes0: Modes,
+    t_end: float,
+    *,
+    t0: float = 0.0,
+    rtol: float = 1e-9,
+    forced_times: tuple[float, ...] = (),
+    progress: Callable[[float], None] | None = None,
+    zeno_events: int = 200,
+    max_events: int = 5_000_000,
+) -> RunLog:
+    """Integrate exactly from ``t0`` to ``t_end``; samples at grid points and events.
+
+    ``rtol`` sets the event-time tolerance, xtol = rtol · T.  ``forced_times`` are
+    instants that get an exact sample (the start of the steady window).
+    """
+    log = RunLog()
+    for key in ("segments", "events", "root_calls", "root_evaluations", "extrema", "zeno"):
+        log.counts[key] = 0
+    log.counts["grid_points"] = 0
+    log.counts["dip_checks"] = 0
+    xtol = max(rtol, 1e-15) * sys.period
+    zeno_dt = 1e-9 * sys.period
+    forced = [*sorted(t for t in forced_times if t0 < t < t_end), t_end]
+    t = t0
+    z = np.asarray(z0, dtype=float).copy()
+    m = modes0
+    recent_short = 0
+    last_event_t = -math.inf
+    log.add_point(t, z, m.contact)
+    while t < t_end:
+        d = sys.mode_data(m)
+        log.counts["segments"] += 1
+        log.seg_t0.append(t)
+        log.seg_modes.append(m)
+        log.seg_z0.append(z.copy())
+        while forced[0] <= t and len(forced) > 1:
+            forced.pop(0)
+        t_stop = forced[0]
+        sgn, active, immediate = _start_signs(d, z)
+        if np.any(immediate):
+            idx, t_ev, z_ev = int(np.flatnonzero(immediate)[0]), t, z.copy()
+        else:
+            idx, t_ev, z_ev = _advance(sys, d, t, z, t_stop, sgn, active, xtol, log)
+        log.seg_t1.append(t_ev)
+        if progress is not None:
+            progress(t_ev)
+        t, z = t_ev, z_ev
+        if idx < 0:  # reached a forced time or t_end
+            log.add_point(t, z, m.contact)
+            continue
+        kind = d.kinds[idx]
+        if d.is_watch[idx]:
+            log.counts["extrema"] += 1
+            log.add_point(t, z, m.contact)
+            continue
+        before = m
+        log.add_point(t, z, m.contact)
+        m, z, kind = _transition(sys, m, z, kind, float(sgn[idx]))
+        log.events.append(Event(t, kind, before, m))
+        log.counts["events"] += 1
+        if kind == "liftoff":
+            log.status = "liftoff"
+            log.message = f"normal force N reached 0 at t = {t:.6g} s: lift-off, run stopped"
+            break
+        log.add_point(t, z, m.contact)
+        # Zeno-like cascade detection: many events in a vanishing time
+        if t - last_event_t < zeno_dt:
+            recent_short += 1
+            if recent_short >= zeno_events:
+                log.counts["zeno"] += 1
+                log.status = "zeno"
+                log.message = (
+                    f"Zeno-like cascade: {zeno_events} consecutive events less than "
+                    f"{zeno_dt:.3g} s apart near t = {t:.6g} s (last: {kind}); run stopped"
+                )
+                break
+        else:
+            recent_short = 0
+        last_event_t = t
+        if log.counts["events"] >= max_events:
+            log.status = "stalled"
+            log.message = f"more than {max_events} events: run stopped at t = {t:.6g} s"
+            break
+    log.t_final = t
+    log.z_final = z
+    log.modes_final = m
+    return log
+
+
+def _start_signs(d: _ModeData, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Nominal signs, active flags and 'already triggered' flags at a segment start."""
+    g0 = d.rows @ z
+    dg0 = d.drows @ z
+    tol = 1e-10 * (np.abs(d.rows) @ np.abs(z)) + 1e-300
+    sgn = d.nominal.copy()
+    active = np.ones(len(sgn), dtype=bool)
+    near = np.abs(g0) <= tol
+    for i, kind in enumerate(d.kinds):
+        if d.is_watch[i]:
+            sgn[i] = np.sign(g0[i]) if not near[i] else np.sign(dg0[i])
+            active[i] = sgn[i] != 0
+        elif kind == "delta_zero":
+            # δ > 0 while not in contact (force-detached): watch the geometric separation;
+            # otherwise watch δ rising through 0 (contact).
+            sgn[i] = 1.0 if g0[i] > tol[i] else -1.0
+        elif kind == "force_zero":
+            i_d = d.kinds.index("delta_zero")
+            active[i] = g0[i_d] > tol[i_d]
+    immediate = active & ~d.is_watch & ((g0 * sgn < -tol) | (near & (dg0 * sgn < 0)))
+    return sgn, active, immediate
+
+
+def _advance(
+    sys: System,
+    d: _ModeData,
+    t: float,
+    z: np.ndarray,
+    t_stop: float,
+    sgn: np.ndarray,
+    active: np.ndarray,
+    xtol: float,
+    log: RunLog,
+) -> tuple[int, float, np.ndarray]:
+    """March on the grid from (t, z) to the first event (index, time, state) or t_stop."""
+    h, n = d.h, sys.n_chunk
+    act_idx = np.flatnonzero(active)
+    rows = d.rows[act_idx]
+    drows = d.drows[act_idx]
+    s = sgn[act_idx]
+    tc, zc = t, z
+    g_prev = (rows @ zc) * s
+    dg_prev = (drows @ zc) * s
+    contact = d.modes.contact
+    while True:
+        remaining = t_stop - tc
+        nfull = min(n, int(remaining / h))
+        if nfull >= 1:
+            zs = d.powers[:nfull] @ zc
+            taus = h * np.arange(1, nfull + 1)
+            if nfull < n and remaining - nfull * h > 1e-13 * h:
+                zs = np.vstack([zs, scipy.linalg.expm(d.a * remaining) @ zc])
+                taus = np.append(taus, remaining)
+        else:
+            zs = (scipy.linalg.expm(d.a * remaining) @ zc)[None, :]
+            taus = np.array([remaining])
+        log.counts["grid_points"] += len(taus)
+        if len(act_idx):
+            g = (zs @ rows.T) * s  # nominal side positive
+            dg = (zs @ drows.T) * s
+            gl = np.vstack([g_prev[None, :], g[:-1]])
+            dgl = np.vstack([dg_prev[None, :], dg[:-1]])
+            taul = np.concatenate([[0.0], taus[:-1]])
+            zl = np.vstack([zc[None, :], zs[:-1]])
+            wrong = g < 0
+            right_end: dict[tuple[int, int], float] = {}
+            # Hermite check for dips between grid points: slope down, then up
+            first = int(np.flatnonzero(np.any(wrong, axis=1))[0]) if np.any(wrong) else len(taus)
+            dips = (~wrong) & (gl > 0) & (dgl < 0) & (dg > 0)
+            dips[first + 1 :] = False
+            for j, i in zip(*np.nonzero(dips), strict=True):
+                hh = taus[j] - taul[j]
+                sm, pm = _hermite_min(gl[j, i], g[j, i], dgl[j, i] * hh, dg[j, i] * hh)
+                if pm < 0.25 * min(gl[j, i], g[j, i]):
+                    log.counts["dip_checks"] += 1
+                    zm = scipy.linalg.expm(d.a * (sm * hh)) @ zl[j]
+                    if float(rows[i] @ zm) * s[i] <= 0:
+                        wrong[j, i] = True
+                        right_end[(int(j), int(i))] = sm * hh
+            if np.any(wrong):
+                j = int(np.flatnonzero(np.any(wrong, axis=1))[0])
+                best_tau, best_i = math.inf, -1
+                for i in np.flatnonzero(wrong[j]):
+                    hi = right_end.get((j, int(i)), taus[j] - taul[j])
+                    tau_e = _locate(d.a, zl[j], rows[i], drows[i], s[i], gl[j, i], hi, xtol, log)
+                    if tau_e < best_tau:
+                        best_tau, best_i = tau_e, int(i)
+                log.add(tc + taus[:j], zs[:j], contact)
+                z_e = scipy.linalg.expm(d.a * best_tau) @ zl[j]
+                return int(act_idx[best_i]), tc + taul[j] + best_tau, z_e
+            g_prev, dg_prev = g[-1], dg[-1]
+        log.add(tc + taus[:-1], zs[:-1], contact)
+        tc, zc = tc + taus[-1], zs[-1]
+        if tc >= t_stop - 1e-13 * h:
+            return -1, t_stop, zc
+        log.add_point(tc, zc, contact)
+
+
+def _hermite_min(g0: float, g1: float, d0: float, d1: float) -> tuple[float, float]:
+    """Minimiser and minimum over (0, 1) of the cubic Hermite interpolant.
+
+    ``g0, g1`` are the end values, ``d0, d1`` the end slopes times the interval length.
+    """
+    a = 2 * g0 - 2 * g1 + d0 + d1
+    b = -3 * g0 + 3 * g1 - 2 * d0 - d1
+    roots: list[float] = []
+    if abs(a) > 1e-300:
+        disc = b * b - 3 * a * d0
+        if disc >= 0:
+            sq = math.sqrt(disc)
+            roots = [(-b + sq) / (3 * a), (-b - sq) / (3 * a)]
+    elif abs(b) > 1e-300:
+        roots = [-d0 / (2 * b)]
+    best = (0.5, math.inf)
+    for r in roots:
+        if 0 < r < 1:
+            v = ((a * r + b) * r + d0) * r + g0
+            if v < best[1]:
+                best = (r, v)
+    return best
+
+
+def _locate(
+    a: np.ndarray,
+    z_left: np.ndarray,
+    row: np.ndarray,
+    drow: np.ndarray,
+    s: float,
+    g_left: float,
+    hi: float,
+    xtol: float,
+    log: RunLog,
+) -> float:
+    """First τ in [0, hi] where s·row·expm(aτ)·z_left reaches 0 (it is <= 0 at hi)."""
+
+    def f(tau: float) -> tuple[float, float]:
+        zz = scipy.linalg.expm(a * tau) @ z_left
+        return float(row @ zz) * s, float(drow @ zz) * s
+
+    lo, flo = 0.0, g_left
+    if flo <= 0.0:
+        if float(drow @ z_left) * s <= 0.0:
+            return 0.0
+        # the slope points back to the nominal side: find a point on it first
+        tau = hi
+        for _ in range(60):
+            tau *= 0.5
+            v, _ = f(tau)
+            if v > 0:
+                lo, flo = tau, v
+                break
+        else:
+            return 0.0
+    fhi, _ = f(hi)
+    if fhi > 0:  # pragma: no cover - guarded by the callers
+        return hi
+    return _rtsafe(f, lo, hi, flo, fhi, xtol, log) if hi - lo > xtol else hi
+
+
+def _transition(
+    sys: System, m: Modes, z: np.ndarray, kind: str, sign: float
+) -> tuple[Modes, np.ndarray, str]:
+    """Apply the event ``kind`` at state z: new modes, projected state, final kind."""
+    z = z.copy()
+    p, q, c = m.platform, m.object, m.contact
+    if kind == "liftoff":
+        return m, z, kind
+    if kind == "platform_stop":
+        z[VM] = 0.0
+        p = sys.platform_mode_at_rest(z, c)
+        if p == m.platform:  # cannot keep accelerating the way it was stopping
+            p = STICK
+    elif kind == "platform_unstick+":
+        p = SLIP_P
+    elif kind == "platform_unstick-":
+        p = SLIP_M
+    elif kind == "object_stop":
+        z[VO] = 0.0
+        q = sys.object_mode_at_rest(z, c)
+        if q == m.object:
+            q = STICK
+    elif kind == "object_unstick+":
+        q = SLIP_P
+    elif kind == "contact_off":
+        c = False
+    elif kind == "delta_zero":
+        if sign < 0:  # δ rising through 0: the tip touches, F_c = b δ̇ >= 0
+            c = True
+            kind = "contact_on"
+        else:  # δ falling through 0 while force-detached
+            kind = "geometric_separation"
+    elif kind == "force_zero":  # kδ + bδ̇ rising through 0 with δ > 0
+        c = True
+        kind = "contact_on"
+    else:  # pragma: no cover - every kind is handled above
+        raise AssertionError(kind)
+    if c != m.contact:
+        # the contact force switched: re-check the bodies at rest
+        if p == STICK:
+            p = sys.platform_mode_at_rest(z, c)
+        if q == STICK:
+            q = sys.object_mode_at_rest(z, c)
+    if p == STICK:
+        z[VM] = 0.0
+    if q in (STICK, FIXED):
+        z[VO] = 0.0
+    return Modes(p, q, c), z, kind
