@@ -44,6 +44,7 @@ from scipy.optimize import brentq
 from models.parameters import Case, G, replace_dotted
 from models.periodic_platform import (
     LoadOrbit,
+    load_orbit_valid,
     mean_velocity_symbolic,
     platform_orbit,
 )
@@ -69,7 +70,15 @@ from models.periodic_segments import (
 TAU_FRACTION = 1.0 - math.exp(-1.0)  # 0.632
 _GAUSS_NODES = 6
 _MODE_NAMES = {STICK: "stick", 1: "slip+", -1: "slip-"}
-METRICS = ("mean_force", "ripple", "min_force", "min_compression", "time_constant", "max_force")
+METRICS = (
+    "mean_force",
+    "ripple",
+    "min_force",
+    "min_compression",
+    "time_constant",
+    "max_force",
+    "free_velocity",
+)
 
 
 @dataclass(frozen=True)
@@ -314,13 +323,32 @@ def _choose_extrema(base: _Layout, x: np.ndarray, p: Params) -> tuple[_Layout, l
 
 
 # ---------------------------------------------------------------------------------------
-# the structure: rootfinder + metrics for one layout (and the τ quadrature nodes)
+# the structure: rootfinder + metrics for one layout (and the v̄ nodes of τ and v_free)
 # ---------------------------------------------------------------------------------------
+#: outputs of the full structure function, in order
+_OUT = (
+    "mean_force",
+    "ripple",
+    "min_force",
+    "min_compression",
+    "time_constant",
+    "max_force",
+    "free_velocity",
+)
+
+
+def _node_forces(fbar: float) -> list[float]:
+    """Loads of the v̄ nodes: 0 (free velocity), then the Gauss nodes of τ on [0, 0.632 F̄]."""
+    xg, _ = np.polynomial.legendre.leggauss(_GAUSS_NODES)
+    return [0.0] + [TAU_FRACTION * fbar * (1 + x) / 2 for x in xg]
+
+
 class _Structure:
-    def __init__(self, layout: _Layout, nodes: list[LoadOrbit], x0: np.ndarray, nodes_w: float):
+    """Rootfinder and metric expressions for one layout; ``nodes``: v̄ orbits (free + τ)."""
+
+    def __init__(self, layout: _Layout, nodes: list[LoadOrbit], x0: np.ndarray):
         self.layout = layout
         self.nodes = nodes
-        self.nodes_w = nodes_w  # rad/s, ω at which the τ node sequences were detected
         xs = ca.SX.sym("x", layout.size)
         ps = ca.SX.sym("p", 7)
         g = ca.vertcat(*_residuals(layout, xs, ps))
@@ -333,26 +361,46 @@ class _Structure:
         )
         met = _metrics(layout, xs, ps)
         self.metric_fn = ca.Function("metrics", [xs, ps], [ca.vertcat(*met.values())])
-        # symbolic chain x0, p -> x -> metrics, τ; and the jacobian
+        # symbolic chain x0, p -> x -> metrics, τ, v_free; and the jacobian
         x0m = ca.MX.sym("x0", layout.size)
         pm = ca.MX.sym("p", 7)
         xm = self.rootfinder(x0m, pm)
         mm = self.metric_fn(xm, pm)
-        tau = self._tau_expr(pm, mm[0]) if nodes else ca.MX(math.nan)
-        out = ca.vertcat(mm[0], mm[1], mm[2], mm[3], tau, mm[4])
+        if len(nodes) == 1 + _GAUSS_NODES:
+            tau, vfree, node_phases = self._node_exprs(pm, mm[0])
+        else:
+            tau, vfree, node_phases = ca.MX(math.nan), ca.MX(math.nan), ca.MX(0, 1)
+        out = ca.vertcat(mm[0], mm[1], mm[2], mm[3], tau, mm[4], vfree)
         self.full = ca.Function("steady_full", [x0m, pm], [xm, out])
-        self.full_jac = ca.Function("steady_full_jac", [x0m, pm], [xm, out, ca.jacobian(out, pm)])
+        self.full_jac = ca.Function(
+            "steady_full_jac", [x0m, pm], [xm, out, ca.jacobian(out, pm), node_phases]
+        )
         self.x = np.array(x0, dtype=float)
 
-    def _tau_expr(self, p: Any, fbar: Any) -> Any:
+    def _node_exprs(self, p: Any, fbar: Any) -> tuple[Any, Any, Any]:
         xg, wg = np.polynomial.legendre.leggauss(_GAUSS_NODES)
         upper = TAU_FRACTION * fbar
+        vfree, ph0 = mean_velocity_symbolic(p, ca.MX(0.0), self.nodes[0])
         acc: Any = 0.0
-        for j, orbit in enumerate(self.nodes):
+        phases = [ph0]
+        for j, orbit in enumerate(self.nodes[1:]):
             fj = upper * (1.0 + xg[j]) / 2.0
-            vj = mean_velocity_symbolic(p, fj, orbit, name=f"vbar{j}")
+            vj, ph = mean_velocity_symbolic(p, fj, orbit)
+            phases.append(ph)
             acc = acc + wg[j] / vj
-        return upper / 2.0 * acc / p[0]
+        return upper / 2.0 * acc / p[0], vfree, ca.vertcat(*phases)
+
+    def nodes_valid(self, p: Params, fbar: float, phases: np.ndarray) -> bool:
+        """Do the solved v̄ nodes still follow their mode sequences?"""
+        if len(self.nodes) != 1 + _GAUSS_NODES or not np.all(np.isfinite(phases)):
+            return False
+        at = 0
+        for orbit, force in zip(self.nodes, _node_forces(fbar), strict=True):
+            n = len(orbit.modes)
+            if not load_orbit_valid(p, force, orbit, phases[at : at + n]):
+                return False
+            at += n
+        return True
 
     def function(self, platform: list[float]) -> ca.Function:
         """casadi.Function("steady", [k, b, omega], [F̄, ripple, min F, min δ, τ]) warm at self.x."""
@@ -368,19 +416,12 @@ class _Structure:
         )
 
 
-def _tau_nodes(p: Params, fbar: float) -> list[LoadOrbit]:
-    xg, _ = np.polynomial.legendre.leggauss(_GAUSS_NODES)
-    return [platform_orbit(p, TAU_FRACTION * fbar * (1 + x) / 2) for x in xg]
-
-
-def _nodes_valid(struct: _Structure, p: Params, fbar: float) -> bool:
-    """Check the τ quadrature nodes still follow their sequences (cheap re-shoot of one node)."""
-    # the node sequences change only slowly with F̄ and ω; re-detect when the
-    # force at the outermost node moved by more than 5 %
-    last = struct.nodes[-1].force
-    xg, _ = np.polynomial.legendre.leggauss(_GAUSS_NODES)
-    now = TAU_FRACTION * fbar * (1 + xg[-1]) / 2
-    return abs(now - last) <= 0.05 * abs(last) and abs(p.w - struct.nodes_w) <= 0.01 * p.w
+def _detect_nodes(p: Params, fbar: float) -> list[LoadOrbit]:
+    """Shoot the loaded-platform orbits at the v̄ node loads; [] if any cannot be found."""
+    try:
+        return [platform_orbit(p, f) for f in _node_forces(fbar)]
+    except (Stuck, RuntimeError):
+        return []
 
 
 # ---------------------------------------------------------------------------------------
@@ -393,9 +434,10 @@ class SteadyStateModel:
     ``casadi.Function("steady", [k, b, omega], [mean_force, ripple, min_force,
     min_compression, time_constant])`` (N, N, N, m, s), differentiable through the
     switching equations (implicit-function theorem), usable inside Opti/nlpsol; it is
-    exact where the sequence it was built for holds.  ``solve(k, b, omega)`` returns a
-    validated :class:`PeriodicResult`, re-detecting the sequence and rebuilding when it
-    changed (``function`` then follows the new sequence).
+    exact where the sequence it was built for holds and warm-started at the last
+    validated orbit.  ``solve(k, b, omega)`` returns a validated
+    :class:`PeriodicResult`, re-detecting the sequence and rebuilding when it changed
+    (``function`` then follows the new sequence).  ``rebuilds`` counts the builds.
     """
 
     def __init__(self, case: Case):
@@ -410,15 +452,19 @@ class SteadyStateModel:
         self._fn: ca.Function | None = None
         self._fn_x: np.ndarray | None = None
         self.rebuilds = 0
-        self.last: PeriodicResult = self.solve(
+        self.last: PeriodicResult | None = None
+        self.last = self.solve(
             case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
         )
 
     # -- the CasADi function -------------------------------------------------------
     @property
     def function(self) -> ca.Function:
+        """casadi.Function("steady", [k, b, omega], [mean_force, ripple, min_force,
+        min_compression, time_constant]) for the current sequence, warm at the last orbit."""
         if self._struct is None:
-            raise RuntimeError(f"no periodic orbit to build on: {self.last.message}")
+            msg = "" if self.last is None else self.last.message
+            raise RuntimeError(f"no periodic orbit to build on: {msg}")
         if self._fn is None or self._fn_x is not self._struct.x:
             self._fn = self._struct.function(self._platform)
             self._fn_x = self._struct.x
@@ -426,9 +472,10 @@ class SteadyStateModel:
 
     @property
     def mode_sequence(self) -> tuple[str, ...]:
-        return (
-            () if self._struct is None else tuple(_MODE_NAMES[m] for m in self._struct.layout.modes)
-        )
+        """The mode sequence the current structure solves for."""
+        if self._struct is None:
+            return ()
+        return tuple(_MODE_NAMES[m] for m in self._struct.layout.modes)
 
     # -- solving -------------------------------------------------------------------
     def solve(self, k: float, b: float, omega: float) -> PeriodicResult:
@@ -437,6 +484,12 @@ class SteadyStateModel:
         pre = _precheck(p)
         if pre is not None:
             return pre
+        notes: list[str] = []
+        if self._struct is not None:
+            res = self._try(p, notes)
+            if res is not None:
+                return res
+        # (re-)detect the mode sequence by shooting
         vfree = _mean_velocity(p, 0.0)
         if vfree <= 0.0:
             return PeriodicResult(
@@ -445,19 +498,13 @@ class SteadyStateModel:
                 f"(v_free = {vfree:.3g} m/s)",
                 free_velocity=vfree,
             )
-        notes: list[str] = []
-        if self._struct is not None:
-            res = self._try(p, vfree, notes)
-            if res is not None:
-                return res
-        # (re-)detect the mode sequence by shooting
-        guess = (
-            self.last.mean_force
-            if getattr(self, "last", None) is not None and self.last.mean_force
-            else _stall_force(p)
-        )
+        guess = math.nan
+        if self.last is not None and self.last.mean_force:
+            guess = self.last.mean_force
+        else:
+            guess = _stall_force(p)
         try:
-            orbit = find_orbit(p, float(guess) if math.isfinite(guess) else 0.5 * p.f0)
+            orbit = find_orbit(p, guess if math.isfinite(guess) else 0.5 * p.f0)
         except Stuck:
             return PeriodicResult(
                 "below_onset", "the platform sticks for ever", free_velocity=vfree
@@ -466,13 +513,10 @@ class SteadyStateModel:
             return PeriodicResult("failed", f"no periodic orbit found: {exc}", free_velocity=vfree)
         layout, x0 = _layout_from_orbit(orbit.segments, orbit.multiple, p)
         fbar0 = float(_metrics(layout, x0, p.vector())["mean_force"])
-        try:
-            nodes = _tau_nodes(p, fbar0) if fbar0 > 0 else []
-        except (Stuck, RuntimeError):
-            nodes = []
-        self._struct = _Structure(layout, nodes, x0, p.w)
+        nodes = _detect_nodes(p, fbar0) if fbar0 > 0 else []
+        self._struct = _Structure(layout, nodes, x0)
         self.rebuilds += 1
-        res = self._try(p, vfree, notes, fresh=True, orbit_info=orbit)
+        res = self._try(p, notes, fresh=True, vfree=vfree)
         if res is None:
             res = PeriodicResult(
                 "failed",
@@ -483,20 +527,17 @@ class SteadyStateModel:
         return res
 
     def _try(
-        self,
-        p: Params,
-        vfree: float,
-        notes: list[str],
-        fresh: bool = False,
-        orbit_info: Any = None,
+        self, p: Params, notes: list[str], fresh: bool = False, vfree: float | None = None
     ) -> PeriodicResult | None:
+        """Solve with the current structure, validate; None when it does not hold here."""
         struct = self._struct
         assert struct is not None
         pv = p.vector()
-        x, out, jac = struct.full_jac(struct.x, pv)
+        x, out, jac, node_ph = struct.full_jac(struct.x, pv)
         x = np.array(x).ravel()
         out = np.array(out).ravel()
         jac = np.array(jac)
+        node_ph = np.array(node_ph).ravel()
         r = np.max(np.abs(np.array(struct.residual(x, pv)).ravel()))
         if not np.all(np.isfinite(x)) or r > 1e-9 * p.f0:
             notes.append(f"Newton did not converge (residual {r:.2e} N)")
@@ -507,23 +548,38 @@ class SteadyStateModel:
             if ext["grid_max_force"] > out[5] + tol or ext["grid_min_force"] < out[2] - tol:
                 if not fresh:
                     # same sequence, other extrema: re-layout around this root and retry
-                    layout, extra = _choose_extrema(struct.layout, x[: 2 * struct.layout.n], p)
-                    x0 = np.concatenate([x[: 2 * struct.layout.n], extra])
-                    self._struct = _Structure(layout, struct.nodes, x0, struct.nodes_w)
+                    n2 = 2 * struct.layout.n
+                    layout, extra = _choose_extrema(struct.layout, x[:n2], p)
+                    x0 = np.concatenate([x[:n2], extra])
+                    self._struct = _Structure(layout, struct.nodes, x0)
                     self.rebuilds += 1
-                    return self._try(p, vfree, notes, fresh=True)
+                    return self._try(p, notes, fresh=True, vfree=vfree)
                 bad.append("the tracked force extremum is not the global one")
         if bad:
             notes.extend(bad)
             return None
-        if struct.nodes and not _nodes_valid(struct, p, float(out[0])) and not fresh:
-            try:
-                struct.nodes = _tau_nodes(p, float(out[0]))
-            except (Stuck, RuntimeError):
-                struct.nodes = []
-            self._struct = _Structure(struct.layout, struct.nodes, x, p.w)
-            self.rebuilds += 1
-            return self._try(p, vfree, notes, fresh=True)
+        if out[0] > 0 and not struct.nodes_valid(p, float(out[0]), node_ph):
+            if fresh and vfree is None:
+                notes.append("the v̄ nodes of τ do not follow their sequences")
+                return None
+            nodes = _detect_nodes(p, float(out[0]))
+            if nodes and not fresh:
+                self._struct = _Structure(struct.layout, nodes, x)
+                self.rebuilds += 1
+                return self._try(p, notes, fresh=True, vfree=vfree)
+            struct.nodes = nodes
+            out[4] = math.nan
+            out[6] = math.nan
+            jac[4, :] = math.nan
+            jac[6, :] = math.nan
+        if vfree is None:
+            vfree = float(out[6]) if math.isfinite(out[6]) else _mean_velocity(p, 0.0)
+        if vfree <= 0.0:
+            return PeriodicResult(
+                "below_onset",
+                f"the free platform does not advance at {p.w:.1f} rad/s (v_free = {vfree:.3g} m/s)",
+                free_velocity=vfree,
+            )
         struct.x = x
         return _result(struct.layout, x, out, jac, p, vfree, self.case, self.rebuilds)
 
@@ -555,7 +611,7 @@ def _result(
     rebuilds: int,
 ) -> PeriodicResult:
     n = layout.n
-    fbar, ripple, fmin, dmin, tau, fmax = (float(v) for v in out)
+    fbar, ripple, fmin, dmin, tau, fmax, _ = (float(v) for v in out)
     tied = case.platform.friction_static is None
     derivs: dict[str, dict[str, float]] = {}
     for i, metric in enumerate(METRICS):

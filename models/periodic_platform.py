@@ -209,22 +209,64 @@ def load_residuals(
     return res, disp * w / (TWO_PI * multiple)
 
 
-def mean_velocity_symbolic(p_sym: Any, force_sym: Any, orbit: LoadOrbit, name: str = "vbar") -> Any:
-    """v̄ as a CasADi MX expression of (p, F) through a rootfinder on the switching phases."""
-    n = len(orbit.modes)
-    ph = ca.SX.sym("ph", n)
-    ps = ca.SX.sym("p", 7)
-    fs = ca.SX.sym("F")
-    res, vbar = load_residuals(ps, fs, orbit.modes, ph, orbit.multiple)
-    rf = ca.rootfinder(
-        name,
-        "newton",
-        {"x": ph, "p": ca.vertcat(ps, fs), "g": ca.vertcat(*res)},
-        {"abstol": 1e-13, "abstolStep": 1e-15, "max_iter": 30, "error_on_fail": False},
-    )
-    vfun = ca.Function(name + "_v", [ph, ps, fs], [vbar])
+_SOLVERS: dict[tuple[tuple[int, ...], int], tuple[ca.Function, ca.Function]] = {}
+
+
+def _load_solver(modes: tuple[int, ...], multiple: int) -> tuple[ca.Function, ca.Function]:
+    """(rootfinder (phases0, [p; F]) -> phases, v̄ function (phases, p, F)), cached by sequence."""
+    key = (modes, multiple)
+    if key not in _SOLVERS:
+        n = len(modes)
+        ph = ca.SX.sym("ph", n)
+        ps = ca.SX.sym("p", 7)
+        fs = ca.SX.sym("F")
+        res, vbar = load_residuals(ps, fs, modes, ph, multiple)
+        rf = ca.rootfinder(
+            "vbar_orbit",
+            "newton",
+            {"x": ph, "p": ca.vertcat(ps, fs), "g": ca.vertcat(*res)},
+            {"abstol": 1e-13, "abstolStep": 1e-16, "max_iter": 30, "error_on_fail": False},
+        )
+        _SOLVERS[key] = (rf, ca.Function("vbar", [ph, ps, fs], [vbar]))
+    return _SOLVERS[key]
+
+
+def mean_velocity_symbolic(p_sym: Any, force_sym: Any, orbit: LoadOrbit) -> tuple[Any, Any]:
+    """(v̄, phases) as CasADi MX expressions of (p, F) via a rootfinder on the switching phases."""
+    rf, vfun = _load_solver(orbit.modes, orbit.multiple)
     sol = rf(ca.DM(list(orbit.phases)), ca.vertcat(p_sym, force_sym))
-    return vfun(sol, p_sym, force_sym)
+    return vfun(sol, p_sym, force_sym), sol
+
+
+def load_orbit_valid(p: Params, force: float, orbit: LoadOrbit, phases: np.ndarray) -> bool:
+    """Admissibility of solved phases for ``orbit``'s sequence under load F (grid checks)."""
+    modes, n = orbit.modes, len(orbit.modes)
+    pv = p.vector()
+    tol_f = 1e-9 * p.f0
+    tol_v = 1e-9 * p.f0 / (p.m * p.w)
+    for i, mode in enumerate(modes):
+        a = phases[i]
+        b = phases[i + 1] if i + 1 < n else phases[0] + TWO_PI * orbit.multiple
+        if not b - a > 1e-10:
+            return False
+        th = np.linspace(a, b, 33)
+        if mode == STICK:
+            if max(np.max(stick_margin(pv, s, th[:-1], force)) for s in (1.0, -1.0)) > tol_f:
+                return False
+        else:
+            v, _ = load_slip(pv, float(mode), force, a, 0.0, th[1:-1])
+            if np.min(mode * v) <= -tol_v:
+                return False
+            nxt = modes[(i + 1) % n]
+            if nxt == STICK:
+                if max(stick_margin(pv, s, b, force) for s in (1.0, -1.0)) > tol_f:
+                    return False
+            elif nxt == -mode:
+                if stick_margin(pv, float(nxt), b, force) < -tol_f:
+                    return False
+            else:
+                return False
+    return True
 
 
 def mean_velocity(p: Params, force: float) -> float:
