@@ -19,6 +19,8 @@ from design.case import CaseError
 #: subcommand modules, in the order ``--help`` lists them
 COMMANDS = (
     "design.commands.limits",
+    "design.commands.simulate",
+    "design.commands.periodic",
     "design.commands.report",
     "design.commands.reproduce",
 )

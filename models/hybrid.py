@@ -462,7 +462,12 @@ def mean_velocity_under_load(
 
 
 def free_velocity(case: Case) -> float:
-    """Steady mean velocity of the free platform (no contact) [m/s] at the case speed."""
+    """Steady mean velocity of the free platform (no contact) [m/s] at the case speed.
+
+    NaN at or past lift-off (F0 >= M_t g): there is no free orbit on the ground.
+    """
+    if case.force_amplitude >= case.total_mass * G:
+        return math.nan
     return mean_velocity_under_load(case, 0.0)
 
 

@@ -415,7 +415,9 @@ def _start_signs(d: _ModeData, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     """Nominal signs, active flags and 'already triggered' flags at a segment start."""
     g0 = d.rows @ z
     dg0 = d.drows @ z
-    tol = 1e-10 * (np.abs(d.rows) @ np.abs(z)) + 1e-300
+    absz = np.abs(z)
+    tol = 1e-10 * (np.abs(d.rows) @ absz) + 1e-300
+    dtol = 1e-10 * (np.abs(d.drows) @ absz) + 1e-300  # a slope that is rounding noise
     sgn = d.nominal.copy()
     active = np.ones(len(sgn), dtype=bool)
     near = np.abs(g0) <= tol
@@ -430,7 +432,7 @@ def _start_signs(d: _ModeData, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
         elif kind == "force_zero":
             i_d = d.kinds.index("delta_zero")
             active[i] = g0[i_d] > tol[i_d]
-    immediate = active & ~d.is_watch & ((g0 * sgn < -tol) | (near & (dg0 * sgn < 0)))
+    immediate = active & ~d.is_watch & ((g0 * sgn < -tol) | (near & (dg0 * sgn < -dtol)))
     return sgn, active, immediate
 
 

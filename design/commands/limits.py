@@ -7,6 +7,7 @@ from typing import Any
 
 from design.case import load_case
 from design.output import print_json
+from models.hybrid import free_velocity, motion_onset_speed
 from models.parameters import Case
 from models.platform import platform_limits
 
@@ -24,11 +25,11 @@ def limits_json(case: Case) -> dict[str, Any]:
     lim = platform_limits(case)
     return {
         "slip_onset_speed": lim.slip_onset_speed,
-        "motion_onset_speed": None,  # needs the dynamics: the hybrid simulator's job
+        "motion_onset_speed": motion_onset_speed(case),  # from the hybrid dynamics
         "liftoff_speed": lim.liftoff_speed,
         "blocking_force": lim.blocking_force,
         "max_load_mass": lim.max_load_mass,
-        "free_velocity": None,  # needs the dynamics: the hybrid simulator's job
+        "free_velocity": free_velocity(case),  # from the hybrid dynamics
     }
 
 

@@ -1,0 +1,128 @@
+"""``centripush simulate CASE [--duration S] [--json] [--out DIR]``: hybrid simulation.
+
+Runs :func:`models.hybrid.simulate` (exact, event driven) and prints the metrics of
+MODEL.md §8.  ``--out DIR`` writes ``DIR/timeseries.csv`` (t, x_M, v_M, x_o, v_o, F_c)
+and ``DIR/simulation.svg`` (positions, velocities and contact force).  Exit status 0
+on a complete run, 1 when the run stopped early (lift-off, Zeno-like cascade), 2 on
+bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import sys
+from pathlib import Path
+from typing import Any
+
+from design.case import load_case
+from design.output import atomic_write, print_json, progress
+from models.hybrid import SimulationResult, simulate, simulation_json
+
+NAME = "simulate"
+HELP = "exact hybrid (event-driven) simulation of a case: contact force metrics"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("case", help="case file (TOML)")
+    parser.add_argument(
+        "--duration", type=float, default=None, help="simulated time in s (default: the case's)"
+    )
+    parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    parser.add_argument("--out", default=None, help="directory for timeseries.csv and a figure")
+
+
+def write_outputs(result: SimulationResult, out_dir: str | Path) -> list[Path]:
+    """Write the time series (CSV) and the figure of a recorded run into ``out_dir``."""
+    out = Path(out_dir)
+    buf = io.StringIO()
+    buf.write("t_s,x_platform_m,v_platform_m_per_s,x_object_m,v_object_m_per_s,contact_force_N\n")
+    for row in zip(
+        result.t,
+        result.x_platform,
+        result.v_platform,
+        result.x_object,
+        result.v_object,
+        result.contact_force,
+        strict=True,
+    ):
+        buf.write(",".join(f"{v:.12g}" for v in row) + "\n")
+    paths = [atomic_write(out / "timeseries.csv", buf.getvalue())]
+    paths.append(atomic_write(out / "simulation.svg", _figure_svg(result)))
+    return paths
+
+
+def _figure_svg(result: SimulationResult) -> str:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    t = result.t
+    axes[0].plot(t, result.x_platform * 1e6, label="platform tip $x_M$")
+    axes[0].plot(t, result.x_object * 1e6, "--", label="object $x_o$")
+    axes[0].set_ylabel("position [µm]")
+    axes[0].legend(loc="best")
+    axes[1].plot(t, result.v_platform * 1e3, label="$v_M$")
+    axes[1].plot(t, result.v_object * 1e3, "--", label="$v_o$")
+    axes[1].set_ylabel("velocity [mm/s]")
+    axes[1].legend(loc="best")
+    axes[2].plot(t, result.contact_force * 1e3, color="C3")
+    axes[2].set_ylabel("$F_c$ [mN]")
+    axes[2].set_xlabel("t [s]")
+    fig.tight_layout()
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg")
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def run(args: argparse.Namespace) -> int:
+    case = load_case(args.case)
+    duration = args.duration if args.duration is not None else case.scenario.duration
+    try:
+        with progress(duration or 20.0, f"simulate {case.name}") as bar:
+            result = simulate(case, args.duration, progress=bar.update)
+    except ValueError as exc:
+        print(f"centripush: error: {exc}", file=sys.stderr)
+        return 2
+    data: dict[str, Any] = simulation_json(result)
+    if args.out is not None:
+        write_outputs(result, args.out)
+    if args.json:
+        print_json(data)
+    else:
+        _print_text(case.name, result)
+    if result.status != "ok":
+        print(f"centripush: {result.status}: {result.message}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _print_text(name: str, r: SimulationResult) -> None:
+    c = r.counts
+    print(f"case {name}: {r.status} ({r.message}), {r.duration:.4g} s simulated")
+    print(
+        f"  segments {c.get('segments', 0)}, events {c.get('events', 0)}, "
+        f"root calls {c.get('root_calls', 0)}"
+    )
+    print(f"  peak contact force    {r.peak_contact_force * 1e3:10.3f} mN")
+    print(f"  contact episodes      {r.contact_episodes:10d}")
+    fct = r.first_contact_time
+    print(f"  first contact         {'none' if fct is None else f'{fct * 1e3:10.3f} ms':>10}")
+    print(f"  lift-off              {r.liftoff!s:>10}")
+    print(f"  platform displacement {r.platform_displacement * 1e6:10.3f} µm")
+    print(f"  object displacement   {r.object_displacement * 1e6:10.3f} µm")
+    s = r.steady
+    if s is None:
+        print("  steady metrics        n/a (no contact, or run shorter than 20 periods after it)")
+    else:
+        print(f"  steady mean force     {s.mean_force * 1e3:10.3f} mN  (last 20 periods)")
+        print(f"  ripple (peak-peak)    {s.ripple * 1e3:10.3f} mN")
+        print(f"  min force             {s.min_force * 1e3:10.3f} mN")
+        print(f"  min compression       {s.min_compression * 1e6:10.3f} µm")
+        print(f"  force / geom. detach  {s.force_detached!s:>5} / {s.geometric_detached!s}")
+        print(f"  drift vs 20 before    {s.drift:10.2e}")
+    tau = r.time_constant
+    print(f"  time constant         {'n/a' if tau is None else f'{tau * 1e3:10.2f} ms':>10}")
