@@ -227,6 +227,19 @@ def case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> Case:
 def _check_requirements_against_bounds(case: Case, path: str | Path) -> None:
     """Contradictions between requirements and bounds that no design can resolve."""
     req, bounds = case.requirements, case.bounds
+    # the case's values are the optimiser's starting point: they must lie in their bounds
+    # (checked here, at the file boundary: models make copies at other values freely)
+    for name in ("stiffness", "damping", "speed"):
+        bound = getattr(bounds, name)
+        if bound is None:
+            continue
+        value = case.actuator.speed if name == "speed" else getattr(case.manipulator, name)
+        lo, hi = bound
+        if not lo <= value <= hi:
+            where = "actuator.speed" if name == "speed" else f"manipulator.{name}"
+            raise CaseError(
+                path, f"bounds.{name}", f"the case's {where} = {value} lies outside [{lo}, {hi}]"
+            )
     upper = req.liftoff_margin * float(liftoff_speed(case.total_mass, case.actuator.unbalance))
     if bounds.speed is not None and bounds.speed[0] > upper:
         raise CaseError(

@@ -314,18 +314,6 @@ class Case:
             assert m.loss_factor is not None
             b = m.loss_factor * m.stiffness / self.actuator.speed
             object.__setattr__(self, "manipulator", replace(m, damping=b))
-        for name in ("stiffness", "damping", "speed"):
-            bound = getattr(self.bounds, name)
-            if bound is None:
-                continue
-            value = self.actuator.speed if name == "speed" else getattr(self.manipulator, name)
-            lo, hi = bound
-            if not lo <= value <= hi:
-                where = "actuator.speed" if name == "speed" else f"manipulator.{name}"
-                raise ParameterError(
-                    f"bounds.{name}",
-                    f"the case's {where} = {value} lies outside [{lo}, {hi}]",
-                )
         if self.requirements.detachment == "geometric" and self.manipulator.natural_length is None:
             raise ParameterError(
                 "manipulator.natural_length",

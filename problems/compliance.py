@@ -42,6 +42,10 @@ VARIABLES = (
 )
 
 
+#: scaled constraint violation accepted as feasible (IPOPT's own tolerance is 1e-8)
+FEASIBILITY_TOLERANCE = 1e-6
+
+
 @dataclass(frozen=True)
 class ConstraintReport:
     """One constraint at the returned design."""
@@ -76,7 +80,7 @@ class ComplianceResult:
     status: str  # "optimal" | "infeasible" | "failed"
     message: str
     design: dict[str, float]  # stiffness, damping, speed
-    predicted: Any | None  # models.periodic.PeriodicResult at the design
+    predicted: Any  # models.periodic.PeriodicResult at the design (None unless optimal)
     constraints: tuple[ConstraintReport, ...] = ()
     binding: tuple[str, ...] = ()  # the requirement(s) that make it infeasible / are active
     reachable: dict[str, float] = field(default_factory=dict)
@@ -149,7 +153,7 @@ def _evaluate(model: Any, case: Case, design: dict[str, float]) -> _Evaluation:
         tau = _value(res, "time_constant")
         viol += max(0.0, tau / req.time_constant_max - 1.0) if math.isfinite(tau) else 1.0
     ripple = _value(res, "ripple")
-    return _Evaluation(design, res, viol <= 1e-9, viol, ripple)
+    return _Evaluation(design, res, viol <= FEASIBILITY_TOLERANCE, viol, ripple)
 
 
 def _grid(lo: float, hi: float, n: int, log: bool) -> np.ndarray:
@@ -158,25 +162,86 @@ def _grid(lo: float, hi: float, n: int, log: bool) -> np.ndarray:
     return np.geomspace(lo, hi, n) if log else np.linspace(lo, hi, n)
 
 
+def _speed_for_force(
+    model: Any, k: float, b: float, target: float, window: SpeedWindow, guess: float | None
+) -> _Evaluation | None:
+    """The speed at which the mean force equals ``target`` for this (k, b), or None.
+
+    The mean force rises with ω (friction rectification grows with the drive), so a
+    safeguarded Newton iteration on ω in the speed window, with dF̄/dω from the model's
+    exact derivatives, finds it; None when even the top of the window falls short or
+    no admissible orbit exists there.
+    """
+    lo, hi = window.low, window.high
+    top = model.solve(k, b, hi)
+    if top.status != "ok" or top.mean_force < target:
+        return None
+    w = min(max(guess if guess is not None else 0.5 * (lo + hi), lo), hi)
+    last = top
+    for _ in range(30):
+        res = model.solve(k, b, w)
+        if res.status != "ok":
+            lo = w  # below onset or failed: the root lies above
+            w = 0.5 * (lo + hi)
+            continue
+        last = res
+        err = res.mean_force - target
+        if abs(err) <= 1e-6 * target:
+            break
+        if err > 0:
+            hi = w
+        else:
+            lo = w
+        slope = res.derivatives.get("mean_force", {}).get("omega", 0.0)
+        step = w - err / slope if slope > 0 else 0.5 * (lo + hi)
+        w = step if lo < step < hi else 0.5 * (lo + hi)
+        if hi - lo < 1e-9 * hi:
+            break
+    if last.status != "ok":
+        return None
+    return (
+        None
+        if abs(last.mean_force / target - 1.0) > 1e-3
+        else _Evaluation(
+            {"stiffness": k, "damping": b, "speed": float(w)}, last, False, math.inf, math.inf
+        )
+    )
+
+
 def _scan(
     model: Any, case: Case, window: SpeedWindow, sizes: tuple[int, int, int]
 ) -> list[_Evaluation]:
+    """Score a grid of (k, b); the speed of each point is the one that gives the target.
+
+    With the speed fixed by the case, the grid is over (k, b) at that speed instead.
+    """
     free = _free(case)
     axes = []
-    for (name, _), n in zip(VARIABLES, sizes, strict=True):
-        if name == "speed":
-            lo, hi = (window.low, window.high)
-            axes.append(_grid(lo, hi, n, log=False))
-        elif free[name] is None:
+    for (name, _), n in zip(VARIABLES[:2], sizes[:2], strict=True):
+        if free[name] is None:
             axes.append(np.array([getattr(case.manipulator, name)]))
         else:
             lo, hi = free[name]  # type: ignore[misc]
             axes.append(_grid(max(lo, 1e-9), hi, n, log=True))
+    target = case.requirements.mean_force
+    assert target is not None
     out = []
+    guess: float | None = None
     for k in axes[0]:
         for b in axes[1]:
-            for w in axes[2]:
-                out.append(_evaluate(model, case, {"stiffness": k, "damping": b, "speed": w}))
+            if window.low == window.high:
+                design = {"stiffness": float(k), "damping": float(b), "speed": window.low}
+                out.append(_evaluate(model, case, design))
+                continue
+            hit = _speed_for_force(model, float(k), float(b), target, window, guess)
+            if hit is None:
+                ev = _evaluate(
+                    model, case, {"stiffness": float(k), "damping": float(b), "speed": window.high}
+                )
+                out.append(ev)
+                continue
+            guess = hit.design["speed"]
+            out.append(_evaluate(model, case, hit.design))
     return out
 
 
@@ -278,6 +343,7 @@ def _ipopt_step(
         named["time_constant"] = tau / req.time_constant_max <= 1.0
     for c in named.values():
         opti.subject_to(c)
+    bounds_dual: dict[str, Any] = {}
     for name, var, scale in (("stiffness", lk, "log"), ("damping", lb, "log"), ("speed", w, "")):
         lo, hi = box[name]
         if scale == "log":
@@ -285,7 +351,9 @@ def _ipopt_step(
         if lo == hi:
             opti.subject_to(var == lo)
         else:
-            opti.subject_to(opti.bounded(lo, var, hi))
+            bound = opti.bounded(lo, var, hi)
+            opti.subject_to(bound)
+            bounds_dual[name] = bound
     # -- objective -----------------------------------------------------------------
     opti.minimize(ripple / target)
     opti.solver(
@@ -308,13 +376,15 @@ def _ipopt_step(
         "speed": float(value(w)),
     }
     duals = {name: float(dual(opti.dual(c))) for name, c in named.items()}
+    for name, c in bounds_dual.items():  # d(ripple/target)/d(log bound) for k, b; per rad/s for ω
+        duals[f"{name}_bound"] = float(np.max(np.abs(np.atleast_1d(dual(opti.dual(c))))))
     return design, {"stats": stats, "duals": duals, "target": target}
 
 
 def optimise_compliance(
     case: Case,
     *,
-    grid: tuple[int, int, int] = (6, 4, 9),
+    grid: tuple[int, int, int] = (7, 5, 1),
     max_steps: int = 8,
     trust: float = 0.5,
 ) -> ComplianceResult:
@@ -326,7 +396,8 @@ def optimise_compliance(
         The case; ``requirements.mean_force`` must be set.  Design variables with an
         entry in ``[bounds]`` are free, the others are fixed at the case's values.
     grid
-        Points per variable (k, b, ω) of the starting scan.
+        Points of the starting scan in k and b (the third entry is unused: the speed
+        of each scan point is solved for the target force).
     max_steps
         Trust-region steps (IPOPT solve, sequence re-detection) at most.
     trust
@@ -444,11 +515,7 @@ def _refine(
             )
             current = candidate
             info["duals"] = step_info["duals"]
-            at_edge = any(
-                lo < hi and not (lo * (1 + 1e-6) < design[n] < hi * (1 - 1e-6))
-                for n, (lo, hi) in box.items()
-                if _free(case).get(n) is not None or n == "speed"
-            )
+            at_edge = _at_trust_edge(case, window, box, design)
             if moved < 1e-7 or not at_edge:
                 info["duals"] = step_info["duals"]
                 break
@@ -457,6 +524,23 @@ def _refine(
             if trust < 1e-3:
                 break
     return current, info
+
+
+def _at_trust_edge(
+    case: Case, window: SpeedWindow, box: dict[str, tuple[float, float]], design: dict[str, float]
+) -> bool:
+    """Whether a variable stopped on an edge of the trust box that is not a true bound."""
+    free = _free(case)
+    for name, (lo, hi) in box.items():
+        if lo == hi:
+            continue
+        true_lo, true_hi = (window.low, window.high) if name == "speed" else free[name]  # type: ignore[misc]
+        x = design[name]
+        if lo > true_lo * (1 + 1e-9) and x <= lo * (1 + 1e-6):
+            return True
+        if hi < true_hi * (1 - 1e-9) and x >= hi * (1 - 1e-6):
+            return True
+    return False
 
 
 def _constraint_report(
@@ -506,9 +590,22 @@ def _constraint_report(
                 duals.get("time_constant", 0.0) * target / req.time_constant_max,
             )
         )
-    w = ev.design["speed"]
-    rows.append(("speed_min", w, window.low, ">=", 0.0))
-    rows.append(("speed_max", w, window.high, "<=", 0.0))
+    # variable bounds: the multiplier of log-scaled k, b is per unit log, so divide by the
+    # bound to get N of ripple per unit of the bound; ω is per rad/s already
+    free = _free(case)
+    for name in ("stiffness", "damping", "speed"):
+        x = ev.design[name]
+        if name == "speed":
+            lo, hi = window.low, window.high
+        elif free[name] is None:
+            continue
+        else:
+            lo, hi = free[name]  # type: ignore[misc]
+        mult = duals.get(f"{name}_bound", 0.0) * target
+        near_lo = abs(x - lo) <= abs(x - hi)
+        scale = 1.0 if name == "speed" else x
+        rows.append((f"{name}_min", x, lo, ">=", mult / scale if near_lo else 0.0))
+        rows.append((f"{name}_max", x, hi, "<=", 0.0 if near_lo else mult / scale))
     out = []
     for name, value, bound, sense, mult in rows:
         margin = bound - value if sense == "<=" else value - bound
