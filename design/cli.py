@@ -21,6 +21,7 @@ COMMANDS = (
     "design.commands.limits",
     "design.commands.simulate",
     "design.commands.periodic",
+    "design.commands.optimise",
     "design.commands.report",
     "design.commands.reproduce",
 )

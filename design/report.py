@@ -40,6 +40,7 @@ PROVIDERS: tuple[str | Provider, ...] = (
     "design.report:operating_window_sections",
     "design.report:force_capability_sections",
     "design.report:hardware_sections",
+    "design.design_report:optimisation_sections",
 )
 
 #: unit of every case key (dotted, as in ``design.case.SCHEMA``); "–" for pure numbers

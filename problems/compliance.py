@@ -45,6 +45,11 @@ VARIABLES = (
 #: scaled constraint violation accepted as feasible (IPOPT's own tolerance is 1e-8)
 FEASIBILITY_TOLERANCE = 1e-6
 
+#: share of the mean-force tolerance kept back as a margin for the verification: the
+#: optimiser holds F̄ within target · (1 ± (1 − share) · tolerance), so that a design on
+#: the edge of the band is not failed by the simulation's finite settling accuracy
+VERIFICATION_SHARE = 0.2
+
 
 @dataclass(frozen=True)
 class ConstraintReport:
@@ -86,6 +91,11 @@ class ComplianceResult:
     reachable: dict[str, float] = field(default_factory=dict)
     window: SpeedWindow | None = None
     diagnostics: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        """True for an optimal design."""
+        return self.status == "optimal"
 
 
 def _motion_onset_speed(case: Case) -> float:
@@ -141,7 +151,7 @@ def _evaluate(model: Any, case: Case, design: dict[str, float]) -> _Evaluation:
     if res.status != "ok":
         return _Evaluation(design, res, False, math.inf, math.inf)
     target = req.mean_force or 0.0
-    tol = req.mean_force_tolerance
+    tol = (1 - VERIFICATION_SHARE) * req.mean_force_tolerance
     viol = 0.0
     fbar = _value(res, "mean_force")
     viol += max(0.0, abs(fbar - target) / target - tol) if target else 0.0
@@ -332,7 +342,7 @@ def _ipopt_step(
     named: dict[str, Any] = {}
     target = req.mean_force
     assert target is not None
-    tol = req.mean_force_tolerance
+    tol = (1 - VERIFICATION_SHARE) * req.mean_force_tolerance
     named["mean_force_low"] = mean_force / target >= 1 - tol
     named["mean_force_high"] = mean_force / target <= 1 + tol
     if req.detachment == "force":
@@ -550,7 +560,7 @@ def _constraint_report(
     req = case.requirements
     res = ev.result
     target = req.mean_force or 1.0
-    tol = req.mean_force_tolerance
+    tol = (1 - VERIFICATION_SHARE) * req.mean_force_tolerance
     rows: list[tuple[str, float, float, str, float]] = []
     fbar = _value(res, "mean_force")
     # multipliers: the problem was scaled by 1/target (objective and force constraints)
