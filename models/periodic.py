@@ -41,7 +41,7 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import brentq
 
-from models.parameters import Case, G, replace_dotted
+from models.parameters import Case, G
 from models.periodic_platform import (
     LoadOrbit,
     load_orbit_valid,
@@ -357,7 +357,13 @@ class _Structure:
             "orbit",
             "newton",
             {"x": xs, "p": ps, "g": g},
-            {"abstol": 1e-12, "abstolStep": 1e-16, "max_iter": 40, "error_on_fail": False},
+            {
+                "abstol": 1e-12,
+                "abstolStep": 1e-16,
+                "max_iter": 40,
+                "error_on_fail": False,
+                "show_eval_warnings": False,
+            },
         )
         met = _metrics(layout, xs, ps)
         self.metric_fn = ca.Function("metrics", [xs, ps], [ca.vertcat(*met.values())])
@@ -664,7 +670,9 @@ def steady_state_function(case: Case) -> SteadyStateModel:
 
 def periodic_orbit(case: Case) -> PeriodicResult:
     """The validated exact periodic orbit of ``case`` (object held static, tip attached)."""
-    return SteadyStateModel(case).last
+    res = SteadyStateModel(case).last
+    assert res is not None
+    return res
 
 
 def force_velocity(case: Case, force: float) -> float:
@@ -697,17 +705,17 @@ def critical_stiffness(case: Case, notion: str = "force") -> float:
     if notion not in ("force", "geometric"):
         raise ValueError('notion must be "force" or "geometric"')
     key = "min_force" if notion == "force" else "min_compression"
+    model = SteadyStateModel(case)
+    b, w = case.manipulator.damping, case.actuator.speed
 
     def margin(k: float) -> float:
-        res = periodic_orbit(replace_dotted(case, {"manipulator.stiffness": k}))
+        res = model.solve(k, b, w)
         if res.status == "ok":
             return float(getattr(res, key))
         bil = res.diagnostics.get("bilateral")
-        if bil is None:
-            return math.nan
-        return float(bil[key])
+        return math.nan if bil is None else float(bil[key])
 
-    k_hi_limit = 0.5 * case.total_mass * case.actuator.speed**2
+    k_hi_limit = 0.5 * case.total_mass * w**2
     k = 10.0
     last_ok = None
     while k < k_hi_limit:
@@ -717,8 +725,7 @@ def critical_stiffness(case: Case, notion: str = "force") -> float:
         if mk <= 0:
             if last_ok is None:
                 return math.nan
-            lo, hi = last_ok, k
-            return float(brentq(margin, lo, hi, xtol=1e-6 * lo, rtol=1e-10))
+            return float(brentq(margin, last_ok, k, xtol=1e-6 * last_ok, rtol=1e-10))
         last_ok = k
         k *= 1.5
     return math.nan

@@ -171,6 +171,8 @@ def platform_orbit(p: Params, force: float) -> LoadOrbit:
     v0 = u / scale
     _, _, segs = _advance(p, force, 0.0, v0, TWO_PI * (m + 1))
     starts = [sg for sg in segs if sg[1] > 0.0]
+    if not starts:
+        raise RuntimeError("the platform slips without a pause: no periodic orbit under this load")
     first = starts[0][1]
     orbit = [sg for sg in starts if sg[1] < first + TWO_PI * m - 1e-10]
     _, x1, _ = _advance(p, force, 0.0, v0, TWO_PI * m)
@@ -225,7 +227,13 @@ def _load_solver(modes: tuple[int, ...], multiple: int) -> tuple[ca.Function, ca
             "vbar_orbit",
             "newton",
             {"x": ph, "p": ca.vertcat(ps, fs), "g": ca.vertcat(*res)},
-            {"abstol": 1e-13, "abstolStep": 1e-16, "max_iter": 30, "error_on_fail": False},
+            {
+                "abstol": 1e-13,
+                "abstolStep": 1e-16,
+                "max_iter": 30,
+                "error_on_fail": False,
+                "show_eval_warnings": False,
+            },
         )
         _SOLVERS[key] = (rf, ca.Function("vbar", [ph, ps, fs], [vbar]))
     return _SOLVERS[key]
@@ -285,4 +293,21 @@ def stall_force(p: Params) -> float:
     v0 = mean_velocity(p, 0.0)
     if v0 <= 0:
         return math.nan
-    return float(brentq(lambda f: mean_velocity(p, f), 0.0, fb * (1 - 1e-9), xtol=1e-12))
+
+    def vbar(force: float) -> float:
+        try:
+            return platform_orbit(p, force).mean_velocity
+        except Stuck:
+            return 0.0
+        except RuntimeError:  # slides backwards without bound: v̄ -> -inf
+            return -math.inf
+
+    lo, hi = 0.0, math.nan
+    for f in np.linspace(0.0, fb, 17)[1:]:
+        if vbar(float(f)) < 0:
+            hi = float(f)
+            break
+        lo = float(f)
+    if math.isnan(hi):
+        return math.nan
+    return float(brentq(lambda f: max(vbar(f), -1.0), lo, hi, xtol=1e-12))

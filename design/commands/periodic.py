@@ -1,0 +1,55 @@
+"""``centripush periodic CASE [--json]``: the exact periodic push of a case (MODEL.md §4, §8)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from design.case import load_case
+from design.output import print_json
+from models.periodic import critical_stiffness, periodic_json, periodic_orbit
+
+NAME = "periodic"
+HELP = "steady periodic push on a static object: mean force, ripple, margins, tau, k_c"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("case", help="case file (TOML)")
+    parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
+
+
+def run(args: argparse.Namespace) -> int:
+    case = load_case(args.case)
+    res = periodic_orbit(case)
+    notion = case.requirements.detachment
+    kc = critical_stiffness(case, notion)
+    data = periodic_json(res, None if math.isnan(kc) else kc)
+    if args.json:
+        print_json(data)
+        return 0 if res.status == "ok" else 1
+    w = case.actuator.speed
+    m = case.manipulator
+    print(
+        f"case {case.name}: k = {m.stiffness:g} N/m, b = {m.damping:g} N s/m, omega = {w:.1f} rad/s"
+    )
+    print(f"  status                {res.status}: {res.message}")
+    if res.free_velocity is not None:
+        print(f"  free velocity         {res.free_velocity * 1e3:10.4f} mm/s")
+    if res.status == "ok":
+        assert res.mean_force is not None and res.ripple is not None
+        assert res.min_force is not None and res.min_compression is not None
+        print(f"  mean force            {res.mean_force * 1e3:10.4f} mN")
+        print(f"  ripple (peak-peak)    {res.ripple * 1e3:10.4f} mN")
+        print(f"  min force             {res.min_force * 1e3:10.4f} mN")
+        print(f"  min compression       {res.min_compression * 1e6:10.3f} um")
+        tau = res.time_constant
+        print(f"  time constant         {'n/a' if tau is None else f'{tau:10.4f}':>10} s")
+        print(f"  period multiple       {res.period_multiple:10d}")
+        seq = ", ".join(
+            f"{mode} @ {math.degrees(a):.1f} deg"
+            for mode, a in zip(res.mode_sequence, res.switching_angles, strict=True)
+        )
+        print(f"  mode sequence         {seq}")
+    kc_text = "n/a" if math.isnan(kc) else f"{kc:10.1f}"
+    print(f"  critical stiffness    {kc_text:>10} N/m  ({notion} detachment)")
+    return 0 if res.status == "ok" else 1

@@ -1,0 +1,195 @@
+"""The exact periodic orbit against the hybrid simulator, finite differences and limits.
+
+Reference levels: ``models.hybrid`` (exact event-driven simulation of the full hybrid
+model, MODEL.md §3) for the steady metrics, τ and v̄(F); central finite differences of
+validated solves for the CasADi derivatives; closed forms (lift-off, slip onset) for
+the statuses.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import pytest
+
+from design.case import bundled_case, load_case
+from models.parameters import replace_dotted
+from models.periodic import (
+    critical_stiffness,
+    force_velocity,
+    free_velocity,
+    periodic_json,
+    periodic_orbit,
+    steady_state_function,
+)
+
+
+@pytest.fixture(scope="module")
+def base():
+    return load_case(bundled_case("paper-platform"))
+
+
+def _case(base, k, b, w, mu=0.4):
+    return replace_dotted(
+        base,
+        {
+            "manipulator.stiffness": k,
+            "manipulator.damping": b,
+            "actuator.speed": w,
+            "platform.friction": mu,
+        },
+    )
+
+
+def _agree(res, sim):
+    """The issue's tolerances: F̄ 0.1 %, ripple 0.5 %, min force 0.5 % of the ripple."""
+    st = sim.steady
+    assert res.mean_force == pytest.approx(st.mean_force, rel=1e-3)
+    assert res.ripple == pytest.approx(st.ripple, rel=5e-3)
+    assert abs(res.min_force - st.min_force) <= 5e-3 * st.ripple
+    assert res.min_compression == pytest.approx(st.min_compression, rel=5e-3)
+
+
+# fast hybrid cases (steady within about a second of simulated time)
+FAST = [(1000.0, 0.1, 900.0, 0.4), (300.0, 0.05, 1000.0, 0.3), (2000.0, 0.2, 1050.0, 0.3)]
+
+
+@pytest.mark.parametrize(("k", "b", "w", "mu"), FAST)
+def test_agrees_with_hybrid_simulator(base, k, b, w, mu):
+    from models.hybrid import simulate
+
+    case = _case(base, k, b, w, mu)
+    res = periodic_orbit(case)
+    assert res.status == "ok", res.message
+    sim = simulate(case, record=False)
+    assert sim.status == "ok"
+    _agree(res, sim)
+    assert res.free_velocity == pytest.approx(free_velocity(case), rel=1e-9)
+    if k <= 300.0:  # ripple 4 % of F̄: the v̄(F) quadrature of τ holds to 10 %
+        assert res.time_constant == pytest.approx(sim.time_constant, rel=0.10)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("k", "b", "w", "mu"), [(100.0, 0.1, 900.0, 0.4), (50.0, 0.1, 950.0, 0.4)])
+def test_soft_springs_and_time_constant_agree_with_hybrid(base, k, b, w, mu):
+    from models.hybrid import simulate
+
+    case = _case(base, k, b, w, mu)
+    res = periodic_orbit(case)
+    sim = simulate(case, duration=12.0, record=False)
+    _agree(res, sim)
+    # τ from the v̄(F) quadrature: within 10 % where the ripple is small (soft springs)
+    assert res.time_constant == pytest.approx(sim.time_constant, rel=0.10)
+
+
+def test_force_velocity_against_hybrid(base):
+    from models.hybrid import mean_velocity_under_load
+
+    case = _case(base, 100.0, 0.1, 950.0)
+    for force in (0.0, 0.01, 0.03):
+        assert force_velocity(case, force) == pytest.approx(
+            mean_velocity_under_load(case, force), rel=1e-6, abs=1e-12
+        )
+
+
+@pytest.fixture(scope="module")
+def model(base):
+    return steady_state_function(_case(base, 150.0, 0.05, 950.0))
+
+
+def _fd(model, name, which, x, rel=1e-5):
+    h = rel * x[which]
+    lo, hi = list(x), list(x)
+    lo[which] -= h
+    hi[which] += h
+    r_hi, r_lo = model.solve(*hi), model.solve(*lo)
+    assert r_hi.mode_sequence == r_lo.mode_sequence
+    return (getattr(r_hi, name) - getattr(r_lo, name)) / (2 * h)
+
+
+@pytest.mark.parametrize(
+    ("metric", "param", "which"),
+    [
+        ("mean_force", "omega", 2),
+        ("ripple", "k", 0),
+        ("ripple", "b", 1),
+        ("time_constant", "k", 0),
+        ("min_force", "omega", 2),
+    ],
+)
+def test_derivatives_against_central_differences(model, metric, param, which):
+    x = (150.0, 0.05, 950.0)
+    res = model.solve(*x)
+    assert res.status == "ok"
+    fd = _fd(model, metric, which, x)
+    assert res.derivatives[metric][param] == pytest.approx(fd, rel=1e-4)
+
+
+def test_function_is_usable_in_casadi_and_matches_solve(model):
+    fn = model.function
+    res = model.solve(150.0, 0.05, 950.0)
+    out = fn(150.0, 0.05, 950.0)
+    assert float(out[0]) == pytest.approx(res.mean_force, rel=1e-10)
+    assert float(out[1]) == pytest.approx(res.ripple, rel=1e-10)
+    assert float(out[4]) == pytest.approx(res.time_constant, rel=1e-10)
+    # inside an NLP: the speed that gives 40 mN (F̄ rises monotonically with ω here)
+    opti = ca.Opti()
+    w = opti.variable()
+    opti.set_initial(w, 950.0)
+    fbar = fn(150.0, 0.05, w)[0]
+    opti.minimize((fbar / 0.04 - 1.0) ** 2)
+    opti.subject_to(opti.bounded(900.0, w, 1000.0))
+    opti.solver("ipopt", {"print_time": False}, {"print_level": 0, "sb": "yes"})
+    sol = opti.solve()
+    check = model.solve(150.0, 0.05, float(sol.value(w)))
+    assert check.mean_force == pytest.approx(0.04, rel=1e-6)
+
+
+def test_statuses_outside_the_domain(base):
+    lift = math.sqrt(base.total_mass * 9.81 / base.actuator.unbalance)
+    assert periodic_orbit(_case(base, 100.0, 0.1, lift * 1.01)).status == "liftoff"
+    assert periodic_orbit(_case(base, 100.0, 0.1, 600.0)).status == "below_onset"
+    detached = periodic_orbit(_case(base, 20000.0, 0.1, 900.0))
+    assert detached.status == "detached"
+    assert detached.mean_force is None  # no number that does not describe an orbit
+    assert periodic_json(detached)["mean_force"] is None
+
+
+def test_sweep_across_sequence_change_matches_fresh_detection(base):
+    # μ = 0.3: the stick phase disappears between 1000 and 1100 rad/s (sequence change);
+    # a warm model sweeping ω must re-detect it and agree with an independent fresh solve
+    model = steady_state_function(_case(base, 200.0, 0.05, 1000.0, 0.3))
+    seqs = set()
+    for w in (1000.0, 1030.0, 1060.0, 1090.0, 1100.0):
+        warm = model.solve(200.0, 0.05, w)
+        fresh = periodic_orbit(_case(base, 200.0, 0.05, w, 0.3))
+        assert warm.status == fresh.status == "ok"
+        assert sorted(warm.mode_sequence) == sorted(fresh.mode_sequence)
+        assert warm.mean_force == pytest.approx(fresh.mean_force, rel=1e-9)
+        assert warm.ripple == pytest.approx(fresh.ripple, rel=1e-7)
+        seqs.add(frozenset(warm.mode_sequence))
+    assert len(seqs) == 2
+
+
+@pytest.mark.slow
+def test_sweep_across_sequence_change_matches_hybrid(base):
+    from models.hybrid import simulate
+
+    model = steady_state_function(_case(base, 2000.0, 0.2, 1000.0, 0.3))
+    for w in (1000.0, 1050.0, 1100.0):
+        for k in (1000.0, 3000.0):
+            case = _case(base, k, 0.2, w, 0.3)
+            res = model.solve(k, 0.2, w)
+            assert res.status == "ok"
+            _agree(res, simulate(case, record=False))
+
+
+def test_critical_stiffness_brackets_detachment(base):
+    case = _case(base, 100.0, 0.1, 900.0)
+    kc = critical_stiffness(case, "force")
+    assert 500.0 < kc < 20000.0
+    below = periodic_orbit(replace_dotted(case, {"manipulator.stiffness": 0.98 * kc}))
+    above = periodic_orbit(replace_dotted(case, {"manipulator.stiffness": 1.02 * kc}))
+    assert below.status == "ok"
+    assert above.status == "detached"
