@@ -35,7 +35,7 @@ def reference_fixed_object(case: Case, duration: float, steps_per_period: int) -
     k, b = case.manipulator.stiffness, case.manipulator.damping
     gap, th0 = case.scenario.gap, case.actuator.phase
     h = 2 * math.pi / w / steps_per_period
-    n = int(round(duration / h))
+    n = round(duration / h)
 
     def drive(t: float, x: float, v: float) -> tuple[float, float]:
         """(u − F_c, N) at time t and state (x, v)."""
