@@ -17,6 +17,7 @@ from design.report_kit import Section, render_report
 TOPICS: tuple[str, ...] = (
     # one line per topic, in report order
     "design.repro.platform",
+    "design.repro.periodic",
 )
 
 #: where ``centripush reproduce`` writes by default (relative to the working directory)
