@@ -207,11 +207,14 @@ def _pareto_blocks(case: Case, res: Any) -> list[Any]:
     base_tau = req.time_constant_max or (
         res.predicted.time_constant if res.predicted is not None else 0.3
     )
-    taus = np.geomspace(base_tau / 4, base_tau * 4, 7)
+    from models.periodic import steady_state_function
+
+    taus = np.geomspace(base_tau / 2, base_tau * 4, 4)
+    model = steady_state_function(case)
     pts = []
     for tau_max in taus:
         c = replace(case, requirements=replace(req, time_constant_max=float(tau_max)))
-        r = optimise_compliance(c)
+        r = optimise_compliance(c, model=model)
         pts.append((tau_max, r.status, r.predicted.ripple if r.status == "optimal" else math.nan))
     fig, ax = plt.subplots(figsize=(5, 3.4))
     xs = [t for t, s, _ in pts if s == "optimal"]

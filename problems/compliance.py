@@ -397,6 +397,7 @@ def optimise_compliance(
     grid: tuple[int, int, int] = (7, 5, 1),
     max_steps: int = 8,
     trust: float = 0.5,
+    model: Any | None = None,
 ) -> ComplianceResult:
     """Minimum-ripple (k, b, ω) for the case's target mean force (MODEL.md §7, §8).
 
@@ -412,6 +413,9 @@ def optimise_compliance(
         Trust-region steps (IPOPT solve, sequence re-detection) at most.
     trust
         Half-width of the trust box in log(k), log(b) and relative ω.
+    model
+        A ``SteadyStateModel`` of this platform to reuse (it is built otherwise); only
+        the requirements may differ between the calls that share it.
     """
     from models.periodic import steady_state_function
 
@@ -439,7 +443,8 @@ def optimise_compliance(
             binding=("speed window",),
             window=window,
         )
-    model = steady_state_function(case)
+    if model is None:
+        model = steady_state_function(case)
     scan = _scan(model, case, window, grid)
     feasible = [e for e in scan if e.feasible]
     if not feasible:
@@ -611,11 +616,13 @@ def _constraint_report(
             continue
         else:
             lo, hi = free[name]  # type: ignore[misc]
-        mult = duals.get(f"{name}_bound", 0.0) * target
-        near_lo = abs(x - lo) <= abs(x - hi)
         scale = 1.0 if name == "speed" else x
-        rows.append((f"{name}_min", x, lo, ">=", mult / scale if near_lo else 0.0))
-        rows.append((f"{name}_max", x, hi, "<=", 0.0 if near_lo else mult / scale))
+        mult = duals.get(f"{name}_bound", 0.0) * target / scale
+        # the bound's dual also carries the trust box: count it only on a true bound
+        at_lo = x - lo <= 1e-6 * max(abs(lo), 1e-12)
+        at_hi = hi - x <= 1e-6 * max(abs(hi), 1e-12)
+        rows.append((f"{name}_min", x, lo, ">=", mult if at_lo else 0.0))
+        rows.append((f"{name}_max", x, hi, "<=", mult if at_hi and not at_lo else 0.0))
     out = []
     for name, value, bound, sense, mult in rows:
         margin = bound - value if sense == "<=" else value - bound
