@@ -470,6 +470,11 @@ def _advance(
             zs = (scipy.linalg.expm(d.a * remaining) @ zc)[None, :]
             taus = np.array([remaining])
         log.counts["grid_points"] += len(taus)
+        # bodies at rest keep their position exactly (no rounding drift through expm)
+        if d.modes.platform == STICK:
+            zs[:, XM], zs[:, VM] = zc[XM], 0.0
+        if d.modes.object in (STICK, FIXED):
+            zs[:, XO], zs[:, VO] = zc[XO], 0.0
         if len(act_idx):
             g = (zs @ rows.T) * s  # nominal side positive
             dg = (zs @ drows.T) * s
@@ -502,6 +507,10 @@ def _advance(
                         best_tau, best_i = tau_e, int(i)
                 log.add(tc + taus[:j], zs[:j], contact)
                 z_e = scipy.linalg.expm(d.a * best_tau) @ zl[j]
+                if d.modes.platform == STICK:
+                    z_e[XM], z_e[VM] = zc[XM], 0.0
+                if d.modes.object in (STICK, FIXED):
+                    z_e[XO], z_e[VO] = zc[XO], 0.0
                 return int(act_idx[best_i]), tc + taul[j] + best_tau, z_e
             g_prev, dg_prev = g[-1], dg[-1]
         log.add(tc + taus[:-1], zs[:-1], contact)

@@ -1,0 +1,260 @@
+"""Physics checks of the hybrid simulator (models.hybrid, MODEL.md §3, §8)."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+
+import numpy as np
+import pytest
+
+from design.case import bundled_case, load_case
+from design.cli import main
+from models.hybrid import (
+    energy_balance,
+    free_velocity,
+    mean_velocity_under_load,
+    motion_onset_speed,
+    simulate,
+    simulation_json,
+)
+from models.parameters import G, ParameterError, replace_dotted
+from models.platform import liftoff_speed, slip_onset_speed
+
+
+@pytest.fixture(scope="module")
+def soft() -> object:
+    return load_case(bundled_case("soft-needle-fig14"))
+
+
+@pytest.fixture(scope="module")
+def soft_run(soft):  # type: ignore[no-untyped-def]
+    return simulate(soft, 0.3)
+
+
+@pytest.fixture(scope="module")
+def pin_run():  # type: ignore[no-untyped-def]
+    case = load_case(bundled_case("stiff-pin-table1"))
+    return case, simulate(case, 0.05)
+
+
+@pytest.fixture(scope="module")
+def wall_run():  # type: ignore[no-untyped-def]
+    case = load_case(bundled_case("stiff-pin-wall"))
+    return case, simulate(case, 0.1)
+
+
+# -- exact segments against closed forms -----------------------------------------------
+def test_first_slip_starts_at_the_closed_form_phase() -> None:
+    # stick until F0 sin θ − μ(M_t g + F0 cos θ) = 0: θ = atan μ + asin(μ M_t g / (F0 √(1+μ²)))
+    case = load_case(bundled_case("paper-platform"))
+    res = simulate(case, 0.01, rtol=1e-13)
+    mu, mt, f0, w = (
+        case.platform.friction,
+        case.total_mass,
+        case.force_amplitude,
+        case.actuator.speed,
+    )
+    theta = math.atan(mu) + math.asin(mu * mt * G / (f0 * math.sqrt(1 + mu * mu)))
+    first = res.events[0]
+    assert first.kind == "platform_unstick+"
+    assert first.time == pytest.approx(theta / w, rel=1e-10)
+
+
+def test_free_slip_velocity_matches_the_analytic_integral() -> None:
+    # in slip+ from rest at t1: M_t v = ∫ (F0 sin ωt − μ(M_t g + F0 cos ωt)) dt, closed form;
+    # a 1 mm gap keeps the tip off the object
+    base = load_case(bundled_case("paper-platform"))
+    case = replace_dotted(base, {"scenario.gap": 1e-3})
+    res = simulate(case, 0.01)
+    mu, mt, f0, w = (
+        case.platform.friction,
+        case.total_mass,
+        case.force_amplitude,
+        case.actuator.speed,
+    )
+    t1 = res.events[0].time
+    t2 = next(e.time for e in res.events if e.kind == "platform_stop")
+    inside = (res.t > t1) & (res.t < t2)
+    t = res.t[inside]
+    v_exact = (
+        f0 / w * (math.cos(w * t1) - np.cos(w * t))
+        - mu * mt * G * (t - t1)
+        - mu * f0 / w * (np.sin(w * t) - math.sin(w * t1))
+    ) / mt
+    assert inside.sum() > 10
+    vscale = f0 / (mt * w)
+    np.testing.assert_allclose(res.v_platform[inside], v_exact, rtol=0, atol=1e-11 * vscale)
+
+
+def test_liftoff_is_flagged_at_the_closed_form_instant() -> None:
+    # past lift-off N = M_t g + F0 cos ωt first reaches 0 at ωt = acos(−M_t g / F0)
+    base = load_case(bundled_case("paper-platform"))
+    lift = float(liftoff_speed(base.total_mass, base.actuator.unbalance))
+    case = replace_dotted(base, {"actuator.speed": 1.2 * lift})
+    res = simulate(case, 0.05, rtol=1e-13)
+    assert res.status == "liftoff" and res.liftoff
+    t_lift = math.acos(-case.total_mass * G / case.force_amplitude) / case.actuator.speed
+    assert res.events[-1].kind == "liftoff"
+    assert res.events[-1].time == pytest.approx(t_lift, rel=1e-9)
+    assert res.duration == pytest.approx(t_lift, rel=1e-9)
+    assert simulation_json(res)["liftoff"] is True
+
+
+# -- physics checks ----------------------------------------------------------------------
+def test_fixed_object_never_moves_and_force_is_nonnegative(soft_run, wall_run) -> None:  # type: ignore[no-untyped-def]
+    for res in (soft_run, wall_run[1]):
+        assert np.all(res.x_object == res.x_object[0])
+        assert np.all(res.v_object == 0.0)
+        assert res.object_displacement == 0.0
+        assert np.all(res.contact_force >= 0.0)
+
+
+def test_movable_object_force_is_nonnegative_and_pushes(pin_run) -> None:  # type: ignore[no-untyped-def]
+    _, res = pin_run
+    assert res.status == "ok"
+    assert np.all(res.contact_force >= 0.0)
+    assert res.contact_episodes >= 2  # an impulse train (paper Fig. 7)
+    assert res.object_displacement > 0
+    # the object never passes through the tip by more than the tolerance: F_c = 0 when δ < 0
+    delta = res.x_platform - res.x_object
+    assert np.all(res.contact_force[delta < 0] == 0.0)
+
+
+@pytest.mark.parametrize("which", ["soft", "pin", "wall"])
+def test_energy_balance_closes(which, soft, soft_run, pin_run, wall_run) -> None:  # type: ignore[no-untyped-def]
+    case, res = {"soft": (soft, soft_run), "pin": pin_run, "wall": wall_run}[which]
+    eb = energy_balance(case, res)
+    assert eb.actuation_work > 0
+    assert eb.relative_residual < 1e-6
+    if which != "soft":
+        assert eb.damper > 0  # impacts dissipate in the damper
+    if which == "wall":
+        assert eb.detachment_loss > 0  # force detachments drop ½kδ² (see energy_balance)
+
+
+def test_platform_below_motion_onset_has_zero_mean_velocity() -> None:
+    case = load_case(bundled_case("paper-platform"))
+    w_slip = float(slip_onset_speed(case.total_mass, case.actuator.unbalance, case.platform.mu_s))
+    w_on = motion_onset_speed(case)
+    assert w_on > 1.05 * w_slip  # μ_s = μ: the mirror-image slips cancel (see docstring)
+    vscale = case.force_amplitude / (case.total_mass * case.actuator.speed)
+    for w in (0.9 * w_slip, 0.5 * (w_slip + w_on), 0.999 * w_on):
+        c = replace_dotted(case, {"actuator.speed": w})
+        assert abs(free_velocity(c)) < 1e-12 * vscale
+    above = replace_dotted(case, {"actuator.speed": 1.01 * w_on})
+    assert free_velocity(above) > 1e-6 * vscale
+
+
+def test_static_friction_above_kinetic_moves_from_slip_onset() -> None:
+    case = replace_dotted(
+        load_case(bundled_case("paper-platform")), {"platform.friction_static": 0.45}
+    )
+    w_slip = float(slip_onset_speed(case.total_mass, case.actuator.unbalance, 0.45))
+    assert motion_onset_speed(case) == pytest.approx(w_slip, rel=1e-9)
+
+
+def test_force_velocity_characteristic_decreases() -> None:
+    case = load_case(bundled_case("paper-platform"))
+    v = [mean_velocity_under_load(case, f) for f in (0.0, 0.005, 0.01, 0.02)]
+    assert v[0] == pytest.approx(free_velocity(case), rel=1e-12)
+    assert all(a > b for a, b in itertools.pairwise(v))
+
+
+# -- accuracy: convergence in the tolerance -----------------------------------------------
+def test_metrics_converge_as_the_tolerance_tightens() -> None:
+    # errors against a run at rtol = 1e-12, in units of the tolerance (scipy's test style)
+    case = load_case(bundled_case("stiff-pin-table1"))
+    ref = simulate(case, 0.03, rtol=1e-12, record=False)
+    errors = []
+    for rtol in (1e-4, 1e-6, 1e-8, 1e-10):
+        r = simulate(case, 0.03, rtol=rtol, record=False)
+        assert r.contact_episodes == ref.contact_episodes
+        e_peak = abs(r.peak_contact_force - ref.peak_contact_force) / ref.peak_contact_force
+        e_time = max(abs(a.time - b.time) for a, b in zip(r.events, ref.events, strict=True))
+        e_disp = abs(r.object_displacement - ref.object_displacement) / ref.object_displacement
+        err = max(e_peak, e_time / case.period, e_disp)
+        assert err < 50 * rtol
+        errors.append(err)
+    assert errors[-1] < 1e-3 * errors[0]
+
+
+def test_steady_metrics_converge_as_the_tolerance_tightens(soft) -> None:  # type: ignore[no-untyped-def]
+    ref = simulate(soft, 0.3, rtol=1e-12, record=False)
+    assert ref.steady is not None
+    errors = []
+    for rtol in (1e-3, 1e-5, 1e-7, 1e-9):
+        r = simulate(soft, 0.3, rtol=rtol, record=False)
+        assert r.steady is not None
+        err = max(
+            abs(r.steady.mean_force - ref.steady.mean_force) / ref.steady.mean_force,
+            abs(r.steady.ripple - ref.steady.ripple) / ref.steady.ripple,
+            abs(r.peak_contact_force - ref.peak_contact_force) / ref.peak_contact_force,
+        )
+        assert err < 50 * rtol
+        errors.append(err)
+    assert errors[-1] < 1e-4 * errors[0]
+
+
+# -- results and bad input ---------------------------------------------------------------
+def test_json_has_exactly_the_model_keys(soft_run) -> None:  # type: ignore[no-untyped-def]
+    data = simulation_json(soft_run)
+    assert set(data) == {
+        "peak_contact_force",
+        "contact_episodes",
+        "first_contact_time",
+        "liftoff",
+        "platform_displacement",
+        "object_displacement",
+        "steady",
+        "time_constant",
+    }
+    assert set(data["steady"]) == {
+        "mean_force",
+        "ripple",
+        "min_force",
+        "min_compression",
+        "force_detached",
+        "geometric_detached",
+    }
+    assert soft_run.counts["segments"] > 0 and soft_run.counts["root_calls"] > 0
+
+
+def test_steady_mean_force_equals_direct_quadrature(soft_run) -> None:  # type: ignore[no-untyped-def]
+    # F̄ comes from the exact ∫F_c state; the trapezoid rule on the samples agrees
+    s = soft_run.steady
+    t, f = soft_run.t, soft_run.contact_force
+    w = t >= t[-1] - 20 * load_case(bundled_case("soft-needle-fig14")).period - 1e-12
+    trap = np.trapezoid(f[w], t[w]) / (t[w][-1] - t[w][0])
+    assert s.mean_force == pytest.approx(trap, rel=1e-5)
+    assert s.ripple == pytest.approx(f[w].max() - f[w].min(), rel=1e-12)
+
+
+@pytest.mark.parametrize("duration", [0.0, -1.0, math.nan, math.inf])
+def test_bad_duration_is_an_error(soft, duration) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(ValueError, match="duration"):
+        simulate(soft, duration)
+
+
+def test_negative_gap_is_an_error(soft) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(ParameterError, match=r"scenario\.gap"):
+        replace_dotted(soft, {"scenario.gap": -1e-6})
+
+
+def test_cli_simulate_json_and_outputs(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    path = bundled_case("needle-fig9")
+    rc = main(["simulate", str(path), "--duration", "0.2", "--json", "--out", str(tmp_path)])
+    assert rc == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["steady"]["force_detached"] is False
+    assert (tmp_path / "timeseries.csv").read_text().startswith("t_s,")
+    assert (tmp_path / "simulation.svg").exists()
+    assert main(["simulate", str(path), "--duration", "-1", "--json"]) == 2
+
+
+def test_cli_limits_reports_motion_onset(capsys) -> None:  # type: ignore[no-untyped-def]
+    assert main(["limits", str(bundled_case("paper-platform")), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["motion_onset_speed"] > data["slip_onset_speed"]
+    assert data["free_velocity"] > 0
