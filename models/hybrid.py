@@ -30,7 +30,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import scipy.linalg
 
 from models.hybrid_engine import (
     COS,
@@ -50,6 +49,7 @@ from models.hybrid_engine import (
     Modes,
     RunLog,
     System,
+    expm,
     run,
 )
 from models.parameters import Case, G
@@ -556,8 +556,8 @@ def energy_balance(case: Case, result: SimulationResult) -> EnergyBalance:
         d = sys.mode_data(m)
         npieces = max(1, math.ceil(length / d.h - 1e-9))
         hp = length / npieces
-        nodes = np.stack([scipy.linalg.expm(d.a * (hp * x)) for x in node])  # (8, NZ, NZ)
-        step = scipy.linalg.expm(d.a * hp)
+        nodes = np.stack([expm(d.a * (hp * x)) for x in node])  # (8, NZ, NZ)
+        step = expm(d.a * hp)
         z = z0.copy()
         for _ in range(npieces):
             zn = nodes @ z  # (8, NZ)
@@ -579,7 +579,7 @@ def energy_balance(case: Case, result: SimulationResult) -> EnergyBalance:
     z_first = seg.z0[0]
     last_m = seg.modes[-1]
     d_last = sys.mode_data(last_m)
-    z_last = scipy.linalg.expm(d_last.a * (seg.t1[-1] - seg.t0[-1])) @ seg.z0[-1]
+    z_last = expm(d_last.a * (seg.t1[-1] - seg.t0[-1])) @ seg.z0[-1]
 
     def kinetic(zz: np.ndarray) -> float:
         return 0.5 * sys.mt * zz[VM] ** 2 + 0.5 * sys.mo * zz[VO] ** 2

@@ -54,6 +54,70 @@ FIXED = 2  # object only: a wall or force sensor
 _MODE_NAME = {STICK: "stick", SLIP_P: "slip+", SLIP_M: "slip-", FIXED: "fixed"}
 
 
+_TAYLOR_TERMS = 24
+_FACT = np.array([math.factorial(j) for j in range(_TAYLOR_TERMS)], dtype=float)
+
+
+def balance(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(B, d) with B = D⁻¹ A D, D = diag(d): LAPACK gebal balancing, no permutation."""
+    bal, (scale, _) = scipy.linalg.matrix_balance(a, permute=False, separate=True)
+    return bal, scale
+
+
+def expm(a: np.ndarray) -> np.ndarray:
+    """exp(A) by balancing, scaling and squaring of a degree-23 Taylor polynomial.
+
+    numpy only (small matrix products): scipy.linalg.expm calls multi-threaded BLAS
+    whose thread start-up dominates for 8×8 matrices on a busy machine (measured
+    5 ms instead of 11 µs per call with two OpenBLAS threads).
+    """
+    bal, d = balance(a)
+    norm = float(np.max(np.sum(np.abs(bal), axis=0)))
+    sq = max(0, math.ceil(math.log2(norm / 0.5))) if norm > 0.5 else 0
+    m = bal / 2.0**sq
+    out = np.eye(len(a))
+    term = np.eye(len(a))
+    for j in range(1, _TAYLOR_TERMS):
+        term = term @ m / j
+        out = out + term
+    for _ in range(sq):
+        out = out @ out
+    return out * d[:, None] / d[None, :]
+
+
+class Propagator:
+    """z(τ) = exp(Aτ) z for one start state, any τ in [0, τ_max], by a Taylor series.
+
+    The series Σ (Bτ)^j v / j! in balanced coordinates (v = D⁻¹ z) is summed for every
+    τ from one set of vectors B^j v / j!; when ‖B‖τ_max > 0.5 the interval is split
+    into equal sub-steps.
+    """
+
+    def __init__(self, bal: np.ndarray, scale: np.ndarray, z: np.ndarray, tau_max: float):
+        self.bal, self.scale = bal, scale
+        self.norm = float(np.max(np.sum(np.abs(bal), axis=0)))
+        self.nsub = max(1, math.ceil(self.norm * tau_max / 0.5))
+        self.v0 = z / scale
+        self.w = self._series(self.v0) if self.nsub == 1 else None
+
+    def _series(self, v: np.ndarray) -> np.ndarray:
+        w = np.empty((_TAYLOR_TERMS, len(v)))
+        w[0] = v
+        for j in range(1, _TAYLOR_TERMS):
+            w[j] = self.bal @ w[j - 1]
+        return w
+
+    def __call__(self, tau: float) -> np.ndarray:
+        if self.w is not None:
+            return ((tau ** np.arange(_TAYLOR_TERMS) / _FACT) @ self.w) * self.scale
+        v = self.v0
+        n = max(1, math.ceil(self.norm * tau / 0.5))
+        coef = (tau / n) ** np.arange(_TAYLOR_TERMS) / _FACT
+        for _ in range(n):
+            v = coef @ self._series(v)
+        return v * self.scale
+
+
 @dataclass(frozen=True)
 class Modes:
     """Hybrid mode: platform and object friction state, contact on/off."""
@@ -171,6 +235,8 @@ class System:
 class _ModeData:
     modes: Modes
     a: np.ndarray  # Ã
+    bal: np.ndarray  # balanced Ã (D⁻¹ Ã D)
+    scale: np.ndarray  # diagonal of D
     h: float  # s, grid step
     powers: np.ndarray  # (n_chunk, NZ, NZ): expm(Ã h j), j = 1..n_chunk
     rows: np.ndarray  # (m, NZ) event/watch rows c
@@ -178,6 +244,10 @@ class _ModeData:
     kinds: tuple[str, ...]
     nominal: np.ndarray  # (m,) +1/−1 for mode events, 0 for watches (sign set at start)
     is_watch: np.ndarray  # (m,) bool
+
+    def prop(self, z: np.ndarray, tau_max: float) -> Propagator:
+        """Exact propagation from state z over [0, tau_max] in this mode."""
+        return Propagator(self.bal, self.scale, z, tau_max)
 
     @staticmethod
     def build(sys: System, m: Modes) -> _ModeData:
@@ -188,7 +258,12 @@ class _ModeData:
         if lam > 0:
             h = min(h, 0.25 / lam)
         n = sys.n_chunk
-        powers = np.stack([scipy.linalg.expm(a * (h * j)) for j in range(1, n + 1)])
+        step = expm(a * h)
+        powers = np.empty((n, NZ, NZ))
+        powers[0] = step
+        for j in range(1, n):
+            powers[j] = powers[j - 1] @ step
+        bal, scale = balance(a)
         rows: list[np.ndarray] = []
         kinds: list[str] = []
         nominal: list[float] = []
@@ -233,6 +308,8 @@ class _ModeData:
         return _ModeData(
             modes=m,
             a=a,
+            bal=bal,
+            scale=scale,
             h=h,
             powers=powers,
             rows=r,
@@ -464,10 +541,10 @@ def _advance(
             zs = d.powers[:nfull] @ zc
             taus = h * np.arange(1, nfull + 1)
             if nfull < n and remaining - nfull * h > 1e-13 * h:
-                zs = np.vstack([zs, scipy.linalg.expm(d.a * remaining) @ zc])
+                zs = np.vstack([zs, d.prop(zc, remaining)(remaining)])
                 taus = np.append(taus, remaining)
         else:
-            zs = (scipy.linalg.expm(d.a * remaining) @ zc)[None, :]
+            zs = d.prop(zc, remaining)(remaining)[None, :]
             taus = np.array([remaining])
         log.counts["grid_points"] += len(taus)
         # bodies at rest keep their position exactly (no rounding drift through expm)
@@ -493,7 +570,7 @@ def _advance(
                 sm, pm = _hermite_min(gl[j, i], g[j, i], dgl[j, i] * hh, dg[j, i] * hh)
                 if pm < 0.25 * min(gl[j, i], g[j, i]):
                     log.counts["dip_checks"] += 1
-                    zm = scipy.linalg.expm(d.a * (sm * hh)) @ zl[j]
+                    zm = d.prop(zl[j], sm * hh)(sm * hh)
                     if float(rows[i] @ zm) * s[i] <= 0:
                         wrong[j, i] = True
                         right_end[(int(j), int(i))] = sm * hh
@@ -502,11 +579,11 @@ def _advance(
                 best_tau, best_i = math.inf, -1
                 for i in np.flatnonzero(wrong[j]):
                     hi = right_end.get((j, int(i)), taus[j] - taul[j])
-                    tau_e = _locate(d.a, zl[j], rows[i], drows[i], s[i], gl[j, i], hi, xtol, log)
+                    tau_e = _locate(d, zl[j], rows[i], drows[i], s[i], gl[j, i], hi, xtol, log)
                     if tau_e < best_tau:
                         best_tau, best_i = tau_e, int(i)
                 log.add(tc + taus[:j], zs[:j], contact)
-                z_e = scipy.linalg.expm(d.a * best_tau) @ zl[j]
+                z_e = d.prop(zl[j], best_tau)(best_tau)
                 if d.modes.platform == STICK:
                     z_e[XM], z_e[VM] = zc[XM], 0.0
                 if d.modes.object in (STICK, FIXED):
@@ -545,7 +622,7 @@ def _hermite_min(g0: float, g1: float, d0: float, d1: float) -> tuple[float, flo
 
 
 def _locate(
-    a: np.ndarray,
+    d: _ModeData,
     z_left: np.ndarray,
     row: np.ndarray,
     drow: np.ndarray,
@@ -557,8 +634,10 @@ def _locate(
 ) -> float:
     """First τ in [0, hi] where s·row·expm(aτ)·z_left reaches 0 (it is <= 0 at hi)."""
 
+    prop = d.prop(z_left, hi)
+
     def f(tau: float) -> tuple[float, float]:
-        zz = scipy.linalg.expm(a * tau) @ z_left
+        zz = prop(tau)
         return float(row @ zz) * s, float(drow @ zz) * s
 
     lo, flo = 0.0, g_left
