@@ -25,13 +25,21 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
-from models.parameters import Case, replace_dotted
+from models.parameters import (
+    Actuator,
+    Case,
+    Manipulator,
+    Platform,
+    PushedObject,
+    replace_dotted,
+)
 from models.platform import platform_limits
 
 #: names of the design variables, their case keys and bound names
@@ -98,13 +106,30 @@ class ComplianceResult:
         return self.status == "optimal"
 
 
-def _motion_onset_speed(case: Case) -> float:
-    """Motion-onset speed from the dynamics when available, else the slip-onset bound."""
+@lru_cache(maxsize=32)
+def _onset_of_platform(platform: Platform, actuator: Actuator) -> float:
+    """Motion onset of one platform and motor set; cached (it costs a few hybrid runs)."""
+    case = Case(
+        name="onset",
+        platform=platform,
+        actuator=actuator,
+        manipulator=Manipulator(stiffness=1.0, damping=0.0),
+        object=PushedObject(mass=1e-3, friction=0.0),
+    )
     try:
         from models.hybrid import motion_onset_speed
     except ImportError:  # pragma: no cover - the simulator is part of the package
         return platform_limits(case).slip_onset_speed
     return float(motion_onset_speed(case))
+
+
+def _motion_onset_speed(case: Case) -> float:
+    """Motion-onset speed from the dynamics [rad/s] (depends on the platform only).
+
+    It is a property of the platform and motors alone (the free platform, MODEL.md §2),
+    so it is computed once per platform and reused across designs and requirements.
+    """
+    return _onset_of_platform(case.platform, replace(case.actuator, speed=1.0))
 
 
 def speed_window(case: Case) -> SpeedWindow:
@@ -135,6 +160,17 @@ def _value(result: Any, name: str) -> float:
     return math.nan if v is None else float(v)
 
 
+@dataclass(frozen=True)
+class _NoOrbit:
+    """Stand-in result where no admissible periodic orbit was found."""
+
+    status: str = "failed"
+    message: str = "no admissible periodic orbit in the speed window"
+
+
+_NO_ORBIT = _NoOrbit()
+
+
 @dataclass
 class _Evaluation:
     design: dict[str, float]
@@ -147,6 +183,11 @@ class _Evaluation:
 def _evaluate(model: Any, case: Case, design: dict[str, float]) -> _Evaluation:
     """Periodic solve at one design and its constraint violation (scaled, >= 0)."""
     res = model.solve(design["stiffness"], design["damping"], design["speed"])
+    return _assess(case, design, res)
+
+
+def _assess(case: Case, design: dict[str, float], res: Any) -> _Evaluation:
+    """Constraint violation (scaled, >= 0) and ripple of a solved periodic orbit."""
     req = case.requirements
     if res.status != "ok":
         return _Evaluation(design, res, False, math.inf, math.inf)
@@ -173,49 +214,56 @@ def _grid(lo: float, hi: float, n: int, log: bool) -> np.ndarray:
 
 
 def _speed_for_force(
-    model: Any, k: float, b: float, target: float, window: SpeedWindow, guess: float | None
-) -> _Evaluation | None:
-    """The speed at which the mean force equals ``target`` for this (k, b), or None.
+    model: Any,
+    k: float,
+    b: float,
+    target: float,
+    window: SpeedWindow,
+    guess: float | None,
+    rel_tol: float = 1e-4,
+) -> tuple[float, Any, bool]:
+    """The speed in the window at which the mean force equals ``target`` for (k, b).
 
     The mean force rises with ω (friction rectification grows with the drive), so a
     safeguarded Newton iteration on ω in the speed window, with dF̄/dω from the model's
-    exact derivatives, finds it; None when even the top of the window falls short or
-    no admissible orbit exists there.
+    exact derivatives and a bracket kept from the signs seen, finds it.  Below the
+    motion onset (or without an admissible orbit) the bracket's low end moves up.
+
+    Returns ``(omega, result, hit)``: ``hit`` is False when the target is not reached
+    in the window (``result`` is then the last admissible orbit seen, if any, nearest
+    the target).
     """
     lo, hi = window.low, window.high
-    top = model.solve(k, b, hi)
-    if top.status != "ok" or top.mean_force < target:
-        return None
     w = min(max(guess if guess is not None else 0.5 * (lo + hi), lo), hi)
-    last = top
-    for _ in range(30):
+    last: tuple[float, Any] | None = None
+    for _ in range(40):
         res = model.solve(k, b, w)
         if res.status != "ok":
-            lo = w  # below onset or failed: the root lies above
+            if res.status == "liftoff":
+                hi = w
+            else:  # below onset, detached or failed: try the upper part of the bracket
+                lo = w
             w = 0.5 * (lo + hi)
+            if hi - lo < 1e-9 * hi:
+                break
             continue
-        last = res
         err = res.mean_force - target
-        if abs(err) <= 1e-6 * target:
-            break
+        if last is None or abs(err) < abs(last[1].mean_force - target):
+            last = (w, res)
+        if abs(err) <= rel_tol * target:
+            return w, res, True
         if err > 0:
             hi = w
         else:
             lo = w
+        if hi - lo < 1e-9 * hi:
+            break
         slope = res.derivatives.get("mean_force", {}).get("omega", 0.0)
         step = w - err / slope if slope > 0 else 0.5 * (lo + hi)
         w = step if lo < step < hi else 0.5 * (lo + hi)
-        if hi - lo < 1e-9 * hi:
-            break
-    if last.status != "ok":
-        return None
-    return (
-        None
-        if abs(last.mean_force / target - 1.0) > 1e-3
-        else _Evaluation(
-            {"stiffness": k, "damping": b, "speed": float(w)}, last, False, math.inf, math.inf
-        )
-    )
+    if last is None:
+        return w, None, False
+    return last[0], last[1], abs(last[1].mean_force / target - 1.0) <= rel_tol
 
 
 def _scan(
@@ -224,6 +272,8 @@ def _scan(
     """Score a grid of (k, b); the speed of each point is the one that gives the target.
 
     With the speed fixed by the case, the grid is over (k, b) at that speed instead.
+    A point whose target is out of reach in the window is scored at the nearest
+    admissible orbit found (infeasible, but it tells what is reachable).
     """
     free = _free(case)
     axes = []
@@ -237,21 +287,20 @@ def _scan(
     assert target is not None
     out = []
     guess: float | None = None
-    for k in axes[0]:
-        for b in axes[1]:
+    for b in axes[1]:
+        for k in axes[0]:
             if window.low == window.high:
                 design = {"stiffness": float(k), "damping": float(b), "speed": window.low}
                 out.append(_evaluate(model, case, design))
                 continue
-            hit = _speed_for_force(model, float(k), float(b), target, window, guess)
-            if hit is None:
-                ev = _evaluate(
-                    model, case, {"stiffness": float(k), "damping": float(b), "speed": window.high}
-                )
-                out.append(ev)
+            w, res, hit = _speed_for_force(model, float(k), float(b), target, window, guess)
+            design = {"stiffness": float(k), "damping": float(b), "speed": float(w)}
+            if res is None:
+                out.append(_Evaluation(design, _NO_ORBIT, False, math.inf, math.inf))
                 continue
-            guess = hit.design["speed"]
-            out.append(_evaluate(model, case, hit.design))
+            if hit:
+                guess = w
+            out.append(_assess(case, design, res))
     return out
 
 
