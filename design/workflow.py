@@ -13,6 +13,13 @@ from models.parameters import Case
 from problems.compliance import ComplianceResult, optimise_compliance
 from problems.verification import VerificationResult, verify_design
 
+#: the simulated τ is aimed at (1 − TAU_AIM) · τ_max when the τ bound is active: the
+#: periodic model's τ (window-averaged build-up, MODEL.md §4) differs from the simulated
+#: one by a few per cent, and the ratio moves a little with the design
+TAU_AIM = 0.004
+#: a simulated τ within [1 − TAU_ACCEPT, 1] · τ_max is close enough to the bound
+TAU_ACCEPT = 0.012
+
 
 @dataclass(frozen=True)
 class DesignOutcome:
@@ -22,49 +29,97 @@ class DesignOutcome:
     compliance: ComplianceResult
     base: Any | None  # problems.base_sizing.BaseSizingResult, when the case has [base]
     verification: VerificationResult | None
+    joint: Any | None = None  # problems.joint.JointResult, when the case has [base]
 
 
-def design_case_outcome(case: Case, *, verify: bool = True, corrections: int = 2) -> DesignOutcome:
+def _corrected_requirements(
+    case: Case, work: Case, compliance: ComplianceResult, verification: VerificationResult
+) -> tuple[Any, str] | None:
+    """Internal requirements corrected by what the simulation measured, or None.
+
+    - τ: when the simulated τ exceeds τ_max, or the τ bound is active but the simulated
+      τ lies more than ``TAU_ACCEPT`` below τ_max (the model was conservative and the
+      design pays ripple for it), the internal bound is scaled by τ_pred / τ_sim so that
+      the simulated τ lands at (1 − ``TAU_AIM``) τ_max;
+    - mean force: when the simulated mean force misses the band, the internal target is
+      scaled by target / F̄_sim.
+    """
+    user = case.requirements
+    req = work.requirements
+    sim = verification.static
+    pred = compliance.predicted
+    notes: list[str] = []
+    new = req
+    failed = {c.name for c in verification.checks if not c.ok}
+    if failed - {"time constant", "mean force"}:
+        return None  # lift-off or detachment: not a calibration matter
+    tau_max = user.time_constant_max
+    if (
+        tau_max is not None
+        and req.time_constant_max is not None
+        and sim.time_constant
+        and pred.time_constant
+    ):
+        tau_sim = float(sim.time_constant)
+        too_slow = tau_sim > tau_max
+        wasteful = "time_constant" in compliance.binding and tau_sim < tau_max * (1 - TAU_ACCEPT)
+        if too_slow or wasteful:
+            scale = float(pred.time_constant) / tau_sim
+            new = replace(new, time_constant_max=(1 - TAU_AIM) * tau_max * scale)
+            notes.append(
+                f"tau bound calibrated to {new.time_constant_max:.5g} s "
+                f"(predicted {pred.time_constant:.5g} s, simulated {tau_sim:.5g} s)"
+            )
+    if "mean force" in failed and sim.steady is not None and user.mean_force and req.mean_force:
+        new = replace(new, mean_force=req.mean_force * user.mean_force / sim.steady.mean_force)
+        notes.append(f"internal force target corrected to {new.mean_force:.5g} N")
+    if not notes:
+        return None
+    return new, "; ".join(notes)
+
+
+def design_case_outcome(case: Case, *, verify: bool = True, corrections: int = 3) -> DesignOutcome:
     """Optimise (k, b, ω), size the base for the chosen k, verify by hybrid simulation.
 
     The periodic model predicts τ by averaging (MODEL.md §4), a few per cent off the
-    simulated value; when the verification fails on τ or on the mean force alone, the
-    internal bound (or target) is corrected by the measured ratio and the design
-    re-optimised, at most ``corrections`` times.  The requirements reported and checked
+    simulated value.  After each verification the internal τ bound (and, if the mean
+    force missed its band, the internal target) is calibrated by the measured ratio and
+    the design re-optimised, at most ``corrections`` times: the bound is tightened when
+    the simulation finds τ too long and relaxed when it finds the model conservative
+    (an active τ bound that the simulated τ undercuts costs ripple).  The verified
+    design with the smallest ripple is kept.  The requirements reported and checked
     are always the user's.
     """
-    work = case
-    compliance = optimise_compliance(work)
-    verification = verify_design(case, compliance.design) if verify and compliance.ok else None
+    from models.periodic import steady_state_function
+
+    model = steady_state_function(case)
+    compliance = optimise_compliance(case, model=model)
+    verification = None
     history: list[str] = []
-    for _ in range(corrections if verify else 0):
-        if verification is None or verification.ok:
-            break
-        failed = {c.name for c in verification.checks if not c.ok}
-        req = work.requirements
-        sim = verification.static
-        if failed == {"time constant"} and sim.time_constant and req.time_constant_max:
-            assert case.requirements.time_constant_max is not None
-            scale = case.requirements.time_constant_max / sim.time_constant
-            new_req = replace(req, time_constant_max=0.99 * req.time_constant_max * scale)
-            history.append(
-                f"tau bound corrected to {new_req.time_constant_max:.4g} s "
-                f"(simulated tau {sim.time_constant:.4g} s)"
-            )
-        elif failed == {"mean force"} and sim.steady is not None and req.mean_force:
-            assert case.requirements.mean_force is not None
-            new_req = replace(
-                req,
-                mean_force=req.mean_force * case.requirements.mean_force / sim.steady.mean_force,
-            )
-            history.append(f"internal force target corrected to {new_req.mean_force:.5g} N")
-        else:
-            break
-        work = replace(work, requirements=new_req)
-        compliance = optimise_compliance(work)
-        if not compliance.ok:
-            break
-        verification = verify_design(case, compliance.design)
+    if verify and compliance.ok:
+        verification = verify_design(case, compliance.design, movable=False)
+        work = case
+        best = (compliance, verification)
+        for _ in range(corrections):
+            fix = _corrected_requirements(case, work, compliance, verification)
+            if fix is None:
+                break
+            work = replace(work, requirements=fix[0])
+            history.append(fix[1])
+            trial = optimise_compliance(work, model=model)
+            if not trial.ok:
+                history.append(f"re-optimisation: {trial.status}: {trial.message}")
+                break
+            compliance = trial
+            verification = verify_design(case, trial.design, movable=False)
+            b_comp, b_ver = best
+            if verification.ok and (
+                not b_ver.ok or compliance.predicted.ripple < b_comp.predicted.ripple
+            ):
+                best = (compliance, verification)
+        compliance, verification = best
+        if not case.object.fixed:
+            verification = verify_design(case, compliance.design, movable=True)
     if history:
         compliance = replace(
             compliance, diagnostics={**compliance.diagnostics, "corrections": history}

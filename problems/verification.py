@@ -54,8 +54,20 @@ def static_push_case(case: Case) -> Case:
     return replace(case, object=replace(case.object, fixed=True), scenario=scenario)
 
 
-def verify_design(case: Case, design: dict[str, float]) -> VerificationResult:
-    """Simulate ``design`` on ``case`` and check the requirements (module docstring)."""
+def verify_design(
+    case: Case, design: dict[str, float], *, movable: bool = True
+) -> VerificationResult:
+    """Simulate ``design`` on ``case`` and check the requirements (module docstring).
+
+    Parameters
+    ----------
+    case
+        The case with its requirements (the user's, never internally corrected ones).
+    design
+        ``stiffness`` [N/m], ``damping`` [N·s/m], ``speed`` [rad/s].
+    movable
+        Also simulate the case's movable object (when it is not fixed), for information.
+    """
     from models.hybrid import simulate
 
     req = case.requirements
@@ -97,19 +109,19 @@ def verify_design(case: Case, design: dict[str, float]) -> VerificationResult:
                 f"{req.time_constant_max:g} s",
             )
         )
-    movable = None
+    moving_run = None
     notes: list[str] = []
-    if not case.object.fixed:
-        movable = simulate(chosen, record=True)
+    if movable and not case.object.fixed:
+        moving_run = simulate(chosen, record=True)
         notes.append(
             f"movable object ({case.object.mass * 1e3:g} g): peak force "
-            f"{movable.peak_contact_force * 1e3:.2f} mN, {movable.contact_episodes} contact "
-            f"episodes, object displaced {movable.object_displacement * 1e6:.2f} µm"
+            f"{moving_run.peak_contact_force * 1e3:.2f} mN, {moving_run.contact_episodes} "
+            f"contact episodes, object displaced {moving_run.object_displacement * 1e6:.2f} µm"
         )
     return VerificationResult(
         ok=all(c.ok for c in checks),
         checks=tuple(checks),
         static=static,
-        movable=movable,
+        movable=moving_run,
         notes=tuple(notes),
     )
