@@ -24,6 +24,7 @@ COMMANDS = (
     "design.commands.optimise",
     "design.commands.report",
     "design.commands.reproduce",
+    "design.commands.study",
 )
 
 

@@ -1,0 +1,83 @@
+"""``centripush study STUDY [--out DIR] [--workers N] [--scheduler ADDRESS] [--json]``.
+
+Runs a parametric study (MODEL.md §9, :mod:`design.study`): every point of the plan not
+yet in ``DIR/points.jsonl``, then writes ``DIR/results.csv`` and the study report
+(``DIR/report.html``, ``DIR/report.md``).  Points run on a local process pool of
+``--workers`` processes (default: the CPU count; 1 runs them in this process), or on
+Dask: ``--scheduler tcp://HOST:8786`` for a running cluster (its workers need centripush
+installed), ``--scheduler local`` for a local Dask cluster of ``--workers`` processes.
+Re-running into the same ``DIR`` resumes.  ``--json`` prints a summary object: ``results``,
+``report``, ``points``, ``computed``, ``skipped``, ``counts`` (points per status) and
+``wall_time``.  Exit 0 when every point has a row (failed points are rows too), 2 on a bad
+study file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from design.output import print_json, progress
+from design.study import load_study, run_study, write_report
+
+NAME = "study"
+HELP = "parametric study over case keys (grid, lhs, sobol) on a process pool or Dask"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("study", help="study file (TOML, MODEL.md §9)")
+    parser.add_argument(
+        "--out", help="output folder (default: studies/<study name>); re-use it to resume"
+    )
+    parser.add_argument(
+        "--workers", type=int, help="worker processes (default: CPU count; 1 = in process)"
+    )
+    parser.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="Dask scheduler address (tcp://host:8786), or 'local' for a local Dask cluster",
+    )
+    parser.add_argument("--no-report", action="store_true", help="write results.csv only")
+    parser.add_argument("--json", action="store_true", help="one JSON summary on stdout")
+
+
+def run(args: argparse.Namespace) -> int:
+    study = load_study(args.study)
+    if args.workers is not None and args.workers < 1:
+        print("centripush: error: --workers: must be >= 1", file=sys.stderr)
+        return 2
+    out = Path(args.out) if args.out else Path("studies") / study.name
+    with progress(1, f"study {study.name}") as bar:
+
+        def report(done: int, total: int) -> None:
+            bar.total = max(float(total), 1e-300)
+            bar.update(done)
+
+        summary = run_study(
+            study, out, workers=args.workers, scheduler=args.scheduler, on_progress=report
+        )
+    report_path = None if args.no_report else write_report(study, summary.records, out)
+    if args.json:
+        print_json(
+            {
+                "results": str(summary.results),
+                "report": None if report_path is None else str(report_path),
+                "points": len(summary.records),
+                "computed": summary.computed,
+                "skipped": summary.skipped,
+                "counts": summary.counts,
+                "wall_time": summary.wall_time,
+            }
+        )
+        return 0
+    failed = ", ".join(f"{n} {s}" for s, n in summary.counts.items() if n and s != "ok")
+    print(
+        f"study {study.name}: {len(summary.records)} points ({summary.computed} computed, "
+        f"{summary.skipped} already done) in {summary.wall_time:.1f} s"
+        + (f"; failed: {failed}" if failed else "")
+    )
+    print(f"  table   {summary.results}")
+    if report_path is not None:
+        print(f"  report  {report_path}")
+    return 0
