@@ -20,15 +20,25 @@ its switching phases (TRO 2008 eqs. 15–31 do this for one sequence).  Here:
    the force extrema being the ones tracked.  A failed check triggers re-detection.
 
 The mean force is an output: over a slip between two zeros of v the impulse of F_c
-equals that of u − f (momentum balance), over a stick it is k δ Δt.  The time constant
-τ (MODEL.md §4) is predicted without time marching from the loaded platform's
-force–velocity characteristic v̄(F; ω) (:mod:`models.periodic_platform`): after first
-contact the window-averaged force rises as dF̄/dt = k v̄(F̄), so
+equals that of u − f (momentum balance), over a stick it is k δ Δt.
 
-    τ = (1/k) ∫_0^{0.632 F̄} dF / v̄(F),
+The time constant τ (MODEL.md §4) is predicted without time marching from the loaded
+platform's force–velocity characteristic v̄(F; ω) (:mod:`models.periodic_platform`).
+The window average W(t) of F_c over [t − T/2, t + T/2] is k times the window-mean
+compression X(t), and X advances at v̄(kX).  Two facts of the first periods matter when
+τ is a few periods (stiff springs): (i) contact starts at a slip start, so the
+window-mean compression is already ξ̄ > 0 in the first period (the forward excursion
+of the free orbit ahead of its ramp, :func:`models.periodic_platform.mean_offset`):
+W starts at F_i = k ξ̄, not at 0; (ii) the platform advances once per period, in the
+forward slip, by an amount set by the load at the slip, so the averaged flow is the
+per-period map F_{j+1} = F_j + T k v̄(F_j), whose continuous equivalent to second order
+(modified equation) is dF/dt = k v̄ (1 − (T/2) k dv̄/dF).  Hence
 
-evaluated by 6-point Gauss–Legendre quadrature whose nodes are themselves CasADi
-rootfinder solutions (differentiable too).
+    τ = ∫_{F_i}^{0.632 F̄} dF / (k v̄(F) (1 − (T/2) k v̄'(F))),
+
+by 6-point Gauss–Legendre quadrature whose nodes are CasADi rootfinder solutions of
+the loaded-platform orbits (v̄' by the implicit-function theorem; all differentiable).
+Without (i) and (ii) τ was 20 % high at k = 1000–2000 N/m and 79 % at 5000 N/m.
 """
 
 from __future__ import annotations
@@ -44,8 +54,10 @@ from scipy.optimize import brentq
 from models.parameters import Case, G
 from models.periodic_platform import (
     LoadOrbit,
+    _load_solver,
     load_orbit_valid,
-    mean_velocity_symbolic,
+    load_residuals,
+    mean_offset,
     platform_orbit,
 )
 from models.periodic_platform import (
@@ -337,10 +349,42 @@ _OUT = (
 )
 
 
-def _node_forces(fbar: float) -> list[float]:
-    """Loads of the v̄ nodes: 0 (free velocity), then the Gauss nodes of τ on [0, 0.632 F̄]."""
+def _node_forces(fbar: float, f_init: float) -> list[float]:
+    """Loads of the v̄ nodes: 0 (free velocity), then the Gauss nodes of τ on [F_i, 0.632 F̄]."""
     xg, _ = np.polynomial.legendre.leggauss(_GAUSS_NODES)
-    return [0.0] + [TAU_FRACTION * fbar * (1 + x) / 2 for x in xg]
+    upper = TAU_FRACTION * fbar
+    lower = min(f_init, upper)
+    return [0.0] + [lower + (upper - lower) * (1 + x) / 2 for x in xg]
+
+
+def _initial_force(p: Any, orbit: LoadOrbit, phases: Any) -> Any:
+    """F_i = k ξ̄ [N]: window-mean force at first contact, from the free orbit (F = 0)."""
+    return p[0] * mean_offset(p, 0.0, orbit.modes, phases, orbit.multiple)
+
+
+_VNODE: dict[tuple[tuple[int, ...], int], ca.Function] = {}
+
+
+def _vnode(orbit: LoadOrbit) -> ca.Function:
+    """casadi.Function (p, F, phases0) -> (v̄, dv̄/dF, phases) for one load-orbit sequence."""
+    key = (orbit.modes, orbit.multiple)
+    if key not in _VNODE:
+        n = len(orbit.modes)
+        # dv̄/dF by the implicit-function theorem on the switching equations g(φ; p, F) = 0,
+        # as an SX expression of the solved phases (one rootfinder call per node)
+        phs, ps, fs = ca.SX.sym("ph", n), ca.SX.sym("p", 7), ca.SX.sym("F")
+        res, vbar = load_residuals(ps, fs, orbit.modes, phs, orbit.multiple)
+        g = ca.vertcat(*res)
+        dph = -ca.solve(ca.jacobian(g, phs), ca.jacobian(g, fs))
+        dv = ca.jacobian(vbar, fs) + ca.mtimes(ca.jacobian(vbar, phs), dph)
+        slope = ca.Function("vbar_slope", [phs, ps, fs], [vbar, dv])
+        pm, fm = ca.MX.sym("p", 7), ca.MX.sym("F")
+        ph0 = ca.MX.sym("ph0", n)
+        rf, _ = _load_solver(orbit.modes, orbit.multiple)
+        ph = rf(ph0, ca.vertcat(pm, fm))
+        v, dvm = slope(ph, pm, fm)
+        _VNODE[key] = ca.Function("vnode", [pm, fm, ph0], [v, dvm, ph])
+    return _VNODE[key]
 
 
 class _Structure:
@@ -384,24 +428,30 @@ class _Structure:
         self.x = np.array(x0, dtype=float)
 
     def _node_exprs(self, p: Any, fbar: Any) -> tuple[Any, Any, Any]:
+        """τ of :func:`time_constant` (quadrature of the modified averaged equation)."""
         xg, wg = np.polynomial.legendre.leggauss(_GAUSS_NODES)
         upper = TAU_FRACTION * fbar
-        vfree, ph0 = mean_velocity_symbolic(p, ca.MX(0.0), self.nodes[0])
+        free = self.nodes[0]
+        vfree, _, ph0 = _vnode(free)(p, 0.0, ca.DM(list(free.phases)))
+        lower = ca.fmin(_initial_force(p, free, ph0), upper)
+        half_period = math.pi / p[2]
         acc: Any = 0.0
         phases = [ph0]
         for j, orbit in enumerate(self.nodes[1:]):
-            fj = upper * (1.0 + xg[j]) / 2.0
-            vj, ph = mean_velocity_symbolic(p, fj, orbit)
+            fj = lower + (upper - lower) * (1.0 + xg[j]) / 2.0
+            vj, dvj, ph = _vnode(orbit)(p, fj, ca.DM(list(orbit.phases)))
             phases.append(ph)
-            acc = acc + wg[j] / vj
-        return upper / 2.0 * acc / p[0], vfree, ca.vertcat(*phases)
+            acc = acc + wg[j] / (vj * (1.0 - half_period * p[0] * dvj))
+        return (upper - lower) / 2.0 * acc / p[0], vfree, ca.vertcat(*phases)
 
     def nodes_valid(self, p: Params, fbar: float, phases: np.ndarray) -> bool:
         """Do the solved v̄ nodes still follow their mode sequences?"""
         if len(self.nodes) != 1 + _GAUSS_NODES or not np.all(np.isfinite(phases)):
             return False
+        free = self.nodes[0]
+        f_init = float(_initial_force(p.vector(), free, phases[: len(free.modes)]))
         at = 0
-        for orbit, force in zip(self.nodes, _node_forces(fbar), strict=True):
+        for orbit, force in zip(self.nodes, _node_forces(fbar, f_init), strict=True):
             n = len(orbit.modes)
             if not load_orbit_valid(p, force, orbit, phases[at : at + n]):
                 return False
@@ -425,7 +475,9 @@ class _Structure:
 def _detect_nodes(p: Params, fbar: float) -> list[LoadOrbit]:
     """Shoot the loaded-platform orbits at the v̄ node loads; [] if any cannot be found."""
     try:
-        return [platform_orbit(p, f) for f in _node_forces(fbar)]
+        free = platform_orbit(p, 0.0)
+        f_init = float(_initial_force(p.vector(), free, free.phases))
+        return [free] + [platform_orbit(p, f) for f in _node_forces(fbar, f_init)[1:]]
     except (Stuck, RuntimeError):
         return []
 
@@ -691,7 +743,17 @@ def stall_force(case: Case) -> float:
 
 
 def time_constant(case: Case) -> float | None:
-    """τ [s] of MODEL.md §4 predicted from v̄(F) (no time marching); None if no orbit."""
+    """τ [s] of MODEL.md §4 predicted from v̄(F) (no time marching); None if no orbit.
+
+    τ = ∫_{F_i}^{0.632 F̄} dF / (k v̄ (1 − (T/2) k v̄')), F_i = k ξ̄ (module docstring).
+    Against the hybrid simulator (benchmarks/bench_periodic.py, paper platform,
+    k = 50–5000 N/m, ω = 900–1100 rad/s, μ = 0.3 and 0.4) it holds within 6 %
+    (−5 % at k = 1000 N/m, −5 % at 5000 N/m where τ is one period; within 1 % for
+    k <= 500 N/m).  It assumes a quasi-steady push: where (T/2) k |v̄'| approaches 1
+    (τ below about one period) the modified equation and the window-mean picture fail,
+    and the tip may detach during the first periods (the bilateral orbits used here do
+    not model that); F_i >= 0.632 F̄ gives τ = 0.
+    """
     return periodic_orbit(case).time_constant
 
 

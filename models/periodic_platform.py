@@ -246,6 +246,45 @@ def mean_velocity_symbolic(p_sym: Any, force_sym: Any, orbit: LoadOrbit) -> tupl
     return vfun(sol, p_sym, force_sym), sol
 
 
+_OFFSET_NODES, _OFFSET_WEIGHTS = np.polynomial.legendre.leggauss(12)
+
+
+def mean_offset(p: Any, force: Any, modes: tuple[int, ...], phases: Any, multiple: int) -> Any:
+    """ξ̄ [m]: mean position over the orbit ahead of its ramp, from the forward-slip start.
+
+    With x = 0 at the start of the orbit's first forward slip and the orbit advancing
+    Δ = v̄ m T, ξ̄ = (1/2π m) ∫ x dθ − Δ/2 over one orbit (phases of ``phases``, the n
+    segment starts; 12-point Gauss–Legendre per slip, exact to rounding on these
+    smooth closed forms).  It is what the window average of MODEL.md §4 sees ahead of
+    the contact point in the first period: a push that starts at a slip start has a
+    window-mean compression ξ̄ at once (numpy or CasADi).
+    """
+    n = len(modes)
+    i0 = modes.index(1) if 1 in modes else 0
+    x_start: Any = 0.0
+    area: Any = 0.0
+    for j in range(n):
+        i = (i0 + j) % n
+        lap = TWO_PI * multiple if i0 + j >= n else 0.0
+        a = phases[i] + lap
+        b = (phases[i + 1] if i + 1 < n else phases[0] + TWO_PI * multiple) + lap
+        if modes[i] == STICK:
+            area = area + x_start * (b - a)
+            continue
+        half, mid = (b - a) / 2.0, (b + a) / 2.0
+        acc: Any = 0.0
+        if _xp(p, force, a, b) is np:  # numeric: all nodes at once
+            xs = load_slip(p, float(modes[i]), force, a, 0.0, mid + half * _OFFSET_NODES)[1]
+            acc = float(np.dot(_OFFSET_WEIGHTS, xs))
+        else:
+            for node, weight in zip(_OFFSET_NODES, _OFFSET_WEIGHTS, strict=True):
+                x = load_slip(p, float(modes[i]), force, a, 0.0, mid + half * node)[1]
+                acc = acc + weight * x
+        area = area + x_start * (b - a) + half * acc
+        x_start = x_start + load_slip(p, float(modes[i]), force, a, 0.0, b)[1]
+    return area / (TWO_PI * multiple) - x_start / 2.0
+
+
 def load_orbit_valid(p: Params, force: float, orbit: LoadOrbit, phases: np.ndarray) -> bool:
     """Admissibility of solved phases for ``orbit``'s sequence under load F (grid checks)."""
     modes, n = orbit.modes, len(orbit.modes)

@@ -52,7 +52,12 @@ def _agree(res, sim):
 
 
 # fast hybrid cases (steady within about a second of simulated time)
-FAST = [(1000.0, 0.1, 900.0, 0.4), (300.0, 0.05, 1000.0, 0.3), (2000.0, 0.2, 1050.0, 0.3)]
+FAST = [
+    (1000.0, 0.1, 900.0, 0.4),
+    (300.0, 0.05, 1000.0, 0.3),
+    (2000.0, 0.2, 1050.0, 0.3),
+    (5000.0, 0.1, 1000.0, 0.4),  # τ about one period: the stiff end of the τ model
+]
 
 
 @pytest.mark.parametrize(("k", "b", "w", "mu"), FAST)
@@ -66,8 +71,9 @@ def test_agrees_with_hybrid_simulator(base, k, b, w, mu):
     assert sim.status == "ok"
     _agree(res, sim)
     assert res.free_velocity == pytest.approx(free_velocity(case), rel=1e-9)
-    if k <= 300.0:  # ripple 4 % of F̄: the v̄(F) quadrature of τ holds to 10 %
-        assert res.time_constant == pytest.approx(sim.time_constant, rel=0.10)
+    # τ from the modified averaged equation with the first-period offset (the issue's
+    # 10 %); the plain quadrature from F = 0 was 20 % high at 1000-2000 N/m, 79 % at 5000
+    assert res.time_constant == pytest.approx(sim.time_constant, rel=0.10)
 
 
 @pytest.mark.slow
@@ -124,6 +130,34 @@ def test_derivatives_against_central_differences(model, metric, param, which):
     assert res.status == "ok"
     fd = _fd(model, metric, which, x)
     assert res.derivatives[metric][param] == pytest.approx(fd, rel=1e-4)
+
+
+@pytest.mark.parametrize(
+    ("param", "key", "scale"),
+    [
+        ("total_mass", "platform.mass", 1.0),  # M_t = M + n m_e: dM_t = dM
+        ("unbalance", "actuator.eccentricity", None),  # n m_e r: d(n m_e r) = n m_e dr
+        ("friction", "platform.friction", 1.0),  # μ_s tied to μ in this case
+    ],
+)
+def test_platform_derivatives_against_central_differences(base, param, key, scale):
+    case = _case(base, 150.0, 0.05, 950.0)
+    res = periodic_orbit(case)
+    assert res.status == "ok"
+    if scale is None:
+        scale = case.actuator.motors * case.actuator.eccentric_mass
+    x0 = {
+        "platform.mass": case.platform.mass,
+        "actuator.eccentricity": case.actuator.eccentricity,
+        "platform.friction": case.platform.friction,
+    }[key]
+    h = 1e-5 * x0
+    hi = periodic_orbit(replace_dotted(case, {key: x0 + h}))
+    lo = periodic_orbit(replace_dotted(case, {key: x0 - h}))
+    assert hi.mode_sequence == lo.mode_sequence == res.mode_sequence
+    for metric in ("mean_force", "ripple", "min_force", "time_constant"):
+        fd = (getattr(hi, metric) - getattr(lo, metric)) / (2 * h * scale)
+        assert res.derivatives[metric][param] == pytest.approx(fd, rel=1e-4), metric
 
 
 def test_function_is_usable_in_casadi_and_matches_solve(model):
