@@ -4,17 +4,24 @@ Prints, for static-object cases spanning k = 50..5000 N/m, ω across the window 
 friction coefficients: both models' steady metrics and their differences in units of
 the issue's tolerances (F̄ 0.1 %, ripple 0.5 %, min force 0.5 % of the ripple,
 τ 10 %), then the warm-solve time (values + derivatives) against the hybrid's time to
-steady state.  Run: ``.venv/bin/python benchmarks/bench_periodic.py``.
+a converged steady state; then the critical stiffness k_c (force and geometric
+notions) against the hybrid's steady detachment at 0.98 k_c and 1.02 k_c (the issue's
+2 %).  Run: ``.venv/bin/python benchmarks/bench_periodic.py``.
+
+The hybrid runs last max(1 s, 12 τ): its own adaptive stop (F̄ drift < 1e-4 per 20
+periods) leaves a residual transient of about drift·τ/(20 T), which for k = 50 N/m
+(τ = 1.15 s) is 30 µN, more than 0.5 % of the ripple; after 12 τ it is e^-12 F̄.
 """
 
 from __future__ import annotations
 
+import math
 import time
 
 from design.case import bundled_case, load_case
 from models.hybrid import simulate
-from models.parameters import replace_dotted
-from models.periodic import steady_state_function
+from models.parameters import Case, replace_dotted
+from models.periodic import SteadyStateModel, critical_stiffness, steady_state_function
 
 CASES = [  # k [N/m], b [N s/m], ω [rad/s], μ
     (50.0, 0.1, 950.0, 0.4),
@@ -25,53 +32,103 @@ CASES = [  # k [N/m], b [N s/m], ω [rad/s], μ
     (5000.0, 0.1, 1000.0, 0.4),
     (500.0, 0.1, 1100.0, 0.3),
 ]
+KC_CASES = [(0.1, 900.0, 0.4), (0.01, 950.0, 0.4), (0.1, 1000.0, 0.3)]  # b, ω, μ
 
 
-def main() -> None:
-    base = load_case(bundled_case("paper-platform"))
+def _case(base: Case, k: float, b: float, w: float, mu: float) -> Case:
+    return replace_dotted(
+        base,
+        {
+            "manipulator.stiffness": k,
+            "manipulator.damping": b,
+            "actuator.speed": w,
+            "platform.friction": mu,
+        },
+    )
+
+
+def _warm_times(
+    model: SteadyStateModel, k: float, b: float, w: float, reps: int = 40, rounds: int = 5
+) -> tuple[float, float]:
+    """(best, median) seconds per warm solve with new parameter values each time."""
+    times = []
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        for i in range(reps):
+            model.solve(k * (1 + 1e-4 * (i % 2)), b, w)
+        times.append((time.perf_counter() - t0) / reps)
+    times.sort()
+    return times[0], times[len(times) // 2]
+
+
+def orbit_table(base: Case) -> None:
     print(
         f"{'k':>6} {'b':>5} {'w':>6} {'mu':>4} | {'Fbar mN':>9} {'dF/tol':>7} | "
         f"{'ripple mN':>9} {'dR/tol':>7} | {'dminF/tol':>9} | {'tau s':>7} {'tau sim':>7} "
-        f"{'dtau %':>7} | {'warm ms':>7} {'sim s':>7} {'ratio':>8}"
+        f"{'dtau %':>7} | {'sim T_end':>9} {'drift':>8} | {'warm ms':>7} {'(med)':>6} "
+        f"{'sim s':>7} {'ratio':>8}"
     )
     for k, b, w, mu in CASES:
-        case = replace_dotted(
-            base,
-            {
-                "manipulator.stiffness": k,
-                "manipulator.damping": b,
-                "actuator.speed": w,
-                "platform.friction": mu,
-            },
-        )
+        case = _case(base, k, b, w, mu)
         model = steady_state_function(case)
         res = model.solve(k, b, w)
-        reps = 50
+        best, med = _warm_times(model, k, b, w)
+        if res.status != "ok" or res.time_constant is None:
+            print(f"{k:6.0f} {b:5.2f} {w:6.0f} {mu:4.1f} | periodic {res.status}")
+            continue
+        duration = max(1.0, 12.0 * res.time_constant)
         t0 = time.perf_counter()
-        for i in range(reps):  # new parameter values each time (structure built once)
-            model.solve(k * (1 + 1e-4 * (i % 2)), b, w)
-        warm = (time.perf_counter() - t0) / reps
-        t0 = time.perf_counter()
-        sim = simulate(case, record=False)
+        sim = simulate(case, duration=duration, record=False)
         t_sim = time.perf_counter() - t0
         st = sim.steady
-        if res.status != "ok" or sim.status != "ok":
-            print(f"{k:6.0f} {b:5.2f} {w:6.0f} {mu:4.1f} | periodic {res.status}, sim {sim.status}")
+        if sim.status != "ok" or st is None:
+            print(f"{k:6.0f} {b:5.2f} {w:6.0f} {mu:4.1f} | sim {sim.status}")
             continue
         assert res.mean_force is not None and res.ripple is not None
-        assert res.min_force is not None and res.time_constant is not None
+        assert res.min_force is not None
         df = (res.mean_force / st.mean_force - 1) / 1e-3
         dr = (res.ripple / st.ripple - 1) / 5e-3
         dm = (res.min_force - st.min_force) / (5e-3 * st.ripple)
-        tau_s = sim.time_constant or float("nan")
+        tau_s = sim.time_constant or math.nan
         dt = (res.time_constant / tau_s - 1) * 100
         print(
             f"{k:6.0f} {b:5.2f} {w:6.0f} {mu:4.1f} | {res.mean_force * 1e3:9.4f} {df:7.3f} | "
             f"{res.ripple * 1e3:9.4f} {dr:7.3f} | {dm:9.3f} | {res.time_constant:7.4f} "
-            f"{tau_s:7.4f} {dt:7.1f} | {warm * 1e3:7.2f} {t_sim:7.2f} {t_sim / warm:8.0f}"
+            f"{tau_s:7.4f} {dt:7.1f} | {sim.duration:9.2f} {st.drift:8.1e} | "
+            f"{best * 1e3:7.2f} {med * 1e3:6.2f} {t_sim:7.2f} {t_sim / best:8.0f}"
         )
     print("dX/tol: difference in units of the issue's tolerance (|.| < 1 passes);")
-    print("sim drift (steadiness) is the hybrid's own: soft springs converge slowly.")
+    print("warm ms: best (median) of 5 rounds of 40 solves; ratio: hybrid run / best warm solve")
+
+
+def critical_table(base: Case) -> None:
+    print()
+    print(
+        f"{'b':>5} {'w':>6} {'mu':>4} {'notion':>9} | {'k_c N/m':>9} | "
+        f"{'0.98 k_c':>10} {'1.02 k_c':>10} | ok"
+    )
+    for b, w, mu in KC_CASES:
+        case = _case(base, 100.0, b, w, mu)
+        for notion in ("force", "geometric"):
+            kc = critical_stiffness(case, notion)
+            key = "force_detached" if notion == "force" else "geometric_detached"
+            flags = []
+            for f in (0.98, 1.02):
+                st = simulate(replace_dotted(case, {"manipulator.stiffness": f * kc}), record=False)
+                flags.append(st.steady is not None and getattr(st.steady, key))
+            word = ["attached" if not d else "detached" for d in flags]
+            ok = flags == [False, True]
+            print(
+                f"{b:5.2f} {w:6.0f} {mu:4.1f} {notion:>9} | {kc:9.1f} | "
+                f"{word[0]:>10} {word[1]:>10} | {'yes' if ok else 'NO'}"
+            )
+    print("hybrid steady window (last 20 periods): attached below, detached above k_c passes")
+
+
+def main() -> None:
+    base = load_case(bundled_case("paper-platform"))
+    orbit_table(base)
+    critical_table(base)
 
 
 if __name__ == "__main__":

@@ -349,9 +349,12 @@ _OUT = (
 )
 
 
+_XG, _WG = np.polynomial.legendre.leggauss(_GAUSS_NODES)
+
+
 def _node_forces(fbar: float, f_init: float) -> list[float]:
     """Loads of the v̄ nodes: 0 (free velocity), then the Gauss nodes of τ on [F_i, 0.632 F̄]."""
-    xg, _ = np.polynomial.legendre.leggauss(_GAUSS_NODES)
+    xg = _XG
     upper = TAU_FRACTION * fbar
     lower = min(f_init, upper)
     return [0.0] + [lower + (upper - lower) * (1 + x) / 2 for x in xg]

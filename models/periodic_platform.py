@@ -285,34 +285,46 @@ def mean_offset(p: Any, force: Any, modes: tuple[int, ...], phases: Any, multipl
     return area / (TWO_PI * multiple) - x_start / 2.0
 
 
+_UNIT_GRID = np.linspace(0.0, 1.0, 33)
+
+
 def load_orbit_valid(p: Params, force: float, orbit: LoadOrbit, phases: np.ndarray) -> bool:
-    """Admissibility of solved phases for ``orbit``'s sequence under load F (grid checks)."""
+    """Admissibility of solved phases for ``orbit``'s sequence under load F (grid checks).
+
+    Positive durations; the stick inequality |F0 sin θ − F| <= μ_s N on every stick;
+    the velocity sign inside every slip; at a slip end, the stick condition (next
+    stick) or the break-away in the opposite direction (next reversal).
+    """
     modes, n = orbit.modes, len(orbit.modes)
+    ph = np.asarray(phases, dtype=float)[:n]
+    ends = np.append(ph[1:], ph[0] + TWO_PI * orbit.multiple)
+    if not np.all(ends - ph > 1e-10):
+        return False
     pv = p.vector()
-    tol_f = 1e-9 * p.f0
-    tol_v = 1e-9 * p.f0 / (p.m * p.w)
+    f0, mg = p.f0, p.m * G
+    tol_f = 1e-9 * f0
+    tol_v = 1e-9 * f0 / (p.m * p.w)
+    th = ph[:, None] + (ends - ph)[:, None] * _UNIT_GRID  # (n, 33) phases
+    drive = f0 * np.sin(th) - force  # N, what friction must hold at rest
+    hold = p.mus * (mg + f0 * np.cos(th))  # N, μ_s N(θ)
+    excess = np.abs(drive) - hold  # N, max over s of the stick margins
     for i, mode in enumerate(modes):
-        a = phases[i]
-        b = phases[i + 1] if i + 1 < n else phases[0] + TWO_PI * orbit.multiple
-        if not b - a > 1e-10:
-            return False
-        th = np.linspace(a, b, 33)
         if mode == STICK:
-            if max(np.max(stick_margin(pv, s, th[:-1], force)) for s in (1.0, -1.0)) > tol_f:
+            if np.max(excess[i, :-1]) > tol_f:
+                return False
+            continue
+        v, _ = load_slip(pv, float(mode), force, ph[i], 0.0, th[i, 1:-1])
+        if np.min(mode * v) <= -tol_v:
+            return False
+        nxt = modes[(i + 1) % n]
+        if nxt == STICK:
+            if excess[i, -1] > tol_f:
+                return False
+        elif nxt == -mode:
+            if nxt * drive[i, -1] - hold[i, -1] < -tol_f:
                 return False
         else:
-            v, _ = load_slip(pv, float(mode), force, a, 0.0, th[1:-1])
-            if np.min(mode * v) <= -tol_v:
-                return False
-            nxt = modes[(i + 1) % n]
-            if nxt == STICK:
-                if max(stick_margin(pv, s, b, force) for s in (1.0, -1.0)) > tol_f:
-                    return False
-            elif nxt == -mode:
-                if stick_margin(pv, float(nxt), b, force) < -tol_f:
-                    return False
-            else:
-                return False
+            return False
     return True
 
 

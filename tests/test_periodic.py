@@ -219,11 +219,21 @@ def test_sweep_across_sequence_change_matches_hybrid(base):
             _agree(res, simulate(case, record=False))
 
 
-def test_critical_stiffness_brackets_detachment(base):
+@pytest.mark.parametrize("notion", ["force", "geometric"])
+def test_critical_stiffness_against_hybrid_detachment(base, notion):
+    # k_c of the bilateral orbit against the unilateral hybrid simulator (the issue's
+    # 2 %): attached in steady state at 0.98 k_c, detached at 1.02 k_c, in both notions
+    from models.hybrid import simulate
+
     case = _case(base, 100.0, 0.1, 900.0)
-    kc = critical_stiffness(case, "force")
+    kc = critical_stiffness(case, notion)
     assert 500.0 < kc < 20000.0
-    below = periodic_orbit(replace_dotted(case, {"manipulator.stiffness": 0.98 * kc}))
-    above = periodic_orbit(replace_dotted(case, {"manipulator.stiffness": 1.02 * kc}))
-    assert below.status == "ok"
-    assert above.status == "detached"
+    below = replace_dotted(case, {"manipulator.stiffness": 0.98 * kc})
+    above = replace_dotted(case, {"manipulator.stiffness": 1.02 * kc})
+    assert periodic_orbit(below).status == "ok"
+    assert periodic_orbit(above).status == "detached"
+    st_below = simulate(below, record=False).steady
+    st_above = simulate(above, record=False).steady
+    detached = "force_detached" if notion == "force" else "geometric_detached"
+    assert not getattr(st_below, detached)
+    assert getattr(st_above, detached)

@@ -13,12 +13,13 @@ import math
 
 import matplotlib.figure
 import numpy as np
+from scipy.optimize import brentq
 
 from design.case import bundled_case, load_case
 from design.report_kit import Figure, Section, Table
 from models.harmonic import linear_response
 from models.parameters import Case, replace_dotted
-from models.periodic import critical_stiffness, steady_state_function
+from models.periodic import critical_stiffness, periodic_orbit, steady_state_function
 
 #: TRO 2008 Fig. 15, mean force read off the plot: (ω [rad/s], F̄ [N])
 TRO_MEAN_FORCE: tuple[tuple[float, float], ...] = ((885.0, 0.010), (947.0, 0.030), (1055.0, 0.080))
@@ -146,18 +147,120 @@ def _critical_vs_speed(case: Case) -> tuple[matplotlib.figure.Figure, Table]:
     ax.set_ylabel("critical stiffness k_c [N/m]")
     ax.set_title(f"k_c vs ω (b = {case.manipulator.damping:g} N s/m)")
     ax.legend(fontsize=8)
-    c900 = _with(case, actuator__speed=900.0)
-    k900 = critical_stiffness(c900, "geometric")
-    rows = [
-        ["900", f"{TRO_CRITICAL_STIFFNESS[1]:.0f}", f"{k900:.0f}",
-         f"{critical_stiffness(c900, 'force'):.0f}"],
-    ]  # fmt: skip
-    return fig, Table(
-        ["ω [rad/s]", "TRO 2008 k_c [N/m]", "geometric k_c [N/m]", "force k_c [N/m]"],
-        rows,
-        "Critical stiffness at 900 rad/s, b = 0.01 N s/m on the 0.1 kg platform (with the "
-        "stated 0.12 kg the platform barely pushes at 900 rad/s).",
+    return fig, _critical_tro_table(case)
+
+
+def _linear_kc(case: Case) -> tuple[float, float]:
+    """(F̄ of the exact orbit [N], k_c of the linear Eq. 4–5 given that F̄ [N/m]).
+
+    Eq. 5 is F̄/k >= B; for k << M_t ω², B ≈ n m_e r / M_t hardly depends on k, so the
+    linear critical stiffness is k = F̄/B (solved exactly on the receptance below).
+    """
+    res = periodic_orbit(case)
+    if res.status != "ok" or res.mean_force is None:
+        return math.nan, math.nan
+    fbar = res.mean_force
+
+    def margin(k: float) -> float:
+        return linear_response(_with(case, manipulator__stiffness=k), fbar).min_compression
+
+    return fbar, float(brentq(margin, 1.0, 0.5 * case.total_mass * case.actuator.speed**2))
+
+
+def _critical_tro_table(light: Case) -> Table:
+    """k_c at 900 rad/s: which parameter set and definition give TRO 2008's 980 N/m."""
+    w, target = TRO_CRITICAL_STIFFNESS
+    tro = _with(load_case(bundled_case("tro2008-soft")), actuator__speed=w)
+    rows = []
+
+    def row(label: str, c: Case) -> None:
+        fbar, k_lin = _linear_kc(c)
+        if not math.isfinite(fbar):
+            rows.append([label, "no push (below motion onset)", "–", "–", "–"])
+            return
+        rows.append(
+            [
+                label,
+                f"{fbar * 1e3:.2f}",
+                f"{critical_stiffness(c, 'geometric'):.0f}",
+                f"{critical_stiffness(c, 'force'):.0f}",
+                f"{k_lin:.0f}",
+            ]
+        )
+
+    row(f"M = {light.platform.mass} kg, μ = {light.platform.friction} (paper platform)", light)
+    row(f"M = {tro.platform.mass} kg, μ = {tro.platform.friction} (TRO 2008 as stated)", tro)
+
+    def with_mu(mu: float) -> Case:
+        return _with(tro, platform__friction=mu, object__friction=mu)
+
+    def exact_gap(mu: float) -> float:
+        return critical_stiffness(with_mu(mu), "geometric") - target
+
+    def linear_gap(mu: float) -> float:
+        return _linear_kc(with_mu(mu))[1] - target
+
+    mu_exact = float(brentq(exact_gap, 0.33, 0.365, xtol=1e-4))
+    mu_lin = float(brentq(linear_gap, 0.30, 0.36, xtol=1e-4))
+    row(
+        f"M = {tro.platform.mass} kg, μ = {mu_exact:.4f} (exact geometric k_c = 980)",
+        with_mu(mu_exact),
     )
+    row(f"M = {tro.platform.mass} kg, μ = {mu_lin:.4f} (linear Eq. 4–5 k_c = 980)", with_mu(mu_lin))
+    ratio_exact = critical_stiffness(light, "geometric") / target
+    ratio_linear = _linear_kc(light)[1] / target
+    return Table(
+        ["parameter set (ω = 900 rad/s)", "F̄ exact [mN]", "k_c geometric [N/m]",
+         "k_c force [N/m]", "k_c linear Eq. 4–5 with F̄ [N/m]"],
+        rows,
+        f"Critical stiffness at 900 rad/s against TRO 2008 Fig. 11 ({target:.0f} N/m, "
+        f"geometric), b = {light.manipulator.damping:g} N s/m. k_c is set by the mean "
+        "force: the orbit stays attached while F̄/k exceeds the oscillation, so k_c "
+        "scales with F̄, which near motion onset is very sensitive to μ and M. On the "
+        f"0.1 kg platform with μ = 0.4 the exact orbit gives {ratio_exact:.1f} times the paper's "
+        "value (the linear model, whose oscillation B = n m_e r / M_t ignores the stick "
+        f"phases, {ratio_linear:.1f} times); with TRO 2008's stated 0.12 kg and μ = 0.4 the "
+        "platform does not advance at 900 rad/s at all. 980 N/m is reproduced on the "
+        "0.12 kg platform with μ slightly below 0.4 (rows 3–4, μ solved for it): the "
+        "paper's value is consistent with its platform, not with the μ = 0.4 that fits "
+        "ICRA 2007 Fig. 4. Checked against the hybrid simulator: attached at 0.98 k_c, "
+        "detached at 1.02 k_c in both notions (benchmarks/bench_periodic.py).",
+    )  # fmt: skip
+
+
+def _tau_table() -> Table:
+    """τ predicted by the periodic model against the hybrid simulator's transient."""
+    from models.hybrid import simulate
+
+    base = load_case(bundled_case("paper-platform"))
+    rows = []
+    for k, b, w, mu in ((100.0, 0.1, 900.0, 0.4), (300.0, 0.05, 1000.0, 0.3),
+                        (1000.0, 0.1, 900.0, 0.4), (2000.0, 0.2, 1050.0, 0.3),
+                        (5000.0, 0.1, 1000.0, 0.4)):  # fmt: skip
+        c = _with(base, manipulator__stiffness=k, manipulator__damping=b,
+                  actuator__speed=w, platform__friction=mu)  # fmt: skip
+        res = periodic_orbit(c)
+        sim = simulate(c, record=False)
+        if res.time_constant is None or sim.time_constant is None:
+            rows.append([f"{k:g}", f"{b:g}", f"{w:g}", f"{mu:g}", res.status, sim.status, "", ""])
+            continue
+        rows.append(
+            [f"{k:g}", f"{b:g}", f"{w:g}", f"{mu:g}", f"{res.time_constant * 1e3:.2f}",
+             f"{sim.time_constant * 1e3:.2f}",
+             f"{(res.time_constant / sim.time_constant - 1) * 100:+.1f}",
+             f"{sim.time_constant / c.period:.1f}"]
+        )  # fmt: skip
+    return Table(
+        ["k [N/m]", "b [N s/m]", "ω [rad/s]", "μ", "τ periodic model [ms]",
+         "τ hybrid [ms]", "difference [%]", "τ / T"],
+        rows,
+        "Time constant (MODEL.md §4) predicted without time marching (models.periodic: "
+        "averaged equation dF/dt = k v̄(F)(1 − (T/2) k v̄'(F)) from the window-mean force "
+        "F_i = k ξ̄ at first contact) against the hybrid simulator's transient. It holds "
+        "within about 6 % down to τ of one period; below that, or where the tip detaches "
+        "in the first periods, it is not verified. The plain quadrature "
+        "(1/k)∫_0^{0.632F̄} dF/v̄ was 20 % high at 1000–2000 N/m and 79 % at 5000 N/m.",
+    )  # fmt: skip
 
 
 def _ripple_table(case: Case) -> Table:
@@ -219,4 +322,5 @@ def sections() -> list[Section]:
             ],
         ),
         Section("Ripple vs stiffness and damping", [_ripple_table(needle)]),
+        Section("Time constant: periodic model vs hybrid simulator", [_tau_table()]),
     ]
