@@ -11,7 +11,6 @@ traces, the Pareto front of ripple against τ_max, the operating window with the
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from functools import lru_cache
 from typing import Any
 
@@ -21,7 +20,6 @@ import numpy as np
 from design.report_kit import Figure, Section, Table
 from design.workflow import DesignOutcome, design_case_outcome
 from models.parameters import Case
-from problems.compliance import optimise_compliance
 
 
 @lru_cache(maxsize=8)
@@ -155,6 +153,10 @@ def optimisation_sections(case: Case) -> list[Section]:
         vblocks += list(v.notes)
         vblocks.append(_trace_figure(outcome))
         sections.append(Section("Predicted against verified", vblocks))
+    if outcome.joint is not None:
+        sections.append(
+            Section("Joint design: manipulator and base together", _joint_blocks(outcome))
+        )
     sections.append(Section("Pareto front: ripple against τ_max", _pareto_blocks(case, res)))
     sections.append(
         Section(
@@ -202,35 +204,112 @@ def _trace_figure(outcome: DesignOutcome) -> Figure:
 
 
 def _pareto_blocks(case: Case, res: Any) -> list[Any]:
-    """Ripple of the optimum as τ_max varies (the other requirements as given)."""
+    """Ripple of the optimum as τ_max varies (the other requirements as given).
+
+    With ``[base]`` each point is also solved by the joint problem (k from the base
+    dimensions, the base constraints alongside: ``problems.joint.pareto_front``).
+    """
+    from models.periodic import steady_state_function
+    from problems.joint import pareto_front
+
     req = case.requirements
     base_tau = req.time_constant_max or (
         res.predicted.time_constant if res.predicted is not None else 0.3
     )
-    from models.periodic import steady_state_function
-
     taus = np.geomspace(base_tau / 2, base_tau * 4, 4)
     model = steady_state_function(case)
-    pts = []
-    for tau_max in taus:
-        c = replace(case, requirements=replace(req, time_constant_max=float(tau_max)))
-        r = optimise_compliance(c, model=model)
-        pts.append((tau_max, r.status, r.predicted.ripple if r.status == "optimal" else math.nan))
+    front = pareto_front(case, taus, model=model)
+    pts = [
+        (
+            tau,
+            comp.status,
+            comp.predicted.ripple if comp.ok else math.nan,
+            joint.predicted.ripple if joint is not None and joint.ok else math.nan,
+            joint.design.get("base_thickness") if joint is not None and joint.ok else None,
+        )
+        for tau, comp, joint in front
+    ]
     fig, ax = plt.subplots(figsize=(5, 3.4))
-    xs = [t for t, s, _ in pts if s == "optimal"]
-    ys = [rp * 1e3 for _, s, rp in pts if s == "optimal"]
-    ax.plot(xs, ys, "o-")
+    xs = [t for t, s, *_ in pts if s == "optimal"]
+    ax.plot(xs, [r * 1e3 for _, s, r, *_ in pts if s == "optimal"], "o-", label="k, b, ω")
+    if case.base is not None:
+        ax.plot(xs, [j * 1e3 for _, s, _, j, _ in pts if s == "optimal"], "s--", mfc="none",
+                label="joint (with base)")  # fmt: skip
     if req.time_constant_max is not None and res.predicted is not None:
         ax.plot([req.time_constant_max], [res.predicted.ripple * 1e3], "r*", ms=12, label="design")
-        ax.legend()
+    ax.legend()
     ax.set_xscale("log")
     ax.set_xlabel("τ_max [s]")
     ax.set_ylabel("minimum ripple [mN]")
     fig.tight_layout()
-    rows = [[f"{t:.3g}", s, _fmt(rp, 1e3)] for t, s, rp in pts]
+    header = ["τ_max [s]", "status", "ripple [mN]"]
+    if case.base is not None:
+        header += ["joint ripple [mN]", "joint gauge"]
+    rows = []
+    for t, s, rp, jr, gauge in pts:
+        row = [f"{t:.3g}", s, _fmt(rp, 1e3)]
+        if case.base is not None:
+            row += [_fmt(jr, 1e3), "–" if gauge is None else f"{gauge * 1e6:.0f} µm"]
+        rows.append(row)
     return [
-        "Each point is a full optimisation with the time-constant bound changed: a faster "
-        "build-up needs a stiffer manipulator and costs ripple.",
+        "Each point is a full optimisation with the time-constant bound changed (τ as the "
+        "periodic model predicts it): a faster build-up needs a stiffer manipulator and "
+        "costs ripple."
+        + (
+            " The joint problem chooses the base dimensions with k, b and ω; where the base "
+            "constraints do not bind, its ripple equals the sequential one."
+            if case.base is not None
+            else ""
+        ),
         Figure("pareto-ripple-tau", fig, "Pareto front: minimum ripple against τ_max."),
-        Table(["τ_max [s]", "status", "ripple [mN]"], rows),
+        Table(header, rows),
+    ]
+
+
+def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
+    """The joint design (k, b, ω and base in one problem) beside the sequential one."""
+    joint = outcome.joint
+    assert joint is not None
+    if not joint.ok:
+        return [f"**Joint problem: {joint.status}.** {joint.message}"]
+    d = joint.design
+    seq = outcome.compliance.design
+    base = outcome.base
+    rows = [
+        ["stiffness k", _fmt(seq["stiffness"]), _fmt(d["stiffness"]), "N/m"],
+        ["damping b", _fmt(seq["damping"]), _fmt(d["damping"]), "N·s/m"],
+        ["speed ω", _fmt(seq["speed"], digits=6), _fmt(d["speed"], digits=6), "rad/s"],
+        [
+            "ripple (predicted)",
+            _fmt(joint.sequential_ripple, 1e3),
+            _fmt(joint.predicted.ripple, 1e3),
+            "mN",
+        ],
+    ]
+    if base is not None and base.status == "optimal":
+        rows += [
+            ["base thickness t", _fmt(base.thickness, 1e6), _fmt(d["base_thickness"], 1e6), "µm"],
+            ["base length L", _fmt(base.length, 1e3), _fmt(d["base_length"], 1e3), "mm"],
+            ["base width w", _fmt(base.width, 1e3), _fmt(d["base_width"], 1e3), "mm"],
+            ["manipulator mass", _fmt(base.objective), _fmt(joint.base_mass), "kg"],
+        ]
+    crow = [
+        [c.name, c.sense, _fmt(c.bound), _fmt(c.value), _fmt(c.margin, 100, 3),
+         _fmt(c.multiplier), "yes" if c.active else "no"]
+        for c in joint.constraints
+    ]  # fmt: skip
+    return [
+        f"**Joint problem: {joint.status}.** {joint.message}.",
+        Table(["quantity", "sequential", "joint", "unit"], rows, "Sequential against joint."),
+        Table(
+            ["constraint", "sense", "bound", "value", "margin [%]", "multiplier", "active"],
+            crow,
+            "Constraints of the joint problem (SI). Multipliers are those of the scaled "
+            "constraints (objective ripple / F*).",
+        ),
+        "Gauges solved: "
+        + ", ".join(
+            f"{t * 1e6:.0f} µm: {st}" + ("" if r is None else f" ({r * 1e3:.4g} mN)")
+            for t, st, r in joint.gauges
+        ),
     ]

@@ -78,7 +78,9 @@ def _corrected_requirements(
     return new, "; ".join(notes)
 
 
-def design_case_outcome(case: Case, *, verify: bool = True, corrections: int = 3) -> DesignOutcome:
+def design_case_outcome(
+    case: Case, *, verify: bool = True, corrections: int = 3, joint_design: bool = True
+) -> DesignOutcome:
     """Optimise (k, b, ω), size the base for the chosen k, verify by hybrid simulation.
 
     The periodic model predicts τ by averaging (MODEL.md §4), a few per cent off the
@@ -88,7 +90,10 @@ def design_case_outcome(case: Case, *, verify: bool = True, corrections: int = 3
     the simulation finds τ too long and relaxed when it finds the model conservative
     (an active τ bound that the simulated τ undercuts costs ripple).  The verified
     design with the smallest ripple is kept.  The requirements reported and checked
-    are always the user's.
+    are always the user's.  With ``[base]`` (and ``joint_design``) the joint problem
+    (:mod:`problems.joint`: k from the base dimensions, base constraints alongside) is
+    solved from the kept design and its base; it is reported beside the sequential
+    design, which remains the verified one.
     """
     from models.periodic import steady_state_function
 
@@ -96,10 +101,10 @@ def design_case_outcome(case: Case, *, verify: bool = True, corrections: int = 3
     compliance = optimise_compliance(case, model=model)
     verification = None
     history: list[str] = []
+    work = case
     if verify and compliance.ok:
         verification = verify_design(case, compliance.design, movable=False)
-        work = case
-        best = (compliance, verification)
+        best = (compliance, verification, work)
         for _ in range(corrections):
             fix = _corrected_requirements(case, work, compliance, verification)
             if fix is None:
@@ -112,12 +117,12 @@ def design_case_outcome(case: Case, *, verify: bool = True, corrections: int = 3
                 break
             compliance = trial
             verification = verify_design(case, trial.design, movable=False)
-            b_comp, b_ver = best
+            b_comp, b_ver, _ = best
             if verification.ok and (
                 not b_ver.ok or compliance.predicted.ripple < b_comp.predicted.ripple
             ):
-                best = (compliance, verification)
-        compliance, verification = best
+                best = (compliance, verification, work)
+        compliance, verification, work = best
         if not case.object.fixed:
             verification = verify_design(case, compliance.design, movable=True)
     if history:
@@ -135,4 +140,12 @@ def design_case_outcome(case: Case, *, verify: bool = True, corrections: int = 3
             peak_force=float(compliance.predicted.max_force),
             speed=compliance.design["speed"],
         )
-    return DesignOutcome(case=case, compliance=compliance, base=base, verification=verification)
+    joint = None
+    if joint_design and compliance.ok and case.base is not None:
+        from problems.joint import optimise_joint
+
+        # the joint problem holds the internal (calibrated) requirements of the kept design
+        joint = optimise_joint(work, compliance=compliance, base=base, model=model)
+    return DesignOutcome(
+        case=case, compliance=compliance, base=base, verification=verification, joint=joint
+    )

@@ -1,0 +1,537 @@
+"""Joint design of the manipulator and its base in one problem (issue 5, item 3).
+
+The compliance problem (:mod:`problems.compliance`) chooses k, b, ω and the base sizing
+(:mod:`problems.base_sizing`) then builds a base of that k.  Here the stiffness is not
+a free number but the base's: one CasADi Opti problem (IPOPT) per sheet gauge t, built
+in labelled blocks:
+
+- **variables**: base free length L [m] and width w [m] (log scale; a dimension given
+  in ``[base]`` is fixed), damping b [N·s/m] (log scale) and speed ω [rad/s]; the
+  needle (``base.needle_length``, ``base.needle_diameter``) is fixed;
+- **stiffness** (``models.beam``): k = 1 / (1/k_base + 1/k_n) with
+  k_base = E w t³ / (4 L³) (TRO 2008 eq. 35) and k_n = E_n A_n / L_n;
+- **model**: the exact periodic orbit ``SteadyStateModel.function(k, b, ω)``; the peak
+  force is F_max = min F_c + ripple;
+- **compliance constraints** (as in :mod:`problems.compliance`): mean force in its band,
+  non-detachment, τ <= τ_max, k within ``bounds.stiffness``, ω in the speed window,
+  b within its bounds;
+- **base constraints** (as in :mod:`problems.base_sizing`): root stress
+  6 F_max L / (w t²) <= fatigue limit / safety factor; first bending frequency
+  (Rayleigh) ω_1 >= frequency_factor · ω, written k_base >= (ff ω)² (m_n + 33/140 ρ L w t);
+  needle buckling P_cr >= buckling_factor · F_max; L, w bounds;
+- **objective**: ripple / F* + ``mass_weight`` · m / m_ref (m = ρ L w t + m_n; the mass
+  term only picks among designs of equal ripple: ripple is lexicographically first).
+
+It starts from the compliance optimum and the base-sizing result (per gauge: the
+sequential L, w; the three lightest feasible gauges of the sequential sizing are
+tried).  Like the compliance problem, each IPOPT solve is boxed to a trust region and
+the result re-validated by ``SteadyStateModel.solve`` (mode-sequence detection).
+
+:func:`pareto_front` maps the minimum ripple against τ_max with the joint problem.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from models import beam
+from models.parameters import Case
+from problems.compliance import (
+    VERIFICATION_SHARE,
+    ComplianceResult,
+    optimise_compliance,
+    speed_window,
+)
+
+#: weight of the mass term (relative to ripple / target); small, so ripple comes first
+MASS_WEIGHT = 1e-4
+#: number of sequentially feasible gauges (lightest first) tried by the joint problem
+GAUGES_TRIED = 3
+#: relative violation accepted when checking a solution (IPOPT's tolerance is far below)
+CHECK_TOL = 1e-6
+#: IPOPT options: a warm start (small initial barrier) from the sequential optimum
+IPOPT_OPTIONS: dict[str, Any] = {
+    "print_level": 0,
+    "sb": "yes",
+    "tol": 1e-9,
+    "max_iter": 200,
+    "mu_init": 1e-6,
+    "bound_push": 1e-9,
+    "bound_frac": 1e-9,
+    "hessian_approximation": "limited-memory",
+}
+
+
+@dataclass(frozen=True)
+class JointConstraint:
+    """One constraint of the joint problem at the returned design."""
+
+    name: str
+    value: float  # the constrained quantity, SI
+    bound: float  # its limit, SI
+    sense: str  # "<=" or ">="
+    margin: float  # relative slack (>= 0 when met)
+    multiplier: float  # |dual| of the scaled constraint (objective units per unit)
+    active: bool
+
+
+@dataclass(frozen=True)
+class JointResult:
+    """Outcome of :func:`optimise_joint`."""
+
+    status: str  # "optimal" | "infeasible" | "failed"
+    message: str
+    design: dict[str, float]  # stiffness, damping, speed, base_length, base_width,
+    #  base_thickness, needle_length (N/m, N·s/m, rad/s, m, m, m, m)
+    predicted: Any = None  # models.periodic.PeriodicResult at the design
+    base_mass: float | None = None  # kg, ρ L w t + needle
+    material: str | None = None
+    sequential_ripple: float | None = None  # N, the compliance optimum's ripple
+    constraints: tuple[JointConstraint, ...] = ()
+    gauges: tuple[tuple[float, str, float | None], ...] = ()  # (t [m], status, ripple [N])
+    diagnostics: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "optimal"
+
+
+@dataclass
+class _Setup:
+    case: Case
+    target: float  # N
+    tol: float  # relative band held by the optimiser
+    tau_max: float | None  # s
+    k_bounds: tuple[float, float] | None  # N/m
+    b_bounds: tuple[float, float]  # N·s/m
+    w_bounds: tuple[float, float]  # rad/s
+    L_bounds: tuple[float, float]  # m
+    w_dim_bounds: tuple[float, float]  # m (the sheet's width)
+    E: float  # Pa, base
+    rho: float  # kg/m³, base
+    k_n: float  # N/m, needle axial stiffness
+    m_n: float  # kg, needle mass
+    p_cr: float  # N, needle buckling load
+    stress_limit: float  # Pa
+    ff: float  # –, frequency factor
+    bf: float  # –, buckling factor
+
+
+def _setup(case: Case) -> _Setup:
+    from design.materials import MATERIALS
+    from problems.base_sizing import DEFAULT_LENGTH_BOUNDS, DEFAULT_WIDTH_BOUNDS
+
+    base = case.base
+    assert base is not None
+    req = case.requirements
+    assert req.mean_force is not None
+    mat = MATERIALS[base.material]
+    needle = MATERIALS[base.needle_material]
+    window = speed_window(case)
+    bounds = case.bounds
+
+    def dim(value: float | None, bound: Any, default: tuple[float, float]) -> tuple[float, float]:
+        if value is not None:
+            return (value, value)
+        return (float(bound[0]), float(bound[1])) if bound is not None else default
+
+    b_bounds = bounds.damping or (case.manipulator.damping, case.manipulator.damping)
+    return _Setup(
+        case=case,
+        target=req.mean_force,
+        tol=(1 - VERIFICATION_SHARE) * req.mean_force_tolerance,
+        tau_max=req.time_constant_max,
+        k_bounds=bounds.stiffness,
+        b_bounds=(max(b_bounds[0], 1e-9), b_bounds[1]),
+        w_bounds=(window.low, window.high),
+        L_bounds=dim(base.length, bounds.base_length, DEFAULT_LENGTH_BOUNDS),
+        w_dim_bounds=dim(base.width, bounds.base_width, DEFAULT_WIDTH_BOUNDS),
+        E=mat.youngs_modulus,
+        rho=mat.density,
+        k_n=float(
+            beam.needle_axial_stiffness(
+                needle.youngs_modulus, base.needle_diameter, base.needle_length
+            )
+        ),
+        m_n=float(beam.needle_mass(needle.density, base.needle_diameter, base.needle_length)),
+        p_cr=float(
+            beam.needle_buckling_load(
+                needle.youngs_modulus, base.needle_diameter, base.needle_length
+            )
+        ),
+        stress_limit=mat.fatigue_limit / base.safety_factor,
+        ff=base.frequency_factor,
+        bf=base.buckling_factor,
+    )
+
+
+def _stiffness(s: _Setup, L: Any, w: Any, t: float) -> tuple[Any, Any]:
+    k_base = beam.base_stiffness(s.E, w, t, L)
+    return k_base, beam.series_stiffness(k_base, s.k_n)
+
+
+def _effective_mass(s: _Setup, L: Any, w: Any, t: float) -> Any:
+    """m_n + 33/140 ρ L w t [kg]: the Rayleigh tip mass of the first bending mode."""
+    return s.m_n + beam.RAYLEIGH_MASS_FRACTION * beam.base_mass(s.rho, w, t, L)
+
+
+def _mass(s: _Setup, L: Any, w: Any, t: float) -> Any:
+    return beam.base_mass(s.rho, w, t, L) + s.m_n
+
+
+def _checks(
+    s: _Setup, L: float, w: float, t: float, b: float, omega: float, res: Any
+) -> dict[str, tuple[float, float, str]]:
+    """Every constraint at a validated design: name -> (value, bound, sense)."""
+    k_base, k = _stiffness(s, L, w, t)
+    fmax = float(res.max_force)
+    out: dict[str, tuple[float, float, str]] = {
+        "mean_force_low": (res.mean_force, s.target * (1 - s.tol), ">="),
+        "mean_force_high": (res.mean_force, s.target * (1 + s.tol), "<="),
+    }
+    req = s.case.requirements
+    if req.detachment == "force":
+        out["force_detachment"] = (res.min_force, req.force_margin, ">=")
+    else:
+        out["geometric_detachment"] = (res.min_compression, 0.0, ">=")
+    if s.tau_max is not None:
+        tau = math.inf if res.time_constant is None else res.time_constant
+        out["time_constant"] = (tau, s.tau_max, "<=")
+    if s.k_bounds is not None:
+        out["stiffness_min"] = (float(k), s.k_bounds[0], ">=")
+        out["stiffness_max"] = (float(k), s.k_bounds[1], "<=")
+    out["root_stress"] = (
+        float(beam.root_bending_stress(fmax, L, w, t)),
+        s.stress_limit,
+        "<=",
+    )
+    m_eff = s.m_n + beam.RAYLEIGH_MASS_FRACTION * float(beam.base_mass(s.rho, w, t, L))
+    out["frequency"] = (math.sqrt(float(k_base) / m_eff), s.ff * omega, ">=")
+    out["buckling"] = (s.p_cr, s.bf * fmax, ">=")
+    out["speed_min"] = (omega, s.w_bounds[0], ">=")
+    out["speed_max"] = (omega, s.w_bounds[1], "<=")
+    out["damping_min"] = (b, s.b_bounds[0], ">=")
+    out["damping_max"] = (b, s.b_bounds[1], "<=")
+    out["length_min"] = (L, s.L_bounds[0], ">=")
+    out["length_max"] = (L, s.L_bounds[1], "<=")
+    out["width_min"] = (w, s.w_dim_bounds[0], ">=")
+    out["width_max"] = (w, s.w_dim_bounds[1], "<=")
+    return out
+
+
+def _violation(checks: dict[str, tuple[float, float, str]]) -> float:
+    worst = 0.0
+    for value, bound, sense in checks.values():
+        scale = max(abs(bound), 1e-12)
+        slack = (bound - value) if sense == "<=" else (value - bound)
+        worst = max(worst, -slack / scale)
+    return worst
+
+
+@dataclass
+class _Point:
+    L: float
+    w: float
+    b: float
+    omega: float
+    res: Any
+    feasible: bool
+    objective: float
+    violation: float
+
+
+def _assess(s: _Setup, model: Any, t: float, L: float, w: float, b: float, omega: float) -> _Point:
+    _, k = _stiffness(s, L, w, t)
+    res = model.solve(float(k), b, omega)
+    if res.status != "ok":
+        return _Point(L, w, b, omega, res, False, math.inf, math.inf)
+    viol = _violation(_checks(s, L, w, t, b, omega, res))
+    obj = res.ripple / s.target + MASS_WEIGHT * float(_mass(s, L, w, t)) / s.m_n
+    return _Point(L, w, b, omega, res, viol <= CHECK_TOL, obj, viol)
+
+
+def _ipopt(
+    s: _Setup, model: Any, t: float, start: _Point, trust: float
+) -> tuple[dict[str, float], dict[str, float], str]:
+    """One trust-region IPOPT solve for gauge ``t`` from ``start``."""
+    opti = ca.Opti()
+    # -- variables ---------------------------------------------------------------------
+    lL, lw, lb, om = opti.variable(), opti.variable(), opti.variable(), opti.variable()
+    L, w, b = ca.exp(lL), ca.exp(lw), ca.exp(lb)
+    opti.set_initial(lL, math.log(start.L))
+    opti.set_initial(lw, math.log(start.w))
+    opti.set_initial(lb, math.log(start.b))
+    opti.set_initial(om, start.omega)
+    # -- stiffness and model -------------------------------------------------------------
+    k_base, k = _stiffness(s, L, w, t)
+    mean_force, ripple, min_force, min_compression, tau = model.function(k, b, om)
+    fmax = min_force + ripple
+    # -- constraints ---------------------------------------------------------------------
+    req = s.case.requirements
+    named: dict[str, Any] = {
+        "mean_force_low": mean_force / s.target >= 1 - s.tol,
+        "mean_force_high": mean_force / s.target <= 1 + s.tol,
+        "root_stress": beam.root_bending_stress(fmax, L, w, t) / s.stress_limit <= 1.0,
+        "frequency": k_base / ((s.ff * om) ** 2 * _effective_mass(s, L, w, t)) >= 1.0,
+        "buckling": s.bf * fmax / s.p_cr <= 1.0,
+    }  # fmt: skip
+    if req.detachment == "force":
+        named["force_detachment"] = (min_force - req.force_margin) / s.target >= 0.0
+    else:
+        named["geometric_detachment"] = min_compression * 1e6 >= 0.0
+    if s.tau_max is not None:
+        named["time_constant"] = tau / s.tau_max <= 1.0
+    if s.k_bounds is not None:
+        named["stiffness_bounds"] = opti.bounded(
+            math.log(s.k_bounds[0]), ca.log(k), math.log(s.k_bounds[1])
+        )
+    for c in named.values():
+        opti.subject_to(c)
+
+    def box(var: Any, lo: float, hi: float, centre: float, half: float, log: bool) -> None:
+        if log:
+            lo, hi, centre = math.log(lo), math.log(hi), math.log(centre)
+        a, z = max(lo, centre - half), min(hi, centre + half)
+        if hi - lo <= 1e-12 * max(1.0, abs(hi)):
+            opti.subject_to(var == lo)
+        else:
+            opti.subject_to(opti.bounded(a, var, z))
+
+    box(lL, *s.L_bounds, start.L, trust, True)
+    box(lw, *s.w_dim_bounds, start.w, trust, True)
+    box(lb, *s.b_bounds, start.b, trust, True)
+    box(om, *s.w_bounds, start.omega, 0.1 * trust * start.omega, False)
+    # -- objective -----------------------------------------------------------------------
+    opti.minimize(ripple / s.target + MASS_WEIGHT * _mass(s, L, w, t) / s.m_n)
+    opti.solver(
+        "ipopt",
+        {"print_time": False},
+        IPOPT_OPTIONS,
+    )
+    try:
+        sol = opti.solve()
+        value, stats = sol.value, sol.stats()
+    except RuntimeError:
+        value, stats = opti.debug.value, opti.stats()
+    status = f"{stats.get('return_status')} ({stats.get('iter_count')} it)"
+    design = {
+        "L": math.exp(float(value(lL))),
+        "w": math.exp(float(value(lw))),
+        "b": math.exp(float(value(lb))),
+        "omega": float(value(om)),
+    }
+    duals: dict[str, float] = {}
+    for name, c in named.items():
+        try:
+            duals[name] = float(np.max(np.abs(np.atleast_1d(value(opti.dual(c))))))
+        except RuntimeError:  # pragma: no cover - dual unavailable after a failure
+            duals[name] = math.nan
+    return design, duals, status
+
+
+def _solve_gauge(
+    s: _Setup, model: Any, t: float, start: _Point, max_steps: int, trust: float
+) -> tuple[_Point, dict[str, float], list[str]]:
+    current = start
+    duals: dict[str, float] = {}
+    statuses: list[str] = []
+    for _ in range(max_steps):
+        d, step_duals, status = _ipopt(s, model, t, current, trust)
+        statuses.append(status)
+        cand = _assess(s, model, t, d["L"], d["w"], d["b"], d["omega"])
+        converged = (
+            current.feasible
+            and cand.feasible
+            and status.startswith("Solve_Succeeded")
+            and abs(cand.objective - current.objective) <= 1e-7 * current.objective
+        )
+        if converged:
+            if cand.objective < current.objective:
+                current, duals = cand, step_duals
+            elif not duals:
+                duals = step_duals  # the multipliers at (practically) the same point
+            break
+        better = cand.feasible and (not current.feasible or cand.objective < current.objective)
+        if better or (not current.feasible and cand.violation < current.violation):
+            moved = max(
+                abs(math.log(cand.L / current.L)),
+                abs(math.log(cand.w / current.w)),
+                abs(math.log(cand.b / current.b)),
+                abs(math.log(cand.omega / current.omega)) * 10.0,
+            )
+            current, duals = cand, step_duals
+            if cand.feasible and moved < 0.9 * trust and status.startswith("Solve_Succeeded"):
+                break  # inside the trust region: a local optimum
+        else:
+            trust *= 0.5
+            if trust < 1e-3:
+                break
+    return current, duals, statuses
+
+
+def optimise_joint(
+    case: Case,
+    *,
+    compliance: ComplianceResult | None = None,
+    base: Any | None = None,
+    model: Any | None = None,
+    max_steps: int = 6,
+    trust: float = 0.4,
+    gauges_tried: int = GAUGES_TRIED,
+) -> JointResult:
+    """k, b, ω and the base dimensions in one problem (module docstring).
+
+    Parameters
+    ----------
+    case
+        A case with ``[base]`` and ``requirements.mean_force``.
+    compliance, base
+        The sequential results to start from (computed when not given):
+        ``optimise_compliance(case)`` and ``problems.base_sizing.size_base`` at its k.
+    model
+        The case's ``SteadyStateModel`` to reuse.
+    max_steps, trust
+        Trust-region steps at most, and the box half-width in log L, log w, log b
+        (a tenth of it, relative, in ω).
+    gauges_tried
+        How many of the sequentially feasible gauges (lightest first) to solve.
+    """
+    from models.periodic import steady_state_function
+    from problems.base_sizing import size_base
+
+    started = time.perf_counter()
+    if case.base is None:
+        raise ValueError("optimise_joint needs a case with [base]")
+    if model is None:
+        model = steady_state_function(case)
+    if compliance is None:
+        compliance = optimise_compliance(case, model=model)
+    if not compliance.ok:
+        return JointResult(
+            "infeasible", f"the compliance problem is {compliance.status}: {compliance.message}", {}
+        )
+    d = compliance.design
+    if base is None:
+        base = size_base(
+            case.base,
+            case.bounds,
+            d["stiffness"],
+            peak_force=float(compliance.predicted.max_force),
+            speed=d["speed"],
+        )
+    s = _setup(case)
+    gauges = sorted(
+        (g for g in base.gauges if g.status == "optimal" and g.length is not None),
+        key=lambda g: g.objective if g.objective is not None else math.inf,
+    )[:gauges_tried]
+    if not gauges:
+        return JointResult(
+            "infeasible",
+            f"no sheet gauge gives a feasible base at the compliance optimum: {base.message}",
+            {},
+            sequential_ripple=compliance.predicted.ripple,
+        )
+    model.solve(d["stiffness"], d["damping"], d["speed"])  # the structure at the start
+    results = []
+    table = []
+    for g in gauges:
+        assert g.length is not None and g.width is not None
+        start = _assess(s, model, g.thickness, g.length, g.width, d["damping"], d["speed"])
+        if not math.isfinite(start.violation):
+            table.append((g.thickness, "failed", None))
+            continue
+        point, duals, statuses = _solve_gauge(s, model, g.thickness, start, max_steps, trust)
+        table.append(
+            (g.thickness, "optimal" if point.feasible else "infeasible",
+             point.res.ripple if point.feasible else None)
+        )  # fmt: skip
+        if point.feasible:
+            results.append((g.thickness, point, duals, statuses))
+    if not results:
+        return JointResult(
+            "failed",
+            "no gauge converged to a feasible joint design",
+            {},
+            sequential_ripple=compliance.predicted.ripple,
+            gauges=tuple(table),
+        )
+    # lexicographic: least ripple (to 1e-6 relative), then least mass
+    least = min(r[1].res.ripple for r in results)
+    close = [r for r in results if r[1].res.ripple <= least * (1 + 1e-6)]
+    t, point, duals, statuses = min(close, key=lambda r: float(_mass(s, r[1].L, r[1].w, r[0])))
+    model.solve(*_kbw(s, point, t))  # leave the model at the returned design
+    _, k = _stiffness(s, point.L, point.w, t)
+    checks = _checks(s, point.L, point.w, t, point.b, point.omega, point.res)
+    rows = []
+    for name, (value, bound, sense) in checks.items():
+        scale = max(abs(bound) if bound != 0.0 else abs(value), 1e-12)
+        margin = ((bound - value) if sense == "<=" else (value - bound)) / scale
+        key = "stiffness_bounds" if name.startswith("stiffness_") else name
+        mult = duals.get(key, 0.0) if name not in ("speed_min", "speed_max") else 0.0
+        rows.append(
+            JointConstraint(
+                name, value, bound, sense, margin, mult if margin < 1e-5 else 0.0, margin < 1e-5
+            )
+        )
+    assert case.base is not None
+    design = {
+        "stiffness": float(k),
+        "damping": point.b,
+        "speed": point.omega,
+        "base_length": point.L,
+        "base_width": point.w,
+        "base_thickness": t,
+        "needle_length": case.base.needle_length,
+    }
+    active = [c.name for c in rows if c.active]
+    seq = compliance.predicted.ripple
+    return JointResult(
+        status="optimal",
+        message=(
+            f"joint optimum: ripple {point.res.ripple * 1e3:.4g} mN "
+            f"({100 * (point.res.ripple / seq - 1):+.3f} % against the sequential design); "
+            f"active: {', '.join(active) or 'none'}"
+        ),
+        design=design,
+        predicted=point.res,
+        base_mass=float(_mass(s, point.L, point.w, t)),
+        material=case.base.material,
+        sequential_ripple=seq,
+        constraints=tuple(rows),
+        gauges=tuple(table),
+        diagnostics={"ipopt": statuses, "wall_time": time.perf_counter() - started},
+    )
+
+
+def _kbw(s: _Setup, point: _Point, t: float) -> tuple[float, float, float]:
+    _, k = _stiffness(s, point.L, point.w, t)
+    return float(k), point.b, point.omega
+
+
+def pareto_front(
+    case: Case, taus: Any, *, model: Any | None = None, gauges_tried: int = 1
+) -> list[tuple[float, ComplianceResult, JointResult | None]]:
+    """Minimum ripple against τ_max: per τ_max the compliance optimum and, with
+    ``[base]``, the joint optimum (the other requirements as given; the joint problem
+    tries the ``gauges_tried`` lightest gauges of the sequential sizing)."""
+    from models.periodic import steady_state_function
+
+    if model is None:
+        model = steady_state_function(case)
+    out: list[tuple[float, ComplianceResult, JointResult | None]] = []
+    for tau in taus:
+        c = replace(case, requirements=replace(case.requirements, time_constant_max=float(tau)))
+        comp = optimise_compliance(c, model=model)
+        joint = (
+            optimise_joint(c, compliance=comp, model=model, gauges_tried=gauges_tried)
+            if comp.ok and case.base is not None
+            else None
+        )
+        out.append((float(tau), comp, joint))
+    return out
