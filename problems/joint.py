@@ -45,6 +45,7 @@ from models.parameters import Case
 from problems.compliance import (
     VERIFICATION_SHARE,
     ComplianceResult,
+    _speed_for_force,
     optimise_compliance,
     speed_window,
 )
@@ -55,6 +56,9 @@ MASS_WEIGHT = 1e-4
 GAUGES_TRIED = 3
 #: relative violation accepted when checking a solution (IPOPT's tolerance is far below)
 CHECK_TOL = 1e-6
+#: relative back-off of the base constraints inside the NLP, so that the returned base
+#: passes the strict checks of ``design.hardware`` despite IPOPT's 1e-9 tolerance
+BACKOFF = 1e-6
 #: IPOPT options: a warm start (small initial barrier) from the sequential optimum
 IPOPT_OPTIONS: dict[str, Any] = {
     "print_level": 0,
@@ -277,9 +281,9 @@ def _ipopt(
     named: dict[str, Any] = {
         "mean_force_low": mean_force / s.target >= 1 - s.tol,
         "mean_force_high": mean_force / s.target <= 1 + s.tol,
-        "root_stress": beam.root_bending_stress(fmax, L, w, t) / s.stress_limit <= 1.0,
-        "frequency": k_base / ((s.ff * om) ** 2 * _effective_mass(s, L, w, t)) >= 1.0,
-        "buckling": s.bf * fmax / s.p_cr <= 1.0,
+        "root_stress": beam.root_bending_stress(fmax, L, w, t) / s.stress_limit <= 1.0 - BACKOFF,
+        "frequency": k_base / ((s.ff * om) ** 2 * _effective_mass(s, L, w, t)) >= 1.0 + BACKOFF,
+        "buckling": s.bf * fmax / s.p_cr <= 1.0 - BACKOFF,
     }  # fmt: skip
     if req.detachment == "force":
         named["force_detachment"] = (min_force - req.force_margin) / s.target >= 0.0
@@ -426,14 +430,25 @@ def optimise_joint(
             speed=d["speed"],
         )
     s = _setup(case)
-    gauges = sorted(
-        (g for g in base.gauges if g.status == "optimal" and g.length is not None),
-        key=lambda g: g.objective if g.objective is not None else math.inf,
-    )[:gauges_tried]
+    start_note = "sequential base (exact k)"
+    gauges = _feasible_gauges(base, gauges_tried)
+    if not gauges and s.k_bounds is not None:
+        # no base of exactly the compliance k: start from the lightest bases with k in
+        # [k*, k_max] (size_base with a band), their speed re-solved for the force
+        band = size_base(
+            case.base,
+            case.bounds,
+            (d["stiffness"], s.k_bounds[1]),
+            peak_force=float(compliance.predicted.max_force),
+            speed=d["speed"],
+        )
+        gauges = _feasible_gauges(band, gauges_tried)
+        start_note = "sequential base infeasible at k*: band-sized bases in [k*, k_max]"
     if not gauges:
         return JointResult(
             "infeasible",
-            f"no sheet gauge gives a feasible base at the compliance optimum: {base.message}",
+            f"no sheet gauge gives a feasible base at or above the compliance optimum's k: "
+            f"{base.message}",
             {},
             sequential_ripple=compliance.predicted.ripple,
         )
@@ -442,7 +457,13 @@ def optimise_joint(
     table = []
     for g in gauges:
         assert g.length is not None and g.width is not None
-        start = _assess(s, model, g.thickness, g.length, g.width, d["damping"], d["speed"])
+        omega = d["speed"]
+        _, k0 = _stiffness(s, g.length, g.width, g.thickness)
+        if abs(float(k0) / d["stiffness"] - 1.0) > 1e-6:
+            omega, _, _ = _speed_for_force(
+                model, float(k0), d["damping"], s.target, speed_window(case), omega
+            )
+        start = _assess(s, model, g.thickness, g.length, g.width, d["damping"], omega)
         if not math.isfinite(start.violation):
             table.append((g.thickness, "failed", None))
             continue
@@ -505,8 +526,20 @@ def optimise_joint(
         sequential_ripple=seq,
         constraints=tuple(rows),
         gauges=tuple(table),
-        diagnostics={"ipopt": statuses, "wall_time": time.perf_counter() - started},
+        diagnostics={
+            "ipopt": statuses,
+            "start": start_note,
+            "wall_time": time.perf_counter() - started,
+        },
     )
+
+
+def _feasible_gauges(base: Any, count: int) -> list[Any]:
+    """The ``count`` lightest gauges of a base-sizing result that have a design."""
+    return sorted(
+        (g for g in base.gauges if g.status == "optimal" and g.length is not None),
+        key=lambda g: g.objective if g.objective is not None else math.inf,
+    )[:count]
 
 
 def _kbw(s: _Setup, point: _Point, t: float) -> tuple[float, float, float]:
