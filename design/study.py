@@ -46,11 +46,13 @@ stops the study.  :func:`run_study` appends every finished point to
 folder skips finished points and a SIGKILL loses at most the points in flight; then it
 writes ``DIR/results.csv`` in plan order.
 
-Warm starts: one ``SteadyStateModel`` reused along a sweep solves a periodic point in
-about 4 ms instead of about 0.15 s (``benchmarks/bench_study.py``), but its Newton
-iterations start from the neighbour's orbit, so the numbers differ from a cold solve in
-the last ~10 digits and would depend on how points are grouped into chunks (workers,
-resume).  The table must not depend on either, so every point is solved cold.
+Warm starts (measured by ``benchmarks/bench_study.py --warm-only --warm-points 400``):
+one ``SteadyStateModel`` per speed line of the 400-point map, reused along the
+stiffness, is 16x faster than cold solves (83 vs 5 points/s, serial), but only 136 of
+the 400 rows are bit-identical to the cold ones and the largest relative difference of
+an output is 7e-3 (the warm Newton iterations start from the neighbour's orbit; the
+cause of the larger differences is not investigated).  The table must not depend on
+how points are grouped (workers, resume), so every point is solved cold.
 """
 
 from __future__ import annotations
@@ -881,7 +883,7 @@ def study_figures(study: Study, records: Sequence[dict[str, Any]]) -> list[Any]:
             failed = ~ok.reshape(nx, ny)
             if np.any(failed):
                 gx, gy = np.meshgrid(px.values, py.values, indexing="ij")
-                ax.plot(gx[failed], gy[failed], "x", color="0.5", ms=3, label="no orbit")
+                ax.plot(gx[failed], gy[failed], "x", color="0.5", ms=3, label="failed point")
                 ax.legend(loc="upper left", fontsize="small")
             _axis(ax, px, "x")
             _axis(ax, py, "y")

@@ -356,3 +356,18 @@ def test_cli_writes_table_and_report_with_maps_and_pareto(tmp_path: Path, capsys
     rows = read_results(out / "results.csv")
     ok = [(float(r["mean_force"]), float(r["ripple"])) for r in rows]
     assert all(math.isfinite(f) for pair in ok for f in pair)
+
+
+@pytest.mark.slow
+def test_optimise_points_map_the_outcome_statuses() -> None:
+    from design.commands.optimise import outcome_json
+    from design.workflow import design_case_outcome
+
+    case = load_case(bundled_case("worked-example"))
+    ok = evaluate_point(case, Point(0, "optimise", (("requirements.mean_force", 0.05),)))
+    direct = outcome_json(design_case_outcome(case))
+    assert ok["outputs"] == json.loads(json.dumps(direct))
+    assert ok["status"] == ("ok" if direct["verified_ok"] else "verification_mismatch")
+    # 2 N is far above the blocking force at the top of bounds.speed (about 0.5 N, Fig. 4a)
+    high = evaluate_point(case, Point(1, "optimise", (("requirements.mean_force", 2.0),)))
+    assert high["status"] == "infeasible"
