@@ -236,6 +236,24 @@ def _metrics(layout: _Layout, x: Any, p: Any) -> dict[str, Any]:
 _GRID = 48
 
 
+#: relative offsets from each end of a segment added to its uniform grid
+_END_OFFSETS = np.geomspace(1e-7, 0.5, 40)
+
+
+def _segment_grid(start: float, end: float) -> np.ndarray:
+    """Phases of one segment: a uniform grid plus points clustered at both ends.
+
+    At a slip end v = 0, so dF_c/dt = b v̇ there: with damping the force extremum sits
+    *inside* the slip at about b/k from the end (dip depth b² |v̇| / 2k), which a
+    uniform grid misses when b/k is small against its step.  Geometric clusters at
+    the ends resolve it, for the choice of the tracked extremum and its validation.
+    """
+    span = end - start
+    uniform = np.linspace(start, end, _GRID + 1)
+    near = np.concatenate([start + span * _END_OFFSETS, end - span * _END_OFFSETS])
+    return np.unique(np.concatenate([uniform, near]))
+
+
 def _trace(layout: _Layout, x: np.ndarray, p: Params) -> list[dict[str, np.ndarray]]:
     """Per segment: phases, δ, v, F_c on a grid including both ends."""
     n = layout.n
@@ -243,7 +261,7 @@ def _trace(layout: _Layout, x: np.ndarray, p: Params) -> list[dict[str, np.ndarr
     ends = _ends(layout, list(x[:n]))
     out = []
     for i, mode in enumerate(layout.modes):
-        th = np.linspace(x[i], ends[i], _GRID + 1)
+        th = _segment_grid(x[i], ends[i])
         y = x[n + i]
         if mode == STICK:
             d = np.full_like(th, y / p.k)
