@@ -237,3 +237,18 @@ def test_critical_stiffness_against_hybrid_detachment(base, notion):
     detached = "force_detached" if notion == "force" else "geometric_detached"
     assert not getattr(st_below, detached)
     assert getattr(st_above, detached)
+
+
+@pytest.mark.parametrize(("k", "w"), [(5000.0, 900.0), (5000.0, 1000.0)])
+def test_damped_extremum_next_to_a_slip_end_is_found_cold(base, k, w):
+    """With damping the min of F_c = kδ + bv lies about b/k before a slip ends (there
+    dF_c/dt = b v̇ != 0): a fresh solve must find it like the hybrid simulator does.
+    Both levels are exact, so they agree far below the issue's 0.5 %-of-ripple bound."""
+    from models.hybrid import simulate
+
+    case = _case(base, k, 0.1, w)
+    cold = periodic_orbit(case)
+    sim = simulate(case, duration=1.0).steady
+    assert cold.status == "ok"
+    assert cold.min_force == pytest.approx(sim.min_force, rel=1e-6)
+    assert cold.max_force - cold.ripple == pytest.approx(sim.min_force, rel=1e-6)
