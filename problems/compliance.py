@@ -192,8 +192,17 @@ class _Evaluation:
 
 def _evaluate(model: Any, case: Case, design: dict[str, float]) -> _Evaluation:
     """Periodic solve at one design and its constraint violation (scaled, >= 0)."""
-    res = model.solve(design["stiffness"], design["damping"], design["speed"])
+    res = solve_safely(model, design["stiffness"], design["damping"], design["speed"])
     return _assess(case, design, res)
+
+
+def solve_safely(model: Any, k: float, b: float, omega: float) -> Any:
+    """``model.solve(k, b, omega)``, with a CasADi evaluation failure (a NaN inside the
+    switching equations far from any admissible orbit) reported as a failed result."""
+    try:
+        return model.solve(k, b, omega)
+    except RuntimeError as exc:
+        return _NoOrbit(message=f"periodic model evaluation failed: {str(exc).splitlines()[0]}")
 
 
 def _assess(case: Case, design: dict[str, float], res: Any) -> _Evaluation:
@@ -213,8 +222,28 @@ def _assess(case: Case, design: dict[str, float], res: Any) -> _Evaluation:
     if req.time_constant_max is not None:
         tau = _value(res, "time_constant")
         viol += max(0.0, tau / req.time_constant_max - 1.0) if math.isfinite(tau) else 1.0
+    viol += _bound_violation(case, design)
     ripple = _value(res, "ripple")
     return _Evaluation(design, res, viol <= FEASIBILITY_TOLERANCE, viol, ripple)
+
+
+def _bound_violation(case: Case, design: dict[str, float]) -> float:
+    """Relative violation of the design-variable bounds and of the speed window."""
+    viol = 0.0
+    free = _free(case)
+    window = speed_window(case)
+    for name, _ in VARIABLES:
+        x = design[name]
+        if name == "speed":
+            lo, hi = window.low, window.high
+        elif free[name] is None:
+            continue
+        else:
+            lo, hi = free[name]  # type: ignore[misc]
+        if math.isnan(lo) or math.isnan(hi):
+            continue
+        viol += max(0.0, (lo - x) / max(abs(lo), 1e-12)) + max(0.0, (x - hi) / max(abs(hi), 1e-12))
+    return viol
 
 
 def _grid(lo: float, hi: float, n: int, log: bool) -> np.ndarray:
@@ -247,7 +276,7 @@ def _speed_for_force(
     w = min(max(guess if guess is not None else 0.5 * (lo + hi), lo), hi)
     last: tuple[float, Any] | None = None
     for _ in range(40):
-        res = model.solve(k, b, w)
+        res = solve_safely(model, k, b, w)
         if res.status != "ok":
             if res.status == "liftoff":
                 hi = w
@@ -348,9 +377,17 @@ def _infeasibility(
         )
     elif target * (1 + tol) < reachable["mean_force_min"]:
         binding = ("requirements.mean_force",)
+        onset_edge = req.onset_margin * window.motion_onset
+        origin = (
+            f"= onset_margin {req.onset_margin:g} x motion onset {window.motion_onset:.1f} "
+            "rad/s: the mean force vanishes as the speed falls to motion onset"
+            if window.low <= onset_edge * (1 + 1e-12)
+            else "= bounds.speed low"
+        )
         message = (
             f"the target mean force {target * 1e3:.2f} mN is below the smallest reachable "
-            f"{reachable['mean_force_min'] * 1e3:.2f} mN within the speed window"
+            f"{reachable['mean_force_min'] * 1e3:.2f} mN within the speed window "
+            f"(lowest admissible speed {window.low:.1f} rad/s {origin})"
         )
     else:
         near = [e for e in ok if abs(_value(e.result, "mean_force") / target - 1) <= 2 * tol]
@@ -427,7 +464,7 @@ def _ipopt_step(
     opti.minimize(ripple / target)
     opti.solver(
         "ipopt",
-        {"print_time": False},
+        {"print_time": False, "show_eval_warnings": False},
         IPOPT_OPTIONS,
     )
     try:
@@ -435,10 +472,15 @@ def _ipopt_step(
         stats = sol.stats()
         value = sol.value
         dual = sol.value
-    except RuntimeError:
-        stats = opti.stats()
-        value = opti.debug.value
-        dual = opti.debug.value
+    except RuntimeError as exc:
+        try:
+            stats = opti.stats()
+            value = opti.debug.value
+            dual = opti.debug.value
+            float(value(w))
+        except RuntimeError:  # failed before a first iterate (evaluation error at the start)
+            failed = {"return_status": f"failed: {str(exc).splitlines()[0]}"}
+            return dict(start), {"stats": failed, "duals": {}, "target": target}
     design = {
         "stiffness": float(math.exp(float(value(lk)))),
         "damping": float(math.exp(float(value(lb)))),
@@ -575,6 +617,8 @@ def _refine(
     for step in range(max_steps):
         box = _box(case, window, current.design, trust)
         design, step_info = _ipopt_step(model, case, current.design, box)
+        # an iterate from a failed solve may lie outside the box: bring it back in
+        design = {n: min(max(design[n], box[n][0]), box[n][1]) for n, _ in VARIABLES}
         info["ipopt"].append(step_info["stats"].get("return_status"))
         candidate = _evaluate(model, case, design)  # re-detects the sequence
         info["steps"] = step + 1

@@ -47,6 +47,7 @@ from problems.compliance import (
     ComplianceResult,
     _speed_for_force,
     optimise_compliance,
+    solve_safely,
     speed_window,
 )
 
@@ -252,7 +253,7 @@ class _Point:
 
 def _assess(s: _Setup, model: Any, t: float, L: float, w: float, b: float, omega: float) -> _Point:
     _, k = _stiffness(s, L, w, t)
-    res = model.solve(float(k), b, omega)
+    res = solve_safely(model, float(k), b, omega)
     if res.status != "ok":
         return _Point(L, w, b, omega, res, False, math.inf, math.inf)
     viol = _violation(_checks(s, L, w, t, b, omega, res))
@@ -315,14 +316,19 @@ def _ipopt(
     opti.minimize(ripple / s.target + MASS_WEIGHT * _mass(s, L, w, t) / s.m_n)
     opti.solver(
         "ipopt",
-        {"print_time": False},
+        {"print_time": False, "show_eval_warnings": False},
         IPOPT_OPTIONS,
     )
     try:
         sol = opti.solve()
         value, stats = sol.value, sol.stats()
-    except RuntimeError:
-        value, stats = opti.debug.value, opti.stats()
+    except RuntimeError as exc:
+        try:
+            value, stats = opti.debug.value, opti.stats()
+            float(value(om))
+        except RuntimeError:  # failed before a first iterate
+            same = {"L": start.L, "w": start.w, "b": start.b, "omega": start.omega}
+            return same, {}, f"failed: {str(exc).splitlines()[0]}"
     status = f"{stats.get('return_status')} ({stats.get('iter_count')} it)"
     design = {
         "L": math.exp(float(value(lL))),
@@ -452,7 +458,7 @@ def optimise_joint(
             {},
             sequential_ripple=compliance.predicted.ripple,
         )
-    model.solve(d["stiffness"], d["damping"], d["speed"])  # the structure at the start
+    solve_safely(model, d["stiffness"], d["damping"], d["speed"])  # structure at the start
     results = []
     table = []
     for g in gauges:
@@ -486,7 +492,7 @@ def optimise_joint(
     least = min(r[1].res.ripple for r in results)
     close = [r for r in results if r[1].res.ripple <= least * (1 + 1e-6)]
     t, point, duals, statuses = min(close, key=lambda r: float(_mass(s, r[1].L, r[1].w, r[0])))
-    model.solve(*_kbw(s, point, t))  # leave the model at the returned design
+    solve_safely(model, *_kbw(s, point, t))  # leave the model at the returned design
     _, k = _stiffness(s, point.L, point.w, t)
     checks = _checks(s, point.L, point.w, t, point.b, point.omega, point.res)
     rows = []

@@ -44,32 +44,37 @@ def test_worked_example_is_optimal_with_tau_active(worked, worked_result):
 
 @pytest.mark.slow
 def test_optimum_beats_a_dense_scan_of_the_periodic_model(worked, worked_result):
-    """No feasible point of a dense (k, b) grid, each at the speed that gives the target
-    force, has a smaller ripple than the optimum (the grid's best is within 2 %)."""
+    """No feasible point of a dense (k, b) grid, each at the speed that puts the mean
+    force on the lower edge of the optimiser's band (where the ripple at fixed (k, b)
+    is least), has a smaller ripple than the optimum; a second, 0.5 %-spaced k grid
+    around the grid's best gets within 2 % of it (so the comparison has teeth)."""
+    from problems.compliance import _speed_for_force
+
     req = worked.requirements
     model = steady_state_function(worked)
     window = speed_window(worked)
     band = (1 - VERIFICATION_SHARE) * req.mean_force_tolerance
-    best = math.inf
-    ks = np.geomspace(*worked.bounds.stiffness, 41)
-    bs = np.geomspace(*worked.bounds.damping, 7)
-    for k in ks:
-        for b in bs:
-            # at fixed (k, b) the ripple is smallest at the lowest admissible force:
-            # scan the speed finely across the force band
-            for w in np.linspace(window.low, window.high, 121):
-                r = model.solve(float(k), float(b), float(w))
-                if r.status != "ok":
-                    continue
-                if abs(r.mean_force / req.mean_force - 1) > band:
-                    continue
-                if r.time_constant > req.time_constant_max or r.min_force <= 0:
-                    continue
-                best = min(best, r.ripple)
+    aim = req.mean_force * (1 - band) * (1 + 1e-7)
+
+    def score(k, b):
+        _, r, hit = _speed_for_force(model, float(k), float(b), aim, window, None, rel_tol=1e-8)
+        if not hit or r.status != "ok":
+            return math.inf
+        if r.time_constant is None or r.time_constant > req.time_constant_max:
+            return math.inf
+        return r.ripple if r.min_force > 0 else math.inf
+
+    grid = {
+        (k, b): score(k, b)
+        for k in np.geomspace(*worked.bounds.stiffness, 41)
+        for b in np.geomspace(*worked.bounds.damping, 7)
+    }
+    (k0, b0), best = min(grid.items(), key=lambda kv: kv[1])
     assert math.isfinite(best)
+    fine = min(score(k, b0) for k in np.geomspace(k0 / 1.15, k0 * 1.15, 57))
     opt = worked_result.predicted.ripple
-    assert opt <= best * (1 + 1e-6)
-    assert best <= opt * 1.02 or best == pytest.approx(opt, rel=0.02)
+    assert opt <= min(best, fine) * (1 + 1e-6)
+    assert fine <= opt * 1.02
 
 
 def test_target_above_platform_capability_is_infeasible(worked):
@@ -112,3 +117,96 @@ def test_optimise_cli_json_and_exit_status(tmp_path, capsys):
     assert out["verified_ok"] is False
     for key in ("status", "design", "predicted", "verified", "verified_ok"):
         assert key in out
+
+
+def test_target_below_what_the_speed_window_allows_is_infeasible(worked):
+    """Low targets need speeds near motion onset; the window starts at onset_margin x
+    motion onset, where the mean force is about 1 mN on this platform.  A 0.5 mN target
+    is infeasible, named as a mean-force requirement with the window's edge explained,
+    and the hybrid simulator agrees that a design at the window's low edge pushes more
+    than the band allows."""
+    from models.hybrid import simulate
+    from problems.verification import design_case, static_push_case
+
+    case = replace(
+        worked,
+        requirements=replace(worked.requirements, mean_force=5e-4, time_constant_max=1.0),
+    )
+    res = optimise_compliance(case)
+    assert res.status == "infeasible"
+    assert res.binding == ("requirements.mean_force",)
+    assert "motion onset" in res.message
+    low = res.reachable["mean_force_min"]
+    assert low > 5e-4 * 1.05
+    w = speed_window(case).low
+    sim = simulate(
+        static_push_case(design_case(case, {"stiffness": 200.0, "damping": 0.005, "speed": w})),
+        record=False,
+    )
+    assert sim.steady is not None
+    # the scan's minimum is a minimum over designs, so one design's simulated force is
+    # not below it (to the model's agreement with the simulator, 1e-3)
+    assert sim.steady.mean_force >= low * (1 - 1e-3)
+    assert sim.steady.mean_force > 5e-4 * 1.05
+
+
+def test_movable_object_verification_runs_and_obeys_momentum_balance(worked):
+    """The movable-object run of verify_design: a 1 g object on mu_o = 0.4 is pushed
+    along; over the steady window the mean contact force equals the mean friction on the
+    object, which cannot exceed mu_o m_o g (Coulomb), so 0 < F_mean <= mu_o m_o g."""
+    from models.parameters import G
+    from problems.verification import verify_design
+
+    case = replace(worked, object=replace(worked.object, fixed=False))
+    design = {"stiffness": 270.0, "damping": 0.005, "speed": 987.24}
+    ver = verify_design(case, design)
+    assert ver.movable is not None and ver.notes
+    mov = ver.movable
+    assert mov.status == "ok"
+    assert mov.object_displacement > 0.0
+    assert mov.steady is not None
+    limit = case.object.friction * case.object.mass * G
+    assert 0.0 < mov.steady.mean_force <= limit * (1 + 1e-6)
+    # the static-object verification is unchanged by the movable run
+    assert {c.name for c in ver.checks} >= {"mean force", "time constant"}
+
+
+@pytest.mark.slow
+def test_feasible_target_near_motion_onset_is_verified(worked):
+    """1.2 mN needs a speed within a fraction of a per cent of the window's low edge;
+    the main job finds it and the hybrid simulation verifies it (tau calibrated: the
+    periodic model's tau is about 4 % short so close to onset)."""
+    from design.workflow import design_case_outcome
+
+    case = replace(
+        worked,
+        requirements=replace(worked.requirements, mean_force=1.2e-3, time_constant_max=1.0),
+    )
+    out = design_case_outcome(case)
+    assert out.compliance.ok, out.compliance.message
+    assert out.verification is not None and out.verification.ok, out.verification.checks
+    assert out.compliance.design["speed"] < 1.01 * speed_window(case).low
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("force", "tau"), [(0.08, 0.3), (0.015, 0.1)])
+def test_main_job_matches_a_brute_force_search_scored_by_simulation(worked, force, tau):
+    """Issue 5 acceptance on two points of the sweep (all of it in
+    benchmarks/bench_compliance.py): verified_ok, and the verified ripple within 2 % of
+    the best design a brute-force (k, b, ω) search finds when every point is scored by
+    the hybrid simulator against the same requirements."""
+    from design.workflow import design_case_outcome
+    from problems.verification import BruteForceSearch
+
+    case = replace(
+        worked, requirements=replace(worked.requirements, mean_force=force, time_constant_max=tau)
+    )
+    out = design_case_outcome(case)
+    assert out.verification is not None and out.verification.ok
+    ripple = out.verification.static.steady.ripple
+    search = BruteForceSearch(case, k_points=8, b_points=2, prune_tau=2.0 * tau)
+    best = search.best(tau)
+    assert best is not None
+    assert ripple <= best.ripple * 1.02
+    # and the brute force is not an easy target: it gets within 2 % of the optimiser
+    assert best.ripple <= ripple * 1.02
