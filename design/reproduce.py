@@ -18,6 +18,7 @@ TOPICS: tuple[str, ...] = (
     # one line per topic, in report order
     "design.repro.platform",
     "design.repro.periodic",
+    "design.repro.hybrid",
 )
 
 #: where ``centripush reproduce`` writes by default (relative to the working directory)

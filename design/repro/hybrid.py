@@ -123,14 +123,15 @@ stated model."""
 def _fig67() -> Section:
     case = _case("stiff-pin-table1")
     r = simulate(case)
-    peaks = _episode_peaks(r)
+    peaks = _episode_peaks(r) or [0.0]
+    first = r.first_contact_time if r.first_contact_time is not None else float("nan")
     text = f"""\
 **Parameter set**: `stiff-pin-table1` (paper Table 1: M = 0.1 kg, m = 1 g, μ = 0.1,
 k = 2.5e6 N/m, b = 200 N·s/m, ω = 800 rad/s, 5 µm gap, both at rest).
 
 The model reproduces the paper's qualitative picture: an impulse train of purely
 pushing forces ({r.contact_episodes} separate contacts in 0.1 s, first at
-{r.first_contact_time * 1e3:.2f} ms; peaks {min(peaks):.2f}–{max(peaks):.2f} N), the
+{first * 1e3:.2f} ms; peaks {min(peaks):.2f}–{max(peaks):.2f} N), the
 object jumping to a high velocity at each impact while the platform's velocity barely
 changes, and the tip touching the object only during the impacts.  The object moved
 {r.object_displacement * 1e6:.1f} µm, the platform {r.platform_displacement * 1e6:.1f} µm.
