@@ -59,7 +59,7 @@ IPOPT_OPTIONS: dict[str, Any] = {
     "print_level": 0,
     "sb": "yes",
     "tol": 1e-10,
-    "max_iter": 200,
+    "max_iter": 60,  # a trust-region step need not converge: the next one continues
     "hessian_approximation": "limited-memory",
 }
 
@@ -495,7 +495,7 @@ def _ipopt_step(
 def optimise_compliance(
     case: Case,
     *,
-    grid: tuple[int, int, int] = (7, 5, 1),
+    grid: tuple[int, int, int] = (5, 3, 1),
     max_steps: int = 8,
     trust: float = 0.5,
     model: Any | None = None,
