@@ -137,6 +137,12 @@ def optimisation_sections(case: Case) -> list[Section]:
         comp = [
             ["mean force", _fmt(p.mean_force, 1e3), _fmt(s.mean_force, 1e3), "mN"],
             ["ripple (p-p)", _fmt(p.ripple, 1e3), _fmt(s.ripple, 1e3), "mN"],
+            [
+                "ripple (RMS)",
+                _fmt(_predicted_rms(outcome), 1e3),
+                _fmt(_simulated_rms(v.static, res.design["speed"]), 1e3),
+                "mN",
+            ],
             ["min force", _fmt(p.min_force, 1e3), _fmt(s.min_force, 1e3), "mN"],
             ["min compression", _fmt(p.min_compression, 1e6), _fmt(s.min_compression, 1e6), "µm"],
             ["time constant", _fmt(p.time_constant), _fmt(v.static.time_constant), "s"],
@@ -170,6 +176,28 @@ def optimisation_sections(case: Case) -> list[Section]:
         )
     )
     return sections
+
+
+def _predicted_rms(outcome: DesignOutcome) -> float | None:
+    """RMS ripple of the predicted orbit (exact reconstruction, problems.compliance)."""
+    from problems.compliance import rms_ripple
+
+    res = outcome.compliance
+    try:
+        return rms_ripple(outcome.case, res.design, res.predicted)
+    except ValueError:
+        return None
+
+
+def _simulated_rms(sim: Any, speed: float) -> float | None:
+    """RMS ripple of the simulated steady window (trapezoidal rule on the samples)."""
+    t, f = np.asarray(sim.t), np.asarray(sim.contact_force)
+    if len(t) < 3:
+        return None
+    sel = t >= t[-1] - 20 * 2 * math.pi / speed
+    span = float(t[sel][-1] - t[sel][0])
+    mean = float(np.trapezoid(f[sel], t[sel])) / span
+    return math.sqrt(float(np.trapezoid((f[sel] - mean) ** 2, t[sel])) / span)
 
 
 def _trace_figure(outcome: DesignOutcome) -> Figure:

@@ -742,3 +742,66 @@ def _constraint_report(
             )
         )
     return tuple(out)
+
+
+# ---------------------------------------------------------------------------------------
+# RMS ripple of a periodic orbit (reporting; see rms_ripple)
+# ---------------------------------------------------------------------------------------
+def rms_ripple(case: Case, design: dict[str, float], result: Any, nodes: int = 48) -> float:
+    """RMS ripple [N]: sqrt((1/mT) ∫ (F_c − F̄)² dt) over the steady orbit of ``result``.
+
+    Exact reconstruction from the public data of a ``models.periodic.PeriodicResult``:
+    every segment starts at its switching angle φ_i with spring force y_i = k δ_i
+    (``diagnostics["spring_forces"]``) and v = 0 (a slip starts from stick or a velocity
+    reversal); a stick holds F_c = y_i; a slip follows the closed form
+    ``models.periodic_segments.slip_state`` (F_c = k δ + b v).  Each segment is smooth,
+    so ``nodes``-point Gauss–Legendre quadrature per segment converges exponentially;
+    the quadrature's own mean force is checked against ``result.mean_force``
+    (ValueError beyond 1e-8 relative: the reconstruction would not be the orbit).
+
+    Not an objective of :func:`optimise_compliance`: that needs the RMS as an output of
+    the CasADi ``SteadyStateModel.function`` (``models.periodic``), which it is not.
+    """
+    from models.periodic_segments import slip_state
+
+    if result.status != "ok":
+        raise ValueError(f"no periodic orbit: {result.status}")
+    k, b, w = design["stiffness"], design["damping"], design["speed"]
+    p = (
+        k,
+        b,
+        w,
+        case.total_mass,
+        case.actuator.unbalance,
+        case.platform.friction,
+        case.platform.mu_s,
+    )
+    phis = list(result.switching_angles)
+    ys = list(result.diagnostics["spring_forces"])
+    modes = result.mode_sequence
+    m = result.period_multiple
+    n = len(phis)
+    xg, wg = np.polynomial.legendre.leggauss(nodes)
+    f1 = 0.0  # ∫ F_c dθ
+    f2 = 0.0  # ∫ F_c² dθ
+    for i, mode in enumerate(modes):
+        a = phis[i]
+        z = phis[i + 1] if i + 1 < n else phis[0] + 2 * math.pi * m
+        if mode == "stick":
+            f1 += ys[i] * (z - a)
+            f2 += ys[i] ** 2 * (z - a)
+            continue
+        s = 1.0 if mode == "slip+" else -1.0
+        th = a + (z - a) * (1 + xg) / 2
+        d, v, _ = slip_state(p, s, a, ys[i] / k, 0.0, (th - a) / w)
+        force = k * np.asarray(d) + b * np.asarray(v)
+        f1 += float(np.dot(wg, force)) * (z - a) / 2
+        f2 += float(np.dot(wg, force**2)) * (z - a) / 2
+    span = 2 * math.pi * m
+    mean = f1 / span
+    if abs(mean / result.mean_force - 1.0) > 1e-8:
+        raise ValueError(
+            f"orbit reconstruction mean {mean:.10g} N differs from the model's "
+            f"{result.mean_force:.10g} N"
+        )
+    return math.sqrt(max(f2 / span - mean**2, 0.0))

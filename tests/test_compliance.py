@@ -210,3 +210,35 @@ def test_main_job_matches_a_brute_force_search_scored_by_simulation(worked, forc
     assert ripple <= best.ripple * 1.02
     # and the brute force is not an easy target: it gets within 2 % of the optimiser
     assert best.ripple <= ripple * 1.02
+
+
+@pytest.mark.parametrize(
+    "design",
+    [
+        {"stiffness": 271.3, "damping": 0.005, "speed": 987.24},
+        {"stiffness": 2000.0, "damping": 0.3, "speed": 950.0},
+    ],
+)
+def test_rms_ripple_is_exact_and_matches_the_hybrid_trace(worked, design):
+    """The RMS ripple reconstructed from the periodic orbit converges to round-off in
+    the quadrature order, and agrees with the RMS of the hybrid simulation's steady
+    window (trapezoidal rule on its ~100 samples per period: error ~1e-4 relative)."""
+    from models.hybrid import simulate
+    from problems.compliance import rms_ripple
+    from problems.verification import design_case, static_push_case
+
+    model = steady_state_function(worked)
+    res = model.solve(design["stiffness"], design["damping"], design["speed"])
+    assert res.status == "ok"
+    coarse = rms_ripple(worked, design, res, nodes=16)
+    fine = rms_ripple(worked, design, res, nodes=96)
+    assert coarse == pytest.approx(fine, rel=1e-10)
+    # a sinusoid has RMS = p-p / sqrt(8); the force is close to one, not equal
+    assert 0.8 < fine / (res.ripple / math.sqrt(8)) < 1.25
+    sim = simulate(static_push_case(design_case(worked, design)), record=True)
+    t, f = np.asarray(sim.t), np.asarray(sim.contact_force)
+    sel = t >= t[-1] - 20 * 2 * math.pi / design["speed"]
+    span = t[sel][-1] - t[sel][0]
+    mean = np.trapezoid(f[sel], t[sel]) / span
+    rms_sim = math.sqrt(np.trapezoid((f[sel] - mean) ** 2, t[sel]) / span)
+    assert fine == pytest.approx(rms_sim, rel=1e-3)

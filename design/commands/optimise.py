@@ -1,8 +1,9 @@
 """``centripush optimise CASE [--json]``: choose k, b, ω (and the base), verify, report.
 
 JSON keys (MODEL.md §8): ``status``, ``design``, ``predicted``, ``verified``,
-``verified_ok``; plus ``message``, ``binding``, ``reachable``, ``constraints`` and
-``base`` (the base-sizing result) as extras.  Exit 0 when optimal and verified, 1 when
+``verified_ok``; plus ``message``, ``binding``, ``reachable``, ``constraints``,
+``checks``, ``predicted_rms_ripple`` (N) and ``joint`` (the joint problem's result,
+with ``[base]``) as extras.  Exit 0 when optimal and verified, 1 when
 infeasible, failed or not verified, 2 on bad input.
 """
 
@@ -54,6 +55,34 @@ def outcome_json(outcome: DesignOutcome) -> dict[str, Any]:
         "reachable": res.reachable,
         "constraints": [asdict(c) for c in res.constraints],
         "checks": [] if verification is None else [asdict(c) for c in verification.checks],
+        "predicted_rms_ripple": _rms(outcome),
+        "joint": _joint_json(outcome.joint),
+    }
+
+
+def _rms(outcome: DesignOutcome) -> float | None:
+    from problems.compliance import rms_ripple
+
+    res = outcome.compliance
+    if not res.ok:
+        return None
+    try:
+        return rms_ripple(outcome.case, res.design, res.predicted)
+    except ValueError:
+        return None
+
+
+def _joint_json(joint: Any) -> dict[str, Any] | None:
+    """The joint problem's result (extras): status, message, design, ripple, base mass."""
+    if joint is None:
+        return None
+    return {
+        "status": joint.status,
+        "message": joint.message,
+        "design": dict(joint.design),
+        "ripple": None if joint.predicted is None else joint.predicted.ripple,
+        "sequential_ripple": joint.sequential_ripple,
+        "base_mass": joint.base_mass,
     }
 
 
