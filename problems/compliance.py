@@ -343,8 +343,25 @@ def _scan(
     return out
 
 
+def _force_range(
+    model: Any, evaluations: list[_Evaluation], window: SpeedWindow
+) -> tuple[float, float] | None:
+    """Mean-force range over the scan's (k, b): least at the window's lowest speed,
+    greatest at its highest (the mean force rises with ω), None without an orbit."""
+    lows: list[float] = []
+    highs: list[float] = []
+    for kb in {(e.design["stiffness"], e.design["damping"]) for e in evaluations}:
+        for w, into in ((window.low, lows), (window.high, highs)):
+            r = solve_safely(model, kb[0], kb[1], w)
+            if r.status == "ok":
+                into.append(float(r.mean_force))
+    if not lows or not highs:
+        return None
+    return min(lows), max(highs)
+
+
 def _infeasibility(
-    case: Case, evaluations: list[_Evaluation], window: SpeedWindow
+    case: Case, evaluations: list[_Evaluation], window: SpeedWindow, model: Any
 ) -> ComplianceResult:
     """Name the binding requirement and what is reachable, from the scan."""
     req = case.requirements
@@ -352,10 +369,12 @@ def _infeasibility(
     reachable: dict[str, float] = {}
     if ok:
         forces = [_value(e.result, "mean_force") for e in ok]
-        reachable["mean_force_min"] = float(np.nanmin(forces))
-        reachable["mean_force_max"] = float(np.nanmax(forces))
-        taus = [_value(e.result, "time_constant") for e in ok]
-        if np.isfinite(taus).any():
+        span = _force_range(model, evaluations, window) if window.low < window.high else None
+        lo_f, hi_f = span if span is not None else (min(forces), max(forces))
+        reachable["mean_force_min"] = float(min(lo_f, *forces))
+        reachable["mean_force_max"] = float(max(hi_f, *forces))
+        taus = [t for t in (_value(e.result, "time_constant") for e in ok) if t > 0]
+        if taus and np.isfinite(taus).any():
             reachable["time_constant_min"] = float(np.nanmin(taus))
     target = req.mean_force or 0.0
     tol = req.mean_force_tolerance
@@ -369,11 +388,13 @@ def _infeasibility(
         binding = ("requirements.mean_force",)
         message = (
             f"the target mean force {target * 1e3:.2f} mN exceeds what the platform can "
-            f"push between motion onset and lift-off: at most "
+            f"push in its speed window: at most "
             f"{reachable['mean_force_max'] * 1e3:.2f} mN "
             f"(reachable {reachable['mean_force_min'] * 1e3:.2f}-"
             f"{reachable['mean_force_max'] * 1e3:.2f} mN over speeds "
-            f"{window.low:.1f}-{window.high:.1f} rad/s)"
+            f"{window.low:.1f}-{window.high:.1f} rad/s: from onset_margin x motion onset "
+            f"{window.motion_onset:.1f} rad/s to the lesser of bounds.speed and "
+            f"liftoff_margin x lift-off {window.upper_limit:.1f} rad/s)"
         )
     elif target * (1 + tol) < reachable["mean_force_min"]:
         binding = ("requirements.mean_force",)
@@ -558,7 +579,7 @@ def optimise_compliance(
             if refined is not None and refined[0].feasible:
                 feasible_after.append(refined)
         if not feasible_after:
-            return _infeasibility(case, scan, window)
+            return _infeasibility(case, scan, window, model)
         best_eval, info = min(feasible_after, key=lambda r: r[0].ripple)
     else:
         start = min(feasible, key=lambda e: e.ripple)
