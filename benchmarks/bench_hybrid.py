@@ -32,6 +32,10 @@ from models.parameters import Case, G
 _TRACE = False
 
 
+class PeerFailure(RuntimeError):
+    """The peer could not finish (a Zeno-like chatter of restarts)."""
+
+
 @dataclass
 class Metrics:
     peak: float  # N
@@ -55,7 +59,7 @@ def peer_simulate(case: Case, duration: float, rtol: float, method: str = "Radau
     T = case.period
     y = np.array([0.0, 0.0, gap, 0.0, 0.0])  # x_M, v_M, x_o, v_o, ∫F_c
     atol = rtol * np.array([1e-5, 1e-3, 1e-5, 1e-3, 1e-4])
-    eps_x, eps_f = 1e-13, 1e-13  # m, N: hysteresis of the contact switches
+    eps_x, eps_f = 0.0, 0.0  # m, N: no hysteresis (degenerate rest modes skip these events)
 
     def drive(t: float) -> tuple[float, float]:
         th = w * t + th0
@@ -81,6 +85,7 @@ def peer_simulate(case: Case, duration: float, rtol: float, method: str = "Radau
     fs: list[np.ndarray] = []
     first_contact: float | None = None
     episodes = 0
+    rapid = 0  # consecutive events less than 1e-6 T apart
     t_window = duration - 20 * T
     i_window: float | None = None
     while t < duration * (1 - 1e-15):
@@ -114,7 +119,7 @@ def peer_simulate(case: Case, duration: float, rtol: float, method: str = "Radau
         def ev(fn, kind, direction, terminal=True, events=events, kinds=kinds, t_start=t_start):  # type: ignore[no-untyped-def]
             # a root at the restart instant itself is the event just handled: hide it
             def wrapped(t_, y_, fn=fn):  # type: ignore[no-untyped-def]
-                if terminal and t_ <= t_start + 1e-12 * T:
+                if terminal and t_ <= t_start + 1e-9 * T:
                     return -float(direction) or fn(t_, y_)
                 return fn(t_, y_)
 
@@ -140,11 +145,12 @@ def peer_simulate(case: Case, duration: float, rtol: float, method: str = "Radau
             ev(lambda t, y: y[3], "ostop", -qm)
         elif qm == 0 and cm:
             ev(lambda t, y: phi(y) - fo, "ounstick", 1)
-        if cm:
+        resting = pm == 0 and qm in (0, 2)  # both bodies at rest: δ and F_c constant
+        if cm and not resting:
             ev(lambda t, y: phi(y) + eps_f, "off", -1)
             if pm or qm in (1, -1):  # F_c is constant when both bodies rest
                 ev(lambda t, y: _dphi(t, y), "extremum", 0, False)
-        else:
+        elif not cm and not resting:
             ev(lambda t, y: y[0] - y[2] - eps_x, "touch", 1)
             if y[0] - y[2] > 0:
                 ev(lambda t, y: phi(y), "recontact", 1)
@@ -192,6 +198,12 @@ def peer_simulate(case: Case, duration: float, rtol: float, method: str = "Radau
                 if te < best:
                     best, kind = te, kd
         y = sol.y_events[kinds.index(kind)][-1].copy()
+        if best - t_start < 1e-6 * T:
+            rapid += 1
+            if rapid > 50:
+                raise PeerFailure(f"event chatter ({kind}) near t = {best:.9g} s")
+        else:
+            rapid = 0
         t = best
         if _TRACE:
             print(t, kind, pm, qm, cm, flush=True)
@@ -290,7 +302,11 @@ def bench(name: str, duration: float, peer_rtols: tuple[float, ...]) -> None:
         m, dt = timed(ours, case, duration, rtol)
         rows.append(("hybrid (expm)", rtol, error(m, ref), dt, m.episodes))
     for rtol in peer_rtols:
-        m, dt = timed(peer_simulate, case, duration, rtol)
+        try:
+            m, dt = timed(peer_simulate, case, duration, rtol)
+        except PeerFailure as exc:
+            print(f"   solve_ivp Radau rtol={rtol:.0e}: FAILED: {exc}")
+            continue
         rows.append(("solve_ivp Radau", rtol, error(m, ref), dt, m.episodes))
     print(f"   {'method':<16} {'rtol':>8} {'max rel err':>12} {'wall [s]':>9} {'episodes':>8}")
     for meth, rtol, err, dt, ep in rows:
