@@ -4,6 +4,7 @@ Run as a script (not part of the test suite)::
 
     .venv/bin/python benchmarks/bench_compliance.py            # everything (~15-25 min)
     .venv/bin/python benchmarks/bench_compliance.py --part sweep --targets 0.05 --taus 0.3
+    .venv/bin/python benchmarks/bench_compliance.py --part onset
     .venv/bin/python benchmarks/bench_compliance.py --part speed
     .venv/bin/python benchmarks/bench_compliance.py --part scipy
 
@@ -13,6 +14,8 @@ Run as a script (not part of the test suite)::
    brute-force search over (k, b, ω) scored by the hybrid simulator
    (``problems.verification.BruteForceSearch``).  Prints verified_ok, both simulated
    ripples and the gap (optimiser − brute force) / brute force; the worst gap last.
+   **onset** — low targets (about 1 mN) need speeds near motion onset: the optimiser's
+   feasible / infeasible verdict against the brute force's.
 2. **speed** — one ``optimise_compliance`` after the model is built (median and max of
    repeated calls over the sweep's requirements), the main job with verification, and
    the full design report, with the load average beside the numbers (shared machine).
@@ -123,6 +126,35 @@ def sweep(case: Case, targets: tuple[float, ...], taus: tuple[float, ...]) -> fl
         f"worst gap (optimiser ripple / brute-force ripple - 1): {100 * worst:+.2f} %  [{_load()}]"
     )
     return worst
+
+
+# -- 1b. classification near motion onset ----------------------------------------------------
+def onset(case: Case, targets: tuple[float, ...]) -> int:
+    """Low targets need speeds near motion onset: optimiser status against whether the
+    brute force (a coarser grid: 6 x 2) finds any design the simulation accepts."""
+    print("\n== classification near motion onset (tau_max = 1 s) ==")
+    window = speed_window(case)
+    print(
+        f"speed window {window.low:.1f}-{window.high:.1f} rad/s, motion onset "
+        f"{window.motion_onset:.1f} rad/s"
+    )
+    disagree = 0
+    for force in targets:
+        c = _with(case, force, 1.0)
+        out = design_case_outcome(c)
+        search = BruteForceSearch(c, k_points=6, b_points=2, prune_tau=2.0)
+        bf = search.best(1.0)
+        ok = out.verification is not None and out.verification.ok
+        agree = out.compliance.ok == (bf is not None)
+        disagree += not agree
+        print(
+            f"  {force * 1e3:5.2f} mN: optimiser {out.compliance.status:>10} (verified "
+            f"{'yes' if ok else 'no'}), brute force {'feasible' if bf else 'infeasible':>10}"
+            f" ({search.simulations} runs){'' if agree else '  !! disagree'}"
+            + ("" if out.compliance.ok else f"\n      {out.compliance.message}"),
+            flush=True,
+        )
+    return disagree
 
 
 # -- 2. speed -------------------------------------------------------------------------------
@@ -253,7 +285,8 @@ def scipy_peer(case: Case, maxiter: int) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--part", choices=("all", "sweep", "speed", "scipy"), default="all")
+    ap.add_argument("--part", choices=("all", "sweep", "onset", "speed", "scipy"), default="all")
+    ap.add_argument("--onset-targets", type=float, nargs="*", default=[0.9e-3, 1.1e-3, 1.4e-3])
     ap.add_argument("--targets", type=float, nargs="*", default=list(TARGETS))
     ap.add_argument("--taus", type=float, nargs="*", default=list(TAUS))
     ap.add_argument("--maxiter", type=int, default=8)
@@ -265,9 +298,12 @@ def main(argv: list[str] | None = None) -> int:
         speed(case)
     if args.part in ("all", "scipy"):
         scipy_peer(case, args.maxiter)
+    disagree = 0
+    if args.part in ("all", "onset"):
+        disagree = onset(case, tuple(args.onset_targets))
     if args.part in ("all", "sweep"):
         worst = sweep(case, tuple(args.targets), tuple(args.taus))
-    return 0 if worst <= 0.02 else 1
+    return 0 if worst <= 0.02 and not disagree else 1
 
 
 if __name__ == "__main__":

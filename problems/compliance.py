@@ -18,7 +18,14 @@ built for, so the solve is a sequence of trust-region steps: each IPOPT solve is
 to a neighbourhood of the current point, the result is re-solved with mode-sequence
 detection (``SteadyStateModel.solve``), and the model is rebuilt when the sequence
 changed.  Local optima are guarded against by starting from the best point of a
-coarse grid scan over the free variables.
+coarse grid scan over (k, b) (5 x 3 by default), the speed of each scan point solved
+for the target force by a safeguarded Newton iteration with the model's exact dF̄/dω.
+The IPOPT steps use a limited-memory Hessian (no second derivatives through the
+rootfinder).  The motion-onset speed (a few hybrid runs of the free platform) is cached
+per platform, so after the model is built one optimisation takes about 0.2 s.
+
+:func:`rms_ripple` evaluates the RMS ripple of a solved orbit exactly (for reports); it
+is not an objective option because the CasADi model has no RMS output.
 """
 
 from __future__ import annotations
