@@ -326,8 +326,20 @@ def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
          _fmt(c.multiplier), "yes" if c.active else "no"]
         for c in joint.constraints
     ]  # fmt: skip
+    jv = outcome.joint_verification
+    verified: list[Any] = []
+    if jv is not None:
+        verified = [
+            f"No base of the sequential stiffness can be built, so the joint design was "
+            f"simulated as well: **verified {'yes' if jv.ok else 'NO'}**.",
+            Table(
+                ["check", "ok", "detail"],
+                [[c.name, "yes" if c.ok else "NO", c.detail] for c in jv.checks],
+            ),
+        ]
     return [
         f"**Joint problem: {joint.status}.** {joint.message}.",
+        *verified,
         Table(["quantity", "sequential", "joint", "unit"], rows, "Sequential against joint."),
         Table(
             ["constraint", "sense", "bound", "value", "margin [%]", "multiplier", "active"],

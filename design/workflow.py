@@ -30,6 +30,7 @@ class DesignOutcome:
     base: Any | None  # problems.base_sizing.BaseSizingResult, when the case has [base]
     verification: VerificationResult | None
     joint: Any | None = None  # problems.joint.JointResult, when the case has [base]
+    joint_verification: VerificationResult | None = None  # when no sequential base exists
 
 
 def _corrected_requirements(
@@ -146,6 +147,16 @@ def design_case_outcome(
 
         # the joint problem holds the internal (calibrated) requirements of the kept design
         joint = optimise_joint(work, compliance=compliance, base=base, model=model)
+    joint_verification = None
+    if verify and joint is not None and joint.ok and (base is None or base.status != "optimal"):
+        # no base of the sequential k can be built: the joint design is the buildable
+        # one, so it is simulated too
+        joint_verification = verify_design(case, joint.design, movable=False)
     return DesignOutcome(
-        case=case, compliance=compliance, base=base, verification=verification, joint=joint
+        case=case,
+        compliance=compliance,
+        base=base,
+        verification=verification,
+        joint=joint,
+        joint_verification=joint_verification,
     )

@@ -56,7 +56,7 @@ def outcome_json(outcome: DesignOutcome) -> dict[str, Any]:
         "constraints": [asdict(c) for c in res.constraints],
         "checks": [] if verification is None else [asdict(c) for c in verification.checks],
         "predicted_rms_ripple": _rms(outcome),
-        "joint": _joint_json(outcome.joint),
+        "joint": _joint_json(outcome),
     }
 
 
@@ -72,8 +72,10 @@ def _rms(outcome: DesignOutcome) -> float | None:
         return None
 
 
-def _joint_json(joint: Any) -> dict[str, Any] | None:
-    """The joint problem's result (extras): status, message, design, ripple, base mass."""
+def _joint_json(outcome: DesignOutcome) -> dict[str, Any] | None:
+    """The joint problem's result (extras): status, message, design, ripple, base mass,
+    and ``verified_ok`` when it was simulated (no sequential base exists)."""
+    joint = outcome.joint
     if joint is None:
         return None
     return {
@@ -83,6 +85,9 @@ def _joint_json(joint: Any) -> dict[str, Any] | None:
         "ripple": None if joint.predicted is None else joint.predicted.ripple,
         "sequential_ripple": joint.sequential_ripple,
         "base_mass": joint.base_mass,
+        "verified_ok": None
+        if outcome.joint_verification is None
+        else outcome.joint_verification.ok,
     }
 
 
