@@ -125,7 +125,9 @@ def design_case_outcome(
                 best = (compliance, verification, work)
         compliance, verification, work = best
         if not case.object.fixed:
-            verification = verify_design(case, compliance.design, movable=True)
+            verification = verify_design(
+                case, compliance.design, movable=True, static=verification.static
+            )
     if history:
         compliance = replace(
             compliance, diagnostics={**compliance.diagnostics, "corrections": history}

@@ -58,7 +58,7 @@ def static_push_case(case: Case) -> Case:
 
 
 def verify_design(
-    case: Case, design: dict[str, float], *, movable: bool = True
+    case: Case, design: dict[str, float], *, movable: bool = True, static: Any | None = None
 ) -> VerificationResult:
     """Simulate ``design`` on ``case`` and check the requirements (module docstring).
 
@@ -70,12 +70,16 @@ def verify_design(
         ``stiffness`` [N/m], ``damping`` [N·s/m], ``speed`` [rad/s].
     movable
         Also simulate the case's movable object (when it is not fixed), for information.
+    static
+        A static-object ``SimulationResult`` of this very design to reuse (it is
+        simulated otherwise).
     """
     from models.hybrid import simulate
 
     req = case.requirements
     chosen = design_case(case, design)
-    static = simulate(static_push_case(chosen), record=True)
+    if static is None:
+        static = simulate(static_push_case(chosen), record=True)
     checks: list[Check] = []
     lifted = bool(static.liftoff) or static.status == "liftoff"
     checks.append(Check("no lift-off", not lifted, static.message if lifted else "N > 0 always"))

@@ -242,3 +242,20 @@ def test_rms_ripple_is_exact_and_matches_the_hybrid_trace(worked, design):
     mean = np.trapezoid(f[sel], t[sel]) / span
     rms_sim = math.sqrt(np.trapezoid((f[sel] - mean) ** 2, t[sel]) / span)
     assert fine == pytest.approx(rms_sim, rel=1e-3)
+
+
+@pytest.mark.slow
+def test_main_job_lands_the_simulated_tau_on_its_bound(worked):
+    """The periodic model's tau is an averaged prediction, within about 1 % of the
+    simulated one here; the main job calibrates its internal bound so that the
+    *simulated* tau (the hybrid run, MODEL.md §4) ends just inside tau_max: neither
+    violated nor given away (a conservative bound costs ripple)."""
+    from design.workflow import TAU_ACCEPT, design_case_outcome
+
+    out = design_case_outcome(worked, joint_design=False)
+    ver = out.verification
+    assert ver is not None and ver.ok
+    tau_max = worked.requirements.time_constant_max
+    assert (1 - TAU_ACCEPT) * tau_max <= ver.static.time_constant <= tau_max
+    # the verified ripple is the periodic prediction of the same design (exact orbit)
+    assert ver.static.steady.ripple == pytest.approx(out.compliance.predicted.ripple, rel=2e-3)
