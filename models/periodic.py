@@ -612,7 +612,11 @@ class SteadyStateModel:
         struct = self._struct
         assert struct is not None
         pv = p.vector()
-        x, out, jac, node_ph = struct.full_jac(struct.x, pv)
+        try:
+            x, out, jac, node_ph = struct.full_jac(struct.x, pv)
+        except RuntimeError as exc:  # the rootfinder diverged (NaN/Inf on the way)
+            notes.append(f"Newton failed: {str(exc).splitlines()[0][:120]}")
+            return None
         x = np.array(x).ravel()
         out = np.array(out).ravel()
         jac = np.array(jac)
