@@ -305,6 +305,48 @@ So TRO's figures are consistent with the 0.1 kg platform, not with its Table I m
     return Section("TRO 2008 soft manipulator: mean force about 30 mN", [text, table])
 
 
+def _onset() -> Section:
+    """Motion onset from the dynamics against the slip-onset bound (MODEL.md §2)."""
+    from models.hybrid import free_velocity
+
+    base = _case("paper-platform")
+    rows = []
+    for mu_s in (0.4, 0.45):
+        c = replace_dotted(base, {"platform.friction_static": mu_s})
+        slip = float(slip_onset_speed(c.total_mass, c.actuator.unbalance, mu_s))
+        onset = motion_onset_speed(c)
+        rows.append([f"{mu_s:g}", f"{slip:.1f}", f"{onset:.1f}", f"{onset / slip:.3f}"])
+    speeds = (720.0, 800.0, 830.0, 840.0, 870.0, 900.0, 950.0, 1000.0, 1050.0)
+    vrows = []
+    for w in speeds:
+        v = free_velocity(replace_dotted(base, {"actuator.speed": w}))
+        vrows.append([f"{w:.0f}", f"{v * 1e3:.4f}"])
+    return Section(
+        "Motion onset from the dynamics (paper Sec. II, TRO 2008 eq. 7)",
+        [
+            "The paper's lower speed bound is read as the slip-onset speed, where the drive "
+            "first exceeds static friction (TRO 2008 eq. 7). The hybrid simulation of the "
+            "free platform shows the platform does **not** advance there: with equal static "
+            "and kinetic friction the forward and backward slips of each cycle are exact "
+            "phase-shifted mirror images while each starts from stick, so they cancel and "
+            "the mean velocity is exactly zero. Net motion starts only when the slips merge, "
+            "at the motion-onset speed below. With static friction above kinetic the "
+            "symmetry breaks and motion starts at slip onset. centripush uses the motion "
+            "onset, found from the dynamics, as the lower end of every speed window.",
+            Table(
+                ["μ_s (μ = 0.4)", "slip onset [rad/s]", "motion onset [rad/s]", "ratio"],
+                rows,
+                "Paper platform (M = 0.1 kg, two motors, m_e = 0.21 g, r = 1.77 mm).",
+            ),
+            Table(
+                ["ω [rad/s]", "free velocity [mm/s]"],
+                vrows,
+                "Steady mean velocity of the free platform (hybrid simulation), μ_s = μ = 0.4.",
+            ),
+        ],
+    )
+
+
 def sections() -> list[Section]:
     """The hybrid-simulation sections of the reproduction report."""
-    return [_fig5(), _fig67(), _fig9_10_14(), _wall(), _tro()]
+    return [_onset(), _fig5(), _fig67(), _fig9_10_14(), _wall(), _tro()]
