@@ -55,7 +55,7 @@ _MODE_NAME = {STICK: "stick", SLIP_P: "slip+", SLIP_M: "slip-", FIXED: "fixed"}
 
 
 _TAYLOR_TERMS = 24
-_FACT = np.array([math.factorial(j) for j in range(_TAYLOR_TERMS)], dtype=float)
+_POWERS = np.arange(_TAYLOR_TERMS, dtype=float)
 
 
 def balance(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -85,36 +85,40 @@ def expm(a: np.ndarray) -> np.ndarray:
     return out * d[:, None] / d[None, :]
 
 
+def series_terms(bal: np.ndarray) -> np.ndarray:
+    """The Taylor matrices B^j / j!, j = 0..23, of a balanced mode matrix B, stacked."""
+    terms = np.empty((_TAYLOR_TERMS, *bal.shape))
+    terms[0] = np.eye(len(bal))
+    for j in range(1, _TAYLOR_TERMS):
+        terms[j] = terms[j - 1] @ bal / j
+    return terms
+
+
 class Propagator:
     """z(τ) = exp(Aτ) z for one start state, any τ in [0, τ_max], by a Taylor series.
 
-    The series Σ (Bτ)^j v / j! in balanced coordinates (v = D⁻¹ z) is summed for every
-    τ from one set of vectors B^j v / j!; when ‖B‖τ_max > 0.5 the interval is split
-    into equal sub-steps.
+    The series Σ τ^j (B^j / j!) v in balanced coordinates (v = D⁻¹ z) is summed for
+    every τ from one set of vectors (B^j / j!) v, computed by one batched product with
+    the mode's cached ``terms``; when ‖B‖τ_max > 0.5 the interval is split into equal
+    sub-steps.
     """
 
-    def __init__(self, bal: np.ndarray, scale: np.ndarray, z: np.ndarray, tau_max: float):
-        self.bal, self.scale = bal, scale
-        self.norm = float(np.max(np.sum(np.abs(bal), axis=0)))
-        self.nsub = max(1, math.ceil(self.norm * tau_max / 0.5))
+    def __init__(
+        self, terms: np.ndarray, norm: float, scale: np.ndarray, z: np.ndarray, tau_max: float
+    ):
+        self.terms, self.norm, self.scale = terms, norm, scale
+        self.nsub = max(1, math.ceil(norm * tau_max / 0.5))
         self.v0 = z / scale
-        self.w = self._series(self.v0) if self.nsub == 1 else None
-
-    def _series(self, v: np.ndarray) -> np.ndarray:
-        w = np.empty((_TAYLOR_TERMS, len(v)))
-        w[0] = v
-        for j in range(1, _TAYLOR_TERMS):
-            w[j] = self.bal @ w[j - 1]
-        return w
+        self.w = terms @ self.v0 if self.nsub == 1 else None
 
     def __call__(self, tau: float) -> np.ndarray:
         if self.w is not None:
-            return ((tau ** np.arange(_TAYLOR_TERMS) / _FACT) @ self.w) * self.scale
+            return (tau**_POWERS @ self.w) * self.scale
         v = self.v0
         n = max(1, math.ceil(self.norm * tau / 0.5))
-        coef = (tau / n) ** np.arange(_TAYLOR_TERMS) / _FACT
+        coef = (tau / n) ** _POWERS
         for _ in range(n):
-            v = coef @ self._series(v)
+            v = coef @ (self.terms @ v)
         return v * self.scale
 
 
@@ -237,8 +241,11 @@ class _ModeData:
     a: np.ndarray  # Ã
     bal: np.ndarray  # balanced Ã (D⁻¹ Ã D)
     scale: np.ndarray  # diagonal of D
+    terms: np.ndarray  # (24, NZ, NZ): B^j / j! of the balanced matrix
+    norm: float  # 1-norm of the balanced matrix
     h: float  # s, grid step
     powers: np.ndarray  # (n_chunk, NZ, NZ): expm(Ã h j), j = 1..n_chunk
+    taus: np.ndarray  # (n_chunk,): h j
     rows: np.ndarray  # (m, NZ) event/watch rows c
     drows: np.ndarray  # (m, NZ) their derivatives c Ã
     kinds: tuple[str, ...]
@@ -247,7 +254,7 @@ class _ModeData:
 
     def prop(self, z: np.ndarray, tau_max: float) -> Propagator:
         """Exact propagation from state z over [0, tau_max] in this mode."""
-        return Propagator(self.bal, self.scale, z, tau_max)
+        return Propagator(self.terms, self.norm, self.scale, z, tau_max)
 
     @staticmethod
     def build(sys: System, m: Modes) -> _ModeData:
@@ -310,8 +317,11 @@ class _ModeData:
             a=a,
             bal=bal,
             scale=scale,
+            terms=series_terms(bal),
+            norm=float(np.max(np.sum(np.abs(bal), axis=0))),
             h=h,
             powers=powers,
+            taus=h * np.arange(1, n + 1),
             rows=r,
             drows=r @ a,
             kinds=tuple(kinds),
@@ -524,74 +534,92 @@ def _advance(
     xtol: float,
     log: RunLog,
 ) -> tuple[int, float, np.ndarray]:
-    """March on the grid from (t, z) to the first event (index, time, state) or t_stop."""
+    """March on the grid from (t, z) to the first event (index, time, state) or t_stop.
+
+    One chunk of up to n_chunk grid points costs one batched propagation and one
+    product with the stacked (sign-folded) event rows and their derivatives; the
+    buffers hold the chunk's left end in row 0, so left/right neighbours are views.
+    """
     h, n = d.h, sys.n_chunk
     act_idx = np.flatnonzero(active)
+    na = len(act_idx)
     rows = d.rows[act_idx]
     drows = d.drows[act_idx]
     s = sgn[act_idx]
+    both = np.vstack([rows * s[:, None], drows * s[:, None]]).T  # (NZ, 2 na)
+    stick_p = d.modes.platform == STICK
+    rest_o = d.modes.object in (STICK, FIXED)
+    zbuf = np.empty((n + 2, NZ))
+    gbuf = np.empty((n + 2, 2 * na))
+    tbuf = np.empty(n + 2)
     tc, zc = t, z
-    g_prev = (rows @ zc) * s
-    dg_prev = (drows @ zc) * s
+    gbuf[0] = zc @ both
     contact = d.modes.contact
     while True:
         remaining = t_stop - tc
         nfull = min(n, int(remaining / h))
+        zbuf[0] = zc
+        tbuf[0] = 0.0
         if nfull >= 1:
-            zs = d.powers[:nfull] @ zc
-            taus = h * np.arange(1, nfull + 1)
+            np.matmul(d.powers[:nfull], zc, out=zbuf[1 : nfull + 1])
+            tbuf[1 : nfull + 1] = d.taus[:nfull]
+            npts = nfull
             if nfull < n and remaining - nfull * h > 1e-13 * h:
-                zs = np.vstack([zs, d.prop(zc, remaining)(remaining)])
-                taus = np.append(taus, remaining)
+                npts += 1
+                zbuf[npts] = d.prop(zc, remaining)(remaining)
+                tbuf[npts] = remaining
         else:
-            zs = d.prop(zc, remaining)(remaining)[None, :]
-            taus = np.array([remaining])
-        log.counts["grid_points"] += len(taus)
+            npts = 1
+            zbuf[1] = d.prop(zc, remaining)(remaining)
+            tbuf[1] = remaining
+        zs, taus = zbuf[1 : npts + 1], tbuf[1 : npts + 1]
+        log.counts["grid_points"] += npts
         # bodies at rest keep their position exactly (no rounding drift through expm)
-        if d.modes.platform == STICK:
+        if stick_p:
             zs[:, XM], zs[:, VM] = zc[XM], 0.0
-        if d.modes.object in (STICK, FIXED):
+        if rest_o:
             zs[:, XO], zs[:, VO] = zc[XO], 0.0
-        if len(act_idx):
-            g = (zs @ rows.T) * s  # nominal side positive
-            dg = (zs @ drows.T) * s
-            gl = np.vstack([g_prev[None, :], g[:-1]])
-            dgl = np.vstack([dg_prev[None, :], dg[:-1]])
-            taul = np.concatenate([[0.0], taus[:-1]])
-            zl = np.vstack([zc[None, :], zs[:-1]])
+        if na:
+            np.matmul(zs, both, out=gbuf[1 : npts + 1])
+            g, dg = gbuf[1 : npts + 1, :na], gbuf[1 : npts + 1, na:]  # nominal side > 0
+            gl, dgl = gbuf[:npts, :na], gbuf[:npts, na:]
             wrong = g < 0
+            any_wrong = wrong.any(axis=1)
+            first = int(any_wrong.argmax()) if any_wrong.any() else npts
             right_end: dict[tuple[int, int], float] = {}
             # Hermite check for dips between grid points: slope down, then up
-            first = int(np.flatnonzero(np.any(wrong, axis=1))[0]) if np.any(wrong) else len(taus)
-            dips = (~wrong) & (gl > 0) & (dgl < 0) & (dg > 0)
-            dips[first + 1 :] = False
-            for j, i in zip(*np.nonzero(dips), strict=True):
-                hh = taus[j] - taul[j]
-                sm, pm = _hermite_min(gl[j, i], g[j, i], dgl[j, i] * hh, dg[j, i] * hh)
-                if pm < 0.25 * min(gl[j, i], g[j, i]):
-                    log.counts["dip_checks"] += 1
-                    zm = d.prop(zl[j], sm * hh)(sm * hh)
-                    if float(rows[i] @ zm) * s[i] <= 0:
-                        wrong[j, i] = True
-                        right_end[(int(j), int(i))] = sm * hh
-            if np.any(wrong):
-                j = int(np.flatnonzero(np.any(wrong, axis=1))[0])
+            turn = (dgl[: first + 1] < 0) & (dg[: first + 1] > 0)
+            if turn.any():
+                dips = turn & (gl[: first + 1] > 0) & ~wrong[: first + 1]
+                for j, i in zip(*np.nonzero(dips), strict=True):
+                    hh = taus[j] - tbuf[j]
+                    sm, pm = _hermite_min(gl[j, i], g[j, i], dgl[j, i] * hh, dg[j, i] * hh)
+                    if pm < 0.25 * min(gl[j, i], g[j, i]):
+                        log.counts["dip_checks"] += 1
+                        zm = d.prop(zbuf[j], sm * hh)(sm * hh)
+                        if float(rows[i] @ zm) * s[i] <= 0:
+                            wrong[j, i] = True
+                            right_end[(int(j), int(i))] = sm * hh
+                any_wrong = wrong.any(axis=1)
+            if any_wrong.any():
+                j = int(any_wrong.argmax())
                 best_tau, best_i = math.inf, -1
+                zl = zbuf[j].copy()
                 for i in np.flatnonzero(wrong[j]):
-                    hi = right_end.get((j, int(i)), taus[j] - taul[j])
-                    tau_e = _locate(d, zl[j], rows[i], drows[i], s[i], gl[j, i], hi, xtol, log)
+                    hi = right_end.get((j, int(i)), taus[j] - tbuf[j])
+                    tau_e = _locate(d, zl, rows[i], drows[i], s[i], gl[j, i], hi, xtol, log)
                     if tau_e < best_tau:
                         best_tau, best_i = tau_e, int(i)
-                log.add(tc + taus[:j], zs[:j], contact)
-                z_e = d.prop(zl[j], best_tau)(best_tau)
-                if d.modes.platform == STICK:
+                log.add(tc + taus[:j], zs[:j].copy(), contact)
+                z_e = d.prop(zl, best_tau)(best_tau)
+                if stick_p:
                     z_e[XM], z_e[VM] = zc[XM], 0.0
-                if d.modes.object in (STICK, FIXED):
+                if rest_o:
                     z_e[XO], z_e[VO] = zc[XO], 0.0
-                return int(act_idx[best_i]), tc + taul[j] + best_tau, z_e
-            g_prev, dg_prev = g[-1], dg[-1]
-        log.add(tc + taus[:-1], zs[:-1], contact)
-        tc, zc = tc + taus[-1], zs[-1]
+                return int(act_idx[best_i]), tc + tbuf[j] + best_tau, z_e
+            gbuf[0] = gbuf[npts]
+        log.add(tc + taus[:-1], zs[:-1].copy(), contact)
+        tc, zc = tc + taus[-1], zs[-1].copy()
         if tc >= t_stop - 1e-13 * h:
             return -1, t_stop, zc
         log.add_point(tc, zc, contact)
