@@ -240,6 +240,11 @@ _GRID = 48
 _END_OFFSETS = np.geomspace(1e-7, 0.5, 40)
 
 
+_UNIT_SEGMENT = np.unique(
+    np.concatenate([np.linspace(0.0, 1.0, _GRID + 1), _END_OFFSETS, 1.0 - _END_OFFSETS])
+)
+
+
 def _segment_grid(start: float, end: float) -> np.ndarray:
     """Phases of one segment: a uniform grid plus points clustered at both ends.
 
@@ -248,10 +253,9 @@ def _segment_grid(start: float, end: float) -> np.ndarray:
     uniform grid misses when b/k is small against its step.  Geometric clusters at
     the ends resolve it, for the choice of the tracked extremum and its validation.
     """
-    span = end - start
-    uniform = np.linspace(start, end, _GRID + 1)
-    near = np.concatenate([start + span * _END_OFFSETS, end - span * _END_OFFSETS])
-    return np.unique(np.concatenate([uniform, near]))
+    th = start + (end - start) * _UNIT_SEGMENT
+    th[-1] = end
+    return th
 
 
 def _trace(layout: _Layout, x: np.ndarray, p: Params) -> list[dict[str, np.ndarray]]:
@@ -471,12 +475,21 @@ class _Structure:
             return False
         free = self.nodes[0]
         f_init = float(_initial_force(p.vector(), free, phases[: len(free.modes)]))
-        at = 0
-        for orbit, force in zip(self.nodes, _node_forces(fbar, f_init), strict=True):
+        # consecutive nodes of one sequence are checked in one vectorised call
+        forces = _node_forces(fbar, f_init)
+        at, i = 0, 0
+        while i < len(self.nodes):
+            orbit = self.nodes[i]
+            key = (orbit.modes, orbit.multiple)
+            j = i + 1
+            while j < len(self.nodes) and (self.nodes[j].modes, self.nodes[j].multiple) == key:
+                j += 1
             n = len(orbit.modes)
-            if not load_orbit_valid(p, force, orbit, phases[at : at + n]):
+            block = phases[at : at + n * (j - i)].reshape(j - i, n)
+            if not load_orbit_valid(p, np.array(forces[i:j]), orbit, block):
                 return False
-            at += n
+            at += n * (j - i)
+            i = j
         return True
 
     def function(self, platform: list[float]) -> ca.Function:

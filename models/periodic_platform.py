@@ -23,17 +23,21 @@ import numpy as np
 from scipy.optimize import brentq
 
 from models.parameters import G
-from models.periodic_segments import STICK, TWO_PI, Params, Stuck, stick_exit, stick_margin
-
-
-def _xp(*args: Any) -> Any:
-    return ca if any(isinstance(a, ca.SX | ca.MX | ca.DM) for a in args) else np
+from models.periodic_segments import (
+    STICK,
+    TWO_PI,
+    Params,
+    Stuck,
+    array_module,
+    stick_exit,
+    stick_margin,
+)
 
 
 def load_slip(p: Any, s: float, force: Any, phi0: Any, v0: Any, theta: Any) -> tuple[Any, Any]:
     """(v [m/s], x [m]) at phase θ of a slip in direction s from (φ0, v0)."""
     w, m, ub, mu = p[2], p[3], p[4], p[5]
-    xp = _xp(w, m, ub, mu, force, phi0, v0, theta)
+    xp = array_module(w, m, ub, mu, force, phi0, v0, theta)
     f0 = ub * w**2
     c = force + s * mu * m * G
     d = theta - phi0
@@ -273,7 +277,7 @@ def mean_offset(p: Any, force: Any, modes: tuple[int, ...], phases: Any, multipl
             continue
         half, mid = (b - a) / 2.0, (b + a) / 2.0
         acc: Any = 0.0
-        if _xp(p, force, a, b) is np:  # numeric: all nodes at once
+        if array_module(p, force, a, b) is np:  # numeric: all nodes at once
             xs = load_slip(p, float(modes[i]), force, a, 0.0, mid + half * _OFFSET_NODES)[1]
             acc = float(np.dot(_OFFSET_WEIGHTS, xs))
         else:
@@ -288,40 +292,43 @@ def mean_offset(p: Any, force: Any, modes: tuple[int, ...], phases: Any, multipl
 _UNIT_GRID = np.linspace(0.0, 1.0, 33)
 
 
-def load_orbit_valid(p: Params, force: float, orbit: LoadOrbit, phases: np.ndarray) -> bool:
+def load_orbit_valid(p: Params, force: Any, orbit: LoadOrbit, phases: np.ndarray) -> bool:
     """Admissibility of solved phases for ``orbit``'s sequence under load F (grid checks).
 
     Positive durations; the stick inequality |F0 sin θ − F| <= μ_s N on every stick;
     the velocity sign inside every slip; at a slip end, the stick condition (next
-    stick) or the break-away in the opposite direction (next reversal).
+    stick) or the break-away in the opposite direction (next reversal).  ``force``
+    may be an array of K loads with ``phases`` of shape (K, n): all K orbits of the
+    same sequence are checked at once (True only if every one is admissible).
     """
     modes, n = orbit.modes, len(orbit.modes)
-    ph = np.asarray(phases, dtype=float)[:n]
-    ends = np.append(ph[1:], ph[0] + TWO_PI * orbit.multiple)
+    ph = np.atleast_2d(np.asarray(phases, dtype=float))[:, :n]  # (K, n)
+    fk = np.reshape(np.asarray(force, dtype=float), (-1, 1))  # (K, 1)
+    ends = np.concatenate([ph[:, 1:], ph[:, :1] + TWO_PI * orbit.multiple], axis=1)
     if not np.all(ends - ph > 1e-10):
         return False
     pv = p.vector()
     f0, mg = p.f0, p.m * G
     tol_f = 1e-9 * f0
     tol_v = 1e-9 * f0 / (p.m * p.w)
-    th = ph[:, None] + (ends - ph)[:, None] * _UNIT_GRID  # (n, 33) phases
-    drive = f0 * np.sin(th) - force  # N, what friction must hold at rest
+    th = ph[:, :, None] + (ends - ph)[:, :, None] * _UNIT_GRID  # (K, n, 33) phases
+    drive = f0 * np.sin(th) - fk[:, :, None]  # N, what friction must hold at rest
     hold = p.mus * (mg + f0 * np.cos(th))  # N, μ_s N(θ)
     excess = np.abs(drive) - hold  # N, max over s of the stick margins
     for i, mode in enumerate(modes):
         if mode == STICK:
-            if np.max(excess[i, :-1]) > tol_f:
+            if np.max(excess[:, i, :-1]) > tol_f:
                 return False
             continue
-        v, _ = load_slip(pv, float(mode), force, ph[i], 0.0, th[i, 1:-1])
+        v, _ = load_slip(pv, float(mode), fk, ph[:, i : i + 1], 0.0, th[:, i, 1:-1])
         if np.min(mode * v) <= -tol_v:
             return False
         nxt = modes[(i + 1) % n]
         if nxt == STICK:
-            if excess[i, -1] > tol_f:
+            if np.max(excess[:, i, -1]) > tol_f:
                 return False
         elif nxt == -mode:
-            if nxt * drive[i, -1] - hold[i, -1] < -tol_f:
+            if np.min(nxt * drive[:, i, -1] - hold[:, i, -1]) < -tol_f:
                 return False
         else:
             return False

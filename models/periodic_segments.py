@@ -57,8 +57,15 @@ class Params:
 PARAM_NAMES = ("k", "b", "omega", "total_mass", "unbalance", "friction", "friction_static")
 
 
-def _xp(*args: Any) -> Any:
-    return ca if any(isinstance(a, ca.SX | ca.MX | ca.DM) for a in args) else np
+_SYMBOLIC = (ca.SX, ca.MX, ca.DM)
+
+
+def array_module(*args: Any) -> Any:
+    """casadi if any argument is a CasADi matrix, else numpy (one formula, two backends)."""
+    for a in args:
+        if isinstance(a, _SYMBOLIC):
+            return ca
+    return np
 
 
 def slip_state(p: Any, s: float, phi0: Any, delta0: Any, v0: Any, t: Any) -> tuple[Any, Any, Any]:
@@ -71,7 +78,7 @@ def slip_state(p: Any, s: float, phi0: Any, delta0: Any, v0: Any, t: Any) -> tup
     overdamped).
     """
     k, b, w, m, ub, mu = p[0], p[1], p[2], p[3], p[4], p[5]
-    xp = _xp(k, b, w, m, ub, mu, phi0, delta0, v0, t)
+    xp = array_module(k, b, w, m, ub, mu, phi0, delta0, v0, t)
     f0 = ub * w**2
     pp, qq, rr = f0, -s * mu * f0, -s * mu * m * G
     d = k - m * w**2
@@ -111,7 +118,7 @@ def slip_state(p: Any, s: float, phi0: Any, delta0: Any, v0: Any, t: Any) -> tup
 def slip_impulse(p: Any, s: float, phi0: Any, phi1: Any) -> Any:
     """ω ∫ F_c dt over a slip from v = 0 to v = 0: ∫ f(θ) dθ [N·rad] (momentum balance)."""
     _, _, w, m, ub, mu = p[0], p[1], p[2], p[3], p[4], p[5]
-    xp = _xp(w, m, ub, mu, phi0, phi1)
+    xp = array_module(w, m, ub, mu, phi0, phi1)
     f0 = ub * w**2
     return (
         f0 * (xp.cos(phi0) - xp.cos(phi1))
@@ -123,7 +130,7 @@ def slip_impulse(p: Any, s: float, phi0: Any, phi1: Any) -> Any:
 def stick_margin(p: Any, s: float, theta: Any, spring: Any) -> Any:
     """s (F0 sin θ − kδ) − μ_s N(θ) [N]: > 0 where a stick at spring force kδ breaks in s."""
     w, m, ub, mus = p[2], p[3], p[4], p[6]
-    xp = _xp(w, m, ub, mus, theta, spring)
+    xp = array_module(w, m, ub, mus, theta, spring)
     f0 = ub * w**2
     return s * (f0 * xp.sin(theta) - spring) - mus * (m * G + f0 * xp.cos(theta))
 
