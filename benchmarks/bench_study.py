@@ -3,10 +3,10 @@
 Runs ``design/studies/speed-stiffness-map.toml`` (MODEL.md §9; issue 6 asks for it to
 finish within 60 s on a 2-core machine) on the local process pool and, with
 ``--serial``, in one process; prints points per second, the ratio, and checks that
-both tables agree (wall times aside).  Then measures the warm start (one
-``SteadyStateModel`` reused along each stiffness line of the grid) against the cold
-per-point solve the study uses: time per point and the largest relative difference of
-any output, which is why the study does not use it (see ``design.study``).
+both tables agree (wall times aside).  Then measures the warm start the study uses
+(``design.study.evaluate_group``: one ``SteadyStateModel`` carried along each run of a
+stiffness line) against solving every point cold (``evaluate_point``): points per
+second, statuses, and the largest relative difference of any output.
 
     .venv/bin/python benchmarks/bench_study.py [--workers N] [--serial]
         [--warm-points N] [--warm-only]
@@ -24,9 +24,16 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from design.study import bundled_study, load_study, plan, read_results, run_study
-from models.parameters import replace_dotted
-from models.periodic import SteadyStateModel, periodic_json, periodic_orbit
+from design.study import (
+    bundled_study,
+    evaluate_group,
+    evaluate_point,
+    groups_of,
+    load_study,
+    plan,
+    read_results,
+    run_study,
+)
 
 
 def _strip(rows: list[dict[str, str]]) -> list[dict[str, str]]:
@@ -34,39 +41,28 @@ def _strip(rows: list[dict[str, str]]) -> list[dict[str, str]]:
 
 
 def warm_vs_cold(points: int) -> None:
-    """Warm-started SteadyStateModel along the grid's stiffness lines vs cold solves."""
+    """The study's warm groups along the grid's stiffness lines vs cold per-point solves."""
     study = load_study(bundled_study("speed-stiffness-map"))
-    pts = plan(study)[:points]
+    groups = [g for g in groups_of(study) if g[0].index < points]
+    pts = [p for g in groups for p in g]
     base = study.base
     t0 = time.perf_counter()
-    cold = [periodic_json(periodic_orbit(replace_dotted(base, p))) for p in pts]
+    cold = [evaluate_point(base, p) for p in pts]
     t_cold = time.perf_counter() - t0
     t0 = time.perf_counter()
-    warm = []
-    model = None
-    last_w = None
-    for p in pts:
-        w, k = p["actuator.speed"], p["manipulator.stiffness"]
-        if model is None or w != last_w:  # a new line of the grid: a new model
-            model = SteadyStateModel(replace_dotted(base, p))
-            res = model.last
-        else:
-            res = model.solve(k, base.manipulator.damping, w)
-        assert res is not None
-        warm.append(periodic_json(res))
-        last_w = w
+    warm = [r for g in groups for r in evaluate_group(base, g)]
     t_warm = time.perf_counter() - t0
-    worst, status_diff = 0.0, 0
-    for a, b in zip(cold, warm, strict=True):
-        if (a["mean_force"] is None) != (b["mean_force"] is None):
+    status_diff, worst = 0, 0.0
+    for rc, rw in zip(cold, warm, strict=True):
+        if rc["status"] != rw["status"]:
             status_diff += 1
             continue
-        for key, va in a.items():
-            vb = b[key]
+        for key, va in (rc["outputs"] or {}).items():
+            vb = rw["outputs"][key]
             if isinstance(va, float) and isinstance(vb, float) and va != 0:
                 worst = max(worst, abs(vb - va) / abs(va))
-    same = sum(a == b for a, b in zip(cold, warm, strict=True))
-    print(f"warm start over {len(pts)} points (serial, one model per speed line):")
+    same = sum(rc["outputs"] == rw["outputs"] for rc, rw in zip(cold, warm, strict=True))
+    print(f"warm start over {len(pts)} points (serial, {len(groups)} warm groups):")
     print(f"  cold  {t_cold:7.2f} s   {len(pts) / t_cold:7.1f} points/s")
     print(f"  warm  {t_warm:7.2f} s   {len(pts) / t_warm:7.1f} points/s   x{t_cold / t_warm:.1f}")
     print(

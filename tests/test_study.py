@@ -18,7 +18,9 @@ from design.study import (
     Point,
     StudyError,
     bundled_study,
+    evaluate_group,
     evaluate_point,
+    groups_of,
     load_study,
     pareto_front,
     plan,
@@ -240,6 +242,51 @@ def test_periodic_point_is_the_periodic_subcommand_json() -> None:
     assert rec["outputs"] == direct
     assert rec["values"] == dict(values)
     json.dumps(rec, allow_nan=False)  # plain JSON types
+
+
+def test_warm_group_matches_cold_points_and_survives_a_failing_point() -> None:
+    # one grid line along k at 950 rad/s, with a detached point (k far above k_c) and a
+    # bad one in the middle: the chain goes on from the last valid orbit or cold
+    case = load_case(PLATFORM)
+    ks = [30.0, 120.0, 1e5, 500.0, -5.0, 2000.0, 4000.0]
+    pts = [
+        Point(i, "periodic", (("actuator.speed", 950.0), ("manipulator.stiffness", k)))
+        for i, k in enumerate(ks)
+    ]
+    warm = evaluate_group(case, pts)
+    cold = [evaluate_point(case, p) for p in pts]
+    assert [r["status"] for r in warm] == [r["status"] for r in cold]
+    assert [r["status"] for r in warm][2] == "infeasible"
+    assert [r["status"] for r in warm][4] == "bad_input"
+    for w, c in zip(warm, cold, strict=True):
+        if c["outputs"] is None:
+            assert w["outputs"] is None
+            continue
+        for key, vc in c["outputs"].items():
+            vw = w["outputs"][key]
+            if isinstance(vc, float):
+                assert vw == pytest.approx(vc, rel=1e-9, abs=1e-15), key
+            else:
+                assert vw == vc, key
+
+
+def test_warm_groups_cut_grid_lines_by_the_plan_alone() -> None:
+    data = _study(
+        vary={
+            "actuator.speed": {"from": 880.0, "to": 1000.0, "count": 3},
+            "manipulator.stiffness": {"from": 20.0, "to": 1e3, "count": 45, "scale": "log"},
+        }
+    )
+    groups = groups_of(study_from_dict(data))
+    assert [len(g) for g in groups] == [15] * 9  # 3 lines of 45 in 3 runs of <= 20
+    assert [p.index for g in groups for p in g] == list(range(135))
+    assert all(len({p.values[0] for p in g}) == 1 for g in groups)  # one speed per group
+    # the last parameter is not one a model re-solves for: one point per task
+    data["vary"] = {
+        "manipulator.stiffness": {"values": [50.0, 80.0]},
+        "platform.friction": {"values": [0.3, 0.4]},
+    }
+    assert [len(g) for g in groups_of(study_from_dict(data))] == [1] * 4
 
 
 def test_failing_points_are_rows_with_their_kind() -> None:
