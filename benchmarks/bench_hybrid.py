@@ -287,9 +287,17 @@ def error(m: Metrics, ref: Metrics) -> float:
 
 
 def timed(fn, *args):  # type: ignore[no-untyped-def]
-    t0 = time.perf_counter()
-    out = fn(*args)
-    return out, time.perf_counter() - t0
+    """(result, best wall time): repeated up to 5 times while the runs total < 2 s.
+
+    The shared machine is noisy; both methods get the same treatment.
+    """
+    best, spent, runs = math.inf, 0.0, 0
+    while runs < 5 and (runs == 0 or spent < 2.0):
+        t0 = time.perf_counter()
+        out = fn(*args)
+        dt = time.perf_counter() - t0
+        best, spent, runs = min(best, dt), spent + dt, runs + 1
+    return out, best
 
 
 def bench(name: str, duration: float, peer_rtols: tuple[float, ...]) -> None:
@@ -328,6 +336,17 @@ def bench(name: str, duration: float, peer_rtols: tuple[float, ...]) -> None:
                 f"   ours rtol={o[1]:.0e}: no peer run reached its accuracy ({o[2]:.1e}); "
                 f"the most accurate peer ({p[2]:.1e}, rtol={p[1]:.0e}) took "
                 f"{p[3] / o[3]:.1f}x longer"
+            )
+
+    for p in peers:
+        # at the accuracy of each peer run: our fastest run that is at least as accurate
+        ok = [o for o in best_ours if o[2] <= p[2]]
+        if ok:
+            o = min(ok, key=lambda r: r[3])
+            print(
+                f"   at the peer's rtol={p[1]:.0e} accuracy ({p[2]:.1e}): ours (rtol={o[1]:.0e}, "
+                f"{o[2]:.1e}) is {p[3] / o[3]:.1f}x faster ({o[3] * 1e3:.1f} ms vs "
+                f"{p[3] * 1e3:.0f} ms)"
             )
 
 

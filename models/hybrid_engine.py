@@ -90,8 +90,18 @@ def series_terms(bal: np.ndarray) -> np.ndarray:
     terms = np.empty((_TAYLOR_TERMS, *bal.shape))
     terms[0] = np.eye(len(bal))
     for j in range(1, _TAYLOR_TERMS):
-        terms[j] = terms[j - 1] @ bal / j
+        np.matmul(terms[j - 1], bal, out=terms[j])
+        terms[j] *= 1.0 / j
     return terms
+
+
+def _exp_from_terms(terms: np.ndarray, norm: float, tau: float) -> np.ndarray:
+    """exp(B τ) from the Taylor matrices of B (scaling and squaring when ‖B‖τ > 0.5)."""
+    sq = max(0, math.ceil(math.log2(norm * tau / 0.5))) if norm * tau > 0.5 else 0
+    out = np.tensordot((tau / 2.0**sq) ** _POWERS, terms, axes=1)
+    for _ in range(sq):
+        out = out @ out
+    return out
 
 
 class Propagator:
@@ -251,6 +261,11 @@ class _ModeData:
     kinds: tuple[str, ...]
     nominal: np.ndarray  # (m,) +1/−1 for mode events, 0 for watches (sign set at start)
     is_watch: np.ndarray  # (m,) bool
+    both_rows: np.ndarray  # (2m, NZ): rows over drows
+    abs_both: np.ndarray  # |both_rows|, for rounding tolerances
+    watch_list: tuple[bool, ...]  # is_watch as Python booleans
+    i_delta: int  # index of "delta_zero" (−1 if absent); "force_zero" follows it
+    i_force: int
 
     def prop(self, z: np.ndarray, tau_max: float) -> Propagator:
         """Exact propagation from state z over [0, tau_max] in this mode."""
@@ -265,12 +280,17 @@ class _ModeData:
         if lam > 0:
             h = min(h, 0.25 / lam)
         n = sys.n_chunk
-        step = expm(a * h)
-        powers = np.empty((n, NZ, NZ))
-        powers[0] = step
-        for j in range(1, n):
-            powers[j] = powers[j - 1] @ step
         bal, scale = balance(a)
+        terms = series_terms(bal)
+        norm = float(np.max(np.sum(np.abs(bal), axis=0)))
+        # expm(Ã h) from the same Taylor matrices, then its powers by doubling blocks
+        powers = np.empty((n, NZ, NZ))
+        powers[0] = _exp_from_terms(terms, norm, h) * scale[:, None] / scale[None, :]
+        have = 1
+        while have < n:
+            take = min(have, n - have)
+            np.matmul(powers[:take], powers[have - 1], out=powers[have : have + take])
+            have += take
         rows: list[np.ndarray] = []
         kinds: list[str] = []
         nominal: list[float] = []
@@ -312,13 +332,15 @@ class _ModeData:
         if sys.with_object and not sys.fixed and moving:
             add("delta_extremum", sys.row_ddelta, 0.0, True)
         r = np.array(rows)
+        i_delta = kinds.index("delta_zero") if "delta_zero" in kinds else -1
+        i_force = kinds.index("force_zero") if "force_zero" in kinds else -1
         return _ModeData(
             modes=m,
             a=a,
             bal=bal,
             scale=scale,
-            terms=series_terms(bal),
-            norm=float(np.max(np.sum(np.abs(bal), axis=0))),
+            terms=terms,
+            norm=norm,
             h=h,
             powers=powers,
             taus=h * np.arange(1, n + 1),
@@ -327,6 +349,11 @@ class _ModeData:
             kinds=tuple(kinds),
             nominal=np.array(nominal),
             is_watch=np.array(watch),
+            both_rows=np.vstack([r, r @ a]),
+            abs_both=np.abs(np.vstack([r, r @ a])),
+            watch_list=tuple(watch),
+            i_delta=i_delta,
+            i_force=i_force,
         )
 
 
@@ -336,7 +363,7 @@ class RunLog:
 
     t_blocks: list[np.ndarray] = field(default_factory=list)
     z_blocks: list[np.ndarray] = field(default_factory=list)
-    c_blocks: list[np.ndarray] = field(default_factory=list)
+    c_blocks: list[bool] = field(default_factory=list)  # contact flag per block
     events: list[Event] = field(default_factory=list)
     seg_t0: list[float] = field(default_factory=list)
     seg_t1: list[float] = field(default_factory=list)
@@ -353,7 +380,7 @@ class RunLog:
         if len(t):
             self.t_blocks.append(t)
             self.z_blocks.append(z)
-            self.c_blocks.append(np.full(len(t), contact))
+            self.c_blocks.append(contact)
 
     def add_point(self, t: float, z: np.ndarray, contact: bool) -> None:
         self.add(np.array([t]), z[None, :].copy(), contact)
@@ -362,10 +389,11 @@ class RunLog:
         """(t, z, contact) of all samples, in time order (event instants twice)."""
         if not self.t_blocks:
             return np.zeros(0), np.zeros((0, NZ)), np.zeros(0, dtype=bool)
+        sizes = [len(b) for b in self.t_blocks]
         return (
             np.concatenate(self.t_blocks),
             np.concatenate(self.z_blocks),
-            np.concatenate(self.c_blocks),
+            np.repeat(np.array(self.c_blocks, dtype=bool), sizes),
         )
 
     def bump(self, key: str, n: int = 1) -> None:
@@ -499,28 +527,38 @@ def run(
 
 
 def _start_signs(d: _ModeData, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Nominal signs, active flags and 'already triggered' flags at a segment start."""
-    g0 = d.rows @ z
-    dg0 = d.drows @ z
-    absz = np.abs(z)
-    tol = 1e-10 * (np.abs(d.rows) @ absz) + 1e-300
-    dtol = 1e-10 * (np.abs(d.drows) @ absz) + 1e-300  # a slope that is rounding noise
-    sgn = d.nominal.copy()
-    active = np.ones(len(sgn), dtype=bool)
-    near = np.abs(g0) <= tol
-    for i, kind in enumerate(d.kinds):
-        if d.is_watch[i]:
-            sgn[i] = np.sign(g0[i]) if not near[i] else np.sign(dg0[i])
+    """Nominal signs, active flags and 'already triggered' flags at a segment start.
+
+    Two small products, then plain Python on the few rows (numpy's per-call cost
+    dominates arrays this small).
+    """
+    m = len(d.kinds)
+    vals = (d.both_rows @ z).tolist()  # g0 then g0'
+    tols = (1e-10 * (d.abs_both @ np.abs(z)) + 1e-300).tolist()  # rounding noise
+    sgn = d.nominal.tolist()
+    active = [True] * m
+    immediate = [False] * m
+    for i in range(m):
+        g0, dg0, tol = vals[i], vals[m + i], tols[i]
+        near = abs(g0) <= tol
+        if d.watch_list[i]:
+            # watches: the side the function starts on (its slope's if it starts at 0)
+            v = dg0 if near else g0
+            sgn[i] = (v > 0) - (v < 0)
             active[i] = sgn[i] != 0
-        elif kind == "delta_zero":
-            # δ > 0 while not in contact (force-detached): watch the geometric separation;
-            # otherwise watch δ rising through 0 (contact).
-            sgn[i] = 1.0 if g0[i] > tol[i] else -1.0
-        elif kind == "force_zero":
-            i_d = d.kinds.index("delta_zero")
-            active[i] = g0[i_d] > tol[i_d]
-    immediate = active & ~d.is_watch & ((g0 * sgn < -tol) | (near & (dg0 * sgn < -dtol)))
-    return sgn, active, immediate
+            continue
+        if i == d.i_delta:
+            # δ > 0 while not in contact (force-detached): watch the geometric separation
+            # (and the force rising through 0); otherwise watch δ rising through 0
+            apart = g0 > tol
+            sgn[i] = 1.0 if apart else -1.0
+            active[d.i_force] = apart
+    for i in range(m):
+        if active[i] and not d.watch_list[i]:
+            g0, dg0 = vals[i] * sgn[i], vals[m + i] * sgn[i]
+            near = abs(vals[i]) <= tols[i]
+            immediate[i] = g0 < -tols[i] or (near and dg0 < -tols[m + i])
+    return np.array(sgn, dtype=float), np.array(active), np.array(immediate)
 
 
 def _advance(
@@ -584,12 +622,13 @@ def _advance(
             g, dg = gbuf[1 : npts + 1, :na], gbuf[1 : npts + 1, na:]  # nominal side > 0
             gl, dgl = gbuf[:npts, :na], gbuf[:npts, na:]
             wrong = g < 0
-            any_wrong = wrong.any(axis=1)
-            first = int(any_wrong.argmax()) if any_wrong.any() else npts
+            hit = bool(wrong.any())
+            first = int(wrong.any(axis=1).argmax()) if hit else npts
             right_end: dict[tuple[int, int], float] = {}
             # Hermite check for dips between grid points: slope down, then up
             turn = (dgl[: first + 1] < 0) & (dg[: first + 1] > 0)
             if turn.any():
+                hit = True
                 dips = turn & (gl[: first + 1] > 0) & ~wrong[: first + 1]
                 for j, i in zip(*np.nonzero(dips), strict=True):
                     hh = taus[j] - tbuf[j]
@@ -600,9 +639,8 @@ def _advance(
                         if float(rows[i] @ zm) * s[i] <= 0:
                             wrong[j, i] = True
                             right_end[(int(j), int(i))] = sm * hh
-                any_wrong = wrong.any(axis=1)
-            if any_wrong.any():
-                j = int(any_wrong.argmax())
+            if hit and wrong.any():
+                j = int(wrong.any(axis=1).argmax())
                 best_tau, best_i = math.inf, -1
                 zl = zbuf[j].copy()
                 for i in np.flatnonzero(wrong[j]):
@@ -618,11 +656,11 @@ def _advance(
                     z_e[XO], z_e[VO] = zc[XO], 0.0
                 return int(act_idx[best_i]), tc + tbuf[j] + best_tau, z_e
             gbuf[0] = gbuf[npts]
-        log.add(tc + taus[:-1], zs[:-1].copy(), contact)
+        if tc + taus[-1] >= t_stop - 1e-13 * h:
+            log.add(tc + taus[:-1], zs[:-1].copy(), contact)
+            return -1, t_stop, zs[-1].copy()
+        log.add(tc + taus, zs.copy(), contact)
         tc, zc = tc + taus[-1], zs[-1].copy()
-        if tc >= t_stop - 1e-13 * h:
-            return -1, t_stop, zc
-        log.add_point(tc, zc, contact)
 
 
 def _hermite_min(g0: float, g1: float, d0: float, d1: float) -> tuple[float, float]:
@@ -663,10 +701,19 @@ def _locate(
     """First τ in [0, hi] where s·row·expm(aτ)·z_left reaches 0 (it is <= 0 at hi)."""
 
     prop = d.prop(z_left, hi)
+    if prop.w is not None:
+        # one interval of the series: g and g' are polynomials in τ, coefficients once
+        coef = (prop.w * prop.scale) @ (np.column_stack([row, drow]) * s)  # (terms, 2)
 
-    def f(tau: float) -> tuple[float, float]:
-        zz = prop(tau)
-        return float(row @ zz) * s, float(drow @ zz) * s
+        def f(tau: float) -> tuple[float, float]:
+            g, dg = tau**_POWERS @ coef
+            return float(g), float(dg)
+
+    else:
+
+        def f(tau: float) -> tuple[float, float]:
+            zz = prop(tau)
+            return float(row @ zz) * s, float(drow @ zz) * s
 
     lo, flo = 0.0, g_left
     if flo <= 0.0:
