@@ -18,8 +18,13 @@ Conventions: the platform tip starts at x_M = 0 and the object at x_o = gap, bot
 rest (object: ``scenario.object_start_velocity``); δ = x_M − x_o is 0 at first touch.
 
 Default duration (``scenario.duration`` unset, no ``duration`` argument): the run is
-extended in steps of 1 s (at least 100 periods) until the mean force over the last
-20 periods differs from that of the 20 before by less than 1e-4 relative, or 20 s.
+extended in steps of 1 s (at least 100 periods) until it is steady, or 20 s.  Steady:
+with the tip attached through the last 20 periods, the distance of their mean force
+from the limit, estimated from the last three 20-period means as a geometric
+approach (Aitken: Δ r / (1 − r), r the ratio of the last two changes), and the last
+change are both below 2e-5 relative (a slow push, τ ≫ 20 T, needs it: the change
+between two windows understates the distance by about τ / 20T); otherwise (impulse
+trains, detaching tips) the last two means differ by less than 1e-4 relative.
 """
 
 from __future__ import annotations
@@ -199,9 +204,8 @@ def simulate(
             t_now, z_now = lg.t_final, lg.z_final
             assert lg.modes_final is not None
             m_now = lg.modes_final
-            t, z, _ = _merge(logs)[:3]
-            drift = _drift(t, z, t_now, window)
-            if drift is not None and drift < 1e-4:
+            t, z, c = _merge(logs)[:3]
+            if _steady(t, z, c, t_now, window):
                 break
     return _result(case, sys, logs, record)
 
@@ -256,6 +260,35 @@ def _integral_at(t: np.ndarray, z: np.ndarray, fc: np.ndarray, when: float) -> f
     h01 = -2 * s**3 + 3 * s**2
     h11 = s**3 - s**2
     return float(h00 * i0 + h10 * d0 + h01 * i1 + h11 * d1)
+
+
+#: steady-state tolerances of the adaptive duration (module docstring)
+STEADY_ATTACHED = 2e-5
+STEADY_DETACHED = 1e-4
+
+
+def _steady(t: np.ndarray, z: np.ndarray, c: np.ndarray, t_end: float, window: float) -> bool:
+    """Is the run steady at ``t_end``?  (the adaptive-duration test, module docstring)"""
+    drift = _drift(t, z, t_end, window)
+    if drift is None:
+        return False
+    attached = bool(np.all(c[t >= t_end - window]))
+    if not attached or t_end < 3 * window:
+        return drift < STEADY_DETACHED
+    means = [
+        (
+            np.interp(t_end - j * window, t, z[:, IFC])
+            - np.interp(t_end - (j + 1) * window, t, z[:, IFC])
+        )
+        / window
+        for j in range(3)
+    ]  # newest first
+    d_now, d_before = means[0] - means[1], means[1] - means[2]
+    remaining = abs(d_now)
+    if d_before != 0.0 and 0.0 < d_now / d_before < 1.0:
+        r = d_now / d_before
+        remaining = max(remaining, abs(d_now) * r / (1.0 - r))
+    return bool(drift < STEADY_ATTACHED and remaining < STEADY_ATTACHED * abs(means[0]))
 
 
 def _drift(t: np.ndarray, z: np.ndarray, t_end: float, window: float) -> float | None:
