@@ -6,6 +6,8 @@ MODEL.md §7 (documented here, with their defaults in ``models.parameters``):
 
 - ``requirements.force_margin`` (N, 0): min F_c >= margin for force non-detachment;
 - ``requirements.onset_margin`` (–, 1.02): ω >= margin · motion-onset speed;
+- ``requirements.objective`` ("ripple"): what the optimiser minimises, the peak-to-peak
+  ripple or ``"rms_ripple"``, sqrt((1/T) ∫ (F_c − F̄)² dt) over the steady period;
 - ``manipulator.loss_factor`` (–): η, with ``damping_model = "loss_factor"``;
 - ``[platform.geometry]``: ``support_front``, ``support_rear``, ``motor_height``,
   ``com_height`` (m), ``motor_offset`` (m, 0) for the tipping check;
@@ -96,6 +98,7 @@ SCHEMA: dict[str, dict[str, Spec]] = {
         "detachment": Spec("str", choices=("force", "geometric")),
         "force_margin": F,
         "onset_margin": F,
+        "objective": Spec("str", choices=("ripple", "rms_ripple")),
     },
     "bounds": {
         "stiffness": IV,

@@ -50,6 +50,11 @@ def optimisation_sections(case: Case) -> list[Section]:
         ["force margin", _fmt(req.force_margin, 1e3), "mN"],
         ["lift-off margin", _fmt(req.liftoff_margin), "× ω_lift"],
         ["onset margin", _fmt(req.onset_margin), "× ω_onset"],
+        [
+            "objective (minimised)",
+            "RMS ripple" if req.objective == "rms_ripple" else "peak-to-peak ripple",
+            "–",
+        ],
     ]
     for name in ("stiffness", "damping", "speed"):
         bound = getattr(case.bounds, name)
@@ -125,8 +130,10 @@ def optimisation_sections(case: Case) -> list[Section]:
                 Table(
                     ["constraint", "sense", "bound", "value", "margin", "multiplier", "active"],
                     crow,
-                    "SI units. The multiplier is the ripple (N) gained per unit relaxation "
-                    "of the bound: what each requirement costs.",
+                    "SI units. The multiplier is the objective ("
+                    + ("RMS" if req.objective == "rms_ripple" else "peak-to-peak")
+                    + " ripple, N) gained per unit relaxation of the bound: what each "
+                    "requirement costs.",
                 )
             ],
         )
@@ -308,9 +315,11 @@ def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
         ["damping b", _fmt(seq["damping"]), _fmt(d["damping"]), "N·s/m"],
         ["speed ω", _fmt(seq["speed"], digits=6), _fmt(d["speed"], digits=6), "rad/s"],
         [
-            "ripple (predicted)",
+            "objective ripple, predicted ("
+            + ("RMS" if outcome.case.requirements.objective == "rms_ripple" else "p-p")
+            + ")",
             _fmt(joint.sequential_ripple, 1e3),
-            _fmt(joint.predicted.ripple, 1e3),
+            _fmt(getattr(joint.predicted, outcome.case.requirements.objective), 1e3),
             "mN",
         ],
     ]

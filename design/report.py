@@ -76,6 +76,7 @@ UNITS: dict[str, str] = {
     "requirements.detachment": "–",
     "requirements.force_margin": "N",
     "requirements.onset_margin": "– (factor on the motion-onset speed)",
+    "requirements.objective": "– (the ripple the optimiser minimises)",
     "bounds.stiffness": "N/m",
     "bounds.damping": "N·s/m",
     "bounds.speed": "rad/s",

@@ -189,6 +189,7 @@ class Scenario:
 
 
 Detachment = Literal["force", "geometric"]
+Objective = Literal["ripple", "rms_ripple"]
 
 
 @dataclass(frozen=True)
@@ -202,6 +203,7 @@ class Requirements:
     detachment: Detachment = "force"  # which non-detachment notion constrains the design
     force_margin: float = 0.0  # N, min F_c >= force_margin (detachment = "force")
     onset_margin: float = 1.02  # –, ω >= onset_margin · motion-onset speed
+    objective: Objective = "ripple"  # minimised: peak-to-peak ("ripple") or "rms_ripple"
 
     def __post_init__(self) -> None:
         if self.mean_force is not None:
@@ -221,6 +223,11 @@ class Requirements:
         _finite("requirements.onset_margin", self.onset_margin)
         if self.onset_margin < 1.0:
             raise ParameterError("requirements.onset_margin", "must be >= 1")
+        if self.objective not in ("ripple", "rms_ripple"):
+            raise ParameterError(
+                "requirements.objective",
+                f'must be "ripple" or "rms_ripple", got {self.objective!r}',
+            )
 
 
 Interval = tuple[float, float]

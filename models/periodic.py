@@ -81,6 +81,8 @@ from models.periodic_segments import (
 #: fraction of the steady mean force that defines τ (MODEL.md §4)
 TAU_FRACTION = 1.0 - math.exp(-1.0)  # 0.632
 _GAUSS_NODES = 6
+#: Gauss–Legendre nodes per slip of the RMS ripple (1e-13 relative of 96 nodes, tests)
+_RMS_X, _RMS_W = np.polynomial.legendre.leggauss(10)
 _MODE_NAMES = {STICK: "stick", 1: "slip+", -1: "slip-"}
 METRICS = (
     "mean_force",
@@ -90,6 +92,7 @@ METRICS = (
     "time_constant",
     "max_force",
     "free_velocity",
+    "rms_ripple",
 )
 
 
@@ -101,6 +104,7 @@ class PeriodicResult:
     message: str
     mean_force: float | None = None  # N, F̄ = (1/mT) ∫ F_c dt
     ripple: float | None = None  # N, max F_c − min F_c
+    rms_ripple: float | None = None  # N, sqrt((1/mT) ∫ (F_c − F̄)² dt)
     max_force: float | None = None  # N
     min_force: float | None = None  # N, force-detachment margin
     min_compression: float | None = None  # m, geometric-detachment margin (min δ)
@@ -221,12 +225,27 @@ def _metrics(layout: _Layout, x: Any, p: Any) -> dict[str, Any]:
             imp = imp + slip_impulse(p, float(mode), phis[i], ends[i])
     fmax = _extremum(layout, x, p, "max")
     fmin = _extremum(layout, x, p, "min")
+    fbar = imp / (TWO_PI * layout.multiple)
+    # RMS ripple: ∫ (F_c − F̄)² dθ, exact on sticks (F_c constant), Gauss–Legendre on
+    # slips (smooth closed form: the quadrature converges exponentially)
+    k, b, w = p[0], p[1], p[2]
+    sq: Any = 0.0
+    for i, mode in enumerate(layout.modes):
+        span = ends[i] - phis[i]
+        if mode == STICK:
+            sq = sq + (ys[i] - fbar) ** 2 * span
+            continue
+        for xg, wg in zip(_RMS_X, _RMS_W, strict=True):
+            tq = span * (1.0 + xg) / 2.0 / w
+            d, v, _ = slip_state(p, float(mode), phis[i], ys[i] / k, 0.0, tq)
+            sq = sq + wg * span / 2.0 * (k * d + b * v - fbar) ** 2
     return {
-        "mean_force": imp / (TWO_PI * layout.multiple),
+        "mean_force": fbar,
         "ripple": fmax - fmin,
         "min_force": fmin,
         "min_compression": ys[layout.dmin_index] / p[0],
         "max_force": fmax,
+        "rms_ripple": (sq / (TWO_PI * layout.multiple)) ** 0.5,
     }
 
 
@@ -368,6 +387,7 @@ _OUT = (
     "time_constant",
     "max_force",
     "free_velocity",
+    "rms_ripple",
 )
 
 
@@ -445,7 +465,7 @@ class _Structure:
             tau, vfree, node_phases = self._node_exprs(pm, mm[0])
         else:
             tau, vfree, node_phases = ca.MX(math.nan), ca.MX(math.nan), ca.MX(0, 1)
-        out = ca.vertcat(mm[0], mm[1], mm[2], mm[3], tau, mm[4], vfree)
+        out = ca.vertcat(mm[0], mm[1], mm[2], mm[3], tau, mm[4], vfree, mm[5])
         self.full = ca.Function("steady_full", [x0m, pm], [xm, out])
         self.full_jac = ca.Function(
             "steady_full_jac", [x0m, pm], [xm, out, ca.jacobian(out, pm), node_phases]
@@ -493,16 +513,24 @@ class _Structure:
         return True
 
     def function(self, platform: list[float]) -> ca.Function:
-        """casadi.Function("steady", [k, b, omega], [F̄, ripple, min F, min δ, τ]) warm at self.x."""
+        """casadi.Function("steady", [k, b, omega], [F̄, ripple, min F, min δ, τ, RMS ripple]),
+        warm at self.x."""
         k, b, w = ca.MX.sym("k"), ca.MX.sym("b"), ca.MX.sym("omega")
         p = ca.vertcat(k, b, w, *[ca.MX(v) for v in platform])
         _, out = self.full(ca.DM(self.x), p)
         return ca.Function(
             "steady",
             [k, b, w],
-            [out[0], out[1], out[2], out[3], out[4]],
+            [out[0], out[1], out[2], out[3], out[4], out[7]],
             ["k", "b", "omega"],
-            ["mean_force", "ripple", "min_force", "min_compression", "time_constant"],
+            [
+                "mean_force",
+                "ripple",
+                "min_force",
+                "min_compression",
+                "time_constant",
+                "rms_ripple",
+            ],
         )
 
 
@@ -524,7 +552,7 @@ class SteadyStateModel:
 
     Built once for the mode sequence found at the case's (k, b, ω).  ``function`` is a
     ``casadi.Function("steady", [k, b, omega], [mean_force, ripple, min_force,
-    min_compression, time_constant])`` (N, N, N, m, s), differentiable through the
+    min_compression, time_constant, rms_ripple])`` (N, N, N, m, s, N), differentiable through the
     switching equations (implicit-function theorem), usable inside Opti/nlpsol; it is
     exact where the sequence it was built for holds and warm-started at the last
     validated orbit.  ``solve(k, b, omega)`` returns a validated
@@ -553,7 +581,8 @@ class SteadyStateModel:
     @property
     def function(self) -> ca.Function:
         """casadi.Function("steady", [k, b, omega], [mean_force, ripple, min_force,
-        min_compression, time_constant]) for the current sequence, warm at the last orbit."""
+        min_compression, time_constant, rms_ripple]) for the current sequence, warm at the
+        last orbit."""
         if self._struct is None:
             msg = "" if self.last is None else self.last.message
             raise RuntimeError(f"no periodic orbit to build on: {msg}")
@@ -707,7 +736,7 @@ def _result(
     rebuilds: int,
 ) -> PeriodicResult:
     n = layout.n
-    fbar, ripple, fmin, dmin, tau, fmax, _ = (float(v) for v in out)
+    fbar, ripple, fmin, dmin, tau, fmax, _, rms = (float(v) for v in out)
     tied = case.platform.friction_static is None
     derivs: dict[str, dict[str, float]] = {}
     for i, metric in enumerate(METRICS):
@@ -740,6 +769,7 @@ def _result(
         + (f" (period {layout.multiple} T)" if layout.multiple > 1 else ""),
         mean_force=fbar,
         ripple=ripple,
+        rms_ripple=rms,
         max_force=fmax,
         min_force=fmin,
         min_compression=dmin,

@@ -11,7 +11,8 @@ The problem (CasADi Opti, IPOPT), built in labelled blocks:
   force-based (min F_c >= ``force_margin``) or geometric (min δ >= 0, Eq. 5); speed
   window ``onset_margin · ω_onset <= ω <= liftoff_margin · min(ω_lift, ω_tip)``;
   τ <= τ_max; bounds;
-- **objective**: the peak-to-peak force ripple over the steady period.
+- **objective**: the peak-to-peak force ripple over the steady period, or its RMS,
+  sqrt((1/T) ∫ (F_c − F̄)² dt) (``requirements.objective = "rms_ripple"``).
 
 The periodic function is exact only for the mode sequence (stick/slip pattern) it was
 built for, so the solve is a sequence of trust-region steps: each IPOPT solve is boxed
@@ -24,8 +25,9 @@ The IPOPT steps use a limited-memory Hessian (no second derivatives through the
 rootfinder).  The motion-onset speed (a few hybrid runs of the free platform) is cached
 per platform, so after the model is built one optimisation takes about 0.2 s.
 
-:func:`rms_ripple` evaluates the RMS ripple of a solved orbit exactly (for reports); it
-is not an objective option because the CasADi model has no RMS output.
+:func:`rms_ripple` reconstructs the RMS ripple of a solved orbit independently of the
+CasADi model (48-point quadrature per slip from the public orbit data; reports and the
+check of the model's own 10-point RMS output).
 """
 
 from __future__ import annotations
@@ -194,7 +196,7 @@ class _Evaluation:
     result: Any
     feasible: bool
     violation: float
-    ripple: float
+    ripple: float  # N, the objective: peak-to-peak or RMS ripple (requirements.objective)
 
 
 def _evaluate(model: Any, case: Case, design: dict[str, float]) -> _Evaluation:
@@ -230,8 +232,8 @@ def _assess(case: Case, design: dict[str, float], res: Any) -> _Evaluation:
         tau = _value(res, "time_constant")
         viol += max(0.0, tau / req.time_constant_max - 1.0) if math.isfinite(tau) else 1.0
     viol += _bound_violation(case, design)
-    ripple = _value(res, "ripple")
-    return _Evaluation(design, res, viol <= FEASIBILITY_TOLERANCE, viol, ripple)
+    objective = _value(res, req.objective)  # "ripple" or "rms_ripple"
+    return _Evaluation(design, res, viol <= FEASIBILITY_TOLERANCE, viol, objective)
 
 
 def _bound_violation(case: Case, design: dict[str, float]) -> float:
@@ -461,7 +463,7 @@ def _ipopt_step(
     opti.set_initial(lb, math.log(max(start["damping"], 1e-12)))
     opti.set_initial(w, start["speed"])
     # -- model ---------------------------------------------------------------------
-    mean_force, ripple, min_force, min_compression, tau = model.function(k, b, w)
+    mean_force, ripple, min_force, min_compression, tau, rms = model.function(k, b, w)
     # -- constraints ---------------------------------------------------------------
     named: dict[str, Any] = {}
     target = req.mean_force
@@ -489,7 +491,7 @@ def _ipopt_step(
             opti.subject_to(bound)
             bounds_dual[name] = bound
     # -- objective -----------------------------------------------------------------
-    opti.minimize(ripple / target)
+    opti.minimize((rms if req.objective == "rms_ripple" else ripple) / target)
     opti.solver(
         "ipopt",
         {"print_time": False, "show_eval_warnings": False},
@@ -787,8 +789,8 @@ def rms_ripple(case: Case, design: dict[str, float], result: Any, nodes: int = 4
     the quadrature's own mean force is checked against ``result.mean_force``
     (ValueError beyond 1e-8 relative: the reconstruction would not be the orbit).
 
-    Not an objective of :func:`optimise_compliance`: that needs the RMS as an output of
-    the CasADi ``SteadyStateModel.function`` (``models.periodic``), which it is not.
+    An independent check of the CasADi model's ``rms_ripple`` output (the objective
+    with ``requirements.objective = "rms_ripple"``), which uses 10 nodes per slip.
     """
     from models.periodic_segments import slip_state
 

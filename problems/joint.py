@@ -19,7 +19,8 @@ in labelled blocks:
   6 F_max L / (w t²) <= fatigue limit / safety factor; first bending frequency
   (Rayleigh) ω_1 >= frequency_factor · ω, written k_base >= (ff ω)² (m_n + 33/140 ρ L w t);
   needle buckling P_cr >= buckling_factor · F_max; L, w bounds;
-- **objective**: ripple / F* + ``mass_weight`` · m / m_ref (m = ρ L w t + m_n; the mass
+- **objective**: ripple / F* (peak-to-peak, or RMS with ``requirements.objective``)
+  + ``mass_weight`` · m / m_ref (m = ρ L w t + m_n; the mass
   term only picks among designs of equal ripple: ripple is lexicographically first).
 
 It starts from the compliance optimum and the base-sizing result (per gauge: the
@@ -97,9 +98,9 @@ class JointResult:
     predicted: Any = None  # models.periodic.PeriodicResult at the design
     base_mass: float | None = None  # kg, ρ L w t + needle
     material: str | None = None
-    sequential_ripple: float | None = None  # N, the compliance optimum's ripple
+    sequential_ripple: float | None = None  # N, the compliance optimum's objective ripple
     constraints: tuple[JointConstraint, ...] = ()
-    gauges: tuple[tuple[float, str, float | None], ...] = ()  # (t [m], status, ripple [N])
+    gauges: tuple[tuple[float, str, float | None], ...] = ()  # (t [m], status, objective [N])
     diagnostics: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -251,13 +252,18 @@ class _Point:
     violation: float
 
 
+def _objective(s: _Setup, res: Any) -> float:
+    """The minimised ripple of a solved orbit [N]: peak-to-peak or RMS (requirements)."""
+    return float(getattr(res, s.case.requirements.objective))
+
+
 def _assess(s: _Setup, model: Any, t: float, L: float, w: float, b: float, omega: float) -> _Point:
     _, k = _stiffness(s, L, w, t)
     res = solve_safely(model, float(k), b, omega)
     if res.status != "ok":
         return _Point(L, w, b, omega, res, False, math.inf, math.inf)
     viol = _violation(_checks(s, L, w, t, b, omega, res))
-    obj = res.ripple / s.target + MASS_WEIGHT * float(_mass(s, L, w, t)) / s.m_n
+    obj = _objective(s, res) / s.target + MASS_WEIGHT * float(_mass(s, L, w, t)) / s.m_n
     return _Point(L, w, b, omega, res, viol <= CHECK_TOL, obj, viol)
 
 
@@ -275,7 +281,7 @@ def _ipopt(
     opti.set_initial(om, start.omega)
     # -- stiffness and model -------------------------------------------------------------
     k_base, k = _stiffness(s, L, w, t)
-    mean_force, ripple, min_force, min_compression, tau = model.function(k, b, om)
+    mean_force, ripple, min_force, min_compression, tau, rms = model.function(k, b, om)
     fmax = min_force + ripple
     # -- constraints ---------------------------------------------------------------------
     req = s.case.requirements
@@ -313,7 +319,8 @@ def _ipopt(
     box(lb, *s.b_bounds, start.b, trust, True)
     box(om, *s.w_bounds, start.omega, 0.1 * trust * start.omega, False)
     # -- objective -----------------------------------------------------------------------
-    opti.minimize(ripple / s.target + MASS_WEIGHT * _mass(s, L, w, t) / s.m_n)
+    chosen = rms if s.case.requirements.objective == "rms_ripple" else ripple
+    opti.minimize(chosen / s.target + MASS_WEIGHT * _mass(s, L, w, t) / s.m_n)
     opti.solver(
         "ipopt",
         {"print_time": False, "show_eval_warnings": False},
@@ -456,11 +463,11 @@ def optimise_joint(
             f"no sheet gauge gives a feasible base at or above the compliance optimum's k: "
             f"{base.message}",
             {},
-            sequential_ripple=compliance.predicted.ripple,
+            sequential_ripple=_objective(s, compliance.predicted),
         )
     solve_safely(model, d["stiffness"], d["damping"], d["speed"])  # structure at the start
     results = []
-    table = []
+    table: list[tuple[float, str, float | None]] = []
     for g in gauges:
         assert g.length is not None and g.width is not None
         omega = d["speed"]
@@ -476,7 +483,7 @@ def optimise_joint(
         point, duals, statuses = _solve_gauge(s, model, g.thickness, start, max_steps, trust)
         table.append(
             (g.thickness, "optimal" if point.feasible else "infeasible",
-             point.res.ripple if point.feasible else None)
+             _objective(s, point.res) if point.feasible else None)
         )  # fmt: skip
         if point.feasible:
             results.append((g.thickness, point, duals, statuses))
@@ -485,12 +492,12 @@ def optimise_joint(
             "failed",
             "no gauge converged to a feasible joint design",
             {},
-            sequential_ripple=compliance.predicted.ripple,
+            sequential_ripple=_objective(s, compliance.predicted),
             gauges=tuple(table),
         )
     # lexicographic: least ripple (to 1e-6 relative), then least mass
-    least = min(r[1].res.ripple for r in results)
-    close = [r for r in results if r[1].res.ripple <= least * (1 + 1e-6)]
+    least = min(_objective(s, r[1].res) for r in results)
+    close = [r for r in results if _objective(s, r[1].res) <= least * (1 + 1e-6)]
     t, point, duals, statuses = min(close, key=lambda r: float(_mass(s, r[1].L, r[1].w, r[0])))
     solve_safely(model, *_kbw(s, point, t))  # leave the model at the returned design
     _, k = _stiffness(s, point.L, point.w, t)
@@ -517,12 +524,14 @@ def optimise_joint(
         "needle_length": case.base.needle_length,
     }
     active = [c.name for c in rows if c.active]
-    seq = compliance.predicted.ripple
+    seq = _objective(s, compliance.predicted)
+    label = "RMS ripple" if s.case.requirements.objective == "rms_ripple" else "ripple"
     return JointResult(
         status="optimal",
         message=(
-            f"joint optimum: ripple {point.res.ripple * 1e3:.4g} mN "
-            f"({100 * (point.res.ripple / seq - 1):+.3f} % against the sequential design); "
+            f"joint optimum: {label} {_objective(s, point.res) * 1e3:.4g} mN "
+            f"({100 * (_objective(s, point.res) / seq - 1):+.3f} % against the sequential "
+            "design); "
             f"active: {', '.join(active) or 'none'}"
         ),
         design=design,

@@ -145,6 +145,8 @@ BROKEN: list[tuple[str, Any, str]] = [
      "manipulator.damping_model"),
     ("bad enum (detachment)", lambda d: _set(d, "requirements.detachment", "sometimes"),
      "requirements.detachment"),
+    ("bad enum (objective)", lambda d: _set(d, "requirements.objective", "peak"),
+     "requirements.objective"),
     ("bad enum (material)", lambda d: _set(d, "base", {**BASE, "material": "unobtainium"}),
      "base.material"),
     ("loss factor model without η", lambda d: _set(d, "manipulator.damping_model", "loss_factor"),

@@ -233,6 +233,8 @@ def test_rms_ripple_is_exact_and_matches_the_hybrid_trace(worked, design):
     coarse = rms_ripple(worked, design, res, nodes=16)
     fine = rms_ripple(worked, design, res, nodes=96)
     assert coarse == pytest.approx(fine, rel=1e-10)
+    # the CasADi model's own RMS output (the "rms_ripple" objective) is the same number
+    assert res.rms_ripple == pytest.approx(fine, rel=1e-10)
     # a sinusoid has RMS = p-p / sqrt(8); the force is close to one, not equal
     assert 0.8 < fine / (res.ripple / math.sqrt(8)) < 1.25
     sim = simulate(static_push_case(design_case(worked, design)), record=True)
@@ -242,6 +244,22 @@ def test_rms_ripple_is_exact_and_matches_the_hybrid_trace(worked, design):
     mean = np.trapezoid(f[sel], t[sel]) / span
     rms_sim = math.sqrt(np.trapezoid((f[sel] - mean) ** 2, t[sel]) / span)
     assert fine == pytest.approx(rms_sim, rel=1e-3)
+
+
+def test_rms_objective_minimises_the_rms_ripple(worked, worked_result):
+    """Each objective's optimum is best in its own measure: the RMS design has no
+    larger RMS ripple than the peak-to-peak design, and no smaller peak-to-peak ripple
+    (both meet the same constraints)."""
+    rms_case = replace(worked, requirements=replace(worked.requirements, objective="rms_ripple"))
+    res = optimise_compliance(rms_case)
+    assert res.status == "optimal", res.message
+    p2p = worked_result.predicted
+    r = res.predicted
+    assert r.rms_ripple <= p2p.rms_ripple * (1 + 1e-6)
+    assert r.ripple >= p2p.ripple * (1 - 1e-6)
+    band = (1 - VERIFICATION_SHARE) * worked.requirements.mean_force_tolerance
+    assert abs(r.mean_force / worked.requirements.mean_force - 1) <= band * (1 + 1e-6)
+    assert r.time_constant <= worked.requirements.time_constant_max * (1 + 1e-6)
 
 
 @pytest.mark.slow

@@ -155,7 +155,7 @@ def test_platform_derivatives_against_central_differences(base, param, key, scal
     hi = periodic_orbit(replace_dotted(case, {key: x0 + h}))
     lo = periodic_orbit(replace_dotted(case, {key: x0 - h}))
     assert hi.mode_sequence == lo.mode_sequence == res.mode_sequence
-    for metric in ("mean_force", "ripple", "min_force", "time_constant"):
+    for metric in ("mean_force", "ripple", "min_force", "time_constant", "rms_ripple"):
         fd = (getattr(hi, metric) - getattr(lo, metric)) / (2 * h * scale)
         assert res.derivatives[metric][param] == pytest.approx(fd, rel=1e-4), metric
 
