@@ -50,11 +50,7 @@ def optimisation_sections(case: Case) -> list[Section]:
         ["force margin", _fmt(req.force_margin, 1e3), "mN"],
         ["lift-off margin", _fmt(req.liftoff_margin), "× ω_lift"],
         ["onset margin", _fmt(req.onset_margin), "× ω_onset"],
-        [
-            "objective (minimised)",
-            "RMS ripple" if req.objective == "rms_ripple" else "peak-to-peak ripple",
-            "–",
-        ],
+        ["objective (minimised)", req.objective_label, "–"],
     ]
     for name in ("stiffness", "damping", "speed"):
         bound = getattr(case.bounds, name)
@@ -130,10 +126,8 @@ def optimisation_sections(case: Case) -> list[Section]:
                 Table(
                     ["constraint", "sense", "bound", "value", "margin", "multiplier", "active"],
                     crow,
-                    "SI units. The multiplier is the objective ("
-                    + ("RMS" if req.objective == "rms_ripple" else "peak-to-peak")
-                    + " ripple, N) gained per unit relaxation of the bound: what each "
-                    "requirement costs.",
+                    f"SI units. The multiplier is the objective ({req.objective_label}, N) "
+                    "gained per unit relaxation of the bound: what each requirement costs.",
                 )
             ],
         )
@@ -146,7 +140,7 @@ def optimisation_sections(case: Case) -> list[Section]:
             ["ripple (p-p)", _fmt(p.ripple, 1e3), _fmt(s.ripple, 1e3), "mN"],
             [
                 "ripple (RMS)",
-                _fmt(_predicted_rms(outcome), 1e3),
+                _fmt(p.rms_ripple, 1e3),
                 _fmt(_simulated_rms(v.static, res.design["speed"]), 1e3),
                 "mN",
             ],
@@ -183,17 +177,6 @@ def optimisation_sections(case: Case) -> list[Section]:
         )
     )
     return sections
-
-
-def _predicted_rms(outcome: DesignOutcome) -> float | None:
-    """RMS ripple of the predicted orbit (exact reconstruction, problems.compliance)."""
-    from problems.compliance import rms_ripple
-
-    res = outcome.compliance
-    try:
-        return rms_ripple(outcome.case, res.design, res.predicted)
-    except ValueError:
-        return None
 
 
 def _simulated_rms(sim: Any, speed: float) -> float | None:
@@ -315,9 +298,7 @@ def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
         ["damping b", _fmt(seq["damping"]), _fmt(d["damping"]), "N·s/m"],
         ["speed ω", _fmt(seq["speed"], digits=6), _fmt(d["speed"], digits=6), "rad/s"],
         [
-            "objective ripple, predicted ("
-            + ("RMS" if outcome.case.requirements.objective == "rms_ripple" else "p-p")
-            + ")",
+            f"{outcome.case.requirements.objective_label} (predicted)",
             _fmt(joint.sequential_ripple, 1e3),
             _fmt(getattr(joint.predicted, outcome.case.requirements.objective), 1e3),
             "mN",

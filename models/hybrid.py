@@ -269,38 +269,23 @@ STEADY_DETACHED = 1e-4
 
 def _steady(t: np.ndarray, z: np.ndarray, c: np.ndarray, t_end: float, window: float) -> bool:
     """Is the run steady at ``t_end``?  (the adaptive-duration test, module docstring)"""
-    drift = _drift(t, z, t_end, window)
-    if drift is None:
+    count = min(3, int(t_end / window))
+    if count < 2:
         return False
+    edges = np.interp(t_end - window * np.arange(count + 1), t, z[:, IFC])
+    means = (edges[:-1] - edges[1:]) / window  # 20-period means, newest first
+    if means[0] <= 0:
+        return False
+    drift = abs(means[0] - means[1]) / means[0]
     attached = bool(np.all(c[t >= t_end - window]))
-    if not attached or t_end < 3 * window:
-        return drift < STEADY_DETACHED
-    means = [
-        (
-            np.interp(t_end - j * window, t, z[:, IFC])
-            - np.interp(t_end - (j + 1) * window, t, z[:, IFC])
-        )
-        / window
-        for j in range(3)
-    ]  # newest first
+    if not attached or count < 3:
+        return bool(drift < STEADY_DETACHED)
     d_now, d_before = means[0] - means[1], means[1] - means[2]
     remaining = abs(d_now)
     if d_before != 0.0 and 0.0 < d_now / d_before < 1.0:
         r = d_now / d_before
         remaining = max(remaining, abs(d_now) * r / (1.0 - r))
-    return bool(drift < STEADY_ATTACHED and remaining < STEADY_ATTACHED * abs(means[0]))
-
-
-def _drift(t: np.ndarray, z: np.ndarray, t_end: float, window: float) -> float | None:
-    if t_end < 2 * window:
-        return None
-    i_end = z[-1, IFC]
-    i_a = float(np.interp(t_end - window, t, z[:, IFC]))
-    i_b = float(np.interp(t_end - 2 * window, t, z[:, IFC]))
-    now, before = (i_end - i_a) / window, (i_a - i_b) / window
-    if now <= 0:
-        return None
-    return abs(now - before) / now
+    return bool(drift < STEADY_ATTACHED and remaining < STEADY_ATTACHED * means[0])
 
 
 def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> SimulationResult:

@@ -72,17 +72,12 @@ def expm(a: np.ndarray) -> np.ndarray:
     5 ms instead of 11 µs per call with two OpenBLAS threads).
     """
     bal, d = balance(a)
-    norm = float(np.max(np.sum(np.abs(bal), axis=0)))
-    sq = max(0, math.ceil(math.log2(norm / 0.5))) if norm > 0.5 else 0
-    m = bal / 2.0**sq
-    out = np.eye(len(a))
-    term = np.eye(len(a))
-    for j in range(1, _TAYLOR_TERMS):
-        term = term @ m / j
-        out = out + term
-    for _ in range(sq):
-        out = out @ out
-    return out * d[:, None] / d[None, :]
+    return _exp_from_terms(series_terms(bal), norm1(bal), 1.0) * d[:, None] / d[None, :]
+
+
+def norm1(a: np.ndarray) -> float:
+    """The 1-norm (largest column sum of |a|) that sets the Taylor scaling."""
+    return float(np.max(np.sum(np.abs(a), axis=0)))
 
 
 def series_terms(bal: np.ndarray) -> np.ndarray:
@@ -249,7 +244,6 @@ class System:
 class _ModeData:
     modes: Modes
     a: np.ndarray  # Ã
-    bal: np.ndarray  # balanced Ã (D⁻¹ Ã D)
     scale: np.ndarray  # diagonal of D
     terms: np.ndarray  # (24, NZ, NZ): B^j / j! of the balanced matrix
     norm: float  # 1-norm of the balanced matrix
@@ -260,10 +254,9 @@ class _ModeData:
     drows: np.ndarray  # (m, NZ) their derivatives c Ã
     kinds: tuple[str, ...]
     nominal: np.ndarray  # (m,) +1/−1 for mode events, 0 for watches (sign set at start)
-    is_watch: np.ndarray  # (m,) bool
+    is_watch: tuple[bool, ...]  # (m,) watch (True) or mode event
     both_rows: np.ndarray  # (2m, NZ): rows over drows
     abs_both: np.ndarray  # |both_rows|, for rounding tolerances
-    watch_list: tuple[bool, ...]  # is_watch as Python booleans
     i_delta: int  # index of "delta_zero" (−1 if absent); "force_zero" follows it
     i_force: int
 
@@ -282,7 +275,7 @@ class _ModeData:
         n = sys.n_chunk
         bal, scale = balance(a)
         terms = series_terms(bal)
-        norm = float(np.max(np.sum(np.abs(bal), axis=0)))
+        norm = norm1(bal)
         # expm(Ã h) from the same Taylor matrices, then its powers by doubling blocks
         powers = np.empty((n, NZ, NZ))
         powers[0] = _exp_from_terms(terms, norm, h) * scale[:, None] / scale[None, :]
@@ -332,12 +325,12 @@ class _ModeData:
         if sys.with_object and not sys.fixed and moving:
             add("delta_extremum", sys.row_ddelta, 0.0, True)
         r = np.array(rows)
+        dr = r @ a
         i_delta = kinds.index("delta_zero") if "delta_zero" in kinds else -1
         i_force = kinds.index("force_zero") if "force_zero" in kinds else -1
         return _ModeData(
             modes=m,
             a=a,
-            bal=bal,
             scale=scale,
             terms=terms,
             norm=norm,
@@ -345,13 +338,12 @@ class _ModeData:
             powers=powers,
             taus=h * np.arange(1, n + 1),
             rows=r,
-            drows=r @ a,
+            drows=dr,
             kinds=tuple(kinds),
             nominal=np.array(nominal),
-            is_watch=np.array(watch),
-            both_rows=np.vstack([r, r @ a]),
-            abs_both=np.abs(np.vstack([r, r @ a])),
-            watch_list=tuple(watch),
+            is_watch=tuple(watch),
+            both_rows=np.vstack([r, dr]),
+            abs_both=np.abs(np.vstack([r, dr])),
             i_delta=i_delta,
             i_force=i_force,
         )
@@ -541,7 +533,7 @@ def _start_signs(d: _ModeData, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     for i in range(m):
         g0, dg0, tol = vals[i], vals[m + i], tols[i]
         near = abs(g0) <= tol
-        if d.watch_list[i]:
+        if d.is_watch[i]:
             # watches: the side the function starts on (its slope's if it starts at 0)
             v = dg0 if near else g0
             sgn[i] = (v > 0) - (v < 0)
@@ -554,7 +546,7 @@ def _start_signs(d: _ModeData, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
             sgn[i] = 1.0 if apart else -1.0
             active[d.i_force] = apart
     for i in range(m):
-        if active[i] and not d.watch_list[i]:
+        if active[i] and not d.is_watch[i]:
             g0, dg0 = vals[i] * sgn[i], vals[m + i] * sgn[i]
             near = abs(vals[i]) <= tols[i]
             immediate[i] = g0 < -tols[i] or (near and dg0 < -tols[m + i])
@@ -590,6 +582,7 @@ def _advance(
     zbuf = np.empty((n + 2, NZ))
     gbuf = np.empty((n + 2, 2 * na))
     tbuf = np.empty(n + 2)
+    tbuf[0] = 0.0  # the chunk's left end, τ = 0
     tc, zc = t, z
     gbuf[0] = zc @ both
     contact = d.modes.contact
@@ -597,7 +590,6 @@ def _advance(
         remaining = t_stop - tc
         nfull = min(n, int(remaining / h))
         zbuf[0] = zc
-        tbuf[0] = 0.0
         if nfull >= 1:
             np.matmul(d.powers[:nfull], zc, out=zbuf[1 : nfull + 1])
             tbuf[1 : nfull + 1] = d.taus[:nfull]

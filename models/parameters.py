@@ -229,6 +229,11 @@ class Requirements:
                 f'must be "ripple" or "rms_ripple", got {self.objective!r}',
             )
 
+    @property
+    def objective_label(self) -> str:
+        """The minimised ripple in words: "peak-to-peak ripple" or "RMS ripple"."""
+        return "RMS ripple" if self.objective == "rms_ripple" else "peak-to-peak ripple"
+
 
 Interval = tuple[float, float]
 

@@ -26,8 +26,8 @@ rootfinder).  The motion-onset speed (a few hybrid runs of the free platform) is
 per platform, so after the model is built one optimisation takes about 0.2 s.
 
 :func:`rms_ripple` reconstructs the RMS ripple of a solved orbit independently of the
-CasADi model (48-point quadrature per slip from the public orbit data; reports and the
-check of the model's own 10-point RMS output).
+CasADi model (48-point quadrature per slip from the public orbit data): the check of
+the model's own 10-point RMS output, which reports and JSON use.
 """
 
 from __future__ import annotations
@@ -775,7 +775,7 @@ def _constraint_report(
 
 
 # ---------------------------------------------------------------------------------------
-# RMS ripple of a periodic orbit (reporting; see rms_ripple)
+# RMS ripple of a periodic orbit, independently of the CasADi model (see rms_ripple)
 # ---------------------------------------------------------------------------------------
 def rms_ripple(case: Case, design: dict[str, float], result: Any, nodes: int = 48) -> float:
     """RMS ripple [N]: sqrt((1/mT) ∫ (F_c − F̄)² dt) over the steady orbit of ``result``.

@@ -525,7 +525,7 @@ def optimise_joint(
     }
     active = [c.name for c in rows if c.active]
     seq = _objective(s, compliance.predicted)
-    label = "RMS ripple" if s.case.requirements.objective == "rms_ripple" else "ripple"
+    label = s.case.requirements.objective_label
     return JointResult(
         status="optimal",
         message=(

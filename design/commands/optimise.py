@@ -55,21 +55,9 @@ def outcome_json(outcome: DesignOutcome) -> dict[str, Any]:
         "reachable": res.reachable,
         "constraints": [asdict(c) for c in res.constraints],
         "checks": [] if verification is None else [asdict(c) for c in verification.checks],
-        "predicted_rms_ripple": _rms(outcome),
+        "predicted_rms_ripple": res.predicted.rms_ripple if res.ok else None,
         "joint": _joint_json(outcome),
     }
-
-
-def _rms(outcome: DesignOutcome) -> float | None:
-    from problems.compliance import rms_ripple
-
-    res = outcome.compliance
-    if not res.ok:
-        return None
-    try:
-        return rms_ripple(outcome.case, res.design, res.predicted)
-    except ValueError:
-        return None
 
 
 def _joint_json(outcome: DesignOutcome) -> dict[str, Any] | None:
