@@ -53,7 +53,7 @@ def main() -> int:
         w = float(rng.uniform(w_slip + 0.15 * (w_lift - w_slip), w_lift - 0.05 * (w_lift - w_slip)))
         case = replace_dotted(case, {"actuator.speed": w})
         t0 = time.perf_counter()
-        per = periodic_orbit(case)
+        per = periodic_orbit(case, derivatives=False)
         t_per = time.perf_counter() - t0
         t0 = time.perf_counter()
         sim = simulate(case, record=False)

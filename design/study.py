@@ -476,7 +476,7 @@ def _periodic(
     )
 
     if warm is None:
-        res = periodic_orbit(case)
+        res = periodic_orbit(case, derivatives=False)
     elif warm.model is not None and warm.frame == _frame(case):
         try:
             res = warm.model.solve(
@@ -487,7 +487,7 @@ def _periodic(
             raise
     else:
         warm.model, warm.frame = None, None
-        model = SteadyStateModel(case)
+        model = SteadyStateModel(case, derivatives=False)
         warm.model, warm.frame = model, _frame(case)
         last = model.last
         assert last is not None

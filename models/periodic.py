@@ -55,7 +55,7 @@ from models.parameters import Case, G
 from models.periodic_platform import (
     LoadOrbit,
     _load_solver,
-    load_orbit_valid,
+    load_orbit_margin,
     load_residuals,
     mean_offset,
     platform_orbit,
@@ -72,6 +72,7 @@ from models.periodic_segments import (
     TWO_PI,
     Params,
     Stuck,
+    array_module,
     find_orbit,
     slip_impulse,
     slip_state,
@@ -277,66 +278,105 @@ def _segment_grid(start: float, end: float) -> np.ndarray:
     return th
 
 
-def _trace(layout: _Layout, x: np.ndarray, p: Params) -> list[dict[str, np.ndarray]]:
-    """Per segment: phases, δ, v, F_c on a grid including both ends."""
-    n = layout.n
-    pv = p.vector()
-    ends = _ends(layout, list(x[:n]))
-    out = []
-    for i, mode in enumerate(layout.modes):
-        th = _segment_grid(x[i], ends[i])
-        y = x[n + i]
-        if mode == STICK:
-            d = np.full_like(th, y / p.k)
-            v = np.zeros_like(th)
-        else:
-            d, v, _ = slip_state(pv, float(mode), x[i], y / p.k, 0.0, (th - x[i]) / p.w)
-        out.append({"theta": th, "delta": d, "v": v, "force": p.k * d + p.b * v})
-    return out
+@dataclass(frozen=True)
+class _Trace:
+    """F_c and the state on every segment's grid (rows: segments, columns: phases)."""
+
+    theta: np.ndarray  # rad, (n, G) including both ends
+    delta: np.ndarray  # m
+    v: np.ndarray  # m/s
+    force: np.ndarray  # N, k δ + b v
 
 
-def _validate(layout: _Layout, x: np.ndarray, p: Params) -> tuple[list[str], dict[str, float]]:
-    """Admissibility of a root of the switching equations; returns (violations, extremes)."""
-    bad: list[str] = []
+def _trace(layout: _Layout, x: np.ndarray, p: Params) -> _Trace:
+    """δ, v, F_c on every segment's grid at once (the slips in one vectorised call)."""
     n = layout.n
-    ends = _ends(layout, list(x[:n]))
-    tol_f = 1e-9 * p.f0
-    tol_v = 1e-9 * p.f0 / (p.m * p.w)
-    for i in range(n):
-        if not ends[i] - x[i] > 1e-10:
-            bad.append(f"segment {i} ({_MODE_NAMES[layout.modes[i]]}) has no duration")
-    if bad:
-        return bad, {}
-    tr = _trace(layout, x, p)
-    pv = p.vector()
+    phis, ys = x[:n], x[n : 2 * n]
+    ends = np.asarray(_ends(layout, list(phis)), dtype=float)
+    th = phis[:, None] + (ends - phis)[:, None] * _UNIT_SEGMENT
+    th[:, -1] = ends
+    modes = np.asarray(layout.modes, dtype=float)
+    d = np.repeat((ys / p.k)[:, None], th.shape[1], axis=1)
+    v = np.zeros_like(th)
+    slip = modes != STICK
+    if np.any(slip):
+        d[slip], v[slip], _ = slip_state(
+            p.vector(),
+            modes[slip, None],
+            phis[slip, None],
+            ys[slip, None] / p.k,
+            0.0,
+            (th[slip] - phis[slip, None]) / p.w,
+        )
+    return _Trace(th, d, v, p.k * d + p.b * v)
+
+
+def _col(xp: Any, values: np.ndarray) -> Any:
+    """A constant grid as a numpy array or a CasADi column."""
+    return values if xp is np else ca.DM(values)
+
+
+def _vmax(values: list[Any]) -> Any:
+    """Largest entry of a list of numbers, arrays or CasADi columns."""
+    if array_module(*values) is np:
+        return max(float(np.max(v)) for v in values)
+    return ca.mmax(ca.vertcat(*values))
+
+
+def _vmin(values: list[Any]) -> Any:
+    """Smallest entry of a list of numbers, arrays or CasADi columns."""
+    return -_vmax([-v for v in values])
+
+
+def _admissibility(layout: _Layout, x: Any, p: Any) -> tuple[list[tuple[str, Any]], Any, Any]:
+    """The checks that make a root of the switching equations an orbit (numpy or CasADi).
+
+    Returns ([(violation message, margin)], grid max F_c, grid min F_c); a margin > 0 is
+    a violation.  Checks: positive segment durations; the stick inequality throughout
+    every stick; the velocity sign inside every slip; at every slip end the stick
+    condition (next stick) or the break-away in the opposite direction (next reversal).
+    The grid extremes of F_c (slip interiors and segment starts) check that the
+    tracked extrema are the global ones.  Compiled once per structure, it is the warm
+    path's validation; the messages name what failed.
+    """
+    n = layout.n
+    xp = array_module(x, p)
+    phis = [x[i] for i in range(n)]
+    ys = [x[n + i] for i in range(n)]
+    ends = _ends(layout, phis)
+    k, b, w, m, ub, mus = p[0], p[1], p[2], p[3], p[4], p[6]
+    f0, mg = ub * w**2, m * G
+    tol_f = 1e-9 * f0
+    tol_v = tol_f / (m * w)
+    checks: list[tuple[str, Any]] = []
+    highs: list[Any] = list(ys)
+    lows: list[Any] = list(ys)
     for i, mode in enumerate(layout.modes):
-        seg = tr[i]
+        span = ends[i] - phis[i]
+        checks.append((f"segment {i} ({_MODE_NAMES[mode]}) has no duration", 1e-10 - span))
         nxt = layout.modes[(i + 1) % n]
         if mode == STICK:
-            for s in (1.0, -1.0):
-                if np.max(stick_margin(pv, s, seg["theta"][:-1], x[n + i])) > tol_f:
-                    bad.append(f"stick {i} breaks before its switching angle")
+            th = phis[i] + span * _col(xp, _UNIT_SEGMENT[:-1])
+            excess = xp.fabs(f0 * xp.sin(th) - ys[i]) - mus * (mg + f0 * xp.cos(th))
+            checks.append((f"stick {i} breaks before its switching angle", _vmax([excess]) - tol_f))
+            continue
+        t = span * _col(xp, _UNIT_SEGMENT[1:-1]) / w
+        d, v, _ = slip_state(p, float(mode), phis[i], ys[i] / k, 0.0, t)
+        force = k * d + b * v
+        highs.append(force)
+        lows.append(force)
+        reverse = _vmax([-mode * v]) - tol_v
+        checks.append((f"slip {i} ({_MODE_NAMES[mode]}) reverses its velocity", reverse))
+        yend, th_end = ys[(i + 1) % n], ends[i]
+        if nxt == STICK:
+            held = xp.fabs(f0 * xp.sin(th_end) - yend) - mus * (mg + f0 * xp.cos(th_end))
+            checks.append((f"slip {i} ends where the platform cannot stick", held - tol_f))
+        elif nxt == -mode:
+            margin = -stick_margin(p, float(nxt), th_end, yend) - tol_f
+            checks.append((f"slip {i} reverses where static friction would hold", margin))
         else:
-            if np.min(mode * seg["v"][1:-1]) <= -tol_v:
-                bad.append(f"slip {i} ({_MODE_NAMES[mode]}) reverses its velocity")
-            yend = x[n + (i + 1) % n]
-            th_end = seg["theta"][-1]
-            if nxt == STICK:
-                if max(stick_margin(pv, s, th_end, yend) for s in (1.0, -1.0)) > tol_f:
-                    bad.append(f"slip {i} ends where the platform cannot stick")
-            elif nxt == -mode:
-                if stick_margin(pv, float(nxt), th_end, yend) < -tol_f:
-                    bad.append(f"slip {i} reverses where static friction would hold")
-            else:
-                bad.append(f"slip {i} is followed by a slip in the same direction")
-    forces = np.concatenate([s["force"] for s in tr])
-    deltas = np.concatenate([s["delta"] for s in tr])
-    ext = {
-        "grid_max_force": float(np.max(forces)),
-        "grid_min_force": float(np.min(forces)),
-        "grid_min_delta": float(np.min(deltas)),
-    }
-    return bad, ext
+            checks.append((f"slip {i} is followed by a slip in the same direction", 1.0 + 0.0 * f0))
+    return checks, _vmax(highs), _vmin(lows)
 
 
 def _layout_from_orbit(segments: Any, multiple: int, p: Params) -> tuple[_Layout, np.ndarray]:
@@ -361,12 +401,12 @@ def _choose_extrema(base: _Layout, x: np.ndarray, p: Params) -> tuple[_Layout, l
         for j, mode in enumerate(base.modes):
             if mode == STICK or p.b == 0.0:
                 continue
-            f = tr[j]["force"]
+            f = tr.force[j]
             idx = int(np.argmax(sign * f[1:-1])) + 1
             if sign * f[idx] > sign * best_val + 1e-14 * p.f0:
                 best_val = f[idx]
                 best = ("interior", j)
-                best_psi = float(tr[j]["theta"][idx] - x[j])
+                best_psi = float(tr.theta[j, idx] - x[j])
         picks.append(best)
         if best[0] == "interior":
             extra.append(best_psi)
@@ -394,12 +434,15 @@ _OUT = (
 _XG, _WG = np.polynomial.legendre.leggauss(_GAUSS_NODES)
 
 
+def _node_forces_expr(upper: Any, lower: Any) -> list[Any]:
+    """Loads of the τ Gauss nodes on [lower, upper] (numbers or CasADi expressions)."""
+    return [lower + (upper - lower) * (1.0 + x) / 2.0 for x in _XG]
+
+
 def _node_forces(fbar: float, f_init: float) -> list[float]:
     """Loads of the v̄ nodes: 0 (free velocity), then the Gauss nodes of τ on [F_i, 0.632 F̄]."""
-    xg = _XG
     upper = TAU_FRACTION * fbar
-    lower = min(f_init, upper)
-    return [0.0] + [lower + (upper - lower) * (1 + x) / 2 for x in xg]
+    return [0.0, *_node_forces_expr(upper, min(f_init, upper))]
 
 
 def _initial_force(p: Any, orbit: LoadOrbit, phases: Any) -> Any:
@@ -407,29 +450,79 @@ def _initial_force(p: Any, orbit: LoadOrbit, phases: Any) -> Any:
     return p[0] * mean_offset(p, 0.0, orbit.modes, phases, orbit.multiple)
 
 
+_SLOPE: dict[tuple[tuple[int, ...], int], ca.Function] = {}
 _VNODE: dict[tuple[tuple[int, ...], int], ca.Function] = {}
 
 
-def _vnode(orbit: LoadOrbit) -> ca.Function:
-    """casadi.Function (p, F, phases0) -> (v̄, dv̄/dF, phases) for one load-orbit sequence."""
+def _slope(orbit: LoadOrbit) -> ca.Function:
+    """SX casadi.Function (phases, p, F) -> (v̄, dv̄/dF) of one load-orbit sequence.
+
+    dv̄/dF by the implicit-function theorem on the switching equations g(φ; p, F) = 0,
+    an expression of solved phases."""
     key = (orbit.modes, orbit.multiple)
-    if key not in _VNODE:
+    if key not in _SLOPE:
         n = len(orbit.modes)
-        # dv̄/dF by the implicit-function theorem on the switching equations g(φ; p, F) = 0,
-        # as an SX expression of the solved phases (one rootfinder call per node)
         phs, ps, fs = ca.SX.sym("ph", n), ca.SX.sym("p", 7), ca.SX.sym("F")
         res, vbar = load_residuals(ps, fs, orbit.modes, phs, orbit.multiple)
         g = ca.vertcat(*res)
         dph = -ca.solve(ca.jacobian(g, phs), ca.jacobian(g, fs))
         dv = ca.jacobian(vbar, fs) + ca.mtimes(ca.jacobian(vbar, phs), dph)
-        slope = ca.Function("vbar_slope", [phs, ps, fs], [vbar, dv])
+        _SLOPE[key] = ca.Function("vbar_slope", [phs, ps, fs], [vbar, dv])
+    return _SLOPE[key]
+
+
+def _vnode(orbit: LoadOrbit) -> ca.Function:
+    """casadi.Function (p, F, phases0) -> (v̄, dv̄/dF, phases) for one load-orbit sequence
+    (one rootfinder call per node)."""
+    key = (orbit.modes, orbit.multiple)
+    if key not in _VNODE:
+        n = len(orbit.modes)
         pm, fm = ca.MX.sym("p", 7), ca.MX.sym("F")
         ph0 = ca.MX.sym("ph0", n)
         rf, _ = _load_solver(orbit.modes, orbit.multiple)
         ph = rf(ph0, ca.vertcat(pm, fm))
-        v, dvm = slope(ph, pm, fm)
+        v, dvm = _slope(orbit)(ph, pm, fm)
         _VNODE[key] = ca.Function("vnode", [pm, fm, ph0], [v, dvm, ph])
     return _VNODE[key]
+
+
+def _tau_quadrature(p: Any, upper: Any, lower: Any, slopes: list[tuple[Any, Any]]) -> Any:
+    """τ of :func:`time_constant` from (v̄, dv̄/dF) at the Gauss nodes on [lower, upper]."""
+    half_period = math.pi / p[2]
+    acc: Any = 0.0
+    for wg, (vj, dvj) in zip(_WG, slopes, strict=True):
+        acc = acc + wg / (vj * (1.0 - half_period * p[0] * dvj))
+    return (upper - lower) / 2.0 * acc / p[0]
+
+
+class _Buffered:
+    """A casadi.Function evaluated in place on numpy arrays (``Function.buffer``).
+
+    The Python call of a Function converts every argument and result to and from DM,
+    about 0.1 ms each: more than the evaluation of the orbit's switching equations.
+    Inputs and outputs here must be dense; outputs come back as flat column-major
+    copies.  A buffered call does not raise on a failed rootfinder: the caller checks
+    the residual (as it does anyway)."""
+
+    def __init__(self, fn: ca.Function):
+        for i in range(fn.n_out()):
+            if not fn.sparsity_out(i).is_dense():
+                raise ValueError(f"{fn.name()}: output {i} is sparse")
+        self.fn = fn
+        self._buf: Any
+        self._buf, self._eval = fn.buffer()
+        self._args = [np.zeros(fn.numel_in(i)) for i in range(fn.n_in())]
+        self._res = [np.zeros(fn.numel_out(i)) for i in range(fn.n_out())]
+        for i, a in enumerate(self._args):
+            self._buf.set_arg(i, a.data)
+        for i, r in enumerate(self._res):
+            self._buf.set_res(i, r.data)
+
+    def __call__(self, *args: Any) -> list[np.ndarray]:
+        for slot, value in zip(self._args, args, strict=True):
+            slot[:] = value
+        self._eval()
+        return [r.copy() for r in self._res]
 
 
 class _Structure:
@@ -456,61 +549,137 @@ class _Structure:
         )
         met = _metrics(layout, xs, ps)
         self.metric_fn = ca.Function("metrics", [xs, ps], [ca.vertcat(*met.values())])
-        # symbolic chain x0, p -> x -> metrics, τ, v_free; and the jacobian
+        checks, high, low = _admissibility(layout, xs, ps)
+        self.check_messages = [msg for msg, _ in checks]
+        self.check_fn = ca.Function(
+            "admissibility", [xs, ps], [ca.vertcat(*[c for _, c in checks]), high, low]
+        )
+        # symbolic chain x0, p -> x -> metrics, τ, v_free (rootfinders, no derivatives)
         x0m = ca.MX.sym("x0", layout.size)
         pm = ca.MX.sym("p", 7)
         xm = self.rootfinder(x0m, pm)
         mm = self.metric_fn(xm, pm)
+        self._built_nodes = list(nodes)  # the nodes of the chain (self.nodes may be replaced)
         if len(nodes) == 1 + _GAUSS_NODES:
-            tau, vfree, node_phases = self._node_exprs(pm, mm[0])
+            tau, vfree, node_phases, node_margin = self._node_exprs(pm, mm[0])
         else:
             tau, vfree, node_phases = ca.MX(math.nan), ca.MX(math.nan), ca.MX(0, 1)
+            node_margin = ca.MX(math.inf)
         out = ca.vertcat(mm[0], mm[1], mm[2], mm[3], tau, mm[4], vfree, mm[5])
         self.full = ca.Function("steady_full", [x0m, pm], [xm, out])
-        self.full_jac = ca.Function(
-            "steady_full_jac", [x0m, pm], [xm, out, ca.jacobian(out, pm), node_phases]
-        )
+        # the warm path in one call: root, outputs, residual, admissibility margins
+        chk, hi, lo = self.check_fn(xm, pm)
+        resid = ca.mmax(ca.fabs(self.residual(xm, pm)))
+        self._chain = (x0m, pm, [xm, out, ca.densify(node_phases), resid, chk, hi, lo, node_margin])
+        self._warm: dict[bool, _Buffered] = {}
+        self._ift: dict[bool, _Buffered] = {}
         self.x = np.array(x0, dtype=float)
 
-    def _node_exprs(self, p: Any, fbar: Any) -> tuple[Any, Any, Any]:
-        """τ of :func:`time_constant` (quadrature of the modified averaged equation)."""
-        xg, wg = np.polynomial.legendre.leggauss(_GAUSS_NODES)
+    def warm(self, derivatives: bool) -> _Buffered:
+        """Buffered (x0, p) -> (x, outputs, node phases, max |residual| [N], admissibility
+        margins, grid max F_c, grid min F_c, node margin[, d outputs/dp column-major]):
+        the warm solve in one CasADi call."""
+        if derivatives not in self._warm:
+            x0m, pm, outs = self._chain
+            outs = list(outs)
+            if derivatives:
+                with_nodes = len(self._built_nodes) == 1 + _GAUSS_NODES
+                z = ca.vertcat(outs[0], outs[2]) if with_nodes else outs[0]
+                outs.append(self.ift(with_nodes).fn(z, pm))
+            self._warm[derivatives] = _Buffered(
+                ca.Function("steady_warm", [x0m, pm], [ca.densify(o) for o in outs])
+            )
+        return self._warm[derivatives]
+
+    def _node_exprs(self, p: Any, fbar: Any) -> tuple[Any, Any, Any, Any]:
+        """(τ of :func:`time_constant` (quadrature of the modified averaged equation),
+        v_free, the node phases, the largest admissibility violation of the nodes)."""
         upper = TAU_FRACTION * fbar
         free = self.nodes[0]
         vfree, _, ph0 = _vnode(free)(p, 0.0, ca.DM(list(free.phases)))
         lower = ca.fmin(_initial_force(p, free, ph0), upper)
-        half_period = math.pi / p[2]
-        acc: Any = 0.0
         phases = [ph0]
-        for j, orbit in enumerate(self.nodes[1:]):
-            fj = lower + (upper - lower) * (1.0 + xg[j]) / 2.0
+        slopes = []
+        margins = [load_orbit_margin(p, 0.0, free, ph0)]
+        for fj, orbit in zip(_node_forces_expr(upper, lower), self.nodes[1:], strict=True):
             vj, dvj, ph = _vnode(orbit)(p, fj, ca.DM(list(orbit.phases)))
             phases.append(ph)
-            acc = acc + wg[j] / (vj * (1.0 - half_period * p[0] * dvj))
-        return (upper - lower) / 2.0 * acc / p[0], vfree, ca.vertcat(*phases)
+            slopes.append((vj, dvj))
+            margins.append(load_orbit_margin(p, fj, orbit, ph))
+        tau = _tau_quadrature(p, upper, lower, slopes)
+        return tau, vfree, ca.vertcat(*phases), ca.mmax(ca.vertcat(*margins))
 
-    def nodes_valid(self, p: Params, fbar: float, phases: np.ndarray) -> bool:
-        """Do the solved v̄ nodes still follow their mode sequences?"""
-        if len(self.nodes) != 1 + _GAUSS_NODES or not np.all(np.isfinite(phases)):
-            return False
-        free = self.nodes[0]
-        f_init = float(_initial_force(p.vector(), free, phases[: len(free.modes)]))
-        # consecutive nodes of one sequence are checked in one vectorised call
-        forces = _node_forces(fbar, f_init)
-        at, i = 0, 0
-        while i < len(self.nodes):
-            orbit = self.nodes[i]
-            key = (orbit.modes, orbit.multiple)
-            j = i + 1
-            while j < len(self.nodes) and (self.nodes[j].modes, self.nodes[j].multiple) == key:
-                j += 1
-            n = len(orbit.modes)
-            block = phases[at : at + n * (j - i)].reshape(j - i, n)
-            if not load_orbit_valid(p, np.array(forces[i:j]), orbit, block):
-                return False
-            at += n * (j - i)
-            i = j
-        return True
+    def ift(self, with_nodes: bool) -> _Buffered:
+        """Function (z, p) -> d(outputs of ``full``)/dp [8 x 7] at a solved orbit.
+
+        z = (x, phases of every v̄ node; x alone without them) solves G(z, p) = 0: the
+        orbit's switching equations stacked with those of the nodes, whose loads follow
+        from F̄(x, p); the outputs are expressions of (z, p).  The implicit-function
+        theorem gives d out/dp = out_p − out_z G_z⁻¹ G_p from the SX jacobians of G and
+        out and one sparse solve, instead of differentiating through the rootfinders
+        (the CasADi jacobian of ``full`` took 1.5 ms, this 0.2 ms).  A singular G_z
+        gives NaN derivatives."""
+        if with_nodes not in self._ift:
+            layout = self.layout
+            nodes = self._built_nodes if with_nodes else []
+            xs = ca.SX.sym("x", layout.size)
+            ps = ca.SX.sym("p", 7)
+            g = _residuals(layout, xs, ps)
+            met = _metrics(layout, xs, ps)
+            zs = [xs]
+            if len(nodes) == 1 + _GAUSS_NODES:
+                free = nodes[0]
+                phs = [ca.SX.sym(f"ph{j}", len(o.modes)) for j, o in enumerate(nodes)]
+                zs += phs
+                res0, vfree = load_residuals(ps, 0.0, free.modes, phs[0], free.multiple)
+                g += res0
+                upper = TAU_FRACTION * met["mean_force"]
+                lower = ca.fmin(_initial_force(ps, free, phs[0]), upper)
+                slopes = []
+                forces = _node_forces_expr(upper, lower)
+                for fj, orbit, ph in zip(forces, nodes[1:], phs[1:], strict=True):
+                    g += load_residuals(ps, fj, orbit.modes, ph, orbit.multiple)[0]
+                    vj, dvj = _slope(orbit)(ph, ps, fj)
+                    slopes.append((vj, dvj))
+                tau = _tau_quadrature(ps, upper, lower, slopes)
+            else:
+                tau, vfree = ca.SX(math.nan), ca.SX(math.nan)
+            out = ca.vertcat(
+                met["mean_force"],
+                met["ripple"],
+                met["min_force"],
+                met["min_compression"],
+                tau,
+                met["max_force"],
+                vfree,
+                met["rms_ripple"],
+            )
+            z, gv = ca.vertcat(*zs), ca.vertcat(*g)
+            blocks = ca.vertcat(
+                ca.horzcat(ca.jacobian(gv, z), ca.jacobian(gv, ps)),
+                ca.horzcat(ca.jacobian(out, z), ca.jacobian(out, ps)),
+            )
+            parts = ca.Function("steady_ift_parts", [z, ps], [blocks])
+            # d out/dp = out_p − out_z G_z⁻¹ G_p, the solve inside CasADi (sparse QR)
+            zm, pm = ca.MX.sym("z", z.numel()), ca.MX.sym("p", 7)
+            mm = parts(zm, pm)
+            nz = z.numel()
+            jac = mm[nz:, nz:] - ca.mtimes(mm[nz:, :nz], ca.solve(mm[:nz, :nz], mm[:nz, nz:], "qr"))
+            self._ift[with_nodes] = _Buffered(
+                ca.Function("steady_ift", [zm, pm], [ca.densify(jac)])
+            )
+        return self._ift[with_nodes]
+
+    def jacobian(self, x: np.ndarray, node_phases: np.ndarray | None, p: Any) -> np.ndarray:
+        """d(outputs of ``full``)/dp [8 x 7] at a solved orbit, by the implicit-function
+        theorem; ``node_phases`` None: rows τ and v_free NaN (the nodes do not hold here)."""
+        with_nodes = node_phases is not None and len(self._built_nodes) == 1 + _GAUSS_NODES
+        z = np.concatenate([x, node_phases]) if with_nodes else x
+        (flat,) = self.ift(with_nodes)(z, p)
+        jac = flat.reshape(7, len(_OUT)).T  # column-major
+        if not with_nodes:
+            jac[[4, 6], :] = math.nan
+        return jac
 
     def function(self, platform: list[float]) -> ca.Function:
         """casadi.Function("steady", [k, b, omega], [F̄, ripple, min F, min δ, τ, RMS ripple]),
@@ -558,10 +727,13 @@ class SteadyStateModel:
     validated orbit.  ``solve(k, b, omega)`` returns a validated
     :class:`PeriodicResult`, re-detecting the sequence and rebuilding when it changed
     (``function`` then follows the new sequence).  ``rebuilds`` counts the builds.
+    ``derivatives=False`` leaves :attr:`PeriodicResult.derivatives` empty and skips the
+    jacobian (and its one-off build) when only values are wanted.
     """
 
-    def __init__(self, case: Case):
+    def __init__(self, case: Case, derivatives: bool = True):
         self.case = case
+        self.derivatives = derivatives  # False: results carry no derivatives (studies)
         self._platform = [
             case.total_mass,
             case.actuator.unbalance,
@@ -654,23 +826,18 @@ class SteadyStateModel:
         struct = self._struct
         assert struct is not None
         pv = p.vector()
-        try:
-            x, out, jac, node_ph = struct.full_jac(struct.x, pv)
-        except RuntimeError as exc:  # the rootfinder diverged (NaN/Inf on the way)
-            notes.append(f"Newton failed: {str(exc).splitlines()[0][:120]}")
-            return None
-        x = np.array(x).ravel()
-        out = np.array(out).ravel()
-        jac = np.array(jac)
-        node_ph = np.array(node_ph).ravel()
-        r = np.max(np.abs(np.array(struct.residual(x, pv)).ravel()))
-        if not np.all(np.isfinite(x)) or r > 1e-9 * p.f0:
+        # one call: root, outputs, residual, admissibility margins (and derivatives); a
+        # diverged rootfinder returns its last iterate, which the residual rejects
+        got = struct.warm(self.derivatives)(struct.x, pv)
+        x, out, _, resid, checks, high, low, node_margin = got[:8]
+        r = float(resid[0]) if np.all(np.isfinite(x)) else math.inf
+        if not r <= 1e-9 * p.f0:
             notes.append(f"Newton did not converge (residual {r:.2e} N)")
             return None
-        bad, ext = _validate(struct.layout, x, p)
+        bad = [msg for msg, c in zip(struct.check_messages, checks, strict=True) if c > 0]
         if not bad:
             tol = 1e-7 * p.f0
-            if ext["grid_max_force"] > out[5] + tol or ext["grid_min_force"] < out[2] - tol:
+            if high[0] > out[5] + tol or low[0] < out[2] - tol:
                 if not fresh:
                     # same sequence, other extrema: re-layout around this root and retry
                     n2 = 2 * struct.layout.n
@@ -683,7 +850,8 @@ class SteadyStateModel:
         if bad:
             notes.extend(bad)
             return None
-        if out[0] > 0 and not struct.nodes_valid(p, float(out[0]), node_ph):
+        jac = got[8].reshape(7, len(_OUT)).T if self.derivatives else None  # column-major
+        if out[0] > 0 and not node_margin[0] <= 0.0:  # the v̄ nodes left their sequences
             if fresh and vfree is None:
                 notes.append("the v̄ nodes of τ do not follow their sequences")
                 return None
@@ -695,8 +863,8 @@ class SteadyStateModel:
             struct.nodes = nodes
             out[4] = math.nan
             out[6] = math.nan
-            jac[4, :] = math.nan
-            jac[6, :] = math.nan
+            if self.derivatives:
+                jac = struct.jacobian(x, None, pv)
         if vfree is None:
             vfree = float(out[6]) if math.isfinite(out[6]) else _mean_velocity(p, 0.0)
         if vfree <= 0.0:
@@ -729,7 +897,7 @@ def _result(
     layout: _Layout,
     x: np.ndarray,
     out: np.ndarray,
-    jac: np.ndarray,
+    jac: np.ndarray | None,
     p: Params,
     vfree: float,
     case: Case,
@@ -739,12 +907,13 @@ def _result(
     fbar, ripple, fmin, dmin, tau, fmax, _, rms = (float(v) for v in out)
     tied = case.platform.friction_static is None
     derivs: dict[str, dict[str, float]] = {}
-    for i, metric in enumerate(METRICS):
-        row = {name: float(jac[i, j]) for j, name in enumerate(PARAM_NAMES)}
-        if tied:  # μ_s = μ: one parameter
-            row["friction"] = row["friction"] + row["friction_static"]
-            row["friction_static"] = row["friction"]
-        derivs[metric] = row
+    if jac is not None:
+        for i, metric in enumerate(METRICS):
+            row = {name: float(jac[i, j]) for j, name in enumerate(PARAM_NAMES)}
+            if tied:  # μ_s = μ: one parameter
+                row["friction"] = row["friction"] + row["friction_static"]
+                row["friction_static"] = row["friction"]
+            derivs[metric] = row
     phis = x[:n]
     shift = math.floor(phis[0] / TWO_PI) * TWO_PI
     diag: dict[str, Any] = {
@@ -783,14 +952,15 @@ def _result(
     )
 
 
-def steady_state_function(case: Case) -> SteadyStateModel:
+def steady_state_function(case: Case, derivatives: bool = True) -> SteadyStateModel:
     """The CasADi periodic model of ``case`` built at its (k, b, ω): :class:`SteadyStateModel`."""
-    return SteadyStateModel(case)
+    return SteadyStateModel(case, derivatives)
 
 
-def periodic_orbit(case: Case) -> PeriodicResult:
-    """The validated exact periodic orbit of ``case`` (object held static, tip attached)."""
-    res = SteadyStateModel(case).last
+def periodic_orbit(case: Case, derivatives: bool = True) -> PeriodicResult:
+    """The validated exact periodic orbit of ``case`` (object held static, tip attached);
+    ``derivatives=False``: without :attr:`PeriodicResult.derivatives` (cheaper build)."""
+    res = SteadyStateModel(case, derivatives).last
     assert res is not None
     return res
 
@@ -822,7 +992,7 @@ def time_constant(case: Case) -> float | None:
     and the tip may detach during the first periods (the bilateral orbits used here do
     not model that); F_i >= 0.632 F̄ gives τ = 0.
     """
-    return periodic_orbit(case).time_constant
+    return periodic_orbit(case, derivatives=False).time_constant
 
 
 def critical_stiffness(case: Case, notion: str = "force") -> float:
@@ -835,7 +1005,7 @@ def critical_stiffness(case: Case, notion: str = "force") -> float:
     if notion not in ("force", "geometric"):
         raise ValueError('notion must be "force" or "geometric"')
     key = "min_force" if notion == "force" else "min_compression"
-    model = SteadyStateModel(case)
+    model = SteadyStateModel(case, derivatives=False)
     b, w = case.manipulator.damping, case.actuator.speed
 
     def margin(k: float) -> float:

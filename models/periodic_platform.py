@@ -292,47 +292,49 @@ def mean_offset(p: Any, force: Any, modes: tuple[int, ...], phases: Any, multipl
 _UNIT_GRID = np.linspace(0.0, 1.0, 33)
 
 
-def load_orbit_valid(p: Params, force: Any, orbit: LoadOrbit, phases: np.ndarray) -> bool:
-    """Admissibility of solved phases for ``orbit``'s sequence under load F (grid checks).
+def load_orbit_margin(p: Any, force: Any, orbit: LoadOrbit, phases: Any) -> Any:
+    """Largest violation of the admissibility of solved phases for ``orbit``'s sequence
+    under load F (> 0: not an orbit of that sequence; numpy or CasADi).
 
-    Positive durations; the stick inequality |F0 sin θ − F| <= μ_s N on every stick;
-    the velocity sign inside every slip; at a slip end, the stick condition (next
-    stick) or the break-away in the opposite direction (next reversal).  ``force``
-    may be an array of K loads with ``phases`` of shape (K, n): all K orbits of the
-    same sequence are checked at once (True only if every one is admissible).
+    Checks, on a grid of every segment: positive durations; the stick inequality
+    |F0 sin θ − F| <= μ_s N on every stick; the velocity sign inside every slip; at a
+    slip end, the stick condition (next stick) or the break-away in the opposite
+    direction (next reversal).
     """
     modes, n = orbit.modes, len(orbit.modes)
-    ph = np.atleast_2d(np.asarray(phases, dtype=float))[:, :n]  # (K, n)
-    fk = np.reshape(np.asarray(force, dtype=float), (-1, 1))  # (K, 1)
-    ends = np.concatenate([ph[:, 1:], ph[:, :1] + TWO_PI * orbit.multiple], axis=1)
-    if not np.all(ends - ph > 1e-10):
-        return False
-    pv = p.vector()
-    f0, mg = p.f0, p.m * G
+    xp = array_module(p, force, phases)
+    w, m, ub, mus = p[2], p[3], p[4], p[6]
+    f0, mg = ub * w**2, m * G
     tol_f = 1e-9 * f0
-    tol_v = 1e-9 * f0 / (p.m * p.w)
-    th = ph[:, :, None] + (ends - ph)[:, :, None] * _UNIT_GRID  # (K, n, 33) phases
-    drive = f0 * np.sin(th) - fk[:, :, None]  # N, what friction must hold at rest
-    hold = p.mus * (mg + f0 * np.cos(th))  # N, μ_s N(θ)
-    excess = np.abs(drive) - hold  # N, max over s of the stick margins
+    tol_v = tol_f / (m * w)
+
+    def grid(values: np.ndarray) -> Any:
+        return values if xp is np else ca.DM(values)
+
+    def excess(theta: Any) -> Any:  # N, max over s of the stick margins at load F
+        return xp.fabs(f0 * xp.sin(theta) - force) - mus * (mg + f0 * xp.cos(theta))
+
+    margins: list[Any] = []
     for i, mode in enumerate(modes):
+        a = phases[i]
+        b = phases[i + 1] if i + 1 < n else phases[0] + TWO_PI * orbit.multiple
+        margins.append(1e-10 - (b - a))
         if mode == STICK:
-            if np.max(excess[:, i, :-1]) > tol_f:
-                return False
+            margins.append(excess(a + (b - a) * grid(_UNIT_GRID[:-1])) - tol_f)
             continue
-        v, _ = load_slip(pv, float(mode), fk, ph[:, i : i + 1], 0.0, th[:, i, 1:-1])
-        if np.min(mode * v) <= -tol_v:
-            return False
+        v, _ = load_slip(p, float(mode), force, a, 0.0, a + (b - a) * grid(_UNIT_GRID[1:-1]))
+        margins.append(-mode * v - tol_v)
         nxt = modes[(i + 1) % n]
         if nxt == STICK:
-            if np.max(excess[:, i, -1]) > tol_f:
-                return False
+            margins.append(excess(b) - tol_f)
         elif nxt == -mode:
-            if np.min(nxt * drive[:, i, -1] - hold[:, i, -1]) < -tol_f:
-                return False
+            drive = nxt * (f0 * xp.sin(b) - force) - mus * (mg + f0 * xp.cos(b))
+            margins.append(-drive - tol_f)
         else:
-            return False
-    return True
+            margins.append(1.0 + 0.0 * f0)
+    if xp is np:
+        return max(float(np.max(v)) for v in margins)
+    return ca.mmax(ca.vertcat(*margins))
 
 
 def mean_velocity(p: Params, force: float) -> float:

@@ -68,7 +68,7 @@ def array_module(*args: Any) -> Any:
     return np
 
 
-def slip_state(p: Any, s: float, phi0: Any, delta0: Any, v0: Any, t: Any) -> tuple[Any, Any, Any]:
+def slip_state(p: Any, s: Any, phi0: Any, delta0: Any, v0: Any, t: Any) -> tuple[Any, Any, Any]:
     """(δ, v, v̇) at local time t [s] of a slip in direction s started at (φ0, δ0, v0).
 
     ``p`` is a sequence (k, b, ω, M_t, n m_e r, μ, μ_s) of floats or CasADi symbols.

@@ -20,7 +20,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     case = load_case(args.case)
-    res = periodic_orbit(case)
+    res = periodic_orbit(case, derivatives=False)
     notion = case.requirements.detachment
     kc = critical_stiffness(case, notion)
     data = periodic_json(res, None if math.isnan(kc) else kc)

@@ -32,7 +32,7 @@ def _with(case: Case, **values: float) -> Case:
 
 
 def _fig8(case: Case) -> tuple[matplotlib.figure.Figure, Table]:
-    model = steady_state_function(case)
+    model = steady_state_function(case, derivatives=False)
     b, w = case.manipulator.damping, case.actuator.speed
     l0 = case.manipulator.natural_length or 15e-3
     ks = np.geomspace(20.0, 3e5, 60)
@@ -88,7 +88,7 @@ def _fig8(case: Case) -> tuple[matplotlib.figure.Figure, Table]:
 
 
 def _curve(case: Case, ws: np.ndarray) -> list[float]:
-    model = steady_state_function(case)
+    model = steady_state_function(case, derivatives=False)
     k, b = case.manipulator.stiffness, case.manipulator.damping
     out = []
     for w in ws:
@@ -156,7 +156,7 @@ def _linear_kc(case: Case) -> tuple[float, float]:
     Eq. 5 is F̄/k >= B; for k << M_t ω², B ≈ n m_e r / M_t hardly depends on k, so the
     linear critical stiffness is k = F̄/B (solved exactly on the receptance below).
     """
-    res = periodic_orbit(case)
+    res = periodic_orbit(case, derivatives=False)
     if res.status != "ok" or res.mean_force is None:
         return math.nan, math.nan
     fbar = res.mean_force
@@ -239,7 +239,7 @@ def _tau_table() -> Table:
                         (5000.0, 0.1, 1000.0, 0.4)):  # fmt: skip
         c = _with(base, manipulator__stiffness=k, manipulator__damping=b,
                   actuator__speed=w, platform__friction=mu)  # fmt: skip
-        res = periodic_orbit(c)
+        res = periodic_orbit(c, derivatives=False)
         sim = simulate(c, record=False)
         if res.time_constant is None or sim.time_constant is None:
             rows.append([f"{k:g}", f"{b:g}", f"{w:g}", f"{mu:g}", res.status, sim.status, "", ""])
@@ -264,7 +264,7 @@ def _tau_table() -> Table:
 
 
 def _ripple_table(case: Case) -> Table:
-    model = steady_state_function(case)
+    model = steady_state_function(case, derivatives=False)
     w = case.actuator.speed
     bs = (0.01, 0.1, 0.5)
     rows = []
