@@ -554,55 +554,65 @@ class _Structure:
         self.check_fn = ca.Function(
             "admissibility", [xs, ps], [ca.vertcat(*[c for _, c in checks]), high, low]
         )
-        # symbolic chain x0, p -> x -> metrics, τ, v_free (rootfinders, no derivatives)
+        # symbolic chain (x0, node phases0, p) -> x -> metrics, τ, v_free (rootfinders,
+        # warm-started at the last validated orbit and nodes; no derivatives)
         x0m = ca.MX.sym("x0", layout.size)
         pm = ca.MX.sym("p", 7)
         xm = self.rootfinder(x0m, pm)
         mm = self.metric_fn(xm, pm)
         self._built_nodes = list(nodes)  # the nodes of the chain (self.nodes may be replaced)
-        if len(nodes) == 1 + _GAUSS_NODES:
-            tau, vfree, node_phases, node_margin = self._node_exprs(pm, mm[0])
+        complete = len(nodes) == 1 + _GAUSS_NODES
+        self.node_x = np.array([ph for o in nodes for ph in o.phases] if complete else [])
+        ph0m = ca.MX.sym("ph0", self.node_x.size)
+        if complete:
+            tau, vfree, node_phases, node_margin = self._node_exprs(pm, mm[0], ph0m)
         else:
             tau, vfree, node_phases = ca.MX(math.nan), ca.MX(math.nan), ca.MX(0, 1)
             node_margin = ca.MX(math.inf)
         out = ca.vertcat(mm[0], mm[1], mm[2], mm[3], tau, mm[4], vfree, mm[5])
-        self.full = ca.Function("steady_full", [x0m, pm], [xm, out])
+        self.full = ca.Function("steady_full", [x0m, ph0m, pm], [xm, out])
         # the warm path in one call: root, outputs, residual, admissibility margins
         chk, hi, lo = self.check_fn(xm, pm)
         resid = ca.mmax(ca.fabs(self.residual(xm, pm)))
-        self._chain = (x0m, pm, [xm, out, ca.densify(node_phases), resid, chk, hi, lo, node_margin])
+        outs = [xm, out, ca.densify(node_phases), resid, chk, hi, lo, node_margin]
+        self._chain = (x0m, ph0m, pm, outs)
         self._warm: dict[bool, _Buffered] = {}
         self._ift: dict[bool, _Buffered] = {}
         self.x = np.array(x0, dtype=float)
 
     def warm(self, derivatives: bool) -> _Buffered:
-        """Buffered (x0, p) -> (x, outputs, node phases, max |residual| [N], admissibility
-        margins, grid max F_c, grid min F_c, node margin[, d outputs/dp column-major]):
-        the warm solve in one CasADi call."""
+        """Buffered (x0, node phases0, p) -> (x, outputs, node phases, max |residual| [N],
+        admissibility margins, grid max F_c, grid min F_c, node margin[, d outputs/dp
+        column-major]): the warm solve in one CasADi call."""
         if derivatives not in self._warm:
-            x0m, pm, outs = self._chain
+            x0m, ph0m, pm, outs = self._chain
             outs = list(outs)
             if derivatives:
                 with_nodes = len(self._built_nodes) == 1 + _GAUSS_NODES
                 z = ca.vertcat(outs[0], outs[2]) if with_nodes else outs[0]
                 outs.append(self.ift(with_nodes).fn(z, pm))
             self._warm[derivatives] = _Buffered(
-                ca.Function("steady_warm", [x0m, pm], [ca.densify(o) for o in outs])
+                ca.Function("steady_warm", [x0m, ph0m, pm], [ca.densify(o) for o in outs])
             )
         return self._warm[derivatives]
 
-    def _node_exprs(self, p: Any, fbar: Any) -> tuple[Any, Any, Any, Any]:
+    def _node_exprs(self, p: Any, fbar: Any, start: Any) -> tuple[Any, Any, Any, Any]:
         """(τ of :func:`time_constant` (quadrature of the modified averaged equation),
-        v_free, the node phases, the largest admissibility violation of the nodes)."""
+        v_free, the node phases, the largest admissibility violation of the nodes);
+        ``start``: the nodes' initial phases, stacked."""
         upper = TAU_FRACTION * fbar
         free = self.nodes[0]
-        vfree, _, ph0 = _vnode(free)(p, 0.0, ca.DM(list(free.phases)))
+        at = [0]
+        for orbit in self.nodes:
+            at.append(at[-1] + len(orbit.modes))
+        vfree, _, ph0 = _vnode(free)(p, 0.0, start[at[0] : at[1]])
         lower = ca.fmin(_initial_force(p, free, ph0), upper)
         phases = [ph0]
         slopes = []
         margins = [load_orbit_margin(p, 0.0, free, ph0)]
-        for fj, orbit in zip(_node_forces_expr(upper, lower), self.nodes[1:], strict=True):
-            vj, dvj, ph = _vnode(orbit)(p, fj, ca.DM(list(orbit.phases)))
+        forces = _node_forces_expr(upper, lower)
+        for j, (fj, orbit) in enumerate(zip(forces, self.nodes[1:], strict=True), start=1):
+            vj, dvj, ph = _vnode(orbit)(p, fj, start[at[j] : at[j + 1]])
             phases.append(ph)
             slopes.append((vj, dvj))
             margins.append(load_orbit_margin(p, fj, orbit, ph))
@@ -683,10 +693,10 @@ class _Structure:
 
     def function(self, platform: list[float]) -> ca.Function:
         """casadi.Function("steady", [k, b, omega], [F̄, ripple, min F, min δ, τ, RMS ripple]),
-        warm at self.x."""
+        warm at self.x (and the nodes at self.node_x)."""
         k, b, w = ca.MX.sym("k"), ca.MX.sym("b"), ca.MX.sym("omega")
         p = ca.vertcat(k, b, w, *[ca.MX(v) for v in platform])
-        _, out = self.full(ca.DM(self.x), p)
+        _, out = self.full(ca.DM(self.x), ca.DM(self.node_x), p)
         return ca.Function(
             "steady",
             [k, b, w],
@@ -828,8 +838,8 @@ class SteadyStateModel:
         pv = p.vector()
         # one call: root, outputs, residual, admissibility margins (and derivatives); a
         # diverged rootfinder returns its last iterate, which the residual rejects
-        got = struct.warm(self.derivatives)(struct.x, pv)
-        x, out, _, resid, checks, high, low, node_margin = got[:8]
+        got = struct.warm(self.derivatives)(struct.x, struct.node_x, pv)
+        x, out, node_ph, resid, checks, high, low, node_margin = got[:8]
         r = float(resid[0]) if np.all(np.isfinite(x)) else math.inf
         if not r <= 1e-9 * p.f0:
             notes.append(f"Newton did not converge (residual {r:.2e} N)")
@@ -874,6 +884,8 @@ class SteadyStateModel:
                 free_velocity=vfree,
             )
         struct.x = x
+        if math.isfinite(out[4]):  # the nodes held: start from them next time
+            struct.node_x = node_ph
         return _result(struct.layout, x, out, jac, p, vfree, self.case, self.rebuilds)
 
 
