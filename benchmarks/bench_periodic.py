@@ -8,9 +8,12 @@ a converged steady state; then the critical stiffness k_c (force and geometric
 notions) against the hybrid's steady detachment at 0.98 k_c and 1.02 k_c (the issue's
 2 %).  Run: ``.venv/bin/python benchmarks/bench_periodic.py``.
 
-The hybrid runs last max(1 s, 12 τ): its own adaptive stop (F̄ drift < 1e-4 per 20
-periods) leaves a residual transient of about drift·τ/(20 T), which for k = 50 N/m
-(τ = 1.15 s) is 30 µN, more than 0.5 % of the ripple; after 12 τ it is e^-12 F̄.
+The hybrid runs last max(1 s, 12 τ): after 12 τ the residual transient is e^-12 F̄,
+below what the tolerances can see; 1 s is also the shortest run of the hybrid's own
+adaptive stop, so for stiff springs (τ of a few periods) the column is what a user
+running ``simulate`` to steady state pays.  The warm solve is timed as the optimiser
+uses it: new (k, b, ω) each call, with every output, its derivatives (8 x 7) and the
+full admissibility check of the orbit and of the v̄ nodes of τ.
 """
 
 from __future__ import annotations

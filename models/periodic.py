@@ -920,8 +920,8 @@ def _result(
     tied = case.platform.friction_static is None
     derivs: dict[str, dict[str, float]] = {}
     if jac is not None:
-        for i, metric in enumerate(METRICS):
-            row = {name: float(jac[i, j]) for j, name in enumerate(PARAM_NAMES)}
+        for metric, values in zip(METRICS, jac.tolist(), strict=True):
+            row = dict(zip(PARAM_NAMES, values, strict=True))
             if tied:  # μ_s = μ: one parameter
                 row["friction"] = row["friction"] + row["friction_static"]
                 row["friction_static"] = row["friction"]

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import casadi as ca
+import numpy as np
 import pytest
 
 from design.case import bundled_case, load_case
@@ -158,6 +159,61 @@ def test_platform_derivatives_against_central_differences(base, param, key, scal
     for metric in ("mean_force", "ripple", "min_force", "time_constant", "rms_ripple"):
         fd = (getattr(hi, metric) - getattr(lo, metric)) / (2 * h * scale)
         assert res.derivatives[metric][param] == pytest.approx(fd, rel=1e-4), metric
+
+
+def test_implicit_function_jacobian_equals_casadi_ad_through_the_rootfinders(model):
+    # the warm path's derivatives (SX jacobians of the stacked switching equations and
+    # one sparse solve) against CasADi's own AD through the nine rootfinders of ``full``
+    from models.periodic import _params
+
+    res = model.solve(150.0, 0.05, 950.0)
+    struct = model._struct
+    pv = _params(model.case, 150.0, 0.05, 950.0).vector()
+    x0m, ph0m, pm = (
+        ca.MX.sym("x0", struct.x.size),
+        ca.MX.sym("n0", struct.node_x.size),
+        ca.MX.sym("p", 7),
+    )
+    _, out = struct.full(x0m, ph0m, pm)
+    ad = ca.Function("ad", [x0m, ph0m, pm], [ca.jacobian(out, pm)])
+    ref = np.array(ad(struct.x, struct.node_x, pv))
+    ours = struct.jacobian(struct.x, struct.node_x, pv)
+    assert np.all(np.isfinite(ours))
+    scale = np.max(np.abs(ref), axis=1, keepdims=True)
+    assert np.max(np.abs(ours - ref) / scale) < 1e-8
+    assert res.derivatives["mean_force"]["omega"] == pytest.approx(ref[0, 2], rel=1e-8)
+
+
+def test_compiled_admissibility_equals_its_numpy_evaluation(model):
+    # one source, two backends: the margins the warm call computes are those of numpy
+    from models.periodic import _admissibility, _params
+
+    model.solve(150.0, 0.05, 950.0)
+    struct = model._struct
+    pv = _params(model.case, 150.0, 0.05, 950.0).vector()
+    checks, high, low = _admissibility(struct.layout, struct.x, pv)
+    got = struct.warm(False)(struct.x, struct.node_x, pv)
+    compiled, c_high, c_low = got[4], got[5][0], got[6][0]
+    assert [m for m, _ in checks] == struct.check_messages
+    numeric = np.array([float(c) for _, c in checks])
+    assert np.all(numeric < 0)  # a validated orbit violates nothing
+    assert np.max(np.abs(compiled - numeric)) < 1e-9 * np.max(np.abs(numeric))
+    assert c_high == pytest.approx(high, rel=1e-12)
+    assert c_low == pytest.approx(low, rel=1e-12)
+
+
+def test_a_warm_solve_far_from_the_orbit_is_rejected_then_redetected(base):
+    # the buffered warm call does not raise when Newton diverges: the residual check
+    # rejects the iterate and the sequence is re-detected (same answer as a fresh solve)
+    model = steady_state_function(_case(base, 150.0, 0.05, 950.0))
+    struct = model._struct
+    struct.x = struct.x + 3.0  # a start nowhere near the orbit
+    before = model.rebuilds
+    res = model.solve(150.0, 0.05, 955.0)
+    assert model.rebuilds == before + 1  # rejected, re-detected by shooting
+    fresh = periodic_orbit(_case(base, 150.0, 0.05, 955.0))
+    assert res.status == fresh.status == "ok"
+    assert res.mean_force == pytest.approx(fresh.mean_force, rel=1e-10)
 
 
 def test_function_is_usable_in_casadi_and_matches_solve(model):
