@@ -83,7 +83,9 @@ from models.periodic_segments import (
 TAU_FRACTION = 1.0 - math.exp(-1.0)  # 0.632
 _GAUSS_NODES = 6
 #: Gauss–Legendre nodes per slip of the RMS ripple (1e-13 relative of 96 nodes, tests)
-_RMS_X, _RMS_W = np.polynomial.legendre.leggauss(10)
+# (Python floats: a numpy scalar times a CasADi symbol goes through numpy's dispatch,
+# about 40 µs per product, which made building the expressions take 0.2 s)
+_RMS_X, _RMS_W = (v.tolist() for v in np.polynomial.legendre.leggauss(10))
 _MODE_NAMES = {STICK: "stick", 1: "slip+", -1: "slip-"}
 METRICS = (
     "mean_force",
@@ -431,7 +433,7 @@ _OUT = (
 )
 
 
-_XG, _WG = np.polynomial.legendre.leggauss(_GAUSS_NODES)
+_XG, _WG = (v.tolist() for v in np.polynomial.legendre.leggauss(_GAUSS_NODES))
 
 
 def _node_forces_expr(upper: Any, lower: Any) -> list[Any]:
@@ -450,40 +452,54 @@ def _initial_force(p: Any, orbit: LoadOrbit, phases: Any) -> Any:
     return p[0] * mean_offset(p, 0.0, orbit.modes, phases, orbit.multiple)
 
 
-_SLOPE: dict[tuple[tuple[int, ...], int], ca.Function] = {}
-_VNODE: dict[tuple[tuple[int, ...], int], ca.Function] = {}
+_NODE_FNS: dict[tuple[tuple[int, ...], int], ca.Function] = {}
+_LAYOUT_FNS: dict[_Layout, tuple[ca.Function, ca.Function, ca.Function, list[str]]] = {}
 
 
-def _slope(orbit: LoadOrbit) -> ca.Function:
-    """SX casadi.Function (phases, p, F) -> (v̄, dv̄/dF) of one load-orbit sequence.
+def _node_function(orbit: LoadOrbit) -> ca.Function:
+    """SX casadi.Function (phases, p, F) -> (residuals, v̄, dv̄/dF, margin, F_i) of one
+    load-orbit sequence, cached by sequence.
 
-    dv̄/dF by the implicit-function theorem on the switching equations g(φ; p, F) = 0,
-    an expression of solved phases."""
+    Residuals: the switching equations g(φ; p, F) (:func:`load_residuals`); dv̄/dF by the
+    implicit-function theorem on them, an expression of solved phases; margin: the
+    largest admissibility violation (:func:`load_orbit_margin`, > 0: not an orbit of
+    the sequence); F_i = k ξ̄ (:func:`_initial_force`, used for the free orbit).  Built
+    once: building CasADi expressions from Python costs tens of ms, evaluating a
+    Function on symbols costs microseconds.
+    """
     key = (orbit.modes, orbit.multiple)
-    if key not in _SLOPE:
+    if key not in _NODE_FNS:
         n = len(orbit.modes)
         phs, ps, fs = ca.SX.sym("ph", n), ca.SX.sym("p", 7), ca.SX.sym("F")
         res, vbar = load_residuals(ps, fs, orbit.modes, phs, orbit.multiple)
         g = ca.vertcat(*res)
         dph = -ca.solve(ca.jacobian(g, phs), ca.jacobian(g, fs))
         dv = ca.jacobian(vbar, fs) + ca.mtimes(ca.jacobian(vbar, phs), dph)
-        _SLOPE[key] = ca.Function("vbar_slope", [phs, ps, fs], [vbar, dv])
-    return _SLOPE[key]
+        margin = load_orbit_margin(ps, fs, orbit, phs)
+        f_init = _initial_force(ps, orbit, phs)
+        _NODE_FNS[key] = ca.Function("vbar_node", [phs, ps, fs], [g, vbar, dv, margin, f_init])
+    return _NODE_FNS[key]
 
 
-def _vnode(orbit: LoadOrbit) -> ca.Function:
-    """casadi.Function (p, F, phases0) -> (v̄, dv̄/dF, phases) for one load-orbit sequence
-    (one rootfinder call per node)."""
-    key = (orbit.modes, orbit.multiple)
-    if key not in _VNODE:
-        n = len(orbit.modes)
-        pm, fm = ca.MX.sym("p", 7), ca.MX.sym("F")
-        ph0 = ca.MX.sym("ph0", n)
-        rf, _ = _load_solver(orbit.modes, orbit.multiple)
-        ph = rf(ph0, ca.vertcat(pm, fm))
-        v, dvm = _slope(orbit)(ph, pm, fm)
-        _VNODE[key] = ca.Function("vnode", [pm, fm, ph0], [v, dvm, ph])
-    return _VNODE[key]
+def _layout_functions(layout: _Layout) -> tuple[ca.Function, ca.Function, ca.Function, list[str]]:
+    """SX Functions (x, p) -> switching residuals, metrics (the values of
+    :func:`_metrics`, in order), admissibility (margins, grid max F_c, grid min F_c),
+    and the admissibility messages; cached by layout."""
+    if layout not in _LAYOUT_FNS:
+        xs = ca.SX.sym("x", layout.size)
+        ps = ca.SX.sym("p", 7)
+        g = ca.vertcat(*_residuals(layout, xs, ps))
+        met = _metrics(layout, xs, ps)
+        checks, high, low = _admissibility(layout, xs, ps)
+        _LAYOUT_FNS[layout] = (
+            ca.Function("switching", [xs, ps], [g]),
+            ca.Function("metrics", [xs, ps], [ca.vertcat(*met.values())]),
+            ca.Function(
+                "admissibility", [xs, ps], [ca.vertcat(*[c for _, c in checks]), high, low]
+            ),
+            [msg for msg, _ in checks],
+        )
+    return _LAYOUT_FNS[layout]
 
 
 def _tau_quadrature(p: Any, upper: Any, lower: Any, slopes: list[tuple[Any, Any]]) -> Any:
@@ -531,14 +547,15 @@ class _Structure:
     def __init__(self, layout: _Layout, nodes: list[LoadOrbit], x0: np.ndarray):
         self.layout = layout
         self.nodes = nodes
+        self.residual, self.metric_fn, self.check_fn, self.check_messages = _layout_functions(
+            layout
+        )
         xs = ca.SX.sym("x", layout.size)
         ps = ca.SX.sym("p", 7)
-        g = ca.vertcat(*_residuals(layout, xs, ps))
-        self.residual = ca.Function("switching", [xs, ps], [g])
         self.rootfinder = ca.rootfinder(
             "orbit",
             "newton",
-            {"x": xs, "p": ps, "g": g},
+            {"x": xs, "p": ps, "g": self.residual(xs, ps)},
             {
                 "abstol": 1e-12,
                 "abstolStep": 1e-16,
@@ -546,13 +563,6 @@ class _Structure:
                 "error_on_fail": False,
                 "show_eval_warnings": False,
             },
-        )
-        met = _metrics(layout, xs, ps)
-        self.metric_fn = ca.Function("metrics", [xs, ps], [ca.vertcat(*met.values())])
-        checks, high, low = _admissibility(layout, xs, ps)
-        self.check_messages = [msg for msg, _ in checks]
-        self.check_fn = ca.Function(
-            "admissibility", [xs, ps], [ca.vertcat(*[c for _, c in checks]), high, low]
         )
         # symbolic chain (x0, node phases0, p) -> x -> metrics, τ, v_free (rootfinders,
         # warm-started at the last validated orbit and nodes; no derivatives)
@@ -605,17 +615,21 @@ class _Structure:
         at = [0]
         for orbit in self.nodes:
             at.append(at[-1] + len(orbit.modes))
-        vfree, _, ph0 = _vnode(free)(p, 0.0, start[at[0] : at[1]])
-        lower = ca.fmin(_initial_force(p, free, ph0), upper)
+        rf, _ = _load_solver(free.modes, free.multiple)
+        ph0 = rf(start[at[0] : at[1]], ca.vertcat(p, 0.0))
+        _, vfree, _, margin0, f_init = _node_function(free)(ph0, p, 0.0)
+        lower = ca.fmin(f_init, upper)
         phases = [ph0]
         slopes = []
-        margins = [load_orbit_margin(p, 0.0, free, ph0)]
+        margins = [margin0]
         forces = _node_forces_expr(upper, lower)
         for j, (fj, orbit) in enumerate(zip(forces, self.nodes[1:], strict=True), start=1):
-            vj, dvj, ph = _vnode(orbit)(p, fj, start[at[j] : at[j + 1]])
+            rf, _ = _load_solver(orbit.modes, orbit.multiple)
+            ph = rf(start[at[j] : at[j + 1]], ca.vertcat(p, fj))
+            _, vj, dvj, mj, _ = _node_function(orbit)(ph, p, fj)
             phases.append(ph)
             slopes.append((vj, dvj))
-            margins.append(load_orbit_margin(p, fj, orbit, ph))
+            margins.append(mj)
         tau = _tau_quadrature(p, upper, lower, slopes)
         return tau, vfree, ca.vertcat(*phases), ca.mmax(ca.vertcat(*margins))
 
@@ -634,36 +648,27 @@ class _Structure:
             nodes = self._built_nodes if with_nodes else []
             xs = ca.SX.sym("x", layout.size)
             ps = ca.SX.sym("p", 7)
-            g = _residuals(layout, xs, ps)
-            met = _metrics(layout, xs, ps)
+            g = [self.residual(xs, ps)]
+            met = self.metric_fn(xs, ps)  # F̄, ripple, min F, min δ, max F, RMS ripple
             zs = [xs]
             if len(nodes) == 1 + _GAUSS_NODES:
                 free = nodes[0]
                 phs = [ca.SX.sym(f"ph{j}", len(o.modes)) for j, o in enumerate(nodes)]
                 zs += phs
-                res0, vfree = load_residuals(ps, 0.0, free.modes, phs[0], free.multiple)
-                g += res0
-                upper = TAU_FRACTION * met["mean_force"]
-                lower = ca.fmin(_initial_force(ps, free, phs[0]), upper)
+                res0, vfree, _, _, f_init = _node_function(free)(phs[0], ps, 0.0)
+                g.append(res0)
+                upper = TAU_FRACTION * met[0]
+                lower = ca.fmin(f_init, upper)
                 slopes = []
                 forces = _node_forces_expr(upper, lower)
                 for fj, orbit, ph in zip(forces, nodes[1:], phs[1:], strict=True):
-                    g += load_residuals(ps, fj, orbit.modes, ph, orbit.multiple)[0]
-                    vj, dvj = _slope(orbit)(ph, ps, fj)
+                    rj, vj, dvj, _, _ = _node_function(orbit)(ph, ps, fj)
+                    g.append(rj)
                     slopes.append((vj, dvj))
                 tau = _tau_quadrature(ps, upper, lower, slopes)
             else:
                 tau, vfree = ca.SX(math.nan), ca.SX(math.nan)
-            out = ca.vertcat(
-                met["mean_force"],
-                met["ripple"],
-                met["min_force"],
-                met["min_compression"],
-                tau,
-                met["max_force"],
-                vfree,
-                met["rms_ripple"],
-            )
+            out = ca.vertcat(met[0], met[1], met[2], met[3], tau, met[4], vfree, met[5])
             z, gv = ca.vertcat(*zs), ca.vertcat(*g)
             blocks = ca.vertcat(
                 ca.horzcat(ca.jacobian(gv, z), ca.jacobian(gv, ps)),

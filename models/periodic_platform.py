@@ -281,7 +281,8 @@ def mean_offset(p: Any, force: Any, modes: tuple[int, ...], phases: Any, multipl
             xs = load_slip(p, float(modes[i]), force, a, 0.0, mid + half * _OFFSET_NODES)[1]
             acc = float(np.dot(_OFFSET_WEIGHTS, xs))
         else:
-            for node, weight in zip(_OFFSET_NODES, _OFFSET_WEIGHTS, strict=True):
+            # Python floats: numpy scalars times CasADi symbols dispatch slowly
+            for node, weight in zip(_OFFSET_NODES.tolist(), _OFFSET_WEIGHTS.tolist(), strict=True):
                 x = load_slip(p, float(modes[i]), force, a, 0.0, mid + half * node)[1]
                 acc = acc + weight * x
         area = area + x_start * (b - a) + half * acc
