@@ -51,8 +51,8 @@ the damping or the speed, a ``periodic`` study solves each run of up to
 ``WARM_GROUP`` consecutive points of a grid line as one task (:func:`evaluate_group`),
 carrying one ``SteadyStateModel`` along it: the first point is solved cold, the next
 from its neighbour's orbit.  ``benchmarks/bench_study.py --warm-only --warm-points 400``
-measures it on the 400-point map: 17x faster than cold solves (52 vs 3.1 points/s,
-serial), every status the same, largest relative difference of any output 3e-11
+measures it on the 400-point map: 13x faster than cold solves (73 vs 5.8 points/s,
+serial), every status the same, largest relative difference of any output 3.4e-11
 (Newton's last step).  The groups are fixed by the plan alone and a group is stored
 in one write when it finishes, so the table does not depend on the workers, the
 executor or a resume: a killed run loses its groups in flight and recomputes them
