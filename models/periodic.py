@@ -36,8 +36,10 @@ per-period map F_{j+1} = F_j + T k v̄(F_j), whose continuous equivalent to seco
 
     τ = ∫_{F_i}^{0.632 F̄} dF / (k v̄(F) (1 − (T/2) k v̄'(F))),
 
-by 6-point Gauss–Legendre quadrature whose nodes are CasADi rootfinder solutions of
-the loaded-platform orbits (v̄' by the implicit-function theorem; all differentiable).
+by 4-point Gauss–Legendre quadrature (within 2e-5 of the converged integral on the
+benchmark cases, where 6 and 10 points agree to 6 digits) whose nodes are CasADi
+rootfinder solutions of the loaded-platform orbits (v̄' by the implicit-function
+theorem; all differentiable).
 Without (i) and (ii) τ was 20 % high at k = 1000–2000 N/m and 79 % at 5000 N/m.
 """
 
@@ -81,7 +83,8 @@ from models.periodic_segments import (
 
 #: fraction of the steady mean force that defines τ (MODEL.md §4)
 TAU_FRACTION = 1.0 - math.exp(-1.0)  # 0.632
-_GAUSS_NODES = 6
+#: Gauss–Legendre nodes of the τ quadrature (each one loaded-platform orbit to solve)
+_GAUSS_NODES = 4
 #: Gauss–Legendre nodes per slip of the RMS ripple (1e-13 relative of 96 nodes, tests)
 # (Python floats: a numpy scalar times a CasADi symbol goes through numpy's dispatch,
 # about 40 µs per product, which made building the expressions take 0.2 s)
