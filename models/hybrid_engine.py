@@ -40,7 +40,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
+from scipy.linalg import lapack
 
 from models.parameters import Case, G
 
@@ -60,7 +60,10 @@ _POWERS = np.arange(_TAYLOR_TERMS, dtype=float)
 
 def balance(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(B, d) with B = D⁻¹ A D, D = diag(d): LAPACK gebal balancing, no permutation."""
-    bal, (scale, _) = scipy.linalg.matrix_balance(a, permute=False, separate=True)
+    # LAPACK directly: scipy.linalg.matrix_balance costs ten times more in its wrapper
+    bal, _, _, scale, info = lapack.dgebal(a, scale=1, permute=0)
+    if info != 0:  # pragma: no cover - gebal fails only on invalid input
+        raise ValueError(f"matrix balancing failed (LAPACK dgebal info = {info})")
     return bal, scale
 
 
@@ -72,7 +75,8 @@ def expm(a: np.ndarray) -> np.ndarray:
     5 ms instead of 11 µs per call with two OpenBLAS threads).
     """
     bal, d = balance(a)
-    return _exp_from_terms(series_terms(bal), norm1(bal), 1.0) * d[:, None] / d[None, :]
+    norm = norm1(bal)
+    return _exp_from_terms(series_terms(bal, norm), norm, 1.0) * d[:, None] / d[None, :]
 
 
 def norm1(a: np.ndarray) -> float:
@@ -80,20 +84,35 @@ def norm1(a: np.ndarray) -> float:
     return float(np.max(np.sum(np.abs(a), axis=0)))
 
 
-def series_terms(bal: np.ndarray) -> np.ndarray:
-    """The Taylor matrices B^j / j!, j = 0..23, of a balanced mode matrix B, stacked."""
-    terms = np.empty((_TAYLOR_TERMS, *bal.shape))
-    terms[0] = np.eye(len(bal))
-    for j in range(1, _TAYLOR_TERMS):
-        np.matmul(terms[j - 1], bal, out=terms[j])
-        terms[j] *= 1.0 / j
-    return terms
+def series_terms(bal: np.ndarray, norm: float) -> np.ndarray:
+    """The Taylor matrices B^j / j!, j = 0..23, of a balanced mode matrix B, stacked.
+
+    ``norm`` is ‖B‖₁.  Powers of C = B / s, s = max(‖B‖₁, 1) (no power overflows), by
+    doubling: the powers j in [h, 2h) are the known ones times C^h, one batched
+    product per doubling (8 products instead of 23 one by one); then
+    B^j / j! = C^j · s^j / j! with the factors as a running product (rounding as the
+    one-by-one recurrence: the terms agree with it to 2e-15).
+    """
+    n = len(bal)
+    s = max(norm, 1.0)
+    powers = np.empty((_TAYLOR_TERMS, n, n))
+    powers[0] = np.eye(n)
+    powers[1] = bal / s
+    have = 2
+    while have < _TAYLOR_TERMS:
+        take = min(have, _TAYLOR_TERMS - have)
+        top = powers[have - 1] @ powers[1]  # C^have
+        np.matmul(powers[:take], top, out=powers[have : have + take])
+        have += take
+    factors = np.cumprod(np.concatenate(([1.0], s / _POWERS[1:])))  # s^j / j!
+    powers *= factors[:, None, None]
+    return powers
 
 
 def _exp_from_terms(terms: np.ndarray, norm: float, tau: float) -> np.ndarray:
     """exp(B τ) from the Taylor matrices of B (scaling and squaring when ‖B‖τ > 0.5)."""
     sq = max(0, math.ceil(math.log2(norm * tau / 0.5))) if norm * tau > 0.5 else 0
-    out = np.tensordot((tau / 2.0**sq) ** _POWERS, terms, axes=1)
+    out = (((tau / 2.0**sq) ** _POWERS) @ terms.reshape(len(terms), -1)).reshape(terms.shape[1:])
     for _ in range(sq):
         out = out @ out
     return out
@@ -274,8 +293,8 @@ class _ModeData:
             h = min(h, 0.25 / lam)
         n = sys.n_chunk
         bal, scale = balance(a)
-        terms = series_terms(bal)
         norm = norm1(bal)
+        terms = series_terms(bal, norm)
         # expm(Ã h) from the same Taylor matrices, then its powers by doubling blocks
         powers = np.empty((n, NZ, NZ))
         powers[0] = _exp_from_terms(terms, norm, h) * scale[:, None] / scale[None, :]

@@ -258,3 +258,29 @@ def test_cli_limits_reports_motion_onset(capsys) -> None:  # type: ignore[no-unt
     data = json.loads(capsys.readouterr().out)
     assert data["motion_onset_speed"] > data["slip_onset_speed"]
     assert data["free_velocity"] > 0
+
+
+@pytest.mark.parametrize("name", ["stiff-pin-table1", "soft-needle-fig14"])
+def test_mode_propagators_against_scipy_expm(name: str) -> None:
+    # the engine's exp(A h) (balanced Taylor series, powers by doubling) against
+    # scipy.linalg.expm (Padé) on every mode of the case, the stiff contact included
+    import scipy.linalg
+
+    from models.hybrid_engine import FIXED, SLIP_M, SLIP_P, STICK, Modes, System, expm
+
+    case = load_case(bundled_case(name))
+    sys = System(case)
+    obj = FIXED if case.object.fixed else STICK
+    worst = 0.0
+    for p, c in itertools.product((STICK, SLIP_P, SLIP_M), (False, True)):
+        a = sys.matrix(Modes(p, obj, c))
+        d = sys.mode_data(Modes(p, obj, c))
+        for tau in (d.h, 7 * d.h, case.period):
+            ref = scipy.linalg.expm(a * tau)
+            worst = max(worst, float(np.max(np.abs(expm(a * tau) - ref)) / np.max(np.abs(ref))))
+        # the cached grid propagators are powers of exp(A h)
+        ref = scipy.linalg.expm(a * d.h * len(d.powers))
+        assert np.max(np.abs(d.powers[-1] - ref)) <= 1e-10 * np.max(np.abs(ref))
+    # normwise, entries spanning many scales (stiff pin: 3e-12 before and after the
+    # doubling of the Taylor powers; soft needle 4e-16)
+    assert worst < 1e-11
