@@ -19,6 +19,13 @@ its switching phases (TRO 2008 eqs. 15–31 do this for one sequence).  Here:
    condition at every slip end, N >= 0, the tip attached (min F_c > 0, min δ > 0), and
    the force extrema being the ones tracked.  A failed check triggers re-detection.
 
+A warm solve (new parameters, same sequence) is one buffered CasADi call: Newton on
+the orbit and on the v̄ nodes of τ from their last solutions, every output, the
+residual, every admissibility margin of step 3 (one backend-agnostic source,
+:func:`_admissibility`, compiled once per layout) and the derivatives by the
+implicit-function theorem on the stacked switching equations; Python only reads the
+margins (about 0.7 ms in all, ``benchmarks/bench_periodic.py``).
+
 The mean force is an output: over a slip between two zeros of v the impulse of F_c
 equals that of u − f (momentum balance), over a stick it is k δ Δt.
 
