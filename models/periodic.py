@@ -272,22 +272,14 @@ _GRID = 48
 _END_OFFSETS = np.geomspace(1e-7, 0.5, 40)
 
 
+#: the grid of one segment on [0, 1]: uniform plus points clustered at both ends.  At a
+#: slip end v = 0, so dF_c/dt = b v̇ there: with damping the force extremum sits
+#: *inside* the slip at about b/k from the end (dip depth b² |v̇| / 2k), which a uniform
+#: grid misses when b/k is small against its step.  Geometric clusters at the ends
+#: resolve it, for the choice of the tracked extremum and its validation.
 _UNIT_SEGMENT = np.unique(
     np.concatenate([np.linspace(0.0, 1.0, _GRID + 1), _END_OFFSETS, 1.0 - _END_OFFSETS])
 )
-
-
-def _segment_grid(start: float, end: float) -> np.ndarray:
-    """Phases of one segment: a uniform grid plus points clustered at both ends.
-
-    At a slip end v = 0, so dF_c/dt = b v̇ there: with damping the force extremum sits
-    *inside* the slip at about b/k from the end (dip depth b² |v̇| / 2k), which a
-    uniform grid misses when b/k is small against its step.  Geometric clusters at
-    the ends resolve it, for the choice of the tracked extremum and its validation.
-    """
-    th = start + (end - start) * _UNIT_SEGMENT
-    th[-1] = end
-    return th
 
 
 @dataclass(frozen=True)
@@ -348,8 +340,9 @@ def _admissibility(layout: _Layout, x: Any, p: Any) -> tuple[list[tuple[str, Any
     every stick; the velocity sign inside every slip; at every slip end the stick
     condition (next stick) or the break-away in the opposite direction (next reversal).
     The grid extremes of F_c (slip interiors and segment starts) check that the
-    tracked extrema are the global ones.  Compiled once per structure, it is the warm
-    path's validation; the messages name what failed.
+    tracked extrema are the global ones.  Compiled once per layout
+    (:func:`_layout_functions`), it is the warm path's validation; the messages name
+    what failed.
     """
     n = layout.n
     xp = array_module(x, p)
