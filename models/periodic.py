@@ -590,20 +590,22 @@ class _Structure:
         outs = [xm, out, ca.densify(node_phases), resid, chk, hi, lo, node_margin]
         self._chain = (x0m, ph0m, pm, outs)
         self._warm: dict[bool, _Buffered] = {}
+        # first-order predictor of the next warm start: z(p') ≈ z(p) + dz/dp (p' − p)
+        self.tangent: tuple[np.ndarray, np.ndarray] | None = None  # (p, dz/dp)
         self._ift: dict[bool, _Buffered] = {}
         self.x = np.array(x0, dtype=float)
 
     def warm(self, derivatives: bool) -> _Buffered:
         """Buffered (x0, node phases0, p) -> (x, outputs, node phases, max |residual| [N],
-        admissibility margins, grid max F_c, grid min F_c, node margin[, d outputs/dp
-        column-major]): the warm solve in one CasADi call."""
+        admissibility margins, grid max F_c, grid min F_c, node margin[, d outputs/dp,
+        dz/dp; column-major]): the warm solve in one CasADi call."""
         if derivatives not in self._warm:
             x0m, ph0m, pm, outs = self._chain
             outs = list(outs)
             if derivatives:
                 with_nodes = len(self._built_nodes) == 1 + _GAUSS_NODES
                 z = ca.vertcat(outs[0], outs[2]) if with_nodes else outs[0]
-                outs.append(self.ift(with_nodes).fn(z, pm))
+                outs.extend(self.ift(with_nodes).fn(z, pm))
             self._warm[derivatives] = _Buffered(
                 ca.Function("steady_warm", [x0m, ph0m, pm], [ca.densify(o) for o in outs])
             )
@@ -637,7 +639,7 @@ class _Structure:
         return tau, vfree, ca.vertcat(*phases), ca.mmax(ca.vertcat(*margins))
 
     def ift(self, with_nodes: bool) -> _Buffered:
-        """Function (z, p) -> d(outputs of ``full``)/dp [8 x 7] at a solved orbit.
+        """Function (z, p) -> (d(outputs of ``full``)/dp [8 x 7], dz/dp) at a solved orbit.
 
         z = (x, phases of every v̄ node; x alone without them) solves G(z, p) = 0: the
         orbit's switching equations stacked with those of the nodes, whose loads follow
@@ -682,9 +684,10 @@ class _Structure:
             zm, pm = ca.MX.sym("z", z.numel()), ca.MX.sym("p", 7)
             mm = parts(zm, pm)
             nz = z.numel()
-            jac = mm[nz:, nz:] - ca.mtimes(mm[nz:, :nz], ca.solve(mm[:nz, :nz], mm[:nz, nz:], "qr"))
+            dz = -ca.solve(mm[:nz, :nz], mm[:nz, nz:], "qr")  # dz/dp, the orbit's tangent
+            jac = mm[nz:, nz:] + ca.mtimes(mm[nz:, :nz], dz)
             self._ift[with_nodes] = _Buffered(
-                ca.Function("steady_ift", [zm, pm], [ca.densify(jac)])
+                ca.Function("steady_ift", [zm, pm], [ca.densify(jac), ca.densify(dz)])
             )
         return self._ift[with_nodes]
 
@@ -693,7 +696,7 @@ class _Structure:
         theorem; ``node_phases`` None: rows τ and v_free NaN (the nodes do not hold here)."""
         with_nodes = node_phases is not None and len(self._built_nodes) == 1 + _GAUSS_NODES
         z = np.concatenate([x, node_phases]) if with_nodes else x
-        (flat,) = self.ift(with_nodes)(z, p)
+        flat, _ = self.ift(with_nodes)(z, p)
         jac = flat.reshape(7, len(_OUT)).T  # column-major
         if not with_nodes:
             jac[[4, 6], :] = math.nan
@@ -846,9 +849,21 @@ class SteadyStateModel:
         pv = p.vector()
         # one call: root, outputs, residual, admissibility margins (and derivatives); a
         # diverged rootfinder returns its last iterate, which the residual rejects
-        got = struct.warm(self.derivatives)(struct.x, struct.node_x, pv)
+        x0, n0 = struct.x, struct.node_x
+        if struct.tangent is not None:  # continuation: start from the predicted orbit
+            p_last, tangent = struct.tangent
+            step = tangent @ (np.asarray(pv) - p_last)
+            x0 = x0 + step[: x0.size]
+            if step.size == x0.size + n0.size:
+                n0 = n0 + step[x0.size :]
+        warm = struct.warm(self.derivatives)
+        got = warm(x0, n0, pv)
         x, out, node_ph, resid, checks, high, low, node_margin = got[:8]
         r = float(resid[0]) if np.all(np.isfinite(x)) else math.inf
+        if not r <= 1e-9 * p.f0 and x0 is not struct.x:  # the prediction overshot
+            got = warm(struct.x, struct.node_x, pv)
+            x, out, node_ph, resid, checks, high, low, node_margin = got[:8]
+            r = float(resid[0]) if np.all(np.isfinite(x)) else math.inf
         if not r <= 1e-9 * p.f0:
             notes.append(f"Newton did not converge (residual {r:.2e} N)")
             return None
@@ -869,6 +884,7 @@ class SteadyStateModel:
             notes.extend(bad)
             return None
         jac = got[8].reshape(7, len(_OUT)).T if self.derivatives else None  # column-major
+        dzdp: np.ndarray | None = got[9].reshape(7, -1).T if self.derivatives else None
         if out[0] > 0 and not node_margin[0] <= 0.0:  # the v̄ nodes left their sequences
             if fresh and vfree is None:
                 notes.append("the v̄ nodes of τ do not follow their sequences")
@@ -883,6 +899,7 @@ class SteadyStateModel:
             out[6] = math.nan
             if self.derivatives:
                 jac = struct.jacobian(x, None, pv)
+                dzdp = None
         if vfree is None:
             vfree = float(out[6]) if math.isfinite(out[6]) else _mean_velocity(p, 0.0)
         if vfree <= 0.0:
@@ -894,6 +911,8 @@ class SteadyStateModel:
         struct.x = x
         if math.isfinite(out[4]):  # the nodes held: start from them next time
             struct.node_x = node_ph
+        ok = dzdp is not None and bool(np.all(np.isfinite(dzdp)))
+        struct.tangent = (np.array(pv), dzdp) if ok and dzdp is not None else None
         return _result(struct.layout, x, out, jac, p, vfree, self.case, self.rebuilds)
 
 
