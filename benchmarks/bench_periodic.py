@@ -13,7 +13,10 @@ below what the tolerances can see; 1 s is also the shortest run of the hybrid's 
 adaptive stop, so for stiff springs (τ of a few periods) the column is what a user
 running ``simulate`` to steady state pays.  The warm solve is timed as the optimiser
 uses it: new (k, b, ω) each call, with every output, its derivatives (8 x 7) and the
-full admissibility check of the orbit and of the v̄ nodes of τ.
+full admissibility check of the orbit and of the v̄ nodes of τ.  The last columns time
+the shortest hybrid run that reaches the periodic model's accuracy, 20.7 τ (transient
+below 1e-9) plus the 20-period window: for stiff springs (τ of a few periods) steady
+state takes only a few dozen periods, which bounds any ratio there.
 """
 
 from __future__ import annotations
@@ -69,7 +72,7 @@ def orbit_table(base: Case) -> None:
         f"{'k':>6} {'b':>5} {'w':>6} {'mu':>4} | {'Fbar mN':>9} {'dF/tol':>7} | "
         f"{'ripple mN':>9} {'dR/tol':>7} | {'dminF/tol':>9} | {'tau s':>7} {'tau sim':>7} "
         f"{'dtau %':>7} | {'sim T_end':>9} {'drift':>8} | {'warm ms':>7} {'(med)':>6} "
-        f"{'sim s':>7} {'ratio':>8}"
+        f"{'sim s':>7} {'ratio':>8} | {'T_eq s':>7} {'dF_eq':>8} {'eq s':>6} {'ratio':>6}"
     )
     for k, b, w, mu in CASES:
         case = _case(base, k, b, w, mu)
@@ -94,14 +97,28 @@ def orbit_table(base: Case) -> None:
         dm = (res.min_force - st.min_force) / (5e-3 * st.ripple)
         tau_s = sim.time_constant or math.nan
         dt = (res.time_constant / tau_s - 1) * 100
+        # the shortest run whose window has converged to equal accuracy: the transient
+        # decayed to 1e-9 (ln 1e9 = 20.7 τ), then the 20-period window
+        t_eq = 20.7 * tau_s + 20 * case.period
+        t0 = time.perf_counter()
+        short = simulate(case, duration=t_eq, record=False)
+        t_short = time.perf_counter() - t0
+        d_eq = math.nan
+        if short.steady is not None:
+            d_eq = short.steady.mean_force / st.mean_force - 1
         print(
             f"{k:6.0f} {b:5.2f} {w:6.0f} {mu:4.1f} | {res.mean_force * 1e3:9.4f} {df:7.3f} | "
             f"{res.ripple * 1e3:9.4f} {dr:7.3f} | {dm:9.3f} | {res.time_constant:7.4f} "
             f"{tau_s:7.4f} {dt:7.1f} | {sim.duration:9.2f} {st.drift:8.1e} | "
-            f"{best * 1e3:7.2f} {med * 1e3:6.2f} {t_sim:7.2f} {t_sim / best:8.0f}"
+            f"{best * 1e3:7.2f} {med * 1e3:6.2f} {t_sim:7.2f} {t_sim / best:8.0f} | "
+            f"{t_eq:7.3f} {d_eq:8.1e} {t_short:6.3f} {t_short / best:6.0f}"
         )
     print("dX/tol: difference in units of the issue's tolerance (|.| < 1 passes);")
     print("warm ms: best (median) of 5 rounds of 40 solves; ratio: hybrid run / best warm solve")
+    print(
+        "T_eq: 20.7 tau + 20 T, the shortest hybrid run at the periodic model's accuracy "
+        "(dF_eq: its window mean against the long run's); ratio: that run / best warm solve"
+    )
 
 
 def critical_table(base: Case) -> None:
