@@ -44,7 +44,8 @@ per-period map F_{j+1} = F_j + T k v̄(F_j), whose continuous equivalent to seco
     τ = ∫_{F_i}^{0.632 F̄} dF / (k v̄(F) (1 − (T/2) k v̄'(F))),
 
 by 4-point Gauss–Legendre quadrature (within 2e-5 of the converged integral on the
-benchmark cases, where 6 and 10 points agree to 6 digits) whose nodes are CasADi
+benchmark cases, where 6 and 10 points agree to 6 digits, and within 1e-4 of 6 points
+on 25 random designs: far below the model's own few per cent) whose nodes are CasADi
 rootfinder solutions of the loaded-platform orbits (v̄' by the implicit-function
 theorem; all differentiable).
 Without (i) and (ii) τ was 20 % high at k = 1000–2000 N/m and 79 % at 5000 N/m.
