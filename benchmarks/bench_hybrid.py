@@ -300,12 +300,21 @@ def timed(fn, *args):  # type: ignore[no-untyped-def]
     return out, best
 
 
+Row = tuple[str, float, float, float, int]  # method, rtol, max rel error, wall [s], episodes
+
+
+def _fastest_within(runs: list[Row], error_max: float) -> Row | None:
+    """The fastest of ``runs`` whose error is at most ``error_max`` (None if none is)."""
+    ok = [r for r in runs if r[2] <= error_max]
+    return min(ok, key=lambda r: r[3]) if ok else None
+
+
 def bench(name: str, duration: float, peer_rtols: tuple[float, ...]) -> None:
     case = load_case(bundled_case(name))
     ref, t_ref = timed(ours, case, duration, 1e-12)
     print(f"\n== {name}, {duration} s ==  reference: models.hybrid rtol=1e-12 ({t_ref:.3f} s)")
     print(f"   peak {ref.peak:.6e} N, episodes {ref.episodes}, x_M {ref.x_platform:.6e} m")
-    rows = []
+    rows: list[Row] = []
     for rtol in (1e-6, 1e-9):
         m, dt = timed(ours, case, duration, rtol)
         rows.append(("hybrid (expm)", rtol, error(m, ref), dt, m.episodes))
@@ -323,9 +332,8 @@ def bench(name: str, duration: float, peer_rtols: tuple[float, ...]) -> None:
     peers = [r for r in rows if r[0].startswith("solve_ivp")]
     for o in best_ours:
         # the cheapest peer run at least as accurate as ours, else the most accurate one
-        ok = [p for p in peers if p[2] <= o[2]]
-        if ok:
-            p = min(ok, key=lambda r: r[3])
+        p = _fastest_within(peers, o[2])
+        if p is not None:
             print(
                 f"   ours rtol={o[1]:.0e}: {p[3] / o[3]:.1f}x faster than the peer at "
                 f"rtol={p[1]:.0e} (peer error / ours: {p[2]:.1e} vs {o[2]:.1e})"
@@ -340,9 +348,8 @@ def bench(name: str, duration: float, peer_rtols: tuple[float, ...]) -> None:
 
     for p in peers:
         # at the accuracy of each peer run: our fastest run that is at least as accurate
-        ok = [o for o in best_ours if o[2] <= p[2]]
-        if ok:
-            o = min(ok, key=lambda r: r[3])
+        o = _fastest_within(best_ours, p[2])
+        if o is not None:
             print(
                 f"   at the peer's rtol={p[1]:.0e} accuracy ({p[2]:.1e}): ours (rtol={o[1]:.0e}, "
                 f"{o[2]:.1e}) is {p[3] / o[3]:.1f}x faster ({o[3] * 1e3:.1f} ms vs "

@@ -84,26 +84,31 @@ def norm1(a: np.ndarray) -> float:
     return float(np.max(np.sum(np.abs(a), axis=0)))
 
 
+def _matrix_powers(m: np.ndarray, count: int) -> np.ndarray:
+    """m^1 .. m^count, stacked (count, n, n), by doubling: the powers j in (h, 2h] are
+    the known ones times m^h, one batched product per doubling."""
+    out = np.empty((count, *m.shape))
+    out[0] = m
+    have = 1
+    while have < count:
+        take = min(have, count - have)
+        np.matmul(out[:take], out[have - 1], out=out[have : have + take])
+        have += take
+    return out
+
+
 def series_terms(bal: np.ndarray, norm: float) -> np.ndarray:
     """The Taylor matrices B^j / j!, j = 0..23, of a balanced mode matrix B, stacked.
 
     ``norm`` is ‖B‖₁.  Powers of C = B / s, s = max(‖B‖₁, 1) (no power overflows), by
-    doubling: the powers j in [h, 2h) are the known ones times C^h, one batched
-    product per doubling (8 products instead of 23 one by one); then
+    doubling (:func:`_matrix_powers`: 5 batched products instead of 23 one by one); then
     B^j / j! = C^j · s^j / j! with the factors as a running product (rounding as the
     one-by-one recurrence: the terms agree with it to 2e-15).
     """
-    n = len(bal)
     s = max(norm, 1.0)
-    powers = np.empty((_TAYLOR_TERMS, n, n))
-    powers[0] = np.eye(n)
-    powers[1] = bal / s
-    have = 2
-    while have < _TAYLOR_TERMS:
-        take = min(have, _TAYLOR_TERMS - have)
-        top = powers[have - 1] @ powers[1]  # C^have
-        np.matmul(powers[:take], top, out=powers[have : have + take])
-        have += take
+    powers = np.empty((_TAYLOR_TERMS, *bal.shape))
+    powers[0] = np.eye(len(bal))
+    powers[1:] = _matrix_powers(bal / s, _TAYLOR_TERMS - 1)
     factors = np.cumprod(np.concatenate(([1.0], s / _POWERS[1:])))  # s^j / j!
     powers *= factors[:, None, None]
     return powers
@@ -295,14 +300,9 @@ class _ModeData:
         bal, scale = balance(a)
         norm = norm1(bal)
         terms = series_terms(bal, norm)
-        # expm(Ã h) from the same Taylor matrices, then its powers by doubling blocks
-        powers = np.empty((n, NZ, NZ))
-        powers[0] = _exp_from_terms(terms, norm, h) * scale[:, None] / scale[None, :]
-        have = 1
-        while have < n:
-            take = min(have, n - have)
-            np.matmul(powers[:take], powers[have - 1], out=powers[have : have + take])
-            have += take
+        # expm(Ã h) from the same Taylor matrices, then its powers by doubling
+        step = _exp_from_terms(terms, norm, h) * scale[:, None] / scale[None, :]
+        powers = _matrix_powers(step, n)
         rows: list[np.ndarray] = []
         kinds: list[str] = []
         nominal: list[float] = []
@@ -345,6 +345,7 @@ class _ModeData:
             add("delta_extremum", sys.row_ddelta, 0.0, True)
         r = np.array(rows)
         dr = r @ a
+        both = np.vstack([r, dr])
         i_delta = kinds.index("delta_zero") if "delta_zero" in kinds else -1
         i_force = kinds.index("force_zero") if "force_zero" in kinds else -1
         return _ModeData(
@@ -361,8 +362,8 @@ class _ModeData:
             kinds=tuple(kinds),
             nominal=np.array(nominal),
             is_watch=tuple(watch),
-            both_rows=np.vstack([r, dr]),
-            abs_both=np.abs(np.vstack([r, dr])),
+            both_rows=both,
+            abs_both=np.abs(both),
             i_delta=i_delta,
             i_force=i_force,
         )

@@ -83,9 +83,11 @@ from models.periodic_segments import (
     Params,
     Stuck,
     array_module,
+    constant_grid,
     find_orbit,
     slip_impulse,
     slip_state,
+    stick_excess,
     stick_margin,
 )
 
@@ -316,11 +318,6 @@ def _trace(layout: _Layout, x: np.ndarray, p: Params) -> _Trace:
     return _Trace(th, d, v, p.k * d + p.b * v)
 
 
-def _col(xp: Any, values: np.ndarray) -> Any:
-    """A constant grid as a numpy array or a CasADi column."""
-    return values if xp is np else ca.DM(values)
-
-
 def _vmax(values: list[Any]) -> Any:
     """Largest entry of a list of numbers, arrays or CasADi columns."""
     if array_module(*values) is np:
@@ -350,9 +347,8 @@ def _admissibility(layout: _Layout, x: Any, p: Any) -> tuple[list[tuple[str, Any
     phis = [x[i] for i in range(n)]
     ys = [x[n + i] for i in range(n)]
     ends = _ends(layout, phis)
-    k, b, w, m, ub, mus = p[0], p[1], p[2], p[3], p[4], p[6]
-    f0, mg = ub * w**2, m * G
-    tol_f = 1e-9 * f0
+    k, b, w, m, ub = p[0], p[1], p[2], p[3], p[4]
+    tol_f = 1e-9 * ub * w**2
     tol_v = tol_f / (m * w)
     checks: list[tuple[str, Any]] = []
     highs: list[Any] = list(ys)
@@ -362,11 +358,11 @@ def _admissibility(layout: _Layout, x: Any, p: Any) -> tuple[list[tuple[str, Any
         checks.append((f"segment {i} ({_MODE_NAMES[mode]}) has no duration", 1e-10 - span))
         nxt = layout.modes[(i + 1) % n]
         if mode == STICK:
-            th = phis[i] + span * _col(xp, _UNIT_SEGMENT[:-1])
-            excess = xp.fabs(f0 * xp.sin(th) - ys[i]) - mus * (mg + f0 * xp.cos(th))
-            checks.append((f"stick {i} breaks before its switching angle", _vmax([excess]) - tol_f))
+            th = phis[i] + span * constant_grid(xp, _UNIT_SEGMENT[:-1])
+            excess = _vmax([stick_excess(p, th, ys[i])]) - tol_f
+            checks.append((f"stick {i} breaks before its switching angle", excess))
             continue
-        t = span * _col(xp, _UNIT_SEGMENT[1:-1]) / w
+        t = span * constant_grid(xp, _UNIT_SEGMENT[1:-1]) / w
         d, v, _ = slip_state(p, float(mode), phis[i], ys[i] / k, 0.0, t)
         force = k * d + b * v
         highs.append(force)
@@ -375,13 +371,13 @@ def _admissibility(layout: _Layout, x: Any, p: Any) -> tuple[list[tuple[str, Any
         checks.append((f"slip {i} ({_MODE_NAMES[mode]}) reverses its velocity", reverse))
         yend, th_end = ys[(i + 1) % n], ends[i]
         if nxt == STICK:
-            held = xp.fabs(f0 * xp.sin(th_end) - yend) - mus * (mg + f0 * xp.cos(th_end))
-            checks.append((f"slip {i} ends where the platform cannot stick", held - tol_f))
+            held = stick_excess(p, th_end, yend) - tol_f
+            checks.append((f"slip {i} ends where the platform cannot stick", held))
         elif nxt == -mode:
             margin = -stick_margin(p, float(nxt), th_end, yend) - tol_f
             checks.append((f"slip {i} reverses where static friction would hold", margin))
         else:
-            checks.append((f"slip {i} is followed by a slip in the same direction", 1.0 + 0.0 * f0))
+            checks.append((f"slip {i} is followed by a slip in the same direction", 1.0))
     return checks, _vmax(highs), _vmin(lows)
 
 
@@ -858,13 +854,15 @@ class SteadyStateModel:
             if step.size == x0.size + n0.size:
                 n0 = n0 + step[x0.size :]
         warm = struct.warm(self.derivatives)
-        got = warm(x0, n0, pv)
-        x, out, node_ph, resid, checks, high, low, node_margin = got[:8]
-        r = float(resid[0]) if np.all(np.isfinite(x)) else math.inf
+
+        def attempt(x_start: np.ndarray, n_start: np.ndarray) -> tuple[list[np.ndarray], float]:
+            got = warm(x_start, n_start, pv)  # got[0]: x, got[3]: max |residual|
+            return got, float(got[3][0]) if np.all(np.isfinite(got[0])) else math.inf
+
+        got, r = attempt(x0, n0)
         if not r <= 1e-9 * p.f0 and x0 is not struct.x:  # the prediction overshot
-            got = warm(struct.x, struct.node_x, pv)
-            x, out, node_ph, resid, checks, high, low, node_margin = got[:8]
-            r = float(resid[0]) if np.all(np.isfinite(x)) else math.inf
+            got, r = attempt(struct.x, struct.node_x)
+        x, out, node_ph, _, checks, high, low, node_margin = got[:8]
         if not r <= 1e-9 * p.f0:
             notes.append(f"Newton did not converge (residual {r:.2e} N)")
             return None

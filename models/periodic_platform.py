@@ -29,6 +29,8 @@ from models.periodic_segments import (
     Params,
     Stuck,
     array_module,
+    constant_grid,
+    stick_excess,
     stick_exit,
     stick_margin,
 )
@@ -304,35 +306,28 @@ def load_orbit_margin(p: Any, force: Any, orbit: LoadOrbit, phases: Any) -> Any:
     """
     modes, n = orbit.modes, len(orbit.modes)
     xp = array_module(p, force, phases)
-    w, m, ub, mus = p[2], p[3], p[4], p[6]
-    f0, mg = ub * w**2, m * G
-    tol_f = 1e-9 * f0
+    w, m, ub = p[2], p[3], p[4]
+    tol_f = 1e-9 * ub * w**2
     tol_v = tol_f / (m * w)
-
-    def grid(values: np.ndarray) -> Any:
-        return values if xp is np else ca.DM(values)
-
-    def excess(theta: Any) -> Any:  # N, max over s of the stick margins at load F
-        return xp.fabs(f0 * xp.sin(theta) - force) - mus * (mg + f0 * xp.cos(theta))
-
     margins: list[Any] = []
     for i, mode in enumerate(modes):
         a = phases[i]
         b = phases[i + 1] if i + 1 < n else phases[0] + TWO_PI * orbit.multiple
         margins.append(1e-10 - (b - a))
         if mode == STICK:
-            margins.append(excess(a + (b - a) * grid(_UNIT_GRID[:-1])) - tol_f)
+            theta = a + (b - a) * constant_grid(xp, _UNIT_GRID[:-1])
+            margins.append(stick_excess(p, theta, force) - tol_f)
             continue
-        v, _ = load_slip(p, float(mode), force, a, 0.0, a + (b - a) * grid(_UNIT_GRID[1:-1]))
+        theta = a + (b - a) * constant_grid(xp, _UNIT_GRID[1:-1])
+        v, _ = load_slip(p, float(mode), force, a, 0.0, theta)
         margins.append(-mode * v - tol_v)
         nxt = modes[(i + 1) % n]
         if nxt == STICK:
-            margins.append(excess(b) - tol_f)
+            margins.append(stick_excess(p, b, force) - tol_f)
         elif nxt == -mode:
-            drive = nxt * (f0 * xp.sin(b) - force) - mus * (mg + f0 * xp.cos(b))
-            margins.append(-drive - tol_f)
+            margins.append(-stick_margin(p, float(nxt), b, force) - tol_f)
         else:
-            margins.append(1.0 + 0.0 * f0)
+            margins.append(1.0)  # never admissible
     if xp is np:
         return max(float(np.max(v)) for v in margins)
     return ca.mmax(ca.vertcat(*margins))

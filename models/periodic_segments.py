@@ -135,6 +135,20 @@ def stick_margin(p: Any, s: float, theta: Any, spring: Any) -> Any:
     return s * (f0 * xp.sin(theta) - spring) - mus * (m * G + f0 * xp.cos(theta))
 
 
+def stick_excess(p: Any, theta: Any, spring: Any) -> Any:
+    """max over s = ±1 of :func:`stick_margin`: |F0 sin θ − kδ| − μ_s N(θ) [N]; > 0 where
+    a stick at spring force (or load) kδ cannot hold."""
+    w, m, ub, mus = p[2], p[3], p[4], p[6]
+    xp = array_module(w, m, ub, mus, theta, spring)
+    f0 = ub * w**2
+    return xp.fabs(f0 * xp.sin(theta) - spring) - mus * (m * G + f0 * xp.cos(theta))
+
+
+def constant_grid(xp: Any, values: np.ndarray) -> Any:
+    """A constant grid for backend ``xp``: the numpy array, or a CasADi column."""
+    return values if xp is np else ca.DM(values)
+
+
 def stick_exit(p: Params, theta: float, spring: float) -> tuple[float, int] | None:
     """First phase after ``theta`` at which a stick at spring force kδ = ``spring`` breaks.
 
