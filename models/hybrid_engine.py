@@ -114,6 +114,19 @@ def series_terms(bal: np.ndarray, norm: float) -> np.ndarray:
     return powers
 
 
+def _series_length(x: float) -> int:
+    """Terms j = 0..K−1 of Σ x^j / j! after which the tail is below 1e-18 (x <= 0.5).
+
+    With ‖B‖₁τ <= x, the dropped terms of any (B^j / j!) v τ^j sum to less than
+    1e-18 ‖v‖₁: far below the rounding of the kept ones (K = 17 at x = 0.5).
+    """
+    term, k = 1.0, 1
+    while term >= 1e-18 and k < _TAYLOR_TERMS:
+        term *= x / k
+        k += 1
+    return k
+
+
 def _exp_from_terms(terms: np.ndarray, norm: float, tau: float) -> np.ndarray:
     """exp(B τ) from the Taylor matrices of B (scaling and squaring when ‖B‖τ > 0.5)."""
     sq = max(0, math.ceil(math.log2(norm * tau / 0.5))) if norm * tau > 0.5 else 0
@@ -139,6 +152,12 @@ class Propagator:
         self.nsub = max(1, math.ceil(norm * tau_max / 0.5))
         self.v0 = z / scale
         self.w = terms @ self.v0 if self.nsub == 1 else None
+
+    def coefficients(self) -> np.ndarray:
+        """(24, NZ): the Taylor coefficients of z(τ) in the original coordinates,
+        z(τ) = Σ τ^j c_j (one series interval only, ``w`` not None)."""
+        assert self.w is not None
+        return self.w * self.scale
 
     def __call__(self, tau: float) -> np.ndarray:
         if self.w is not None:
@@ -211,15 +230,20 @@ class System:
         self.row_delta = e[XM] - e[XO]  # δ = x_M − x_o
         self.row_ddelta = e[VM] - e[VO]  # δ̇
         self.row_phi = self.k * self.row_delta + self.b * self.row_ddelta  # kδ + bδ̇
+        self._zero_row = np.zeros(NZ)
+        self._hold_rows = {
+            c: self.row_u - (self.row_phi if c else self._zero_row) - self.load * e[ONE]
+            for c in (False, True)
+        }
         self._cache: dict[Modes, _ModeData] = {}
 
     # -- per-mode data -----------------------------------------------------------------
     def fc_row(self, contact: bool) -> np.ndarray:
-        return self.row_phi if contact else np.zeros(NZ)
+        return self.row_phi if contact else self._zero_row
 
     def hold_row(self, contact: bool) -> np.ndarray:
         """R = u − F_c − load: the force the platform friction must balance to stick."""
-        return self.row_u - self.fc_row(contact) - self.load * np.eye(NZ)[ONE]
+        return self._hold_rows[contact]
 
     def matrix(self, m: Modes) -> np.ndarray:
         a = np.zeros((NZ, NZ))
@@ -234,6 +258,23 @@ class System:
             a[VO] = (fc - m.object * self.fo * np.eye(NZ)[ONE]) / self.mo
         a[IFC] = fc
         return a
+
+    def fastest_rate(self, m: Modes) -> float:
+        """|λ|max (1/s) of the mechanical part (x_M, v_M, x_o, v_o) of mode m.
+
+        Only the contact couples the bodies: with the moving ones' reduced mass
+        m_r = 1 / (1/M_t + 1/m_o) (a body at rest or fixed drops out) the relative
+        motion obeys m_r s² + b s + k = 0, and every other eigenvalue is 0.
+        """
+        inv = (m.platform != STICK) / self.mt
+        if m.object in (SLIP_P, SLIP_M):
+            inv += 1.0 / self.mo
+        if not m.contact or inv == 0.0:
+            return 0.0
+        disc = self.b * self.b - 4.0 * self.k / inv
+        if disc < 0:  # complex pair: |s| = sqrt(k / m_r)
+            return math.sqrt(self.k * inv)
+        return 0.5 * (self.b + math.sqrt(disc)) * inv
 
     def mode_data(self, m: Modes) -> _ModeData:
         d = self._cache.get(m)
@@ -273,6 +314,8 @@ class _ModeData:
     norm: float  # 1-norm of the balanced matrix
     h: float  # s, grid step
     powers: np.ndarray  # (n_chunk, NZ, NZ): expm(Ã h j), j = 1..n_chunk
+    powers_2d: np.ndarray  # the same stacked as (n_chunk NZ, NZ): one gemv per chunk
+    nterms: int  # series terms that reach the last bit over one grid step (<= 24)
     taus: np.ndarray  # (n_chunk,): h j
     rows: np.ndarray  # (m, NZ) event/watch rows c
     drows: np.ndarray  # (m, NZ) their derivatives c Ã
@@ -283,6 +326,25 @@ class _ModeData:
     abs_both: np.ndarray  # |both_rows|, for rounding tolerances
     i_delta: int  # index of "delta_zero" (−1 if absent); "force_zero" follows it
     i_force: int
+    configs: dict[tuple[bytes, bytes], tuple[np.ndarray, ...]] = field(default_factory=dict)
+
+    def config(
+        self, sgn: np.ndarray, active: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(indices, rows, drows, signs, both) of the active event rows for a segment's
+        signs and active flags, ``both`` = [s·rows; s·drows; −s·drows]ᵀ (NZ, 3 na): one
+        product gives g, g' and −g' (the dip test is then a single minimum); cached (a
+        mode meets only a few sign patterns)."""
+        key = (sgn.tobytes(), active.tobytes())
+        cfg = self.configs.get(key)
+        if cfg is None:
+            idx = np.flatnonzero(active)
+            rows, drows, s = self.rows[idx], self.drows[idx], sgn[idx]
+            signed, dsigned = rows * s[:, None], drows * s[:, None]
+            both = np.ascontiguousarray(np.vstack([signed, dsigned, -dsigned]).T)
+            cfg = (idx, rows, drows, s, both)
+            self.configs[key] = cfg
+        return cfg
 
     def prop(self, z: np.ndarray, tau_max: float) -> Propagator:
         """Exact propagation from state z over [0, tau_max] in this mode."""
@@ -291,8 +353,7 @@ class _ModeData:
     @staticmethod
     def build(sys: System, m: Modes) -> _ModeData:
         a = sys.matrix(m)
-        core = a[:4, :4]
-        lam = float(np.max(np.abs(np.linalg.eigvals(core)))) if np.any(core) else 0.0
+        lam = sys.fastest_rate(m)
         h = sys.period / sys.steps_per_period
         if lam > 0:
             h = min(h, 0.25 / lam)
@@ -356,6 +417,8 @@ class _ModeData:
             norm=norm,
             h=h,
             powers=powers,
+            powers_2d=powers.reshape(-1, NZ),
+            nterms=_series_length(min(norm * h, 0.5)),
             taus=h * np.arange(1, n + 1),
             rows=r,
             drows=dr,
@@ -488,8 +551,8 @@ def run(
             forced.pop(0)
         t_stop = forced[0]
         sgn, active, immediate = _start_signs(d, z)
-        if np.any(immediate):
-            idx, t_ev, z_ev = int(np.flatnonzero(immediate)[0]), t, z.copy()
+        if immediate >= 0:
+            idx, t_ev, z_ev = immediate, t, z.copy()
         else:
             idx, t_ev, z_ev = _advance(sys, d, t, z, t_stop, sgn, active, xtol, log)
         log.seg_t1.append(t_ev)
@@ -499,11 +562,7 @@ def run(
         if idx < 0:  # reached a forced time or t_end
             log.add_point(t, z, m.contact)
             continue
-        kind = d.kinds[idx]
-        if d.is_watch[idx]:
-            log.counts["extrema"] += 1
-            log.add_point(t, z, m.contact)
-            continue
+        kind = d.kinds[idx]  # a mode event (watches are handled inside _advance)
         before = m
         log.add_point(t, z, m.contact)
         m, z, kind = _transition(sys, m, z, kind, float(sgn[idx]))
@@ -538,8 +597,9 @@ def run(
     return log
 
 
-def _start_signs(d: _ModeData, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Nominal signs, active flags and 'already triggered' flags at a segment start.
+def _start_signs(d: _ModeData, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    """Nominal signs, active flags and the first event already triggered (−1: none)
+    at a segment start.
 
     Two small products, then plain Python on the few rows (numpy's per-call cost
     dominates arrays this small).
@@ -549,7 +609,6 @@ def _start_signs(d: _ModeData, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     tols = (1e-10 * (d.abs_both @ np.abs(z)) + 1e-300).tolist()  # rounding noise
     sgn = d.nominal.tolist()
     active = [True] * m
-    immediate = [False] * m
     for i in range(m):
         g0, dg0, tol = vals[i], vals[m + i], tols[i]
         near = abs(g0) <= tol
@@ -565,12 +624,23 @@ def _start_signs(d: _ModeData, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
             apart = g0 > tol
             sgn[i] = 1.0 if apart else -1.0
             active[d.i_force] = apart
+    immediate = -1
     for i in range(m):
         if active[i] and not d.is_watch[i]:
             g0, dg0 = vals[i] * sgn[i], vals[m + i] * sgn[i]
             near = abs(vals[i]) <= tols[i]
-            immediate[i] = g0 < -tols[i] or (near and dg0 < -tols[m + i])
-    return np.array(sgn, dtype=float), np.array(active), np.array(immediate)
+            if g0 < -tols[i] or (near and dg0 < -tols[m + i]):
+                immediate = i
+                break
+    return np.array(sgn, dtype=float), np.array(active), immediate
+
+
+def _watch_sign(d: _ModeData, i: int, z: np.ndarray) -> int:
+    """The side watch ``i`` starts on at z (its slope's if it starts at 0; 0: neither)."""
+    g0, dg0 = float(d.rows[i] @ z), float(d.drows[i] @ z)
+    tol = 1e-10 * float(d.abs_both[i] @ np.abs(z)) + 1e-300  # rounding noise
+    v = dg0 if abs(g0) <= tol else g0
+    return (v > 0) - (v < 0)
 
 
 def _advance(
@@ -591,16 +661,12 @@ def _advance(
     buffers hold the chunk's left end in row 0, so left/right neighbours are views.
     """
     h, n = d.h, sys.n_chunk
-    act_idx = np.flatnonzero(active)
+    act_idx, rows, drows, s, both = d.config(sgn, active)
     na = len(act_idx)
-    rows = d.rows[act_idx]
-    drows = d.drows[act_idx]
-    s = sgn[act_idx]
-    both = np.vstack([rows * s[:, None], drows * s[:, None]]).T  # (NZ, 2 na)
     stick_p = d.modes.platform == STICK
     rest_o = d.modes.object in (STICK, FIXED)
     zbuf = np.empty((n + 2, NZ))
-    gbuf = np.empty((n + 2, 2 * na))
+    gbuf = np.empty((n + 2, 3 * na))  # columns: g, g', −g' (sign-folded, nominal side > 0)
     tbuf = np.empty(n + 2)
     tbuf[0] = 0.0  # the chunk's left end, τ = 0
     tc, zc = t, z
@@ -611,7 +677,8 @@ def _advance(
         nfull = min(n, int(remaining / h))
         zbuf[0] = zc
         if nfull >= 1:
-            np.matmul(d.powers[:nfull], zc, out=zbuf[1 : nfull + 1])
+            # one matrix–vector product: the propagators stacked as (n NZ, NZ)
+            np.matmul(d.powers_2d[: nfull * NZ], zc, out=zbuf[1 : nfull + 1].reshape(-1))
             tbuf[1 : nfull + 1] = d.taus[:nfull]
             npts = nfull
             if nfull < n and remaining - nfull * h > 1e-13 * h:
@@ -630,43 +697,83 @@ def _advance(
         if rest_o:
             zs[:, XO], zs[:, VO] = zc[XO], 0.0
         if na:
-            np.matmul(zs, both, out=gbuf[1 : npts + 1])
-            g, dg = gbuf[1 : npts + 1, :na], gbuf[1 : npts + 1, na:]  # nominal side > 0
-            gl, dgl = gbuf[:npts, :na], gbuf[:npts, na:]
-            wrong = g < 0
-            hit = bool(wrong.any())
-            first = int(wrong.any(axis=1).argmax()) if hit else npts
-            right_end: dict[tuple[int, int], float] = {}
+            right = gbuf[1 : npts + 1]
+            np.matmul(zs, both, out=right)
+            g = right[:, :na]
+            # (min-reductions: cheaper than building and reducing boolean masks)
+            hit = bool(g.min() < 0)
+            first = int((g.min(axis=1) < 0).argmax()) if hit else npts
             # Hermite check for dips between grid points: slope down, then up
-            turn = (dgl[: first + 1] < 0) & (dg[: first + 1] > 0)
-            if turn.any():
-                hit = True
-                dips = turn & (gl[: first + 1] > 0) & ~wrong[: first + 1]
-                for j, i in zip(*np.nonzero(dips), strict=True):
-                    hh = taus[j] - tbuf[j]
-                    sm, pm = _hermite_min(gl[j, i], g[j, i], dgl[j, i] * hh, dg[j, i] * hh)
-                    if pm < 0.25 * min(gl[j, i], g[j, i]):
-                        log.counts["dip_checks"] += 1
-                        zm = d.prop(zbuf[j], sm * hh)(sm * hh)
-                        if float(rows[i] @ zm) * s[i] <= 0:
-                            wrong[j, i] = True
-                            right_end[(int(j), int(i))] = sm * hh
-            if hit and wrong.any():
-                j = int(wrong.any(axis=1).argmax())
-                best_tau, best_i = math.inf, -1
-                zl = zbuf[j].copy()
-                for i in np.flatnonzero(wrong[j]):
-                    hi = right_end.get((j, int(i)), taus[j] - tbuf[j])
-                    tau_e = _locate(d, zl, rows[i], drows[i], s[i], gl[j, i], hi, xtol, log)
-                    if tau_e < best_tau:
-                        best_tau, best_i = tau_e, int(i)
-                log.add(tc + taus[:j], zs[:j].copy(), contact)
-                z_e = d.prop(zl, best_tau)(best_tau)
-                if stick_p:
-                    z_e[XM], z_e[VM] = zc[XM], 0.0
-                if rest_o:
-                    z_e[XO], z_e[VO] = zc[XO], 0.0
-                return int(act_idx[best_i]), tc + tbuf[j] + best_tau, z_e
+            upto = min(first + 1, npts)  # the intervals up to the first sign change
+            turning = bool(
+                np.minimum(gbuf[:upto, 2 * na :], right[:upto, na : 2 * na]).max() > 0
+            )
+            if hit or turning:
+                gl, dgl = gbuf[:npts, :na], gbuf[:npts, na : 2 * na]
+                dg = right[:, na : 2 * na]
+                wrong = g < 0
+                right_end: dict[tuple[int, int], float] = {}
+                if turning:
+                    turn = (dgl[: first + 1] < 0) & (dg[: first + 1] > 0)
+                    dips = turn & (gl[: first + 1] > 0) & ~wrong[: first + 1]
+                    for j, i in zip(*np.nonzero(dips), strict=True):
+                        hh = taus[j] - tbuf[j]
+                        sm, pm = _hermite_min(gl[j, i], g[j, i], dgl[j, i] * hh, dg[j, i] * hh)
+                        if pm < 0.25 * min(gl[j, i], g[j, i]):
+                            log.counts["dip_checks"] += 1
+                            zm = d.prop(zbuf[j], sm * hh)(sm * hh)
+                            if float(rows[i] @ zm) * s[i] <= 0:
+                                wrong[j, i] = True
+                                right_end[(int(j), int(i))] = sm * hh
+                    hit = hit or bool(wrong.any())
+                if hit:
+                    # the first wrong interval: the first sign change unless a dip came before
+                    j = int(wrong.any(axis=1).argmax()) if right_end else first
+                    best_tau, best_i = math.inf, -1
+                    zl = zbuf[j].copy()
+                    span = taus[j] - tbuf[j]
+                    prop = d.prop(zl, span)
+                    # one series interval: the Taylor coefficients of every active g and g'
+                    # (as lists, highest power first, for Horner in _locate_series)
+                    coefs = (
+                        (prop.coefficients()[d.nterms - 1 :: -1] @ both).T.tolist()
+                        if prop.w is not None
+                        else None
+                    )
+                    for i in [i for i, w in enumerate(wrong[j].tolist()) if w]:
+                        dip = (j, i) in right_end
+                        hi = right_end[(j, i)] if dip else span
+                        if coefs is not None:
+                            g_hi = None if dip else float(g[j, i])
+                            tau_e = _locate_series(
+                                coefs[i], coefs[na + i], gl[j, i], hi, g_hi, xtol, log
+                            )
+                        else:
+                            tau_e = _locate(d, zl, rows[i], drows[i], s[i], gl[j, i], hi, xtol, log)
+                        if tau_e < best_tau:
+                            best_tau, best_i = tau_e, i
+                    log.add(tc + taus[:j], zs[:j].copy(), contact)
+                    z_e = prop(best_tau)
+                    if stick_p:
+                        z_e[XM], z_e[VM] = zc[XM], 0.0
+                    if rest_o:
+                        z_e[XO], z_e[VO] = zc[XO], 0.0
+                    idx, t_ev = int(act_idx[best_i]), tc + tbuf[j] + best_tau
+                    if not d.is_watch[idx]:
+                        return idx, t_ev, z_e
+                    # an extremum of F_c or δ: sample it exactly, march on in this mode
+                    log.counts["extrema"] += 1
+                    log.add_point(t_ev, z_e, contact)
+                    sgn, active = sgn.copy(), active.copy()
+                    sgn[idx] = _watch_sign(d, idx, z_e)
+                    active[idx] = sgn[idx] != 0
+                    act_idx, rows, drows, s, both = d.config(sgn, active)
+                    if len(act_idx) != na:
+                        na = len(act_idx)
+                        gbuf = np.empty((n + 2, 3 * na))
+                    tc, zc = t_ev, z_e
+                    gbuf[0] = zc @ both
+                    continue
             gbuf[0] = gbuf[npts]
         if tc + taus[-1] >= t_stop - 1e-13 * h:
             log.add(tc + taus[:-1], zs[:-1].copy(), contact)
@@ -710,26 +817,62 @@ def _locate(
     xtol: float,
     log: RunLog,
 ) -> float:
-    """First τ in [0, hi] where s·row·expm(aτ)·z_left reaches 0 (it is <= 0 at hi)."""
+    """First τ in [0, hi] where s·row·expm(aτ)·z_left reaches 0 (it is <= 0 at hi).
 
+    The general case (the interval needs sub-steps of the series); one series interval
+    goes to :func:`_locate_series`.
+    """
     prop = d.prop(z_left, hi)
     if prop.w is not None:
-        # one interval of the series: g and g' are polynomials in τ, coefficients once
-        coef = (prop.w * prop.scale) @ (np.column_stack([row, drow]) * s)  # (terms, 2)
+        coef = prop.coefficients()[: d.nterms] @ (np.column_stack([row, drow]) * s)
+        cg, cd = coef[::-1].T.tolist()
+        return _locate_series(cg, cd, g_left, hi, None, xtol, log)
 
-        def f(tau: float) -> tuple[float, float]:
-            g, dg = tau**_POWERS @ coef
-            return float(g), float(dg)
+    def f(tau: float) -> tuple[float, float]:
+        zz = prop(tau)
+        return float(row @ zz) * s, float(drow @ zz) * s
 
-    else:
+    return _bracket_root(f, float(drow @ z_left) * s, g_left, hi, xtol, log)
 
-        def f(tau: float) -> tuple[float, float]:
-            zz = prop(tau)
-            return float(row @ zz) * s, float(drow @ zz) * s
 
+def _locate_series(
+    cg: list[float],
+    cd: list[float],
+    g_left: float,
+    hi: float,
+    g_hi: float | None,
+    xtol: float,
+    log: RunLog,
+) -> float:
+    """:func:`_locate` when g and g' are polynomials in τ on [0, hi]: ``cg`` and ``cd``
+    are their coefficients, highest power first (sign folded in); ``g_hi`` is g(hi) if
+    the grid knows it."""
+
+    def f(tau: float) -> tuple[float, float]:
+        # Horner on Python floats: a few dozen flops, cheaper than any numpy call
+        g = dg = 0.0
+        for a, b in zip(cg, cd, strict=True):
+            g = g * tau + a
+            dg = dg * tau + b
+        return g, dg
+
+    return _bracket_root(f, cd[-1], g_left, hi, xtol, log, g_hi)
+
+
+def _bracket_root(
+    f: Fn,
+    dg_left: float,
+    g_left: float,
+    hi: float,
+    xtol: float,
+    log: RunLog,
+    g_hi: float | None = None,
+) -> float:
+    """The root search of :func:`_locate`: g(0) = ``g_left``, g'(0) = ``dg_left``,
+    g(hi) = ``g_hi`` if given (else evaluated)."""
     lo, flo = 0.0, g_left
     if flo <= 0.0:
-        if float(drow @ z_left) * s <= 0.0:
+        if dg_left <= 0.0:
             return 0.0
         # the slope points back to the nominal side: find a point on it first
         tau = hi
@@ -741,7 +884,7 @@ def _locate(
                 break
         else:
             return 0.0
-    fhi, _ = f(hi)
+    fhi = f(hi)[0] if g_hi is None else g_hi
     if fhi > 0:  # pragma: no cover - guarded by the callers
         return hi
     return _rtsafe(f, lo, hi, flo, fhi, xtol, log) if hi - lo > xtol else hi

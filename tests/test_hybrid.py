@@ -284,3 +284,19 @@ def test_mode_propagators_against_scipy_expm(name: str) -> None:
     # normwise, entries spanning many scales (stiff pin: 3e-12 before and after the
     # doubling of the Taylor powers; soft needle 4e-16)
     assert worst < 1e-11
+
+
+@pytest.mark.parametrize("name", ["stiff-pin-table1", "soft-needle-fig14", "stiff-pin-wall"])
+def test_fastest_rate_is_the_largest_eigenvalue(name: str) -> None:
+    # the grid step h = min(T/96, 0.25/|λ|max) uses a closed form (reduced mass of the
+    # moving bodies, m_r s² + b s + k = 0): against LAPACK's eigenvalues of every mode
+    from models.hybrid_engine import FIXED, SLIP_M, SLIP_P, STICK, Modes, System
+
+    case = load_case(bundled_case(name))
+    sys = System(case)
+    objects = (FIXED,) if case.object.fixed else (STICK, SLIP_P, SLIP_M)
+    for p, q, c in itertools.product((STICK, SLIP_P, SLIP_M), objects, (False, True)):
+        m = Modes(p, q, c)
+        core = sys.matrix(m)[:4, :4]
+        ref = float(np.max(np.abs(np.linalg.eigvals(core))))
+        assert sys.fastest_rate(m) == pytest.approx(ref, rel=1e-9, abs=1e-9), str(m)
