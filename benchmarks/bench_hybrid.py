@@ -287,12 +287,16 @@ def error(m: Metrics, ref: Metrics) -> float:
 
 
 def timed(fn, *args):  # type: ignore[no-untyped-def]
-    """(result, best wall time): repeated up to 5 times while the runs total < 2 s.
+    """(result, best wall time): repeated while the runs total < 2 s (at least once, at
+    most 100 times).
 
-    The shared machine is noisy; both methods get the same treatment.
+    The shared machine is noisy (bursts of a few tenths of a second that double every
+    small numpy call); the best of the runs is the estimate.  Both methods get the same
+    2 s window to meet a quiet moment, so a fast method is not judged on a handful of
+    runs that all fell in one burst.
     """
     best, spent, runs = math.inf, 0.0, 0
-    while runs < 5 and (runs == 0 or spent < 2.0):
+    while runs == 0 or (spent < 2.0 and runs < 100):
         t0 = time.perf_counter()
         out = fn(*args)
         dt = time.perf_counter() - t0
