@@ -305,6 +305,10 @@ class System:
         return max(float(self.row_phi @ z), 0.0) if contact else 0.0
 
 
+#: (indices, rows, drows, signs, both) of a mode's active event rows, _ModeData.config
+_Config = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
 @dataclass
 class _ModeData:
     modes: Modes
@@ -326,11 +330,9 @@ class _ModeData:
     abs_both: np.ndarray  # |both_rows|, for rounding tolerances
     i_delta: int  # index of "delta_zero" (−1 if absent); "force_zero" follows it
     i_force: int
-    configs: dict[tuple[bytes, bytes], tuple[np.ndarray, ...]] = field(default_factory=dict)
+    configs: dict[tuple[bytes, bytes], _Config] = field(default_factory=dict)
 
-    def config(
-        self, sgn: np.ndarray, active: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def config(self, sgn: np.ndarray, active: np.ndarray) -> _Config:
         """(indices, rows, drows, signs, both) of the active event rows for a segment's
         signs and active flags, ``both`` = [s·rows; s·drows; −s·drows]ᵀ (NZ, 3 na): one
         product gives g, g' and −g' (the dip test is then a single minimum); cached (a
@@ -654,11 +656,14 @@ def _advance(
     xtol: float,
     log: RunLog,
 ) -> tuple[int, float, np.ndarray]:
-    """March on the grid from (t, z) to the first event (index, time, state) or t_stop.
+    """March on the grid from (t, z) to the first mode event (index, time, state) or
+    t_stop (index −1).
 
-    One chunk of up to n_chunk grid points costs one batched propagation and one
-    product with the stacked (sign-folded) event rows and their derivatives; the
-    buffers hold the chunk's left end in row 0, so left/right neighbours are views.
+    One chunk of up to n_chunk grid points costs one matrix–vector product with the
+    stacked propagators and one with the (sign-folded) event rows and their
+    derivatives; the buffers hold the chunk's left end in row 0, so left/right
+    neighbours are views.  A watch (extremum of F_c or δ) is located, sampled and
+    passed without leaving: the march restarts from it with that watch's sign flipped.
     """
     h, n = d.h, sys.n_chunk
     act_idx, rows, drows, s, both = d.config(sgn, active)
@@ -705,9 +710,7 @@ def _advance(
             first = int((g.min(axis=1) < 0).argmax()) if hit else npts
             # Hermite check for dips between grid points: slope down, then up
             upto = min(first + 1, npts)  # the intervals up to the first sign change
-            turning = bool(
-                np.minimum(gbuf[:upto, 2 * na :], right[:upto, na : 2 * na]).max() > 0
-            )
+            turning = bool(np.minimum(gbuf[:upto, 2 * na :], right[:upto, na : 2 * na]).max() > 0)
             if hit or turning:
                 gl, dgl = gbuf[:npts, :na], gbuf[:npts, na : 2 * na]
                 dg = right[:, na : 2 * na]

@@ -300,3 +300,33 @@ def test_fastest_rate_is_the_largest_eigenvalue(name: str) -> None:
         core = sys.matrix(m)[:4, :4]
         ref = float(np.max(np.abs(np.linalg.eigvals(core))))
         assert sys.fastest_rate(m) == pytest.approx(ref, rel=1e-9, abs=1e-9), str(m)
+
+
+def test_event_cascade_stops_with_zeno_status(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    # a switch that chatters (every segment ends at once with a mode event) must stop
+    # the run with status "zeno" and say where, not stall or run to the event budget
+    import models.hybrid_engine as he
+
+    def chatter(sys, d, t, z, t_stop, sgn, active, xtol, log):  # type: ignore[no-untyped-def]
+        first = next(i for i, w in enumerate(d.is_watch) if not w and d.kinds[i] != "liftoff")
+        return first, t + 1e-15, z.copy()
+
+    case = load_case(bundled_case("stiff-pin-wall"))
+    monkeypatch.setattr(he, "_advance", chatter)
+    r = simulate(case, 0.01, record=False)
+    assert r.status == "zeno"
+    assert "Zeno-like cascade" in r.message and "200 consecutive events" in r.message
+    assert r.counts["events"] == 201  # the first event, then 200 closer than 1e-9 T
+    assert r.duration < 1e-12
+
+
+def test_event_budget_stops_with_stalled_status() -> None:
+    import models.hybrid_engine as he
+
+    case = load_case(bundled_case("stiff-pin-wall"))
+    sys = he.System(case)
+    z0 = np.zeros(he.NZ)
+    z0[he.ONE], z0[he.COS] = 1.0, 1.0
+    log = he.run(sys, z0, he.Modes(he.STICK, he.FIXED, False), 0.1, max_events=20)
+    assert log.status == "stalled" and log.counts["events"] == 20
+    assert "more than 20 events" in log.message and log.t_final < 0.1
