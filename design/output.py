@@ -88,6 +88,8 @@ class Progress:
         if not self.enabled or elapsed < self.delay or now - self._last < 0.2:
             return
         self._last = now
+        if done > self.total:  # the work outgrew its estimate (an extended run)
+            self.total = 2.0 * done
         frac = min(max(done / self.total, 0.0), 1.0)
         eta = elapsed * (1.0 - frac) / frac if frac > 0 else math.inf
         bar = "#" * int(30 * frac)

@@ -18,7 +18,11 @@ Conventions: the platform tip starts at x_M = 0 and the object at x_o = gap, bot
 rest (object: ``scenario.object_start_velocity``); δ = x_M − x_o is 0 at first touch.
 
 Default duration (``scenario.duration`` unset, no ``duration`` argument): the run is
-extended in steps of 1 s (at least 100 periods) until it is steady, or 20 s.  Steady:
+extended in steps of 1 s (at least 100 periods) until it is steady, or 20 s; a slow
+attached push still approaching its limit geometrically at 20 s (τ of several seconds,
+very soft springs) goes on up to 200 s.  A run that stops unsteady says so
+(``steady_reached`` False and the message; the metrics are then those of its last 20
+periods).  Steady:
 with the tip attached through the last 20 periods, the distance of their mean force
 from the limit, estimated from the last three 20-period means as a geometric
 approach (Aitken: Δ r / (1 − r), r the ratio of the last two changes), and the last
@@ -29,6 +33,7 @@ trains, detaching tips) the last two means differ by less than 1e-4 relative.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -115,6 +120,9 @@ class SimulationResult:
     duration: float  # s, simulated time
     counts: dict[str, int] = field(default_factory=dict)
     segments: SegmentLog | None = None  # for energy_balance (kept when record=True)
+    #: default (adaptive) duration only: did the run meet the steady test (None: the
+    #: duration was given)
+    steady_reached: bool | None = None
 
 
 @dataclass(frozen=True)
@@ -192,7 +200,8 @@ def simulate(
         step = max(1.0, 100 * T)
         logs = []
         t_now, z_now, m_now = 0.0, z0, m0
-        for _ in range(int(20.0 / step)):
+        reached = False
+        while True:
             t_end = t_now + step
             lg = run(
                 sys, z_now, m_now, t_end, t0=t_now, rtol=rtol,
@@ -204,9 +213,28 @@ def simulate(
             t_now, z_now = lg.t_final, lg.z_final
             assert lg.modes_final is not None
             m_now = lg.modes_final
-            t, z, c = _merge(logs)[:3]
+            # the last step holds the three windows the test needs (step >= 100 T)
+            t, z, c = lg.arrays()
             if _steady(t, z, c, t_now, window):
+                reached = True
                 break
+            limit = SLOW_LIMIT if _slow_approach(t, z, c, t_now, window) else ADAPTIVE_LIMIT
+            if t_now >= limit * (1 - 1e-12):
+                break
+        result = _result(case, sys, logs, record)
+        if not reached and result.status == "ok":
+            d = "n/a" if result.steady is None else f"{result.steady.drift:.2g}"
+            result = dataclasses.replace(
+                result,
+                steady_reached=False,
+                message=(
+                    f"not steady after {t_now:.4g} s (last two 20-period means differ by "
+                    f"{d} relative): the steady metrics are those of the last 20 periods"
+                ),
+            )
+        else:
+            result = dataclasses.replace(result, steady_reached=reached)
+        return result
     return _result(case, sys, logs, record)
 
 
@@ -265,6 +293,10 @@ def _integral_at(t: np.ndarray, z: np.ndarray, fc: np.ndarray, when: float) -> f
 #: steady-state tolerances of the adaptive duration (module docstring)
 STEADY_ATTACHED = 2e-5
 STEADY_DETACHED = 1e-4
+#: s, the adaptive duration's limit, and its limit for a slow attached push that is
+#: still approaching its steady state geometrically (module docstring)
+ADAPTIVE_LIMIT = 20.0
+SLOW_LIMIT = 200.0
 
 
 def _steady(t: np.ndarray, z: np.ndarray, c: np.ndarray, t_end: float, window: float) -> bool:
@@ -286,6 +318,22 @@ def _steady(t: np.ndarray, z: np.ndarray, c: np.ndarray, t_end: float, window: f
         r = d_now / d_before
         remaining = max(remaining, abs(d_now) * r / (1.0 - r))
     return bool(drift < STEADY_ATTACHED and remaining < STEADY_ATTACHED * means[0])
+
+
+def _slow_approach(
+    t: np.ndarray, z: np.ndarray, c: np.ndarray, t_end: float, window: float
+) -> bool:
+    """A slow attached push still on its way: the tip attached through the last three
+    20-period windows and their means approaching a limit geometrically (the ratio of
+    the last two changes in (0, 1))."""
+    if int(t_end / window) < 3:
+        return False
+    edges = np.interp(t_end - window * np.arange(4), t, z[:, IFC])
+    means = (edges[:-1] - edges[1:]) / window  # newest first
+    if means[0] <= 0 or not bool(np.all(c[t >= t_end - 3 * window])):
+        return False
+    d_now, d_before = means[0] - means[1], means[1] - means[2]
+    return d_before != 0.0 and 0.0 < d_now / d_before < 1.0
 
 
 def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> SimulationResult:

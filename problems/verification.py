@@ -86,7 +86,9 @@ def verify_design(
     steady = static.steady
     if steady is None:
         checks.append(Check("steady state", False, f"no steady state: {static.message}"))
-    else:
+    elif static.steady_reached is False:  # the metrics below are not the steady ones yet
+        checks.append(Check("steady state", False, static.message))
+    if steady is not None:
         if req.mean_force is not None:
             err = steady.mean_force / req.mean_force - 1.0
             checks.append(

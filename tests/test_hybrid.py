@@ -330,3 +330,56 @@ def test_event_budget_stops_with_stalled_status() -> None:
     log = he.run(sys, z0, he.Modes(he.STICK, he.FIXED, False), 0.1, max_events=20)
     assert log.status == "stalled" and log.counts["events"] == 20
     assert "more than 20 events" in log.message and log.t_final < 0.1
+
+
+def test_unsteady_adaptive_run_says_so(monkeypatch, capsys) -> None:  # type: ignore[no-untyped-def]
+    # the adaptive duration stops at its limit before the push is steady (limit cut to
+    # 1 s here; tro2008-soft has τ ≈ 0.6 s): the result, the command and the design
+    # verification must say the metrics are not the steady ones
+    import models.hybrid as hy
+    from problems.verification import verify_design
+
+    monkeypatch.setattr(hy, "ADAPTIVE_LIMIT", 1.0)
+    monkeypatch.setattr(hy, "SLOW_LIMIT", 1.0)
+    case = load_case(bundled_case("tro2008-soft"))
+    r = simulate(case, record=False)
+    assert r.status == "ok" and r.steady_reached is False and r.duration == pytest.approx(1.0)
+    assert r.message.startswith("not steady after 1 s")
+    assert simulate(case, 0.5, record=False).steady_reached is None  # duration given
+    assert main(["simulate", str(bundled_case("tro2008-soft")), "--json"]) == 0
+    assert "warning: not steady after 1 s" in capsys.readouterr().err
+    design = {
+        "stiffness": case.manipulator.stiffness,
+        "damping": case.manipulator.damping,
+        "speed": case.actuator.speed,
+    }
+    v = verify_design(case, design, movable=False)
+    assert not v.ok
+    assert any(c.name == "steady state" and not c.ok for c in v.checks)
+
+
+@pytest.mark.slow
+def test_slow_push_runs_past_20_s_to_its_periodic_orbit() -> None:
+    # k = 31.7 N/m on a light platform: τ = 3.2 s, so 20 s leave the mean force 1.7e-3
+    # and the ripple 1.9e-2 short of the exact orbit (bench_crosscheck --seed 7, case 4);
+    # the run goes on while it approaches geometrically and ends within 2e-5
+    from models.periodic import periodic_orbit
+
+    case = replace_dotted(
+        load_case(bundled_case("needle-fig10")),
+        {
+            "platform.mass": 0.14438393817365158,
+            "platform.friction": 0.40564705863980555,
+            "actuator.eccentric_mass": 0.00022453101530902562,
+            "actuator.eccentricity": 0.0014475149220273308,
+            "manipulator.stiffness": 31.67446628885788,
+            "manipulator.damping": 0.01923983292259544,
+            "actuator.speed": 1308.913085061418,
+        },
+    )
+    r = simulate(case, record=False)
+    orbit = periodic_orbit(case, derivatives=False)
+    assert r.steady_reached is True and 20.0 < r.duration <= 200.0
+    assert r.steady is not None and orbit.mean_force is not None and orbit.ripple is not None
+    assert r.steady.mean_force == pytest.approx(orbit.mean_force, rel=5e-5)
+    assert r.steady.ripple == pytest.approx(orbit.ripple, rel=5e-4)

@@ -97,6 +97,8 @@ def run(args: argparse.Namespace) -> int:
     if result.status != "ok":
         print(f"centripush: {result.status}: {result.message}", file=sys.stderr)
         return 1
+    if result.steady_reached is False:
+        print(f"centripush: warning: {result.message}", file=sys.stderr)
     return 0
 
 
