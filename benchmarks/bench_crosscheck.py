@@ -67,7 +67,7 @@ def main() -> int:
             d_f = per.mean_force / st.mean_force - 1
             d_r = per.ripple / st.ripple - 1
             tau_p, tau_s = per.time_constant, sim.time_constant
-            d_t = tau_p / tau_s - 1 if tau_p and tau_s else math.nan
+            d_t = tau_p / tau_s - 1 if tau_p is not None and tau_s else math.nan
             flag = abs(d_f) > 1e-3 or abs(d_r) > 5e-3 or abs(d_t) > 0.1
             flagged += flag
             line += (

@@ -26,7 +26,10 @@ HELP = "exact hybrid (event-driven) simulation of a case: contact force metrics"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("case", help="case file (TOML)")
     parser.add_argument(
-        "--duration", type=float, default=None, help="simulated time in s (default: the case's)"
+        "--duration",
+        type=float,
+        default=None,
+        help="simulated time in s (default: the case's scenario.duration, else until steady)",
     )
     parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
     parser.add_argument("--out", default=None, help="directory for timeseries.csv and a figure")
