@@ -16,6 +16,11 @@ Public API
 
 Conventions: the platform tip starts at x_M = 0 and the object at x_o = gap, both at
 rest (object: ``scenario.object_start_velocity``); δ = x_M − x_o is 0 at first touch.
+First contact is the first instant with F_c > 0 (the ``contact_on`` event); τ counts
+from it.  With gap 0 the tip touches at t = 0 but pushes only from the platform's first
+forward slip (θ = atan μ_s + asin(μ_s M_t g / (F0 √(1+μ_s²))) from rest at θ0 = 0,
+under one period), which is also where the periodic model's τ starts
+(:mod:`models.periodic`, "contact starts at a slip start").
 
 Default duration (``scenario.duration`` unset, no ``duration`` argument): the run is
 extended in steps of 1 s (at least 100 periods) until it is steady, or 20 s; a slow
