@@ -1029,10 +1029,11 @@ def time_constant(case: Case) -> float | None:
     (τ below about one period) the modified equation and the window-mean picture fail,
     and the tip may detach during the first periods (the bilateral orbits used here do
     not model that); F_i >= 0.632 F̄ gives τ = 0.  On 108 random cases
-    (``benchmarks/bench_crosscheck.py``, seeds 1 and 7–14; 80 attached) it is within
-    6 % wherever τ >= 2 T, with one exception near motion onset (F̄ = 1.1 mN,
-    b = 0.27 N s/m: 12 % low); the seven cases with τ between 0 and 1.7 T are all
-    predicted low, by 12 % (1.7 T) to 100 % (τ = 0 predicted for a measured 0.02 T).
+    (``benchmarks/bench_crosscheck.py``, seeds 1 and 7–14; 87 attached) it is within
+    10 % wherever τ >= 2 T (worst 9.8 % low, at 6 T), with one exception near motion
+    onset (F̄ = 1.1 mN, b = 0.27 N s/m: 12 % low); the seven cases with τ between 0
+    and 1.7 T are all predicted low, by 12 % (1.7 T) to 100 % (τ = 0 predicted for a
+    measured 0.02 T).
     """
     return periodic_orbit(case, derivatives=False).time_constant
 
