@@ -6,7 +6,7 @@ and compares ``models.periodic.periodic_orbit`` with ``models.hybrid.simulate`` 
 adaptive duration): detachment verdict, mean force, ripple, τ, and the wall time of
 each.  Flags a mean force off by more than 1e-3, a ripple by more than 5e-3 or τ by
 more than 10 %.  Known: τ below about two periods (stiff spring, low force) is
-predicted low, by 12 % at 1.7 T up to 100 % (``models.periodic.time_constant``); a
+predicted low, by 12 % at 1.95 T up to 100 % (``models.periodic.time_constant``); a
 default-duration hybrid run of a slow push (τ of seconds) takes tens of seconds.
 
     .venv/bin/python benchmarks/bench_crosscheck.py [--seed S] [--cases N]

@@ -1031,9 +1031,8 @@ def time_constant(case: Case) -> float | None:
     not model that); F_i >= 0.632 F̄ gives τ = 0.  On 108 random cases
     (``benchmarks/bench_crosscheck.py``, seeds 1 and 7–14; 87 attached) it is within
     10 % wherever τ >= 2 T (worst 9.8 % low, at 6 T), with one exception near motion
-    onset (F̄ = 1.1 mN, b = 0.27 N s/m: 12 % low); the seven cases with τ between 0
-    and 1.7 T are all predicted low, by 12 % (1.7 T) to 100 % (τ = 0 predicted for a
-    measured 0.02 T).
+    onset (F̄ = 1.1 mN, b = 0.27 N s/m: 12 % low); in the eight with τ below 2 T it
+    is low by 12 % (at 1.95 T) to 100 % (τ = 0 predicted for a measured 0.02 T).
     """
     return periodic_orbit(case, derivatives=False).time_constant
 
