@@ -259,7 +259,7 @@ def _tro() -> Section:
         onset = motion_onset_speed(replace_dotted(tro, {"platform.mass": mass}))
         for w, paper in TRO_MEAN_FORCE:
             c = replace_dotted(tro, {"platform.mass": mass, "actuator.speed": w})
-            r = simulate(c, 3.0, record=False)
+            r = simulate(c, record=False)  # the default duration: until steady
             s = r.steady
             assert s is not None
             results[(mass, w)] = s.mean_force
@@ -271,7 +271,8 @@ def _tro() -> Section:
                     f"{paper * 1e3:.0f}",
                     f"{s.mean_force * 1e3:.2f}",
                     f"{s.ripple * 1e3:.2f}",
-                    f"{s.drift:.0e}",
+                    f"{r.duration:.0f}",
+                    f"{s.drift:.0e}" + ("" if r.steady_reached else " (not steady)"),
                 ]
             )
     f947 = results[(0.1, 947.0)]
@@ -279,8 +280,9 @@ def _tro() -> Section:
     text = f"""\
 **Parameter set**: `tro2008-soft` (k = 150 N/m, b = 0.01 N·s/m, static object) on the
 ICRA 2006 motors, μ = 0.4, with the platform mass M = 0.1 kg of the paper and the
-M = 0.12 kg of TRO 2008 Table I; 3 s runs (steady: the drift column compares the
-last 20 periods with the 20 before).
+M = 0.12 kg of TRO 2008 Table I; each run lasts until its push is steady (the default
+duration of `simulate`; the drift column compares the last 20 periods with the 20
+before).
 
 **With the paper's platform (M = 0.1 kg) the model gives {f947 * 1e3:.1f} mN at
 947 rad/s** against TRO 2008's "about 30 mN", and it follows the whole of TRO Fig. 15
@@ -297,10 +299,11 @@ So TRO's figures are consistent with the 0.1 kg platform, not with its Table I m
             "TRO Fig. 15 [mN]",
             "model F̄ [mN]",
             "ripple [mN]",
+            "run [s]",
             "drift",
         ],
         rows,
-        "Steady mean force over the last 20 periods of a 3 s push from δ = 0.",
+        "Steady mean force over the last 20 periods of a push from δ = 0.",
     )
     return Section("TRO 2008 soft manipulator: mean force about 30 mN", [text, table])
 
