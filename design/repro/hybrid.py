@@ -259,7 +259,10 @@ def _tro() -> Section:
         onset = motion_onset_speed(replace_dotted(tro, {"platform.mass": mass}))
         for w, paper in TRO_MEAN_FORCE:
             c = replace_dotted(tro, {"platform.mass": mass, "actuator.speed": w})
-            r = simulate(c, record=False)  # the default duration: until steady
+            # the default duration (until steady); below the motion onset the push
+            # only decays towards 0, which no relative test calls steady: 3 s
+            below = w < onset
+            r = simulate(c, 3.0 if below else None, record=False)
             s = r.steady
             assert s is not None
             results[(mass, w)] = s.mean_force
@@ -272,7 +275,8 @@ def _tro() -> Section:
                     f"{s.mean_force * 1e3:.2f}",
                     f"{s.ripple * 1e3:.2f}",
                     f"{r.duration:.0f}",
-                    f"{s.drift:.0e}" + ("" if r.steady_reached else " (not steady)"),
+                    f"{s.drift:.0e}"
+                    + (" (below onset)" if below else "" if r.steady_reached else " (not steady)"),
                 ]
             )
     f947 = results[(0.1, 947.0)]
