@@ -802,7 +802,7 @@ class SteadyStateModel:
                 return res
         # (re-)detect the mode sequence by shooting
         vfree = _mean_velocity(p, 0.0)
-        if vfree <= 0.0:
+        if not _advances(p, vfree):
             return PeriodicResult(
                 "below_onset",
                 f"the free platform does not advance at {omega:.1f} rad/s "
@@ -901,7 +901,7 @@ class SteadyStateModel:
                 dzdp = None
         if vfree is None:
             vfree = float(out[6]) if math.isfinite(out[6]) else _mean_velocity(p, 0.0)
-        if vfree <= 0.0:
+        if not _advances(p, vfree):
             return PeriodicResult(
                 "below_onset",
                 f"the free platform does not advance at {p.w:.1f} rad/s (v_free = {vfree:.3g} m/s)",
@@ -913,6 +913,13 @@ class SteadyStateModel:
         ok = dzdp is not None and bool(np.all(np.isfinite(dzdp)))
         struct.tangent = (np.array(pv), dzdp) if ok and dzdp is not None else None
         return _result(struct.layout, x, out, jac, p, vfree, self.case, self.rebuilds)
+
+
+def _advances(p: Params, vfree: float) -> bool:
+    """Does the free platform advance?  v_free above rounding: 1e-9 F0 / (M_t ω), the
+    test of :func:`models.hybrid.motion_onset_speed` (below the onset the forward and
+    backward slips cancel and v_free is a few 1e-19 m/s of either sign)."""
+    return vfree > 1e-9 * p.f0 / (p.m * p.w)
 
 
 def _precheck(p: Params) -> PeriodicResult | None:

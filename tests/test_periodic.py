@@ -246,6 +246,30 @@ def test_statuses_outside_the_domain(base):
     assert periodic_json(detached)["mean_force"] is None
 
 
+def test_below_motion_onset_is_below_onset_despite_rounding():
+    # between slip onset and motion onset (1303 rad/s here, the hybrid's bisection) the
+    # free platform's v̄ is 2e-19 m/s: rounding of cancelling slips, which must not
+    # count as advancing (it used to, and the bilateral orbit then reported "detached")
+    from models.hybrid import motion_onset_speed
+
+    case = replace_dotted(
+        load_case(bundled_case("needle-fig10")),
+        {
+            "platform.mass": 0.15875422398352196,
+            "platform.friction": 0.3678263902492829,
+            "actuator.eccentric_mass": 0.000163066122644376,
+            "actuator.eccentricity": 0.001385789124369029,
+            "manipulator.stiffness": 379.88353838586283,
+            "manipulator.damping": 0.09401568150738106,
+            "actuator.speed": 1222.9330259767733,
+        },
+    )
+    assert case.actuator.speed < motion_onset_speed(case, rel_tol=1e-3)
+    res = periodic_orbit(case, derivatives=False)
+    assert res.status == "below_onset"
+    assert res.free_velocity is not None and abs(res.free_velocity) < 1e-15
+
+
 def test_sweep_across_sequence_change_matches_fresh_detection(base):
     # μ = 0.3: the stick phase disappears between 1000 and 1100 rad/s (sequence change);
     # a warm model sweeping ω must re-detect it and agree with an independent fresh solve
