@@ -32,7 +32,8 @@ with the tip attached through the last 20 periods, the distance of their mean fo
 from the limit, estimated from the last three 20-period means as a geometric
 approach (Aitken: Δ r / (1 − r), r the ratio of the last two changes), and the last
 change are both below 2e-5 relative (a slow push, τ ≫ 20 T, needs it: the change
-between two windows understates the distance by about τ / 20T); otherwise (impulse
+between two windows understates the distance by about τ / 20T; changes that do not shrink
+count only at rounding level, 1e-9); otherwise (impulse
 trains, detaching tips) the last two means differ by less than 1e-4 relative.
 """
 
@@ -244,8 +245,10 @@ def simulate(
 
 
 def _windows(t_end: float, period: float) -> tuple[float, ...]:
+    # exact samples at the three window edges the steady test reads (np.interp of ∫F_c
+    # between samples is off by ~1e-6 relative: as large as the changes it compares)
     w = STEADY_PERIODS * period
-    return (t_end - w, t_end - 2 * w)
+    return (t_end - w, t_end - 2 * w, t_end - 3 * w)
 
 
 def _merge(logs: list[RunLog]) -> tuple[np.ndarray, np.ndarray, np.ndarray, RunLog]:
@@ -298,6 +301,8 @@ def _integral_at(t: np.ndarray, z: np.ndarray, fc: np.ndarray, when: float) -> f
 #: steady-state tolerances of the adaptive duration (module docstring)
 STEADY_ATTACHED = 2e-5
 STEADY_DETACHED = 1e-4
+#: window-mean changes below this (relative) are rounding, whatever their ratio
+STEADY_ROUNDING = 1e-9
 #: s, the adaptive duration's limit, and its limit for a slow attached push that is
 #: still approaching its steady state geometrically (module docstring)
 ADAPTIVE_LIMIT = 20.0
@@ -318,10 +323,13 @@ def _steady(t: np.ndarray, z: np.ndarray, c: np.ndarray, t_end: float, window: f
     if not attached or count < 3:
         return bool(drift < STEADY_DETACHED)
     d_now, d_before = means[0] - means[1], means[1] - means[2]
-    remaining = abs(d_now)
-    if d_before != 0.0 and 0.0 < d_now / d_before < 1.0:
-        r = d_now / d_before
-        remaining = max(remaining, abs(d_now) * r / (1.0 - r))
+    r = d_now / d_before if d_before != 0.0 else math.inf
+    if 0.0 < r < 1.0:  # geometric approach: the distance left is Δ r / (1 − r)
+        remaining = max(abs(d_now), abs(d_now) * r / (1.0 - r))
+    elif -1.0 < r <= 0.0:  # alternating approach: within the last change
+        remaining = abs(d_now)
+    else:  # not (yet) shrinking: steady only at rounding level
+        remaining = abs(d_now) if abs(d_now) < STEADY_ROUNDING * means[0] else math.inf
     return bool(drift < STEADY_ATTACHED and remaining < STEADY_ATTACHED * means[0])
 
 
