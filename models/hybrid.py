@@ -224,8 +224,10 @@ def simulate(
             if _steady(t, z, c, t_now, window):
                 reached = True
                 break
-            limit = SLOW_LIMIT if _slow_approach(t, z, c, t_now, window) else ADAPTIVE_LIMIT
-            if t_now >= limit * (1 - 1e-12):
+            # past the limit, only a slow push still approaching its steady state goes on
+            if t_now >= ADAPTIVE_LIMIT * (1 - 1e-12) and (
+                t_now >= SLOW_LIMIT * (1 - 1e-12) or not _slow_approach(t, z, c, t_now, window)
+            ):
                 break
         result = _result(case, sys, logs, record)
         if not reached and result.status == "ok":
@@ -309,13 +311,21 @@ ADAPTIVE_LIMIT = 20.0
 SLOW_LIMIT = 200.0
 
 
+def _window_means(
+    t: np.ndarray, z: np.ndarray, t_end: float, window: float, count: int
+) -> np.ndarray:
+    """The mean forces of the last ``count`` windows before t_end, newest first (N; the
+    runs sample every window edge exactly: :func:`_windows`)."""
+    edges = np.interp(t_end - window * np.arange(count + 1), t, z[:, IFC])
+    return (edges[:-1] - edges[1:]) / window
+
+
 def _steady(t: np.ndarray, z: np.ndarray, c: np.ndarray, t_end: float, window: float) -> bool:
     """Is the run steady at ``t_end``?  (the adaptive-duration test, module docstring)"""
     count = min(3, int(t_end / window))
     if count < 2:
         return False
-    edges = np.interp(t_end - window * np.arange(count + 1), t, z[:, IFC])
-    means = (edges[:-1] - edges[1:]) / window  # 20-period means, newest first
+    means = _window_means(t, z, t_end, window, count)
     if means[0] <= 0:
         return False
     drift = abs(means[0] - means[1]) / means[0]
@@ -341,8 +351,7 @@ def _slow_approach(
     the last two changes in (0, 1))."""
     if int(t_end / window) < 3:
         return False
-    edges = np.interp(t_end - window * np.arange(4), t, z[:, IFC])
-    means = (edges[:-1] - edges[1:]) / window  # newest first
+    means = _window_means(t, z, t_end, window, 3)
     if means[0] <= 0 or not bool(np.all(c[t >= t_end - 3 * window])):
         return False
     d_now, d_before = means[0] - means[1], means[1] - means[2]

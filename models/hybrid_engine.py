@@ -613,11 +613,8 @@ def _start_signs(d: _ModeData, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, i
     active = [True] * m
     for i in range(m):
         g0, dg0, tol = vals[i], vals[m + i], tols[i]
-        near = abs(g0) <= tol
         if d.is_watch[i]:
-            # watches: the side the function starts on (its slope's if it starts at 0)
-            v = dg0 if near else g0
-            sgn[i] = (v > 0) - (v < 0)
+            sgn[i] = _start_side(g0, dg0, tol)
             active[i] = sgn[i] != 0
             continue
         if i == d.i_delta:
@@ -637,12 +634,17 @@ def _start_signs(d: _ModeData, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, i
     return np.array(sgn, dtype=float), np.array(active), immediate
 
 
-def _watch_sign(d: _ModeData, i: int, z: np.ndarray) -> int:
-    """The side watch ``i`` starts on at z (its slope's if it starts at 0; 0: neither)."""
-    g0, dg0 = float(d.rows[i] @ z), float(d.drows[i] @ z)
-    tol = 1e-10 * float(d.abs_both[i] @ np.abs(z)) + 1e-300  # rounding noise
+def _start_side(g0: float, dg0: float, tol: float) -> int:
+    """The side a watch starts on: the sign of g, or of g' where |g| <= tol (0: neither)."""
     v = dg0 if abs(g0) <= tol else g0
     return (v > 0) - (v < 0)
+
+
+def _watch_sign(d: _ModeData, i: int, z: np.ndarray) -> int:
+    """:func:`_start_side` of watch ``i`` at z (the rounding tolerance of _start_signs)."""
+    g0, dg0 = float(d.rows[i] @ z), float(d.drows[i] @ z)
+    tol = 1e-10 * float(d.abs_both[i] @ np.abs(z)) + 1e-300  # rounding noise
+    return _start_side(g0, dg0, tol)
 
 
 def _advance(

@@ -54,6 +54,7 @@ Without (i) and (ii) τ was 20 % high at k = 1000–2000 N/m and 79 % at 5000 N/
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -89,6 +90,8 @@ from models.periodic_segments import (
     slip_state,
     stick_excess,
     stick_margin,
+    tolerances,
+    vmax,
 )
 
 #: fraction of the steady mean force that defines τ (MODEL.md §4)
@@ -318,16 +321,9 @@ def _trace(layout: _Layout, x: np.ndarray, p: Params) -> _Trace:
     return _Trace(th, d, v, p.k * d + p.b * v)
 
 
-def _vmax(values: list[Any]) -> Any:
-    """Largest entry of a list of numbers, arrays or CasADi columns."""
-    if array_module(*values) is np:
-        return max(float(np.max(v)) for v in values)
-    return ca.mmax(ca.vertcat(*values))
-
-
 def _vmin(values: list[Any]) -> Any:
     """Smallest entry of a list of numbers, arrays or CasADi columns."""
-    return -_vmax([-v for v in values])
+    return -vmax([-v for v in values])
 
 
 def _admissibility(layout: _Layout, x: Any, p: Any) -> tuple[list[tuple[str, Any]], Any, Any]:
@@ -347,9 +343,8 @@ def _admissibility(layout: _Layout, x: Any, p: Any) -> tuple[list[tuple[str, Any
     phis = [x[i] for i in range(n)]
     ys = [x[n + i] for i in range(n)]
     ends = _ends(layout, phis)
-    k, b, w, m, ub = p[0], p[1], p[2], p[3], p[4]
-    tol_f = 1e-9 * ub * w**2
-    tol_v = tol_f / (m * w)
+    k, b, w = p[0], p[1], p[2]
+    tol_f, tol_v = tolerances(p)
     checks: list[tuple[str, Any]] = []
     highs: list[Any] = list(ys)
     lows: list[Any] = list(ys)
@@ -359,7 +354,7 @@ def _admissibility(layout: _Layout, x: Any, p: Any) -> tuple[list[tuple[str, Any
         nxt = layout.modes[(i + 1) % n]
         if mode == STICK:
             th = phis[i] + span * constant_grid(xp, _UNIT_SEGMENT[:-1])
-            excess = _vmax([stick_excess(p, th, ys[i])]) - tol_f
+            excess = vmax([stick_excess(p, th, ys[i])]) - tol_f
             checks.append((f"stick {i} breaks before its switching angle", excess))
             continue
         t = span * constant_grid(xp, _UNIT_SEGMENT[1:-1]) / w
@@ -367,7 +362,7 @@ def _admissibility(layout: _Layout, x: Any, p: Any) -> tuple[list[tuple[str, Any
         force = k * d + b * v
         highs.append(force)
         lows.append(force)
-        reverse = _vmax([-mode * v]) - tol_v
+        reverse = vmax([-mode * v]) - tol_v
         checks.append((f"slip {i} ({_MODE_NAMES[mode]}) reverses its velocity", reverse))
         yend, th_end = ys[(i + 1) % n], ends[i]
         if nxt == STICK:
@@ -378,7 +373,7 @@ def _admissibility(layout: _Layout, x: Any, p: Any) -> tuple[list[tuple[str, Any
             checks.append((f"slip {i} reverses where static friction would hold", margin))
         else:
             checks.append((f"slip {i} is followed by a slip in the same direction", 1.0))
-    return checks, _vmax(highs), _vmin(lows)
+    return checks, vmax(highs), _vmin(lows)
 
 
 def _layout_from_orbit(segments: Any, multiple: int, p: Params) -> tuple[_Layout, np.ndarray]:
@@ -502,6 +497,37 @@ def _layout_functions(layout: _Layout) -> tuple[ca.Function, ca.Function, ca.Fun
     return _LAYOUT_FNS[layout]
 
 
+def _tau_nodes(
+    p: Any, fbar: Any, nodes: list[LoadOrbit], phases_of: Callable[[int, LoadOrbit, Any], Any]
+) -> tuple[Any, Any, list[Any], list[Any], list[Any]]:
+    """(τ, v_free, the nodes' switching residuals, their admissibility margins, their
+    phases) from the v̄ nodes (free platform, then the Gauss nodes of τ), as CasADi
+    expressions.  ``phases_of(j, orbit, F)`` gives node j's phases at load F: a
+    rootfinder's solution in the warm chain, plain symbols for the implicit-function
+    jacobian."""
+    free = nodes[0]
+    ph0 = phases_of(0, free, 0.0)
+    res0, vfree, _, margin0, f_init = _node_function(free)(ph0, p, 0.0)
+    upper = TAU_FRACTION * fbar
+    lower = ca.fmin(f_init, upper)
+    residuals, margins, phases, slopes = [res0], [margin0], [ph0], []
+    forces = _node_forces_expr(upper, lower)
+    for j, (fj, orbit) in enumerate(zip(forces, nodes[1:], strict=True), start=1):
+        ph = phases_of(j, orbit, fj)
+        rj, vj, dvj, mj, _ = _node_function(orbit)(ph, p, fj)
+        residuals.append(rj)
+        margins.append(mj)
+        phases.append(ph)
+        slopes.append((vj, dvj))
+    return _tau_quadrature(p, upper, lower, slopes), vfree, residuals, margins, phases
+
+
+def _outputs(met: Any, tau: Any, vfree: Any) -> Any:
+    """The output column in the order of ``_OUT`` from the metrics (the values of
+    :func:`_metrics`: F̄, ripple, min F, min δ, max F, RMS ripple), τ and v_free."""
+    return ca.vertcat(met[0], met[1], met[2], met[3], tau, met[4], vfree, met[5])
+
+
 def _tau_quadrature(p: Any, upper: Any, lower: Any, slopes: list[tuple[Any, Any]]) -> Any:
     """τ of :func:`time_constant` from (v̄, dv̄/dF) at the Gauss nodes on [lower, upper]."""
     half_period = math.pi / p[2]
@@ -579,7 +605,7 @@ class _Structure:
         else:
             tau, vfree, node_phases = ca.MX(math.nan), ca.MX(math.nan), ca.MX(0, 1)
             node_margin = ca.MX(math.inf)
-        out = ca.vertcat(mm[0], mm[1], mm[2], mm[3], tau, mm[4], vfree, mm[5])
+        out = _outputs(mm, tau, vfree)
         self.full = ca.Function("steady_full", [x0m, ph0m, pm], [xm, out])
         # the warm path in one call: root, outputs, residual, admissibility margins
         chk, hi, lo = self.check_fn(xm, pm)
@@ -611,28 +637,17 @@ class _Structure:
     def _node_exprs(self, p: Any, fbar: Any, start: Any) -> tuple[Any, Any, Any, Any]:
         """(τ of :func:`time_constant` (quadrature of the modified averaged equation),
         v_free, the node phases, the largest admissibility violation of the nodes);
-        ``start``: the nodes' initial phases, stacked."""
-        upper = TAU_FRACTION * fbar
-        free = self.nodes[0]
+        ``start``: the nodes' initial phases, stacked (each node solved by its
+        rootfinder from there)."""
         at = [0]
         for orbit in self.nodes:
             at.append(at[-1] + len(orbit.modes))
-        rf, _ = _load_solver(free.modes, free.multiple)
-        ph0 = rf(start[at[0] : at[1]], ca.vertcat(p, 0.0))
-        _, vfree, _, margin0, f_init = _node_function(free)(ph0, p, 0.0)
-        lower = ca.fmin(f_init, upper)
-        phases = [ph0]
-        slopes = []
-        margins = [margin0]
-        forces = _node_forces_expr(upper, lower)
-        for j, (fj, orbit) in enumerate(zip(forces, self.nodes[1:], strict=True), start=1):
+
+        def solved(j: int, orbit: LoadOrbit, force: Any) -> Any:
             rf, _ = _load_solver(orbit.modes, orbit.multiple)
-            ph = rf(start[at[j] : at[j + 1]], ca.vertcat(p, fj))
-            _, vj, dvj, mj, _ = _node_function(orbit)(ph, p, fj)
-            phases.append(ph)
-            slopes.append((vj, dvj))
-            margins.append(mj)
-        tau = _tau_quadrature(p, upper, lower, slopes)
+            return rf(start[at[j] : at[j + 1]], ca.vertcat(p, force))
+
+        tau, vfree, _, margins, phases = _tau_nodes(p, fbar, self.nodes, solved)
         return tau, vfree, ca.vertcat(*phases), ca.mmax(ca.vertcat(*margins))
 
     def ift(self, with_nodes: bool) -> _Buffered:
@@ -654,23 +669,13 @@ class _Structure:
             met = self.metric_fn(xs, ps)  # F̄, ripple, min F, min δ, max F, RMS ripple
             zs = [xs]
             if len(nodes) == 1 + _GAUSS_NODES:
-                free = nodes[0]
                 phs = [ca.SX.sym(f"ph{j}", len(o.modes)) for j, o in enumerate(nodes)]
                 zs += phs
-                res0, vfree, _, _, f_init = _node_function(free)(phs[0], ps, 0.0)
-                g.append(res0)
-                upper = TAU_FRACTION * met[0]
-                lower = ca.fmin(f_init, upper)
-                slopes = []
-                forces = _node_forces_expr(upper, lower)
-                for fj, orbit, ph in zip(forces, nodes[1:], phs[1:], strict=True):
-                    rj, vj, dvj, _, _ = _node_function(orbit)(ph, ps, fj)
-                    g.append(rj)
-                    slopes.append((vj, dvj))
-                tau = _tau_quadrature(ps, upper, lower, slopes)
+                tau, vfree, res, _, _ = _tau_nodes(ps, met[0], nodes, lambda j, o, f: phs[j])
+                g += res
             else:
                 tau, vfree = ca.SX(math.nan), ca.SX(math.nan)
-            out = ca.vertcat(met[0], met[1], met[2], met[3], tau, met[4], vfree, met[5])
+            out = _outputs(met, tau, vfree)
             z, gv = ca.vertcat(*zs), ca.vertcat(*g)
             blocks = ca.vertcat(
                 ca.horzcat(ca.jacobian(gv, z), ca.jacobian(gv, ps)),
@@ -916,10 +921,11 @@ class SteadyStateModel:
 
 
 def _advances(p: Params, vfree: float) -> bool:
-    """Does the free platform advance?  v_free above rounding: 1e-9 F0 / (M_t ω), the
-    test of :func:`models.hybrid.motion_onset_speed` (below the onset the forward and
-    backward slips cancel and v_free is a few 1e-19 m/s of either sign)."""
-    return vfree > 1e-9 * p.f0 / (p.m * p.w)
+    """Does the free platform advance?  v_free above rounding (the velocity tolerance,
+    1e-9 F0 / (M_t ω), the test of :func:`models.hybrid.motion_onset_speed`; below the
+    onset the forward and backward slips cancel and v_free is a few 1e-19 m/s of either
+    sign)."""
+    return vfree > tolerances(p.vector())[1]
 
 
 def _precheck(p: Params) -> PeriodicResult | None:

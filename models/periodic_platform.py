@@ -33,6 +33,8 @@ from models.periodic_segments import (
     stick_excess,
     stick_exit,
     stick_margin,
+    tolerances,
+    vmax,
 )
 
 
@@ -306,9 +308,7 @@ def load_orbit_margin(p: Any, force: Any, orbit: LoadOrbit, phases: Any) -> Any:
     """
     modes, n = orbit.modes, len(orbit.modes)
     xp = array_module(p, force, phases)
-    w, m, ub = p[2], p[3], p[4]
-    tol_f = 1e-9 * ub * w**2
-    tol_v = tol_f / (m * w)
+    tol_f, tol_v = tolerances(p)
     margins: list[Any] = []
     for i, mode in enumerate(modes):
         a = phases[i]
@@ -328,9 +328,7 @@ def load_orbit_margin(p: Any, force: Any, orbit: LoadOrbit, phases: Any) -> Any:
             margins.append(-stick_margin(p, float(nxt), b, force) - tol_f)
         else:
             margins.append(1.0)  # never admissible
-    if xp is np:
-        return max(float(np.max(v)) for v in margins)
-    return ca.mmax(ca.vertcat(*margins))
+    return vmax(margins)
 
 
 def mean_velocity(p: Params, force: float) -> float:

@@ -144,6 +144,21 @@ def stick_excess(p: Any, theta: Any, spring: Any) -> Any:
     return xp.fabs(f0 * xp.sin(theta) - spring) - mus * (m * G + f0 * xp.cos(theta))
 
 
+def tolerances(p: Any) -> tuple[Any, Any]:
+    """(force, velocity) rounding tolerances of the admissibility checks: 1e-9 F0 [N]
+    and 1e-9 F0 / (M_t ω) [m/s] (also the motion-onset test of v̄_free)."""
+    w, m, ub = p[2], p[3], p[4]
+    tol_f = 1e-9 * ub * w**2
+    return tol_f, tol_f / (m * w)
+
+
+def vmax(values: list[Any]) -> Any:
+    """Largest entry of a list of numbers, arrays or CasADi columns."""
+    if array_module(*values) is np:
+        return max(float(np.max(v)) for v in values)
+    return ca.mmax(ca.vertcat(*values))
+
+
 def constant_grid(xp: Any, values: np.ndarray) -> Any:
     """A constant grid for backend ``xp``: the numpy array, or a CasADi column."""
     return values if xp is np else ca.DM(values)
