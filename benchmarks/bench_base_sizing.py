@@ -16,8 +16,8 @@ from collections.abc import Callable
 from functools import partial
 from typing import TypeVar
 
-from models.parameters import Base, Bounds
-from problems.base_sizing import enumerate_base, size_base
+from centripush.models.parameters import Base, Bounds
+from centripush.problems.base_sizing import enumerate_base, size_base
 
 BASE = Base(material="Al 6061-T6", needle_material="stainless 304")
 SPEED = 900.0  # rad/s

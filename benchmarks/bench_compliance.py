@@ -41,11 +41,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from design.case import bundled_case, load_case
-from design.workflow import design_case_outcome
-from models.parameters import Case
-from problems.compliance import optimise_compliance, speed_window
-from problems.verification import BruteForceSearch, design_case, static_push_case
+from centripush.design.case import bundled_case, load_case
+from centripush.design.workflow import design_case_outcome
+from centripush.models.parameters import Case
+from centripush.problems.compliance import optimise_compliance, speed_window
+from centripush.problems.verification import BruteForceSearch, design_case, static_push_case
 
 TARGETS = (0.015, 0.03, 0.05, 0.08)  # N
 TAUS = (0.1, 0.3, 1.0)  # s
@@ -159,8 +159,8 @@ def onset(case: Case, targets: tuple[float, ...]) -> int:
 
 # -- 2. speed -------------------------------------------------------------------------------
 def speed(case: Case) -> None:
-    from design.report import write_case_report
-    from models.periodic import steady_state_function
+    from centripush.design.report import write_case_report
+    from centripush.models.periodic import steady_state_function
 
     print("\n== speed ==")
     t0 = time.perf_counter()
@@ -186,7 +186,7 @@ def speed(case: Case) -> None:
         f"verified_ok = {out.verification is not None and out.verification.ok}  [{_load()}]"
     )
     with tempfile.TemporaryDirectory() as tmp:
-        import design.design_report as dr
+        import centripush.design.design_report as dr
 
         dr.outcome_for.cache_clear()
         t0 = time.perf_counter()
@@ -201,7 +201,7 @@ def speed(case: Case) -> None:
 def scipy_peer(case: Case, maxiter: int) -> None:
     from scipy.optimize import minimize
 
-    from models.hybrid import simulate
+    from centripush.models.hybrid import simulate
 
     print(f"\n== scipy SLSQP through the hybrid simulator (maxiter = {maxiter}) ==")
     req = case.requirements

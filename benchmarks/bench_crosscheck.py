@@ -24,10 +24,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from design.case import bundled_case, load_case
-from models.hybrid import simulate
-from models.parameters import G, replace_dotted
-from models.periodic import periodic_orbit
+from centripush.design.case import bundled_case, load_case
+from centripush.models.hybrid import simulate
+from centripush.models.parameters import G, replace_dotted
+from centripush.models.periodic import periodic_orbit
 
 
 def main() -> int:

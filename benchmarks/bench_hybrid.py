@@ -25,9 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from design.case import bundled_case, load_case
-from models.hybrid import simulate
-from models.parameters import Case, G
+from centripush.design.case import bundled_case, load_case
+from centripush.models.hybrid import simulate
+from centripush.models.parameters import Case, G
 
 _TRACE = False
 

@@ -24,10 +24,10 @@ from __future__ import annotations
 import math
 import time
 
-from design.case import bundled_case, load_case
-from models.hybrid import simulate
-from models.parameters import Case, replace_dotted
-from models.periodic import SteadyStateModel, critical_stiffness, steady_state_function
+from centripush.design.case import bundled_case, load_case
+from centripush.models.hybrid import simulate
+from centripush.models.parameters import Case, replace_dotted
+from centripush.models.periodic import SteadyStateModel, critical_stiffness, steady_state_function
 
 CASES = [  # k [N/m], b [N s/m], ω [rad/s], μ
     (50.0, 0.1, 950.0, 0.4),

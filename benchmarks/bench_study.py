@@ -24,7 +24,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from design.study import (
+from centripush.design.study import (
     bundled_study,
     evaluate_group,
     evaluate_point,

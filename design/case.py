@@ -26,8 +26,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from design.materials import MATERIALS
-from models.parameters import (
+from centripush.design.materials import MATERIALS
+from centripush.models.parameters import (
     Actuator,
     Base,
     Bounds,
@@ -40,7 +40,7 @@ from models.parameters import (
     Scenario,
     SupportGeometry,
 )
-from models.platform import liftoff_speed
+from centripush.models.platform import liftoff_speed
 
 
 class CaseError(ValueError):

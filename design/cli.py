@@ -14,17 +14,17 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from design.case import CaseError
+from centripush.design.case import CaseError
 
 #: subcommand modules, in the order ``--help`` lists them
 COMMANDS = (
-    "design.commands.limits",
-    "design.commands.simulate",
-    "design.commands.periodic",
-    "design.commands.optimise",
-    "design.commands.report",
-    "design.commands.reproduce",
-    "design.commands.study",
+    "centripush.design.commands.limits",
+    "centripush.design.commands.simulate",
+    "centripush.design.commands.periodic",
+    "centripush.design.commands.optimise",
+    "centripush.design.commands.report",
+    "centripush.design.commands.reproduce",
+    "centripush.design.commands.study",
 )
 
 

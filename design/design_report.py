@@ -17,9 +17,9 @@ from typing import Any
 import matplotlib.pyplot as plt
 import numpy as np
 
-from design.report_kit import Figure, Section, Table
-from design.workflow import DesignOutcome, design_case_outcome
-from models.parameters import Case
+from centripush.design.report_kit import Figure, Section, Table
+from centripush.design.workflow import DesignOutcome, design_case_outcome
+from centripush.models.parameters import Case
 
 
 @lru_cache(maxsize=8)
@@ -227,8 +227,8 @@ def _pareto_blocks(case: Case, res: Any) -> list[Any]:
     With ``[base]`` each point is also solved by the joint problem (k from the base
     dimensions, the base constraints alongside: ``problems.joint.pareto_front``).
     """
-    from models.periodic import steady_state_function
-    from problems.joint import pareto_front
+    from centripush.models.periodic import steady_state_function
+    from centripush.problems.joint import pareto_front
 
     req = case.requirements
     base_tau = req.time_constant_max or (

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from models.parameters import Base
-from problems.base_sizing import analyse_base
+from centripush.models.parameters import Base
+from centripush.problems.base_sizing import analyse_base
 
 
 @dataclass(frozen=True)

@@ -23,12 +23,12 @@ from typing import Any
 import matplotlib.figure
 import numpy as np
 
-from design.case import SCHEMA
-from design.commands.limits import limits_json
-from design.output import atomic_write, jsonable
-from design.report_kit import Figure, Section, Table, render_report
-from models.parameters import Case
-from models.platform import blocking_force, max_load_mass, platform_limits
+from centripush.design.case import SCHEMA
+from centripush.design.commands.limits import limits_json
+from centripush.design.output import atomic_write, jsonable
+from centripush.design.report_kit import Figure, Section, Table, render_report
+from centripush.models.parameters import Case
+from centripush.models.platform import blocking_force, max_load_mass, platform_limits
 
 Provider = Callable[[Case], list[Section]]
 
@@ -36,11 +36,11 @@ Provider = Callable[[Case], list[Section]]
 #: built, so a provider's module may import this one) or as a function; add one line
 #: for a new part
 PROVIDERS: tuple[str | Provider, ...] = (
-    "design.report:case_sections",
-    "design.report:operating_window_sections",
-    "design.report:force_capability_sections",
-    "design.report:hardware_sections",
-    "design.design_report:optimisation_sections",
+    "centripush.design.report:case_sections",
+    "centripush.design.report:operating_window_sections",
+    "centripush.design.report:force_capability_sections",
+    "centripush.design.report:hardware_sections",
+    "centripush.design.design_report:optimisation_sections",
 )
 
 #: unit of every case key (dotted, as in ``design.case.SCHEMA``); "–" for pure numbers
@@ -133,7 +133,7 @@ def _holder(case: Case, table: str) -> Any:
 
 
 def _holder_class(table: str) -> type:
-    from models import parameters as p
+    from centripush.models import parameters as p
 
     classes: dict[str, type] = {
         "platform": p.Platform,
@@ -388,14 +388,14 @@ def hardware_sections(case: Case) -> list[Section]:
                 ],
             )
         ]
-    if importlib.util.find_spec("design.hardware") is None:
+    if importlib.util.find_spec("centripush.design.hardware") is None:
         return [
             Section(
                 title,
                 ["Manipulator hardware numbers are not available: `design.hardware` is missing."],
             )
         ]
-    from design.hardware import hardware_summary
+    from centripush.design.hardware import hardware_summary
 
     lim = platform_limits(case)
     w = case.actuator.speed

@@ -21,7 +21,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.figure
 
-from design.output import atomic_write
+from centripush.design.output import atomic_write
 
 
 @dataclass

@@ -11,14 +11,14 @@ from __future__ import annotations
 import importlib
 from pathlib import Path
 
-from design.report_kit import Section, render_report
+from centripush.design.report_kit import Section, render_report
 
 #: topic modules of the reproduction report, in order; add one line for a new topic
 TOPICS: tuple[str, ...] = (
     # one line per topic, in report order
-    "design.repro.platform",
-    "design.repro.periodic",
-    "design.repro.hybrid",
+    "centripush.design.repro.platform",
+    "centripush.design.repro.periodic",
+    "centripush.design.repro.hybrid",
 )
 
 #: where ``centripush reproduce`` writes by default (relative to the working directory)

@@ -79,9 +79,9 @@ from typing import Any
 
 import numpy as np
 
-from design.case import SCHEMA, CaseError, case_from_dict, load_case
-from design.output import atomic_write, jsonable
-from models.parameters import Case, ParameterError, replace_dotted
+from centripush.design.case import SCHEMA, CaseError, case_from_dict, load_case
+from centripush.design.output import atomic_write, jsonable
+from centripush.models.parameters import Case, ParameterError, replace_dotted
 
 COMPUTES = ("limits", "periodic", "simulate", "optimise")
 METHODS = ("grid", "lhs", "sobol")
@@ -468,7 +468,7 @@ def _frame(case: Case) -> Case:
 def _periodic(
     case: Case, critical: bool, warm: Warm | None = None
 ) -> tuple[dict[str, Any], str, str]:
-    from models.periodic import (
+    from centripush.models.periodic import (
         SteadyStateModel,
         critical_stiffness,
         periodic_json,
@@ -508,8 +508,8 @@ def _periodic(
 
 
 def _optimise(case: Case) -> tuple[dict[str, Any], str, str]:
-    from design.commands.optimise import outcome_json
-    from design.workflow import design_case_outcome
+    from centripush.design.commands.optimise import outcome_json
+    from centripush.design.workflow import design_case_outcome
 
     outcome = design_case_outcome(case)
     data = outcome_json(outcome)
@@ -532,13 +532,13 @@ def compute_outputs(
     ``warm`` (periodic only): the model carried along a group of points.
     """
     if compute == "limits":
-        from design.commands.limits import limits_json
+        from centripush.design.commands.limits import limits_json
 
         return limits_json(case), "ok", ""
     if compute == "periodic":
         return _periodic(case, critical, warm)
     if compute == "simulate":
-        from models.hybrid import simulate, simulation_json
+        from centripush.models.hybrid import simulate, simulation_json
 
         res = simulate(case)
         return simulation_json(res), "ok", ""
@@ -935,7 +935,7 @@ def study_figures(study: Study, records: Sequence[dict[str, Any]]) -> list[Any]:
     """Figures chosen by the study's shape (+ a Pareto front with two objectives)."""
     import matplotlib.pyplot as plt
 
-    from design.report_kit import Figure
+    from centripush.design.report_kit import Figure
 
     outs = figure_outputs(study, records)
     ok = np.array([r["status"] == "ok" for r in records])
@@ -1033,7 +1033,7 @@ def _objective_matrix(
 def _pareto_figure(study: Study, records: Sequence[dict[str, Any]]) -> list[Any]:
     import matplotlib.pyplot as plt
 
-    from design.report_kit import Figure
+    from centripush.design.report_kit import Figure
 
     keep, objs = _objective_matrix(study, records)
     if len(keep) == 0:
@@ -1060,7 +1060,7 @@ def _fmt(v: Any) -> str:
 
 def study_sections(study: Study, records: Sequence[dict[str, Any]]) -> list[Any]:
     """The sections of the study report: plan, summary, figures, spread, best points."""
-    from design.report_kit import Section, Table
+    from centripush.design.report_kit import Section, Table
 
     counts = {s: 0 for s in STATUSES}
     for r in records:
@@ -1146,7 +1146,7 @@ def study_sections(study: Study, records: Sequence[dict[str, Any]]) -> list[Any]
 
 
 def _best_points(study: Study, records: Sequence[dict[str, Any]]) -> Any:
-    from design.report_kit import Table
+    from centripush.design.report_kit import Table
 
     if not study.objectives:
         return None
@@ -1172,7 +1172,7 @@ def _best_points(study: Study, records: Sequence[dict[str, Any]]) -> Any:
 
 def write_report(study: Study, records: Sequence[dict[str, Any]], out_dir: str | Path) -> Path:
     """The study report (``report.html`` + ``report.md``) in ``out_dir``; returns the HTML."""
-    from design.report_kit import render_report
+    from centripush.design.report_kit import render_report
 
     html_path, _ = render_report(f"Study {study.name}", study_sections(study, records), out_dir)
     return html_path

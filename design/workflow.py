@@ -9,9 +9,9 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Any
 
-from models.parameters import Case
-from problems.compliance import ComplianceResult, optimise_compliance
-from problems.verification import VerificationResult, verify_design
+from centripush.models.parameters import Case
+from centripush.problems.compliance import ComplianceResult, optimise_compliance
+from centripush.problems.verification import VerificationResult, verify_design
 
 #: the simulated τ is aimed at (1 − TAU_AIM) · τ_max when the τ bound is active: the
 #: periodic model's τ (window-averaged build-up, MODEL.md §4) differs from the simulated
@@ -96,7 +96,7 @@ def design_case_outcome(
     solved from the kept design and its base; it is reported beside the sequential
     design, which remains the verified one.
     """
-    from models.periodic import steady_state_function
+    from centripush.models.periodic import steady_state_function
 
     model = steady_state_function(case)
     compliance = optimise_compliance(case, model=model)
@@ -134,7 +134,7 @@ def design_case_outcome(
         )
     base = None
     if compliance.ok and case.base is not None:
-        from problems.base_sizing import size_base
+        from centripush.problems.base_sizing import size_base
 
         base = size_base(
             case.base,
@@ -145,7 +145,7 @@ def design_case_outcome(
         )
     joint = None
     if joint_design and compliance.ok and case.base is not None:
-        from problems.joint import optimise_joint
+        from centripush.problems.joint import optimise_joint
 
         # the joint problem holds the internal (calibrated) requirements of the kept design
         joint = optimise_joint(work, compliance=compliance, base=base, model=model)

@@ -32,7 +32,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from models.parameters import Case
+from centripush.models.parameters import Case
 
 _CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
 

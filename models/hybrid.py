@@ -47,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from models.hybrid_engine import (
+from centripush.models.hybrid_engine import (
     COS,
     FIXED,
     IFC,
@@ -68,8 +68,8 @@ from models.hybrid_engine import (
     expm,
     run,
 )
-from models.parameters import Case, G
-from models.platform import liftoff_speed, slip_onset_speed
+from centripush.models.parameters import Case, G
+from centripush.models.platform import liftoff_speed, slip_onset_speed
 
 __all__ = [
     "EnergyBalance",
@@ -578,7 +578,7 @@ def motion_onset_speed(case: Case, *, rel_tol: float = 1e-6) -> float:
     mt, ub = case.total_mass, case.actuator.unbalance
     lo = float(slip_onset_speed(mt, ub, case.platform.mu_s))
     hi = float(liftoff_speed(mt, ub)) * (1 - 1e-9)
-    from models.parameters import replace_dotted
+    from centripush.models.parameters import replace_dotted
 
     def moving(w: float) -> bool:
         c = replace_dotted(case, {"actuator.speed": w})

@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import lapack
 
-from models.parameters import Case, G
+from centripush.models.parameters import Case, G
 
 # indices of the augmented state z
 XM, VM, XO, VO, ONE, SIN, COS, IFC = range(8)

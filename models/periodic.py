@@ -62,8 +62,8 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import brentq
 
-from models.parameters import Case, G
-from models.periodic_platform import (
+from centripush.models.parameters import Case, G
+from centripush.models.periodic_platform import (
     LoadOrbit,
     _load_solver,
     load_orbit_margin,
@@ -71,13 +71,13 @@ from models.periodic_platform import (
     mean_offset,
     platform_orbit,
 )
-from models.periodic_platform import (
+from centripush.models.periodic_platform import (
     mean_velocity as _mean_velocity,
 )
-from models.periodic_platform import (
+from centripush.models.periodic_platform import (
     stall_force as _stall_force,
 )
-from models.periodic_segments import (
+from centripush.models.periodic_segments import (
     PARAM_NAMES,
     STICK,
     TWO_PI,

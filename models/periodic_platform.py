@@ -22,8 +22,8 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import brentq
 
-from models.parameters import G
-from models.periodic_segments import (
+from centripush.models.parameters import G
+from centripush.models.periodic_segments import (
     STICK,
     TWO_PI,
     Params,

@@ -24,7 +24,7 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import brentq
 
-from models.parameters import G
+from centripush.models.parameters import G
 
 STICK = 0
 TWO_PI = 2.0 * math.pi

@@ -17,7 +17,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from models.parameters import Case, G, SupportGeometry
+from centripush.models.parameters import Case, G, SupportGeometry
 
 _CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
 

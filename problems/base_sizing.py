@@ -58,9 +58,9 @@ from typing import Literal
 import cvxpy as cp
 import numpy as np
 
-from design.materials import MATERIALS, SHEET_GAUGES, Material
-from models import beam
-from models.parameters import Base, Bounds
+from centripush.design.materials import MATERIALS, SHEET_GAUGES, Material
+from centripush.models import beam
+from centripush.models.parameters import Base, Bounds
 
 #: default bounds of the base's free length L [m] and width w [m]
 DEFAULT_LENGTH_BOUNDS = (2e-3, 40e-3)

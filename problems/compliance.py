@@ -41,7 +41,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from models.parameters import (
+from centripush.models.parameters import (
     Actuator,
     Case,
     Manipulator,
@@ -49,7 +49,7 @@ from models.parameters import (
     PushedObject,
     replace_dotted,
 )
-from models.platform import platform_limits
+from centripush.models.platform import platform_limits
 
 #: names of the design variables, their case keys and bound names
 VARIABLES = (
@@ -136,7 +136,7 @@ def _onset_of_platform(platform: Platform, actuator: Actuator) -> float:
         object=PushedObject(mass=1e-3, friction=0.0),
     )
     try:
-        from models.hybrid import motion_onset_speed
+        from centripush.models.hybrid import motion_onset_speed
     except ImportError:  # pragma: no cover - the simulator is part of the package
         return platform_limits(case).slip_onset_speed
     return float(motion_onset_speed(case))
@@ -548,7 +548,7 @@ def optimise_compliance(
         A ``SteadyStateModel`` of this platform to reuse (it is built otherwise); only
         the requirements may differ between the calls that share it.
     """
-    from models.periodic import steady_state_function
+    from centripush.models.periodic import steady_state_function
 
     started = time.perf_counter()
     req = case.requirements
@@ -792,7 +792,7 @@ def rms_ripple(case: Case, design: dict[str, float], result: Any, nodes: int = 4
     An independent check of the CasADi model's ``rms_ripple`` output (the objective
     with ``requirements.objective = "rms_ripple"``), which uses 10 nodes per slip.
     """
-    from models.periodic_segments import slip_state
+    from centripush.models.periodic_segments import slip_state
 
     if result.status != "ok":
         raise ValueError(f"no periodic orbit: {result.status}")

@@ -41,9 +41,9 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from models import beam
-from models.parameters import Case
-from problems.compliance import (
+from centripush.models import beam
+from centripush.models.parameters import Case
+from centripush.problems.compliance import (
     VERIFICATION_SHARE,
     ComplianceResult,
     _speed_for_force,
@@ -130,8 +130,8 @@ class _Setup:
 
 
 def _setup(case: Case) -> _Setup:
-    from design.materials import MATERIALS
-    from problems.base_sizing import DEFAULT_LENGTH_BOUNDS, DEFAULT_WIDTH_BOUNDS
+    from centripush.design.materials import MATERIALS
+    from centripush.problems.base_sizing import DEFAULT_LENGTH_BOUNDS, DEFAULT_WIDTH_BOUNDS
 
     base = case.base
     assert base is not None
@@ -419,8 +419,8 @@ def optimise_joint(
     gauges_tried
         How many of the sequentially feasible gauges (lightest first) to solve.
     """
-    from models.periodic import steady_state_function
-    from problems.base_sizing import size_base
+    from centripush.models.periodic import steady_state_function
+    from centripush.problems.base_sizing import size_base
 
     started = time.perf_counter()
     if case.base is None:
@@ -568,7 +568,7 @@ def pareto_front(
     """Minimum ripple against τ_max: per τ_max the compliance optimum and, with
     ``[base]``, the joint optimum (the other requirements as given; the joint problem
     tries the ``gauges_tried`` lightest gauges of the sequential sizing)."""
-    from models.periodic import steady_state_function
+    from centripush.models.periodic import steady_state_function
 
     if model is None:
         model = steady_state_function(case)

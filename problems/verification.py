@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from models.parameters import Case, Scenario, replace_dotted
+from centripush.models.parameters import Case, Scenario, replace_dotted
 
 
 @dataclass(frozen=True)
@@ -74,7 +74,7 @@ def verify_design(
         A static-object ``SimulationResult`` of this very design to reuse (it is
         simulated otherwise).
     """
-    from models.hybrid import simulate
+    from centripush.models.hybrid import simulate
 
     req = case.requirements
     chosen = design_case(case, design)
@@ -186,8 +186,8 @@ class BruteForceSearch:
     no_orbit: int = 0  # (k, b) where the model found no admissible orbit
 
     def __post_init__(self) -> None:
-        from models.periodic import steady_state_function
-        from problems.compliance import speed_window
+        from centripush.models.periodic import steady_state_function
+        from centripush.problems.compliance import speed_window
 
         if self.model is None:
             self.model = steady_state_function(self.case)
@@ -205,8 +205,8 @@ class BruteForceSearch:
         return self.points[key]
 
     def _solve_point(self, k: float, b: float) -> SimulatedPoint | None:
-        from models.hybrid import simulate
-        from problems.compliance import _speed_for_force
+        from centripush.models.hybrid import simulate
+        from centripush.problems.compliance import _speed_for_force
 
         req = self.case.requirements
         target = req.mean_force

@@ -12,11 +12,11 @@ from dataclasses import replace
 
 import pytest
 
-from design.hardware import hardware_summary
-from design.materials import MATERIALS, SHEET_GAUGES
-from models import beam
-from models.parameters import Base, Bounds
-from problems.base_sizing import (
+from centripush.design.hardware import hardware_summary
+from centripush.design.materials import MATERIALS, SHEET_GAUGES
+from centripush.models import beam
+from centripush.models.parameters import Base, Bounds
+from centripush.problems.base_sizing import (
     TRO2008_STATED_STIFFNESS,
     TRO2008_TABLE_III,
     analyse_base,

@@ -10,7 +10,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from models import beam
+from centripush.models import beam
 
 E_AL = 70e9  # Pa, TRO 2008 Table III
 RHO_AL = 2700.0  # kg/m³

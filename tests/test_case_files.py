@@ -16,8 +16,8 @@ from typing import Any
 
 import pytest
 
-from design.case import SCHEMA, bundled_case, load_case
-from design.cli import main
+from centripush.design.case import SCHEMA, bundled_case, load_case
+from centripush.design.cli import main
 
 CASES_DIR = Path(bundled_case("paper-platform")).parent
 BUNDLED = sorted(p.stem for p in CASES_DIR.glob("*.toml"))
@@ -255,7 +255,7 @@ def test_broken_case_in_a_real_process(tmp_path: Path, mutate: Any, key: str) ->
     path = tmp_path / "broken.toml"
     path.write_text(dump_toml(mutate(_base())))
     proc = subprocess.run(
-        [sys.executable, "-m", "design.cli", "limits", str(path), "--json"],
+        [sys.executable, "-m", "centripush.design.cli", "limits", str(path), "--json"],
         capture_output=True,
         text=True,
         timeout=120,

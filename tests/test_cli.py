@@ -10,10 +10,10 @@ from pathlib import Path
 
 import pytest
 
-from design.case import bundled_case, load_case
-from design.cli import COMMANDS, main
-from models.parameters import G
-from models.platform import blocking_force, liftoff_speed, slip_onset_speed
+from centripush.design.case import bundled_case, load_case
+from centripush.design.cli import COMMANDS, main
+from centripush.models.parameters import G
+from centripush.models.platform import blocking_force, liftoff_speed, slip_onset_speed
 
 #: MODEL.md §8, ``limits CASE``
 LIMITS_KEYS = {
@@ -30,7 +30,7 @@ def test_limits_json_has_exactly_the_model_keys_and_nothing_else_on_stdout() -> 
     # a real process: stdout must be one JSON object, nothing before or after it
     case = bundled_case("paper-platform")
     proc = subprocess.run(
-        [sys.executable, "-m", "design.cli", "limits", str(case), "--json"],
+        [sys.executable, "-m", "centripush.design.cli", "limits", str(case), "--json"],
         capture_output=True,
         text=True,
         timeout=120,

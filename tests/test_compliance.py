@@ -9,10 +9,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from design.case import bundled_case, load_case
-from design.cli import main
-from models.periodic import steady_state_function
-from problems.compliance import (
+from centripush.design.case import bundled_case, load_case
+from centripush.design.cli import main
+from centripush.models.periodic import steady_state_function
+from centripush.problems.compliance import (
     VERIFICATION_SHARE,
     optimise_compliance,
     speed_window,
@@ -48,7 +48,7 @@ def test_optimum_beats_a_dense_scan_of_the_periodic_model(worked, worked_result)
     force on the lower edge of the optimiser's band (where the ripple at fixed (k, b)
     is least), has a smaller ripple than the optimum; a second, 0.5 %-spaced k grid
     around the grid's best gets within 2 % of it (so the comparison has teeth)."""
-    from problems.compliance import _speed_for_force
+    from centripush.problems.compliance import _speed_for_force
 
     req = worked.requirements
     model = steady_state_function(worked)
@@ -125,8 +125,8 @@ def test_target_below_what_the_speed_window_allows_is_infeasible(worked):
     is infeasible, named as a mean-force requirement with the window's edge explained,
     and the hybrid simulator agrees that a design at the window's low edge pushes more
     than the band allows."""
-    from models.hybrid import simulate
-    from problems.verification import design_case, static_push_case
+    from centripush.models.hybrid import simulate
+    from centripush.problems.verification import design_case, static_push_case
 
     case = replace(
         worked,
@@ -154,8 +154,8 @@ def test_movable_object_verification_runs_and_obeys_momentum_balance(worked):
     """The movable-object run of verify_design: a 1 g object on mu_o = 0.4 is pushed
     along; over the steady window the mean contact force equals the mean friction on the
     object, which cannot exceed mu_o m_o g (Coulomb), so 0 < F_mean <= mu_o m_o g."""
-    from models.parameters import G
-    from problems.verification import verify_design
+    from centripush.models.parameters import G
+    from centripush.problems.verification import verify_design
 
     case = replace(worked, object=replace(worked.object, fixed=False))
     design = {"stiffness": 270.0, "damping": 0.005, "speed": 987.24}
@@ -176,7 +176,7 @@ def test_feasible_target_near_motion_onset_is_verified(worked):
     """1.2 mN needs a speed within a fraction of a per cent of the window's low edge;
     the main job finds it and the hybrid simulation verifies it (tau calibrated: the
     periodic model's tau is about 4 % short so close to onset)."""
-    from design.workflow import design_case_outcome
+    from centripush.design.workflow import design_case_outcome
 
     case = replace(
         worked,
@@ -195,8 +195,8 @@ def test_main_job_matches_a_brute_force_search_scored_by_simulation(worked, forc
     benchmarks/bench_compliance.py): verified_ok, and the verified ripple within 2 % of
     the best design a brute-force (k, b, ω) search finds when every point is scored by
     the hybrid simulator against the same requirements."""
-    from design.workflow import design_case_outcome
-    from problems.verification import BruteForceSearch
+    from centripush.design.workflow import design_case_outcome
+    from centripush.problems.verification import BruteForceSearch
 
     case = replace(
         worked, requirements=replace(worked.requirements, mean_force=force, time_constant_max=tau)
@@ -223,9 +223,9 @@ def test_rms_ripple_is_exact_and_matches_the_hybrid_trace(worked, design):
     """The RMS ripple reconstructed from the periodic orbit converges to round-off in
     the quadrature order, and agrees with the RMS of the hybrid simulation's steady
     window (trapezoidal rule on its ~100 samples per period: error ~1e-4 relative)."""
-    from models.hybrid import simulate
-    from problems.compliance import rms_ripple
-    from problems.verification import design_case, static_push_case
+    from centripush.models.hybrid import simulate
+    from centripush.problems.compliance import rms_ripple
+    from centripush.problems.verification import design_case, static_push_case
 
     model = steady_state_function(worked)
     res = model.solve(design["stiffness"], design["damping"], design["speed"])
@@ -268,7 +268,7 @@ def test_main_job_lands_the_simulated_tau_on_its_bound(worked):
     simulated one here; the main job calibrates its internal bound so that the
     *simulated* tau (the hybrid run, MODEL.md §4) ends just inside tau_max: neither
     violated nor given away (a conservative bound costs ripple)."""
-    from design.workflow import TAU_ACCEPT, design_case_outcome
+    from centripush.design.workflow import TAU_ACCEPT, design_case_outcome
 
     out = design_case_outcome(worked, joint_design=False)
     ver = out.verification

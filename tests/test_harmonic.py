@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from design.case import bundled_case, load_case
-from models.harmonic import linear_function, linear_response
-from models.parameters import replace_dotted
+from centripush.design.case import bundled_case, load_case
+from centripush.models.harmonic import linear_function, linear_response
+from centripush.models.parameters import replace_dotted
 
 
 @pytest.fixture(scope="module")

@@ -9,9 +9,9 @@ import math
 import numpy as np
 import pytest
 
-from design.case import bundled_case, load_case
-from design.cli import main
-from models.hybrid import (
+from centripush.design.case import bundled_case, load_case
+from centripush.design.cli import main
+from centripush.models.hybrid import (
     energy_balance,
     free_velocity,
     mean_velocity_under_load,
@@ -19,8 +19,8 @@ from models.hybrid import (
     simulate,
     simulation_json,
 )
-from models.parameters import G, ParameterError, replace_dotted
-from models.platform import liftoff_speed, slip_onset_speed
+from centripush.models.parameters import G, ParameterError, replace_dotted
+from centripush.models.platform import liftoff_speed, slip_onset_speed
 
 
 @pytest.fixture(scope="module")
@@ -266,7 +266,7 @@ def test_mode_propagators_against_scipy_expm(name: str) -> None:
     # scipy.linalg.expm (Padé) on every mode of the case, the stiff contact included
     import scipy.linalg
 
-    from models.hybrid_engine import FIXED, SLIP_M, SLIP_P, STICK, Modes, System, expm
+    from centripush.models.hybrid_engine import FIXED, SLIP_M, SLIP_P, STICK, Modes, System, expm
 
     case = load_case(bundled_case(name))
     sys = System(case)
@@ -290,7 +290,7 @@ def test_mode_propagators_against_scipy_expm(name: str) -> None:
 def test_fastest_rate_is_the_largest_eigenvalue(name: str) -> None:
     # the grid step h = min(T/96, 0.25/|λ|max) uses a closed form (reduced mass of the
     # moving bodies, m_r s² + b s + k = 0): against LAPACK's eigenvalues of every mode
-    from models.hybrid_engine import FIXED, SLIP_M, SLIP_P, STICK, Modes, System
+    from centripush.models.hybrid_engine import FIXED, SLIP_M, SLIP_P, STICK, Modes, System
 
     case = load_case(bundled_case(name))
     sys = System(case)
@@ -305,7 +305,7 @@ def test_fastest_rate_is_the_largest_eigenvalue(name: str) -> None:
 def test_event_cascade_stops_with_zeno_status(monkeypatch) -> None:  # type: ignore[no-untyped-def]
     # a switch that chatters (every segment ends at once with a mode event) must stop
     # the run with status "zeno" and say where, not stall or run to the event budget
-    import models.hybrid_engine as he
+    import centripush.models.hybrid_engine as he
 
     def chatter(sys, d, t, z, t_stop, sgn, active, xtol, log):  # type: ignore[no-untyped-def]
         first = next(i for i, w in enumerate(d.is_watch) if not w and d.kinds[i] != "liftoff")
@@ -321,7 +321,7 @@ def test_event_cascade_stops_with_zeno_status(monkeypatch) -> None:  # type: ign
 
 
 def test_event_budget_stops_with_stalled_status() -> None:
-    import models.hybrid_engine as he
+    import centripush.models.hybrid_engine as he
 
     case = load_case(bundled_case("stiff-pin-wall"))
     sys = he.System(case)
@@ -336,8 +336,8 @@ def test_unsteady_adaptive_run_says_so(monkeypatch, capsys) -> None:  # type: ig
     # the adaptive duration stops at its limit before the push is steady (limit cut to
     # 1 s here; tro2008-soft has τ ≈ 0.6 s): the result, the command and the design
     # verification must say the metrics are not the steady ones
-    import models.hybrid as hy
-    from problems.verification import verify_design
+    import centripush.models.hybrid as hy
+    from centripush.problems.verification import verify_design
 
     monkeypatch.setattr(hy, "ADAPTIVE_LIMIT", 1.0)
     monkeypatch.setattr(hy, "SLOW_LIMIT", 1.0)
@@ -363,7 +363,7 @@ def test_slow_push_runs_past_20_s_to_its_periodic_orbit() -> None:
     # k = 31.7 N/m on a light platform: τ = 3.2 s, so 20 s leave the mean force 1.7e-3
     # and the ripple 1.9e-2 short of the exact orbit (bench_crosscheck --seed 7, case 4);
     # the run goes on while it approaches geometrically and ends within 2e-5
-    from models.periodic import periodic_orbit
+    from centripush.models.periodic import periodic_orbit
 
     case = replace_dotted(
         load_case(bundled_case("needle-fig10")),

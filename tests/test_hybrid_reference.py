@@ -16,9 +16,9 @@ import math
 import numpy as np
 import pytest
 
-from design.case import bundled_case, load_case
-from models.hybrid import mean_velocity_under_load, simulate
-from models.parameters import Case, G, replace_dotted
+from centripush.design.case import bundled_case, load_case
+from centripush.models.hybrid import mean_velocity_under_load, simulate
+from centripush.models.parameters import Case, G, replace_dotted
 
 
 def reference_fixed_object(case: Case, duration: float, steps_per_period: int) -> dict[str, float]:

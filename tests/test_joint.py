@@ -9,14 +9,14 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from design.case import bundled_case, load_case
-from design.hardware import hardware_summary
-from design.materials import MATERIALS
-from models import beam
-from models.periodic import steady_state_function
-from problems.base_sizing import size_base
-from problems.compliance import optimise_compliance
-from problems.joint import optimise_joint, pareto_front
+from centripush.design.case import bundled_case, load_case
+from centripush.design.hardware import hardware_summary
+from centripush.design.materials import MATERIALS
+from centripush.models import beam
+from centripush.models.periodic import steady_state_function
+from centripush.problems.base_sizing import size_base
+from centripush.problems.compliance import optimise_compliance
+from centripush.problems.joint import optimise_joint, pareto_front
 
 
 @pytest.fixture(scope="module")

@@ -14,9 +14,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from design.case import bundled_case, load_case
-from models.parameters import replace_dotted
-from models.periodic import (
+from centripush.design.case import bundled_case, load_case
+from centripush.models.parameters import replace_dotted
+from centripush.models.periodic import (
     critical_stiffness,
     force_velocity,
     free_velocity,
@@ -63,7 +63,7 @@ FAST = [
 
 @pytest.mark.parametrize(("k", "b", "w", "mu"), FAST)
 def test_agrees_with_hybrid_simulator(base, k, b, w, mu):
-    from models.hybrid import simulate
+    from centripush.models.hybrid import simulate
 
     case = _case(base, k, b, w, mu)
     res = periodic_orbit(case)
@@ -80,7 +80,7 @@ def test_agrees_with_hybrid_simulator(base, k, b, w, mu):
 @pytest.mark.slow
 @pytest.mark.parametrize(("k", "b", "w", "mu"), [(100.0, 0.1, 900.0, 0.4), (50.0, 0.1, 950.0, 0.4)])
 def test_soft_springs_and_time_constant_agree_with_hybrid(base, k, b, w, mu):
-    from models.hybrid import simulate
+    from centripush.models.hybrid import simulate
 
     case = _case(base, k, b, w, mu)
     res = periodic_orbit(case)
@@ -91,7 +91,7 @@ def test_soft_springs_and_time_constant_agree_with_hybrid(base, k, b, w, mu):
 
 
 def test_force_velocity_against_hybrid(base):
-    from models.hybrid import mean_velocity_under_load
+    from centripush.models.hybrid import mean_velocity_under_load
 
     case = _case(base, 100.0, 0.1, 950.0)
     for force in (0.0, 0.01, 0.03):
@@ -164,7 +164,7 @@ def test_platform_derivatives_against_central_differences(base, param, key, scal
 def test_implicit_function_jacobian_equals_casadi_ad_through_the_rootfinders(model):
     # the warm path's derivatives (SX jacobians of the stacked switching equations and
     # one sparse solve) against CasADi's own AD through the nine rootfinders of ``full``
-    from models.periodic import _params
+    from centripush.models.periodic import _params
 
     res = model.solve(150.0, 0.05, 950.0)
     struct = model._struct
@@ -186,7 +186,7 @@ def test_implicit_function_jacobian_equals_casadi_ad_through_the_rootfinders(mod
 
 def test_compiled_admissibility_equals_its_numpy_evaluation(model):
     # one source, two backends: the margins the warm call computes are those of numpy
-    from models.periodic import _admissibility, _params
+    from centripush.models.periodic import _admissibility, _params
 
     model.solve(150.0, 0.05, 950.0)
     struct = model._struct
@@ -250,7 +250,7 @@ def test_below_motion_onset_is_below_onset_despite_rounding():
     # between slip onset and motion onset (1303 rad/s here, the hybrid's bisection) the
     # free platform's v̄ is 2e-19 m/s: rounding of cancelling slips, which must not
     # count as advancing (it used to, and the bilateral orbit then reported "detached")
-    from models.hybrid import motion_onset_speed
+    from centripush.models.hybrid import motion_onset_speed
 
     case = replace_dotted(
         load_case(bundled_case("needle-fig10")),
@@ -288,7 +288,7 @@ def test_sweep_across_sequence_change_matches_fresh_detection(base):
 
 @pytest.mark.slow
 def test_sweep_across_sequence_change_matches_hybrid(base):
-    from models.hybrid import simulate
+    from centripush.models.hybrid import simulate
 
     model = steady_state_function(_case(base, 2000.0, 0.2, 1000.0, 0.3))
     for w in (1000.0, 1050.0, 1100.0):
@@ -303,7 +303,7 @@ def test_sweep_across_sequence_change_matches_hybrid(base):
 def test_critical_stiffness_against_hybrid_detachment(base, notion):
     # k_c of the bilateral orbit against the unilateral hybrid simulator (the issue's
     # 2 %): attached in steady state at 0.98 k_c, detached at 1.02 k_c, in both notions
-    from models.hybrid import simulate
+    from centripush.models.hybrid import simulate
 
     case = _case(base, 100.0, 0.1, 900.0)
     kc = critical_stiffness(case, notion)
@@ -324,7 +324,7 @@ def test_damped_extremum_next_to_a_slip_end_is_found_cold(base, k, w):
     """With damping the min of F_c = kδ + bv lies about b/k before a slip ends (there
     dF_c/dt = b v̇ != 0): a fresh solve must find it like the hybrid simulator does.
     Both levels are exact, so they agree far below the issue's 0.5 %-of-ripple bound."""
-    from models.hybrid import simulate
+    from centripush.models.hybrid import simulate
 
     case = _case(base, k, 0.1, w)
     cold = periodic_orbit(case)

@@ -14,9 +14,9 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from design.case import bundled_case, load_case
-from models.parameters import Case, G, SupportGeometry
-from models.platform import (
+from centripush.design.case import bundled_case, load_case
+from centripush.models.parameters import Case, G, SupportGeometry
+from centripush.models.platform import (
     actuation_force,
     blocking_force,
     force_amplitude,

@@ -15,12 +15,12 @@ from pathlib import Path
 
 import pytest
 
-from design.case import SCHEMA, bundled_case, load_case
-from design.cli import main
-from design.commands.limits import limits_json
-from design.report import UNITS, case_report_sections
-from models.parameters import G, SupportGeometry
-from models.platform import blocking_force, liftoff_speed, slip_onset_speed
+from centripush.design.case import SCHEMA, bundled_case, load_case
+from centripush.design.cli import main
+from centripush.design.commands.limits import limits_json
+from centripush.design.report import UNITS, case_report_sections
+from centripush.models.parameters import G, SupportGeometry
+from centripush.models.platform import blocking_force, liftoff_speed, slip_onset_speed
 
 
 def _row(md: str, label: str) -> list[str]:
@@ -125,10 +125,10 @@ def test_hardware_section(tmp_path: Path) -> None:
     assert main(["report", str(bundled_case("tro2008-soft")), "--out", str(out)]) == 0
     md = (out / "report.md").read_text()
     hardware = md.split("## Manipulator hardware", 1)[1]
-    if importlib.util.find_spec("design.hardware") is None:
+    if importlib.util.find_spec("centripush.design.hardware") is None:
         assert "not available" in hardware
         return
-    from design.materials import MATERIALS
+    from centripush.design.materials import MATERIALS
 
     case = load_case(bundled_case("tro2008-soft"))
     peak = blocking_force(case.total_mass, case.actuator.unbalance, 947.0, 0.4)  # N

@@ -10,10 +10,10 @@ from typing import Any
 import numpy as np
 import pytest
 
-from design.case import bundled_case, load_case
-from design.cli import main
-from design.commands.limits import limits_json
-from design.study import (
+from centripush.design.case import bundled_case, load_case
+from centripush.design.cli import main
+from centripush.design.commands.limits import limits_json
+from centripush.design.study import (
     HEADLINE,
     Point,
     StudyError,
@@ -29,8 +29,8 @@ from design.study import (
     shape,
     study_from_dict,
 )
-from models.parameters import replace_dotted
-from models.periodic import periodic_json, periodic_orbit
+from centripush.models.parameters import replace_dotted
+from centripush.models.periodic import periodic_json, periodic_orbit
 
 PLATFORM = str(bundled_case("paper-platform").resolve())
 
@@ -407,8 +407,8 @@ def test_cli_writes_table_and_report_with_maps_and_pareto(tmp_path: Path, capsys
 
 @pytest.mark.slow
 def test_optimise_points_map_the_outcome_statuses() -> None:
-    from design.commands.optimise import outcome_json
-    from design.workflow import design_case_outcome
+    from centripush.design.commands.optimise import outcome_json
+    from centripush.design.workflow import design_case_outcome
 
     case = load_case(bundled_case("worked-example"))
     ok = evaluate_point(case, Point(0, "optimise", (("requirements.mean_force", 0.05),)))

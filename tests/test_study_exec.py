@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from design.case import bundled_case
-from design.study import read_results, run_study, study_from_dict
+from centripush.design.case import bundled_case
+from centripush.design.study import read_results, run_study, study_from_dict
 
 PLATFORM = str(bundled_case("paper-platform").resolve())
 #: 16 periodic points (about 0.15 s each): long enough to be killed in the middle
@@ -39,7 +39,15 @@ def test_sigkill_loses_nothing_finished_and_resume_matches(tmp_path: Path) -> No
     study_file.write_text(STUDY_TOML)
     out = tmp_path / "out"
     points = out / "points.jsonl"
-    cmd = [sys.executable, "-m", "design.cli", "study", str(study_file), "--out", str(out)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "centripush.design.cli",
+        "study",
+        str(study_file),
+        "--out",
+        str(out),
+    ]
     proc = subprocess.Popen(
         [*cmd, "--workers", "2"],
         stdout=subprocess.DEVNULL,

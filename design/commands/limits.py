@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from design.case import load_case
-from design.output import print_json
-from models.hybrid import free_velocity, motion_onset_speed
-from models.parameters import Case
-from models.platform import platform_limits
+from centripush.design.case import load_case
+from centripush.design.output import print_json
+from centripush.models.hybrid import free_velocity, motion_onset_speed
+from centripush.models.parameters import Case
+from centripush.models.platform import platform_limits
 
 NAME = "limits"
 HELP = "operating window, blocking force and max load of a case's platform"

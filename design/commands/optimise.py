@@ -14,9 +14,9 @@ import sys
 from dataclasses import asdict
 from typing import Any
 
-from design.case import load_case
-from design.output import print_json
-from design.workflow import DesignOutcome, design_case_outcome
+from centripush.design.case import load_case
+from centripush.design.output import print_json
+from centripush.design.workflow import DesignOutcome, design_case_outcome
 
 NAME = "optimise"
 HELP = "choose stiffness, damping and speed (and size the base), verify by simulation"
@@ -29,8 +29,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def outcome_json(outcome: DesignOutcome) -> dict[str, Any]:
     """The ``optimise`` JSON of MODEL.md §8 (and extras) for one outcome."""
-    from models.hybrid import simulation_json
-    from models.periodic import periodic_json
+    from centripush.models.hybrid import simulation_json
+    from centripush.models.periodic import periodic_json
 
     res = outcome.compliance
     design: dict[str, Any] = dict(res.design)

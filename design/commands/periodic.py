@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import math
 
-from design.case import load_case
-from design.output import print_json
-from models.periodic import critical_stiffness, periodic_json, periodic_orbit
+from centripush.design.case import load_case
+from centripush.design.output import print_json
+from centripush.models.periodic import critical_stiffness, periodic_json, periodic_orbit
 
 NAME = "periodic"
 HELP = "steady periodic push on a static object: mean force, ripple, margins, tau, k_c"

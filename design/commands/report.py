@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from design.case import load_case
-from design.output import print_json
+from centripush.design.case import load_case
+from centripush.design.output import print_json
 
 NAME = "report"
 HELP = "write the design report of a case (HTML with inline SVG, Markdown, result.json)"
@@ -22,7 +22,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from design.report import default_out_dir, write_case_report
+    from centripush.design.report import default_out_dir, write_case_report
 
     case = load_case(args.case)
     out = args.out if args.out is not None else default_out_dir(case)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from design.output import print_json
+from centripush.design.output import print_json
 
 NAME = "reproduce"
 HELP = "rebuild the paper reproduction report (default: reports/reproduction/)"
@@ -20,7 +20,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from design.reproduce import DEFAULT_OUT, write_reproduction
+    from centripush.design.reproduce import DEFAULT_OUT, write_reproduction
 
     html_path, md_path = write_reproduction(args.out if args.out is not None else DEFAULT_OUT)
     if args.json:

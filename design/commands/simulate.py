@@ -15,9 +15,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from design.case import load_case
-from design.output import atomic_write, print_json, progress
-from models.hybrid import SimulationResult, simulate, simulation_json
+from centripush.design.case import load_case
+from centripush.design.output import atomic_write, print_json, progress
+from centripush.models.hybrid import SimulationResult, simulate, simulation_json
 
 NAME = "simulate"
 HELP = "exact hybrid (event-driven) simulation of a case: contact force metrics"

@@ -18,8 +18,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from design.output import print_json, progress
-from design.study import load_study, run_study, write_report
+from centripush.design.output import print_json, progress
+from centripush.design.study import load_study, run_study, write_report
 
 NAME = "study"
 HELP = "parametric study over case keys (grid, lhs, sobol) on a process pool or Dask"

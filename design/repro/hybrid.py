@@ -13,11 +13,11 @@ from __future__ import annotations
 import matplotlib.figure
 import numpy as np
 
-from design.case import bundled_case, load_case
-from design.report_kit import Figure, Section, Table
-from models.hybrid import SimulationResult, motion_onset_speed, simulate
-from models.parameters import Case, replace_dotted
-from models.platform import slip_onset_speed
+from centripush.design.case import bundled_case, load_case
+from centripush.design.report_kit import Figure, Section, Table
+from centripush.models.hybrid import SimulationResult, motion_onset_speed, simulate
+from centripush.models.parameters import Case, replace_dotted
+from centripush.models.platform import slip_onset_speed
 
 #: paper Fig. 5, max impulsive force read off the plot: (ω [rad/s], F [N])
 PAPER_FIG5: tuple[tuple[float, float], ...] = ((800.0, 0.085), (900.0, 0.21), (1000.0, 0.34))
@@ -314,7 +314,7 @@ So TRO's figures are consistent with the 0.1 kg platform, not with its Table I m
 
 def _onset() -> Section:
     """Motion onset from the dynamics against the slip-onset bound (MODEL.md §2)."""
-    from models.hybrid import free_velocity
+    from centripush.models.hybrid import free_velocity
 
     base = _case("paper-platform")
     rows = []

@@ -15,11 +15,11 @@ import matplotlib.figure
 import numpy as np
 from scipy.optimize import brentq
 
-from design.case import bundled_case, load_case
-from design.report_kit import Figure, Section, Table
-from models.harmonic import linear_response
-from models.parameters import Case, replace_dotted
-from models.periodic import critical_stiffness, periodic_orbit, steady_state_function
+from centripush.design.case import bundled_case, load_case
+from centripush.design.report_kit import Figure, Section, Table
+from centripush.models.harmonic import linear_response
+from centripush.models.parameters import Case, replace_dotted
+from centripush.models.periodic import critical_stiffness, periodic_orbit, steady_state_function
 
 #: TRO 2008 Fig. 15, mean force read off the plot: (ω [rad/s], F̄ [N])
 TRO_MEAN_FORCE: tuple[tuple[float, float], ...] = ((885.0, 0.010), (947.0, 0.030), (1055.0, 0.080))
@@ -230,7 +230,7 @@ def _critical_tro_table(light: Case) -> Table:
 
 def _tau_table() -> Table:
     """τ predicted by the periodic model against the hybrid simulator's transient."""
-    from models.hybrid import simulate
+    from centripush.models.hybrid import simulate
 
     base = load_case(bundled_case("paper-platform"))
     rows = []

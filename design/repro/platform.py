@@ -9,12 +9,12 @@ from __future__ import annotations
 import matplotlib.figure
 import numpy as np
 
-from design.case import bundled_case, load_case
-from design.materials import MATERIALS
-from design.report_kit import Figure, Section, Table
-from models.beam import base_stiffness
-from models.parameters import Case, G, replace_dotted
-from models.platform import blocking_force, max_load_mass, platform_limits
+from centripush.design.case import bundled_case, load_case
+from centripush.design.materials import MATERIALS
+from centripush.design.report_kit import Figure, Section, Table
+from centripush.models.beam import base_stiffness
+from centripush.models.parameters import Case, G, replace_dotted
+from centripush.models.platform import blocking_force, max_load_mass, platform_limits
 
 #: paper Fig. 4a, blocking force read off the plot: (ω [rad/s], F_b [N])
 PAPER_BLOCKING_FORCE: tuple[tuple[float, float], ...] = (
