@@ -11,13 +11,18 @@ feasible points) and shrinks with the grid step.
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Callable
 from functools import partial
+from pathlib import Path
 from typing import TypeVar
 
 from centripush.models.parameters import Base, Bounds
-from centripush.problems.base_sizing import enumerate_base, size_base
+from centripush.problems.base_sizing import size_base
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the oracles
+from oracles import enumerate_base
 
 BASE = Base(material="Al 6061-T6", needle_material="stainless 304")
 SPEED = 900.0  # rad/s

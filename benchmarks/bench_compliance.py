@@ -12,7 +12,7 @@ Run as a script (not part of the test suite)::
    targets across 15–80 mN and τ_max in {0.1, 0.3, 1} s: the main job
    (``design.workflow.design_case_outcome``: optimise, calibrate, verify) against a
    brute-force search over (k, b, ω) scored by the hybrid simulator
-   (``problems.verification.BruteForceSearch``).  Prints verified_ok, both simulated
+   (``tests/oracles.py``, ``BruteForceSearch``).  Prints verified_ok, both simulated
    ripples and the gap (optimiser − brute force) / brute force; the worst gap last.
    **onset** — low targets (about 1 mN) need speeds near motion onset: the optimiser's
    feasible / infeasible verdict against the brute force's.
@@ -40,12 +40,15 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the oracles
+
+from oracles import BruteForceSearch
 
 from centripush.design.case import bundled_case, load_case
 from centripush.design.workflow import design_case_outcome
 from centripush.models.parameters import Case
 from centripush.problems.compliance import optimise_compliance, speed_window
-from centripush.problems.verification import BruteForceSearch, design_case, static_push_case
+from centripush.problems.verification import design_case, static_push_case
 
 TARGETS = (0.015, 0.03, 0.05, 0.08)  # N
 TAUS = (0.1, 0.3, 1.0)  # s

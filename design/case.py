@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from centripush.design.materials import MATERIALS
+from centripush.models.materials import MATERIALS
 from centripush.models.parameters import (
     Actuator,
     Base,

@@ -312,7 +312,7 @@ def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
             ["manipulator mass", _fmt(base.objective), _fmt(joint.base_mass), "kg"],
         ]
     crow = [
-        [c.name, c.sense, _fmt(c.bound), _fmt(c.value), _fmt(c.margin, 100, 3),
+        [c.name, c.sense, _fmt(c.bound), _fmt(c.value), _fmt(c.relative_margin, 100, 3),
          _fmt(c.multiplier), "yes" if c.active else "no"]
         for c in joint.constraints
     ]  # fmt: skip

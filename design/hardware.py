@@ -2,7 +2,7 @@
 
 :func:`hardware_summary` evaluates a base whose dimensions are all given (the case's
 ``[base]`` table, or the base chosen by ``problems.base_sizing.size_base``) with the
-formulas of ``models.beam`` and the materials of ``design.materials.MATERIALS``: base
+formulas of ``models.beam`` and the materials of ``models.materials.MATERIALS``: base
 and needle stiffness and their series value, root stress at the peak force against the
 fatigue limit over the safety factor, first bending frequency (Rayleigh, the needle as
 tip mass) against the actuation speed, Euler buckling of the needle (K = 2) against

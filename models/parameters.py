@@ -284,11 +284,11 @@ class Base:
     Dimensions left ``None`` are to be chosen by the base-sizing problem.
     """
 
-    material: str = "Al 6061-T6"  # key of design.materials.MATERIALS
+    material: str = "Al 6061-T6"  # key of models.materials.MATERIALS
     length: float | None = None  # m, L (free length of the cantilever sheet)
     width: float | None = None  # m, w
     thickness: float | None = None  # m, t
-    needle_material: str = "stainless 304"  # key of design.materials.MATERIALS
+    needle_material: str = "stainless 304"  # key of models.materials.MATERIALS
     needle_diameter: float = 350e-6  # m, body diameter (ICRA 2007: 350 µm)
     needle_length: float = 5e-3  # m (ICRA 2007: 5 mm)
     safety_factor: float = 2.0  # –, on the fatigue limit (root stress)

@@ -1,7 +1,7 @@
 """Size the aluminium cantilever base for a target stiffness (issue 5, item 2).
 
 A disciplined geometric program (cvxpy, ``problem.solve(gp=True)``), solved once per
-standard sheet gauge t (``design.materials.SHEET_GAUGES``, filtered by
+standard sheet gauge t (``models.materials.SHEET_GAUGES``, filtered by
 ``bounds.base_thickness``; a thickness fixed in ``base.thickness`` is the only one
 tried) and per needle length; the best feasible solution is kept.
 
@@ -58,8 +58,8 @@ from typing import Literal
 import cvxpy as cp
 import numpy as np
 
-from centripush.design.materials import MATERIALS, SHEET_GAUGES, Material
 from centripush.models import beam
+from centripush.models.materials import MATERIALS, SHEET_GAUGES, Material
 from centripush.models.parameters import Base, Bounds
 
 #: default bounds of the base's free length L [m] and width w [m]
@@ -159,21 +159,6 @@ class BaseAnalysis:
     needle_mass: float  # kg
     margins: dict[str, float]  # relative slack of root_stress, frequency, buckling
     ok: bool  # every margin >= 0
-
-
-@dataclass(frozen=True)
-class EnumerationResult:
-    """Brute-force reference for :func:`size_base` (:func:`enumerate_base`)."""
-
-    objective: float | None  # kg or m²: the best feasible grid point
-    thickness: float | None  # m
-    length: float | None  # m
-    width: float | None  # m
-    needle_length: float | None  # m
-    per_gauge: dict[float, float | None]  # t [m] -> best feasible objective
-    evaluated: int  # grid points evaluated
-    feasible: int  # of which feasible
-    solve_time: float  # s
 
 
 # -- inputs --------------------------------------------------------------------------------
@@ -714,80 +699,3 @@ def analyse_base(base: Base, peak_force: float, speed: float) -> BaseAnalysis:
         margins=keep,
         ok=all(m >= 0.0 for m in keep.values()),
     )
-
-
-# -- brute-force reference ---------------------------------------------------------------------
-def enumerate_base(
-    base: Base,
-    bounds: Bounds,
-    target_stiffness: float | tuple[float, float],
-    peak_force: float,
-    speed: float,
-    objective: str = "mass",
-    *,
-    points: int = 1000,
-    needle_samples: int = DEFAULT_NEEDLE_SAMPLES,
-) -> EnumerationResult:
-    """The same problem by brute force: the best feasible point of a grid (numpy).
-
-    Band target: a ``points`` x ``points`` log-spaced grid over (L, w) per gauge and
-    needle length, every constraint evaluated with ``models.beam``.  Exact target: a
-    grid of ``points**2`` values of L (or of w when L is fixed), the other dimension
-    solved from eq. 35 (a 2-D grid never lands on an equality).  The result is the
-    feasible-grid minimum: never below the true optimum, above it by a grid step.
-    """
-    start = time.perf_counter()
-    s = _setup(base, bounds, target_stiffness, peak_force, speed, objective, needle_samples)
-    mat = s.base_material
-    E, rho = mat.youngs_modulus, mat.density
-    best: tuple[float, float, float, float, float] | None = None
-    per_gauge: dict[float, float | None] = {}
-    evaluated = feasible = 0
-    for t in s.thicknesses:
-        gauge_best: float | None = None
-        for ln in s.needle_lengths:
-            if _buckling_load(s, ln) < s.buckling_min:
-                continue
-            k_n = _needle_stiffness(s, ln)
-            (l_lo, l_hi), (w_lo, w_hi) = s.length_bounds, s.width_bounds
-            if s.exact:
-                k_req = _required_base_stiffness(s.k_lo, k_n)
-                if not math.isfinite(k_req):
-                    continue
-                if w_lo < w_hi or l_lo == l_hi:
-                    L = np.geomspace(l_lo, l_hi, points**2 if l_lo < l_hi else 1)
-                    w = 4.0 * k_req * L**3 / (E * t**3)
-                else:
-                    w = np.full(points**2 if l_lo < l_hi else 1, w_lo)
-                    L = (E * w * t**3 / (4.0 * k_req)) ** (1.0 / 3.0)
-                rel = 1e-9
-                ok = (w >= w_lo * (1 - rel)) & (w <= w_hi * (1 + rel))
-                ok &= (L >= l_lo * (1 - rel)) & (L <= l_hi * (1 + rel))
-            else:
-                L, w = np.meshgrid(
-                    np.geomspace(l_lo, l_hi, points if l_lo < l_hi else 1),
-                    np.geomspace(w_lo, w_hi, points if w_lo < w_hi else 1),
-                    indexing="ij",
-                )
-                L, w = L.ravel(), w.ravel()
-                k = beam.series_stiffness(beam.base_stiffness(E, w, t, L), k_n)
-                ok = (k >= s.k_lo) & (k <= s.k_hi)
-            m_n = _needle_mass(s, ln)
-            ok &= beam.root_bending_stress(s.peak_force, L, w, t) <= s.stress_limit
-            ok &= beam.first_bending_frequency(E, rho, w, t, L, m_n) >= s.frequency_min
-            evaluated += L.size
-            feasible += int(ok.sum())
-            if not ok.any():
-                continue
-            obj = L * w if s.objective == "footprint" else beam.base_mass(rho, w, t, L) + m_n
-            obj = np.where(ok, obj, np.inf)
-            i = int(np.argmin(obj))
-            if gauge_best is None or obj[i] < gauge_best:
-                gauge_best = float(obj[i])
-            if best is None or obj[i] < best[0]:
-                best = (float(obj[i]), t, float(L[i]), float(w[i]), ln)
-        per_gauge[t] = gauge_best
-    elapsed = time.perf_counter() - start
-    if best is None:
-        return EnumerationResult(None, None, None, None, None, per_gauge, evaluated, 0, elapsed)
-    return EnumerationResult(*best, per_gauge, evaluated, feasible, elapsed)

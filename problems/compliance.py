@@ -47,9 +47,18 @@ from centripush.models.parameters import (
     Manipulator,
     Platform,
     PushedObject,
+    Requirements,
     replace_dotted,
 )
 from centripush.models.platform import platform_limits
+from centripush.problems.requirements import VERIFICATION_SHARE as VERIFICATION_SHARE
+from centripush.problems.requirements import (
+    Requirement,
+    bound_rows,
+    optimiser_tolerance,
+    performance_rows,
+    speed_rows,
+)
 
 #: names of the design variables, their case keys and bound names
 VARIABLES = (
@@ -72,10 +81,8 @@ IPOPT_OPTIONS: dict[str, Any] = {
     "hessian_approximation": "limited-memory",
 }
 
-#: share of the mean-force tolerance kept back as a margin for the verification: the
-#: optimiser holds F̄ within target · (1 ± (1 − share) · tolerance), so that a design on
-#: the edge of the band is not failed by the simulation's finite settling accuracy
-VERIFICATION_SHARE = 0.2
+#: SI units of the design variables
+UNITS = {"stiffness": "N/m", "damping": "N·s/m", "speed": "rad/s"}
 
 
 @dataclass(frozen=True)
@@ -170,7 +177,8 @@ def _free(case: Case) -> dict[str, tuple[float, float] | None]:
     return {name: getattr(case.bounds, name) for name, _ in VARIABLES}
 
 
-def _with_design(case: Case, design: dict[str, float]) -> Case:
+def design_case(case: Case, design: dict[str, float]) -> Case:
+    """The case with the design's stiffness, damping and speed (keys of :data:`VARIABLES`)."""
     return replace_dotted(case, {key: design[name] for name, key in VARIABLES})
 
 
@@ -219,40 +227,42 @@ def _assess(case: Case, design: dict[str, float], res: Any) -> _Evaluation:
     req = case.requirements
     if res.status != "ok":
         return _Evaluation(design, res, False, math.inf, math.inf)
-    target = req.mean_force or 0.0
-    tol = (1 - VERIFICATION_SHARE) * req.mean_force_tolerance
-    viol = 0.0
-    fbar = _value(res, "mean_force")
-    viol += max(0.0, abs(fbar - target) / target - tol) if target else 0.0
-    if req.detachment == "force":
-        viol += max(0.0, (req.force_margin - _value(res, "min_force")) / max(target, 1e-3))
-    else:
-        viol += max(0.0, -_value(res, "min_compression") / 1e-6)
-    if req.time_constant_max is not None:
-        tau = _value(res, "time_constant")
-        viol += max(0.0, tau / req.time_constant_max - 1.0) if math.isfinite(tau) else 1.0
+    viol = sum(r.violation() for r in _performance(req, res))
     viol += _bound_violation(case, design)
     objective = _value(res, req.objective)  # "ripple" or "rms_ripple"
     return _Evaluation(design, res, viol <= FEASIBILITY_TOLERANCE, viol, objective)
 
 
-def _bound_violation(case: Case, design: dict[str, float]) -> float:
-    """Relative violation of the design-variable bounds and of the speed window."""
-    viol = 0.0
+def _performance(req: Requirements, res: Any) -> list[Requirement]:
+    """The requirement rows of a solved orbit, in the optimiser's band."""
+    return performance_rows(
+        req,
+        mean_force=_value(res, "mean_force"),
+        min_force=_value(res, "min_force"),
+        min_compression=_value(res, "min_compression"),
+        time_constant=_value(res, "time_constant"),
+        tolerance=optimiser_tolerance(req),
+    )
+
+
+def _variable_rows(case: Case, design: dict[str, float], window: SpeedWindow) -> list[Requirement]:
+    """Bounds of the free design variables and the speed window, at ``design``."""
     free = _free(case)
-    window = speed_window(case)
+    rows: list[Requirement] = []
     for name, _ in VARIABLES:
         x = design[name]
         if name == "speed":
-            lo, hi = window.low, window.high
-        elif free[name] is None:
-            continue
-        else:
+            rows += speed_rows(x, window)
+        elif free[name] is not None:
             lo, hi = free[name]  # type: ignore[misc]
-        if math.isnan(lo) or math.isnan(hi):
-            continue
-        viol += max(0.0, (lo - x) / max(abs(lo), 1e-12)) + max(0.0, (x - hi) / max(abs(hi), 1e-12))
-    return viol
+            rows += bound_rows(name, x, lo, hi, UNITS[name])
+    return rows
+
+
+def _bound_violation(case: Case, design: dict[str, float]) -> float:
+    """Relative violation of the design-variable bounds and of the speed window."""
+    rows = _variable_rows(case, design, speed_window(case))
+    return sum(r.violation() for r in rows if not math.isnan(r.bound))
 
 
 def _grid(lo: float, hi: float, n: int, log: bool) -> np.ndarray:
@@ -465,18 +475,17 @@ def _ipopt_step(
     # -- model ---------------------------------------------------------------------
     mean_force, ripple, min_force, min_compression, tau, rms = model.function(k, b, w)
     # -- constraints ---------------------------------------------------------------
-    named: dict[str, Any] = {}
     target = req.mean_force
     assert target is not None
-    tol = (1 - VERIFICATION_SHARE) * req.mean_force_tolerance
-    named["mean_force_low"] = mean_force / target >= 1 - tol
-    named["mean_force_high"] = mean_force / target <= 1 + tol
-    if req.detachment == "force":
-        named["force_detachment"] = min_force / target >= req.force_margin / target
-    else:
-        named["geometric_detachment"] = min_compression * 1e6 >= 0.0
-    if req.time_constant_max is not None:
-        named["time_constant"] = tau / req.time_constant_max <= 1.0
+    rows = performance_rows(
+        req,
+        mean_force=mean_force,
+        min_force=min_force,
+        min_compression=min_compression,
+        time_constant=tau,
+        tolerance=optimiser_tolerance(req),
+    )
+    named: dict[str, Any] = {r.name: r.constraint() for r in rows}
     for c in named.values():
         opti.subject_to(c)
     bounds_dual: dict[str, Any] = {}
@@ -696,142 +705,39 @@ def _constraint_report(
 ) -> tuple[ConstraintReport, ...]:
     """Margins and multipliers at the design; multipliers in N of ripple per unit bound."""
     req = case.requirements
-    res = ev.result
     target = req.mean_force or 1.0
-    tol = (1 - VERIFICATION_SHARE) * req.mean_force_tolerance
-    rows: list[tuple[str, float, float, str, float]] = []
-    fbar = _value(res, "mean_force")
-    # multipliers: the problem was scaled by 1/target (objective and force constraints)
-    rows.append(
-        ("mean_force_low", fbar, target * (1 - tol), ">=", duals.get("mean_force_low", 0.0))
-    )
-    rows.append(
-        ("mean_force_high", fbar, target * (1 + tol), "<=", duals.get("mean_force_high", 0.0))
-    )
-    if req.detachment == "force":
-        rows.append(
-            (
-                "force_detachment",
-                _value(res, "min_force"),
-                req.force_margin,
-                ">=",
-                duals.get("force_detachment", 0.0),
-            )
-        )
-    else:
-        rows.append(
-            (
-                "geometric_detachment",
-                _value(res, "min_compression"),
-                0.0,
-                ">=",
-                duals.get("geometric_detachment", 0.0) * 1e6 * target,
-            )
-        )
-    if req.time_constant_max is not None:
-        rows.append(
-            (
-                "time_constant",
-                _value(res, "time_constant"),
-                req.time_constant_max,
-                "<=",
-                duals.get("time_constant", 0.0) * target / req.time_constant_max,
-            )
-        )
-    # variable bounds: the multiplier of log-scaled k, b is per unit log, so divide by the
-    # bound to get N of ripple per unit of the bound; ω is per rad/s already
-    free = _free(case)
-    for name in ("stiffness", "damping", "speed"):
-        x = ev.design[name]
-        if name == "speed":
-            lo, hi = window.low, window.high
-        elif free[name] is None:
-            continue
-        else:
-            lo, hi = free[name]  # type: ignore[misc]
-        scale = 1.0 if name == "speed" else x
-        mult = duals.get(f"{name}_bound", 0.0) * target / scale
-        # the bound's dual also carries the trust box: count it only on a true bound
-        at_lo = x - lo <= 1e-6 * max(abs(lo), 1e-12)
-        at_hi = hi - x <= 1e-6 * max(abs(hi), 1e-12)
-        rows.append((f"{name}_min", x, lo, ">=", mult if at_lo else 0.0))
-        rows.append((f"{name}_max", x, hi, "<=", mult if at_hi and not at_lo else 0.0))
     out = []
-    for name, value, bound, sense, mult in rows:
-        margin = bound - value if sense == "<=" else value - bound
-        scale = max(abs(bound), 1e-12)
+    for row in _performance(req, ev.result) + _variable_rows(case, ev.design, window):
+        # multipliers: the problem was scaled by 1/target (objective), each requirement
+        # row by 1/scale; the bounds of log-scaled k, b are per unit log, so their dual
+        # is divided by the value to get N of ripple per unit of the bound
+        variable = row.name.rsplit("_", 1)[0]
+        if variable in UNITS:
+            scale = 1.0 if variable == "speed" else ev.design[variable]
+            mult = duals.get(f"{variable}_bound", 0.0) * target / scale
+            # the bound's dual also carries the trust box: count it only on a true bound
+            lo, hi = (window.low, window.high) if variable == "speed" else _free(case)[variable]  # type: ignore[misc]
+            x = ev.design[variable]
+            at_lo = x - lo <= 1e-6 * max(abs(lo), 1e-12)
+            at_hi = hi - x <= 1e-6 * max(abs(hi), 1e-12)
+            mult = (
+                (mult if at_lo else 0.0)
+                if row.sense == ">="
+                else (mult if at_hi and not at_lo else 0.0)
+            )
+        else:
+            dual = duals.get(row.name, 0.0)
+            mult = dual if row.scale == target else dual * target / row.scale
+        margin = float(row.margin)
         out.append(
             ConstraintReport(
-                name=name,
-                value=value,
-                bound=bound,
-                sense=sense,
+                name=row.name,
+                value=float(row.value),
+                bound=row.bound,
+                sense=row.sense,
                 margin=margin,
                 multiplier=abs(mult),
-                active=margin <= 1e-4 * scale or abs(mult) > 1e-8,
+                active=margin <= 1e-4 * max(abs(row.bound), 1e-12) or abs(mult) > 1e-8,
             )
         )
     return tuple(out)
-
-
-# ---------------------------------------------------------------------------------------
-# RMS ripple of a periodic orbit, independently of the CasADi model (see rms_ripple)
-# ---------------------------------------------------------------------------------------
-def rms_ripple(case: Case, design: dict[str, float], result: Any, nodes: int = 48) -> float:
-    """RMS ripple [N]: sqrt((1/mT) ∫ (F_c − F̄)² dt) over the steady orbit of ``result``.
-
-    Exact reconstruction from the public data of a ``models.periodic.PeriodicResult``:
-    every segment starts at its switching angle φ_i with spring force y_i = k δ_i
-    (``diagnostics["spring_forces"]``) and v = 0 (a slip starts from stick or a velocity
-    reversal); a stick holds F_c = y_i; a slip follows the closed form
-    ``models.periodic_segments.slip_state`` (F_c = k δ + b v).  Each segment is smooth,
-    so ``nodes``-point Gauss–Legendre quadrature per segment converges exponentially;
-    the quadrature's own mean force is checked against ``result.mean_force``
-    (ValueError beyond 1e-8 relative: the reconstruction would not be the orbit).
-
-    An independent check of the CasADi model's ``rms_ripple`` output (the objective
-    with ``requirements.objective = "rms_ripple"``), which uses 10 nodes per slip.
-    """
-    from centripush.models.periodic_segments import slip_state
-
-    if result.status != "ok":
-        raise ValueError(f"no periodic orbit: {result.status}")
-    k, b, w = design["stiffness"], design["damping"], design["speed"]
-    p = (
-        k,
-        b,
-        w,
-        case.total_mass,
-        case.actuator.unbalance,
-        case.platform.friction,
-        case.platform.mu_s,
-    )
-    phis = list(result.switching_angles)
-    ys = list(result.diagnostics["spring_forces"])
-    modes = result.mode_sequence
-    m = result.period_multiple
-    n = len(phis)
-    xg, wg = np.polynomial.legendre.leggauss(nodes)
-    f1 = 0.0  # ∫ F_c dθ
-    f2 = 0.0  # ∫ F_c² dθ
-    for i, mode in enumerate(modes):
-        a = phis[i]
-        z = phis[i + 1] if i + 1 < n else phis[0] + 2 * math.pi * m
-        if mode == "stick":
-            f1 += ys[i] * (z - a)
-            f2 += ys[i] ** 2 * (z - a)
-            continue
-        s = 1.0 if mode == "slip+" else -1.0
-        th = a + (z - a) * (1 + xg) / 2
-        d, v, _ = slip_state(p, s, a, ys[i] / k, 0.0, (th - a) / w)
-        force = k * np.asarray(d) + b * np.asarray(v)
-        f1 += float(np.dot(wg, force)) * (z - a) / 2
-        f2 += float(np.dot(wg, force**2)) * (z - a) / 2
-    span = 2 * math.pi * m
-    mean = f1 / span
-    if abs(mean / result.mean_force - 1.0) > 1e-8:
-        raise ValueError(
-            f"orbit reconstruction mean {mean:.10g} N differs from the model's "
-            f"{result.mean_force:.10g} N"
-        )
-    return math.sqrt(max(f2 / span - mean**2, 0.0))

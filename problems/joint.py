@@ -42,14 +42,22 @@ import casadi as ca
 import numpy as np
 
 from centripush.models import beam
+from centripush.models.materials import MATERIALS
 from centripush.models.parameters import Case
 from centripush.problems.compliance import (
-    VERIFICATION_SHARE,
     ComplianceResult,
     _speed_for_force,
     optimise_compliance,
     solve_safely,
     speed_window,
+)
+from centripush.problems.requirements import (
+    Requirement,
+    Sense,
+    bound_rows,
+    optimiser_tolerance,
+    performance_rows,
+    speed_rows,
 )
 
 #: weight of the mass term (relative to ripple / target); small, so ripple comes first
@@ -82,7 +90,8 @@ class JointConstraint:
     value: float  # the constrained quantity, SI
     bound: float  # its limit, SI
     sense: str  # "<=" or ">="
-    margin: float  # relative slack (>= 0 when met)
+    margin: float  # slack in the quantity's unit (>= 0 when met; problems.requirements)
+    relative_margin: float  # margin / |bound| (/ |value| where the bound is 0)
     multiplier: float  # |dual| of the scaled constraint (objective units per unit)
     active: bool
 
@@ -130,7 +139,6 @@ class _Setup:
 
 
 def _setup(case: Case) -> _Setup:
-    from centripush.design.materials import MATERIALS
     from centripush.problems.base_sizing import DEFAULT_LENGTH_BOUNDS, DEFAULT_WIDTH_BOUNDS
 
     base = case.base
@@ -151,7 +159,7 @@ def _setup(case: Case) -> _Setup:
     return _Setup(
         case=case,
         target=req.mean_force,
-        tol=(1 - VERIFICATION_SHARE) * req.mean_force_tolerance,
+        tol=optimiser_tolerance(req),
         tau_max=req.time_constant_max,
         k_bounds=bounds.stiffness,
         b_bounds=(max(b_bounds[0], 1e-9), b_bounds[1]),
@@ -193,51 +201,49 @@ def _mass(s: _Setup, L: Any, w: Any, t: float) -> Any:
 
 def _checks(
     s: _Setup, L: float, w: float, t: float, b: float, omega: float, res: Any
-) -> dict[str, tuple[float, float, str]]:
-    """Every constraint at a validated design: name -> (value, bound, sense)."""
-    k_base, k = _stiffness(s, L, w, t)
+) -> list[Requirement]:
+    """Every constraint at a validated design, as requirement rows."""
+    _, k = _stiffness(s, L, w, t)
     fmax = float(res.max_force)
-    out: dict[str, tuple[float, float, str]] = {
-        "mean_force_low": (res.mean_force, s.target * (1 - s.tol), ">="),
-        "mean_force_high": (res.mean_force, s.target * (1 + s.tol), "<="),
-    }
     req = s.case.requirements
-    if req.detachment == "force":
-        out["force_detachment"] = (res.min_force, req.force_margin, ">=")
-    else:
-        out["geometric_detachment"] = (res.min_compression, 0.0, ">=")
-    if s.tau_max is not None:
-        tau = math.inf if res.time_constant is None else res.time_constant
-        out["time_constant"] = (tau, s.tau_max, "<=")
-    if s.k_bounds is not None:
-        out["stiffness_min"] = (float(k), s.k_bounds[0], ">=")
-        out["stiffness_max"] = (float(k), s.k_bounds[1], "<=")
-    out["root_stress"] = (
-        float(beam.root_bending_stress(fmax, L, w, t)),
-        s.stress_limit,
-        "<=",
+    rows = performance_rows(
+        req,
+        mean_force=res.mean_force,
+        min_force=res.min_force,
+        min_compression=res.min_compression,
+        time_constant=res.time_constant,
+        tolerance=s.tol,
     )
-    m_eff = s.m_n + beam.RAYLEIGH_MASS_FRACTION * float(beam.base_mass(s.rho, w, t, L))
-    out["frequency"] = (math.sqrt(float(k_base) / m_eff), s.ff * omega, ">=")
-    out["buckling"] = (s.p_cr, s.bf * fmax, ">=")
-    out["speed_min"] = (omega, s.w_bounds[0], ">=")
-    out["speed_max"] = (omega, s.w_bounds[1], "<=")
-    out["damping_min"] = (b, s.b_bounds[0], ">=")
-    out["damping_max"] = (b, s.b_bounds[1], "<=")
-    out["length_min"] = (L, s.L_bounds[0], ">=")
-    out["length_max"] = (L, s.L_bounds[1], "<=")
-    out["width_min"] = (w, s.w_dim_bounds[0], ">=")
-    out["width_max"] = (w, s.w_dim_bounds[1], "<=")
-    return out
+    if s.k_bounds is not None:
+        rows += bound_rows("stiffness", float(k), *s.k_bounds, "N/m")
+    omega_1 = beam.first_bending_frequency(s.E, s.rho, w, t, L, s.m_n)
+    rows += [
+        _row("root_stress", float(beam.root_bending_stress(fmax, L, w, t)), s.stress_limit,
+             "<=", "Pa"),
+        _row("frequency", float(omega_1), s.ff * omega, ">=", "rad/s"),
+        _row("buckling", s.p_cr, s.bf * fmax, ">=", "N"),
+        *speed_rows(omega, _Window(*s.w_bounds)),
+        *bound_rows("damping", b, *s.b_bounds, "N·s/m"),
+        *bound_rows("length", L, *s.L_bounds, "m"),
+        *bound_rows("width", w, *s.w_dim_bounds, "m"),
+    ]  # fmt: skip
+    return rows
 
 
-def _violation(checks: dict[str, tuple[float, float, str]]) -> float:
-    worst = 0.0
-    for value, bound, sense in checks.values():
-        scale = max(abs(bound), 1e-12)
-        slack = (bound - value) if sense == "<=" else (value - bound)
-        worst = max(worst, -slack / scale)
-    return worst
+@dataclass(frozen=True)
+class _Window:
+    low: float
+    high: float
+
+
+def _row(name: str, value: float, bound: float, sense: Sense, unit: str) -> Requirement:
+    """A base requirement, scaled by its bound."""
+    return Requirement(name, value, bound, sense, unit, max(abs(bound), 1e-12))
+
+
+def _violation(rows: list[Requirement]) -> float:
+    """The worst scaled violation of the rows (0 when all are met)."""
+    return max((r.violation() for r in rows), default=0.0)
 
 
 @dataclass
@@ -285,19 +291,20 @@ def _ipopt(
     fmax = min_force + ripple
     # -- constraints ---------------------------------------------------------------------
     req = s.case.requirements
-    named: dict[str, Any] = {
-        "mean_force_low": mean_force / s.target >= 1 - s.tol,
-        "mean_force_high": mean_force / s.target <= 1 + s.tol,
+    rows = performance_rows(
+        req,
+        mean_force=mean_force,
+        min_force=min_force,
+        min_compression=min_compression,
+        time_constant=tau,
+        tolerance=s.tol,
+    )
+    named: dict[str, Any] = {r.name: r.constraint() for r in rows}
+    named.update({
         "root_stress": beam.root_bending_stress(fmax, L, w, t) / s.stress_limit <= 1.0 - BACKOFF,
         "frequency": k_base / ((s.ff * om) ** 2 * _effective_mass(s, L, w, t)) >= 1.0 + BACKOFF,
         "buckling": s.bf * fmax / s.p_cr <= 1.0 - BACKOFF,
-    }  # fmt: skip
-    if req.detachment == "force":
-        named["force_detachment"] = (min_force - req.force_margin) / s.target >= 0.0
-    else:
-        named["geometric_detachment"] = min_compression * 1e6 >= 0.0
-    if s.tau_max is not None:
-        named["time_constant"] = tau / s.tau_max <= 1.0
+    })  # fmt: skip
     if s.k_bounds is not None:
         named["stiffness_bounds"] = opti.bounded(
             math.log(s.k_bounds[0]), ca.log(k), math.log(s.k_bounds[1])
@@ -501,18 +508,17 @@ def optimise_joint(
     t, point, duals, statuses = min(close, key=lambda r: float(_mass(s, r[1].L, r[1].w, r[0])))
     solve_safely(model, *_kbw(s, point, t))  # leave the model at the returned design
     _, k = _stiffness(s, point.L, point.w, t)
-    checks = _checks(s, point.L, point.w, t, point.b, point.omega, point.res)
     rows = []
-    for name, (value, bound, sense) in checks.items():
-        scale = max(abs(bound) if bound != 0.0 else abs(value), 1e-12)
-        margin = ((bound - value) if sense == "<=" else (value - bound)) / scale
-        key = "stiffness_bounds" if name.startswith("stiffness_") else name
-        mult = duals.get(key, 0.0) if name not in ("speed_min", "speed_max") else 0.0
+    for row in _checks(s, point.L, point.w, t, point.b, point.omega, point.res):
+        rel = row.relative_margin
+        key = "stiffness_bounds" if row.name.startswith("stiffness_") else row.name
+        mult = duals.get(key, 0.0) if row.name not in ("speed_min", "speed_max") else 0.0
         rows.append(
             JointConstraint(
-                name, value, bound, sense, margin, mult if margin < 1e-5 else 0.0, margin < 1e-5
+                row.name, float(row.value), row.bound, row.sense, float(row.margin), rel,
+                mult if rel < 1e-5 else 0.0, rel < 1e-5,
             )
-        )
+        )  # fmt: skip
     assert case.base is not None
     design = {
         "stiffness": float(k),

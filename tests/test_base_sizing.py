@@ -11,16 +11,16 @@ import math
 from dataclasses import replace
 
 import pytest
+from oracles import enumerate_base
 
 from centripush.design.hardware import hardware_summary
-from centripush.design.materials import MATERIALS, SHEET_GAUGES
 from centripush.models import beam
+from centripush.models.materials import MATERIALS, SHEET_GAUGES
 from centripush.models.parameters import Base, Bounds
 from centripush.problems.base_sizing import (
     TRO2008_STATED_STIFFNESS,
     TRO2008_TABLE_III,
     analyse_base,
-    enumerate_base,
     size_base,
 )
 

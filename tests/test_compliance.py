@@ -195,8 +195,9 @@ def test_main_job_matches_a_brute_force_search_scored_by_simulation(worked, forc
     benchmarks/bench_compliance.py): verified_ok, and the verified ripple within 2 % of
     the best design a brute-force (k, b, ω) search finds when every point is scored by
     the hybrid simulator against the same requirements."""
+    from oracles import BruteForceSearch
+
     from centripush.design.workflow import design_case_outcome
-    from centripush.problems.verification import BruteForceSearch
 
     case = replace(
         worked, requirements=replace(worked.requirements, mean_force=force, time_constant_max=tau)
@@ -223,8 +224,9 @@ def test_rms_ripple_is_exact_and_matches_the_hybrid_trace(worked, design):
     """The RMS ripple reconstructed from the periodic orbit converges to round-off in
     the quadrature order, and agrees with the RMS of the hybrid simulation's steady
     window (trapezoidal rule on its ~100 samples per period: error ~1e-4 relative)."""
+    from oracles import rms_ripple
+
     from centripush.models.hybrid import simulate
-    from centripush.problems.compliance import rms_ripple
     from centripush.problems.verification import design_case, static_push_case
 
     model = steady_state_function(worked)

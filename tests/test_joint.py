@@ -11,8 +11,8 @@ import pytest
 
 from centripush.design.case import bundled_case, load_case
 from centripush.design.hardware import hardware_summary
-from centripush.design.materials import MATERIALS
 from centripush.models import beam
+from centripush.models.materials import MATERIALS
 from centripush.models.periodic import steady_state_function
 from centripush.problems.base_sizing import size_base
 from centripush.problems.compliance import optimise_compliance

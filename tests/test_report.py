@@ -128,7 +128,7 @@ def test_hardware_section(tmp_path: Path) -> None:
     if importlib.util.find_spec("centripush.design.hardware") is None:
         assert "not available" in hardware
         return
-    from centripush.design.materials import MATERIALS
+    from centripush.models.materials import MATERIALS
 
     case = load_case(bundled_case("tro2008-soft"))
     peak = blocking_force(case.total_mass, case.actuator.unbalance, 947.0, 0.4)  # N

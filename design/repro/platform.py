@@ -10,9 +10,9 @@ import matplotlib.figure
 import numpy as np
 
 from centripush.design.case import bundled_case, load_case
-from centripush.design.materials import MATERIALS
 from centripush.design.report_kit import Figure, Section, Table
 from centripush.models.beam import base_stiffness
+from centripush.models.materials import MATERIALS
 from centripush.models.parameters import Case, G, replace_dotted
 from centripush.models.platform import blocking_force, max_load_mass, platform_limits
 

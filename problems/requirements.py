@@ -1,0 +1,199 @@
+"""The requirements of a design, one row each, on floats and CasADi expressions alike.
+
+Every problem (:mod:`problems.compliance`, :mod:`problems.joint`), the verification by
+simulation (:mod:`problems.verification`), the brute-force reference
+(``tests/oracles.py``) and the design report take their requirement checks from here
+(``docs/model.md §7``):
+
+- **mean-force band**: ``mean_force_low`` F̄ >= F* (1 − tol), ``mean_force_high``
+  F̄ <= F* (1 + tol); the optimisers hold the narrower band
+  :func:`optimiser_tolerance` (a share of the tolerance kept back for the simulation's
+  settling accuracy), the verification the user's;
+- **non-detachment**, by the notion ``requirements.detachment`` names: ``force_detachment``
+  min F_c >= ``force_margin``, or ``geometric_detachment`` min δ >= 0 (Eq. 5);
+- **build-up time**: ``time_constant`` τ <= τ_max (when τ_max is given);
+- **speed window**: ``speed_min`` ω >= max(bounds.speed low, onset_margin · ω_onset),
+  ``speed_max`` ω <= min(bounds.speed high, liftoff_margin · min(ω_lift, ω_tip))
+  (:func:`speed_rows`; the window itself is ``problems.compliance.speed_window``);
+- **bounds** of any design variable (:func:`bound_rows`).
+
+A row is a :class:`Requirement` ``(name, value, bound, sense, unit, scale)``.  The value
+may be a float or a CasADi expression: :meth:`Requirement.margin` and
+:meth:`Requirement.constraint` are plain arithmetic and comparisons, so the same row
+gives the optimiser's constraint and the check of the solution.
+
+**margin** has one meaning everywhere: the slack of the row in the quantity's own unit,
+``bound − value`` for sense ``"<="`` and ``value − bound`` for ``">="``, >= 0 exactly when
+the requirement is met.  :attr:`Requirement.relative_margin` is that slack divided by the
+bound's magnitude (by the value's where the bound is 0), a pure number.
+:attr:`Requirement.scale` is the row's reference size (the target force for forces,
+τ_max for τ, 1 µm for the compression, the bound's magnitude for a bound): the optimisers'
+constraints are ``value / scale`` against ``bound / scale`` and the violation of a
+solution is ``max(0, −margin / scale)``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Literal, Protocol
+
+import casadi as ca
+
+from centripush.models.parameters import Requirements
+
+__all__ = [
+    "COMPRESSION_SCALE",
+    "FORCE_SCALE",
+    "VERIFICATION_SHARE",
+    "Requirement",
+    "Sense",
+    "Value",
+    "band_rows",
+    "bound_rows",
+    "detachment_row",
+    "optimiser_tolerance",
+    "performance_rows",
+    "rows_met",
+    "speed_rows",
+    "time_constant_row",
+]
+
+Sense = Literal["<=", ">="]
+#: a row's value: a number, or a CasADi expression inside an optimisation problem
+Value = float | ca.MX | ca.SX
+
+#: share of the mean-force tolerance kept back as a margin for the verification: the
+#: optimisers hold F̄ within target · (1 ± (1 − share) · tolerance), so that a design on
+#: the edge of the band is not failed by the simulation's finite settling accuracy
+VERIFICATION_SHARE = 0.2
+#: reference size of the tip compression δ [m] (geometric detachment)
+COMPRESSION_SCALE = 1e-6
+#: reference size of the contact force [N] where no target force is set
+FORCE_SCALE = 1e-3
+
+
+class _Window(Protocol):
+    low: float
+    high: float
+
+
+@dataclass(frozen=True)
+class Requirement:
+    """One requirement: ``value sense bound``, in ``unit`` (SI)."""
+
+    name: str
+    value: Value
+    bound: float
+    sense: Sense
+    unit: str
+    scale: float  # reference size of the quantity (module docstring), > 0
+    ratio: float | None = None  # the normalised bound; bound / scale unless given
+
+    @property
+    def normalised_bound(self) -> float:
+        """The bound of the normalised constraint ``value / scale``."""
+        return self.bound / self.scale if self.ratio is None else self.ratio
+
+    @property
+    def margin(self) -> Value:
+        """Slack in ``unit``: bound − value ("<=") or value − bound (">="); >= 0 when met."""
+        return self.bound - self.value if self.sense == "<=" else self.value - self.bound
+
+    @property
+    def relative_margin(self) -> float:
+        """``margin`` over |bound| (over |value| where the bound is 0); a float row only."""
+        value = float(self.value)
+        ref = max(abs(self.bound) if self.bound != 0.0 else abs(value), 1e-12)
+        return float(self.margin) / ref
+
+    def constraint(self) -> ca.MX:
+        """The normalised constraint ``value / scale sense bound / scale`` (CasADi)."""
+        lhs = self.value / self.scale
+        if self.sense == "<=":
+            return lhs <= self.normalised_bound
+        return lhs >= self.normalised_bound
+
+    def violation(self) -> float:
+        """max(0, −margin / scale) of a float row; 1 where the value is not finite."""
+        value = float(self.value)
+        if not math.isfinite(value):
+            return 1.0
+        return max(0.0, -float(self.margin) / self.scale)
+
+    def met(self, slack: float = 0.0) -> bool:
+        """Whether the row holds, to ``slack`` (relative to ``scale``)."""
+        return float(self.margin) >= -slack * self.scale
+
+
+def optimiser_tolerance(req: Requirements) -> float:
+    """The relative mean-force band the optimisers hold: (1 − share) · tolerance."""
+    return (1 - VERIFICATION_SHARE) * req.mean_force_tolerance
+
+
+def band_rows(req: Requirements, mean_force: Value, tolerance: float) -> list[Requirement]:
+    """F̄ within F* (1 ± ``tolerance``); none without a target."""
+    target = req.mean_force
+    if target is None:
+        return []
+    return [
+        Requirement("mean_force_low", mean_force, target * (1 - tolerance), ">=", "N", target,
+                    1 - tolerance),
+        Requirement("mean_force_high", mean_force, target * (1 + tolerance), "<=", "N", target,
+                    1 + tolerance),
+    ]  # fmt: skip
+
+
+def detachment_row(req: Requirements, min_force: Value, min_compression: Value) -> Requirement:
+    """Non-detachment by the notion the requirements name (scaled by the target force)."""
+    if req.detachment == "force":
+        scale = FORCE_SCALE if req.mean_force is None else req.mean_force
+        return Requirement("force_detachment", min_force, req.force_margin, ">=", "N", scale)
+    return Requirement(
+        "geometric_detachment", min_compression, 0.0, ">=", "m", COMPRESSION_SCALE, 0.0
+    )
+
+
+def time_constant_row(req: Requirements, time_constant: Value | None) -> list[Requirement]:
+    """τ <= τ_max (none without τ_max); a missing τ (no build-up) counts as infinite."""
+    if req.time_constant_max is None:
+        return []
+    tau = math.inf if time_constant is None else time_constant
+    tau_max = req.time_constant_max
+    return [Requirement("time_constant", tau, tau_max, "<=", "s", tau_max, 1.0)]
+
+
+def performance_rows(
+    req: Requirements,
+    *,
+    mean_force: Value,
+    min_force: Value,
+    min_compression: Value,
+    time_constant: Value | None,
+    tolerance: float,
+) -> list[Requirement]:
+    """Mean-force band (relative half-width ``tolerance``), non-detachment, τ <= τ_max."""
+    return [
+        *band_rows(req, mean_force, tolerance),
+        detachment_row(req, min_force, min_compression),
+        *time_constant_row(req, time_constant),
+    ]
+
+
+def bound_rows(name: str, value: Value, low: float, high: float, unit: str) -> list[Requirement]:
+    """``name_min`` value >= low and ``name_max`` value <= high, scaled by the bounds."""
+    return [
+        Requirement(f"{name}_min", value, low, ">=", unit, max(abs(low), 1e-12)),
+        Requirement(f"{name}_max", value, high, "<=", unit, max(abs(high), 1e-12)),
+    ]
+
+
+def speed_rows(speed: Value, window: _Window) -> list[Requirement]:
+    """ω within the speed window (onset margin below, lift-off margin above)."""
+    return bound_rows("speed", speed, window.low, window.high, "rad/s")
+
+
+def rows_met(rows: Iterable[Requirement], slack: float = 0.0) -> bool:
+    """Whether every row holds (to ``slack``, relative to each row's scale)."""
+    return all(r.met(slack) for r in rows)
