@@ -508,11 +508,10 @@ def _periodic(
 
 
 def _optimise(case: Case) -> tuple[dict[str, Any], str, str]:
-    from centripush.design.commands.optimise import outcome_json
     from centripush.design.workflow import design_case_outcome
 
     outcome = design_case_outcome(case)
-    data = outcome_json(outcome)
+    data = outcome.to_dict()
     res = outcome.compliance
     if res.status == "infeasible":
         return data, "infeasible", res.message

@@ -1,7 +1,9 @@
 """The main job as one pure function of a case: optimise, size the base, verify.
 
 ``design_case_outcome(case)`` depends on nothing but the case, so a study can ship it to
-a worker unchanged and repeat it.
+a worker unchanged and repeat it.  Its :class:`DesignOutcome` carries a
+:class:`DesignStatus` and gives the ``optimise --json`` object (docs/json.md) through
+:meth:`DesignOutcome.to_dict`.
 """
 
 from __future__ import annotations
@@ -9,16 +11,39 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Any
 
-from centripush.models.parameters import Case
+from centripush.models.parameters import Case, Requirements
+from centripush.models.periodic import steady_state_function
+from centripush.models.status import ResultStatus
+from centripush.problems.base_sizing import BaseSizingResult, size_base
 from centripush.problems.compliance import ComplianceResult, optimise_compliance
+from centripush.problems.joint import JointResult, optimise_joint
 from centripush.problems.verification import VerificationResult, verify_design
 
+__all__ = ["TAU_ACCEPT", "TAU_AIM", "DesignOutcome", "DesignStatus", "design_case_outcome"]
+
 #: the simulated τ is aimed at (1 − TAU_AIM) · τ_max when the τ bound is active: the
-#: periodic model's τ (window-averaged build-up, MODEL.md §4) differs from the simulated
+#: periodic model's τ (window-averaged build-up, docs/model.md §4) differs from the simulated
 #: one by a few per cent, and the ratio moves a little with the design
 TAU_AIM = 0.004
 #: a simulated τ within [1 − TAU_ACCEPT, 1] · τ_max is close enough to the bound
 TAU_ACCEPT = 0.012
+
+
+class DesignStatus(ResultStatus):
+    """Outcome of the main job (:func:`design_case_outcome`)."""
+
+    VERIFIED = "verified", True, "optimal design, verified by hybrid simulation"
+    NOT_VERIFIED = (
+        "not_verified",
+        False,
+        "optimal for the periodic model, but the simulation fails a check (see checks)",
+    )
+    PREDICTED = (
+        "predicted",
+        True,
+        "optimal for the periodic model; not simulated (verification not asked for)",
+    )
+    INFEASIBLE = "infeasible", False, "no design meets the requirements (see binding)"
 
 
 @dataclass(frozen=True)
@@ -27,15 +52,71 @@ class DesignOutcome:
 
     case: Case
     compliance: ComplianceResult
-    base: Any | None  # problems.base_sizing.BaseSizingResult, when the case has [base]
+    base: BaseSizingResult | None  # when the case has [base]
     verification: VerificationResult | None
-    joint: Any | None = None  # problems.joint.JointResult, when the case has [base]
+    joint: JointResult | None = None  # when the case has [base]
     joint_verification: VerificationResult | None = None  # when no sequential base exists
+
+    @property
+    def status(self) -> DesignStatus:
+        """Verified, not verified, predicted only, or infeasible."""
+        if not self.compliance.ok:
+            return DesignStatus.INFEASIBLE
+        if self.verification is None:
+            return DesignStatus.PREDICTED
+        return DesignStatus.VERIFIED if self.verification.ok else DesignStatus.NOT_VERIFIED
+
+    @property
+    def ok(self) -> bool:
+        """True for an optimal design (verified, when it was simulated)."""
+        return self.status.ok
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``optimise --json`` object (docs/json.md): ``status``, ``message``,
+        ``design`` (with the base's material and dimensions [m] when it was sized),
+        ``predicted``, ``verified``, ``verified_ok``, ``binding``, ``reachable``,
+        ``constraints``, ``checks``, ``predicted_rms_ripple`` [N] and ``joint`` (the joint
+        problem's result with its ``verified_ok`` when it was simulated, or None)."""
+        comp = self.compliance.to_dict()
+        design = comp["design"]
+        if self.base is not None and self.base.ok:
+            design.update(
+                {
+                    "base_material": self.base.material,
+                    "base_length": self.base.length,
+                    "base_width": self.base.width,
+                    "base_thickness": self.base.thickness,
+                }
+            )
+        ver: dict[str, Any] = (
+            {"verified": None, "verified_ok": False, "checks": []}
+            if self.verification is None
+            else self.verification.to_dict()
+        )
+        joint = None
+        if self.joint is not None:
+            joint = self.joint.to_dict()
+            jv = self.joint_verification
+            joint["verified_ok"] = None if jv is None else jv.ok
+        return {
+            "status": comp["status"],
+            "message": comp["message"],
+            "design": design,
+            "predicted": comp["predicted"],
+            "verified": ver["verified"],
+            "verified_ok": ver["verified_ok"],
+            "binding": comp["binding"],
+            "reachable": comp["reachable"],
+            "constraints": comp["constraints"],
+            "checks": ver["checks"],
+            "predicted_rms_ripple": comp["predicted_rms_ripple"],
+            "joint": joint,
+        }
 
 
 def _corrected_requirements(
     case: Case, work: Case, compliance: ComplianceResult, verification: VerificationResult
-) -> tuple[Any, str] | None:
+) -> tuple[Requirements, str] | None:
     """Internal requirements corrected by what the simulation measured, or None.
 
     - τ: when the simulated τ exceeds τ_max, or the τ bound is active but the simulated
@@ -84,7 +165,7 @@ def design_case_outcome(
 ) -> DesignOutcome:
     """Optimise (k, b, ω), size the base for the chosen k, verify by hybrid simulation.
 
-    The periodic model predicts τ by averaging (MODEL.md §4), a few per cent off the
+    The periodic model predicts τ by averaging (docs/model.md §4), a few per cent off the
     simulated value.  After each verification the internal τ bound (and, if the mean
     force missed its band, the internal target) is calibrated by the measured ratio and
     the design re-optimised, at most ``corrections`` times: the bound is tightened when
@@ -96,8 +177,6 @@ def design_case_outcome(
     solved from the kept design and its base; it is reported beside the sequential
     design, which remains the verified one.
     """
-    from centripush.models.periodic import steady_state_function
-
     model = steady_state_function(case)
     compliance = optimise_compliance(case, model=model)
     verification = None
@@ -134,8 +213,6 @@ def design_case_outcome(
         )
     base = None
     if compliance.ok and case.base is not None:
-        from centripush.problems.base_sizing import size_base
-
         base = size_base(
             case.base,
             case.bounds,
@@ -145,12 +222,10 @@ def design_case_outcome(
         )
     joint = None
     if joint_design and compliance.ok and case.base is not None:
-        from centripush.problems.joint import optimise_joint
-
         # the joint problem holds the internal (calibrated) requirements of the kept design
         joint = optimise_joint(work, compliance=compliance, base=base, model=model)
     joint_verification = None
-    if verify and joint is not None and joint.ok and (base is None or base.status != "optimal"):
+    if verify and joint is not None and joint.ok and (base is None or not base.ok):
         # no base of the sequential k can be built: the joint design is the buildable
         # one, so it is simulated too
         joint_verification = verify_design(case, joint.design, movable=False)

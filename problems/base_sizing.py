@@ -61,6 +61,7 @@ import numpy as np
 from centripush.models import beam
 from centripush.models.materials import MATERIALS, SHEET_GAUGES, Material
 from centripush.models.parameters import Base, Bounds
+from centripush.models.status import ResultStatus
 
 #: default bounds of the base's free length L [m] and width w [m]
 DEFAULT_LENGTH_BOUNDS = (2e-3, 40e-3)
@@ -71,7 +72,20 @@ DEFAULT_NEEDLE_SAMPLES = 5
 ACTIVE_TOL = 1e-5
 
 Objective = Literal["mass", "footprint"]
-Status = Literal["optimal", "infeasible"]
+
+
+class BaseSizingStatus(ResultStatus):
+    """Outcome of :func:`size_base` (and of each sheet gauge in ``gauges``)."""
+
+    OPTIMAL = "optimal", True, "the lightest (or smallest) base that meets every requirement"
+    INFEASIBLE = (
+        "infeasible",
+        False,
+        "no base meets the requirements within the bounds; binding names the requirement",
+    )
+
+
+Status = Literal["optimal", "infeasible"]  # of one GP solve (cvxpy)
 
 #: the requirements that can be dropped when diagnosing infeasibility
 REQUIREMENTS = ("stiffness", "root_stress", "frequency")
@@ -98,7 +112,7 @@ class GaugeResult:
     """The best design found for one sheet gauge (one row of the per-gauge table)."""
 
     thickness: float  # m, t
-    status: Status
+    status: BaseSizingStatus
     needle_length: float | None  # m, L_n of the best design for this gauge
     length: float | None  # m, L
     width: float | None  # m, w
@@ -110,9 +124,9 @@ class GaugeResult:
 
 @dataclass(frozen=True)
 class BaseSizingResult:
-    """Outcome of :func:`size_base`."""
+    """Outcome of :func:`size_base`; no dimensions or objective unless ``ok``."""
 
-    status: Status
+    status: BaseSizingStatus
     message: str
     objective_kind: Objective
     material: str
@@ -133,6 +147,11 @@ class BaseSizingResult:
     active: tuple[str, ...] = ()  # constraints active at the optimum
     binding: tuple[str, ...] = ()  # when infeasible: the requirement(s) to blame
     solve_time: float = 0.0  # s, the whole call
+
+    @property
+    def ok(self) -> bool:
+        """True for an optimal base."""
+        return self.status.ok
 
 
 @dataclass(frozen=True)
@@ -445,8 +464,9 @@ def _solve_all(
                 best = (ln, sol)
         elapsed = time.perf_counter() - start
         if best is None:
+            infeasible = BaseSizingStatus.INFEASIBLE
             rows.append(
-                (GaugeResult(t, "infeasible", None, None, None, None, (), last, elapsed), None)
+                (GaugeResult(t, infeasible, None, None, None, None, (), last, elapsed), None)
             )
             continue
         ln, sol = best
@@ -455,7 +475,7 @@ def _solve_all(
             (
                 GaugeResult(
                     t,
-                    "optimal",
+                    BaseSizingStatus.OPTIMAL,
                     ln,
                     sol.length,
                     sol.width,
@@ -605,7 +625,7 @@ def size_base(
     if not feasible:
         binding, message = _diagnose(s)
         return BaseSizingResult(
-            status="infeasible",
+            status=BaseSizingStatus.INFEASIBLE,
             message=message,
             thickness=None,
             length=None,
@@ -638,7 +658,7 @@ def size_base(
         f"active: {', '.join(active) or 'none'}"
     )
     return BaseSizingResult(
-        status="optimal",
+        status=BaseSizingStatus.OPTIMAL,
         message=message,
         thickness=gauge.thickness,
         length=sol.length,

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from functools import lru_cache
 from typing import Any
 
@@ -50,7 +50,9 @@ from centripush.models.parameters import (
     Requirements,
     replace_dotted,
 )
+from centripush.models.periodic import periodic_json
 from centripush.models.platform import platform_limits
+from centripush.models.status import ResultStatus
 from centripush.problems.requirements import VERIFICATION_SHARE as VERIFICATION_SHARE
 from centripush.problems.requirements import (
     Requirement,
@@ -112,11 +114,22 @@ class SpeedWindow:
         return self.low > self.high
 
 
-@dataclass(frozen=True)
-class ComplianceResult:
+class ComplianceStatus(ResultStatus):
     """Outcome of :func:`optimise_compliance`."""
 
-    status: str  # "optimal" | "infeasible" | "failed"
+    OPTIMAL = "optimal", True, "a (locally) minimum-ripple design meets every requirement"
+    INFEASIBLE = (
+        "infeasible",
+        False,
+        "no design meets the requirements; binding names the requirement to relax",
+    )
+
+
+@dataclass(frozen=True)
+class ComplianceResult:
+    """Outcome of :func:`optimise_compliance`; no design or prediction unless ``ok``."""
+
+    status: ComplianceStatus
     message: str
     design: dict[str, float]  # stiffness, damping, speed
     predicted: Any  # models.periodic.PeriodicResult at the design (None unless optimal)
@@ -129,7 +142,22 @@ class ComplianceResult:
     @property
     def ok(self) -> bool:
         """True for an optimal design."""
-        return self.status == "optimal"
+        return self.status.ok
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON types (docs/json.md, ``optimise``): status, message, design,
+        predicted (``models.periodic.periodic_json``), binding, reachable, constraints
+        and predicted_rms_ripple [N] (None unless optimal)."""
+        return {
+            "status": self.status.value,
+            "message": self.message,
+            "design": dict(self.design),
+            "predicted": None if self.predicted is None else periodic_json(self.predicted),
+            "binding": list(self.binding),
+            "reachable": self.reachable,
+            "constraints": [asdict(c) for c in self.constraints],
+            "predicted_rms_ripple": self.predicted.rms_ripple if self.ok else None,
+        }
 
 
 @lru_cache(maxsize=32)
@@ -445,7 +473,7 @@ def _infeasibility(
             binding = (f"requirements.detachment ({req.detachment})",)
             message = "every design near the target force detaches from the object"
     return ComplianceResult(
-        status="infeasible",
+        status=ComplianceStatus.INFEASIBLE,
         message=message,
         design={},
         predicted=None,
@@ -567,7 +595,7 @@ def optimise_compliance(
     if window.empty or math.isnan(window.low):
         lim = platform_limits(case)
         return ComplianceResult(
-            status="infeasible",
+            status=ComplianceStatus.INFEASIBLE,
             message=(
                 f"empty speed window: motion onset x onset_margin = "
                 f"{req.onset_margin * window.motion_onset:.1f} rad/s, lift-off x "
@@ -612,7 +640,7 @@ def optimise_compliance(
     info["scan_feasible"] = len(feasible)
     info["wall_time"] = time.perf_counter() - started
     return ComplianceResult(
-        status="optimal",
+        status=ComplianceStatus.OPTIMAL,
         message="optimal design found" + (f"; active: {', '.join(active)}" if active else ""),
         design=dict(best_eval.design),
         predicted=best_eval.result,

@@ -44,6 +44,7 @@ import numpy as np
 from centripush.models import beam
 from centripush.models.materials import MATERIALS
 from centripush.models.parameters import Case
+from centripush.models.status import ResultStatus
 from centripush.problems.compliance import (
     ComplianceResult,
     _speed_for_force,
@@ -96,11 +97,23 @@ class JointConstraint:
     active: bool
 
 
+class JointStatus(ResultStatus):
+    """Outcome of :func:`optimise_joint` (and of each gauge in ``JointResult.gauges``)."""
+
+    OPTIMAL = "optimal", True, "a joint design of least ripple (then mass) meets every constraint"
+    INFEASIBLE = (
+        "infeasible",
+        False,
+        "no joint design: the compliance problem is infeasible or no gauge gives a base",
+    )
+    FAILED = "failed", False, "no gauge converged to a feasible joint design"
+
+
 @dataclass(frozen=True)
 class JointResult:
-    """Outcome of :func:`optimise_joint`."""
+    """Outcome of :func:`optimise_joint`; no design or prediction unless ``ok``."""
 
-    status: str  # "optimal" | "infeasible" | "failed"
+    status: JointStatus
     message: str
     design: dict[str, float]  # stiffness, damping, speed, base_length, base_width,
     #  base_thickness, needle_length (N/m, N·s/m, rad/s, m, m, m, m)
@@ -109,12 +122,27 @@ class JointResult:
     material: str | None = None
     sequential_ripple: float | None = None  # N, the compliance optimum's objective ripple
     constraints: tuple[JointConstraint, ...] = ()
-    gauges: tuple[tuple[float, str, float | None], ...] = ()  # (t [m], status, objective [N])
+    #: per gauge tried: (t [m], status, objective [N] when optimal)
+    gauges: tuple[tuple[float, JointStatus, float | None], ...] = ()
     diagnostics: dict[str, Any] = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:
-        return self.status == "optimal"
+        """True for an optimal joint design."""
+        return self.status.ok
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON types (docs/json.md, ``optimise``, ``joint``): status, message, design,
+        ripple [N] (peak to peak, None unless optimal), sequential_ripple [N], base_mass
+        [kg]."""
+        return {
+            "status": self.status.value,
+            "message": self.message,
+            "design": dict(self.design),
+            "ripple": None if self.predicted is None else self.predicted.ripple,
+            "sequential_ripple": self.sequential_ripple,
+            "base_mass": self.base_mass,
+        }
 
 
 @dataclass
@@ -438,7 +466,9 @@ def optimise_joint(
         compliance = optimise_compliance(case, model=model)
     if not compliance.ok:
         return JointResult(
-            "infeasible", f"the compliance problem is {compliance.status}: {compliance.message}", {}
+            JointStatus.INFEASIBLE,
+            f"the compliance problem is {compliance.status}: {compliance.message}",
+            {},
         )
     d = compliance.design
     if base is None:
@@ -466,7 +496,7 @@ def optimise_joint(
         start_note = "sequential base infeasible at k*: band-sized bases in [k*, k_max]"
     if not gauges:
         return JointResult(
-            "infeasible",
+            JointStatus.INFEASIBLE,
             f"no sheet gauge gives a feasible base at or above the compliance optimum's k: "
             f"{base.message}",
             {},
@@ -474,7 +504,7 @@ def optimise_joint(
         )
     solve_safely(model, d["stiffness"], d["damping"], d["speed"])  # structure at the start
     results = []
-    table: list[tuple[float, str, float | None]] = []
+    table: list[tuple[float, JointStatus, float | None]] = []
     for g in gauges:
         assert g.length is not None and g.width is not None
         omega = d["speed"]
@@ -485,18 +515,18 @@ def optimise_joint(
             )
         start = _assess(s, model, g.thickness, g.length, g.width, d["damping"], omega)
         if not math.isfinite(start.violation):
-            table.append((g.thickness, "failed", None))
+            table.append((g.thickness, JointStatus.FAILED, None))
             continue
         point, duals, statuses = _solve_gauge(s, model, g.thickness, start, max_steps, trust)
         table.append(
-            (g.thickness, "optimal" if point.feasible else "infeasible",
+            (g.thickness, JointStatus.OPTIMAL if point.feasible else JointStatus.INFEASIBLE,
              _objective(s, point.res) if point.feasible else None)
         )  # fmt: skip
         if point.feasible:
             results.append((g.thickness, point, duals, statuses))
     if not results:
         return JointResult(
-            "failed",
+            JointStatus.FAILED,
             "no gauge converged to a feasible joint design",
             {},
             sequential_ripple=_objective(s, compliance.predicted),
@@ -533,7 +563,7 @@ def optimise_joint(
     seq = _objective(s, compliance.predicted)
     label = s.case.requirements.objective_label
     return JointResult(
-        status="optimal",
+        status=JointStatus.OPTIMAL,
         message=(
             f"joint optimum: {label} {_objective(s, point.res) * 1e3:.4g} mN "
             f"({100 * (_objective(s, point.res) / seq - 1):+.3f} % against the sequential "

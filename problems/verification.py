@@ -12,9 +12,10 @@ requirement rows are those of :mod:`problems.requirements`, in the user's band.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
+from centripush.models.hybrid import simulate, simulation_json
 from centripush.models.parameters import Case, Requirements, Scenario
 from centripush.models.status import ResultStatus
 from centripush.problems.compliance import design_case
@@ -74,7 +75,17 @@ class VerificationResult:
 
     @property
     def message(self) -> str:
+        """What the status means."""
         return self.status.message
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON types (docs/json.md, ``optimise``): ``verified`` (the static-object run,
+        ``models.hybrid.simulation_json``), ``verified_ok`` and ``checks``."""
+        return {
+            "verified": simulation_json(self.static),
+            "verified_ok": self.ok,
+            "checks": [asdict(c) for c in self.checks],
+        }
 
 
 def static_push_case(case: Case) -> Case:
@@ -124,8 +135,6 @@ def verify_design(
         A static-object ``SimulationResult`` of this very design to reuse (it is
         simulated otherwise).
     """
-    from centripush.models.hybrid import simulate
-
     req = case.requirements
     chosen = design_case(case, design)
     if static is None:
