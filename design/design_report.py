@@ -88,7 +88,9 @@ def optimisation_sections(case: Case) -> list[Section]:
     ]
     base = outcome.base
     if base is not None:
-        if base.status == "optimal":
+        if base.ok:
+            assert base.thickness is not None and base.length is not None
+            assert base.width is not None
             blocks.append(
                 Table(
                     ["part", "material", "gauge / t", "L", "w"],
@@ -304,7 +306,7 @@ def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
             "mN",
         ],
     ]
-    if base is not None and base.status == "optimal":
+    if base is not None and base.ok:
         rows += [
             ["base thickness t", _fmt(base.thickness, 1e6), _fmt(d["base_thickness"], 1e6), "µm"],
             ["base length L", _fmt(base.length, 1e3), _fmt(d["base_length"], 1e3), "mm"],

@@ -280,7 +280,7 @@ def _variable_rows(case: Case, design: dict[str, float], window: SpeedWindow) ->
     for name, _ in VARIABLES:
         x = design[name]
         if name == "speed":
-            rows += speed_rows(x, window)
+            rows += speed_rows(x, window.low, window.high)
         elif free[name] is not None:
             lo, hi = free[name]  # type: ignore[misc]
             rows += bound_rows(name, x, lo, hi, UNITS[name])

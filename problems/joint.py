@@ -250,18 +250,12 @@ def _checks(
              "<=", "Pa"),
         _row("frequency", float(omega_1), s.ff * omega, ">=", "rad/s"),
         _row("buckling", s.p_cr, s.bf * fmax, ">=", "N"),
-        *speed_rows(omega, _Window(*s.w_bounds)),
+        *speed_rows(omega, *s.w_bounds),
         *bound_rows("damping", b, *s.b_bounds, "N·s/m"),
         *bound_rows("length", L, *s.L_bounds, "m"),
         *bound_rows("width", w, *s.w_dim_bounds, "m"),
     ]  # fmt: skip
     return rows
-
-
-@dataclass(frozen=True)
-class _Window:
-    low: float
-    high: float
 
 
 def _row(name: str, value: float, bound: float, sense: Sense, unit: str) -> Requirement:

@@ -37,7 +37,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Literal, Protocol
+from typing import Literal
 
 import casadi as ca
 
@@ -74,11 +74,6 @@ COMPRESSION_SCALE = 1e-6
 FORCE_SCALE = 1e-3
 
 
-class _Window(Protocol):
-    low: float
-    high: float
-
-
 @dataclass(frozen=True)
 class Requirement:
     """One requirement: ``value sense bound``, in ``unit`` (SI)."""
@@ -108,7 +103,7 @@ class Requirement:
         ref = max(abs(self.bound) if self.bound != 0.0 else abs(value), 1e-12)
         return float(self.margin) / ref
 
-    def constraint(self) -> ca.MX:
+    def constraint(self) -> ca.MX | ca.SX | bool:
         """The normalised constraint ``value / scale sense bound / scale`` (CasADi)."""
         lhs = self.value / self.scale
         if self.sense == "<=":
@@ -189,9 +184,9 @@ def bound_rows(name: str, value: Value, low: float, high: float, unit: str) -> l
     ]
 
 
-def speed_rows(speed: Value, window: _Window) -> list[Requirement]:
-    """ω within the speed window (onset margin below, lift-off margin above)."""
-    return bound_rows("speed", speed, window.low, window.high, "rad/s")
+def speed_rows(speed: Value, low: float, high: float) -> list[Requirement]:
+    """ω within the speed window [low, high] (onset margin below, lift-off margin above)."""
+    return bound_rows("speed", speed, low, high, "rad/s")
 
 
 def rows_met(rows: Iterable[Requirement], slack: float = 0.0) -> bool:

@@ -159,7 +159,7 @@ class BruteForceSearch:
             and sim.status == "ok"
             and rows_met(band_rows(req, steady.mean_force, tol))
             and not simulated_detached(req, sim, simulated_rows(req, sim))
-            and rows_met(speed_rows(w, self.window))
+            and rows_met(speed_rows(w, self.window.low, self.window.high))
         )
         nan = math.nan
         return SimulatedPoint(
