@@ -1,4 +1,4 @@
-"""Benchmark of the design optimiser (issue 5): acceptance sweep, speed, scipy peer.
+"""Benchmark of the design optimiser: acceptance sweep, speed, scipy peer.
 
 Run as a script (not part of the test suite)::
 

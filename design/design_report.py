@@ -1,4 +1,4 @@
-"""Design-report sections of the optimisation (issue 5, item 6).
+"""Design-report sections of the optimisation (docs/model.md §7, §8).
 
 :func:`optimisation_sections` is a provider of ``design.report.PROVIDERS``: for a case
 with ``requirements.mean_force`` it runs the main job (``design.workflow``) and shows

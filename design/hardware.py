@@ -1,4 +1,4 @@
-"""The manipulator hardware numbers of a built base, for the reports (MODEL.md §5).
+"""The manipulator hardware numbers of a built base, for the reports (docs/model.md §5).
 
 :func:`hardware_summary` evaluates a base whose dimensions are all given (the case's
 ``[base]`` table, or the base chosen by ``problems.base_sizing.size_base``) with the

@@ -1,4 +1,4 @@
-"""Size the aluminium cantilever base for a target stiffness (issue 5, item 2).
+"""Size the aluminium cantilever base for a target stiffness (docs/model.md §5).
 
 A disciplined geometric program (cvxpy, ``problem.solve(gp=True)``), solved once per
 standard sheet gauge t (``models.materials.SHEET_GAUGES``, filtered by

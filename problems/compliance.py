@@ -1,4 +1,4 @@
-"""Choose the manipulator stiffness k, damping b and the motor speed ω (issue 5, item 1).
+"""Choose the manipulator stiffness k, damping b and the motor speed ω (docs/model.md §7).
 
 The problem (CasADi Opti, IPOPT), built in labelled blocks:
 
@@ -23,7 +23,8 @@ coarse grid scan over (k, b) (5 x 3 by default), the speed of each scan point so
 for the target force by a safeguarded Newton iteration with the model's exact dF̄/dω.
 The IPOPT steps use a limited-memory Hessian (no second derivatives through the
 rootfinder).  The motion-onset speed (a few hybrid runs of the free platform) is cached
-per platform, so after the model is built one optimisation takes about 0.2 s.
+per platform.  The requirement rows (constraints, violation, report) are those of
+:mod:`problems.requirements`.
 
 :func:`rms_ripple` reconstructs the RMS ripple of a solved orbit independently of the
 CasADi model (48-point quadrature per slip from the public orbit data): the check of
@@ -74,7 +75,7 @@ VARIABLES = (
 FEASIBILITY_TOLERANCE = 1e-6
 
 #: IPOPT options; the limited-memory Hessian avoids second derivatives through the
-#: periodic model's rootfinder (about half the time per solve, same optimum to 1e-10)
+#: periodic model's rootfinder
 IPOPT_OPTIONS: dict[str, Any] = {
     "print_level": 0,
     "sb": "yes",
@@ -180,7 +181,7 @@ def _onset_of_platform(platform: Platform, actuator: Actuator) -> float:
 def _motion_onset_speed(case: Case) -> float:
     """Motion-onset speed from the dynamics [rad/s] (depends on the platform only).
 
-    It is a property of the platform and motors alone (the free platform, MODEL.md §2),
+    It is a property of the platform and motors alone (the free platform, docs/model.md §2),
     so it is computed once per platform and reused across designs and requirements.
     """
     return _onset_of_platform(case.platform, replace(case.actuator, speed=1.0))
@@ -567,7 +568,7 @@ def optimise_compliance(
     trust: float = 0.5,
     model: Any | None = None,
 ) -> ComplianceResult:
-    """Minimum-ripple (k, b, ω) for the case's target mean force (MODEL.md §7, §8).
+    """Minimum-ripple (k, b, ω) for the case's target mean force (docs/model.md §7, §8).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Joint design of the manipulator and its base in one problem (issue 5, item 3).
+"""Joint design of the manipulator and its base in one problem (docs/model.md §5, §7).
 
 The compliance problem (:mod:`problems.compliance`) chooses k, b, ω and the base sizing
 (:mod:`problems.base_sizing`) then builds a base of that k.  Here the stiffness is not
@@ -12,9 +12,9 @@ in labelled blocks:
   k_base = E w t³ / (4 L³) (TRO 2008 eq. 35) and k_n = E_n A_n / L_n;
 - **model**: the exact periodic orbit ``SteadyStateModel.function(k, b, ω)``; the peak
   force is F_max = min F_c + ripple;
-- **compliance constraints** (as in :mod:`problems.compliance`): mean force in its band,
-  non-detachment, τ <= τ_max, k within ``bounds.stiffness``, ω in the speed window,
-  b within its bounds;
+- **compliance constraints** (the rows of :mod:`problems.requirements`, as in
+  :mod:`problems.compliance`): mean force in its band, non-detachment, τ <= τ_max, k
+  within ``bounds.stiffness``, ω in the speed window, b within its bounds;
 - **base constraints** (as in :mod:`problems.base_sizing`): root stress
   6 F_max L / (w t²) <= fatigue limit / safety factor; first bending frequency
   (Rayleigh) ω_1 >= frequency_factor · ω, written k_base >= (ff ω)² (m_n + 33/140 ρ L w t);

@@ -1,4 +1,4 @@
-"""The compliance optimiser (issue 5): optimum against a dense scan, infeasibility, CLI."""
+"""The compliance optimiser (problems.compliance): optimum against a dense scan, infeasibility, CLI."""
 
 from __future__ import annotations
 
@@ -268,7 +268,7 @@ def test_rms_objective_minimises_the_rms_ripple(worked, worked_result):
 def test_main_job_lands_the_simulated_tau_on_its_bound(worked):
     """The periodic model's tau is an averaged prediction, within about 1 % of the
     simulated one here; the main job calibrates its internal bound so that the
-    *simulated* tau (the hybrid run, MODEL.md §4) ends just inside tau_max: neither
+    *simulated* tau (the hybrid run, docs/model.md §4) ends just inside tau_max: neither
     violated nor given away (a conservative bound costs ripple)."""
     from centripush.design.workflow import TAU_ACCEPT, design_case_outcome
 

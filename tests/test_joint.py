@@ -1,4 +1,4 @@
-"""The joint problem (issue 5, item 3): k, b, ω and the base in one CasADi problem."""
+"""The joint problem (problems.joint): k, b, ω and the base in one CasADi problem."""
 
 from __future__ import annotations
 
@@ -63,7 +63,7 @@ def _built_base(case, design):
 def test_joint_ripple_equals_sequential_when_base_constraints_do_not_bind(sequential, joint):
     # The ripple depends on (k, b, ω) only; the base constraints (stress, frequency,
     # buckling) can all be met at the sequential k (the GP found such a base), so the
-    # joint optimum cannot beat the sequential ripple and must reach it (issue 5 item 3).
+    # joint optimum cannot beat the sequential ripple and must reach it.
     comp, _ = sequential
     assert joint.ok, joint.message
     assert joint.predicted.ripple == pytest.approx(comp.predicted.ripple, rel=0.01)
