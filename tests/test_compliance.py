@@ -1,4 +1,4 @@
-"""The compliance optimiser (problems.compliance): optimum against a dense scan, infeasibility, CLI."""
+"""The compliance optimiser: optimum against a dense scan, infeasibility, CLI."""
 
 from __future__ import annotations
 
