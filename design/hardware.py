@@ -65,9 +65,9 @@ def hardware_summary(base: Base, peak_force: float, speed: float) -> HardwareSum
     stress_ratio = a.root_stress / a.stress_limit
     frequency_ratio = a.natural_frequency / speed
     buckling_ratio = a.buckling_load / peak_force
-    stress_ok = stress_ratio <= 1.0
-    frequency_ok = frequency_ratio >= base.frequency_factor
-    buckling_ok = buckling_ratio >= base.buckling_factor
+    stress_ok = a.relative_margins["root_stress"] >= 0.0
+    frequency_ok = a.relative_margins["frequency"] >= 0.0
+    buckling_ok = a.relative_margins["buckling"] >= 0.0
     return HardwareSummary(
         material=a.material,
         needle_material=a.needle_material,

@@ -62,6 +62,7 @@ from centripush.models import beam
 from centripush.models.materials import MATERIALS, SHEET_GAUGES, Material
 from centripush.models.parameters import Base, Bounds
 from centripush.models.status import ResultStatus
+from centripush.problems.requirements import Requirement, Sense, bound_rows
 
 #: default bounds of the base's free length L [m] and width w [m]
 DEFAULT_LENGTH_BOUNDS = (2e-3, 40e-3)
@@ -143,7 +144,8 @@ class BaseSizingResult:
     target_stiffness: tuple[float, float]  # N/m, [k_lo, k_hi] (equal for an exact target)
     gauges: tuple[GaugeResult, ...]
     duals: dict[str, float] = field(default_factory=dict)  # log–log sensitivities
-    margins: dict[str, float] = field(default_factory=dict)  # relative slack, >= 0 if met
+    #: relative margin of each constraint (slack / |bound|, >= 0 when met; see _evaluate)
+    relative_margins: dict[str, float] = field(default_factory=dict)
     active: tuple[str, ...] = ()  # constraints active at the optimum
     binding: tuple[str, ...] = ()  # when infeasible: the requirement(s) to blame
     solve_time: float = 0.0  # s, the whole call
@@ -176,7 +178,7 @@ class BaseAnalysis:
     buckling_min: float  # N, buckling_factor · peak force
     base_mass: float  # kg
     needle_mass: float  # kg
-    margins: dict[str, float]  # relative slack of root_stress, frequency, buckling
+    relative_margins: dict[str, float]  # relative margins of root_stress, frequency, buckling
     ok: bool  # every margin >= 0
 
 
@@ -414,7 +416,9 @@ def _buckling_load(s: _Setup, needle_length: float) -> float:
 def _evaluate(
     s: _Setup, thickness: float, length: float, width: float, needle_length: float
 ) -> tuple[float, float, float, dict[str, float]]:
-    """Margins (relative slack, >= 0 when met) of every constraint, from models.beam."""
+    """Relative margins (``problems.requirements``: slack / |bound|, >= 0 when met) of
+    every constraint, from models.beam; for an exact target, ``stiffness`` is the signed
+    relative deviation (k − k*) / k*."""
     mat = s.base_material
     k_base = beam.base_stiffness(mat.youngs_modulus, width, thickness, length)
     k_n = _needle_stiffness(s, needle_length)
@@ -423,20 +427,24 @@ def _evaluate(
     omega1 = beam.first_bending_frequency(
         mat.youngs_modulus, mat.density, width, thickness, length, _needle_mass(s, needle_length)
     )
-    margins: dict[str, float] = {}
-    if s.exact:
-        margins["stiffness"] = k / s.k_lo - 1.0  # signed deviation from the target
-    else:
-        margins["stiffness_min"] = k / s.k_lo - 1.0
-        margins["stiffness_max"] = s.k_hi / k - 1.0
-    margins["root_stress"] = s.stress_limit / sigma - 1.0
-    margins["frequency"] = omega1 / s.frequency_min - 1.0
-    margins["buckling"] = _buckling_load(s, needle_length) / s.buckling_min - 1.0
-    margins["length_min"] = length / s.length_bounds[0] - 1.0
-    margins["length_max"] = s.length_bounds[1] / length - 1.0
-    margins["width_min"] = width / s.width_bounds[0] - 1.0
-    margins["width_max"] = s.width_bounds[1] / width - 1.0
-    return float(k_base), k_n, float(k), {n: float(v) for n, v in margins.items()}
+    rows = [
+        *bound_rows("stiffness", float(k), s.k_lo, s.k_hi, "N/m"),
+        _row("root_stress", float(sigma), s.stress_limit, "<=", "Pa"),
+        _row("frequency", float(omega1), s.frequency_min, ">=", "rad/s"),
+        _row("buckling", _buckling_load(s, needle_length), s.buckling_min, ">=", "N"),
+        *bound_rows("length", length, *s.length_bounds, "m"),
+        *bound_rows("width", width, *s.width_bounds, "m"),
+    ]
+    margins = {r.name: r.relative_margin for r in rows}
+    if s.exact:  # the signed relative deviation from the exact target k*
+        margins = {"stiffness": margins.pop("stiffness_min")} | margins
+        del margins["stiffness_max"]
+    return float(k_base), k_n, float(k), margins
+
+
+def _row(name: str, value: float, bound: float, sense: Sense, unit: str) -> Requirement:
+    """A requirement of the base, scaled by its bound."""
+    return Requirement(name, value, bound, sense, unit, max(abs(bound), 1e-12))
 
 
 def _active(margins: Mapping[str, float]) -> tuple[str, ...]:
@@ -606,7 +614,7 @@ def size_base(
         ``status`` "optimal" with the best gauge, or "infeasible" with ``binding`` and a
         ``message`` naming the requirement to relax (and, for the stiffness, the
         reachable range).  ``gauges`` is the per-gauge table; ``duals`` are the log–log
-        sensitivities of the chosen gauge's GP (module docstring); ``margins`` the
+        sensitivities of the chosen gauge's GP (module docstring); ``relative_margins`` the
         relative slack of every constraint at the chosen design, from ``models.beam``.
         Among gauges with equal objective (to 1e-9) the thinnest is kept.
     """
@@ -669,7 +677,7 @@ def size_base(
         needle_stiffness=k_n,
         assembly_stiffness=k,
         duals=dict(sol.duals),
-        margins=margins,
+        relative_margins=margins,
         active=active,
         solve_time=time.perf_counter() - start,
         **common,  # type: ignore[arg-type]
@@ -716,6 +724,6 @@ def analyse_base(base: Base, peak_force: float, speed: float) -> BaseAnalysis:
         buckling_min=s.buckling_min,
         base_mass=float(beam.base_mass(mat.density, w, t, L)),
         needle_mass=_needle_mass(s, ln),
-        margins=keep,
+        relative_margins=keep,
         ok=all(m >= 0.0 for m in keep.values()),
     )

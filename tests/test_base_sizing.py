@@ -100,7 +100,7 @@ def test_optimum_satisfies_every_constraint_by_independent_evaluation() -> None:
     assert gp.objective == pytest.approx(mat.density * L * w * t + m_n, rel=1e-6)
     assert 2e-3 * (1 - 1e-6) <= L <= 40e-3 * (1 + 1e-6)
     assert 1e-3 * (1 - 1e-6) <= w <= 20e-3 * (1 + 1e-6)
-    assert all(m >= -1e-6 for name, m in gp.margins.items() if name != "stiffness")
+    assert all(m >= -1e-6 for name, m in gp.relative_margins.items() if name != "stiffness")
 
 
 def test_stress_limited_minimum_mass_closed_form() -> None:
@@ -226,7 +226,8 @@ def test_tro2008_table3_base_analysed() -> None:
     assert a.assembly_stiffness < a.base_stiffness
     # 30 mN (TRO 2008 Fig. 15 mean force): 6 F L / (w t²) = 33.75 MPa < 117/2 MPa
     assert a.root_stress == pytest.approx(33.75e6)
-    assert a.margins["root_stress"] == pytest.approx(58.5 / 33.75 - 1)
+    # relative margin (problems.requirements): (limit − stress) / limit
+    assert a.relative_margins["root_stress"] == pytest.approx(1 - 33.75 / 58.5)
 
 
 def test_analyse_base_requires_dimensions() -> None:
