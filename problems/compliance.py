@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 from functools import lru_cache
 from typing import Any
@@ -58,6 +59,7 @@ from centripush.problems.requirements import VERIFICATION_SHARE as VERIFICATION_
 from centripush.problems.requirements import (
     Requirement,
     bound_rows,
+    metric_rows,
     optimiser_tolerance,
     performance_rows,
     speed_rows,
@@ -264,13 +266,8 @@ def _assess(case: Case, design: dict[str, float], res: Any) -> _Evaluation:
 
 def _performance(req: Requirements, res: Any) -> list[Requirement]:
     """The requirement rows of a solved orbit, in the optimiser's band."""
-    return performance_rows(
-        req,
-        mean_force=_value(res, "mean_force"),
-        min_force=_value(res, "min_force"),
-        min_compression=_value(res, "min_compression"),
-        time_constant=_value(res, "time_constant"),
-        tolerance=optimiser_tolerance(req),
+    return metric_rows(
+        req, res, time_constant=res.time_constant, tolerance=optimiser_tolerance(req)
     )
 
 
@@ -530,25 +527,11 @@ def _ipopt_step(
             bounds_dual[name] = bound
     # -- objective -----------------------------------------------------------------
     opti.minimize((rms if req.objective == "rms_ripple" else ripple) / target)
-    opti.solver(
-        "ipopt",
-        {"print_time": False, "show_eval_warnings": False},
-        IPOPT_OPTIONS,
-    )
-    try:
-        sol = opti.solve()
-        stats = sol.stats()
-        value = sol.value
-        dual = sol.value
-    except RuntimeError as exc:
-        try:
-            stats = opti.stats()
-            value = opti.debug.value
-            dual = opti.debug.value
-            float(value(w))
-        except RuntimeError:  # failed before a first iterate (evaluation error at the start)
-            failed = {"return_status": f"failed: {str(exc).splitlines()[0]}"}
-            return dict(start), {"stats": failed, "duals": {}, "target": target}
+    run = run_ipopt(opti, IPOPT_OPTIONS, w)
+    if isinstance(run, str):  # failed before a first iterate
+        return dict(start), {"stats": {"return_status": run}, "duals": {}, "target": target}
+    value, stats = run
+    dual = value
     design = {
         "stiffness": float(math.exp(float(value(lk)))),
         "damping": float(math.exp(float(value(lb)))),
@@ -558,6 +541,25 @@ def _ipopt_step(
     for name, c in bounds_dual.items():  # d(ripple/target)/d(log bound) for k, b; per rad/s for ω
         duals[f"{name}_bound"] = float(np.max(np.abs(np.atleast_1d(dual(opti.dual(c))))))
     return design, {"stats": stats, "duals": duals, "target": target}
+
+
+def run_ipopt(
+    opti: ca.Opti, options: dict[str, Any], probe: ca.MX
+) -> tuple[Callable[[Any], Any], dict[str, Any]] | str:
+    """Solve ``opti`` with IPOPT: ``(value, stats)`` of the solution, or of the last
+    iterate when IPOPT stops without success; the first line of the error (prefixed
+    "failed: ") when it failed before a first iterate (``probe`` cannot be evaluated)."""
+    opti.solver("ipopt", {"print_time": False, "show_eval_warnings": False}, options)
+    try:
+        sol = opti.solve()
+        return sol.value, sol.stats()
+    except RuntimeError as exc:
+        try:
+            value, stats = opti.debug.value, opti.stats()
+            float(value(probe))
+            return value, stats
+        except RuntimeError:
+            return f"failed: {str(exc).splitlines()[0]}"
 
 
 def optimise_compliance(

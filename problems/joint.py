@@ -49,6 +49,7 @@ from centripush.problems.compliance import (
     ComplianceResult,
     _speed_for_force,
     optimise_compliance,
+    run_ipopt,
     solve_safely,
     speed_window,
 )
@@ -56,6 +57,7 @@ from centripush.problems.requirements import (
     Requirement,
     Sense,
     bound_rows,
+    metric_rows,
     optimiser_tolerance,
     performance_rows,
     speed_rows,
@@ -233,15 +235,7 @@ def _checks(
     """Every constraint at a validated design, as requirement rows."""
     _, k = _stiffness(s, L, w, t)
     fmax = float(res.max_force)
-    req = s.case.requirements
-    rows = performance_rows(
-        req,
-        mean_force=res.mean_force,
-        min_force=res.min_force,
-        min_compression=res.min_compression,
-        time_constant=res.time_constant,
-        tolerance=s.tol,
-    )
+    rows = metric_rows(s.case.requirements, res, time_constant=res.time_constant, tolerance=s.tol)
     if s.k_bounds is not None:
         rows += bound_rows("stiffness", float(k), *s.k_bounds, "N/m")
     omega_1 = beam.first_bending_frequency(s.E, s.rho, w, t, L, s.m_n)
@@ -350,21 +344,10 @@ def _ipopt(
     # -- objective -----------------------------------------------------------------------
     chosen = rms if s.case.requirements.objective == "rms_ripple" else ripple
     opti.minimize(chosen / s.target + MASS_WEIGHT * _mass(s, L, w, t) / s.m_n)
-    opti.solver(
-        "ipopt",
-        {"print_time": False, "show_eval_warnings": False},
-        IPOPT_OPTIONS,
-    )
-    try:
-        sol = opti.solve()
-        value, stats = sol.value, sol.stats()
-    except RuntimeError as exc:
-        try:
-            value, stats = opti.debug.value, opti.stats()
-            float(value(om))
-        except RuntimeError:  # failed before a first iterate
-            same = {"L": start.L, "w": start.w, "b": start.b, "omega": start.omega}
-            return same, {}, f"failed: {str(exc).splitlines()[0]}"
+    run = run_ipopt(opti, IPOPT_OPTIONS, om)
+    if isinstance(run, str):  # failed before a first iterate
+        return {"L": start.L, "w": start.w, "b": start.b, "omega": start.omega}, {}, run
+    value, stats = run
     status = f"{stats.get('return_status')} ({stats.get('iter_count')} it)"
     design = {
         "L": math.exp(float(value(lL))),

@@ -37,7 +37,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, Protocol
 
 import casadi as ca
 
@@ -47,12 +47,14 @@ __all__ = [
     "COMPRESSION_SCALE",
     "FORCE_SCALE",
     "VERIFICATION_SHARE",
+    "Metrics",
     "Requirement",
     "Sense",
     "Value",
     "band_rows",
     "bound_rows",
     "detachment_row",
+    "metric_rows",
     "optimiser_tolerance",
     "performance_rows",
     "rows_met",
@@ -174,6 +176,28 @@ def performance_rows(
         detachment_row(req, min_force, min_compression),
         *time_constant_row(req, time_constant),
     ]
+
+
+class Metrics(Protocol):
+    """Force metrics of an orbit or a steady window (``PeriodicResult``, ``SteadyWindow``)."""
+
+    mean_force: float  # N
+    min_force: float  # N
+    min_compression: float  # m
+
+
+def metric_rows(
+    req: Requirements, metrics: Metrics, *, time_constant: float | None, tolerance: float
+) -> list[Requirement]:
+    """:func:`performance_rows` of a solved orbit or a simulated steady window."""
+    return performance_rows(
+        req,
+        mean_force=float(metrics.mean_force),
+        min_force=float(metrics.min_force),
+        min_compression=float(metrics.min_compression),
+        time_constant=time_constant,
+        tolerance=tolerance,
+    )
 
 
 def bound_rows(name: str, value: Value, low: float, high: float, unit: str) -> list[Requirement]:

@@ -22,7 +22,7 @@ from centripush.problems.compliance import design_case
 from centripush.problems.requirements import (
     Requirement,
     band_rows,
-    performance_rows,
+    metric_rows,
     rows_met,
     time_constant_row,
 )
@@ -99,14 +99,8 @@ def simulated_rows(req: Requirements, sim: Any) -> list[Requirement]:
 
     ``sim`` is a ``models.hybrid.SimulationResult`` with a steady window.
     """
-    steady = sim.steady
-    return performance_rows(
-        req,
-        mean_force=steady.mean_force,
-        min_force=steady.min_force,
-        min_compression=steady.min_compression,
-        time_constant=sim.time_constant,
-        tolerance=req.mean_force_tolerance,
+    return metric_rows(
+        req, sim.steady, time_constant=sim.time_constant, tolerance=req.mean_force_tolerance
     )
 
 
