@@ -58,11 +58,14 @@ from centripush.models.status import ResultStatus
 from centripush.problems.requirements import VERIFICATION_SHARE as VERIFICATION_SHARE
 from centripush.problems.requirements import (
     Requirement,
+    band_rows,
     bound_rows,
     metric_rows,
     optimiser_tolerance,
     performance_rows,
+    rows_met,
     speed_rows,
+    time_constant_row,
 )
 
 #: names of the design variables, their case keys and bound names
@@ -429,7 +432,7 @@ def _infeasibility(
             "no admissible periodic push anywhere in the design space "
             f"(speeds {window.low:.1f}-{window.high:.1f} rad/s)"
         )
-    elif target * (1 - tol) > reachable["mean_force_max"]:
+    elif not band_rows(req, reachable["mean_force_max"], tol)[0].met():  # band above reach
         binding = ("requirements.mean_force",)
         message = (
             f"the target mean force {target * 1e3:.2f} mN exceeds what the platform can "
@@ -441,7 +444,7 @@ def _infeasibility(
             f"{window.motion_onset:.1f} rad/s to the lesser of bounds.speed and "
             f"liftoff_margin x lift-off {window.upper_limit:.1f} rad/s)"
         )
-    elif target * (1 + tol) < reachable["mean_force_min"]:
+    elif not band_rows(req, reachable["mean_force_min"], tol)[1].met():  # band below reach
         binding = ("requirements.mean_force",)
         onset_edge = req.onset_margin * window.motion_onset
         origin = (
@@ -459,7 +462,7 @@ def _infeasibility(
         near = [e for e in ok if abs(_value(e.result, "mean_force") / target - 1) <= 2 * tol]
         taus = [_value(e.result, "time_constant") for e in near] or [math.inf]
         tau_min = float(np.nanmin(taus))
-        if req.time_constant_max is not None and tau_min > req.time_constant_max:
+        if not math.isnan(tau_min) and not rows_met(time_constant_row(req, tau_min)):
             binding = ("requirements.time_constant_max",)
             reachable["time_constant_min_at_target"] = tau_min
             message = (
