@@ -1,9 +1,10 @@
 """The requirements of a design, one row each, on floats and CasADi expressions alike.
 
-Every problem (:mod:`problems.compliance`, :mod:`problems.joint`), the verification by
-simulation (:mod:`problems.verification`), the brute-force reference
-(``tests/oracles.py``) and the design report take their requirement checks from here
-(``docs/model.md §7``):
+Every problem (:mod:`problems.compliance`, :mod:`problems.joint`,
+:mod:`problems.base_sizing`), the verification by simulation
+(:mod:`problems.verification`) and the brute-force reference (``tests/oracles.py``) take
+their requirement checks from here (``docs/model.md §7``); the design report shows the
+rows the results carry:
 
 - **mean-force band**: ``mean_force_low`` F̄ >= F* (1 − tol), ``mean_force_high``
   F̄ <= F* (1 + tol); the optimisers hold the narrower band
@@ -15,7 +16,9 @@ simulation (:mod:`problems.verification`), the brute-force reference
 - **speed window**: ``speed_min`` ω >= max(bounds.speed low, onset_margin · ω_onset),
   ``speed_max`` ω <= min(bounds.speed high, liftoff_margin · min(ω_lift, ω_tip))
   (:func:`speed_rows`; the window itself is ``problems.compliance.speed_window``);
-- **bounds** of any design variable (:func:`bound_rows`).
+- **bounds** of any design variable (:func:`bound_rows`); the base's structural rows
+  (root stress, first bending frequency, needle buckling) are built by the problems that
+  size the base, scaled by their bounds.
 
 A row is a :class:`Requirement` ``(name, value, bound, sense, unit, scale)``.  The value
 may be a float or a CasADi expression: :meth:`Requirement.margin` and
@@ -28,8 +31,9 @@ the requirement is met.  :attr:`Requirement.relative_margin` is that slack divid
 bound's magnitude (by the value's where the bound is 0), a pure number.
 :attr:`Requirement.scale` is the row's reference size (the target force for forces,
 τ_max for τ, 1 µm for the compression, the bound's magnitude for a bound): the optimisers'
-constraints are ``value / scale`` against ``bound / scale`` and the violation of a
-solution is ``max(0, −margin / scale)``.
+constraints are ``value / scale`` against :attr:`Requirement.normalised_bound` (``bound /
+scale``, or the ``ratio`` the row states exactly, e.g. 1 − tol for F̄ / F*), and the
+violation of a solution is ``max(0, −margin / scale)``, 1 where the value is not finite.
 """
 
 from __future__ import annotations
