@@ -16,9 +16,9 @@ from centripush.design.report import write_case_report as write_report
 from centripush.design.study import load_study, run_study
 from centripush.design.workflow import design_case_outcome as design_case
 from centripush.models.hybrid import simulate
+from centripush.models.limits import limits
 from centripush.models.parameters import Case, ParameterError, replace_dotted
 from centripush.models.periodic import periodic_orbit
-from centripush.models.platform import platform_limits as limits
 from centripush.problems.compliance import optimise_compliance as optimise
 
 try:

@@ -1,31 +1,35 @@
-"""The ``centripush`` command (MODEL.md §8).
+"""The ``centripush`` command (``docs/json.md``).
 
 Each subcommand lives in its own module under ``design/commands/`` that exposes
-``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``; this file only
-dispatches.  Exit status: 0 success, 1 "infeasible" / "not verified", 2 bad input.
+``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``; this file lists
+them in :data:`COMMANDS` and dispatches.  Exit status: 0 success, 1 "infeasible" /
+"not verified", 2 bad input.
 With ``--json`` a single JSON object goes to stdout and nothing else does.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 from collections.abc import Sequence
+from types import ModuleType
 from typing import NoReturn
 
 from centripush.design.case import CaseError
+from centripush.design.commands import (
+    limits,
+    optimise,
+    periodic,
+    report,
+    reproduce,
+    simulate,
+    study,
+)
+
+__all__ = ["COMMANDS", "build_parser", "main"]
 
 #: subcommand modules, in the order ``--help`` lists them
-COMMANDS = (
-    "centripush.design.commands.limits",
-    "centripush.design.commands.simulate",
-    "centripush.design.commands.periodic",
-    "centripush.design.commands.optimise",
-    "centripush.design.commands.report",
-    "centripush.design.commands.reproduce",
-    "centripush.design.commands.study",
-)
+COMMANDS: tuple[ModuleType, ...] = (limits, simulate, periodic, optimise, report, reproduce, study)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -35,15 +39,14 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def build_parser() -> tuple[argparse.ArgumentParser, dict[str, object]]:
+def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
     parser = _Parser(
         prog="centripush",
         description="Design the compliant manipulator of a centripetal-force microrobot.",
     )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    modules: dict[str, object] = {}
-    for name in COMMANDS:
-        module = importlib.import_module(name)
+    modules: dict[str, ModuleType] = {}
+    for module in COMMANDS:
         p = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
         modules[module.NAME] = module
@@ -55,7 +58,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     module = modules[args.command]
     try:
-        return int(module.run(args))  # type: ignore[attr-defined]
+        return int(module.run(args))
     except CaseError as exc:
         print(f"centripush: error: {exc}", file=sys.stderr)
         return 2

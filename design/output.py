@@ -31,11 +31,14 @@ def jsonable(value: Any) -> Any:
     raise TypeError(f"not JSON-serialisable: {type(value).__name__}")
 
 
+def json_text(obj: Mapping[str, Any]) -> str:
+    """The text of one JSON object as every command writes it: indented, ``null`` for NaN/inf."""
+    return json.dumps(jsonable(obj), indent=2, allow_nan=False) + "\n"
+
+
 def print_json(obj: Mapping[str, Any], stream: TextIO | None = None) -> None:
-    """Write one JSON object to stdout (the ``--json`` contract of MODEL.md §8)."""
-    out = stream or sys.stdout
-    json.dump(jsonable(obj), out, indent=2, allow_nan=False)
-    out.write("\n")
+    """Write one JSON object to stdout (the ``--json`` contract of ``docs/json.md``)."""
+    (stream or sys.stdout).write(json_text(obj))
 
 
 def _file_mode(path: Path) -> int:

@@ -1,20 +1,16 @@
 """The design report of one case: ``centripush report CASE``.
 
-The report is a list of :class:`~design.report_kit.Section` built by *providers*, each a
-function ``(case) -> list[Section]`` named in :data:`PROVIDERS` as ``"module:function"``.
-A later part of centripush (simulation, periodic orbit, optimisation) adds its sections
-by adding ONE line to that tuple; the providers are imported lazily, in order.
+The report is a list of :class:`~centripush.design.report_kit.Section` built by
+*providers*, each a function ``(case) -> list[Section]``, listed in report order in
+:data:`PROVIDERS`; a new part of the report is one more function there.
 
 :func:`write_case_report` renders the sections to ``report.html`` (figures inline as
-SVG) and ``report.md`` and writes ``result.json`` (the ``limits`` JSON of MODEL.md §8)
-beside them.
+SVG) and ``report.md`` and writes ``result.json`` (the ``limits`` JSON,
+``docs/json.md``) beside them.
 """
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
-import json
 from collections.abc import Callable
 from dataclasses import MISSING, fields
 from pathlib import Path
@@ -24,24 +20,15 @@ import matplotlib.figure
 import numpy as np
 
 from centripush.design.case import SCHEMA
-from centripush.design.commands.limits import limits_json
-from centripush.design.output import atomic_write, jsonable
+from centripush.design.design_report import optimisation_sections
+from centripush.design.hardware import hardware_summary
+from centripush.design.output import atomic_write, json_text
 from centripush.design.report_kit import Figure, Section, Table, render_report
+from centripush.models.limits import limits
 from centripush.models.parameters import Case
 from centripush.models.platform import blocking_force, max_load_mass, platform_limits
 
 Provider = Callable[[Case], list[Section]]
-
-#: the report's providers, in order, as "module:function" (imported when the report is
-#: built, so a provider's module may import this one) or as a function; add one line
-#: for a new part
-PROVIDERS: tuple[str | Provider, ...] = (
-    "centripush.design.report:case_sections",
-    "centripush.design.report:operating_window_sections",
-    "centripush.design.report:force_capability_sections",
-    "centripush.design.report:hardware_sections",
-    "centripush.design.design_report:optimisation_sections",
-)
 
 #: unit of every case key (dotted, as in ``design.case.SCHEMA``); "–" for pure numbers
 UNITS: dict[str, str] = {
@@ -187,7 +174,7 @@ def case_sections(case: Case) -> list[Section]:
             ["weight of the platform", "M_t g", f"{case.total_mass * 9.81:.6g}", "N"],
             ["actuation period 2π/ω", "T", f"{case.period:.6g}", "s"],
         ],
-        "Derived quantities (MODEL.md §1).",
+        "Derived quantities (docs/model.md §1).",
     )
     return [
         Section(
@@ -203,7 +190,7 @@ def case_sections(case: Case) -> list[Section]:
 
 
 def operating_window_sections(case: Case) -> list[Section]:
-    """Slip onset, lift-off, tipping and the case's speed (MODEL.md §2)."""
+    """Slip onset, lift-off, tipping and the case's speed (docs/model.md §2)."""
     lim = platform_limits(case)
     w = case.actuator.speed
     req = case.requirements
@@ -271,7 +258,9 @@ def operating_window_sections(case: Case) -> list[Section]:
             "Operating window",
             [
                 verdict,
-                Table(["limit", "symbol", "rad/s", "meaning"], rows, "Closed forms, MODEL.md §2."),
+                Table(
+                    ["limit", "symbol", "rad/s", "meaning"], rows, "Closed forms, docs/model.md §2."
+                ),
             ],
         )
     ]
@@ -365,7 +354,7 @@ def _verdict(ok: bool) -> str:
 
 
 def hardware_sections(case: Case) -> list[Section]:
-    """Manipulator hardware numbers of the case's ``[base]`` (MODEL.md §5).
+    """Manipulator hardware numbers of the case's ``[base]`` (docs/model.md §5).
 
     The base and needle are evaluated by :func:`design.hardware.hardware_summary` at
     the case speed and at a peak force equal to the blocking force there (the largest
@@ -388,15 +377,6 @@ def hardware_sections(case: Case) -> list[Section]:
                 ],
             )
         ]
-    if importlib.util.find_spec("centripush.design.hardware") is None:
-        return [
-            Section(
-                title,
-                ["Manipulator hardware numbers are not available: `design.hardware` is missing."],
-            )
-        ]
-    from centripush.design.hardware import hardware_summary
-
     lim = platform_limits(case)
     w = case.actuator.speed
     if lim.blocking_force > 0.0:
@@ -444,32 +424,34 @@ def hardware_sections(case: Case) -> list[Section]:
                 Table(
                     ["quantity", "value", "unit", "requirement", "verdict"],
                     rows,
-                    "Hardware of the case's [base] (MODEL.md §5).",
+                    "Hardware of the case's [base] (docs/model.md §5).",
                 ),
             ],
         )
     ]
 
 
-def _resolve(spec: str | Provider) -> Provider:
-    if callable(spec):
-        return spec
-    module, _, attr = spec.partition(":")
-    provider: Provider = getattr(importlib.import_module(module), attr)
-    return provider
+#: the report's providers, in report order; add one function for a new part
+PROVIDERS: tuple[Provider, ...] = (
+    case_sections,
+    operating_window_sections,
+    force_capability_sections,
+    hardware_sections,
+    optimisation_sections,
+)
 
 
 def case_report_sections(case: Case) -> list[Section]:
     """All sections of the design report of ``case``, provider by provider."""
     sections: list[Section] = []
-    for spec in PROVIDERS:
-        sections.extend(_resolve(spec)(case))
+    for provider in PROVIDERS:
+        sections.extend(provider(case))
     return sections
 
 
-def case_result(case: Case) -> dict[str, Any]:
-    """The machine-readable result beside the report: the ``limits`` JSON (MODEL.md §8)."""
-    return limits_json(case)
+def case_result(case: Case) -> dict[str, float]:
+    """The machine-readable result beside the report: the ``limits`` JSON (``docs/json.md``)."""
+    return limits(case).to_dict()
 
 
 def write_case_report(case: Case, out_dir: str | Path) -> tuple[Path, Path]:
@@ -481,8 +463,7 @@ def write_case_report(case: Case, out_dir: str | Path) -> tuple[Path, Path]:
     html_path, md_path = render_report(
         f"centripush design report: {case.name}", case_report_sections(case), out
     )
-    result = json.dumps(jsonable(case_result(case)), indent=2, allow_nan=False) + "\n"
-    atomic_write(out / "result.json", result)
+    atomic_write(out / "result.json", json_text(case_result(case)))
     return html_path, md_path
 
 

@@ -1,25 +1,24 @@
 """The paper reproduction report: ``centripush reproduce``.
 
 Assembled from topic modules ``design/repro/<topic>.py``, each exposing
-``sections() -> list[Section]``.  A new topic adds ONE line to :data:`TOPICS`.  The
+``sections() -> list[Section]``.  A new topic is imported here and added to
+:data:`TOPICS`.  The
 report is written to ``reports/reproduction/`` by default and kept in git; regenerate
 it with ``centripush reproduce`` (or ``make reproduce``), never edit it by hand.
 """
 
 from __future__ import annotations
 
-import importlib
 from pathlib import Path
+from types import ModuleType
 
 from centripush.design.report_kit import Section, render_report
+from centripush.design.repro import hybrid, periodic, platform
 
-#: topic modules of the reproduction report, in order; add one line for a new topic
-TOPICS: tuple[str, ...] = (
-    # one line per topic, in report order
-    "centripush.design.repro.platform",
-    "centripush.design.repro.periodic",
-    "centripush.design.repro.hybrid",
-)
+__all__ = ["DEFAULT_OUT", "TITLE", "TOPICS", "reproduction_sections", "write_reproduction"]
+
+#: topic modules of the reproduction report, in report order
+TOPICS: tuple[ModuleType, ...] = (platform, periodic, hybrid)
 
 #: where ``centripush reproduce`` writes by default (relative to the working directory)
 DEFAULT_OUT = Path("reports") / "reproduction"
@@ -39,10 +38,10 @@ code. Each topic lives in its own module under `design/repro/`."""
 
 def reproduction_sections() -> list[Section]:
     """The introduction and the sections of every topic in :data:`TOPICS`."""
-    topics = ", ".join(f"`{t}`" for t in TOPICS)
+    topics = ", ".join(f"`{t.__name__}`" for t in TOPICS)
     sections = [Section("About this report", [_INTRO, f"Topics: {topics}."])]
-    for name in TOPICS:
-        sections.extend(importlib.import_module(name).sections())
+    for topic in TOPICS:
+        sections.extend(topic.sections())
     return sections
 
 

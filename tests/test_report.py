@@ -1,14 +1,14 @@
 """``centripush report`` and ``centripush reproduce``: files written, numbers as computed.
 
 The numbers in the Markdown are parsed back and compared with the closed forms of
-MODEL.md §2 / §5 computed here, to the precision the report prints them with.
+``docs/model.md`` §2 / §5 computed here, to the precision the report prints them with.
 """
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
+import os
 import re
 from dataclasses import replace
 from pathlib import Path
@@ -17,9 +17,10 @@ import pytest
 
 from centripush.design.case import SCHEMA, bundled_case, load_case
 from centripush.design.cli import main
-from centripush.design.commands.limits import limits_json
+from centripush.design.materials import MATERIALS
 from centripush.design.report import UNITS, case_report_sections
-from centripush.models.parameters import G, SupportGeometry
+from centripush.models.limits import limits
+from centripush.models.parameters import Case, G, SupportGeometry
 from centripush.models.platform import blocking_force, liftoff_speed, slip_onset_speed
 
 
@@ -64,9 +65,9 @@ def test_report_prints_the_html_path(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert capsys.readouterr().out.strip() == str(out / "report.html")
 
 
-def test_result_json_is_the_limits_json(paper_report: Path) -> None:
+def test_result_json_is_the_limits_json(paper_report: Path, paper_platform: Case) -> None:
     data = json.loads((paper_report / "result.json").read_text())
-    assert data == limits_json(load_case(bundled_case("paper-platform")))
+    assert data == limits(paper_platform).to_dict()
 
 
 def test_case_table_lists_every_key_with_its_unit(paper_report: Path) -> None:
@@ -82,9 +83,9 @@ def test_case_table_lists_every_key_with_its_unit(paper_report: Path) -> None:
     assert _row(md, "`requirements.liftoff_margin`")[1] == "0.95"  # default
 
 
-def test_markdown_numbers_match_the_closed_forms(paper_report: Path) -> None:
+def test_markdown_numbers_match_the_closed_forms(paper_report: Path, paper_platform: Case) -> None:
     md = (paper_report / "report.md").read_text()
-    c = load_case(bundled_case("paper-platform"))
+    c = paper_platform
     mt, ub, mu = c.total_mass, c.actuator.unbalance, c.platform.mu_s
     fb = blocking_force(mt, ub, 900.0, mu)  # N
     assert _close(_row(md, "blocking force (Fig. 4a)")[2], fb * 1e3, 4)  # mN
@@ -97,14 +98,14 @@ def test_markdown_numbers_match_the_closed_forms(paper_report: Path) -> None:
     assert "lies **inside** the window" in md
 
 
-def test_report_shows_tipping_when_the_case_has_geometry() -> None:
-    c = load_case(bundled_case("paper-platform"))
+def test_report_shows_tipping_when_the_case_has_geometry(paper_platform: Case) -> None:
+    c = paper_platform
     geom = SupportGeometry(0.01, -0.01, 0.015, 0.008)
     case = replace(c, platform=replace(c.platform, geometry=geom))
     window = next(s for s in case_report_sections(case) if s.title == "Operating window")
     table = next(b for b in window.blocks if not isinstance(b, str))
     rows = {r[0]: r for r in table.rows}  # type: ignore[union-attr]
-    # closed form (MODEL.md §2): F0 <= x_f W / hypot(x_f - x_m, h_m), symmetric supports
+    # closed form (docs/model.md §2): F0 <= x_f W / hypot(x_f - x_m, h_m), symmetric supports
     tip = math.sqrt(0.01 * c.total_mass * G / math.hypot(0.01, 0.015) / c.actuator.unbalance)
     assert math.isclose(
         float(rows["tipping speed (support moment balance)"][2]), tip, abs_tol=0.051
@@ -112,8 +113,8 @@ def test_report_shows_tipping_when_the_case_has_geometry() -> None:
     assert math.isclose(float(rows["upper speed"][2]), tip, abs_tol=0.051)
 
 
-def test_case_speed_outside_the_window_is_flagged(tmp_path: Path) -> None:
-    c = load_case(bundled_case("paper-platform"))
+def test_case_speed_outside_the_window_is_flagged(paper_platform: Case) -> None:
+    c = paper_platform
     for speed, word in ((650.0, "below"), (1200.0, "above")):
         sections = case_report_sections(c.with_values(actuator__speed=speed))
         window = next(s for s in sections if s.title == "Operating window")
@@ -125,11 +126,6 @@ def test_hardware_section(tmp_path: Path) -> None:
     assert main(["report", str(bundled_case("tro2008-soft")), "--out", str(out)]) == 0
     md = (out / "report.md").read_text()
     hardware = md.split("## Manipulator hardware", 1)[1]
-    if importlib.util.find_spec("centripush.design.hardware") is None:
-        assert "not available" in hardware
-        return
-    from centripush.design.materials import MATERIALS
-
     case = load_case(bundled_case("tro2008-soft"))
     peak = blocking_force(case.total_mass, case.actuator.unbalance, 947.0, 0.4)  # N
     # TRO 2008 eq. 35 with the case's base (Al 5052-H32, L = 15 mm, w = 8 mm, t = 100 µm)
@@ -150,16 +146,17 @@ def test_hardware_section(tmp_path: Path) -> None:
     assert _close(_row(hardware, "needle Euler buckling load")[1], p_cr, 4)
 
 
-def test_hardware_section_without_base_or_dimensions() -> None:
-    paper = load_case(bundled_case("paper-platform"))
-    section = next(s for s in case_report_sections(paper) if s.title == "Manipulator hardware")
+def test_hardware_section_without_base_or_dimensions(paper_platform: Case) -> None:
+    section = next(
+        s for s in case_report_sections(paper_platform) if s.title == "Manipulator hardware"
+    )
     assert "no `[base]` table" in str(section.blocks[0])
     worked = load_case(bundled_case("worked-example"))
     section = next(s for s in case_report_sections(worked) if s.title == "Manipulator hardware")
     assert "base-sizing" in str(section.blocks[0])
 
 
-# -- the reproduction report ---------------------------------------------------------
+# -- the reproduction report (slow: it runs every topic of the paper) ----------------
 @pytest.fixture(scope="module")
 def reproduction(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("repro")
@@ -167,6 +164,7 @@ def reproduction(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
+@pytest.mark.slow
 def test_reproduce_writes_the_report(reproduction: Path) -> None:
     html = (reproduction / "report.html").read_text()
     assert html.count("<svg") >= 2
@@ -175,9 +173,12 @@ def test_reproduce_writes_the_report(reproduction: Path) -> None:
         assert f'id="{stem}"' in html  # the inline SVG carries its name
 
 
-def test_reproduction_fig4_table_matches_the_closed_forms(reproduction: Path) -> None:
+@pytest.mark.slow
+def test_reproduction_fig4_table_matches_the_closed_forms(
+    reproduction: Path, paper_platform: Case
+) -> None:
     md = (reproduction / "report.md").read_text()
-    c = load_case(bundled_case("paper-platform"))
+    c = paper_platform
     mt, ub, mu = c.total_mass, c.actuator.unbalance, c.platform.mu_s
     rows = [
         [c.strip() for c in line.strip("|").split("|")]
@@ -192,11 +193,12 @@ def test_reproduction_fig4_table_matches_the_closed_forms(reproduction: Path) ->
         assert math.isclose(float(r[4]), model - paper, abs_tol=5.1e-5)
 
 
+@pytest.mark.slow
 def test_reproduction_tro_base_numbers(reproduction: Path) -> None:
     md = (reproduction / "report.md").read_text()
     # TRO 2008 eq. 35 with Table III: E = 70 GPa, w = 8 mm, t = 100 µm, L = 15 mm
     k = 70e9 * 8e-3 * (100e-6) ** 3 / (4 * (15e-3) ** 3)
-    assert 41.0 < k < 42.0  # MODEL.md §5: "about 41 N/m"
+    assert 41.0 < k < 42.0  # docs/model.md §5: "about 41 N/m"
     assert _close(_row(md, "k from eq. 35")[1], k, 4)
     assert _row(md, "k stated in Table III")[1] == "130"
     # the thickness that gives 130 N/m: t' = t (130 / k)^(1/3)
@@ -206,8 +208,6 @@ def test_reproduction_tro_base_numbers(reproduction: Path) -> None:
 
 
 def test_written_files_are_readable_like_any_new_file(paper_report: Path) -> None:
-    import os
-
     umask = os.umask(0)
     os.umask(umask)
     for name in ("report.html", "report.md", "result.json"):

@@ -1,4 +1,4 @@
-"""Parametric studies (MODEL.md §9): study files, plans, per-point work, table, report."""
+"""Parametric studies (docs/model.md §9): study files, plans, per-point work, table, report."""
 
 from __future__ import annotations
 
@@ -12,7 +12,6 @@ import pytest
 
 from centripush.design.case import bundled_case, load_case
 from centripush.design.cli import main
-from centripush.design.commands.limits import limits_json
 from centripush.design.study import (
     HEADLINE,
     Point,
@@ -29,7 +28,8 @@ from centripush.design.study import (
     shape,
     study_from_dict,
 )
-from centripush.models.parameters import replace_dotted
+from centripush.models.limits import limits
+from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import periodic_json, periodic_orbit
 
 PLATFORM = str(bundled_case("paper-platform").resolve())
@@ -233,8 +233,8 @@ def test_normal_distribution_through_the_inverse_cdf() -> None:
 
 
 # -- the per-point work ---------------------------------------------------------------------
-def test_periodic_point_is_the_periodic_subcommand_json() -> None:
-    case = load_case(PLATFORM)
+def test_periodic_point_is_the_periodic_subcommand_json(paper_platform: Case) -> None:
+    case = paper_platform
     values = (("actuator.speed", 950.0), ("manipulator.stiffness", 300.0))
     rec = evaluate_point(case, Point(0, "periodic", values))
     direct = periodic_json(periodic_orbit(replace_dotted(case, dict(values))))
@@ -244,10 +244,10 @@ def test_periodic_point_is_the_periodic_subcommand_json() -> None:
     json.dumps(rec, allow_nan=False)  # plain JSON types
 
 
-def test_warm_group_matches_cold_points_and_survives_a_failing_point() -> None:
+def test_warm_group_matches_cold_points_and_survives_a_failing_point(paper_platform: Case) -> None:
     # one grid line along k at 950 rad/s, with a detached point (k far above k_c) and a
     # bad one in the middle: the chain goes on from the last valid orbit or cold
-    case = load_case(PLATFORM)
+    case = paper_platform
     ks = [30.0, 120.0, 1e5, 500.0, -5.0, 2000.0, 4000.0]
     pts = [
         Point(i, "periodic", (("actuator.speed", 950.0), ("manipulator.stiffness", k)))
@@ -289,20 +289,20 @@ def test_warm_groups_cut_grid_lines_by_the_plan_alone() -> None:
     assert [len(g) for g in groups_of(study_from_dict(data))] == [1] * 4
 
 
-def test_failing_points_are_rows_with_their_kind() -> None:
-    case = load_case(PLATFORM)
+def test_failing_points_are_rows_with_their_kind(paper_platform: Case) -> None:
+    case = paper_platform
     bad = evaluate_point(case, Point(0, "periodic", (("platform.friction", -0.2),)))
     assert bad["status"] == "bad_input" and "platform.friction" in bad["message"]
     assert bad["outputs"] is None
     # k far above the critical stiffness at 900 rad/s (k_c ≈ 5.5e3 N/m): the tip detaches
     det = evaluate_point(case, Point(1, "periodic", (("manipulator.stiffness", 1e5),)))
     assert det["status"] == "infeasible" and "detach" in det["message"]
-    # above lift-off (≈ 1151 rad/s, MODEL.md §2)
+    # above lift-off (≈ 1151 rad/s, docs/model.md §2)
     lift = evaluate_point(case, Point(2, "periodic", (("actuator.speed", 1200.0),)))
     assert lift["status"] == "infeasible" and "liftoff" in lift["message"]
     lim = evaluate_point(case, Point(3, "limits", (("actuator.speed", 950.0),)))
     assert lim["status"] == "ok"
-    assert lim["outputs"] == limits_json(replace_dotted(case, {"actuator.speed": 950.0}))
+    assert lim["outputs"] == limits(replace_dotted(case, {"actuator.speed": 950.0})).to_dict()
 
 
 # -- running: table, pool vs serial, resume ---------------------------------------------------

@@ -6,6 +6,7 @@ import argparse
 
 from centripush.design.case import load_case
 from centripush.design.output import print_json
+from centripush.design.report import default_out_dir, write_case_report
 
 NAME = "report"
 HELP = "write the design report of a case (HTML with inline SVG, Markdown, result.json)"
@@ -22,8 +23,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from centripush.design.report import default_out_dir, write_case_report
-
     case = load_case(args.case)
     out = args.out if args.out is not None else default_out_dir(case)
     html_path, md_path = write_case_report(case, out)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from centripush.design.output import print_json
+from centripush.design.reproduce import DEFAULT_OUT, write_reproduction
 
 NAME = "reproduce"
 HELP = "rebuild the paper reproduction report (default: reports/reproduction/)"
@@ -20,8 +21,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from centripush.design.reproduce import DEFAULT_OUT, write_reproduction
-
     html_path, md_path = write_reproduction(args.out if args.out is not None else DEFAULT_OUT)
     if args.json:
         print_json({"report": str(html_path), "markdown": str(md_path)})

@@ -1,0 +1,206 @@
+"""The work of one point: a pure function of the base case and the point.
+
+:func:`evaluate_point` applies the point's values to the base case and computes the
+JSON of the study's subcommand there (``docs/json.md``), with a point status
+(:class:`PointStatus`) and a message.  A point that fails is a row, never the end of a
+study: invalid values are ``bad_input``, anything else the models raise is
+``solver_failure``.  :func:`evaluate_group` solves a warm group (see
+:mod:`centripush.design.study.plan`) in order, carrying one periodic model along it:
+the first point is solved cold, each next one from its predecessor's orbit.  Both are
+top-level functions of picklable arguments, so they ship to a process pool or a Dask
+worker unchanged.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from centripush.design.commands.optimise import outcome_json
+from centripush.design.output import jsonable
+from centripush.design.study.plan import Point
+from centripush.design.workflow import design_case_outcome
+from centripush.models.hybrid import simulate, simulation_json
+from centripush.models.limits import limits
+from centripush.models.parameters import Case, ParameterError, replace_dotted
+from centripush.models.periodic import (
+    SteadyStateModel,
+    critical_stiffness,
+    periodic_json,
+    periodic_orbit,
+)
+from centripush.models.status import ResultStatus
+
+__all__ = [
+    "STATUSES",
+    "PointStatus",
+    "Warm",
+    "compute_outputs",
+    "evaluate_group",
+    "evaluate_point",
+]
+
+
+class PointStatus(ResultStatus):
+    """The ``status`` column of a study's table (``docs/study-file.md``)."""
+
+    OK = "ok", True, "the point was computed; its outputs are valid"
+    INFEASIBLE = (
+        "infeasible",
+        False,
+        "no admissible answer: below motion onset, lift-off or detachment (periodic), "
+        "or an infeasible design (optimise)",
+    )
+    SOLVER_FAILURE = "solver_failure", False, "a solver failed or the models raised an error"
+    VERIFICATION_MISMATCH = (
+        "verification_mismatch",
+        False,
+        "an optimal design that the hybrid simulation does not verify (optimise)",
+    )
+    BAD_INPUT = "bad_input", False, "the point's values make an invalid case"
+
+
+#: point statuses, in table order; all but "ok" are failure kinds
+STATUSES: tuple[str, ...] = tuple(s.value for s in PointStatus)
+
+
+@dataclass
+class Warm:
+    """The periodic model carried along one group of points (see :func:`evaluate_group`)."""
+
+    model: Any = None  # models.periodic.SteadyStateModel
+    frame: Case | None = None  # the model's case with k, b and ω blanked
+
+
+def _frame(case: Case) -> Case:
+    """``case`` without the parameters a SteadyStateModel re-solves for (k, b, ω)."""
+    return dataclasses.replace(
+        case,
+        manipulator=dataclasses.replace(case.manipulator, stiffness=1.0, damping=0.0),
+        actuator=dataclasses.replace(case.actuator, speed=1.0),
+    )
+
+
+def _periodic(
+    case: Case, critical: bool, warm: Warm | None = None
+) -> tuple[dict[str, Any], str, str]:
+    if warm is None:
+        res = periodic_orbit(case, derivatives=False)
+    elif warm.model is not None and warm.frame == _frame(case):
+        try:
+            res = warm.model.solve(
+                case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
+            )
+        except Exception:
+            warm.model = None  # the next point starts cold
+            raise
+    else:
+        warm.model, warm.frame = None, None
+        model = SteadyStateModel(case, derivatives=False)
+        warm.model, warm.frame = model, _frame(case)
+        last = model.last
+        assert last is not None
+        res = last
+    kc = None
+    if critical:
+        value = critical_stiffness(case, case.requirements.detachment)
+        kc = None if math.isnan(value) else value
+    status = {
+        "ok": "ok",
+        "below_onset": "infeasible",
+        "liftoff": "infeasible",
+        "detached": "infeasible",
+        "failed": "solver_failure",
+    }[res.status]
+    message = res.message if res.status == "ok" else f"{res.status}: {res.message}"
+    return periodic_json(res, kc), status, message
+
+
+def _optimise(case: Case) -> tuple[dict[str, Any], str, str]:
+    outcome = design_case_outcome(case)
+    data = outcome_json(outcome)
+    res = outcome.compliance
+    if res.status == "infeasible":
+        return data, "infeasible", res.message
+    if res.status != "optimal":
+        return data, "solver_failure", res.message
+    if not data["verified_ok"]:
+        failed = [c["name"] for c in data["checks"] if not c["ok"]]
+        return data, "verification_mismatch", "not verified: " + ", ".join(failed)
+    return data, "ok", res.message
+
+
+def compute_outputs(
+    case: Case, compute: str, critical: bool = False, warm: Warm | None = None
+) -> tuple[dict[str, Any], str, str]:
+    """The subcommand JSON of ``compute`` at ``case``, with a status and a message.
+
+    ``warm`` (periodic only): the model carried along a group of points.
+    """
+    if compute == "limits":
+        return limits(case).to_dict(), "ok", ""
+    if compute == "periodic":
+        return _periodic(case, critical, warm)
+    if compute == "simulate":
+        res = simulate(case)
+        return simulation_json(res), "ok", ""
+    if compute == "optimise":
+        return _optimise(case)
+    raise ValueError(f"unknown compute {compute!r}")
+
+
+def evaluate_point(case: Case, point: Point, warm: Warm | None = None) -> dict[str, Any]:
+    """The record of one point: a pure function of the base case and the point.
+
+    ``warm``: the state of the group this point is solved in (:func:`evaluate_group`);
+    None solves the point on its own (cold).
+
+    Returns ``{"index", "values", "outputs", "status", "message", "wall_time"}`` with
+    plain JSON types (``outputs`` the subcommand's JSON, None on an exception).  Never
+    raises for a bad point: invalid values are ``bad_input``, model input errors too,
+    anything else the models raise is ``solver_failure``.
+    """
+    start = time.perf_counter()
+    outputs: dict[str, Any] | None = None
+    try:
+        here = replace_dotted(case, dict(point.values))
+    except (ParameterError, TypeError, ValueError) as exc:
+        status, message = "bad_input", _describe(exc)
+    else:
+        try:
+            outputs, status, message = compute_outputs(
+                here, point.compute, point.critical_stiffness, warm
+            )
+        except (ParameterError, ValueError) as exc:
+            status, message = "bad_input", _describe(exc)
+        except Exception as exc:  # a failing point is a result, never the end of a study
+            status, message = "solver_failure", _describe(exc)
+    return {
+        "index": point.index,
+        "values": dict(point.values),
+        "outputs": None if outputs is None else jsonable(outputs),
+        "status": status,
+        "message": message,
+        "wall_time": time.perf_counter() - start,
+    }
+
+
+def _describe(exc: BaseException) -> str:
+    if isinstance(exc, ParameterError):
+        return f"{exc.key}: {exc.reason}"
+    return f"{type(exc).__name__}: {exc}".replace("\n", " ")
+
+
+def evaluate_group(case: Case, points: Sequence[Point]) -> list[dict[str, Any]]:
+    """The records of a group of points solved in order, warm along it.
+
+    A pure function of the base case and the group (one task for a worker): the first
+    point is solved cold, each next one from the model its predecessor left (periodic
+    points that differ only in k, b or ω; any other change starts cold again).
+    """
+    warm = Warm() if len(points) > 1 else None
+    return [evaluate_point(case, p, warm) for p in points]

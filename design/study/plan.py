@@ -1,0 +1,97 @@
+"""The plan of a study: its points in a fixed order, and the tasks they are solved in.
+
+A grid is the Cartesian product of the parameters' values with the first ``[vary]``
+key varying slowest; lhs and sobol draw ``points`` samples of the unit cube with
+``scipy.stats.qmc`` (seeded) and map them to the parameters' ranges or distributions
+(:meth:`Parameter.from_unit`).
+
+Warm groups: in a ``periodic`` grid whose last (fastest-varying) parameter is the
+stiffness, the damping or the speed, each grid line is cut into runs of at most
+:data:`WARM_GROUP` consecutive points, solved as one task along which one
+``SteadyStateModel`` is carried (:func:`centripush.design.study.evaluate.evaluate_group`).
+The groups depend on the plan alone, so the table does not depend on the workers, the
+executor or a resume.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.stats import qmc
+
+from centripush.design.study.studyfile import Study
+
+__all__ = ["WARM_GROUP", "WARM_KEYS", "Point", "groups_of", "plan", "points_of"]
+
+#: keys a SteadyStateModel re-solves for without a rebuild (warm along a grid line)
+WARM_KEYS = frozenset({"manipulator.stiffness", "manipulator.damping", "actuator.speed"})
+#: points per warm group (fixed: the table must not depend on the number of workers)
+WARM_GROUP = 20
+
+
+def plan(study: Study) -> list[dict[str, float]]:
+    """The study's points in their fixed order (dotted key → value)."""
+    params = study.parameters
+    if study.method == "grid":
+        return [
+            {p.key: v for p, v in zip(params, combo, strict=True)}
+            for combo in itertools.product(*(p.values for p in params))
+        ]
+    assert study.points is not None
+    d = len(params)
+    if study.method == "lhs":
+        u = qmc.LatinHypercube(d=d, seed=study.seed).random(study.points)
+    else:
+        # scrambled Sobol; a sample size that is not a power of 2 loses balance, which
+        # scipy warns about: the sample is still a valid low-discrepancy prefix
+        sampler = qmc.Sobol(d=d, scramble=True, seed=study.seed)
+        m = math.ceil(math.log2(max(study.points, 1)))
+        u = sampler.random_base2(m)[: study.points]
+    columns = [p.from_unit(u[:, j]) for j, p in enumerate(params)]
+    return [
+        {p.key: float(columns[j][i]) for j, p in enumerate(params)} for i in range(study.points)
+    ]
+
+
+@dataclass(frozen=True)
+class Point:
+    """One point of a plan: its position in the plan, what to compute and the values."""
+
+    index: int
+    compute: str  # one of COMPUTES
+    values: tuple[tuple[str, float], ...]  # (dotted key, value) in the study's key order
+    critical_stiffness: bool = False
+
+
+def points_of(study: Study) -> list[Point]:
+    """The plan as :class:`Point` objects (what ``evaluate.evaluate_point`` takes)."""
+    return [
+        Point(i, study.compute, tuple(p.items()), study.critical_stiffness)
+        for i, p in enumerate(plan(study))
+    ]
+
+
+def groups_of(study: Study) -> list[tuple[Point, ...]]:
+    """The plan's points as the tasks ``evaluate.evaluate_group`` solves, in plan order.
+
+    A ``periodic`` grid whose last parameter is k, b or ω: each line along that
+    parameter cut into runs of at most ``WARM_GROUP`` points; otherwise one point per
+    task.  Fixed by the plan alone.
+    """
+    points = points_of(study)
+    last = study.parameters[-1] if study.parameters else None
+    if study.compute != "periodic" or study.method != "grid" or last is None:
+        return [(p,) for p in points]
+    if last.key not in WARM_KEYS:
+        return [(p,) for p in points]
+    line = len(last.values)
+    pieces = math.ceil(line / WARM_GROUP)
+    groups: list[tuple[Point, ...]] = []
+    for start in range(0, len(points), line):
+        run = points[start : start + line]
+        for cut in np.array_split(np.arange(len(run)), pieces):
+            groups.append(tuple(run[int(i)] for i in cut))
+    return groups

@@ -1,0 +1,138 @@
+"""Running a study: serial, on a local process pool or on Dask, one code path.
+
+:func:`run_study` computes the tasks (warm groups) of the plan that are not yet in
+``DIR/points.jsonl``, stores each as it finishes (:class:`~.store.PointStore`) and then
+writes ``DIR/results.csv`` in plan order.  ``workers = 1`` runs in this process;
+otherwise a ``concurrent.futures.ProcessPoolExecutor`` or, with ``scheduler``, Dask's
+``concurrent.futures`` executor runs the same submit / as-completed loop over the same
+pure task function, so every executor gives the same table.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import logging
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from centripush.design.output import atomic_write
+from centripush.design.study.evaluate import STATUSES, evaluate_group
+from centripush.design.study.plan import groups_of, points_of
+from centripush.design.study.store import PointStore
+from centripush.design.study.studyfile import Study
+from centripush.design.study.table import RESULTS_FILE, results_csv
+
+__all__ = ["RunSummary", "run_study"]
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """What one :func:`run_study` call did."""
+
+    out_dir: Path
+    results: Path  # results.csv
+    records: list[dict[str, Any]]  # every point, plan order
+    computed: int  # points computed in this call
+    skipped: int  # points found finished in the folder
+    counts: dict[str, int]  # points per status
+    wall_time: float  # s, of this call
+
+
+def _dask_executor(scheduler: str, workers: int | None) -> tuple[cf.Executor, Callable[[], None]]:
+    """A ``concurrent.futures`` executor on a Dask cluster, and how to shut it down.
+
+    ``scheduler`` is a scheduler address (``tcp://host:8786``) or ``"local"`` for a local
+    cluster of ``workers`` single-threaded worker processes.
+    """
+    from distributed import Client, LocalCluster  # optional: the dask extra
+
+    if scheduler == "local":
+        cluster = LocalCluster(
+            n_workers=workers or os.cpu_count() or 1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+        client = Client(cluster)
+
+        def close() -> None:
+            client.close()
+            cluster.close()
+
+    else:
+        client = Client(scheduler)
+
+        def close() -> None:
+            client.close()
+
+    return client.get_executor(pure=False), close
+
+
+def run_study(
+    study: Study,
+    out_dir: str | Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
+) -> RunSummary:
+    """Run the points of ``study`` not yet in ``out_dir``, then write ``results.csv``.
+
+    ``workers``: 1 runs in this process; otherwise a local ``ProcessPoolExecutor`` of
+    ``workers`` processes (default: the CPU count).  ``scheduler``: a Dask scheduler
+    address, or ``"local"`` for a local Dask cluster of ``workers`` processes: the same
+    submit / as-completed loop runs on Dask's ``concurrent.futures`` executor.
+    ``on_progress(done, total)`` is called after every finished point.
+    """
+    start = time.perf_counter()
+    points = points_of(study)
+    store = PointStore(out_dir, study)
+    # a group with a missing point is solved whole (its warm chain is fixed); only the
+    # missing points are stored
+    todo = [g for g in groups_of(study) if any(p.index not in store.done for p in g)]
+    total = sum(p.index not in store.done for g in todo for p in g)
+    skipped = len(points) - total
+    done = 0
+
+    def finish(records: list[dict[str, Any]]) -> None:
+        nonlocal done
+        new = [r for r in records if int(r["index"]) not in store.done]
+        store.append(new)
+        done += len(new)
+        if on_progress:
+            on_progress(done, total)
+
+    try:
+        if on_progress:
+            on_progress(0, total)
+        if todo and scheduler is None and workers == 1:
+            for group in todo:
+                finish(evaluate_group(study.base, group))
+        elif todo:
+            close: Callable[[], None]
+            if scheduler is not None:
+                executor, close = _dask_executor(scheduler, workers)
+            else:
+                executor = cf.ProcessPoolExecutor(max_workers=workers)
+                close = executor.shutdown
+            try:
+                futures = [executor.submit(evaluate_group, study.base, g) for g in todo]
+                for fut in cf.as_completed(futures):
+                    finish(fut.result())
+            finally:
+                close()
+    finally:
+        store.close()
+    records = [store.done[p.index] for p in points]
+    results = atomic_write(Path(out_dir) / RESULTS_FILE, results_csv(study, records))
+    counts = {s: 0 for s in STATUSES}
+    for r in records:
+        counts[r["status"]] = counts.get(r["status"], 0) + 1
+    return RunSummary(
+        Path(out_dir), results, records, total, skipped, counts, time.perf_counter() - start
+    )
