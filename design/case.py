@@ -1,28 +1,18 @@
-"""Case files: TOML → :class:`models.parameters.Case`, with errors that name file and key.
+"""Case files: TOML → :class:`~centripush.models.parameters.Case`, errors naming file and key.
 
-The schema below is the one of MODEL.md §7.  Every mistake is reported as a
-:class:`CaseError` whose message is ``FILE: KEY: REASON`` on one line.  Keys beyond
-MODEL.md §7 (documented here, with their defaults in ``models.parameters``):
-
-- ``requirements.force_margin`` (N, 0): min F_c >= margin for force non-detachment;
-- ``requirements.onset_margin`` (–, 1.02): ω >= margin · motion-onset speed;
-- ``requirements.objective`` ("ripple"): what the optimiser minimises, the peak-to-peak
-  ripple or ``"rms_ripple"``, sqrt((1/T) ∫ (F_c − F̄)² dt) over the steady period;
-- ``manipulator.loss_factor`` (–): η, with ``damping_model = "loss_factor"``;
-- ``[platform.geometry]``: ``support_front``, ``support_rear``, ``motor_height``,
-  ``com_height`` (m), ``motor_offset`` (m, 0) for the tipping check;
-- ``[base]``: ``material``, ``length``, ``width``, ``thickness``, ``needle_material``,
-  ``needle_diameter``, ``needle_length``, ``safety_factor``, ``frequency_factor``,
-  ``buckling_factor``;
-- ``[bounds]``: also ``base_length``, ``base_width``, ``base_thickness``, ``needle_length``;
-- ``name`` (top level, str): the case's name in reports (default: the file's stem).
+:data:`SCHEMA` lists every key of a case file with its type, unit and meaning; the
+reference ``docs/case-file.md`` is generated from it (``python -m centripush.design.docs``)
+with the defaults of :mod:`centripush.models.parameters`.  Every mistake is reported as
+a :class:`CaseError` whose message is ``FILE: KEY: REASON`` on one line.  Besides the
+tables, a case file may give ``name`` (top level, str): the case's name in reports
+(default: the file's stem).
 """
 
 from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -55,74 +45,150 @@ class CaseError(ValueError):
 
 @dataclass(frozen=True)
 class Spec:
-    """The expected type of one key: float, int, bool, str, interval or an enum."""
+    """One key of the case file: its type, unit and meaning (``docs/case-file.md``).
 
-    kind: str  # "float" | "int" | "bool" | "str" | "interval"
+    ``kind`` is "float" | "int" | "bool" | "str" | "interval" (a two-element array
+    [low, high]); ``choices`` the allowed words of a "str" key; ``unit`` the SI unit
+    ("–" for pure numbers, with a note where the number is relative); ``doc`` what the
+    key means; ``unset`` what an optional key that is left out (None) means.  Defaults
+    are those of the :mod:`centripush.models.parameters` dataclasses.
+    """
+
+    kind: str
     required: bool = False
     choices: tuple[str, ...] = ()
+    unit: str = "–"
+    doc: str = ""
+    unset: str = "none"
 
 
-F, FR = Spec("float"), Spec("float", required=True)
-IV = Spec("interval")
+def _f(unit: str, doc: str, unset: str = "none") -> Spec:
+    return Spec("float", unit=unit, doc=doc, unset=unset)
+
+
+def _req(unit: str, doc: str) -> Spec:
+    return Spec("float", required=True, unit=unit, doc=doc)
+
+
+def _iv(unit: str, doc: str) -> Spec:
+    return Spec("interval", unit=unit, doc=doc)
+
+
+_MATERIALS = tuple(MATERIALS)
 
 SCHEMA: dict[str, dict[str, Spec]] = {
-    "platform": {"mass": FR, "friction": FR, "friction_static": F},
+    "platform": {
+        "mass": _req("kg", "M, the platform body without the eccentric masses"),
+        "friction": _req("–", "μ, kinetic Coulomb coefficient platform–surface"),
+        "friction_static": _f("–", "μ_s, static coefficient (>= friction)", "= platform.friction"),
+    },
     "platform.geometry": {
-        "support_front": FR,
-        "support_rear": FR,
-        "motor_height": FR,
-        "com_height": FR,
-        "motor_offset": F,
+        "support_front": _req("m", "x of the front support line from the centre of mass (> 0)"),
+        "support_rear": _req("m", "x of the rear support line from the centre of mass (< 0)"),
+        "motor_height": _req("m", "height of the motor axes above the ground"),
+        "com_height": _req("m", "height of the centre of mass above the ground"),
+        "motor_offset": _f("m", "x of the motor axes relative to the centre of mass"),
     },
     "actuator": {
-        "motors": Spec("int", required=True),
-        "eccentric_mass": FR,
-        "eccentricity": FR,
-        "speed": FR,
-        "phase": F,
+        "motors": Spec("int", required=True, doc="n, synchronised vibration motors (in phase)"),
+        "eccentric_mass": _req("kg", "m_e, eccentric mass of one motor"),
+        "eccentricity": _req("m", "r, eccentricity of one motor"),
+        "speed": _req("rad/s", "ω, actuation speed (the optimiser's start with bounds.speed)"),
+        "phase": _f("rad", "θ0, phase at t = 0: θ = ω t + θ0"),
     },
     "manipulator": {
-        "stiffness": FR,
-        "damping": FR,
-        "natural_length": F,
-        "damping_model": Spec("str", choices=("viscous", "loss_factor")),
-        "loss_factor": F,
+        "stiffness": _req("N/m", "k, manipulator spring (Kelvin–Voigt)"),
+        "damping": _req("N·s/m", "b, manipulator damper (replaced by η k / ω with loss_factor)"),
+        "natural_length": _f(
+            "m", "l0, natural length (the paper's Eq. 5 only)", "not given (needed only for Eq. 5)"
+        ),
+        "damping_model": Spec(
+            "str",
+            choices=("viscous", "loss_factor"),
+            doc='"viscous": b as given; "loss_factor": b = η k / ω',
+        ),
+        "loss_factor": _f(
+            "–", 'η, with damping_model = "loss_factor"', "not used (viscous damping)"
+        ),
     },
-    "object": {"mass": FR, "friction": FR, "fixed": Spec("bool")},
-    "scenario": {"gap": F, "duration": F, "object_start_velocity": F},
+    "object": {
+        "mass": _req("kg", "m_o, object mass (the tip mass counted in it during contact)"),
+        "friction": _req("–", "μ_o, Coulomb coefficient object–surface"),
+        "fixed": Spec("bool", doc="the object never moves (a wall or a force sensor)"),
+    },
+    "scenario": {
+        "gap": _f("m", "initial distance tip–object (0: touching at t = 0)"),
+        "duration": _f(
+            "s",
+            "simulated time; unset: until the push is steady (docs/model.md §8)",
+            "chosen by the simulator",
+        ),
+        "object_start_velocity": _f("m/s", "initial velocity of the object"),
+    },
     "requirements": {
-        "mean_force": F,
-        "mean_force_tolerance": F,
-        "time_constant_max": F,
-        "liftoff_margin": F,
-        "detachment": Spec("str", choices=("force", "geometric")),
-        "force_margin": F,
-        "onset_margin": F,
-        "objective": Spec("str", choices=("ripple", "rms_ripple")),
+        "mean_force": _f("N", "target steady mean force F̄ of the design"),
+        "mean_force_tolerance": _f("– (relative)", "allowed relative deviation from mean_force"),
+        "time_constant_max": _f("s", "τ_max, largest allowed time constant τ"),
+        "liftoff_margin": _f("– (fraction of ω_lift)", "ω <= liftoff_margin · ω_lift"),
+        "detachment": Spec(
+            "str",
+            choices=("force", "geometric"),
+            doc="the non-detachment notion the design must meet (docs/model.md §3)",
+        ),
+        "force_margin": _f("N", 'min F_c >= force_margin (detachment = "force")'),
+        "onset_margin": _f(
+            "– (factor on the motion-onset speed)", "ω >= onset_margin · motion-onset speed"
+        ),
+        "objective": Spec(
+            "str",
+            choices=("ripple", "rms_ripple"),
+            unit="– (the ripple the optimiser minimises)",
+            doc='peak-to-peak ripple, or "rms_ripple": sqrt((1/T) ∫ (F_c − F̄)² dt)',
+        ),
     },
     "bounds": {
-        "stiffness": IV,
-        "damping": IV,
-        "speed": IV,
-        "base_length": IV,
-        "base_width": IV,
-        "base_thickness": IV,
-        "needle_length": IV,
+        "stiffness": _iv("N/m", "[low, high] of the design's k"),
+        "damping": _iv("N·s/m", "[low, high] of the design's b"),
+        "speed": _iv("rad/s", "[low, high] of the design's ω"),
+        "base_length": _iv("m", "[low, high] of the base length L (base sizing)"),
+        "base_width": _iv("m", "[low, high] of the base width w (base sizing)"),
+        "base_thickness": _iv("m", "[low, high] of the sheet gauges t considered (base sizing)"),
+        "needle_length": _iv("m", "[low, high] of the needle lengths tried (base sizing)"),
     },
     "base": {
-        "material": Spec("str", choices=tuple(MATERIALS)),
-        "length": F,
-        "width": F,
-        "thickness": F,
-        "needle_material": Spec("str", choices=tuple(MATERIALS)),
-        "needle_diameter": F,
-        "needle_length": F,
-        "safety_factor": F,
-        "frequency_factor": F,
-        "buckling_factor": F,
+        "material": Spec("str", choices=_MATERIALS, doc="material of the cantilever sheet"),
+        "length": _f("m", "L, free length of the sheet", "to be chosen (base sizing)"),
+        "width": _f("m", "w, width of the sheet", "to be chosen (base sizing)"),
+        "thickness": _f("m", "t, thickness (gauge) of the sheet", "to be chosen (base sizing)"),
+        "needle_material": Spec("str", choices=_MATERIALS, doc="material of the needle"),
+        "needle_diameter": _f("m", "body diameter of the needle"),
+        "needle_length": _f("m", "length of the needle"),
+        "safety_factor": _f("–", "root bending stress <= fatigue limit / safety_factor"),
+        "frequency_factor": _f("–", "first bending frequency >= frequency_factor · ω"),
+        "buckling_factor": _f("–", "needle buckling load >= buckling_factor · peak force"),
     },
 }
 REQUIRED_TABLES = ("platform", "actuator", "manipulator", "object")
+
+#: the dataclass that holds each table's values
+TABLE_CLASSES: dict[str, type] = {
+    "platform": Platform,
+    "platform.geometry": SupportGeometry,
+    "actuator": Actuator,
+    "manipulator": Manipulator,
+    "object": PushedObject,
+    "scenario": Scenario,
+    "requirements": Requirements,
+    "bounds": Bounds,
+    "base": Base,
+}
+
+
+def table_defaults(table: str) -> dict[str, object]:
+    """The default of every key of ``table`` that has one (``dataclasses.MISSING`` if not)."""
+    return {f.name: f.default for f in fields(TABLE_CLASSES[table])}
+
+
 TOP_LEVEL_KEYS = {"name"}
 
 

@@ -12,14 +12,14 @@ SVG) and ``report.md`` and writes ``result.json`` (the ``limits`` JSON,
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import MISSING, fields
+from dataclasses import MISSING
 from pathlib import Path
 from typing import Any
 
 import matplotlib.figure
 import numpy as np
 
-from centripush.design.case import SCHEMA
+from centripush.design.case import SCHEMA, table_defaults
 from centripush.design.design_report import optimisation_sections
 from centripush.design.hardware import hardware_summary
 from centripush.design.output import atomic_write, json_text
@@ -32,68 +32,7 @@ Provider = Callable[[Case], list[Section]]
 
 #: unit of every case key (dotted, as in ``design.case.SCHEMA``); "–" for pure numbers
 UNITS: dict[str, str] = {
-    "platform.mass": "kg",
-    "platform.friction": "–",
-    "platform.friction_static": "–",
-    "platform.geometry.support_front": "m",
-    "platform.geometry.support_rear": "m",
-    "platform.geometry.motor_height": "m",
-    "platform.geometry.com_height": "m",
-    "platform.geometry.motor_offset": "m",
-    "actuator.motors": "–",
-    "actuator.eccentric_mass": "kg",
-    "actuator.eccentricity": "m",
-    "actuator.speed": "rad/s",
-    "actuator.phase": "rad",
-    "manipulator.stiffness": "N/m",
-    "manipulator.damping": "N·s/m",
-    "manipulator.natural_length": "m",
-    "manipulator.damping_model": "–",
-    "manipulator.loss_factor": "–",
-    "object.mass": "kg",
-    "object.friction": "–",
-    "object.fixed": "–",
-    "scenario.gap": "m",
-    "scenario.duration": "s",
-    "scenario.object_start_velocity": "m/s",
-    "requirements.mean_force": "N",
-    "requirements.mean_force_tolerance": "– (relative)",
-    "requirements.time_constant_max": "s",
-    "requirements.liftoff_margin": "– (fraction of ω_lift)",
-    "requirements.detachment": "–",
-    "requirements.force_margin": "N",
-    "requirements.onset_margin": "– (factor on the motion-onset speed)",
-    "requirements.objective": "– (the ripple the optimiser minimises)",
-    "bounds.stiffness": "N/m",
-    "bounds.damping": "N·s/m",
-    "bounds.speed": "rad/s",
-    "bounds.base_length": "m",
-    "bounds.base_width": "m",
-    "bounds.base_thickness": "m",
-    "bounds.needle_length": "m",
-    "base.material": "–",
-    "base.length": "m",
-    "base.width": "m",
-    "base.thickness": "m",
-    "base.needle_material": "–",
-    "base.needle_diameter": "m",
-    "base.needle_length": "m",
-    "base.safety_factor": "–",
-    "base.frequency_factor": "–",
-    "base.buckling_factor": "–",
-}
-
-#: what an unset optional value (``None``) means, by dotted key
-UNSET: dict[str, str] = {
-    "platform.friction_static": "= platform.friction",
-    "manipulator.natural_length": "not given (needed only for Eq. 5)",
-    "manipulator.loss_factor": "not used (viscous damping)",
-    "scenario.duration": "chosen by the simulator",
-    "requirements.mean_force": "none",
-    "requirements.time_constant_max": "none",
-    "base.length": "to be chosen (base sizing)",
-    "base.width": "to be chosen (base sizing)",
-    "base.thickness": "to be chosen (base sizing)",
+    f"{table}.{key}": spec.unit for table, schema in SCHEMA.items() for key, spec in schema.items()
 }
 
 
@@ -119,23 +58,6 @@ def _holder(case: Case, table: str) -> Any:
     return getattr(case, table)
 
 
-def _holder_class(table: str) -> type:
-    from centripush.models import parameters as p
-
-    classes: dict[str, type] = {
-        "platform": p.Platform,
-        "platform.geometry": p.SupportGeometry,
-        "actuator": p.Actuator,
-        "manipulator": p.Manipulator,
-        "object": p.PushedObject,
-        "scenario": p.Scenario,
-        "requirements": p.Requirements,
-        "bounds": p.Bounds,
-        "base": p.Base,
-    }
-    return classes[table]
-
-
 def case_rows(case: Case) -> list[list[str]]:
     """One row per key of the case-file schema: key, value, unit, default.
 
@@ -146,19 +68,19 @@ def case_rows(case: Case) -> list[list[str]]:
     rows: list[list[str]] = [["`name`", case.name, "–", "file stem"]]
     for table, schema in SCHEMA.items():
         holder = _holder(case, table)
-        defaults = {f.name: f.default for f in fields(_holder_class(table))}
-        for key in schema:
+        defaults = table_defaults(table)
+        for key, spec in schema.items():
             dotted = f"{table}.{key}"
             default = defaults.get(key, MISSING)
             default_text = "required" if default is MISSING else fmt(default)
             if default is None:
-                default_text = UNSET.get(dotted, "none")
+                default_text = spec.unset
             if holder is None:
                 value = f"no [{table}] table"
             else:
                 raw = getattr(holder, key)
-                value = UNSET.get(dotted, "none") if raw is None else fmt(raw)
-            rows.append([f"`{dotted}`", value, UNITS[dotted], default_text])
+                value = spec.unset if raw is None else fmt(raw)
+            rows.append([f"`{dotted}`", value, spec.unit, default_text])
     return rows
 
 

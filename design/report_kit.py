@@ -58,7 +58,8 @@ class Section:
 _SVG_RC: dict[str, Any] = {"svg.hashsalt": "centripush", "svg.fonttype": "none"}
 
 
-def _svg(fig: matplotlib.figure.Figure, name: str) -> str:
+def svg_text(fig: matplotlib.figure.Figure, name: str) -> str:
+    """The figure as reproducible inline SVG (no date, ids salted by ``name``)."""
     buf = io.StringIO()
     rc: Any = _SVG_RC | {"svg.id": name}
     with matplotlib.rc_context(rc):
@@ -132,7 +133,7 @@ def render_report(title: str, sections: list[Section], out_dir: str | Path) -> t
                 md.append(_md_table(block))
                 body.append(_html_table(block))
             else:
-                svg = _svg(block.fig, block.name)
+                svg = svg_text(block.fig, block.name)
                 atomic_write(out / "figures" / f"{block.name}.svg", svg)
                 md.append(f"![{block.caption}](figures/{block.name}.svg)\n\n*{block.caption}*")
                 body.append(

@@ -1,8 +1,8 @@
 """``centripush simulate CASE [--duration S] [--json] [--out DIR]``: hybrid simulation.
 
-Runs :func:`models.hybrid.simulate` (exact, event driven) and prints the metrics of
-MODEL.md §8.  ``--out DIR`` writes ``DIR/timeseries.csv`` (t, x_M, v_M, x_o, v_o, F_c)
-and ``DIR/simulation.svg`` (positions, velocities and contact force).  Exit status 0
+Runs :func:`centripush.models.hybrid.simulate` (exact, event driven) and prints the
+metrics of ``docs/json.md``.  ``--out DIR`` writes ``DIR/timeseries.csv`` (t, x_M, v_M,
+x_o, v_o, F_c) and ``DIR/simulation.svg`` (positions, velocities and contact force).  Exit status 0
 on a complete run, 1 when the run stopped early (lift-off, Zeno-like cascade), 2 on
 bad input.
 """
@@ -16,7 +16,9 @@ from pathlib import Path
 from typing import Any
 
 from centripush.design.case import load_case
+from centripush.design.figures import simulation_figure
 from centripush.design.output import atomic_write, print_json, progress
+from centripush.design.report_kit import svg_text
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
 
 NAME = "simulate"
@@ -51,34 +53,10 @@ def write_outputs(result: SimulationResult, out_dir: str | Path) -> list[Path]:
     ):
         buf.write(",".join(f"{v:.12g}" for v in row) + "\n")
     paths = [atomic_write(out / "timeseries.csv", buf.getvalue())]
-    paths.append(atomic_write(out / "simulation.svg", _figure_svg(result)))
+    paths.append(
+        atomic_write(out / "simulation.svg", svg_text(simulation_figure(result), "simulation"))
+    )
     return paths
-
-
-def _figure_svg(result: SimulationResult) -> str:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-    t = result.t
-    axes[0].plot(t, result.x_platform * 1e6, label="platform tip $x_M$")
-    axes[0].plot(t, result.x_object * 1e6, "--", label="object $x_o$")
-    axes[0].set_ylabel("position [µm]")
-    axes[0].legend(loc="best")
-    axes[1].plot(t, result.v_platform * 1e3, label="$v_M$")
-    axes[1].plot(t, result.v_object * 1e3, "--", label="$v_o$")
-    axes[1].set_ylabel("velocity [mm/s]")
-    axes[1].legend(loc="best")
-    axes[2].plot(t, result.contact_force * 1e3, color="C3")
-    axes[2].set_ylabel("$F_c$ [mN]")
-    axes[2].set_xlabel("t [s]")
-    fig.tight_layout()
-    buf = io.StringIO()
-    fig.savefig(buf, format="svg")
-    plt.close(fig)
-    return buf.getvalue()
 
 
 def run(args: argparse.Namespace) -> int:

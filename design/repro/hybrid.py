@@ -5,7 +5,7 @@ Fig. 9 and 10 (needle on an aluminium base, static object), Fig. 14b (soft needl
 920 rad/s), Sec. IV (stiff pin against a sensor: an impulse every 1–3 cycles) and the
 TRO 2008 soft manipulator (k = 150 N/m, b = 0.01 N·s/m, 947 rad/s, about 30 mN), all
 computed by :func:`models.hybrid.simulate` (exact, event driven).  Parameter sets: the
-bundled cases named in each section (MODEL.md §6).
+bundled cases named in each section (docs/model.md §6).
 """
 
 from __future__ import annotations
@@ -14,8 +14,9 @@ import matplotlib.figure
 import numpy as np
 
 from centripush.design.case import bundled_case, load_case
+from centripush.design.figures import simulation_figure
 from centripush.design.report_kit import Figure, Section, Table
-from centripush.models.hybrid import SimulationResult, motion_onset_speed, simulate
+from centripush.models.hybrid import SimulationResult, free_velocity, motion_onset_speed, simulate
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.platform import slip_onset_speed
 
@@ -44,21 +45,7 @@ def _episode_peaks(r: SimulationResult) -> list[float]:
 
 
 def _plot_run(r: SimulationResult, title: str, name: str, caption: str) -> Figure:
-    fig = matplotlib.figure.Figure(figsize=(7.0, 5.6))
-    ax = fig.subplots(3, 1, sharex=True)
-    ax[0].plot(r.t, r.x_platform * 1e6, label="tip $x_M$")
-    ax[0].plot(r.t, r.x_object * 1e6, "--", label="object $x_o$")
-    ax[0].set_ylabel("x [µm]")
-    ax[0].legend(loc="best")
-    ax[0].set_title(title)
-    ax[1].plot(r.t, r.v_platform * 1e3, label="$v_M$")
-    ax[1].plot(r.t, r.v_object * 1e3, "--", label="$v_o$")
-    ax[1].set_ylabel("v [mm/s]")
-    ax[1].legend(loc="best")
-    ax[2].plot(r.t, r.contact_force * 1e3, color="C3")
-    ax[2].set_ylabel("$F_c$ [mN]")
-    ax[2].set_xlabel("t [s]")
-    return Figure(name, fig, caption)
+    return Figure(name, simulation_figure(r, title), caption)
 
 
 def _fig5() -> Section:
@@ -313,9 +300,7 @@ So TRO's figures are consistent with the 0.1 kg platform, not with its Table I m
 
 
 def _onset() -> Section:
-    """Motion onset from the dynamics against the slip-onset bound (MODEL.md §2)."""
-    from centripush.models.hybrid import free_velocity
-
+    """Motion onset from the dynamics against the slip-onset bound (docs/model.md §2)."""
     base = _case("paper-platform")
     rows = []
     for mu_s in (0.4, 0.45):

@@ -254,7 +254,7 @@ def _tau_table() -> Table:
         ["k [N/m]", "b [N s/m]", "ω [rad/s]", "μ", "τ periodic model [ms]",
          "τ hybrid [ms]", "difference [%]", "τ / T"],
         rows,
-        "Time constant (MODEL.md §4) predicted without time marching (models.periodic: "
+        "Time constant (docs/model.md §4) predicted without time marching (models.periodic: "
         "averaged equation dF/dt = k v̄(F)(1 − (T/2) k v̄'(F)) from the window-mean force "
         "F_i = k ξ̄ at first contact) against the hybrid simulator's transient. It holds "
         "within about 6 % down to τ of one period; below that, or where the tip detaches "

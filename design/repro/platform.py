@@ -151,7 +151,7 @@ def _fig4_section() -> Section:
             "n = 2 motors, M = 0.1 kg (ICRA 2006 Table II); the paper does not state μ, "
             "μ = 0.4 (static = kinetic) is the value that fits Fig. 4, and μ_o = μ as in "
             f"Fig. 4b. M_t = M + n m_e = {case.total_mass * 1e3:.2f} g.",
-            "Model (MODEL.md §2): F_b = n m_e r ω² sqrt(1+μ²) − μ M_t g, "
+            "Model (docs/model.md §2): F_b = n m_e r ω² sqrt(1+μ²) − μ M_t g, "
             "m_max = F_b / (μ_o g); the window runs from the slip-onset speed to the "
             "lift-off speed sqrt(M_t g / (n m_e r)). Paper values are read off the plots; "
             "the error bars show the reading precision assumed (±0.01 N, ±0.005 kg).",
