@@ -2,12 +2,13 @@
 #   make design   - the main job: design the worked example and write its report
 #   make test     - lint, type check and the default test suite
 #   make test-slow - the slow tests (CI runs them too)
+#   make docs     - regenerate docs/case-file.md, study-file.md, json.md from the code
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: venv design test test-slow lint bench reproduce clean
+.PHONY: venv design test test-slow lint bench reproduce docs clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -33,6 +34,9 @@ test-slow: $(STAMP)
 
 reproduce: $(STAMP)
 	$(BIN)/centripush reproduce --out reports/reproduction
+
+docs: $(STAMP)
+	$(BIN)/python -m centripush.design.docs
 
 bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do $(BIN)/python $$f || exit 1; done

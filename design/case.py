@@ -120,7 +120,7 @@ SCHEMA: dict[str, dict[str, Spec]] = {
         "gap": _f("m", "initial distance tip–object (0: touching at t = 0)"),
         "duration": _f(
             "s",
-            "simulated time; unset: until the push is steady (docs/model.md §8)",
+            "simulated time; unset: until the push is steady (docs/model.md §3)",
             "chosen by the simulator",
         ),
         "object_start_velocity": _f("m/s", "initial velocity of the object"),

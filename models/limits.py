@@ -27,7 +27,30 @@ from centripush.models.hybrid import free_velocity, motion_onset_speed
 from centripush.models.parameters import Case
 from centripush.models.platform import platform_limits
 
-__all__ = ["OperatingLimits", "limits"]
+__all__ = ["JSON_KEYS", "OperatingLimits", "limits"]
+
+#: the keys of :meth:`OperatingLimits.to_dict`: (key, unit, meaning), in output order
+JSON_KEYS: tuple[tuple[str, str, str], ...] = (
+    ("slip_onset_speed", "rad/s", "ω_slip: lowest ω at which u can exceed μ_s N (TRO 2008 eq. 7)"),
+    (
+        "motion_onset_speed",
+        "rad/s",
+        "lowest ω at which the free platform has a non-zero mean velocity (from the "
+        "dynamics); null when it never moves below lift-off",
+    ),
+    ("liftoff_speed", "rad/s", "ω_lift = sqrt(M_t g / (n m_e r)): N reaches 0 in the cycle"),
+    ("blocking_force", "N", "F_b = F0 sqrt(1+μ_s²) − μ_s M_t g at the case speed, clipped at 0"),
+    (
+        "max_load_mass",
+        "kg",
+        "m_max = F_b / (μ_o g) at the case speed, clipped at 0; null (unbounded) when μ_o = 0",
+    ),
+    (
+        "free_velocity",
+        "m/s",
+        "v_free: mean velocity with no load at the case speed; null past lift-off",
+    ),
+)
 
 
 @dataclass(frozen=True)

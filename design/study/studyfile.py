@@ -54,14 +54,14 @@ STUDY_KEYS: tuple[tuple[str, str, str, str], ...] = (
         "the base case: a case file path relative to the study file, or an inline case "
         "(the tables of a case file: `[base.platform]`, `[base.actuator]`, ...)",
     ),
-    ("compute", "str", "required", "what each point computes: " + " \\| ".join(COMPUTES)),
+    ("compute", "str", "required", "what each point computes: " + ", ".join(COMPUTES)),
     (
         "vary",
         "table",
         "required",
         "dotted case keys (float or int keys) to vary, each a table (see below)",
     ),
-    ("sampling.method", "str", "`grid`", "grid \\| lhs \\| sobol"),
+    ("sampling.method", "str", "`grid`", "grid, lhs (Latin hypercube) or sobol (scrambled Sobol)"),
     ("sampling.points", "int >= 1", "required for lhs/sobol", "sample size (lhs, sobol only)"),
     (
         "sampling.seed",
