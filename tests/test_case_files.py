@@ -274,7 +274,7 @@ def test_every_bundled_case_loads(stem: str) -> None:
 
 
 def test_bundled_cases_exist() -> None:
-    # MODEL.md §6: the platform, the stiff pin, the needles of Fig. 8-10, TRO 2008
+    # docs/model.md §6: the platform, the stiff pin, the needles of Fig. 8-10, TRO 2008
     for stem in ("paper-platform", "stiff-pin-table1", "needle-fig9", "needle-fig10",
                  "tro2008-soft", "worked-example"):  # fmt: skip
         assert stem in BUNDLED

@@ -1,4 +1,7 @@
-"""``centripush periodic CASE [--json]``: the exact periodic push of a case (MODEL.md §4, §8)."""
+"""``centripush periodic CASE [--json]``: the exact periodic push of a case.
+
+The model is ``docs/model.md`` §4; the JSON keys are listed in ``docs/json.md``.
+"""
 
 from __future__ import annotations
 

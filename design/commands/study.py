@@ -1,8 +1,8 @@
 """``centripush study STUDY [--out DIR] [--workers N] [--scheduler ADDRESS] [--json]``.
 
-Runs a parametric study (MODEL.md §9, :mod:`design.study`): every point of the plan not
-yet in ``DIR/points.jsonl``, then writes ``DIR/results.csv`` and the study report
-(``DIR/report.html``, ``DIR/report.md``).  Points run on a local process pool of
+Runs a parametric study (``docs/study-file.md``, :mod:`centripush.design.study`): every
+point of the plan not yet in ``DIR/points.jsonl``, then writes ``DIR/results.csv`` and
+the study report (``DIR/report.html``, ``DIR/report.md``).  Points run on a local process pool of
 ``--workers`` processes (default: the CPU count; 1 runs them in this process), or on
 Dask: ``--scheduler tcp://HOST:8786`` for a running cluster (its workers need centripush
 installed), ``--scheduler local`` for a local Dask cluster of ``--workers`` processes.
@@ -26,7 +26,7 @@ HELP = "parametric study over case keys (grid, lhs, sobol) on a process pool or 
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("study", help="study file (TOML, MODEL.md §9)")
+    parser.add_argument("study", help="study file (TOML, docs/study-file.md)")
     parser.add_argument(
         "--out", help="output folder (default: studies/<study name>); re-use it to resume"
     )

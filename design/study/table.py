@@ -74,7 +74,7 @@ def _cell(value: Any) -> str:
 
 
 def table(study: Study, records: Sequence[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
-    """Header and rows of the results table (MODEL.md §9), rows in plan order."""
+    """Header and rows of the results table (docs/model.md §9), rows in plan order."""
     outs = output_columns(records)
     header = [*study.keys, *outs, "status", "message", "wall_time"]
     rows = []
