@@ -273,11 +273,12 @@ def test_every_bundled_case_loads(stem: str) -> None:
     assert case.name == stem  # the name in the file agrees with the file's stem
 
 
-def test_bundled_cases_exist() -> None:
+def test_bundled_cases_exist(case_paths: dict[str, Path]) -> None:
     # docs/model.md §6: the platform, the stiff pin, the needles of Fig. 8-10, TRO 2008
+    assert sorted(case_paths) == BUNDLED
     for stem in ("paper-platform", "stiff-pin-table1", "needle-fig9", "needle-fig10",
                  "tro2008-soft", "worked-example"):  # fmt: skip
-        assert stem in BUNDLED
+        assert stem in case_paths
 
 
 def test_schema_tables_are_all_reachable(tmp_path: Path) -> None:
