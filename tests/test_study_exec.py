@@ -16,7 +16,7 @@ from centripush.design.case import bundled_case
 from centripush.design.study import read_results, run_study, study_from_dict
 
 PLATFORM = str(bundled_case("paper-platform").resolve())
-#: 16 periodic points (about 0.15 s each): long enough to be killed in the middle
+#: 16 periodic points: long enough to be killed in the middle
 STUDY_TOML = f"""
 base = "{PLATFORM}"
 compute = "periodic"
