@@ -32,6 +32,19 @@ from centripush.models.parameters import (
 )
 from centripush.models.platform import liftoff_speed
 
+__all__ = [
+    "REQUIRED_TABLES",
+    "SCHEMA",
+    "TABLE_CLASSES",
+    "TOP_LEVEL_KEYS",
+    "CaseError",
+    "Spec",
+    "bundled_case",
+    "case_from_dict",
+    "load_case",
+    "table_defaults",
+]
+
 
 class CaseError(ValueError):
     """A case (or study) file that cannot be used: ``FILE: KEY: REASON``."""

@@ -13,6 +13,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TextIO
 
+__all__ = ["Progress", "atomic_write", "json_text", "jsonable", "print_json", "progress"]
+
 
 def jsonable(value: Any) -> Any:
     """Plain JSON types: numpy scalars to float/int, non-finite floats to None."""

@@ -28,6 +28,21 @@ from centripush.models.limits import limits
 from centripush.models.parameters import Case
 from centripush.models.platform import blocking_force, max_load_mass, platform_limits
 
+__all__ = [
+    "PROVIDERS",
+    "UNITS",
+    "case_report_sections",
+    "case_result",
+    "case_rows",
+    "case_sections",
+    "default_out_dir",
+    "fmt",
+    "force_capability_sections",
+    "hardware_sections",
+    "operating_window_sections",
+    "write_case_report",
+]
+
 Provider = Callable[[Case], list[Section]]
 
 #: unit of every case key (dotted, as in ``design.case.SCHEMA``); "–" for pure numbers

@@ -23,6 +23,8 @@ import matplotlib.figure
 
 from centripush.design.output import atomic_write
 
+__all__ = ["Figure", "Section", "Table", "render_report", "svg_text"]
+
 
 @dataclass
 class Figure:

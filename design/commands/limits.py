@@ -12,6 +12,8 @@ from centripush.design.case import load_case
 from centripush.design.output import print_json
 from centripush.models.limits import limits
 
+__all__ = ["HELP", "NAME", "add_arguments", "run"]
+
 NAME = "limits"
 HELP = "operating window, blocking force and max load of a case's platform"
 

@@ -12,6 +12,8 @@ from centripush.design.case import load_case
 from centripush.design.output import print_json
 from centripush.models.periodic import critical_stiffness, periodic_json, periodic_orbit
 
+__all__ = ["HELP", "NAME", "add_arguments", "run"]
+
 NAME = "periodic"
 HELP = "steady periodic push on a static object: mean force, ripple, margins, tau, k_c"
 

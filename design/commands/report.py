@@ -8,6 +8,8 @@ from centripush.design.case import load_case
 from centripush.design.output import print_json
 from centripush.design.report import default_out_dir, write_case_report
 
+__all__ = ["HELP", "NAME", "add_arguments", "run"]
+
 NAME = "report"
 HELP = "write the design report of a case (HTML with inline SVG, Markdown, result.json)"
 

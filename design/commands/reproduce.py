@@ -7,6 +7,8 @@ import argparse
 from centripush.design.output import print_json
 from centripush.design.reproduce import DEFAULT_OUT, write_reproduction
 
+__all__ = ["HELP", "NAME", "add_arguments", "run"]
+
 NAME = "reproduce"
 HELP = "rebuild the paper reproduction report (default: reports/reproduction/)"
 

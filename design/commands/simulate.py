@@ -21,6 +21,8 @@ from centripush.design.output import atomic_write, print_json, progress
 from centripush.design.report_kit import svg_text
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
 
+__all__ = ["HELP", "NAME", "add_arguments", "run", "write_outputs"]
+
 NAME = "simulate"
 HELP = "exact hybrid (event-driven) simulation of a case: contact force metrics"
 

@@ -21,6 +21,8 @@ from pathlib import Path
 from centripush.design.output import print_json, progress
 from centripush.design.study import load_study, run_study, write_report
 
+__all__ = ["HELP", "NAME", "add_arguments", "run"]
+
 NAME = "study"
 HELP = "parametric study over case keys (grid, lhs, sobol) on a process pool or Dask"
 

@@ -20,6 +20,8 @@ from centripush.models.hybrid import SimulationResult, free_velocity, motion_ons
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.platform import slip_onset_speed
 
+__all__ = ["sections"]
+
 #: paper Fig. 5, max impulsive force read off the plot: (ω [rad/s], F [N])
 PAPER_FIG5: tuple[tuple[float, float], ...] = ((800.0, 0.085), (900.0, 0.21), (1000.0, 0.34))
 #: paper Sec. IV, measured impulses with the stiff pin: (ω [rad/s], F [N])

@@ -18,8 +18,11 @@ from scipy.optimize import brentq
 from centripush.design.case import bundled_case, load_case
 from centripush.design.report_kit import Figure, Section, Table
 from centripush.models.harmonic import linear_response
+from centripush.models.hybrid import simulate
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import critical_stiffness, periodic_orbit, steady_state_function
+
+__all__ = ["sections"]
 
 #: TRO 2008 Fig. 15, mean force read off the plot: (ω [rad/s], F̄ [N])
 TRO_MEAN_FORCE: tuple[tuple[float, float], ...] = ((885.0, 0.010), (947.0, 0.030), (1055.0, 0.080))
@@ -230,8 +233,6 @@ def _critical_tro_table(light: Case) -> Table:
 
 def _tau_table() -> Table:
     """τ predicted by the periodic model against the hybrid simulator's transient."""
-    from centripush.models.hybrid import simulate
-
     base = load_case(bundled_case("paper-platform"))
     rows = []
     for k, b, w, mu in ((100.0, 0.1, 900.0, 0.4), (300.0, 0.05, 1000.0, 0.3),

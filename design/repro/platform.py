@@ -16,6 +16,8 @@ from centripush.models.beam import base_stiffness
 from centripush.models.parameters import Case, G, replace_dotted
 from centripush.models.platform import blocking_force, max_load_mass, platform_limits
 
+__all__ = ["sections"]
+
 #: paper Fig. 4a, blocking force read off the plot: (ω [rad/s], F_b [N])
 PAPER_BLOCKING_FORCE: tuple[tuple[float, float], ...] = (
     (800.0, 0.12),
