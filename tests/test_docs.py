@@ -22,10 +22,14 @@ def _dotted(data: dict[str, object], prefix: str = "") -> list[str]:
     return keys
 
 
+#: the repository of these tests (docs/ is beside tests/, installed copy or not)
+ROOT = Path(__file__).resolve().parents[1]
+
+
 def test_generated_docs_are_current() -> None:
     # fails when the schema, the study keys or the JSON tables change without `make docs`
-    assert docs.check() == []
-    assert docs.main(["--check"]) == 0
+    assert docs.check(ROOT) == []
+    assert docs.main(["--check", "--root", str(ROOT)]) == 0
 
 
 def test_check_reports_a_stale_or_missing_file(tmp_path: Path) -> None:
