@@ -1,112 +1,53 @@
 """The design report of one case: ``centripush report CASE``.
 
-The report is a list of :class:`~design.report_kit.Section` built by *providers*, each a
-function ``(case) -> list[Section]`` named in :data:`PROVIDERS` as ``"module:function"``.
-A later part of centripush (simulation, periodic orbit, optimisation) adds its sections
-by adding ONE line to that tuple; the providers are imported lazily, in order.
+The report is a list of :class:`~centripush.design.report_kit.Section` built by
+*providers*, each a function ``(case) -> list[Section]``, listed in report order in
+:data:`PROVIDERS`; a new part of the report is one more function there.
 
 :func:`write_case_report` renders the sections to ``report.html`` (figures inline as
-SVG) and ``report.md`` and writes ``result.json`` (the ``limits`` JSON of MODEL.md §8)
-beside them.
+SVG) and ``report.md`` and writes ``result.json`` (the ``limits`` JSON,
+``docs/json.md``) beside them.
 """
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
-import json
 from collections.abc import Callable
-from dataclasses import MISSING, fields
+from dataclasses import MISSING
 from pathlib import Path
 from typing import Any
 
 import matplotlib.figure
 import numpy as np
 
-from centripush.design.case import SCHEMA
-from centripush.design.commands.limits import limits_json
-from centripush.design.output import atomic_write, jsonable
+from centripush.design.case import SCHEMA, table_defaults
+from centripush.design.design_report import optimisation_sections
+from centripush.design.hardware import hardware_summary
+from centripush.design.output import atomic_write, json_text
 from centripush.design.report_kit import Figure, Section, Table, render_report
+from centripush.models.limits import limits
 from centripush.models.parameters import Case
 from centripush.models.platform import blocking_force, max_load_mass, platform_limits
 
-Provider = Callable[[Case], list[Section]]
+__all__ = [
+    "PROVIDERS",
+    "UNITS",
+    "case_report_sections",
+    "case_result",
+    "case_rows",
+    "case_sections",
+    "default_out_dir",
+    "fmt",
+    "force_capability_sections",
+    "hardware_sections",
+    "operating_window_sections",
+    "write_case_report",
+]
 
-#: the report's providers, in order, as "module:function" (imported when the report is
-#: built, so a provider's module may import this one) or as a function; add one line
-#: for a new part
-PROVIDERS: tuple[str | Provider, ...] = (
-    "centripush.design.report:case_sections",
-    "centripush.design.report:operating_window_sections",
-    "centripush.design.report:force_capability_sections",
-    "centripush.design.report:hardware_sections",
-    "centripush.design.design_report:optimisation_sections",
-)
+Provider = Callable[[Case], list[Section]]
 
 #: unit of every case key (dotted, as in ``design.case.SCHEMA``); "–" for pure numbers
 UNITS: dict[str, str] = {
-    "platform.mass": "kg",
-    "platform.friction": "–",
-    "platform.friction_static": "–",
-    "platform.geometry.support_front": "m",
-    "platform.geometry.support_rear": "m",
-    "platform.geometry.motor_height": "m",
-    "platform.geometry.com_height": "m",
-    "platform.geometry.motor_offset": "m",
-    "actuator.motors": "–",
-    "actuator.eccentric_mass": "kg",
-    "actuator.eccentricity": "m",
-    "actuator.speed": "rad/s",
-    "actuator.phase": "rad",
-    "manipulator.stiffness": "N/m",
-    "manipulator.damping": "N·s/m",
-    "manipulator.natural_length": "m",
-    "manipulator.damping_model": "–",
-    "manipulator.loss_factor": "–",
-    "object.mass": "kg",
-    "object.friction": "–",
-    "object.fixed": "–",
-    "scenario.gap": "m",
-    "scenario.duration": "s",
-    "scenario.object_start_velocity": "m/s",
-    "requirements.mean_force": "N",
-    "requirements.mean_force_tolerance": "– (relative)",
-    "requirements.time_constant_max": "s",
-    "requirements.liftoff_margin": "– (fraction of ω_lift)",
-    "requirements.detachment": "–",
-    "requirements.force_margin": "N",
-    "requirements.onset_margin": "– (factor on the motion-onset speed)",
-    "requirements.objective": "– (the ripple the optimiser minimises)",
-    "bounds.stiffness": "N/m",
-    "bounds.damping": "N·s/m",
-    "bounds.speed": "rad/s",
-    "bounds.base_length": "m",
-    "bounds.base_width": "m",
-    "bounds.base_thickness": "m",
-    "bounds.needle_length": "m",
-    "base.material": "–",
-    "base.length": "m",
-    "base.width": "m",
-    "base.thickness": "m",
-    "base.needle_material": "–",
-    "base.needle_diameter": "m",
-    "base.needle_length": "m",
-    "base.safety_factor": "–",
-    "base.frequency_factor": "–",
-    "base.buckling_factor": "–",
-}
-
-#: what an unset optional value (``None``) means, by dotted key
-UNSET: dict[str, str] = {
-    "platform.friction_static": "= platform.friction",
-    "manipulator.natural_length": "not given (needed only for Eq. 5)",
-    "manipulator.loss_factor": "not used (viscous damping)",
-    "scenario.duration": "chosen by the simulator",
-    "requirements.mean_force": "none",
-    "requirements.time_constant_max": "none",
-    "base.length": "to be chosen (base sizing)",
-    "base.width": "to be chosen (base sizing)",
-    "base.thickness": "to be chosen (base sizing)",
+    f"{table}.{key}": spec.unit for table, schema in SCHEMA.items() for key, spec in schema.items()
 }
 
 
@@ -132,23 +73,6 @@ def _holder(case: Case, table: str) -> Any:
     return getattr(case, table)
 
 
-def _holder_class(table: str) -> type:
-    from centripush.models import parameters as p
-
-    classes: dict[str, type] = {
-        "platform": p.Platform,
-        "platform.geometry": p.SupportGeometry,
-        "actuator": p.Actuator,
-        "manipulator": p.Manipulator,
-        "object": p.PushedObject,
-        "scenario": p.Scenario,
-        "requirements": p.Requirements,
-        "bounds": p.Bounds,
-        "base": p.Base,
-    }
-    return classes[table]
-
-
 def case_rows(case: Case) -> list[list[str]]:
     """One row per key of the case-file schema: key, value, unit, default.
 
@@ -159,19 +83,19 @@ def case_rows(case: Case) -> list[list[str]]:
     rows: list[list[str]] = [["`name`", case.name, "–", "file stem"]]
     for table, schema in SCHEMA.items():
         holder = _holder(case, table)
-        defaults = {f.name: f.default for f in fields(_holder_class(table))}
-        for key in schema:
+        defaults = table_defaults(table)
+        for key, spec in schema.items():
             dotted = f"{table}.{key}"
             default = defaults.get(key, MISSING)
             default_text = "required" if default is MISSING else fmt(default)
             if default is None:
-                default_text = UNSET.get(dotted, "none")
+                default_text = spec.unset
             if holder is None:
                 value = f"no [{table}] table"
             else:
                 raw = getattr(holder, key)
-                value = UNSET.get(dotted, "none") if raw is None else fmt(raw)
-            rows.append([f"`{dotted}`", value, UNITS[dotted], default_text])
+                value = spec.unset if raw is None else fmt(raw)
+            rows.append([f"`{dotted}`", value, spec.unit, default_text])
     return rows
 
 
@@ -187,7 +111,7 @@ def case_sections(case: Case) -> list[Section]:
             ["weight of the platform", "M_t g", f"{case.total_mass * 9.81:.6g}", "N"],
             ["actuation period 2π/ω", "T", f"{case.period:.6g}", "s"],
         ],
-        "Derived quantities (MODEL.md §1).",
+        "Derived quantities (docs/model.md §1).",
     )
     return [
         Section(
@@ -203,7 +127,7 @@ def case_sections(case: Case) -> list[Section]:
 
 
 def operating_window_sections(case: Case) -> list[Section]:
-    """Slip onset, lift-off, tipping and the case's speed (MODEL.md §2)."""
+    """Slip onset, lift-off, tipping and the case's speed (docs/model.md §2)."""
     lim = platform_limits(case)
     w = case.actuator.speed
     req = case.requirements
@@ -271,7 +195,9 @@ def operating_window_sections(case: Case) -> list[Section]:
             "Operating window",
             [
                 verdict,
-                Table(["limit", "symbol", "rad/s", "meaning"], rows, "Closed forms, MODEL.md §2."),
+                Table(
+                    ["limit", "symbol", "rad/s", "meaning"], rows, "Closed forms, docs/model.md §2."
+                ),
             ],
         )
     ]
@@ -365,7 +291,7 @@ def _verdict(ok: bool) -> str:
 
 
 def hardware_sections(case: Case) -> list[Section]:
-    """Manipulator hardware numbers of the case's ``[base]`` (MODEL.md §5).
+    """Manipulator hardware numbers of the case's ``[base]`` (docs/model.md §5).
 
     The base and needle are evaluated by :func:`design.hardware.hardware_summary` at
     the case speed and at a peak force equal to the blocking force there (the largest
@@ -388,15 +314,6 @@ def hardware_sections(case: Case) -> list[Section]:
                 ],
             )
         ]
-    if importlib.util.find_spec("centripush.design.hardware") is None:
-        return [
-            Section(
-                title,
-                ["Manipulator hardware numbers are not available: `design.hardware` is missing."],
-            )
-        ]
-    from centripush.design.hardware import hardware_summary
-
     lim = platform_limits(case)
     w = case.actuator.speed
     if lim.blocking_force > 0.0:
@@ -444,32 +361,34 @@ def hardware_sections(case: Case) -> list[Section]:
                 Table(
                     ["quantity", "value", "unit", "requirement", "verdict"],
                     rows,
-                    "Hardware of the case's [base] (MODEL.md §5).",
+                    "Hardware of the case's [base] (docs/model.md §5).",
                 ),
             ],
         )
     ]
 
 
-def _resolve(spec: str | Provider) -> Provider:
-    if callable(spec):
-        return spec
-    module, _, attr = spec.partition(":")
-    provider: Provider = getattr(importlib.import_module(module), attr)
-    return provider
+#: the report's providers, in report order; add one function for a new part
+PROVIDERS: tuple[Provider, ...] = (
+    case_sections,
+    operating_window_sections,
+    force_capability_sections,
+    hardware_sections,
+    optimisation_sections,
+)
 
 
 def case_report_sections(case: Case) -> list[Section]:
     """All sections of the design report of ``case``, provider by provider."""
     sections: list[Section] = []
-    for spec in PROVIDERS:
-        sections.extend(_resolve(spec)(case))
+    for provider in PROVIDERS:
+        sections.extend(provider(case))
     return sections
 
 
-def case_result(case: Case) -> dict[str, Any]:
-    """The machine-readable result beside the report: the ``limits`` JSON (MODEL.md §8)."""
-    return limits_json(case)
+def case_result(case: Case) -> dict[str, float]:
+    """The machine-readable result beside the report: the ``limits`` JSON (``docs/json.md``)."""
+    return limits(case).to_dict()
 
 
 def write_case_report(case: Case, out_dir: str | Path) -> tuple[Path, Path]:
@@ -481,8 +400,7 @@ def write_case_report(case: Case, out_dir: str | Path) -> tuple[Path, Path]:
     html_path, md_path = render_report(
         f"centripush design report: {case.name}", case_report_sections(case), out
     )
-    result = json.dumps(jsonable(case_result(case)), indent=2, allow_nan=False) + "\n"
-    atomic_write(out / "result.json", result)
+    atomic_write(out / "result.json", json_text(case_result(case)))
     return html_path, md_path
 
 

@@ -1,4 +1,7 @@
-"""``centripush periodic CASE [--json]``: the exact periodic push of a case (MODEL.md §4, §8)."""
+"""``centripush periodic CASE [--json]``: the exact periodic push of a case.
+
+The model is ``docs/model.md`` §4; the JSON keys are listed in ``docs/json.md``.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +11,8 @@ import math
 from centripush.design.case import load_case
 from centripush.design.output import print_json
 from centripush.models.periodic import critical_stiffness, periodic_json, periodic_orbit
+
+__all__ = ["HELP", "NAME", "add_arguments", "run"]
 
 NAME = "periodic"
 HELP = "steady periodic push on a static object: mean force, ripple, margins, tau, k_c"
