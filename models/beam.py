@@ -25,10 +25,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import casadi as ca
-import numpy as np
-
-_CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
+from centripush.models.backend import array_module
 
 #: Rayleigh effective-mass fraction of a uniform cantilever under its static tip-load
 #: deflection shape: the beam contributes 33/140 of its mass at the tip.
@@ -38,9 +35,7 @@ RAYLEIGH_MASS_FRACTION = 33.0 / 140.0
 CANTILEVER_FIRST_ROOT = 1.8751040687119611
 
 
-def _ops(*args: Any) -> Any:
-    """The math namespace for these arguments: ``casadi`` for symbols, else ``numpy``."""
-    return ca if any(isinstance(a, _CASADI_TYPES) for a in args) else np
+_ops = array_module
 
 
 # -- base: the cantilever sheet -------------------------------------------------------

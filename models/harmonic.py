@@ -32,13 +32,10 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from centripush.models.backend import array_module
 from centripush.models.parameters import Case
 
-_CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
-
-
-def _ops(*args: Any) -> Any:
-    return ca if any(isinstance(a, _CASADI_TYPES) for a in args) else np
+_ops = array_module
 
 
 def linear_terms(

@@ -1,7 +1,8 @@
 """Actuation and platform closed forms (Eq. 1–2, Fig. 4; MODEL.md §2).
 
 Each formula is written once and works on floats, numpy arrays and CasADi symbols
-alike: the math module is chosen from the argument types (:func:`_ops`).  The
+alike: the math module is chosen from the argument types
+(:func:`centripush.models.backend.array_module`).  The
 case-level summary :func:`platform_limits` evaluates them for one case.
 
 Symbols: M_t total platform mass [kg], n m_e r the unbalance [kg·m], ω speed [rad/s],
@@ -14,17 +15,10 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-import casadi as ca
-import numpy as np
-
+from centripush.models.backend import array_module
 from centripush.models.parameters import Case, G, SupportGeometry
 
-_CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
-
-
-def _ops(*args: Any) -> Any:
-    """The math namespace for these arguments: ``casadi`` for symbols, else ``numpy``."""
-    return ca if any(isinstance(a, _CASADI_TYPES) for a in args) else np
+_ops = array_module
 
 
 def force_amplitude(unbalance: Any, speed: Any) -> Any:
@@ -65,7 +59,7 @@ def blocking_force(total_mass: Any, unbalance: Any, speed: Any, friction_static:
     """
     xp = _ops(total_mass, unbalance, speed, friction_static)
     mu = friction_static
-    return force_amplitude(unbalance, speed) * xp.sqrt(1.0 + mu**2) - mu * total_mass * G
+    return force_amplitude(unbalance, speed) * xp.hypot(1.0, mu) - mu * total_mass * G
 
 
 def max_load_mass(

@@ -792,7 +792,7 @@ def rms_ripple(case: Case, design: dict[str, float], result: Any, nodes: int = 4
     An independent check of the CasADi model's ``rms_ripple`` output (the objective
     with ``requirements.objective = "rms_ripple"``), which uses 10 nodes per slip.
     """
-    from centripush.models.periodic_segments import slip_state
+    from centripush.models.periodic.segments import slip_state
 
     if result.status != "ok":
         raise ValueError(f"no periodic orbit: {result.status}")

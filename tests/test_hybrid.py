@@ -266,7 +266,8 @@ def test_mode_propagators_against_scipy_expm(name: str) -> None:
     # scipy.linalg.expm (Padé) on every mode of the case, the stiff contact included
     import scipy.linalg
 
-    from centripush.models.hybrid_engine import FIXED, SLIP_M, SLIP_P, STICK, Modes, System, expm
+    from centripush.models.hybrid.modes import FIXED, SLIP_M, SLIP_P, STICK, Modes, System
+    from centripush.models.hybrid.propagator import expm
 
     case = load_case(bundled_case(name))
     sys = System(case)
@@ -290,7 +291,7 @@ def test_mode_propagators_against_scipy_expm(name: str) -> None:
 def test_fastest_rate_is_the_largest_eigenvalue(name: str) -> None:
     # the grid step h = min(T/96, 0.25/|λ|max) uses a closed form (reduced mass of the
     # moving bodies, m_r s² + b s + k = 0): against LAPACK's eigenvalues of every mode
-    from centripush.models.hybrid_engine import FIXED, SLIP_M, SLIP_P, STICK, Modes, System
+    from centripush.models.hybrid.modes import FIXED, SLIP_M, SLIP_P, STICK, Modes, System
 
     case = load_case(bundled_case(name))
     sys = System(case)
@@ -305,7 +306,7 @@ def test_fastest_rate_is_the_largest_eigenvalue(name: str) -> None:
 def test_event_cascade_stops_with_zeno_status(monkeypatch) -> None:  # type: ignore[no-untyped-def]
     # a switch that chatters (every segment ends at once with a mode event) must stop
     # the run with status "zeno" and say where, not stall or run to the event budget
-    import centripush.models.hybrid_engine as he
+    import centripush.models.hybrid.engine as he
 
     def chatter(sys, d, t, z, t_stop, sgn, active, xtol, log):  # type: ignore[no-untyped-def]
         first = next(i for i, w in enumerate(d.is_watch) if not w and d.kinds[i] != "liftoff")
@@ -321,13 +322,14 @@ def test_event_cascade_stops_with_zeno_status(monkeypatch) -> None:  # type: ign
 
 
 def test_event_budget_stops_with_stalled_status() -> None:
-    import centripush.models.hybrid_engine as he
+    import centripush.models.hybrid.modes as hm
+    from centripush.models.hybrid.engine import run
 
     case = load_case(bundled_case("stiff-pin-wall"))
-    sys = he.System(case)
-    z0 = np.zeros(he.NZ)
-    z0[he.ONE], z0[he.COS] = 1.0, 1.0
-    log = he.run(sys, z0, he.Modes(he.STICK, he.FIXED, False), 0.1, max_events=20)
+    sys = hm.System(case)
+    z0 = np.zeros(hm.NZ)
+    z0[hm.ONE], z0[hm.COS] = 1.0, 1.0
+    log = run(sys, z0, hm.Modes(hm.STICK, hm.FIXED, False), 0.1, max_events=20)
     assert log.status == "stalled" and log.counts["events"] == 20
     assert "more than 20 events" in log.message and log.t_final < 0.1
 
@@ -336,7 +338,7 @@ def test_unsteady_adaptive_run_says_so(monkeypatch, capsys) -> None:  # type: ig
     # the adaptive duration stops at its limit before the push is steady (limit cut to
     # 1 s here; tro2008-soft has τ ≈ 0.6 s): the result, the command and the design
     # verification must say the metrics are not the steady ones
-    import centripush.models.hybrid as hy
+    import centripush.models.hybrid.simulation as hy
     from centripush.problems.verification import verify_design
 
     monkeypatch.setattr(hy, "ADAPTIVE_LIMIT", 1.0)

@@ -164,11 +164,11 @@ def test_platform_derivatives_against_central_differences(base, param, key, scal
 def test_implicit_function_jacobian_equals_casadi_ad_through_the_rootfinders(model):
     # the warm path's derivatives (SX jacobians of the stacked switching equations and
     # one sparse solve) against CasADi's own AD through the nine rootfinders of ``full``
-    from centripush.models.periodic import _params
+    from centripush.models.periodic import params_of
 
     res = model.solve(150.0, 0.05, 950.0)
-    struct = model._struct
-    pv = _params(model.case, 150.0, 0.05, 950.0).vector()
+    struct = model.structure
+    pv = params_of(model.case, 150.0, 0.05, 950.0).vector()
     x0m, ph0m, pm = (
         ca.MX.sym("x0", struct.x.size),
         ca.MX.sym("n0", struct.node_x.size),
@@ -186,12 +186,13 @@ def test_implicit_function_jacobian_equals_casadi_ad_through_the_rootfinders(mod
 
 def test_compiled_admissibility_equals_its_numpy_evaluation(model):
     # one source, two backends: the margins the warm call computes are those of numpy
-    from centripush.models.periodic import _admissibility, _params
+    from centripush.models.periodic import params_of
+    from centripush.models.periodic.admissibility import admissibility
 
     model.solve(150.0, 0.05, 950.0)
-    struct = model._struct
-    pv = _params(model.case, 150.0, 0.05, 950.0).vector()
-    checks, high, low = _admissibility(struct.layout, struct.x, pv)
+    struct = model.structure
+    pv = params_of(model.case, 150.0, 0.05, 950.0).vector()
+    checks, high, low = admissibility(struct.layout, struct.x, pv)
     got = struct.warm(False)(struct.x, struct.node_x, pv)
     compiled, c_high, c_low = got[4], got[5][0], got[6][0]
     assert [m for m, _ in checks] == struct.check_messages
@@ -206,7 +207,7 @@ def test_a_warm_solve_far_from_the_orbit_is_rejected_then_redetected(base):
     # the buffered warm call does not raise when Newton diverges: the residual check
     # rejects the iterate and the sequence is re-detected (same answer as a fresh solve)
     model = steady_state_function(_case(base, 150.0, 0.05, 950.0))
-    struct = model._struct
+    struct = model.structure
     struct.x = struct.x + 3.0  # a start nowhere near the orbit
     before = model.rebuilds
     res = model.solve(150.0, 0.05, 955.0)

@@ -1,15 +1,17 @@
-"""The platform alone under a constant opposing force F: its periodic orbit and v̄(F; ω).
+"""The load orbit: the platform alone under a constant opposing force F, its periodic
+orbit and mean velocity v̄(F; ω) (docs/model.md §2–4).
 
 M_t v̇ = F0 sin θ − F − μ N(θ) sgn v while slipping, stick while
-|F0 sin θ − F| <= μ_s N(θ), N = M_t g + F0 cos θ (MODEL.md §2–4).  Slips starting from
-v = 0 at φa have the closed form
+|F0 sin θ − F| <= μ_s N(θ), N = M_t g + F0 cos θ.  Slips starting from v = 0 at φa have
+the closed form
 
     M_t ω v(θ) = F0 (cos φa − cos θ) − (F + s μ M_t g)(θ − φa) − s μ F0 (sin θ − sin φa),
 
 and their displacement is its integral, so the orbit is fixed by its switching phases.
-:func:`platform_orbit` finds it (exact event-driven shooting, the state at θ ≡ 0 is v
-alone); :func:`mean_velocity_symbolic` sets up the switching equations of the found
-sequence in CasADi so v̄ is differentiable in F, ω and the platform parameters.
+:func:`platform_orbit` finds it (exact event-driven shooting; the state at θ ≡ 0 is v
+alone); :func:`load_residuals` are the switching equations of a found sequence (numpy or
+CasADi) and :func:`load_solver` their cached CasADi rootfinder, so v̄ is differentiable
+in F, ω and the platform parameters; :func:`load_orbit_margin` validates solved phases.
 """
 
 from __future__ import annotations
@@ -22,20 +24,32 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import brentq
 
+__all__ = [
+    "LoadOrbit",
+    "load_orbit_margin",
+    "load_residuals",
+    "load_slip",
+    "load_solver",
+    "mean_offset",
+    "mean_velocity",
+    "mean_velocity_symbolic",
+    "platform_orbit",
+    "stall_force",
+]
+
+from centripush.models.backend import array_module, constant_grid, vmax
 from centripush.models.parameters import G
-from centripush.models.periodic_segments import (
+from centripush.models.periodic.segments import (
     STICK,
     TWO_PI,
     Params,
-    Stuck,
-    array_module,
-    constant_grid,
     stick_excess,
     stick_exit,
     stick_margin,
     tolerances,
-    vmax,
 )
+from centripush.models.periodic.shooting import Stuck, initial_mode
+from centripush.models.platform import blocking_force
 
 
 def load_slip(p: Any, s: float, force: Any, phi0: Any, v0: Any, theta: Any) -> tuple[Any, Any]:
@@ -115,16 +129,7 @@ def _advance(
     """Exact trajectory to ``stop``: (v, displacement, [(mode, start phase), ...])."""
     segs: list[tuple[int, float]] = []
     x = 0.0
-    if v > 0:
-        mode = 1
-    elif v < 0:
-        mode = -1
-    elif stick_margin(p, 1.0, theta, force) > 0:
-        mode = 1
-    elif stick_margin(p, -1.0, theta, force) > 0:
-        mode = -1
-    else:
-        mode = STICK
+    mode = initial_mode(p, theta, force, v)
     pv = p.vector()
     while theta < stop - 1e-14:
         if len(segs) > 10000:
@@ -222,7 +227,7 @@ def load_residuals(
 _SOLVERS: dict[tuple[tuple[int, ...], int], tuple[ca.Function, ca.Function]] = {}
 
 
-def _load_solver(modes: tuple[int, ...], multiple: int) -> tuple[ca.Function, ca.Function]:
+def load_solver(modes: tuple[int, ...], multiple: int) -> tuple[ca.Function, ca.Function]:
     """(rootfinder (phases0, [p; F]) -> phases, v̄ function (phases, p, F)), cached by sequence."""
     key = (modes, multiple)
     if key not in _SOLVERS:
@@ -249,7 +254,7 @@ def _load_solver(modes: tuple[int, ...], multiple: int) -> tuple[ca.Function, ca
 
 def mean_velocity_symbolic(p_sym: Any, force_sym: Any, orbit: LoadOrbit) -> tuple[Any, Any]:
     """(v̄, phases) as CasADi MX expressions of (p, F) via a rootfinder on the switching phases."""
-    rf, vfun = _load_solver(orbit.modes, orbit.multiple)
+    rf, vfun = load_solver(orbit.modes, orbit.multiple)
     sol = rf(ca.DM(list(orbit.phases)), ca.vertcat(p_sym, force_sym))
     return vfun(sol, p_sym, force_sym), sol
 
@@ -263,7 +268,7 @@ def mean_offset(p: Any, force: Any, modes: tuple[int, ...], phases: Any, multipl
     With x = 0 at the start of the orbit's first forward slip and the orbit advancing
     Δ = v̄ m T, ξ̄ = (1/2π m) ∫ x dθ − Δ/2 over one orbit (phases of ``phases``, the n
     segment starts; 12-point Gauss–Legendre per slip, exact to rounding on these
-    smooth closed forms).  It is what the window average of MODEL.md §4 sees ahead of
+    smooth closed forms).  It is what the window average of docs/model.md §4 sees ahead of
     the contact point in the first period: a push that starts at a slip start has a
     window-mean compression ξ̄ at once (numpy or CasADi).
     """
@@ -341,7 +346,7 @@ def mean_velocity(p: Params, force: float) -> float:
 
 def stall_force(p: Params) -> float:
     """The load F at which v̄(F) = 0 [N] (between 0 and the blocking force); nan if v̄(0) <= 0."""
-    fb = p.f0 * math.hypot(1.0, p.mus) - p.mus * p.m * G
+    fb = float(blocking_force(p.m, p.ub, p.w, p.mus))
     if fb <= 0:
         return math.nan
     v0 = mean_velocity(p, 0.0)

@@ -1,0 +1,45 @@
+"""One formula, two backends: the array module for floats, numpy arrays or CasADi symbols.
+
+A model formula is written once against a namespace ``xp`` (``sin``, ``cos``, ``sqrt``,
+``exp``, ``fabs``, ...) and evaluated on numbers and numpy arrays (``xp`` = numpy) or on
+CasADi ``SX``/``MX``/``DM`` expressions (``xp`` = casadi), so that the same source gives
+the numeric check and the differentiable expression of an optimisation problem.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+__all__ = ["array_module", "constant_grid", "is_symbolic", "vmax", "vmin"]
+
+_SYMBOLIC = (ca.SX, ca.MX, ca.DM)
+
+
+def is_symbolic(*args: Any) -> bool:
+    """Is any argument a CasADi matrix (``SX``, ``MX`` or ``DM``)?"""
+    return any(isinstance(a, _SYMBOLIC) for a in args)
+
+
+def array_module(*args: Any) -> Any:
+    """``casadi`` if any argument is a CasADi matrix, else ``numpy``."""
+    return ca if is_symbolic(*args) else np
+
+
+def vmax(values: list[Any]) -> Any:
+    """Largest entry of a list of numbers, arrays or CasADi columns."""
+    if array_module(*values) is np:
+        return max(float(np.max(v)) for v in values)
+    return ca.mmax(ca.vertcat(*values))
+
+
+def vmin(values: list[Any]) -> Any:
+    """Smallest entry of a list of numbers, arrays or CasADi columns."""
+    return -vmax([-v for v in values])
+
+
+def constant_grid(xp: Any, values: np.ndarray) -> Any:
+    """A constant grid for backend ``xp``: the numpy array itself, or a CasADi column."""
+    return values if xp is np else ca.DM(values)

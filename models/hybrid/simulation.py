@@ -1,0 +1,254 @@
+"""Hybrid simulation of the pushing model: the verification truth (docs/model.md §3, §4, §8).
+
+The platform (M_t), the manipulator (Kelvin–Voigt k, b, unilateral) and the object
+(m_o, or a fixed wall) of the paper's Fig. 3b / Eq. 3, with set-valued Coulomb friction
+on both bodies, integrated exactly between events (:mod:`.engine`).
+
+Conventions: the platform tip starts at x_M = 0 and the object at x_o = gap, both at
+rest (object: ``scenario.object_start_velocity``); δ = x_M − x_o is 0 at first touch.
+First contact is the first instant with F_c > 0 (the ``contact_on`` event); τ counts
+from it.  With gap 0 the tip touches at t = 0 but pushes only from the platform's first
+forward slip (θ = atan μ_s + asin(μ_s M_t g / (F0 √(1+μ_s²))) from rest at θ0 = 0,
+under one period), which is also where the periodic model's τ starts.
+
+Default duration (``scenario.duration`` unset, no ``duration`` argument): the run is
+extended in steps of 1 s (at least 100 periods) until it is steady (:mod:`.steady`), or
+:data:`ADAPTIVE_LIMIT`; a slow attached push still approaching its limit geometrically
+goes on up to :data:`SLOW_LIMIT`.  A run that stops unsteady says so (``steady_reached``
+False and the message; the metrics are then those of its last 20 periods).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from centripush.models.hybrid.engine import RunLog, run
+from centripush.models.hybrid.modes import (
+    IFC,
+    VM,
+    VO,
+    XM,
+    XO,
+    System,
+    initial_state,
+)
+from centripush.models.hybrid.result import (
+    SegmentLog,
+    SimulationResult,
+    SimulationStatus,
+    SteadyMetrics,
+)
+from centripush.models.hybrid.steady import (
+    STEADY_PERIODS,
+    integral_at,
+    slow_approach,
+    steady_window_test,
+    steady_windows,
+    time_constant,
+)
+from centripush.models.parameters import Case
+
+__all__ = ["ADAPTIVE_LIMIT", "SLOW_LIMIT", "simulate"]
+
+#: s, the adaptive duration's limit, and its limit for a slow attached push that is
+#: still approaching its steady state geometrically (module docstring)
+ADAPTIVE_LIMIT = 20.0
+SLOW_LIMIT = 200.0
+
+
+def _check_duration(duration: float) -> float:
+    d = float(duration)
+    if not math.isfinite(d) or d <= 0.0:
+        raise ValueError(f"duration: must be a finite number > 0, got {duration!r}")
+    return d
+
+
+# -- simulate --------------------------------------------------------------------------
+def simulate(
+    case: Case,
+    duration: float | None = None,
+    *,
+    rtol: float = 1e-9,
+    record: bool = True,
+    progress: Callable[[float], None] | None = None,
+) -> SimulationResult:
+    """Simulate the hybrid pushing model of ``case`` exactly (docs/model.md §3).
+
+    Parameters
+    ----------
+    case : the case (platform, actuator, manipulator, object, scenario).
+    duration : s; default ``case.scenario.duration``, else adaptive (module docstring).
+    rtol : event-time tolerance relative to the period T (event times to rtol·T).
+    record : keep the time series (False: metrics only, arrays empty).
+    progress : called with the simulated time now and then.
+
+    Returns
+    -------
+    SimulationResult; ``status`` "liftoff" when N reaches 0 (the run stops there),
+    "zeno" on a Zeno-like event cascade, "stalled" past the event budget.
+    """
+    if not (math.isfinite(rtol) and 0 < rtol < 1):
+        raise ValueError(f"rtol: must lie in (0, 1), got {rtol!r}")
+    sys = System(case)
+    z0, m0 = initial_state(case, sys)
+    T = case.period
+    window = STEADY_PERIODS * T
+    fixed_length = duration if duration is not None else case.scenario.duration
+    if fixed_length is not None:
+        t_end = _check_duration(fixed_length)
+        logs = [
+            run(
+                sys,
+                z0,
+                m0,
+                t_end,
+                rtol=rtol,
+                forced_times=steady_windows(t_end, T),
+                progress=progress,
+            )
+        ]
+    else:
+        step = max(1.0, 100 * T)
+        logs = []
+        t_now, z_now, m_now = 0.0, z0, m0
+        reached = False
+        while True:
+            t_end = t_now + step
+            lg = run(
+                sys, z_now, m_now, t_end, t0=t_now, rtol=rtol,
+                forced_times=steady_windows(t_end, T), progress=progress,
+            )  # fmt: skip
+            logs.append(lg)
+            if lg.status != "ok":
+                break
+            t_now, z_now = lg.t_final, lg.z_final
+            assert lg.modes_final is not None
+            m_now = lg.modes_final
+            # the last step holds the three windows the test needs (step >= 100 T)
+            t, z, c = lg.arrays()
+            if steady_window_test(t, z, c, t_now, window):
+                reached = True
+                break
+            # past the limit, only a slow push still approaching its steady state goes on
+            if t_now >= ADAPTIVE_LIMIT * (1 - 1e-12) and (
+                t_now >= SLOW_LIMIT * (1 - 1e-12) or not slow_approach(t, z, c, t_now, window)
+            ):
+                break
+        result = _result(case, sys, logs, record)
+        if not reached and result.status == "ok":
+            d = "n/a" if result.steady is None else f"{result.steady.drift:.2g}"
+            result = dataclasses.replace(
+                result,
+                steady_reached=False,
+                message=(
+                    f"not steady after {t_now:.4g} s (last two 20-period means differ by "
+                    f"{d} relative): the steady metrics are those of the last 20 periods"
+                ),
+            )
+        else:
+            result = dataclasses.replace(result, steady_reached=reached)
+        return result
+    return _result(case, sys, logs, record)
+
+
+def _merge(logs: list[RunLog]) -> tuple[np.ndarray, np.ndarray, np.ndarray, RunLog]:
+    if len(logs) == 1:
+        t, z, c = logs[0].arrays()
+        return t, z, c, logs[0]
+    parts = [lg.arrays() for lg in logs]
+    t = np.concatenate([p[0] for p in parts])
+    z = np.concatenate([p[1] for p in parts])
+    c = np.concatenate([p[2] for p in parts])
+    merged = RunLog()
+    for lg in logs:
+        merged.events.extend(lg.events)
+        merged.seg_t0.extend(lg.seg_t0)
+        merged.seg_t1.extend(lg.seg_t1)
+        merged.seg_modes.extend(lg.seg_modes)
+        merged.seg_z0.extend(lg.seg_z0)
+        for k, v in lg.counts.items():
+            merged.counts[k] = merged.counts.get(k, 0) + v
+    last = logs[-1]
+    merged.status, merged.message = last.status, last.message
+    merged.t_final, merged.z_final, merged.modes_final = (
+        last.t_final,
+        last.z_final,
+        last.modes_final,
+    )
+    return t, z, c, merged
+
+
+def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> SimulationResult:
+    t, z, c, log = _merge(logs)
+    T = case.period
+    t_end = log.t_final
+    phi = z @ sys.row_phi
+    fc = np.where(c, np.maximum(phi, 0.0), 0.0)
+    delta = z[:, XM] - z[:, XO]
+    ons = [float(e.time) for e in log.events if e.kind == "contact_on"]
+    first = ons[0] if ons else None
+    liftoff = log.status == "liftoff"
+    window = STEADY_PERIODS * T
+    steady: SteadyMetrics | None = None
+    tau: float | None = None
+    if first is not None and log.status == SimulationStatus.OK and t_end - window >= first:
+        # exact samples exist at t_end − window (a forced time of the run)
+        w = t >= t_end - window * (1 + 1e-12)
+        i_a = integral_at(t, z, fc, t_end - window)
+        mean = (float(z[-1, IFC]) - i_a) / window
+        i_b = integral_at(t, z, fc, t_end - 2 * window) if t_end - 2 * window >= 0 else 0.0
+        before = (i_a - i_b) / window
+        fmin, fmax = float(fc[w].min()), float(fc[w].max())
+        dmin = float(delta[w].min())
+        steady = SteadyMetrics(
+            mean_force=mean,
+            ripple=fmax - fmin,
+            min_force=fmin,
+            min_compression=dmin,
+            force_detached=bool(fmin <= 0.0 or not np.all(c[w])),
+            geometric_detached=bool(dmin <= 0.0),
+            drift=abs(mean - before) / mean if mean > 0 else math.inf,
+        )
+        # τ (docs/model.md §4) needs a sustained push on a static object: an impulse
+        # train (force-detached in the steady window) has no time constant.
+        if case.object.fixed and mean > 0 and not steady.force_detached:
+            tau = time_constant(t, z, fc, first, mean, T)
+    counts = dict(log.counts)
+    counts["samples"] = len(t)
+    counts["contact_episodes"] = len(ons)
+    seglog = None
+    if record:
+        seglog = SegmentLog(
+            t0=np.array(log.seg_t0),
+            t1=np.array(log.seg_t1),
+            modes=tuple(log.seg_modes),
+            z0=np.array(log.seg_z0),
+            load=sys.load,
+        )
+    empty = np.zeros(0)
+    return SimulationResult(
+        status=SimulationStatus(log.status),
+        message=log.message or "ok",
+        t=t if record else empty,
+        x_platform=z[:, XM].copy() if record else empty,
+        v_platform=z[:, VM].copy() if record else empty,
+        x_object=z[:, XO].copy() if record else empty,
+        v_object=z[:, VO].copy() if record else empty,
+        contact_force=fc if record else empty,
+        events=tuple(log.events),
+        steady=steady,
+        time_constant=tau,
+        peak_contact_force=float(fc.max()) if len(fc) else 0.0,
+        contact_episodes=len(ons),
+        first_contact_time=first,
+        liftoff=liftoff,
+        platform_displacement=float(log.z_final[XM]),
+        object_displacement=float(log.z_final[XO] - case.scenario.gap),
+        duration=t_end,
+        counts=counts,
+        segments=seglog,
+    )

@@ -1,0 +1,271 @@
+"""The compiled CasADi functions of one layout and their cache (the warm path).
+
+:class:`Structure` holds, for one mode sequence (:class:`.switching.Layout`) and its v̄
+nodes (:mod:`.tau`), the orbit's rootfinder and the chain (start, p) -> orbit -> the
+outputs of :data:`METRICS` (by name), the residual and every admissibility margin.  A
+warm solve (new parameters, same sequence) is one buffered CasADi call
+(:meth:`Structure.warm`): Newton on the orbit and on the v̄ nodes from their last
+solutions, the outputs, the residual, the margins and the derivatives by the
+implicit-function theorem on the stacked switching equations (:meth:`Structure.ift`).
+The SX functions of a layout and of a load-orbit sequence are built once and cached by
+sequence: building CasADi expressions from Python is slow, evaluating a Function on
+symbols is cheap.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from centripush.models.periodic.admissibility import admissibility
+from centripush.models.periodic.load_orbit import LoadOrbit, load_solver
+from centripush.models.periodic.result import METRICS
+from centripush.models.periodic.switching import (
+    ORBIT_METRICS,
+    Layout,
+    orbit_metrics,
+    switching_residuals,
+)
+from centripush.models.periodic.tau import GAUSS_NODES, tau_nodes
+
+__all__ = ["STEADY_OUTPUTS", "Buffered", "Structure", "output_index"]
+
+#: the outputs of ``SteadyStateModel.function`` (a subset of :data:`.result.METRICS`)
+STEADY_OUTPUTS = (
+    "mean_force",
+    "ripple",
+    "min_force",
+    "min_compression",
+    "time_constant",
+    "rms_ripple",
+)
+_INDEX = {name: i for i, name in enumerate(METRICS)}
+_METRIC = {name: i for i, name in enumerate(ORBIT_METRICS)}
+#: the outputs that need the v̄ nodes (NaN when the nodes do not hold)
+_NODE_OUTPUTS = [_INDEX["time_constant"], _INDEX["free_velocity"]]
+
+
+def output_index(name: str) -> int:
+    """The position of output ``name`` in :data:`METRICS`."""
+    return _INDEX[name]
+
+
+_LAYOUT_FNS: dict[Layout, tuple[ca.Function, ca.Function, ca.Function, list[str]]] = {}
+
+
+def _layout_functions(layout: Layout) -> tuple[ca.Function, ca.Function, ca.Function, list[str]]:
+    """SX Functions (x, p) -> switching residuals, metrics (the values of
+    :func:`orbit_metrics`, in order), admissibility (margins, grid max F_c, grid min F_c),
+    and the admissibility messages; cached by layout."""
+    if layout not in _LAYOUT_FNS:
+        xs = ca.SX.sym("x", layout.size)
+        ps = ca.SX.sym("p", 7)
+        g = ca.vertcat(*switching_residuals(layout, xs, ps))
+        met = orbit_metrics(layout, xs, ps)
+        checks, high, low = admissibility(layout, xs, ps)
+        _LAYOUT_FNS[layout] = (
+            ca.Function("switching", [xs, ps], [g]),
+            ca.Function("metrics", [xs, ps], [ca.vertcat(*[met[name] for name in ORBIT_METRICS])]),
+            ca.Function(
+                "admissibility", [xs, ps], [ca.vertcat(*[c for _, c in checks]), high, low]
+            ),
+            [msg for msg, _ in checks],
+        )
+    return _LAYOUT_FNS[layout]
+
+
+def _outputs(met: Any, tau: Any, vfree: Any) -> Any:
+    """The output column in the order of :data:`.result.METRICS` from the metrics column (the
+    values of :func:`orbit_metrics`, in the order of ``ORBIT_METRICS``), τ and v_free."""
+    named = {name: met[i] for name, i in _METRIC.items()}
+    named.update(time_constant=tau, free_velocity=vfree)
+    return ca.vertcat(*[named[name] for name in METRICS])
+
+
+class Buffered:
+    """A casadi.Function evaluated in place on numpy arrays (``Function.buffer``).
+
+    The Python call of a Function converts every argument and result to and from DM,
+    which costs more than evaluating the orbit's switching equations.
+    Inputs and outputs here must be dense; outputs come back as flat column-major
+    copies.  A buffered call does not raise on a failed rootfinder: the caller checks
+    the residual (as it does anyway)."""
+
+    def __init__(self, fn: ca.Function):
+        for i in range(fn.n_out()):
+            if not fn.sparsity_out(i).is_dense():
+                raise ValueError(f"{fn.name()}: output {i} is sparse")
+        self.fn = fn
+        self._buf: Any
+        self._buf, self._eval = fn.buffer()
+        self._args = [np.zeros(fn.numel_in(i)) for i in range(fn.n_in())]
+        self._res = [np.zeros(fn.numel_out(i)) for i in range(fn.n_out())]
+        for i, a in enumerate(self._args):
+            self._buf.set_arg(i, a.data)
+        for i, r in enumerate(self._res):
+            self._buf.set_res(i, r.data)
+
+    def __call__(self, *args: Any) -> list[np.ndarray]:
+        for slot, value in zip(self._args, args, strict=True):
+            slot[:] = value
+        self._eval()
+        return [r.copy() for r in self._res]
+
+
+class Structure:
+    """Rootfinder and metric expressions for one layout; ``nodes``: v̄ orbits (free + τ)."""
+
+    def __init__(self, layout: Layout, nodes: list[LoadOrbit], x0: np.ndarray):
+        self.layout = layout
+        self.nodes = nodes
+        self.residual, self.metric_fn, self.check_fn, self.check_messages = _layout_functions(
+            layout
+        )
+        xs = ca.SX.sym("x", layout.size)
+        ps = ca.SX.sym("p", 7)
+        self.rootfinder = ca.rootfinder(
+            "orbit",
+            "newton",
+            {"x": xs, "p": ps, "g": self.residual(xs, ps)},
+            {
+                "abstol": 1e-12,
+                "abstolStep": 1e-16,
+                "max_iter": 40,
+                "error_on_fail": False,
+                "show_eval_warnings": False,
+            },
+        )
+        # symbolic chain (x0, node phases0, p) -> x -> metrics, τ, v_free (rootfinders,
+        # warm-started at the last validated orbit and nodes; no derivatives)
+        x0m = ca.MX.sym("x0", layout.size)
+        pm = ca.MX.sym("p", 7)
+        xm = self.rootfinder(x0m, pm)
+        mm = self.metric_fn(xm, pm)
+        self._built_nodes = list(nodes)  # the nodes of the chain (self.nodes may be replaced)
+        complete = len(nodes) == 1 + GAUSS_NODES
+        self.node_x = np.array([ph for o in nodes for ph in o.phases] if complete else [])
+        ph0m = ca.MX.sym("ph0", self.node_x.size)
+        if complete:
+            tau, vfree, node_phases, node_margin = self._node_exprs(
+                pm, mm[_METRIC["mean_force"]], ph0m
+            )
+        else:
+            tau, vfree, node_phases = ca.MX(math.nan), ca.MX(math.nan), ca.MX(0, 1)
+            node_margin = ca.MX(math.inf)
+        out = _outputs(mm, tau, vfree)
+        self.full = ca.Function("steady_full", [x0m, ph0m, pm], [xm, out])
+        # the warm path in one call: root, outputs, residual, admissibility margins
+        chk, hi, lo = self.check_fn(xm, pm)
+        resid = ca.mmax(ca.fabs(self.residual(xm, pm)))
+        outs = [xm, out, ca.densify(node_phases), resid, chk, hi, lo, node_margin]
+        self._chain = (x0m, ph0m, pm, outs)
+        self._warm: dict[bool, Buffered] = {}
+        # first-order predictor of the next warm start: z(p') ≈ z(p) + dz/dp (p' − p)
+        self.tangent: tuple[np.ndarray, np.ndarray] | None = None  # (p, dz/dp)
+        self._ift: dict[bool, Buffered] = {}
+        self.x = np.array(x0, dtype=float)
+
+    def warm(self, derivatives: bool) -> Buffered:
+        """Buffered (x0, node phases0, p) -> (x, outputs, node phases, max |residual| [N],
+        admissibility margins, grid max F_c, grid min F_c, node margin[, d outputs/dp,
+        dz/dp; column-major]): the warm solve in one CasADi call."""
+        if derivatives not in self._warm:
+            x0m, ph0m, pm, outs = self._chain
+            outs = list(outs)
+            if derivatives:
+                with_nodes = len(self._built_nodes) == 1 + GAUSS_NODES
+                z = ca.vertcat(outs[0], outs[2]) if with_nodes else outs[0]
+                outs.extend(self.ift(with_nodes).fn(z, pm))
+            self._warm[derivatives] = Buffered(
+                ca.Function("steady_warm", [x0m, ph0m, pm], [ca.densify(o) for o in outs])
+            )
+        return self._warm[derivatives]
+
+    def _node_exprs(self, p: Any, fbar: Any, start: Any) -> tuple[Any, Any, Any, Any]:
+        """(τ of :func:`time_constant` (quadrature of the modified averaged equation),
+        v_free, the node phases, the largest admissibility violation of the nodes);
+        ``start``: the nodes' initial phases, stacked (each node solved by its
+        rootfinder from there)."""
+        at = [0]
+        for orbit in self.nodes:
+            at.append(at[-1] + len(orbit.modes))
+
+        def solved(j: int, orbit: LoadOrbit, force: Any) -> Any:
+            rf, _ = load_solver(orbit.modes, orbit.multiple)
+            return rf(start[at[j] : at[j + 1]], ca.vertcat(p, force))
+
+        tau, vfree, _, margins, phases = tau_nodes(p, fbar, self.nodes, solved)
+        return tau, vfree, ca.vertcat(*phases), ca.mmax(ca.vertcat(*margins))
+
+    def ift(self, with_nodes: bool) -> Buffered:
+        """Function (z, p) -> (d(outputs of ``full``)/dp [8 x 7], dz/dp) at a solved orbit.
+
+        z = (x, phases of every v̄ node; x alone without them) solves G(z, p) = 0: the
+        orbit's switching equations stacked with those of the nodes, whose loads follow
+        from F̄(x, p); the outputs are expressions of (z, p).  The implicit-function
+        theorem gives d out/dp = out_p − out_z G_z⁻¹ G_p from the SX jacobians of G and
+        out and one sparse solve, cheaper than differentiating through the rootfinders.
+        A singular G_z
+        gives NaN derivatives."""
+        if with_nodes not in self._ift:
+            layout = self.layout
+            nodes = self._built_nodes if with_nodes else []
+            xs = ca.SX.sym("x", layout.size)
+            ps = ca.SX.sym("p", 7)
+            g = [self.residual(xs, ps)]
+            met = self.metric_fn(xs, ps)  # F̄, ripple, min F, min δ, max F, RMS ripple
+            zs = [xs]
+            if len(nodes) == 1 + GAUSS_NODES:
+                phs = [ca.SX.sym(f"ph{j}", len(o.modes)) for j, o in enumerate(nodes)]
+                zs += phs
+                tau, vfree, res, _, _ = tau_nodes(
+                    ps, met[_METRIC["mean_force"]], nodes, lambda j, o, f: phs[j]
+                )
+                g += res
+            else:
+                tau, vfree = ca.SX(math.nan), ca.SX(math.nan)
+            out = _outputs(met, tau, vfree)
+            z, gv = ca.vertcat(*zs), ca.vertcat(*g)
+            blocks = ca.vertcat(
+                ca.horzcat(ca.jacobian(gv, z), ca.jacobian(gv, ps)),
+                ca.horzcat(ca.jacobian(out, z), ca.jacobian(out, ps)),
+            )
+            parts = ca.Function("steady_ift_parts", [z, ps], [blocks])
+            # d out/dp = out_p − out_z G_z⁻¹ G_p, the solve inside CasADi (sparse QR)
+            zm, pm = ca.MX.sym("z", z.numel()), ca.MX.sym("p", 7)
+            mm = parts(zm, pm)
+            nz = z.numel()
+            dz = -ca.solve(mm[:nz, :nz], mm[:nz, nz:], "qr")  # dz/dp, the orbit's tangent
+            jac = mm[nz:, nz:] + ca.mtimes(mm[nz:, :nz], dz)
+            self._ift[with_nodes] = Buffered(
+                ca.Function("steady_ift", [zm, pm], [ca.densify(jac), ca.densify(dz)])
+            )
+        return self._ift[with_nodes]
+
+    def jacobian(self, x: np.ndarray, node_phases: np.ndarray | None, p: Any) -> np.ndarray:
+        """d(outputs of ``full``)/dp [8 x 7] at a solved orbit, by the implicit-function
+        theorem; ``node_phases`` None: rows τ and v_free NaN (the nodes do not hold here)."""
+        with_nodes = node_phases is not None and len(self._built_nodes) == 1 + GAUSS_NODES
+        z = np.concatenate([x, node_phases]) if with_nodes else x
+        flat, _ = self.ift(with_nodes)(z, p)
+        jac = flat.reshape(7, len(METRICS)).T  # column-major
+        if not with_nodes:
+            jac[_NODE_OUTPUTS, :] = math.nan
+        return jac
+
+    def function(self, platform: list[float]) -> ca.Function:
+        """casadi.Function("steady", [k, b, omega], the outputs :data:`STEADY_OUTPUTS`),
+        warm at self.x (and the nodes at self.node_x)."""
+        k, b, w = ca.MX.sym("k"), ca.MX.sym("b"), ca.MX.sym("omega")
+        p = ca.vertcat(k, b, w, *[ca.MX(v) for v in platform])
+        _, out = self.full(ca.DM(self.x), ca.DM(self.node_x), p)
+        return ca.Function(
+            "steady",
+            [k, b, w],
+            [out[_INDEX[name]] for name in STEADY_OUTPUTS],
+            ["k", "b", "omega"],
+            list(STEADY_OUTPUTS),
+        )

@@ -1,0 +1,420 @@
+"""The steady-state model: the exact periodic orbit of a case and its public functions.
+
+:class:`SteadyStateModel` finds the orbit of the static-object push with set-valued
+Coulomb friction (docs/model.md §4) and keeps it as a CasADi function of (k, b, ω):
+
+1. the mode sequence is *found*: exact event-driven shooting of the return map
+   (:mod:`.shooting`) from a good guess (the stall force of the load orbit), Newton on
+   P^m(x) = x for period multiples m = 1..4, the first stable orbit kept;
+2. the switching equations of that sequence (:mod:`.switching`) are solved by
+   ``casadi.rootfinder`` (Newton), so every metric is a differentiable CasADi expression
+   of (k, b, ω, M_t, n m_e r, μ, μ_s); derivatives come from the implicit-function
+   theorem (:mod:`.compiled`);
+3. after every solve the orbit is validated (:mod:`.admissibility`); a failed check
+   triggers re-detection.
+
+The time constant comes from the load orbits without time marching (:mod:`.tau`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import casadi as ca
+import numpy as np
+from scipy.optimize import brentq
+
+from centripush.models.conventions import moving_threshold
+from centripush.models.parameters import Case
+from centripush.models.periodic.admissibility import choose_extrema, layout_from_orbit
+from centripush.models.periodic.compiled import Structure, output_index
+from centripush.models.periodic.load_orbit import mean_velocity as _mean_velocity
+from centripush.models.periodic.load_orbit import stall_force as _stall_force
+from centripush.models.periodic.result import METRICS, PeriodicResult, PeriodicStatus
+from centripush.models.periodic.segments import (
+    MODE_NAMES,
+    PARAM_NAMES,
+    TWO_PI,
+    Params,
+)
+from centripush.models.periodic.shooting import Stuck, find_orbit
+from centripush.models.periodic.switching import Layout, orbit_metrics
+from centripush.models.periodic.tau import detect_nodes
+from centripush.models.platform import blocking_force, liftoff_speed
+
+#: positions in the output column of the compiled model
+_MEAN, _MAX, _MIN, _TAU, _FREE = (
+    output_index(name)
+    for name in ("mean_force", "max_force", "min_force", "time_constant", "free_velocity")
+)
+#: position of the max |residual| [N] in the warm call's results (:meth:`Structure.warm`)
+_RESIDUAL = 3
+
+
+def params_of(
+    case: Case, k: float | None = None, b: float | None = None, w: float | None = None
+) -> Params:
+    """The parameters of ``case`` at (k [N/m], b [N·s/m], ω [rad/s]), each defaulting to
+    the case's value: the vector the switching equations take (:data:`PARAM_NAMES`)."""
+    m = case.manipulator
+    return Params(
+        k=float(m.stiffness if k is None else k),
+        b=float(m.damping if b is None else b),
+        w=float(case.actuator.speed if w is None else w),
+        m=case.total_mass,
+        ub=case.actuator.unbalance,
+        mu=case.platform.friction,
+        mus=case.platform.mu_s,
+    )
+
+
+class SteadyStateModel:
+    """The exact periodic orbit of one case as a CasADi function of (k, b, ω).
+
+    Built once for the mode sequence found at the case's (k, b, ω).  ``function`` is a
+    ``casadi.Function("steady", [k, b, omega], [mean_force, ripple, min_force,
+    min_compression, time_constant, rms_ripple])`` (N, N, N, m, s, N), differentiable through the
+    switching equations (implicit-function theorem), usable inside Opti/nlpsol; it is
+    exact where the sequence it was built for holds and warm-started at the last
+    validated orbit.  ``solve(k, b, omega)`` returns a validated
+    :class:`PeriodicResult`, re-detecting the sequence and rebuilding when it changed
+    (``function`` then follows the new sequence).  ``rebuilds`` counts the builds.
+    ``derivatives=False`` leaves :attr:`PeriodicResult.derivatives` empty and skips the
+    jacobian (and its one-off build) when only values are wanted.
+    """
+
+    def __init__(self, case: Case, derivatives: bool = True):
+        self.case = case
+        self.derivatives = derivatives  # False: results carry no derivatives (studies)
+        self._platform = [
+            case.total_mass,
+            case.actuator.unbalance,
+            case.platform.friction,
+            case.platform.mu_s,
+        ]
+        self._struct: Structure | None = None
+        self._fn: ca.Function | None = None
+        self._fn_x: np.ndarray | None = None
+        self.rebuilds = 0
+        self.last: PeriodicResult | None = None
+        self.last = self.solve(
+            case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
+        )
+
+    # -- the CasADi function -------------------------------------------------------
+    @property
+    def function(self) -> ca.Function:
+        """casadi.Function("steady", [k, b, omega], [mean_force, ripple, min_force,
+        min_compression, time_constant, rms_ripple]) for the current sequence, warm at the
+        last orbit."""
+        if self._struct is None:
+            msg = "" if self.last is None else self.last.message
+            raise RuntimeError(f"no periodic orbit to build on: {msg}")
+        if self._fn is None or self._fn_x is not self._struct.x:
+            self._fn = self._struct.function(self._platform)
+            self._fn_x = self._struct.x
+        return self._fn
+
+    @property
+    def structure(self) -> Structure | None:
+        """The compiled functions of the current mode sequence (None before an orbit)."""
+        return self._struct
+
+    @property
+    def mode_sequence(self) -> tuple[str, ...]:
+        """The mode sequence the current structure solves for."""
+        if self._struct is None:
+            return ()
+        return tuple(MODE_NAMES[m] for m in self._struct.layout.modes)
+
+    # -- solving -------------------------------------------------------------------
+    def solve(self, k: float, b: float, omega: float) -> PeriodicResult:
+        """Validated periodic orbit at (k [N/m], b [N·s/m], ω [rad/s])."""
+        p = params_of(self.case, k, b, omega)
+        pre = _precheck(p)
+        if pre is not None:
+            return pre
+        notes: list[str] = []
+        if self._struct is not None:
+            res = self._try(p, notes)
+            if res is not None:
+                return res
+        # (re-)detect the mode sequence by shooting
+        vfree = _mean_velocity(p, 0.0)
+        if not _advances(p, vfree):
+            return PeriodicResult(
+                PeriodicStatus.BELOW_ONSET,
+                f"the free platform does not advance at {omega:.1f} rad/s "
+                f"(v_free = {vfree:.3g} m/s)",
+                free_velocity=vfree,
+            )
+        guess = math.nan
+        if self.last is not None and self.last.mean_force:
+            guess = self.last.mean_force
+        else:
+            guess = _stall_force(p)
+        try:
+            orbit = find_orbit(p, guess if math.isfinite(guess) else 0.5 * p.f0)
+        except Stuck:
+            return PeriodicResult(
+                PeriodicStatus.BELOW_ONSET, "the platform sticks for ever", free_velocity=vfree
+            )
+        except RuntimeError as exc:
+            return PeriodicResult(
+                PeriodicStatus.FAILED, f"no periodic orbit found: {exc}", free_velocity=vfree
+            )
+        layout, x0 = layout_from_orbit(orbit.segments, orbit.multiple, p)
+        fbar0 = float(orbit_metrics(layout, x0, p.vector())["mean_force"])
+        nodes = detect_nodes(p, fbar0) if fbar0 > 0 else []
+        self._struct = Structure(layout, nodes, x0)
+        self.rebuilds += 1
+        res = self._try(p, notes, fresh=True, vfree=vfree)
+        if res is None:
+            res = PeriodicResult(
+                PeriodicStatus.FAILED,
+                "the switching equations of the detected sequence have no admissible root: "
+                + "; ".join(notes),
+                free_velocity=vfree,
+            )
+        return res
+
+    def _try(
+        self, p: Params, notes: list[str], fresh: bool = False, vfree: float | None = None
+    ) -> PeriodicResult | None:
+        """Solve with the current structure, validate; None when it does not hold here."""
+        struct = self._struct
+        assert struct is not None
+        pv = p.vector()
+        # one call: root, outputs, residual, admissibility margins (and derivatives); a
+        # diverged rootfinder returns its last iterate, which the residual rejects
+        x0, n0 = struct.x, struct.node_x
+        if struct.tangent is not None:  # continuation: start from the predicted orbit
+            p_last, tangent = struct.tangent
+            step = tangent @ (np.asarray(pv) - p_last)
+            x0 = x0 + step[: x0.size]
+            if step.size == x0.size + n0.size:
+                n0 = n0 + step[x0.size :]
+        warm = struct.warm(self.derivatives)
+
+        def attempt(x_start: np.ndarray, n_start: np.ndarray) -> tuple[list[np.ndarray], float]:
+            got = warm(x_start, n_start, pv)  # got[0]: x
+            return got, float(got[_RESIDUAL][0]) if np.all(np.isfinite(got[0])) else math.inf
+
+        got, r = attempt(x0, n0)
+        if not r <= 1e-9 * p.f0 and x0 is not struct.x:  # the prediction overshot
+            got, r = attempt(struct.x, struct.node_x)
+        x, out, node_ph, _, checks, high, low, node_margin = got[:8]
+        if not r <= 1e-9 * p.f0:
+            notes.append(f"Newton did not converge (residual {r:.2e} N)")
+            return None
+        bad = [msg for msg, c in zip(struct.check_messages, checks, strict=True) if c > 0]
+        if not bad:
+            tol = 1e-7 * p.f0
+            if high[0] > out[_MAX] + tol or low[0] < out[_MIN] - tol:
+                if not fresh:
+                    # same sequence, other extrema: re-layout around this root and retry
+                    n2 = 2 * struct.layout.n
+                    layout, extra = choose_extrema(struct.layout, x[:n2], p)
+                    x0 = np.concatenate([x[:n2], extra])
+                    self._struct = Structure(layout, struct.nodes, x0)
+                    self.rebuilds += 1
+                    return self._try(p, notes, fresh=True, vfree=vfree)
+                bad.append("the tracked force extremum is not the global one")
+        if bad:
+            notes.extend(bad)
+            return None
+        jac = got[8].reshape(7, len(METRICS)).T if self.derivatives else None  # column-major
+        dzdp: np.ndarray | None = got[9].reshape(7, -1).T if self.derivatives else None
+        if out[_MEAN] > 0 and not node_margin[0] <= 0.0:  # the v̄ nodes left their sequences
+            if fresh and vfree is None:
+                notes.append("the v̄ nodes of τ do not follow their sequences")
+                return None
+            nodes = detect_nodes(p, float(out[_MEAN]))
+            if nodes and not fresh:
+                self._struct = Structure(struct.layout, nodes, x)
+                self.rebuilds += 1
+                return self._try(p, notes, fresh=True, vfree=vfree)
+            struct.nodes = nodes
+            out[_TAU] = math.nan
+            out[_FREE] = math.nan
+            if self.derivatives:
+                jac = struct.jacobian(x, None, pv)
+                dzdp = None
+        if vfree is None:
+            vfree = float(out[_FREE]) if math.isfinite(out[_FREE]) else _mean_velocity(p, 0.0)
+        if not _advances(p, vfree):
+            return PeriodicResult(
+                PeriodicStatus.BELOW_ONSET,
+                f"the free platform does not advance at {p.w:.1f} rad/s (v_free = {vfree:.3g} m/s)",
+                free_velocity=vfree,
+            )
+        struct.x = x
+        if math.isfinite(out[_TAU]):  # the nodes held: start from them next time
+            struct.node_x = node_ph
+        ok = dzdp is not None and bool(np.all(np.isfinite(dzdp)))
+        struct.tangent = (np.array(pv), dzdp) if ok and dzdp is not None else None
+        return _result(struct.layout, x, out, jac, p, vfree, self.case, self.rebuilds)
+
+
+def _advances(p: Params, vfree: float) -> bool:
+    """Does the free platform advance?  v_free above the rounding level of
+    :func:`~centripush.models.conventions.moving_threshold` (the test of
+    :func:`centripush.models.hybrid.motion_onset_speed`)."""
+    return vfree > moving_threshold(p.ub, p.w, p.m)
+
+
+def _precheck(p: Params) -> PeriodicResult | None:
+    lift = float(liftoff_speed(p.m, p.ub))
+    if p.w >= lift:
+        return PeriodicResult(
+            PeriodicStatus.LIFTOFF,
+            f"omega = {p.w:.1f} rad/s is at or above lift-off ({lift:.1f} rad/s): "
+            "N < 0 in the cycle",
+        )
+    fb = float(blocking_force(p.m, p.ub, p.w, p.mus))
+    if fb <= 0:
+        return PeriodicResult(
+            PeriodicStatus.BELOW_ONSET,
+            f"omega = {p.w:.1f} rad/s is below slip onset: the platform never slips",
+        )
+    return None
+
+
+def _result(
+    layout: Layout,
+    x: np.ndarray,
+    out: np.ndarray,
+    jac: np.ndarray | None,
+    p: Params,
+    vfree: float,
+    case: Case,
+    rebuilds: int,
+) -> PeriodicResult:
+    n = layout.n
+    named = dict(zip(METRICS, (float(v) for v in out), strict=True))
+    fbar, fmin, dmin = named["mean_force"], named["min_force"], named["min_compression"]
+    tau = named["time_constant"]
+    tied = case.platform.friction_static is None
+    derivs: dict[str, dict[str, float]] = {}
+    if jac is not None:
+        for metric, values in zip(METRICS, jac.tolist(), strict=True):
+            row = dict(zip(PARAM_NAMES, values, strict=True))
+            if tied:  # μ_s = μ: one parameter
+                row["friction"] = row["friction"] + row["friction_static"]
+                row["friction_static"] = row["friction"]
+            derivs[metric] = row
+    phis = x[:n]
+    shift = math.floor(phis[0] / TWO_PI) * TWO_PI
+    diag: dict[str, Any] = {
+        "spring_forces": [float(v) for v in x[n : 2 * n]],  # N, k δ at each segment start
+        "extrema": {"max": layout.max_at, "min": layout.min_at},
+        "rebuilds": rebuilds,
+        "bilateral": {"min_force": fmin, "min_compression": dmin, "mean_force": fbar},
+    }
+    if fmin <= 0.0 or dmin <= 0.0:
+        which = "force (min F_c <= 0)" if fmin <= 0.0 else "geometric (min δ <= 0)"
+        return PeriodicResult(
+            PeriodicStatus.DETACHED,
+            f"the tip detaches: {which}; bilateral orbit min F_c = {fmin:.4g} N, "
+            f"min δ = {dmin:.4g} m",
+            free_velocity=vfree,
+            period_multiple=None,
+            diagnostics=diag,
+        )
+    return PeriodicResult(
+        status=PeriodicStatus.OK,
+        message="periodic orbit found and validated"
+        + (f" (period {layout.multiple} T)" if layout.multiple > 1 else ""),
+        mean_force=fbar,
+        ripple=named["ripple"],
+        rms_ripple=named["rms_ripple"],
+        max_force=named["max_force"],
+        min_force=fmin,
+        min_compression=dmin,
+        period_multiple=layout.multiple,
+        mode_sequence=tuple(MODE_NAMES[m] for m in layout.modes),
+        switching_angles=tuple(float(v - shift) for v in phis),
+        time_constant=tau if math.isfinite(tau) else None,
+        free_velocity=vfree,
+        derivatives=derivs,
+        diagnostics=diag,
+    )
+
+
+def steady_state_function(case: Case, derivatives: bool = True) -> SteadyStateModel:
+    """The CasADi periodic model of ``case`` built at its (k, b, ω): :class:`SteadyStateModel`."""
+    return SteadyStateModel(case, derivatives)
+
+
+def periodic_orbit(case: Case, derivatives: bool = True) -> PeriodicResult:
+    """The validated exact periodic orbit of ``case`` (object held static, tip attached);
+    ``derivatives=False``: without :attr:`PeriodicResult.derivatives` (cheaper build)."""
+    res = SteadyStateModel(case, derivatives).last
+    assert res is not None
+    return res
+
+
+def force_velocity(case: Case, force: float) -> float:
+    """v̄(F; ω) [m/s] of the platform alone under a constant opposing force F [N]."""
+    return _mean_velocity(params_of(case), float(force))
+
+
+def free_velocity(case: Case) -> float:
+    """Mean velocity of the free platform v̄(0) [m/s] at the case's speed."""
+    return force_velocity(case, 0.0)
+
+
+def stall_force(case: Case) -> float:
+    """The constant load at which the platform stops on average, v̄(F) = 0 [N]."""
+    return _stall_force(params_of(case))
+
+
+def time_constant(case: Case) -> float | None:
+    """τ [s] of docs/model.md §4 predicted from v̄(F) (no time marching, :mod:`.tau`);
+    None if there is no attached orbit.
+
+    τ = ∫_{F_i}^{0.632 F̄} dF / (k v̄ (1 − (T/2) k v̄')), F_i = k ξ̄.  It assumes a
+    quasi-steady push: where (T/2) k |v̄'| approaches 1 (τ below about one period) the
+    modified equation and the window-mean picture fail, and the tip may detach during
+    the first periods (the bilateral orbits used here do not model that); F_i >= 0.632 F̄
+    gives τ = 0.  Its agreement with the hybrid simulation is measured by
+    ``benchmarks/bench_periodic.py`` and ``benchmarks/bench_crosscheck.py``.
+    """
+    return periodic_orbit(case, derivatives=False).time_constant
+
+
+def critical_stiffness(case: Case, notion: str = "force") -> float:
+    """k_c(ω) [N/m]: the largest k that keeps the tip attached at the case's b and ω.
+
+    ``notion``: "force" (min F_c > 0) or "geometric" (min δ > 0), both from the
+    bilateral orbit (the spring may pull) whose margins cross zero at k_c.  nan when no
+    stiffness in [1, M_t ω²/2] N/m is attached.
+    """
+    if notion not in ("force", "geometric"):
+        raise ValueError('notion must be "force" or "geometric"')
+    key = "min_force" if notion == "force" else "min_compression"
+    model = SteadyStateModel(case, derivatives=False)
+    b, w = case.manipulator.damping, case.actuator.speed
+
+    def margin(k: float) -> float:
+        res = model.solve(k, b, w)
+        if res.ok:
+            return float(getattr(res, key))
+        bil = res.diagnostics.get("bilateral")
+        return math.nan if bil is None else float(bil[key])
+
+    k_hi_limit = 0.5 * case.total_mass * w**2
+    k = 10.0
+    last_ok = None
+    while k < k_hi_limit:
+        mk = margin(k)
+        if math.isnan(mk):
+            return math.nan
+        if mk <= 0:
+            if last_ok is None:
+                return math.nan
+            return float(brentq(margin, last_ok, k, xtol=1e-6 * last_ok, rtol=1e-10))
+        last_ok = k
+        k *= 1.5
+    return math.nan
