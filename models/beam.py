@@ -1,4 +1,4 @@
-"""Manipulator hardware: the cantilever base and the needle (MODEL.md §5).
+"""Manipulator hardware: the cantilever base and the needle (docs/model.md §5).
 
 The manipulator is a thin aluminium sheet clamped to the platform at one end (the
 *base*, an end-loaded cantilever of free length L, width w, thickness t) carrying a
@@ -104,7 +104,7 @@ def needle_second_moment(diameter: Any) -> Any:
 
 
 def needle_axial_stiffness(youngs_modulus: Any, diameter: Any, length: Any) -> Any:
-    """k_needle = E_n A_n / L_n [N/m]: axial stiffness of a uniform rod (MODEL.md §5).
+    """k_needle = E_n A_n / L_n [N/m]: axial stiffness of a uniform rod (docs/model.md §5).
 
     The tapered tip is short and ignored: the body diameter is used over L_n.
     """
@@ -151,7 +151,7 @@ def assembly_stiffness(
     needle_diameter: Any,
     needle_length: Any,
 ) -> Any:
-    """k = 1 / (1/k_base + 1/k_needle) [N/m]: the manipulator stiffness (MODEL.md §5).
+    """k = 1 / (1/k_base + 1/k_needle) [N/m]: the manipulator stiffness (docs/model.md §5).
 
     The base in bending (eq. 35) in series with the needle in compression.
     """

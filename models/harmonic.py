@@ -1,4 +1,4 @@
-"""The paper's linear forced response of the pushing manipulator (Eq. 4–6; MODEL.md §4).
+"""The paper's linear forced response of the pushing manipulator (Eq. 4–6; docs/model.md §4).
 
 With the object static and the tip attached, the paper approximates the platform +
 manipulator as a linear mass–spring–damper driven by the motors' horizontal force

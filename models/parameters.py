@@ -1,6 +1,6 @@
 """Parameters of a centripush case: frozen dataclasses in SI units.
 
-Symbols follow ``MODEL.md`` §1.  Every field carries its unit in the comment beside it.
+Symbols follow docs/model.md §1.  Every field carries its unit in the comment beside it.
 Invariants are checked at construction (``__post_init__``) and raise
 :class:`ParameterError`, a ``ValueError`` that names the dotted case key, so that the
 file layer (``design.case``) can prefix the file name and nothing else has to know
@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
-#: acceleration of gravity [m/s²] (MODEL.md §1)
+#: acceleration of gravity [m/s²] (docs/model.md §1)
 G = 9.81
 
 
@@ -51,7 +51,7 @@ def _fraction(key: str, value: float) -> None:
 
 @dataclass(frozen=True)
 class SupportGeometry:
-    """Planar support geometry of the platform for the tipping check (MODEL.md §2).
+    """Planar support geometry of the platform for the tipping check (docs/model.md §2).
 
     Horizontal positions are measured along the direction of travel x from the
     centre of mass; heights from the ground.
@@ -79,7 +79,7 @@ class SupportGeometry:
 
 @dataclass(frozen=True)
 class Platform:
-    """The platform body (MODEL.md §1)."""
+    """The platform body (docs/model.md §1)."""
 
     mass: float  # kg, M: body *without* the eccentric masses
     friction: float  # –, kinetic Coulomb coefficient μ platform–surface
@@ -134,7 +134,7 @@ DampingModel = Literal["viscous", "loss_factor"]
 
 @dataclass(frozen=True)
 class Manipulator:
-    """The compliant manipulator: Kelvin–Voigt spring and damper (MODEL.md §3, §5)."""
+    """The compliant manipulator: Kelvin–Voigt spring and damper (docs/model.md §3, §5)."""
 
     stiffness: float  # N/m, k
     damping: float  # N·s/m, b (for damping_model = "loss_factor": b = η k / ω, set by Case)
@@ -175,7 +175,7 @@ class PushedObject:
 
 @dataclass(frozen=True)
 class Scenario:
-    """Initial conditions and run length of a simulation (MODEL.md §7)."""
+    """Initial conditions and run length of a simulation (docs/model.md §7)."""
 
     gap: float = 0.0  # m, initial distance tip–object (0: touching at t = 0)
     duration: float | None = None  # s, None: chosen by the simulator (long enough for steady state)
@@ -194,7 +194,7 @@ Objective = Literal["ripple", "rms_ripple"]
 
 @dataclass(frozen=True)
 class Requirements:
-    """What the user asks of the design (MODEL.md §7)."""
+    """What the user asks of the design (docs/model.md §7)."""
 
     mean_force: float | None = None  # N, target steady mean force
     mean_force_tolerance: float = 0.05  # –, relative tolerance on the mean force
@@ -279,7 +279,7 @@ class Bounds:
 
 @dataclass(frozen=True)
 class Base:
-    """The aluminium cantilever base and the needle on it (MODEL.md §5).
+    """The aluminium cantilever base and the needle on it (docs/model.md §5).
 
     Dimensions left ``None`` are to be chosen by the base-sizing problem.
     """
@@ -308,7 +308,7 @@ class Base:
 
 @dataclass(frozen=True)
 class Case:
-    """One complete case: what a case file describes (MODEL.md §7)."""
+    """One complete case: what a case file describes (docs/model.md §7)."""
 
     platform: Platform
     actuator: Actuator
@@ -332,7 +332,7 @@ class Case:
                 'is required with requirements.detachment = "geometric" (Eq. 5)',
             )
 
-    # -- derived quantities (MODEL.md §1) ------------------------------------------
+    # -- derived quantities (docs/model.md §1) ------------------------------------------
     @property
     def total_mass(self) -> float:
         """M_t = M + n m_e [kg]."""

@@ -1,4 +1,4 @@
-"""Actuation and platform closed forms (Eq. 1–2, Fig. 4; MODEL.md §2).
+"""Actuation and platform closed forms (Eq. 1–2, Fig. 4; docs/model.md §2).
 
 Each formula is written once and works on floats, numpy arrays and CasADi symbols
 alike: the math module is chosen from the argument types
@@ -119,7 +119,7 @@ def tipping_speed(geometry: SupportGeometry, total_mass: float, unbalance: float
 
 @dataclass(frozen=True)
 class PlatformLimits:
-    """Closed-form operating window and force capability of one case (MODEL.md §2)."""
+    """Closed-form operating window and force capability of one case (docs/model.md §2)."""
 
     slip_onset_speed: float  # rad/s
     liftoff_speed: float  # rad/s
@@ -131,7 +131,7 @@ class PlatformLimits:
 
 
 def platform_limits(case: Case) -> PlatformLimits:
-    """Evaluate the closed forms of MODEL.md §2 for ``case`` at its speed."""
+    """Evaluate the closed forms of docs/model.md §2 for ``case`` at its speed."""
     mt, ub = case.total_mass, case.actuator.unbalance
     mu_s, w = case.platform.mu_s, case.actuator.speed
     lift = float(liftoff_speed(mt, ub))

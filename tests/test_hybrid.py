@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import math
@@ -100,6 +101,21 @@ def test_liftoff_is_flagged_at_the_closed_form_instant() -> None:
     assert res.events[-1].time == pytest.approx(t_lift, rel=1e-9)
     assert res.duration == pytest.approx(t_lift, rel=1e-9)
     assert simulation_json(res)["liftoff"] is True
+
+
+def test_simulation_status_vocabulary_and_no_steady_metrics_under_a_failure() -> None:
+    from centripush.models.hybrid import SimulationStatus
+
+    words = {w: ok for w, ok, msg in SimulationStatus.vocabulary() if msg}
+    assert words == {"ok": True, "liftoff": False, "zeno": False, "stalled": False}
+    base = load_case(bundled_case("paper-platform"))
+    lift = float(liftoff_speed(base.total_mass, base.actuator.unbalance))
+    res = simulate(replace_dotted(base, {"actuator.speed": 1.2 * lift}), 0.05)
+    assert res.status is SimulationStatus.LIFTOFF and not res.ok
+    assert res.steady is None and res.time_constant is None
+    assert res.to_dict() == simulation_json(res)
+    with pytest.raises(ValueError, match="no steady metrics"):
+        dataclasses.replace(res, time_constant=0.1)
 
 
 # -- physics checks ----------------------------------------------------------------------

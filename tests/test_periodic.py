@@ -247,6 +247,27 @@ def test_statuses_outside_the_domain(base):
     assert periodic_json(detached)["mean_force"] is None
 
 
+def test_status_vocabulary_and_no_number_under_a_failure(base):
+    from centripush.models.periodic import PeriodicResult, PeriodicStatus
+
+    words = {w: (ok, msg) for w, ok, msg in PeriodicStatus.vocabulary()}
+    assert set(words) == {"ok", "below_onset", "liftoff", "detached", "failed"}
+    assert [w for w, (ok, _) in words.items() if ok] == ["ok"]
+    assert all(msg for _, msg in words.values())
+    good = periodic_orbit(_case(base, 150.0, 0.05, 950.0), derivatives=False)
+    assert good.ok and good.status is PeriodicStatus.OK
+    assert good.to_dict(123.0) == periodic_json(good, 123.0)
+    assert good.to_dict()["mean_force"] == good.mean_force
+    detached = periodic_orbit(_case(base, 20000.0, 0.1, 900.0), derivatives=False)
+    assert not detached.ok and detached.status is PeriodicStatus.DETACHED
+    orbit_keys = ("mean_force", "ripple", "min_force", "min_compression", "time_constant")
+    assert all(detached.to_dict()[key] is None for key in orbit_keys)
+    with pytest.raises(ValueError, match="orbit metrics"):
+        PeriodicResult("detached", "a failure with a number", ripple=1.0)
+    with pytest.raises(ValueError, match="unknown status"):
+        PeriodicResult("fine", "not a status word")
+
+
 def test_below_motion_onset_is_below_onset_despite_rounding():
     # between slip onset and motion onset (1303 rad/s here, the hybrid's bisection) the
     # free platform's v̄ is 2e-19 m/s: rounding of cancelling slips, which must not

@@ -78,8 +78,8 @@ def _node_function(orbit: LoadOrbit) -> ca.Function:
     implicit-function theorem on them, an expression of solved phases; margin: the
     largest admissibility violation (:func:`load_orbit_margin`, > 0: not an orbit of
     the sequence); F_i = k ξ̄ (:func:`_initial_force`, used for the free orbit).  Built
-    once: building CasADi expressions from Python costs tens of ms, evaluating a
-    Function on symbols costs microseconds.
+    once: building CasADi expressions from Python is slow, evaluating a Function on
+    symbols is cheap.
     """
     key = (orbit.modes, orbit.multiple)
     if key not in _NODE_FNS:
