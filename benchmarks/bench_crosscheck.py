@@ -2,12 +2,13 @@
 
 Draws random platforms (M, μ, m_e, r) and manipulators (k, b) around the paper's
 needle case, a speed inside each platform's window between slip onset and lift-off,
-and compares ``models.periodic.periodic_orbit`` with ``models.hybrid.simulate`` (default
-adaptive duration): detachment verdict, mean force, ripple, τ, and the wall time of
-each.  Flags a mean force off by more than 1e-3, a ripple by more than 5e-3 or τ by
-more than 10 %.  Known: τ below about two periods (stiff spring, low force) is
-predicted low, by 12 % at 1.95 T up to 100 % (``models.periodic.time_constant``); a
-default-duration hybrid run of a slow push (τ of seconds) takes tens of seconds.
+and compares ``centripush.models.periodic.periodic_orbit`` with
+``centripush.models.hybrid.simulate`` (default adaptive duration): detachment verdict,
+mean force, ripple, τ, and the wall time of each.  Flags a mean force off by more than
+1e-3, a ripple by more than 5e-3 or τ by more than 10 % (the periodic model's τ assumes
+a quasi-steady push and is not meant for τ below about two periods,
+``centripush.models.periodic.time_constant``).  Prints one line per case and writes the
+table to its section of ``benchmarks/RESULTS.md``.
 
     .venv/bin/python benchmarks/bench_crosscheck.py [--seed S] [--cases N]
 """
@@ -24,10 +25,13 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from _results import Section
+
 from centripush.design.case import bundled_case, load_case
 from centripush.models.hybrid import simulate
-from centripush.models.parameters import G, replace_dotted
+from centripush.models.parameters import replace_dotted
 from centripush.models.periodic import periodic_orbit
+from centripush.models.platform import liftoff_speed, slip_onset_speed
 
 
 def main() -> int:
@@ -38,6 +42,7 @@ def main() -> int:
     rng = np.random.default_rng(args.seed)
     base = load_case(bundled_case("needle-fig10"))
     flagged = 0
+    rows: list[list[object]] = []
     for i in range(args.cases):
         vals = {
             "platform.mass": float(rng.uniform(0.05, 0.2)),
@@ -49,8 +54,8 @@ def main() -> int:
         }
         case = replace_dotted(base, vals)
         mt, ub, mu = case.total_mass, case.actuator.unbalance, case.platform.friction
-        w_lift = math.sqrt(mt * G / ub)
-        w_slip = math.sqrt(mu * mt * G / (ub * math.sqrt(1 + mu * mu)))
+        w_lift = float(liftoff_speed(mt, ub))
+        w_slip = float(slip_onset_speed(mt, ub, mu))
         w = float(rng.uniform(w_slip + 0.15 * (w_lift - w_slip), w_lift - 0.05 * (w_lift - w_slip)))
         case = replace_dotted(case, {"actuator.speed": w})
         t0 = time.perf_counter()
@@ -71,6 +76,26 @@ def main() -> int:
             d_t = tau_p / tau_s - 1 if tau_p is not None and tau_s else math.nan
             flag = abs(d_f) > 1e-3 or abs(d_r) > 5e-3 or abs(d_t) > 0.1
             flagged += flag
+            rows.append(
+                [
+                    i,
+                    vals["manipulator.stiffness"],
+                    vals["manipulator.damping"],
+                    mu,
+                    w,
+                    per.status,
+                    "attached",
+                    per.mean_force * 1000.0,
+                    d_f,
+                    per.ripple * 1000.0,
+                    d_r,
+                    tau_p if tau_p is not None else math.nan,
+                    d_t,
+                    t_per,
+                    t_sim,
+                    "yes" if flag else "",
+                ]
+            )
             line += (
                 f" F {per.mean_force * 1e3:8.3f} mN ({d_f:+.1e})  ripple {per.ripple * 1e3:7.3f}"
                 f" mN ({d_r:+.1e})  tau {tau_p if tau_p is not None else math.nan:.4g} s"
@@ -81,8 +106,52 @@ def main() -> int:
             flag = per.status == "detached" and verdict == "attached"
             flagged += flag
             line += f" simulated steady: {verdict}{'  <<<' if flag else ''}"
+            rows.append(
+                [
+                    i,
+                    vals["manipulator.stiffness"],
+                    vals["manipulator.damping"],
+                    mu,
+                    w,
+                    per.status,
+                    verdict,
+                    "",
+                    "",
+                    "",
+                    "",
+                    "",
+                    "",
+                    t_per,
+                    t_sim,
+                    "yes" if flag else "",
+                ]
+            )
         print(f"{line}   ({t_per:.2f} s / {t_sim:.2f} s)", flush=True)
     print(f"flagged {flagged} of {args.cases}")
+    section = Section("bench_crosscheck", "random cases, periodic orbit against hybrid simulation")
+    section.table(
+        [
+            "#",
+            "k N/m",
+            "b N s/m",
+            "μ",
+            "ω rad/s",
+            "periodic",
+            "simulated",
+            "F̄ mN",
+            "dF̄",
+            "ripple mN",
+            "dripple",
+            "τ s",
+            "dτ",
+            "periodic s",
+            "hybrid s",
+            "flagged",
+        ],
+        rows,
+    )
+    section.note(f"seed {args.seed}: flagged {flagged} of {args.cases} (d: periodic / hybrid − 1)")
+    section.write()
     return 0
 
 

@@ -7,11 +7,11 @@ mode changes (restart at each one), non-terminal events for the extrema of F_c, 
 ∫F_c dt carried as an extra state for the mean force.
 
 Cases: the 2 s soft-needle static push (paper Fig. 14b) and the 0.1 s Table 1
-approach of the stiff pin (paper Fig. 6–7).  The reference is ``models.hybrid`` at
-rtol = 1e-12 (its convergence is checked in ``tests/test_hybrid.py``; the peer at
-its tightest tolerance agrees with it).  For each method and tolerance the script
-prints the metric errors against the reference, the wall time, and the speed ratio
-at equal (or better) accuracy.
+approach of the stiff pin (paper Fig. 6–7).  The reference is
+``centripush.models.hybrid`` at rtol = 1e-12 (its convergence is checked in
+``tests/test_hybrid.py``).  For each method and tolerance the script prints the metric
+errors against the reference, the wall time, and the speed ratio at equal (or better)
+accuracy, and writes them to its section of ``benchmarks/RESULTS.md``.
 
 Run: ``.venv/bin/python benchmarks/bench_hybrid.py``
 """
@@ -23,6 +23,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from _results import Section
 from scipy.integrate import solve_ivp
 
 from centripush.design.case import bundled_case, load_case
@@ -313,7 +314,7 @@ def _fastest_within(runs: list[Row], error_max: float) -> Row | None:
     return min(ok, key=lambda r: r[3]) if ok else None
 
 
-def bench(name: str, duration: float, peer_rtols: tuple[float, ...]) -> None:
+def bench(name: str, duration: float, peer_rtols: tuple[float, ...], section: Section) -> None:
     case = load_case(bundled_case(name))
     ref, t_ref = timed(ours, case, duration, 1e-12)
     print(f"\n== {name}, {duration} s ==  reference: models.hybrid rtol=1e-12 ({t_ref:.3f} s)")
@@ -329,22 +330,33 @@ def bench(name: str, duration: float, peer_rtols: tuple[float, ...]) -> None:
             print(f"   solve_ivp Radau rtol={rtol:.0e}: FAILED: {exc}")
             continue
         rows.append(("solve_ivp Radau", rtol, error(m, ref), dt, m.episodes))
+    section.heading(f"{name}, {duration} s")
+    section.note(f"reference: centripush.models.hybrid at rtol = 1e-12, {t_ref:.3f} s")
+    section.table(
+        ["method", "rtol", "max rel error", "wall s", "contact episodes"],
+        [[meth, f"{rtol:.0e}", f"{err:.3e}", dt, ep] for meth, rtol, err, dt, ep in rows],
+    )
     print(f"   {'method':<16} {'rtol':>8} {'max rel err':>12} {'wall [s]':>9} {'episodes':>8}")
     for meth, rtol, err, dt, ep in rows:
         print(f"   {meth:<16} {rtol:8.0e} {err:12.3e} {dt:9.3f} {ep:8d}")
+
+    def say(line: str) -> None:
+        print(line)
+        section.note(f"- {line.strip()}")
+
     best_ours = [r for r in rows if r[0].startswith("hybrid")]
     peers = [r for r in rows if r[0].startswith("solve_ivp")]
     for o in best_ours:
         # the cheapest peer run at least as accurate as ours, else the most accurate one
         p = _fastest_within(peers, o[2])
         if p is not None:
-            print(
+            say(
                 f"   ours rtol={o[1]:.0e}: {p[3] / o[3]:.1f}x faster than the peer at "
                 f"rtol={p[1]:.0e} (peer error / ours: {p[2]:.1e} vs {o[2]:.1e})"
             )
         else:
             p = min(peers, key=lambda r: r[2])
-            print(
+            say(
                 f"   ours rtol={o[1]:.0e}: no peer run reached its accuracy ({o[2]:.1e}); "
                 f"the most accurate peer ({p[2]:.1e}, rtol={p[1]:.0e}) took "
                 f"{p[3] / o[3]:.1f}x longer"
@@ -354,7 +366,7 @@ def bench(name: str, duration: float, peer_rtols: tuple[float, ...]) -> None:
         # at the accuracy of each peer run: our fastest run that is at least as accurate
         o = _fastest_within(best_ours, p[2])
         if o is not None:
-            print(
+            say(
                 f"   at the peer's rtol={p[1]:.0e} accuracy ({p[2]:.1e}): ours (rtol={o[1]:.0e}, "
                 f"{o[2]:.1e}) is {p[3] / o[3]:.1f}x faster ({o[3] * 1e3:.1f} ms vs "
                 f"{p[3] * 1e3:.0f} ms)"
@@ -362,5 +374,7 @@ def bench(name: str, duration: float, peer_rtols: tuple[float, ...]) -> None:
 
 
 if __name__ == "__main__":
-    bench("stiff-pin-table1", 0.1, (1e-5, 1e-7, 1e-9))
-    bench("soft-needle-fig14", 2.0, (1e-5, 1e-7, 1e-9))
+    results = Section("bench_hybrid", "exact hybrid simulator against a solve_ivp peer")
+    bench("stiff-pin-table1", 0.1, (1e-5, 1e-7, 1e-9), results)
+    bench("soft-needle-fig14", 2.0, (1e-5, 1e-7, 1e-9), results)
+    results.write()

@@ -1,28 +1,31 @@
-"""Periodic orbit (models.periodic) against the hybrid simulator (models.hybrid).
+"""Periodic orbit (``centripush.models.periodic``) against the hybrid simulator.
 
-Prints, for static-object cases spanning k = 50..5000 N/m, ω across the window and two
-friction coefficients: both models' steady metrics and their differences in units of
-the issue's tolerances (F̄ 0.1 %, ripple 0.5 %, min force 0.5 % of the ripple,
-τ 10 %), then the warm-solve time (values + derivatives) against the hybrid's time to
-a converged steady state; then the critical stiffness k_c (force and geometric
-notions) against the hybrid's steady detachment at 0.98 k_c and 1.02 k_c (the issue's
-2 %).  Run: ``.venv/bin/python benchmarks/bench_periodic.py``.
+For static-object cases spanning k = 50..5000 N/m, ω across the window and two friction
+coefficients: both models' steady metrics and their differences in units of the
+periodic model's tolerances (F̄ 0.1 %, ripple 0.5 %, min force 0.5 % of the ripple,
+τ 10 %), then the warm-solve time (values + derivatives) against the hybrid's time to a
+converged steady state; then the critical stiffness k_c (force and geometric notions)
+against the hybrid's steady detachment at 0.98 k_c and 1.02 k_c.  Prints the tables and
+writes them to its section of ``benchmarks/RESULTS.md``.
 
 The hybrid runs last max(1 s, 12 τ): after 12 τ the residual transient is e^-12 F̄,
 below what the tolerances can see; 1 s is also the shortest run of the hybrid's own
-adaptive stop, so for stiff springs (τ of a few periods) the column is what a user
-running ``simulate`` to steady state pays.  The warm solve is timed as the optimiser
-uses it: new (k, b, ω) each call, with every output, its derivatives (8 x 7) and the
-full admissibility check of the orbit and of the v̄ nodes of τ.  The last columns time
-the shortest hybrid run that reaches the periodic model's accuracy, 20.7 τ (transient
-below 1e-9) plus the 20-period window: for stiff springs (τ of a few periods) steady
-state takes only a few dozen periods, which bounds any ratio there.
+adaptive stop.  The warm solve is timed as the optimiser uses it: new (k, b, ω) each
+call, with every output, its derivatives (8 x 7) and the full admissibility check of the
+orbit and of the v̄ nodes of τ.  The last columns time the shortest hybrid run that
+reaches the periodic model's accuracy, 20.7 τ (transient below 1e-9) plus the 20-period
+window.  ``--quick``: the first three cases and one k_c case.
+
+Run: ``.venv/bin/python benchmarks/bench_periodic.py [--quick]``.
 """
 
 from __future__ import annotations
 
+import argparse
 import math
 import time
+
+from _results import Section
 
 from centripush.design.case import bundled_case, load_case
 from centripush.models.hybrid import simulate
@@ -67,14 +70,22 @@ def _warm_times(
     return times[0], times[len(times) // 2]
 
 
-def orbit_table(base: Case) -> None:
+ORBIT_HEADERS = [
+    "k N/m", "b N s/m", "ω rad/s", "μ", "F̄ mN", "dF/tol", "ripple mN", "dR/tol",
+    "dminF/tol", "τ s", "τ sim s", "dτ %", "sim T_end s", "drift", "warm ms", "(median)",
+    "sim s", "ratio", "T_eq s", "dF_eq", "eq s", "eq ratio",
+]  # fmt: skip
+
+
+def orbit_table(base: Case, cases: list[tuple[float, float, float, float]]) -> list[list[object]]:
+    rows: list[list[object]] = []
     print(
         f"{'k':>6} {'b':>5} {'w':>6} {'mu':>4} | {'Fbar mN':>9} {'dF/tol':>7} | "
         f"{'ripple mN':>9} {'dR/tol':>7} | {'dminF/tol':>9} | {'tau s':>7} {'tau sim':>7} "
         f"{'dtau %':>7} | {'sim T_end':>9} {'drift':>8} | {'warm ms':>7} {'(med)':>6} "
         f"{'sim s':>7} {'ratio':>8} | {'T_eq s':>7} {'dF_eq':>8} {'eq s':>6} {'ratio':>6}"
     )
-    for k, b, w, mu in CASES:
+    for k, b, w, mu in cases:
         case = _case(base, k, b, w, mu)
         model = steady_state_function(case)
         res = model.solve(k, b, w)
@@ -106,6 +117,11 @@ def orbit_table(base: Case) -> None:
         d_eq = math.nan
         if short.steady is not None:
             d_eq = short.steady.mean_force / st.mean_force - 1
+        rows.append(
+            [k, b, w, mu, res.mean_force * 1e3, df, res.ripple * 1e3, dr, dm, res.time_constant,
+             tau_s, dt, sim.duration, st.drift, best * 1e3, med * 1e3, t_sim, t_sim / best,
+             t_eq, d_eq, t_short, t_short / best]
+        )  # fmt: skip
         print(
             f"{k:6.0f} {b:5.2f} {w:6.0f} {mu:4.1f} | {res.mean_force * 1e3:9.4f} {df:7.3f} | "
             f"{res.ripple * 1e3:9.4f} {dr:7.3f} | {dm:9.3f} | {res.time_constant:7.4f} "
@@ -113,21 +129,23 @@ def orbit_table(base: Case) -> None:
             f"{best * 1e3:7.2f} {med * 1e3:6.2f} {t_sim:7.2f} {t_sim / best:8.0f} | "
             f"{t_eq:7.3f} {d_eq:8.1e} {t_short:6.3f} {t_short / best:6.0f}"
         )
-    print("dX/tol: difference in units of the issue's tolerance (|.| < 1 passes);")
+    print("dX/tol: difference in units of the tolerance (|.| < 1 passes);")
     print("warm ms: best (median) of 5 rounds of 40 solves; ratio: hybrid run / best warm solve")
     print(
         "T_eq: 20.7 tau + 20 T, the shortest hybrid run at the periodic model's accuracy "
         "(dF_eq: its window mean against the long run's); ratio: that run / best warm solve"
     )
+    return rows
 
 
-def critical_table(base: Case) -> None:
+def critical_table(base: Case, cases: list[tuple[float, float, float]]) -> list[list[object]]:
+    rows: list[list[object]] = []
     print()
     print(
         f"{'b':>5} {'w':>6} {'mu':>4} {'notion':>9} | {'k_c N/m':>9} | "
         f"{'0.98 k_c':>10} {'1.02 k_c':>10} | ok"
     )
-    for b, w, mu in KC_CASES:
+    for b, w, mu in cases:
         case = _case(base, 100.0, b, w, mu)
         for notion in ("force", "geometric"):
             kc = critical_stiffness(case, notion)
@@ -138,17 +156,36 @@ def critical_table(base: Case) -> None:
                 flags.append(st.steady is not None and getattr(st.steady, key))
             word = ["attached" if not d else "detached" for d in flags]
             ok = flags == [False, True]
+            rows.append([b, w, mu, notion, kc, word[0], word[1], "yes" if ok else "NO"])
             print(
                 f"{b:5.2f} {w:6.0f} {mu:4.1f} {notion:>9} | {kc:9.1f} | "
                 f"{word[0]:>10} {word[1]:>10} | {'yes' if ok else 'NO'}"
             )
     print("hybrid steady window (last 20 periods): attached below, detached above k_c passes")
+    return rows
 
 
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="three orbit cases, one k_c case")
+    args = ap.parse_args()
+    cases, kc_cases = (CASES[:3], KC_CASES[:1]) if args.quick else (CASES, KC_CASES)
     base = load_case(bundled_case("paper-platform"))
-    orbit_table(base)
-    critical_table(base)
+    section = Section("bench_periodic", "periodic orbit against the hybrid simulator")
+    section.heading("Steady metrics, τ and solve times (paper platform)")
+    section.table(ORBIT_HEADERS, orbit_table(base, cases))
+    section.note(
+        "dX/tol: difference in units of the tolerance (|.| < 1 passes); warm ms: best "
+        "(median) of 5 rounds of 40 warm solves with derivatives; ratio: hybrid run / best "
+        "warm solve; T_eq = 20.7 τ + 20 T, the shortest hybrid run at the periodic model's "
+        "accuracy (dF_eq: its window mean against the long run's)."
+    )
+    section.heading("Critical stiffness against the hybrid's steady detachment")
+    section.table(
+        ["b N s/m", "ω rad/s", "μ", "notion", "k_c N/m", "0.98 k_c", "1.02 k_c", "ok"],
+        critical_table(base, kc_cases),
+    )
+    section.write()
 
 
 if __name__ == "__main__":
