@@ -43,6 +43,7 @@ from centripush.models.periodic.segments import (
     STICK,
     TWO_PI,
     Params,
+    first_velocity_zero,
     stick_excess,
     stick_exit,
     stick_margin,
@@ -97,30 +98,7 @@ def _slip_end(p: Params, s: int, force: float, phi0: float, v0: float, stop: flo
         return load_slip(pv, s, force, phi0, v0, th)[0]
 
     dth = TWO_PI / 96.0
-    if v0 == 0.0:
-        early = phi0 + dth * 2.0 ** -np.arange(12, 0, -1)
-        ve = s * vel(early)
-        pos = np.nonzero(ve > 0)[0]
-        if len(pos) == 0:
-            return phi0
-        anchor = float(early[pos[0]])
-        neg = np.nonzero(ve[pos[0] :] <= 0)[0]
-        if len(neg):
-            return float(brentq(vel, anchor, early[pos[0] + neg[0]], xtol=1e-15, rtol=1e-14))
-    else:
-        anchor = phi0
-    start = anchor
-    while start < stop:
-        ths = start + dth * np.arange(1, 257)
-        vs = s * vel(ths)
-        neg = np.nonzero(vs <= 0)[0]
-        if len(neg):
-            j = neg[0]
-            lo = start if j == 0 else float(ths[j - 1])
-            end = float(brentq(vel, lo, float(ths[j]), xtol=1e-15, rtol=1e-14))
-            return end if end <= stop else None
-        start = float(ths[-1])
-    return None
+    return first_velocity_zero(vel, s, phi0, dth, stop, 1e-15, v0 == 0.0)
 
 
 def _advance(

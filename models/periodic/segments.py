@@ -16,11 +16,13 @@ and works on both backends (:mod:`centripush.models.backend`).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import casadi as ca
 import numpy as np
+from scipy.optimize import brentq
 
 from centripush.models.backend import array_module
 from centripush.models.conventions import ROUNDING, moving_threshold
@@ -32,6 +34,7 @@ __all__ = [
     "STICK",
     "TWO_PI",
     "Params",
+    "first_velocity_zero",
     "slip_impulse",
     "slip_state",
     "stick_excess",
@@ -184,3 +187,46 @@ def stick_exit(p: Params, theta: float, spring: float) -> tuple[float, int] | No
         if best is None or at < best[0]:
             best = (at, direction)
     return best
+
+
+def first_velocity_zero(
+    vel: Callable[[Any], Any],
+    s: float,
+    start: float,
+    step: float,
+    stop: float,
+    xtol: float,
+    from_rest: bool,
+) -> float | None:
+    """The first zero of a slip's velocity after ``start`` (time or phase), or None if
+    none is found before ``stop``.
+
+    ``vel`` evaluates the velocity (vectorised) of a slip in direction s that starts at
+    ``start``; from rest (``from_rest``: v = 0 at the start) the slip first develops on
+    a geometric grid step·2^-12 .. step·2^-1 (no development: a grazing slip, ``start``
+    returned).  The
+    velocity is then scanned in chunks of 256 steps for its first sign change, which
+    Brent's method refines to ``xtol``.
+    """
+    anchor = start
+    if from_rest:
+        early = start + step * 2.0 ** -np.arange(12, 0, -1)
+        ve = s * vel(early)
+        pos = np.nonzero(ve > 0)[0]
+        if len(pos) == 0:
+            return start  # grazing: no slip develops
+        anchor = float(early[pos[0]])
+        neg = np.nonzero(ve[pos[0] :] <= 0)[0]
+        if len(neg):
+            return float(brentq(vel, anchor, early[pos[0] + neg[0]], xtol=xtol, rtol=1e-14))
+    at = anchor
+    while at < stop:
+        xs = at + step * np.arange(1, 257)
+        neg = np.nonzero(s * vel(xs) <= 0)[0]
+        if len(neg):
+            j = neg[0]
+            lo = at if j == 0 else float(xs[j - 1])
+            end = float(brentq(vel, lo, float(xs[j]), xtol=xtol, rtol=1e-14))
+            return end if end <= stop else None
+        at = float(xs[-1])
+    return None

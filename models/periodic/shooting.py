@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import brentq
 
 __all__ = ["Orbit", "Segment", "Stuck", "advance", "find_orbit", "initial_mode"]
 
@@ -22,6 +21,7 @@ from centripush.models.periodic.segments import (
     STICK,
     TWO_PI,
     Params,
+    first_velocity_zero,
     slip_state,
     stick_exit,
     stick_margin,
@@ -69,31 +69,7 @@ def _slip_end(
     def vel(t: Any) -> Any:
         return slip_state(pv, s, phi0, delta0, v0, t)[1]
 
-    if v0 == 0.0:
-        early = dt * 2.0 ** -np.arange(12, 0, -1)
-        ve = s * vel(early)
-        pos = np.nonzero(ve > 0)[0]
-        if len(pos) == 0:
-            return 0.0  # grazing: no slip develops
-        t_anchor = float(early[pos[0]])
-        neg = np.nonzero(ve[pos[0] :] <= 0)[0]
-        if len(neg):
-            return float(brentq(vel, t_anchor, early[pos[0] + neg[0]], xtol=1e-16, rtol=1e-14))
-    else:
-        t_anchor = 0.0
-    start = t_anchor
-    chunk = 256
-    while start < horizon:
-        ts = start + dt * np.arange(1, chunk + 1)
-        vs = s * vel(ts)
-        neg = np.nonzero(vs <= 0)[0]
-        if len(neg):
-            j = neg[0]
-            lo = start if j == 0 else float(ts[j - 1])
-            t_end = float(brentq(vel, lo, float(ts[j]), xtol=1e-16, rtol=1e-14))
-            return t_end if t_end <= horizon else None
-        start = float(ts[-1])
-    return None
+    return first_velocity_zero(vel, s, 0.0, dt, horizon, 1e-16, v0 == 0.0)
 
 
 def advance(
