@@ -323,11 +323,13 @@ def bench(name: str, duration: float, peer_rtols: tuple[float, ...], section: Se
     for rtol in (1e-6, 1e-9):
         m, dt = timed(ours, case, duration, rtol)
         rows.append(("hybrid (expm)", rtol, error(m, ref), dt, m.episodes))
+    failures: list[str] = []
     for rtol in peer_rtols:
         try:
             m, dt = timed(peer_simulate, case, duration, rtol)
         except PeerFailure as exc:
             print(f"   solve_ivp Radau rtol={rtol:.0e}: FAILED: {exc}")
+            failures.append(f"- solve_ivp Radau rtol={rtol:.0e}: FAILED: {exc}")
             continue
         rows.append(("solve_ivp Radau", rtol, error(m, ref), dt, m.episodes))
     section.heading(f"{name}, {duration} s")
@@ -336,6 +338,8 @@ def bench(name: str, duration: float, peer_rtols: tuple[float, ...], section: Se
         ["method", "rtol", "max rel error", "wall s", "contact episodes"],
         [[meth, f"{rtol:.0e}", f"{err:.3e}", dt, ep] for meth, rtol, err, dt, ep in rows],
     )
+    for line in failures:
+        section.note(line)
     print(f"   {'method':<16} {'rtol':>8} {'max rel err':>12} {'wall [s]':>9} {'episodes':>8}")
     for meth, rtol, err, dt, ep in rows:
         print(f"   {meth:<16} {rtol:8.0e} {err:12.3e} {dt:9.3f} {ep:8d}")
