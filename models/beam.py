@@ -27,6 +27,23 @@ from typing import Any
 
 from centripush.models.backend import array_module
 
+__all__ = [
+    "CANTILEVER_FIRST_ROOT",
+    "RAYLEIGH_MASS_FRACTION",
+    "assembly_stiffness",
+    "base_mass",
+    "base_stiffness",
+    "first_bending_frequency",
+    "needle_area",
+    "needle_axial_stiffness",
+    "needle_buckling_load",
+    "needle_mass",
+    "needle_second_moment",
+    "root_bending_stress",
+    "series_stiffness",
+    "sheet_second_moment",
+]
+
 #: Rayleigh effective-mass fraction of a uniform cantilever under its static tip-load
 #: deflection shape: the beam contributes 33/140 of its mass at the tip.
 RAYLEIGH_MASS_FRACTION = 33.0 / 140.0

@@ -35,6 +35,13 @@ import numpy as np
 from centripush.models.backend import array_module
 from centripush.models.parameters import Case
 
+__all__ = [
+    "HarmonicResponse",
+    "linear_function",
+    "linear_response",
+    "linear_terms",
+]
+
 _ops = array_module
 
 

@@ -18,6 +18,20 @@ from typing import Any
 from centripush.models.backend import array_module
 from centripush.models.parameters import Case, G, SupportGeometry
 
+__all__ = [
+    "PlatformLimits",
+    "actuation_force",
+    "blocking_force",
+    "force_amplitude",
+    "liftoff_speed",
+    "max_load_mass",
+    "normal_force",
+    "platform_limits",
+    "slip_onset_speed",
+    "support_normal_forces",
+    "tipping_speed",
+]
+
 _ops = array_module
 
 

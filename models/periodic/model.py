@@ -43,6 +43,18 @@ from centripush.models.periodic.switching import Layout, orbit_metrics
 from centripush.models.periodic.tau import detect_nodes
 from centripush.models.platform import blocking_force, liftoff_speed
 
+__all__ = [
+    "SteadyStateModel",
+    "critical_stiffness",
+    "force_velocity",
+    "free_velocity",
+    "params_of",
+    "periodic_orbit",
+    "stall_force",
+    "steady_state_function",
+    "time_constant",
+]
+
 #: positions in the output column of the compiled model
 _MEAN, _MAX, _MIN, _TAU, _FREE = (
     output_index(name)
