@@ -1,4 +1,4 @@
-"""Manipulator hardware: the cantilever base and the needle (MODEL.md §5).
+"""Manipulator hardware: the cantilever base and the needle (docs/model.md §5).
 
 The manipulator is a thin aluminium sheet clamped to the platform at one end (the
 *base*, an end-loaded cantilever of free length L, width w, thickness t) carrying a
@@ -25,10 +25,24 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import casadi as ca
-import numpy as np
+from centripush.models.backend import array_module
 
-_CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
+__all__ = [
+    "CANTILEVER_FIRST_ROOT",
+    "RAYLEIGH_MASS_FRACTION",
+    "assembly_stiffness",
+    "base_mass",
+    "base_stiffness",
+    "first_bending_frequency",
+    "needle_area",
+    "needle_axial_stiffness",
+    "needle_buckling_load",
+    "needle_mass",
+    "needle_second_moment",
+    "root_bending_stress",
+    "series_stiffness",
+    "sheet_second_moment",
+]
 
 #: Rayleigh effective-mass fraction of a uniform cantilever under its static tip-load
 #: deflection shape: the beam contributes 33/140 of its mass at the tip.
@@ -38,9 +52,7 @@ RAYLEIGH_MASS_FRACTION = 33.0 / 140.0
 CANTILEVER_FIRST_ROOT = 1.8751040687119611
 
 
-def _ops(*args: Any) -> Any:
-    """The math namespace for these arguments: ``casadi`` for symbols, else ``numpy``."""
-    return ca if any(isinstance(a, _CASADI_TYPES) for a in args) else np
+_ops = array_module
 
 
 # -- base: the cantilever sheet -------------------------------------------------------
@@ -109,7 +121,7 @@ def needle_second_moment(diameter: Any) -> Any:
 
 
 def needle_axial_stiffness(youngs_modulus: Any, diameter: Any, length: Any) -> Any:
-    """k_needle = E_n A_n / L_n [N/m]: axial stiffness of a uniform rod (MODEL.md §5).
+    """k_needle = E_n A_n / L_n [N/m]: axial stiffness of a uniform rod (docs/model.md §5).
 
     The tapered tip is short and ignored: the body diameter is used over L_n.
     """
@@ -156,7 +168,7 @@ def assembly_stiffness(
     needle_diameter: Any,
     needle_length: Any,
 ) -> Any:
-    """k = 1 / (1/k_base + 1/k_needle) [N/m]: the manipulator stiffness (MODEL.md §5).
+    """k = 1 / (1/k_base + 1/k_needle) [N/m]: the manipulator stiffness (docs/model.md §5).
 
     The base in bending (eq. 35) in series with the needle in compression.
     """

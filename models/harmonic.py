@@ -1,4 +1,4 @@
-"""The paper's linear forced response of the pushing manipulator (Eq. 4–6; MODEL.md §4).
+"""The paper's linear forced response of the pushing manipulator (Eq. 4–6; docs/model.md §4).
 
 With the object static and the tip attached, the paper approximates the platform +
 manipulator as a linear mass–spring–damper driven by the motors' horizontal force
@@ -32,13 +32,17 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from centripush.models.backend import array_module
 from centripush.models.parameters import Case
 
-_CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
+__all__ = [
+    "HarmonicResponse",
+    "linear_function",
+    "linear_response",
+    "linear_terms",
+]
 
-
-def _ops(*args: Any) -> Any:
-    return ca if any(isinstance(a, _CASADI_TYPES) for a in args) else np
+_ops = array_module
 
 
 def linear_terms(

@@ -1,7 +1,8 @@
-"""Actuation and platform closed forms (Eq. 1–2, Fig. 4; MODEL.md §2).
+"""Actuation and platform closed forms (Eq. 1–2, Fig. 4; docs/model.md §2).
 
 Each formula is written once and works on floats, numpy arrays and CasADi symbols
-alike: the math module is chosen from the argument types (:func:`_ops`).  The
+alike: the math module is chosen from the argument types
+(:func:`centripush.models.backend.array_module`).  The
 case-level summary :func:`platform_limits` evaluates them for one case.
 
 Symbols: M_t total platform mass [kg], n m_e r the unbalance [kg·m], ω speed [rad/s],
@@ -14,17 +15,24 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-import casadi as ca
-import numpy as np
-
+from centripush.models.backend import array_module
 from centripush.models.parameters import Case, G, SupportGeometry
 
-_CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
+__all__ = [
+    "PlatformLimits",
+    "actuation_force",
+    "blocking_force",
+    "force_amplitude",
+    "liftoff_speed",
+    "max_load_mass",
+    "normal_force",
+    "platform_limits",
+    "slip_onset_speed",
+    "support_normal_forces",
+    "tipping_speed",
+]
 
-
-def _ops(*args: Any) -> Any:
-    """The math namespace for these arguments: ``casadi`` for symbols, else ``numpy``."""
-    return ca if any(isinstance(a, _CASADI_TYPES) for a in args) else np
+_ops = array_module
 
 
 def force_amplitude(unbalance: Any, speed: Any) -> Any:
@@ -65,7 +73,7 @@ def blocking_force(total_mass: Any, unbalance: Any, speed: Any, friction_static:
     """
     xp = _ops(total_mass, unbalance, speed, friction_static)
     mu = friction_static
-    return force_amplitude(unbalance, speed) * xp.sqrt(1.0 + mu**2) - mu * total_mass * G
+    return force_amplitude(unbalance, speed) * xp.hypot(1.0, mu) - mu * total_mass * G
 
 
 def max_load_mass(
@@ -125,7 +133,7 @@ def tipping_speed(geometry: SupportGeometry, total_mass: float, unbalance: float
 
 @dataclass(frozen=True)
 class PlatformLimits:
-    """Closed-form operating window and force capability of one case (MODEL.md §2)."""
+    """Closed-form operating window and force capability of one case (docs/model.md §2)."""
 
     slip_onset_speed: float  # rad/s
     liftoff_speed: float  # rad/s
@@ -137,7 +145,7 @@ class PlatformLimits:
 
 
 def platform_limits(case: Case) -> PlatformLimits:
-    """Evaluate the closed forms of MODEL.md §2 for ``case`` at its speed."""
+    """Evaluate the closed forms of docs/model.md §2 for ``case`` at its speed."""
     mt, ub = case.total_mass, case.actuator.unbalance
     mu_s, w = case.platform.mu_s, case.actuator.speed
     lift = float(liftoff_speed(mt, ub))

@@ -26,7 +26,7 @@ from centripush.models import beam
 from centripush.models.hybrid import simulate
 from centripush.models.parameters import Base, Bounds, Case
 from centripush.models.periodic import steady_state_function
-from centripush.models.periodic_segments import slip_state
+from centripush.models.periodic.segments import slip_state
 from centripush.problems.base_sizing import (
     DEFAULT_NEEDLE_SAMPLES,
     _buckling_load,
@@ -342,7 +342,7 @@ def rms_ripple(case: Case, design: dict[str, float], result: Any, nodes: int = 4
     every segment starts at its switching angle φ_i with spring force y_i = k δ_i
     (``diagnostics["spring_forces"]``) and v = 0 (a slip starts from stick or a velocity
     reversal); a stick holds F_c = y_i; a slip follows the closed form
-    ``models.periodic_segments.slip_state`` (F_c = k δ + b v).  Each segment is smooth,
+    ``models.periodic.segments.slip_state`` (F_c = k δ + b v).  Each segment is smooth,
     so ``nodes``-point Gauss–Legendre quadrature per segment converges exponentially;
     the quadrature's own mean force is checked against ``result.mean_force``
     (ValueError beyond 1e-8 relative: the reconstruction would not be the orbit).

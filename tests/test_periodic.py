@@ -164,11 +164,11 @@ def test_platform_derivatives_against_central_differences(base, param, key, scal
 def test_implicit_function_jacobian_equals_casadi_ad_through_the_rootfinders(model):
     # the warm path's derivatives (SX jacobians of the stacked switching equations and
     # one sparse solve) against CasADi's own AD through the nine rootfinders of ``full``
-    from centripush.models.periodic import _params
+    from centripush.models.periodic import params_of
 
     res = model.solve(150.0, 0.05, 950.0)
-    struct = model._struct
-    pv = _params(model.case, 150.0, 0.05, 950.0).vector()
+    struct = model.structure
+    pv = params_of(model.case, 150.0, 0.05, 950.0).vector()
     x0m, ph0m, pm = (
         ca.MX.sym("x0", struct.x.size),
         ca.MX.sym("n0", struct.node_x.size),
@@ -186,12 +186,13 @@ def test_implicit_function_jacobian_equals_casadi_ad_through_the_rootfinders(mod
 
 def test_compiled_admissibility_equals_its_numpy_evaluation(model):
     # one source, two backends: the margins the warm call computes are those of numpy
-    from centripush.models.periodic import _admissibility, _params
+    from centripush.models.periodic import params_of
+    from centripush.models.periodic.admissibility import admissibility
 
     model.solve(150.0, 0.05, 950.0)
-    struct = model._struct
-    pv = _params(model.case, 150.0, 0.05, 950.0).vector()
-    checks, high, low = _admissibility(struct.layout, struct.x, pv)
+    struct = model.structure
+    pv = params_of(model.case, 150.0, 0.05, 950.0).vector()
+    checks, high, low = admissibility(struct.layout, struct.x, pv)
     got = struct.warm(False)(struct.x, struct.node_x, pv)
     compiled, c_high, c_low = got[4], got[5][0], got[6][0]
     assert [m for m, _ in checks] == struct.check_messages
@@ -206,7 +207,7 @@ def test_a_warm_solve_far_from_the_orbit_is_rejected_then_redetected(base):
     # the buffered warm call does not raise when Newton diverges: the residual check
     # rejects the iterate and the sequence is re-detected (same answer as a fresh solve)
     model = steady_state_function(_case(base, 150.0, 0.05, 950.0))
-    struct = model._struct
+    struct = model.structure
     struct.x = struct.x + 3.0  # a start nowhere near the orbit
     before = model.rebuilds
     res = model.solve(150.0, 0.05, 955.0)
@@ -244,6 +245,27 @@ def test_statuses_outside_the_domain(base):
     assert detached.status == "detached"
     assert detached.mean_force is None  # no number that does not describe an orbit
     assert periodic_json(detached)["mean_force"] is None
+
+
+def test_status_vocabulary_and_no_number_under_a_failure(base):
+    from centripush.models.periodic import PeriodicResult, PeriodicStatus
+
+    words = {w: (ok, msg) for w, ok, msg in PeriodicStatus.vocabulary()}
+    assert set(words) == {"ok", "below_onset", "liftoff", "detached", "failed"}
+    assert [w for w, (ok, _) in words.items() if ok] == ["ok"]
+    assert all(msg for _, msg in words.values())
+    good = periodic_orbit(_case(base, 150.0, 0.05, 950.0), derivatives=False)
+    assert good.ok and good.status is PeriodicStatus.OK
+    assert good.to_dict(123.0) == periodic_json(good, 123.0)
+    assert good.to_dict()["mean_force"] == good.mean_force
+    detached = periodic_orbit(_case(base, 20000.0, 0.1, 900.0), derivatives=False)
+    assert not detached.ok and detached.status is PeriodicStatus.DETACHED
+    orbit_keys = ("mean_force", "ripple", "min_force", "min_compression", "time_constant")
+    assert all(detached.to_dict()[key] is None for key in orbit_keys)
+    with pytest.raises(ValueError, match="orbit metrics"):
+        PeriodicResult("detached", "a failure with a number", ripple=1.0)
+    with pytest.raises(ValueError, match="unknown status"):
+        PeriodicResult("fine", "not a status word")
 
 
 def test_below_motion_onset_is_below_onset_despite_rounding():
