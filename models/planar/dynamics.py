@@ -1,0 +1,569 @@
+"""Planar dynamics of the platform on three supports: Moreau–Jean time stepping (§12).
+
+Model (docs/model.md §12): pose (X, Y, φ) of the CM in the ground frame, velocity
+v = (V_X, V_Y, Ω); M_t (Ẍ, Ÿ) = Σ horizontal forces, I_z φ̈ = Σ yaw moments (Eq. 2,
+planar).  Forces: the motors (f_j = m_j r_j ω_j² sin θ_j e_j horizontally, at their
+positions), set-valued isotropic Coulomb friction at the three supports with the loads
+of :mod:`models.planar.loads`, and the unilateral Kelvin–Voigt needle contact
+F_c = max(0, k δ + b δ̇) while δ > 0 (δ the tip's penetration along the face normal)
+acting at the tip along the face normal, with Coulomb friction of the tip on the face.
+
+Scheme (one step t_k → t_k + h, midpoint Moreau–Jean):
+
+1. q_m = q_k + (h/2) v_k: the geometry (rotation, support and tip offsets, δ_m) at
+   the midpoint;
+2. the smooth impulses exactly: ∫ sin θ_j dt and ∫ cos θ_j dt over the step in closed
+   form, so the motor impulse and each support's ∫N_i dt carry no quadrature error (the
+   motor direction is taken at φ_m); the needle force k δ_m + b ġ with ġ at the step's
+   mean velocity (the damper implicit: a rank-one term in the step's mass matrix);
+3. the friction impulses and the end velocity v_{k+1} from the convex problem of
+   :mod:`models.planar.friction`, solved exactly, with bounds c_i = μ ∫N_i dt (μ_s for a
+   support that was stuck at the step start; the tip: μ_t h F_c);
+4. q_{k+1} = q_m + (h/2) v_{k+1}.
+
+In 1-D phases (every point sliding one way, or stuck) the velocity update is exact and
+the position update trapezoidal, so the scheme is second order there; where the slip
+directions turn within a step (rotation) it is first order.  The tests measure the order.
+The support loads take the needle force at the step's start estimate k δ_m + b ġ(v_k).
+
+Tipping: after each step the loads at t_{k+1} are checked; a negative one stops the run
+with status ``tipping`` (or ``liftoff`` when the sum of the loads is 0 there), the
+instant located by bisection on the closed-form loads within the step.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import replace
+
+import numpy as np
+
+from centripush.models.planar.case import SUPPORT_NAMES, PlanarCase
+from centripush.models.planar.friction import PIVOT, SLIDE, STICK, SupportProblem
+from centripush.models.planar.loads import LoadModel, load_model
+from centripush.models.planar.result import PlanarMetrics, PlanarResult, PlanarStatus
+from centripush.models.planar.window import steady_window
+
+__all__ = ["DEFAULT_STEPS_PER_PERIOD", "default_duration", "simulate_planar"]
+
+#: steps per period of the fastest motor (the step is adjusted to fit the common period)
+DEFAULT_STEPS_PER_PERIOD = 200
+#: s, settling time before the steady window when the duration is not given
+SETTLE_FREE = 0.5
+SETTLE_PUSH = 1.5
+
+
+def default_duration(case: PlanarCase) -> float:
+    """Run length without ``scenario.duration`` [s]: settling time plus the window.
+
+    Settling: 0.5 s for free locomotion, 1.5 s for a push (the 1-D paper cases reach
+    their steady force within it; a softer needle needs ``scenario.duration``).
+    """
+    window, _ = steady_window([m.speed for m in case.motors])
+    return window + (SETTLE_PUSH if case.push else SETTLE_FREE)
+
+
+def _step_size(case: PlanarCase, steps_per_period: int) -> float:
+    window, tc = steady_window([m.speed for m in case.motors])
+    h0 = case.fastest_period / steps_per_period
+    if tc is None:
+        return h0
+    return tc / math.ceil(tc / h0 - 1e-9)
+
+
+def simulate_planar(
+    case: PlanarCase,
+    duration: float | None = None,
+    *,
+    steps_per_period: int = DEFAULT_STEPS_PER_PERIOD,
+    held_force: float | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> PlanarResult:
+    """Simulate the planar platform of ``case`` (module docstring).
+
+    Parameters
+    ----------
+    duration : s; default ``case.scenario.duration``, else :func:`default_duration`.
+    steps_per_period : steps per period of the fastest motor (>= 8); the step is
+        shortened so that the common period of the motors is a whole number of steps.
+    held_force : N; when given the platform is held in place (a clamp) and pressed on
+        by a constant needle force of this size along the needle axis: only the support
+        loads and the tipping check run (the held-platform tipping test of §12).
+    progress : called with the simulated time now and then.
+    """
+    if steps_per_period < 8:
+        raise ValueError(f"steps_per_period: must be >= 8, got {steps_per_period}")
+    total = duration if duration is not None else case.scenario.duration
+    if total is None:
+        total = default_duration(case)
+    if not (math.isfinite(total) and total > 0):
+        raise ValueError(f"duration: must be a finite number > 0, got {total!r}")
+    h = _step_size(case, steps_per_period)
+    n = max(1, round(total / h))
+    return _Stepper(case, h, n, held_force, progress).run()
+
+
+class _State:
+    """The state at a step boundary, with what the next step needs to know."""
+
+    __slots__ = ("contact", "hint", "impulse", "q", "stuck", "v")
+
+    def __init__(
+        self,
+        q: tuple[float, float, float],
+        v: tuple[float, float, float],
+        stuck: tuple[bool, bool, bool],
+        contact: bool,
+        hint: str,
+        impulse: float = 0.0,
+    ) -> None:
+        self.q, self.v, self.stuck, self.contact, self.hint = q, v, stuck, contact, hint
+        self.impulse = impulse  # N s, needle impulse of the step that ended here
+
+
+class _Tipped(Exception):
+    """A support load became negative within the step starting at ``t0``."""
+
+    def __init__(self, t0: float, h: float, f_body: tuple[float, float]) -> None:
+        self.t0, self.h, self.f_body = t0, h, f_body
+
+
+class _Stepper:
+    """One run of the scheme (plain floats: the step is a few hundred operations)."""
+
+    def __init__(
+        self,
+        case: PlanarCase,
+        h: float,
+        n: int,
+        held_force: float | None,
+        progress: Callable[[float], None] | None,
+    ) -> None:
+        self.case, self.h, self.n = case, h, n
+        self.held_force = held_force
+        self.progress = progress
+        p = case.platform
+        self.mt = case.total_mass
+        self.iz = p.yaw_inertia
+        self.minv = (1.0 / self.mt, 1.0 / self.mt, 1.0 / self.iz)
+        self.mu, self.mu_s = p.friction, p.mu_s
+        self.lm: LoadModel = load_model(case)
+        self.supports = tuple((float(x), float(y)) for x, y in p.supports)
+        self.motors = [
+            (
+                m.speed,
+                m.phase,
+                m.unbalance * m.speed**2,
+                m.forward[0],
+                m.forward[1],
+                m.position[0] * m.forward[1] - m.position[1] * m.forward[0],
+                tuple(float(x) for x in m.speed**2 * self.lm.nc[j]),
+                tuple(float(x) for x in m.speed**2 * self.lm.ns[j]),
+            )
+            for j, m in enumerate(case.motors)
+        ]
+        self.n0 = tuple(float(x) for x in self.lm.n0)
+        self.nf = tuple((float(a), float(b)) for a, b in self.lm.nf)
+        nd = case.needle
+        self.k, self.b, self.mu_t = nd.stiffness, nd.damping, nd.tip_friction
+        self.tip = (float(nd.tip[0]), float(nd.tip[1]))
+        self.normal = (float(nd.direction[0]), float(nd.direction[1]))  # ground, φ(0) = 0
+        self.tangent = (-self.normal[1], self.normal[0])
+        self.face = self.normal[0] * self.tip[0] + self.normal[1] * self.tip[1]
+        self.face += case.scenario.gap
+        self.depth = max(1, math.ceil(math.log2(case.fastest_period / h)))
+        self.counts = {STICK: 0, PIVOT: 0, SLIDE: 0, "dual": 0, "free": 0, "resolves": 0}
+        self.counts["substeps"] = 0
+
+    # -- closed-form pieces ------------------------------------------------------------
+    def loads_at(self, t: float, f_body: tuple[float, float]) -> tuple[float, float, float]:
+        n = list(self.n0)
+        for w, th0, _, _, _, _, nc, ns in self.motors:
+            th = w * t + th0
+            ct, st = math.cos(th), math.sin(th)
+            n[0] += ct * nc[0] + st * ns[0]
+            n[1] += ct * nc[1] + st * ns[1]
+            n[2] += ct * nc[2] + st * ns[2]
+        fx, fy = f_body
+        for i in range(3):
+            n[i] += self.nf[i][0] * fx + self.nf[i][1] * fy
+        return (n[0], n[1], n[2])
+
+    def tip_state(self, q: tuple[float, float, float]) -> tuple[float, float, float, float]:
+        """(δ, tangential position, tip offset x, y) at pose q."""
+        c, s = math.cos(q[2]), math.sin(q[2])
+        rtx = c * self.tip[0] - s * self.tip[1]
+        rty = s * self.tip[0] + c * self.tip[1]
+        px, py = q[0] + rtx, q[1] + rty
+        nx, ny = self.normal
+        return nx * px + ny * py - self.face, -ny * px + nx * py, rtx, rty
+
+    def force_at(self, q: tuple[float, float, float], v: tuple[float, float, float]) -> float:
+        """F_c = max(0, k δ + b δ̇) while δ > 0 (0 without a face) [N]."""
+        if not self.case.push:
+            return 0.0
+        delta, _, rtx, rty = self.tip_state(q)
+        if delta <= 0.0:
+            return 0.0
+        nx, ny = self.normal
+        ddot = nx * v[0] + ny * v[1] + v[2] * (ny * rtx - nx * rty)
+        return max(0.0, self.k * delta + self.b * ddot)
+
+    def body_force(self, q: tuple[float, float, float], fc: float) -> tuple[float, float]:
+        """Body-frame force of the face on the platform for contact force fc [N]."""
+        c, s = math.cos(q[2]), math.sin(q[2])
+        nx, ny = self.normal
+        return (-fc * (c * nx + s * ny), -fc * (-s * nx + c * ny))
+
+    # -- one step of the scheme --------------------------------------------------------
+    def step(self, t0: float, h: float, st: _State) -> _State:
+        q, v = st.q, st.v
+        qm = (q[0] + 0.5 * h * v[0], q[1] + 0.5 * h * v[1], q[2] + 0.5 * h * v[2])
+        c, s = math.cos(qm[2]), math.sin(qm[2])
+        bx = by = yaw = 0.0
+        intn = [self.n0[0] * h, self.n0[1] * h, self.n0[2] * h]
+        t1 = t0 + h
+        for w, th0, amp, ex, ey, arm, nc, ns in self.motors:
+            a0, a1 = w * t0 + th0, w * t1 + th0
+            isin = (math.cos(a0) - math.cos(a1)) / w
+            icos = (math.sin(a1) - math.sin(a0)) / w
+            f = amp * isin
+            bx += f * ex
+            by += f * ey
+            yaw += f * arm
+            intn[0] += icos * nc[0] + isin * ns[0]
+            intn[1] += icos * nc[1] + isin * ns[1]
+            intn[2] += icos * nc[2] + isin * ns[2]
+        imp = (c * bx - s * by, s * bx + c * by, yaw)
+        rho = tuple((c * x - s * y, s * x + c * y) for x, y in self.supports)
+        nx, ny = self.normal
+        rtx = c * self.tip[0] - s * self.tip[1]
+        rty = s * self.tip[0] + c * self.tip[1]
+        delta = nx * (qm[0] + rtx) + ny * (qm[1] + rty) - self.face
+        gn = (nx, ny, ny * rtx - nx * rty)
+        tx, ty = self.tangent
+        gt = (tx, ty, ty * rtx - tx * rty)
+        gnv = gn[0] * v[0] + gn[1] * v[1] + gn[2] * v[2]
+        f_est = 0.0
+        if self.case.push and delta > 0.0:
+            f_est = max(0.0, self.k * delta + self.b * gnv)
+        fbx, fby = -f_est * (c * nx + s * ny), -f_est * (-s * nx + c * ny)
+        for i in range(3):
+            intn[i] += (self.nf[i][0] * fbx + self.nf[i][1] * fby) * h
+        if min(intn) < 0.0:
+            raise _Tipped(t0, h, (fbx, fby))
+        mus, mu = self.mu_s, self.mu
+        cs = tuple((mus if st.stuck[i] else mu) * intn[i] for i in range(3))
+        mt, iz = self.mt, self.iz
+        mv = (mt * v[0] + imp[0], mt * v[1] + imp[1], iz * v[2] + imp[2])
+        ctip = self.mu_t * h * f_est
+        contact = f_est > 0.0
+        fc = 0.0
+        if contact:
+            al = 0.5 * h * self.b
+            a = (
+                mt + al * gn[0] * gn[0],
+                mt + al * gn[1] * gn[1],
+                iz + al * gn[2] * gn[2],
+                al * gn[0] * gn[1],
+                al * gn[0] * gn[2],
+                al * gn[1] * gn[2],
+            )
+            e = h * (self.k * delta + 0.5 * self.b * gnv)
+            r = (mv[0] - e * gn[0], mv[1] - e * gn[1], mv[2] - e * gn[2])
+            prob = SupportProblem(a, r, rho, cs, gt, ctip, self.minv)  # type: ignore[arg-type]
+            v1, pattern, piv = prob.solve(v, st.hint)
+            fc = self.k * delta + self.b * 0.5 * (
+                gnv + gn[0] * v1[0] + gn[1] * v1[1] + gn[2] * v1[2]
+            )
+            if fc < 0.0:  # the damper would pull: no contact in this step
+                self.counts["resolves"] += 1
+                contact, fc = False, 0.0
+        if not contact:
+            prob = SupportProblem(
+                (mt, mt, iz, 0.0, 0.0, 0.0), mv, rho, cs, gt, 0.0, self.minv  # type: ignore[arg-type]
+            )
+            v1, pattern, piv = prob.solve(v, st.hint)
+        self.counts[pattern] += 1
+        stuck = (
+            (True, True, True)
+            if pattern == STICK
+            else tuple(i == piv for i in range(3))
+            if pattern == PIVOT
+            else (False, False, False)
+        )
+        q1 = (qm[0] + 0.5 * h * v1[0], qm[1] + 0.5 * h * v1[1], qm[2] + 0.5 * h * v1[2])
+        hint = pattern if pattern in (STICK, PIVOT, SLIDE) else SLIDE
+        new = _State(q1, v1, stuck, contact, hint, fc * h)  # type: ignore[arg-type]
+        # a reversal of a sliding support within the step is a transition too
+        if new.stuck == st.stuck and contact == st.contact:
+            for px, py in rho:
+                u0x, u0y = v[0] - v[2] * py, v[1] + v[2] * px
+                u1x, u1y = v1[0] - v1[2] * py, v1[1] + v1[2] * px
+                if u0x * u1x + u0y * u1y < 0.0:
+                    new.hint = "reversal"
+                    break
+        return new
+
+    def advance(self, t0: float, h: float, st: _State, depth: int) -> _State:
+        """One step, halved recursively (to h / 2^depth_max) where its pattern changes:
+        the stick/slip, contact or slip-sense transition then falls in a sub-step of
+        about h²/T, which keeps the scheme second order through transitions."""
+        new = self.step(t0, h, st)
+        changed = new.stuck != st.stuck or new.contact != st.contact or new.hint == "reversal"
+        if new.hint == "reversal":
+            new.hint = SLIDE
+        if not changed or depth >= self.depth:
+            return new
+        self.counts["substeps"] += 1
+        half = 0.5 * h
+        mid = self.advance(t0, half, st, depth + 1)
+        end = self.advance(t0 + half, half, mid, depth + 1)
+        end.impulse += mid.impulse
+        return end
+
+    # -- the run -----------------------------------------------------------------------
+    def run(self) -> PlanarResult:
+        n, h = self.n, self.h
+        t = np.arange(n + 1) * h
+        q_hist = np.zeros((n + 1, 3))
+        v_hist = np.zeros((n + 1, 3))
+        loads = np.zeros((n + 1, 3))
+        force = np.zeros(n + 1)
+        comp = np.zeros(n + 1)
+        slide = np.zeros(n + 1)
+        applied = np.zeros(n)  # N, mean needle force of each step (impulse / h)
+        st = _State((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (True, True, True), False, STICK)
+        held = self.held_force
+        fb0 = self.body_force(st.q, held) if held is not None else (0.0, 0.0)
+        d0, s0, _, _ = self.tip_state(st.q)
+        comp[0], slide[0] = d0, s0
+        loads[0] = self.loads_at(0.0, fb0)
+        force[0] = held or 0.0
+        status, message = PlanarStatus.OK, "ok"
+        tip_time: float | None = None
+        tip_support: str | None = None
+        last = n
+        if min(loads[0]) < 0.0:
+            status, message, tip_time, tip_support = self._stop(0.0, 0.0, fb0)
+            last = 0
+            n = 0
+        report_every = max(1, n // 50)
+        for k in range(n):
+            t0 = k * h
+            if held is not None:
+                fb = fb0
+                ld = self.loads_at(t0 + h, fb)
+                force[k + 1] = held
+                applied[k] = held
+            else:
+                try:
+                    st = self.advance(t0, h, st, 0)
+                except _Tipped as tip:
+                    status, message, tip_time, tip_support = self._stop(tip.t0, tip.h, tip.f_body)
+                    last = k
+                    break
+                applied[k] = st.impulse / h
+                fc = self.force_at(st.q, st.v)
+                fb = self.body_force(st.q, fc)
+                force[k + 1] = fc
+                ld = self.loads_at(t0 + h, fb)
+            q_hist[k + 1], v_hist[k + 1] = st.q, st.v
+            delta, sl, _, _ = self.tip_state(st.q)
+            comp[k + 1], slide[k + 1] = delta, sl
+            loads[k + 1] = ld
+            if min(ld) < 0.0:
+                status, message, tip_time, tip_support = self._stop(t0, h, fb)
+                last = k + 1
+                break
+            if self.progress is not None and k % report_every == 0:
+                self.progress(t0 + h)
+        sl_ = slice(0, last + 1)
+        return self._result(
+            status, message, tip_time, tip_support, t[sl_], q_hist[sl_], v_hist[sl_],
+            loads[sl_], force[sl_], comp[sl_], slide[sl_], applied[:last], dict(self.counts),
+        )  # fmt: skip
+
+    def _stop(
+        self, t0: float, h: float, f_body: tuple[float, float]
+    ) -> tuple[PlanarStatus, str, float, str]:
+        """The first zero of a support load in [t0, t0 + h] (bisection on the closed
+        form, needle force frozen): status, message, time and support."""
+        lo, hi = t0, t0 + h
+        if min(self.loads_at(lo, f_body)) >= 0.0:
+            for _ in range(80):
+                mid = 0.5 * (lo + hi)
+                if min(self.loads_at(mid, f_body)) < 0.0:
+                    hi = mid
+                else:
+                    lo = mid
+        else:
+            hi = lo
+        ld = self.loads_at(hi, f_body)
+        i = int(np.argmin(ld))
+        if sum(ld) <= 1e-9 * self.case.weight:
+            return PlanarStatus.LIFTOFF, f"lift-off at t = {hi:.6g} s", hi, SUPPORT_NAMES[i]
+        msg = f"support {SUPPORT_NAMES[i]} unloaded at t = {hi:.6g} s: the platform tips"
+        return PlanarStatus.TIPPING, msg, hi, SUPPORT_NAMES[i]
+
+    # -- metrics ---------------------------------------------------------------------------
+    def _result(
+        self,
+        status: PlanarStatus,
+        message: str,
+        tip_time: float | None,
+        tip_support: str | None,
+        t: np.ndarray,
+        q: np.ndarray,
+        v: np.ndarray,
+        loads: np.ndarray,
+        force: np.ndarray,
+        comp: np.ndarray,
+        slide: np.ndarray,
+        applied: np.ndarray,
+        counts: dict[str, int],
+    ) -> PlanarResult:
+        h = self.h
+        case = self.case
+        on = force > 0
+        starts = np.flatnonzero(on[1:] & ~on[:-1]) + 1
+        episodes = int(len(starts) + (1 if on[0] else 0))
+        first = float(t[int(np.argmax(on))]) if np.any(on) else None
+        metrics = None
+        window, _ = steady_window([m.speed for m in case.motors])
+        nw = round(window / h)
+        if status == PlanarStatus.OK and len(t) - 1 >= nw:
+            metrics = self._metrics(t, q, v, force, comp, slide, applied, loads, nw)
+        elif status == PlanarStatus.OK:
+            status, message = PlanarStatus.SHORT, PlanarStatus.SHORT.message
+        return PlanarResult(
+            status=status,
+            message=message,
+            t=t,
+            x=q[:, 0].copy(),
+            y=q[:, 1].copy(),
+            heading=q[:, 2].copy(),
+            velocity=v,
+            support_loads=loads,
+            contact_force=force,
+            compression=comp,
+            tip_tangential=slide,
+            step=h,
+            push=case.push,
+            metrics=metrics,
+            tipping_time=tip_time,
+            tipping_support=tip_support,
+            contact_episodes=episodes,
+            first_contact_time=first,
+            counts=counts,
+        )
+
+    def _metrics(
+        self,
+        t: np.ndarray,
+        q: np.ndarray,
+        v: np.ndarray,
+        force: np.ndarray,
+        comp: np.ndarray,
+        slide: np.ndarray,
+        applied: np.ndarray,
+        loads: np.ndarray,
+        nw: int,
+    ) -> PlanarMetrics:
+        h = self.h
+        length = nw * h
+        i0 = len(t) - 1 - nw
+        # body-frame mean velocity: Σ R(φ_m)ᵀ (q_{k+1} − q_k) / window (exact for 1-D)
+        dq = np.diff(q[i0:], axis=0)
+        phm = 0.5 * (q[i0:-1, 2] + q[i0 + 1 :, 2])
+        c, s = np.cos(phm), np.sin(phm)
+        fwd = float(np.sum(c * dq[:, 0] + s * dq[:, 1])) / length
+        lat = float(np.sum(-s * dq[:, 0] + c * dq[:, 1])) / length
+        yaw = float(q[-1, 2] - q[i0, 2]) / length
+        speed = math.hypot(fwd, lat)
+        span = float(np.max(np.ptp(np.array(self.supports), axis=0)))
+        straight = abs(yaw) * span <= 1e-9 * max(speed, 1e-300) or yaw == 0.0
+        radius = None if straight else speed / abs(yaw)
+        mean_f = ripple = fmin = cmin = None
+        fdet = gdet = None
+        yaw_drift = tip_slide = drift = tau = None
+        if self.case.push and np.any(force > 0):
+            w = slice(i0, len(t))
+            mean_f = float(np.sum(applied[i0:])) * h / length
+            fw = force[w]
+            ripple = float(fw.max() - fw.min())
+            fmin = float(fw.min())
+            cmin = float(comp[w].min())
+            fdet = bool(fmin <= 0.0)
+            gdet = bool(cmin <= 0.0)
+            yaw_drift = yaw
+            tip_slide = float(slide[-1] - slide[i0]) / length
+            if i0 - nw >= 0:
+                before = float(np.sum(applied[i0 - nw : i0])) * h / length
+                drift = abs(mean_f - before) / mean_f if mean_f > 0 else math.inf
+            tau = self._time_constant(t, applied, mean_f, fdet)
+        return PlanarMetrics(
+            window=(float(t[i0]), float(t[-1])),
+            velocity_forward=fwd,
+            velocity_lateral=lat,
+            yaw_rate=yaw,
+            turning_radius=radius,
+            support_load_min=tuple(float(x) for x in loads.min(axis=0)),  # type: ignore[arg-type]
+            mean_force=mean_f,
+            ripple=ripple,
+            min_force=fmin,
+            min_compression=cmin,
+            force_detached=fdet,
+            geometric_detached=gdet,
+            yaw_drift=yaw_drift,
+            tip_slide=tip_slide,
+            drift=drift,
+            time_constant=tau,
+        )
+
+    def _time_constant(
+        self, t: np.ndarray, applied: np.ndarray, mean: float, detached: bool
+    ) -> float | None:
+        """§4's τ: first t (after first contact) at which the mean of F_c over
+        [t − T/2, t + T/2] reaches 63.2 % of the steady mean; equal |speeds| only."""
+        speeds = {abs(m.speed) for m in self.case.motors}
+        if len(speeds) != 1 or detached or mean <= 0:
+            return None
+        h = self.h
+        period = 2.0 * math.pi / speeds.pop()
+        integral = np.concatenate(([0.0], np.cumsum(applied) * h))  # ∫F dt at t_k
+        times = np.arange(len(integral)) * h
+        nz = np.flatnonzero(applied > 0)
+        if len(nz) == 0:
+            return None
+        first = float(times[nz[0]])
+        target = (1.0 - math.exp(-1.0)) * mean
+        half = 0.5 * period
+        tt = times[(times >= first) & (times <= times[-1] - half)]
+
+        def avg(x: np.ndarray) -> np.ndarray:
+            hi = np.interp(x + half, times, integral)
+            lo = np.interp(np.maximum(x - half, 0.0), times, integral)
+            return (hi - lo) / period
+
+        a = avg(tt)
+        above = np.flatnonzero(a >= target)
+        if len(above) == 0:
+            return None
+        j = int(above[0])
+        if j == 0:
+            return 0.0
+        lo, hi = float(tt[j - 1]), float(tt[j])
+        for _ in range(50):
+            mid = 0.5 * (lo + hi)
+            if avg(np.array([mid]))[0] >= target:
+                hi = mid
+            else:
+                lo = mid
+        return hi - first
+
+
+def with_duration(case: PlanarCase, duration: float) -> PlanarCase:
+    """A copy of ``case`` with ``scenario.duration`` set [s]."""
+    return replace(case, scenario=replace(case.scenario, duration=duration))

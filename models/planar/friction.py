@@ -1,0 +1,557 @@
+"""The per-step friction problem of the planar time stepping (docs/model.md §12).
+
+With the support loads known over a step, the end-of-step velocity v = (V_x, V_y, Ω) of
+the platform solves the strictly convex problem
+
+    min_v  J(v) = ½ vᵀ A v − rᵀ v + Σ_i c_i ‖G_i v‖                     (1)
+
+A (3×3, symmetric positive definite) is the mass matrix (plus the implicit part of the
+needle damper), r the momentum the smooth forces give, and each friction block i a
+support (G_i the 2×3 map to its point's velocity, c_i = μ ∫N_i dt its friction-impulse
+bound) or the needle tip on the object's face (1×3, tangential slip).  The optimality
+condition A v − r + Σ G_iᵀ λ_i = 0 with λ_i = c_i u_i/‖u_i‖ when u_i = G_i v ≠ 0 and
+‖λ_i‖ <= c_i when u_i = 0 is exactly Moreau's maximal-dissipation Coulomb law for the
+impulses −λ_i, so (1) is the discrete friction law, solved exactly:
+
+Patterns.  A rigid body in the plane stuck at two distinct points is at rest, so the
+minimiser v* has one of: (i) every point sliding, (ii) one support stuck and the body
+pivoting about it, (iii) v* = 0.  Each has an exact, checkable solution:
+
+- (iii) v = 0 is optimal iff some λ with ‖λ_i‖ <= c_i gives Σ G_iᵀ λ_i = r.  The
+  candidate λ_i = c_i G_i m, (Σ c_i G_iᵀ G_i) m = r, is tried;
+- (ii) on the pivot line v = Ω w_i (G_i w_i = 0) the other points slide at |Ω| ‖G_j w_i‖,
+  so J(Ω w_i) = ½ a Ω² − β Ω + C |Ω| and Ω = sgn β (|β| − C)⁺ / a in closed form; λ_i
+  follows from the optimality condition (3 equations, consistent by construction);
+- (i) J is smooth near v*: damped Newton with Armijo backtracking from a warm start.
+
+A candidate is accepted only when it satisfies the optimality condition (to 1e-12 of
+the problem's scale in the A⁻¹-norm, which bounds ‖v − v*‖_A by strong convexity), so
+whichever pattern is accepted, it is the unique minimiser.  When no candidate passes
+(the stick test's λ is a sufficient, not a necessary, witness; Newton may stall next to
+a kink), accelerated projected gradient on the dual (FISTA with restart, provably
+convergent: the dual is a convex quadratic over a product of discs) runs until its
+duality gap certifies ‖v − v*‖_A <= 1e-9 ‖v_f‖_A, polishing with the pattern candidates
+on the way.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["FrictionBlock", "FrictionSolution", "solve_friction"]
+
+#: relative optimality tolerance of an accepted candidate
+TOL = 1e-12
+#: relative accuracy ‖v − v*‖_A / ‖v_f‖_A at which the dual iteration stops
+DUAL_TOL = 1e-9
+DUAL_MAX_ITER = 20_000
+
+STICK, PIVOT, SLIDE, DUAL, FREE = "stick", "pivot", "slide", "dual", "free"
+
+
+@dataclass(frozen=True)
+class FrictionBlock:
+    """One friction block: velocity map G (d×3, d = 1 or 2) and impulse bound c >= 0."""
+
+    g: np.ndarray
+    c: float
+    support: bool  # a support (pivoting about it is a pattern) or the needle tip
+
+
+@dataclass(frozen=True)
+class FrictionSolution:
+    """The minimiser of (1) with its multipliers."""
+
+    v: np.ndarray  # (3,) m/s, m/s, rad/s
+    lam: tuple[np.ndarray, ...]  # per block, the friction impulse is −G_iᵀ λ_i (N s)
+    pattern: str  # "free" | "stick" | "pivot" | "slide" | "dual"
+    pivot: int  # the stuck support of a pivot, else −1
+    iterations: int
+
+
+def _objective(a: np.ndarray, r: np.ndarray, blocks: list[FrictionBlock], v: np.ndarray) -> float:
+    return float(0.5 * v @ a @ v - r @ v + sum(b.c * np.linalg.norm(b.g @ v) for b in blocks))
+
+
+def _anorm_inv(a_inv: np.ndarray, x: np.ndarray) -> float:
+    return math.sqrt(max(float(x @ a_inv @ x), 0.0))
+
+
+def solve_friction(
+    a: np.ndarray,
+    r: np.ndarray,
+    blocks: list[FrictionBlock],
+    warm: np.ndarray | None = None,
+    hint: str = SLIDE,
+) -> FrictionSolution:
+    """Solve the friction problem (1) exactly (module docstring).
+
+    ``warm`` is a start for Newton (the previous step's velocity), ``hint`` the pattern
+    tried first.  Raises ``RuntimeError`` only if the dual iteration does not reach its
+    tolerance within its budget.
+    """
+    a_inv = np.linalg.inv(a)
+    vf = a_inv @ r
+    active = [b for b in blocks if b.c > 0.0]
+    if not active:
+        return FrictionSolution(vf, tuple(np.zeros(len(b.g)) for b in blocks), FREE, -1, 0)
+    scale = _anorm_inv(a_inv, r) + sum(b.c * math.sqrt(np.trace(b.g @ a_inv @ b.g.T)) for b in active)
+    tol = TOL * scale
+    order = [hint] + [p for p in (STICK, PIVOT, SLIDE) if p != hint]
+    for pattern in order:
+        if pattern == STICK:
+            sol = _try_stick(a_inv, r, blocks, tol)
+        elif pattern == PIVOT:
+            sol = _try_pivots(a, a_inv, r, blocks, tol)
+        else:
+            sol = _try_slide(a, a_inv, r, blocks, warm if warm is not None else vf, tol)
+        if sol is not None:
+            return sol
+    return _dual(a, a_inv, r, blocks, vf, tol)
+
+
+def _try_stick(
+    a_inv: np.ndarray, r: np.ndarray, blocks: list[FrictionBlock], tol: float
+) -> FrictionSolution | None:
+    k = sum(b.c * b.g.T @ b.g for b in blocks)
+    try:
+        m = np.linalg.solve(k, r)
+    except np.linalg.LinAlgError:
+        return None
+    lam = []
+    for b in blocks:
+        gm = b.g @ m
+        if b.c > 0 and float(np.linalg.norm(gm)) > 1.0 + 1e-12:
+            return None
+        lam.append(b.c * gm)
+    resid = r - sum(b.g.T @ lm for b, lm in zip(blocks, lam, strict=True))
+    if _anorm_inv(a_inv, resid) > tol:
+        return None
+    return FrictionSolution(np.zeros(3), tuple(lam), STICK, -1, 0)
+
+
+def _pivot_solution(
+    a: np.ndarray, a_inv: np.ndarray, r: np.ndarray, blocks: list[FrictionBlock], i: int, tol: float
+) -> FrictionSolution | None:
+    gi = blocks[i].g
+    w = np.cross(gi[0], gi[1])  # the null direction of G_i
+    if not np.any(w):
+        return None
+    w = w / w[2] if w[2] != 0 else w
+    aw = float(w @ a @ w)
+    beta = float(w @ r)
+    speeds = [float(np.linalg.norm(b.g @ w)) for b in blocks]
+    cc = sum(b.c * s for j, (b, s) in enumerate(zip(blocks, speeds, strict=True)) if j != i)
+    if abs(beta) <= cc:
+        return None  # Ω = 0: the body at rest (the stick pattern)
+    omega = math.copysign(abs(beta) - cc, beta) / aw
+    v = omega * w
+    lam: list[np.ndarray] = []
+    resid = r - a @ v
+    for j, b in enumerate(blocks):
+        if j == i:
+            lam.append(np.zeros(len(b.g)))
+            continue
+        u = b.g @ v
+        nu = float(np.linalg.norm(u))
+        if b.c > 0 and nu == 0.0:
+            return None  # another point at rest too: not this pattern
+        lj = b.c * u / nu if nu > 0 else np.zeros(len(b.g))
+        lam.append(lj)
+        resid = resid - b.g.T @ lj
+    li = np.linalg.solve(gi @ gi.T, gi @ resid)
+    if _anorm_inv(a_inv, resid - gi.T @ li) > tol:
+        return None
+    if float(np.linalg.norm(li)) > blocks[i].c * (1.0 + 1e-12):
+        return None
+    lam[i] = li
+    return FrictionSolution(v, tuple(lam), PIVOT, i, 0)
+
+
+def _try_pivots(
+    a: np.ndarray, a_inv: np.ndarray, r: np.ndarray, blocks: list[FrictionBlock], tol: float
+) -> FrictionSolution | None:
+    for i, b in enumerate(blocks):
+        if b.support and b.c > 0:
+            sol = _pivot_solution(a, a_inv, r, blocks, i, tol)
+            if sol is not None:
+                return sol
+    return None
+
+
+def _gradient(
+    a: np.ndarray, r: np.ndarray, blocks: list[FrictionBlock], v: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]] | None:
+    grad = a @ v - r
+    hess = a.copy()
+    lam = []
+    for b in blocks:
+        u = b.g @ v
+        nu = float(np.linalg.norm(u))
+        if b.c == 0.0:
+            lam.append(np.zeros(len(b.g)))
+            continue
+        if nu == 0.0:
+            return None
+        n = u / nu
+        lam.append(b.c * n)
+        grad = grad + b.c * (b.g.T @ n)
+        proj = np.eye(len(u)) - np.outer(n, n)
+        hess = hess + (b.c / nu) * (b.g.T @ proj @ b.g)
+    return grad, hess, lam
+
+
+def _try_slide(
+    a: np.ndarray,
+    a_inv: np.ndarray,
+    r: np.ndarray,
+    blocks: list[FrictionBlock],
+    v0: np.ndarray,
+    tol: float,
+    max_iter: int = 40,
+) -> FrictionSolution | None:
+    v = v0.astype(float).copy()
+    for it in range(max_iter):
+        gh = _gradient(a, r, blocks, v)
+        if gh is None:
+            return None
+        grad, hess, lam = gh
+        if _anorm_inv(a_inv, grad) <= tol:
+            return FrictionSolution(v, tuple(lam), SLIDE, -1, it)
+        d = -np.linalg.solve(hess, grad)
+        j0 = _objective(a, r, blocks, v)
+        slope = float(grad @ d)
+        step = 1.0
+        while True:
+            vn = v + step * d
+            if _objective(a, r, blocks, vn) <= j0 + 1e-4 * step * slope:
+                break
+            step *= 0.5
+            if step < 1e-12:
+                return None
+        v = vn
+    return None
+
+
+def _dual(
+    a: np.ndarray,
+    a_inv: np.ndarray,
+    r: np.ndarray,
+    blocks: list[FrictionBlock],
+    vf: np.ndarray,
+    tol: float,
+) -> FrictionSolution:
+    """FISTA with adaptive restart on  min_λ ½ (r − Gᵀλ)ᵀ A⁻¹ (r − Gᵀλ), ‖λ_i‖ <= c_i."""
+    dims = [len(b.g) for b in blocks]
+    gmat = np.vstack([b.g for b in blocks])  # (Σd, 3)
+    w = gmat @ a_inv @ gmat.T
+    lip = float(np.linalg.eigvalsh(w)[-1])
+    offs = np.cumsum([0, *dims])
+    cs = [b.c for b in blocks]
+
+    def project(x: np.ndarray) -> np.ndarray:
+        out = x.copy()
+        for k in range(len(blocks)):
+            seg = out[offs[k] : offs[k + 1]]
+            n = float(np.linalg.norm(seg))
+            if n > cs[k]:
+                out[offs[k] : offs[k + 1]] = seg * (cs[k] / n)
+        return out
+
+    def velocity(lam: np.ndarray) -> np.ndarray:
+        return a_inv @ (r - gmat.T @ lam)
+
+    lam = np.zeros(offs[-1])
+    y, t_k = lam.copy(), 1.0
+    vf_norm = math.sqrt(max(float(vf @ a @ vf), 0.0))
+    target = 0.5 * (DUAL_TOL * max(vf_norm, 1e-300)) ** 2
+    d_prev = math.inf
+    for it in range(1, DUAL_MAX_ITER + 1):
+        grad = -(gmat @ velocity(y))
+        new = project(y - grad / lip)
+        t_new = 0.5 * (1.0 + math.sqrt(1.0 + 4.0 * t_k * t_k))
+        y = new + ((t_k - 1.0) / t_new) * (new - lam)
+        v = velocity(new)
+        d_val = 0.5 * float(v @ a @ v)  # dual objective (to minimise), up to a constant
+        if d_val > d_prev:  # adaptive restart
+            y, t_new = new.copy(), 1.0
+        lam, t_k, d_prev = new, t_new, d_val
+        if it % 25 == 0:
+            gap = _objective(a, r, blocks, v) + 0.5 * float((r - gmat.T @ lam) @ a_inv @ (r - gmat.T @ lam))
+            # polish: the exact patterns from the current estimate
+            for sol in (
+                _try_slide(a, a_inv, r, blocks, v, tol, max_iter=10),
+                _try_pivots(a, a_inv, r, blocks, tol),
+            ):
+                if sol is not None:
+                    return FrictionSolution(sol.v, sol.lam, sol.pattern, sol.pivot, it)
+            if gap <= target:
+                parts = tuple(lam[offs[k] : offs[k + 1]] for k in range(len(blocks)))
+                return FrictionSolution(v, parts, DUAL, -1, it)
+    raise RuntimeError("friction problem: the dual iteration did not converge")
+
+
+# -- the specialised solver of the time stepping: three supports and the tip, floats ----
+Vec3 = tuple[float, float, float]
+Sym3 = tuple[float, float, float, float, float, float]  # a00 a11 a22 a01 a02 a12
+
+
+def _solve_sym3(a: Sym3, b: Vec3) -> Vec3:
+    """x with A x = b for a symmetric positive definite 3×3 A (Cholesky, floats)."""
+    a00, a11, a22, a01, a02, a12 = a
+    l00 = math.sqrt(a00)
+    l10 = a01 / l00
+    l20 = a02 / l00
+    l11 = math.sqrt(a11 - l10 * l10)
+    l21 = (a12 - l20 * l10) / l11
+    l22 = math.sqrt(a22 - l20 * l20 - l21 * l21)
+    y0 = b[0] / l00
+    y1 = (b[1] - l10 * y0) / l11
+    y2 = (b[2] - l20 * y0 - l21 * y1) / l22
+    x2 = y2 / l22
+    x1 = (y1 - l21 * x2) / l11
+    x0 = (y0 - l10 * x1 - l20 * x2) / l00
+    return (x0, x1, x2)
+
+
+def _mul_sym3(a: Sym3, v: Vec3) -> Vec3:
+    a00, a11, a22, a01, a02, a12 = a
+    return (
+        a00 * v[0] + a01 * v[1] + a02 * v[2],
+        a01 * v[0] + a11 * v[1] + a12 * v[2],
+        a02 * v[0] + a12 * v[1] + a22 * v[2],
+    )
+
+
+class SupportProblem:
+    """Problem (1) for three supports (and optionally the tip), in plain floats.
+
+    ``a`` is A (symmetric, as a00 a11 a22 a01 a02 a12), ``rho`` the ground-frame offsets
+    of the supports from the CM, ``c`` their bounds, ``tip`` the row g_t of the tip's
+    tangential velocity with its bound ``c_tip`` (0: no tip friction), ``minv`` the
+    diagonal of M⁻¹ (M <= A, so ‖x‖_{M⁻¹} bounds ‖x‖_{A⁻¹} in the tolerance).
+    """
+
+    __slots__ = ("a", "c", "c_tip", "minv", "r", "rho", "tip", "tol")
+
+    def __init__(
+        self,
+        a: Sym3,
+        r: Vec3,
+        rho: tuple[tuple[float, float], ...],
+        c: tuple[float, float, float],
+        tip: Vec3,
+        c_tip: float,
+        minv: Vec3,
+    ) -> None:
+        self.a, self.r, self.rho, self.c, self.tip, self.c_tip, self.minv = (
+            a, r, rho, c, tip, c_tip, minv,
+        )  # fmt: skip
+        scale = self.mnorm(r)
+        for (px, py), ci in zip(rho, c, strict=True):
+            scale += ci * math.sqrt(minv[0] + minv[1] + (px * px + py * py) * minv[2])
+        if c_tip > 0:
+            scale += c_tip * self.mnorm(tip)
+        self.tol = TOL * scale
+
+    def mnorm(self, x: Vec3) -> float:
+        m = self.minv
+        return math.sqrt(m[0] * x[0] * x[0] + m[1] * x[1] * x[1] + m[2] * x[2] * x[2])
+
+    def mnorm_dual(self, v: Vec3) -> float:
+        """‖v‖_M [kg^½ m/s]."""
+        m = self.minv
+        return math.sqrt(v[0] * v[0] / m[0] + v[1] * v[1] / m[1] + v[2] * v[2] / m[2])
+
+    def objective(self, v: Vec3) -> float:
+        av = _mul_sym3(self.a, v)
+        val = 0.5 * (av[0] * v[0] + av[1] * v[1] + av[2] * v[2])
+        val -= self.r[0] * v[0] + self.r[1] * v[1] + self.r[2] * v[2]
+        for (px, py), ci in zip(self.rho, self.c, strict=True):
+            val += ci * math.hypot(v[0] - v[2] * py, v[1] + v[2] * px)
+        if self.c_tip > 0:
+            g = self.tip
+            val += self.c_tip * abs(g[0] * v[0] + g[1] * v[1] + g[2] * v[2])
+        return val
+
+    # -- patterns ---------------------------------------------------------------------
+    def stick(self) -> bool:
+        """Is v = 0 optimal?  Witness λ_i = c_i G_i m, (Σ c_i G_iᵀ G_i) m = r."""
+        k00 = k11 = k22 = k01 = k02 = k12 = 0.0
+        for (px, py), ci in zip(self.rho, self.c, strict=True):
+            k00 += ci
+            k11 += ci
+            k02 -= ci * py
+            k12 += ci * px
+            k22 += ci * (px * px + py * py)
+        if self.c_tip > 0:
+            g, ct = self.tip, self.c_tip
+            k00 += ct * g[0] * g[0]
+            k11 += ct * g[1] * g[1]
+            k22 += ct * g[2] * g[2]
+            k01 += ct * g[0] * g[1]
+            k02 += ct * g[0] * g[2]
+            k12 += ct * g[1] * g[2]
+        try:
+            m = _solve_sym3((k00, k11, k22, k01, k02, k12), self.r)
+        except (ValueError, ZeroDivisionError):
+            return False  # K singular (fewer than two loaded supports)
+        for (px, py), ci in zip(self.rho, self.c, strict=True):
+            if ci > 0 and math.hypot(m[0] - m[2] * py, m[1] + m[2] * px) > 1.0 + 1e-12:
+                return False
+        if self.c_tip > 0:
+            g = self.tip
+            if abs(g[0] * m[0] + g[1] * m[1] + g[2] * m[2]) > 1.0 + 1e-12:
+                return False
+        return True
+
+    def pivot(self, i: int) -> Vec3 | None:
+        """The pivot about support i in closed form, or None if not optimal."""
+        pix, piy = self.rho[i]
+        w = (piy, -pix, 1.0)
+        aw = _mul_sym3(self.a, w)
+        a_ww = aw[0] * w[0] + aw[1] * w[1] + aw[2] * w[2]
+        beta = self.r[0] * w[0] + self.r[1] * w[1] + self.r[2] * w[2]
+        cc = 0.0
+        dirs = []
+        for j, ((px, py), cj) in enumerate(zip(self.rho, self.c, strict=True)):
+            if j == i:
+                dirs.append((0.0, 0.0, 0.0))
+                continue
+            ux, uy = piy - py, px - pix  # G_j w
+            d = math.hypot(ux, uy)
+            if d == 0.0:
+                return None
+            cc += cj * d
+            dirs.append((ux / d, uy / d, d))
+        gw = 0.0
+        if self.c_tip > 0:
+            g = self.tip
+            gw = g[0] * w[0] + g[1] * w[1] + g[2] * w[2]
+            if gw == 0.0:
+                return None
+            cc += self.c_tip * abs(gw)
+        if abs(beta) <= cc:
+            return None
+        omega = math.copysign(abs(beta) - cc, beta) / a_ww
+        sgn = 1.0 if omega > 0 else -1.0
+        res = [self.r[0] - omega * aw[0], self.r[1] - omega * aw[1], self.r[2] - omega * aw[2]]
+        for j, ((px, py), cj) in enumerate(zip(self.rho, self.c, strict=True)):
+            if j == i:
+                continue
+            lx, ly = cj * sgn * dirs[j][0], cj * sgn * dirs[j][1]
+            res[0] -= lx
+            res[1] -= ly
+            res[2] -= -py * lx + px * ly
+        if self.c_tip > 0:
+            lt = self.c_tip * (1.0 if omega * gw > 0 else -1.0)
+            g = self.tip
+            res[0] -= lt * g[0]
+            res[1] -= lt * g[1]
+            res[2] -= lt * g[2]
+        lx, ly = res[0], res[1]  # G_iᵀ λ_i = (λx, λy, −ρy λx + ρx λy)
+        if abs(res[2] - (-piy * lx + pix * ly)) * math.sqrt(self.minv[2]) > self.tol:
+            return None
+        if math.hypot(lx, ly) > self.c[i] * (1.0 + 1e-12):
+            return None
+        return (omega * w[0], omega * w[1], omega)
+
+    def slide(self, v0: Vec3, max_iter: int = 25) -> tuple[Vec3, int] | None:
+        """Damped Newton for the all-sliding pattern; None unless optimal."""
+        v = v0
+        a, r = self.a, self.r
+        for it in range(max_iter):
+            av = _mul_sym3(a, v)
+            g0, g1, g2 = av[0] - r[0], av[1] - r[1], av[2] - r[2]
+            h00, h11, h22, h01, h02, h12 = a
+            for (px, py), ci in zip(self.rho, self.c, strict=True):
+                if ci == 0.0:
+                    continue
+                ux, uy = v[0] - v[2] * py, v[1] + v[2] * px
+                nu = math.hypot(ux, uy)
+                if nu == 0.0:
+                    return None
+                nx, ny = ux / nu, uy / nu
+                g0 += ci * nx
+                g1 += ci * ny
+                g2 += ci * (-py * nx + px * ny)
+                sx, sy = -ny, nx  # I − n nᵀ = s sᵀ
+                s2 = -py * sx + px * sy
+                f = ci / nu
+                h00 += f * sx * sx
+                h11 += f * sy * sy
+                h22 += f * s2 * s2
+                h01 += f * sx * sy
+                h02 += f * sx * s2
+                h12 += f * sy * s2
+            if self.c_tip > 0:
+                g = self.tip
+                s = g[0] * v[0] + g[1] * v[1] + g[2] * v[2]
+                if s == 0.0:
+                    return None
+                sg = self.c_tip * (1.0 if s > 0 else -1.0)
+                g0 += sg * g[0]
+                g1 += sg * g[1]
+                g2 += sg * g[2]
+            if self.mnorm((g0, g1, g2)) <= self.tol:
+                return v, it
+            d = _solve_sym3((h00, h11, h22, h01, h02, h12), (-g0, -g1, -g2))
+            j0 = self.objective(v)
+            slope = g0 * d[0] + g1 * d[1] + g2 * d[2]
+            # decrease tested to the rounding of J (its terms are about |slope| and tol |v|)
+            noise = 1e-13 * (abs(j0) + abs(slope) + self.tol * self.mnorm_dual(v))
+            step = 1.0
+            while True:
+                vn = (v[0] + step * d[0], v[1] + step * d[1], v[2] + step * d[2])
+                if self.objective(vn) <= j0 + 1e-4 * step * slope + noise:
+                    break
+                step *= 0.5
+                if step < 1e-12:
+                    return None
+            v = vn
+        return None
+
+    def solve(self, warm: Vec3, hint: str) -> tuple[Vec3, str, int]:
+        """The exact minimiser: (v, pattern, pivot support or −1)."""
+        if max(self.c) == 0.0 and self.c_tip == 0.0:
+            return _solve_sym3(self.a, self.r), FREE, -1
+        # the stick test first: cheap, and Newton crawls towards v = 0 when it holds
+        for pattern in (STICK, hint, PIVOT, SLIDE):
+            if pattern == STICK:
+                if self.stick():
+                    return (0.0, 0.0, 0.0), STICK, -1
+            elif pattern == PIVOT:
+                for i in range(3):
+                    if self.c[i] > 0:
+                        p = self.pivot(i)
+                        if p is not None:
+                            return p, PIVOT, i
+            elif pattern == SLIDE:
+                s = self.slide(self._start(warm))
+                if s is not None:
+                    return s[0], SLIDE, -1
+        return self._fallback(warm)
+
+    def _start(self, warm: Vec3) -> Vec3:
+        """Newton's start: the warm start unless a point is at rest there (a kink of J),
+        else the velocity without friction A⁻¹ r."""
+        for px, py in self.rho:
+            if warm[0] - warm[2] * py == 0.0 and warm[1] + warm[2] * px == 0.0:
+                return _solve_sym3(self.a, self.r)
+        return warm
+
+    def _fallback(self, warm: Vec3) -> tuple[Vec3, str, int]:
+        a00, a11, a22, a01, a02, a12 = self.a
+        amat = np.array([[a00, a01, a02], [a01, a11, a12], [a02, a12, a22]])
+        blocks = [
+            FrictionBlock(np.array([[1.0, 0.0, -py], [0.0, 1.0, px]]), ci, True)
+            for (px, py), ci in zip(self.rho, self.c, strict=True)
+        ]
+        if self.c_tip > 0:
+            blocks.append(FrictionBlock(np.array([self.tip]), self.c_tip, False))
+        sol = solve_friction(amat, np.array(self.r), blocks, warm=np.array(warm), hint=DUAL)
+        v = (float(sol.v[0]), float(sol.v[1]), float(sol.v[2]))
+        return v, sol.pattern, sol.pivot

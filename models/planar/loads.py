@@ -1,0 +1,200 @@
+"""Support loads of the planar platform and its tipping speed (docs/model.md §12).
+
+The three support loads N_a, N_b, N_c solve the vertical force balance and the two
+tilting-moment balances about the body x and y axes through the origin (the CM
+projected on the ground):
+
+    Σ N_i                 = M_t g − Σ_j F_zj
+    Σ y_i N_i             = −Σ_j (y_j F_zj − z_j F_yj) + z_t F_ny
+    Σ (−x_i) N_i          = −Σ_j (z_j F_xj − x_j F_zj) − z_t F_nx
+
+with the motor forces F_j = m_j r_j ω_j² (sin θ_j e_j − cos θ_j e_z) at their positions
+(x_j, y_j, z_j) and the horizontal needle force F_n on the platform at the tip height
+z_t.  The platform weight acts at the CM (no moment about the origin) and the support
+friction at ground level (no tilting moment).  The d'Alembert moment of the horizontal
+acceleration at ``com_height`` is left out, as the 1-D model leaves out tilting (§12):
+with M_t a the horizontal inertia force it would shift the loads by up to
+M_t |a| com_height / (support span).  The 3×3 matrix is invertible exactly when the
+supports are not collinear (checked by :class:`PlanarPlatform`), so the loads are a
+closed form, linear in cos θ_j, sin θ_j and F_n:
+
+    N = N0 + Σ_j ω_j² (Nc_j cos θ_j + Ns_j sin θ_j) + Nf F_n          (:class:`LoadModel`)
+
+Their sum is N(t) = M_t g + Σ_j m_j r_j ω_j² cos θ_j (§2's N for equal motors in phase).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from centripush.models.planar.case import PlanarCase
+
+__all__ = ["LoadModel", "load_model", "support_loads", "tipping_speed", "tipping_speed_closed_form"]
+
+
+@dataclass(frozen=True)
+class LoadModel:
+    """The support loads as a linear function of the motor phases and the needle force.
+
+    ``N = N0 + Σ_j ω_j² (Nc[j] cos θ_j + Ns[j] sin θ_j) + Nf @ F_n`` [N] with F_n the
+    body-frame horizontal needle force on the platform (N).
+    """
+
+    n0: np.ndarray  # (3,) N, weight only
+    nc: np.ndarray  # (n_motors, 3) N s², per unit ω²: cos θ_j part
+    ns: np.ndarray  # (n_motors, 3) N s², per unit ω²: sin θ_j part
+    nf: np.ndarray  # (3, 2) –, per unit body-frame needle force (x, y)
+    inverse: np.ndarray  # (3, 3) the inverse of the balance matrix
+
+
+def _balance_matrix(case: PlanarCase) -> np.ndarray:
+    s = np.array(case.platform.supports, dtype=float)
+    return np.array([np.ones(3), s[:, 1], -s[:, 0]])
+
+
+def load_model(case: PlanarCase) -> LoadModel:
+    """The closed form of the support loads of ``case`` (module docstring)."""
+    inv = np.linalg.inv(_balance_matrix(case))
+    n0 = inv @ np.array([case.weight, 0.0, 0.0])
+    nc, ns = [], []
+    for m in case.motors:
+        x, y, z = m.position
+        ex, ey = m.forward
+        u = m.unbalance
+        # cos part: F_z = −u ω² cos θ  →  rhs = [−F_z, −y F_z, x F_z] per unit ω² cos θ
+        nc.append(inv @ np.array([u, u * y, -u * x]))
+        # sin part: F_x = u ω² ex sin θ, F_y = u ω² ey sin θ  →  rhs = [0, z F_y, −z F_x]
+        ns.append(inv @ np.array([0.0, u * z * ey, -u * z * ex]))
+    zt = case.needle.tip[2]
+    # needle: rhs = [0, z_t F_ny, −z_t F_nx]
+    nf = inv @ np.array([[0.0, 0.0], [0.0, zt], [-zt, 0.0]])
+    return LoadModel(n0=n0, nc=np.array(nc), ns=np.array(ns), nf=nf, inverse=inv)
+
+
+def support_loads(
+    case: PlanarCase,
+    t: float | np.ndarray,
+    needle_force: np.ndarray | tuple[float, float] = (0.0, 0.0),
+    model: LoadModel | None = None,
+) -> np.ndarray:
+    """Support loads (N_a, N_b, N_c) [N] at time(s) ``t`` [s].
+
+    ``needle_force`` is the body-frame horizontal force of the object on the platform
+    at the tip [N] (shape (2,) or (len(t), 2)).  Returns shape (3,) or (len(t), 3).
+    """
+    lm = load_model(case) if model is None else model
+    tt = np.asarray(t, dtype=float)
+    out = np.broadcast_to(lm.n0, (*tt.shape, 3)).copy()
+    for j, m in enumerate(case.motors):
+        th = m.speed * tt + m.phase
+        w2 = m.speed**2
+        out += w2 * (np.cos(th)[..., None] * lm.nc[j] + np.sin(th)[..., None] * lm.ns[j])
+    f = np.asarray(needle_force, dtype=float)
+    out += f @ lm.nf.T
+    return out
+
+
+def _equal_speeds(case: PlanarCase) -> bool:
+    w = abs(case.motors[0].speed)
+    return all(abs(abs(m.speed) - w) <= 1e-12 * w for m in case.motors)
+
+
+def tipping_speed_closed_form(
+    case: PlanarCase, needle_force: tuple[float, float] = (0.0, 0.0)
+) -> tuple[float, int]:
+    """Tipping speed of a held platform [rad/s] and the support that unloads first.
+
+    All motors run at one speed ω (signs and phases as in the case); with θ_j =
+    ±ω t + θ0_j every load is N_i = A_i + ω² (C_i cos ωt + S_i sin ωt), A_i = N0_i +
+    (Nf F_n)_i, whose minimum over the cycle is A_i − ω² sqrt(C_i² + S_i²): support i
+    unloads at ω_i = sqrt(A_i / sqrt(C_i² + S_i²)), the tipping speed is min_i ω_i.
+    ``needle_force`` is the constant body-frame force of the object on the held
+    platform [N].  Raises ``ValueError`` when the motor speeds differ in magnitude
+    (use :func:`tipping_speed`) or a support is unloaded at rest by the needle force.
+    """
+    if not _equal_speeds(case):
+        raise ValueError("tipping_speed_closed_form: the motors' |speed| differ")
+    lm = load_model(case)
+    a = lm.n0 + lm.nf @ np.asarray(needle_force, dtype=float)
+    cos_part = np.zeros(3)
+    sin_part = np.zeros(3)
+    for j, m in enumerate(case.motors):
+        sgn = 1.0 if m.speed > 0 else -1.0
+        c0, s0 = math.cos(m.phase), math.sin(m.phase)
+        # cos(σωt + θ0) = c0 cos ωt − σ s0 sin ωt;  sin(σωt + θ0) = s0 cos ωt + σ c0 sin ωt
+        cos_part += lm.nc[j] * c0 + lm.ns[j] * s0
+        sin_part += -lm.nc[j] * sgn * s0 + lm.ns[j] * sgn * c0
+    amp = np.hypot(cos_part, sin_part)
+    if np.any(a <= 0):
+        raise ValueError("tipping_speed_closed_form: a support is unloaded at rest")
+    with np.errstate(divide="ignore"):
+        speeds = np.where(amp > 0, np.sqrt(a / np.where(amp > 0, amp, 1.0)), math.inf)
+    i = int(np.argmin(speeds))
+    return float(speeds[i]), i
+
+
+def tipping_speed(
+    case: PlanarCase,
+    needle_force: tuple[float, float] = (0.0, 0.0),
+    *,
+    samples: int = 4096,
+) -> tuple[float, int]:
+    """Tipping speed [rad/s] with all motor speeds scaled by one factor, and the support.
+
+    The motors keep their speed ratios, senses and phases; the speed reported is the
+    fastest motor's |ω| at which the smallest support load over time first reaches 0
+    with the constant body-frame needle force ``needle_force`` (a held platform).
+    Equal |speeds|: the closed form (:func:`tipping_speed_closed_form`).  Otherwise the
+    minimum over time is taken on ``samples`` points over the common period (or 2 s when
+    the speeds are incommensurate) refined by golden-section search, and the speed by
+    Brent's method on that minimum.
+    """
+    if _equal_speeds(case):
+        return tipping_speed_closed_form(case, needle_force)
+    lm = load_model(case)
+    wmax = max(abs(m.speed) for m in case.motors)
+    ratios = [m.speed / wmax for m in case.motors]
+    from centripush.models.planar.window import common_period
+
+    span = common_period([m.speed for m in case.motors]) or 2.0
+    span *= wmax  # in units of the fastest motor's phase: t' = ω_max t
+
+    def loads(s: float, tau: np.ndarray) -> np.ndarray:
+        out = np.broadcast_to(lm.n0 + lm.nf @ np.asarray(needle_force), (*tau.shape, 3)).copy()
+        for j, m in enumerate(case.motors):
+            w = ratios[j] * s
+            th = ratios[j] * tau + m.phase
+            out += w * w * (np.cos(th)[..., None] * lm.nc[j] + np.sin(th)[..., None] * lm.ns[j])
+        return out
+
+    grid = np.linspace(0.0, span, samples, endpoint=False)
+
+    def min_load(s: float) -> tuple[float, int]:
+        vals = loads(s, grid)
+        k = np.unravel_index(int(np.argmin(vals)), vals.shape)
+        i, t0 = int(k[1]), float(grid[k[0]])
+        step = span / samples
+        lo, hi = t0 - step, t0 + step
+        gr = (math.sqrt(5) - 1) / 2
+        for _ in range(60):
+            c1, c2 = hi - gr * (hi - lo), lo + gr * (hi - lo)
+            if loads(s, np.array([c1]))[0, i] < loads(s, np.array([c2]))[0, i]:
+                hi = c2
+            else:
+                lo = c1
+        return float(loads(s, np.array([0.5 * (lo + hi)]))[0, i]), i
+
+    if np.any(lm.n0 + lm.nf @ np.asarray(needle_force) <= 0):
+        raise ValueError("tipping_speed: a support is unloaded at rest")
+    hi = 1.0
+    while min_load(hi)[0] > 0:
+        hi *= 2.0
+        if hi > 1e8:
+            return math.inf, -1
+    lo = hi / 2.0 if hi > 1.0 else 0.0
+    s = brentq(lambda x: min_load(x)[0], lo, hi, xtol=1e-12 * hi, rtol=1e-14)
+    return float(s), min_load(s * (1 + 1e-9))[1]

@@ -1,0 +1,202 @@
+"""Result of a planar run: status vocabulary, metrics, JSON and figure (§12)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from centripush.models.planar.case import SUPPORT_NAMES
+from centripush.models.status import ResultStatus
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ["PlanarMetrics", "PlanarResult", "PlanarStatus"]
+
+
+class PlanarStatus(ResultStatus):
+    """Status words of a planar simulation."""
+
+    OK = "ok", True, "the run completed; the steady metrics are over the window"
+    TIPPING = (
+        "tipping",
+        False,
+        "a support load became negative: the platform tips about the other two and the "
+        "three-point model no longer holds; the run stopped there",
+    )
+    LIFTOFF = (
+        "liftoff",
+        False,
+        "the three support loads reached zero together (the motors lift the platform); "
+        "the run stopped there",
+    )
+    SHORT = (
+        "short",
+        False,
+        "the run is shorter than the steady window: no steady metrics",
+    )
+
+
+@dataclass(frozen=True)
+class PlanarMetrics:
+    """Steady-window and whole-run metrics of a planar run (docs/model.md §12)."""
+
+    window: tuple[float, float]  # s, start and end of the steady window
+    velocity_forward: float  # m/s, time average of the body-frame x velocity of the CM
+    velocity_lateral: float  # m/s, the same along body y
+    yaw_rate: float  # rad/s, heading change over the window / its length
+    turning_radius: float | None  # m, |v̄| / |yaw rate|; None when straight
+    support_load_min: tuple[float, float, float]  # N, min over the run of N_a, N_b, N_c
+    mean_force: float | None  # N, push only: (1/window) ∫ F_c dt
+    ripple: float | None  # N, max F_c − min F_c over the window
+    min_force: float | None  # N
+    min_compression: float | None  # m, min penetration δ over the window
+    force_detached: bool | None
+    geometric_detached: bool | None
+    yaw_drift: float | None  # rad/s of heading change during the steady push
+    tip_slide: float | None  # m/s, mean tip velocity along the face over the window
+    drift: float | None  # –, relative change of the window mean force vs the window before
+    time_constant: float | None  # s, §4's τ (equal motor speeds, steady push only)
+
+
+@dataclass(frozen=True)
+class PlanarResult:
+    """A planar run: time series at the step ends and the metrics.
+
+    Arrays have one row per step end (t = 0, h, 2h, ...).  Ground frame: X, Y [m],
+    heading φ [rad]; ``velocity`` rows (V_X, V_Y, Ω) [m/s, m/s, rad/s].
+    """
+
+    status: PlanarStatus
+    message: str
+    t: np.ndarray  # s
+    x: np.ndarray  # m, X of the CM
+    y: np.ndarray  # m, Y of the CM
+    heading: np.ndarray  # rad, φ
+    velocity: np.ndarray  # (n, 3)
+    support_loads: np.ndarray  # (n, 3) N
+    contact_force: np.ndarray  # (n,) N
+    compression: np.ndarray  # (n,) m, penetration δ of the tip into the face (<0: gap)
+    tip_tangential: np.ndarray  # (n,) m, tip position along the face
+    step: float  # s, time step h
+    push: bool  # a face was present
+    metrics: PlanarMetrics | None
+    tipping_time: float | None = None  # s
+    tipping_support: str | None = None  # "a" | "b" | "c"
+    contact_episodes: int = 0
+    first_contact_time: float | None = None  # s
+    counts: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def tipping(self) -> bool:
+        return self.status in (PlanarStatus.TIPPING, PlanarStatus.LIFTOFF)
+
+    def __repr__(self) -> str:
+        m = self.metrics
+        v = "n/a" if m is None else f"v=({m.velocity_forward:.4g}, {m.velocity_lateral:.4g}) m/s"
+        return f"PlanarResult(status={self.status.value!r}, {len(self.t)} samples, {v})"
+
+    # -- JSON (docs/model.md §8 and §12) ----------------------------------------------
+    def planar_dict(self) -> dict[str, Any]:
+        """The ``planar`` object of §12."""
+        m = self.metrics
+        loads = [float(v) for v in np.min(self.support_loads, axis=0)]
+        return {
+            "velocity": {
+                "forward": None if m is None else m.velocity_forward,
+                "lateral": None if m is None else m.velocity_lateral,
+            },
+            "yaw_rate": None if m is None else m.yaw_rate,
+            "turning_radius": None if m is None else m.turning_radius,
+            "support_loads": dict(zip(SUPPORT_NAMES, loads, strict=True)),
+            "tipping": self.tipping,
+            "tipping_time": self.tipping_time,
+            "tipping_support": self.tipping_support,
+            "yaw_drift": None if m is None else m.yaw_drift,
+            "tip_slide": None if m is None else m.tip_slide,
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``simulate --json`` object of a planar case (§8 keys plus ``planar``)."""
+        m = self.metrics
+        steady = None
+        if m is not None and m.mean_force is not None:
+            steady = {
+                "mean_force": m.mean_force,
+                "ripple": m.ripple,
+                "min_force": m.min_force,
+                "min_compression": m.min_compression,
+                "force_detached": m.force_detached,
+                "geometric_detached": m.geometric_detached,
+            }
+        disp = math.hypot(float(self.x[-1] - self.x[0]), float(self.y[-1] - self.y[0]))
+        return {
+            "status": self.status.value,
+            "message": self.message,
+            "peak_contact_force": float(np.max(self.contact_force)) if self.push else 0.0,
+            "contact_episodes": self.contact_episodes,
+            "first_contact_time": self.first_contact_time,
+            "liftoff": self.status == PlanarStatus.LIFTOFF,
+            "platform_displacement": disp,
+            "object_displacement": 0.0,
+            "steady": steady,
+            "time_constant": None if m is None else m.time_constant,
+            "steady_reached": None,
+            "drift": None if m is None else m.drift,
+            "planar": self.planar_dict(),
+        }
+
+    # -- figure ---------------------------------------------------------------------------
+    def plot(self) -> Figure:
+        """Trajectory with heading, support loads and yaw over time (a new Figure).
+
+        Uses ``matplotlib.figure.Figure`` directly: the global backend is not touched.
+        """
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(9.0, 7.0))
+        gs = fig.add_gridspec(3, 2, width_ratios=(1.1, 1.0))
+        ax_xy = fig.add_subplot(gs[:, 0])
+        ax_n = fig.add_subplot(gs[0, 1])
+        ax_yaw = fig.add_subplot(gs[1, 1], sharex=ax_n)
+        ax_f = fig.add_subplot(gs[2, 1], sharex=ax_n)
+        ax_xy.plot(self.x * 1e3, self.y * 1e3, lw=1.0, color="C0", label="CM path")
+        count = 12
+        idx = np.linspace(0, len(self.t) - 1, count).astype(int)
+        span = max(float(np.ptp(self.x)), float(np.ptp(self.y)), 1e-6) * 1e3
+        length = 0.08 * span
+        ax_xy.quiver(
+            self.x[idx] * 1e3,
+            self.y[idx] * 1e3,
+            np.cos(self.heading[idx]) * length,
+            np.sin(self.heading[idx]) * length,
+            angles="xy",
+            scale_units="xy",
+            scale=1.0,
+            color="C1",
+            width=0.004,
+            label="heading",
+        )
+        ax_xy.set_xlabel("X [mm]")
+        ax_xy.set_ylabel("Y [mm]")
+        ax_xy.set_aspect("equal", adjustable="datalim")
+        ax_xy.legend(loc="best")
+        ax_xy.set_title("trajectory in the plane")
+        for i, name in enumerate(SUPPORT_NAMES):
+            ax_n.plot(self.t, self.support_loads[:, i], lw=0.8, label=f"$N_{name}$")
+        ax_n.axhline(0.0, color="k", lw=0.5)
+        ax_n.set_ylabel("support load [N]")
+        ax_n.legend(loc="best", ncol=3)
+        ax_yaw.plot(self.t, np.degrees(self.heading), color="C2")
+        ax_yaw.set_ylabel("yaw φ [deg]")
+        ax_f.plot(self.t, self.contact_force * 1e3, color="C3")
+        ax_f.set_ylabel("needle force [mN]")
+        ax_f.set_xlabel("t [s]")
+        if self.metrics is not None:
+            for ax in (ax_n, ax_yaw, ax_f):
+                ax.axvspan(*self.metrics.window, color="0.9", zorder=0)
+        fig.tight_layout()
+        return fig
