@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from centripush.design.case import load_case
+from centripush.design.planar_case import load_any_case
+from centripush.design.planar_commands import run_limits
 from centripush.design.output import print_json
 from centripush.models.hybrid import free_velocity, motion_onset_speed
 from centripush.models.parameters import Case
+from centripush.models.planar import PlanarCase
 from centripush.models.platform import platform_limits
 
 NAME = "limits"
@@ -34,7 +36,9 @@ def limits_json(case: Case) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = load_case(args.case)
+    case = load_any_case(args.case)
+    if isinstance(case, PlanarCase):  # the planar model, docs/model.md §12
+        return run_limits(case, args)
     data = limits_json(case)
     if args.json:
         print_json(data)

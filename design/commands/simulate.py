@@ -15,9 +15,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from centripush.design.case import load_case
+from centripush.design.planar_case import load_any_case
+from centripush.design.planar_commands import run_simulate
 from centripush.design.output import atomic_write, print_json, progress
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
+from centripush.models.planar import PlanarCase
 
 NAME = "simulate"
 HELP = "exact hybrid (event-driven) simulation of a case: contact force metrics"
@@ -82,7 +84,9 @@ def _figure_svg(result: SimulationResult) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = load_case(args.case)
+    case = load_any_case(args.case)
+    if isinstance(case, PlanarCase):  # the planar model, docs/model.md §12
+        return run_simulate(case, args)
     duration = args.duration if args.duration is not None else case.scenario.duration
     try:
         with progress(duration or 20.0, f"simulate {case.name}") as bar:

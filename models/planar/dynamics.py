@@ -52,13 +52,19 @@ DEFAULT_STEPS_PER_PERIOD = 200
 #: s, settling time before the steady window when the duration is not given
 SETTLE_FREE = 0.5
 SETTLE_PUSH = 1.5
+#: relative change of the window means (force, or speed and yaw rate) that counts as steady
+STEADY_DRIFT = 1e-4
+#: s, the longest adaptive run
+ADAPTIVE_LIMIT = 20.0
 
 
 def default_duration(case: PlanarCase) -> float:
-    """Run length without ``scenario.duration`` [s]: settling time plus the window.
+    """First run length without a duration [s]: settling time plus the window.
 
-    Settling: 0.5 s for free locomotion, 1.5 s for a push (the 1-D paper cases reach
-    their steady force within it; a softer needle needs ``scenario.duration``).
+    Settling: 0.5 s for free locomotion, 1.5 s for a push.  :func:`simulate_planar`
+    then doubles the run until the means of the last two windows (the mean force of a
+    push; the body-frame speed and the yaw rate of free motion) differ by less than
+    1e-4 relative, at most 20 s.
     """
     window, _ = steady_window([m.speed for m in case.motors])
     return window + (SETTLE_PUSH if case.push else SETTLE_FREE)
@@ -95,13 +101,24 @@ def simulate_planar(
     if steps_per_period < 8:
         raise ValueError(f"steps_per_period: must be >= 8, got {steps_per_period}")
     total = duration if duration is not None else case.scenario.duration
-    if total is None:
-        total = default_duration(case)
-    if not (math.isfinite(total) and total > 0):
-        raise ValueError(f"duration: must be a finite number > 0, got {total!r}")
     h = _step_size(case, steps_per_period)
-    n = max(1, round(total / h))
-    return _Stepper(case, h, n, held_force, progress).run()
+    if total is not None:
+        if not (math.isfinite(total) and total > 0):
+            raise ValueError(f"duration: must be a finite number > 0, got {total!r}")
+        return _Stepper(case, h, max(1, round(total / h)), held_force, progress).run()
+    # adaptive: double the run until the window means are steady (or ADAPTIVE_LIMIT)
+    total = default_duration(case)
+    while True:
+        res = _Stepper(case, h, max(1, round(total / h)), held_force, progress).run()
+        m = res.metrics
+        steady = m is not None and m.drift is not None and m.drift < STEADY_DRIFT
+        if res.status != PlanarStatus.OK or steady or total >= ADAPTIVE_LIMIT:
+            msg = res.message
+            if res.status == PlanarStatus.OK and not steady:
+                msg = (f"not steady after {total:.4g} s (window means drift by "
+                       f"{m.drift if m is not None else math.nan:.2g}): metrics of the last window")  # fmt: skip
+            return replace(res, steady_reached=steady, message=msg)
+        total = min(2.0 * total, ADAPTIVE_LIMIT)
 
 
 class _State:
@@ -487,7 +504,20 @@ class _Stepper:
         radius = None if straight else speed / abs(yaw)
         mean_f = ripple = fmin = cmin = None
         fdet = gdet = None
-        yaw_drift = tip_slide = drift = tau = None
+        yaw_drift = tip_slide = tau = None
+        drift: float | None = None
+        if i0 - nw >= 0:
+            j0 = i0 - nw
+            dq0 = np.diff(q[j0 : i0 + 1], axis=0)
+            ph0 = 0.5 * (q[j0:i0, 2] + q[j0 + 1 : i0 + 1, 2])
+            f0 = float(np.sum(np.cos(ph0) * dq0[:, 0] + np.sin(ph0) * dq0[:, 1])) / length
+            l0 = float(np.sum(-np.sin(ph0) * dq0[:, 0] + np.cos(ph0) * dq0[:, 1])) / length
+            y0 = float(q[i0, 2] - q[j0, 2]) / length
+            scale_v = max(speed, 1e-300)
+            drift = max(
+                math.hypot(fwd - f0, lat - l0) / scale_v,
+                abs(yaw - y0) * span / scale_v if speed > 0 else 0.0,
+            )
         if self.case.push and np.any(force > 0):
             w = slice(i0, len(t))
             mean_f = float(np.sum(applied[i0:])) * h / length

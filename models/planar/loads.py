@@ -26,6 +26,7 @@ Their sum is N(t) = M_t g + Σ_j m_j r_j ω_j² cos θ_j (§2's N for equal moto
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,7 +34,14 @@ from scipy.optimize import brentq
 
 from centripush.models.planar.case import PlanarCase
 
-__all__ = ["LoadModel", "load_model", "support_loads", "tipping_speed", "tipping_speed_closed_form"]
+__all__ = [
+    "LoadModel",
+    "load_model",
+    "support_loads",
+    "tipping_speed",
+    "tipping_speed_closed_form",
+    "tipping_speed_pushing",
+]
 
 
 @dataclass(frozen=True)
@@ -120,15 +128,7 @@ def tipping_speed_closed_form(
         raise ValueError("tipping_speed_closed_form: the motors' |speed| differ")
     lm = load_model(case)
     a = lm.n0 + lm.nf @ np.asarray(needle_force, dtype=float)
-    cos_part = np.zeros(3)
-    sin_part = np.zeros(3)
-    for j, m in enumerate(case.motors):
-        sgn = 1.0 if m.speed > 0 else -1.0
-        c0, s0 = math.cos(m.phase), math.sin(m.phase)
-        # cos(σωt + θ0) = c0 cos ωt − σ s0 sin ωt;  sin(σωt + θ0) = s0 cos ωt + σ c0 sin ωt
-        cos_part += lm.nc[j] * c0 + lm.ns[j] * s0
-        sin_part += -lm.nc[j] * sgn * s0 + lm.ns[j] * sgn * c0
-    amp = np.hypot(cos_part, sin_part)
+    amp = _amplitudes(case, lm)
     if np.any(a <= 0):
         raise ValueError("tipping_speed_closed_form: a support is unloaded at rest")
     with np.errstate(divide="ignore"):
@@ -198,3 +198,49 @@ def tipping_speed(
     lo = hi / 2.0 if hi > 1.0 else 0.0
     s = brentq(lambda x: min_load(x)[0], lo, hi, xtol=1e-12 * hi, rtol=1e-14)
     return float(s), min_load(s * (1 + 1e-9))[1]
+
+
+def tipping_speed_pushing(
+    case: PlanarCase, force: Callable[[float], float]
+) -> tuple[float, int]:
+    """Tipping speed [rad/s] of a held platform whose needle presses with ``force(ω)`` [N].
+
+    Equal |speeds| only: the closed form of :func:`tipping_speed_closed_form` per support,
+    with the object's force −F(ω) along the needle axis on the platform, and the speed
+    by Brent's method between 0 and the tipping speed without force (or where the
+    force-free bound is passed).  ``(inf, -1)`` when no support unloads below 1e6 rad/s.
+    """
+    d = np.asarray(case.needle.direction, dtype=float)
+
+    def margin(w: float) -> float:
+        f = -max(force(w), 0.0) * d
+        lm = load_model(case)
+        a = lm.n0 + lm.nf @ f
+        amp = _amplitudes(case, lm)
+        return float(np.min(a - w * w * amp))
+
+    hi = 1.0
+    while margin(hi) > 0:
+        hi *= 1.5
+        if hi > 1e6:
+            return math.inf, -1
+    lo = hi / 1.5 if hi > 1.0 else 0.0
+    w = brentq(margin, lo, hi, xtol=1e-12 * hi, rtol=1e-14)
+    lm = load_model(case)
+    f = -max(force(w), 0.0) * d
+    i = int(np.argmin(lm.n0 + lm.nf @ f - w * w * _amplitudes(case, lm)))
+    return float(w), i
+
+
+def _amplitudes(case: PlanarCase, lm: LoadModel) -> np.ndarray:
+    """sqrt(C_i² + S_i²) per unit ω² of each load over a cycle (equal |speeds|)."""
+    if not _equal_speeds(case):
+        raise ValueError("the motors' |speed| differ")
+    cos_part = np.zeros(3)
+    sin_part = np.zeros(3)
+    for j, m in enumerate(case.motors):
+        sgn = 1.0 if m.speed > 0 else -1.0
+        c0, s0 = math.cos(m.phase), math.sin(m.phase)
+        cos_part += lm.nc[j] * c0 + lm.ns[j] * s0
+        sin_part += -lm.nc[j] * sgn * s0 + lm.ns[j] * sgn * c0
+    return np.hypot(cos_part, sin_part)

@@ -89,6 +89,8 @@ class PlanarResult:
     contact_episodes: int = 0
     first_contact_time: float | None = None  # s
     counts: dict[str, int] = field(default_factory=dict)
+    #: adaptive duration only: did the window means settle (None: the duration was given)
+    steady_reached: bool | None = None
 
     @property
     def tipping(self) -> bool:
@@ -144,7 +146,7 @@ class PlanarResult:
             "object_displacement": 0.0,
             "steady": steady,
             "time_constant": None if m is None else m.time_constant,
-            "steady_reached": None,
+            "steady_reached": self.steady_reached,
             "drift": None if m is None else m.drift,
             "planar": self.planar_dict(),
         }

@@ -1,0 +1,200 @@
+"""Planar case files (docs/model.md §12): TOML → :class:`models.planar.PlanarCase`.
+
+A case with both a ``[platform.supports]`` table and ``[[actuator.motor]]`` tables uses
+the planar model.  Schema (SI units; "req." = required):
+
+- ``[platform]``: ``mass`` (req.), ``friction`` (req.), ``friction_static``,
+  ``yaw_inertia`` (req., kg m²), ``com_height`` (req., m);
+- ``[platform.supports]``: ``a``, ``b``, ``c`` (req., body-frame [x, y], m);
+- ``[[actuator.motor]]`` (one or more): ``position`` (req., [x, y, z] m), ``forward``
+  ([x, y], default [1, 0]), ``speed`` (req., rad/s, signed, non-zero), ``phase`` (rad, 0),
+  ``eccentric_mass`` (req., kg), ``eccentricity`` (req., m); ``[actuator]`` holds
+  nothing else;
+- ``[manipulator]``: ``stiffness``, ``damping`` (req.), ``tip`` (req., [x, y, z] m),
+  ``direction`` ([x, y], default [1, 0]), ``tip_friction`` (0), ``natural_length``
+  (accepted, not used by the planar model);
+- ``[object]`` (optional: without it the platform moves freely, with it the needle
+  pushes a static plane face): ``mass``, ``friction``, ``fixed`` as in §7 (the planar
+  face is always static);
+- ``[scenario]``: ``gap`` (m, 0), ``duration`` (s); ``name`` at the top level.
+
+``[requirements]``, ``[bounds]`` and ``[base]`` are not used by the planar model yet and
+are errors.  Every mistake is a :class:`~centripush.design.case.CaseError`, one line
+``FILE: KEY: REASON``.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from centripush.design.case import CaseError, Spec, _check_value, case_from_dict
+from centripush.models.parameters import Case, ParameterError, PushedObject, Scenario
+from centripush.models.planar.case import Motor, Needle, PlanarCase, PlanarPlatform
+
+__all__ = ["bundled_planar_case", "is_planar", "load_any_case", "planar_case_from_dict"]
+
+F, FR = Spec("float"), Spec("float", required=True)
+V2, V3 = "vec2", "vec3"
+
+PLATFORM = {
+    "mass": FR,
+    "friction": FR,
+    "friction_static": F,
+    "yaw_inertia": FR,
+    "com_height": FR,
+}
+SUPPORTS = ("a", "b", "c")
+MOTOR: dict[str, tuple[str | Spec, bool]] = {
+    "position": (V3, True),
+    "forward": (V2, False),
+    "speed": (FR, True),
+    "phase": (F, False),
+    "eccentric_mass": (FR, True),
+    "eccentricity": (FR, True),
+}
+MANIPULATOR: dict[str, tuple[str | Spec, bool]] = {
+    "stiffness": (FR, True),
+    "damping": (FR, True),
+    "tip": (V3, True),
+    "direction": (V2, False),
+    "tip_friction": (F, False),
+    "natural_length": (F, False),
+}
+OBJECT = {"mass": FR, "friction": FR, "fixed": Spec("bool")}
+SCENARIO = {"gap": F, "duration": F}
+TABLES = ("platform", "actuator", "manipulator", "object", "scenario")
+UNSUPPORTED = ("requirements", "bounds", "base")
+
+
+def is_planar(data: dict[str, Any]) -> bool:
+    """Does the parsed TOML ask for the planar model (§12)?"""
+    platform, actuator = data.get("platform"), data.get("actuator")
+    return (isinstance(platform, dict) and "supports" in platform) or (
+        isinstance(actuator, dict) and "motor" in actuator
+    )
+
+
+def _vector(path: str | Path, key: str, value: Any, n: int) -> tuple[float, ...]:
+    if not isinstance(value, list) or len(value) != n:
+        raise CaseError(path, key, f"must be an array of {n} numbers, got {value!r}")
+    out = []
+    for v in value:
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise CaseError(path, key, f"components must be numbers, got {v!r}")
+        if not math.isfinite(v):
+            raise CaseError(path, key, f"components must be finite, got {v!r}")
+        out.append(float(v))
+    return tuple(out)
+
+
+def _keys(
+    path: str | Path,
+    prefix: str,
+    table: Any,
+    schema: dict[str, tuple[str | Spec, bool]],
+) -> dict[str, Any]:
+    if not isinstance(table, dict):
+        raise CaseError(path, prefix, "must be a table")
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        if key not in schema:
+            known = ", ".join(sorted(schema))
+            raise CaseError(path, f"{prefix}.{key}", f"unknown key (known keys: {known})")
+        kind = schema[key][0]
+        if kind == V2:
+            out[key] = _vector(path, f"{prefix}.{key}", value, 2)
+        elif kind == V3:
+            out[key] = _vector(path, f"{prefix}.{key}", value, 3)
+        else:
+            assert isinstance(kind, Spec)
+            out[key] = _check_value(path, f"{prefix}.{key}", kind, value)
+    for key, (_, required) in schema.items():
+        if required and key not in out:
+            raise CaseError(path, f"{prefix}.{key}", "missing required key")
+    return out
+
+
+def _specs(schema: dict[str, Spec]) -> dict[str, tuple[str | Spec, bool]]:
+    return {k: (s, s.required) for k, s in schema.items()}
+
+
+def planar_case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> PlanarCase:
+    """Build and validate a :class:`PlanarCase` from parsed TOML ``data``."""
+    for key, value in data.items():
+        if key == "name":
+            continue
+        if key in UNSUPPORTED:
+            raise CaseError(path, key, "not used by the planar model (docs/model.md §12) yet")
+        if key not in TABLES:
+            raise CaseError(path, key, f"unknown table (known: {', '.join(TABLES)})")
+        if not isinstance(value, dict):
+            raise CaseError(path, key, "must be a table, e.g. [" + key + "]")
+    for name in ("platform", "actuator", "manipulator"):
+        if name not in data:
+            raise CaseError(path, name, "missing required table")
+    name = data.get("name", Path(str(path)).stem)
+    if not isinstance(name, str):
+        raise CaseError(path, "name", f"must be a string, got {name!r}")
+    plat_raw = dict(data["platform"])
+    supports_raw = plat_raw.pop("supports", None)
+    if supports_raw is None:
+        raise CaseError(path, "platform.supports", "missing required table (planar case)")
+    if plat_raw.get("geometry") is not None:
+        raise CaseError(path, "platform.geometry", "not used with [platform.supports]")
+    plat = _keys(path, "platform", plat_raw, _specs(PLATFORM))
+    sup = _keys(path, "platform.supports", supports_raw, {s: (V2, True) for s in SUPPORTS})
+    act = dict(data["actuator"])
+    motors_raw = act.pop("motor", None)
+    for key in act:
+        raise CaseError(path, f"actuator.{key}", "not used with [[actuator.motor]] tables")
+    if not isinstance(motors_raw, list) or not motors_raw:
+        raise CaseError(path, "actuator.motor", "needs at least one [[actuator.motor]] table")
+    try:
+        motors = []
+        for j, raw in enumerate(motors_raw):
+            key = f"actuator.motor[{j}]"
+            m = _keys(path, key, raw, MOTOR)
+            motors.append(Motor(**m, key=key))
+        man = _keys(path, "manipulator", data["manipulator"], MANIPULATOR)
+        man.pop("natural_length", None)
+        needle = Needle(**man)
+        platform = PlanarPlatform(**plat, supports=tuple(sup[s] for s in SUPPORTS))  # type: ignore[arg-type]
+        obj = None
+        if "object" in data:
+            obj = PushedObject(**_keys(path, "object", data["object"], _specs(OBJECT)))
+        scen = Scenario(**_keys(path, "scenario", data.get("scenario", {}), _specs(SCENARIO)))
+        return PlanarCase(
+            platform=platform,
+            motors=tuple(motors),
+            needle=needle,
+            scenario=scen,
+            object=obj,
+            push=obj is not None,
+            name=name,
+        )
+    except ParameterError as exc:
+        raise CaseError(path, exc.key, exc.reason) from None
+
+
+def load_any_case(path: str | Path) -> Case | PlanarCase:
+    """Read a case file: a planar case (§12) when it has the planar tables, else §7's."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise CaseError(path, "(file)", f"cannot read: {exc.strerror or exc}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(path, "(syntax)", f"not valid TOML: {exc}") from None
+    if is_planar(data):
+        return planar_case_from_dict(data, path)
+    return case_from_dict(data, path)
+
+
+def bundled_planar_case(name: str) -> Path:
+    """Path of a planar case shipped in ``design/cases/planar`` (``"paper-robot-planar"``)."""
+    return Path(__file__).parent / "cases" / "planar" / f"{name}.toml"

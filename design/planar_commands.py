@@ -1,0 +1,158 @@
+"""``simulate`` and ``limits`` on planar cases (docs/model.md §12).
+
+``simulate``: :func:`models.planar.simulate_planar`; the JSON of §8 plus ``planar``;
+``--out DIR`` writes ``DIR/timeseries.csv`` and ``DIR/planar.svg`` (trajectory with
+heading, support loads, yaw, needle force).  Exit 0 on a complete run, 1 when it stopped
+(tipping, lift-off) or is shorter than the steady window.
+
+``limits``: the tipping speed (all motor speeds scaled together; a held platform, no
+needle force), the tipping speed of a held platform whose needle presses with §2's
+blocking force F_b(ω) = F0 sqrt(1+μ_s²) − μ_s M_t g (the largest force it can press
+quasi-statically; equal |speeds| only), and the free locomotion at the case speeds
+(a planar run without the object).
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import math
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from centripush.design.output import atomic_write, print_json
+from centripush.models.parameters import G
+from centripush.models.planar import (
+    SUPPORT_NAMES,
+    PlanarCase,
+    PlanarResult,
+    PlanarStatus,
+    simulate_planar,
+    tipping_speed,
+)
+from centripush.models.planar.loads import tipping_speed_pushing
+
+__all__ = ["planar_limits_json", "run_limits", "run_simulate", "write_outputs"]
+
+
+def write_outputs(result: PlanarResult, out_dir: str | Path) -> list[Path]:
+    """Write the time series (CSV) and the figure of a planar run into ``out_dir``."""
+    out = Path(out_dir)
+    buf = io.StringIO()
+    buf.write(
+        "t_s,X_m,Y_m,heading_rad,VX_m_per_s,VY_m_per_s,yaw_rate_rad_per_s,"
+        "N_a_N,N_b_N,N_c_N,contact_force_N\n"
+    )
+    cols = np.column_stack(
+        (result.t, result.x, result.y, result.heading, result.velocity,
+         result.support_loads, result.contact_force)
+    )  # fmt: skip
+    for row in cols:
+        buf.write(",".join(f"{v:.12g}" for v in row) + "\n")
+    paths = [atomic_write(out / "timeseries.csv", buf.getvalue())]
+    fig = result.plot()
+    svg = io.StringIO()
+    fig.savefig(svg, format="svg")
+    paths.append(atomic_write(out / "planar.svg", svg.getvalue()))
+    return paths
+
+
+def run_simulate(case: PlanarCase, args: argparse.Namespace) -> int:
+    """The ``simulate`` subcommand on a planar case."""
+    result = simulate_planar(case, args.duration)
+    if args.out is not None:
+        write_outputs(result, args.out)
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        _print_simulation(case, result)
+    if not result.status.ok:
+        import sys
+
+        print(f"centripush: {result.status.value}: {result.message}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _print_simulation(case: PlanarCase, r: PlanarResult) -> None:
+    print(f"case {case.name} (planar): {r.status.value} ({r.message}), {r.t[-1]:.4g} s, "
+          f"step {r.step * 1e6:.3g} us")  # fmt: skip
+    m = r.metrics
+    loads = np.min(r.support_loads, axis=0)
+    print("  min support loads     " + ", ".join(
+        f"N_{n} {v * 1e3:.1f} mN" for n, v in zip(SUPPORT_NAMES, loads, strict=True)))  # fmt: skip
+    if r.tipping:
+        print(f"  tipping               support {r.tipping_support} at {r.tipping_time:.6g} s")
+    if m is None:
+        return
+    print(f"  steady window         {m.window[0]:.4g} .. {m.window[1]:.4g} s")
+    print(f"  velocity fwd / lat    {m.velocity_forward * 1e3:10.4f} / "
+          f"{m.velocity_lateral * 1e3:.4f} mm/s (body frame)")  # fmt: skip
+    print(f"  yaw rate              {m.yaw_rate:10.4g} rad/s")
+    radius = "straight" if m.turning_radius is None else f"{m.turning_radius * 1e3:.2f} mm"
+    print(f"  turning radius        {radius:>10}")
+    if m.mean_force is not None:
+        print(f"  steady mean force     {m.mean_force * 1e3:10.3f} mN")
+        print(f"  ripple (peak-peak)    {(m.ripple or 0.0) * 1e3:10.3f} mN")
+        print(f"  yaw drift             {m.yaw_drift:10.4g} rad/s")
+        print(f"  tip slide             {(m.tip_slide or 0.0) * 1e3:10.4g} mm/s")
+
+
+def planar_limits_json(case: PlanarCase) -> dict[str, Any]:
+    """The ``limits --json`` object of a planar case (module docstring)."""
+    w_tip, i_tip = tipping_speed(case)
+    speeds = {abs(m.speed) for m in case.motors}
+    pushing: tuple[float, int] | None = None
+    if len(speeds) == 1 and case.push:
+        unbalance = sum(m.unbalance for m in case.motors)
+        mu_s = case.platform.mu_s
+
+        def blocking(w: float) -> float:
+            return unbalance * w * w * math.sqrt(1 + mu_s**2) - mu_s * case.total_mass * G
+
+        pushing = tipping_speed_pushing(case, blocking)
+    free = simulate_planar(replace(case, push=False), None)
+    m = free.metrics
+    ok = free.status == PlanarStatus.OK and m is not None
+    wmax = max(speeds)
+    return {
+        "status": "ok" if ok else free.status.value,
+        "message": "ok" if ok else f"free run at the case speeds: {free.message}",
+        "tipping_speed": w_tip,
+        "tipping_support": SUPPORT_NAMES[i_tip] if i_tip >= 0 else None,
+        "tipping_speed_pushing": None if pushing is None else pushing[0],
+        "tipping_support_pushing": None if pushing is None else SUPPORT_NAMES[pushing[1]],
+        "tipping_margin": w_tip / wmax - 1.0,
+        "free_velocity": m.velocity_forward if ok and m is not None else None,
+        "planar": {
+            "velocity": {
+                "forward": m.velocity_forward if m is not None else None,
+                "lateral": m.velocity_lateral if m is not None else None,
+            },
+            "yaw_rate": m.yaw_rate if m is not None else None,
+            "turning_radius": m.turning_radius if m is not None else None,
+        },
+    }
+
+
+def run_limits(case: PlanarCase, args: argparse.Namespace) -> int:
+    """The ``limits`` subcommand on a planar case."""
+    data = planar_limits_json(case)
+    if args.json:
+        print_json(data)
+        return 0
+    wmax = max(abs(m.speed) for m in case.motors)
+    print(f"case {case.name} (planar) at |omega| max = {wmax:.1f} rad/s")
+    print(f"  tipping speed         {data['tipping_speed']:10.1f} rad/s  "
+          f"(support {data['tipping_support']}, no needle force)")  # fmt: skip
+    if data["tipping_speed_pushing"] is not None:
+        print(f"  tipping speed, pushing{data['tipping_speed_pushing']:10.1f} rad/s  "
+              f"(support {data['tipping_support_pushing']}, needle at the blocking force)")  # fmt: skip
+    v = data["planar"]["velocity"]
+    if v["forward"] is not None:
+        print(f"  free velocity fwd/lat {v['forward'] * 1e3:10.4f} / {v['lateral'] * 1e3:.4f} mm/s")
+        print(f"  yaw rate              {data['planar']['yaw_rate']:10.4g} rad/s")
+    return 0
