@@ -37,6 +37,7 @@ on the way.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -379,7 +380,95 @@ class SupportProblem:
 
     # -- patterns ---------------------------------------------------------------------
     def stick(self) -> bool:
-        """Is v = 0 optimal?  Witness λ_i = c_i G_i m, (Σ c_i G_iᵀ G_i) m = r."""
+        """Is v = 0 optimal?  The witness test, then the exact rotation-centre test."""
+        if self.stick_witness():
+            return True
+        if self.c_tip > 0:
+            return False  # (the fallback decides)
+        return self.stick_exact()
+
+    def stick_exact(self) -> bool:
+        """v = 0 is optimal iff J'(0; d) = Σ c_i ‖G_i d‖ − rᵀd >= 0 for every twist d.
+
+        Translations (Ω = 0): ‖r_F‖ <= Σ c_i.  Rotations Ω = σ = ±1 about a centre p:
+        ‖G_i d‖ = |ρ_i − p| and rᵀd = σ (r_x p_y − r_y p_x + r_z), so the condition is
+        min_p h_σ(p) >= 0 with h_σ(p) = Σ c_i |ρ_i − p| − σ (r_x p_y − r_y p_x + r_z),
+        convex in p (a Fermat–Weber function plus a linear one).  Its minimiser is a
+        support ρ_i when the other terms' gradient there is within c_i (closed form),
+        else a smooth point, found by damped Newton (h_σ is smooth and strictly convex
+        off the supports).
+        """
+        r = self.r
+        ctot = sum(self.c)
+        if math.hypot(r[0], r[1]) > ctot * (1.0 + 1e-12):
+            return False
+        for sgn in (1.0, -1.0):
+            lin = (sgn * r[1], -sgn * r[0])  # ∇ of −σ (r_x p_y − r_y p_x)
+
+            def h(px: float, py: float, sgn: float = sgn) -> float:
+                val = -sgn * (r[0] * py - r[1] * px + r[2])
+                for (qx, qy), ci in zip(self.rho, self.c, strict=True):
+                    val += ci * math.hypot(qx - px, qy - py)
+                return val
+
+            at_vertex = False
+            for i, (qx, qy) in enumerate(self.rho):
+                gx, gy = lin
+                for j, ((ox, oy), cj) in enumerate(zip(self.rho, self.c, strict=True)):
+                    if j != i:
+                        d = math.hypot(qx - ox, qy - oy)
+                        gx += cj * (qx - ox) / d
+                        gy += cj * (qy - oy) / d
+                if math.hypot(gx, gy) <= self.c[i]:
+                    at_vertex = True
+                    if h(qx, qy) < -self.tol * 1e-3:
+                        return False
+                    break
+            if at_vertex:
+                continue
+            # smooth minimiser: damped Newton from the load-weighted centre
+            px = sum(ci * q[0] for q, ci in zip(self.rho, self.c, strict=True)) / ctot
+            py = sum(ci * q[1] for q, ci in zip(self.rho, self.c, strict=True)) / ctot
+            for _ in range(60):
+                gx, gy = lin
+                hxx = hyy = hxy = 0.0
+                for (qx, qy), ci in zip(self.rho, self.c, strict=True):
+                    dx, dy = px - qx, py - qy
+                    d = math.hypot(dx, dy)
+                    if d == 0.0:
+                        break
+                    gx += ci * dx / d
+                    gy += ci * dy / d
+                    f = ci / (d * d * d)
+                    hxx += f * dy * dy
+                    hyy += f * dx * dx
+                    hxy -= f * dx * dy
+                det = hxx * hyy - hxy * hxy
+                if det <= 0.0:
+                    break
+                sx = -(hyy * gx - hxy * gy) / det
+                sy = -(hxx * gy - hxy * gx) / det
+                h0 = h(px, py)
+                if h0 < -self.tol * 1e-3:
+                    return False  # a twist along which friction cannot hold
+                if math.hypot(gx, gy) <= 1e-13 * ctot:
+                    break
+                noise = 1e-13 * (abs(h0) + ctot * (1.0 + math.hypot(px, py)))
+                step = 1.0
+                slope = gx * sx + gy * sy
+                while h(px + step * sx, py + step * sy) > h0 + 1e-4 * step * slope + noise:
+                    step *= 0.5
+                    if step < 1e-6:
+                        break
+                if step < 1e-6:
+                    break  # no further decrease at rounding level: h0 is the minimum
+                px, py = px + step * sx, py + step * sy
+            if h(px, py) < -self.tol * 1e-3:
+                return False
+        return True
+
+    def stick_witness(self) -> bool:
+        """Sufficient test of v = 0: λ_i = c_i G_i m, (Σ c_i G_iᵀ G_i) m = r, in the discs."""
         k00 = k11 = k22 = k01 = k02 = k12 = 0.0
         for (px, py), ci in zip(self.rho, self.c, strict=True):
             k00 += ci
@@ -509,8 +598,8 @@ class SupportProblem:
                 if self.objective(vn) <= j0 + 1e-4 * step * slope + noise:
                     break
                 step *= 0.5
-                if step < 1e-12:
-                    return None
+                if step < 1e-6:
+                    return None  # heading for a kink of J: not this pattern
             v = vn
         return None
 
@@ -530,10 +619,29 @@ class SupportProblem:
                         if p is not None:
                             return p, PIVOT, i
             elif pattern == SLIDE:
-                s = self.slide(self._start(warm))
-                if s is not None:
-                    return s[0], SLIDE, -1
+                for start in self._starts(warm):
+                    s = self.slide(start)
+                    if s is not None:
+                        return s[0], SLIDE, -1
         return self._fallback(warm)
+
+    def _starts(self, warm: Vec3) -> Iterator[Vec3]:
+        """Newton's starts: the warm start, the velocity without friction, and next to each
+        pivot line's minimiser (the slide minimiser of a near-pivot lies there)."""
+        first = self._start(warm)
+        yield first
+        vf = _solve_sym3(self.a, self.r)
+        if first != vf:
+            yield vf
+        for i, (px, py) in enumerate(self.rho):
+            w = (py, -px, 1.0)
+            aw = _mul_sym3(self.a, w)
+            a_ww = aw[0] * w[0] + aw[1] * w[1] + aw[2] * w[2]
+            omega = (self.r[0] * w[0] + self.r[1] * w[1] + self.r[2] * w[2]) / a_ww
+            p = (omega * w[0], omega * w[1], omega)
+            eps = 1e-3
+            yield (p[0] + eps * (vf[0] - p[0]), p[1] + eps * (vf[1] - p[1]), p[2] + eps * (vf[2] - p[2]))
+            del i
 
     def _start(self, warm: Vec3) -> Vec3:
         """Newton's start: the warm start unless a point is at rest there (a kink of J),
