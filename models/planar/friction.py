@@ -37,7 +37,7 @@ on the way.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -111,7 +111,12 @@ def solve_friction(
             sol = _try_slide(a, a_inv, r, blocks, warm if warm is not None else vf, tol)
         if sol is not None:
             return sol
-    return _dual(a, a_inv, r, blocks, vf, tol)
+    def polish(v: np.ndarray) -> FrictionSolution | None:
+        return _try_slide(a, a_inv, r, blocks, v, tol, max_iter=10) or _try_pivots(
+            a, a_inv, r, blocks, tol
+        )
+
+    return _dual(a, a_inv, r, blocks, vf, polish)
 
 
 def _try_stick(
@@ -243,9 +248,15 @@ def _dual(
     r: np.ndarray,
     blocks: list[FrictionBlock],
     vf: np.ndarray,
-    tol: float,
+    polish: Callable[[np.ndarray], FrictionSolution | None],
 ) -> FrictionSolution:
-    """FISTA with adaptive restart on  min_λ ½ (r − Gᵀλ)ᵀ A⁻¹ (r − Gᵀλ), ‖λ_i‖ <= c_i."""
+    """FISTA with adaptive restart on  min_λ ½ (r − Gᵀλ)ᵀ A⁻¹ (r − Gᵀλ), ‖λ_i‖ <= c_i.
+
+    Every 25 iterations ``polish`` tries the exact patterns from the current estimate;
+    otherwise the iteration stops when the duality gap certifies ‖v − v*‖_A <=
+    DUAL_TOL ‖v_f‖_A (pattern "dual"), and raises past DUAL_MAX_ITER unless the gap
+    certifies 1e-6.
+    """
     dims = [len(b.g) for b in blocks]
     gmat = np.vstack([b.g for b in blocks])  # (Σd, 3)
     w = gmat @ a_inv @ gmat.T
@@ -265,33 +276,34 @@ def _dual(
     def velocity(lam: np.ndarray) -> np.ndarray:
         return a_inv @ (r - gmat.T @ lam)
 
+    def parts(lam: np.ndarray) -> tuple[np.ndarray, ...]:
+        return tuple(lam[offs[k] : offs[k + 1]] for k in range(len(blocks)))
+
     lam = np.zeros(offs[-1])
     y, t_k = lam.copy(), 1.0
     vf_norm = math.sqrt(max(float(vf @ a @ vf), 0.0))
-    target = 0.5 * (DUAL_TOL * max(vf_norm, 1e-300)) ** 2
     d_prev = math.inf
+    gap = math.inf
+    v = vf
     for it in range(1, DUAL_MAX_ITER + 1):
         grad = -(gmat @ velocity(y))
         new = project(y - grad / lip)
         t_new = 0.5 * (1.0 + math.sqrt(1.0 + 4.0 * t_k * t_k))
         y = new + ((t_k - 1.0) / t_new) * (new - lam)
         v = velocity(new)
-        d_val = 0.5 * float(v @ a @ v)  # dual objective (to minimise), up to a constant
+        d_val = 0.5 * float(v @ a @ v)  # dual objective (to minimise)
         if d_val > d_prev:  # adaptive restart
             y, t_new = new.copy(), 1.0
         lam, t_k, d_prev = new, t_new, d_val
         if it % 25 == 0:
-            gap = _objective(a, r, blocks, v) + 0.5 * float((r - gmat.T @ lam) @ a_inv @ (r - gmat.T @ lam))
-            # polish: the exact patterns from the current estimate
-            for sol in (
-                _try_slide(a, a_inv, r, blocks, v, tol, max_iter=10),
-                _try_pivots(a, a_inv, r, blocks, tol),
-            ):
-                if sol is not None:
-                    return FrictionSolution(sol.v, sol.lam, sol.pattern, sol.pivot, it)
-            if gap <= target:
-                parts = tuple(lam[offs[k] : offs[k + 1]] for k in range(len(blocks)))
-                return FrictionSolution(v, parts, DUAL, -1, it)
+            gap = _objective(a, r, blocks, v) + d_val
+            sol = polish(v)
+            if sol is not None:
+                return FrictionSolution(sol.v, sol.lam, sol.pattern, sol.pivot, it)
+            if gap <= 0.5 * (DUAL_TOL * max(vf_norm, 1e-300)) ** 2:
+                return FrictionSolution(v, parts(lam), DUAL, -1, it)
+    if gap <= 0.5 * (1e-6 * max(vf_norm, 1e-300)) ** 2:
+        return FrictionSolution(v, parts(lam), DUAL, -1, DUAL_MAX_ITER)
     raise RuntimeError("friction problem: the dual iteration did not converge")
 
 
@@ -652,6 +664,7 @@ class SupportProblem:
         return warm
 
     def _fallback(self, warm: Vec3) -> tuple[Vec3, str, int]:
+        """The dual iteration, polished with this problem's exact pattern tests."""
         a00, a11, a22, a01, a02, a12 = self.a
         amat = np.array([[a00, a01, a02], [a01, a11, a12], [a02, a12, a22]])
         blocks = [
@@ -660,6 +673,21 @@ class SupportProblem:
         ]
         if self.c_tip > 0:
             blocks.append(FrictionBlock(np.array([self.tip]), self.c_tip, False))
-        sol = solve_friction(amat, np.array(self.r), blocks, warm=np.array(warm), hint=DUAL)
+        empty = tuple(np.zeros(len(b.g)) for b in blocks)
+
+        def polish(v: np.ndarray) -> FrictionSolution | None:
+            s = self.slide((float(v[0]), float(v[1]), float(v[2])), max_iter=10)
+            if s is not None:
+                return FrictionSolution(np.array(s[0]), empty, SLIDE, -1, 0)
+            for i in range(3):
+                if self.c[i] > 0:
+                    p = self.pivot(i)
+                    if p is not None:
+                        return FrictionSolution(np.array(p), empty, PIVOT, i, 0)
+            return None
+
+        amat_inv = np.linalg.inv(amat)
+        vf = amat_inv @ np.array(self.r)
+        sol = _dual(amat, amat_inv, np.array(self.r), blocks, vf, polish)
         v = (float(sol.v[0]), float(sol.v[1]), float(sol.v[2]))
         return v, sol.pattern, sol.pivot

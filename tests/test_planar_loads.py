@@ -1,0 +1,178 @@
+"""Support loads, tipping speed and the per-step friction problem (docs/model.md §12)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import cvxpy as cp
+import numpy as np
+import pytest
+
+from centripush.models.parameters import G
+from centripush.models.planar import (
+    simulate_planar,
+    support_loads,
+    tipping_speed,
+    tipping_speed_closed_form,
+)
+from centripush.models.planar.friction import FrictionBlock, SupportProblem, solve_friction
+from centripush.models.planar.loads import tipping_speed_pushing
+from planar_cases import planar
+
+
+def _asymmetric():
+    case = planar(left=900.0, right=-1300.0, tip=(0.021, 0.004, 0.003))
+    motors = (
+        replace(case.motors[0], position=(0.004, 0.012, 0.003), forward=(0.9, 0.3), phase=0.4),
+        replace(case.motors[1], position=(-0.003, -0.016, 0.001), forward=(1.0, -0.2)),
+    )
+    plat = replace(case.platform, supports=((0.021, 0.002), (-0.014, 0.017), (-0.016, -0.02)))
+    return replace(case, motors=motors, platform=plat)
+
+
+def test_loads_sum_to_the_vertical_balance() -> None:
+    case = _asymmetric()
+    t = np.linspace(0.0, 0.05, 777)
+    f = np.column_stack((-0.03 * np.ones_like(t), 0.01 * np.ones_like(t)))
+    total = support_loads(case, t, f).sum(axis=1)
+    expected = case.total_mass * G + sum(
+        m.unbalance * m.speed**2 * np.cos(m.speed * t + m.phase) for m in case.motors
+    )
+    np.testing.assert_allclose(total, expected, rtol=1e-13)
+
+
+def test_symmetric_case_gives_equal_rear_loads() -> None:
+    case = planar()
+    loads = support_loads(case, np.linspace(0, 0.02, 101), (-0.05, 0.0))
+    np.testing.assert_allclose(loads[:, 1], loads[:, 2], rtol=1e-13)
+
+
+def test_moment_balance_checked_with_cross_products() -> None:
+    # independent of the closed form: every force as a 3-D vector at its point
+    case = _asymmetric()
+    fn = np.array([-0.04, 0.015])
+    for t in (0.0, 0.0013, 0.0071):
+        n = support_loads(case, t, fn)
+        forces = [(np.array([*s, 0.0]), np.array([0.0, 0.0, ni]))
+                  for s, ni in zip(case.platform.supports, n, strict=True)]  # fmt: skip
+        forces.append((np.zeros(3), np.array([0.0, 0.0, -case.total_mass * G])))
+        for m in case.motors:
+            th = m.speed * t + m.phase
+            f = m.unbalance * m.speed**2 * np.array(
+                [math.sin(th) * m.forward[0], math.sin(th) * m.forward[1], -math.cos(th)]
+            )
+            forces.append((np.array(m.position), f))
+        forces.append((np.array(case.needle.tip), np.array([fn[0], fn[1], 0.0])))
+        total_f = sum(f for _, f in forces)
+        total_m = sum(np.cross(p, f) for p, f in forces)
+        assert abs(total_f[2]) < 1e-13
+        np.testing.assert_allclose(total_m[:2], 0.0, atol=1e-15)
+
+
+def test_tipping_speed_closed_form_against_a_scan_of_the_cycle() -> None:
+    case = planar(motor_z=0.006, tip=(0.02, 0.0, 0.008))
+    f = (-0.2, 0.0)  # the object pushes the held platform back
+    w, i = tipping_speed_closed_form(case, f)
+    th = np.linspace(0.0, 2 * math.pi, 20001)
+
+    def min_load(speed: float) -> float:
+        c = replace(case, motors=tuple(replace(m, speed=speed) for m in case.motors))
+        return float(support_loads(c, th / speed, np.tile(f, (len(th), 1))).min())
+
+    assert min_load(w * (1 - 1e-6)) > 0 > min_load(w * (1 + 1e-6))
+    assert i == 0  # the front support: the needle force at height pitches the nose up
+
+
+def test_tipping_speed_of_unequal_motors_against_a_scan() -> None:
+    case = planar(left=900.0, right=1800.0, motor_z=0.006)
+    w, _ = tipping_speed(case)
+    t = np.linspace(0.0, 2 * math.pi / 900.0 * (1800.0 / w), 200001)
+
+    def min_load(scale: float) -> float:
+        c = replace(case, motors=tuple(replace(m, speed=m.speed * scale) for m in case.motors))
+        return float(support_loads(c, t).min())
+
+    s = w / 1800.0
+    assert min_load(s * (1 - 1e-5)) > 0 > min_load(s * (1 + 1e-5))
+
+
+def test_needle_force_at_height_lowers_the_tipping_speed() -> None:
+    case = planar(tip=(0.02, 0.0, 0.006))
+    free, _ = tipping_speed_closed_form(case)
+    pushing, i = tipping_speed_pushing(case, lambda w: 0.3)
+    assert pushing < free and i == 0
+    assert pushing == pytest.approx(tipping_speed_closed_form(case, (-0.3, 0.0))[0], rel=1e-10)
+
+
+def test_held_platform_simulation_tips_at_the_closed_form_speed() -> None:
+    force = 0.25
+    case = planar(tip=(0.02, 0.0, 0.008), motor_z=0.005)
+    w, i = tipping_speed_closed_form(case, (-force, 0.0))
+
+    def run(speed: float):
+        c = replace(case, motors=tuple(replace(m, speed=speed) for m in case.motors))
+        return simulate_planar(c, 0.2, held_force=force)
+
+    below, above = run(w * (1 - 2e-4)), run(w * (1 + 2e-4))
+    assert below.status == "ok"
+    assert above.status == "tipping" and above.tipping_support == "abc"[i]
+    # the first zero of the load: where cos(θ − α) = 1 within the first cycle
+    assert above.tipping_time is not None and above.tipping_time < 2 * math.pi / w
+
+
+# -- the friction problem ----------------------------------------------------------------
+def _cvxpy_solution(a, r, rho, c):
+    """The minimiser by a conic solver, on the problem scaled to unit free velocity."""
+    vf = np.linalg.solve(a, r)
+    unit = math.sqrt(vf @ a @ vf)  # ‖v_f‖_A
+    d = unit / np.sqrt(np.diag(a))  # v = d * z: A becomes the unit matrix times unit²
+    z = cp.Variable(3)
+    terms = [ci / unit**2 * cp.norm(np.array([[1.0, 0, -py], [0, 1.0, px]]) @ cp.multiply(d, z))
+             for (px, py), ci in zip(rho, c, strict=True)]  # fmt: skip
+    quad = 0.5 * cp.sum_squares(z) - (r * d / unit**2) @ z
+    cp.Problem(cp.Minimize(quad + sum(terms))).solve(
+        solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12
+    )
+    return d * np.array(z.value)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_friction_problem_matches_a_conic_solver(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    mt, iz = 0.1, 3e-5
+    rho = tuple((float(x), float(y)) for x, y in rng.uniform(-0.02, 0.02, size=(3, 2)))
+    c = tuple(float(x) for x in rng.uniform(0.0, 2e-5, size=3))
+    # momenta from well inside the stick region to far beyond it
+    scale = [0.2, 1.0, 3.0][seed % 3] * sum(c)
+    r = tuple(float(x) for x in rng.normal(size=3) * np.array([scale, scale, scale * 0.02]))
+    a = np.diag([mt, mt, iz])
+    prob = SupportProblem((mt, mt, iz, 0.0, 0.0, 0.0), r, rho, c, (0.0, 0.0, 0.0), 0.0,
+                          (1 / mt, 1 / mt, 1 / iz))  # fmt: skip
+    v, pattern, _ = prob.solve((0.0, 0.0, 0.0), "slide")
+    ref = _cvxpy_solution(a, np.array(r), rho, c)
+    vf = np.linalg.solve(a, r)
+    norm = math.sqrt(vf @ a @ vf)
+    err = math.sqrt((np.array(v) - ref) @ a @ (np.array(v) - ref))
+    assert err <= 1e-6 * norm, (pattern, v, ref)
+    blocks = [FrictionBlock(np.array([[1.0, 0, -py], [0, 1.0, px]]), ci, True)
+              for (px, py), ci in zip(rho, c, strict=True)]  # fmt: skip
+    gen = solve_friction(a, np.array(r), blocks)  # the generic solver (any blocks)
+    assert math.sqrt((gen.v - ref) @ a @ (gen.v - ref)) <= 1e-6 * norm
+
+
+def test_stick_test_is_exact_where_the_witness_fails() -> None:
+    # a momentum just inside the friction limit with a yaw part (a step of a turning run):
+    # the load-proportional witness leaves its disc, the rotation-centre test decides
+    mt, iz = 0.1, 3e-5
+    rho = ((0.02, 0.0), (-0.015, 0.018), (-0.015, -0.018))
+    c = (8.034140475264448e-06, 4.927902307677258e-06, 4.861773346613821e-06)
+    r = (1.7297093363653445e-05, 0.0, -1.86913973826001e-08)
+    prob = SupportProblem((mt, mt, iz, 0, 0, 0), r, rho, c, (0, 0, 0), 0.0, (10, 10, 1 / iz))
+    assert not prob.stick_witness()
+    v, pattern, _ = prob.solve((0.0, 0.0, 0.0), "stick")
+    a = np.diag([mt, mt, iz])
+    ref = _cvxpy_solution(a, np.array(r), rho, c)
+    vf = np.linalg.solve(a, r)
+    dv = np.array(v) - ref
+    assert math.sqrt(dv @ a @ dv) <= 1e-6 * math.sqrt(vf @ a @ vf), (pattern, v, ref)
