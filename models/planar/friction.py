@@ -599,7 +599,10 @@ class SupportProblem:
                 g2 += sg * g[2]
             if self.mnorm((g0, g1, g2)) <= self.tol:
                 return v, it
-            d = _solve_sym3((h00, h11, h22, h01, h02, h12), (-g0, -g1, -g2))
+            try:
+                d = _solve_sym3((h00, h11, h22, h01, h02, h12), (-g0, -g1, -g2))
+            except (ValueError, ZeroDivisionError):
+                return None  # Hessian singular to rounding: leave it to the other tests
             j0 = self.objective(v)
             slope = g0 * d[0] + g1 * d[1] + g2 * d[2]
             # decrease tested to the rounding of J (its terms are about |slope| and tol |v|)

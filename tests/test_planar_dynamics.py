@@ -1,0 +1,152 @@
+"""Planar dynamics against the 1-D hybrid simulator, symmetry, energy, tipping (§12)."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from functools import cache
+
+import pytest
+from planar_cases import mirrored, one_d, planar
+
+from centripush.design.planar_case import bundled_planar_case
+from centripush.models import hybrid
+from centripush.models.planar import PlanarResult, PlanarStatus, simulate_planar
+from centripush.models.planar.energy import energy_balance
+
+
+@cache
+def _free_reference() -> float:
+    return hybrid.free_velocity(one_d())
+
+
+@cache
+def _free(spp: int) -> PlanarResult:
+    return simulate_planar(planar(push=False), 0.5, steps_per_period=spp)
+
+
+def test_reduction_free_velocity() -> None:
+    # symmetric case: two equal motors mirrored about x, in phase, symmetric supports
+    ref = _free_reference()
+    m = _free(200).metrics
+    assert m is not None
+    assert m.velocity_forward == pytest.approx(ref, rel=2e-3)
+    # lateral velocity and yaw stay at rounding level
+    assert abs(m.velocity_lateral) < 1e-15 * ref
+    assert abs(m.yaw_rate) * 0.03 < 1e-14 * ref
+
+
+def test_free_velocity_converges_with_the_step() -> None:
+    # the order the module docstring states: second order in 1-D phases (transitions
+    # refined); errors against the exact event-driven 1-D value
+    ref = _free_reference()
+    errs = []
+    for spp in (50, 100, 200):
+        m = _free(spp).metrics
+        assert m is not None
+        errs.append(abs(m.velocity_forward - ref) / ref)
+    assert errs[2] < errs[1] < errs[0]
+    assert errs[0] / errs[2] > 16.0  # at least second order over a factor 4 in h
+
+
+def test_reduction_push_mean_force_ripple_and_time_constant() -> None:
+    ref = hybrid.simulate(one_d(), 0.6)
+    res = simulate_planar(planar(push=True), 0.6, steps_per_period=400)
+    m, s = res.metrics, ref.steady
+    assert m is not None and s is not None and m.mean_force is not None
+    assert m.mean_force == pytest.approx(s.mean_force, rel=2e-3)
+    assert m.ripple == pytest.approx(s.ripple, rel=2e-3)
+    assert ref.time_constant is not None
+    assert m.time_constant == pytest.approx(ref.time_constant, rel=2e-3)
+    assert abs(m.yaw_rate) < 1e-12 and abs(m.velocity_lateral) < 1e-15
+    assert m.tip_slide is not None and abs(m.tip_slide) < 1e-15
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("left", "right"), [(950.0, 900.0), (900.0, -900.0)])
+def test_mirror_flips_lateral_velocity_and_yaw(left: float, right: float) -> None:
+    case = planar(push=False, left=left, right=right)
+    a = simulate_planar(case, 0.3).metrics
+    b = simulate_planar(mirrored(case), 0.3).metrics
+    assert a is not None and b is not None
+    scale = math.hypot(a.velocity_forward, a.velocity_lateral)
+    assert abs(a.yaw_rate) > 1e-6  # it does turn
+    assert b.velocity_forward == pytest.approx(a.velocity_forward, abs=1e-9 * scale)
+    assert b.velocity_lateral == pytest.approx(-a.velocity_lateral, abs=1e-9 * scale)
+    assert b.yaw_rate == pytest.approx(-a.yaw_rate, rel=1e-7)
+
+
+def test_faster_motor_side_advances() -> None:
+    # the left motor (+y) faster: the left side advances, the platform turns right
+    left = simulate_planar(planar(push=False, left=950.0, right=900.0), 0.3).metrics
+    right = simulate_planar(planar(push=False, left=900.0, right=950.0), 0.3).metrics
+    assert left is not None and right is not None
+    assert left.yaw_rate < 0 < right.yaw_rate
+    assert left.turning_radius is not None and left.turning_radius > 0
+
+
+@pytest.mark.parametrize(
+    "case",
+    [planar(push=False, left=950.0, right=900.0), planar(push=True, tip=(0.02, 0.004, 0.002))],
+    ids=["turning", "off-centre-push"],
+)  # fmt: skip
+def test_energy_balance_closes(case) -> None:
+    res = simulate_planar(case, 0.3, steps_per_period=200)
+    assert res.status == "ok"
+    e = energy_balance(case, res)
+    assert e.dissipated > 0
+    assert e.relative_residual < 1e-4
+    # and it shrinks with the step (the physical powers, not the scheme's impulses)
+    coarse = energy_balance(case, simulate_planar(case, 0.3, steps_per_period=100))
+    assert e.relative_residual < coarse.relative_residual
+
+
+def test_off_centre_needle_yaws_and_slides() -> None:
+    case = planar(push=True, tip=(0.02, 0.006, 0.002))
+    res = simulate_planar(case, 0.4)
+    m = res.metrics
+    assert m is not None and m.yaw_drift is not None and m.tip_slide is not None
+    assert abs(m.yaw_drift) > 1e-4  # the needle's moment turns the platform
+    assert abs(m.tip_slide) > 0
+
+
+def test_free_platform_tips_past_the_tipping_speed() -> None:
+    case = planar(push=False, left=1300.0, right=1300.0, motor_z=0.006)
+    res = simulate_planar(case, 0.05)
+    assert res.status == PlanarStatus.TIPPING
+    assert res.tipping_support in ("a", "b", "c") and res.tipping_time is not None
+    assert res.to_dict()["planar"]["tipping"] is True
+
+
+def test_json_and_figure_of_a_run() -> None:
+    res = simulate_planar(planar(push=True, tip=(0.02, 0.004, 0.002)), 0.3)
+    d = res.to_dict()
+    json.dumps(d, allow_nan=False)
+    p = d["planar"]
+    assert set(p) >= {"velocity", "yaw_rate", "turning_radius", "support_loads", "tipping",
+                      "yaw_drift", "tip_slide"}  # fmt: skip
+    assert set(p["velocity"]) == {"forward", "lateral"}
+    assert set(p["support_loads"]) == {"a", "b", "c"}
+    fig = res.plot()
+    for ax in fig.axes:
+        assert ax.get_ylabel() and "[" in ax.get_ylabel()
+    assert any("[" in ax.get_xlabel() for ax in fig.axes)
+
+
+@pytest.mark.slow
+def test_cli_simulate_and_limits_on_the_bundled_planar_case() -> None:
+    path = str(bundled_planar_case("paper-robot-planar"))
+    out = subprocess.run(
+        [sys.executable, "-m", "centripush.design.cli", "simulate", path, "--duration", "0.3",
+         "--json"], capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    data = json.loads(out.stdout)
+    assert data["status"] == "ok" and "planar" in data
+    out = subprocess.run(
+        [sys.executable, "-m", "centripush.design.cli", "limits", path, "--json"],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    lim = json.loads(out.stdout)
+    assert lim["tipping_speed"] > lim["tipping_speed_pushing"] > 900.0
