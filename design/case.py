@@ -192,7 +192,9 @@ def case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> Case:
     from centripush.design.planar_case import is_planar  # planar cases: docs/model.md §12
 
     if is_planar(data):
-        raise CaseError(path, "platform.supports", "a planar case: only simulate and limits take it")
+        raise CaseError(
+            path, "platform.supports", "a planar case: only simulate and limits take it"
+        )
     top_tables = {k.split(".")[0] for k in SCHEMA}
     for key, value in data.items():
         if key in TOP_LEVEL_KEYS:

@@ -161,7 +161,7 @@ def planar_case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> 
         man = _keys(path, "manipulator", data["manipulator"], MANIPULATOR)
         man.pop("natural_length", None)
         needle = Needle(**man)
-        platform = PlanarPlatform(**plat, supports=tuple(sup[s] for s in SUPPORTS))  # type: ignore[arg-type]
+        platform = PlanarPlatform(**plat, supports=(sup["a"], sup["b"], sup["c"]))
         obj = None
         if "object" in data:
             obj = PushedObject(**_keys(path, "object", data["object"], _specs(OBJECT)))

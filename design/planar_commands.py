@@ -149,8 +149,9 @@ def run_limits(case: PlanarCase, args: argparse.Namespace) -> int:
     print(f"  tipping speed         {data['tipping_speed']:10.1f} rad/s  "
           f"(support {data['tipping_support']}, no needle force)")  # fmt: skip
     if data["tipping_speed_pushing"] is not None:
-        print(f"  tipping speed, pushing{data['tipping_speed_pushing']:10.1f} rad/s  "
-              f"(support {data['tipping_support_pushing']}, needle at the blocking force)")  # fmt: skip
+        w_push, s_push = data["tipping_speed_pushing"], data["tipping_support_pushing"]
+        print(f"  tipping speed, pushing{w_push:10.1f} rad/s  "
+              f"(support {s_push}, needle at the blocking force)")  # fmt: skip
     v = data["planar"]["velocity"]
     if v["forward"] is not None:
         print(f"  free velocity fwd/lat {v['forward'] * 1e3:10.4f} / {v['lateral'] * 1e3:.4f} mm/s")

@@ -4,8 +4,14 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from centripush.models.parameters import Actuator, Case, Manipulator, Platform, PushedObject
-from centripush.models.parameters import Scenario
+from centripush.models.parameters import (
+    Actuator,
+    Case,
+    Manipulator,
+    Platform,
+    PushedObject,
+    Scenario,
+)
 from centripush.models.planar import Motor, Needle, PlanarCase, PlanarPlatform
 
 M, ME, R, MU = 0.1, 0.21e-3, 1.77e-3, 0.4

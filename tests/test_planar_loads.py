@@ -8,6 +8,7 @@ from dataclasses import replace
 import cvxpy as cp
 import numpy as np
 import pytest
+from planar_cases import planar
 
 from centripush.models.parameters import G
 from centripush.models.planar import (
@@ -18,7 +19,6 @@ from centripush.models.planar import (
 )
 from centripush.models.planar.friction import FrictionBlock, SupportProblem, solve_friction
 from centripush.models.planar.loads import tipping_speed_pushing
-from planar_cases import planar
 
 
 def _asymmetric():
@@ -59,8 +59,12 @@ def test_moment_balance_checked_with_cross_products() -> None:
         forces.append((np.zeros(3), np.array([0.0, 0.0, -case.total_mass * G])))
         for m in case.motors:
             th = m.speed * t + m.phase
-            f = m.unbalance * m.speed**2 * np.array(
-                [math.sin(th) * m.forward[0], math.sin(th) * m.forward[1], -math.cos(th)]
+            f = (
+                m.unbalance
+                * m.speed**2
+                * np.array(
+                    [math.sin(th) * m.forward[0], math.sin(th) * m.forward[1], -math.cos(th)]
+                )
             )
             forces.append((np.array(m.position), f))
         forces.append((np.array(case.needle.tip), np.array([fn[0], fn[1], 0.0])))

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from centripush.design.output import print_json
 from centripush.design.planar_case import load_any_case
 from centripush.design.planar_commands import run_limits
-from centripush.design.output import print_json
 from centripush.models.hybrid import free_velocity, motion_onset_speed
 from centripush.models.parameters import Case
 from centripush.models.planar import PlanarCase

@@ -15,9 +15,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from centripush.design.output import atomic_write, print_json, progress
 from centripush.design.planar_case import load_any_case
 from centripush.design.planar_commands import run_simulate
-from centripush.design.output import atomic_write, print_json, progress
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
 from centripush.models.planar import PlanarCase
 

@@ -19,7 +19,7 @@ from centripush.models.parameters import (
     Scenario,
 )
 
-__all__ = ["Motor", "Needle", "PlanarCase", "PlanarPlatform", "SUPPORT_NAMES"]
+__all__ = ["SUPPORT_NAMES", "Motor", "Needle", "PlanarCase", "PlanarPlatform"]
 
 #: names of the three supports, in the order of every per-support array
 SUPPORT_NAMES = ("a", "b", "c")

@@ -71,7 +71,7 @@ def default_duration(case: PlanarCase) -> float:
 
 
 def _step_size(case: PlanarCase, steps_per_period: int) -> float:
-    window, tc = steady_window([m.speed for m in case.motors])
+    _, tc = steady_window([m.speed for m in case.motors])
     h0 = case.fastest_period / steps_per_period
     if tc is None:
         return h0
@@ -115,8 +115,9 @@ def simulate_planar(
         if res.status != PlanarStatus.OK or steady or total >= ADAPTIVE_LIMIT:
             msg = res.message
             if res.status == PlanarStatus.OK and not steady:
-                msg = (f"not steady after {total:.4g} s (window means drift by "
-                       f"{m.drift if m is not None else math.nan:.2g}): metrics of the last window")  # fmt: skip
+                drift = m.drift if m is not None and m.drift is not None else math.nan
+                msg = (f"not steady after {total:.4g} s (window means drift by {drift:.2g}): "
+                       "metrics of the last window")  # fmt: skip
             return replace(res, steady_reached=steady, message=msg)
         total = min(2.0 * total, ADAPTIVE_LIMIT)
 
@@ -271,7 +272,11 @@ class _Stepper:
         if min(intn) < 0.0:
             raise _Tipped(t0, h, (fbx, fby))
         mus, mu = self.mu_s, self.mu
-        cs = tuple((mus if st.stuck[i] else mu) * intn[i] for i in range(3))
+        cs = (
+            (mus if st.stuck[0] else mu) * intn[0],
+            (mus if st.stuck[1] else mu) * intn[1],
+            (mus if st.stuck[2] else mu) * intn[2],
+        )
         mt, iz = self.mt, self.iz
         mv = (mt * v[0] + imp[0], mt * v[1] + imp[1], iz * v[2] + imp[2])
         ctip = self.mu_t * h * f_est
@@ -289,7 +294,7 @@ class _Stepper:
             )
             e = h * (self.k * delta + 0.5 * self.b * gnv)
             r = (mv[0] - e * gn[0], mv[1] - e * gn[1], mv[2] - e * gn[2])
-            prob = SupportProblem(a, r, rho, cs, gt, ctip, self.minv)  # type: ignore[arg-type]
+            prob = SupportProblem(a, r, rho, cs, gt, ctip, self.minv)
             v1, pattern, piv = prob.solve(v, st.hint)
             fc = self.k * delta + self.b * 0.5 * (
                 gnv + gn[0] * v1[0] + gn[1] * v1[1] + gn[2] * v1[2]
@@ -299,7 +304,13 @@ class _Stepper:
                 contact, fc = False, 0.0
         if not contact:
             prob = SupportProblem(
-                (mt, mt, iz, 0.0, 0.0, 0.0), mv, rho, cs, gt, 0.0, self.minv  # type: ignore[arg-type]
+                (mt, mt, iz, 0.0, 0.0, 0.0),
+                mv,
+                rho,
+                cs,
+                gt,
+                0.0,
+                self.minv,
             )
             v1, pattern, piv = prob.solve(v, st.hint)
         self.counts[pattern] += 1

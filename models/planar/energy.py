@@ -60,7 +60,9 @@ def energy_balance(case: PlanarCase, result: PlanarResult) -> PlanarEnergy:
         ex = c * m.forward[0] - s * m.forward[1]
         ey = s * m.forward[0] + c * m.forward[1]
         arm = m.position[0] * m.forward[1] - m.position[1] * m.forward[0]
-        p_motor += m.unbalance * m.speed**2 * np.sin(th) * (ex * v[:, 0] + ey * v[:, 1] + arm * v[:, 2])
+        p_motor += (
+            m.unbalance * m.speed**2 * np.sin(th) * (ex * v[:, 0] + ey * v[:, 1] + arm * v[:, 2])
+        )
     p_fric = np.zeros(len(t))
     for i, (x, y) in enumerate(case.platform.supports):
         rx, ry = c * x - s * y, s * x + c * y

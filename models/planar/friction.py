@@ -99,7 +99,9 @@ def solve_friction(
     active = [b for b in blocks if b.c > 0.0]
     if not active:
         return FrictionSolution(vf, tuple(np.zeros(len(b.g)) for b in blocks), FREE, -1, 0)
-    scale = _anorm_inv(a_inv, r) + sum(b.c * math.sqrt(np.trace(b.g @ a_inv @ b.g.T)) for b in active)
+    scale = _anorm_inv(a_inv, r) + sum(
+        b.c * math.sqrt(np.trace(b.g @ a_inv @ b.g.T)) for b in active
+    )
     tol = TOL * scale
     order = [hint] + [p for p in (STICK, PIVOT, SLIDE) if p != hint]
     for pattern in order:
@@ -111,6 +113,7 @@ def solve_friction(
             sol = _try_slide(a, a_inv, r, blocks, warm if warm is not None else vf, tol)
         if sol is not None:
             return sol
+
     def polish(v: np.ndarray) -> FrictionSolution | None:
         return _try_slide(a, a_inv, r, blocks, v, tol, max_iter=10) or _try_pivots(
             a, a_inv, r, blocks, tol
@@ -655,7 +658,11 @@ class SupportProblem:
             omega = (self.r[0] * w[0] + self.r[1] * w[1] + self.r[2] * w[2]) / a_ww
             p = (omega * w[0], omega * w[1], omega)
             eps = 1e-3
-            yield (p[0] + eps * (vf[0] - p[0]), p[1] + eps * (vf[1] - p[1]), p[2] + eps * (vf[2] - p[2]))
+            yield (
+                p[0] + eps * (vf[0] - p[0]),
+                p[1] + eps * (vf[1] - p[1]),
+                p[2] + eps * (vf[2] - p[2]),
+            )
             del i
 
     def _start(self, warm: Vec3) -> Vec3:

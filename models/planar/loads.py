@@ -200,9 +200,7 @@ def tipping_speed(
     return float(s), min_load(s * (1 + 1e-9))[1]
 
 
-def tipping_speed_pushing(
-    case: PlanarCase, force: Callable[[float], float]
-) -> tuple[float, int]:
+def tipping_speed_pushing(case: PlanarCase, force: Callable[[float], float]) -> tuple[float, int]:
     """Tipping speed [rad/s] of a held platform whose needle presses with ``force(ω)`` [N].
 
     Equal |speeds| only: the closed form of :func:`tipping_speed_closed_form` per support,

@@ -31,8 +31,10 @@ def common_period(speeds: list[float]) -> float | None:
         r = Fraction(wj / base).limit_denominator(10_000)
         if abs(float(r) - wj / base) > 1e-9 * wj / base:
             return None
-        g = Fraction(math.gcd(g.numerator * r.denominator, r.numerator * g.denominator),
-                     g.denominator * r.denominator)
+        g = Fraction(
+            math.gcd(g.numerator * r.denominator, r.numerator * g.denominator),
+            g.denominator * r.denominator,
+        )
     period = 2.0 * math.pi / (base * float(g))
     return period if period <= 1.0 else None
 
