@@ -616,8 +616,8 @@ class SupportProblem:
                 if self.objective(vn) <= j0 + 1e-4 * step * slope + noise:
                     break
                 step *= 0.5
-                if step < 1e-6:
-                    return None  # heading for a kink of J: not this pattern
+                if step < 1.0 / 256.0:
+                    return None  # heading for a kink of J: not this pattern (or start)
             v = vn
         return None
 
