@@ -89,7 +89,10 @@ def test_faster_motor_side_advances() -> None:
 
 @pytest.mark.parametrize(
     "case",
-    [planar(push=False, left=950.0, right=900.0), planar(push=True, tip=(0.02, 0.004, 0.002))],
+    [
+        planar(push=False, left=950.0, right=900.0),
+        planar(push=True, tip=(0.02, 0.004, 0.002), tip_friction=0.2),
+    ],
     ids=["turning", "off-centre-push"],
 )  # fmt: skip
 def test_energy_balance_closes(case) -> None:

@@ -180,3 +180,33 @@ def test_stick_test_is_exact_where_the_witness_fails() -> None:
     vf = np.linalg.solve(a, r)
     dv = np.array(v) - ref
     assert math.sqrt(dv @ a @ dv) <= 1e-6 * math.sqrt(vf @ a @ vf), (pattern, v, ref)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_friction_problem_with_the_tip_matches_a_conic_solver(seed: int) -> None:
+    rng = np.random.default_rng(100 + seed)
+    mt, iz = 0.1, 3e-5
+    rho = ((0.02, 0.0), (-0.015, 0.018), (-0.015, -0.018))
+    c = tuple(float(x) for x in rng.uniform(2e-6, 1e-5, size=3))
+    tip = (0.0, 1.0, 0.02)  # tangential slip of a tip at (0.02, 0): V_y + 0.02 Ω
+    c_tip = float(rng.uniform(1e-6, 1e-5))
+    scale = [0.5, 1.5, 4.0][seed % 3] * sum(c)
+    r = tuple(float(x) for x in rng.normal(size=3) * np.array([scale, scale, scale * 0.02]))
+    a = np.diag([mt, mt, iz])
+    prob = SupportProblem((mt, mt, iz, 0.0, 0.0, 0.0), r, rho, c, tip, c_tip,
+                          (1 / mt, 1 / mt, 1 / iz))  # fmt: skip
+    v, pattern, _ = prob.solve((0.0, 0.0, 0.0), "slide")
+    vf = np.linalg.solve(a, r)
+    unit = math.sqrt(vf @ a @ vf)
+    d = unit / np.sqrt(np.diag(a))
+    z = cp.Variable(3)
+    terms = [ci / unit**2 * cp.norm(np.array([[1.0, 0, -py], [0, 1.0, px]]) @ cp.multiply(d, z))
+             for (px, py), ci in zip(rho, c, strict=True)]  # fmt: skip
+    terms.append(c_tip / unit**2 * cp.abs(np.array(tip) @ cp.multiply(d, z)))
+    cp.Problem(cp.Minimize(0.5 * cp.sum_squares(z) - (np.array(r) * d / unit**2) @ z
+                           + sum(terms))).solve(
+        solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12
+    )  # fmt: skip
+    ref = d * np.array(z.value)
+    dv = np.array(v) - ref
+    assert math.sqrt(dv @ a @ dv) <= 1e-6 * unit, (pattern, v, ref)

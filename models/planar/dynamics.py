@@ -191,7 +191,8 @@ class _Stepper:
         self.face = self.normal[0] * self.tip[0] + self.normal[1] * self.tip[1]
         self.face += case.scenario.gap
         self.depth = max(1, math.ceil(math.log2(case.fastest_period / h)))
-        self.counts = {STICK: 0, PIVOT: 0, SLIDE: 0, "dual": 0, "free": 0, "resolves": 0}
+        self.counts = {STICK: 0, PIVOT: 0, SLIDE: 0, "tip_stuck": 0, "dual": 0, "free": 0}
+        self.counts["resolves"] = 0
         self.counts["substeps"] = 0
 
     # -- closed-form pieces ------------------------------------------------------------

@@ -51,6 +51,7 @@ DUAL_TOL = 1e-9
 DUAL_MAX_ITER = 20_000
 
 STICK, PIVOT, SLIDE, DUAL, FREE = "stick", "pivot", "slide", "dual", "free"
+TIP_STUCK = "tip_stuck"
 
 
 @dataclass(frozen=True)
@@ -342,6 +343,23 @@ def _mul_sym3(a: Sym3, v: Vec3) -> Vec3:
     )
 
 
+def _dot(a: Vec3, b: Vec3) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+class _Sym3View:
+    """Quadratic forms of a symmetric 3×3 stored as a00 a11 a22 a01 a02 a12."""
+
+    __slots__ = ("m",)
+
+    def __init__(self, m: list[float]) -> None:
+        self.m = m
+
+    def quad(self, x: Vec3, y: Vec3) -> float:
+        a00, a11, a22, a01, a02, a12 = self.m
+        return _dot(x, _mul_sym3((a00, a11, a22, a01, a02, a12), y))
+
+
 class SupportProblem:
     """Problem (1) for three supports (and optionally the tip), in plain floats.
 
@@ -396,11 +414,12 @@ class SupportProblem:
     # -- patterns ---------------------------------------------------------------------
     def stick(self) -> bool:
         """Is v = 0 optimal?  The witness test, then the exact rotation-centre test."""
-        if self.stick_witness():
+        # (with tip friction the test without the tip's term is sufficient: that term
+        # only adds a non-negative part to J'(0; d))
+        if self.stick_witness() or self.stick_exact():
             return True
-        if self.c_tip > 0:
-            return False  # (the fallback decides)
-        return self.stick_exact()
+        # with tip friction: witnesses that let the tip carry more of the impulse
+        return self.c_tip > 0 and any(self.stick_witness(w) for w in (10.0, 100.0, 1e3, 1e4))
 
     def stick_exact(self) -> bool:
         """v = 0 is optimal iff J'(0; d) = Σ c_i ‖G_i d‖ − rᵀd >= 0 for every twist d.
@@ -482,8 +501,9 @@ class SupportProblem:
                 return False
         return True
 
-    def stick_witness(self) -> bool:
-        """Sufficient test of v = 0: λ_i = c_i G_i m, (Σ c_i G_iᵀ G_i) m = r, in the discs."""
+    def stick_witness(self, tip_weight: float = 1.0) -> bool:
+        """Sufficient test of v = 0: λ_i = c_i G_i m, (Σ c_i G_iᵀ G_i) m = r, in the discs
+        (the tip's term weighted by ``tip_weight``: λ_t = w c_t g·m)."""
         k00 = k11 = k22 = k01 = k02 = k12 = 0.0
         for (px, py), ci in zip(self.rho, self.c, strict=True):
             k00 += ci
@@ -492,7 +512,7 @@ class SupportProblem:
             k12 += ci * px
             k22 += ci * (px * px + py * py)
         if self.c_tip > 0:
-            g, ct = self.tip, self.c_tip
+            g, ct = self.tip, self.c_tip * tip_weight
             k00 += ct * g[0] * g[0]
             k11 += ct * g[1] * g[1]
             k22 += ct * g[2] * g[2]
@@ -508,7 +528,7 @@ class SupportProblem:
                 return False
         if self.c_tip > 0:
             g = self.tip
-            if abs(g[0] * m[0] + g[1] * m[1] + g[2] * m[2]) > 1.0 + 1e-12:
+            if tip_weight * abs(g[0] * m[0] + g[1] * m[1] + g[2] * m[2]) > 1.0 + 1e-12:
                 return False
         return True
 
@@ -637,11 +657,89 @@ class SupportProblem:
                         if p is not None:
                             return p, PIVOT, i
             elif pattern == SLIDE:
+                if self.c_tip > 0:
+                    t = self.tip_stuck(self._start(warm))
+                    if t is not None:
+                        return t, TIP_STUCK, -1
                 for start in self._starts(warm):
                     s = self.slide(start)
                     if s is not None:
                         return s[0], SLIDE, -1
         return self._fallback(warm)
+
+    def tip_stuck(self, v0: Vec3, max_iter: int = 25) -> Vec3 | None:
+        """The pattern "tip stuck on the face, supports sliding": damped Newton on the
+        plane g_t·v = 0 (2-D), then the tip's multiplier from the optimality condition
+        along g_t, accepted when within c_tip.  None unless optimal."""
+        g = self.tip
+        gg = g[0] * g[0] + g[1] * g[1] + g[2] * g[2]
+        if gg == 0.0:
+            return None
+        # orthonormal basis e1, e2 of the plane g·v = 0
+        n = (g[0] / math.sqrt(gg), g[1] / math.sqrt(gg), g[2] / math.sqrt(gg))
+        k = (1.0, 0.0, 0.0) if abs(n[0]) < 0.9 else (0.0, 1.0, 0.0)
+        e1 = (n[1] * k[2] - n[2] * k[1], n[2] * k[0] - n[0] * k[2], n[0] * k[1] - n[1] * k[0])
+        l1 = math.sqrt(e1[0] ** 2 + e1[1] ** 2 + e1[2] ** 2)
+        e1 = (e1[0] / l1, e1[1] / l1, e1[2] / l1)
+        e2 = (n[1] * e1[2] - n[2] * e1[1], n[2] * e1[0] - n[0] * e1[2], n[0] * e1[1] - n[1] * e1[0])
+        s = v0[0] * n[0] + v0[1] * n[1] + v0[2] * n[2]
+        v = (v0[0] - s * n[0], v0[1] - s * n[1], v0[2] - s * n[2])
+        if all(v[0] - v[2] * py == 0.0 and v[1] + v[2] * px == 0.0 for px, py in self.rho):
+            v = e1
+        a, r = self.a, self.r
+        for _ in range(max_iter):
+            av = _mul_sym3(a, v)
+            gr = [av[0] - r[0], av[1] - r[1], av[2] - r[2]]
+            hs = list(a)
+            for (px, py), ci in zip(self.rho, self.c, strict=True):
+                if ci == 0.0:
+                    continue
+                ux, uy = v[0] - v[2] * py, v[1] + v[2] * px
+                nu = math.hypot(ux, uy)
+                if nu == 0.0:
+                    return None
+                nx, ny = ux / nu, uy / nu
+                gr[0] += ci * nx
+                gr[1] += ci * ny
+                gr[2] += ci * (-py * nx + px * ny)
+                sx, sy = -ny, nx
+                s2 = -py * sx + px * sy
+                f = ci / nu
+                hs[0] += f * sx * sx
+                hs[1] += f * sy * sy
+                hs[2] += f * s2 * s2
+                hs[3] += f * sx * sy
+                hs[4] += f * sx * s2
+                hs[5] += f * sy * s2
+            # the multiplier of the tip: the gradient's part along g must be −λ_t g
+            lam_t = -(gr[0] * g[0] + gr[1] * g[1] + gr[2] * g[2]) / gg
+            res = (gr[0] + lam_t * g[0], gr[1] + lam_t * g[1], gr[2] + lam_t * g[2])
+            if self.mnorm(res) <= self.tol:
+                return v if abs(lam_t) <= self.c_tip * (1.0 + 1e-12) else None
+            h = _Sym3View(hs)
+            b1, b2 = _dot(res, e1), _dot(res, e2)
+            h11 = h.quad(e1, e1)
+            h22 = h.quad(e2, e2)
+            h12 = h.quad(e1, e2)
+            det = h11 * h22 - h12 * h12
+            if det <= 0.0:
+                return None
+            z1 = -(h22 * b1 - h12 * b2) / det
+            z2 = -(h11 * b2 - h12 * b1) / det
+            d = (z1 * e1[0] + z2 * e2[0], z1 * e1[1] + z2 * e2[1], z1 * e1[2] + z2 * e2[2])
+            j0 = self.objective(v)
+            slope = _dot(res, d)
+            noise = 1e-13 * (abs(j0) + abs(slope) + self.tol * self.mnorm_dual(v))
+            step = 1.0
+            while True:
+                vn = (v[0] + step * d[0], v[1] + step * d[1], v[2] + step * d[2])
+                if self.objective(vn) <= j0 + 1e-4 * step * slope + noise:
+                    break
+                step *= 0.5
+                if step < 1.0 / 256.0:
+                    return None
+            v = vn
+        return None
 
     def _starts(self, warm: Vec3) -> Iterator[Vec3]:
         """Newton's starts: the warm start, the velocity without friction, and next to each
@@ -686,9 +784,14 @@ class SupportProblem:
         empty = tuple(np.zeros(len(b.g)) for b in blocks)
 
         def polish(v: np.ndarray) -> FrictionSolution | None:
-            s = self.slide((float(v[0]), float(v[1]), float(v[2])), max_iter=10)
+            vv = (float(v[0]), float(v[1]), float(v[2]))
+            s = self.slide(vv, max_iter=10)
             if s is not None:
                 return FrictionSolution(np.array(s[0]), empty, SLIDE, -1, 0)
+            if self.c_tip > 0:
+                t = self.tip_stuck(vv, max_iter=10)
+                if t is not None:
+                    return FrictionSolution(np.array(t), empty, TIP_STUCK, -1, 0)
             for i in range(3):
                 if self.c[i] > 0:
                     p = self.pivot(i)
