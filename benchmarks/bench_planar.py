@@ -6,7 +6,8 @@ object (free locomotion, straight: equal motors) and on the same platform turnin
 ``limits``), for 1 s of simulated time at the default step
 ``limits``), for 1 s of simulated time at the default step
 (200 steps per period of the fastest motor), single-threaded.  For each it prints the
-wall time (best of three), the steps and friction patterns, and the accuracy of the
+wall and CPU time (best of three; the target is on the CPU time of the one
+thread, the machine may be shared), the steps and friction patterns, and the accuracy of the
 straight run's forward velocity against the exact event-driven 1-D simulator
 (``models.hybrid.free_velocity`` of the equivalent 1-D case).  Writes the numbers to
 ``benchmarks/RESULTS.md`` when ``benchmarks/_results.py`` exists, else prints them.
@@ -64,17 +65,20 @@ def main() -> list[str]:
     lines = [
         "## bench_planar: 1 s of planar free motion (target <= 2 s, one core)",
         "",
-        "| run | wall time [s] | steps | patterns (stick/pivot/slide/dual) | sub-steps | note |",
+        f"load average at start: {os.getloadavg()[0]:.2f} (2 cores shared)",
+        "",
+        "| run | wall / CPU time [s] | steps | stick/pivot/slide/dual | sub-steps | note |",
         "|---|---|---|---|---|---|",
     ]
     ref = hybrid.free_velocity(_one_d(straight))
     for name, case in (("straight (900/900 rad/s)", straight), ("turning (850/800)", turning)):
-        best = float("inf")
+        best = cpu = float("inf")
         res = None
         for _ in range(3):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             res = simulate_planar(case, 1.0)
             best = min(best, time.perf_counter() - t0)
+            cpu = min(cpu, time.process_time() - c0)
         assert res is not None and res.metrics is not None
         c = res.counts
         m = res.metrics
@@ -84,9 +88,9 @@ def main() -> list[str]:
             if case is straight
             else f"yaw rate {m.yaw_rate:.3e} rad/s, radius {m.turning_radius or 0:.4f} m"
         )
-        verdict = "meets" if best <= TARGET else "MISSES"
+        verdict = "meets" if cpu <= TARGET else "MISSES"
         lines.append(
-            f"| {name} | {best:.2f} ({verdict} {TARGET:g} s) | {len(res.t) - 1} | "
+            f"| {name} | {best:.2f} / {cpu:.2f} ({verdict} {TARGET:g} s) | {len(res.t) - 1} | "
             f"{c['stick']}/{c['pivot']}/{c['slide']}/{c['dual']} | {c['substeps']} | {note} |"
         )
     return lines

@@ -646,25 +646,33 @@ class SupportProblem:
         if max(self.c) == 0.0 and self.c_tip == 0.0:
             return _solve_sym3(self.a, self.r), FREE, -1
         # the stick test first: cheap, and Newton crawls towards v = 0 when it holds
-        for pattern in (STICK, hint, PIVOT, SLIDE):
-            if pattern == STICK:
-                if self.stick():
-                    return (0.0, 0.0, 0.0), STICK, -1
-            elif pattern == PIVOT:
-                for i in range(3):
-                    if self.c[i] > 0:
-                        p = self.pivot(i)
-                        if p is not None:
-                            return p, PIVOT, i
-            elif pattern == SLIDE:
-                if self.c_tip > 0:
-                    t = self.tip_stuck(self._start(warm))
-                    if t is not None:
-                        return t, TIP_STUCK, -1
-                for start in self._starts(warm):
-                    s = self.slide(start)
-                    if s is not None:
-                        return s[0], SLIDE, -1
+        # the previous step's pattern first, cheaply (a short Newton from the warm start);
+        # then the stick test, the pivots and Newton from several starts
+        if hint == PIVOT:
+            for i in range(3):
+                if self.c[i] > 0:
+                    p = self.pivot(i)
+                    if p is not None:
+                        return p, PIVOT, i
+        elif hint == SLIDE and self.c_tip == 0.0 and not self._at_kink(warm):
+            s = self.slide(warm, max_iter=6)
+            if s is not None:
+                return s[0], SLIDE, -1
+        if self.stick():
+            return (0.0, 0.0, 0.0), STICK, -1
+        for i in range(3):
+            if self.c[i] > 0:
+                p = self.pivot(i)
+                if p is not None:
+                    return p, PIVOT, i
+        if self.c_tip > 0:
+            t = self.tip_stuck(self._start(warm))
+            if t is not None:
+                return t, TIP_STUCK, -1
+        for start in self._starts(warm):
+            s = self.slide(start)
+            if s is not None:
+                return s[0], SLIDE, -1
         return self._fallback(warm)
 
     def tip_stuck(self, v0: Vec3, max_iter: int = 25) -> Vec3 | None:
@@ -762,6 +770,9 @@ class SupportProblem:
                 p[2] + eps * (vf[2] - p[2]),
             )
             del i
+
+    def _at_kink(self, v: Vec3) -> bool:
+        return any(v[0] - v[2] * py == 0.0 and v[1] + v[2] * px == 0.0 for px, py in self.rho)
 
     def _start(self, warm: Vec3) -> Vec3:
         """Newton's start: the warm start unless a point is at rest there (a kink of J),
