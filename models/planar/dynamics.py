@@ -545,6 +545,14 @@ class _Stepper:
                 before = float(np.sum(applied[i0 - nw : i0])) * h / length
                 drift = abs(mean_f - before) / mean_f if mean_f > 0 else math.inf
             tau = self._time_constant(t, applied, mean_f, fdet)
+        # the omitted d'Alembert moment (module docstring of loads): −M_t a at com_height
+        acc = np.diff(v[:, :2], axis=0) / h
+        phs = q[1:, 2]
+        ax = np.cos(phs) * acc[:, 0] + np.sin(phs) * acc[:, 1]
+        ay = -np.sin(phs) * acc[:, 0] + np.cos(phs) * acc[:, 1]
+        hc, mt = self.case.platform.com_height, self.mt
+        rhs = np.stack((np.zeros_like(ax), -hc * mt * ay, hc * mt * ax))
+        shift = float(np.max(np.abs(self.lm.inverse @ rhs))) if len(ax) else 0.0
         return PlanarMetrics(
             window=(float(t[i0]), float(t[-1])),
             velocity_forward=fwd,
@@ -562,6 +570,7 @@ class _Stepper:
             tip_slide=tip_slide,
             drift=drift,
             time_constant=tau,
+            omitted_tilt_load=shift,
         )
 
     def _time_constant(
