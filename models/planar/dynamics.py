@@ -40,7 +40,16 @@ from dataclasses import replace
 import numpy as np
 
 from centripush.models.planar.case import SUPPORT_NAMES, PlanarCase
-from centripush.models.planar.friction import PIVOT, SLIDE, STICK, SupportProblem
+from centripush.models.planar.friction import (
+    PIVOT,
+    SLIDE,
+    STICK,
+    SupportProblem,
+    Sym3,
+    Vec3,
+    mul_sym3,
+    solve_sym3,
+)
 from centripush.models.planar.loads import LoadModel, load_model
 from centripush.models.planar.result import PlanarMetrics, PlanarResult, PlanarStatus
 from centripush.models.planar.window import steady_window
@@ -193,6 +202,7 @@ class _Stepper:
         self.depth = max(1, math.ceil(math.log2(case.fastest_period / h)))
         self.counts = {STICK: 0, PIVOT: 0, SLIDE: 0, "tip_stuck": 0, "dual": 0, "free": 0}
         self.counts["resolves"] = 0
+        self.counts["midpoint"] = 0
         self.counts["substeps"] = 0
 
     # -- closed-form pieces ------------------------------------------------------------
@@ -297,6 +307,8 @@ class _Stepper:
             r = (mv[0] - e * gn[0], mv[1] - e * gn[1], mv[2] - e * gn[2])
             prob = SupportProblem(a, r, rho, cs, gt, ctip, self.minv)
             v1, pattern, piv = prob.solve(v, st.hint)
+            if pattern == SLIDE and st.hint == SLIDE:
+                v1 = self.midpoint_slide(a, r, rho, cs, gt, ctip, v, v1)
             fc = self.k * delta + self.b * 0.5 * (
                 gnv + gn[0] * v1[0] + gn[1] * v1[1] + gn[2] * v1[2]
             )
@@ -314,6 +326,8 @@ class _Stepper:
                 self.minv,
             )
             v1, pattern, piv = prob.solve(v, st.hint)
+            if pattern == SLIDE and st.hint == SLIDE:
+                v1 = self.midpoint_slide((mt, mt, iz, 0.0, 0.0, 0.0), mv, rho, cs, gt, 0.0, v, v1)
         self.counts[pattern] += 1
         stuck = (
             (True, True, True)
@@ -334,6 +348,44 @@ class _Stepper:
                     new.hint = "reversal"
                     break
         return new
+
+    def midpoint_slide(
+        self,
+        a: Sym3,
+        r: Vec3,
+        rho: tuple[tuple[float, float], ...],
+        cs: tuple[float, float, float],
+        gt: Vec3,
+        ctip: float,
+        v: Vec3,
+        v1: Vec3,
+    ) -> Vec3:
+        """A step that slides throughout: friction along the step's mean slip velocity.
+
+        With every point sliding at both ends the friction force is smooth in v, and the
+        backward choice of its direction (u at t_{k+1}) is first order where the slip
+        directions turn.  The midpoint choice, A (v − v_f) + Σ c_i G_iᵀ n(G_i w) = 0 with
+        w = (v_k + v)/2, is the same convex problem in w with r' = A (v_k + v_f)/2 and
+        half the bounds (implicit midpoint rule: second order).  Kept only when every
+        support keeps its slip sense; otherwise the backward solution ``v1`` stands.
+        """
+        vf = solve_sym3(a, r)
+        wf = (0.5 * (v[0] + vf[0]), 0.5 * (v[1] + vf[1]), 0.5 * (v[2] + vf[2]))
+        half = (0.5 * cs[0], 0.5 * cs[1], 0.5 * cs[2])
+        pw = SupportProblem(a, mul_sym3(a, wf), rho, half, gt, 0.5 * ctip, self.minv)
+        start = (0.5 * (v[0] + v1[0]), 0.5 * (v[1] + v1[1]), 0.5 * (v[2] + v1[2]))
+        res = pw.slide(start, max_iter=8)
+        if res is None:
+            return v1
+        w = res[0]
+        vn = (2.0 * w[0] - v[0], 2.0 * w[1] - v[1], 2.0 * w[2] - v[2])
+        for px, py in rho:
+            u0x, u0y = v[0] - v[2] * py, v[1] + v[2] * px
+            unx, uny = vn[0] - vn[2] * py, vn[1] + vn[2] * px
+            if u0x * unx + u0y * uny <= 0.0:
+                return v1
+        self.counts["midpoint"] += 1
+        return vn
 
     def advance(self, t0: float, h: float, st: _State, depth: int) -> _State:
         """One step, halved recursively (to h / 2^depth_max) where its pattern changes:

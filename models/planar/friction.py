@@ -316,7 +316,7 @@ Vec3 = tuple[float, float, float]
 Sym3 = tuple[float, float, float, float, float, float]  # a00 a11 a22 a01 a02 a12
 
 
-def _solve_sym3(a: Sym3, b: Vec3) -> Vec3:
+def solve_sym3(a: Sym3, b: Vec3) -> Vec3:
     """x with A x = b for a symmetric positive definite 3×3 A (Cholesky, floats)."""
     a00, a11, a22, a01, a02, a12 = a
     l00 = math.sqrt(a00)
@@ -334,7 +334,7 @@ def _solve_sym3(a: Sym3, b: Vec3) -> Vec3:
     return (x0, x1, x2)
 
 
-def _mul_sym3(a: Sym3, v: Vec3) -> Vec3:
+def mul_sym3(a: Sym3, v: Vec3) -> Vec3:
     a00, a11, a22, a01, a02, a12 = a
     return (
         a00 * v[0] + a01 * v[1] + a02 * v[2],
@@ -357,7 +357,7 @@ class _Sym3View:
 
     def quad(self, x: Vec3, y: Vec3) -> float:
         a00, a11, a22, a01, a02, a12 = self.m
-        return _dot(x, _mul_sym3((a00, a11, a22, a01, a02, a12), y))
+        return _dot(x, mul_sym3((a00, a11, a22, a01, a02, a12), y))
 
 
 class SupportProblem:
@@ -401,7 +401,7 @@ class SupportProblem:
         return math.sqrt(v[0] * v[0] / m[0] + v[1] * v[1] / m[1] + v[2] * v[2] / m[2])
 
     def objective(self, v: Vec3) -> float:
-        av = _mul_sym3(self.a, v)
+        av = mul_sym3(self.a, v)
         val = 0.5 * (av[0] * v[0] + av[1] * v[1] + av[2] * v[2])
         val -= self.r[0] * v[0] + self.r[1] * v[1] + self.r[2] * v[2]
         for (px, py), ci in zip(self.rho, self.c, strict=True):
@@ -520,7 +520,7 @@ class SupportProblem:
             k02 += ct * g[0] * g[2]
             k12 += ct * g[1] * g[2]
         try:
-            m = _solve_sym3((k00, k11, k22, k01, k02, k12), self.r)
+            m = solve_sym3((k00, k11, k22, k01, k02, k12), self.r)
         except (ValueError, ZeroDivisionError):
             return False  # K singular (fewer than two loaded supports)
         for (px, py), ci in zip(self.rho, self.c, strict=True):
@@ -536,7 +536,7 @@ class SupportProblem:
         """The pivot about support i in closed form, or None if not optimal."""
         pix, piy = self.rho[i]
         w = (piy, -pix, 1.0)
-        aw = _mul_sym3(self.a, w)
+        aw = mul_sym3(self.a, w)
         a_ww = aw[0] * w[0] + aw[1] * w[1] + aw[2] * w[2]
         beta = self.r[0] * w[0] + self.r[1] * w[1] + self.r[2] * w[2]
         cc = 0.0
@@ -588,7 +588,7 @@ class SupportProblem:
         v = v0
         a, r = self.a, self.r
         for it in range(max_iter):
-            av = _mul_sym3(a, v)
+            av = mul_sym3(a, v)
             g0, g1, g2 = av[0] - r[0], av[1] - r[1], av[2] - r[2]
             h00, h11, h22, h01, h02, h12 = a
             for (px, py), ci in zip(self.rho, self.c, strict=True):
@@ -623,7 +623,7 @@ class SupportProblem:
             if self.mnorm((g0, g1, g2)) <= self.tol:
                 return v, it
             try:
-                d = _solve_sym3((h00, h11, h22, h01, h02, h12), (-g0, -g1, -g2))
+                d = solve_sym3((h00, h11, h22, h01, h02, h12), (-g0, -g1, -g2))
             except (ValueError, ZeroDivisionError):
                 return None  # Hessian singular to rounding: leave it to the other tests
             j0 = self.objective(v)
@@ -644,7 +644,7 @@ class SupportProblem:
     def solve(self, warm: Vec3, hint: str) -> tuple[Vec3, str, int]:
         """The exact minimiser: (v, pattern, pivot support or −1)."""
         if max(self.c) == 0.0 and self.c_tip == 0.0:
-            return _solve_sym3(self.a, self.r), FREE, -1
+            return solve_sym3(self.a, self.r), FREE, -1
         # the stick test first: cheap, and Newton crawls towards v = 0 when it holds
         # the previous step's pattern first, cheaply (a short Newton from the warm start);
         # then the stick test, the pivots and Newton from several starts
@@ -696,7 +696,7 @@ class SupportProblem:
             v = e1
         a, r = self.a, self.r
         for _ in range(max_iter):
-            av = _mul_sym3(a, v)
+            av = mul_sym3(a, v)
             gr = [av[0] - r[0], av[1] - r[1], av[2] - r[2]]
             hs = list(a)
             for (px, py), ci in zip(self.rho, self.c, strict=True):
@@ -754,12 +754,12 @@ class SupportProblem:
         pivot line's minimiser (the slide minimiser of a near-pivot lies there)."""
         first = self._start(warm)
         yield first
-        vf = _solve_sym3(self.a, self.r)
+        vf = solve_sym3(self.a, self.r)
         if first != vf:
             yield vf
         for i, (px, py) in enumerate(self.rho):
             w = (py, -px, 1.0)
-            aw = _mul_sym3(self.a, w)
+            aw = mul_sym3(self.a, w)
             a_ww = aw[0] * w[0] + aw[1] * w[1] + aw[2] * w[2]
             omega = (self.r[0] * w[0] + self.r[1] * w[1] + self.r[2] * w[2]) / a_ww
             p = (omega * w[0], omega * w[1], omega)
@@ -779,7 +779,7 @@ class SupportProblem:
         else the velocity without friction A⁻¹ r."""
         for px, py in self.rho:
             if warm[0] - warm[2] * py == 0.0 and warm[1] + warm[2] * px == 0.0:
-                return _solve_sym3(self.a, self.r)
+                return solve_sym3(self.a, self.r)
         return warm
 
     def _fallback(self, warm: Vec3) -> tuple[Vec3, str, int]:
