@@ -93,6 +93,24 @@ def main() -> list[str]:
             f"| {name} | {best:.2f} / {cpu:.2f} ({verdict} {TARGET:g} s) | {len(res.t) - 1} | "
             f"{c['stick']}/{c['pivot']}/{c['slide']}/{c['dual']} | {c['substeps']} | {note} |"
         )
+    lines += [
+        "",
+        "Step convergence of the turning run (0.3 s; reference: 800 steps per period):",
+        "",
+        "| steps per period | v_fwd [mm/s] | rel. error | yaw rate [rad/s] | rel. error |",
+        "|---|---|---|---|---|",
+    ]
+    runs = {spp: simulate_planar(turning, 0.3, steps_per_period=spp).metrics
+            for spp in (50, 100, 200, 400, 800)}  # fmt: skip
+    ref_m = runs[800]
+    assert ref_m is not None
+    for spp, m in runs.items():
+        assert m is not None
+        ev = abs(m.velocity_forward / ref_m.velocity_forward - 1)
+        ey = abs(m.yaw_rate / ref_m.yaw_rate - 1)
+        lines.append(
+            f"| {spp} | {m.velocity_forward * 1e3:.6f} | {ev:.1e} | {m.yaw_rate:.6e} | {ey:.1e} |"
+        )
     return lines
 
 

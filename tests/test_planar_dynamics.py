@@ -153,3 +153,24 @@ def test_cli_simulate_and_limits_on_the_bundled_planar_case() -> None:
     )  # fmt: skip
     lim = json.loads(out.stdout)
     assert lim["tipping_speed"] > lim["tipping_speed_pushing"] > 900.0
+
+
+@pytest.mark.slow
+def test_turning_metrics_converge_with_the_step() -> None:
+    # no closed form for a turning platform: the reference is the run at 800 steps per
+    # period; errors at 100, 200, 400 shrink, at least first order overall (the scheme is
+    # second order where every point slides or sticks, first order through pivots)
+    case = planar(push=False, left=950.0, right=900.0)
+    runs = {spp: simulate_planar(case, 0.3, steps_per_period=spp).metrics for spp in
+            (100, 200, 400, 800)}  # fmt: skip
+    ref = runs[800]
+    assert ref is not None
+    errs_v, errs_y = [], []
+    for spp in (100, 200, 400):
+        m = runs[spp]
+        assert m is not None
+        errs_v.append(abs(m.velocity_forward - ref.velocity_forward) / ref.velocity_forward)
+        errs_y.append(abs(m.yaw_rate - ref.yaw_rate) / abs(ref.yaw_rate))
+    assert errs_y[2] < errs_y[1] < errs_y[0] and errs_y[0] / errs_y[2] > 4.0
+    assert max(errs_v[1:]) < 0.25 * errs_v[0]
+    assert errs_v[1] < 5e-3 and errs_y[1] < 1e-2  # the default step's accuracy
