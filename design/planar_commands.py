@@ -62,7 +62,13 @@ def write_outputs(result: PlanarResult, out_dir: str | Path) -> list[Path]:
 
 def run_simulate(case: PlanarCase, args: argparse.Namespace) -> int:
     """The ``simulate`` subcommand on a planar case."""
-    result = simulate_planar(case, args.duration)
+    try:
+        result = simulate_planar(case, args.duration)
+    except (ValueError, RuntimeError) as exc:
+        import sys
+
+        print(f"centripush: error: {exc}", file=sys.stderr)
+        return 2 if isinstance(exc, ValueError) else 1
     if args.out is not None:
         write_outputs(result, args.out)
     if args.json:

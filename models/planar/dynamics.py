@@ -18,13 +18,23 @@ Scheme (one step t_k → t_k + h, midpoint Moreau–Jean):
    mean velocity (the damper implicit: a rank-one term in the step's mass matrix);
 3. the friction impulses and the end velocity v_{k+1} from the convex problem of
    :mod:`models.planar.friction`, solved exactly, with bounds c_i = μ ∫N_i dt (μ_s for a
-   support that was stuck at the step start; the tip: μ_t h F_c);
-4. q_{k+1} = q_m + (h/2) v_{k+1}.
+   support that was stuck at the step start; the tip: μ_t h F_c) and the slip
+   direction at t_{k+1} (Moreau's choice, which sticks exactly); a step that slides
+   throughout (every point sliding at both ends, no slip reversal) takes the direction
+   of the step's mean slip velocity instead (:meth:`_Stepper.midpoint_slide`);
+4. q_{k+1} = q_m + (h/2) v_{k+1};
+5. a step whose pattern changes (a point sticks or starts to slip, the slip reverses,
+   the needle touches or leaves) is halved recursively down to h / 2^d, 2^d >= T/h
+   (:meth:`_Stepper.advance`), so that the transition's first-order error falls in a
+   sub-step of about h²/T.
 
-In 1-D phases (every point sliding one way, or stuck) the velocity update is exact and
-the position update trapezoidal, so the scheme is second order there; where the slip
-directions turn within a step (rotation) it is first order.  The tests measure the order.
-The support loads take the needle force at the step's start estimate k δ_m + b ġ(v_k).
+Order: in 1-D phases (every point sliding one way, or stuck) the velocity update is
+exact and the position update trapezoidal, and with the refinement at transitions the
+scheme is second order (the reduction tests measure about 2 or better); in 2-D the
+midpoint slip direction keeps smooth slip second order, and pivots and near-threshold
+steps leave a first-order part (the turning test and ``benchmarks/bench_planar.py``
+measure it).  The support loads take the needle force of the step's start estimate
+k δ_m + b ġ(v_k).
 
 Tipping: after each step the loads at t_{k+1} are checked; a negative one stops the run
 with status ``tipping`` (or ``liftoff`` when the sum of the loads is 0 there), the
