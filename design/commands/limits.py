@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import argparse
 
-from centripush.design.case import load_case
 from centripush.design.output import print_json
+from centripush.design.planar_case import load_any_case
+from centripush.design.planar_commands import run_limits
 from centripush.models.limits import limits
+from centripush.models.planar import PlanarCase
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
 
@@ -24,7 +26,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = load_case(args.case)
+    case = load_any_case(args.case)
+    if isinstance(case, PlanarCase):  # the planar model, docs/model.md §12
+        return run_limits(case, args)
     lim = limits(case)
     if args.json:
         print_json(lim.to_dict())

@@ -15,11 +15,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from centripush.design.case import load_case
 from centripush.design.figures import simulation_figure
 from centripush.design.output import atomic_write, print_json, progress
+from centripush.design.planar_case import load_any_case
+from centripush.design.planar_commands import run_simulate
 from centripush.design.report_kit import svg_text
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
+from centripush.models.planar import PlanarCase
 
 __all__ = ["HELP", "NAME", "add_arguments", "run", "write_outputs"]
 
@@ -62,7 +64,9 @@ def write_outputs(result: SimulationResult, out_dir: str | Path) -> list[Path]:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = load_case(args.case)
+    case = load_any_case(args.case)
+    if isinstance(case, PlanarCase):  # the planar model, docs/model.md §12
+        return run_simulate(case, args)
     duration = args.duration if args.duration is not None else case.scenario.duration
     try:
         with progress(duration or 20.0, f"simulate {case.name}") as bar:
