@@ -1,25 +1,68 @@
-"""Design-report sections of the optimisation (docs/model.md §7, §8).
+"""Design-report sections of the answer: the optimised design or the case's push.
 
-:func:`optimisation_sections` is a provider of ``design.report.PROVIDERS``: for a case
-with ``requirements.mean_force`` it runs the main job (``design.workflow``) and shows
-the requirements, the chosen design with units, the base as a build table, the
-constraints with margins and multipliers, predicted against verified numbers and force
-traces, the Pareto front of ripple against τ_max, the operating window with the chosen
-ω, and the solver diagnostics.
+For a case with ``requirements.mean_force``, :func:`outcome_for` runs the main job
+(``design.workflow``) once and :func:`summary_sections` puts the answer first: status,
+k, b, ω, the base as a build table, predicted against verified mean force, ripple and
+τ, and each requirement passed or failed.  :func:`optimisation_sections` then gives the
+details: predicted against verified with force traces, constraints with margins and
+multipliers, the joint design, the Pareto front of ripple against τ_max (with the
+calibration of the chosen design, each point's base sized) and the solver diagnostics.
+
+For a fully specified case (no target), :func:`push_for` computes the push of the case
+as given (periodic prediction and a hybrid run against a static object from first
+contact) and :func:`summary_sections` shows it with its margins.
+
+Every quantity is shown in the one display unit of its kind
+(:func:`design.report_kit.quantity`: mN, µm, ms, rad/s, mm/s); docs/model.md §4, §7, §8.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import Any
 
-import matplotlib.pyplot as plt
+import matplotlib.figure
 import numpy as np
 
-from centripush.design.report_kit import Figure, Section, Table
+from centripush.design.report_kit import Figure, Section, Table, display_unit, label, quantity
 from centripush.design.workflow import DesignOutcome, design_case_outcome
+from centripush.models.hybrid import SimulationResult, motion_onset_speed, simulate
 from centripush.models.parameters import Case
+from centripush.models.periodic import PeriodicResult, periodic_orbit
+from centripush.models.platform import platform_limits
+from centripush.problems.compliance import ComplianceResult, design_case
+
+__all__ = [
+    "CONSTRAINT_UNITS",
+    "Push",
+    "calibrated_case",
+    "chosen_case",
+    "diagnostics_rows",
+    "onset_speed",
+    "optimisation_sections",
+    "outcome_for",
+    "push_for",
+    "summary_sections",
+]
+
+#: SI unit of each constraint of the compliance problem, by name prefix
+CONSTRAINT_UNITS: tuple[tuple[str, str], ...] = (
+    ("mean_force", "N"),
+    ("force_detachment", "N"),
+    ("geometric_detachment", "m"),
+    ("time_constant", "s"),
+    ("ripple", "N"),
+    ("min_force", "N"),
+    ("stiffness", "N/m"),
+    ("damping", "N·s/m"),
+    ("speed", "rad/s"),
+)
+
+
+def _constraint_unit(name: str) -> str:
+    return next((u for prefix, u in CONSTRAINT_UNITS if name.startswith(prefix)), "–")
 
 
 @lru_cache(maxsize=8)
@@ -28,12 +71,316 @@ def outcome_for(case: Case) -> DesignOutcome:
     return design_case_outcome(case)
 
 
-def _fmt(value: float | None, scale: float = 1.0, digits: int = 4) -> str:
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "–"
-    return f"{value * scale:.{digits}g}"
+def chosen_case(case: Case) -> Case:
+    """The case at the chosen design (k, b, ω of the optimum, the sized base's
+    dimensions); the case itself without a target or when no design was found."""
+    if case.requirements.mean_force is None:
+        return case
+    outcome = outcome_for(case)
+    if not outcome.compliance.ok:
+        return case
+    chosen = design_case(case, outcome.compliance.design)
+    base = outcome.base
+    if base is not None and base.ok and chosen.base is not None:
+        chosen = replace(
+            chosen,
+            base=replace(
+                chosen.base,
+                length=base.length,
+                width=base.width,
+                thickness=base.thickness,
+                needle_length=base.needle_length or chosen.base.needle_length,
+            ),
+        )
+    return chosen
 
 
+def onset_speed(case: Case) -> float | None:
+    """The motion-onset speed [rad/s] where the report computes it: the optimisation's
+    speed window (with a target) or the dynamics of the platform (the push of a fully
+    specified case); None when the optimisation stopped before its speed window."""
+    if case.requirements.mean_force is not None:
+        window = outcome_for(case).compliance.window
+        return None if window is None else window.motion_onset
+    return push_for(case).onset
+
+
+@dataclass(frozen=True)
+class Push:
+    """The push of a fully specified case: periodic prediction and hybrid run."""
+
+    predicted: PeriodicResult
+    simulated: SimulationResult  # static object from first contact, recorded
+    onset: float  # rad/s, motion-onset speed of the platform
+
+
+@lru_cache(maxsize=8)
+def push_for(case: Case) -> Push:
+    """Periodic orbit, a recorded hybrid run against a static object from first contact
+    (``problems.verification.static_push_case``) and the motion-onset speed of ``case``."""
+    from centripush.problems.verification import static_push_case
+
+    return Push(
+        predicted=periodic_orbit(case, derivatives=False),
+        simulated=simulate(static_push_case(case), record=True),
+        onset=float(motion_onset_speed(case)),
+    )
+
+
+def calibrated_case(outcome: DesignOutcome) -> Case:
+    """The case with the internal requirements the kept design was optimised with.
+
+    The main job calibrates the τ bound (and the force target) by what the simulation
+    measured (``design.workflow``); the bounds are read back from the kept design's
+    constraint report (``time_constant``, ``mean_force_low``), so that a re-optimisation
+    of this case reproduces the chosen design.
+    """
+    case = outcome.case
+    req = case.requirements
+    by_name = {c.name: c for c in outcome.compliance.constraints}
+    changes: dict[str, Any] = {}
+    tc = by_name.get("time_constant")
+    if tc is not None and req.time_constant_max is not None:
+        changes["time_constant_max"] = float(tc.bound)
+    low = by_name.get("mean_force_low")
+    if low is not None and req.mean_force is not None:
+        changes["mean_force"] = float(low.bound) / (1 - req.mean_force_tolerance)
+    return replace(case, requirements=replace(req, **changes)) if changes else case
+
+
+# -- the summary (answer first) --------------------------------------------------------------
+def summary_sections(case: Case) -> list[Section]:
+    """The answer: the optimised design (with a target) or the case's push (without)."""
+    if case.requirements.mean_force is None:
+        return _push_summary(case)
+    return _design_summary(outcome_for(case))
+
+
+def _mark(ok: bool | None) -> str:
+    return "–" if ok is None else ("passed" if ok else "**FAILED**")
+
+
+def _design_rows(design: dict[str, float]) -> list[list[str]]:
+    return [
+        ["stiffness k", quantity(design["stiffness"], "N/m", unit=False), "N/m"],
+        ["damping b", quantity(design["damping"], "N·s/m", unit=False), "N·s/m"],
+        ["speed ω", quantity(design["speed"], "rad/s", 5, unit=False), "rad/s"],
+    ]
+
+
+def _base_table(outcome: DesignOutcome) -> Table | str | None:
+    base = outcome.base
+    if base is None:
+        return None
+    if not base.ok:
+        return f"**No base can be built for this stiffness:** {base.message}"
+    return Table(
+        ["part", "material", "gauge t", "length L", "width w", "needle"],
+        [
+            [
+                "base (cantilever sheet)",
+                base.material,
+                quantity(base.thickness, "m", 3),
+                f"{base.length * 1e3:.3f} mm" if base.length is not None else "–",
+                f"{base.width * 1e3:.3f} mm" if base.width is not None else "–",
+                f"{base.needle_material}, d = {quantity(base.needle_diameter, 'm', 3)}, "
+                + (
+                    f"L_n = {base.needle_length * 1e3:.3f} mm"
+                    if base.needle_length is not None
+                    else "L_n as given"
+                ),
+            ]
+        ],
+        "Build table: the aluminium base sheet (TRO 2008 eq. 35 in series with the needle's "
+        "axial stiffness) that gives the chosen k. Sheet dimensions in mm, gauges in µm.",
+    )
+
+
+def _check(outcome: DesignOutcome, name: str) -> bool | None:
+    v = outcome.verification
+    if v is None:
+        return None
+    return next((c.ok for c in v.checks if c.name == name), None)
+
+
+def _design_summary(outcome: DesignOutcome) -> list[Section]:
+    case = outcome.case
+    res = outcome.compliance
+    req = case.requirements
+    status = outcome.status
+    head = f"**Status: {status.value}** — {status.message}."
+    if not res.ok:
+        reach = ", ".join(f"{k} = {v:.4g}" for k, v in res.reachable.items())
+        return [
+            Section(
+                "Summary",
+                [
+                    head,
+                    f"{res.message}. Binding requirement: {', '.join(res.binding) or '–'}. "
+                    f"Reachable (SI): {reach or '–'}.",
+                ],
+            )
+        ]
+    d, p = res.design, res.predicted
+    v = outcome.verification
+    sim = None if v is None else v.static
+    steady = None if sim is None else sim.steady
+    blocks: list[Any] = [
+        head,
+        Table(["design variable", "value", "unit"], _design_rows(d), "The chosen design."),
+    ]
+    base = _base_table(outcome)
+    if base is not None:
+        blocks.append(base)
+    comp = [
+        [
+            "mean force F̄",
+            quantity(p.mean_force, "N", unit=False),
+            quantity(None if steady is None else steady.mean_force, "N", unit=False),
+            display_unit("N"),
+        ],
+        [
+            "ripple (peak to peak)",
+            quantity(p.ripple, "N", unit=False),
+            quantity(None if steady is None else steady.ripple, "N", unit=False),
+            display_unit("N"),
+        ],
+        [
+            "time constant τ",
+            quantity(p.time_constant, "s", unit=False),
+            quantity(None if sim is None else sim.time_constant, "s", unit=False),
+            display_unit("s"),
+        ],
+    ]
+    blocks.append(
+        Table(
+            ["metric", "predicted (periodic model)", "verified (hybrid simulation)", "unit"],
+            comp,
+            "The periodic model's prediction and the hybrid simulation against a static "
+            "object from first contact.",
+        )
+    )
+    window = res.window
+    tol = req.mean_force_tolerance
+    rows = [
+        [
+            "mean force",
+            f"{quantity(req.mean_force, 'N')} ± {100 * tol:g} %",
+            quantity(None if steady is None else steady.mean_force, "N"),
+            _mark(_check(outcome, "mean force")),
+        ]
+    ]
+    if req.time_constant_max is not None:
+        rows.append(
+            [
+                "time constant",
+                f"τ <= {quantity(req.time_constant_max, 's')}",
+                quantity(None if sim is None else sim.time_constant, "s"),
+                _mark(_check(outcome, "time constant")),
+            ]
+        )
+    detach = f"no {req.detachment} detachment"
+    rows.append(
+        [
+            f"no {req.detachment} detachment",
+            f"min F_c >= {quantity(req.force_margin, 'N')}"
+            if req.detachment == "force"
+            else "min δ >= 0",
+            (
+                quantity(steady.min_force, "N")
+                if req.detachment == "force"
+                else quantity(steady.min_compression, "m")
+            )
+            if steady is not None
+            else "–",
+            _mark(_check(outcome, detach)),
+        ]
+    )
+    rows.append(["no lift-off", "N > 0 always", "–", _mark(_check(outcome, "no lift-off"))])
+    if window is not None:
+        inside = window.low * (1 - 1e-9) <= d["speed"] <= window.high * (1 + 1e-9)
+        rows.append(
+            [
+                "speed window",
+                f"{req.onset_margin:g} × ω_onset = {window.low:.1f} <= ω <= "
+                f"{req.liftoff_margin:g} × ω_max = {window.high:.1f} rad/s",
+                f"{d['speed']:.1f} rad/s",
+                _mark(inside),
+            ]
+        )
+    blocks.append(
+        Table(
+            ["requirement", "required", "verified / chosen", "verdict"],
+            rows,
+            "Each requirement against the verification (hybrid simulation) and the chosen ω.",
+        )
+    )
+    return [Section("Summary", blocks)]
+
+
+def _push_summary(case: Case) -> list[Section]:
+    push = push_for(case)
+    p, sim = push.predicted, push.simulated
+    steady = sim.steady
+    lim = platform_limits(case)
+    w = case.actuator.speed
+    blocks: list[Any] = [
+        "The case gives k, b and ω and no `requirements.mean_force`: nothing is optimised. "
+        "This is the push of the case as given — the periodic model's steady orbit and a "
+        "hybrid simulation against a static object from first contact.",
+        Table(["design variable", "value", "unit"], _design_rows(
+            {"stiffness": case.manipulator.stiffness, "damping": case.manipulator.damping,
+             "speed": w})),  # fmt: skip
+    ]
+    if not p.status.ok:
+        blocks.append(f"**Periodic model: {p.status.value}** — {p.message}.")
+    if not sim.ok or steady is None:
+        blocks.append(f"**Simulation: {sim.status.value}** — {sim.message}.")
+
+    def sim_value(name: str) -> float | None:
+        return None if steady is None else getattr(steady, name)
+
+    rows = [
+        ["mean force F̄", "N", p.mean_force, sim_value("mean_force")],
+        ["ripple (peak to peak)", "N", p.ripple, sim_value("ripple")],
+        ["min force (force-detachment margin)", "N", p.min_force, sim_value("min_force")],
+        ["min compression (geometric margin)", "m", p.min_compression,
+         sim_value("min_compression")],
+        ["time constant τ", "s", p.time_constant, sim.time_constant],
+    ]  # fmt: skip
+    blocks.append(
+        Table(
+            ["metric", "predicted (periodic model)", "simulated (hybrid)", "unit"],
+            [[n, quantity(a, u, unit=False), quantity(b, u, unit=False), display_unit(u)]
+             for n, u, a, b in rows],  # fmt: skip
+            "The push of the case as given.",
+        )
+    )
+    margins = [
+        ["ω / motion-onset speed", f"{w / push.onset:.3f}", f"ω_onset = {push.onset:.1f} rad/s"],
+        [
+            "ω / upper speed (lift-off, tipping)",
+            f"{w / lim.upper_speed:.3f}",
+            f"ω_max = {lim.upper_speed:.1f} rad/s",
+        ],
+        ["lift-off in the run", "yes" if sim.liftoff else "no", sim.message],
+    ]
+    if steady is not None:
+        margins.append(
+            [
+                "tip detaches in steady state",
+                "yes" if steady.force_detached or steady.geometric_detached else "no",
+                f"force-detached: {steady.force_detached}, "
+                f"geometrically detached: {steady.geometric_detached}",
+            ]
+        )
+    blocks.append(Table(["margin", "value", "detail"], margins, "Margins of the push."))
+    if len(sim.t) > 2:
+        blocks.append(_trace_figure(sim, p, w, "push-force-trace", "The push of the case"))
+    return [Section("Summary: the push of the case", blocks)]
+
+
+# -- the details of the optimisation ---------------------------------------------------------
 def optimisation_sections(case: Case) -> list[Section]:
     """Sections of the design report for the optimised design (empty without a target)."""
     if case.requirements.mean_force is None:
@@ -43,15 +390,16 @@ def optimisation_sections(case: Case) -> list[Section]:
     req = case.requirements
     sections: list[Section] = []
     rows = [
-        ["target mean force", _fmt(req.mean_force, 1e3), "mN"],
-        ["tolerance", _fmt(req.mean_force_tolerance, 100), "%"],
-        ["time constant max", _fmt(req.time_constant_max), "s"],
+        ["target mean force", quantity(req.mean_force, "N", unit=False), display_unit("N")],
+        ["tolerance", f"{100 * req.mean_force_tolerance:.4g}", "%"],
+        ["time constant max", quantity(req.time_constant_max, "s", unit=False),
+         display_unit("s")],
         ["detachment notion", req.detachment, "–"],
-        ["force margin", _fmt(req.force_margin, 1e3), "mN"],
-        ["lift-off margin", _fmt(req.liftoff_margin), "× ω_lift"],
-        ["onset margin", _fmt(req.onset_margin), "× ω_onset"],
+        ["force margin", quantity(req.force_margin, "N", unit=False), display_unit("N")],
+        ["lift-off margin", f"{req.liftoff_margin:.4g}", "× ω_max"],
+        ["onset margin", f"{req.onset_margin:.4g}", "× ω_onset"],
         ["objective (minimised)", req.objective_label, "–"],
-    ]
+    ]  # fmt: skip
     for name in ("stiffness", "damping", "speed"):
         bound = getattr(case.bounds, name)
         unit = {"stiffness": "N/m", "damping": "N·s/m", "speed": "rad/s"}[name]
@@ -59,78 +407,41 @@ def optimisation_sections(case: Case) -> list[Section]:
             [f"{name} bounds", "fixed" if bound is None else f"[{bound[0]:g}, {bound[1]:g}]", unit]
         )
     sections.append(Section("Requirements", [Table(["requirement", "value", "unit"], rows)]))
-    if res.status != "optimal":
-        reach = ", ".join(f"{k} = {v:.4g}" for k, v in res.reachable.items())
-        sections.append(
-            Section(
-                "Design: infeasible",
-                [
-                    f"**Status: {res.status}.** {res.message}",
-                    f"Binding requirement: {', '.join(res.binding) or '–'}. "
-                    f"Reachable (SI): {reach or '–'}.",
-                ],
-            )
-        )
+    if not res.ok:
         return sections
-    d = res.design
     p = res.predicted
-    design_rows = [
-        ["stiffness k", _fmt(d["stiffness"]), "N/m"],
-        ["damping b", _fmt(d["damping"]), "N·s/m"],
-        ["speed ω", _fmt(d["speed"], digits=5), "rad/s"],
-        ["speed / lift-off speed", _fmt(d["speed"] / res.window.upper_limit, digits=3), "–"]
-        if res.window
-        else ["speed window", "–", "–"],
-    ]
-    blocks: list[Any] = [
-        f"**Status: {res.status}.** {res.message}.",
-        Table(["design variable", "value", "unit"], design_rows, "The chosen design."),
-    ]
     base = outcome.base
     if base is not None:
-        if base.ok:
-            assert base.thickness is not None and base.length is not None
-            assert base.width is not None
-            blocks.append(
-                Table(
-                    ["part", "material", "gauge / t", "L", "w"],
-                    [
-                        [
-                            "base (cantilever sheet)",
-                            base.material,
-                            f"{base.thickness * 1e6:.0f} µm",
-                            f"{base.length * 1e3:.3f} mm",
-                            f"{base.width * 1e3:.3f} mm",
-                        ]
-                    ],
-                    "Build table of the aluminium base (TRO 2008 eq. 35 in series with the "
-                    "needle's axial stiffness).",
-                )
-            )
-        blocks.append(f"Base sizing: {base.message}")
-    sections.append(Section("Chosen design", blocks))
-    crow = [
-        [
-            c.name,
-            c.sense,
-            _fmt(c.bound),
-            _fmt(c.value),
-            _fmt(c.margin),
-            _fmt(c.multiplier),
-            "yes" if c.active else "no",
-        ]
-        for c in res.constraints
-    ]
+        sections.append(Section("Base sizing", [f"{base.message}."]))
+    crow = []
+    for c in res.constraints:
+        unit = _constraint_unit(c.name)
+        crow.append(
+            [
+                c.name,
+                c.sense,
+                quantity(c.bound, unit, unit=False),
+                quantity(c.value, unit, unit=False),
+                quantity(c.margin, unit, unit=False),
+                display_unit(unit),
+                f"{c.multiplier:.4g}",
+                "yes" if c.active else "no",
+            ]
+        )
     sections.append(
         Section(
             "Constraints, margins and multipliers",
             [
                 Table(
-                    ["constraint", "sense", "bound", "value", "margin", "multiplier", "active"],
+                    ["constraint", "sense", "bound", "value", "margin", "unit", "multiplier",
+                     "active"],
                     crow,
-                    f"SI units. The multiplier is the objective ({req.objective_label}, N) "
-                    "gained per unit relaxation of the bound: what each requirement costs.",
-                )
+                    "Bounds, values and margins in the unit of the row. The bounds are the "
+                    "internal ones of the kept design (τ and the force target calibrated by "
+                    "the simulation, see the diagnostics). The multiplier is the objective "
+                    f"({req.objective_label}, N) gained per unit (SI) relaxation of the "
+                    "bound: what each requirement costs.",
+                )  # fmt: skip
             ],
         )
     )
@@ -138,47 +449,95 @@ def optimisation_sections(case: Case) -> list[Section]:
     if v is not None and v.static.steady is not None:
         s = v.static.steady
         comp = [
-            ["mean force", _fmt(p.mean_force, 1e3), _fmt(s.mean_force, 1e3), "mN"],
-            ["ripple (p-p)", _fmt(p.ripple, 1e3), _fmt(s.ripple, 1e3), "mN"],
-            [
-                "ripple (RMS)",
-                _fmt(p.rms_ripple, 1e3),
-                _fmt(_simulated_rms(v.static, res.design["speed"]), 1e3),
-                "mN",
-            ],
-            ["min force", _fmt(p.min_force, 1e3), _fmt(s.min_force, 1e3), "mN"],
-            ["min compression", _fmt(p.min_compression, 1e6), _fmt(s.min_compression, 1e6), "µm"],
-            ["time constant", _fmt(p.time_constant), _fmt(v.static.time_constant), "s"],
+            ["mean force", p.mean_force, s.mean_force, "N"],
+            ["ripple (p-p)", p.ripple, s.ripple, "N"],
+            ["ripple (RMS)", p.rms_ripple, _simulated_rms(v.static, res.design["speed"]), "N"],
+            ["min force", p.min_force, s.min_force, "N"],
+            ["min compression", p.min_compression, s.min_compression, "m"],
+            ["time constant", p.time_constant, v.static.time_constant, "s"],
         ]
         vblocks: list[Any] = [
             f"**Verified: {'yes' if v.ok else 'NO'}** (hybrid simulation against a static "
             "object from first contact).",
-            Table(["metric", "predicted (periodic)", "verified (hybrid)", "unit"], comp),
+            Table(
+                ["metric", "predicted (periodic)", "verified (hybrid)", "unit"],
+                [[n, quantity(a, u, unit=False), quantity(b, u, unit=False), display_unit(u)]
+                 for n, a, b, u in comp],  # fmt: skip
+            ),
             Table(
                 ["check", "ok", "detail"],
                 [[c.name, "yes" if c.ok else "NO", c.detail] for c in v.checks],
             ),
         ]
         vblocks += list(v.notes)
-        vblocks.append(_trace_figure(outcome))
+        vblocks.append(
+            _trace_figure(
+                v.static, p, res.design["speed"], "design-force-trace", "The chosen design"
+            )
+        )
         sections.append(Section("Predicted against verified", vblocks))
     if outcome.joint is not None:
         sections.append(
             Section("Joint design: manipulator and base together", _joint_blocks(outcome))
         )
-    sections.append(Section("Pareto front: ripple against τ_max", _pareto_blocks(case, res)))
-    sections.append(
+    sections.append(Section("Pareto front: ripple against τ_max", _pareto_blocks(outcome)))
+    return sections
+
+
+def diagnostics_sections(case: Case) -> list[Section]:
+    """The solver diagnostics of the optimisation, with units (empty without a target)."""
+    if case.requirements.mean_force is None:
+        return []
+    res = outcome_for(case).compliance
+    if not res.diagnostics:
+        return []
+    return [
         Section(
             "Solver diagnostics",
-            [
-                Table(
-                    ["item", "value"],
-                    [[k, str(val)] for k, val in res.diagnostics.items() if k != "duals"],
-                )
-            ],
+            [Table(["item", "value"], diagnostics_rows(res.diagnostics))],
         )
-    )
-    return sections
+    ]
+
+
+#: how each diagnostics key of the compliance problem is shown: (label, SI unit)
+_DIAGNOSTICS: dict[str, tuple[str, str]] = {
+    "wall_time": ("wall-clock time of the optimisation", "s"),
+    "scan_points": ("grid points scanned", "–"),
+    "scan_feasible": ("feasible grid points", "–"),
+    "steps": ("trust-region IPOPT steps", "–"),
+    "ipopt": ("IPOPT return status per step", "–"),
+    "note": ("note", "–"),
+    "corrections": ("calibrations by the simulation", "–"),
+    "target": ("internal force target", "N"),
+}
+
+
+def diagnostics_rows(diagnostics: dict[str, Any]) -> list[list[str]]:
+    """Diagnostics as readable rows: times in ms, lists joined, raw dicts left out."""
+    rows = []
+    for key, value in diagnostics.items():
+        if key == "duals" or isinstance(value, dict):
+            continue
+        name, unit = _DIAGNOSTICS.get(key, (key.replace("_", " "), "–"))
+        if isinstance(value, list | tuple):
+            if not value:
+                continue
+            counts: dict[str, int] = {}
+            for item in value:
+                counts[str(item)] = counts.get(str(item), 0) + 1
+            text = (
+                "; ".join(str(v) for v in value)
+                if key == "corrections"
+                else ", ".join(f"{k.replace('_', ' ')} × {n}" for k, n in counts.items())
+            )
+        elif isinstance(value, bool) or not isinstance(value, int | float):
+            text = str(value)
+        elif isinstance(value, int):
+            text = str(value)
+        else:
+            text = quantity(value, unit, 3)
+        rows.append([name, text])
+    return rows
 
 
 def _simulated_rms(sim: Any, speed: float) -> float | None:
@@ -192,98 +551,153 @@ def _simulated_rms(sim: Any, speed: float) -> float | None:
     return math.sqrt(float(np.trapezoid((f[sel] - mean) ** 2, t[sel])) / span)
 
 
-def _trace_figure(outcome: DesignOutcome) -> Figure:
-    v = outcome.verification
-    assert v is not None
-    sim = v.static
-    p = outcome.compliance.predicted
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.6))
-    ax1.plot(sim.t, np.asarray(sim.contact_force) * 1e3, lw=0.6, label="hybrid simulation")
-    ax1.axhline(p.mean_force * 1e3, color="k", ls="--", lw=0.8, label="predicted mean")
-    ax1.set_xlabel("t [s]")
-    ax1.set_ylabel("contact force [mN]")
+def _trace_figure(
+    sim: SimulationResult, p: PeriodicResult, speed: float, name: str, what: str
+) -> Figure:
+    """Contact force of a recorded run from first contact and over its last 3 periods,
+    with the periodic prediction's mean, min and max (times in ms, forces in mN)."""
+    fig = matplotlib.figure.Figure(figsize=(10, 3.6))
+    ax1, ax2 = fig.subplots(1, 2)
+    t = np.asarray(sim.t)
+    f = np.asarray(sim.contact_force) * 1e3
+    ax1.plot(t * 1e3, f, lw=0.6, label="hybrid simulation")
+    if p.mean_force is not None:
+        ax1.axhline(p.mean_force * 1e3, color="k", ls="--", lw=0.8, label="predicted mean")
+    ax1.set_xlabel(label("t", "s"))
+    ax1.set_ylabel(label("contact force F_c", "N"))
     ax1.legend(loc="lower right")
     ax1.set_title("from first contact")
-    t = np.asarray(sim.t)
-    period = 2 * math.pi / outcome.compliance.design["speed"]
+    period = 2 * math.pi / speed
     sel = t >= t[-1] - 3 * period
-    ax2.plot(t[sel], np.asarray(sim.contact_force)[sel] * 1e3, label="hybrid, last 3 periods")
-    for y, lab in ((p.mean_force, "predicted mean"), (p.min_force, "predicted min")):
-        ax2.axhline(y * 1e3, ls="--", lw=0.8, label=lab)
-    ax2.axhline(p.max_force * 1e3, ls=":", lw=0.8, label="predicted max")
-    ax2.set_xlabel("t [s]")
-    ax2.legend(fontsize=7)
+    ax2.plot(t[sel] * 1e3, f[sel], label="hybrid, last 3 periods")
+    for y, lab, ls in (
+        (p.mean_force, "predicted mean", "--"),
+        (p.min_force, "predicted min", "--"),
+        (p.max_force, "predicted max", ":"),
+    ):
+        if y is not None:
+            ax2.axhline(y * 1e3, ls=ls, lw=0.8, label=lab, color="k" if lab.endswith("mean") else None)
+    ax2.set_xlabel(label("t", "s"))
+    ax2.set_ylabel(label("contact force F_c", "N"))
+    ax2.legend(fontsize=7, loc="lower right")
     ax2.set_title("steady state")
     fig.tight_layout()
     return Figure(
-        "design-force-trace",
+        name,
         fig,
-        "Contact force of the chosen design: hybrid simulation (verification) and the "
-        "periodic model's prediction.",
+        f"{what}: contact force of the hybrid simulation (static object from first contact) "
+        "and the periodic model's prediction.",
     )
 
 
-def _pareto_blocks(case: Case, res: Any) -> list[Any]:
+def _pareto_point_base(case: Case, comp: ComplianceResult) -> str:
+    """The sized base of a Pareto point's k, or why none can be built."""
+    from centripush.problems.base_sizing import size_base
+
+    if case.base is None or not comp.ok:
+        return "–"
+    sized = size_base(
+        case.base,
+        case.bounds,
+        comp.design["stiffness"],
+        peak_force=float(comp.predicted.max_force),
+        speed=comp.design["speed"],
+    )
+    if not sized.ok:
+        return f"not buildable ({sized.status.value})"
+    return quantity(sized.thickness, "m", 3)
+
+
+def _pareto_blocks(outcome: DesignOutcome) -> list[Any]:
     """Ripple of the optimum as τ_max varies (the other requirements as given).
 
-    With ``[base]`` each point is also solved by the joint problem (k from the base
-    dimensions, the base constraints alongside: ``problems.joint.pareto_front``).
+    The points are optimised with the chosen design's calibration
+    (:func:`calibrated_case`: the internal τ bound is the user's τ_max times the ratio
+    the simulation measured), so the point at the user's τ_max is the chosen design.
+    Each point's k is given a base (``size_base``) or marked not buildable; with
+    ``[base]`` each point is also solved by the joint problem
+    (``problems.joint.pareto_front``).
     """
     from centripush.models.periodic import steady_state_function
     from centripush.problems.joint import pareto_front
 
+    case = outcome.case
+    res = outcome.compliance
     req = case.requirements
-    base_tau = req.time_constant_max or (
-        res.predicted.time_constant if res.predicted is not None else 0.3
-    )
+    work = calibrated_case(outcome)
+    user_tau = req.time_constant_max
+    base_tau = user_tau or (res.predicted.time_constant if res.predicted is not None else 0.3)
     taus = np.geomspace(base_tau / 2, base_tau * 4, 4)
+    ratio = 1.0
+    if user_tau is not None and work.requirements.time_constant_max is not None:
+        ratio = work.requirements.time_constant_max / user_tau
     model = steady_state_function(case)
-    front = pareto_front(case, taus, model=model)
+    front = pareto_front(work, taus * ratio, model=model)
     pts = [
         (
             tau,
-            comp.status,
-            comp.predicted.ripple if comp.ok else math.nan,
+            comp,
             joint.predicted.ripple if joint is not None and joint.ok else math.nan,
             joint.design.get("base_thickness") if joint is not None and joint.ok else None,
         )
-        for tau, comp, joint in front
+        for tau, (_, comp, joint) in zip(taus, front, strict=True)
     ]
-    fig, ax = plt.subplots(figsize=(5, 3.4))
-    xs = [t for t, s, *_ in pts if s == "optimal"]
-    ax.plot(xs, [r * 1e3 for _, s, r, *_ in pts if s == "optimal"], "o-", label="k, b, ω")
+    fig = matplotlib.figure.Figure(figsize=(5.5, 3.6))
+    ax = fig.add_subplot()
+    good = [(t, c) for t, c, *_ in pts if c.ok]
+    xs = [t * 1e3 for t, _ in good]
+    ax.plot(xs, [c.predicted.ripple * 1e3 for _, c in good], "o-", label="k, b, ω")
     if case.base is not None:
-        ax.plot(xs, [j * 1e3 for _, s, _, j, _ in pts if s == "optimal"], "s--", mfc="none",
+        ax.plot(xs, [j * 1e3 for t, c, j, _ in pts if c.ok], "s--", mfc="none",
                 label="joint (with base)")  # fmt: skip
-    if req.time_constant_max is not None and res.predicted is not None:
-        ax.plot([req.time_constant_max], [res.predicted.ripple * 1e3], "r*", ms=12, label="design")
+    if user_tau is not None and res.predicted is not None:
+        ax.plot([user_tau * 1e3], [res.predicted.ripple * 1e3], "r*", ms=12, label="chosen design")
     ax.legend()
     ax.set_xscale("log")
-    ax.set_xlabel("τ_max [s]")
-    ax.set_ylabel("minimum ripple [mN]")
+    ax.set_xticks(xs, [f"{x:.0f}" for x in xs])
+    ax.minorticks_off()
+    ax.set_xlabel(label("τ_max", "s"))
+    ax.set_ylabel(label("minimum ripple", "N"))
+    ax.grid(alpha=0.3)
     fig.tight_layout()
-    header = ["τ_max [s]", "status", "ripple [mN]"]
+    header = [label("τ_max", "s"), "status", label("ripple", "N"), "k [N/m]", "ω [rad/s]",
+              "base gauge"]  # fmt: skip
     if case.base is not None:
-        header += ["joint ripple [mN]", "joint gauge"]
+        header += [label("joint ripple", "N"), "joint gauge"]
     rows = []
-    for t, s, rp, jr, gauge in pts:
-        row = [f"{t:.3g}", s, _fmt(rp, 1e3)]
+    for t, comp, jr, gauge in pts:
+        row = [
+            quantity(t, "s", 3, unit=False),
+            comp.status.value,
+            quantity(comp.predicted.ripple if comp.ok else None, "N", unit=False),
+            quantity(comp.design.get("stiffness") if comp.ok else None, "N/m", unit=False),
+            quantity(comp.design.get("speed") if comp.ok else None, "rad/s", 5, unit=False),
+            _pareto_point_base(case, comp) if case.base is not None else "–",
+        ]
         if case.base is not None:
-            row += [_fmt(jr, 1e3), "–" if gauge is None else f"{gauge * 1e6:.0f} µm"]
+            row += [quantity(jr, "N", unit=False), quantity(gauge, "m", 3)]
         rows.append(row)
+    calibrated = (
+        f" Every point is optimised with the chosen design's calibration: the internal τ "
+        f"bound is τ_max × {ratio:.4f} (the ratio of predicted to simulated τ the "
+        "verification measured), so the point at the required τ_max is the chosen design."
+        if ratio != 1.0
+        else ""
+    )
     return [
-        "Each point is a full optimisation with the time-constant bound changed (τ as the "
-        "periodic model predicts it): a faster build-up needs a stiffer manipulator and "
-        "costs ripple."
+        "Each point is a full optimisation with the time-constant bound changed: a faster "
+        "build-up needs a stiffer manipulator and costs ripple." + calibrated
         + (
-            " The joint problem chooses the base dimensions with k, b and ω; where the base "
-            "constraints do not bind, its ripple equals the sequential one."
+            " The base gauge is the lightest sheet the base sizing finds for the point's k "
+            "(or *not buildable*). The joint problem chooses the base dimensions with k, b "
+            "and ω; where the base constraints do not bind, its ripple equals the sequential "
+            "one."
             if case.base is not None
             else ""
         ),
         Figure("pareto-ripple-tau", fig, "Pareto front: minimum ripple against τ_max."),
         Table(header, rows),
-    ]
+    ]  # fmt: skip
 
 
 def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
@@ -295,27 +709,30 @@ def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
     d = joint.design
     seq = outcome.compliance.design
     base = outcome.base
+    objective = outcome.case.requirements.objective
     rows = [
-        ["stiffness k", _fmt(seq["stiffness"]), _fmt(d["stiffness"]), "N/m"],
-        ["damping b", _fmt(seq["damping"]), _fmt(d["damping"]), "N·s/m"],
-        ["speed ω", _fmt(seq["speed"], digits=6), _fmt(d["speed"], digits=6), "rad/s"],
-        [
-            f"{outcome.case.requirements.objective_label} (predicted)",
-            _fmt(joint.sequential_ripple, 1e3),
-            _fmt(getattr(joint.predicted, outcome.case.requirements.objective), 1e3),
-            "mN",
-        ],
-    ]
+        ["stiffness k", quantity(seq["stiffness"], "N/m", unit=False),
+         quantity(d["stiffness"], "N/m", unit=False), "N/m"],
+        ["damping b", quantity(seq["damping"], "N·s/m", unit=False),
+         quantity(d["damping"], "N·s/m", unit=False), "N·s/m"],
+        ["speed ω", quantity(seq["speed"], "rad/s", 6, unit=False),
+         quantity(d["speed"], "rad/s", 6, unit=False), "rad/s"],
+        [f"{outcome.case.requirements.objective_label} (predicted)",
+         quantity(joint.sequential_ripple, "N", unit=False),
+         quantity(getattr(joint.predicted, objective), "N", unit=False), display_unit("N")],
+    ]  # fmt: skip
     if base is not None and base.ok:
         rows += [
-            ["base thickness t", _fmt(base.thickness, 1e6), _fmt(d["base_thickness"], 1e6), "µm"],
-            ["base length L", _fmt(base.length, 1e3), _fmt(d["base_length"], 1e3), "mm"],
-            ["base width w", _fmt(base.width, 1e3), _fmt(d["base_width"], 1e3), "mm"],
-            ["manipulator mass", _fmt(base.objective), _fmt(joint.base_mass), "kg"],
-        ]
+            ["base thickness t", quantity(base.thickness, "m", unit=False),
+             quantity(d["base_thickness"], "m", unit=False), display_unit("m")],
+            ["base length L", f"{base.length * 1e3:.4g}", f"{d['base_length'] * 1e3:.4g}", "mm"],
+            ["base width w", f"{base.width * 1e3:.4g}", f"{d['base_width'] * 1e3:.4g}", "mm"],
+            ["manipulator mass", quantity(base.objective, "kg", unit=False),
+             quantity(joint.base_mass, "kg", unit=False), display_unit("kg")],
+        ]  # fmt: skip
     crow = [
-        [c.name, c.sense, _fmt(c.bound), _fmt(c.value), _fmt(c.relative_margin, 100, 3),
-         _fmt(c.multiplier), "yes" if c.active else "no"]
+        [c.name, c.sense, f"{c.bound:.4g}", f"{c.value:.4g}", f"{100 * c.relative_margin:.3g}",
+         f"{c.multiplier:.4g}", "yes" if c.active else "no"]
         for c in joint.constraints
     ]  # fmt: skip
     jv = outcome.joint_verification
@@ -336,12 +753,12 @@ def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
         Table(
             ["constraint", "sense", "bound", "value", "margin [%]", "multiplier", "active"],
             crow,
-            "Constraints of the joint problem (SI). Multipliers are those of the scaled "
-            "constraints (objective ripple / F*).",
+            "Constraints of the joint problem (bounds and values in SI units). Multipliers "
+            "are those of the scaled constraints (objective ripple / F*).",
         ),
         "Gauges solved: "
         + ", ".join(
-            f"{t * 1e6:.0f} µm: {st}" + ("" if r is None else f" ({r * 1e3:.4g} mN)")
+            f"{quantity(t, 'm', 3)}: {st}" + ("" if r is None else f" ({quantity(r, 'N')})")
             for t, st, r in joint.gauges
         ),
     ]

@@ -1,12 +1,14 @@
 """The design report of one case: ``centripush report CASE``.
 
-The report is a list of :class:`~centripush.design.report_kit.Section` built by
+The report puts the answer first (a summary of the chosen design or of the case's
+push), then the details, the operating window, force capability and hardware at the
+chosen design, the diagnostics and, last, the case file.  It is a list of :class:`~centripush.design.report_kit.Section` built by
 *providers*, each a function ``(case) -> list[Section]``, listed in report order in
 :data:`PROVIDERS`; a new part of the report is one more function there.
 
 :func:`write_case_report` renders the sections to ``report.html`` (figures inline as
-SVG) and ``report.md`` and writes ``result.json`` (the ``limits`` JSON,
-``docs/json.md``) beside them.
+SVG) and ``report.md`` and writes ``result.json`` (:func:`case_result`: the case, its
+``limits`` and the whole outcome, ``docs/json.md``) beside them.
 """
 
 from __future__ import annotations
@@ -20,17 +22,28 @@ import matplotlib.figure
 import numpy as np
 
 from centripush.design.case import SCHEMA, table_defaults
-from centripush.design.design_report import optimisation_sections
+from centripush.design.design_report import (
+    chosen_case,
+    diagnostics_sections,
+    onset_speed,
+    optimisation_sections,
+    outcome_for,
+    push_for,
+    summary_sections,
+)
 from centripush.design.hardware import hardware_summary
 from centripush.design.output import atomic_write, json_text
 from centripush.design.report_kit import Figure, Section, Table, render_report
+from centripush.models.hybrid import simulation_json
 from centripush.models.limits import limits
 from centripush.models.parameters import Case
+from centripush.models.periodic import periodic_json
 from centripush.models.platform import blocking_force, max_load_mass, platform_limits
 
 __all__ = [
     "PROVIDERS",
     "UNITS",
+    "case_dict",
     "case_report_sections",
     "case_result",
     "case_rows",
@@ -115,10 +128,11 @@ def case_sections(case: Case) -> list[Section]:
     )
     return [
         Section(
-            "Case",
+            "Case file",
             [
-                f"Case **{case.name}**. All values in SI units; the *default* column says "
-                "what applies when the file leaves a key out.",
+                f"Case **{case.name}**, every key of the case file. Values in SI units, as "
+                "the file gives them; the *default* column says what applies when the file "
+                "leaves a key out. The derived quantities are those of the case file's ω.",
                 Table(["key", "value", "unit", "default"], case_rows(case), "The case file."),
                 derived,
             ],
@@ -126,11 +140,20 @@ def case_sections(case: Case) -> list[Section]:
     ]
 
 
+def _speed_word(case: Case) -> str:
+    """How the report names the speed it evaluates at: the chosen or the case's."""
+    return "chosen speed" if chosen_case(case) is not case else "case speed"
+
+
 def operating_window_sections(case: Case) -> list[Section]:
-    """Slip onset, lift-off, tipping and the case's speed (docs/model.md §2)."""
-    lim = platform_limits(case)
-    w = case.actuator.speed
+    """Slip onset, motion onset, lift-off, tipping and the speed of the chosen design
+    (the case's speed without a target; docs/model.md §2)."""
+    at = chosen_case(case)
+    word = _speed_word(case)
+    lim = platform_limits(at)
+    w = at.actuator.speed
     req = case.requirements
+    onset = onset_speed(case)
     rows = [
         [
             "slip-onset speed (TRO 2008 eq. 7)",
@@ -140,17 +163,30 @@ def operating_window_sections(case: Case) -> list[Section]:
         ],
         [
             "motion-onset speed",
-            "–",
-            "not computed",
-            "needs the dynamics (hybrid simulation)",
+            "ω_onset",
+            "not computed" if onset is None else f"{onset:.1f}",
+            "the free platform's mean velocity becomes non-zero (hybrid dynamics)"
+            if onset is not None
+            else "needs the dynamics (hybrid simulation)",
         ],
+    ]
+    if onset is not None and req.mean_force is not None:
+        rows.append(
+            [
+                "onset margin × ω_onset",
+                "–",
+                f"{req.onset_margin * onset:.1f}",
+                f"requirements.onset_margin = {req.onset_margin:g}",
+            ]
+        )
+    rows.append(
         [
             "lift-off speed",
             "ω_lift",
             f"{lim.liftoff_speed:.1f}",
             "N = M_t g + F0 cos θ reaches 0",
-        ],
-    ]
+        ]
+    )
     if lim.tipping_speed is not None:
         rows.append(
             [
@@ -165,30 +201,37 @@ def operating_window_sections(case: Case) -> list[Section]:
     rows += [
         ["upper speed", "ω_max", f"{lim.upper_speed:.1f}", "min(lift-off, tipping)"],
         [
-            "lift-off margin × ω_lift",
+            "lift-off margin × ω_max",
             "–",
-            f"{req.liftoff_margin * lim.liftoff_speed:.1f}",
+            f"{req.liftoff_margin * lim.upper_speed:.1f}",
             f"requirements.liftoff_margin = {req.liftoff_margin:g}",
         ],
-        ["case speed", "ω", f"{w:.1f}", f"ω / ω_lift = {w / lim.liftoff_speed:.3f}"],
+        [word, "ω", f"{w:.1f}", f"ω / ω_lift = {w / lim.liftoff_speed:.3f}"],
     ]
     if case.bounds.speed is not None:
         lo, hi = case.bounds.speed
         rows.append(["speed bounds", "–", f"[{lo:.1f}, {hi:.1f}]", "bounds.speed"])
+    low = lim.slip_onset_speed if onset is None else max(onset, lim.slip_onset_speed)
+    low_name = "slip-onset" if onset is None else "motion-onset"
     if w < lim.slip_onset_speed:
         verdict = (
-            f"The case speed {w:.1f} rad/s is **below** the slip-onset speed: the motors "
+            f"The {word} {w:.1f} rad/s is **below** the slip-onset speed: the motors "
             "cannot overcome static friction, the platform does not move or push."
+        )
+    elif onset is not None and w < onset:
+        verdict = (
+            f"The {word} {w:.1f} rad/s is **below** the motion-onset speed {onset:.1f} "
+            "rad/s: the platform slips back and forth without net motion and does not push."
         )
     elif w > lim.upper_speed:
         verdict = (
-            f"The case speed {w:.1f} rad/s is **above** the upper speed "
+            f"The {word} {w:.1f} rad/s is **above** the upper speed "
             f"{lim.upper_speed:.1f} rad/s: the platform lifts off or tips."
         )
     else:
         verdict = (
-            f"The case speed {w:.1f} rad/s lies **inside** the window "
-            f"[{lim.slip_onset_speed:.1f}, {lim.upper_speed:.1f}] rad/s."
+            f"The {word} {w:.1f} rad/s lies **inside** the window "
+            f"[{low:.1f}, {lim.upper_speed:.1f}] rad/s ({low_name} to upper speed)."
         )
     return [
         Section(
@@ -196,7 +239,8 @@ def operating_window_sections(case: Case) -> list[Section]:
             [
                 verdict,
                 Table(
-                    ["limit", "symbol", "rad/s", "meaning"], rows, "Closed forms, docs/model.md §2."
+                    ["limit", "symbol", "rad/s", "meaning"], rows, "Closed forms, docs/model.md §2; "
+                    "the motion onset from the dynamics."
                 ),
             ],
         )
@@ -212,7 +256,7 @@ def _speed_grid(case: Case) -> np.ndarray:
 
 
 def _window_plot(
-    case: Case, curve: np.ndarray, at_case: float, ylabel: str, title: str
+    case: Case, curve: np.ndarray, at_case: float, ylabel: str, title: str, word: str
 ) -> matplotlib.figure.Figure:
     """One curve over the speed grid: solid inside the window, the case speed marked."""
     lim = platform_limits(case)
@@ -228,7 +272,7 @@ def _window_plot(
     ax.axvline(lim.liftoff_speed, color="C3", ls="--", lw=0.8, label="lift-off")
     if lim.tipping_speed is not None:
         ax.axvline(lim.tipping_speed, color="C1", ls="--", lw=0.8, label="tipping")
-    ax.plot([case.actuator.speed], [at_case], "o", color="C2", label="case speed")
+    ax.plot([case.actuator.speed], [at_case], "o", color="C2", label=word)
     ax.set_xlabel("actuation speed ω [rad/s]")
     ax.set_ylabel(ylabel)
     ax.set_title(title)
@@ -239,7 +283,9 @@ def _window_plot(
 
 
 def force_capability_sections(case: Case) -> list[Section]:
-    """Blocking force and max load over the window with the case's speed (Fig. 4)."""
+    """Blocking force and max load over the window at the chosen speed (Fig. 4)."""
+    word = _speed_word(case)
+    case = chosen_case(case)
     lim = platform_limits(case)
     mt, ub, mu_s = case.total_mass, case.actuator.unbalance, case.platform.mu_s
     mu_o = case.object.friction
@@ -257,7 +303,9 @@ def force_capability_sections(case: Case) -> list[Section]:
         "mass is the object mass at which platform and object sliding together is "
         "impending: m_max = F_b / (μ_o g). Both are clipped at zero below slip onset; "
         "dotted parts of the curves lie outside the operating window.",
-        Table(["quantity", "symbol", "value at ω", "unit"], rows, f"At ω = {w:.1f} rad/s."),
+        Table(
+            ["quantity", "symbol", "value at ω", "unit"], rows, f"At the {word} ω = {w:.1f} rad/s."
+        ),
         Figure(
             "blocking-force",
             _window_plot(
@@ -266,8 +314,9 @@ def force_capability_sections(case: Case) -> list[Section]:
                 lim.blocking_force * 1e3,
                 "blocking force F_b [mN]",
                 "Blocking force",
+                word,
             ),
-            f"Blocking force over the speed window; the case speed {w:.1f} rad/s is marked.",
+            f"Blocking force over the speed window; the {word} {w:.1f} rad/s is marked.",
         ),
     ]
     if mu_o > 0:
@@ -276,9 +325,14 @@ def force_capability_sections(case: Case) -> list[Section]:
             Figure(
                 "max-load-mass",
                 _window_plot(
-                    case, load * 1e3, lim.max_load_mass * 1e3, "max load mass [g]", "Max load mass"
+                    case,
+                    load * 1e3,
+                    lim.max_load_mass * 1e3,
+                    "max load mass [g]",
+                    "Max load mass",
+                    word,
                 ),
-                f"Max load mass (μ_o = {mu_o:g}) over the speed window; the case speed is marked.",
+                f"Max load mass (μ_o = {mu_o:g}) over the speed window; the {word} is marked.",
             )
         )
     else:
@@ -293,11 +347,16 @@ def _verdict(ok: bool) -> str:
 def hardware_sections(case: Case) -> list[Section]:
     """Manipulator hardware numbers of the case's ``[base]`` (docs/model.md §5).
 
-    The base and needle are evaluated by :func:`design.hardware.hardware_summary` at
-    the case speed and at a peak force equal to the blocking force there (the largest
-    force the platform can press quasi-statically; F0 when it cannot press at all).
+    The base and needle (the sized base of the chosen design when the case leaves its
+    dimensions to the optimisation) are evaluated by
+    :func:`design.hardware.hardware_summary` at the chosen (else the case's) speed and
+    at a peak force equal to the blocking force there (the largest force the platform
+    can press quasi-statically; F0 when it cannot press at all).
     """
     title = "Manipulator hardware"
+    word = _speed_word(case)
+    chosen = word == "chosen speed"
+    case = chosen_case(case)
     base = case.base
     if base is None:
         return [Section(title, ["The case has no `[base]` table: no hardware numbers."])]
@@ -318,7 +377,7 @@ def hardware_sections(case: Case) -> list[Section]:
     w = case.actuator.speed
     if lim.blocking_force > 0.0:
         peak = lim.blocking_force
-        peak_text = "the blocking force at the case speed"
+        peak_text = f"the blocking force at the {word}"
     else:
         peak = lim.force_amplitude
         peak_text = "F0 (the platform cannot press at this speed; F0 bounds the drive)"
@@ -332,7 +391,8 @@ def hardware_sections(case: Case) -> list[Section]:
          "–", ""],
         ["needle axial stiffness E_n A_n / L_n", f"{hw.needle_stiffness:.4g}", "N/m", "–", ""],
         ["assembly stiffness (in series)", f"{hw.assembly_stiffness:.4g}", "N/m",
-         f"case: manipulator.stiffness = {k:.4g}", f"{hw.assembly_stiffness / k:.3g} × case"],
+         f"{'chosen' if chosen else 'case'} k = {k:.4g} N/m",
+         f"{hw.assembly_stiffness / k:.3g} × {'chosen' if chosen else 'case'} k"],
         ["root bending stress 6 F L/(w t²)", f"{hw.root_stress / 1e6:.4g}", "MPa",
          f"<= fatigue limit / {base.safety_factor:g} = {hw.stress_limit / 1e6:.4g} MPa",
          f"{_verdict(hw.stress_ok)} ({hw.stress_ratio:.3g})"],
@@ -349,7 +409,8 @@ def hardware_sections(case: Case) -> list[Section]:
         f"Base: {hw.material}, L = {hw.length * 1e3:.4g} mm, w = {hw.width * 1e3:.4g} mm, "
         f"t = {hw.thickness * 1e6:.4g} µm; needle: {hw.needle_material}, "
         f"d = {hw.needle_diameter * 1e6:.4g} µm, L_n = {hw.needle_length * 1e3:.4g} mm. "
-        f"Evaluated at ω = {w:.1f} rad/s and a peak force of {peak * 1e3:.4g} mN, "
+        + ("Base dimensions of the base sizing for the chosen k. " if chosen else "")
+        + f"Evaluated at ω = {w:.1f} rad/s and a peak force of {peak * 1e3:.4g} mN, "
         f"{peak_text} (an upper bound of the quasi-static force, so the checks err on the "
         "safe side). " + ("All three checks pass." if hw.ok else "**At least one check fails.**")
     )
@@ -370,11 +431,13 @@ def hardware_sections(case: Case) -> list[Section]:
 
 #: the report's providers, in report order; add one function for a new part
 PROVIDERS: tuple[Provider, ...] = (
-    case_sections,
+    summary_sections,
+    optimisation_sections,
     operating_window_sections,
     force_capability_sections,
     hardware_sections,
-    optimisation_sections,
+    diagnostics_sections,
+    case_sections,
 )
 
 
@@ -386,9 +449,58 @@ def case_report_sections(case: Case) -> list[Section]:
     return sections
 
 
-def case_result(case: Case) -> dict[str, float]:
-    """The machine-readable result beside the report: the ``limits`` JSON (``docs/json.md``)."""
-    return limits(case).to_dict()
+def case_dict(case: Case) -> dict[str, Any]:
+    """The case as JSON types: ``name`` and one table per schema table, every key (SI
+    units, ``docs/case-file.md``); an absent optional table is null."""
+    out: dict[str, Any] = {"name": case.name}
+    for table, schema in SCHEMA.items():
+        holder = _holder(case, table)
+        values = (
+            None
+            if holder is None
+            else {
+                key: list(v) if isinstance(v := getattr(holder, key), tuple) else v
+                for key in schema
+            }
+        )
+        parent, _, child = table.partition(".")
+        if child:
+            if out.get(parent) is not None:
+                out[parent][child] = values
+        else:
+            out[table] = values
+    return out
+
+
+def case_result(case: Case) -> dict[str, Any]:
+    """The machine-readable result beside the report (``docs/json.md``, ``report``).
+
+    ``case`` (:func:`case_dict`), ``limits`` (the ``limits`` JSON at the case's ω),
+    ``chosen_limits`` (at the chosen design's ω, else null), ``outcome`` (with a target:
+    the ``optimise`` JSON, ``DesignOutcome.to_dict()``: status, design, base, predicted,
+    verified, constraints with margins and multipliers, checks; else null) and ``push``
+    (without a target: ``predicted``, the ``periodic`` JSON, ``simulated``, the
+    ``simulate`` JSON of the static-object run, and ``motion_onset_speed`` [rad/s];
+    else null).
+    """
+    at = chosen_case(case)
+    result: dict[str, Any] = {
+        "case": case_dict(case),
+        "limits": limits(case).to_dict(),
+        "chosen_limits": None if at is case else limits(at).to_dict(),
+        "outcome": None,
+        "push": None,
+    }
+    if case.requirements.mean_force is not None:
+        result["outcome"] = outcome_for(case).to_dict()
+    else:
+        push = push_for(case)
+        result["push"] = {
+            "predicted": periodic_json(push.predicted),
+            "simulated": simulation_json(push.simulated),
+            "motion_onset_speed": push.onset,
+        }
+    return result
 
 
 def write_case_report(case: Case, out_dir: str | Path) -> tuple[Path, Path]:

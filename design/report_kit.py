@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import html
 import io
+import math
 import re
 import sys
 from dataclasses import dataclass, field
@@ -23,7 +24,62 @@ import matplotlib.figure
 
 from centripush.design.output import atomic_write
 
-__all__ = ["Figure", "Section", "Table", "render_report", "svg_text"]
+__all__ = [
+    "DISPLAY",
+    "Figure",
+    "Section",
+    "Table",
+    "display_unit",
+    "label",
+    "quantity",
+    "render_report",
+    "scaled",
+    "svg_text",
+]
+
+#: the one display unit of each SI unit in every report, table and figure:
+#: SI unit -> (display unit, factor from SI); units not listed are shown as they are
+DISPLAY: dict[str, tuple[str, float]] = {
+    "N": ("mN", 1e3),
+    "m": ("µm", 1e6),
+    "s": ("ms", 1e3),
+    "m/s": ("mm/s", 1e3),
+    "kg": ("g", 1e3),
+    "Pa": ("MPa", 1e-6),
+}
+
+
+def display_unit(si_unit: str) -> str:
+    """The unit reports show a quantity of SI unit ``si_unit`` in (N -> mN, s -> ms)."""
+    return DISPLAY.get(si_unit, (si_unit, 1.0))[0]
+
+
+def scaled(value: float | None, si_unit: str) -> float | None:
+    """``value`` [``si_unit``] in the display unit (:data:`DISPLAY`); None stays None."""
+    if value is None:
+        return None
+    return float(value) * DISPLAY.get(si_unit, (si_unit, 1.0))[1]
+
+
+def quantity(value: float | None, si_unit: str, digits: int = 4, *, unit: bool = True) -> str:
+    """``value`` [``si_unit``] as report text in its display unit: ``"2.027 mN"``.
+
+    ``digits`` significant digits; None or a non-finite value gives "–"; ``unit=False``
+    leaves the unit out (for a table whose column names it).
+    """
+    v = scaled(value, si_unit)
+    if v is None or not math.isfinite(v):
+        return "–"
+    text = f"{v:.{digits}g}"
+    shown = display_unit(si_unit)
+    return f"{text} {shown}" if unit and shown not in ("–", "") else text
+
+
+def label(name: str, si_unit: str) -> str:
+    """An axis or column label with the display unit: ``"mean force [mN]"``."""
+    shown = display_unit(si_unit)
+    return name if shown in ("–", "", "bool") else f"{name} [{shown}]"
+
 
 
 @dataclass
@@ -79,15 +135,32 @@ def _md_inline(text: str) -> str:
     return out
 
 
+def _is_item(line: str) -> bool:
+    return line.lstrip().startswith(("- ", "* "))
+
+
 def _html_text(block: str) -> str:
+    """Markdown paragraphs as HTML: lines starting ``- `` or ``* `` are list items
+    (an indented line continues the item above), other runs of lines are paragraphs."""
     parts = []
     for para in block.strip().split("\n\n"):
-        lines = para.splitlines()
-        if all(line.lstrip().startswith(("- ", "* ")) for line in lines):
-            items = "".join(f"<li>{_md_inline(ln.lstrip()[2:])}</li>" for ln in lines)
-            parts.append(f"<ul>{items}</ul>")
-        else:
-            parts.append(f"<p>{_md_inline(' '.join(lines))}</p>")
+        runs: list[tuple[bool, list[str]]] = []  # (is a list, its lines or items)
+        for line in para.splitlines():
+            if _is_item(line):
+                if not runs or not runs[-1][0]:
+                    runs.append((True, []))
+                runs[-1][1].append(line.lstrip()[2:])
+            elif runs and runs[-1][0] and line.startswith((" ", "\t")):
+                runs[-1][1][-1] += " " + line.strip()
+            else:
+                if not runs or runs[-1][0]:
+                    runs.append((False, []))
+                runs[-1][1].append(line)
+        for is_list, lines in runs:
+            if is_list:
+                parts.append("<ul>" + "".join(f"<li>{_md_inline(t)}</li>" for t in lines) + "</ul>")
+            else:
+                parts.append(f"<p>{_md_inline(' '.join(lines))}</p>")
     return "\n".join(parts)
 
 
