@@ -19,6 +19,7 @@ Every quantity is shown in the one display unit of its kind
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import Any
@@ -328,9 +329,16 @@ def _push_summary(case: Case) -> list[Section]:
         "The case gives k, b and ω and no `requirements.mean_force`: nothing is optimised. "
         "This is the push of the case as given — the periodic model's steady orbit and a "
         "hybrid simulation against a static object from first contact.",
-        Table(["design variable", "value", "unit"], _design_rows(
-            {"stiffness": case.manipulator.stiffness, "damping": case.manipulator.damping,
-             "speed": w})),  # fmt: skip
+        Table(
+            ["design variable", "value", "unit"],
+            _design_rows(
+                {
+                    "stiffness": case.manipulator.stiffness,
+                    "damping": case.manipulator.damping,
+                    "speed": w,
+                }
+            ),
+        ),
     ]
     if not p.status.ok:
         blocks.append(f"**Periodic model: {p.status.value}** — {p.message}.")
@@ -344,15 +352,21 @@ def _push_summary(case: Case) -> list[Section]:
         ["mean force F̄", "N", p.mean_force, sim_value("mean_force")],
         ["ripple (peak to peak)", "N", p.ripple, sim_value("ripple")],
         ["min force (force-detachment margin)", "N", p.min_force, sim_value("min_force")],
-        ["min compression (geometric margin)", "m", p.min_compression,
-         sim_value("min_compression")],
+        [
+            "min compression (geometric margin)",
+            "m",
+            p.min_compression,
+            sim_value("min_compression"),
+        ],
         ["time constant τ", "s", p.time_constant, sim.time_constant],
-    ]  # fmt: skip
+    ]
     blocks.append(
         Table(
             ["metric", "predicted (periodic model)", "simulated (hybrid)", "unit"],
-            [[n, quantity(a, u, unit=False), quantity(b, u, unit=False), display_unit(u)]
-             for n, u, a, b in rows],  # fmt: skip
+            [
+                [n, quantity(a, u, unit=False), quantity(b, u, unit=False), display_unit(u)]
+                for n, u, a, b in rows
+            ],
             "The push of the case as given.",
         )
     )
@@ -363,15 +377,19 @@ def _push_summary(case: Case) -> list[Section]:
             f"{w / lim.upper_speed:.3f}",
             f"ω_max = {lim.upper_speed:.1f} rad/s",
         ],
-        ["lift-off in the run", "yes" if sim.liftoff else "no", sim.message],
+        [
+            "lift-off in the run",
+            "yes" if sim.liftoff else "no",
+            sim.message if sim.liftoff else "N > 0 always",
+        ],
     ]
     if steady is not None:
         margins.append(
             [
                 "tip detaches in steady state",
                 "yes" if steady.force_detached or steady.geometric_detached else "no",
-                f"force-detached: {steady.force_detached}, "
-                f"geometrically detached: {steady.geometric_detached}",
+                f"F_c reached 0: {'yes' if steady.force_detached else 'no'}; "
+                f"δ <= 0: {'yes' if steady.geometric_detached else 'no'} (last 20 periods)",
             ]
         )
     blocks.append(Table(["margin", "value", "detail"], margins, "Margins of the push."))
@@ -392,14 +410,13 @@ def optimisation_sections(case: Case) -> list[Section]:
     rows = [
         ["target mean force", quantity(req.mean_force, "N", unit=False), display_unit("N")],
         ["tolerance", f"{100 * req.mean_force_tolerance:.4g}", "%"],
-        ["time constant max", quantity(req.time_constant_max, "s", unit=False),
-         display_unit("s")],
+        ["time constant max", quantity(req.time_constant_max, "s", unit=False), display_unit("s")],
         ["detachment notion", req.detachment, "–"],
         ["force margin", quantity(req.force_margin, "N", unit=False), display_unit("N")],
         ["lift-off margin", f"{req.liftoff_margin:.4g}", "× ω_max"],
         ["onset margin", f"{req.onset_margin:.4g}", "× ω_onset"],
         ["objective (minimised)", req.objective_label, "–"],
-    ]  # fmt: skip
+    ]
     for name in ("stiffness", "damping", "speed"):
         bound = getattr(case.bounds, name)
         unit = {"stiffness": "N/m", "damping": "N·s/m", "speed": "rad/s"}[name]
@@ -433,15 +450,23 @@ def optimisation_sections(case: Case) -> list[Section]:
             "Constraints, margins and multipliers",
             [
                 Table(
-                    ["constraint", "sense", "bound", "value", "margin", "unit", "multiplier",
-                     "active"],
+                    [
+                        "constraint",
+                        "sense",
+                        "bound",
+                        "value",
+                        "margin",
+                        "unit",
+                        "multiplier",
+                        "active",
+                    ],
                     crow,
                     "Bounds, values and margins in the unit of the row. The bounds are the "
                     "internal ones of the kept design (τ and the force target calibrated by "
                     "the simulation, see the diagnostics). The multiplier is the objective "
                     f"({req.objective_label}, N) gained per unit (SI) relaxation of the "
                     "bound: what each requirement costs.",
-                )  # fmt: skip
+                )
             ],
         )
     )
@@ -461,12 +486,17 @@ def optimisation_sections(case: Case) -> list[Section]:
             "object from first contact).",
             Table(
                 ["metric", "predicted (periodic)", "verified (hybrid)", "unit"],
-                [[n, quantity(a, u, unit=False), quantity(b, u, unit=False), display_unit(u)]
-                 for n, a, b, u in comp],  # fmt: skip
+                [
+                    [n, quantity(a, u, unit=False), quantity(b, u, unit=False), display_unit(u)]
+                    for n, a, b, u in comp
+                ],
             ),
             Table(
                 ["check", "ok", "detail"],
-                [[c.name, "yes" if c.ok else "NO", c.detail] for c in v.checks],
+                [
+                    [c.name, "yes" if c.ok else "NO", _detail(c.name, c.detail, outcome)]
+                    for c in v.checks
+                ],
             ),
         ]
         vblocks += list(v.notes)
@@ -526,7 +556,7 @@ def diagnostics_rows(diagnostics: dict[str, Any]) -> list[list[str]]:
             for item in value:
                 counts[str(item)] = counts.get(str(item), 0) + 1
             text = (
-                "; ".join(str(v) for v in value)
+                "; ".join(_display_units(str(v)) for v in value)
                 if key == "corrections"
                 else ", ".join(f"{k.replace('_', ' ')} × {n}" for k, n in counts.items())
             )
@@ -538,6 +568,23 @@ def diagnostics_rows(diagnostics: dict[str, Any]) -> list[list[str]]:
             text = quantity(value, unit, 3)
         rows.append([name, text])
     return rows
+
+
+def _detail(name: str, detail: str, outcome: DesignOutcome) -> str:
+    """A verification check's detail, the time constant in the report's unit (ms)."""
+    v = outcome.verification
+    tau_max = outcome.case.requirements.time_constant_max
+    if name == "time constant" and v is not None and tau_max is not None:
+        return f"τ = {quantity(v.static.time_constant, 's')} vs max {quantity(tau_max, 's')}"
+    return detail
+
+
+_SI_NUMBER = re.compile(r"(-?\d+(?:\.\d+)?(?:e[-+]?\d+)?) (s|N)\b")
+
+
+def _display_units(text: str) -> str:
+    """Numbers in s or N inside a message, in the report's units (ms, mN)."""
+    return _SI_NUMBER.sub(lambda m: quantity(float(m.group(1)), m.group(2), 5), text)
 
 
 def _simulated_rms(sim: Any, speed: float) -> float | None:
@@ -576,7 +623,9 @@ def _trace_figure(
         (p.max_force, "predicted max", ":"),
     ):
         if y is not None:
-            ax2.axhline(y * 1e3, ls=ls, lw=0.8, label=lab, color="k" if lab.endswith("mean") else None)
+            ax2.axhline(
+                y * 1e3, ls=ls, lw=0.8, label=lab, color="k" if lab.endswith("mean") else None
+            )
     ax2.set_xlabel(label("t", "s"))
     ax2.set_ylabel(label("contact force F_c", "N"))
     ax2.legend(fontsize=7, loc="lower right")
@@ -588,6 +637,14 @@ def _trace_figure(
         f"{what}: contact force of the hybrid simulation (static object from first contact) "
         "and the periodic model's prediction.",
     )
+
+
+def _base_gauge(outcome: DesignOutcome) -> str:
+    """The chosen design's base gauge, or why none can be built."""
+    base = outcome.base
+    if base is None:
+        return "–"
+    return quantity(base.thickness, "m", 3) if base.ok else f"not buildable ({base.status.value})"
 
 
 def _pareto_point_base(case: Case, comp: ComplianceResult) -> str:
@@ -613,7 +670,8 @@ def _pareto_blocks(outcome: DesignOutcome) -> list[Any]:
 
     The points are optimised with the chosen design's calibration
     (:func:`calibrated_case`: the internal τ bound is the user's τ_max times the ratio
-    the simulation measured), so the point at the user's τ_max is the chosen design.
+    the simulation measured); the point at the user's τ_max is the chosen design itself
+    (and its base), not a re-solve that could stop elsewhere on the flat optimum.
     Each point's k is given a base (``size_base``) or marked not buildable; with
     ``[base]`` each point is also solved by the joint problem
     (``problems.joint.pareto_front``).
@@ -632,24 +690,45 @@ def _pareto_blocks(outcome: DesignOutcome) -> list[Any]:
     if user_tau is not None and work.requirements.time_constant_max is not None:
         ratio = work.requirements.time_constant_max / user_tau
     model = steady_state_function(case)
-    front = pareto_front(work, taus * ratio, model=model)
-    pts = [
-        (
-            tau,
-            comp,
-            joint.predicted.ripple if joint is not None and joint.ok else math.nan,
-            joint.design.get("base_thickness") if joint is not None and joint.ok else None,
+    # the point at the required τ_max is the chosen design itself (the optimum of the
+    # calibrated problem); the other points are solved
+    others = [t for t in taus if user_tau is None or not math.isclose(t, user_tau)]
+    solved = {
+        t: (comp, joint)
+        for t, (_, comp, joint) in zip(
+            others, pareto_front(work, np.array(others) * ratio, model=model), strict=True
         )
-        for tau, (_, comp, joint) in zip(taus, front, strict=True)
-    ]
+    }
+    pts = []
+    for tau in taus:
+        if tau in solved:
+            comp, joint = solved[tau]
+            gauge_text = _pareto_point_base(case, comp)
+        else:
+            comp, joint = res, outcome.joint
+            gauge_text = _base_gauge(outcome)
+        pts.append(
+            (
+                tau,
+                comp,
+                joint.predicted.ripple if joint is not None and joint.ok else math.nan,
+                joint.design.get("base_thickness") if joint is not None and joint.ok else None,
+                gauge_text,
+            )
+        )
     fig = matplotlib.figure.Figure(figsize=(5.5, 3.6))
     ax = fig.add_subplot()
     good = [(t, c) for t, c, *_ in pts if c.ok]
     xs = [t * 1e3 for t, _ in good]
     ax.plot(xs, [c.predicted.ripple * 1e3 for _, c in good], "o-", label="k, b, ω")
     if case.base is not None:
-        ax.plot(xs, [j * 1e3 for t, c, j, _ in pts if c.ok], "s--", mfc="none",
-                label="joint (with base)")  # fmt: skip
+        ax.plot(
+            xs,
+            [j * 1e3 for t, c, j, *_ in pts if c.ok],
+            "s--",
+            mfc="none",
+            label="joint (with base)",
+        )
     if user_tau is not None and res.predicted is not None:
         ax.plot([user_tau * 1e3], [res.predicted.ripple * 1e3], "r*", ms=12, label="chosen design")
     ax.legend()
@@ -660,19 +739,25 @@ def _pareto_blocks(outcome: DesignOutcome) -> list[Any]:
     ax.set_ylabel(label("minimum ripple", "N"))
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    header = [label("τ_max", "s"), "status", label("ripple", "N"), "k [N/m]", "ω [rad/s]",
-              "base gauge"]  # fmt: skip
+    header = [
+        label("τ_max", "s"),
+        "status",
+        label("ripple", "N"),
+        "k [N/m]",
+        "ω [rad/s]",
+        "base gauge",
+    ]
     if case.base is not None:
         header += [label("joint ripple", "N"), "joint gauge"]
     rows = []
-    for t, comp, jr, gauge in pts:
+    for t, comp, jr, gauge, gauge_text in pts:
         row = [
             quantity(t, "s", 3, unit=False),
             comp.status.value,
             quantity(comp.predicted.ripple if comp.ok else None, "N", unit=False),
             quantity(comp.design.get("stiffness") if comp.ok else None, "N/m", unit=False),
             quantity(comp.design.get("speed") if comp.ok else None, "rad/s", 5, unit=False),
-            _pareto_point_base(case, comp) if case.base is not None else "–",
+            gauge_text,
         ]
         if case.base is not None:
             row += [quantity(jr, "N", unit=False), quantity(gauge, "m", 3)]
@@ -680,13 +765,14 @@ def _pareto_blocks(outcome: DesignOutcome) -> list[Any]:
     calibrated = (
         f" Every point is optimised with the chosen design's calibration: the internal τ "
         f"bound is τ_max × {ratio:.4f} (the ratio of predicted to simulated τ the "
-        "verification measured), so the point at the required τ_max is the chosen design."
+        "verification measured). The point at the required τ_max is the chosen design."
         if ratio != 1.0
         else ""
     )
     return [
         "Each point is a full optimisation with the time-constant bound changed: a faster "
-        "build-up needs a stiffer manipulator and costs ripple." + calibrated
+        "build-up needs a stiffer manipulator and costs ripple."
+        + calibrated
         + (
             " The base gauge is the lightest sheet the base sizing finds for the point's k "
             "(or *not buildable*). The joint problem chooses the base dimensions with k, b "
@@ -697,7 +783,7 @@ def _pareto_blocks(outcome: DesignOutcome) -> list[Any]:
         ),
         Figure("pareto-ripple-tau", fig, "Pareto front: minimum ripple against τ_max."),
         Table(header, rows),
-    ]  # fmt: skip
+    ]
 
 
 def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
@@ -711,30 +797,60 @@ def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
     base = outcome.base
     objective = outcome.case.requirements.objective
     rows = [
-        ["stiffness k", quantity(seq["stiffness"], "N/m", unit=False),
-         quantity(d["stiffness"], "N/m", unit=False), "N/m"],
-        ["damping b", quantity(seq["damping"], "N·s/m", unit=False),
-         quantity(d["damping"], "N·s/m", unit=False), "N·s/m"],
-        ["speed ω", quantity(seq["speed"], "rad/s", 6, unit=False),
-         quantity(d["speed"], "rad/s", 6, unit=False), "rad/s"],
-        [f"{outcome.case.requirements.objective_label} (predicted)",
-         quantity(joint.sequential_ripple, "N", unit=False),
-         quantity(getattr(joint.predicted, objective), "N", unit=False), display_unit("N")],
-    ]  # fmt: skip
+        [
+            "stiffness k",
+            quantity(seq["stiffness"], "N/m", unit=False),
+            quantity(d["stiffness"], "N/m", unit=False),
+            "N/m",
+        ],
+        [
+            "damping b",
+            quantity(seq["damping"], "N·s/m", unit=False),
+            quantity(d["damping"], "N·s/m", unit=False),
+            "N·s/m",
+        ],
+        [
+            "speed ω",
+            quantity(seq["speed"], "rad/s", 6, unit=False),
+            quantity(d["speed"], "rad/s", 6, unit=False),
+            "rad/s",
+        ],
+        [
+            f"{outcome.case.requirements.objective_label} (predicted)",
+            quantity(joint.sequential_ripple, "N", unit=False),
+            quantity(getattr(joint.predicted, objective), "N", unit=False),
+            display_unit("N"),
+        ],
+    ]
     if base is not None and base.ok:
         rows += [
-            ["base thickness t", quantity(base.thickness, "m", unit=False),
-             quantity(d["base_thickness"], "m", unit=False), display_unit("m")],
+            [
+                "base thickness t",
+                quantity(base.thickness, "m", unit=False),
+                quantity(d["base_thickness"], "m", unit=False),
+                display_unit("m"),
+            ],
             ["base length L", f"{base.length * 1e3:.4g}", f"{d['base_length'] * 1e3:.4g}", "mm"],
             ["base width w", f"{base.width * 1e3:.4g}", f"{d['base_width'] * 1e3:.4g}", "mm"],
-            ["manipulator mass", quantity(base.objective, "kg", unit=False),
-             quantity(joint.base_mass, "kg", unit=False), display_unit("kg")],
-        ]  # fmt: skip
+            [
+                "manipulator mass",
+                quantity(base.objective, "kg", unit=False),
+                quantity(joint.base_mass, "kg", unit=False),
+                display_unit("kg"),
+            ],
+        ]
     crow = [
-        [c.name, c.sense, f"{c.bound:.4g}", f"{c.value:.4g}", f"{100 * c.relative_margin:.3g}",
-         f"{c.multiplier:.4g}", "yes" if c.active else "no"]
+        [
+            c.name,
+            c.sense,
+            f"{c.bound:.4g}",
+            f"{c.value:.4g}",
+            f"{100 * c.relative_margin:.3g}",
+            f"{c.multiplier:.4g}",
+            "yes" if c.active else "no",
+        ]
         for c in joint.constraints
-    ]  # fmt: skip
+    ]
     jv = outcome.joint_verification
     verified: list[Any] = []
     if jv is not None:

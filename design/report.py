@@ -2,9 +2,10 @@
 
 The report puts the answer first (a summary of the chosen design or of the case's
 push), then the details, the operating window, force capability and hardware at the
-chosen design, the diagnostics and, last, the case file.  It is a list of :class:`~centripush.design.report_kit.Section` built by
-*providers*, each a function ``(case) -> list[Section]``, listed in report order in
-:data:`PROVIDERS`; a new part of the report is one more function there.
+chosen design, the diagnostics and, last, the case file.  It is a list of
+:class:`~centripush.design.report_kit.Section` built by *providers*, each a function
+``(case) -> list[Section]``, listed in report order in :data:`PROVIDERS`; a new part of
+the report is one more function there.
 
 :func:`write_case_report` renders the sections to ``report.html`` (figures inline as
 SVG) and ``report.md`` and writes ``result.json`` (:func:`case_result`: the case, its
@@ -57,6 +58,10 @@ __all__ = [
 ]
 
 Provider = Callable[[Case], list[Section]]
+
+#: relative excess of the root stress over its limit still shown as passing: the
+#: rounding of a base sized onto its stress limit (base sizing, docs/model.md §5)
+STRESS_ROUNDING = 1e-6
 
 #: unit of every case key (dotted, as in ``design.case.SCHEMA``); "–" for pure numbers
 UNITS: dict[str, str] = {
@@ -239,8 +244,9 @@ def operating_window_sections(case: Case) -> list[Section]:
             [
                 verdict,
                 Table(
-                    ["limit", "symbol", "rad/s", "meaning"], rows, "Closed forms, docs/model.md §2; "
-                    "the motion onset from the dynamics."
+                    ["limit", "symbol", "rad/s", "meaning"],
+                    rows,
+                    "Closed forms, docs/model.md §2; the motion onset from the dynamics.",
                 ),
             ],
         )
@@ -356,7 +362,7 @@ def hardware_sections(case: Case) -> list[Section]:
     title = "Manipulator hardware"
     word = _speed_word(case)
     chosen = word == "chosen speed"
-    case = chosen_case(case)
+    given, case = case, chosen_case(case)
     base = case.base
     if base is None:
         return [Section(title, ["The case has no `[base]` table: no hardware numbers."])]
@@ -375,7 +381,11 @@ def hardware_sections(case: Case) -> list[Section]:
         ]
     lim = platform_limits(case)
     w = case.actuator.speed
-    if lim.blocking_force > 0.0:
+    predicted = outcome_for(given).compliance.predicted if chosen else None
+    if predicted is not None and predicted.max_force is not None:
+        peak = float(predicted.max_force)
+        peak_text = "the predicted max contact force of the chosen design (as in the base sizing)"
+    elif lim.blocking_force > 0.0:
         peak = lim.blocking_force
         peak_text = f"the blocking force at the {word}"
     else:
@@ -386,33 +396,67 @@ def hardware_sections(case: Case) -> list[Section]:
     except ValueError as exc:
         return [Section(title, [f"No hardware numbers: {exc}."])]
     k = case.manipulator.stiffness
+    # a sized base sits on its stress limit (an active constraint of the base sizing):
+    # within the sizing's rounding it passes
+    stress_ok = hw.stress_ok or hw.stress_ratio <= 1.0 + STRESS_ROUNDING
     rows = [
-        ["base stiffness E w t³/(4 L³) (TRO 2008 eq. 35)", f"{hw.base_stiffness:.4g}", "N/m",
-         "–", ""],
+        [
+            "base stiffness E w t³/(4 L³) (TRO 2008 eq. 35)",
+            f"{hw.base_stiffness:.4g}",
+            "N/m",
+            "–",
+            "",
+        ],
         ["needle axial stiffness E_n A_n / L_n", f"{hw.needle_stiffness:.4g}", "N/m", "–", ""],
-        ["assembly stiffness (in series)", f"{hw.assembly_stiffness:.4g}", "N/m",
-         f"{'chosen' if chosen else 'case'} k = {k:.4g} N/m",
-         f"{hw.assembly_stiffness / k:.3g} × {'chosen' if chosen else 'case'} k"],
-        ["root bending stress 6 F L/(w t²)", f"{hw.root_stress / 1e6:.4g}", "MPa",
-         f"<= fatigue limit / {base.safety_factor:g} = {hw.stress_limit / 1e6:.4g} MPa",
-         f"{_verdict(hw.stress_ok)} ({hw.stress_ratio:.3g})"],
-        ["first bending frequency (needle as tip mass)", f"{hw.natural_frequency:.4g}", "rad/s",
-         f">= {hw.frequency_factor:g} ω = {hw.frequency_factor * w:.4g} rad/s",
-         f"{_verdict(hw.frequency_ok)} ({hw.frequency_ratio:.3g} ω)"],
-        ["needle Euler buckling load (K = 2)", f"{hw.buckling_load:.4g}", "N",
-         f">= {hw.buckling_factor:g} × peak = {hw.buckling_factor * peak:.4g} N",
-         f"{_verdict(hw.buckling_ok)} ({hw.buckling_ratio:.3g} × peak)"],
+        [
+            "assembly stiffness (in series)",
+            f"{hw.assembly_stiffness:.4g}",
+            "N/m",
+            f"{'chosen' if chosen else 'case'} k = {k:.4g} N/m",
+            f"{hw.assembly_stiffness / k:.3g} × {'chosen' if chosen else 'case'} k",
+        ],
+        [
+            "root bending stress 6 F L/(w t²)",
+            f"{hw.root_stress / 1e6:.4g}",
+            "MPa",
+            f"<= fatigue limit / {base.safety_factor:g} = {hw.stress_limit / 1e6:.4g} MPa",
+            f"{_verdict(stress_ok)} ({hw.stress_ratio:.3g})",
+        ],
+        [
+            "first bending frequency (needle as tip mass)",
+            f"{hw.natural_frequency:.4g}",
+            "rad/s",
+            f">= {hw.frequency_factor:g} ω = {hw.frequency_factor * w:.4g} rad/s",
+            f"{_verdict(hw.frequency_ok)} ({hw.frequency_ratio:.3g} ω)",
+        ],
+        [
+            "needle Euler buckling load (K = 2)",
+            f"{hw.buckling_load:.4g}",
+            "N",
+            f">= {hw.buckling_factor:g} × peak = {hw.buckling_factor * peak:.4g} N",
+            f"{_verdict(hw.buckling_ok)} ({hw.buckling_ratio:.3g} × peak)",
+        ],
         ["base mass ρ L w t", f"{hw.base_mass * 1e6:.4g}", "mg", "–", ""],
         ["needle mass", f"{hw.needle_mass * 1e6:.4g}", "mg", "–", ""],
-    ]  # fmt: skip
+    ]
     text = (
         f"Base: {hw.material}, L = {hw.length * 1e3:.4g} mm, w = {hw.width * 1e3:.4g} mm, "
         f"t = {hw.thickness * 1e6:.4g} µm; needle: {hw.needle_material}, "
         f"d = {hw.needle_diameter * 1e6:.4g} µm, L_n = {hw.needle_length * 1e3:.4g} mm. "
         + ("Base dimensions of the base sizing for the chosen k. " if chosen else "")
         + f"Evaluated at ω = {w:.1f} rad/s and a peak force of {peak * 1e3:.4g} mN, "
-        f"{peak_text} (an upper bound of the quasi-static force, so the checks err on the "
-        "safe side). " + ("All three checks pass." if hw.ok else "**At least one check fails.**")
+        f"{peak_text}"
+        + (
+            ""
+            if chosen
+            else " (an upper bound of the quasi-static force, so the checks err on the safe side)"
+        )
+        + ". "
+        + (
+            "All three checks pass."
+            if stress_ok and hw.frequency_ok and hw.buckling_ok
+            else "**At least one check fails.**"
+        )
     )
     return [
         Section(

@@ -81,7 +81,6 @@ def label(name: str, si_unit: str) -> str:
     return name if shown in ("–", "", "bool") else f"{name} [{shown}]"
 
 
-
 @dataclass
 class Figure:
     """A matplotlib figure with a file stem and a caption."""
