@@ -197,6 +197,35 @@ def _base_table(outcome: DesignOutcome) -> Table | str | None:
     )
 
 
+def _base_text(outcome: DesignOutcome) -> str:
+    """The base sizing's outcome in the report's units."""
+    base = outcome.base
+    assert base is not None
+    if not base.ok:
+        return f"**{base.status.value}**: {base.message}."
+    assert base.length is not None and base.width is not None
+    mass = (
+        f"mass {quantity(base.objective, 'kg')}"
+        if base.objective_kind == "mass"
+        else f"area {base.objective * 1e6:.4g} mm²"
+        if base.objective is not None
+        else ""
+    )
+    return (
+        f"**{base.status.value}**: {base.material} sheet of {quantity(base.thickness, 'm', 3)}, "
+        f"L = {base.length * 1e3:.4g} mm, w = {base.width * 1e3:.4g} mm"
+        + (
+            f", needle L_n = {base.needle_length * 1e3:.4g} mm"
+            if base.needle_length is not None
+            else ""
+        )
+        + f"; {mass}; assembly stiffness {quantity(base.assembly_stiffness, 'N/m')} "
+        f"(target {quantity(base.target_stiffness[0], 'N/m')}); active constraints: "
+        + (", ".join(base.active) or "none")
+        + "."
+    )
+
+
 def _check(outcome: DesignOutcome, name: str) -> bool | None:
     v = outcome.verification
     if v is None:
@@ -303,8 +332,9 @@ def _design_summary(outcome: DesignOutcome) -> list[Section]:
         rows.append(
             [
                 "speed window",
-                f"{req.onset_margin:g} × ω_onset = {window.low:.1f} <= ω <= "
-                f"{req.liftoff_margin:g} × ω_max = {window.high:.1f} rad/s",
+                f"{window.low:.1f} <= ω <= {window.high:.1f} rad/s (motion onset × "
+                f"{req.onset_margin:g}, min(lift-off speed × {req.liftoff_margin:g}, "
+                "bounds.speed))",
                 f"{d['speed']:.1f} rad/s",
                 _mark(inside),
             ]
@@ -429,7 +459,7 @@ def optimisation_sections(case: Case) -> list[Section]:
     p = res.predicted
     base = outcome.base
     if base is not None:
-        sections.append(Section("Base sizing", [f"{base.message}."]))
+        sections.append(Section("Base sizing", [_base_text(outcome)]))
     crow = []
     for c in res.constraints:
         unit = _constraint_unit(c.name)

@@ -34,7 +34,14 @@ from centripush.design.design_report import (
 )
 from centripush.design.hardware import hardware_summary
 from centripush.design.output import atomic_write, json_text
-from centripush.design.report_kit import Figure, Section, Table, render_report
+from centripush.design.report_kit import (
+    Figure,
+    Section,
+    Table,
+    display_unit,
+    quantity,
+    render_report,
+)
 from centripush.models.hybrid import simulation_json
 from centripush.models.limits import limits
 from centripush.models.parameters import Case
@@ -436,8 +443,8 @@ def hardware_sections(case: Case) -> list[Section]:
             f">= {hw.buckling_factor:g} × peak = {hw.buckling_factor * peak:.4g} N",
             f"{_verdict(hw.buckling_ok)} ({hw.buckling_ratio:.3g} × peak)",
         ],
-        ["base mass ρ L w t", f"{hw.base_mass * 1e6:.4g}", "mg", "–", ""],
-        ["needle mass", f"{hw.needle_mass * 1e6:.4g}", "mg", "–", ""],
+        ["base mass ρ L w t", quantity(hw.base_mass, "kg", unit=False), display_unit("kg"), "–", ""],
+        ["needle mass", quantity(hw.needle_mass, "kg", unit=False), display_unit("kg"), "–", ""],
     ]
     text = (
         f"Base: {hw.material}, L = {hw.length * 1e3:.4g} mm, w = {hw.width * 1e3:.4g} mm, "

@@ -2,27 +2,169 @@
 
 One parameter gives line plots of the outputs against it, two on a grid give maps, any
 other plan a scatter matrix; two objectives add a Pareto front.  The sections: the
-plan, points by status, the figures, the spread of the outputs over the ok points, the
-best points (with objectives) and the first failed points.
+plan, points by status (and, when the base case has requirements, the share of points
+that meet them), the figures, the spread of the outputs over the ok points, the best
+points (with objectives), the first failed points and the columns of ``results.csv``
+with their units.
+
+Axes, colour bars and tables name each column with its unit from the schema
+(``design.case.SCHEMA``) and the JSON reference (``design.json_keys``), in the reports'
+display units (:data:`design.report_kit.DISPLAY`: mN, µm, ms, mm/s).  Each failure kind
+(:func:`failure_kind`: below onset, lift-off, detached, ... ) has its own marker; a
+colour scale is logarithmic where the values span more than :data:`LOG_SPAN`; a map over
+speed and stiffness shows the k_c boundary and the motion-onset speed.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Sequence
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 import matplotlib.axes
+import matplotlib.colors
 import matplotlib.pyplot as plt
+import matplotlib.ticker
 import numpy as np
 
-from centripush.design.report_kit import Figure, Section, Table, render_report
+from centripush.design.case import SCHEMA
+from centripush.design.json_keys import COMMAND_KEYS
+from centripush.design.report_kit import (
+    Figure,
+    Section,
+    Table,
+    display_unit,
+    label,
+    quantity,
+    render_report,
+    scaled,
+)
 from centripush.design.study.evaluate import STATUSES
 from centripush.design.study.studyfile import Parameter, Study
 from centripush.design.study.table import column, output_columns, pareto_front
+from centripush.models.parameters import Case
+from centripush.problems.requirements import performance_rows
 
-__all__ = ["HEADLINE", "figure_outputs", "shape", "study_figures", "study_sections", "write_report"]
+__all__ = [
+    "FAILURE_KINDS",
+    "HEADLINE",
+    "LOG_SPAN",
+    "column_label",
+    "column_unit",
+    "failure_kind",
+    "figure_outputs",
+    "meets_requirements",
+    "shape",
+    "study_figures",
+    "study_sections",
+    "write_report",
+]
+
+#: a colour scale (or a y axis) is logarithmic when its positive values span more than
+#: this ratio (max / min) and none is <= 0
+LOG_SPAN = 100.0
+
+#: each failure kind: (legend text, marker, colour); the periodic statuses refine
+#: ``infeasible`` (the message of such a point starts with the periodic status word)
+FAILURE_KINDS: dict[str, tuple[str, str, str]] = {
+    "below_onset": ("below motion onset (no push)", "v", "0.45"),
+    "liftoff": ("lift-off", "^", "C1"),
+    "detached": ("tip detached", "x", "C3"),
+    "failed": ("no periodic orbit found", "s", "C4"),
+    "infeasible": ("infeasible", "x", "C3"),
+    "solver_failure": ("solver failure", "D", "C5"),
+    "verification_mismatch": ("not verified by simulation", "P", "C6"),
+    "bad_input": ("invalid case", "*", "k"),
+}
+
+#: SI units of the optimise JSON's ``design`` keys (docs/json.md)
+_DESIGN_UNITS = {"stiffness": "N/m", "damping": "N·s/m", "speed": "rad/s"}
+
+
+def failure_kind(record: dict[str, Any]) -> str | None:
+    """The failure kind of a point (a key of :data:`FAILURE_KINDS`), None when ok."""
+    status = record["status"]
+    if status == "ok":
+        return None
+    word = str(record.get("message", "")).split(":", 1)[0].strip()
+    if status == "infeasible" and word in FAILURE_KINDS:
+        return word
+    return status if status in FAILURE_KINDS else "solver_failure"
+
+
+def column_unit(study: Study, name: str) -> str:
+    """The SI unit of a column of ``results.csv`` ("–" for pure numbers and words)."""
+    table, _, key = name.rpartition(".")
+    if table in SCHEMA and key in SCHEMA[table]:
+        return SCHEMA[table][key].unit.split(" ")[0]
+    if name == "wall_time":
+        return "s"
+    keys = {k: u for k, u, _ in COMMAND_KEYS[study.compute]}
+    if name in keys:
+        return keys[name]
+    if study.compute == "optimise":
+        head, _, rest = name.partition(".")
+        if head == "design":
+            return (
+                "m"
+                if rest.startswith("base_") and rest != "base_material"
+                else (_DESIGN_UNITS.get(rest, "–"))
+            )
+        sub = {"predicted": "periodic", "verified": "simulate"}.get(head)
+        if sub is not None:
+            return {k: u for k, u, _ in COMMAND_KEYS[sub]}.get(rest, "–")
+    return "–"
+
+
+def column_label(study: Study, name: str) -> str:
+    """An axis label for a column: the symbol and key of a case key, the output's name,
+    with the display unit: ``"ω, actuator.speed [rad/s]"``, ``"mean force [mN]"``."""
+    unit = column_unit(study, name)
+    table, _, key = name.rpartition(".")
+    if table in SCHEMA and key in SCHEMA[table]:
+        symbol = SCHEMA[table][key].doc.split(",", 1)[0]
+        text = f"{symbol}, {name}" if len(symbol) <= 4 and symbol != key else name
+    else:
+        text = name.replace("_", " ")
+    return label(text, unit)
+
+
+def _shown(study: Study, name: str, values: np.ndarray) -> np.ndarray:
+    """A column's values in its display unit."""
+    factor = scaled(1.0, column_unit(study, name))
+    return values * (1.0 if factor is None else factor)
+
+
+def meets_requirements(study: Study, record: dict[str, Any]) -> bool | None:
+    """Whether an ok point meets the base case's requirements (mean-force band,
+    non-detachment, τ <= τ_max: ``problems.requirements.performance_rows``, the user's
+    band); None when the base case has no target or the computation gives no metrics
+    (``limits``).  An ``optimise`` point meets them when it is ok (verified)."""
+    req = study.base.requirements
+    if req.mean_force is None or study.compute == "limits":
+        return None
+    if record["status"] != "ok":
+        return False
+    if study.compute == "optimise":
+        return True
+    out = record.get("outputs") or {}
+    metrics = out if study.compute == "periodic" else (out.get("steady") or {})
+    values = [metrics.get(k) for k in ("mean_force", "min_force", "min_compression")]
+    if any(v is None for v in values):
+        return False
+    rows = performance_rows(
+        req,
+        mean_force=float(values[0]),
+        min_force=float(values[1]),
+        min_compression=float(values[2]),
+        time_constant=out.get("time_constant"),
+        tolerance=req.mean_force_tolerance,
+    )
+    return all(r.met() for r in rows)
+
 
 #: the outputs a study's figures show by default, per computed subcommand
 HEADLINE: dict[str, tuple[str, ...]] = {
@@ -59,75 +201,220 @@ def shape(study: Study) -> str:
     return "scatter"
 
 
-def _axis(ax: matplotlib.axes.Axes, p: Parameter, which: str) -> None:
-    getattr(ax, f"set_{which}label")(p.key)
+def _axis(ax: matplotlib.axes.Axes, study: Study, p: Parameter, which: str) -> None:
+    getattr(ax, f"set_{which}label")(column_label(study, p.key))
     if p.log:
         getattr(ax, f"set_{which}scale")("log")
+
+
+def _spans_decades(values: np.ndarray) -> bool:
+    v = values[np.isfinite(values)]
+    return len(v) > 1 and bool(np.all(v > 0)) and float(v.max() / v.min()) > LOG_SPAN
+
+
+def _kinds(records: Sequence[dict[str, Any]]) -> list[str | None]:
+    return [failure_kind(r) for r in records]
+
+
+def _mark_failures(
+    ax: matplotlib.axes.Axes, x: np.ndarray, y: np.ndarray, kinds: Sequence[str | None]
+) -> bool:
+    """One marker and legend entry per failure kind; True when any was drawn."""
+    drawn = False
+    for kind, (text, marker, colour) in FAILURE_KINDS.items():
+        sel = np.array([k == kind for k in kinds], dtype=bool)
+        if np.any(sel):
+            ax.plot(
+                x[sel],
+                y[sel],
+                marker,
+                color=colour,
+                ms=4,
+                ls="none",
+                label=f"{text} ({int(sel.sum())})",
+            )
+            drawn = True
+    return drawn
+
+
+def _mark_meeting(
+    ax: matplotlib.axes.Axes,
+    study: Study,
+    records: Sequence[dict[str, Any]],
+    x: np.ndarray,
+    y: np.ndarray,
+) -> bool:
+    """Ring the points that meet the base case's requirements; True when any did."""
+    meets = np.array([meets_requirements(study, r) is True for r in records], dtype=bool)
+    if not np.any(meets):
+        return False
+    ax.plot(
+        x[meets],
+        y[meets],
+        "o",
+        mfc="none",
+        mec="C2",
+        ms=7,
+        mew=1.2,
+        ls="none",
+        label=f"meets the requirements ({int(meets.sum())})",
+    )
+    return True
+
+
+def _speed_stiffness(study: Study) -> tuple[int, int] | None:
+    """Indices (speed, stiffness) of a map over actuator.speed and manipulator.stiffness."""
+    keys = list(study.keys)
+    if "actuator.speed" in keys and "manipulator.stiffness" in keys:
+        return keys.index("actuator.speed"), keys.index("manipulator.stiffness")
+    return None
+
+
+@lru_cache(maxsize=8)
+def _onset(base: Case) -> float | None:
+    """Motion-onset speed of the base case's platform [rad/s] (hybrid dynamics)."""
+    from centripush.models.hybrid import motion_onset_speed
+
+    try:
+        return float(motion_onset_speed(base))
+    except (ValueError, RuntimeError):
+        return None
+
+
+def _map_overlays(
+    ax: matplotlib.axes.Axes, study: Study, records: Sequence[dict[str, Any]]
+) -> None:
+    """On a speed–stiffness map: the k_c boundary and the motion-onset speed."""
+    idx = _speed_stiffness(study)
+    if idx is None:
+        return
+    iw, ik = idx
+    pw, pk = study.parameters[iw], study.parameters[ik]
+    speeds = np.array(pw.values)
+    kc = column(records, "critical_stiffness")
+    grid_w = column(records, pw.key)
+    grid_k = column(records, pk.key)
+    kinds = _kinds(records)
+    boundary = []
+    for w in speeds:
+        at = np.isclose(grid_w, w)
+        if np.any(np.isfinite(kc[at])):
+            boundary.append(float(np.nanmedian(kc[at])))
+            continue
+        attached = [k for k, a, kind in zip(grid_k, at, kinds, strict=True) if a and kind is None]
+        detached = [
+            k for k, a, kind in zip(grid_k, at, kinds, strict=True) if a and kind == "detached"
+        ]
+        above = [k for k in detached if not attached or k > max(attached)]
+        if attached and above:
+            boundary.append(math.sqrt(max(attached) * min(above)))  # between the cells
+        else:
+            boundary.append(math.nan)
+    line = np.array(boundary)
+    xy = (speeds, line) if iw == 0 else (line, speeds)
+    if np.any(np.isfinite(line)):
+        ax.plot(*xy, "-", color="w", lw=2.2)
+        ax.plot(*xy, "--", color="k", lw=1.2, label="k_c: detachment boundary")
+    onset = _onset(study.base)
+    if onset is not None and speeds.min() <= onset <= speeds.max():
+        draw = ax.axvline if iw == 0 else ax.axhline
+        draw(onset, color="k", ls=":", lw=1.4, label=f"motion onset {onset:.0f} rad/s")
+
+
+def _legend(ax: matplotlib.axes.Axes, outside: bool = False) -> None:
+    if not ax.get_legend_handles_labels()[0]:
+        return
+    if outside:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.25, 1.0), fontsize="small")
+    else:
+        ax.legend(loc="best", fontsize="small")
 
 
 def study_figures(study: Study, records: Sequence[dict[str, Any]]) -> list[Figure]:
     """Figures chosen by the study's shape (+ a Pareto front with two objectives)."""
     outs = figure_outputs(study, records)
     ok = np.array([r["status"] == "ok" for r in records])
+    kinds = _kinds(records)
     figs: list[Figure] = []
     kind = shape(study)
     if kind == "lines" and outs:
         p = study.parameters[0]
         x = column(records, p.key)
         order = np.argsort(x, kind="stable")
-        fig, axes = plt.subplots(len(outs), 1, figsize=(6.0, 2.2 * len(outs)), sharex=True)
+        fig, axes = plt.subplots(len(outs), 1, figsize=(7.0, 2.4 * len(outs)), sharex=True)
         for ax, name in zip(np.atleast_1d(axes), outs, strict=True):
-            y = np.where(ok, column(records, name), np.nan)
-            ax.plot(x[order], y[order], ".-" if study.method == "grid" else ".")
-            bad = ~ok
-            if np.any(bad):
-                ax.plot(
-                    x[bad],
-                    np.full(bad.sum(), np.nanmin(y) if np.any(ok) else 0.0),
-                    "x",
-                    color="C3",
-                    label="failed point",
-                )
-                ax.legend(loc="best", fontsize="small")
-            ax.set_ylabel(name)
+            y = _shown(study, name, np.where(ok, column(records, name), np.nan))
+            ax.plot(
+                x[order],
+                y[order],
+                ".-" if study.method == "grid" else ".",
+                color="C0",
+                label="ok points",
+            )
+            floor = np.full(len(records), np.nanmin(y) if np.any(np.isfinite(y)) else 0.0)
+            _mark_failures(ax, x, floor, kinds)
+            _mark_meeting(ax, study, records, x, y)
+            if _spans_decades(y):
+                ax.set_yscale("log")
+            ax.set_ylabel(column_label(study, name))
             ax.grid(True, alpha=0.3)
             if p.log:
                 ax.set_xscale("log")
-        np.atleast_1d(axes)[-1].set_xlabel(p.key)
+            _legend(ax)
+        np.atleast_1d(axes)[-1].set_xlabel(column_label(study, p.key))
         fig.tight_layout()
-        figs.append(Figure("study-lines", fig, f"Outputs against {p.key} (ok points)."))
+        figs.append(
+            Figure(
+                "study-lines",
+                fig,
+                f"Outputs against {p.key} at the ok points; failed points are marked at the "
+                "bottom of each panel, one marker per failure kind.",
+            )
+        )
     elif kind == "map":
         px, py = study.parameters  # first key slowest: rows of the grid
         nx, ny = len(px.values), len(py.values)
+        gx, gy = np.meshgrid(px.values, py.values, indexing="ij")
         for name in outs:
-            z = np.where(ok, column(records, name), np.nan).reshape(nx, ny)
-            fig, ax = plt.subplots(figsize=(6.0, 4.5))
+            z = _shown(study, name, np.where(ok, column(records, name), np.nan)).reshape(nx, ny)
+            fig, ax = plt.subplots(figsize=(8.0, 4.8))
+            log = _spans_decades(z)
             mesh = ax.pcolormesh(
                 np.array(px.values),
                 np.array(py.values),
                 np.ma.masked_invalid(z.T),
                 shading="nearest",
+                norm=matplotlib.colors.LogNorm() if log else None,
             )
-            fig.colorbar(mesh, ax=ax, label=name)
-            failed = ~ok.reshape(nx, ny)
-            if np.any(failed):
-                gx, gy = np.meshgrid(px.values, py.values, indexing="ij")
-                ax.plot(gx[failed], gy[failed], "x", color="0.5", ms=3, label="failed point")
-                ax.legend(loc="upper left", fontsize="small")
-            _axis(ax, px, "x")
-            _axis(ax, py, "y")
+            fig.colorbar(mesh, ax=ax, label=column_label(study, name) + (" (log)" if log else ""))
+            _mark_failures(ax, gx.ravel(), gy.ravel(), kinds)
+            _mark_meeting(ax, study, records, gx.ravel(), gy.ravel())
+            _map_overlays(ax, study, records)
+            _axis(ax, study, px, "x")
+            _axis(ax, study, py, "y")
             ax.set_title(name)
+            _legend(ax, outside=True)
             fig.tight_layout()
             stem = "map-" + name.replace(".", "-")
-            figs.append(Figure(stem, fig, f"{name} over {px.key} × {py.key}; × = failed point."))
+            figs.append(
+                Figure(
+                    stem,
+                    fig,
+                    f"{name} over {px.key} × {py.key} (ok points coloured"
+                    + (", logarithmic scale" if log else "")
+                    + "); failed points marked by kind.",
+                )
+            )
     else:
         cols = [*study.keys, *outs]
         n = len(cols)
         data = [
-            np.where(ok, column(records, c), np.nan) if c in outs else column(records, c)
+            _shown(study, c, np.where(ok, column(records, c), np.nan))
+            if c in outs
+            else column(records, c)
             for c in cols
         ]
-        fig, axes = plt.subplots(n, n, figsize=(1.8 * n + 1, 1.8 * n + 1), squeeze=False)
+        fig, axes = plt.subplots(n, n, figsize=(2.0 * n + 1, 2.0 * n + 1), squeeze=False)
         for i, j in itertools.product(range(n), range(n)):
             ax = axes[i][j]
             if i == j:
@@ -135,14 +422,25 @@ def study_figures(study: Study, records: Sequence[dict[str, Any]]) -> list[Figur
                 ax.hist(v, bins=20, color="C0")
             else:
                 ax.plot(data[j], data[i], ".", ms=3)
+                if study.base.requirements.mean_force is not None:
+                    _mark_meeting(ax, study, records, data[j], data[i])
             if i == n - 1:
-                ax.set_xlabel(cols[j], fontsize="small")
+                ax.set_xlabel(column_label(study, cols[j]), fontsize="x-small")
             if j == 0:
-                ax.set_ylabel(cols[i], fontsize="small")
+                ax.set_ylabel(column_label(study, cols[i]), fontsize="x-small")
             ax.tick_params(labelsize="x-small")
         fig.tight_layout()
         figs.append(
-            Figure("scatter-matrix", fig, "Scatter matrix of inputs and outputs (ok points).")
+            Figure(
+                "scatter-matrix",
+                fig,
+                "Scatter matrix of inputs and outputs (ok points)"
+                + (
+                    "; rings: points that meet the base case's requirements."
+                    if study.base.requirements.mean_force is not None
+                    else "."
+                ),
+            )
         )
     if len(study.objectives) == 2:
         figs.extend(_pareto_figure(study, records))
@@ -166,12 +464,15 @@ def _pareto_figure(study: Study, records: Sequence[dict[str, Any]]) -> list[Figu
         return []
     front = pareto_front(objs)
     (c0, _), (c1, _) = study.objectives
-    x, y = column(records, c0)[keep], column(records, c1)[keep]
-    fig, ax = plt.subplots(figsize=(6.0, 4.5))
+    x = _shown(study, c0, column(records, c0)[keep])
+    y = _shown(study, c1, column(records, c1)[keep])
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
     ax.plot(x, y, ".", color="0.6", label="ok points")
     ax.plot(x[front], y[front], "o-", color="C3", label="Pareto front")
-    ax.set_xlabel(f"{c0} ({study.objectives[0][1]})")
-    ax.set_ylabel(f"{c1} ({study.objectives[1][1]})")
+    ax.set_xlabel(f"{column_label(study, c0)} ({study.objectives[0][1]})")
+    ax.set_ylabel(f"{column_label(study, c1)} ({study.objectives[1][1]})")
+    ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(6))
+    ax.tick_params(axis="x", labelrotation=30)
     ax.legend(loc="best")
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
@@ -210,6 +511,13 @@ def study_sections(study: Study, records: Sequence[dict[str, Any]]) -> list[Sect
     blocks: list[Any] = [plan_text, Table(["parameter", "values"], prow, "Varied case keys.")]
     if fixed:
         blocks.append(f"Set at every point: {fixed}.")
+    if study.design_note:
+        blocks.append(study.design_note)
+    kinds: dict[str, int] = {}
+    for r in records:
+        k = failure_kind(r)
+        if k is not None:
+            kinds[k] = kinds.get(k, 0) + 1
     blocks.append(
         Table(
             ["status", "points"],
@@ -218,6 +526,27 @@ def study_sections(study: Study, records: Sequence[dict[str, Any]]) -> list[Sect
             "verification_mismatch, bad_input).",
         )
     )
+    if kinds:
+        blocks.append(
+            "Failed points by kind: "
+            + ", ".join(f"{FAILURE_KINDS[k][0]}: {n}" for k, n in kinds.items())
+            + "."
+        )
+    meets = [meets_requirements(study, r) for r in records]
+    if any(m is not None for m in meets):
+        req = study.base.requirements
+        n_meet = sum(m is True for m in meets)
+        tau = (
+            f", τ <= {quantity(req.time_constant_max, 's')}"
+            if req.time_constant_max is not None
+            else ""
+        )
+        blocks.append(
+            f"**{n_meet} of {len(records)} points ({100 * n_meet / max(len(records), 1):.0f} %) "
+            f"meet the base case's requirements** (mean force "
+            f"{quantity(req.mean_force, 'N')} ± {100 * req.mean_force_tolerance:g} %, "
+            f"no {req.detachment} detachment{tau}); the figures ring them."
+        )
     sections = [Section("Study", blocks)]
     sections.append(Section("Figures", list(study_figures(study, records))))
     outs = figure_outputs(study, records)
@@ -228,15 +557,21 @@ def study_sections(study: Study, records: Sequence[dict[str, Any]]) -> list[Sect
         v = v[np.isfinite(v)]
         if len(v) == 0:
             continue
+        v = _shown(study, name, v)
         q = np.percentile(v, [0, 5, 50, 95, 100])
         rows.append(
-            [name, *(f"{x:.5g}" for x in (np.mean(v), np.std(v))), *(f"{x:.5g}" for x in q)]
+            [
+                name,
+                display_unit(column_unit(study, name)),
+                *(f"{x:.5g}" for x in (np.mean(v), np.std(v))),
+                *(f"{x:.5g}" for x in q),
+            ]
         )
     spread: list[Any] = [
         Table(
-            ["output", "mean", "std", "min", "5 %", "median", "95 %", "max"],
+            ["output", "unit", "mean", "std", "min", "5 %", "median", "95 %", "max"],
             rows,
-            f"Spread over the {len(ok)} ok points (SI units).",
+            f"Spread over the {len(ok)} ok points.",
         )
     ]
     if len(ok) < len(records):
@@ -266,7 +601,21 @@ def study_sections(study: Study, records: Sequence[dict[str, Any]]) -> list[Sect
                 [Table(["#", *study.keys, "status", "message"], frows, "First 20 failed points.")],
             )
         )
+    sections.append(Section("Columns of results.csv", [_columns_table(study, records)]))
     return sections
+
+
+def _columns_table(study: Study, records: Sequence[dict[str, Any]]) -> Table:
+    """Every column of ``results.csv`` with its SI unit (the file holds SI values)."""
+    from centripush.design.study.table import table
+
+    header, _ = table(study, records)
+    rows = [[f"`{c}`", column_unit(study, c), display_unit(column_unit(study, c))] for c in header]
+    return Table(
+        ["column", "unit in results.csv (SI)", "unit in this report"],
+        rows,
+        "results.csv holds SI values (docs/study-file.md); the report shows them in its units.",
+    )
 
 
 def _best_points(study: Study, records: Sequence[dict[str, Any]]) -> Table | str | None:

@@ -3,7 +3,8 @@
 A study names a base case, what to compute at each point (``limits``, ``periodic``,
 ``simulate`` or ``optimise``), the case keys to vary (``[vary]``) and how to choose
 their values (``[sampling]``: grid, Latin hypercube or scrambled Sobol).  Optional keys:
-``name``, an inline ``base`` case table, ``[set]`` (keys given one value at every
+``name``, an inline ``base`` case table, ``design = "optimise"`` (start from the design
+the main job chooses for the base case), ``[set]`` (keys given one value at every
 point), ``critical_stiffness``, ``[objectives]`` and ``outputs``; a ``[vary]`` entry may
 have ``scale = "log"`` or, with lhs/sobol, be a ``normal`` or ``uniform`` distribution.
 :data:`STUDY_KEYS` and :data:`VARY_KEYS` describe every key; ``docs/study-file.md`` is
@@ -55,6 +56,14 @@ STUDY_KEYS: tuple[tuple[str, str, str, str], ...] = (
         "(the tables of a case file: `[base.platform]`, `[base.actuator]`, ...)",
     ),
     ("compute", "str", "required", "what each point computes: " + ", ".join(COMPUTES)),
+    (
+        "design",
+        "str",
+        "none",
+        '`"optimise"`: first run the main job (`centripush optimise`) on the base case, '
+        "which needs `requirements.mean_force`, and set the chosen k, b and ω at every "
+        "point (before `[set]` and the varied keys); the report names the design",
+    ),
     (
         "vary",
         "table",
@@ -166,6 +175,8 @@ class Study:
     critical_stiffness: bool = False
     objectives: tuple[tuple[str, str], ...] = ()  # (output column, "max" | "min")
     outputs: tuple[str, ...] = ()  # columns the figures show; () = HEADLINE
+    design: str | None = None  # "optimise": the base case holds the optimised k, b, ω
+    design_note: str = ""  # what the report says about that design
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -177,6 +188,7 @@ _TOP_KEYS = {
     "name",
     "base",
     "compute",
+    "design",
     "vary",
     "sampling",
     "set",
@@ -309,6 +321,10 @@ def study_from_dict(data: dict[str, Any], path: str | Path = "<study>") -> Study
         base = case_from_dict(base_spec, f"{path} [base]")
     else:
         raise StudyError(path, "base", "must be a case file path or an inline case table")
+    design = data.get("design")
+    design_note = ""
+    if design is not None:
+        base, design_note = _optimised_base(path, base, design)
     compute = data.get("compute")
     if compute not in COMPUTES:
         raise StudyError(path, "compute", f"must be one of {', '.join(COMPUTES)}, got {compute!r}")
@@ -386,7 +402,32 @@ def study_from_dict(data: dict[str, Any], path: str | Path = "<study>") -> Study
         critical_stiffness=critical,
         objectives=tuple(objectives),
         outputs=tuple(outputs),
+        design=design,
+        design_note=design_note,
     )
+
+
+def _optimised_base(path: str | Path, base: Case, design: Any) -> tuple[Case, str]:
+    """``design = "optimise"``: the base case at the design the main job chooses."""
+    if design != "optimise":
+        raise StudyError(path, "design", f'must be "optimise", got {design!r}')
+    if base.requirements.mean_force is None:
+        raise StudyError(path, "design", "needs requirements.mean_force in the base case")
+    from centripush.design.design_report import outcome_for
+    from centripush.problems.compliance import design_case
+
+    outcome = outcome_for(base)
+    if not outcome.compliance.ok:
+        raise StudyError(
+            path, "design", f"optimise: {outcome.status.value}: {outcome.compliance.message}"
+        )
+    d = outcome.compliance.design
+    note = (
+        f"The design is the one `centripush optimise` chooses for the base case "
+        f"({outcome.status.value}): k = {d['stiffness']:.5g} N/m, b = {d['damping']:.5g} N·s/m, "
+        f"ω = {d['speed']:.5g} rad/s."
+    )
+    return design_case(base, d), note
 
 
 def load_study(path: str | Path) -> Study:

@@ -2,7 +2,9 @@
 
 One row per point in plan order: the varied keys first (dotted names), then the keys
 of the computed subcommand's JSON (nested keys joined with dots, e.g.
-``steady.mean_force``), then ``status``, ``message`` and ``wall_time``.  Floats are
+``steady.mean_force``) in the order of the JSON reference (``design.json_keys``, so a
+fresh and a resumed run write the same columns in the same order), then ``status``,
+``message`` and ``wall_time``.  Values are SI (the units of docs/json.md).  Floats are
 written as their shortest exact round trip.  Also the column helpers the study report
 uses (:func:`column`, :func:`pareto_front`).
 """
@@ -19,10 +21,12 @@ from typing import Any
 
 import numpy as np
 
+from centripush.design.json_keys import COMMAND_KEYS
 from centripush.design.study.studyfile import Study
 
 __all__ = [
     "RESULTS_FILE",
+    "canonical_order",
     "column",
     "flatten",
     "output_columns",
@@ -47,17 +51,60 @@ def flatten(data: dict[str, Any] | None, prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def output_columns(records: Iterable[dict[str, Any]]) -> list[str]:
-    """The output columns: every flattened key in first-seen order over the records.
+#: the keys of the optimise JSON's ``design`` table, in output order (docs/json.md)
+_DESIGN_KEYS = (
+    "stiffness",
+    "damping",
+    "speed",
+    "base_material",
+    "base_length",
+    "base_width",
+    "base_thickness",
+)
 
-    A key that is None in some record and a table in another (``steady`` of a run
-    without a steady state) is represented by its dotted sub-keys only.
+
+def canonical_order(compute: str) -> list[str]:
+    """The output columns of ``compute`` in the order of its JSON reference, nested
+    tables of ``optimise`` (``design``, ``predicted``, ``verified``) expanded."""
+    nested = {
+        "design": list(_DESIGN_KEYS),
+        "predicted": [k for k, _, _ in COMMAND_KEYS["periodic"]],
+        "verified": [k for k, _, _ in COMMAND_KEYS["simulate"]],
+    }
+    out: list[str] = []
+    for key, _, _ in COMMAND_KEYS.get(compute, ()):
+        out.append(key)
+        if compute == "optimise" and key in nested:
+            out += [f"{key}.{sub}" for sub in nested[key]]
+    return out
+
+
+def output_columns(records: Iterable[dict[str, Any]], compute: str | None = None) -> list[str]:
+    """The output columns: every flattened key over the records.
+
+    With ``compute`` in the order of :func:`canonical_order` (keys it does not list after
+    the listed keys of their table, by name), so the order does not depend on the order
+    of the keys in the records (a resumed run reads them back sorted); without it in
+    first-seen order.  A key that is None in some record and a table in another
+    (``steady`` of a run without a steady state) is represented by its dotted sub-keys
+    only.
     """
     seen: dict[str, None] = {}
     for r in records:
         for k in flatten(r.get("outputs")):
             seen.setdefault(k, None)
     keys = list(seen)
+    if compute is not None:
+        order = {k: i for i, k in enumerate(canonical_order(compute))}
+        last = len(order)
+
+        def rank(name: str) -> tuple[int, int, str]:
+            if name in order:
+                return (order[name], 0, name)
+            head = name.split(".", 1)[0]
+            return (order.get(head, last), 1, name)
+
+        keys.sort(key=rank)
     return [k for k in keys if not any(o.startswith(k + ".") for o in keys)]
 
 
@@ -75,7 +122,7 @@ def _cell(value: Any) -> str:
 
 def table(study: Study, records: Sequence[dict[str, Any]]) -> tuple[list[str], list[list[str]]]:
     """Header and rows of the results table (docs/model.md §9), rows in plan order."""
-    outs = output_columns(records)
+    outs = output_columns(records, study.compute)
     header = [*study.keys, *outs, "status", "message", "wall_time"]
     rows = []
     for r in sorted(records, key=lambda r: int(r["index"])):
