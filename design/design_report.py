@@ -29,7 +29,7 @@ import numpy as np
 
 from centripush.design.report_kit import Figure, Section, Table, display_unit, label, quantity
 from centripush.design.workflow import DesignOutcome, design_case_outcome
-from centripush.models.hybrid import SimulationResult, motion_onset_speed, simulate
+from centripush.models.hybrid import SimulationResult, simulate
 from centripush.models.parameters import Case
 from centripush.models.periodic import PeriodicResult, periodic_orbit
 from centripush.models.platform import platform_limits
@@ -44,6 +44,7 @@ __all__ = [
     "onset_speed",
     "optimisation_sections",
     "outcome_for",
+    "platform_onset",
     "push_for",
     "summary_sections",
 ]
@@ -103,7 +104,16 @@ def onset_speed(case: Case) -> float | None:
     if case.requirements.mean_force is not None:
         window = outcome_for(case).compliance.window
         return None if window is None else window.motion_onset
-    return push_for(case).onset
+    return platform_onset(case)
+
+
+def platform_onset(case: Case) -> float:
+    """Motion-onset speed of the case's platform and motors [rad/s] from the dynamics:
+    the optimiser's own (``problems.compliance``), computed once per platform (it does
+    not depend on ω, k or b)."""
+    from centripush.problems.compliance import _motion_onset_speed
+
+    return _motion_onset_speed(case)
 
 
 @dataclass(frozen=True)
@@ -124,7 +134,7 @@ def push_for(case: Case) -> Push:
     return Push(
         predicted=periodic_orbit(case, derivatives=False),
         simulated=simulate(static_push_case(case), record=True),
-        onset=float(motion_onset_speed(case)),
+        onset=platform_onset(case),
     )
 
 

@@ -443,7 +443,13 @@ def hardware_sections(case: Case) -> list[Section]:
             f">= {hw.buckling_factor:g} × peak = {hw.buckling_factor * peak:.4g} N",
             f"{_verdict(hw.buckling_ok)} ({hw.buckling_ratio:.3g} × peak)",
         ],
-        ["base mass ρ L w t", quantity(hw.base_mass, "kg", unit=False), display_unit("kg"), "–", ""],
+        [
+            "base mass ρ L w t",
+            quantity(hw.base_mass, "kg", unit=False),
+            display_unit("kg"),
+            "–",
+            "",
+        ],
         ["needle mass", quantity(hw.needle_mass, "kg", unit=False), display_unit("kg"), "–", ""],
     ]
     text = (

@@ -21,6 +21,7 @@ from centripush.design.report import UNITS, case_report_sections
 from centripush.models.limits import limits
 from centripush.models.materials import MATERIALS
 from centripush.models.parameters import Case, G, SupportGeometry
+from centripush.models.periodic import periodic_orbit
 from centripush.models.platform import blocking_force, liftoff_speed, slip_onset_speed
 
 
@@ -51,7 +52,7 @@ def test_report_writes_html_markdown_figures_and_result(
     for name in ("report.html", "report.md", "result.json"):
         assert (paper_report / name).is_file()
     svgs = sorted(p.name for p in (paper_report / "figures").glob("*.svg"))
-    assert svgs == ["blocking-force.svg", "max-load-mass.svg"]
+    assert svgs == ["blocking-force.svg", "max-load-mass.svg", "push-force-trace.svg"]
     html = (paper_report / "report.html").read_text()
     # self-contained: the figures are inline SVG, nothing is loaded from elsewhere
     assert html.count("<svg") == len(svgs)
@@ -65,9 +66,37 @@ def test_report_prints_the_html_path(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert capsys.readouterr().out.strip() == str(out / "report.html")
 
 
-def test_result_json_is_the_limits_json(paper_report: Path, paper_platform: Case) -> None:
+def test_result_json_holds_the_case_limits_and_push(
+    paper_report: Path, paper_platform: Case
+) -> None:
     data = json.loads((paper_report / "result.json").read_text())
-    assert data == limits(paper_platform).to_dict()
+    assert set(data) == {"case", "limits", "chosen_limits", "outcome", "push"}
+    assert data["limits"] == limits(paper_platform).to_dict()
+    assert data["case"]["actuator"]["speed"] == 900.0
+    assert data["case"]["manipulator"]["stiffness"] == 100.0
+    assert data["case"]["platform"]["geometry"] is None
+    # no target: nothing optimised, the push of the case as given
+    assert data["outcome"] is None and data["chosen_limits"] is None
+    push = data["push"]
+    assert push["predicted"] == periodic_orbit(paper_platform, derivatives=False).to_dict()
+    steady = push["simulated"]["steady"]
+    assert math.isclose(steady["mean_force"], push["predicted"]["mean_force"], rel_tol=0.02)
+
+
+def test_push_summary_opens_the_report(paper_report: Path) -> None:
+    md = (paper_report / "report.md").read_text()
+    titles = [line[3:] for line in md.splitlines() if line.startswith("## ")]
+    assert titles[0] == "Summary: the push of the case" and titles[-1] == "Case file"
+    data = json.loads((paper_report / "result.json").read_text())
+    row = _row(md, "mean force F̄")
+    assert _close(row[1], data["push"]["predicted"]["mean_force"] * 1e3, 4)  # mN
+    assert _close(row[2], data["push"]["simulated"]["steady"]["mean_force"] * 1e3, 4)
+    tau = _row(md, "time constant τ")
+    assert tau[3] == "ms" and _close(tau[1], data["push"]["predicted"]["time_constant"] * 1e3, 4)
+    onset = data["push"]["motion_onset_speed"]
+    # the motion onset is shown where it was computed, in the window too
+    assert math.isclose(float(_row(md, "motion-onset speed")[2]), onset, abs_tol=0.051)
+    assert "not computed" not in md
 
 
 def test_case_table_lists_every_key_with_its_unit(paper_report: Path) -> None:
@@ -151,9 +180,54 @@ def test_hardware_section_without_base_or_dimensions(paper_platform: Case) -> No
         s for s in case_report_sections(paper_platform) if s.title == "Manipulator hardware"
     )
     assert "no `[base]` table" in str(section.blocks[0])
-    worked = load_case(bundled_case("worked-example"))
-    section = next(s for s in case_report_sections(worked) if s.title == "Manipulator hardware")
-    assert "base-sizing" in str(section.blocks[0])
+
+
+
+@pytest.fixture(scope="module")
+def worked_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("worked")
+    assert main(["report", str(bundled_case("worked-example")), "--out", str(out)]) == 0
+    return out
+
+
+def test_design_report_answers_first_at_the_chosen_design(worked_report: Path) -> None:
+    from centripush.design.design_report import outcome_for
+
+    case = load_case(bundled_case("worked-example"))
+    outcome = outcome_for(case)
+    d = outcome.compliance.design
+    md = (worked_report / "report.md").read_text()
+    titles = [line[3:] for line in md.splitlines() if line.startswith("## ")]
+    assert titles[0] == "Summary" and titles[-1] == "Case file"
+    summary = md.split("## Summary", 1)[1].split("\n## ", 1)[0]
+    assert "**Status: verified**" in summary
+    assert _close(_row(summary, "stiffness k")[1], d["stiffness"], 4)
+    assert _close(_row(summary, "speed ω")[1], d["speed"], 5)
+    assert _row(summary, "base (cantilever sheet)")[2] == f"{outcome.base.thickness * 1e6:.3g} µm"
+    steady = outcome.verification.static.steady
+    assert _close(_row(summary, "ripple (peak to peak)")[2], steady.ripple * 1e3, 4)
+    for name in ("mean force", "time constant", "no force detachment", "speed window"):
+        assert _row(summary.split("| requirement |", 1)[1], name)[-1] == "passed"
+    # every quantity at the chosen ω, not the case file's starting 900 rad/s
+    capability = md.split("## Force capability", 1)[1]
+    assert f"At the chosen speed ω = {d['speed']:.1f} rad/s" in capability
+    window = md.split("## Operating window", 1)[1]
+    onset = outcome.compliance.window.motion_onset
+    assert math.isclose(float(_row(window, "motion-onset speed")[2]), onset, abs_tol=0.051)
+    hardware = md.split("## Manipulator hardware", 1)[1]
+    assert "Base dimensions of the base sizing for the chosen k" in hardware
+    assert "All three checks pass" in hardware
+    # the Pareto point at the required τ_max is the chosen design and its base
+    pareto = md.split("## Pareto front", 1)[1]
+    row = _row(pareto, "200")
+    assert _close(row[2], outcome.compliance.predicted.ripple * 1e3, 4)
+    assert row[5] == _row(summary, "base (cantilever sheet)")[2]
+    # diagnostics with units, no raw Python
+    diag = md.split("## Solver diagnostics", 1)[1]
+    assert "wall_time" not in diag and "['" not in diag and "Solve Succeeded" in diag
+    data = json.loads((worked_report / "result.json").read_text())
+    assert data["outcome"] == json.loads(json.dumps(outcome.to_dict()))
+    assert data["chosen_limits"]["blocking_force"] != data["limits"]["blocking_force"]
 
 
 # -- the reproduction report (slow: it runs every topic of the paper) ----------------

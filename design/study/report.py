@@ -20,7 +20,6 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Sequence
-from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -270,13 +269,12 @@ def _speed_stiffness(study: Study) -> tuple[int, int] | None:
     return None
 
 
-@lru_cache(maxsize=8)
 def _onset(base: Case) -> float | None:
     """Motion-onset speed of the base case's platform [rad/s] (hybrid dynamics)."""
-    from centripush.models.hybrid import motion_onset_speed
+    from centripush.design.design_report import platform_onset
 
     try:
-        return float(motion_onset_speed(base))
+        return platform_onset(base)
     except (ValueError, RuntimeError):
         return None
 
@@ -324,8 +322,8 @@ def _map_overlays(
 def _legend(ax: matplotlib.axes.Axes, outside: bool = False) -> None:
     if not ax.get_legend_handles_labels()[0]:
         return
-    if outside:
-        ax.legend(loc="upper left", bbox_to_anchor=(1.25, 1.0), fontsize="small")
+    if outside:  # below the axes, clear of the map and its colour bar
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize="small")
     else:
         ax.legend(loc="best", fontsize="small")
 
@@ -377,7 +375,7 @@ def study_figures(study: Study, records: Sequence[dict[str, Any]]) -> list[Figur
         gx, gy = np.meshgrid(px.values, py.values, indexing="ij")
         for name in outs:
             z = _shown(study, name, np.where(ok, column(records, name), np.nan)).reshape(nx, ny)
-            fig, ax = plt.subplots(figsize=(8.0, 4.8))
+            fig, ax = plt.subplots(figsize=(7.5, 6.0))
             log = _spans_decades(z)
             mesh = ax.pcolormesh(
                 np.array(px.values),
@@ -577,8 +575,8 @@ def study_sections(study: Study, records: Sequence[dict[str, Any]]) -> list[Sect
     if len(ok) < len(records):
         spread.append(
             f"{len(records) - len(ok)} of {len(records)} points failed "
-            f"({', '.join(f'{n} {s}' for s, n in counts.items() if n and s != 'ok')}); for a "
-            "periodic study `infeasible` includes detachment of the tip."
+            f"({', '.join(f'{n} {s}' for s, n in counts.items() if n and s != 'ok')}); "
+            "the Study section counts them by kind."
         )
     sections.append(Section("Spread of the outputs", spread))
     best = _best_points(study, records)
