@@ -388,17 +388,17 @@ def _push_summary(case: Case) -> list[Section]:
     def sim_value(name: str) -> float | None:
         return None if steady is None else getattr(steady, name)
 
-    rows = [
-        ["mean force F̄", "N", p.mean_force, sim_value("mean_force")],
-        ["ripple (peak to peak)", "N", p.ripple, sim_value("ripple")],
-        ["min force (force-detachment margin)", "N", p.min_force, sim_value("min_force")],
-        [
+    rows: list[tuple[str, str, float | None, float | None]] = [
+        ("mean force F̄", "N", p.mean_force, sim_value("mean_force")),
+        ("ripple (peak to peak)", "N", p.ripple, sim_value("ripple")),
+        ("min force (force-detachment margin)", "N", p.min_force, sim_value("min_force")),
+        (
             "min compression (geometric margin)",
             "m",
             p.min_compression,
             sim_value("min_compression"),
-        ],
-        ["time constant τ", "s", p.time_constant, sim.time_constant],
+        ),
+        ("time constant τ", "s", p.time_constant, sim.time_constant),
     ]
     blocks.append(
         Table(
@@ -863,6 +863,7 @@ def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
         ],
     ]
     if base is not None and base.ok:
+        assert base.length is not None and base.width is not None
         rows += [
             [
                 "base thickness t",

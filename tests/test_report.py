@@ -182,7 +182,6 @@ def test_hardware_section_without_base_or_dimensions(paper_platform: Case) -> No
     assert "no `[base]` table" in str(section.blocks[0])
 
 
-
 @pytest.fixture(scope="module")
 def worked_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("worked")

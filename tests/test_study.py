@@ -159,9 +159,15 @@ def test_shipped_studies_load_with_their_plans() -> None:
     shipped = {p.stem for p in bundled_study("x").parent.glob("*.toml")}
     assert shipped == set(sizes)
     robust = load_study(bundled_study("friction-robustness"))
-    # the [set] design is in the base case of every point
-    assert robust.base.manipulator.stiffness == 277.16
-    assert robust.base.actuator.speed == 987.24
+    # design = "optimise": the design the main job chooses is in the base case of every point
+    from centripush.design.design_report import outcome_for
+
+    chosen = outcome_for(load_case(bundled_case("worked-example"))).compliance.design
+    assert robust.design == "optimise"
+    assert robust.base.manipulator.stiffness == chosen["stiffness"]
+    assert robust.base.manipulator.damping == chosen["damping"]
+    assert robust.base.actuator.speed == chosen["speed"]
+    assert f"k = {chosen['stiffness']:.5g} N/m" in robust.design_note
 
 
 def test_inline_base_case_equals_the_file() -> None:

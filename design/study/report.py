@@ -152,13 +152,14 @@ def meets_requirements(study: Study, record: dict[str, Any]) -> bool | None:
     out = record.get("outputs") or {}
     metrics = out if study.compute == "periodic" else (out.get("steady") or {})
     values = [metrics.get(k) for k in ("mean_force", "min_force", "min_compression")]
-    if any(v is None for v in values):
+    if any(not isinstance(v, int | float) for v in values):
         return False
+    mean_force, min_force, min_compression = (float(v) for v in values)  # type: ignore[arg-type]
     rows = performance_rows(
         req,
-        mean_force=float(values[0]),
-        min_force=float(values[1]),
-        min_compression=float(values[2]),
+        mean_force=mean_force,
+        min_force=min_force,
+        min_compression=min_compression,
         time_constant=out.get("time_constant"),
         tolerance=req.mean_force_tolerance,
     )
