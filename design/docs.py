@@ -138,14 +138,20 @@ method = "grid"                          # grid | lhs | sobol
         "## Output folder",
         "- `results.csv`: one row per point in plan order: the varied keys (dotted names), "
         "then the keys of the computed command's JSON ([json](json.md); nested keys joined "
-        "with dots, e.g. `steady.mean_force`), then `status`, `message`, `wall_time` (s). "
-        "Floats are written as their shortest exact round trip; empty cells are null.\n"
+        "with dots, e.g. `steady.mean_force`) in the order of that reference (the same in a "
+        "fresh and a resumed run), then `status`, `message`, `wall_time` (s). Every value "
+        "is in SI units: a varied key in its unit of the [case file](case-file.md), an "
+        "output in its unit of [json](json.md); the report's last section lists every "
+        "column with its unit. Floats are written as their shortest exact round trip; "
+        "empty cells are null.\n"
         "- `points.jsonl`: each finished point as one JSON line, written as it finishes; "
         "running the same study into the same folder resumes. `study.json` holds the "
         "study's fingerprint: a folder of another study is refused.\n"
         "- `report.html`, `report.md`, `figures/`: the study report (lines for one key, "
         "maps for two on a grid, a scatter matrix otherwise; a Pareto front with two "
-        "objectives).",
+        "objectives), in the reports' units (mN, µm, ms, mm/s), a marker per failure kind "
+        "and, when the base case has `requirements.mean_force`, the share of points that "
+        "meet the requirements.",
         "## Point statuses",
         "A point that fails is a row with its status and message; it never stops the study.",
         _table(["status", "valid outputs", "meaning"], statuses),

@@ -86,7 +86,12 @@ _OPTIMISE: tuple[Key, ...] = (
 _REPORT: tuple[Key, ...] = (
     ("report", "path", "the HTML report"),
     ("markdown", "path", "the Markdown report"),
-    ("result", "path", "result.json beside it: the `limits` JSON of the case"),
+    (
+        "result",
+        "path",
+        "result.json beside it: `case`, `limits`, `chosen_limits`, `outcome` (the `optimise` "
+        "JSON) or `push` (`predicted`, `simulated`, `motion_onset_speed`) of the case",
+    ),
 )
 
 _REPRODUCE: tuple[Key, ...] = (
