@@ -25,6 +25,7 @@ from functools import lru_cache
 from typing import Any
 
 import matplotlib.figure
+import matplotlib.ticker
 import numpy as np
 
 from centripush.design.report_kit import Figure, Section, Table, display_unit, label, quantity
@@ -670,6 +671,7 @@ def _trace_figure(
     ax2.set_ylabel(label("contact force F_c", "N"))
     ax2.legend(fontsize=7, loc="lower right")
     ax2.set_title("steady state")
+    ax2.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
     fig.tight_layout()
     return Figure(
         name,

@@ -269,17 +269,28 @@ def _speed_grid(case: Case) -> np.ndarray:
 
 
 def _window_plot(
-    case: Case, curve: np.ndarray, at_case: float, ylabel: str, title: str, word: str
+    case: Case,
+    curve: np.ndarray,
+    at_case: float,
+    ylabel: str,
+    title: str,
+    word: str,
+    onset: float | None = None,
 ) -> matplotlib.figure.Figure:
-    """One curve over the speed grid: solid inside the window, the case speed marked."""
+    """One curve over the speed grid: solid inside the operating window (from the
+    motion onset when it was computed, else the slip onset, to the upper speed), the
+    evaluated speed marked."""
     lim = platform_limits(case)
     speeds = _speed_grid(case)
-    inside = (speeds >= lim.slip_onset_speed) & (speeds <= lim.upper_speed)
+    low = lim.slip_onset_speed if onset is None else max(onset, lim.slip_onset_speed)
+    inside = (speeds >= low) & (speeds <= lim.upper_speed)
     fig = matplotlib.figure.Figure(figsize=(6.0, 3.6))
     ax = fig.add_subplot()
     ax.plot(speeds, np.where(inside, curve, np.nan), color="C0", label="operating window")
     ax.plot(speeds, np.where(inside, np.nan, curve), color="C0", ls=":", alpha=0.6)
     ax.axvline(lim.slip_onset_speed, color="0.5", ls="--", lw=0.8, label="slip onset")
+    if onset is not None:
+        ax.axvline(onset, color="k", ls="-.", lw=0.8, label="motion onset")
     if case.bounds.speed is not None:
         ax.axvspan(*case.bounds.speed, color="C2", alpha=0.08, label="bounds.speed")
     ax.axvline(lim.liftoff_speed, color="C3", ls="--", lw=0.8, label="lift-off")
@@ -298,6 +309,7 @@ def _window_plot(
 def force_capability_sections(case: Case) -> list[Section]:
     """Blocking force and max load over the window at the chosen speed (Fig. 4)."""
     word = _speed_word(case)
+    onset = onset_speed(case)
     case = chosen_case(case)
     lim = platform_limits(case)
     mt, ub, mu_s = case.total_mass, case.actuator.unbalance, case.platform.mu_s
@@ -315,7 +327,8 @@ def force_capability_sections(case: Case) -> list[Section]:
         "presses on it quasi-statically: F_b = F0 sqrt(1+μ_s²) − μ_s M_t g. The max load "
         "mass is the object mass at which platform and object sliding together is "
         "impending: m_max = F_b / (μ_o g). Both are clipped at zero below slip onset; "
-        "dotted parts of the curves lie outside the operating window.",
+        "dotted parts of the curves lie outside the operating window (motion onset to "
+        "upper speed).",
         Table(
             ["quantity", "symbol", "value at ω", "unit"], rows, f"At the {word} ω = {w:.1f} rad/s."
         ),
@@ -328,6 +341,7 @@ def force_capability_sections(case: Case) -> list[Section]:
                 "blocking force F_b [mN]",
                 "Blocking force",
                 word,
+                onset,
             ),
             f"Blocking force over the speed window; the {word} {w:.1f} rad/s is marked.",
         ),
@@ -344,6 +358,7 @@ def force_capability_sections(case: Case) -> list[Section]:
                     "max load mass [g]",
                     "Max load mass",
                     word,
+                    onset,
                 ),
                 f"Max load mass (μ_o = {mu_o:g}) over the speed window; the {word} is marked.",
             )
@@ -438,9 +453,9 @@ def hardware_sections(case: Case) -> list[Section]:
         ],
         [
             "needle Euler buckling load (K = 2)",
-            f"{hw.buckling_load:.4g}",
-            "N",
-            f">= {hw.buckling_factor:g} × peak = {hw.buckling_factor * peak:.4g} N",
+            quantity(hw.buckling_load, "N", unit=False),
+            display_unit("N"),
+            f">= {hw.buckling_factor:g} × peak = {quantity(hw.buckling_factor * peak, 'N')}",
             f"{_verdict(hw.buckling_ok)} ({hw.buckling_ratio:.3g} × peak)",
         ],
         [

@@ -172,7 +172,7 @@ def test_hardware_section(tmp_path: Path) -> None:
     assert _close(_row(hardware, "root bending stress")[1], stress / 1e6, 4)
     # Euler buckling of a clamped-free needle: π² E I / (2 L)², I = π d⁴ / 64
     p_cr = math.pi**2 * e_n * (math.pi * (300e-6) ** 4 / 64) / (2 * 5e-3) ** 2
-    assert _close(_row(hardware, "needle Euler buckling load")[1], p_cr, 4)
+    assert _close(_row(hardware, "needle Euler buckling load")[1], p_cr * 1e3, 4)  # mN
 
 
 def test_hardware_section_without_base_or_dimensions(paper_platform: Case) -> None:
@@ -256,14 +256,14 @@ def test_reproduction_fig4_table_matches_the_closed_forms(
     rows = [
         [c.strip() for c in line.strip("|").split("|")]
         for line in md.splitlines()
-        if line.startswith("| blocking force F_b [N] (Fig. 4a)")
+        if line.startswith("| blocking force F_b [mN] (Fig. 4a)")
     ]
     assert [r[1] for r in rows] == ["800", "900", "1000"]
     for r, paper in zip(rows, (0.12, 0.25, 0.41), strict=True):
         model = blocking_force(mt, ub, float(r[1]), mu)
-        assert float(r[2]) == paper  # paper Fig. 4a
-        assert math.isclose(float(r[3]), model, abs_tol=5.1e-5)
-        assert math.isclose(float(r[4]), model - paper, abs_tol=5.1e-5)
+        assert math.isclose(float(r[2]), paper * 1e3)  # paper Fig. 4a, mN
+        assert math.isclose(float(r[3]), model * 1e3, abs_tol=0.051)
+        assert math.isclose(float(r[4]), (model - paper) * 1e3, abs_tol=0.051)
 
 
 @pytest.mark.slow

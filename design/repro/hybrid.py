@@ -65,20 +65,25 @@ def _fig5() -> Section:
         rows.append(
             [
                 f"{w:.0f}",
-                "–" if paper is None else f"{paper:.3f}",
-                f"{rw.peak_contact_force:.3f} ({rw.contact_episodes})",
-                f"{rp.peak_contact_force:.3f} ({rp.contact_episodes})",
+                "–" if paper is None else f"{paper * 1e3:.0f}",
+                f"{rw.peak_contact_force * 1e3:.0f} ({rw.contact_episodes})",
+                f"{rp.peak_contact_force * 1e3:.0f} ({rp.contact_episodes})",
             ]
         )
     onset = motion_onset_speed(wall)
     fig = matplotlib.figure.Figure(figsize=(6.0, 3.8))
     ax = fig.add_subplot()
-    ax.plot(speeds, peaks_wall, "o-", label="model: stiff pin on a wall, μ = 0.4, gap 5 µm")
-    ax.plot(speeds, peaks_pin, "s-", label="model: Table 1 (μ = 0.1), 1 g object")
+    ax.plot(
+        speeds,
+        np.array(peaks_wall) * 1e3,
+        "o-",
+        label="model: stiff pin on a wall, μ = 0.4, gap 5 µm",
+    )
+    ax.plot(speeds, np.array(peaks_pin) * 1e3, "s-", label="model: Table 1 (μ = 0.1), 1 g object")
     pw, pf = np.array(PAPER_FIG5).T
-    ax.plot(pw, pf, "D", color="C3", label="paper Fig. 5 (read off)")
+    ax.plot(pw, pf * 1e3, "D", color="C3", label="paper Fig. 5 (read off)")
     ax.set_xlabel("ω [rad/s]")
-    ax.set_ylabel("max impulsive force [N]")
+    ax.set_ylabel("max impulsive force [mN]")
     ax.legend(loc="best", fontsize=8)
     text = f"""\
 **Parameter sets**: `stiff-pin-wall` (the paper platform, μ = 0.4, the Table 1 pin
@@ -87,19 +92,24 @@ k = 2.5e6 N/m, b = 200 N·s/m, 5 µm from a fixed sensor, 0.2 s) and `stiff-pin-
 gap or run length Fig. 5 used.
 
 **What differs and why.** The model's impulses are 3–10 times the paper's curve
-(0.085 / 0.21 / 0.34 N at 800 / 900 / 1000 rad/s).  A Kelvin–Voigt impact of the
-0.1 kg platform at velocity v peaks near v·sqrt(k M_t) (≈ 500 N per m/s here), so
+(85 / 210 / 340 mN at 800 / 900 / 1000 rad/s).  A Kelvin–Voigt impact of the
+0.1 kg platform at velocity v peaks near v·sqrt(k M_t) (≈ 500 mN per mm/s here), so
 the peak is set by the platform's slip velocity at touch-down, which the paper
 calls "random" and does not specify.  On the wall with μ = 0.4 there is **no impact
 at all below the motion-onset speed {onset:.0f} rad/s**: the free platform has zero
 mean velocity there (see `limits`; the slip-onset speed is
 {float(slip_onset_speed(wall.total_mass, wall.actuator.unbalance, 0.4)):.0f} rad/s),
 so it never crosses the 5 µm gap.  The paper's numbers lie close to the quasi-static
-blocking force F0 sqrt(1+μ²) − μ M_t g (0.12 / 0.25 / 0.41 N), which suggests its
+blocking force F0 sqrt(1+μ²) − μ M_t g (120 / 250 / 410 mN), which suggests its
 Fig. 5 is nearer a pressing than an impact force; we could not reproduce it from the
 stated model."""
     table = Table(
-        ["ω [rad/s]", "paper Fig. 5 [N]", "wall, μ=0.4: peak [N] (episodes)", "Table 1: peak [N]"],
+        [
+            "ω [rad/s]",
+            "paper Fig. 5 [mN]",
+            "wall, μ=0.4: peak [mN] (episodes)",
+            "Table 1: peak [mN]",
+        ],
         rows,
         "Max contact force of the run (exact event-driven simulation).",
     )
@@ -186,7 +196,7 @@ platform, μ = 0.4, a static object, from δ = 0 at rest).
   "stiffness less than 1e-3 N/m" reads as a typo, we used the Fig. 10 needle).  The
   mean force after 2 s is {s14.mean_force * 1e3:.1f} mN and still rising (drift
   {s14.drift:.1e} per 20 periods); the paper's measured steady force with this needle
-  is about 0.10 N at 900 rad/s, which the model does not reach with μ = 0.4: see the
+  is about 100 mN at 900 rad/s, which the model does not reach with μ = 0.4: see the
   TRO 2008 section for the dependence on the platform mass and speed."""
     table = Table(
         ["run", "mean F̄ [mN]", "ripple [mN]", "min F_c [mN]", "force-detached", "τ [ms]", "drift"],
@@ -257,13 +267,13 @@ def _tro() -> Section:
             results[(mass, w)] = s.mean_force
             rows.append(
                 [
-                    f"{mass:.2f}",
+                    f"{mass * 1e3:.0f}",
                     f"{onset:.0f}",
                     f"{w:.0f}",
                     f"{paper * 1e3:.0f}",
                     f"{s.mean_force * 1e3:.2f}",
                     f"{s.ripple * 1e3:.2f}",
-                    f"{r.duration:.0f}",
+                    f"{r.duration * 1e3:.0f}",
                     f"{s.drift:.0e}"
                     + (" (below onset)" if below else "" if r.steady_reached else " (not steady)"),
                 ]
@@ -286,13 +296,13 @@ So TRO's figures are consistent with the 0.1 kg platform, not with its Table I m
 (the bundled case keeps TRO's 0.12 kg, as the case file says)."""
     table = Table(
         [
-            "M [kg]",
+            "M [g]",
             "motion onset [rad/s]",
             "ω [rad/s]",
             "TRO Fig. 15 [mN]",
             "model F̄ [mN]",
             "ripple [mN]",
-            "run [s]",
+            "run [ms]",
             "drift",
         ],
         rows,

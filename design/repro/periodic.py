@@ -143,8 +143,9 @@ def _critical_vs_speed(case: Case) -> tuple[matplotlib.figure.Figure, Table]:
         kg.append(critical_stiffness(c, "geometric"))
     fig = matplotlib.figure.Figure(figsize=(6.0, 3.8))
     ax = fig.add_subplot()
-    ax.plot(ws, kf, "-o", ms=3, label="force notion (min F_c = 0)")
-    ax.plot(ws, kg, "-s", ms=3, label="geometric notion (min δ = 0)")
+    # the two notions nearly coincide: the geometric one dashed with open markers on top
+    ax.plot(ws, kf, "-o", ms=6, lw=2.5, alpha=0.6, label="force notion (min F_c = 0)")
+    ax.plot(ws, kg, "--s", ms=4, mfc="none", color="C1", label="geometric notion (min δ = 0)")
     ax.plot(*TRO_CRITICAL_STIFFNESS, "D", color="C3", label="TRO 2008 Fig. 11")
     ax.set_xlabel("actuation speed ω [rad/s]")
     ax.set_ylabel("critical stiffness k_c [N/m]")

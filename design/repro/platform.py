@@ -54,19 +54,25 @@ def _fig4(case: Case, which: str) -> matplotlib.figure.Figure:
     fig = matplotlib.figure.Figure(figsize=(6.0, 3.8))
     ax = fig.add_subplot()
     if which == "a":
-        ax.plot(speeds, blocking_force(mt, ub, speeds, mu), label="model F0 sqrt(1+μ²) − μ M_t g")
+        ax.plot(
+            speeds,
+            blocking_force(mt, ub, speeds, mu) * 1e3,
+            label="model F0 sqrt(1+μ²) − μ M_t g",
+        )
         w, v = np.array(PAPER_BLOCKING_FORCE).T
-        ax.errorbar(w, v, yerr=0.01, fmt="s", color="C3", capsize=3, label="paper Fig. 4a (±0.01)")
-        ax.set_ylabel("blocking force F_b [N]")
+        ax.errorbar(
+            w, v * 1e3, yerr=10.0, fmt="s", color="C3", capsize=3, label="paper Fig. 4a (±10 mN)"
+        )
+        ax.set_ylabel("blocking force F_b [mN]")
         ax.set_title("Fig. 4a: blocking force")
     else:
         mu_o = case.object.friction
-        ax.plot(speeds, max_load_mass(mt, ub, speeds, mu, mu_o), label="model F_b / (μ_o g)")
+        ax.plot(speeds, max_load_mass(mt, ub, speeds, mu, mu_o) * 1e3, label="model F_b / (μ_o g)")
         w, v = np.array(PAPER_MAX_LOAD).T
         ax.errorbar(
-            w, v, yerr=0.005, fmt="s", color="C3", capsize=3, label="paper Fig. 4b (±0.005)"
+            w, v * 1e3, yerr=5.0, fmt="s", color="C3", capsize=3, label="paper Fig. 4b (±5 g)"
         )
-        ax.set_ylabel("max load mass m_max [kg]")
+        ax.set_ylabel("max load mass m_max [g]")
         ax.set_title("Fig. 4b: max load mass")
     ax.axvline(lim.liftoff_speed, color="0.4", ls="--", lw=0.8)
     ax.annotate(
@@ -95,11 +101,11 @@ def fig4_rows(case: Case) -> list[list[str]]:
         model = float(blocking_force(mt, ub, w, mu))
         rows.append(
             [
-                "blocking force F_b [N] (Fig. 4a)",
+                "blocking force F_b [mN] (Fig. 4a)",
                 f"{w:.0f}",
-                f"{paper:.3g}",
-                f"{model:.4f}",
-                f"{model - paper:+.4f}",
+                f"{paper * 1e3:.3g}",
+                f"{model * 1e3:.1f}",
+                f"{(model - paper) * 1e3:+.1f}",
                 f"{100 * (model - paper) / paper:+.1f} %",
             ]
         )
@@ -108,11 +114,11 @@ def fig4_rows(case: Case) -> list[list[str]]:
         rel = f"{100 * (model - paper) / paper:+.1f} %" if paper else "–"
         rows.append(
             [
-                "max load mass m_max [kg] (Fig. 4b)",
+                "max load mass m_max [g] (Fig. 4b)",
                 f"{w:.0f}",
-                f"{paper:.3g}",
-                f"{model:.4f}",
-                f"{model - paper:+.4f}",
+                f"{paper * 1e3:.3g}",
+                f"{model * 1e3:.1f}",
+                f"{(model - paper) * 1e3:+.1f}",
                 rel,
             ]
         )
@@ -128,9 +134,9 @@ def _fig4_section() -> Section:
     tro_rows = [
         [
             f"{w:.0f}",
-            f"{float(blocking_force(case.total_mass, ub, w, mu)):.4f}",
-            f"{float(blocking_force(mt, ub, w, mu)):.4f}",
-            f"{paper:.3g}",
+            f"{float(blocking_force(case.total_mass, ub, w, mu)) * 1e3:.1f}",
+            f"{float(blocking_force(mt, ub, w, mu)) * 1e3:.1f}",
+            f"{paper * 1e3:.3g}",
         ]
         for w, paper in PAPER_BLOCKING_FORCE
     ]
@@ -156,7 +162,7 @@ def _fig4_section() -> Section:
             "Model (docs/model.md §2): F_b = n m_e r ω² sqrt(1+μ²) − μ M_t g, "
             "m_max = F_b / (μ_o g); the window runs from the slip-onset speed to the "
             "lift-off speed sqrt(M_t g / (n m_e r)). Paper values are read off the plots; "
-            "the error bars show the reading precision assumed (±0.01 N, ±0.005 kg).",
+            "the error bars show the reading precision assumed (±10 mN, ±5 g).",
             Figure(
                 "fig4a-blocking-force",
                 _fig4(case, "a"),
@@ -179,7 +185,7 @@ def _fig4_section() -> Section:
             "lift-off moves to "
             f"{tro_lim.liftoff_speed:.1f} rad/s: the paper's Fig. 4 matches M = 0.1 kg.",
             Table(
-                ["ω [rad/s]", "F_b, M = 0.1 kg [N]", "F_b, M = 0.12 kg [N]", "paper [N]"],
+                ["ω [rad/s]", "F_b, M = 100 g [mN]", "F_b, M = 120 g [mN]", "paper [mN]"],
                 tro_rows,
                 "Sensitivity of Fig. 4a to the platform mass.",
             ),
