@@ -207,8 +207,14 @@ def _axis(ax: matplotlib.axes.Axes, study: Study, p: Parameter, which: str) -> N
         getattr(ax, f"set_{which}scale")("log")
 
 
-def _spans_decades(values: np.ndarray) -> bool:
+def _spans_decades(values: np.ndarray, zeros: bool = False) -> bool:
+    """Whether the finite values span more than :data:`LOG_SPAN` and none is negative
+    (nor zero, unless ``zeros``: a map shows its zero cells apart)."""
     v = values[np.isfinite(values)]
+    if zeros:
+        if np.any(v < 0):
+            return False
+        v = v[v > 0]
     return len(v) > 1 and bool(np.all(v > 0)) and float(v.max() / v.min()) > LOG_SPAN
 
 
@@ -377,14 +383,26 @@ def study_figures(study: Study, records: Sequence[dict[str, Any]]) -> list[Figur
         for name in outs:
             z = _shown(study, name, np.where(ok, column(records, name), np.nan)).reshape(nx, ny)
             fig, ax = plt.subplots(figsize=(7.5, 6.0))
-            log = _spans_decades(z)
+            log = _spans_decades(z, zeros=True)
+            zero = log & (z == 0.0)
             mesh = ax.pcolormesh(
                 np.array(px.values),
                 np.array(py.values),
-                np.ma.masked_invalid(z.T),
+                np.ma.masked_invalid(np.where(zero, np.nan, z).T),
                 shading="nearest",
                 norm=matplotlib.colors.LogNorm() if log else None,
             )
+            if np.any(zero):  # a log scale has no 0: those cells get a marker
+                ax.plot(
+                    gx[zero],
+                    gy[zero],
+                    "o",
+                    color="k",
+                    mfc="w",
+                    ms=4,
+                    ls="none",
+                    label=f"{name} = 0 ({int(zero.sum())})",
+                )
             fig.colorbar(mesh, ax=ax, label=column_label(study, name) + (" (log)" if log else ""))
             _mark_failures(ax, gx.ravel(), gy.ravel(), kinds)
             _mark_meeting(ax, study, records, gx.ravel(), gy.ravel())
@@ -597,7 +615,13 @@ def study_sections(study: Study, records: Sequence[dict[str, Any]]) -> list[Sect
         sections.append(
             Section(
                 "Failed points",
-                [Table(["#", *study.keys, "status", "message"], frows, "First 20 failed points.")],
+                [
+                    Table(
+                        ["#", *(column_label(study, k) for k in study.keys), "status", "message"],
+                        frows,
+                        "First 20 failed points (the message as the computation gives it).",
+                    )
+                ],
             )
         )
     sections.append(Section("Columns of results.csv", [_columns_table(study, records)]))
@@ -634,10 +658,13 @@ def _best_points(study: Study, records: Sequence[dict[str, Any]]) -> Table | str
         )
     cols = [*study.keys, *(c for c, _ in study.objectives)]
     rows = [
-        [str(records[i]["index"]), *(_fmt(column([records[i]], c)[0]) for c in cols)]
+        [
+            str(records[i]["index"]),
+            *(_fmt(float(_shown(study, c, column([records[i]], c))[0])) for c in cols),
+        ]
         for i in chosen
     ]
-    return Table(["#", *cols], rows, caption)
+    return Table(["#", *(column_label(study, c) for c in cols)], rows, caption)
 
 
 def write_report(study: Study, records: Sequence[dict[str, Any]], out_dir: str | Path) -> Path:
