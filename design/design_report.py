@@ -251,14 +251,16 @@ def _design_summary(outcome: DesignOutcome) -> list[Section]:
     status = outcome.status
     head = f"**Status: {status.value}** — {status.message}."
     if not res.ok:
-        reach = ", ".join(f"{k} = {v:.4g}" for k, v in res.reachable.items())
+        reach = ", ".join(
+            f"{k} = {quantity(v, _constraint_unit(k))}" for k, v in res.reachable.items()
+        )
         return [
             Section(
                 "Summary",
                 [
                     head,
                     f"{res.message}. Binding requirement: {', '.join(res.binding) or '–'}. "
-                    f"Reachable (SI): {reach or '–'}.",
+                    f"Reachable: {reach or '–'}.",
                 ],
             )
         ]

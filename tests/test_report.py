@@ -285,3 +285,15 @@ def test_written_files_are_readable_like_any_new_file(paper_report: Path) -> Non
     os.umask(umask)
     for name in ("report.html", "report.md", "result.json"):
         assert (paper_report / name).stat().st_mode & 0o777 == 0o666 & ~umask
+
+
+def test_infeasible_design_report_says_so_first() -> None:
+    case = load_case(bundled_case("worked-example")).with_values(requirements__mean_force=2.0)
+    sections = case_report_sections(case)
+    assert sections[0].title == "Summary" and sections[-1].title == "Case file"
+    text = " ".join(str(b) for b in sections[0].blocks)
+    assert "**Status: infeasible**" in text and "mean_force_max = " in text
+    assert " mN" in text.split("Reachable:", 1)[1]
+    # no design: the window and force capability are those of the case file's ω
+    window = next(s for s in sections if s.title == "Operating window")
+    assert "The case speed 900.0 rad/s" in str(window.blocks[0])
