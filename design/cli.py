@@ -3,8 +3,10 @@
 Each subcommand lives in its own module under ``design/commands/`` that exposes
 ``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``; this file lists
 them in :data:`COMMANDS` and dispatches.  Exit status: 0 success, 1 "infeasible" /
-"not verified", 2 bad input.
+"not verified", 2 bad input: one line ``centripush: error: FILE: KEY: REASON``, and for a
+mistyped option the usage of the subcommand it was given to.
 With ``--json`` a single JSON object goes to stdout and nothing else does.
+``centripush --version`` prints the installed version.
 """
 
 from __future__ import annotations
@@ -15,9 +17,11 @@ from collections.abc import Sequence
 from types import ModuleType
 from typing import NoReturn
 
+from centripush import __version__
 from centripush.design.case import CaseError
 from centripush.design.commands import (
     limits,
+    new,
     optimise,
     periodic,
     report,
@@ -29,7 +33,16 @@ from centripush.design.commands import (
 __all__ = ["COMMANDS", "build_parser", "main"]
 
 #: subcommand modules, in the order ``--help`` lists them
-COMMANDS: tuple[ModuleType, ...] = (limits, simulate, periodic, optimise, report, reproduce, study)
+COMMANDS: tuple[ModuleType, ...] = (
+    limits,
+    simulate,
+    periodic,
+    optimise,
+    report,
+    reproduce,
+    study,
+    new,
+)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -40,22 +53,36 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
+    parser, modules, _ = _parsers()
+    return parser, modules
+
+
+def _parsers() -> tuple[
+    argparse.ArgumentParser, dict[str, ModuleType], dict[str, argparse.ArgumentParser]
+]:
     parser = _Parser(
         prog="centripush",
         description="Design the compliant manipulator of a centripetal-force microrobot.",
+        epilog="Exit status: 0 success, 1 infeasible or not verified, 2 bad input. "
+        "Keys and units of every --json object: docs/json.md.",
     )
+    parser.add_argument("--version", action="version", version=f"centripush {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     modules: dict[str, ModuleType] = {}
+    subparsers: dict[str, argparse.ArgumentParser] = {}
     for module in COMMANDS:
         p = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
         modules[module.NAME] = module
-    return parser, modules
+        subparsers[module.NAME] = p
+    return parser, modules, subparsers
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser, modules = build_parser()
-    args = parser.parse_args(argv)
+    parser, modules, subparsers = _parsers()
+    args, extras = parser.parse_known_args(argv)
+    if extras:  # a mistyped option: the usage of the subcommand it was given to
+        subparsers[args.command].error(f"unrecognized arguments: {' '.join(extras)}")
     module = modules[args.command]
     try:
         return int(module.run(args))

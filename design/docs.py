@@ -18,7 +18,7 @@ from dataclasses import MISSING
 from pathlib import Path
 
 from centripush.design.case import REQUIRED_TABLES, SCHEMA, Spec, table_defaults
-from centripush.design.json_keys import COMMAND_KEYS, EXIT_STATUS
+from centripush.design.json_keys import COMMAND_KEYS, EXIT_STATUS, STATUS_WORDS
 from centripush.design.study.evaluate import PointStatus
 from centripush.design.study.report import HEADLINE
 from centripush.design.study.studyfile import STUDY_KEYS, VARY_KEYS
@@ -162,9 +162,10 @@ def json_md() -> str:
         "# The JSON of the commands",
         "Every command of `centripush` takes `--json`: one JSON object on stdout and "
         "nothing else, SI units, `null` where a value does not apply (also for NaN and "
-        "infinity). Nested keys are written dotted here (`steady.mean_force` is "
-        '`{"steady": {"mean_force": ...}}`). The symbols are those of '
-        "[the model](model.md).",
+        "infinity), with the reason in `message`. Nested keys are written dotted here "
+        '(`steady.mean_force` is `{"steady": {"mean_force": ...}}`). Every object has a '
+        "`status` (a word of the command's vocabulary below; `ok` when every value is "
+        "valid) and a `message`. The symbols are those of [the model](model.md).",
         "## Exit status",
         _table(["status", "meaning"], [[str(c), m] for c, m in EXIT_STATUS]),
     ]
@@ -173,6 +174,15 @@ def json_md() -> str:
             f"## `centripush {command}`",
             _table(["key", "unit", "meaning"], [[f"`{k}`", u, m] for k, u, m in keys]),
         ]
+        if command in STATUS_WORDS:
+            words = STATUS_WORDS[command].vocabulary()
+            parts += [
+                f"Status words of `{command}`:",
+                _table(
+                    ["status", "values valid", "meaning"],
+                    [[f"`{w}`", "yes" if ok else "no", m] for w, ok, m in words],
+                ),
+            ]
     return "\n\n".join(parts) + "\n"
 
 

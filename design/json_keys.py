@@ -2,18 +2,41 @@
 
 One row per key, ``(key, unit, meaning)``, nested keys dotted (``steady.mean_force``).
 ``docs/json.md`` is generated from these tables; a test compares them with the keys
-the commands print, so the reference cannot drift from the code.
+the commands print, so the reference cannot drift from the code.  Every object starts
+with ``status`` (a word of :data:`STATUS_WORDS`, "ok" when every value is valid; the
+words of ``optimise`` are its compliance problem's) and ``message`` (why a value is null
+or the status is not ok).
 """
 
 from __future__ import annotations
 
+from centripush.design.study.runner import StudyStatus
 from centripush.models import limits
+from centripush.models.hybrid import SimulateStatus
+from centripush.models.periodic import PeriodicStatus
+from centripush.models.status import ResultStatus
+from centripush.problems.compliance import ComplianceStatus
 
-__all__ = ["COMMAND_KEYS", "EXIT_STATUS", "Key"]
+__all__ = ["COMMAND_KEYS", "EXIT_STATUS", "STATUS_WORDS", "Key"]
 
 Key = tuple[str, str, str]
 
+
+def _status(words: type[ResultStatus]) -> tuple[Key, Key]:
+    return (
+        ("status", "–", ", ".join(f"`{w}`" for w, _, _ in words.vocabulary())
+         + " (status words below)"),
+        ("message", "–", "what the status means; the reason of every null value"),
+    )  # fmt: skip
+
+
+_WRITTEN: tuple[Key, Key] = (
+    ("status", "–", "`ok`: the files were written (a failure is an error, exit 2)"),
+    ("message", "–", "where they were written"),
+)
+
 _PERIODIC: tuple[Key, ...] = (
+    *_status(PeriodicStatus),
     ("mean_force", "N", "F̄ = (1/T) ∫ F_c dt over one steady period of the exact orbit"),
     ("ripple", "N", "max F_c − min F_c over the steady period (peak to peak)"),
     ("min_force", "N", "min F_c over the period: the force non-detachment margin"),
@@ -38,6 +61,19 @@ _STEADY: tuple[Key, ...] = (
 )
 
 _SIMULATE: tuple[Key, ...] = (
+    *_status(SimulateStatus),
+    (
+        "steady_reached",
+        "bool",
+        "the last 20 periods are steady: the adaptive duration's test, or for a given "
+        "duration `drift` below 2e-5 (tip attached) or 1e-4 (detaching tips)",
+    ),
+    (
+        "drift",
+        "– (relative)",
+        "|F̄ − F̄_prev| / F̄: change of the 20-period mean force against the 20 periods "
+        "before; null without a steady window",
+    ),
     ("peak_contact_force", "N", "largest F_c of the run"),
     ("contact_episodes", "–", "separate intervals with F_c > 0 (either detachment ends one)"),
     ("first_contact_time", "s", "time of first contact; null without contact"),
@@ -49,7 +85,8 @@ _SIMULATE: tuple[Key, ...] = (
     (
         "time_constant",
         "s",
-        "τ measured from the run (docs/model.md §4); null where it does not apply",
+        "τ measured from the run (docs/model.md §4); null where it does not apply and "
+        "when the run did not reach steady state (`steady_reached` false)",
     ),
 )
 
@@ -84,17 +121,20 @@ _OPTIMISE: tuple[Key, ...] = (
 )
 
 _REPORT: tuple[Key, ...] = (
+    *_WRITTEN,
     ("report", "path", "the HTML report"),
     ("markdown", "path", "the Markdown report"),
     ("result", "path", "result.json beside it: the `limits` JSON of the case"),
 )
 
 _REPRODUCE: tuple[Key, ...] = (
+    *_WRITTEN,
     ("report", "path", "the HTML reproduction report"),
     ("markdown", "path", "the Markdown reproduction report"),
 )
 
 _STUDY: tuple[Key, ...] = (
+    *_status(StudyStatus),
     ("results", "path", "results.csv"),
     ("report", "path", "the study report (HTML); null with --no-report"),
     ("points", "–", "points in the plan"),
@@ -102,6 +142,12 @@ _STUDY: tuple[Key, ...] = (
     ("skipped", "–", "points found finished in the folder (resume)"),
     ("counts", "table", "points per status (docs/study-file.md)"),
     ("wall_time", "s", "wall-clock time of this call"),
+)
+
+_NEW: tuple[Key, ...] = (
+    ("status", "–", "`ok`: the template was written (an existing file is an error, exit 2)"),
+    ("message", "–", "what was written"),
+    ("path", "path", "the file written"),
 )
 
 #: the keys of each command's ``--json`` object, in output order
@@ -113,11 +159,32 @@ COMMAND_KEYS: dict[str, tuple[Key, ...]] = {
     "report": _REPORT,
     "reproduce": _REPRODUCE,
     "study": _STUDY,
+    "new": _NEW,
+}
+
+#: the status vocabulary of each command's JSON (word, ok, message)
+STATUS_WORDS: dict[str, type[ResultStatus]] = {
+    "limits": limits.LimitsStatus,
+    "simulate": SimulateStatus,
+    "periodic": PeriodicStatus,
+    "optimise": ComplianceStatus,
+    "study": StudyStatus,
 }
 
 #: the exit status of every command
 EXIT_STATUS: tuple[tuple[int, str], ...] = (
     (0, "success"),
-    (1, '"infeasible" or "not verified" (periodic: no admissible orbit; simulate: stopped early)'),
-    (2, "bad input: a case or study file that cannot be used, a bad option"),
+    (
+        1,
+        '"infeasible" or "not verified" (optimise), no admissible orbit (periodic: any status '
+        "but `ok`), a run stopped early (simulate: `liftoff`, `zeno`, `stalled`); `limits`, "
+        "`simulate` with `not_steady` and `study` with `failures` exit 0, their status says "
+        "which values do not apply",
+    ),
+    (
+        2,
+        "bad input: a case or study file that cannot be used (one line naming the file and "
+        "the key, e.g. `requirements.mean_force: required by optimise`; a case file given "
+        "as a study and the reverse), a bad option (the subcommand's usage)",
+    ),
 )

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Any
 
+from centripush.models import display
 from centripush.models.parameters import Case, Requirements
 from centripush.models.periodic import steady_state_function
 from centripush.models.status import ResultStatus
@@ -70,6 +71,61 @@ class DesignOutcome:
     def ok(self) -> bool:
         """True for an optimal design (verified, when it was simulated)."""
         return self.status.ok
+
+    def _rows(self) -> list[display.Row]:
+        comp = self.compliance
+        d, p = comp.design, comp.predicted
+        rows: list[display.Row] = [
+            ("stiffness k", d.get("stiffness"), "stiffness"),
+            ("damping b", d.get("damping"), "damping"),
+            ("speed ω", d.get("speed"), "speed"),
+        ]
+        if self.base is not None and self.base.ok:
+            rows += [
+                ("base material", self.base.material, "text"),
+                ("base thickness t", self.base.thickness, "length"),
+                ("base length L", self.base.length, "length"),
+                ("base width w", self.base.width, "length"),
+            ]
+        if p is not None:
+            rows += [
+                ("predicted mean force", p.mean_force, "force"),
+                ("predicted ripple", p.ripple, "force"),
+                ("predicted τ", p.time_constant, "time"),
+            ]
+        sim = None if self.verification is None else self.verification.static
+        if sim is not None:
+            s = sim.steady
+            rows += [
+                ("verified mean force", None if s is None else s.mean_force, "force"),
+                ("verified ripple", None if s is None else s.ripple, "force"),
+                ("verified τ", sim.time_constant, "time"),
+            ]
+        if self.verification is not None:
+            failed = [c.name for c in self.verification.checks if not c.ok]
+            rows.append(("failed checks", ", ".join(failed) or "none", "text"))
+        return rows
+
+    @property
+    def message(self) -> str:
+        """The compliance problem's message (and, when not verified, the failed checks)."""
+        text = self.compliance.message
+        if self.verification is not None and not self.verification.ok:
+            failed = [c.name for c in self.verification.checks if not c.ok]
+            text += "; not verified: " + ", ".join(failed)
+        return text
+
+    def __repr__(self) -> str:
+        keep = ("stiffness k", "damping b", "speed ω", "verified mean force", "verified τ")
+        rows = [r for r in self._rows() if r[0] in keep]
+        if not self.compliance.ok and self.compliance.binding:
+            rows = [("binding", ", ".join(self.compliance.binding), "text")]
+        return display.repr_line(f"DesignOutcome[{self.case.name}]", self.status, rows)
+
+    def _repr_html_(self) -> str:
+        return display.html_table(
+            f"Design of {self.case.name}", self.status, self.message, self._rows(), self.ok
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """The ``optimise --json`` object (docs/json.md): ``status``, ``message``,

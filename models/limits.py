@@ -21,16 +21,44 @@ v_free).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
+from centripush.models import display
 from centripush.models.hybrid import free_velocity, motion_onset_speed
 from centripush.models.parameters import Case
-from centripush.models.platform import platform_limits
+from centripush.models.platform import blocking_force, platform_limits
+from centripush.models.status import ResultStatus
 
-__all__ = ["JSON_KEYS", "OperatingLimits", "limits"]
+if TYPE_CHECKING:
+    import matplotlib.figure
+
+__all__ = ["JSON_KEYS", "LimitsStatus", "OperatingLimits", "limits"]
+
+
+class LimitsStatus(ResultStatus):
+    """Status words of :class:`OperatingLimits` (``centripush limits``)."""
+
+    OK = "ok", True, "every value is valid"
+    NO_MOTION = (
+        "no_motion",
+        False,
+        "the free platform does not move at any speed below lift-off: no motion-onset speed",
+    )
+    PAST_LIFTOFF = (
+        "past_liftoff",
+        False,
+        "the case speed is at or above lift-off: the free velocity does not apply",
+    )
+
 
 #: the keys of :meth:`OperatingLimits.to_dict`: (key, unit, meaning), in output order
 JSON_KEYS: tuple[tuple[str, str, str], ...] = (
+    ("status", "–", "`ok`, `no_motion`, `past_liftoff` (status words below)"),
+    ("message", "–", "what the status means; the reason of every null value"),
     ("slip_onset_speed", "rad/s", "ω_slip: lowest ω at which u can exceed μ_s N (TRO 2008 eq. 7)"),
     (
         "motion_onset_speed",
@@ -67,12 +95,103 @@ class OperatingLimits:
     max_load_mass: float  # kg, F_b / (μ_o g), clipped at 0 (inf for μ_o = 0)
     free_velocity: float  # m/s, mean velocity with no load; NaN at or past lift-off
 
-    def to_dict(self) -> dict[str, float]:
+    #: the case speed [rad/s] these limits were evaluated at (None: not recorded)
+    speed: float | None = None
+    #: M_t [kg], μ_s and n m_e r [kg·m] of the platform, for :meth:`plot` (None: not recorded)
+    platform_constants: tuple[float, float, float] | None = None
+
+    @property
+    def status(self) -> LimitsStatus:
+        """``no_motion`` when the platform never moves below lift-off, ``past_liftoff``
+        when the case speed is at or above it (free velocity NaN), else ``ok``."""
+        if not math.isfinite(self.motion_onset_speed):
+            return LimitsStatus.NO_MOTION
+        if not math.isfinite(self.free_velocity):
+            return LimitsStatus.PAST_LIFTOFF
+        return LimitsStatus.OK
+
+    @property
+    def ok(self) -> bool:
+        """Is every value valid (the status is ok)?"""
+        return self.status.ok
+
+    @property
+    def message(self) -> str:
+        """The status's message and the reason of every null value of :meth:`to_dict`."""
+        notes = [self.status.message]
+        if self.status != LimitsStatus.NO_MOTION and not math.isfinite(self.motion_onset_speed):
+            notes.append("motion_onset_speed: the platform never moves below lift-off")
+        if self.status != LimitsStatus.PAST_LIFTOFF and not math.isfinite(self.free_velocity):
+            notes.append("free_velocity: the case speed is at or above lift-off")
+        if math.isinf(self.max_load_mass):
+            notes.append("max_load_mass: unbounded (object.friction = 0)")
+        return "; ".join(notes)
+
+    def _rows(self) -> list[display.Row]:
+        return [
+            ("speed", self.speed, "speed"),
+            ("slip onset", self.slip_onset_speed, "speed"),
+            ("motion onset", _finite(self.motion_onset_speed), "speed"),
+            ("lift-off", self.liftoff_speed, "speed"),
+            ("tipping", self.tipping_speed, "speed"),
+            ("force amplitude F0", self.force_amplitude, "force"),
+            ("blocking force", self.blocking_force, "force"),
+            ("max load mass", _finite(self.max_load_mass), "mass"),
+            ("free velocity", _finite(self.free_velocity), "velocity"),
+        ]
+
+    def __repr__(self) -> str:
+        rows = [r for r in self._rows() if r[0] in ("motion onset", "lift-off", "blocking force")]
+        return display.repr_line("OperatingLimits", self.status, rows)
+
+    def _repr_html_(self) -> str:
+        return display.html_table(
+            "Operating limits", self.status, self.message, self._rows(), self.ok
+        )
+
+    def plot(self) -> matplotlib.figure.Figure:
+        """The speed window: blocking force F_b(ω) [mN] against ω [rad/s] from slip onset
+        to lift-off, with the slip-onset, motion-onset, lift-off (and tipping) speeds and
+        the case speed marked.  Needs :attr:`platform_constants` (set by :func:`limits`)."""
+        if self.platform_constants is None:
+            raise ValueError("plot: these limits carry no platform constants (use limits(case))")
+        mt, mus, ub = self.platform_constants
+        fig = display.new_figure()
+        ax = fig.add_subplot()
+        lo = 0.8 * self.slip_onset_speed
+        w = np.linspace(lo, self.liftoff_speed, 200)
+        fb = np.maximum(blocking_force(mt, ub, w, mus), 0.0)
+        ax.plot(w, display.scaled(1.0, "force") * fb, color="C0", label="blocking force F_b")
+        marks = [
+            ("slip onset", self.slip_onset_speed, "C1", ":"),
+            ("motion onset", self.motion_onset_speed, "C2", "--"),
+            ("lift-off", self.liftoff_speed, "C3", "-"),
+            ("tipping", self.tipping_speed, "C4", "-."),
+            ("case speed", self.speed, "k", "-"),
+        ]
+        for label, speed, colour, style in marks:
+            if speed is not None and math.isfinite(speed):
+                ax.axvline(speed, color=colour, linestyle=style, linewidth=1.0, label=label)
+        ax.axvspan(
+            _finite(self.motion_onset_speed) or self.slip_onset_speed,
+            self.upper_speed,
+            color="C2",
+            alpha=0.08,
+        )
+        ax.set_xlabel("speed ω [rad/s]")
+        ax.set_ylabel(f"blocking force [{display.UNITS['force'][0]}]")
+        ax.set_title(f"operating window: {self.status}")
+        ax.legend(fontsize="small")
+        return fig
+
+    def to_dict(self) -> dict[str, Any]:
         """The JSON of ``centripush limits --json`` (``docs/json.md``), SI units.
 
         Non-finite values stay floats here; the JSON printer writes them as ``null``.
         """
         return {
+            "status": self.status.value,
+            "message": self.message,
             "slip_onset_speed": self.slip_onset_speed,
             "motion_onset_speed": self.motion_onset_speed,
             "liftoff_speed": self.liftoff_speed,
@@ -95,4 +214,10 @@ def limits(case: Case) -> OperatingLimits:
         blocking_force=closed.blocking_force,
         max_load_mass=closed.max_load_mass,
         free_velocity=free_velocity(case),
+        speed=case.actuator.speed,
+        platform_constants=(case.total_mass, case.platform.mu_s, case.actuator.unbalance),
     )
+
+
+def _finite(value: float | None) -> float | None:
+    return value if value is not None and math.isfinite(value) else None

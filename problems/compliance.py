@@ -43,6 +43,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from centripush.models import display
 from centripush.models.parameters import (
     Actuator,
     Case,
@@ -149,6 +150,38 @@ class ComplianceResult:
     def ok(self) -> bool:
         """True for an optimal design."""
         return self.status.ok
+
+    def _rows(self) -> list[display.Row]:
+        d, p = self.design, self.predicted
+        rows: list[display.Row] = [
+            ("stiffness k", d.get("stiffness"), "stiffness"),
+            ("damping b", d.get("damping"), "damping"),
+            ("speed ω", d.get("speed"), "speed"),
+        ]
+        if p is not None:
+            rows += [
+                ("mean force", p.mean_force, "force"),
+                ("ripple", p.ripple, "force"),
+                ("min force", p.min_force, "force"),
+                ("time constant τ", p.time_constant, "time"),
+            ]
+        return rows
+
+    def __repr__(self) -> str:
+        keep = ("stiffness k", "damping b", "speed ω", "ripple")
+        rows = [r for r in self._rows() if r[0] in keep] if self.ok else []
+        binding = "" if self.ok or not self.binding else f", binding {', '.join(self.binding)}"
+        return display.repr_line("ComplianceResult", self.status + binding, rows)
+
+    def _repr_html_(self) -> str:
+        rows = self._rows()
+        active = [c.name for c in self.constraints if c.active]
+        rows.append(("active constraints", ", ".join(active) or "none", "text"))
+        if self.binding:
+            rows.append(("binding", ", ".join(self.binding), "text"))
+        return display.html_table(
+            "Compliance design (k, b, ω)", self.status, self.message, rows, self.ok
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """The result as JSON types (docs/json.md, ``optimise``): status, message, design,

@@ -15,8 +15,11 @@ from centripush.design.cli import COMMANDS, main
 from centripush.models.parameters import Case, G
 from centripush.models.platform import blocking_force, liftoff_speed, slip_onset_speed
 
-#: ``docs/json.md``, ``limits CASE``
+#: ``docs/json.md``, ``limits CASE`` (docs/model.md §8: every command's JSON carries
+#: ``status`` and ``message``)
 LIMITS_KEYS = {
+    "status",
+    "message",
     "slip_onset_speed",
     "motion_onset_speed",
     "liftoff_speed",

@@ -1,14 +1,16 @@
 """``centripush limits CASE [--json]``: operating window and force capability.
 
 The numbers are :func:`centripush.models.limits.limits` (``docs/model.md`` §2); the JSON is
-its ``to_dict()`` (``docs/json.md``).
+its ``to_dict()`` (``docs/json.md``) with ``status`` (``ok``, ``no_motion``,
+``past_liftoff``) and ``message``.  Exit 0 (the status says which values do not apply),
+2 on bad input.
 """
 
 from __future__ import annotations
 
 import argparse
 
-from centripush.design.case import load_case
+from centripush.design.commands._common import read_case
 from centripush.design.output import print_json
 from centripush.models.limits import limits
 
@@ -24,15 +26,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = load_case(args.case)
+    case = read_case(args.case)
     lim = limits(case)
     if args.json:
         print_json(lim.to_dict())
         return 0
     w = case.actuator.speed
-    print(f"case {case.name} at omega = {w:.1f} rad/s")
+    print(f"case {case.name} at omega = {w:.1f} rad/s: {lim.status} - {lim.message}")
     print(f"  slip onset speed      {lim.slip_onset_speed:10.1f} rad/s  (TRO 2008 eq. 7)")
-    print(f"  motion onset speed    {lim.motion_onset_speed:10.1f} rad/s")
+    onset = lim.motion_onset_speed
+    print(
+        f"  motion onset speed    {'none' if onset == float('inf') else f'{onset:10.1f}':>10} rad/s"
+    )
     print(f"  lift-off speed        {lim.liftoff_speed:10.1f} rad/s")
     if lim.tipping_speed is not None:
         print(f"  tipping speed         {lim.tipping_speed:10.1f} rad/s  (support moment balance)")

@@ -4,7 +4,9 @@ The JSON is :meth:`design.workflow.DesignOutcome.to_dict` (docs/json.md): ``stat
 ``design``, ``predicted``, ``verified``, ``verified_ok``; plus ``message``, ``binding``,
 ``reachable``, ``constraints``, ``checks``, ``predicted_rms_ripple`` (N) and ``joint``
 (the joint problem's result, with ``[base]``) as extras.  Exit 0 when optimal and
-verified, 1 when infeasible, failed or not verified, 2 on bad input.
+verified, 1 when infeasible, failed or not verified, 2 on bad input (also a case
+without ``requirements.mean_force``).  On a terminal a progress line (stage, elapsed
+time) shows on stderr after 2 s unless ``--json``.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from centripush.design.case import load_case
+from centripush.design.commands._common import elapsed, read_case, require
 from centripush.design.output import print_json
 from centripush.design.workflow import DesignOutcome, DesignStatus, design_case_outcome
 
@@ -31,8 +33,10 @@ def exit_status(outcome: DesignOutcome) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = load_case(args.case)
-    outcome = design_case_outcome(case)
+    case = read_case(args.case)
+    require(case, args.case, NAME, "requirements.mean_force")
+    with elapsed(f"optimise {case.name}", enabled=not args.json):
+        outcome = design_case_outcome(case)
     if args.json:
         print_json(outcome.to_dict())
         return exit_status(outcome)

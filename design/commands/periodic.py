@@ -1,6 +1,9 @@
 """``centripush periodic CASE [--json]``: the exact periodic push of a case.
 
-The model is ``docs/model.md`` §4; the JSON keys are listed in ``docs/json.md``.
+The model is ``docs/model.md`` §4; the JSON keys are listed in ``docs/json.md``: the
+orbit's numbers, null under a status other than ``ok`` (``below_onset``, ``liftoff``,
+``detached``, ``failed``) with the reason in ``message``.  Exit 0 for an orbit, 1
+otherwise, 2 on bad input.
 """
 
 from __future__ import annotations
@@ -8,7 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from centripush.design.case import load_case
+from centripush.design.commands._common import read_case
 from centripush.design.output import print_json
 from centripush.models.periodic import critical_stiffness, periodic_json, periodic_orbit
 
@@ -24,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = load_case(args.case)
+    case = read_case(args.case)
     res = periodic_orbit(case, derivatives=False)
     notion = case.requirements.detachment
     kc = critical_stiffness(case, notion)

@@ -1,10 +1,14 @@
-"""``centripush report CASE [--out DIR] [--json]``: the design report of one case."""
+"""``centripush report CASE [--out DIR] [--json]``: the design report of one case.
+
+``--json`` prints ``status`` (``ok``), ``message`` and the written paths.  On a terminal
+a progress line (elapsed time) shows on stderr after 2 s unless ``--json``.
+"""
 
 from __future__ import annotations
 
 import argparse
 
-from centripush.design.case import load_case
+from centripush.design.commands._common import elapsed, read_case
 from centripush.design.output import print_json
 from centripush.design.report import default_out_dir, write_case_report
 
@@ -25,12 +29,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = load_case(args.case)
+    case = read_case(args.case)
     out = args.out if args.out is not None else default_out_dir(case)
-    html_path, md_path = write_case_report(case, out)
+    with elapsed(f"report {case.name}", enabled=not args.json):
+        html_path, md_path = write_case_report(case, out)
     if args.json:
         print_json(
             {
+                "status": "ok",
+                "message": f"design report written to {html_path.parent}",
                 "report": str(html_path),
                 "markdown": str(md_path),
                 "result": str(html_path.parent / "result.json"),

@@ -1,9 +1,14 @@
-"""``centripush reproduce [--out DIR] [--json]``: the paper reproduction report."""
+"""``centripush reproduce [--out DIR] [--json]``: the paper reproduction report.
+
+``--json`` prints ``status`` (``ok``), ``message`` and the written paths.  On a terminal
+a progress line (elapsed time) shows on stderr after 2 s unless ``--json``.
+"""
 
 from __future__ import annotations
 
 import argparse
 
+from centripush.design.commands._common import elapsed
 from centripush.design.output import print_json
 from centripush.design.reproduce import DEFAULT_OUT, write_reproduction
 
@@ -23,9 +28,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    html_path, md_path = write_reproduction(args.out if args.out is not None else DEFAULT_OUT)
+    with elapsed("reproduce", enabled=not args.json):
+        html_path, md_path = write_reproduction(args.out if args.out is not None else DEFAULT_OUT)
     if args.json:
-        print_json({"report": str(html_path), "markdown": str(md_path)})
+        print_json(
+            {
+                "status": "ok",
+                "message": f"reproduction report written to {html_path.parent}",
+                "report": str(html_path),
+                "markdown": str(md_path),
+            }
+        )
     else:
         print(html_path)
     return 0

@@ -3,8 +3,9 @@
 Runs :func:`centripush.models.hybrid.simulate` (exact, event driven) and prints the
 metrics of ``docs/json.md``.  ``--out DIR`` writes ``DIR/timeseries.csv`` (t, x_M, v_M,
 x_o, v_o, F_c) and ``DIR/simulation.svg`` (positions, velocities and contact force).  Exit status 0
-on a complete run, 1 when the run stopped early (lift-off, Zeno-like cascade), 2 on
-bad input.
+on a complete run (``status`` ``ok``, or ``not_steady`` when the last 20 periods are not
+steady: ``time_constant`` is then null, ``steady_reached`` false, ``drift`` says how far),
+1 when the run stopped early (lift-off, Zeno-like cascade), 2 on bad input.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from centripush.design.case import load_case
+from centripush.design.commands._common import read_case
 from centripush.design.figures import simulation_figure
 from centripush.design.output import atomic_write, print_json, progress
 from centripush.design.report_kit import svg_text
@@ -62,10 +63,11 @@ def write_outputs(result: SimulationResult, out_dir: str | Path) -> list[Path]:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = load_case(args.case)
+    case = read_case(args.case)
     duration = args.duration if args.duration is not None else case.scenario.duration
     try:
         with progress(duration or 20.0, f"simulate {case.name}") as bar:
+            bar.enabled = bar.enabled and not args.json
             result = simulate(case, args.duration, progress=bar.update)
     except ValueError as exc:
         print(f"centripush: error: {exc}", file=sys.stderr)
@@ -80,14 +82,14 @@ def run(args: argparse.Namespace) -> int:
     if result.status != "ok":
         print(f"centripush: {result.status}: {result.message}", file=sys.stderr)
         return 1
-    if result.steady_reached is False:
-        print(f"centripush: warning: {result.message}", file=sys.stderr)
+    if not result.steady_state_reached and result.steady is not None:
+        print(f"centripush: warning: {'; '.join(result.null_reasons())}", file=sys.stderr)
     return 0
 
 
 def _print_text(name: str, r: SimulationResult) -> None:
     c = r.counts
-    print(f"case {name}: {r.status} ({r.message}), {r.duration:.4g} s simulated")
+    print(f"case {name}: {r.json_status} ({r.message}), {r.duration:.4g} s simulated")
     print(
         f"  segments {c.get('segments', 0)}, events {c.get('events', 0)}, "
         f"root calls {c.get('root_calls', 0)}"
@@ -109,5 +111,10 @@ def _print_text(name: str, r: SimulationResult) -> None:
         print(f"  min compression       {s.min_compression * 1e6:10.3f} µm")
         print(f"  force / geom. detach  {s.force_detached!s:>5} / {s.geometric_detached!s}")
         print(f"  drift vs 20 before    {s.drift:10.2e}")
-    tau = r.time_constant
-    print(f"  time constant         {'n/a' if tau is None else f'{tau * 1e3:10.2f} ms':>10}")
+        print(f"  steady state reached  {r.steady_state_reached!s:>10}")
+    tau = r.to_dict()["time_constant"]
+    if tau is None and r.time_constant is not None:
+        text = "n/a (not steady)"
+    else:
+        text = "n/a" if tau is None else f"{tau * 1e3:10.2f} ms"
+    print(f"  time constant         {text:>10}")

@@ -6,10 +6,12 @@ the study report (``DIR/report.html``, ``DIR/report.md``).  Points run on a loca
 ``--workers`` processes (default: the CPU count; 1 runs them in this process), or on
 Dask: ``--scheduler tcp://HOST:8786`` for a running cluster (its workers need centripush
 installed), ``--scheduler local`` for a local Dask cluster of ``--workers`` processes.
-Re-running into the same ``DIR`` resumes.  ``--json`` prints a summary object: ``results``,
-``report``, ``points``, ``computed``, ``skipped``, ``counts`` (points per status) and
-``wall_time``.  Exit 0 when every point has a row (failed points are rows too), 2 on a bad
-study file.
+Re-running into the same ``DIR`` resumes.  ``--json`` prints a summary object
+(:meth:`~centripush.design.study.RunSummary.to_dict`): ``status`` (``ok``, or
+``failures`` when some point failed), ``message``, ``results``, ``report``, ``points``,
+``computed``, ``skipped``, ``counts`` (points per status) and ``wall_time``.  Exit 0 when
+every point has a row (failed points are rows too), 2 on a bad study file (or a case
+file given as a study).
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from centripush.design.commands._common import read_study
 from centripush.design.output import print_json, progress
-from centripush.design.study import load_study, run_study, write_report
+from centripush.design.study import run_study, write_report
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
 
@@ -45,12 +48,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    study = load_study(args.study)
+    study = read_study(args.study)
     if args.workers is not None and args.workers < 1:
         print("centripush: error: --workers: must be >= 1", file=sys.stderr)
         return 2
     out = Path(args.out) if args.out else Path("studies") / study.name
     with progress(1, f"study {study.name}") as bar:
+        bar.enabled = bar.enabled and not args.json
 
         def report(done: int, total: int) -> None:
             bar.total = max(float(total), 1e-300)
@@ -61,17 +65,7 @@ def run(args: argparse.Namespace) -> int:
         )
     report_path = None if args.no_report else write_report(study, summary.records, out)
     if args.json:
-        print_json(
-            {
-                "results": str(summary.results),
-                "report": None if report_path is None else str(report_path),
-                "points": len(summary.records),
-                "computed": summary.computed,
-                "skipped": summary.skipped,
-                "counts": summary.counts,
-                "wall_time": summary.wall_time,
-            }
-        )
+        print_json(summary.to_dict(report_path))
         return 0
     failed = ", ".join(f"{n} {s}" for s, n in summary.counts.items() if n and s != "ok")
     print(

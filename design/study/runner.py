@@ -25,8 +25,21 @@ from centripush.design.study.plan import groups_of, points_of
 from centripush.design.study.store import PointStore
 from centripush.design.study.studyfile import Study
 from centripush.design.study.table import RESULTS_FILE, results_csv
+from centripush.models import display
+from centripush.models.status import ResultStatus
 
-__all__ = ["RunSummary", "run_study"]
+__all__ = ["RunSummary", "StudyStatus", "run_study"]
+
+
+class StudyStatus(ResultStatus):
+    """Status words of a study run (:attr:`RunSummary.status`, ``study --json``)."""
+
+    OK = "ok", True, "every point was computed and its outputs are valid"
+    FAILURES = (
+        "failures",
+        False,
+        "every point has a row, but some failed (counts per status; the rows say why)",
+    )
 
 
 @dataclass(frozen=True)
@@ -40,6 +53,59 @@ class RunSummary:
     skipped: int  # points found finished in the folder
     counts: dict[str, int]  # points per status
     wall_time: float  # s, of this call
+
+    @property
+    def status(self) -> StudyStatus:
+        """``ok`` when every point is ok, else ``failures``."""
+        failed = sum(n for word, n in self.counts.items() if word != "ok")
+        return StudyStatus.FAILURES if failed else StudyStatus.OK
+
+    @property
+    def ok(self) -> bool:
+        """Is every point ok?"""
+        return self.status.ok
+
+    @property
+    def message(self) -> str:
+        """The status's message with the failed points per status."""
+        failed = ", ".join(f"{n} {w}" for w, n in self.counts.items() if n and w != "ok")
+        return self.status.message + (f": {failed}" if failed else "")
+
+    def to_dict(self, report: Path | None = None) -> dict[str, Any]:
+        """The ``study --json`` object (docs/json.md); ``report``: the written report."""
+        return {
+            "status": self.status.value,
+            "message": self.message,
+            "results": str(self.results),
+            "report": None if report is None else str(report),
+            "points": len(self.records),
+            "computed": self.computed,
+            "skipped": self.skipped,
+            "counts": dict(self.counts),
+            "wall_time": self.wall_time,
+        }
+
+    def _rows(self) -> list[display.Row]:
+        rows: list[display.Row] = [
+            ("points", len(self.records), "count"),
+            ("computed", self.computed, "count"),
+            ("already done", self.skipped, "count"),
+        ]
+        rows += [(f"status {w}", n, "count") for w, n in self.counts.items() if n]
+        return [*rows, ("wall time", self.wall_time, "time"), ("table", str(self.results), "text")]
+
+    def __repr__(self) -> str:
+        rows: list[display.Row] = [
+            ("points", len(self.records), "count"),
+            ("ok", self.counts.get("ok", 0), "count"),
+            ("wall time", self.wall_time, "time"),
+        ]
+        return display.repr_line("RunSummary", self.status, rows)
+
+    def _repr_html_(self) -> str:
+        return display.html_table(
+            f"Study in {self.out_dir}", self.status, self.message, self._rows(), self.ok
+        )
 
 
 def _dask_executor(scheduler: str, workers: int | None) -> tuple[cf.Executor, Callable[[], None]]:

@@ -47,6 +47,11 @@ def flatten(data: dict[str, Any] | None, prefix: str = "") -> dict[str, Any]:
     return out
 
 
+#: the command JSON's ``status`` and ``message``: the point's columns of the same name
+#: carry them (the point status maps the command's words, docs/study-file.md)
+_POINT_COLUMNS = frozenset({"status", "message"})
+
+
 def output_columns(records: Iterable[dict[str, Any]]) -> list[str]:
     """The output columns: every flattened key in first-seen order over the records.
 
@@ -57,7 +62,7 @@ def output_columns(records: Iterable[dict[str, Any]]) -> list[str]:
     for r in records:
         for k in flatten(r.get("outputs")):
             seen.setdefault(k, None)
-    keys = list(seen)
+    keys = [k for k in seen if k not in _POINT_COLUMNS]  # the point's own columns say it
     return [k for k in keys if not any(o.startswith(k + ".") for o in keys)]
 
 

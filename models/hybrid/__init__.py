@@ -24,6 +24,7 @@ from centripush.models.hybrid.free_platform import (
 from centripush.models.hybrid.modes import Event, Modes
 from centripush.models.hybrid.result import (
     SegmentLog,
+    SimulateStatus,
     SimulationResult,
     SimulationStatus,
     SteadyMetrics,
@@ -38,6 +39,7 @@ __all__ = [
     "Event",
     "Modes",
     "SegmentLog",
+    "SimulateStatus",
     "SimulationResult",
     "SimulationStatus",
     "SteadyMetrics",

@@ -8,15 +8,21 @@ None, and the remaining numbers describe the run up to where it stopped.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from centripush.models import display
 from centripush.models.hybrid.modes import Event, Modes
+from centripush.models.hybrid.steady import STEADY_ATTACHED, STEADY_DETACHED
 from centripush.models.status import ResultStatus
+
+if TYPE_CHECKING:
+    import matplotlib.figure
 
 __all__ = [
     "SegmentLog",
+    "SimulateStatus",
     "SimulationResult",
     "SimulationStatus",
     "SteadyMetrics",
@@ -31,6 +37,23 @@ class SimulationStatus(ResultStatus):
     LIFTOFF = "liftoff", False, "the normal force N reached 0: lift-off, the run stopped there"
     ZENO = "zeno", False, "a Zeno-like cascade of events: the run stopped there"
     STALLED = "stalled", False, "more events than the event budget: the run stopped there"
+
+
+class SimulateStatus(ResultStatus):
+    """Status words of the ``simulate`` JSON (:attr:`SimulationResult.json_status`): the
+    run's :class:`SimulationStatus`, with ``not_steady`` for a complete run whose last
+    window is not steady (the result's own status stays ``ok``)."""
+
+    OK = "ok", True, "the run reached its end in steady state (or without a steady window)"
+    NOT_STEADY = (
+        "not_steady",
+        False,
+        "the run reached its end but not steady state: time_constant is null and the steady "
+        "metrics are those of the last 20 periods, not the steady ones",
+    )
+    LIFTOFF = "liftoff", False, SimulationStatus.LIFTOFF.message
+    ZENO = "zeno", False, SimulationStatus.ZENO.message
+    STALLED = "stalled", False, SimulationStatus.STALLED.message
 
 
 @dataclass(frozen=True)
@@ -89,10 +112,118 @@ class SimulationResult:
         """Did the run reach its end (the status is ok)?"""
         return self.status.ok
 
+    @property
+    def steady_state_reached(self) -> bool:
+        """Is the last 20-period window steady?  The adaptive duration's own test
+        (:attr:`steady_reached`) when it ran; for a given duration the drift test: the
+        20-period mean changed by less than ``STEADY_ATTACHED`` (2e-5, tip attached
+        through the window) or ``STEADY_DETACHED`` (1e-4, detaching tips) relative
+        against the 20 periods before.  False without steady metrics."""
+        s = self.steady
+        if s is None or not self.ok:
+            return False
+        if self.steady_reached is not None:
+            return self.steady_reached
+        attached = not (s.force_detached or s.geometric_detached)
+        return bool(s.drift < (STEADY_ATTACHED if attached else STEADY_DETACHED))
+
+    @property
+    def json_status(self) -> SimulateStatus:
+        """The ``status`` of the ``simulate`` JSON: the run's status, or ``not_steady``
+        for a complete run whose steady window is not steady."""
+        if self.ok and self.steady is not None and not self.steady_state_reached:
+            return SimulateStatus.NOT_STEADY
+        return SimulateStatus(self.status.value)
+
+    def null_reasons(self) -> list[str]:
+        """Why a value of :meth:`to_dict` is null (one line each)."""
+        notes = []
+        if self.steady is None:
+            notes.append(
+                "steady, drift: no steady window (no contact, or fewer than 20 periods "
+                "after first contact" + ("" if self.ok else ", or the run stopped early") + ")"
+            )
+        elif not self.steady_state_reached:
+            notes.append(
+                f"time_constant: the run did not reach steady state (drift "
+                f"{self.steady.drift:.2g} relative): τ and the steady metrics are not the "
+                "steady ones; run longer, or without --duration"
+            )
+        elif self.time_constant is None:
+            notes.append("time_constant: applies to a static object pushed after first contact")
+        if self.first_contact_time is None:
+            notes.append("first_contact_time: the tip never touched the object")
+        return notes
+
+    def _rows(self) -> list[display.Row]:
+        s = self.steady
+        return [
+            ("duration", self.duration, "time"),
+            ("peak contact force", self.peak_contact_force, "force"),
+            ("contact episodes", self.contact_episodes, "count"),
+            ("first contact", self.first_contact_time, "time"),
+            ("lift-off", self.liftoff, "flag"),
+            ("platform displacement", self.platform_displacement, "length"),
+            ("object displacement", self.object_displacement, "length"),
+            ("steady mean force", None if s is None else s.mean_force, "force"),
+            ("steady ripple", None if s is None else s.ripple, "force"),
+            ("steady min force", None if s is None else s.min_force, "force"),
+            ("steady min compression", None if s is None else s.min_compression, "length"),
+            ("drift", None if s is None else s.drift, "ratio"),
+            ("steady state reached", self.steady_state_reached, "flag"),
+            ("time constant τ", self._reported_time_constant(), "time"),
+        ]
+
+    def _reported_time_constant(self) -> float | None:
+        return self.time_constant if self.steady_state_reached else None
+
+    def __repr__(self) -> str:
+        s = self.steady
+        rows: list[display.Row] = [
+            ("duration", self.duration, "time"),
+            ("mean force", None if s is None else s.mean_force, "force"),
+            ("ripple", None if s is None else s.ripple, "force"),
+            ("τ", self._reported_time_constant(), "time"),
+        ]
+        return display.repr_line("SimulationResult", self.json_status, rows)
+
+    def _repr_html_(self) -> str:
+        message = "; ".join([self.message, *self.null_reasons()])
+        return display.html_table(
+            "Hybrid simulation", self.json_status, message, self._rows(), self.json_status.ok
+        )
+
+    def plot(self) -> matplotlib.figure.Figure:
+        """The contact force trace F_c [mN] against time [ms], with the steady mean over
+        the last 20 periods and the time constant τ marked (where they apply).  Needs a
+        recorded run (``record=True``)."""
+        if self.t.size == 0:
+            raise ValueError("plot: the run was not recorded (simulate(..., record=True))")
+        f, ms = display.scaled(1.0, "force"), display.scaled(1.0, "time")
+        fig = display.new_figure()
+        ax = fig.add_subplot()
+        ax.plot(ms * self.t, f * self.contact_force, color="C0", linewidth=0.6, label="F_c")
+        if self.steady is not None:
+            ax.axhline(f * self.steady.mean_force, color="C1", linestyle="--", label="steady mean")
+        tau = self._reported_time_constant()
+        if tau is not None and self.first_contact_time is not None:
+            ax.axvline(ms * (self.first_contact_time + tau), color="C2", linestyle=":", label="τ")
+        ax.set_xlabel(f"time [{display.UNITS['time'][0]}]")
+        ax.set_ylabel(f"contact force [{display.UNITS['force'][0]}]")
+        ax.set_title(f"hybrid simulation: {self.status}")
+        ax.legend(fontsize="small")
+        return fig
+
     def to_dict(self) -> dict[str, Any]:
-        """The JSON of the ``simulate`` command (docs/json.md; SI units)."""
+        """The JSON of the ``simulate`` command (docs/json.md; SI units): ``time_constant``
+        is null unless the run reached steady state (:attr:`steady_state_reached`), with
+        the reason in ``message``."""
         s = self.steady
         return {
+            "status": self.json_status.value,
+            "message": "; ".join([self.message, *self.null_reasons()]),
+            "steady_reached": self.steady_state_reached,
+            "drift": None if s is None else s.drift,
             "peak_contact_force": self.peak_contact_force,
             "contact_episodes": self.contact_episodes,
             "first_contact_time": self.first_contact_time,
@@ -109,7 +240,7 @@ class SimulationResult:
                 "force_detached": s.force_detached,
                 "geometric_detached": s.geometric_detached,
             },
-            "time_constant": self.time_constant,
+            "time_constant": self._reported_time_constant(),
         }
 
 

@@ -7,10 +7,19 @@ velocity, a property of the platform alone, is kept wherever it was computed).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
+from centripush.models import display
 from centripush.models.status import ResultStatus
+
+if TYPE_CHECKING:
+    import matplotlib.figure
+
+    from centripush.models.parameters import Case
 
 __all__ = ["METRICS", "PeriodicResult", "PeriodicStatus", "periodic_json"]
 
@@ -99,11 +108,107 @@ class PeriodicResult:
         """Are the orbit's numbers valid (the status is ok)?"""
         return self.status.ok
 
+    def _rows(self) -> list[display.Row]:
+        return [
+            ("mean force", self.mean_force, "force"),
+            ("ripple (peak to peak)", self.ripple, "force"),
+            ("rms ripple", self.rms_ripple, "force"),
+            ("min force", self.min_force, "force"),
+            ("min compression", self.min_compression, "length"),
+            ("time constant τ", self.time_constant, "time"),
+            ("free velocity", self.free_velocity, "velocity"),
+            ("period multiple", self.period_multiple, "count"),
+        ]
+
+    def __repr__(self) -> str:
+        keep = ("mean force", "ripple (peak to peak)", "time constant τ")
+        rows = [r for r in self._rows() if r[0] in keep]
+        if not self.ok:
+            rows = [("free velocity", self.free_velocity, "velocity")]
+        return display.repr_line("PeriodicResult", self.status, rows)
+
+    def _repr_html_(self) -> str:
+        return display.html_table(
+            "Periodic orbit", self.status, self.message, self._rows(), self.ok
+        )
+
+    def null_reasons(self, critical_stiffness: float | None = None) -> list[str]:
+        """Why a value of :meth:`to_dict` is null under an ok status (one line each)."""
+        if not self.ok:
+            return []
+        notes = []
+        if self.time_constant is None:
+            notes.append("time_constant: not predicted (no load orbit reaches 63.2 % of F̄)")
+        if critical_stiffness is None:
+            notes.append("critical_stiffness: not computed, or no detachment below M_t ω²/2")
+        return notes
+
+    def force_trace(self, case: Case, samples: int = 400) -> tuple[np.ndarray, np.ndarray]:
+        """The contact force F_c [N] over one period of the orbit against the phase θ
+        [rad] from the first switching angle: (θ, F_c), ``samples`` points.
+
+        Rebuilt from the closed-form segments (docs/model.md §4) of ``case`` at this
+        orbit's switching angles and the spring force at each segment start: every
+        segment starts at v = 0 (set-valued friction switches there); a stick keeps δ,
+        a slip follows :func:`~centripush.models.periodic.segments.slip_state`.  ``case``
+        must be the case this result was computed for (its k, b and ω)."""
+        from centripush.models.periodic.model import params_of
+        from centripush.models.periodic.segments import slip_state
+
+        if not self.ok:
+            raise ValueError(f"no orbit to trace: {self.status}: {self.message}")
+        p = params_of(case)
+        springs = self.diagnostics["spring_forces"]
+        phis = list(self.switching_angles)
+        m = self.period_multiple or 1
+        ends = [*phis[1:], phis[0] + 2.0 * math.pi * m]
+        theta = np.linspace(phis[0], ends[-1], samples)
+        force = np.empty_like(theta)
+        for mode, start, end, spring in zip(self.mode_sequence, phis, ends, springs, strict=True):
+            inside = (theta >= start) & (theta <= end)
+            if mode == "stick":
+                force[inside] = spring
+                continue
+            sign = 1.0 if mode == "slip+" else -1.0
+            t = (theta[inside] - start) / p.w
+            delta, v, _ = slip_state(p.vector(), sign, start, spring / p.k, 0.0, t)
+            force[inside] = p.k * delta + p.b * v
+        return theta, force
+
+    def plot(self, case: Case) -> matplotlib.figure.Figure:
+        """The orbit's contact force [mN] over one period against time [ms] from the first
+        switching angle, its mean and the mode of each segment (:meth:`force_trace`)."""
+        theta, force = self.force_trace(case)
+        w = case.actuator.speed
+        t_ms = display.scaled(1.0, "time") * (theta - theta[0]) / w
+        fig = display.new_figure()
+        ax = fig.add_subplot()
+        ax.plot(t_ms, display.scaled(1.0, "force") * force, color="C0", label="F_c")
+        assert self.mean_force is not None
+        ax.axhline(
+            display.scaled(self.mean_force, "force"), color="C1", linestyle="--", label="mean"
+        )
+        for start in self.switching_angles[1:]:
+            ax.axvline(
+                display.scaled(1.0, "time") * (start - theta[0]) / w,
+                color="0.6",
+                linewidth=0.8,
+            )
+        ax.set_xlabel(f"time in the period [{display.UNITS['time'][0]}]")
+        ax.set_ylabel(f"contact force [{display.UNITS['force'][0]}]")
+        ax.set_title("periodic orbit: " + ", ".join(self.mode_sequence))
+        ax.legend(fontsize="small")
+        return fig
+
     def to_dict(self, critical_stiffness: float | None = None) -> dict[str, Any]:
         """The JSON of the ``periodic`` command (docs/json.md; SI units, None where a
-        number does not apply); ``critical_stiffness`` [N/m] is computed separately
+        number does not apply, with the reason in ``message``); ``critical_stiffness``
+        [N/m] is computed separately
         (:func:`~centripush.models.periodic.critical_stiffness`)."""
+        message = "; ".join([self.message, *self.null_reasons(critical_stiffness)])
         return {
+            "status": self.status.value,
+            "message": message,
             "mean_force": self.mean_force,
             "ripple": self.ripple,
             "min_force": self.min_force,
