@@ -5,6 +5,19 @@ problems in :mod:`centripush.problems`, the user layer (case files, the command,
 reports, studies) in :mod:`centripush.design`; the names below are the ones a user
 needs, re-exported from there.  The model, the case-file keys and the JSON of every
 command are documented in ``docs/`` of the repository.
+
+Quick start (``examples/`` of the repository has more)::
+
+    import centripush as cp
+
+    case = cp.load_case(cp.bundled_case("paper-platform"))
+    cp.limits(case)                 # OperatingLimits(ok: motion onset = 830.3 rad/s, ...)
+    orbit = cp.periodic_orbit(case)  # PeriodicResult(ok: mean force = 13.8 mN, ...)
+    run = cp.simulate(case, 0.5)     # SimulationResult(not_steady: ...): too short for tau
+    run.plot().savefig("force.png")  # a matplotlib Figure; no pyplot state is touched
+
+Every result has a short ``repr``, an HTML table in notebooks, ``to_dict()`` (the JSON
+of its command) and a ``status`` with a documented ``message``.
 """
 
 from __future__ import annotations
@@ -13,12 +26,14 @@ from importlib.metadata import PackageNotFoundError, version
 
 from centripush.design.case import CaseError, bundled_case, case_from_dict, load_case
 from centripush.design.report import write_case_report as write_report
-from centripush.design.study import load_study, run_study
+from centripush.design.study import RunSummary, bundled_study, load_study, run_study
+from centripush.design.workflow import DesignOutcome
 from centripush.design.workflow import design_case_outcome as design_case
-from centripush.models.hybrid import simulate
-from centripush.models.limits import limits
+from centripush.models.hybrid import SimulationResult, simulate
+from centripush.models.limits import OperatingLimits, limits
 from centripush.models.parameters import Case, ParameterError, replace_dotted
-from centripush.models.periodic import periodic_orbit
+from centripush.models.periodic import PeriodicResult, periodic_orbit
+from centripush.problems.compliance import ComplianceResult
 from centripush.problems.compliance import optimise_compliance as optimise
 
 try:
@@ -29,9 +44,16 @@ except PackageNotFoundError:  # running from a source tree that is not installed
 __all__ = [
     "Case",
     "CaseError",
+    "ComplianceResult",
+    "DesignOutcome",
+    "OperatingLimits",
     "ParameterError",
+    "PeriodicResult",
+    "RunSummary",
+    "SimulationResult",
     "__version__",
     "bundled_case",
+    "bundled_study",
     "case_from_dict",
     "design_case",
     "limits",

@@ -17,8 +17,6 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib
-
-matplotlib.use("Agg")
 import matplotlib.figure
 
 from centripush.design.output import atomic_write
