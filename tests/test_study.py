@@ -319,7 +319,12 @@ def test_table_columns_and_row_order_follow_model_section_9(tmp_path: Path) -> N
     summary = run_study(study, tmp_path / "out", workers=1)
     rows = read_results(summary.results)
     header = list(rows[0])
-    periodic_keys = list(periodic_json(periodic_orbit(load_case(PLATFORM))))
+    # the command JSON's own status and message are the point's columns of those names
+    periodic_keys = [
+        k
+        for k in periodic_json(periodic_orbit(load_case(PLATFORM)))
+        if k not in ("status", "message")
+    ]
     assert header == [
         "actuator.speed",
         "manipulator.stiffness",
