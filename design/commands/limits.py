@@ -9,6 +9,7 @@ its ``to_dict()`` (``docs/json.md``) with ``status`` (``ok``, ``no_motion``,
 from __future__ import annotations
 
 import argparse
+import math
 
 from centripush.design.commands._common import read_case
 from centripush.design.output import print_json
@@ -44,5 +45,6 @@ def run(args: argparse.Namespace) -> int:
     print(f"  force amplitude F0    {lim.force_amplitude * 1e3:10.2f} mN")
     print(f"  blocking force        {lim.blocking_force * 1e3:10.2f} mN   (Fig. 4a)")
     print(f"  max load mass         {lim.max_load_mass * 1e3:10.2f} g    (Fig. 4b)")
-    print(f"  free velocity         {lim.free_velocity * 1e3:10.3f} mm/s")
+    v = lim.free_velocity
+    print(f"  free velocity         {'n/a' if math.isnan(v) else f'{v * 1e3:10.3f}':>10} mm/s")
     return 0
