@@ -217,6 +217,10 @@ def test_steady_metrics_converge_as_the_tolerance_tightens(soft) -> None:  # typ
 def test_json_has_exactly_the_model_keys(soft_run) -> None:  # type: ignore[no-untyped-def]
     data = simulation_json(soft_run)
     assert set(data) == {
+        "status",  # docs/model.md §8: every command's JSON carries status and message,
+        "message",  # and simulate its steady_reached and drift
+        "steady_reached",
+        "drift",
         "peak_contact_force",
         "contact_episodes",
         "first_contact_time",

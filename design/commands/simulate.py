@@ -83,7 +83,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"centripush: {result.status}: {result.message}", file=sys.stderr)
         return 1
     if not result.steady_state_reached and result.steady is not None:
-        print(f"centripush: warning: {'; '.join(result.null_reasons())}", file=sys.stderr)
+        # the adaptive run's own message, else why τ is not reported
+        why = [result.message] if result.steady_reached is False else result.null_reasons()
+        print(f"centripush: warning: {'; '.join(why)}", file=sys.stderr)
     return 0
 
 
