@@ -138,7 +138,8 @@ method = "grid"                          # grid | lhs | sobol
         "## Output folder",
         "- `results.csv`: one row per point in plan order: the varied keys (dotted names), "
         "then the keys of the computed command's JSON ([json](json.md); nested keys joined "
-        "with dots, e.g. `steady.mean_force`), then `status`, `message`, `wall_time` (s). "
+        "with dots, e.g. `steady.mean_force`; the JSON's own `status` and `message` are "
+        "not repeated), then the point's `status`, `message` and `wall_time` (s). "
         "Floats are written as their shortest exact round trip; empty cells are null.\n"
         "- `points.jsonl`: each finished point as one JSON line, written as it finishes; "
         "running the same study into the same folder resumes. `study.json` holds the "

@@ -2,7 +2,8 @@
 
 One row per point in plan order: the varied keys first (dotted names), then the keys
 of the computed subcommand's JSON (nested keys joined with dots, e.g.
-``steady.mean_force``), then ``status``, ``message`` and ``wall_time``.  Floats are
+``steady.mean_force``; the JSON's own ``status`` and ``message`` are not repeated), then
+the point's ``status``, ``message`` and ``wall_time``.  Floats are
 written as their shortest exact round trip.  Also the column helpers the study report
 uses (:func:`column`, :func:`pareto_front`).
 """
