@@ -17,6 +17,7 @@ import sys
 from centripush.design.commands._common import elapsed, read_case, require
 from centripush.design.output import print_json
 from centripush.design.workflow import DesignOutcome, DesignStatus, design_case_outcome
+from centripush.models import display
 
 NAME = "optimise"
 HELP = "choose stiffness, damping and speed (and size the base), verify by simulation"
@@ -51,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
         p = res.predicted
         print(
             f"  predicted: mean {p.mean_force * 1e3:.3f} mN, ripple {p.ripple * 1e3:.3f} mN, "
-            f"min {p.min_force * 1e3:.3f} mN, tau {p.time_constant:.4g} s"
+            f"min {p.min_force * 1e3:.3f} mN, tau {display.display_value(p.time_constant, 'time')}"
         )
     if outcome.base is not None:
         print(f"  base: {outcome.base.message}")

@@ -49,9 +49,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"  mean force            {res.mean_force * 1e3:10.4f} mN")
         print(f"  ripple (peak-peak)    {res.ripple * 1e3:10.4f} mN")
         print(f"  min force             {res.min_force * 1e3:10.4f} mN")
-        print(f"  min compression       {res.min_compression * 1e6:10.3f} um")
+        print(f"  min compression       {res.min_compression * 1e6:10.3f} µm")
         tau = res.time_constant
-        print(f"  time constant         {'n/a' if tau is None else f'{tau:10.4f}':>10} s")
+        print(f"  time constant         {'n/a' if tau is None else f'{tau * 1e3:10.2f} ms':>10}")
         print(f"  period multiple       {res.period_multiple:10d}")
         seq = ", ".join(
             f"{mode} @ {math.degrees(a):.1f} deg"
