@@ -92,7 +92,12 @@ _SIMULATE: tuple[Key, ...] = (
 
 _OPTIMISE: tuple[Key, ...] = (
     ("status", "–", '"optimal", "infeasible" or "failed" (the compliance problem)'),
-    ("message", "–", "why the status is what it is; the binding requirement when infeasible"),
+    (
+        "message",
+        "–",
+        "why the status is what it is; the binding requirement when infeasible; the failed "
+        "checks when the design is not verified",
+    ),
     (
         "design",
         "table",

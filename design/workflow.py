@@ -156,7 +156,7 @@ class DesignOutcome:
             joint["verified_ok"] = None if jv is None else jv.ok
         return {
             "status": comp["status"],
-            "message": comp["message"],
+            "message": self.message,
             "design": design,
             "predicted": comp["predicted"],
             "verified": ver["verified"],
