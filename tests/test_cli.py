@@ -330,3 +330,21 @@ def test_json_reference_lists_the_new_commands_keys(
     assert list(data) == documented["new"]
     _, data = _json(run_cli, "report", case_paths["needle-fig9"], "--out", tmp_path / "r")
     assert list(data) == documented["report"] and data["status"] == "ok"
+
+
+def test_past_liftoff_statuses_and_exit_codes(
+    run_cli: Callable[..., tuple[int, str, str]], paper_platform_path: Path, tmp_path: Path
+) -> None:
+    # 1200 rad/s is above the lift-off speed of 1151.2 rad/s (docs/model.md §2)
+    path = tmp_path / "fast.toml"
+    text = paper_platform_path.read_text()
+    path.write_text(re.sub(r"(?m)^speed = .*$", "speed = 1200.0", text))
+    code, data = _json(run_cli, "limits", path)
+    assert code == 0 and data["status"] == "past_liftoff" and data["free_velocity"] is None
+    assert "free velocity does not apply" in data["message"]
+    code, data = _json(run_cli, "simulate", path)
+    assert code == 1 and data["status"] == "liftoff" and data["liftoff"] is True
+    assert data["steady"] is None and data["time_constant"] is None
+    assert "lift-off" in data["message"] and "no steady window" in data["message"]
+    code, data = _json(run_cli, "periodic", path)
+    assert code == 1 and data["status"] == "liftoff" and data["mean_force"] is None
