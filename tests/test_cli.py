@@ -348,3 +348,24 @@ def test_past_liftoff_statuses_and_exit_codes(
     assert "lift-off" in data["message"] and "no steady window" in data["message"]
     code, data = _json(run_cli, "periodic", path)
     assert code == 1 and data["status"] == "liftoff" and data["mean_force"] is None
+
+
+def test_every_bundled_file_makes_a_template_that_loads(tmp_path: Path) -> None:
+    # the template of a bundled case holds the same case (values set, the rest at their
+    # defaults); the template of a bundled study the same study, its base re-pointed
+    import dataclasses
+
+    from centripush.design.case import bundled_case, load_case
+    from centripush.design.study import bundled_study, load_study
+    from centripush.design.templates import bundled_names, case_template, study_template
+
+    for name in bundled_names("case"):
+        path = tmp_path / f"{name}.toml"
+        path.write_text(case_template(name, name=name))
+        assert load_case(path) == load_case(bundled_case(name)), name
+    for name in bundled_names("study"):
+        path = tmp_path / "elsewhere" / f"{name}.toml"
+        path.parent.mkdir(exist_ok=True)
+        path.write_text(study_template(path, name))
+        new, old = load_study(path), load_study(bundled_study(name))
+        assert dataclasses.replace(new, path=old.path) == old, name
