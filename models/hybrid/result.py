@@ -145,15 +145,20 @@ class SimulationResult:
             )
         elif not self.steady_state_reached:
             notes.append(
-                f"time_constant: the run did not reach steady state (drift "
-                f"{self.steady.drift:.2g} relative): τ and the steady metrics are not the "
-                "steady ones; run longer, or without --duration"
+                f"time_constant: null, the run did not reach steady state (drift "
+                f"{self.steady.drift:.2g} relative); run longer, or without --duration"
             )
         elif self.time_constant is None:
             notes.append("time_constant: applies to a static object pushed after first contact")
         if self.first_contact_time is None:
             notes.append("first_contact_time: the tip never touched the object")
         return notes
+
+    def _json_message(self) -> str:
+        """The run's message (the status's own when the run gave only its word) and the
+        reasons of the null values."""
+        own = self.message if self.message not in ("", self.status.value) else None
+        return "; ".join([own or self.json_status.message, *self.null_reasons()])
 
     def _rows(self) -> list[display.Row]:
         s = self.steady
@@ -188,7 +193,7 @@ class SimulationResult:
         return display.repr_line("SimulationResult", self.json_status, rows)
 
     def _repr_html_(self) -> str:
-        message = "; ".join([self.message, *self.null_reasons()])
+        message = self._json_message()
         return display.html_table(
             "Hybrid simulation", self.json_status, message, self._rows(), self.json_status.ok
         )
@@ -221,7 +226,7 @@ class SimulationResult:
         s = self.steady
         return {
             "status": self.json_status.value,
-            "message": "; ".join([self.message, *self.null_reasons()]),
+            "message": self._json_message(),
             "steady_reached": self.steady_state_reached,
             "drift": None if s is None else s.drift,
             "peak_contact_force": self.peak_contact_force,
