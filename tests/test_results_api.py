@@ -7,6 +7,7 @@ JSON stays SI (docs/json.md).
 from __future__ import annotations
 
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -194,7 +195,7 @@ def test_run_summary(tmp_path: Path) -> None:
     _html(summary, "failures", "infeasible")
 
 
-def test_importing_and_plotting_changes_no_matplotlib_state(tmp_path: Path) -> None:
+def test_importing_and_plotting_changes_no_matplotlib_state() -> None:
     # a user's backend survives `import centripush`, the report modules and plot()
     code = (
         "import matplotlib; import centripush as cp; import centripush.design.report; "
@@ -202,7 +203,7 @@ def test_importing_and_plotting_changes_no_matplotlib_state(tmp_path: Path) -> N
         "c = cp.load_case(cp.bundled_case('paper-platform')); cp.limits(c).plot(); "
         "print(matplotlib.get_backend())"
     )
-    env = {"MPLBACKEND": "svg", "PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}
+    env = {**os.environ, "MPLBACKEND": "svg"}
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
     )
