@@ -1,15 +1,18 @@
 """``centripush limits CASE [--json]``: operating window and force capability.
 
 The numbers are :func:`centripush.models.limits.limits` (``docs/model.md`` §2); the JSON is
-its ``to_dict()`` (``docs/json.md``).
+its ``to_dict()`` (``docs/json.md``) with ``status`` (``ok``, ``no_motion``,
+``past_liftoff``) and ``message``.  Exit 0 (the status says which values do not apply),
+2 on bad input.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 
+from centripush.design.commands._common import read_any_case
 from centripush.design.output import print_json
-from centripush.design.planar_case import load_any_case
 from centripush.design.planar_commands import run_limits
 from centripush.models.limits import limits
 from centripush.models.planar import PlanarCase
@@ -26,7 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = load_any_case(args.case)
+    case = read_any_case(args.case)
     if isinstance(case, PlanarCase):  # the planar model, docs/model.md §12
         return run_limits(case, args)
     lim = limits(case)
@@ -34,14 +37,18 @@ def run(args: argparse.Namespace) -> int:
         print_json(lim.to_dict())
         return 0
     w = case.actuator.speed
-    print(f"case {case.name} at omega = {w:.1f} rad/s")
+    print(f"case {case.name} at omega = {w:.1f} rad/s: {lim.status} - {lim.message}")
     print(f"  slip onset speed      {lim.slip_onset_speed:10.1f} rad/s  (TRO 2008 eq. 7)")
-    print(f"  motion onset speed    {lim.motion_onset_speed:10.1f} rad/s")
+    onset = lim.motion_onset_speed
+    print(
+        f"  motion onset speed    {'none' if onset == float('inf') else f'{onset:10.1f}':>10} rad/s"
+    )
     print(f"  lift-off speed        {lim.liftoff_speed:10.1f} rad/s")
     if lim.tipping_speed is not None:
         print(f"  tipping speed         {lim.tipping_speed:10.1f} rad/s  (support moment balance)")
     print(f"  force amplitude F0    {lim.force_amplitude * 1e3:10.2f} mN")
     print(f"  blocking force        {lim.blocking_force * 1e3:10.2f} mN   (Fig. 4a)")
     print(f"  max load mass         {lim.max_load_mass * 1e3:10.2f} g    (Fig. 4b)")
-    print(f"  free velocity         {lim.free_velocity * 1e3:10.3f} mm/s")
+    v = lim.free_velocity
+    print(f"  free velocity         {'n/a' if math.isnan(v) else f'{v * 1e3:10.3f}':>10} mm/s")
     return 0

@@ -3,8 +3,9 @@
 One row per point in plan order: the varied keys first (dotted names), then the keys
 of the computed subcommand's JSON (nested keys joined with dots, e.g.
 ``steady.mean_force``) in the order of the JSON reference (``design.json_keys``, so a
-fresh and a resumed run write the same columns in the same order), then ``status``,
-``message`` and ``wall_time``.  Values are SI (the units of docs/json.md).  Floats are
+fresh and a resumed run write the same columns in the same order; the JSON's own
+``status`` and ``message`` are not repeated), then the point's ``status``, ``message``
+and ``wall_time``.  Values are SI (the units of docs/json.md).  Floats are
 written as their shortest exact round trip.  Also the column helpers the study report
 uses (:func:`column`, :func:`pareto_front`).
 """
@@ -63,6 +64,11 @@ _DESIGN_KEYS = (
 )
 
 
+#: the command JSON's ``status`` and ``message``: the point's columns of the same name
+#: carry them (the point status maps the command's words, docs/study-file.md)
+_POINT_COLUMNS = frozenset({"status", "message"})
+
+
 def canonical_order(compute: str) -> list[str]:
     """The output columns of ``compute`` in the order of its JSON reference, nested
     tables of ``optimise`` (``design``, ``predicted``, ``verified``) expanded."""
@@ -93,7 +99,7 @@ def output_columns(records: Iterable[dict[str, Any]], compute: str | None = None
     for r in records:
         for k in flatten(r.get("outputs")):
             seen.setdefault(k, None)
-    keys = list(seen)
+    keys = [k for k in seen if k not in _POINT_COLUMNS]  # the point's own columns say it
     if compute is not None:
         order = {k: i for i, k in enumerate(canonical_order(compute))}
         last = len(order)
