@@ -1,0 +1,779 @@
+"""Identification of case parameters from a measured force trace (docs/model.md §11).
+
+The estimation problem
+----------------------
+Data: a force trace y_i at times t_i (i = 1..N) from a sensor on a static object that
+the platform pushes (a wall or force sensor), possibly starting before first contact.
+Unknowns: the fitted case keys p (default μ and k), the first-contact time t_c, a
+constant sensor offset c and the white-noise standard deviation σ.
+
+Forward model (:func:`trace_force`): the hybrid simulation (:func:`models.hybrid.simulate`,
+exact and event driven) of the case on a static object with gap 0, the platform at
+rest when the tip touches — the start of the time constant τ of docs/model.md §4.  The
+simulated force is 0 until the platform's first forward slip at simulated time s_c
+(``first_contact_time`` of the run) and then follows the transient and the steady
+orbit.  The trace model is
+
+    F(t; p, t_c, c) = c + F_sim(t − t_c + s_c(p); p),
+
+so t_c is the first instant with F_c > 0 in trace time (the ``first_contact_time`` of
+``simulate``), F_sim is 0 before it.  F_sim between the simulator's samples (a grid of
+T/96 or finer, with every event sampled) is the cubic Hermite interpolant of the
+compression δ with its slope δ̇, F = k δ + b δ̇ (unilateral): within a mode δ is
+smooth, so the interpolation error is O((ω h)⁴) of the ripple, about 1e-7 of it.
+
+Estimator: maximum likelihood under white Gaussian noise, y_i = F(t_i) + ε_i, ε_i ~
+N(0, σ²).  With σ profiled out this is least squares, min Σ (y_i − F(t_i))², solved by
+scipy's trust-region reflective method (``least_squares``, ``trf``) with bounds on the
+physical ranges (:data:`FIT_KEYS`), started from the case values, t_c from a scan of
+the trace at the case values and c from that scan's mean residual.  Derivatives:
+∂F/∂c = 1 and ∂F/∂t_c = −dF_sim/ds are exact (from the interpolant); the derivatives
+with respect to the case keys are forward finite differences of the hybrid
+simulation (relative step :data:`FD_STEP`, one simulation per key per iteration).  The
+ML noise level is σ² = RSS/N; :attr:`IdentificationResult.noise_std` is the
+degrees-of-freedom corrected RSS/(N − P) (P = keys + 2), the value the standard errors use.
+
+Uncertainty: the Fisher information at the optimum, I = JᵀJ / σ² (J = ∂F/∂(p, t_c, c)
+at the sample times), gives the covariance I⁻¹, the standard errors (its diagonal's
+square roots) and the correlation matrix.  A fitted key whose standard error exceeds
+|estimate| / 1.96 (:data:`IDENTIFIABLE_RELATIVE_ERROR`: its 95 % interval reaches 0,
+the trace cannot tell it from zero), or that lies in a numerically singular direction
+of I (singular value below 1e-10 of the largest, in the variables scaled by their start
+values), is *not identifiable*: its estimate and standard error are reported as None,
+it is held at its case value and the others are fitted again.  The standard errors are
+first-order (Cramér–Rao) values: they hold when the noise is white and the model is
+right, and understate the error when the residuals are correlated (an unmodelled
+drift or a platform that was not at rest at contact).
+
+Public API: :func:`identify` → :class:`IdentificationResult` (``to_dict()``, ``plot()``),
+:func:`trace_force` (the forward model), :class:`ForceTrace`, :func:`noise_level`,
+:data:`FIT_KEYS`, :data:`DEFAULT_FIT`, :class:`IdentificationStatus`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from centripush.models.hybrid import SimulationResult, simulate
+from centripush.models.parameters import Case, ParameterError, replace_dotted
+from centripush.models.status import ResultStatus
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "DEFAULT_FIT",
+    "FIT_KEYS",
+    "ForceTrace",
+    "IdentificationResult",
+    "IdentificationStatus",
+    "TraceForce",
+    "identify",
+    "noise_level",
+    "trace_force",
+]
+
+#: the keys fitted when none are named (docs/model.md §11)
+DEFAULT_FIT = ("platform.friction", "manipulator.stiffness")
+
+
+@dataclass(frozen=True)
+class FitKey:
+    """A case key that can be fitted: its physical range and its scale floor."""
+
+    unit: str
+    low: float | None = None  # absolute lower bound (None: start value / RANGE_FACTOR)
+    high: float | None = None  # absolute upper bound (None: start value · RANGE_FACTOR)
+    floor: float = 0.0  # scale of the variable when the start value is 0
+
+
+#: fittable keys and their physical ranges (docs/model.md §1 symbols); positive keys
+#: without an absolute range may move a factor RANGE_FACTOR either way from the case value
+FIT_KEYS: dict[str, FitKey] = {
+    "platform.friction": FitKey("–", low=1e-3, high=2.0),
+    "platform.friction_static": FitKey("–", low=1e-3, high=2.0),
+    "manipulator.stiffness": FitKey("N/m"),
+    "manipulator.damping": FitKey("N·s/m", low=0.0, floor=1e-3),
+    "platform.mass": FitKey("kg"),
+    "actuator.eccentric_mass": FitKey("kg"),
+    "actuator.eccentricity": FitKey("m"),
+}
+RANGE_FACTOR = 10.0
+#: relative finite-difference step of the case keys (in the variables scaled to ~1)
+FD_STEP = 1e-5
+#: a key is identifiable when its standard error is at most this fraction of its value
+IDENTIFIABLE_RELATIVE_ERROR = 1.0 / 1.96
+#: singular values below this fraction of the largest (scaled Fisher matrix) are null
+SINGULAR_RATIO = 1e-10
+#: candidate contact times of the start scan (averaged model)
+SCAN_POINTS = 400
+#: the exact model's t_c scan covers this many periods either side of the averaged fit
+PHASE_PERIODS = 3
+
+
+class IdentificationStatus(ResultStatus):
+    """Status of an identification (docs/model.md §11)."""
+
+    OK = "ok", True, "every fitted key is determined by the trace"
+    NOT_IDENTIFIABLE = (
+        "not_identifiable",
+        False,
+        "the trace does not determine some fitted keys: they are reported as None and "
+        "held at their case values; the other estimates are valid",
+    )
+    FAILED = (
+        "failed",
+        False,
+        "the fit did not converge, or the forward model failed (no push, lift-off)",
+    )
+
+
+def noise_level(force: np.ndarray) -> float:
+    """Robust estimate of the white-noise standard deviation of a sampled force [N].
+
+    From the first differences (white noise of std σ gives differences of std σ√2; a
+    force that varies slowly on the sampling step adds little):
+    1.4826 · median|Δ − median Δ| / √2.
+    """
+    d = np.diff(np.asarray(force, dtype=float))
+    if len(d) == 0:
+        return 0.0
+    mad = float(np.median(np.abs(d - np.median(d))))
+    return 1.4826 * mad / math.sqrt(2.0)
+
+
+@dataclass(frozen=True)
+class ForceTrace:
+    """A measured force trace: sample times [s] and forces [N] (checked at construction).
+
+    Raises ``ValueError`` for arrays of different shapes, non-finite values, fewer than
+    :data:`MIN_SAMPLES` samples or times that do not increase strictly.
+    """
+
+    time: np.ndarray  # s, strictly increasing sample times (uneven sampling allowed)
+    force: np.ndarray  # N, measured force (sensor offset and noise included)
+    source: str = "<trace>"  # where it came from (a file name), for messages
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.time, dtype=float)
+        f = np.asarray(self.force, dtype=float)
+        object.__setattr__(self, "time", t)
+        object.__setattr__(self, "force", f)
+        if t.ndim != 1 or f.shape != t.shape:
+            raise ValueError("time and force must be 1-D arrays of equal length")
+        if len(t) < MIN_SAMPLES:
+            raise ValueError(f"{len(t)} samples, at least {MIN_SAMPLES} are needed")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(f))):
+            raise ValueError("time and force must be finite")
+        steps = np.diff(t)
+        if np.any(steps <= 0.0):
+            i = int(np.flatnonzero(steps <= 0.0)[0])
+            raise ValueError(
+                f"time must increase strictly: sample {i + 2} at {t[i + 1]!r} s "
+                f"follows {t[i]!r} s"
+            )
+
+    @property
+    def samples(self) -> int:
+        """Number of samples N."""
+        return len(self.time)
+
+    @property
+    def span(self) -> float:
+        """Time from the first to the last sample [s]."""
+        return float(self.time[-1] - self.time[0])
+
+
+#: fewest samples of a trace
+MIN_SAMPLES = 20
+
+
+# -- the forward model -----------------------------------------------------------------
+@dataclass(frozen=True)
+class TraceForce:
+    """The model force at the trace's sample times (:func:`trace_force`)."""
+
+    force: np.ndarray  # N, F(t_i) including the sensor offset
+    slope: np.ndarray  # N/s, dF/dt at t_i (so ∂F/∂t_c = −slope)
+    start_delay: float  # s, s_c: simulated time from touch (at rest) to first F_c > 0
+    simulation: SimulationResult  # the run it was sampled from
+
+
+class ForwardModelError(RuntimeError):
+    """The hybrid simulation cannot give a trace at these parameters (no push, lift-off)."""
+
+
+def _simulate_push(case: Case, duration: float) -> SimulationResult:
+    """The push from rest on a static object, gap 0, for ``duration`` s of simulated time."""
+    push = replace_dotted(case, {"object.fixed": True, "scenario.gap": 0.0})
+    push = replace_dotted(push, {"scenario.object_start_velocity": 0.0})
+    result = simulate(push, duration)
+    if result.status != "ok":
+        raise ForwardModelError(f"the hybrid simulation stopped: {result.status} ({result.message})")
+    if result.first_contact_time is None:
+        raise ForwardModelError(
+            f"the platform never pushes in {duration:.3g} s (below its motion onset?)"
+        )
+    return result
+
+
+def _sample(result: SimulationResult, k: float, b: float, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """F_sim and dF_sim/ds at simulated times ``s`` (0 before the run; module docstring)."""
+    t = result.t
+    delta = result.x_platform - result.x_object
+    rate = result.v_platform - result.v_object
+    fc = result.contact_force
+    j = np.clip(np.searchsorted(t, s, side="right") - 1, 0, len(t) - 2)
+    t0, t1 = t[j], t[j + 1]
+    h = np.where(t1 > t0, t1 - t0, 1.0)
+    u = np.clip((s - t0) / h, 0.0, 1.0)
+    x0, x1, v0, v1 = delta[j], delta[j + 1], rate[j] * h, rate[j + 1] * h
+    u2, u3 = u * u, u * u * u
+    x = (2 * u3 - 3 * u2 + 1) * x0 + (u3 - 2 * u2 + u) * v0 + (-2 * u3 + 3 * u2) * x1 + (u3 - u2) * v1
+    dx = ((6 * u2 - 6 * u) * x0 + (3 * u2 - 4 * u + 1) * v0 + (6 * u - 6 * u2) * x1 + (3 * u2 - 2 * u) * v1) / h
+    ddx = ((12 * u - 6) * x0 + (6 * u - 4) * v0 + (6 - 12 * u) * x1 + (6 * u - 2) * v1) / h**2
+    raw = k * x + b * dx
+    touching = ((fc[j] > 0.0) | (fc[j + 1] > 0.0)) & (s >= t[0]) & (raw > 0.0)
+    force = np.where(touching, raw, 0.0)
+    slope = np.where(touching, k * dx + b * ddx, 0.0)
+    return force, slope
+
+
+def _averaged(result: SimulationResult, s: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """The period average (1/T)∫F_sim over [s − T/2, s + T/2] and its slope d/ds."""
+    t, fc = result.t, result.contact_force
+    integral = np.concatenate([[0.0], np.cumsum(0.5 * (fc[1:] + fc[:-1]) * np.diff(t))])
+    hi = np.interp(s + 0.5 * period, t, integral, left=0.0)
+    lo = np.interp(s - 0.5 * period, t, integral, left=0.0)
+    f_hi = np.interp(s + 0.5 * period, t, fc, left=0.0)
+    f_lo = np.interp(s - 0.5 * period, t, fc, left=0.0)
+    return (hi - lo) / period, (f_hi - f_lo) / period
+
+
+def trace_force(
+    case: Case,
+    time: np.ndarray,
+    contact_time: float,
+    sensor_offset: float = 0.0,
+    *,
+    averaged: bool = False,
+) -> TraceForce:
+    """The model force at trace times ``time`` [s] for first contact at ``contact_time`` [s].
+
+    F(t) = sensor_offset + F_sim(t − t_c + s_c): the hybrid simulation of ``case`` pushing
+    a static object from rest (gap 0; module docstring), shifted so that its first
+    F_c > 0 falls at ``contact_time``.  Exact up to the event tolerance of
+    :func:`simulate` and the Hermite interpolation between its samples (about 1e-7 of
+    the ripple).  ``averaged``: the period average of F_sim over [t − T/2, t + T/2]
+    instead (trapezoidal on the simulator's samples, about 1e-4 of the mean force): the
+    ripple-free force the fit starts with.  Raises :class:`ForwardModelError` when the
+    case does not push.
+    """
+    t = np.asarray(time, dtype=float)
+    T = case.period
+    duration = max(float(t[-1]) - contact_time, 0.0) + 1.6 * T
+    result = _simulate_push(case, duration)
+    s_c = float(result.first_contact_time)  # type: ignore[arg-type]
+    if s_c + float(t[-1]) - contact_time + 0.5 * T > result.t[-1]:  # contact after a period
+        result = _simulate_push(case, duration + s_c)
+    s = t - contact_time + s_c
+    if averaged:
+        force, slope = _averaged(result, s, T)
+    else:
+        force, slope = _sample(result, case.manipulator.stiffness, case.manipulator.damping, s)
+    return TraceForce(force=force + sensor_offset, slope=slope, start_delay=s_c, simulation=result)
+
+
+# -- the estimation problem ------------------------------------------------------------
+@dataclass(frozen=True)
+class IdentificationResult:
+    """Result of :func:`identify` (docs/model.md §11); SI units throughout.
+
+    ``estimates`` and ``std_errors`` map the fitted case keys to their values (None for
+    a key that is not identifiable); ``correlation`` is the correlation matrix over
+    :attr:`parameters` (the fitted keys in order, then ``contact_time`` and
+    ``sensor_offset``; rows and columns of keys that are not identifiable are None).
+    """
+
+    status: IdentificationStatus
+    message: str
+    estimates: dict[str, float | None]  # case units (docs/model.md §1)
+    std_errors: dict[str, float | None]  # same units as the estimates
+    correlation: list[list[float | None]]  # –, over ``parameters``
+    contact_time: float | None  # s, first F_c > 0 in trace time
+    contact_time_std: float | None  # s
+    sensor_offset: float | None  # N
+    sensor_offset_std: float | None  # N
+    noise_std: float | None  # N, sqrt(RSS / (N − P))
+    residual_rms: float | None  # N, sqrt(RSS / N) (the ML noise level)
+    samples: int  # N
+    parameters: tuple[str, ...]  # names of the correlation rows
+    case: Case  # the case with the estimates in (identifiable keys only)
+    start_values: dict[str, float]  # the case values the fit started from
+    time: np.ndarray = field(repr=False)  # s, the trace
+    force: np.ndarray = field(repr=False)  # N, the trace
+    fit: np.ndarray = field(repr=False)  # N, the model force at the estimate (None: failed)
+    iterations: int = 0  # model evaluations of the optimiser (each one hybrid simulation)
+    source: str = "<trace>"
+
+    @property
+    def ok(self) -> bool:
+        """True when every fitted key was identified."""
+        return self.status.ok
+
+    @property
+    def residuals(self) -> np.ndarray:
+        """y_i − F(t_i) [N]."""
+        return self.force - self.fit
+
+    def __repr__(self) -> str:
+        est = ", ".join(
+            f"{k}={'n/a' if v is None else f'{v:.5g}'}"
+            + ("" if self.std_errors.get(k) is None else f"±{self.std_errors[k]:.2g}")
+            for k, v in self.estimates.items()
+        )
+        tc = "n/a" if self.contact_time is None else f"{self.contact_time:.5g} s"
+        sd = "n/a" if self.noise_std is None else f"{self.noise_std * 1e3:.3g} mN"
+        return (
+            f"IdentificationResult(status={self.status.value!r}, {est}, contact_time={tc}, "
+            f"noise_std={sd}, samples={self.samples})"
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON of ``centripush identify`` (docs/model.md §11), SI units."""
+        return {
+            "status": self.status.value,
+            "estimates": dict(self.estimates),
+            "std_errors": dict(self.std_errors),
+            "correlation": [list(row) for row in self.correlation],
+            "contact_time": self.contact_time,
+            "sensor_offset": self.sensor_offset,
+            "noise_std": self.noise_std,
+            "residual_rms": self.residual_rms,
+            "samples": self.samples,
+            "message": self.message,
+        }
+
+    def plot(self) -> Figure:
+        """A figure of the trace with the fitted model force, and the residuals (mN).
+
+        Built on :class:`matplotlib.figure.Figure` directly: pyplot and the global
+        backend are left alone.
+        """
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(8.0, 5.5), layout="constrained")
+        top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2.2, 1.0))
+        top.plot(self.time, self.force * 1e3, ".", ms=1.5, color="0.55", label="trace")
+        if np.all(np.isfinite(self.fit)):
+            top.plot(self.time, self.fit * 1e3, color="C3", lw=0.9, label="fitted model")
+            bottom.plot(self.time, self.residuals * 1e3, ".", ms=1.5, color="C0")
+        if self.contact_time is not None:
+            for ax in (top, bottom):
+                ax.axvline(self.contact_time, color="C2", lw=0.8, ls="--")
+            top.plot([], [], color="C2", ls="--", lw=0.8, label="first contact $t_c$")
+        top.set_ylabel("contact force $F_c$ [mN]")
+        top.legend(loc="lower right")
+        top.set_title(f"{self.source}: {self.status.value}", fontsize=10)
+        bottom.axhline(0.0, color="k", lw=0.6)
+        bottom.set_ylabel("residual [mN]")
+        bottom.set_xlabel("time t [s]")
+        return fig
+
+
+@dataclass
+class _Problem:
+    """Variables θ of the least-squares problem: scaled keys, t_c / T, c / σ̂."""
+
+    case: Case
+    trace: ForceTrace
+    keys: tuple[str, ...]
+    start: np.ndarray  # case units, the start values of the keys
+    scale: np.ndarray  # case units per unit of θ
+    coupled: int  # index of platform.friction_static fitted as μ_s − μ >= 0, or −1
+    sigma0: float  # N, the residual scale (noise level of the trace)
+    averaged: bool = False  # the period-averaged (ripple-free) forward model
+    evaluations: int = 0
+    cache: dict[bytes, TraceForce] = field(default_factory=dict)
+
+    @property
+    def period(self) -> float:
+        return self.case.period
+
+    def values(self, theta: np.ndarray) -> np.ndarray:
+        """Case-unit values of the keys at θ (μ_s = μ + excess when both are fitted)."""
+        p = self.scale * theta[: len(self.keys)]
+        if self.coupled >= 0:
+            p[self.coupled] += p[self.keys.index("platform.friction")]
+        return p
+
+    def value_jacobian(self) -> np.ndarray:
+        """∂p/∂θ (constant: the map θ → p is linear)."""
+        a = np.diag(self.scale)
+        if self.coupled >= 0:
+            i = self.keys.index("platform.friction")
+            a[self.coupled, i] = self.scale[i]
+        return a
+
+    def case_at(self, theta: np.ndarray) -> Case:
+        return replace_dotted(self.case, dict(zip(self.keys, self.values(theta).tolist(), strict=True)))
+
+    def model(self, theta: np.ndarray) -> TraceForce:
+        key = theta.tobytes() + bytes([self.averaged])
+        if key not in self.cache:
+            if len(self.cache) > 8:
+                self.cache.clear()
+            self.evaluations += 1
+            tc = float(theta[-2]) * self.period
+            c = float(theta[-1]) * self.sigma0
+            self.cache[key] = trace_force(
+                self.case_at(theta), self.trace.time, tc, c, averaged=self.averaged
+            )
+        return self.cache[key]
+
+    def residuals(self, theta: np.ndarray) -> np.ndarray:
+        try:
+            f = self.model(theta).force
+        except (ForwardModelError, ParameterError):
+            f = np.full_like(self.trace.force, float(theta[-1]) * self.sigma0)
+            f += 10.0 * (np.max(self.trace.force) - np.min(self.trace.force))
+        return (f - self.trace.force) / self.sigma0
+
+    def jacobian(self, theta: np.ndarray) -> np.ndarray:
+        """∂r/∂θ: forward differences for the keys, exact for t_c and c."""
+        n = len(self.keys)
+        jac = np.empty((self.trace.samples, n + 2))
+        try:
+            base = self.model(theta)
+        except (ForwardModelError, ParameterError):
+            return np.zeros((self.trace.samples, n + 2))
+        for i in range(n):
+            step = FD_STEP * max(abs(float(theta[i])), 1.0)
+            for sign in (1.0, -1.0):
+                th = theta.copy()
+                th[i] += sign * step
+                try:
+                    jac[:, i] = sign * (self.model(th).force - base.force) / step
+                    break
+                except (ForwardModelError, ParameterError):
+                    jac[:, i] = 0.0
+        jac[:, n] = -base.slope * self.period
+        jac[:, n + 1] = self.sigma0
+        return jac / self.sigma0
+
+
+def _problem(case: Case, trace: ForceTrace, keys: tuple[str, ...]) -> _Problem:
+    start = np.array([_case_value(case, k) for k in keys], dtype=float)
+    scale = np.array(
+        [max(abs(v), FIT_KEYS[k].floor) for k, v in zip(keys, start, strict=True)], dtype=float
+    )
+    coupled = -1
+    if "platform.friction_static" in keys and "platform.friction" in keys:
+        coupled = keys.index("platform.friction_static")
+        scale[coupled] = scale[keys.index("platform.friction")]
+    sigma0 = noise_level(trace.force)
+    span = float(np.max(trace.force) - np.min(trace.force))
+    sigma0 = max(sigma0, 1e-6 * span, 1e-12)
+    return _Problem(case, trace, keys, start, scale, coupled, sigma0)
+
+
+def _case_value(case: Case, key: str) -> float:
+    table, _, name = key.partition(".")
+    if key == "platform.friction_static":
+        return float(case.platform.mu_s)
+    return float(getattr(getattr(case, table), name))
+
+
+def _bounds(prob: _Problem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(θ0, lower, upper) of the keys (the t_c and c parts are filled by the caller)."""
+    lo, hi, th0 = [], [], []
+    for i, key in enumerate(prob.keys):
+        spec = FIT_KEYS[key]
+        v, s = prob.start[i], prob.scale[i]
+        low = spec.low if spec.low is not None else v / RANGE_FACTOR
+        high = spec.high if spec.high is not None else max(v, spec.floor) * RANGE_FACTOR
+        if spec.low is not None and spec.high is None:
+            high = max(v, spec.floor) * RANGE_FACTOR
+        if key == "platform.friction_static":
+            if prob.coupled == i:  # the excess μ_s − μ >= 0
+                mu = float(prob.start[prob.keys.index("platform.friction")])
+                lo.append(0.0)
+                hi.append((high - mu) / s)
+                th0.append((v - mu) / s)
+                continue
+            low = max(low, float(prob.case.platform.friction))
+        if key == "platform.friction" and "platform.friction_static" not in prob.keys:
+            if prob.case.platform.friction_static is not None:
+                high = min(high, float(prob.case.platform.friction_static))
+        lo.append(low / s)
+        hi.append(high / s)
+        th0.append(v / s)
+    lower, upper = np.array(lo), np.array(hi)
+    theta0 = np.clip(np.array(th0), lower, upper)
+    return theta0, lower, upper
+
+
+def _scan_contact(
+    prob: _Problem, theta_keys: np.ndarray, lo: float, hi: float, points: int
+) -> tuple[float, float]:
+    """(t_c, c) minimising the residual over t_c in [lo, hi] at fixed keys: a scan, refined.
+
+    The model at the keys is simulated once, for the earliest t_c; each candidate t_c
+    then costs one interpolation, the offset c its closed form (the mean residual).
+    """
+    t, y = prob.trace.time, prob.trace.force
+    T = prob.period
+    theta = np.concatenate([theta_keys, [lo / T, 0.0]])
+    base = prob.model(theta)
+    sim = base.simulation
+    at = prob.case_at(theta)
+    k, b = at.manipulator.stiffness, at.manipulator.damping
+    s_c = base.start_delay
+
+    def rss(tc: float) -> tuple[float, float]:
+        s = t - tc + s_c
+        f = _averaged(sim, s, T)[0] if prob.averaged else _sample(sim, k, b, s)[0]
+        c = float(np.mean(y - f))
+        return float(np.sum((y - f - c) ** 2)), c
+
+    grid = np.linspace(lo, hi, points)
+    best = int(np.argmin([rss(float(tc))[0] for tc in grid]))
+    step = grid[1] - grid[0]
+    fine = np.linspace(max(grid[best] - step, lo), min(grid[best] + step, hi), 21)
+    tc = float(fine[int(np.argmin([rss(float(x))[0] for x in fine]))])
+    return tc, rss(tc)[1]
+
+
+def _fit(
+    prob: _Problem, theta0: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float
+) -> Any:
+    return least_squares(
+        prob.residuals,
+        theta0,
+        jac=prob.jacobian,
+        bounds=(lower, upper),
+        method="trf",
+        x_scale=1.0,
+        ftol=tol,
+        xtol=tol,
+        gtol=tol,
+        max_nfev=60,
+    )
+
+
+def _check_keys(case: Case, fit: Sequence[str]) -> tuple[str, ...]:
+    keys = tuple(fit)
+    if not keys:
+        raise ValueError("fit: name at least one case key")
+    for key in keys:
+        if key not in FIT_KEYS:
+            raise ValueError(f"fit: {key!r} cannot be fitted (choose from {', '.join(FIT_KEYS)})")
+    if len(set(keys)) != len(keys):
+        raise ValueError(f"fit: a key is named twice in {', '.join(keys)}")
+    if "manipulator.damping" in keys and case.manipulator.damping_model == "loss_factor":
+        raise ValueError(
+            'fit: manipulator.damping follows the loss factor (damping_model = "loss_factor")'
+        )
+    return keys
+
+
+def identify(
+    case: Case,
+    trace: ForceTrace | tuple[np.ndarray, np.ndarray],
+    fit: Sequence[str] = DEFAULT_FIT,
+) -> IdentificationResult:
+    """Maximum-likelihood estimates of the ``fit`` case keys from a force trace.
+
+    Parameters
+    ----------
+    case : the known parameters and the start values of the fitted keys.
+    trace : a :class:`ForceTrace` (or ``(time, force)`` arrays, s and N).
+    fit : dotted case keys among :data:`FIT_KEYS` (default μ and k).
+
+    Returns
+    -------
+    IdentificationResult with status "ok", "not_identifiable" (some keys reported as
+    None, the others valid) or "failed" (module docstring for the estimator and the
+    uncertainty).  Raises ``ValueError`` for keys that cannot be fitted.
+    """
+    if not isinstance(trace, ForceTrace):
+        trace = ForceTrace(*trace)
+    keys = _check_keys(case, fit)
+    held: list[str] = []
+    result = _identify(case, trace, keys, held)
+    return result
+
+
+def _identify(case: Case, trace: ForceTrace, keys: tuple[str, ...], held: list[str]) -> IdentificationResult:
+    starts = {k: _case_value(case, k) for k in keys}
+    free = tuple(k for k in keys if k not in held)
+    prob = _problem(case, trace, free)
+    th_keys, lower, upper = _bounds(prob)
+    T = case.period
+    span = trace.span
+    lo_tc, hi_tc = float(trace.time[0]) - 0.5 * span, float(trace.time[-1]) - 2.0 * T
+    lower = np.concatenate([lower, [lo_tc / T, -np.inf]])
+    upper = np.concatenate([upper, [hi_tc / T, np.inf]])
+    try:
+        # 1. the period-averaged model: a cost without the ripple's local minima every T
+        prob.averaged = True
+        tc0, c0 = _scan_contact(prob, th_keys, lo_tc, hi_tc, SCAN_POINTS)
+        theta0 = np.clip(np.concatenate([th_keys, [tc0 / T, c0 / prob.sigma0]]), lower, upper)
+        theta1 = _fit(prob, theta0, lower, upper, 1e-6).x
+        # 2. the ripple's phase: scan t_c within a few periods with the exact model
+        prob.averaged = False
+        tc1 = float(theta1[-2]) * T
+        lo1, hi1 = max(tc1 - PHASE_PERIODS * T, lo_tc), min(tc1 + PHASE_PERIODS * T, hi_tc)
+        tc2, c2 = _scan_contact(prob, theta1[:-2], lo1, hi1, 40 * PHASE_PERIODS)
+    except (ForwardModelError, ParameterError) as exc:
+        return _failed(case, trace, keys, starts, f"the forward model fails: {exc}")
+    theta2 = np.clip(np.concatenate([theta1[:-2], [tc2 / T, c2 / prob.sigma0]]), lower, upper)
+    # 3. the exact model
+    sol = _fit(prob, theta2, lower, upper, 1e-10)
+    theta = sol.x
+    try:
+        model = prob.model(theta)
+    except (ForwardModelError, ParameterError) as exc:
+        return _failed(case, trace, keys, starts, f"the forward model fails at the estimate: {exc}")
+    if sol.status <= 0:
+        return _failed(
+            case, trace, keys, starts, f"least squares did not converge: {sol.message}", model.force
+        )
+    res = trace.force - model.force
+    n, npar = trace.samples, len(free) + 2
+    rss = float(res @ res)
+    sigma = math.sqrt(rss / max(n - npar, 1))
+    # Fisher information in θ: J_θᵀ J_θ / σ² with J_θ = ∂F/∂θ (N per unit θ)
+    j_theta = prob.jacobian(theta) * prob.sigma0
+    a = np.eye(npar)
+    a[: len(free), : len(free)] = prob.value_jacobian()
+    a[len(free), len(free)] = T
+    a[-1, -1] = prob.sigma0
+    # scale columns to unit norm for a meaningful singular-value test
+    norms = np.linalg.norm(j_theta, axis=0)
+    norms = np.where(norms > 0, norms, 1.0)
+    u, sv, vt = np.linalg.svd(j_theta / norms, full_matrices=False)
+    null = sv < SINGULAR_RATIO * sv[0]
+    inv = np.where(null, 0.0, 1.0 / np.where(null, 1.0, sv) ** 2)
+    cov_scaled = (vt.T * inv) @ vt * sigma**2
+    cov_theta = cov_scaled / np.outer(norms, norms)
+    cov = a @ cov_theta @ a.T
+    se = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    values = prob.values(theta)
+    null_load = (np.abs(vt[null]) > 0.1).any(axis=0) if null.any() else np.zeros(npar, dtype=bool)
+    not_id: dict[str, str] = {}
+    for i, key in enumerate(free):
+        rel = se[i] / abs(values[i]) if values[i] != 0 else math.inf
+        if null_load[i]:
+            not_id[key] = "lies in a singular direction of the Fisher information"
+        elif not rel <= IDENTIFIABLE_RELATIVE_ERROR:
+            not_id[key] = f"its relative standard error is {rel:.3g} > {IDENTIFIABLE_RELATIVE_ERROR:.3g}"
+    if not_id and len(not_id) < len(free):
+        sub = _identify(case, trace, keys, held + list(not_id))
+        reasons = "; ".join(f"{k} is not identifiable from this trace ({r})" for k, r in not_id.items())
+        held_txt = ", ".join(f"{k} = {starts[k]:.6g}" for k in not_id)
+        msg = f"{reasons}; held at the case value ({held_txt}) while fitting the others"
+        if sub.status == IdentificationStatus.FAILED:
+            return sub
+        extra = "" if sub.status == IdentificationStatus.OK else "; " + sub.message
+        return _replace_status(sub, IdentificationStatus.NOT_IDENTIFIABLE, msg + extra)
+    names = (*keys, "contact_time", "sensor_offset")
+    full_index = {name: i for i, name in enumerate((*free, "contact_time", "sensor_offset"))}
+    std = np.where(se > 0, se, 1.0)
+    corr_free = cov / np.outer(std, std)
+    correlation: list[list[float | None]] = []
+    for ri in names:
+        row: list[float | None] = []
+        for cj in names:
+            if ri in full_index and cj in full_index and ri not in not_id and cj not in not_id:
+                row.append(float(corr_free[full_index[ri], full_index[cj]]))
+            else:
+                row.append(None)
+        correlation.append(row)
+    estimates: dict[str, float | None] = {}
+    std_errors: dict[str, float | None] = {}
+    for key in keys:
+        if key in full_index and key not in not_id:
+            estimates[key] = float(values[full_index[key]])
+            std_errors[key] = float(se[full_index[key]])
+        else:
+            estimates[key] = None
+            std_errors[key] = None
+    fitted_case = prob.case_at(theta) if not not_id else case
+    if not_id:  # every key: nothing identifiable
+        status = IdentificationStatus.NOT_IDENTIFIABLE
+        message = "; ".join(f"{k} is not identifiable from this trace ({r})" for k, r in not_id.items())
+    else:
+        status = IdentificationStatus.OK
+        message = (
+            f"converged after {prob.evaluations} model evaluations; "
+            f"residual rms {math.sqrt(rss / n) * 1e3:.3g} mN"
+        )
+    return IdentificationResult(
+        status=status,
+        message=message,
+        estimates=estimates,
+        std_errors=std_errors,
+        correlation=correlation,
+        contact_time=float(theta[-2] * T),
+        contact_time_std=float(se[-2]),
+        sensor_offset=float(theta[-1] * prob.sigma0),
+        sensor_offset_std=float(se[-1]),
+        noise_std=sigma,
+        residual_rms=math.sqrt(rss / n),
+        samples=n,
+        parameters=names,
+        case=fitted_case,
+        start_values=starts,
+        time=trace.time,
+        force=trace.force,
+        fit=model.force,
+        iterations=prob.evaluations,
+        source=trace.source,
+    )
+
+
+def _replace_status(
+    result: IdentificationResult, status: IdentificationStatus, message: str
+) -> IdentificationResult:
+    from dataclasses import replace
+
+    return replace(result, status=status, message=message)
+
+
+def _failed(
+    case: Case,
+    trace: ForceTrace,
+    keys: tuple[str, ...],
+    starts: dict[str, float],
+    message: str,
+    fit: np.ndarray | None = None,
+) -> IdentificationResult:
+    names = (*keys, "contact_time", "sensor_offset")
+    return IdentificationResult(
+        status=IdentificationStatus.FAILED,
+        message=message,
+        estimates=dict.fromkeys(keys),
+        std_errors=dict.fromkeys(keys),
+        correlation=[[None] * len(names) for _ in names],
+        contact_time=None,
+        contact_time_std=None,
+        sensor_offset=None,
+        sensor_offset_std=None,
+        noise_std=None,
+        residual_rms=None,
+        samples=trace.samples,
+        parameters=names,
+        case=case,
+        start_values=starts,
+        time=trace.time,
+        force=trace.force,
+        fit=np.full_like(trace.force, np.nan) if fit is None else fit,
+        source=trace.source,
+    )
