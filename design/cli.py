@@ -25,6 +25,7 @@ COMMANDS = (
     "centripush.design.commands.report",
     "centripush.design.commands.reproduce",
     "centripush.design.commands.study",
+    "centripush.design.commands.identify",
 )
 
 

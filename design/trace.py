@@ -6,7 +6,8 @@ the columns ``centripush simulate --out`` writes — or the columns the caller n
 Other columns are ignored.  Rows are in strictly increasing time; the sampling may be
 uneven.  The trace may start before the first contact (force about the sensor offset).
 
-Every problem is a :class:`TraceError` (a :class:`~centripush.design.case.CaseError`,
+The result is a :class:`~centripush.problems.identification.ForceTrace`.  Every
+problem is a :class:`TraceError` (a :class:`~centripush.design.case.CaseError`,
 so the command prints it on one line and exits with status 2) whose message is
 ``FILE: WHAT: REASON``:
 
@@ -23,29 +24,24 @@ from __future__ import annotations
 
 import csv
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from centripush.design.case import CaseError
+from centripush.problems.identification import MIN_SAMPLES, ForceTrace, noise_level
 
 __all__ = [
     "DEFAULT_FORCE_COLUMN",
     "DEFAULT_TIME_COLUMN",
-    "MIN_SAMPLES",
-    "Trace",
     "TraceError",
     "has_contact",
     "load_trace",
-    "noise_level",
 ]
 
 #: default column names (the ones ``centripush simulate --out`` writes)
 DEFAULT_TIME_COLUMN = "t_s"
 DEFAULT_FORCE_COLUMN = "contact_force_N"
-#: fewest samples a trace may have
-MIN_SAMPLES = 20
 #: a contact is present when some block mean rises this many standard errors above
 #: the lowest block mean (:func:`has_contact`)
 CONTACT_SIGMAS = 8.0
@@ -53,59 +49,6 @@ CONTACT_SIGMAS = 8.0
 
 class TraceError(CaseError):
     """A force-trace file that cannot be used: ``FILE: WHAT: REASON`` on one line."""
-
-
-@dataclass(frozen=True)
-class Trace:
-    """A force trace: sample times and measured forces, checked at construction."""
-
-    time: np.ndarray  # s, strictly increasing sample times
-    force: np.ndarray  # N, measured contact force (sensor offset and noise included)
-    source: str = "<trace>"  # where it came from (a file name), for messages
-
-    def __post_init__(self) -> None:
-        t = np.asarray(self.time, dtype=float)
-        f = np.asarray(self.force, dtype=float)
-        object.__setattr__(self, "time", t)
-        object.__setattr__(self, "force", f)
-        if t.ndim != 1 or f.shape != t.shape:
-            raise TraceError(self.source, "trace", "time and force must be 1-D of equal length")
-        if len(t) < MIN_SAMPLES:
-            raise TraceError(
-                self.source, "trace", f"{len(t)} samples, at least {MIN_SAMPLES} are needed"
-            )
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(f))):
-            raise TraceError(self.source, "trace", "non-finite time or force values")
-        steps = np.diff(t)
-        if np.any(steps <= 0.0):
-            i = int(np.flatnonzero(steps <= 0.0)[0])
-            raise TraceError(
-                self.source,
-                "time",
-                f"must increase strictly: sample {i + 2} at {t[i + 1]!r} s "
-                f"follows {t[i]!r} s",
-            )
-
-    @property
-    def samples(self) -> int:
-        """Number of samples."""
-        return len(self.time)
-
-    @property
-    def span(self) -> float:
-        """Time from the first to the last sample [s]."""
-        return float(self.time[-1] - self.time[0])
-
-
-def noise_level(force: np.ndarray) -> float:
-    """Robust estimate of the white-noise standard deviation of a trace [N].
-
-    From the first differences (white noise of std σ gives differences of std σ√2, a
-    slowly varying force adds little): 1.4826 · median|Δ − median Δ| / √2.
-    """
-    d = np.diff(np.asarray(force, dtype=float))
-    mad = float(np.median(np.abs(d - np.median(d))))
-    return 1.4826 * mad / math.sqrt(2.0)
 
 
 def has_contact(force: np.ndarray) -> bool:
@@ -146,7 +89,7 @@ def load_trace(
     *,
     time_column: str = DEFAULT_TIME_COLUMN,
     force_column: str = DEFAULT_FORCE_COLUMN,
-) -> Trace:
+) -> ForceTrace:
     """Read and check a force trace (module docstring); raises :class:`TraceError`."""
     p = Path(path)
     try:
@@ -186,7 +129,9 @@ def load_trace(
             f"line {lines[i + 1]}",
             f"{time_column}: time must increase strictly, {time[i + 1]!r} s follows {time[i]!r} s",
         )
-    trace = Trace(time=time, force=force, source=str(p))  # sample count, finiteness
+    if len(time) < MIN_SAMPLES:
+        raise TraceError(p, "trace", f"{len(time)} samples, at least {MIN_SAMPLES} are needed")
+    trace = ForceTrace(time=time, force=force, source=str(p))
     if not has_contact(trace.force):
         raise TraceError(
             p,

@@ -25,25 +25,41 @@ smooth, so the interpolation error is O((ω h)⁴) of the ripple, about 1e-7 of 
 Estimator: maximum likelihood under white Gaussian noise, y_i = F(t_i) + ε_i, ε_i ~
 N(0, σ²).  With σ profiled out this is least squares, min Σ (y_i − F(t_i))², solved by
 scipy's trust-region reflective method (``least_squares``, ``trf``) with bounds on the
-physical ranges (:data:`FIT_KEYS`), started from the case values, t_c from a scan of
-the trace at the case values and c from that scan's mean residual.  Derivatives:
-∂F/∂c = 1 and ∂F/∂t_c = −dF_sim/ds are exact (from the interpolant); the derivatives
-with respect to the case keys are forward finite differences of the hybrid
+physical ranges (:data:`FIT_KEYS`), started from the case values, in three stages:
+
+1. the period-averaged model (``trace_force(..., averaged=True)``, the force averaged
+   over one period): t_c from a scan of the trace at the case values (c in closed form,
+   the mean residual), then a fit of keys, t_c and c.  Its cost is smooth in t_c;
+2. the ripple's phase: a scan of t_c over ±:data:`PHASE_PERIODS` periods with the exact
+   model at the stage-1 keys (the exact cost has a local minimum every period T);
+3. the exact model from there; the neighbouring wells t_c ± jT are scanned again at
+   the fitted keys and the fit moves to a better one if there is one.
+
+Derivatives: ∂F/∂c = 1 and ∂F/∂t_c = −dF_sim/ds are exact (from the interpolant); the
+derivatives with respect to the case keys are forward finite differences of the hybrid
 simulation (relative step :data:`FD_STEP`, one simulation per key per iteration).  The
-ML noise level is σ² = RSS/N; :attr:`IdentificationResult.noise_std` is the
-degrees-of-freedom corrected RSS/(N − P) (P = keys + 2), the value the standard errors use.
+ML noise level is σ² = RSS/N (:attr:`IdentificationResult.residual_rms`);
+:attr:`IdentificationResult.noise_std` is the degrees-of-freedom corrected
+sqrt(RSS/(N − P)) (P = keys + 2), the value the standard errors use.
 
 Uncertainty: the Fisher information at the optimum, I = JᵀJ / σ² (J = ∂F/∂(p, t_c, c)
 at the sample times), gives the covariance I⁻¹, the standard errors (its diagonal's
-square roots) and the correlation matrix.  A fitted key whose standard error exceeds
+square roots) and the correlation matrix.  The "wells": the steady orbit repeats every
+period, so contact times a whole period apart differ only in the slow rise of the
+transient, and with noise the best well is often one or two periods from the truth
+(χ² differences of order 1), the keys following it (k by a few % per period).  The
+local curvature would claim t_c to a fraction of a millisecond and understate the keys'
+errors; J's t_c column is therefore the slope of the period-averaged force (shifting
+the transient, not the ripple's phase, which the ripple itself fixes), so that the
+standard errors cover the spread over the wells.  A fitted key whose standard error exceeds
 |estimate| / 1.96 (:data:`IDENTIFIABLE_RELATIVE_ERROR`: its 95 % interval reaches 0,
 the trace cannot tell it from zero), or that lies in a numerically singular direction
-of I (singular value below 1e-10 of the largest, in the variables scaled by their start
-values), is *not identifiable*: its estimate and standard error are reported as None,
-it is held at its case value and the others are fitted again.  The standard errors are
-first-order (Cramér–Rao) values: they hold when the noise is white and the model is
-right, and understate the error when the residuals are correlated (an unmodelled
-drift or a platform that was not at rest at contact).
+of I (singular value below 1e-10 of the largest, columns scaled to unit norm), is *not
+identifiable*: its estimate and standard error are reported as None, it is held at its
+case value and the others are fitted again.  The standard errors are first-order
+(Cramér–Rao) values: they hold when the noise is white and the model is right, and
+understate the error when the residuals are correlated (an unmodelled drift, or a
+platform that was not at rest at contact).
 
 Public API: :func:`identify` → :class:`IdentificationResult` (``to_dict()``, ``plot()``),
 :func:`trace_force` (the forward model), :class:`ForceTrace`, :func:`noise_level`,
@@ -76,6 +92,7 @@ __all__ = [
     "TraceForce",
     "identify",
     "noise_level",
+    "synthetic_trace",
     "trace_force",
 ]
 
@@ -175,8 +192,7 @@ class ForceTrace:
         if np.any(steps <= 0.0):
             i = int(np.flatnonzero(steps <= 0.0)[0])
             raise ValueError(
-                f"time must increase strictly: sample {i + 2} at {t[i + 1]!r} s "
-                f"follows {t[i]!r} s"
+                f"time must increase strictly: sample {i + 2} at {t[i + 1]!r} s follows {t[i]!r} s"
             )
 
     @property
@@ -215,7 +231,9 @@ def _simulate_push(case: Case, duration: float) -> SimulationResult:
     push = replace_dotted(push, {"scenario.object_start_velocity": 0.0})
     result = simulate(push, duration)
     if result.status != "ok":
-        raise ForwardModelError(f"the hybrid simulation stopped: {result.status} ({result.message})")
+        raise ForwardModelError(
+            f"the hybrid simulation stopped: {result.status} ({result.message})"
+        )
     if result.first_contact_time is None:
         raise ForwardModelError(
             f"the platform never pushes in {duration:.3g} s (below its motion onset?)"
@@ -223,7 +241,9 @@ def _simulate_push(case: Case, duration: float) -> SimulationResult:
     return result
 
 
-def _sample(result: SimulationResult, k: float, b: float, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _sample(
+    result: SimulationResult, k: float, b: float, s: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """F_sim and dF_sim/ds at simulated times ``s`` (0 before the run; module docstring)."""
     t = result.t
     delta = result.x_platform - result.x_object
@@ -235,8 +255,18 @@ def _sample(result: SimulationResult, k: float, b: float, s: np.ndarray) -> tupl
     u = np.clip((s - t0) / h, 0.0, 1.0)
     x0, x1, v0, v1 = delta[j], delta[j + 1], rate[j] * h, rate[j + 1] * h
     u2, u3 = u * u, u * u * u
-    x = (2 * u3 - 3 * u2 + 1) * x0 + (u3 - 2 * u2 + u) * v0 + (-2 * u3 + 3 * u2) * x1 + (u3 - u2) * v1
-    dx = ((6 * u2 - 6 * u) * x0 + (3 * u2 - 4 * u + 1) * v0 + (6 * u - 6 * u2) * x1 + (3 * u2 - 2 * u) * v1) / h
+    x = (
+        (2 * u3 - 3 * u2 + 1) * x0
+        + (u3 - 2 * u2 + u) * v0
+        + (-2 * u3 + 3 * u2) * x1
+        + (u3 - u2) * v1
+    )
+    dx = (
+        (6 * u2 - 6 * u) * x0
+        + (3 * u2 - 4 * u + 1) * v0
+        + (6 * u - 6 * u2) * x1
+        + (3 * u2 - 2 * u) * v1
+    ) / h
     ddx = ((12 * u - 6) * x0 + (6 * u - 4) * v0 + (6 - 12 * u) * x1 + (6 * u - 2) * v1) / h**2
     raw = k * x + b * dx
     touching = ((fc[j] > 0.0) | (fc[j + 1] > 0.0)) & (s >= t[0]) & (raw > 0.0)
@@ -245,7 +275,9 @@ def _sample(result: SimulationResult, k: float, b: float, s: np.ndarray) -> tupl
     return force, slope
 
 
-def _averaged(result: SimulationResult, s: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
+def _averaged(
+    result: SimulationResult, s: np.ndarray, period: float
+) -> tuple[np.ndarray, np.ndarray]:
     """The period average (1/T)∫F_sim over [s − T/2, s + T/2] and its slope d/ds."""
     t, fc = result.t, result.contact_force
     integral = np.concatenate([[0.0], np.cumsum(0.5 * (fc[1:] + fc[:-1]) * np.diff(t))])
@@ -288,6 +320,38 @@ def trace_force(
     else:
         force, slope = _sample(result, case.manipulator.stiffness, case.manipulator.damping, s)
     return TraceForce(force=force + sensor_offset, slope=slope, start_delay=s_c, simulation=result)
+
+
+def synthetic_trace(
+    case: Case,
+    *,
+    duration: float,
+    rate: float,
+    contact_time: float,
+    sensor_offset: float = 0.0,
+    noise_std: float = 0.0,
+    seed: int = 0,
+    jitter: float = 0.0,
+) -> ForceTrace:
+    """A trace as a sensor would record the case's push: for tests, benchmarks, planning.
+
+    Samples at ``rate`` [Hz] over [0, duration] s (each time moved by up to ``jitter``
+    of a step, uniformly, for uneven sampling), the hybrid simulation of the push from
+    rest with its first F_c > 0 at ``contact_time`` [s], linearly interpolated between the
+    simulator's samples (an independent path from :func:`trace_force`; error about
+    (ωh)²/8 ≈ 5e-4 of the ripple), plus ``sensor_offset`` [N] and white Gaussian noise of
+    std ``noise_std`` [N] drawn with ``numpy.random.default_rng(seed)``.
+    """
+    rng = np.random.default_rng(seed)
+    t = np.arange(0.0, duration, 1.0 / rate)
+    if jitter:
+        t = t + rng.uniform(-0.5 * jitter, 0.5 * jitter, len(t)) / rate
+        t = np.sort(np.clip(t, 0.0, duration))
+    result = _simulate_push(case, max(duration - contact_time, 0.0) + 1.05 * case.period)
+    s = t - contact_time + float(result.first_contact_time)  # type: ignore[arg-type]
+    force = np.interp(s, result.t, result.contact_force, left=0.0)
+    force = force + sensor_offset + noise_std * rng.standard_normal(len(t))
+    return ForceTrace(time=t, force=force, source=f"synthetic:{case.name}")
 
 
 # -- the estimation problem ------------------------------------------------------------
@@ -370,10 +434,12 @@ class IdentificationResult:
 
         fig = Figure(figsize=(8.0, 5.5), layout="constrained")
         top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2.2, 1.0))
-        top.plot(self.time, self.force * 1e3, ".", ms=1.5, color="0.55", label="trace")
+        top.plot(
+            self.time, self.force * 1e3, ".", ms=1.5, color="0.55", label="trace", rasterized=True
+        )
         if np.all(np.isfinite(self.fit)):
             top.plot(self.time, self.fit * 1e3, color="C3", lw=0.9, label="fitted model")
-            bottom.plot(self.time, self.residuals * 1e3, ".", ms=1.5, color="C0")
+            bottom.plot(self.time, self.residuals * 1e3, ".", ms=1.5, color="C0", rasterized=True)
         if self.contact_time is not None:
             for ax in (top, bottom):
                 ax.axvline(self.contact_time, color="C2", lw=0.8, ls="--")
@@ -422,7 +488,9 @@ class _Problem:
         return a
 
     def case_at(self, theta: np.ndarray) -> Case:
-        return replace_dotted(self.case, dict(zip(self.keys, self.values(theta).tolist(), strict=True)))
+        return replace_dotted(
+            self.case, dict(zip(self.keys, self.values(theta).tolist(), strict=True))
+        )
 
     def model(self, theta: np.ndarray) -> TraceForce:
         key = theta.tobytes() + bytes([self.averaged])
@@ -610,7 +678,9 @@ def identify(
     return result
 
 
-def _identify(case: Case, trace: ForceTrace, keys: tuple[str, ...], held: list[str]) -> IdentificationResult:
+def _identify(
+    case: Case, trace: ForceTrace, keys: tuple[str, ...], held: list[str]
+) -> IdentificationResult:
     starts = {k: _case_value(case, k) for k in keys}
     free = tuple(k for k in keys if k not in held)
     prob = _problem(case, trace, free)
@@ -634,9 +704,26 @@ def _identify(case: Case, trace: ForceTrace, keys: tuple[str, ...], held: list[s
     except (ForwardModelError, ParameterError) as exc:
         return _failed(case, trace, keys, starts, f"the forward model fails: {exc}")
     theta2 = np.clip(np.concatenate([theta1[:-2], [tc2 / T, c2 / prob.sigma0]]), lower, upper)
-    # 3. the exact model
+    # 3. the exact model; the wells one period apart (the steady orbit repeats, only the
+    # slow rise tells them apart) compared at the fitted keys, the fit moved to a better one
     sol = _fit(prob, theta2, lower, upper, 1e-10)
     theta = sol.x
+    for _ in range(PHASE_PERIODS):
+        tc = float(theta[-2]) * T
+        lo1, hi1 = max(tc - PHASE_PERIODS * T, lo_tc), min(tc + PHASE_PERIODS * T, hi_tc)
+        try:
+            tc3, c3 = _scan_contact(prob, theta[:-2], lo1, hi1, 40 * PHASE_PERIODS)
+        except (ForwardModelError, ParameterError):
+            break
+        if abs(tc3 - tc) < 0.5 * T:
+            break
+        theta3 = np.clip(np.concatenate([theta[:-2], [tc3 / T, c3 / prob.sigma0]]), lower, upper)
+        if float(np.sum(prob.residuals(theta3) ** 2)) >= 2.0 * sol.cost:
+            break
+        better = _fit(prob, theta3, lower, upper, 1e-10)
+        if better.cost >= sol.cost:
+            break
+        sol, theta = better, better.x
     try:
         model = prob.model(theta)
     except (ForwardModelError, ParameterError) as exc:
@@ -649,8 +736,11 @@ def _identify(case: Case, trace: ForceTrace, keys: tuple[str, ...], held: list[s
     n, npar = trace.samples, len(free) + 2
     rss = float(res @ res)
     sigma = math.sqrt(rss / max(n - npar, 1))
-    # Fisher information in θ: J_θᵀ J_θ / σ² with J_θ = ∂F/∂θ (N per unit θ)
+    # Fisher information in θ: J_θᵀ J_θ / σ² with J_θ = ∂F/∂θ (N per unit θ); the t_c
+    # column is the slope of the period-averaged force (module docstring, "wells")
     j_theta = prob.jacobian(theta) * prob.sigma0
+    s_model = trace.time - float(theta[-2]) * T + model.start_delay
+    j_theta[:, len(free)] = -_averaged(model.simulation, s_model, T)[1] * T
     a = np.eye(npar)
     a[: len(free), : len(free)] = prob.value_jacobian()
     a[len(free), len(free)] = T
@@ -658,7 +748,7 @@ def _identify(case: Case, trace: ForceTrace, keys: tuple[str, ...], held: list[s
     # scale columns to unit norm for a meaningful singular-value test
     norms = np.linalg.norm(j_theta, axis=0)
     norms = np.where(norms > 0, norms, 1.0)
-    u, sv, vt = np.linalg.svd(j_theta / norms, full_matrices=False)
+    _, sv, vt = np.linalg.svd(j_theta / norms, full_matrices=False)
     null = sv < SINGULAR_RATIO * sv[0]
     inv = np.where(null, 0.0, 1.0 / np.where(null, 1.0, sv) ** 2)
     cov_scaled = (vt.T * inv) @ vt * sigma**2
@@ -673,10 +763,14 @@ def _identify(case: Case, trace: ForceTrace, keys: tuple[str, ...], held: list[s
         if null_load[i]:
             not_id[key] = "lies in a singular direction of the Fisher information"
         elif not rel <= IDENTIFIABLE_RELATIVE_ERROR:
-            not_id[key] = f"its relative standard error is {rel:.3g} > {IDENTIFIABLE_RELATIVE_ERROR:.3g}"
+            not_id[key] = (
+                f"its relative standard error is {rel:.3g} > {IDENTIFIABLE_RELATIVE_ERROR:.3g}"
+            )
     if not_id and len(not_id) < len(free):
         sub = _identify(case, trace, keys, held + list(not_id))
-        reasons = "; ".join(f"{k} is not identifiable from this trace ({r})" for k, r in not_id.items())
+        reasons = "; ".join(
+            f"{k} is not identifiable from this trace ({r})" for k, r in not_id.items()
+        )
         held_txt = ", ".join(f"{k} = {starts[k]:.6g}" for k in not_id)
         msg = f"{reasons}; held at the case value ({held_txt}) while fitting the others"
         if sub.status == IdentificationStatus.FAILED:
@@ -708,7 +802,9 @@ def _identify(case: Case, trace: ForceTrace, keys: tuple[str, ...], held: list[s
     fitted_case = prob.case_at(theta) if not not_id else case
     if not_id:  # every key: nothing identifiable
         status = IdentificationStatus.NOT_IDENTIFIABLE
-        message = "; ".join(f"{k} is not identifiable from this trace ({r})" for k, r in not_id.items())
+        message = "; ".join(
+            f"{k} is not identifiable from this trace ({r})" for k, r in not_id.items()
+        )
     else:
         status = IdentificationStatus.OK
         message = (

@@ -1,0 +1,247 @@
+"""``centripush identify CASE TRACE``: fit case keys to a measured force trace (docs/model.md §11).
+
+``centripush identify CASE TRACE [--fit KEY,KEY,...] [--time-column C] [--force-column C]
+[--json] [--out DIR]`` runs :func:`centripush.problems.identification.identify` on the
+trace (read by :func:`centripush.design.trace.load_trace`) with the case's values as
+the known parameters and the starting point.  ``--json`` prints the object of
+docs/model.md §11.  ``--out DIR`` writes ``DIR/fitted.toml`` (the case file with the
+identified values), ``DIR/fit.svg`` (trace, fit and residuals) and ``DIR/report.md``;
+they are written into a temporary folder beside DIR and renamed into place, so DIR
+never holds a half-written set.  Exit status 0 when every key is identified, 1 when
+some key is not identifiable or the fit failed, 2 on bad input (case, trace, keys).
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import os
+import shutil
+import tempfile
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from centripush.design.case import CaseError, load_case
+from centripush.design.output import print_json
+from centripush.design.trace import DEFAULT_FORCE_COLUMN, DEFAULT_TIME_COLUMN, load_trace
+from centripush.problems.identification import (
+    DEFAULT_FIT,
+    FIT_KEYS,
+    IdentificationResult,
+    identify,
+)
+
+NAME = "identify"
+HELP = "fit case keys (default friction and stiffness) to a measured contact-force trace"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("case", help="case file (TOML): known parameters and start values")
+    parser.add_argument("trace", help="force trace (CSV with a header row)")
+    parser.add_argument(
+        "--fit",
+        default=",".join(DEFAULT_FIT),
+        help=f"comma-separated case keys to estimate (default {','.join(DEFAULT_FIT)}; "
+        f"any of {', '.join(FIT_KEYS)})",
+    )
+    parser.add_argument(
+        "--time-column", default=DEFAULT_TIME_COLUMN, help="time column, s (default t_s)"
+    )
+    parser.add_argument(
+        "--force-column",
+        default=DEFAULT_FORCE_COLUMN,
+        help="force column, N (default contact_force_N)",
+    )
+    parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    parser.add_argument("--out", default=None, help="directory for fitted.toml, fit.svg, report.md")
+
+
+def run(args: argparse.Namespace) -> int:
+    case = load_case(args.case)
+    trace = load_trace(args.trace, time_column=args.time_column, force_column=args.force_column)
+    keys = tuple(k.strip() for k in str(args.fit).split(",") if k.strip())
+    try:
+        result = identify(case, trace, fit=keys)
+    except ValueError as exc:
+        raise CaseError("--fit", ",".join(keys) or "(none)", str(exc)) from None
+    if args.out is not None:
+        write_outputs(result, args.case, args.out)
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        print(text_summary(result))
+    return 0 if result.ok else 1
+
+
+# -- the outputs -----------------------------------------------------------------------
+def _fmt(value: float | None, scale: float = 1.0, spec: str = ".6g") -> str:
+    return "n/a" if value is None else format(value * scale, spec)
+
+
+def text_summary(result: IdentificationResult) -> str:
+    """The terminal summary: estimates with standard errors and 95 % intervals."""
+    lines = [f"identify {result.source}: {result.status.value}", f"  {result.message}"]
+    for key, value in result.estimates.items():
+        se = result.std_errors[key]
+        unit = FIT_KEYS[key].unit
+        if value is None or se is None:
+            lines.append(
+                f"  {key:26s} not identifiable (case value {result.start_values[key]:.6g})"
+            )
+            continue
+        lines.append(
+            f"  {key:26s} {value:12.6g} ± {se:.3g} {unit}  "
+            f"(95 %: {value - 1.96 * se:.6g} … {value + 1.96 * se:.6g}; "
+            f"start {result.start_values[key]:.6g})"
+        )
+    lines.append(
+        f"  {'first contact':26s} {_fmt(result.contact_time, 1.0, '12.6f')} ± "
+        f"{_fmt(result.contact_time_std, 1e3, '.3g')} ms"
+    )
+    lines.append(
+        f"  {'sensor offset':26s} {_fmt(result.sensor_offset, 1e3, '12.4f')} ± "
+        f"{_fmt(result.sensor_offset_std, 1e3, '.3g')} mN"
+    )
+    lines.append(f"  {'noise std':26s} {_fmt(result.noise_std, 1e3, '12.4f')} mN")
+    lines.append(f"  {'residual rms':26s} {_fmt(result.residual_rms, 1e3, '12.4f')} mN")
+    lines.append(f"  {'samples':26s} {result.samples:12d}")
+    return "\n".join(lines)
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} to TOML")
+
+
+def _toml_tables(data: dict[str, Any], prefix: str, out: list[str]) -> None:
+    scalars = {k: v for k, v in data.items() if not isinstance(v, dict)}
+    tables = {k: v for k, v in data.items() if isinstance(v, dict)}
+    if prefix and (scalars or not tables):
+        out.append(f"\n[{prefix}]")
+    for key, value in scalars.items():
+        name = key if key.replace("_", "").replace("-", "").isalnum() else json.dumps(key)
+        out.append(f"{name} = {_toml_value(value)}")
+    for key, value in tables.items():
+        _toml_tables(value, f"{prefix}.{key}" if prefix else key, out)
+
+
+def fitted_case_toml(result: IdentificationResult, case_path: str | Path) -> str:
+    """The case file at ``case_path`` with the identified values in (TOML text).
+
+    Keys that are not identifiable keep their case values; the header comment gives
+    every estimate with its standard error and the trace it came from.
+    """
+    data = tomllib.loads(Path(case_path).read_text(encoding="utf-8"))
+    data["name"] = f"{data.get('name', Path(case_path).stem)}-fitted"
+    head = [
+        f"# Identified from {result.source} by centripush identify ({result.status.value}).",
+        f"# {result.message}",
+    ]
+    for key, value in result.estimates.items():
+        se = result.std_errors[key]
+        if value is None or se is None:
+            head.append(f"# {key}: not identifiable, kept at the case value")
+            continue
+        table, _, name = key.partition(".")
+        data.setdefault(table, {})[name] = float(value)
+        head.append(f"# {key} = {value:.6g} ± {se:.2g} {FIT_KEYS[key].unit} (1 standard error)")
+    head.append(
+        f"# first contact {_fmt(result.contact_time)} s, sensor offset "
+        f"{_fmt(result.sensor_offset)} N, noise std {_fmt(result.noise_std)} N"
+    )
+    body: list[str] = []
+    _toml_tables(data, "", body)
+    return "\n".join(head) + "\n" + "\n".join(body).lstrip("\n") + "\n"
+
+
+def report_markdown(result: IdentificationResult, case_path: str | Path) -> str:
+    """A short report: inputs, estimates with intervals, correlation, the figure."""
+    lines = [
+        f"# Identification: {Path(case_path).name} from {Path(result.source).name}",
+        "",
+        f"Status **{result.status.value}**: {result.message}.",
+        "",
+        f"Maximum likelihood under white Gaussian noise over {result.samples} samples; the "
+        "forward model is the hybrid simulation of the case from first contact (platform at "
+        "rest, static object); standard errors from the Fisher information at the optimum.",
+        "",
+        "| parameter | start | estimate | std error | 95 % interval | unit |",
+        "|---|---|---|---|---|---|",
+    ]
+    for key, value in result.estimates.items():
+        se = result.std_errors[key]
+        start = f"{result.start_values[key]:.6g}"
+        if value is None or se is None:
+            lines.append(f"| `{key}` | {start} | not identifiable | – | – | {FIT_KEYS[key].unit} |")
+        else:
+            lo, hi = value - 1.96 * se, value + 1.96 * se
+            lines.append(
+                f"| `{key}` | {start} | {value:.6g} | {se:.3g} | {lo:.6g} … {hi:.6g} | "
+                f"{FIT_KEYS[key].unit} |"
+            )
+    lines += [
+        f"| first contact t_c | – | {_fmt(result.contact_time)} | "
+        f"{_fmt(result.contact_time_std, 1.0, '.3g')} | – | s |",
+        f"| sensor offset | – | {_fmt(result.sensor_offset, 1e3)} | "
+        f"{_fmt(result.sensor_offset_std, 1e3, '.3g')} | – | mN |",
+        f"| noise std σ | – | {_fmt(result.noise_std, 1e3)} | – | – | mN |",
+        "",
+        f"Residual rms {_fmt(result.residual_rms, 1e3, '.4g')} mN.",
+        "",
+        "Correlation matrix:",
+        "",
+        "| | " + " | ".join(result.parameters) + " |",
+        "|---" * (len(result.parameters) + 1) + "|",
+    ]
+    for name, row in zip(result.parameters, result.correlation, strict=True):
+        cells = " | ".join("–" if c is None else f"{c:+.3f}" for c in row)
+        lines.append(f"| {name} | {cells} |")
+    lines += ["", "![trace, fit and residuals](fit.svg)", ""]
+    return "\n".join(lines)
+
+
+def write_outputs(result: IdentificationResult, case_path: str | Path, out_dir: str | Path) -> Path:
+    """Write fitted.toml, fit.svg and report.md into ``out_dir`` (through a temporary folder)."""
+    out = Path(out_dir)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp"))
+    try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes 0700; the outputs must be readable
+        (tmp / "fitted.toml").write_text(fitted_case_toml(result, case_path), encoding="utf-8")
+        buf = io.StringIO()
+        result.plot().savefig(buf, format="svg")
+        (tmp / "fit.svg").write_text(buf.getvalue(), encoding="utf-8")
+        (tmp / "report.md").write_text(report_markdown(result, case_path), encoding="utf-8")
+        if out.exists():  # an existing folder: each file replaced atomically
+            for f in tmp.iterdir():
+                os.replace(f, out / f.name)
+            tmp.rmdir()
+        else:
+            os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out
+
+
+__all__ = [
+    "add_arguments",
+    "fitted_case_toml",
+    "report_markdown",
+    "run",
+    "text_summary",
+    "write_outputs",
+]
