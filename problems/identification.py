@@ -29,7 +29,9 @@ physical ranges (:data:`FIT_KEYS`), started from the case values, in three stage
 
 1. the period-averaged model (``trace_force(..., averaged=True)``, the force averaged
    over one period): t_c from a scan of the trace at the case values (c in closed form,
-   the mean residual), then a fit of keys, t_c and c.  Its cost is smooth in t_c;
+   the mean residual), then a fit of keys, t_c and c, the keys that shape only the
+   ripple (:data:`RIPPLE_KEYS`: b, μ_s) held at their start values.  Its cost is smooth
+   in t_c;
 2. the ripple's phase: a scan of t_c over ±:data:`PHASE_PERIODS` periods with the exact
    model at the stage-1 keys (the exact cost has a local minimum every period T);
 3. the exact model from there; the neighbouring wells t_c ± jT are scanned again at
@@ -56,7 +58,10 @@ standard errors cover the spread over the wells.  A fitted key whose standard er
 the trace cannot tell it from zero), or that lies in a numerically singular direction
 of I (singular value below 1e-10 of the largest, columns scaled to unit norm), is *not
 identifiable*: its estimate and standard error are reported as None, it is held at its
-case value and the others are fitted again.  The standard errors are first-order
+case value and the others are fitted again (their estimates and standard errors are
+then conditional on that value).  μ_s fitted together with μ is judged by the excess
+μ_s − μ, and a ripple key (b, μ_s) or a fit out of evaluations that ends on the edge of
+its range is not identifiable either: the Fisher errors do not hold there.  The standard errors are first-order
 (Cramér–Rao) values: they hold when the noise is white and the model is right, and
 understate the error when the residuals are correlated (an unmodelled drift, or a
 platform that was not at rest at contact).
@@ -142,7 +147,7 @@ class IdentificationStatus(ResultStatus):
         "not_identifiable",
         False,
         "the trace does not determine some fitted keys: they are reported as None and "
-        "held at their case values; the other estimates are valid",
+        "held at their case values; the other estimates are conditional on those values",
     )
     FAILED = (
         "failed",
@@ -513,15 +518,18 @@ class _Problem:
             f += 10.0 * (np.max(self.trace.force) - np.min(self.trace.force))
         return (f - self.trace.force) / self.sigma0
 
-    def jacobian(self, theta: np.ndarray) -> np.ndarray:
-        """∂r/∂θ: forward differences for the keys, exact for t_c and c."""
+    def jacobian(self, theta: np.ndarray, held: Sequence[int] = ()) -> np.ndarray:
+        """∂r/∂θ: forward differences for the keys, exact for t_c and c (``held``: key
+        columns left at 0, not simulated)."""
         n = len(self.keys)
-        jac = np.empty((self.trace.samples, n + 2))
+        jac = np.zeros((self.trace.samples, n + 2))
         try:
             base = self.model(theta)
         except (ForwardModelError, ParameterError):
             return np.zeros((self.trace.samples, n + 2))
         for i in range(n):
+            if i in held:
+                continue
             step = FD_STEP * max(abs(float(theta[i])), 1.0)
             for sign in (1.0, -1.0):
                 th = theta.copy()
@@ -619,13 +627,26 @@ def _scan_contact(
 
 
 def _fit(
-    prob: _Problem, theta0: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float
+    prob: _Problem,
+    theta0: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    tol: float,
+    held: Sequence[int] = (),
 ) -> Any:
-    return least_squares(
-        prob.residuals,
-        theta0,
-        jac=prob.jacobian,
-        bounds=(lower, upper),
+    """least_squares (trf) from θ0 with the key variables ``held`` fixed at θ0."""
+    free = np.array([i not in held for i in range(len(theta0))])
+
+    def full(x: np.ndarray) -> np.ndarray:
+        theta = theta0.copy()
+        theta[free] = x
+        return theta
+
+    sol = least_squares(
+        lambda x: prob.residuals(full(x)),
+        theta0[free],
+        jac=lambda x: prob.jacobian(full(x), held)[:, free],
+        bounds=(lower[free], upper[free]),
         method="trf",
         x_scale=1.0,
         ftol=tol,
@@ -633,6 +654,18 @@ def _fit(
         gtol=tol,
         max_nfev=60,
     )
+    sol.x = full(sol.x)
+    return sol
+
+
+#: keys that act mainly on the ripple's shape, not on the period-averaged force: held at
+#: their start values in the averaged stage (it cannot see them)
+RIPPLE_KEYS = ("manipulator.damping", "platform.friction_static")
+
+
+def _ripple_keys(prob: _Problem) -> tuple[int, ...]:
+    held = tuple(i for i, k in enumerate(prob.keys) if k in RIPPLE_KEYS)
+    return held if len(held) < len(prob.keys) else ()
 
 
 def _check_keys(case: Case, fit: Sequence[str]) -> tuple[str, ...]:
@@ -695,7 +728,7 @@ def _identify(
         prob.averaged = True
         tc0, c0 = _scan_contact(prob, th_keys, lo_tc, hi_tc, SCAN_POINTS)
         theta0 = np.clip(np.concatenate([th_keys, [tc0 / T, c0 / prob.sigma0]]), lower, upper)
-        theta1 = _fit(prob, theta0, lower, upper, 1e-6).x
+        theta1 = _fit(prob, theta0, lower, upper, 1e-6, _ripple_keys(prob)).x
         # 2. the ripple's phase: scan t_c within a few periods with the exact model
         prob.averaged = False
         tc1 = float(theta1[-2]) * T
@@ -728,9 +761,9 @@ def _identify(
         model = prob.model(theta)
     except (ForwardModelError, ParameterError) as exc:
         return _failed(case, trace, keys, starts, f"the forward model fails at the estimate: {exc}")
-    if sol.status <= 0:
+    if sol.status < 0:
         return _failed(
-            case, trace, keys, starts, f"least squares did not converge: {sol.message}", model.force
+            case, trace, keys, starts, f"least squares failed: {sol.message}", model.force
         )
     res = trace.force - model.force
     n, npar = trace.samples, len(free) + 2
@@ -758,14 +791,30 @@ def _identify(
     values = prob.values(theta)
     null_load = (np.abs(vt[null]) > 0.1).any(axis=0) if null.any() else np.zeros(npar, dtype=bool)
     not_id: dict[str, str] = {}
+    at_bound = (theta[: len(free)] <= lower[: len(free)] + 1e-9 * np.abs(upper[: len(free)])) | (
+        theta[: len(free)] >= upper[: len(free)] * (1 - 1e-9)
+    )
     for i, key in enumerate(free):
         rel = se[i] / abs(values[i]) if values[i] != 0 else math.inf
+        if i == prob.coupled:  # μ_s fitted with μ: can the trace tell μ_s − μ from 0?
+            excess = float(theta[i]) * prob.scale[i]
+            se_excess = math.sqrt(max(float(cov_theta[i, i]), 0.0)) * prob.scale[i]
+            rel = se_excess / excess if excess > 0 else math.inf
         if null_load[i]:
             not_id[key] = "lies in a singular direction of the Fisher information"
         elif not rel <= IDENTIFIABLE_RELATIVE_ERROR:
+            what = "of μ_s − μ " if i == prob.coupled else ""
             not_id[key] = (
-                f"its relative standard error is {rel:.3g} > {IDENTIFIABLE_RELATIVE_ERROR:.3g}"
+                f"its relative standard error {what}is {rel:.3g} > "
+                f"{IDENTIFIABLE_RELATIVE_ERROR:.3g}"
             )
+        elif at_bound[i] and (key in RIPPLE_KEYS or sol.status == 0):
+            edge = "μ_s = μ" if i == prob.coupled else f"{values[i]:.6g}"
+            not_id[key] = f"the fit ran to the end of its range ({edge})"
+    if sol.status == 0 and not not_id:  # out of evaluations, and not for want of information
+        return _failed(
+            case, trace, keys, starts, f"least squares did not converge: {sol.message}", model.force
+        )
     if not_id and len(not_id) < len(free):
         sub = _identify(case, trace, keys, held + list(not_id))
         reasons = "; ".join(

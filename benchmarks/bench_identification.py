@@ -1,0 +1,214 @@
+"""Benchmark: identification from hybrid-simulated noisy force traces (docs/model.md §11).
+
+Three parts, on the identification example's platform (``design/cases/identify-example.toml``)
+with the truth μ = 0.41 and the fit started from μ = 0.40 and 1.15 k:
+
+1. the sweep: several ω, k from 90 to 500 N/m, noise 1–10 mN, sampling 1–10 kHz (with
+   30 % jitter: uneven), unknown sensor offset and contact time; per trace the estimates,
+   their standard errors, the error in standard errors, and the checks of issue 15
+   (every estimate within 3 standard errors; μ within 0.01 and k within 10 % where the
+   noise is at most 5 mN);
+2. 20 noise draws of one trace: the spread (sample standard deviation) of the estimates
+   against the mean reported standard error (issue 15: within a factor 1.5);
+3. the wall time of ``identify`` on a 5 s trace at 5 kHz (issue 15: at most 30 s).
+
+    .venv/bin/python benchmarks/bench_identification.py [--draws N] [--skip-sweep]
+
+Prints the tables and, when ``benchmarks/_results.py`` exists, writes them to
+``benchmarks/RESULTS.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from centripush import identify, load_case, replace_dotted
+from centripush.design.case import bundled_case
+from centripush.models.parameters import Case
+from centripush.problems.identification import IdentificationResult, synthetic_trace
+
+MU, MU_START, K_START = 0.41, 0.40, 1.15
+KEYS = ("platform.friction", "manipulator.stiffness")
+
+#: (ω rad/s, k N/m, noise N, rate Hz, seed)
+SWEEP = [
+    (900.0, 90.0, 0.001, 1000.0, 1),
+    (900.0, 90.0, 0.005, 5000.0, 2),
+    (950.0, 150.0, 0.010, 2000.0, 3),
+    (987.2, 250.0, 0.005, 1000.0, 4),
+    (987.2, 271.3, 0.002, 10000.0, 5),
+    (1000.0, 200.0, 0.005, 2000.0, 6),
+    (1050.0, 400.0, 0.010, 10000.0, 7),
+    (1050.0, 500.0, 0.001, 5000.0, 8),
+]
+
+
+def _cases(omega: float, k: float) -> tuple[Case, Case]:
+    base = load_case(bundled_case("identify-example"))
+    truth = replace_dotted(
+        base, {"actuator.speed": omega, "manipulator.stiffness": k, "platform.friction": MU}
+    )
+    start = replace_dotted(
+        truth, {"platform.friction": MU_START, "manipulator.stiffness": K_START * k}
+    )
+    return truth, start
+
+
+def _run(
+    omega: float,
+    k: float,
+    noise: float,
+    rate: float,
+    seed: int,
+    duration: float = 2.5,
+) -> tuple[IdentificationResult, float, float, float]:
+    """(result, wall time s, true contact time, true offset) of one trace."""
+    truth, start = _cases(omega, k)
+    rng = np.random.default_rng(1000 + seed)
+    tc = float(rng.uniform(0.3, 0.8))
+    offset = float(rng.uniform(-0.005, 0.005))
+    trace = synthetic_trace(
+        truth,
+        duration=duration,
+        rate=rate,
+        contact_time=tc,
+        sensor_offset=offset,
+        noise_std=noise,
+        seed=seed,
+        jitter=0.3,
+    )
+    t0 = time.perf_counter()
+    result = identify(start, trace, fit=KEYS)
+    return result, time.perf_counter() - t0, tc, offset
+
+
+def sweep() -> tuple[list[str], list[list[object]], bool]:
+    headers = [
+        "ω rad/s", "k N/m", "noise mN", "rate kHz", "status", "μ̂", "se μ", "|Δμ|/se",
+        "k̂ N/m", "se k", "|Δk|/se", "|Δt_c|/se", "|Δc|/se", "checks", "wall s",
+    ]  # fmt: skip
+    rows: list[list[object]] = []
+    all_ok = True
+    for omega, k, noise, rate, seed in SWEEP:
+        r, wall, tc, offset = _run(omega, k, noise, rate, seed)
+        mu, kk = r.estimates[KEYS[0]], r.estimates[KEYS[1]]
+        smu, sk = r.std_errors[KEYS[0]], r.std_errors[KEYS[1]]
+        if mu is None or kk is None or smu is None or sk is None:
+            rows.append([omega, k, noise * 1e3, rate / 1e3, r.status.value] + ["–"] * 9 + [wall])
+            all_ok = False
+            continue
+        assert r.contact_time is not None and r.contact_time_std is not None
+        assert r.sensor_offset is not None and r.sensor_offset_std is not None
+        z = [
+            abs(mu - MU) / smu,
+            abs(kk - k) / sk,
+            abs(r.contact_time - tc) / r.contact_time_std,
+            abs(r.sensor_offset - offset) / r.sensor_offset_std,
+        ]
+        ok = max(z) <= 3.0
+        if noise <= 0.005 + 1e-12:
+            ok = ok and abs(mu - MU) < 0.01 and abs(kk / k - 1) < 0.10
+        all_ok = all_ok and ok
+        numbers = [f"{mu:.5f}", f"{smu:.2g}", f"{z[0]:.2f}", f"{kk:.2f}", f"{sk:.2g}"]
+        numbers += [f"{z[1]:.2f}", f"{z[2]:.2f}", f"{z[3]:.2f}"]
+        verdict = "pass" if ok else "FAIL"
+        rows.append(
+            [omega, k, noise * 1e3, rate / 1e3, r.status.value, *numbers, verdict, f"{wall:.1f}"]
+        )
+        print(" ".join(str(c) for c in rows[-1]), flush=True)
+    return headers, rows, all_ok
+
+
+def draws(count: int) -> tuple[list[str], list[list[object]], bool]:
+    omega, k, noise, rate = 987.2, 250.0, 0.005, 2000.0
+    est: list[list[float]] = []
+    ses: list[list[float]] = []
+    for seed in range(count):
+        r, _, tc, _ = _run(omega, k, noise, rate, 100 + seed, duration=2.0)
+        values = [r.estimates[KEYS[0]], r.estimates[KEYS[1]], r.contact_time]
+        errors = [r.std_errors[KEYS[0]], r.std_errors[KEYS[1]], r.contact_time_std]
+        if any(v is None for v in values + errors):
+            print(f"draw {seed}: {r.status.value}: {r.message}", flush=True)
+            continue
+        est.append([float(v) for v in values if v is not None])
+        ses.append([float(v) for v in errors if v is not None])
+        # contact times differ per draw: compare the error, not the value
+        est[-1][2] -= tc
+        print(f"draw {seed}: " + ", ".join(f"{v:.6g}" for v in est[-1]), flush=True)
+    e, s = np.array(est), np.array(ses)
+    spread = e.std(axis=0, ddof=1)
+    mean_se = s.mean(axis=0)
+    ratio = spread / mean_se
+    rows = [
+        [name, f"{e[:, i].mean():.6g}", f"{spread[i]:.3g}", f"{mean_se[i]:.3g}", f"{ratio[i]:.2f}"]
+        for i, name in enumerate(("platform.friction", "manipulator.stiffness", "t_c error"))
+    ]
+    ok = bool(np.all((ratio <= 1.5) & (ratio >= 1 / 1.5))) and len(est) == count
+    headers = ["parameter", "mean estimate", "spread (std)", "mean reported se", "ratio"]
+    return headers, rows, ok
+
+
+def wall_time() -> tuple[float, IdentificationResult]:
+    r, wall, _, _ = _run(987.2, 271.3, 0.005, 5000.0, 42, duration=5.0)
+    return wall, r
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--draws", type=int, default=20, help="noise draws of part 2 (20)")
+    parser.add_argument("--skip-sweep", action="store_true", help="parts 2 and 3 only")
+    args = parser.parse_args()
+    ok = True
+    results: list[tuple[str, list[str], list[list[object]]]] = []
+    if not args.skip_sweep:
+        print("1. sweep (truth μ = 0.41; start μ = 0.40, k × 1.15)")
+        h, rows, good = sweep()
+        results.append(("Sweep: estimates against the truth", h, rows))
+        ok = ok and good
+        print(f"   all checks pass: {good}")
+    print(f"2. {args.draws} noise draws (ω = 987.2 rad/s, k = 250 N/m, 5 mN, 2 kHz, 2 s)")
+    h, rows, good = draws(args.draws)
+    for row in rows:
+        print("   " + " | ".join(str(c) for c in row))
+    print(f"   spread / se within a factor 1.5: {good}")
+    results.append(
+        (f"{args.draws} noise draws: spread against the reported standard errors", h, rows)
+    )
+    ok = ok and good
+    wall, r = wall_time()
+    print(f"3. identify on a 5 s trace at 5 kHz: {wall:.1f} s ({r.status.value}, {r.iterations} "
+          f"model evaluations; target <= 30 s)")  # fmt: skip
+    results.append(
+        (
+            "Wall time of identify, 5 s trace at 5 kHz (25 000 samples)",
+            ["wall s", "model evaluations", "status", "target s"],
+            [[f"{wall:.1f}", r.iterations, r.status.value, 30]],
+        )
+    )
+    ok = ok and wall <= 30.0
+    try:
+        from benchmarks._results import Section  # type: ignore[import-not-found]
+    except ImportError:
+        Section = None
+    if Section is not None:
+        section = Section("bench_identification", "Identification from noisy force traces")
+        for title, headers, rows in results:
+            section.heading(title)
+            section.table(headers, rows)
+        section.note(
+            "Traces: hybrid simulation, linearly interpolated at jittered sample times, plus "
+            "offset and white noise; |Δ|/se is the error in reported standard errors."
+        )
+        print(f"written to {section.write()}")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
