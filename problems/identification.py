@@ -53,18 +53,18 @@ transient, and with noise the best well is often one or two periods from the tru
 local curvature would claim t_c to a fraction of a millisecond and understate the keys'
 errors; J's t_c column is therefore the slope of the period-averaged force (shifting
 the transient, not the ripple's phase, which the ripple itself fixes), so that the
-standard errors cover the spread over the wells.  A fitted key whose standard error exceeds
-|estimate| / 1.96 (:data:`IDENTIFIABLE_RELATIVE_ERROR`: its 95 % interval reaches 0,
+standard errors cover the spread over the wells.  A fitted key whose standard error
+exceeds |estimate| / 1.96 (:data:`IDENTIFIABLE_RELATIVE_ERROR`: its 95 % interval reaches 0,
 the trace cannot tell it from zero), or that lies in a numerically singular direction
 of I (singular value below 1e-10 of the largest, columns scaled to unit norm), is *not
 identifiable*: its estimate and standard error are reported as None, it is held at its
 case value and the others are fitted again (their estimates and standard errors are
 then conditional on that value).  μ_s fitted together with μ is judged by the excess
 μ_s − μ, and a ripple key (b, μ_s) or a fit out of evaluations that ends on the edge of
-its range is not identifiable either: the Fisher errors do not hold there.  The standard errors are first-order
-(Cramér–Rao) values: they hold when the noise is white and the model is right, and
-understate the error when the residuals are correlated (an unmodelled drift, or a
-platform that was not at rest at contact).
+its range is not identifiable either: the Fisher errors do not hold there.  The
+standard errors are first-order (Cramér–Rao) values: they hold when the noise is white
+and the model is right, and understate the error when the residuals are correlated
+(an unmodelled drift, or a platform that was not at rest at contact).
 
 Public API: :func:`identify` → :class:`IdentificationResult` (``to_dict()``, ``plot()``),
 :func:`trace_force` (the forward model), :class:`ForceTrace`, :func:`noise_level`,
