@@ -155,9 +155,11 @@ def draws(count: int) -> tuple[list[str], list[list[object]], bool]:
     return headers, rows, ok
 
 
-def wall_time() -> tuple[float, IdentificationResult]:
+def wall_time() -> tuple[float, float, IdentificationResult]:
+    """(wall s, CPU s of this process, result): the machine may be shared."""
+    cpu = time.process_time()
     r, wall, _, _ = _run(987.2, 271.3, 0.005, 5000.0, 42, duration=5.0)
-    return wall, r
+    return wall, time.process_time() - cpu, r
 
 
 def main() -> int:
@@ -182,14 +184,14 @@ def main() -> int:
         (f"{args.draws} noise draws: spread against the reported standard errors", h, rows)
     )
     ok = ok and good
-    wall, r = wall_time()
-    print(f"3. identify on a 5 s trace at 5 kHz: {wall:.1f} s ({r.status.value}, {r.iterations} "
-          f"model evaluations; target <= 30 s)")  # fmt: skip
+    wall, cpu, r = wall_time()
+    print(f"3. identify on a 5 s trace at 5 kHz: {wall:.1f} s wall, {cpu:.1f} s CPU "
+          f"({r.status.value}, {r.iterations} model evaluations; target <= 30 s)")  # fmt: skip
     results.append(
         (
             "Wall time of identify, 5 s trace at 5 kHz (25 000 samples)",
-            ["wall s", "model evaluations", "status", "target s"],
-            [[f"{wall:.1f}", r.iterations, r.status.value, 30]],
+            ["wall s", "CPU s", "model evaluations", "status", "target s"],
+            [[f"{wall:.1f}", f"{cpu:.1f}", r.iterations, r.status.value, 30]],
         )
     )
     ok = ok and wall <= 30.0

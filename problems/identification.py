@@ -451,7 +451,8 @@ class IdentificationResult:
             top.plot([], [], color="C2", ls="--", lw=0.8, label="first contact $t_c$")
         top.set_ylabel("contact force $F_c$ [mN]")
         top.legend(loc="lower right")
-        top.set_title(f"{self.source}: {self.status.value}", fontsize=10)
+        name = self.source.replace("\\", "/").rsplit("/", 1)[-1]
+        top.set_title(f"{name}: {self.status.value}", fontsize=10)
         bottom.axhline(0.0, color="k", lw=0.6)
         bottom.set_ylabel("residual [mN]")
         bottom.set_xlabel("time t [s]")
