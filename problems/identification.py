@@ -669,8 +669,8 @@ def _ripple_keys(prob: _Problem) -> tuple[int, ...]:
     return held if len(held) < len(prob.keys) else ()
 
 
-def _check_keys(case: Case, fit: Sequence[str]) -> tuple[str, ...]:
-    keys = tuple(fit)
+def _check_keys(case: Case, fit: Sequence[str] | str) -> tuple[str, ...]:
+    keys = tuple(k.strip() for k in fit.split(",")) if isinstance(fit, str) else tuple(fit)
     if not keys:
         raise ValueError("fit: name at least one case key")
     for key in keys:
@@ -688,7 +688,7 @@ def _check_keys(case: Case, fit: Sequence[str]) -> tuple[str, ...]:
 def identify(
     case: Case,
     trace: ForceTrace | tuple[np.ndarray, np.ndarray],
-    fit: Sequence[str] = DEFAULT_FIT,
+    fit: Sequence[str] | str = DEFAULT_FIT,
 ) -> IdentificationResult:
     """Maximum-likelihood estimates of the ``fit`` case keys from a force trace.
 
@@ -696,7 +696,8 @@ def identify(
     ----------
     case : the known parameters and the start values of the fitted keys.
     trace : a :class:`ForceTrace` (or ``(time, force)`` arrays, s and N).
-    fit : dotted case keys among :data:`FIT_KEYS` (default μ and k).
+    fit : dotted case keys among :data:`FIT_KEYS` (default μ and k), or one string of
+        them separated by commas.
 
     Returns
     -------

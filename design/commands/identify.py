@@ -65,7 +65,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         result = identify(case, trace, fit=keys)
     except ValueError as exc:
-        raise CaseError("--fit", ",".join(keys) or "(none)", str(exc)) from None
+        reason = str(exc).removeprefix("fit: ")
+        raise CaseError("--fit", ",".join(keys) or "(none)", reason) from None
     if args.out is not None:
         write_outputs(result, args.case, args.out)
     if args.json:
