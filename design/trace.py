@@ -133,10 +133,11 @@ def load_trace(
         raise TraceError(p, "trace", f"{len(time)} samples, at least {MIN_SAMPLES} are needed")
     trace = ForceTrace(time=time, force=force, source=str(p))
     if not has_contact(trace.force):
+        hint = "; it falls instead: is the sign reversed?" if has_contact(-trace.force) else ""
         raise TraceError(
             p,
             force_column,
             "no contact in the trace: the force never rises above its noise "
-            f"(noise about {noise_level(trace.force) * 1e3:.3g} mN)",
+            f"(noise about {noise_level(trace.force) * 1e3:.3g} mN){hint}",
         )
     return trace

@@ -110,6 +110,9 @@ def test_no_contact(tmp_path: Path) -> None:
     rows = [f"{a:.6f},{b:.6e}" for a, b in zip(t, flat, strict=True)]
     with pytest.raises(TraceError, match="no contact in the trace"):
         load_trace(_write(tmp_path / "flat.csv", "t_s,contact_force_N", rows))
+    rows = [f"{a:.6f},{-b:.6e}" for a, b in zip(t, _rise(t), strict=True)]
+    with pytest.raises(TraceError, match="sign reversed"):
+        load_trace(_write(tmp_path / "neg.csv", "t_s,contact_force_N", rows))
     assert not has_contact(np.zeros(100))
     assert has_contact(_rise(t))  # noiseless push
     # a push of 5 noise stds is found; noise alone (many draws) is not
