@@ -133,6 +133,10 @@ FD_STEP = 1e-5
 IDENTIFIABLE_RELATIVE_ERROR = 1.0 / 1.96
 #: singular values below this fraction of the largest (scaled Fisher matrix) are null
 SINGULAR_RATIO = 1e-10
+#: least-squares tolerances (ftol, xtol, gtol) of the averaged start and of the exact fit:
+#: a relative cost change of 1e-8 is 1e-4 σ² per 10 000 samples
+STAGE1_TOL = 1e-4
+FIT_TOL = 1e-8
 #: candidate contact times of the start scan (averaged model)
 SCAN_POINTS = 400
 #: the exact model's t_c scan covers this many periods either side of the averaged fit
@@ -280,12 +284,19 @@ def _sample(
     return force, slope
 
 
+def _cumulative(result: SimulationResult) -> np.ndarray:
+    """∫F_sim ds at the simulator's samples [N·s] (trapezoidal)."""
+    t, fc = result.t, result.contact_force
+    return np.concatenate([[0.0], np.cumsum(0.5 * (fc[1:] + fc[:-1]) * np.diff(t))])
+
+
 def _averaged(
-    result: SimulationResult, s: np.ndarray, period: float
+    result: SimulationResult, s: np.ndarray, period: float, integral: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """The period average (1/T)∫F_sim over [s − T/2, s + T/2] and its slope d/ds."""
     t, fc = result.t, result.contact_force
-    integral = np.concatenate([[0.0], np.cumsum(0.5 * (fc[1:] + fc[:-1]) * np.diff(t))])
+    if integral is None:
+        integral = _cumulative(result)
     hi = np.interp(s + 0.5 * period, t, integral, left=0.0)
     lo = np.interp(s - 0.5 * period, t, integral, left=0.0)
     f_hi = np.interp(s + 0.5 * period, t, fc, left=0.0)
@@ -612,10 +623,11 @@ def _scan_contact(
     at = prob.case_at(theta)
     k, b = at.manipulator.stiffness, at.manipulator.damping
     s_c = base.start_delay
+    integral = _cumulative(sim)
 
     def rss(tc: float) -> tuple[float, float]:
         s = t - tc + s_c
-        f = _averaged(sim, s, T)[0] if prob.averaged else _sample(sim, k, b, s)[0]
+        f = _averaged(sim, s, T, integral)[0] if prob.averaged else _sample(sim, k, b, s)[0]
         c = float(np.mean(y - f))
         return float(np.sum((y - f - c) ** 2)), c
 
@@ -730,7 +742,7 @@ def _identify(
         prob.averaged = True
         tc0, c0 = _scan_contact(prob, th_keys, lo_tc, hi_tc, SCAN_POINTS)
         theta0 = np.clip(np.concatenate([th_keys, [tc0 / T, c0 / prob.sigma0]]), lower, upper)
-        theta1 = _fit(prob, theta0, lower, upper, 1e-6, _ripple_keys(prob)).x
+        theta1 = _fit(prob, theta0, lower, upper, STAGE1_TOL, _ripple_keys(prob)).x
         # 2. the ripple's phase: scan t_c within a few periods with the exact model
         prob.averaged = False
         tc1 = float(theta1[-2]) * T
@@ -741,7 +753,7 @@ def _identify(
     theta2 = np.clip(np.concatenate([theta1[:-2], [tc2 / T, c2 / prob.sigma0]]), lower, upper)
     # 3. the exact model; the wells one period apart (the steady orbit repeats, only the
     # slow rise tells them apart) compared at the fitted keys, the fit moved to a better one
-    sol = _fit(prob, theta2, lower, upper, 1e-10)
+    sol = _fit(prob, theta2, lower, upper, FIT_TOL)
     theta = sol.x
     for _ in range(PHASE_PERIODS):
         tc = float(theta[-2]) * T
@@ -755,7 +767,7 @@ def _identify(
         theta3 = np.clip(np.concatenate([theta[:-2], [tc3 / T, c3 / prob.sigma0]]), lower, upper)
         if float(np.sum(prob.residuals(theta3) ** 2)) >= 2.0 * sol.cost:
             break
-        better = _fit(prob, theta3, lower, upper, 1e-10)
+        better = _fit(prob, theta3, lower, upper, FIT_TOL)
         if better.cost >= sol.cost:
             break
         sol, theta = better, better.x
