@@ -244,6 +244,22 @@ def test_static_friction_beside_kinetic_is_not_identifiable_from_the_mean_push()
     assert abs(result.estimates["platform.friction"] - 0.40) < 0.01
 
 
+@pytest.mark.slow
+def test_eccentric_mass_and_eccentricity_together_are_not_identifiable() -> None:
+    # F0 = n m_e r ω² depends on the product; m_e alone adds 0.4 % to M_t (docs/model.md §1)
+    truth = _truth(mu=0.41, k=271.3, **{"actuator.eccentricity": 1.80e-3})
+    trace = synthetic_trace(
+        truth, duration=2.0, rate=2000.0, contact_time=0.4, noise_std=0.003, seed=3
+    )
+    keys = "platform.friction,actuator.eccentric_mass,actuator.eccentricity"
+    result = identify(load_case(EXAMPLE), trace, fit=keys)
+    assert result.status == IdentificationStatus.NOT_IDENTIFIABLE
+    for key in ("actuator.eccentric_mass", "actuator.eccentricity"):
+        assert result.estimates[key] is None
+        assert f"{key} is not identifiable" in result.message
+    assert result.estimates["platform.friction"] is not None
+
+
 # -- the command -----------------------------------------------------------------------
 def _small_trace(path: Path, seed: int = 3) -> Path:
     trace = synthetic_trace(
