@@ -75,7 +75,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -236,8 +236,9 @@ class ForwardModelError(RuntimeError):
 
 def _simulate_push(case: Case, duration: float) -> SimulationResult:
     """The push from rest on a static object, gap 0, for ``duration`` s of simulated time."""
-    push = replace_dotted(case, {"object.fixed": True, "scenario.gap": 0.0})
-    push = replace_dotted(push, {"scenario.object_start_velocity": 0.0})
+    push = replace_dotted(
+        case, {"object.fixed": True, "scenario.gap": 0.0, "scenario.object_start_velocity": 0.0}
+    )
     result = simulate(push, duration)
     if result.status != "ok":
         raise ForwardModelError(
@@ -901,8 +902,6 @@ def _identify(
 def _replace_status(
     result: IdentificationResult, status: IdentificationStatus, message: str
 ) -> IdentificationResult:
-    from dataclasses import replace
-
     return replace(result, status=status, message=message)
 
 
