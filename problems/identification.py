@@ -399,7 +399,7 @@ class IdentificationResult:
     start_values: dict[str, float]  # the case values the fit started from
     time: np.ndarray = field(repr=False)  # s, the trace
     force: np.ndarray = field(repr=False)  # N, the trace
-    fit: np.ndarray = field(repr=False)  # N, the model force at the estimate (None: failed)
+    fit: np.ndarray = field(repr=False)  # N, the model force at the estimate (NaN: failed)
     iterations: int = 0  # model evaluations of the optimiser (each one hybrid simulation)
     source: str = "<trace>"
 
