@@ -27,6 +27,7 @@ from importlib.metadata import PackageNotFoundError, version
 from centripush.design.case import CaseError, bundled_case, case_from_dict, load_case
 from centripush.design.report import write_case_report as write_report
 from centripush.design.study import RunSummary, bundled_study, load_study, run_study
+from centripush.design.trace import load_trace
 from centripush.design.workflow import DesignOutcome
 from centripush.design.workflow import design_case_outcome as design_case
 from centripush.models.hybrid import SimulationResult, simulate
@@ -35,6 +36,7 @@ from centripush.models.parameters import Case, ParameterError, replace_dotted
 from centripush.models.periodic import PeriodicResult, periodic_orbit
 from centripush.problems.compliance import ComplianceResult
 from centripush.problems.compliance import optimise_compliance as optimise
+from centripush.problems.identification import identify
 
 try:
     __version__ = version("centripush")
@@ -56,9 +58,11 @@ __all__ = [
     "bundled_study",
     "case_from_dict",
     "design_case",
+    "identify",
     "limits",
     "load_case",
     "load_study",
+    "load_trace",
     "optimise",
     "periodic_orbit",
     "replace_dotted",

@@ -20,6 +20,7 @@ from typing import NoReturn
 from centripush import __version__
 from centripush.design.case import CaseError
 from centripush.design.commands import (
+    identify,
     limits,
     new,
     optimise,
@@ -41,6 +42,7 @@ COMMANDS: tuple[ModuleType, ...] = (
     report,
     reproduce,
     study,
+    identify,
     new,
 )
 
