@@ -16,6 +16,7 @@ from centripush.models.hybrid import SimulateStatus
 from centripush.models.periodic import PeriodicStatus
 from centripush.models.status import ResultStatus
 from centripush.problems.compliance import ComplianceStatus
+from centripush.problems.identification import IdentificationStatus
 
 __all__ = ["COMMAND_KEYS", "EXIT_STATUS", "STATUS_WORDS", "Key"]
 
@@ -154,6 +155,23 @@ _STUDY: tuple[Key, ...] = (
     ("wall_time", "s", "wall-clock time of this call"),
 )
 
+_IDENTIFY: tuple[Key, ...] = (
+    _status(IdentificationStatus)[0],
+    (
+        "estimates",
+        "table",
+        "the fitted case keys: value in the key's unit, null if not identifiable",
+    ),
+    ("std_errors", "table", "standard error of each estimate (Fisher information), same units"),
+    ("correlation", "–", "correlation matrix of the estimates, rows in the order of estimates"),
+    ("contact_time", "s", "first-contact time t_c in the trace's time base"),
+    ("sensor_offset", "N", "constant offset of the force sensor"),
+    ("noise_std", "N", "standard deviation of the white measurement noise (maximum likelihood)"),
+    ("residual_rms", "N", "RMS of trace minus fitted model"),
+    ("samples", "–", "number of trace samples used"),
+    _status(IdentificationStatus)[1],
+)
+
 _NEW: tuple[Key, ...] = (
     ("status", "–", "`ok`: the template was written (an existing file is an error, exit 2)"),
     ("message", "–", "what was written"),
@@ -169,6 +187,7 @@ COMMAND_KEYS: dict[str, tuple[Key, ...]] = {
     "report": _REPORT,
     "reproduce": _REPRODUCE,
     "study": _STUDY,
+    "identify": _IDENTIFY,
     "new": _NEW,
 }
 
@@ -179,6 +198,7 @@ STATUS_WORDS: dict[str, type[ResultStatus]] = {
     "periodic": PeriodicStatus,
     "optimise": ComplianceStatus,
     "study": StudyStatus,
+    "identify": IdentificationStatus,
 }
 
 #: the exit status of every command

@@ -23,7 +23,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from centripush.design.case import CaseError, load_case
+from centripush.design.case import CaseError
+from centripush.design.commands._common import read_case
 from centripush.design.output import print_json
 from centripush.design.trace import DEFAULT_FORCE_COLUMN, DEFAULT_TIME_COLUMN, load_trace
 from centripush.problems.identification import (
@@ -59,7 +60,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = load_case(args.case)
+    case = read_case(args.case)
     trace = load_trace(args.trace, time_column=args.time_column, force_column=args.force_column)
     keys = tuple(k.strip() for k in str(args.fit).split(",") if k.strip())
     try:
