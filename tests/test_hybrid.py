@@ -328,8 +328,13 @@ def test_event_cascade_stops_with_zeno_status(monkeypatch) -> None:  # type: ign
         first = next(i for i, w in enumerate(d.is_watch) if not w and d.kinds[i] != "liftoff")
         return first, t + 1e-15, z.copy()
 
+    import centripush.models.hybrid.simulation as hs
+
     case = load_case(bundled_case("stiff-pin-wall"))
+    # the pure-Python engine, whose march can be replaced (the compiled one's cascade
+    # check is compared with it in test_hybrid_kernel.py)
     monkeypatch.setattr(he, "_advance", chatter)
+    monkeypatch.setattr(hs, "run", he.run_reference)
     r = simulate(case, 0.01, record=False)
     assert r.status == "zeno"
     assert "Zeno-like cascade" in r.message and "200 consecutive events" in r.message

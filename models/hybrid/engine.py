@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from centripush.models.hybrid import kernel
 from centripush.models.hybrid.modes import (
     FIXED,
     NZ,
@@ -39,7 +40,19 @@ from centripush.models.hybrid.modes import (
     System,
 )
 
-__all__ = ["RunLog", "run"]
+__all__ = ["COUNT_KEYS", "RunLog", "run", "run_reference"]
+
+#: the counters of a run, in the order of the compiled kernel's counter array
+COUNT_KEYS = (
+    "segments",
+    "events",
+    "root_calls",
+    "root_evaluations",
+    "extrema",
+    "zeno",
+    "grid_points",
+    "dip_checks",
+)
 
 
 @dataclass
@@ -119,7 +132,184 @@ def _rtsafe(f: Fn, lo: float, hi: float, flo: float, fhi: float, xtol: float, lo
     return hi
 
 
+class _Tables:
+    """The slot tables of :func:`.kernel.march` for one :class:`System` (filled lazily)."""
+
+    def __init__(self, sys: System):
+        n, s = sys.n_chunk, kernel.NMODES
+        self.built = np.zeros(s, dtype=np.bool_)
+        self.terms = np.zeros((s, 24, NZ, NZ))
+        self.norm = np.zeros(s)
+        self.scale = np.ones((s, NZ))
+        self.h = np.ones(s)
+        self.nterms = np.ones(s, dtype=np.int64)
+        self.powers = np.zeros((s, n, NZ, NZ))
+        self.taus = np.zeros((s, n))
+        self.nrows = np.zeros(s, dtype=np.int64)
+        self.rows = np.zeros((s, kernel.MMAX, NZ))
+        self.drows = np.zeros((s, kernel.MMAX, NZ))
+        self.kinds = np.zeros((s, kernel.MMAX), dtype=np.int64)
+        self.nominal = np.zeros((s, kernel.MMAX))
+        self.watch = np.zeros((s, kernel.MMAX), dtype=np.bool_)
+        self.i_delta = np.full(s, -1, dtype=np.int64)
+        self.i_force = np.full(s, -1, dtype=np.int64)
+        self.hold = np.vstack([sys.hold_row(False), sys.hold_row(True)])
+        self.modes = [Modes(*kernel.mode_of_id(i)) for i in range(s)]
+
+    def fill(self, sys: System, slot: int) -> None:
+        d = sys.mode_data(self.modes[slot])
+        m = len(d.kinds)
+        self.terms[slot], self.norm[slot], self.scale[slot] = d.terms, d.norm, d.scale
+        self.h[slot], self.nterms[slot] = d.h, d.nterms
+        self.powers[slot], self.taus[slot] = d.powers, d.taus
+        self.nrows[slot] = m
+        self.rows[slot, :m], self.drows[slot, :m] = d.rows, d.drows
+        self.kinds[slot, :m] = [kernel.KIND_CODES[k] for k in d.kinds]
+        self.nominal[slot, :m], self.watch[slot, :m] = d.nominal, d.is_watch
+        self.i_delta[slot], self.i_force[slot] = d.i_delta, d.i_force
+        self.built[slot] = True
+
+
+def _tables(sys: System) -> _Tables:
+    tab = sys.__dict__.get("_kernel_tables")
+    if tab is None:
+        tab = _Tables(sys)
+        sys.__dict__["_kernel_tables"] = tab
+    return tab
+
+
 def run(
+    sys: System,
+    z0: np.ndarray,
+    modes0: Modes,
+    t_end: float,
+    *,
+    t0: float = 0.0,
+    rtol: float = 1e-9,
+    forced_times: tuple[float, ...] = (),
+    progress: Callable[[float], None] | None = None,
+    zeno_events: int = 200,
+    max_events: int = 5_000_000,
+) -> RunLog:
+    """Integrate exactly from ``t0`` to ``t_end``; samples at grid points and events.
+
+    ``rtol`` sets the event-time tolerance, xtol = rtol · T.  ``forced_times`` are
+    instants that get an exact sample (the start of the steady window).  The algorithm
+    of :func:`run_reference` (the module docstring), compiled (:mod:`.kernel`): the same
+    events, counters and samples, event times within the tolerance, states to rounding.
+    ``progress`` is called with the simulated time every 256 segments and at the end.
+    """
+    tab = _tables(sys)
+    forced = np.array([*sorted(t for t in forced_times if t0 < t < t_end), t_end], dtype=float)
+    z = np.asarray(z0, dtype=float).copy()
+    st_f = np.array([float(t0), -math.inf])
+    st_i = np.zeros(6, dtype=np.int64)
+    st_i[0] = kernel.mode_id(modes0.platform, modes0.object, modes0.contact)
+    counts = np.zeros(len(COUNT_KEYS), dtype=np.int64)
+    cap_s = 1024 + 2 * int(max(t_end - t0, 0.0) / sys.period * sys.steps_per_period)
+    cap_e = 256
+    out_t, out_z, out_c = np.empty(cap_s), np.empty((cap_s, NZ)), np.empty(cap_s, dtype=np.bool_)
+    seg = (np.empty(cap_e), np.empty(cap_e), np.empty(cap_e, dtype=np.int64), np.empty((cap_e, NZ)))
+    ev = (
+        np.empty(cap_e),
+        np.empty(cap_e, dtype=np.int64),
+        np.empty(cap_e, dtype=np.int64),
+        np.empty(cap_e, dtype=np.int64),
+    )
+    out_t[0], out_z[0], out_c[0] = t0, z, modes0.contact
+    st_i[3] = 1
+    budget = 256 if progress is not None else 2**62
+    xtol = max(rtol, 1e-15) * sys.period
+    while True:
+        code = kernel.march(
+            tab.built, tab.terms, tab.norm, tab.scale, tab.h, tab.nterms, tab.powers,
+            tab.taus, tab.nrows, tab.rows, tab.drows, tab.kinds, tab.nominal, tab.watch,
+            tab.i_delta, tab.i_force,
+            tab.hold, sys.row_n, sys.row_phi, float(sys.mu_s), float(sys.fo), bool(sys.fixed),
+            forced, xtol, 1e-9 * sys.period, zeno_events, max_events, budget,
+            st_f, st_i, z, counts,
+            out_t, out_z, out_c, *seg, *ev,
+        )  # fmt: skip
+        if code == kernel.NEED_MODE:
+            tab.fill(sys, int(st_i[0]))
+        elif code == kernel.FULL:
+            if st_i[4] >= len(seg[0]) or st_i[5] >= len(ev[0]):
+                seg = tuple(np.concatenate([a, np.empty_like(a)]) for a in seg)  # type: ignore[assignment]
+                ev = tuple(np.concatenate([a, np.empty_like(a)]) for a in ev)  # type: ignore[assignment]
+            else:  # the samples (a segment that overflowed is rolled back and re-run)
+                out_t = np.concatenate([out_t, np.empty_like(out_t)])
+                out_z = np.concatenate([out_z, np.empty_like(out_z)])
+                out_c = np.concatenate([out_c, np.empty_like(out_c)])
+        elif code == kernel.YIELD:
+            assert progress is not None
+            progress(float(st_f[0]))
+        else:
+            break
+    if progress is not None:
+        progress(float(st_f[0]))
+    return _log_of(tab, code, st_f, st_i, z, counts, (out_t, out_z, out_c), seg, ev, max_events,
+                   zeno_events, 1e-9 * sys.period)  # fmt: skip
+
+
+def _log_of(
+    tab: _Tables,
+    code: int,
+    st_f: np.ndarray,
+    st_i: np.ndarray,
+    z: np.ndarray,
+    counts: np.ndarray,
+    out: tuple[np.ndarray, np.ndarray, np.ndarray],
+    seg: tuple[np.ndarray, ...],
+    ev: tuple[np.ndarray, ...],
+    max_events: int,
+    zeno_events: int,
+    zeno_dt: float,
+) -> RunLog:
+    """The :class:`RunLog` of a finished :func:`.kernel.march`."""
+    log = RunLog()
+    ns, nseg, nev = int(st_i[3]), int(st_i[4]), int(st_i[5])
+    t, zz, c = out[0][:ns], out[1][:ns], out[2][:ns]
+    if ns:
+        # blocks of equal contact flag (RunLog.arrays repeats the flag per block)
+        cuts = np.flatnonzero(c[1:] != c[:-1]) + 1
+        for a, b in zip(np.r_[0, cuts], np.r_[cuts, ns], strict=True):
+            log.t_blocks.append(t[a:b])
+            log.z_blocks.append(zz[a:b])
+            log.c_blocks.append(bool(c[a]))
+    modes = tab.modes
+    names = kernel.KIND_NAMES
+    ev_t, ev_k, ev_b, ev_a = ev
+    log.events = [
+        Event(ev_t[i], names[int(ev_k[i])], modes[int(ev_b[i])], modes[int(ev_a[i])])
+        for i in range(nev)
+    ]
+    log.seg_t0 = seg[0][:nseg].tolist()
+    log.seg_t1 = seg[1][:nseg].tolist()
+    log.seg_modes = [modes[int(i)] for i in seg[2][:nseg]]
+    log.seg_z0 = list(seg[3][:nseg])
+    log.counts = {k: int(v) for k, v in zip(COUNT_KEYS, counts, strict=True)}
+    t_now = float(st_f[0])
+    m = modes[int(st_i[0])]
+    last = log.events[-1].kind if log.events else ""
+    if code == kernel.LIFTOFF:
+        log.status = "liftoff"
+        log.message = f"normal force N reached 0 at t = {t_now:.6g} s: lift-off, run stopped"
+    elif code == kernel.ZENO:
+        log.status = "zeno"
+        log.message = (
+            f"Zeno-like cascade: {zeno_events} consecutive events less than "
+            f"{zeno_dt:.3g} s apart near t = {t_now:.6g} s (last: {last}); run stopped"
+        )
+    elif code == kernel.STALLED:
+        log.status = "stalled"
+        log.message = f"more than {max_events} events: run stopped at t = {t_now:.6g} s"
+    log.t_final = t_now
+    log.z_final = z
+    log.modes_final = m
+    return log
+
+
+def run_reference(
     sys: System,
     z0: np.ndarray,
     modes0: Modes,
@@ -138,10 +328,8 @@ def run(
     instants that get an exact sample (the start of the steady window).
     """
     log = RunLog()
-    for key in ("segments", "events", "root_calls", "root_evaluations", "extrema", "zeno"):
+    for key in COUNT_KEYS:
         log.counts[key] = 0
-    log.counts["grid_points"] = 0
-    log.counts["dip_checks"] = 0
     xtol = max(rtol, 1e-15) * sys.period
     zeno_dt = 1e-9 * sys.period
     forced = [*sorted(t for t in forced_times if t0 < t < t_end), t_end]

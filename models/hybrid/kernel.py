@@ -1,0 +1,692 @@
+"""The compiled march of the hybrid engine: :func:`.engine.run`'s loop in numba.
+
+One call of :func:`march` runs the event-driven integration of :mod:`.engine` — the
+grid march on the cached propagator powers, the Hermite dip check, the root location
+(series Horner or sub-stepped propagation, safeguarded Newton–bisection), the watches and
+the mode transitions — on flat arrays, for as many segments as it can.  It returns to
+Python when it needs the data of a mode not built yet (built by
+:meth:`.modes.ModeData.build` and copied into the slot tables), when an output buffer
+is full (the unfinished segment is rolled back and re-run after the buffers grow, so the
+output does not depend on the buffer sizes), after ``seg_budget`` segments (for the
+progress callback), or when the run ends.
+
+The algorithm, its tolerances and its counters are those of the pure-Python
+:func:`.engine.run_reference` step for step; the two differ only in the rounding of the
+small matrix–vector products (a loop here, BLAS there), so event times agree to the
+event tolerance and metrics to rounding.  Compiled once per machine (``cache=True``: the
+machine code is kept in ``__pycache__``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = [
+    "DONE",
+    "FULL",
+    "KIND_CODES",
+    "KIND_NAMES",
+    "LIFTOFF",
+    "MMAX",
+    "NEED_MODE",
+    "NMODES",
+    "STALLED",
+    "YIELD",
+    "ZENO",
+    "march",
+    "mode_id",
+    "mode_of_id",
+]
+
+NZ = 8
+XM, VM, XO, VO = 0, 1, 2, 3
+STICK, SLIP_P, SLIP_M, FIXED = 0, 1, -1, 2
+MMAX = 8  # event rows per mode: at most 7 (lift-off, 2 platform, 1 object, 2 contact, 2 watches)
+NMODES = 24  # (platform + 1) * 8 + (object + 1) * 2 + contact
+
+KIND_NAMES = (
+    "liftoff",
+    "platform_unstick+",
+    "platform_unstick-",
+    "platform_stop",
+    "object_stop",
+    "object_unstick+",
+    "contact_off",
+    "delta_zero",
+    "force_zero",
+    "fc_extremum",
+    "delta_extremum",
+    "contact_on",
+    "geometric_separation",
+)
+KIND_CODES = {k: i for i, k in enumerate(KIND_NAMES)}
+_K_LIFTOFF, _K_UP, _K_UM, _K_PSTOP, _K_OSTOP, _K_OUP, _K_OFF, _K_DZ, _K_FZ = range(9)
+_K_ON, _K_GEO = 11, 12
+
+# return codes of march
+DONE, NEED_MODE, FULL, LIFTOFF, ZENO, STALLED, YIELD = range(7)
+
+# integer state slots
+_S_MODE, _S_FPTR, _S_RECENT, _S_NSAMP, _S_NSEG, _S_NEV = range(6)
+# counters (order of engine.COUNT_KEYS)
+_C_SEG, _C_EV, _C_RC, _C_RE, _C_EXT, _C_ZENO, _C_GRID, _C_DIP = range(8)
+
+
+def mode_id(platform: int, obj: int, contact: bool) -> int:
+    """Slot of a mode in the tables: (platform + 1) · 8 + (object + 1) · 2 + contact."""
+    return (platform + 1) * 8 + (obj + 1) * 2 + int(contact)
+
+
+def mode_of_id(i: int) -> tuple[int, int, bool]:
+    """(platform, object, contact) of a slot (inverse of :func:`mode_id`)."""
+    return i // 8 - 1, (i % 8) // 2 - 1, bool(i % 2)
+
+
+@njit(cache=True)
+def _prop(terms, norm, scale, z, tau_max, tau, out):
+    """out = exp(Ã τ) z by the Taylor series of :class:`.propagator.Propagator`
+    (one series interval when ‖B‖τ_max <= 0.5, else equal sub-steps)."""
+    nt = terms.shape[0]
+    v = np.empty(NZ)
+    for k in range(NZ):
+        v[k] = z[k] / scale[k]
+    nsub = max(1, math.ceil(norm * tau_max / 0.5))
+    n = 1 if nsub == 1 else max(1, math.ceil(norm * tau / 0.5))
+    ts = tau / n
+    w = np.empty(NZ)
+    for _ in range(n):
+        # Horner over the terms: Σ_j ts^j (B^j/j!) v
+        for r in range(NZ):
+            acc = 0.0
+            for j in range(nt - 1, -1, -1):
+                s = 0.0
+                for k in range(NZ):
+                    s += terms[j, r, k] * v[k]
+                acc = acc * ts + s
+            w[r] = acc
+        for r in range(NZ):
+            v[r] = w[r]
+    for k in range(NZ):
+        out[k] = v[k] * scale[k]
+
+
+@njit(cache=True)
+def _dot(row, z):
+    s = 0.0
+    for k in range(NZ):
+        s += row[k] * z[k]
+    return s
+
+
+@njit(cache=True)
+def _absdot(row, z):
+    s = 0.0
+    for k in range(NZ):
+        s += abs(row[k]) * abs(z[k])
+    return s
+
+
+@njit(cache=True)
+def _start_side(g0, dg0, tol):
+    v = dg0 if abs(g0) <= tol else g0
+    return float((v > 0) - (v < 0))
+
+
+@njit(cache=True)
+def _geval(tau, series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s, zt):
+    """(g, g') at τ: Horner on the coefficients (``series``) or the exact propagation."""
+    if series:
+        g = 0.0
+        dg = 0.0
+        for j in range(nt):
+            g = g * tau + cg[j]
+            dg = dg * tau + cd[j]
+        return g, dg
+    _prop(terms, norm, scale, zl, tau_max, tau, zt)
+    return _dot(row, zt) * s, _dot(drow, zt) * s
+
+
+@njit(cache=True)
+def _bracket_root(series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s,
+                  dg_left, g_left, hi, has_ghi, g_hi, xtol, counts, zt):  # fmt: skip
+    """engine._bracket_root followed by engine._rtsafe (same steps and counters)."""
+    lo, flo = 0.0, g_left
+    if flo <= 0.0:
+        if dg_left <= 0.0:
+            return 0.0
+        tau = hi
+        found = False
+        for _ in range(60):
+            tau *= 0.5
+            v, _d = _geval(
+                tau, series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s, zt
+            )
+            if v > 0:
+                lo, flo = tau, v
+                found = True
+                break
+        if not found:
+            return 0.0
+    if has_ghi:
+        fhi = g_hi
+    else:
+        fhi, _d = _geval(hi, series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s, zt)
+    if fhi > 0:
+        return hi
+    if not hi - lo > xtol:
+        return hi
+    # rtsafe
+    counts[_C_RC] += 1
+    x = lo - flo * (hi - lo) / (fhi - flo)
+    for _ in range(200):
+        if not lo < x < hi:
+            x = 0.5 * (lo + hi)
+        g, dg = _geval(x, series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s, zt)
+        counts[_C_RE] += 1
+        if g > 0:
+            lo = x
+        else:
+            hi = x
+        if hi - lo <= xtol:
+            break
+        xn = x - g / dg if dg != 0.0 else 0.5 * (lo + hi)
+        if not lo < xn < hi:
+            xn = 0.5 * (lo + hi)
+        if abs(xn - x) < 0.5 * xtol:
+            xn = min(x + 0.5 * xtol, hi) if g > 0 else max(x - 0.5 * xtol, lo)
+            if xn == lo or xn == hi:
+                break
+        x = xn
+    return hi
+
+
+@njit(cache=True)
+def _z_coefs(terms, scale, z, nt, cz):
+    """cz[j] = the coefficient of τ^(nt−1−j) of z(τ) = Σ τ^i (D B^i/i! D⁻¹) z (highest first)."""
+    v = np.empty(NZ)
+    for k in range(NZ):
+        v[k] = z[k] / scale[k]
+    for jt in range(nt):
+        cj = nt - 1 - jt
+        for r in range(NZ):
+            w = 0.0
+            for k in range(NZ):
+                w += terms[cj, r, k] * v[k]
+            cz[jt, r] = w * scale[r]
+
+
+@njit(cache=True)
+def _row_coefs(cz, nt, row, drow, s, cg, cd):
+    """Coefficients (highest power first) of s·row·z(τ) and s·drow·z(τ)."""
+    for jt in range(nt):
+        sg = 0.0
+        sd = 0.0
+        for r in range(NZ):
+            sg += cz[jt, r] * row[r]
+            sd += cz[jt, r] * drow[r]
+        cg[jt] = sg * s
+        cd[jt] = sd * s
+
+
+@njit(cache=True)
+def _hermite_min(g0, g1, d0, d1):
+    a = 2 * g0 - 2 * g1 + d0 + d1
+    b = -3 * g0 + 3 * g1 - 2 * d0 - d1
+    nr = 0
+    r0 = r1 = 0.0
+    if abs(a) > 1e-300:
+        disc = b * b - 3 * a * d0
+        if disc >= 0:
+            sq = math.sqrt(disc)
+            r0, r1, nr = (-b + sq) / (3 * a), (-b - sq) / (3 * a), 2
+    elif abs(b) > 1e-300:
+        r0, nr = -d0 / (2 * b), 1
+    best_r, best_v = 0.5, math.inf
+    for q in range(nr):
+        r = r0 if q == 0 else r1
+        if 0 < r < 1:
+            v = ((a * r + b) * r + d0) * r + g0
+            if v < best_v:
+                best_r, best_v = r, v
+    return best_r, best_v
+
+
+@njit(cache=True)
+def _rest_platform(z, c, hold, row_n, mu_s):
+    r = _dot(hold[1 if c else 0], z)
+    n = _dot(row_n, z)
+    lim = mu_s * n
+    if abs(r) <= lim * (1.0 + 1e-12):
+        return STICK
+    return SLIP_P if r > 0 else SLIP_M
+
+
+@njit(cache=True)
+def _rest_object(z, c, row_phi, fo, fixed):
+    if fixed:
+        return FIXED
+    fc = _dot(row_phi, z) if c else 0.0
+    if abs(fc) <= fo * (1.0 + 1e-12):
+        return STICK
+    return SLIP_P if fc > 0 else SLIP_M
+
+
+@njit(cache=True)
+def march(
+    # mode tables (slot-indexed)
+    built, terms, norm, scale, hstep, nterms, powers, taus, nrows, rows, drows, kinds,
+    nominal, watch, i_delta, i_force,
+    # system
+    hold, row_n, row_phi, mu_s, fo, fixed,
+    # run parameters
+    forced, xtol, zeno_dt, zeno_events, max_events, seg_budget,
+    # state (updated in place)
+    st_f, st_i, z, counts,
+    # outputs
+    out_t, out_z, out_c, seg_t0, seg_t1, seg_mode, seg_z0, ev_t, ev_kind, ev_before, ev_after,
+):  # fmt: skip
+    """Advance the run of :func:`.engine.run` in place; returns a code (module docstring).
+
+    ``st_f`` = [t, t of the last event], ``st_i`` = [mode slot, forced-time index,
+    consecutive short events, samples, segments, events written]; ``z`` the state.
+    """
+    n = powers.shape[1]
+    nf = forced.shape[0]
+    t_end = forced[nf - 1]
+    cap_s = out_t.shape[0]
+    zbuf = np.empty((n + 2, NZ))
+    tbuf = np.empty(n + 2)
+    gb = np.empty((n + 2, MMAX))
+    dgb = np.empty((n + 2, MMAX))
+    wrong = np.zeros((n + 1, MMAX), dtype=np.bool_)
+    rend = np.full((n + 1, MMAX), -1.0)
+    zt = np.empty(NZ)
+    ze = np.empty(NZ)
+    zl = np.empty(NZ)
+    zz = np.empty(NZ)
+    sgn = np.empty(MMAX)
+    active = np.zeros(MMAX, dtype=np.bool_)
+    aidx = np.empty(MMAX, dtype=np.int64)
+    coef = np.empty((2 * MMAX, 24))
+    cz = np.empty((24, NZ))
+    counts0 = counts.copy()
+    done_segs = 0
+    while st_f[0] < t_end:
+        if done_segs >= seg_budget:
+            return YIELD
+        mid = st_i[_S_MODE]
+        if not built[mid]:
+            return NEED_MODE
+        if st_i[_S_NSEG] >= seg_t0.shape[0] or st_i[_S_NEV] >= ev_t.shape[0]:
+            return FULL
+        if st_i[_S_NSAMP] + 4 > cap_s:
+            return FULL
+        t = st_f[0]
+        p = mid // 8 - 1
+        q = (mid % 8) // 2 - 1
+        contact = (mid % 2) == 1
+        # snapshot for a rollback on a full buffer
+        for k in range(counts.shape[0]):
+            counts0[k] = counts[k]
+        nsamp0 = st_i[_S_NSAMP]
+        counts[_C_SEG] += 1
+        iseg = st_i[_S_NSEG]
+        seg_t0[iseg] = t
+        seg_mode[iseg] = mid
+        for k in range(NZ):
+            seg_z0[iseg, k] = z[k]
+        while forced[st_i[_S_FPTR]] <= t and st_i[_S_FPTR] < nf - 1:
+            st_i[_S_FPTR] += 1
+        t_stop = forced[st_i[_S_FPTR]]
+        trm, nrm, sc, h = terms[mid], norm[mid], scale[mid], hstep[mid]
+        m = nrows[mid]
+        rw, drw = rows[mid], drows[mid]
+        # -- start signs (engine._start_signs)
+        for i in range(m):
+            sgn[i] = nominal[mid, i]
+            active[i] = True
+        for i in range(m):
+            g0 = _dot(rw[i], z)
+            dg0 = _dot(drw[i], z)
+            tol = 1e-10 * _absdot(rw[i], z) + 1e-300
+            if watch[mid, i]:
+                sgn[i] = _start_side(g0, dg0, tol)
+                active[i] = sgn[i] != 0
+                continue
+            if i == i_delta[mid]:
+                apart = g0 > tol
+                sgn[i] = 1.0 if apart else -1.0
+                active[i_force[mid]] = apart
+        immediate = -1
+        for i in range(m):
+            if active[i] and not watch[mid, i]:
+                v0 = _dot(rw[i], z)
+                dv0 = _dot(drw[i], z)
+                tol = 1e-10 * _absdot(rw[i], z) + 1e-300
+                dtol = 1e-10 * _absdot(drw[i], z) + 1e-300
+                g0, dg0 = v0 * sgn[i], dv0 * sgn[i]
+                near = abs(v0) <= tol
+                if g0 < -tol or (near and dg0 < -dtol):
+                    immediate = i
+                    break
+        stick_p = p == STICK
+        rest_o = q == STICK or q == FIXED
+        ns = st_i[_S_NSAMP]
+        overflow = False
+        if immediate >= 0:
+            idx = immediate
+            t_ev = t
+            for k in range(NZ):
+                ze[k] = z[k]
+        else:
+            # -- the march (engine._advance)
+            na = 0
+            for i in range(m):
+                if active[i]:
+                    aidx[na] = i
+                    na += 1
+            tc = t
+            for k in range(NZ):
+                zz[k] = z[k]  # zc
+            for a in range(na):
+                i = aidx[a]
+                gb[0, a] = _dot(rw[i], zz) * sgn[i]
+                dgb[0, a] = _dot(drw[i], zz) * sgn[i]
+            tbuf[0] = 0.0
+            idx = -1
+            t_ev = t_stop
+            while True:
+                remaining = t_stop - tc
+                nfull = min(n, int(remaining / h))
+                for k in range(NZ):
+                    zbuf[0, k] = zz[k]
+                if nfull >= 1:
+                    for j in range(nfull):
+                        for r in range(NZ):
+                            s = 0.0
+                            for k in range(NZ):
+                                s += powers[mid, j, r, k] * zz[k]
+                            zbuf[j + 1, r] = s
+                        tbuf[j + 1] = taus[mid, j]
+                    npts = nfull
+                    if nfull < n and remaining - nfull * h > 1e-13 * h:
+                        npts += 1
+                        _prop(trm, nrm, sc, zz, remaining, remaining, zt)
+                        for k in range(NZ):
+                            zbuf[npts, k] = zt[k]
+                        tbuf[npts] = remaining
+                else:
+                    npts = 1
+                    _prop(trm, nrm, sc, zz, remaining, remaining, zt)
+                    for k in range(NZ):
+                        zbuf[1, k] = zt[k]
+                    tbuf[1] = remaining
+                counts[_C_GRID] += npts
+                if ns + npts + 2 > cap_s:
+                    overflow = True
+                    break
+                for j in range(1, npts + 1):
+                    if stick_p:
+                        zbuf[j, XM] = zz[XM]
+                        zbuf[j, VM] = 0.0
+                    if rest_o:
+                        zbuf[j, XO] = zz[XO]
+                        zbuf[j, VO] = 0.0
+                located = False
+                if na:
+                    first = npts
+                    for j in range(1, npts + 1):
+                        for a in range(na):
+                            i = aidx[a]
+                            gb[j, a] = _dot(rw[i], zbuf[j]) * sgn[i]
+                            dgb[j, a] = _dot(drw[i], zbuf[j]) * sgn[i]
+                            if gb[j, a] < 0 and first == npts:
+                                first = j - 1
+                    hit = first < npts
+                    upto = min(first + 1, npts)
+                    turning = False
+                    for j in range(upto):
+                        for a in range(na):
+                            if dgb[j, a] < 0 and dgb[j + 1, a] > 0:
+                                turning = True
+                    if hit or turning:
+                        anydip = False
+                        for j in range(npts):
+                            for a in range(na):
+                                wrong[j, a] = gb[j + 1, a] < 0
+                                rend[j, a] = -1.0
+                        if turning:
+                            for j in range(min(first + 1, npts)):
+                                for a in range(na):
+                                    gl, gr = gb[j, a], gb[j + 1, a]
+                                    dl, dr = dgb[j, a], dgb[j + 1, a]
+                                    if dl < 0 and dr > 0 and gl > 0 and not wrong[j, a]:
+                                        hh = tbuf[j + 1] - tbuf[j]
+                                        sm, pm = _hermite_min(gl, gr, dl * hh, dr * hh)
+                                        if pm < 0.25 * min(gl, gr):
+                                            counts[_C_DIP] += 1
+                                            _prop(trm, nrm, sc, zbuf[j], sm * hh, sm * hh, zt)
+                                            i = aidx[a]
+                                            if _dot(rw[i], zt) * sgn[i] <= 0:
+                                                wrong[j, a] = True
+                                                rend[j, a] = sm * hh
+                                                anydip = True
+                                                hit = True
+                        if hit:
+                            jj = first
+                            if anydip:
+                                jj = -1
+                                for j in range(npts):
+                                    for a in range(na):
+                                        if wrong[j, a] and jj < 0:
+                                            jj = j
+                            for k in range(NZ):
+                                zl[k] = zbuf[jj, k]
+                            span = tbuf[jj + 1] - tbuf[jj]
+                            series = max(1, math.ceil(nrm * span / 0.5)) == 1
+                            nt = nterms[mid]
+                            if series:
+                                # Taylor coefficients of z over the interval, then of g and g'
+                                _z_coefs(trm, sc, zl, nt, cz)
+                                for a in range(na):
+                                    i = aidx[a]
+                                    _row_coefs(
+                                        cz, nt, rw[i], drw[i], sgn[i], coef[a], coef[MMAX + a]
+                                    )
+                            best_tau, best_a = math.inf, -1
+                            for a in range(na):
+                                if not wrong[jj, a]:
+                                    continue
+                                i = aidx[a]
+                                dip = rend[jj, a] >= 0
+                                hi = rend[jj, a] if dip else span
+                                if series:
+                                    tau_e = _bracket_root(
+                                        True, coef[a], coef[MMAX + a], nt, trm, nrm, sc, zl,
+                                        hi, rw[i], drw[i], sgn[i], coef[MMAX + a, nt - 1],
+                                        gb[jj, a], hi, not dip, gb[jj + 1, a], xtol, counts, zt,
+                                    )  # fmt: skip
+                                else:
+                                    # engine._locate: a fresh propagation over [0, hi]
+                                    sub = max(1, math.ceil(nrm * hi / 0.5)) == 1
+                                    if sub:
+                                        _z_coefs(trm, sc, zl, nt, cz)
+                                        _row_coefs(
+                                            cz, nt, rw[i], drw[i], sgn[i], coef[a], coef[MMAX + a]
+                                        )
+                                        dgl = coef[MMAX + a, nt - 1]
+                                    else:
+                                        dgl = _dot(drw[i], zl) * sgn[i]
+                                    tau_e = _bracket_root(
+                                        sub, coef[a], coef[MMAX + a], nt, trm, nrm, sc, zl,
+                                        hi, rw[i], drw[i], sgn[i], dgl,
+                                        gb[jj, a], hi, False, 0.0, xtol, counts, zt,
+                                    )  # fmt: skip
+                                if tau_e < best_tau:
+                                    best_tau, best_a = tau_e, a
+                            # samples before the interval
+                            for j in range(jj):
+                                out_t[ns] = tc + tbuf[j + 1]
+                                for k in range(NZ):
+                                    out_z[ns, k] = zbuf[j + 1, k]
+                                out_c[ns] = contact
+                                ns += 1
+                            _prop(trm, nrm, sc, zl, span, best_tau, ze)
+                            if stick_p:
+                                ze[XM] = zz[XM]
+                                ze[VM] = 0.0
+                            if rest_o:
+                                ze[XO] = zz[XO]
+                                ze[VO] = 0.0
+                            i = aidx[best_a]
+                            t_ev = tc + tbuf[jj] + best_tau
+                            if not watch[mid, i]:
+                                idx = i
+                                located = True
+                            else:
+                                # an extremum of F_c or δ: sample it, march on in this mode
+                                counts[_C_EXT] += 1
+                                out_t[ns] = t_ev
+                                for k in range(NZ):
+                                    out_z[ns, k] = ze[k]
+                                out_c[ns] = contact
+                                ns += 1
+                                g0 = _dot(rw[i], ze)
+                                dg0 = _dot(drw[i], ze)
+                                tol = 1e-10 * _absdot(rw[i], ze) + 1e-300
+                                sgn[i] = _start_side(g0, dg0, tol)
+                                active[i] = sgn[i] != 0
+                                na = 0
+                                for i2 in range(m):
+                                    if active[i2]:
+                                        aidx[na] = i2
+                                        na += 1
+                                tc = t_ev
+                                for k in range(NZ):
+                                    zz[k] = ze[k]
+                                for a in range(na):
+                                    i2 = aidx[a]
+                                    gb[0, a] = _dot(rw[i2], zz) * sgn[i2]
+                                    dgb[0, a] = _dot(drw[i2], zz) * sgn[i2]
+                                continue
+                    if located:
+                        break
+                    for a in range(na):
+                        gb[0, a] = gb[npts, a]
+                        dgb[0, a] = dgb[npts, a]
+                if tc + tbuf[npts] >= t_stop - 1e-13 * h:
+                    for j in range(1, npts):
+                        out_t[ns] = tc + tbuf[j]
+                        for k in range(NZ):
+                            out_z[ns, k] = zbuf[j, k]
+                        out_c[ns] = contact
+                        ns += 1
+                    for k in range(NZ):
+                        ze[k] = zbuf[npts, k]
+                    t_ev = t_stop
+                    idx = -1
+                    break
+                for j in range(1, npts + 1):
+                    out_t[ns] = tc + tbuf[j]
+                    for k in range(NZ):
+                        out_z[ns, k] = zbuf[j, k]
+                    out_c[ns] = contact
+                    ns += 1
+                tc = tc + tbuf[npts]
+                for k in range(NZ):
+                    zz[k] = zbuf[npts, k]
+            if overflow:
+                for k in range(counts.shape[0]):
+                    counts[k] = counts0[k]
+                st_i[_S_NSAMP] = nsamp0
+                return FULL
+        # -- the segment's end (engine.run)
+        seg_t1[iseg] = t_ev
+        st_i[_S_NSEG] += 1
+        done_segs += 1
+        st_f[0] = t_ev
+        for k in range(NZ):
+            z[k] = ze[k]
+        out_t[ns] = t_ev
+        for k in range(NZ):
+            out_z[ns, k] = z[k]
+        out_c[ns] = contact
+        ns += 1
+        st_i[_S_NSAMP] = ns
+        if idx < 0:
+            continue
+        kind = kinds[mid, idx]
+        sign = sgn[idx]
+        # -- transition (engine._transition)
+        p2, q2, c2 = p, q, contact
+        if kind == _K_LIFTOFF:
+            pass
+        elif kind == _K_PSTOP:
+            z[VM] = 0.0
+            p2 = _rest_platform(z, contact, hold, row_n, mu_s)
+            if p2 == p:
+                p2 = STICK
+        elif kind == _K_UP:
+            p2 = SLIP_P
+        elif kind == _K_UM:
+            p2 = SLIP_M
+        elif kind == _K_OSTOP:
+            z[VO] = 0.0
+            q2 = _rest_object(z, contact, row_phi, fo, fixed)
+            if q2 == q:
+                q2 = STICK
+        elif kind == _K_OUP:
+            q2 = SLIP_P
+        elif kind == _K_OFF:
+            c2 = False
+        elif kind == _K_DZ:
+            if sign < 0:
+                c2 = True
+                kind = _K_ON
+            else:
+                kind = _K_GEO
+        elif kind == _K_FZ:
+            c2 = True
+            kind = _K_ON
+        if kind != _K_LIFTOFF:
+            if c2 != contact:
+                if p2 == STICK:
+                    p2 = _rest_platform(z, c2, hold, row_n, mu_s)
+                if q2 == STICK:
+                    q2 = _rest_object(z, c2, row_phi, fo, fixed)
+            if p2 == STICK:
+                z[VM] = 0.0
+            if q2 == STICK or q2 == FIXED:
+                z[VO] = 0.0
+        new = (p2 + 1) * 8 + (q2 + 1) * 2 + (1 if c2 else 0)
+        iev = st_i[_S_NEV]
+        ev_t[iev] = t_ev
+        ev_kind[iev] = kind
+        ev_before[iev] = mid
+        ev_after[iev] = new
+        st_i[_S_NEV] += 1
+        counts[_C_EV] += 1
+        st_i[_S_MODE] = new
+        if kind == _K_LIFTOFF:
+            return LIFTOFF
+        out_t[ns] = t_ev
+        for k in range(NZ):
+            out_z[ns, k] = z[k]
+        out_c[ns] = c2
+        ns += 1
+        st_i[_S_NSAMP] = ns
+        if t_ev - st_f[1] < zeno_dt:
+            st_i[_S_RECENT] += 1
+            if st_i[_S_RECENT] >= zeno_events:
+                counts[_C_ZENO] += 1
+                st_f[1] = t_ev
+                return ZENO
+        else:
+            st_i[_S_RECENT] = 0
+        st_f[1] = t_ev
+        if counts[_C_EV] >= max_events:
+            return STALLED
+    return DONE
