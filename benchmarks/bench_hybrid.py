@@ -1,24 +1,31 @@
-"""Benchmark: the exact hybrid simulator against an event-driven ``solve_ivp`` peer.
+"""Benchmark: the exact hybrid simulator against event-driven ``solve_ivp`` peers.
 
 The peer is written as a careful user would write it: the same hybrid modes and
-transition rules, each mode integrated by ``scipy.integrate.solve_ivp`` with a stiff
-method (Radau, analytic Jacobian), terminal event functions with directions for the
-mode changes (restart at each one), non-terminal events for the extrema of F_c, and
-∫F_c dt carried as an extra state for the mean force.
+transition rules, one smooth ODE per mode integrated by ``scipy.integrate.solve_ivp``
+(LSODA, Radau and BDF with the analytic Jacobian; DOP853 too where the modes are not
+stiff), terminal event functions with directions for every switch (restart at each
+one), non-terminal events for the extrema of F_c, and ∫F_c dt carried as an extra state
+for the mean force.
 
-Cases: the 2 s soft-needle static push (paper Fig. 14b) and the 0.1 s Table 1
-approach of the stiff pin (paper Fig. 6–7).  The reference is
-``centripush.models.hybrid`` at rtol = 1e-12 (its convergence is checked in
-``tests/test_hybrid.py``).  For each method and tolerance the script prints the metric
-errors against the reference, the wall time, and the speed ratio at equal (or better)
-accuracy, and writes them to its section of ``benchmarks/RESULTS.md``.
+Cases: the 2 s soft-needle static push (paper Fig. 14b), the 1 s stiffer needle
+(Fig. 9), the 0.1 s Table 1 approach of the stiff pin (paper Fig. 6–7) and 1 s of the
+free platform (the object out of reach).  The reference is ``centripush.models.hybrid``
+at rtol = 1e-12 (its convergence is checked in ``tests/test_hybrid.py``).  For each
+method and tolerance the script prints the largest relative metric error against the
+reference and the best wall time, then for every peer run the speed ratio of our
+fastest run that is at least as accurate, and the smallest such ratio per case; the
+first simulation in a fresh interpreter (the compiled kernel loaded from its cache) is
+timed too.  Everything goes to its section of ``benchmarks/RESULTS.md``.
 
 Run: ``.venv/bin/python benchmarks/bench_hybrid.py``
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import subprocess
+import sys
 import time
 from dataclasses import dataclass
 
@@ -31,6 +38,10 @@ from centripush.models.hybrid import simulate
 from centripush.models.parameters import Case, G
 
 _TRACE = False
+EXPLICIT = ("DOP853", "RK45")  # no Jacobian argument
+# a root within MASK·T of a restart is the event just handled (LSODA's interpolant can put
+# a velocity that starts at 0 a rounding error on the wrong side right after a restart)
+MASK = 1e-7
 
 
 class PeerFailure(RuntimeError):
@@ -50,7 +61,7 @@ class Metrics:
 
 # -- the solve_ivp peer ------------------------------------------------------------------
 def peer_simulate(case: Case, duration: float, rtol: float, method: str = "Radau") -> Metrics:
-    """Event-driven hybrid simulation with solve_ivp (Radau) restarted at every event."""
+    """Event-driven hybrid simulation with solve_ivp (``method``) restarted at every event."""
     mt, f0, w, th0 = case.total_mass, case.force_amplitude, case.actuator.speed, case.actuator.phase
     mu, mus = case.platform.friction, case.platform.mu_s
     k, b = case.manipulator.stiffness, case.manipulator.damping
@@ -120,7 +131,7 @@ def peer_simulate(case: Case, duration: float, rtol: float, method: str = "Radau
         def ev(fn, kind, direction, terminal=True, events=events, kinds=kinds, t_start=t_start):  # type: ignore[no-untyped-def]
             # a root at the restart instant itself is the event just handled: hide it
             def wrapped(t_, y_, fn=fn):  # type: ignore[no-untyped-def]
-                if terminal and t_ <= t_start + 1e-9 * T:
+                if terminal and t_ <= t_start + MASK * T:
                     return -float(direction) or fn(t_, y_)
                 return fn(t_, y_)
 
@@ -169,9 +180,9 @@ def peer_simulate(case: Case, duration: float, rtol: float, method: str = "Radau
             method=method,
             rtol=rtol,
             atol=atol,
-            jac=jac,
             events=events,
             max_step=T / 50,  # events are sampled at steps: do not step over a stick phase
+            **({} if method in EXPLICIT else {"jac": lambda t, y, jac=jac: jac}),
         )
         samples_t = [sol.t]
         samples_y = [sol.y]
@@ -284,20 +295,20 @@ def error(m: Metrics, ref: Metrics) -> float:
         pairs.append((m.x_object, ref.x_object))
     if ref.first_contact is not None and m.first_contact is not None:
         pairs.append((m.first_contact, ref.first_contact))
-    return max(abs(a - b) / abs(b) for a, b in pairs)
+    return max(abs(a - b) / abs(b) for a, b in pairs if b != 0)
 
 
-def timed(fn, *args):  # type: ignore[no-untyped-def]
-    """(result, best wall time): repeated while the runs total < 2 s (at least once, at
-    most 100 times).
+def timed(fn, *args, budget: float = 1.0):  # type: ignore[no-untyped-def]
+    """(result, best wall time): repeated while the runs total < ``budget`` s (at least
+    once, at most 100 times).
 
     The shared machine is noisy (bursts of a few tenths of a second that double every
-    small numpy call); the best of the runs is the estimate.  Both methods get the same
-    2 s window to meet a quiet moment, so a fast method is not judged on a handful of
-    runs that all fell in one burst.
+    small numpy call); the best of the runs is the estimate.  Every method gets the same
+    window to meet a quiet moment, so a fast method is not judged on a handful of runs
+    that all fell in one burst.
     """
     best, spent, runs = math.inf, 0.0, 0
-    while runs == 0 or (spent < 2.0 and runs < 100):
+    while runs == 0 or (spent < budget and runs < 100):
         t0 = time.perf_counter()
         out = fn(*args)
         dt = time.perf_counter() - t0
@@ -314,71 +325,111 @@ def _fastest_within(runs: list[Row], error_max: float) -> Row | None:
     return min(ok, key=lambda r: r[3]) if ok else None
 
 
-def bench(name: str, duration: float, peer_rtols: tuple[float, ...], section: Section) -> None:
-    case = load_case(bundled_case(name))
+PEER_RTOLS = (1e-6, 1e-8, 1e-10)
+
+
+def bench(
+    label: str, case: Case, duration: float, methods: tuple[str, ...], section: Section
+) -> float | None:
+    """One case: the reference, our runs, every peer method at every tolerance; the
+    smallest speed ratio over the peer runs at equal or better accuracy (None if no run
+    of ours is as accurate as a peer run)."""
+    ours(case, duration, 1e-9)  # the compiled kernel loaded (or compiled) before timing
     ref, t_ref = timed(ours, case, duration, 1e-12)
-    print(f"\n== {name}, {duration} s ==  reference: models.hybrid rtol=1e-12 ({t_ref:.3f} s)")
+    print(f"\n== {label}, {duration} s ==  reference: models.hybrid rtol=1e-12 ({t_ref:.4f} s)")
     print(f"   peak {ref.peak:.6e} N, episodes {ref.episodes}, x_M {ref.x_platform:.6e} m")
     rows: list[Row] = []
     for rtol in (1e-6, 1e-9):
         m, dt = timed(ours, case, duration, rtol)
-        rows.append(("hybrid (expm)", rtol, error(m, ref), dt, m.episodes))
+        rows.append(("centripush", rtol, error(m, ref), dt, m.episodes))
     failures: list[str] = []
-    for rtol in peer_rtols:
-        try:
-            m, dt = timed(peer_simulate, case, duration, rtol)
-        except PeerFailure as exc:
-            print(f"   solve_ivp Radau rtol={rtol:.0e}: FAILED: {exc}")
-            failures.append(f"- solve_ivp Radau rtol={rtol:.0e}: FAILED: {exc}")
-            continue
-        rows.append(("solve_ivp Radau", rtol, error(m, ref), dt, m.episodes))
-    section.heading(f"{name}, {duration} s")
-    section.note(f"reference: centripush.models.hybrid at rtol = 1e-12, {t_ref:.3f} s")
+    for method in methods:
+        for rtol in PEER_RTOLS:
+            try:
+                m, dt = timed(peer_simulate, case, duration, rtol, method)
+            except (PeerFailure, RuntimeError, ValueError) as exc:
+                print(f"   solve_ivp {method} rtol={rtol:.0e}: FAILED: {exc}")
+                failures.append(f"- solve_ivp {method} rtol={rtol:.0e}: FAILED: {exc}")
+                continue
+            rows.append((f"solve_ivp {method}", rtol, error(m, ref), dt, m.episodes))
+    section.heading(f"{label}, {duration} s")
+    section.note(f"reference: centripush.models.hybrid at rtol = 1e-12, {t_ref:.4f} s")
     section.table(
         ["method", "rtol", "max rel error", "wall s", "contact episodes"],
         [[meth, f"{rtol:.0e}", f"{err:.3e}", dt, ep] for meth, rtol, err, dt, ep in rows],
     )
     for line in failures:
         section.note(line)
-    print(f"   {'method':<16} {'rtol':>8} {'max rel err':>12} {'wall [s]':>9} {'episodes':>8}")
+    print(f"   {'method':<18} {'rtol':>8} {'max rel err':>12} {'wall [s]':>9} {'episodes':>8}")
     for meth, rtol, err, dt, ep in rows:
-        print(f"   {meth:<16} {rtol:8.0e} {err:12.3e} {dt:9.3f} {ep:8d}")
+        print(f"   {meth:<18} {rtol:8.0e} {err:12.3e} {dt:9.4f} {ep:8d}")
 
     def say(line: str) -> None:
         print(line)
         section.note(f"- {line.strip()}")
 
-    best_ours = [r for r in rows if r[0].startswith("hybrid")]
+    mine = [r for r in rows if r[0] == "centripush"]
     peers = [r for r in rows if r[0].startswith("solve_ivp")]
-    for o in best_ours:
-        # the cheapest peer run at least as accurate as ours, else the most accurate one
-        p = _fastest_within(peers, o[2])
-        if p is not None:
-            say(
-                f"   ours rtol={o[1]:.0e}: {p[3] / o[3]:.1f}x faster than the peer at "
-                f"rtol={p[1]:.0e} (peer error / ours: {p[2]:.1e} vs {o[2]:.1e})"
-            )
-        else:
-            p = min(peers, key=lambda r: r[2])
-            say(
-                f"   ours rtol={o[1]:.0e}: no peer run reached its accuracy ({o[2]:.1e}); "
-                f"the most accurate peer ({p[2]:.1e}, rtol={p[1]:.0e}) took "
-                f"{p[3] / o[3]:.1f}x longer"
-            )
-
+    worst: float | None = None
     for p in peers:
         # at the accuracy of each peer run: our fastest run that is at least as accurate
-        o = _fastest_within(best_ours, p[2])
-        if o is not None:
-            say(
-                f"   at the peer's rtol={p[1]:.0e} accuracy ({p[2]:.1e}): ours (rtol={o[1]:.0e}, "
-                f"{o[2]:.1e}) is {p[3] / o[3]:.1f}x faster ({o[3] * 1e3:.1f} ms vs "
-                f"{p[3] * 1e3:.0f} ms)"
-            )
+        o = _fastest_within(mine, p[2])
+        if o is None:
+            say(f"   {p[0]} rtol={p[1]:.0e} ({p[2]:.1e}): more accurate than every run of ours")
+            continue
+        ratio = p[3] / o[3]
+        worst = ratio if worst is None else min(worst, ratio)
+        say(
+            f"   at {p[0]} rtol={p[1]:.0e} accuracy ({p[2]:.1e}): centripush rtol={o[1]:.0e} "
+            f"({o[2]:.1e}) is {ratio:.1f}x faster ({o[3] * 1e3:.2f} ms vs {p[3] * 1e3:.0f} ms)"
+        )
+    if worst is not None:
+        say(f"   smallest ratio at equal or better accuracy, over every peer run: {worst:.1f}x")
+    return worst
+
+
+def _free(case: Case) -> Case:
+    """The case with the object out of reach (gap 1 m): a free platform."""
+    return dataclasses.replace(case, scenario=dataclasses.replace(case.scenario, gap=1.0))
+
+
+def first_call() -> float:
+    """Wall time of the first simulation in a fresh interpreter (loads or compiles the
+    compiled kernel)."""
+    code = (
+        "import time; t=time.perf_counter();"
+        "from centripush.design.case import bundled_case, load_case;"
+        "from centripush.models.hybrid import simulate;"
+        "c=load_case(bundled_case('stiff-pin-table1'));"
+        "t1=time.perf_counter(); simulate(c, 0.01, record=False);"
+        "print(time.perf_counter()-t1)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return float(out.stdout.split()[-1])
 
 
 if __name__ == "__main__":
-    results = Section("bench_hybrid", "exact hybrid simulator against a solve_ivp peer")
-    bench("stiff-pin-table1", 0.1, (1e-5, 1e-7, 1e-9), results)
-    bench("soft-needle-fig14", 2.0, (1e-5, 1e-7, 1e-9), results)
+    results = Section("bench_hybrid", "exact hybrid simulator against solve_ivp peers")
+    stiff = ("LSODA", "Radau", "BDF")
+    every = (*stiff, "DOP853")
+    cases = [
+        ("soft static push (soft-needle-fig14)", "soft-needle-fig14", 2.0, every, False),
+        ("stiffer static push (needle-fig9)", "needle-fig9", 1.0, every, False),
+        ("Table 1 impact approach (stiff-pin-table1)", "stiff-pin-table1", 0.1, stiff, False),
+        ("free platform (paper-platform, object out of reach)", "paper-platform", 1.0, every, True),
+    ]  # fmt: skip
+    worst: dict[str, float | None] = {}
+    for label, name, duration, methods, free in cases:
+        case = load_case(bundled_case(name))
+        worst[label] = bench(label, _free(case) if free else case, duration, methods, results)
+    results.heading("Summary")
+    results.table(
+        ["case", "smallest ratio to any scipy method at equal or better accuracy"],
+        [[k, "n/a" if v is None else f"{v:.1f}x"] for k, v in worst.items()],
+    )
+    cached = first_call()
+    results.note(
+        f"- first simulation in a fresh interpreter, compiled kernel cached: {cached:.2f} s"
+    )
+    print(f"\nfirst call (cache present): {cached:.2f} s")
     results.write()

@@ -14,7 +14,9 @@ adaptive stop.  The warm solve is timed as the optimiser uses it: new (k, b, ω)
 call, with every output, its derivatives (8 x 7) and the full admissibility check of the
 orbit and of the v̄ nodes of τ.  The last columns time the shortest hybrid run that
 reaches the periodic model's accuracy, 20.7 τ (transient below 1e-9) plus the 20-period
-window.  ``--quick``: the first three cases and one k_c case.
+window.  Then warm solves over 200 speeds across the window (in order and shuffled) for a few
+stiffnesses: median, mean and 90th percentile per solve, and the cold build time of a new
+structure.  ``--quick``: the first three cases, two sweeps and one k_c case.
 
 Run: ``.venv/bin/python benchmarks/bench_periodic.py [--quick]``.
 """
@@ -24,11 +26,14 @@ from __future__ import annotations
 import argparse
 import math
 import time
+from collections import Counter
 
+import numpy as np
 from _results import Section
 
 from centripush.design.case import bundled_case, load_case
 from centripush.models.hybrid import simulate
+from centripush.models.limits import limits
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import SteadyStateModel, critical_stiffness, steady_state_function
 
@@ -138,6 +143,42 @@ def orbit_table(base: Case, cases: list[tuple[float, float, float, float]]) -> l
     return rows
 
 
+SWEEP_CASES = [(50.0, 0.1), (300.0, 0.05), (1000.0, 0.1), (5000.0, 0.1)]  # k, b
+
+
+def sweep_table(base: Case, cases: list[tuple[float, float]], n: int = 200) -> list[list[object]]:
+    """Warm solves over ``n`` speeds spread across the window (1.05 ω_onset .. 0.97
+    ω_upper), in order and shuffled: median, mean and 90th percentile per solve (with
+    every output, the derivatives and the validation), and the cold build (sequence
+    detection, CasADi functions, first solve) of the structure."""
+    lim = limits(base)
+    speeds = np.linspace(1.05 * lim.motion_onset_speed, 0.97 * lim.upper_speed, n)
+    rows: list[list[object]] = []
+    print()
+    print(f"{'k':>6} {'b':>5} {'order':>8} | {'cold s':>7} | {'median ms':>9} {'mean ms':>8} "
+          f"{'p90 ms':>7} | statuses")  # fmt: skip
+    for k, b in cases:
+        case = replace_dotted(base, {"manipulator.stiffness": k, "manipulator.damping": b})
+        t0 = time.perf_counter()
+        model = steady_state_function(case)
+        cold = time.perf_counter() - t0
+        for order in ("sweep", "shuffled"):
+            seq = speeds if order == "sweep" else np.random.default_rng(0).permutation(speeds)
+            times, statuses = [], Counter()
+            for w in seq:
+                t1 = time.perf_counter()
+                res = model.solve(k, b, float(w))
+                times.append(time.perf_counter() - t1)
+                statuses[str(res.status)] += 1
+            ms = np.array(times) * 1e3
+            med, mean, p90 = float(np.median(ms)), float(ms.mean()), float(np.percentile(ms, 90))
+            words = ", ".join(f"{v} {key}" for key, v in sorted(statuses.items()))
+            rows.append([k, b, order, n, cold, med, mean, p90, words])
+            print(f"{k:6.0f} {b:5.2f} {order:>8} | {cold:7.3f} | {med:9.3f} {mean:8.3f} "
+                  f"{p90:7.3f} | {words}")  # fmt: skip
+    return rows
+
+
 def critical_table(base: Case, cases: list[tuple[float, float, float]]) -> list[list[object]]:
     rows: list[list[object]] = []
     print()
@@ -179,6 +220,18 @@ def main() -> None:
         "(median) of 5 rounds of 40 warm solves with derivatives; ratio: hybrid run / best "
         "warm solve; T_eq = 20.7 τ + 20 T, the shortest hybrid run at the periodic model's "
         "accuracy (dF_eq: its window mean against the long run's)."
+    )
+    section.heading("Warm solves across the speed window (200 designs each)")
+    section.table(
+        ["k N/m", "b N s/m", "order", "designs", "cold build s", "median ms", "mean ms",
+         "p90 ms", "statuses"],
+        sweep_table(base, SWEEP_CASES[:2] if args.quick else SWEEP_CASES),
+    )  # fmt: skip
+    section.note(
+        "median/mean/p90: one `SteadyStateModel.solve` per design with every output, the "
+        "derivatives and the validation; speeds 1.05 ω_onset .. 0.97 ω_upper in order "
+        "(sweep) and shuffled; cold build: `steady_state_function` of a new case "
+        "(sequence detection by shooting, CasADi functions, first solve)."
     )
     section.heading("Critical stiffness against the hybrid's steady detachment")
     section.table(
