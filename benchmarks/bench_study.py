@@ -30,6 +30,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from centripush.design.study import (
+    Study,
     bundled_study,
     evaluate_group,
     evaluate_point,
@@ -39,6 +40,7 @@ from centripush.design.study import (
     read_results,
     run_study,
 )
+from centripush.design.study.studyfile import study_from_dict
 
 RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
 SECTION = "## bench_study"
@@ -108,12 +110,67 @@ def warm_vs_cold(points: int) -> None:
     )
 
 
+def sobol_study(points: int, method: str = "sobol") -> Study:
+    """A scattered periodic study of the paper platform over speed, stiffness and damping
+    (the ranges of the 400-point map, b from 0.02 to 0.2 N s/m)."""
+    data = {
+        "name": f"{method}-speed-stiffness-damping",
+        "base": "../cases/paper-platform.toml",
+        "compute": "periodic",
+        "outputs": ["mean_force", "ripple", "min_force", "time_constant"],
+        "vary": {
+            "actuator.speed": {"from": 750.0, "to": 1120.0},
+            "manipulator.stiffness": {"from": 20.0, "to": 1e4, "scale": "log"},
+            "manipulator.damping": {"from": 0.02, "to": 0.2, "scale": "log"},
+        },
+        "sampling": {"method": method, "points": points, "seed": 3},
+    }
+    return study_from_dict(data, bundled_study("speed-stiffness-map"))
+
+
+def scattered(points: int, workers: int, serial: bool, dask: bool) -> None:
+    """A scattered (Sobol) study on the pool, optionally serial and on local Dask with 1
+    and 2 workers: points per minute, tables compared, Dask's overhead per task."""
+    study = sobol_study(points)
+    tasks = len(groups_of(study))
+    say(f"{points}-point Sobol periodic study (speed, stiffness, damping), {tasks} tasks, "
+        f"load average {os.getloadavg()[0]:.1f}:")  # fmt: skip
+    with tempfile.TemporaryDirectory() as tmp:
+        pool = run_study(study, Path(tmp) / "pool", workers=workers)
+        ref = _strip(read_results(pool.results))
+        say(f"  pool ({workers} workers) {pool.wall_time:7.1f} s   "
+            f"{60 * points / pool.wall_time:8.0f} points/min   {pool.counts}")  # fmt: skip
+        t_serial = None
+        if serial:
+            one = run_study(study, Path(tmp) / "serial", workers=1)
+            t_serial = one.wall_time
+            same = _strip(read_results(one.results)) == ref
+            rate = 60 * points / one.wall_time
+            say(f"  serial             {one.wall_time:7.1f} s   {rate:8.0f} points/min   "
+                f"tables identical: {same}")  # fmt: skip
+        if dask:
+            for n in (1, 2):
+                t0 = time.perf_counter()
+                run = run_study(study, Path(tmp) / f"dask{n}", workers=n, scheduler="local")
+                wall = time.perf_counter() - t0
+                same = _strip(read_results(run.results)) == ref
+                extra = ""
+                if t_serial is not None:
+                    per = (wall * n - t_serial) / tasks  # worker time beyond the serial run
+                    extra = f"   overhead {per * 1e3:.1f} ms/task (incl. cluster start)"
+                label = f"dask local {n} worker{'s' if n > 1 else ' '}"
+                say(f"  {label} {wall:6.1f} s   {60 * points / wall:8.0f} points/min   "
+                    f"tables identical: {same}{extra}")  # fmt: skip
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--serial", action="store_true", help="also run in one process")
     ap.add_argument("--warm-points", type=int, default=100, help="points for the warm test")
     ap.add_argument("--warm-only", action="store_true", help="only the warm-start test")
+    ap.add_argument("--scattered", type=int, default=2000, help="points of the Sobol study")
+    ap.add_argument("--dask", action="store_true", help="also run it on local Dask (1, 2)")
     args = ap.parse_args()
     if args.warm_only:
         warm_vs_cold(args.warm_points)
@@ -126,7 +183,8 @@ def main() -> int:
         pps = n / pool.wall_time
         say(f"{n}-point periodic map, load average {os.getloadavg()[0]:.1f}:")
         say(
-            f"  pool ({args.workers} workers) {pool.wall_time:7.1f} s   {pps:7.1f} points/s   "
+            f"  pool ({args.workers} workers) {pool.wall_time:7.1f} s   {pps:7.1f} points/s "
+            f"({60 * pps:.0f}/min)   "
             f"{'within' if pool.wall_time <= 60 else 'OVER'} the 60 s target   {pool.counts}"
         )
         if args.serial:
@@ -137,6 +195,8 @@ def main() -> int:
                 f"points/s   pool speed-up x{serial.wall_time / pool.wall_time:.2f}   "
                 f"tables identical: {same}"
             )
+    if args.scattered > 0:
+        scattered(args.scattered, args.workers, args.serial, args.dask)
     if args.warm_points > 0:
         warm_vs_cold(min(args.warm_points, n))
     record()

@@ -112,3 +112,59 @@ def _toml_text(text: str) -> dict:
     import tomllib
 
     return {"base": PLATFORM, **tomllib.loads(text)}
+
+
+SOBOL_TOML = """
+compute = "periodic"
+[vary]
+"actuator.speed" = { from = 860.0, to = 1040.0 }
+"manipulator.stiffness" = { from = 50.0, to = 5e3, scale = "log" }
+"manipulator.damping" = { from = 0.02, to = 0.2, scale = "log" }
+[sampling]
+method = "sobol"
+points = 48
+seed = 3
+"""
+
+
+def test_scattered_periodic_plan_is_cut_into_warm_chains(tmp_path: Path) -> None:
+    import numpy as np
+
+    from centripush.design.study import WARM_GROUP, groups_of, points_of
+    from centripush.design.study.plan import neighbour_chain
+
+    study = study_from_dict(_toml_text(SOBOL_TOML), tmp_path / "s.toml")
+    groups = groups_of(study)
+    flat = [p.index for g in groups for p in g]
+    assert sorted(flat) == list(range(48))  # every point once
+    assert all(len(g) <= WARM_GROUP for g in groups) and len(groups) == 3
+    assert [[p.index for p in g] for g in groups_of(study)] == [
+        [p.index for p in g] for g in groups
+    ]
+    # the chain's steps are shorter than the plan order's (rank distance)
+    values = np.array([[v for _, v in p.values] for p in points_of(study)])
+    ranks = np.argsort(np.argsort(values, axis=0), axis=0) / 47
+
+    def length(order: list[int]) -> float:
+        return float(np.sum(np.linalg.norm(np.diff(ranks[order], axis=0), axis=1)))
+
+    chain = neighbour_chain(values)
+    assert chain == flat and length(chain) < 0.6 * length(list(range(48)))
+    # a scattered study over a parameter the periodic model rebuilds for: one point a task
+    other = SOBOL_TOML.replace('"manipulator.damping"', '"platform.friction"').replace(
+        'from = 0.02, to = 0.2, scale = "log"', "from = 0.3, to = 0.5"
+    )
+    assert {len(g) for g in groups_of(study_from_dict(_toml_text(other), tmp_path / "o"))} == {1}
+
+
+@pytest.mark.slow
+def test_scattered_study_tables_equal_on_every_executor(tmp_path: Path) -> None:
+    # the warm chains depend on the plan alone: serial, pool and Dask give one table
+    pytest.importorskip("distributed")
+    study = study_from_dict(_toml_text(SOBOL_TOML), tmp_path / "s.toml")
+    serial = run_study(study, tmp_path / "serial", workers=1)
+    pool = run_study(study, tmp_path / "pool", workers=2)
+    dask = run_study(study, tmp_path / "dask", workers=2, scheduler="local")
+    ref = _strip(read_results(serial.results))
+    assert _strip(read_results(pool.results)) == ref
+    assert _strip(read_results(dask.results)) == ref

@@ -9,6 +9,10 @@ Warm groups: in a ``periodic`` grid whose last (fastest-varying) parameter is th
 stiffness, the damping or the speed, each grid line is cut into runs of at most
 :data:`WARM_GROUP` consecutive points, solved as one task along which one
 ``SteadyStateModel`` is carried (:func:`centripush.design.study.evaluate.evaluate_group`).
+A scattered (lhs, sobol) ``periodic`` study that varies only k, b and ω is ordered
+into a chain of near neighbours (:func:`neighbour_chain`: greedy nearest neighbour in
+per-parameter ranks, from the plan's first point) and the chain cut into runs of
+:data:`WARM_GROUP` points, so each run is warm as a grid line is.
 The groups depend on the plan alone, so the table does not depend on the workers, the
 executor or a resume.
 """
@@ -24,7 +28,15 @@ from scipy.stats import qmc
 
 from centripush.design.study.studyfile import Study
 
-__all__ = ["WARM_GROUP", "WARM_KEYS", "Point", "groups_of", "plan", "points_of"]
+__all__ = [
+    "WARM_GROUP",
+    "WARM_KEYS",
+    "Point",
+    "groups_of",
+    "neighbour_chain",
+    "plan",
+    "points_of",
+]
 
 #: keys a SteadyStateModel re-solves for without a rebuild (warm along a grid line)
 WARM_KEYS = frozenset({"manipulator.stiffness", "manipulator.damping", "actuator.speed"})
@@ -78,13 +90,23 @@ def groups_of(study: Study) -> list[tuple[Point, ...]]:
     """The plan's points as the tasks ``evaluate.evaluate_group`` solves, in plan order.
 
     A ``periodic`` grid whose last parameter is k, b or ω: each line along that
-    parameter cut into runs of at most ``WARM_GROUP`` points; otherwise one point per
-    task.  Fixed by the plan alone.
+    parameter cut into runs of at most ``WARM_GROUP`` points; a scattered ``periodic``
+    plan over k, b and ω only: its :func:`neighbour_chain` cut into runs of
+    ``WARM_GROUP``; otherwise one point per task.  Fixed by the plan alone.
     """
     points = points_of(study)
     last = study.parameters[-1] if study.parameters else None
-    if study.compute != "periodic" or study.method != "grid" or last is None:
+    if study.compute != "periodic" or last is None:
         return [(p,) for p in points]
+    if study.method != "grid":
+        if not all(p.key in WARM_KEYS for p in study.parameters):
+            return [(p,) for p in points]
+        values = np.array([[v for _, v in p.values] for p in points], dtype=float)
+        chain = neighbour_chain(values)
+        return [
+            tuple(points[int(i)] for i in chain[start : start + WARM_GROUP])
+            for start in range(0, len(chain), WARM_GROUP)
+        ]
     if last.key not in WARM_KEYS:
         return [(p,) for p in points]
     line = len(last.values)
@@ -95,3 +117,28 @@ def groups_of(study: Study) -> list[tuple[Point, ...]]:
         for cut in np.array_split(np.arange(len(run)), pieces):
             groups.append(tuple(run[int(i)] for i in cut))
     return groups
+
+
+def neighbour_chain(values: np.ndarray) -> list[int]:
+    """An order of the rows of ``values`` (points × parameters) in which consecutive
+    points are near: greedy nearest neighbour from row 0, distances in per-parameter
+    ranks scaled to [0, 1] (any scale or distribution), ties to the lowest row.
+
+    O(n²) arithmetic in numpy; a function of ``values`` alone.
+    """
+    n = len(values)
+    if n == 0:
+        return []
+    ranks = np.argsort(np.argsort(values, axis=0, kind="stable"), axis=0, kind="stable")
+    u = ranks / max(n - 1, 1)
+    left = np.ones(n, dtype=bool)
+    order = [0]
+    left[0] = False
+    cur = 0
+    for _ in range(n - 1):
+        d = np.sum((u - u[cur]) ** 2, axis=1)
+        d[~left] = np.inf
+        cur = int(np.argmin(d))
+        order.append(cur)
+        left[cur] = False
+    return order
