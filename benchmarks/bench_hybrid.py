@@ -28,6 +28,7 @@ import subprocess
 import sys
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from _results import Section
@@ -39,9 +40,11 @@ from centripush.models.parameters import Case, G
 
 _TRACE = False
 EXPLICIT = ("DOP853", "RK45")  # no Jacobian argument
-# a root within MASK·T of a restart is the event just handled (LSODA's interpolant can put
-# a velocity that starts at 0 a rounding error on the wrong side right after a restart)
-MASK = 1e-7
+# a root within MASK·T of a restart is the event just handled; a segment whose event
+# location fails (LSODA's interpolant can put a velocity that starts at 0 a rounding
+# error on the wrong side right after a restart) is re-run with the wider MASK_RETRY
+# windows, then given up (PeerFailure)
+MASK, MASK_RETRY = 1e-9, (1e-7, 1e-5)
 
 
 class PeerFailure(RuntimeError):
@@ -127,12 +130,23 @@ def peer_simulate(case: Case, duration: float, rtol: float, method: str = "Radau
         kinds: list[str] = []
 
         t_start = t
+        mask = [MASK]  # widened for a retry of this segment
 
-        def ev(fn, kind, direction, terminal=True, events=events, kinds=kinds, t_start=t_start):  # type: ignore[no-untyped-def]
+        def ev(
+            fn,
+            kind,
+            direction,
+            terminal=True,
+            events=events,
+            kinds=kinds,
+            t_start=t_start,
+            mask=mask,
+        ):  # type: ignore[no-untyped-def]
             # a root at the restart instant itself is the event just handled: hide it
-            def wrapped(t_, y_, fn=fn):  # type: ignore[no-untyped-def]
-                if terminal and t_ <= t_start + MASK * T:
-                    return -float(direction) or fn(t_, y_)
+            # (an extremum there too: a spurious one only adds a sample of the orbit)
+            def wrapped(t_, y_, fn=fn, mask=mask):  # type: ignore[no-untyped-def]
+                if t_ <= t_start + mask[0] * T:
+                    return -float(direction) or 1.0
                 return fn(t_, y_)
 
             wrapped.terminal = terminal  # type: ignore[attr-defined]
@@ -173,17 +187,30 @@ def peer_simulate(case: Case, duration: float, rtol: float, method: str = "Radau
 
         if _TRACE:
             print("seg", t, t_next, pm, qm, cm, flush=True)
-        sol = solve_ivp(
-            fun,
-            (t, t_next),
-            y,
-            method=method,
-            rtol=rtol,
-            atol=atol,
-            events=events,
-            max_step=T / 50,  # events are sampled at steps: do not step over a stick phase
-            **({} if method in EXPLICIT else {"jac": lambda t, y, jac=jac: jac}),
-        )
+
+        def solve(  # type: ignore[no-untyped-def]
+            t: float = t, t_next: float = t_next, y: np.ndarray = y, events=events, jac=jac
+        ) -> Any:
+            return solve_ivp(
+                fun,
+                (t, t_next),
+                y,
+                method=method,
+                rtol=rtol,
+                atol=atol,
+                events=events,
+                max_step=T / 50,  # events are sampled at steps: do not step over a stick phase
+                **({} if method in EXPLICIT else {"jac": lambda t, y, jac=jac: jac}),
+            )
+
+        for retry in (*MASK_RETRY, None):
+            try:
+                sol = solve()
+                break
+            except ValueError as exc:  # brentq: "f(a) and f(b) must have different signs"
+                if retry is None:
+                    raise PeerFailure(f"event location failed near t = {t:.9g} s: {exc}") from exc
+                mask[0] = retry
         samples_t = [sol.t]
         samples_y = [sol.y]
         for i, kind in enumerate(kinds):
@@ -326,6 +353,8 @@ def _fastest_within(runs: list[Row], error_max: float) -> Row | None:
 
 
 PEER_RTOLS = (1e-6, 1e-8, 1e-10)
+#: the implicit Runge–Kutta and BDF peers are the slowest here: not at 1e-10
+SLOW_PEERS = ("Radau", "BDF")
 
 
 def bench(
@@ -344,7 +373,7 @@ def bench(
         rows.append(("centripush", rtol, error(m, ref), dt, m.episodes))
     failures: list[str] = []
     for method in methods:
-        for rtol in PEER_RTOLS:
+        for rtol in PEER_RTOLS[:2] if method in SLOW_PEERS else PEER_RTOLS:
             try:
                 m, dt = timed(peer_simulate, case, duration, rtol, method)
             except (PeerFailure, RuntimeError, ValueError) as exc:
