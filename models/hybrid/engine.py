@@ -13,6 +13,12 @@ and passed without leaving the mode.
 Zeno-like cascades (more than ``zeno_events`` consecutive events closer than 1e-9 T) stop
 the run with status "zeno" and a message, and more than ``max_events`` events with
 status "stalled": never a silent stall.
+
+:func:`run` executes this algorithm compiled (:mod:`.kernel`, numba); the numpy
+functions of this module (:func:`run_reference` and its helpers) are the same algorithm
+in plain Python, kept as the readable statement of it and as the compiled loop's test
+oracle (``tests/test_hybrid_kernel.py``: same events, counts and samples, event times
+within rtol·T).
 """
 
 from __future__ import annotations
@@ -322,7 +328,7 @@ def run_reference(
     zeno_events: int = 200,
     max_events: int = 5_000_000,
 ) -> RunLog:
-    """Integrate exactly from ``t0`` to ``t_end``; samples at grid points and events.
+    """:func:`run` in plain Python (numpy): the oracle of the compiled loop.
 
     ``rtol`` sets the event-time tolerance, xtol = rtol · T.  ``forced_times`` are
     instants that get an exact sample (the start of the steady window).
