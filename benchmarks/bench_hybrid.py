@@ -24,8 +24,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -422,9 +424,9 @@ def _free(case: Case) -> Case:
     return dataclasses.replace(case, scenario=dataclasses.replace(case.scenario, gap=1.0))
 
 
-def first_call() -> float:
-    """Wall time of the first simulation in a fresh interpreter (loads or compiles the
-    compiled kernel)."""
+def first_call(cache_dir: str | None = None) -> float:
+    """Wall time of the first simulation in a fresh interpreter: the compiled kernel
+    loaded from its cache, or compiled when ``cache_dir`` is a new (empty) numba cache."""
     code = (
         "import time; t=time.perf_counter();"
         "from centripush.design.case import bundled_case, load_case;"
@@ -433,7 +435,10 @@ def first_call() -> float:
         "t1=time.perf_counter(); simulate(c, 0.01, record=False);"
         "print(time.perf_counter()-t1)"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    env = dict(os.environ, **({"NUMBA_CACHE_DIR": cache_dir} if cache_dir else {}))
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env
+    )
     return float(out.stdout.split()[-1])
 
 
@@ -457,8 +462,11 @@ if __name__ == "__main__":
         [[k, "n/a" if v is None else f"{v:.1f}x"] for k, v in worst.items()],
     )
     cached = first_call()
+    with tempfile.TemporaryDirectory() as empty:
+        compiled = first_call(empty)
     results.note(
-        f"- first simulation in a fresh interpreter, compiled kernel cached: {cached:.2f} s"
+        f"- first simulation in a fresh interpreter: {cached:.2f} s with the compiled "
+        f"kernel cached, {compiled:.1f} s when it is compiled (once per machine)"
     )
-    print(f"\nfirst call (cache present): {cached:.2f} s")
+    print(f"\nfirst call: {cached:.2f} s cached, {compiled:.1f} s compiling")
     results.write()

@@ -1,33 +1,35 @@
-"""Benchmark: the 400-point speed × stiffness periodic map, process pool vs serial.
+"""Benchmark: periodic studies on the process pool, serially and on local Dask.
 
-Runs ``design/studies/speed-stiffness-map.toml`` (``docs/study-file.md``; the target is
-60 s on a 2-core machine) on the local process pool and, with
-``--serial``, in one process; prints points per second, the ratio, and checks that
-both tables agree (wall times aside).  Then measures the warm start the study uses
-(``design.study.evaluate_group``: one ``SteadyStateModel`` carried along each run of a
-stiffness line) against solving every point cold (``evaluate_point``): points per
-second, statuses, and the largest relative difference of any output.  The numbers go
-to stdout and to the ``bench_study`` section of ``benchmarks/RESULTS.md`` (with the
-date, the commit and the machine).
+Runs ``design/studies/speed-stiffness-map.toml`` (the 400-point speed × stiffness map,
+``docs/study-file.md``) on the local process pool and, with ``--serial``, in one
+process; then a ``--scattered``-point Sobol study over speed, stiffness and damping
+(warm chains of near neighbours, ``design.study.plan.neighbour_chain``) on the pool,
+with ``--serial`` serially too and with ``--dask`` on a local Dask cluster of 1 and 2
+workers (overhead per task: the worker time beyond the serial run, per task, cluster
+start included); points per minute, and whether the tables agree (wall times aside).
+Then the warm start of the grid (``evaluate_group``) against cold per-point solves
+(``evaluate_point``): points per second, statuses, the largest relative difference.
+The numbers go to stdout and to the ``bench_study`` section of ``benchmarks/RESULTS.md``
+(``benchmarks/_results.py``: date, commit, machine).
 
-    .venv/bin/python benchmarks/bench_study.py [--workers N] [--serial]
-        [--warm-points N] [--warm-only]
+    .venv/bin/python benchmarks/bench_study.py [--workers N] [--serial] [--dask]
+        [--scattered N] [--warm-points N] [--warm-only]
 """
 
 from __future__ import annotations
 
 import argparse
-import datetime
 import math
 import os
-import platform
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _results import Section
 
 from centripush.design.study import (
     Study,
@@ -42,8 +44,6 @@ from centripush.design.study import (
 )
 from centripush.design.study.studyfile import study_from_dict
 
-RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
-SECTION = "## bench_study"
 _LINES: list[str] = []
 
 
@@ -55,24 +55,14 @@ def say(line: str) -> None:
 
 def record() -> None:
     """Replace this benchmark's section of ``RESULTS.md`` with the lines of this run."""
-    try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"],
-            capture_output=True,
-            text=True,
-            cwd=RESULTS.parent,
-            check=False,
-        ).stdout.strip()
-    except OSError:
-        commit = ""
-    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    machine = f"{platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}"
-    body = [SECTION, "", f"{stamp}, commit {commit or '?'}, {machine}", "", "```", *_LINES, "```"]
-    text = RESULTS.read_text(encoding="utf-8") if RESULTS.exists() else "# Benchmark results\n"
-    head, _, rest = text.partition(SECTION)
-    tail = rest.split("\n## ", 1)[1] if "\n## " in rest else ""
-    parts = [head.rstrip("\n"), "\n".join(body)] + ([f"## {tail}".rstrip("\n")] if tail else [])
-    RESULTS.write_text("\n\n".join(parts) + "\n", encoding="utf-8")
+    section = Section("bench_study", "periodic studies: pool, serial, Dask, warm groups")
+    section.note(f"- load average at the end: {os.getloadavg()[0]:.1f} (2 cores, shared)")
+    section.note("")
+    section.note("```")
+    for line in _LINES:
+        section.note(line)
+    section.note("```")
+    section.write()
 
 
 def _strip(rows: list[dict[str, str]]) -> list[dict[str, str]]:
