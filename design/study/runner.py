@@ -55,7 +55,7 @@ def _dask_executor(scheduler: str, workers: int | None) -> tuple[cf.Executor, Ca
             n_workers=workers or os.cpu_count() or 1,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address=":0",  # any free port: the machine may run other clusters
             silence_logs=logging.ERROR,
         )
         client = Client(cluster)
