@@ -132,9 +132,10 @@ method = "grid"                          # grid | lhs | sobol
         "(`scipy.stats.qmc`, seeded by `sampling.seed`) and map each coordinate to its "
         "range, log range or distribution (inverse CDF). A `periodic` grid whose last key "
         "is the stiffness, the damping or the speed is solved in groups of consecutive "
-        "points along a grid line, each point starting from its neighbour's orbit; the "
-        "groups depend on the plan only, so the table does not depend on the workers, the "
-        "executor or a resume.",
+        "points along a grid line, each point starting from its neighbour's orbit; an lhs "
+        "or sobol `periodic` study that varies only those three is ordered into a chain of "
+        "near neighbours first and cut into such groups. The groups depend on the plan "
+        "only, so the table does not depend on the workers, the executor or a resume.",
         "## Output folder",
         "- `results.csv`: one row per point in plan order: the varied keys (dotted names), "
         "then the keys of the computed command's JSON ([json](json.md); nested keys joined "
