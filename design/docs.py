@@ -134,7 +134,7 @@ method = "grid"                          # grid | lhs | sobol
         "is the stiffness, the damping or the speed is solved in groups of consecutive "
         "points along a grid line, each point starting from its neighbour's orbit; an lhs "
         "or sobol `periodic` study that varies only those three is ordered into a chain of "
-        "near neighbours first and cut into such groups. The groups depend on the plan "
+        "near neighbours first and cut into runs of 100. The groups depend on the plan "
         "only, so the table does not depend on the workers, the executor or a resume.",
         "## Output folder",
         "- `results.csv`: one row per point in plan order: the varied keys (dotted names), "

@@ -130,14 +130,14 @@ seed = 3
 def test_scattered_periodic_plan_is_cut_into_warm_chains(tmp_path: Path) -> None:
     import numpy as np
 
-    from centripush.design.study import WARM_GROUP, groups_of, points_of
-    from centripush.design.study.plan import neighbour_chain
+    from centripush.design.study import groups_of, points_of
+    from centripush.design.study.plan import WARM_CHAIN, neighbour_chain
 
     study = study_from_dict(_toml_text(SOBOL_TOML), tmp_path / "s.toml")
     groups = groups_of(study)
     flat = [p.index for g in groups for p in g]
     assert sorted(flat) == list(range(48))  # every point once
-    assert all(len(g) <= WARM_GROUP for g in groups) and len(groups) == 3
+    assert all(len(g) <= WARM_CHAIN for g in groups) and len(groups) == 1
     assert [[p.index for p in g] for g in groups_of(study)] == [
         [p.index for p in g] for g in groups
     ]
@@ -161,7 +161,8 @@ def test_scattered_periodic_plan_is_cut_into_warm_chains(tmp_path: Path) -> None
 def test_scattered_study_tables_equal_on_every_executor(tmp_path: Path) -> None:
     # the warm chains depend on the plan alone: serial, pool and Dask give one table
     pytest.importorskip("distributed")
-    study = study_from_dict(_toml_text(SOBOL_TOML), tmp_path / "s.toml")
+    text = SOBOL_TOML.replace("points = 48", "points = 120")  # two warm chains
+    study = study_from_dict(_toml_text(text), tmp_path / "s.toml")
     serial = run_study(study, tmp_path / "serial", workers=1)
     pool = run_study(study, tmp_path / "pool", workers=2)
     dask = run_study(study, tmp_path / "dask", workers=2, scheduler="local")

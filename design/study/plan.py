@@ -12,7 +12,9 @@ stiffness, the damping or the speed, each grid line is cut into runs of at most
 A scattered (lhs, sobol) ``periodic`` study that varies only k, b and ω is ordered
 into a chain of near neighbours (:func:`neighbour_chain`: greedy nearest neighbour in
 per-parameter ranks, from the plan's first point) and the chain cut into runs of
-:data:`WARM_GROUP` points, so each run is warm as a grid line is.
+:data:`WARM_CHAIN` points, so each run is warm as a grid line is (longer runs than a
+grid line's: a scattered plan has no lines, and each run's cold start costs as much as
+dozens of warm points).
 The groups depend on the plan alone, so the table does not depend on the workers, the
 executor or a resume.
 """
@@ -29,6 +31,7 @@ from scipy.stats import qmc
 from centripush.design.study.studyfile import Study
 
 __all__ = [
+    "WARM_CHAIN",
     "WARM_GROUP",
     "WARM_KEYS",
     "Point",
@@ -42,6 +45,8 @@ __all__ = [
 WARM_KEYS = frozenset({"manipulator.stiffness", "manipulator.damping", "actuator.speed"})
 #: points per warm group (fixed: the table must not depend on the number of workers)
 WARM_GROUP = 20
+#: points per warm run of a scattered plan's neighbour chain (fixed, as WARM_GROUP)
+WARM_CHAIN = 100
 
 
 def plan(study: Study) -> list[dict[str, float]]:
@@ -92,7 +97,7 @@ def groups_of(study: Study) -> list[tuple[Point, ...]]:
     A ``periodic`` grid whose last parameter is k, b or ω: each line along that
     parameter cut into runs of at most ``WARM_GROUP`` points; a scattered ``periodic``
     plan over k, b and ω only: its :func:`neighbour_chain` cut into runs of
-    ``WARM_GROUP``; otherwise one point per task.  Fixed by the plan alone.
+    ``WARM_CHAIN``; otherwise one point per task.  Fixed by the plan alone.
     """
     points = points_of(study)
     last = study.parameters[-1] if study.parameters else None
@@ -104,8 +109,8 @@ def groups_of(study: Study) -> list[tuple[Point, ...]]:
         values = np.array([[v for _, v in p.values] for p in points], dtype=float)
         chain = neighbour_chain(values)
         return [
-            tuple(points[int(i)] for i in chain[start : start + WARM_GROUP])
-            for start in range(0, len(chain), WARM_GROUP)
+            tuple(points[int(i)] for i in chain[start : start + WARM_CHAIN])
+            for start in range(0, len(chain), WARM_CHAIN)
         ]
     if last.key not in WARM_KEYS:
         return [(p,) for p in points]
