@@ -1,35 +1,38 @@
-"""Benchmark: the 400-point speed × stiffness periodic map, process pool vs serial.
+"""Benchmark: periodic studies on the process pool, serially and on local Dask.
 
-Runs ``design/studies/speed-stiffness-map.toml`` (``docs/study-file.md``; the target is
-60 s on a 2-core machine) on the local process pool and, with
-``--serial``, in one process; prints points per second, the ratio, and checks that
-both tables agree (wall times aside).  Then measures the warm start the study uses
-(``design.study.evaluate_group``: one ``SteadyStateModel`` carried along each run of a
-stiffness line) against solving every point cold (``evaluate_point``): points per
-second, statuses, and the largest relative difference of any output.  The numbers go
-to stdout and to the ``bench_study`` section of ``benchmarks/RESULTS.md`` (with the
-date, the commit and the machine).
+Runs ``design/studies/speed-stiffness-map.toml`` (the 400-point speed × stiffness map,
+``docs/study-file.md``) on the local process pool and, with ``--serial``, in one
+process; then a ``--scattered``-point Sobol study over speed, stiffness and damping
+(warm chains of near neighbours, ``design.study.plan.neighbour_chain``) on the pool,
+with ``--serial`` serially too and with ``--dask`` on a local Dask cluster of 1 and 2
+workers (overhead per task: the worker time beyond the serial run, per task, cluster
+start included); points per minute, and whether the tables agree (wall times aside).
+Then the warm start of the grid (``evaluate_group``) against cold per-point solves
+(``evaluate_point``): points per second, statuses, the largest relative difference.
+The numbers go to stdout and to the ``bench_study`` section of ``benchmarks/RESULTS.md``
+(``benchmarks/_results.py``: date, commit, machine).
 
-    .venv/bin/python benchmarks/bench_study.py [--workers N] [--serial]
-        [--warm-points N] [--warm-only]
+    .venv/bin/python benchmarks/bench_study.py [--workers N] [--serial] [--dask]
+        [--scattered N] [--warm-points N] [--warm-only]
 """
 
 from __future__ import annotations
 
 import argparse
-import datetime
 import math
 import os
-import platform
-import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _results import Section
 
 from centripush.design.study import (
+    Study,
     bundled_study,
     evaluate_group,
     evaluate_point,
@@ -39,9 +42,8 @@ from centripush.design.study import (
     read_results,
     run_study,
 )
+from centripush.design.study.studyfile import study_from_dict
 
-RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
-SECTION = "## bench_study"
 _LINES: list[str] = []
 
 
@@ -53,24 +55,14 @@ def say(line: str) -> None:
 
 def record() -> None:
     """Replace this benchmark's section of ``RESULTS.md`` with the lines of this run."""
-    try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"],
-            capture_output=True,
-            text=True,
-            cwd=RESULTS.parent,
-            check=False,
-        ).stdout.strip()
-    except OSError:
-        commit = ""
-    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    machine = f"{platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}"
-    body = [SECTION, "", f"{stamp}, commit {commit or '?'}, {machine}", "", "```", *_LINES, "```"]
-    text = RESULTS.read_text(encoding="utf-8") if RESULTS.exists() else "# Benchmark results\n"
-    head, _, rest = text.partition(SECTION)
-    tail = rest.split("\n## ", 1)[1] if "\n## " in rest else ""
-    parts = [head.rstrip("\n"), "\n".join(body)] + ([f"## {tail}".rstrip("\n")] if tail else [])
-    RESULTS.write_text("\n\n".join(parts) + "\n", encoding="utf-8")
+    section = Section("bench_study", "periodic studies: pool, serial, Dask, warm groups")
+    section.note(f"- load average at the end: {os.getloadavg()[0]:.1f} (2 cores, shared)")
+    section.note("")
+    section.note("```")
+    for line in _LINES:
+        section.note(line)
+    section.note("```")
+    section.write()
 
 
 def _strip(rows: list[dict[str, str]]) -> list[dict[str, str]]:
@@ -108,12 +100,67 @@ def warm_vs_cold(points: int) -> None:
     )
 
 
+def sobol_study(points: int, method: str = "sobol") -> Study:
+    """A scattered periodic study of the paper platform over speed, stiffness and damping
+    (the ranges of the 400-point map, b from 0.02 to 0.2 N s/m)."""
+    data = {
+        "name": f"{method}-speed-stiffness-damping",
+        "base": "../cases/paper-platform.toml",
+        "compute": "periodic",
+        "outputs": ["mean_force", "ripple", "min_force", "time_constant"],
+        "vary": {
+            "actuator.speed": {"from": 750.0, "to": 1120.0},
+            "manipulator.stiffness": {"from": 20.0, "to": 1e4, "scale": "log"},
+            "manipulator.damping": {"from": 0.02, "to": 0.2, "scale": "log"},
+        },
+        "sampling": {"method": method, "points": points, "seed": 3},
+    }
+    return study_from_dict(data, bundled_study("speed-stiffness-map"))
+
+
+def scattered(points: int, workers: int, serial: bool, dask: bool) -> None:
+    """A scattered (Sobol) study on the pool, optionally serial and on local Dask with 1
+    and 2 workers: points per minute, tables compared, Dask's overhead per task."""
+    study = sobol_study(points)
+    tasks = len(groups_of(study))
+    say(f"{points}-point Sobol periodic study (speed, stiffness, damping), {tasks} tasks, "
+        f"load average {os.getloadavg()[0]:.1f}:")  # fmt: skip
+    with tempfile.TemporaryDirectory() as tmp:
+        pool = run_study(study, Path(tmp) / "pool", workers=workers)
+        ref = _strip(read_results(pool.results))
+        say(f"  pool ({workers} workers) {pool.wall_time:7.1f} s   "
+            f"{60 * points / pool.wall_time:8.0f} points/min   {pool.counts}")  # fmt: skip
+        t_serial = None
+        if serial:
+            one = run_study(study, Path(tmp) / "serial", workers=1)
+            t_serial = one.wall_time
+            same = _strip(read_results(one.results)) == ref
+            rate = 60 * points / one.wall_time
+            say(f"  serial             {one.wall_time:7.1f} s   {rate:8.0f} points/min   "
+                f"tables identical: {same}")  # fmt: skip
+        if dask:
+            for n in (1, 2):
+                t0 = time.perf_counter()
+                run = run_study(study, Path(tmp) / f"dask{n}", workers=n, scheduler="local")
+                wall = time.perf_counter() - t0
+                same = _strip(read_results(run.results)) == ref
+                extra = ""
+                if t_serial is not None:
+                    per = (wall * n - t_serial) / tasks  # worker time beyond the serial run
+                    extra = f"   overhead {per * 1e3:.1f} ms/task (incl. cluster start)"
+                label = f"dask local {n} worker{'s' if n > 1 else ' '}"
+                say(f"  {label} {wall:6.1f} s   {60 * points / wall:8.0f} points/min   "
+                    f"tables identical: {same}{extra}")  # fmt: skip
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--serial", action="store_true", help="also run in one process")
     ap.add_argument("--warm-points", type=int, default=100, help="points for the warm test")
     ap.add_argument("--warm-only", action="store_true", help="only the warm-start test")
+    ap.add_argument("--scattered", type=int, default=2000, help="points of the Sobol study")
+    ap.add_argument("--dask", action="store_true", help="also run it on local Dask (1, 2)")
     args = ap.parse_args()
     if args.warm_only:
         warm_vs_cold(args.warm_points)
@@ -126,7 +173,8 @@ def main() -> int:
         pps = n / pool.wall_time
         say(f"{n}-point periodic map, load average {os.getloadavg()[0]:.1f}:")
         say(
-            f"  pool ({args.workers} workers) {pool.wall_time:7.1f} s   {pps:7.1f} points/s   "
+            f"  pool ({args.workers} workers) {pool.wall_time:7.1f} s   {pps:7.1f} points/s "
+            f"({60 * pps:.0f}/min)   "
             f"{'within' if pool.wall_time <= 60 else 'OVER'} the 60 s target   {pool.counts}"
         )
         if args.serial:
@@ -137,6 +185,8 @@ def main() -> int:
                 f"points/s   pool speed-up x{serial.wall_time / pool.wall_time:.2f}   "
                 f"tables identical: {same}"
             )
+    if args.scattered > 0:
+        scattered(args.scattered, args.workers, args.serial, args.dask)
     if args.warm_points > 0:
         warm_vs_cold(min(args.warm_points, n))
     record()
