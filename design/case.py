@@ -16,6 +16,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+from centripush.design.uncertainty import attach_uncertainty
 from centripush.models.materials import MATERIALS
 from centripush.models.parameters import (
     Actuator,
@@ -158,6 +159,15 @@ SCHEMA: dict[str, dict[str, Spec]] = {
             unit="– (the ripple the optimiser minimises)",
             doc='peak-to-peak ripple, or "rms_ripple": sqrt((1/T) ∫ (F_c − F̄)² dt)',
         ),
+        # robust design (docs/model.md §10), used with [uncertainty]
+        "robust": Spec(
+            "str",
+            choices=("retune", "fixed"),
+            doc='with [uncertainty]: "retune" (ω per scenario) or "fixed" (one ω)',
+            unset='"retune" with [uncertainty]',
+        ),
+        "robust_points": Spec("int", doc="scenarios the robust design must satisfy, at most"),
+        "yield_draws": Spec("int", doc="Monte Carlo draws of the robust design's yield"),
     },
     "bounds": {
         "stiffness": _iv("N/m", "[low, high] of the design's k"),
@@ -202,7 +212,7 @@ def table_defaults(table: str) -> dict[str, object]:
     return {f.name: f.default for f in fields(TABLE_CLASSES[table])}
 
 
-TOP_LEVEL_KEYS = {"name"}
+TOP_LEVEL_KEYS = {"name", "uncertainty"}  # [uncertainty]: design.uncertainty
 
 
 def _check_value(path: str | Path, key: str, spec: Spec, value: Any) -> Any:
@@ -303,7 +313,7 @@ def case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> Case:
     except ParameterError as exc:
         raise CaseError(path, exc.key, exc.reason) from None
     _check_requirements_against_bounds(case, path)
-    return case
+    return attach_uncertainty(case, data.get("uncertainty"), path)
 
 
 def _check_requirements_against_bounds(case: Case, path: str | Path) -> None:

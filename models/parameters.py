@@ -190,6 +190,22 @@ class Scenario:
 
 Detachment = Literal["force", "geometric"]
 Objective = Literal["ripple", "rms_ripple"]
+RobustMode = Literal["retune", "fixed"]
+
+
+def _whole(key: str, value: int, low: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise ParameterError(key, f"must be a whole number >= {low}, got {value!r}")
+
+
+def _robust_keys(req: Requirements) -> None:
+    """The robust-design keys of [requirements] (docs/model.md §10)."""
+    if req.robust is not None and req.robust not in ("retune", "fixed"):
+        raise ParameterError(
+            "requirements.robust", f'must be "retune" or "fixed", got {req.robust!r}'
+        )
+    _whole("requirements.robust_points", req.robust_points, 1)
+    _whole("requirements.yield_draws", req.yield_draws, 1)
 
 
 @dataclass(frozen=True)
@@ -204,8 +220,12 @@ class Requirements:
     force_margin: float = 0.0  # N, min F_c >= force_margin (detachment = "force")
     onset_margin: float = 1.02  # –, ω >= onset_margin · motion-onset speed
     objective: Objective = "ripple"  # minimised: peak-to-peak ("ripple") or "rms_ripple"
+    robust: RobustMode | None = None  # with [uncertainty]: "retune" (the default) or "fixed"
+    robust_points: int = 5  # –, scenarios the robust design must satisfy at most
+    yield_draws: int = 256  # –, Monte Carlo draws of the robust design's yield
 
     def __post_init__(self) -> None:
+        _robust_keys(self)
         if self.mean_force is not None:
             _positive("requirements.mean_force", self.mean_force)
         _finite("requirements.mean_force_tolerance", self.mean_force_tolerance)
@@ -306,6 +326,77 @@ class Base:
             _positive(f"base.{name}", getattr(self, name))
 
 
+Spread = Literal["interval", "normal"]
+
+
+@dataclass(frozen=True)
+class UncertainValue:
+    """One uncertain case value (docs/model.md §10): an interval, or a normal distribution.
+
+    ``key`` is a dotted case key (``"platform.friction"``), in the key's own SI unit.  An
+    interval is ``[low, high]`` (sampled uniformly for the yield); a normal distribution
+    has ``mean`` and ``std`` and enters the scenario box at mean ± 2 std.
+    """
+
+    key: str
+    spread: Spread
+    low: float | None = None  # interval: lower end
+    high: float | None = None  # interval: upper end
+    mean: float | None = None  # normal: mean
+    std: float | None = None  # normal: standard deviation (> 0)
+
+    def __post_init__(self) -> None:
+        k = f"uncertainty.{self.key}"
+        if self.spread == "interval":
+            if self.low is None or self.high is None:
+                raise ParameterError(k, "an interval needs from and to")
+            _finite(k, self.low)
+            _finite(k, self.high)
+            if self.low > self.high:
+                raise ParameterError(k, f"from > to ({self.low} > {self.high})")
+        elif self.spread == "normal":
+            if self.mean is None or self.std is None:
+                raise ParameterError(k, "a normal distribution needs mean and std")
+            _finite(k, self.mean)
+            _positive(k, self.std)
+        else:
+            raise ParameterError(k, f'spread must be "interval" or "normal", got {self.spread!r}')
+
+    @property
+    def box(self) -> tuple[float, float]:
+        """The scenario range: [low, high], or mean ± 2 std."""
+        if self.spread == "interval":
+            assert self.low is not None and self.high is not None
+            return (self.low, self.high)
+        assert self.mean is not None and self.std is not None
+        return (self.mean - 2.0 * self.std, self.mean + 2.0 * self.std)
+
+    @property
+    def centre(self) -> float:
+        """The middle of :attr:`box`."""
+        lo, hi = self.box
+        return 0.5 * (lo + hi)
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """The ``[uncertainty]`` table: the uncertain case values, in file order."""
+
+    values: tuple[UncertainValue, ...]
+
+    def __post_init__(self) -> None:
+        if not self.values:
+            raise ParameterError("uncertainty", "needs at least one uncertain key")
+        keys = [v.key for v in self.values]
+        if len(set(keys)) != len(keys):
+            raise ParameterError("uncertainty", f"a key is given twice: {keys}")
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        """The dotted case keys."""
+        return tuple(v.key for v in self.values)
+
+
 @dataclass(frozen=True)
 class Case:
     """One complete case: what a case file describes (docs/model.md §7)."""
@@ -319,6 +410,7 @@ class Case:
     bounds: Bounds = field(default_factory=Bounds)
     base: Base | None = None
     name: str = "case"
+    uncertainty: Uncertainty | None = None  # [uncertainty]: robust design (docs/model.md §10)
 
     def __post_init__(self) -> None:
         m = self.manipulator

@@ -14,6 +14,7 @@ symbols is cheap.
 
 from __future__ import annotations
 
+import copy
 import math
 from typing import Any
 
@@ -167,6 +168,16 @@ class Structure:
         self.tangent: tuple[np.ndarray, np.ndarray] | None = None  # (p, dz/dp)
         self._ift: dict[bool, Buffered] = {}
         self.x = np.array(x0, dtype=float)
+
+    def copy(self) -> Structure:
+        """An independent warm start on the same compiled functions (the orbit, the node
+        phases and no continuation tangent of its own)."""
+        new = copy.copy(self)
+        new.x = self.x.copy()
+        new.node_x = self.node_x.copy()
+        new.nodes = list(self.nodes)
+        new.tangent = None
+        return new
 
     def warm(self, derivatives: bool) -> Buffered:
         """Buffered (x0, node phases0, p) -> (x, outputs, node phases, max |residual| [N],

@@ -114,6 +114,32 @@ class SteadyStateModel:
             case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
         )
 
+    def for_case(self, case: Case) -> SteadyStateModel:
+        """A model of ``case`` (other platform values, e.g. a robust-design scenario)
+        warm-started at this model's mode sequence and last orbit.
+
+        The first solve (at ``case``'s k, b, ω) re-detects the sequence by shooting only
+        when this one does not hold there, so a family of nearby cases costs one detection.
+        """
+        new = SteadyStateModel.__new__(SteadyStateModel)
+        new.case = case
+        new.derivatives = self.derivatives
+        new._platform = [
+            case.total_mass,
+            case.actuator.unbalance,
+            case.platform.friction,
+            case.platform.mu_s,
+        ]
+        new._struct = None if self._struct is None else self._struct.copy()
+        new._fn = None
+        new._fn_x = None
+        new.rebuilds = 0
+        new.last = self.last
+        new.last = new.solve(
+            case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
+        )
+        return new
+
     # -- the CasADi function -------------------------------------------------------
     @property
     def function(self) -> ca.Function:
