@@ -1,0 +1,847 @@
+"""Robust design over uncertain platform values (docs/model.md §10).
+
+The case's ``[uncertainty]`` names uncertain case values (intervals or distributions).
+A robust design shares k and b (and the base sized for k) between every scenario and
+chooses the motor speed per scenario (``requirements.robust = "retune"``: the operator
+sets it on the bench) or once for all (``"fixed"``).  It meets every requirement row of
+:mod:`problems.requirements` (force band, non-detachment, τ, speed window with the onset
+margin, lift-off) at every scenario and minimises the worst scenario's objective.
+
+**Scenarios.** The candidates are the centre and the corners of the scenario box
+(intervals as given, a normal distribution at mean ± 2 std).  The selection starts
+with the centre and the corners that the nominal optimum at the centre violates (most
+violated first), at most ``requirements.robust_points``; after each solve the
+candidate the design violates most (with ω retuned for it, in ``"retune"`` mode) is
+added, or, when none is violated, the candidate whose objective exceeds the design's
+worst (it would be the worst scenario), until there is neither or ``robust_points`` are
+used; a candidate left out that way is named in the message.
+
+**The problem** (CasADi Opti, IPOPT), in labelled blocks like
+:mod:`problems.compliance`: variables log k, log b, one ω per scenario (one ω in
+``"fixed"`` mode) and the epigraph variable t; the exact periodic model of each
+scenario (``SteadyStateModel.function`` of that scenario's platform); the requirement
+rows at every scenario; t >= objective_s / F* for every s; minimise t.  The periodic
+functions are exact for the mode sequence they were built for, so the solve is the
+trust-region sequence of :mod:`problems.compliance`: each IPOPT step is boxed around the
+current point, every scenario is re-solved with sequence detection, a step is kept when
+it is feasible and lowers the worst objective (or lowers the violation of an
+infeasible point).  The start is the best point of a 5 x 3 scan over (k, b) with every
+scenario's ω from the retuning rule.
+
+**Retuning rule.** The design carries one force F_aim (``retune_force``, within the
+optimiser's band, a variable of the problem); for a scenario or a draw, ω is the speed
+in that scenario's speed window at which the periodic model's mean force equals F_aim
+(safeguarded Newton with the exact dF̄/dω, ``problems.compliance``; relative 1e-6): on
+the bench, the operator turns the speed until the sensor reads F_aim.  The scenario
+problem holds F̄_s = F_aim at every scenario, so the scenarios' ω are the rule's.  In
+``"fixed"`` mode the speed is the design's.
+
+**Infeasible** robust problems name the scenario and the requirement row with the
+largest violation at the least-violating point found, and the widest scaled box that
+is feasible: the half-widths of every uncertain value scaled by s in [0, 1] about the
+centre, s found by bisection (``SCALE_STEPS`` halvings) on the feasibility of the
+robust problem.
+
+**Yield**: the fraction of ``requirements.yield_draws`` seeded draws (seed
+:data:`YIELD_SEED`; intervals uniform, normals as given) that meet every requirement on
+the periodic model in the user's band, with ω from the retuning rule (``"retune"``) or
+the design's ω (``"fixed"``), and its Wilson score 95 % interval.  The speed window of a
+draw needs its motion-onset speed (hybrid runs); it is computed only for draws whose ω
+lies within 10 % of ``onset_margin`` times the largest onset of the scenarios, or that
+lie outside the scenario box (the onset rises with μ and with the mass, so inside the
+box the largest corner onset bounds it).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from centripush.models.parameters import Case, ParameterError, Uncertainty, replace_dotted
+from centripush.models.periodic import SteadyStateModel, periodic_json, steady_state_function
+from centripush.models.platform import platform_limits
+from centripush.models.status import ResultStatus
+from centripush.problems.compliance import (
+    FEASIBILITY_TOLERANCE,
+    IPOPT_OPTIONS,
+    UNITS,
+    SpeedWindow,
+    _speed_for_force,
+    optimise_compliance,
+    run_ipopt,
+    solve_safely,
+    speed_window,
+)
+from centripush.problems.requirements import (
+    Requirement,
+    bound_rows,
+    metric_rows,
+    optimiser_tolerance,
+    performance_rows,
+    speed_rows,
+)
+
+__all__ = [
+    "SCALE_STEPS",
+    "YIELD_SEED",
+    "RobustResult",
+    "RobustStatus",
+    "ScenarioOutcome",
+    "YieldEstimate",
+    "candidate_scenarios",
+    "optimise_robust",
+    "retune_speed",
+    "robust_mode",
+    "wilson_interval",
+    "yield_estimate",
+]
+
+#: seed of the yield draws
+YIELD_SEED = 1
+#: bisection steps on the box scale of an infeasible robust problem (resolution 2^-6)
+SCALE_STEPS = 6
+#: relative accuracy of the retuning rule's mean force
+RETUNE_TOL = 1e-6
+#: two-sided 95 % normal quantile (Wilson interval)
+_Z95 = 1.959963984540054
+
+
+class RobustStatus(ResultStatus):
+    """Outcome of :func:`optimise_robust`."""
+
+    OPTIMAL = (
+        "optimal",
+        True,
+        "a (locally) minimum worst-case design meets every requirement at every scenario used",
+    )
+    INFEASIBLE = (
+        "infeasible",
+        False,
+        "no shared design meets every requirement at every scenario; binding names the "
+        "scenario and requirement, feasible_box the widest scaled box that is feasible",
+    )
+
+
+def robust_mode(case: Case) -> str:
+    """The robust mode of a case with [uncertainty]: ``requirements.robust`` or "retune"."""
+    return case.requirements.robust or "retune"
+
+
+@dataclass(frozen=True)
+class ScenarioOutcome:
+    """One scenario of a robust design."""
+
+    values: dict[str, float]  # uncertain key -> value
+    case: Case  # the scenario's case (the design not applied)
+    speed: float  # rad/s, this scenario's ω
+    predicted: Any  # models.periodic.PeriodicResult at (k, b, ω)
+    violation: float  # scaled violation of its rows (0 when met)
+    objective: float  # N, the minimised ripple at this scenario
+    worst_row: str | None = None  # the most violated row (None when met)
+    verification: Any | None = None  # problems.verification.VerificationResult
+
+    def to_dict(self) -> dict[str, Any]:
+        """The entry of ``robust.scenarios`` (docs/json.md)."""
+        ver = None if self.verification is None else self.verification.to_dict()
+        return {
+            "values": dict(self.values),
+            "speed": self.speed,
+            "predicted": None if not self.predicted.ok else periodic_json(self.predicted),
+            "verified": None if ver is None else ver["verified"],
+            "verified_ok": None if ver is None else ver["verified_ok"],
+        }
+
+
+@dataclass(frozen=True)
+class YieldEstimate:
+    """The yield of a robust design: draws meeting every requirement, Wilson 95 %."""
+
+    value: float  # –, fraction of the draws that meet every requirement
+    low: float  # –, Wilson score interval, 95 %
+    high: float
+    draws: int
+    met: int
+    failures: dict[str, int] = field(default_factory=dict)  # failed row -> count
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"value": self.value, "low": self.low, "high": self.high, "draws": self.draws}
+
+
+@dataclass(frozen=True)
+class RobustResult:
+    """Outcome of :func:`optimise_robust`; scenarios only when ``ok``."""
+
+    status: RobustStatus
+    message: str
+    mode: str  # "retune" | "fixed"
+    design: dict[str, float]  # stiffness, damping, speed (the centre scenario's ω)
+    retune_force: float | None = None  # N, "retune": the mean force every ω is set for
+    scenarios: tuple[ScenarioOutcome, ...] = ()
+    worst: int | None = None  # index of the worst scenario (objective)
+    candidates: int = 0  # centre and corners of the box
+    unmet: tuple[dict[str, float], ...] = ()  # candidates left out that the design violates
+    binding: dict[str, Any] = field(default_factory=dict)  # infeasible: scenario, requirement
+    feasible_box: dict[str, list[float]] | None = None  # infeasible: widest feasible box
+    feasible_scale: float | None = None  # its half-widths over the case's
+    yield_: YieldEstimate | None = None
+    diagnostics: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status.ok
+
+    @property
+    def worst_objective(self) -> float | None:
+        """N, the largest objective over the scenarios."""
+        return None if self.worst is None else self.scenarios[self.worst].objective
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``robust`` block of ``optimise --json`` (docs/json.md)."""
+        worst = None
+        if self.worst is not None:
+            worst = {
+                "objective": self.worst_objective,
+                "scenario": dict(self.scenarios[self.worst].values),
+            }
+        return {
+            "status": self.status.value,
+            "message": self.message,
+            "mode": self.mode,
+            "retune_force": self.retune_force,
+            "scenarios": [s.to_dict() for s in self.scenarios],
+            "worst": worst,
+            "yield": None if self.yield_ is None else self.yield_.to_dict(),
+            "binding": dict(self.binding),
+            "feasible_box": self.feasible_box,
+        }
+
+
+# ---------------------------------------------------------------------------------------
+# scenarios
+# ---------------------------------------------------------------------------------------
+def candidate_scenarios(unc: Uncertainty, scale: float = 1.0) -> list[dict[str, float]]:
+    """The centre, then every corner of the scenario box (half-widths times ``scale``)."""
+    centre = {v.key: v.centre for v in unc.values}
+    ranges = []
+    for v in unc.values:
+        lo, hi = v.box
+        c, h = v.centre, 0.5 * (hi - lo) * scale
+        ranges.append((c - h, c + h) if h > 0 else (c,))
+    corners = [dict(zip(unc.keys, p, strict=True)) for p in itertools.product(*ranges)]
+    return [centre] + [c for c in corners if c != centre]
+
+
+@dataclass
+class _Scenario:
+    """A scenario's case, model and speed window (mutable: the model is warm)."""
+
+    values: dict[str, float]
+    case: Case
+    model: SteadyStateModel
+    window: SpeedWindow
+
+
+def _scenario(case: Case, values: dict[str, float], template: SteadyStateModel) -> _Scenario:
+    sc = replace_dotted(case, dict(values))
+    return _Scenario(dict(values), sc, template.for_case(sc), speed_window(sc))
+
+
+def retune_speed(
+    model: SteadyStateModel,
+    k: float,
+    b: float,
+    target: float,
+    window: SpeedWindow,
+    guess: float | None = None,
+) -> tuple[float, Any, bool]:
+    """The retuning rule (module docstring): ``(ω, periodic result, hit)``."""
+    return _speed_for_force(model, k, b, target, window, guess, rel_tol=RETUNE_TOL)
+
+
+def _rows(
+    case: Case, res: Any, speed: float, window: SpeedWindow, tolerance: float
+) -> list[Requirement]:
+    """Every requirement row of one scenario at a solved orbit (speed window included)."""
+    rows = metric_rows(case.requirements, res, time_constant=res.time_constant, tolerance=tolerance)
+    return rows + speed_rows(speed, window.low, window.high)
+
+
+def _kb_rows(case: Case, k: float, b: float) -> list[Requirement]:
+    rows: list[Requirement] = []
+    for name, x in (("stiffness", k), ("damping", b)):
+        bound = getattr(case.bounds, name)
+        if bound is not None:
+            rows += bound_rows(name, x, bound[0], bound[1], UNITS[name])
+    return rows
+
+
+def _assess(
+    sc: _Scenario, k: float, b: float, w: float, tolerance: float
+) -> tuple[Any, float, float, str | None]:
+    """(result, violation, objective, worst row) of one scenario at (k, b, ω)."""
+    res = solve_safely(sc.model, k, b, w)
+    if res.status != "ok":
+        return res, math.inf, math.inf, f"no attached orbit ({res.status})"
+    rows = _rows(sc.case, res, w, sc.window, tolerance)
+    viols = [(r.violation(), r.name) for r in rows]
+    viol = sum(v for v, _ in viols)
+    worst = max(viols)
+    objective = float(getattr(res, sc.case.requirements.objective))
+    return res, viol, objective, (worst[1] if worst[0] > 0 else None)
+
+
+@dataclass
+class _Point:
+    k: float
+    b: float
+    speeds: list[float]
+    results: list[Any]
+    violations: list[float]
+    objectives: list[float]
+    worst_rows: list[str | None]
+    kb_violation: float
+    aim: float = 1.0  # F_aim / F*: the retuning rule's force ("retune" mode)
+
+    @property
+    def violation(self) -> float:
+        return sum(self.violations) + self.kb_violation
+
+    @property
+    def feasible(self) -> bool:
+        return self.violation <= FEASIBILITY_TOLERANCE
+
+    @property
+    def worst(self) -> float:
+        return max(self.objectives)
+
+
+def _point(
+    case: Case,
+    scs: list[_Scenario],
+    k: float,
+    b: float,
+    speeds: list[float],
+    tolerance: float,
+    aim: float = 1.0,
+) -> _Point:
+    got = [_assess(sc, k, b, w, tolerance) for sc, w in zip(scs, speeds, strict=True)]
+    kbv = sum(r.violation() for r in _kb_rows(case, k, b))
+    return _Point(
+        k,
+        b,
+        list(speeds),
+        [g[0] for g in got],
+        [g[1] for g in got],
+        [g[2] for g in got],
+        [g[3] for g in got],
+        kbv,
+        aim,
+    )
+
+
+def _speeds_for(
+    case: Case, scs: list[_Scenario], mode: str, k: float, b: float, guess: list[float] | None
+) -> list[float]:
+    """The scenarios' speeds at (k, b): retuned per scenario, or one (the centre's)."""
+    target = case.requirements.mean_force
+    assert target is not None
+    if mode == "fixed":
+        w, _, _ = retune_speed(
+            scs[0].model, k, b, target, _common_window(scs), None if guess is None else guess[0]
+        )
+        return [w] * len(scs)
+    out = []
+    for i, sc in enumerate(scs):
+        w, _, _ = retune_speed(
+            sc.model, k, b, target, sc.window, None if guess is None else guess[i]
+        )
+        out.append(w)
+    return out
+
+
+def _common_window(scs: list[_Scenario]) -> SpeedWindow:
+    low = max(sc.window.low for sc in scs)
+    high = min(sc.window.high for sc in scs)
+    w0 = scs[0].window
+    return SpeedWindow(low=low, high=high, motion_onset=w0.motion_onset, upper_limit=w0.upper_limit)
+
+
+# ---------------------------------------------------------------------------------------
+# the scenario problem
+# ---------------------------------------------------------------------------------------
+def _ipopt_step(
+    case: Case, scs: list[_Scenario], mode: str, start: _Point, box: dict[str, Any]
+) -> tuple[float, float, list[float], float, str]:
+    """One IPOPT solve of the scenario problem within ``box`` around ``start``."""
+    req = case.requirements
+    target = req.mean_force
+    assert target is not None
+    tol = optimiser_tolerance(req)
+    opti = ca.Opti()
+    # -- variables: shared log k, log b; ω per scenario (one when fixed); epigraph t -------
+    lk, lb, t = opti.variable(), opti.variable(), opti.variable()
+    n_w = 1 if mode == "fixed" else len(scs)
+    ws = [opti.variable() for _ in range(n_w)]
+    k, b = ca.exp(lk), ca.exp(lb)
+    opti.set_initial(lk, math.log(start.k))
+    opti.set_initial(lb, math.log(max(start.b, 1e-12)))
+    for w, w0 in zip(ws, start.speeds, strict=False):
+        opti.set_initial(w, w0)
+    opti.set_initial(t, start.worst / target if math.isfinite(start.worst) else 1.0)
+    aim = opti.variable()  # F_aim / F*: every retuned scenario's mean force
+    opti.set_initial(aim, start.aim)
+    opti.subject_to(opti.bounded(1 - tol, aim, 1 + tol))
+    # -- the periodic model and the requirement rows of every scenario -------------------
+    for i, sc in enumerate(scs):
+        w = ws[0 if mode == "fixed" else i]
+        mean_force, ripple, min_force, min_compression, tau, rms = sc.model.function(k, b, w)
+        rows = performance_rows(
+            req,
+            mean_force=mean_force,
+            min_force=min_force,
+            min_compression=min_compression,
+            time_constant=tau,
+            tolerance=tol,
+        )
+        for r in rows:
+            opti.subject_to(r.constraint())
+        if mode == "retune":  # the retuning rule: ω_s puts F̄_s on the design's F_aim
+            opti.subject_to(mean_force / target == aim)
+        objective = rms if req.objective == "rms_ripple" else ripple
+        opti.subject_to(objective / target <= t)
+    # -- bounds: the trust box (within the bounds and every speed window) ----------------
+    for name, var in (("stiffness", lk), ("damping", lb)):
+        lo, hi = (math.log(max(v, 1e-12)) for v in box[name])
+        opti.subject_to(var == lo) if lo == hi else opti.subject_to(opti.bounded(lo, var, hi))
+    for w, (lo, hi) in zip(ws, box["speed"], strict=True):
+        opti.subject_to(opti.bounded(lo, w, hi))
+    # -- objective -----------------------------------------------------------------------
+    opti.minimize(t)
+    run = run_ipopt(opti, IPOPT_OPTIONS, ws[0])
+    if isinstance(run, str):
+        return start.k, start.b, list(start.speeds), start.aim, run
+    value, stats = run
+    speeds = [float(value(w)) for w in ws]
+    if mode == "fixed":
+        speeds = speeds * len(scs)
+    return (
+        math.exp(float(value(lk))),
+        math.exp(float(value(lb))),
+        speeds,
+        float(value(aim)) if mode == "retune" else 1.0,
+        str(stats.get("return_status")),
+    )
+
+
+def _box(case: Case, scs: list[_Scenario], mode: str, p: _Point, trust: float) -> dict[str, Any]:
+    box: dict[str, Any] = {}
+    f = math.exp(trust)
+    for name, x in (("stiffness", p.k), ("damping", p.b)):
+        bound = getattr(case.bounds, name)
+        box[name] = (x, x) if bound is None else (max(bound[0], x / f), min(bound[1], x * f))
+    windows = [_common_window(scs)] if mode == "fixed" else [sc.window for sc in scs]
+    speeds = p.speeds[:1] if mode == "fixed" else p.speeds
+    box["speed"] = [
+        (max(win.low, w * (1 - 0.1 * trust)), min(win.high, w * (1 + 0.1 * trust)))
+        for win, w in zip(windows, speeds, strict=True)
+    ]
+    return box
+
+
+def _better(new: _Point, cur: _Point) -> bool:
+    if new.feasible:
+        return not cur.feasible or new.worst < cur.worst * (1 - 1e-9)
+    return not cur.feasible and new.violation < cur.violation
+
+
+def _refine(
+    case: Case,
+    scs: list[_Scenario],
+    mode: str,
+    start: _Point,
+    tol: float,
+    max_steps: int = 8,
+    trust: float = 0.5,
+) -> tuple[_Point, list[str]]:
+    """Trust-region IPOPT steps from ``start`` (module docstring)."""
+    current = start
+    log: list[str] = []
+    for _ in range(max_steps):
+        box = _box(case, scs, mode, current, trust)
+        k, b, speeds, aim, status = _ipopt_step(case, scs, mode, current, box)
+        log.append(status)
+        k = min(max(k, box["stiffness"][0]), box["stiffness"][1])
+        b = min(max(b, box["damping"][0]), box["damping"][1])
+        cand = _point(case, scs, k, b, speeds, tol, aim)
+        if _better(cand, current):
+            moved = max(abs(math.log(cand.k / current.k)), abs(math.log(cand.b / current.b)))
+            current = cand
+            if moved < 1e-7:
+                break
+        else:
+            trust *= 0.5
+            if trust < 1e-3:
+                break
+    return current, log
+
+
+def _solve_set(
+    case: Case, scs: list[_Scenario], mode: str, start: tuple[float, float] | None
+) -> tuple[_Point, dict[str, Any]]:
+    """The scenario problem over ``scs``: scan start (or ``start``), then refinement."""
+    tol = optimiser_tolerance(case.requirements)
+    pts: list[_Point] = []
+    if start is not None:
+        k, b = start
+        pts.append(_point(case, scs, k, b, _speeds_for(case, scs, mode, k, b, None), tol))
+    axes = []
+    for name, n in (("stiffness", 5), ("damping", 3)):
+        bound = getattr(case.bounds, name)
+        x = getattr(case.manipulator, name)
+        axes.append([x] if bound is None else list(np.geomspace(max(bound[0], 1e-9), bound[1], n)))
+    guess: list[float] | None = None
+    for b in axes[1]:
+        for k in axes[0]:
+            speeds = _speeds_for(case, scs, mode, float(k), float(b), guess)
+            p = _point(case, scs, float(k), float(b), speeds, tol)
+            pts.append(p)
+            if all(math.isfinite(v) for v in p.violations):
+                guess = speeds
+    feasible = [p for p in pts if p.feasible]
+    if feasible:
+        starts = [min(feasible, key=lambda p: p.worst)]
+    else:
+        starts = sorted(pts, key=lambda p: p.violation)[:3]
+    best: _Point | None = None
+    logs: list[str] = []
+    for s in starts:
+        if not math.isfinite(s.violation):
+            continue
+        got, log = _refine(case, scs, mode, s, tol)
+        logs += log
+        if best is None or _better(got, best):
+            best = got
+        if best.feasible:
+            break
+    if best is None:
+        best = starts[0]
+    return best, {"scan_points": len(pts), "scan_feasible": len(feasible), "ipopt": logs}
+
+
+def _worst_violator(
+    case: Case, cands: list[_Scenario], mode: str, p: _Point, design_speed: float
+) -> tuple[int, float, str | None] | None:
+    """The candidate most violated by (k, b) (ω retuned for it in "retune" mode); without
+    a violated one, the candidate whose objective exceeds the design's worst the most
+    (it would be the worst scenario); None when neither exists."""
+    tol = optimiser_tolerance(case.requirements)
+    target = case.requirements.mean_force
+    assert target is not None
+    worst: tuple[int, float, str | None] | None = None
+    above: tuple[int, float, str | None] | None = None
+    for i, sc in enumerate(cands):
+        w = design_speed
+        if mode == "retune":
+            w, _, _ = retune_speed(sc.model, p.k, p.b, p.aim * target, sc.window, design_speed)
+        _, viol, objective, row = _assess(sc, p.k, p.b, w, tol)
+        if viol > FEASIBILITY_TOLERANCE and (worst is None or viol > worst[1]):
+            worst = (i, viol, row)
+        excess = objective / p.worst - 1.0
+        if excess > 1e-6 and (above is None or excess > above[1]):
+            above = (i, excess, "objective")
+    return worst if worst is not None else above
+
+
+def _select_and_solve(
+    case: Case, cands: list[_Scenario], mode: str, template: SteadyStateModel
+) -> tuple[_Point, list[int], list[dict[str, float]], dict[str, Any]]:
+    """Scenario selection (module docstring) and the solves; returns (point, indices used,
+    violated candidates left out, diagnostics)."""
+    req = case.requirements
+    limit = req.robust_points
+    active = [0]
+    nominal = optimise_compliance(cands[0].case, model=cands[0].model)
+    start: tuple[float, float] | None = None
+    if nominal.ok:
+        start = (nominal.design["stiffness"], nominal.design["damping"])
+        tol = optimiser_tolerance(req)
+        target = req.mean_force
+        assert target is not None
+        binding = []
+        for i, sc in enumerate(cands[1:], start=1):
+            w = nominal.design["speed"]
+            if mode == "retune":
+                w, _, _ = retune_speed(sc.model, start[0], start[1], target, sc.window, w)
+            _, viol, _, _ = _assess(sc, start[0], start[1], w, tol)
+            if viol > FEASIBILITY_TOLERANCE:
+                binding.append((viol, i))
+        active += [i for _, i in sorted(binding, reverse=True)][: max(limit - 1, 0)]
+    diag: dict[str, Any] = {"solves": 0}
+    while True:
+        p, info = _solve_set(case, [cands[i] for i in active], mode, start)
+        diag["solves"] += 1
+        diag.update(info)
+        if not p.feasible:
+            return p, active, [], diag
+        start = (p.k, p.b)
+        rest = [i for i in range(len(cands)) if i not in active]
+        worst = _worst_violator(case, [cands[i] for i in rest], mode, p, p.speeds[0])
+        if worst is None:
+            return p, active, [], diag
+        if len(active) >= limit:
+            left = [cands[rest[worst[0]]].values]
+            return p, active, left, diag
+        active.append(rest[worst[0]])
+
+
+def _infeasible_detail(case: Case, scs: list[_Scenario], p: _Point) -> dict[str, Any]:
+    i = int(np.argmax([v if math.isfinite(v) else 1e300 for v in p.violations]))
+    if p.kb_violation > max(p.violations):
+        return {"scenario": None, "requirement": "bounds of k or b"}
+    return {"scenario": dict(scs[i].values), "requirement": p.worst_rows[i]}
+
+
+def _feasible_scale(
+    case: Case, mode: str, template: SteadyStateModel
+) -> tuple[float, dict[str, list[float]] | None]:
+    """The largest box scale s (bisection) for which the scenario problem is feasible."""
+    unc = case.uncertainty
+    assert unc is not None
+    lo, hi = 0.0, 1.0
+    ok_at_zero = None
+    for step in range(SCALE_STEPS + 1):
+        s = 0.0 if step == 0 else 0.5 * (lo + hi)
+        values = candidate_scenarios(unc, s)
+        scs = [_scenario(case, v, template) for v in values]
+        p, _ = _solve_set(case, scs, mode, None)
+        if step == 0:
+            ok_at_zero = p.feasible
+            if not p.feasible:
+                return 0.0, None
+            continue
+        if p.feasible:
+            lo = s
+        else:
+            hi = s
+    assert ok_at_zero
+    box = {}
+    for v in unc.values:
+        a, z = v.box
+        h = 0.5 * (z - a) * lo
+        box[v.key] = [v.centre - h, v.centre + h]
+    return lo, box
+
+
+# ---------------------------------------------------------------------------------------
+# yield
+# ---------------------------------------------------------------------------------------
+def wilson_interval(met: int, n: int, z: float = _Z95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion met / n (95 % with the default z)."""
+    if n <= 0:
+        return (0.0, 1.0)
+    p = met / n
+    den = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def _draws(unc: Uncertainty, n: int, seed: int) -> list[dict[str, float]]:
+    rng = np.random.default_rng(seed)
+    cols = []
+    for v in unc.values:
+        if v.spread == "interval":
+            assert v.low is not None and v.high is not None
+            cols.append(rng.uniform(v.low, v.high, n))
+        else:
+            cols.append(rng.normal(v.mean, v.std, n))
+    return [{key: float(c[i]) for key, c in zip(unc.keys, cols, strict=True)} for i in range(n)]
+
+
+def _draw_window(case: Case, draw: Case, onset_bound: float | None) -> SpeedWindow:
+    """The speed window of a draw: exact (:func:`speed_window`) when ``onset_bound`` is
+    None, else with the lower edge from the bound on the motion onset."""
+    if onset_bound is None:
+        return speed_window(draw)
+    req = draw.requirements
+    upper = platform_limits(draw).upper_speed
+    low, high = req.onset_margin * onset_bound, req.liftoff_margin * upper
+    if case.bounds.speed is not None:
+        low, high = max(low, case.bounds.speed[0]), min(high, case.bounds.speed[1])
+    return SpeedWindow(low=low, high=high, motion_onset=onset_bound, upper_limit=upper)
+
+
+def yield_estimate(
+    case: Case,
+    design: dict[str, float],
+    scenarios: list[_Scenario] | None = None,
+    *,
+    draws: int | None = None,
+    seed: int = YIELD_SEED,
+    template: SteadyStateModel | None = None,
+    retune_force: float | None = None,
+) -> YieldEstimate:
+    """The yield of ``design`` on ``case``'s uncertainty (module docstring); in "retune"
+    mode each draw's ω puts F̄ on ``retune_force`` [N] (default: the target)."""
+    unc = case.uncertainty
+    assert unc is not None
+    req = case.requirements
+    target = req.mean_force
+    assert target is not None
+    mode = robust_mode(case)
+    n = req.yield_draws if draws is None else draws
+    k, b = design["stiffness"], design["damping"]
+    aim = target if retune_force is None else retune_force
+    if template is None:
+        template = steady_state_function(case)
+    if scenarios is None:
+        scenarios = [_scenario(case, v, template) for v in candidate_scenarios(unc)]
+    onset_max = max(sc.window.motion_onset for sc in scenarios)
+    boxes = {v.key: v.box for v in unc.values}
+    met = 0
+    failures: dict[str, int] = {}
+    for values in _draws(unc, n, seed):
+        try:
+            dcase = replace_dotted(case, dict(values))
+        except ParameterError:
+            failures["invalid case"] = failures.get("invalid case", 0) + 1
+            continue
+        nearest = min(
+            scenarios,
+            key=lambda sc: sum(
+                ((values[kk] - sc.values[kk]) / max(hi - lo, 1e-300)) ** 2
+                for kk, (lo, hi) in boxes.items()
+            ),
+        )
+        model = nearest.model.for_case(dcase)
+        inside = all(lo <= values[kk] <= hi for kk, (lo, hi) in boxes.items())
+        window = _draw_window(case, dcase, onset_max if inside else None)
+        w = design["speed"]
+        for exact in (not inside, True):
+            if mode == "retune":
+                w, _, _ = retune_speed(model, k, b, aim, window, w)
+            if exact or w >= 1.1 * req.onset_margin * onset_max:
+                break
+            window = _draw_window(case, dcase, None)  # near the lower edge: the exact onset
+        low, high = window.low, window.high
+        res = solve_safely(model, k, b, w)
+        if res.status != "ok":
+            failures[res.status] = failures.get(res.status, 0) + 1
+            continue
+        rows = metric_rows(
+            req, res, time_constant=res.time_constant, tolerance=req.mean_force_tolerance
+        ) + speed_rows(w, low, high)
+        bad = [r.name for r in rows if not r.met(1e-9)]
+        if bad:
+            failures[bad[0]] = failures.get(bad[0], 0) + 1
+        else:
+            met += 1
+    lo, hi = wilson_interval(met, n)
+    return YieldEstimate(met / n, lo, hi, n, met, failures)
+
+
+# ---------------------------------------------------------------------------------------
+# the robust design
+# ---------------------------------------------------------------------------------------
+def optimise_robust(
+    case: Case, *, with_yield: bool = True, model: SteadyStateModel | None = None
+) -> RobustResult:
+    """Minimum worst-case design over the case's [uncertainty] (module docstring).
+
+    ``case.requirements.mean_force`` and ``case.uncertainty`` must be set.  The result's
+    scenarios carry no verification (:func:`design.workflow` simulates them).
+    """
+    started = time.perf_counter()
+    unc = case.uncertainty
+    req = case.requirements
+    if unc is None:
+        raise ValueError("the case has no [uncertainty]")
+    if req.mean_force is None:
+        raise ValueError("requirements.mean_force is required to optimise")
+    mode = robust_mode(case)
+    values = candidate_scenarios(unc)
+    template = (
+        model if model is not None else steady_state_function(replace_dotted(case, values[0]))
+    )
+    cands = [_scenario(case, v, template) for v in values]
+    p, active, unmet, diag = _select_and_solve(case, cands, mode, template)
+    scs = [cands[i] for i in active]
+    diag["wall_time"] = time.perf_counter() - started
+    if not p.feasible:
+        detail = _infeasible_detail(case, scs, p)
+        scale, box = _feasible_scale(case, mode, template)
+        where = detail["scenario"]
+        message = (
+            f"no shared k, b meets every requirement at every scenario: "
+            f"{detail['requirement']} binds"
+            + (f" at {where}" if where else "")
+            + (
+                f"; the widest feasible box is {scale:.3g} x the given half-widths: {box}"
+                if box
+                else "; even the centre scenario alone is infeasible"
+            )
+        )
+        return RobustResult(
+            status=RobustStatus.INFEASIBLE,
+            message=message,
+            mode=mode,
+            design={},
+            candidates=len(cands),
+            binding=detail,
+            feasible_box=box,
+            feasible_scale=scale,
+            diagnostics=diag,
+        )
+    outcomes = tuple(
+        ScenarioOutcome(
+            values=dict(sc.values),
+            case=sc.case,
+            speed=w,
+            predicted=res,
+            violation=v,
+            objective=o,
+            worst_row=row,
+        )
+        for sc, w, res, v, o, row in zip(
+            scs, p.speeds, p.results, p.violations, p.objectives, p.worst_rows, strict=True
+        )
+    )
+    worst = int(np.argmax([s.objective for s in outcomes]))
+    design = {"stiffness": p.k, "damping": p.b, "speed": p.speeds[0]}
+    aim_force = p.aim * req.mean_force if mode == "retune" else None
+    message = (
+        f"robust ({mode}) design over {len(outcomes)} of {len(cands)} scenarios; worst "
+        f"{req.objective_label} {outcomes[worst].objective * 1e3:.4g} mN at "
+        f"{outcomes[worst].values}"
+    )
+    if unmet:
+        message += f"; robust_points = {req.robust_points} leaves out binding {list(unmet)}"
+    yld = None
+    if with_yield:
+        t0 = time.perf_counter()
+        yld = yield_estimate(case, design, cands, template=template, retune_force=aim_force)
+        diag["yield_time"] = time.perf_counter() - t0
+    return RobustResult(
+        status=RobustStatus.OPTIMAL,
+        message=message,
+        mode=mode,
+        design=design,
+        retune_force=aim_force,
+        scenarios=outcomes,
+        worst=worst,
+        candidates=len(cands),
+        unmet=tuple(unmet),
+        yield_=yld,
+        diagnostics=diag,
+    )
+
+
+def with_scenarios(result: RobustResult, scenarios: tuple[ScenarioOutcome, ...]) -> RobustResult:
+    """``result`` with its scenarios replaced (e.g. with their verification attached)."""
+    return replace(result, scenarios=scenarios)
