@@ -17,6 +17,8 @@ from centripush.models.status import ResultStatus
 from centripush.problems.base_sizing import BaseSizingResult, size_base
 from centripush.problems.compliance import ComplianceResult, optimise_compliance
 from centripush.problems.joint import JointResult, optimise_joint
+from centripush.problems.robust import RobustResult
+from centripush.problems.sensitivity import Sensitivities, design_sensitivities
 from centripush.problems.verification import VerificationResult, verify_design
 
 __all__ = ["TAU_ACCEPT", "TAU_AIM", "DesignOutcome", "DesignStatus", "design_case_outcome"]
@@ -56,14 +58,21 @@ class DesignOutcome:
     verification: VerificationResult | None
     joint: JointResult | None = None  # when the case has [base]
     joint_verification: VerificationResult | None = None  # when no sequential base exists
+    robust: RobustResult | None = None  # with [uncertainty] (design.robust_workflow)
+    sensitivities: Sensitivities | None = None  # of a nominal design (problems.sensitivity)
 
     @property
     def status(self) -> DesignStatus:
-        """Verified, not verified, predicted only, or infeasible."""
+        """Verified, not verified, predicted only, or infeasible; a robust design is
+        verified only when every scenario is."""
         if not self.compliance.ok:
             return DesignStatus.INFEASIBLE
         if self.verification is None:
             return DesignStatus.PREDICTED
+        if self.robust is not None:
+            scenarios = self.robust.scenarios
+            ok = all(s.verification is not None and s.verification.ok for s in scenarios)
+            return DesignStatus.VERIFIED if ok else DesignStatus.NOT_VERIFIED
         return DesignStatus.VERIFIED if self.verification.ok else DesignStatus.NOT_VERIFIED
 
     @property
@@ -104,13 +113,15 @@ class DesignOutcome:
             "design": design,
             "predicted": comp["predicted"],
             "verified": ver["verified"],
-            "verified_ok": ver["verified_ok"],
+            "verified_ok": self.status == DesignStatus.VERIFIED,
             "binding": comp["binding"],
             "reachable": comp["reachable"],
             "constraints": comp["constraints"],
             "checks": ver["checks"],
             "predicted_rms_ripple": comp["predicted_rms_ripple"],
             "joint": joint,
+            "robust": None if self.robust is None else self.robust.to_dict(),
+            "sensitivities": None if self.sensitivities is None else self.sensitivities.to_dict(),
         }
 
 
@@ -177,6 +188,10 @@ def design_case_outcome(
     solved from the kept design and its base; it is reported beside the sequential
     design, which remains the verified one.
     """
+    if case.uncertainty is not None and case.requirements.mean_force is not None:
+        from centripush.design.robust_workflow import robust_outcome
+
+        return robust_outcome(case, verify=verify, corrections=corrections)
     model = steady_state_function(case)
     compliance = optimise_compliance(case, model=model)
     verification = None
@@ -229,6 +244,9 @@ def design_case_outcome(
         # no base of the sequential k can be built: the joint design is the buildable
         # one, so it is simulated too
         joint_verification = verify_design(case, joint.design, movable=False)
+    sensitivities = None
+    if compliance.ok:
+        sensitivities = design_sensitivities(case, compliance.design, model=model)
     return DesignOutcome(
         case=case,
         compliance=compliance,
@@ -236,4 +254,5 @@ def design_case_outcome(
         verification=verification,
         joint=joint,
         joint_verification=joint_verification,
+        sensitivities=sensitivities,
     )
