@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from centripush.design.report_kit import Figure, Section, Table
+from centripush.design.robust_report import robust_sections
 from centripush.design.workflow import DesignOutcome, design_case_outcome
 from centripush.models.parameters import Case
 
@@ -166,6 +167,7 @@ def optimisation_sections(case: Case) -> list[Section]:
         sections.append(
             Section("Joint design: manipulator and base together", _joint_blocks(outcome))
         )
+    sections += robust_sections(outcome)  # design.robust_report: robust design, sensitivities
     sections.append(Section("Pareto front: ripple against τ_max", _pareto_blocks(case, res)))
     sections.append(
         Section(

@@ -8,6 +8,7 @@ the commands print, so the reference cannot drift from the code.
 from __future__ import annotations
 
 from centripush.models import limits
+from centripush.problems.robust import ROBUST_KEYS
 
 __all__ = ["COMMAND_KEYS", "EXIT_STATUS", "Key"]
 
@@ -81,6 +82,7 @@ _OPTIMISE: tuple[Key, ...] = (
         "with [base]: the joint problem's `status`, `message`, `design`, `ripple` (N), "
         "`sequential_ripple` (N), `base_mass` (kg), `verified_ok`; else null",
     ),
+    *ROBUST_KEYS,
 )
 
 _REPORT: tuple[Key, ...] = (

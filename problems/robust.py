@@ -88,6 +88,7 @@ from centripush.problems.requirements import (
 )
 
 __all__ = [
+    "ROBUST_KEYS",
     "SCALE_STEPS",
     "YIELD_SEED",
     "RobustResult",
@@ -101,6 +102,55 @@ __all__ = [
     "wilson_interval",
     "yield_estimate",
 ]
+
+#: the ``robust`` and ``sensitivities`` keys of ``optimise --json`` (docs/json.md):
+#: (key, unit, meaning), nested keys dotted
+ROBUST_KEYS: tuple[tuple[str, str, str], ...] = (
+    ("robust", "table", "with [uncertainty]: the robust design (docs/model.md §10); else null"),
+    ("robust.status", "–", '"optimal" or "infeasible" (the scenario problem)'),
+    ("robust.message", "–", "what was solved; the binding scenario and requirement if infeasible"),
+    ("robust.mode", "–", '"retune" (ω per scenario) or "fixed" (one ω)'),
+    (
+        "robust.retune_force",
+        "N",
+        '"retune": the mean force every scenario\'s ω is set for (the retuning rule); else null',
+    ),
+    (
+        "robust.scenarios",
+        "list",
+        "each scenario used: `values` {case key: value}, `speed` (rad/s), `predicted` (the "
+        "`periodic` keys), `verified` (the `simulate` keys), `verified_ok`",
+    ),
+    ("robust.worst", "table", "`objective` (N, the largest ripple) and its `scenario` values"),
+    (
+        "robust.yield",
+        "table",
+        "`value`: fraction of `draws` periodic-model draws meeting every requirement; `low`, "
+        "`high`: its Wilson score 95 % interval",
+    ),
+    ("robust.binding", "table", "infeasible: the `scenario` and `requirement` that bind"),
+    (
+        "robust.feasible_box",
+        "table",
+        "infeasible: the widest scaled box {case key: [low, high]} that is feasible; null "
+        "if even the centre is not",
+    ),
+    (
+        "sensitivities",
+        "table",
+        "of a nominal design: `values` of the parameters, then d`mean_force` (N), "
+        "d`ripple` (N), d`time_constant` (s) per unit of `friction`, `friction_static`, "
+        "`friction_tied` (μ_s = μ), `mass` (kg), `unbalance` (m_e r, kg·m), `stiffness`, "
+        "`damping`, `speed`; null for a robust design",
+    ),
+    (
+        "sensitivities.friction_range",
+        "table",
+        "`nominal`, `low`, `high` μ between which the design meets the force band and τ "
+        "(μ_s shifted alike), `delta` = the largest symmetric Δμ, `binding_low`, "
+        "`binding_high` (the rows that fail beyond)",
+    ),
+)
 
 #: seed of the yield draws
 YIELD_SEED = 1
