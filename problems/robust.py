@@ -542,9 +542,17 @@ def _refine(
 
 
 def _solve_set(
-    case: Case, scs: list[_Scenario], mode: str, start: tuple[float, float] | None
+    case: Case,
+    scs: list[_Scenario],
+    mode: str,
+    start: tuple[float, float] | None,
+    feasibility_only: bool = False,
 ) -> tuple[_Point, dict[str, Any]]:
-    """The scenario problem over ``scs``: scan start (or ``start``), then refinement."""
+    """The scenario problem over ``scs``: scan start (or ``start``), then refinement.
+
+    From an infeasible start the refinement takes at most 4 steps per start (3 starts);
+    ``feasibility_only``: return the first feasible point found (the bisection of
+    :func:`_feasible_scale` asks only whether one exists)."""
     tol = optimiser_tolerance(case.requirements)
     pts: list[_Point] = []
     if start is not None:
@@ -564,6 +572,8 @@ def _solve_set(
             if all(math.isfinite(v) for v in p.violations):
                 guess = speeds
     feasible = [p for p in pts if p.feasible]
+    if feasible and feasibility_only:
+        return feasible[0], {"scan_points": len(pts), "scan_feasible": len(feasible)}
     if feasible:
         starts = [min(feasible, key=lambda p: p.worst)]
     else:
@@ -573,7 +583,7 @@ def _solve_set(
     for s in starts:
         if not math.isfinite(s.violation):
             continue
-        got, log = _refine(case, scs, mode, s, tol)
+        got, log = _refine(case, scs, mode, s, tol, max_steps=8 if s.feasible else 4)
         logs += log
         if best is None or _better(got, best):
             best = got
@@ -669,7 +679,7 @@ def _feasible_scale(
         s = 0.0 if step == 0 else 0.5 * (lo + hi)
         values = candidate_scenarios(unc, s)
         scs = [_scenario(case, v, template) for v in values]
-        p, _ = _solve_set(case, scs, mode, None)
+        p, _ = _solve_set(case, scs, mode, None, feasibility_only=True)
         if step == 0:
             ok_at_zero = p.feasible
             if not p.feasible:

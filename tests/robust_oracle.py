@@ -85,7 +85,7 @@ class RobustGridSearch:
         speeds: list[float] = []
         worst = 0.0
         feasible = True
-        for i, case in enumerate(self.cases):
+        for i in range(len(self.cases)):
             w = self._speed(i, k, b, aim)
             if w is None:
                 return RobustPoint(k, b, aim, speeds, False, math.inf)
