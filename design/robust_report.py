@@ -99,8 +99,17 @@ def _robust_section(outcome: DesignOutcome, r: RobustResult) -> Section:
         )
     blocks.append(
         Table(
-            ["scenario", "ω [rad/s]", "F̄ pred [mN]", "F̄ sim [mN]", "ripple pred [mN]",
-             "ripple sim [mN]", "τ pred [s]", "τ sim [s]", "verified"],
+            [
+                "scenario",
+                "ω [rad/s]",
+                "F̄ pred [mN]",
+                "F̄ sim [mN]",
+                "ripple pred [mN]",
+                "ripple sim [mN]",
+                "τ pred [s]",
+                "τ sim [s]",
+                "verified",
+            ],
             rows,
             f"The {len(r.scenarios)} scenarios used (of {r.candidates} candidates: the centre "
             "and the corners of the box), chosen by the ones that bind; predicted by the "
@@ -209,8 +218,7 @@ def _sensitivity_section(s: Sensitivities) -> Section:
         "Sensitivities of the design",
         [
             Table(
-                ["parameter", "value", "unit", "dF̄ [N/unit]", "d ripple [N/unit]",
-                 "dτ [s/unit]"],
+                ["parameter", "value", "unit", "dF̄ [N/unit]", "d ripple [N/unit]", "dτ [s/unit]"],
                 rows,
                 "Derivatives of the periodic model at the design (implicit-function "
                 "theorem, exact for the orbit's mode sequence), per unit of each parameter.",

@@ -99,7 +99,7 @@ def _compliance_of(result: RobustResult) -> ComplianceResult:
 def robust_outcome(case: Case, *, verify: bool = True, corrections: int = 3) -> DesignOutcome:
     """Robust design of ``case`` (module docstring); the outcome's ``robust`` holds it."""
     assert case.uncertainty is not None
-    centre = replace_dotted(case, candidate_scenarios(case.uncertainty)[0])
+    centre = replace_dotted(case, dict(candidate_scenarios(case.uncertainty)[0]))
     model = steady_state_function(centre)
     result = optimise_robust(case, with_yield=False, model=model)
     history: list[str] = []

@@ -720,6 +720,7 @@ def _draws(unc: Uncertainty, n: int, seed: int) -> list[dict[str, float]]:
             assert v.low is not None and v.high is not None
             cols.append(rng.uniform(v.low, v.high, n))
         else:
+            assert v.mean is not None and v.std is not None
             cols.append(rng.normal(v.mean, v.std, n))
     return [{key: float(c[i]) for key, c in zip(unc.keys, cols, strict=True)} for i in range(n)]
 
@@ -827,7 +828,7 @@ def optimise_robust(
     mode = robust_mode(case)
     values = candidate_scenarios(unc)
     template = (
-        model if model is not None else steady_state_function(replace_dotted(case, values[0]))
+        model if model is not None else steady_state_function(replace_dotted(case, {**values[0]}))
     )
     cands = [_scenario(case, v, template) for v in values]
     p, active, unmet, diag = _select_and_solve(case, cands, mode, template)
