@@ -99,7 +99,9 @@ __all__ = [
     "optimise_robust",
     "retune_speed",
     "robust_mode",
+    "scenario_speed",
     "wilson_interval",
+    "with_scenarios",
     "yield_estimate",
 ]
 
@@ -901,6 +903,24 @@ def optimise_robust(
         yield_=yld,
         diagnostics=diag,
     )
+
+
+def scenario_speed(
+    case: Case,
+    result: RobustResult,
+    values: dict[str, float],
+    model: SteadyStateModel | None = None,
+) -> float:
+    """The ω [rad/s] the robust design runs at where the uncertain values are ``values``:
+    the retuning rule's ("retune", F̄ on ``result.retune_force``) or the design's ("fixed").
+    ``model``: a periodic model of a nearby case to warm-start from."""
+    if result.retune_force is None:
+        return result.design["speed"]
+    sc = replace_dotted(case, {**values})
+    m = steady_state_function(sc) if model is None else model.for_case(sc)
+    k, b = result.design["stiffness"], result.design["damping"]
+    w, _, _ = retune_speed(m, k, b, result.retune_force, speed_window(sc), result.design["speed"])
+    return float(w)
 
 
 def with_scenarios(result: RobustResult, scenarios: tuple[ScenarioOutcome, ...]) -> RobustResult:
