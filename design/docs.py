@@ -22,6 +22,7 @@ from centripush.design.json_keys import COMMAND_KEYS, EXIT_STATUS
 from centripush.design.study.evaluate import PointStatus
 from centripush.design.study.report import HEADLINE
 from centripush.design.study.studyfile import STUDY_KEYS, VARY_KEYS
+from centripush.design.uncertainty import uncertainty_doc
 
 __all__ = ["GENERATED", "case_file_md", "check", "json_md", "main", "study_file_md", "write"]
 
@@ -94,6 +95,7 @@ def case_file_md() -> str:
             f"## `[{table}]`{note}",
             _table(["key", "type", "unit", "default", "meaning"], rows),
         ]
+    parts += uncertainty_doc()  # design.uncertainty: the [uncertainty] table
     return "\n\n".join(parts) + "\n"
 
 
