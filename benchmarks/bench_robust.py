@@ -141,7 +141,11 @@ def brute(section: Section) -> None:
             "Brute force: k log grid 16 over the bounds with bisection on the feasibility "
             "boundary to 0.1 %, b log grid 4, retune force on 5 levels of the optimiser's "
             "band, ω per scenario by bisection on the mean force; scored by the periodic "
-            "model, the best point simulated at every scenario."
+            "model, the best point simulated at every scenario. The brute force's best "
+            "lies on the predicted τ bound, and the simulated τ is a few tenths of a per "
+            "cent longer than the periodic model's, so its τ-binding scenario fails in "
+            "the simulator; the main job calibrates the internal τ bound for exactly this "
+            "(design.robust_workflow)."
         )
 
 
