@@ -43,7 +43,14 @@ from centripush.design.case import bundled_case, load_case
 from centripush.design.robust_workflow import verify_scenarios
 from centripush.design.workflow import design_case_outcome
 from centripush.models.parameters import Case, Uncertainty, UncertainValue, replace_dotted
-from centripush.problems.robust import optimise_robust, scenario_speed
+from centripush.models.periodic import steady_state_function
+from centripush.problems.robust import (
+    _scenario,
+    _solve_set,
+    candidate_scenarios,
+    optimise_robust,
+    scenario_speed,
+)
 from centripush.problems.verification import verify_design
 
 #: (label, target N, τ_max s, μ interval, tolerance)
@@ -166,6 +173,14 @@ def speed(section: Section, repeats: int) -> None:
         r = optimise_robust(case, with_yield=False)
         times.append(time.perf_counter() - t0)
     assert r is not None
+    # the scenario problem over all 5 candidates at once (no selection)
+    template = steady_state_function(replace_dotted(case, {**candidate_scenarios(unc)[0]}))
+    scs = [_scenario(case, v, template) for v in candidate_scenarios(unc)]
+    all5 = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        p5, _ = _solve_set(case, scs, "retune", None)
+        all5.append(time.perf_counter() - t0)
     t0 = time.perf_counter()
     verified = verify_scenarios(case, r) if r.ok else r
     t_ver = time.perf_counter() - t0
@@ -177,7 +192,11 @@ def speed(section: Section, repeats: int) -> None:
         f"status {r.status.value}, scenarios used {len(r.scenarios)} of {r.candidates}; "
         f"optimise median {statistics.median(times):.2f} s, max {max(times):.2f} s over "
         f"{repeats} calls (first call {times[0]:.2f} s, includes the motion onsets); "
-        f"verification of the scenarios {t_ver:.1f} s ({sum(ok)}/{len(ok)} verified); "
+        f"the problem over all 5 scenarios at once (no selection): median "
+        f"{statistics.median(all5):.2f} s, worst ripple {p5.worst * 1e3:.4f} mN against "
+        f"{(r.worst_objective or float('nan')) * 1e3:.4f} mN with selection; "
+        f"verification of the scenarios {t_ver:.1f} s ({sum(ok)}/{len(ok)} verified before "
+        "the main job's τ calibration); "
         f"yield over {case.requirements.yield_draws} draws about {t_yield:.1f} s"
         + ("" if yld is None else f" (yield {100 * yld.value:.1f} %)")
         + f"; {_load()}"
