@@ -8,6 +8,7 @@ import tomllib
 from dataclasses import replace
 from typing import Any
 
+import numpy as np
 import pytest
 from robust_oracle import RobustGridSearch
 
@@ -213,3 +214,26 @@ def test_yield_counts_draws_meeting_every_requirement(robust: tuple[Case, Robust
     assert sum(y.failures.values()) == 24 - y.met
     assert y.value > 0.9  # every corner and the centre hold; μ is monotone here
     assert math.isfinite(y.low)
+
+
+def test_for_case_warm_copy_matches_a_fresh_model() -> None:
+    """SteadyStateModel.for_case (the scenarios' warm start) gives the orbit a model built
+    from scratch gives, without re-detecting the sequence nearby, and leaves the
+    template's warm start alone."""
+    case = load_case(ROBUST)
+    design = {"manipulator.stiffness": 290.0, "manipulator.damping": 0.005,
+              "actuator.speed": 990.0}  # fmt: skip
+    centre = replace_dotted(case, design)
+    template = SteadyStateModel(centre)
+    before = template.structure.x.copy() if template.structure is not None else None
+    for mu in (0.36, 0.44):
+        sc = replace_dotted(centre, {"platform.friction": mu})
+        warm, fresh = template.for_case(sc), SteadyStateModel(sc)
+        assert warm.rebuilds == 0
+        assert warm.last is not None and fresh.last is not None and warm.last.ok
+        for metric in ("mean_force", "ripple", "min_force", "time_constant"):
+            assert getattr(warm.last, metric) == pytest.approx(
+                getattr(fresh.last, metric), rel=1e-9
+            )
+    assert template.structure is not None and before is not None
+    assert np.array_equal(template.structure.x, before)
