@@ -17,6 +17,7 @@ from centripush.models.periodic import PeriodicStatus
 from centripush.models.status import ResultStatus
 from centripush.problems.compliance import ComplianceStatus
 from centripush.problems.identification import IdentificationStatus
+from centripush.problems.robust import ROBUST_KEYS
 
 __all__ = ["COMMAND_KEYS", "EXIT_STATUS", "STATUS_WORDS", "Key"]
 
@@ -124,6 +125,7 @@ _OPTIMISE: tuple[Key, ...] = (
         "with [base]: the joint problem's `status`, `message`, `design`, `ripple` (N), "
         "`sequential_ripple` (N), `base_mass` (kg), `verified_ok`; else null",
     ),
+    *ROBUST_KEYS,
 )
 
 _REPORT: tuple[Key, ...] = (

@@ -137,7 +137,27 @@ def case_template(source: str | None = None, name: str = "my-case") -> str:
     ]
     for table in SCHEMA:
         out += ["", *_table_lines(table, _sub(data, table))]
+    out += ["", *_uncertainty_lines(_sub(data, "uncertainty"))]
     return "\n".join(out) + "\n"
+
+
+def _inline_table(spec: dict[str, Any]) -> str:
+    return "{ " + ", ".join(f"{_key(k)} = {toml_value(v)}" for k, v in spec.items()) + " }"
+
+
+def _uncertainty_lines(values: dict[str, Any] | None) -> list[str]:
+    """The ``[uncertainty]`` table (docs/robust-design.md): dotted case keys, each an
+    interval or a distribution; commented out when the source case has none."""
+    lines = [
+        "# robust design (docs/robust-design.md): dotted case keys, each an interval",
+        '# { from, to } or a distribution { distribution = "normal", mean, std }',
+        "[uncertainty]" if values else "# [uncertainty]",
+    ]
+    if values:
+        lines += [f"{json.dumps(k)} = {_inline_table(v)}" for k, v in values.items()]
+    else:
+        lines.append('# "platform.friction" = { from = 0.36, to = 0.44 }')
+    return lines
 
 
 #: the study a study template holds when no ``--from`` is given: three periodic points
