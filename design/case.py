@@ -101,6 +101,11 @@ SCHEMA: dict[str, dict[str, Spec]] = {
         "motor_height": _req("m", "height of the motor axes above the ground"),
         "com_height": _req("m", "height of the centre of mass above the ground"),
         "motor_offset": _f("m", "x of the motor axes relative to the centre of mass"),
+        "needle_height": _f(
+            "m",
+            "height of the needle's line of action above the ground (the tipping check "
+            "takes the contact force there; 0: no tilting moment)",
+        ),
     },
     "actuator": {
         "motors": Spec("int", required=True, doc="n, synchronised vibration motors (in phase)"),

@@ -35,6 +35,8 @@ from centripush.models.parameters import Case
 from centripush.models.periodic import PeriodicResult, periodic_orbit
 from centripush.models.platform import platform_limits
 from centripush.problems.compliance import ComplianceResult, design_case
+from centripush.problems.requirements import tipping_rows
+from centripush.problems.verification import steady_support_loads
 
 __all__ = [
     "CONSTRAINT_UNITS",
@@ -61,7 +63,28 @@ CONSTRAINT_UNITS: tuple[tuple[str, str], ...] = (
     ("stiffness", "N/m"),
     ("damping", "N·s/m"),
     ("speed", "rad/s"),
+    ("support", "N"),
 )
+
+
+def _support_rows(
+    case: Case, speed: float, force: Any, sim: SimulationResult | None
+) -> list[tuple[str, float, float | None]]:
+    """Per support: its least load over the cycle [N] by the closed form with the force
+    range of ``force`` (an orbit or a steady window: min_force, ripple) and along the
+    simulated trace of ``sim``'s steady window (None without one); none without geometry."""
+    if case.platform.geometry is None or force is None:
+        return []
+    chosen = replace(case, actuator=replace(case.actuator, speed=speed))
+    rows = tipping_rows(chosen, speed=speed, min_force=float(force.min_force),
+                        max_force=float(force.min_force + force.ripple))  # fmt: skip
+    traced: tuple[float | None, ...] = (None, None)
+    if sim is not None and sim.steady is not None and len(sim.t) > 1:
+        traced = steady_support_loads(chosen, sim)
+    return [
+        (side, float(r.value), t)
+        for side, r, t in zip(("front", "rear"), rows, traced, strict=True)
+    ]
 
 
 def _constraint_unit(name: str) -> str:
@@ -340,6 +363,18 @@ def _design_summary(outcome: DesignOutcome) -> list[Section]:
         ]
     )
     rows.append(["no lift-off", "N > 0 always", "–", _mark(_check(outcome, "no lift-off"))])
+    geometry = outcome.case.platform.geometry
+    for side, _, traced in _support_rows(outcome.case, d["speed"], steady, sim):
+        assert geometry is not None
+        height = f"{1e3 * geometry.needle_height:.4g} mm"
+        rows.append(
+            [
+                f"{side} support load",
+                f">= 0 over the cycle (F_c at needle height {height})",
+                quantity(traced, "N"),
+                _mark(_check(outcome, "no support unloads")),
+            ]
+        )
     if window is not None:
         inside = window.low * (1 - 1e-9) <= d["speed"] <= window.high * (1 + 1e-9)
         rows.append(
@@ -433,6 +468,15 @@ def _push_summary(case: Case) -> list[Section]:
                 "yes" if steady.force_detached or steady.geometric_detached else "no",
                 f"F_c reached 0: {'yes' if steady.force_detached else 'no'}; "
                 f"δ <= 0: {'yes' if steady.geometric_detached else 'no'} (last 20 periods)",
+            ]
+        )
+    for side, closed, traced in _support_rows(case, w, p if p.status.ok else None, sim):
+        margins.append(
+            [
+                f"{side} support: least load",
+                quantity(traced, "N"),
+                f"along the simulated steady window; {quantity(closed, 'N')} by the closed "
+                "form with the orbit's force range (docs/model.md §2 tipping)",
             ]
         )
     blocks.append(Table(["margin", "value", "detail"], margins, "Margins of the push."))

@@ -62,10 +62,15 @@ class SupportGeometry:
     motor_height: float  # m, height of the motor axes above the ground
     com_height: float  # m, height of the centre of mass above the ground
     motor_offset: float = 0.0  # m, x of the motor axes relative to the CoM
+    #: m, height above the ground of the needle's line of action (the contact force's);
+    #: 0 puts it at ground level, where it tilts the held platform no more than friction
+    needle_height: float = 0.0
 
     def __post_init__(self) -> None:
         p = "platform.geometry"
-        for name in ("support_front", "support_rear", "motor_height", "com_height", "motor_offset"):
+        names = ("support_front", "support_rear", "motor_height", "com_height", "motor_offset",
+                 "needle_height")  # fmt: skip
+        for name in names:
             _finite(f"{p}.{name}", getattr(self, name))
         if self.support_front <= 0.0:
             raise ParameterError(f"{p}.support_front", "must be > 0 (ahead of the CoM)")
@@ -75,6 +80,7 @@ class SupportGeometry:
         _positive(f"{p}.com_height", self.com_height)
         if not self.support_rear < self.motor_offset < self.support_front:
             raise ParameterError(f"{p}.motor_offset", "must lie between the supports")
+        _nonnegative(f"{p}.needle_height", self.needle_height)
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ __all__ = [
     "normal_force",
     "platform_limits",
     "slip_onset_speed",
+    "support_load_minima",
     "support_normal_forces",
     "tipping_speed",
 ]
@@ -90,45 +91,93 @@ def support_normal_forces(
     speed: Any,
     theta: Any,
     ground_friction: Any | None = None,
+    contact_force: Any = 0.0,
 ) -> tuple[Any, Any]:
     """Front and rear support normal forces (N_f, N_r) [N] from planar moment balance.
 
     Forces on the platform: gravity M_t g at the CoM, the motors' force
-    (F0 sin θ, −F0 cos θ) at (motor_offset, motor_height), the ground normals at the two
-    support lines and the ground friction ``ground_friction`` (horizontal, +x) at ground
-    level.  Without ``ground_friction`` the platform is taken as held (sticking, no
-    contact): the friction balances the drive, f = −F0 sin θ, and the CoM height drops
-    out of the balance.  Rotational inertia is neglected (quasi-static).
+    (F0 sin θ, −F0 cos θ) at (motor_offset, motor_height), the object's force −F_c
+    (``contact_force`` F_c >= 0, the needle pressing forward) at ``needle_height``, the
+    ground normals at the two support lines and the ground friction ``ground_friction``
+    (horizontal, +x) at ground level.  Without ``ground_friction`` the platform is taken
+    as held (sticking): the friction balances the drive and the contact,
+    f = F_c − F0 sin θ, and the CoM height drops out of the balance, leaving the tilting
+    moment x_m F0 cos θ + h_m F0 sin θ − h_n F_c.  Rotational inertia and the d'Alembert
+    moment M_t a h_c of the platform's acceleration are neglected (quasi-static).
     """
     xp = _ops(speed, theta)
     f0 = force_amplitude(unbalance, speed)
     s, c = xp.sin(theta), xp.cos(theta)
     if ground_friction is None:
-        ground_friction = -f0 * s
+        ground_friction = contact_force - f0 * s
     xf, xr = geometry.support_front, geometry.support_rear
     xm, hm, hc = geometry.motor_offset, geometry.motor_height, geometry.com_height
+    hn = geometry.needle_height
     normal = total_mass * G + f0 * c
-    # moment about the CoM: xf N_f + xr N_r + hc f - xm F0 c - (hm - hc) F0 s = 0
-    moment = xm * f0 * c + (hm - hc) * f0 * s - hc * ground_friction
+    # moment about the CoM:
+    # xf N_f + xr N_r + hc f - xm F0 c - (hm - hc) F0 s + (hn - hc) F_c = 0
+    moment = xm * f0 * c + (hm - hc) * f0 * s - hc * ground_friction - (hn - hc) * contact_force
     front = (moment - xr * normal) / (xf - xr)
     rear = (xf * normal - moment) / (xf - xr)
     return front, rear
 
 
-def tipping_speed(geometry: SupportGeometry, total_mass: float, unbalance: float) -> float:
+def support_load_minima(
+    geometry: SupportGeometry,
+    total_mass: Any,
+    unbalance: Any,
+    speed: Any,
+    force_min: Any = 0.0,
+    force_max: Any = 0.0,
+) -> tuple[Any, Any]:
+    """Least front and rear loads [N] of the held platform over a cycle of the motors.
+
+    The contact force F_c may take any value in [``force_min``, ``force_max``] at any
+    phase θ (a bound that ignores how F_c and θ are correlated on the orbit, so it is
+    conservative).  :func:`support_normal_forces` is linear in F_c at each θ, with
+    slope −h_n / (x_f − x_r) for the front load and +h_n / (x_f − x_r) for the rear, so
+    the worst front load has F_c = force_max and the worst rear load F_c = force_min;
+    minimising the remaining A + F0 (α cos θ + β sin θ) over θ gives A − F0 sqrt(α² + β²):
+
+        N_f,min = (−x_r W − h_n F_max − F0 sqrt((x_m − x_r)² + h_m²)) / (x_f − x_r)
+        N_r,min = ( x_f W + h_n F_min − F0 sqrt((x_f − x_m)² + h_m²)) / (x_f − x_r)
+
+    with W = M_t g and F0 = n m_e r ω².  Floats, arrays and CasADi expressions alike
+    (the compliance problem's tipping rows, ``problems.requirements.tipping_rows``).
+    """
+    xp = _ops(speed, force_min, force_max)
+    w = total_mass * G
+    f0 = force_amplitude(unbalance, speed)
+    xf, xr = geometry.support_front, geometry.support_rear
+    xm, hm, hn = geometry.motor_offset, geometry.motor_height, geometry.needle_height
+    span = xf - xr
+    front = (-xr * w - hn * force_max - f0 * xp.sqrt((xm - xr) ** 2 + hm**2)) / span
+    rear = (xf * w + hn * force_min - f0 * xp.sqrt((xf - xm) ** 2 + hm**2)) / span
+    return front, rear
+
+
+def tipping_speed(
+    geometry: SupportGeometry,
+    total_mass: float,
+    unbalance: float,
+    force_range: tuple[float, float] = (0.0, 0.0),
+) -> float:
     """The smallest ω at which a support's normal force reaches zero in the cycle [rad/s].
 
-    Closed form of :func:`support_normal_forces` for the held platform: with
-    W = M_t g, N_f >= 0 for all θ iff F0 <= −x_r W / sqrt((x_m − x_r)² + h_m²), and
-    N_r >= 0 iff F0 <= x_f W / sqrt((x_f − x_m)² + h_m²).  With h_m = x_m = 0 both reduce
-    to the lift-off condition F0 <= W.
+    Closed form of :func:`support_load_minima` for the held platform with the contact
+    force in ``force_range`` = (F_min, F_max) [N] at every speed: with W = M_t g,
+    N_f >= 0 for all θ iff F0 <= (−x_r W − h_n F_max) / sqrt((x_m − x_r)² + h_m²), and
+    N_r >= 0 iff F0 <= (x_f W + h_n F_min) / sqrt((x_f − x_m)² + h_m²).  Without a force
+    and with h_m = x_m = 0 both reduce to the lift-off condition F0 <= W.  0 when the
+    contact force alone unloads the front support.
     """
     w = total_mass * G
+    fmin, fmax = force_range
     xf, xr = geometry.support_front, geometry.support_rear
-    xm, hm = geometry.motor_offset, geometry.motor_height
-    f_front = -xr * w / math.hypot(xm - xr, hm)
-    f_rear = xf * w / math.hypot(xf - xm, hm)
-    return math.sqrt(min(f_front, f_rear) / unbalance)
+    xm, hm, hn = geometry.motor_offset, geometry.motor_height, geometry.needle_height
+    f_front = (-xr * w - hn * fmax) / math.hypot(xm - xr, hm)
+    f_rear = (xf * w + hn * fmin) / math.hypot(xf - xm, hm)
+    return math.sqrt(max(min(f_front, f_rear), 0.0) / unbalance)
 
 
 @dataclass(frozen=True)

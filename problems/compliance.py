@@ -10,7 +10,9 @@ The problem (CasADi Opti, IPOPT), built in labelled blocks:
 - **constraints**: mean force within ``target (1 ± tolerance)``; non-detachment, either
   force-based (min F_c >= ``force_margin``) or geometric (min δ >= 0, Eq. 5); speed
   window ``onset_margin · ω_onset <= ω <= liftoff_margin · min(ω_lift, ω_tip)``;
-  τ <= τ_max; bounds;
+  with ``[platform.geometry]``, every support's least load over the cycle >= 0 with the
+  orbit's contact force, anywhere between its min and max, at the needle's height
+  (``requirements.tipping_rows``); τ <= τ_max; bounds;
 - **objective**: the peak-to-peak force ripple over the steady period, or its RMS,
   sqrt((1/T) ∫ (F_c − F̄)² dt) (``requirements.objective = "rms_ripple"``).
 
@@ -50,7 +52,6 @@ from centripush.models.parameters import (
     Manipulator,
     Platform,
     PushedObject,
-    Requirements,
     replace_dotted,
 )
 from centripush.models.periodic import periodic_json
@@ -67,6 +68,7 @@ from centripush.problems.requirements import (
     rows_met,
     speed_rows,
     time_constant_row,
+    tipping_rows,
 )
 
 #: names of the design variables, their case keys and bound names
@@ -294,16 +296,21 @@ def _assess(case: Case, design: dict[str, float], res: Any) -> _Evaluation:
     req = case.requirements
     if res.status != "ok":
         return _Evaluation(design, res, False, math.inf, math.inf)
-    viol = sum(r.violation() for r in _performance(req, res))
+    viol = sum(r.violation() for r in _performance(case, res, design["speed"]))
     viol += _bound_violation(case, design)
     objective = _value(res, req.objective)  # "ripple" or "rms_ripple"
     return _Evaluation(design, res, viol <= FEASIBILITY_TOLERANCE, viol, objective)
 
 
-def _performance(req: Requirements, res: Any) -> list[Requirement]:
-    """The requirement rows of a solved orbit, in the optimiser's band."""
-    return metric_rows(
+def _performance(case: Case, res: Any, speed: float) -> list[Requirement]:
+    """The requirement rows of a solved orbit at ``speed``, in the optimiser's band, and
+    the support loads with its force range (with support geometry)."""
+    req = case.requirements
+    rows = metric_rows(
         req, res, time_constant=res.time_constant, tolerance=optimiser_tolerance(req)
+    )
+    return rows + tipping_rows(
+        case, speed=speed, min_force=float(res.min_force), max_force=float(res.max_force)
     )
 
 
@@ -503,6 +510,14 @@ def _infeasibility(
                 f"time constant the stiffness bounds allow at the target force is "
                 f"{tau_min:.3g} s"
             )
+        elif tipped := _tipping_everywhere(case, near):
+            binding = ("platform.geometry.needle_height",)
+            message = (
+                f"every design near the target force unloads the {tipped[0]} support "
+                f"(least load {tipped[1] * 1e3:.3g} mN at best, the contact force at "
+                f"needle_height {case.platform.geometry.needle_height:g} m; "  # type: ignore[union-attr]
+                "docs/model.md §2 tipping)"
+            )
         else:
             binding = (f"requirements.detachment ({req.detachment})",)
             message = "every design near the target force detaches from the object"
@@ -515,6 +530,35 @@ def _infeasibility(
         reachable=reachable,
         window=window,
     )
+
+
+def _tipping_everywhere(case: Case, evaluations: list[_Evaluation]) -> tuple[str, float] | None:
+    """The support unloaded at every one of ``evaluations`` that meets the other rows
+    (non-detachment, τ) and its best least load [N] over them; None without geometry,
+    without such evaluations, or where one of them keeps both supports loaded."""
+    if case.platform.geometry is None:
+        return None
+    worst: dict[str, float] = {}
+    for e in evaluations:
+        res = e.result
+        others = metric_rows(case.requirements, res, time_constant=res.time_constant,
+                             tolerance=case.requirements.mean_force_tolerance)  # fmt: skip
+        if not all(r.met() for r in others if not r.name.startswith("mean_force")):
+            continue
+        rows = tipping_rows(
+            case,
+            speed=e.design["speed"],
+            min_force=float(res.min_force),
+            max_force=float(res.max_force),
+        )
+        if all(r.met() for r in rows):
+            return None
+        for r in rows:
+            worst[r.name] = max(worst.get(r.name, -math.inf), float(r.value))
+    if not worst:
+        return None
+    name, value = min(worst.items(), key=lambda kv: kv[1])
+    return name.removeprefix("support_").removesuffix("_load"), value
 
 
 def _ipopt_step(
@@ -547,6 +591,9 @@ def _ipopt_step(
         time_constant=tau,
         tolerance=optimiser_tolerance(req),
     )
+    rows += tipping_rows(
+        case, speed=w, min_force=min_force, max_force=min_force + ripple
+    )  # max F_c = min + ripple
     named: dict[str, Any] = {r.name: r.constraint() for r in rows}
     for c in named.values():
         opti.subject_to(c)
@@ -774,7 +821,9 @@ def _constraint_report(
     req = case.requirements
     target = req.mean_force or 1.0
     out = []
-    for row in _performance(req, ev.result) + _variable_rows(case, ev.design, window):
+    for row in _performance(case, ev.result, ev.design["speed"]) + _variable_rows(
+        case, ev.design, window
+    ):
         # multipliers: the problem was scaled by 1/target (objective), each requirement
         # row by 1/scale; the bounds of log-scaled k, b are per unit log, so their dual
         # is divided by the value to get N of ripple per unit of the bound

@@ -61,6 +61,7 @@ from centripush.problems.requirements import (
     optimiser_tolerance,
     performance_rows,
     speed_rows,
+    tipping_rows,
 )
 
 #: weight of the mass term (relative to ripple / target); small, so ripple comes first
@@ -236,6 +237,7 @@ def _checks(
     _, k = _stiffness(s, L, w, t)
     fmax = float(res.max_force)
     rows = metric_rows(s.case.requirements, res, time_constant=res.time_constant, tolerance=s.tol)
+    rows += tipping_rows(s.case, speed=omega, min_force=float(res.min_force), max_force=fmax)
     if s.k_bounds is not None:
         rows += bound_rows("stiffness", float(k), *s.k_bounds, "N/m")
     omega_1 = beam.first_bending_frequency(s.E, s.rho, w, t, L, s.m_n)
@@ -315,6 +317,7 @@ def _ipopt(
         time_constant=tau,
         tolerance=s.tol,
     )
+    rows += tipping_rows(s.case, speed=om, min_force=min_force, max_force=fmax)
     named: dict[str, Any] = {r.name: r.constraint() for r in rows}
     named.update({
         "root_stress": beam.root_bending_stress(fmax, L, w, t) / s.stress_limit <= 1.0 - BACKOFF,

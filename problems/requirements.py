@@ -16,6 +16,11 @@ rows the results carry:
 - **speed window**: ``speed_min`` ω >= max(bounds.speed low, onset_margin · ω_onset),
   ``speed_max`` ω <= min(bounds.speed high, liftoff_margin · min(ω_lift, ω_tip))
   (:func:`speed_rows`; the window itself is ``problems.compliance.speed_window``);
+- **support loads** (only with ``[platform.geometry]``): ``support_front_load`` and
+  ``support_rear_load``, the least load of each support over the cycle with the contact
+  force anywhere in its range [min F_c, max F_c] at the needle's height, >= 0
+  (:func:`tipping_rows`, the closed form ``models.platform.support_load_minima``;
+  docs/model.md §2), scaled by the weight M_t g;
 - **bounds** of any design variable (:func:`bound_rows`); the base's structural rows
   (root stress, first bending frequency, needle buckling) are built by the problems that
   size the base, scaled by their bounds.
@@ -45,7 +50,8 @@ from typing import Literal, Protocol
 
 import casadi as ca
 
-from centripush.models.parameters import Requirements
+from centripush.models.parameters import Case, G, Requirements
+from centripush.models.platform import support_load_minima
 
 __all__ = [
     "COMPRESSION_SCALE",
@@ -64,6 +70,7 @@ __all__ = [
     "rows_met",
     "speed_rows",
     "time_constant_row",
+    "tipping_rows",
 ]
 
 Sense = Literal["<=", ">="]
@@ -215,6 +222,34 @@ def bound_rows(name: str, value: Value, low: float, high: float, unit: str) -> l
 def speed_rows(speed: Value, low: float, high: float) -> list[Requirement]:
     """ω within the speed window [low, high] (onset margin below, lift-off margin above)."""
     return bound_rows("speed", speed, low, high, "rad/s")
+
+
+def tipping_rows(
+    case: Case, *, speed: Value, min_force: Value, max_force: Value
+) -> list[Requirement]:
+    """Each support's least load over the cycle >= 0, the contact force at the needle's
+    height anywhere in [``min_force``, ``max_force``] (none without
+    ``[platform.geometry]``).
+
+    The values are :func:`centripush.models.platform.support_load_minima` [N] at
+    ``speed``; the rows are scaled by the weight M_t g.
+    """
+    geometry = case.platform.geometry
+    if geometry is None:
+        return []
+    front, rear = support_load_minima(
+        geometry,
+        case.total_mass,
+        case.actuator.unbalance,
+        speed,
+        force_min=min_force,
+        force_max=max_force,
+    )
+    weight = case.total_mass * G
+    return [
+        Requirement("support_front_load", front, 0.0, ">=", "N", weight, 0.0),
+        Requirement("support_rear_load", rear, 0.0, ">=", "N", weight, 0.0),
+    ]
 
 
 def rows_met(rows: Iterable[Requirement], slack: float = 0.0) -> bool:

@@ -6,17 +6,25 @@ time as given, for information.  The design is verified (status ``verified``) on
 on the static-object run, the platform never lifts off, a steady state is reached, the
 steady mean force is within the user's tolerance of the target, the tip does not detach
 in steady state (by the notion the requirements name: the simulator's detachment flag,
-and min F_c >= ``force_margin`` for the force notion) and τ is within its bound.  The
+and min F_c >= ``force_margin`` for the force notion), τ is within its bound and, with
+``[platform.geometry]``, no support unloads in steady state: the held-platform loads
+(``models.platform.support_normal_forces``) along the simulated force trace of the
+steady window stay >= 0, and so do the closed-form rows
+(``requirements.tipping_rows``) with the window's force range.  The
 requirement rows are those of :mod:`problems.requirements`, in the user's band.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
+import numpy as np
+
 from centripush.models.hybrid import simulate, simulation_json
 from centripush.models.parameters import Case, Requirements, Scenario
+from centripush.models.platform import support_normal_forces
 from centripush.models.status import ResultStatus
 from centripush.problems.compliance import design_case
 from centripush.problems.requirements import (
@@ -25,6 +33,7 @@ from centripush.problems.requirements import (
     metric_rows,
     rows_met,
     time_constant_row,
+    tipping_rows,
 )
 
 __all__ = [
@@ -35,11 +44,16 @@ __all__ = [
     "simulated_detached",
     "simulated_rows",
     "static_push_case",
+    "steady_support_loads",
     "verify_design",
 ]
 
 #: relative slack of the mean-force band in the verification (rounding of F̄ / F*)
 BAND_SLACK = 1e-9
+#: slack of the closed-form support-load rows in the verification, relative to the
+#: weight: a design on the tipping edge (margin 0 in the optimiser) is not failed by the
+#: simulated window's force extrema differing from the orbit's at the simulator's accuracy
+SUPPORT_SLACK = 1e-6
 
 
 class VerificationStatus(ResultStatus):
@@ -112,6 +126,50 @@ def simulated_detached(req: Requirements, sim: Any, rows: list[Requirement]) -> 
     return bool(flag) or not row.met()
 
 
+def steady_support_loads(case: Case, sim: Any) -> tuple[float, float]:
+    """Least front and rear loads [N] of the held platform along the simulated force
+    trace of the steady window (the last 20 periods of a recorded run).
+
+    The loads are :func:`centripush.models.platform.support_normal_forces` at the
+    samples' phases θ = ω t + θ0 with their contact force; between samples they are not
+    resolved (the closed-form rows bound them).  Requires support geometry.
+    """
+    geometry = case.platform.geometry
+    if geometry is None:
+        raise ValueError("steady_support_loads: the case has no [platform.geometry]")
+    t = np.asarray(sim.t, dtype=float)
+    w = case.actuator.speed
+    window = t >= t[-1] - 20 * 2 * math.pi / w
+    front, rear = support_normal_forces(
+        geometry,
+        case.total_mass,
+        case.actuator.unbalance,
+        w,
+        w * t[window] + case.actuator.phase,
+        contact_force=np.asarray(sim.contact_force, dtype=float)[window],
+    )
+    return float(np.min(front)), float(np.min(rear))
+
+
+def _support_check(case: Case, sim: Any) -> Check:
+    """No support unloads in steady state: the simulated trace and the closed form."""
+    steady = sim.steady
+    rows = tipping_rows(
+        case,
+        speed=case.actuator.speed,
+        min_force=steady.min_force,
+        max_force=steady.min_force + steady.ripple,
+    )
+    traced = steady_support_loads(case, sim) if len(sim.t) > 1 else (math.nan, math.nan)
+    ok = rows_met(rows, SUPPORT_SLACK) and all(v >= 0.0 for v in traced)
+    detail = "; ".join(
+        f"{side}: least load {1e3 * v:.2f} mN along the trace, {1e3 * float(r.value):.2f} mN "
+        "closed form"
+        for side, v, r in zip(("front", "rear"), traced, rows, strict=True)
+    )
+    return Check("no support unloads", ok, detail)
+
+
 def verify_design(
     case: Case, design: dict[str, float], *, movable: bool = True, static: Any | None = None
 ) -> VerificationResult:
@@ -162,6 +220,8 @@ def verify_design(
                 f"min compression {steady.min_compression * 1e6:.3f} µm",
             )
         )
+        if chosen.platform.geometry is not None:
+            checks.append(_support_check(chosen, static))
     if req.time_constant_max is not None:
         tau = static.time_constant
         checks.append(

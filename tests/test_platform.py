@@ -9,6 +9,7 @@ lift-off speed, about 1151 rad/s for this platform.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import casadi as ca
 import numpy as np
@@ -25,6 +26,7 @@ from centripush.models.platform import (
     normal_force,
     platform_limits,
     slip_onset_speed,
+    support_load_minima,
     support_normal_forces,
     tipping_speed,
 )
@@ -241,3 +243,80 @@ def test_case_with_geometry_reports_tipping(paper: Case) -> None:
     # closed form: F0 = x_f W / hypot(x_f - x_m, h_m) for the symmetric supports
     expected = math.sqrt(0.01 * M_T * G / math.hypot(0.01, 0.015) / UNBALANCE)
     assert math.isclose(lim.tipping_speed, expected, rel_tol=1e-12)
+
+
+# -- the needle's contact force at its height (docs/model.md §2 tipping) --------------
+NEEDLED = [
+    replace(g, needle_height=h) for g, h in zip(GEOMETRIES, (0.01, 0.03, 0.004), strict=True)
+]
+
+
+@pytest.mark.parametrize("geom", NEEDLED)
+@pytest.mark.parametrize("friction", [None, 0.05])
+def test_support_forces_with_contact_balance_forces_and_moments(
+    geom: SupportGeometry, friction: float | None
+) -> None:
+    # the object's force −F_c at the needle's height: the same independent balance about
+    # the rear support line as above, with F_c varying over the cycle
+    speed, fc = 1000.0, 0.05 + 0.02 * np.sin(3.0 * THETA)
+    front, rear = support_normal_forces(
+        geom, M_T, UNBALANCE, speed, THETA, friction, contact_force=fc
+    )
+    np.testing.assert_allclose(front + rear, normal_force(M_T, UNBALANCE, speed, THETA),
+                               rtol=1e-12, atol=1e-12)  # fmt: skip
+    f0 = force_amplitude(UNBALANCE, speed)
+    fx_motor, fy_motor = f0 * np.sin(THETA), -f0 * np.cos(THETA)
+    f_ground = fc - fx_motor if friction is None else friction
+    inertial = -(fx_motor + f_ground - fc)
+    xr = geom.support_rear
+
+    def moment(x: float, y: float, fx: object, fy: object) -> object:
+        return (x - xr) * fy - y * fx  # z-moment about (xr, 0)
+
+    total = (
+        moment(geom.support_front, 0.0, 0.0, front)
+        + moment(0.0, geom.com_height, inertial, -M_T * G)
+        + moment(geom.motor_offset, geom.motor_height, fx_motor, fy_motor)
+        + moment(0.0, 0.0, f_ground, 0.0)
+        + moment(geom.support_front, geom.needle_height, -fc, 0.0)
+    )
+    assert np.max(np.abs(total)) < 1e-12
+
+
+@pytest.mark.parametrize("geom", NEEDLED)
+def test_support_load_minima_are_the_worst_over_phase_and_force_range(
+    geom: SupportGeometry,
+) -> None:
+    # brute force: every phase of a fine grid with every force of the range
+    speed, fmin, fmax = 950.0, 0.02, 0.09
+    forces = np.linspace(fmin, fmax, 15)[:, None]
+    front, rear = support_normal_forces(geom, M_T, UNBALANCE, speed, THETA[None, :],
+                                        contact_force=forces)  # fmt: skip
+    f_min, r_min = support_load_minima(geom, M_T, UNBALANCE, speed, fmin, fmax)
+    assert f_min == pytest.approx(float(front.min()), abs=1e-6 * M_T * G)
+    assert r_min == pytest.approx(float(rear.min()), abs=1e-6 * M_T * G)
+    assert f_min <= front.min() and r_min <= rear.min()
+    # without a force they are the force-free closed form's: zero at the tipping speed
+    w = tipping_speed(geom, M_T, UNBALANCE)
+    assert min(support_load_minima(geom, M_T, UNBALANCE, w)) == pytest.approx(0.0, abs=1e-12)
+    # and CasADi gives the same numbers
+    sw, sf = ca.SX.sym("w"), ca.SX.sym("f")
+    fn = ca.Function("m", [sw, sf], list(support_load_minima(geom, M_T, UNBALANCE, sw, 0.0, sf)))
+    num = support_load_minima(geom, M_T, UNBALANCE, speed, 0.0, fmax)
+    np.testing.assert_allclose([float(v) for v in fn(speed, fmax)], num, rtol=1e-14)
+
+
+@pytest.mark.parametrize("geom", NEEDLED)
+def test_tipping_speed_with_a_contact_force_range(geom: SupportGeometry) -> None:
+    span = (0.03, 0.08)
+    w = tipping_speed(geom, M_T, UNBALANCE, span)
+
+    def least(speed: float) -> float:
+        front, rear = support_normal_forces(geom, M_T, UNBALANCE, speed, THETA[None, :],
+                                            contact_force=np.array(span)[:, None])  # fmt: skip
+        return float(min(front.min(), rear.min()))
+
+    assert abs(least(w)) < 1e-6 * M_T * G
+    assert least(0.999 * w) > 0.0 > least(1.001 * w)
+    # a needle force alone can unload the front support: no admissible speed
+    assert tipping_speed(geom, M_T, UNBALANCE, (0.0, 10.0)) == 0.0
