@@ -18,7 +18,12 @@ from dataclasses import MISSING
 from pathlib import Path
 
 from centripush.design.case import REQUIRED_TABLES, SCHEMA, Spec, table_defaults
-from centripush.design.json_keys import COMMAND_KEYS, EXIT_STATUS, STATUS_WORDS
+from centripush.design.json_keys import (
+    COMMAND_KEYS,
+    EXIT_STATUS,
+    PLANAR_COMMAND_KEYS,
+    STATUS_WORDS,
+)
 from centripush.design.study.evaluate import PointStatus
 from centripush.design.study.report import HEADLINE
 from centripush.design.study.studyfile import STUDY_KEYS, VARY_KEYS
@@ -94,7 +99,36 @@ def case_file_md() -> str:
             f"## `[{table}]`{note}",
             _table(["key", "type", "unit", "default", "meaning"], rows),
         ]
+    parts += _planar_case_md()
     return "\n\n".join(parts) + "\n"
+
+
+def _planar_case_md() -> list[str]:
+    """The planar case file (docs/model.md §12), from ``design.planar_case``."""
+    from centripush.design.planar_case import REFERENCE, planar_schema
+
+    parts = [
+        "## Planar cases",
+        "A case with a `[platform.supports]` table and one `[[actuator.motor]]` table per "
+        "motor uses the planar platform of docs/model.md §12 (`simulate` and `limits` "
+        "only). Its `[platform]` has no `[platform.geometry]`, its `[actuator]` holds "
+        "nothing but the motor tables, and `[requirements]`, `[bounds]` and `[base]` are "
+        "errors. Vectors are TOML arrays of numbers in the body frame (x forward, y left, "
+        "z up, origin at the CM projected on the ground). The bundled "
+        "`design/cases/planar/paper-robot-planar.toml` is the paper's robot.",
+    ]
+    for table, keys in planar_schema().items():
+        docs = REFERENCE[table]
+        if set(docs) != set(keys):
+            raise ValueError(f"planar reference of [{table}] differs from the parser's keys")
+        rows = [[f"`{k}`", *docs[k]] for k in keys]
+        title = "[[actuator.motor]]" if table == "actuator.motor" else f"[{table}]"
+        note = " (optional)" if table in ("object", "scenario") else ""
+        parts += [
+            f"### `{title}`{note}",
+            _table(["key", "unit", "default", "meaning"], rows),
+        ]
+    return parts
 
 
 def study_file_md() -> str:
@@ -190,7 +224,33 @@ def json_md() -> str:
                     [[f"`{w}`", "yes" if ok else "no", m] for w, ok, m in words],
                 ),
             ]
+    parts += _planar_json_md()
     return "\n\n".join(parts) + "\n"
+
+
+def _planar_json_md() -> list[str]:
+    """The planar cases' ``simulate`` and ``limits`` objects (docs/model.md §12)."""
+    from centripush.models.planar import PlanarStatus
+
+    parts = [
+        "## Planar cases",
+        "On a planar case (docs/model.md §12; `[platform.supports]` and `[[actuator.motor]]` "
+        "tables) `simulate` and `limits` print these objects instead; the other commands "
+        "take 1-D cases only.",
+    ]
+    for command, keys in PLANAR_COMMAND_KEYS.items():
+        parts += [
+            f"### `centripush {command}` on a planar case",
+            _table(["key", "unit", "meaning"], [[f"`{k}`", u, m] for k, u, m in keys]),
+        ]
+    parts += [
+        "Status words of both:",
+        _table(
+            ["status", "values valid", "meaning"],
+            [[f"`{w}`", "yes" if ok else "no", m] for w, ok, m in PlanarStatus.vocabulary()],
+        ),
+    ]
+    return parts
 
 
 #: the generated files, relative to the repository, and what writes each

@@ -14,10 +14,11 @@ from centripush.design.study_status import StudyStatus
 from centripush.models import limits
 from centripush.models.hybrid import SimulateStatus
 from centripush.models.periodic import PeriodicStatus
+from centripush.models.planar import PlanarStatus
 from centripush.models.status import ResultStatus
 from centripush.problems.compliance import ComplianceStatus
 
-__all__ = ["COMMAND_KEYS", "EXIT_STATUS", "STATUS_WORDS", "Key"]
+__all__ = ["COMMAND_KEYS", "EXIT_STATUS", "PLANAR_COMMAND_KEYS", "STATUS_WORDS", "Key"]
 
 Key = tuple[str, str, str]
 
@@ -89,6 +90,74 @@ _SIMULATE: tuple[Key, ...] = (
         "when the run did not reach steady state (`steady_reached` false)",
     ),
 )
+
+_PLANAR_WINDOW = "the steady window (whole common periods of the motors, docs/model.md §12)"
+
+_PLANAR: tuple[Key, ...] = (
+    ("planar", "table", "the planar platform's outputs (docs/model.md §12)"),
+    ("planar.velocity", "table", "time average of the body-frame velocity of the CM"),
+    ("planar.velocity.forward", "m/s", f"along body x over {_PLANAR_WINDOW}"),
+    ("planar.velocity.lateral", "m/s", "along body y (left) over the steady window"),
+    ("planar.yaw_rate", "rad/s", "heading change over the steady window / its length"),
+    ("planar.turning_radius", "m", "|v̄| / |yaw rate|; null when straight"),
+)
+
+_PLANAR_SIMULATE: tuple[Key, ...] = (
+    *_status(PlanarStatus),
+    ("peak_contact_force", "N", "largest needle force of the run (0 without an object)"),
+    ("contact_episodes", "–", "separate intervals with a needle force > 0"),
+    ("first_contact_time", "s", "time of first contact; null without contact"),
+    ("liftoff", "bool", "the three support loads reached zero together (the run stops there)"),
+    ("platform_displacement", "m", "distance of the CM from its start at the end of the run"),
+    ("object_displacement", "m", "0: the planar object's face is static"),
+    ("steady", "table", "needle-force metrics over the steady window; null without a push"),
+    ("steady.mean_force", "N", "mean needle force over the steady window"),
+    ("steady.ripple", "N", "max − min needle force over the steady window"),
+    ("steady.min_force", "N", "min needle force over the steady window"),
+    ("steady.min_compression", "m", "min penetration δ of the tip into the face"),
+    ("steady.force_detached", "bool", "the needle force reached 0 in the steady window"),
+    ("steady.geometric_detached", "bool", "δ <= 0 somewhere in the steady window"),
+    ("time_constant", "s", "§4's τ of the push (equal motor speeds only); null otherwise"),
+    ("steady_reached", "bool", "the adaptive duration's test passed; null for a given duration"),
+    ("drift", "– (relative)", "change of the window mean force against the window before"),
+    *_PLANAR,
+    ("planar.support_loads", "table", "min over the run of each support load"),
+    ("planar.support_loads.a", "N", "N_a, support `a` of `[platform.supports]`"),
+    ("planar.support_loads.b", "N", "N_b"),
+    ("planar.support_loads.c", "N", "N_c"),
+    ("planar.tipping", "bool", "a support load became negative, or all three reached zero"),
+    ("planar.tipping_time", "s", "when the run stopped for tipping; null otherwise"),
+    ("planar.tipping_support", "–", "`a`, `b` or `c`: the support that unloaded; null otherwise"),
+    ("planar.yaw_drift", "rad/s", "heading change per second of steady push; null without a push"),
+    ("planar.tip_slide", "m/s", "mean tip velocity along the face; null without a push"),
+)
+
+_PLANAR_LIMITS: tuple[Key, ...] = (
+    *_status(PlanarStatus),
+    (
+        "tipping_speed",
+        "rad/s",
+        "the fastest motor's |ω| at which a support load of the held platform first reaches "
+        "0, all speeds scaled together, no needle force",
+    ),
+    ("tipping_support", "–", "`a`, `b` or `c`: the support that unloads first"),
+    (
+        "tipping_speed_pushing",
+        "rad/s",
+        "the same with the needle pressing with the blocking force F_b(ω) (docs/model.md §2); "
+        "equal |speeds| and an object only, else null",
+    ),
+    ("tipping_support_pushing", "–", "the support that unloads first while pushing"),
+    ("tipping_margin", "– (relative)", "tipping_speed / the fastest motor's |ω| − 1"),
+    ("free_velocity", "m/s", "planar.velocity.forward of the free run; null if it stopped"),
+    *_PLANAR,
+)
+
+#: the JSON of the commands on planar cases (docs/model.md §12), as COMMAND_KEYS
+PLANAR_COMMAND_KEYS: dict[str, tuple[Key, ...]] = {
+    "simulate": _PLANAR_SIMULATE,
+    "limits": _PLANAR_LIMITS,
+}
 
 _OPTIMISE: tuple[Key, ...] = (
     ("status", "–", '"optimal", "infeasible" or "failed" (the compliance problem)'),

@@ -34,7 +34,14 @@ from centripush.design.case import CaseError, Spec, _check_value, case_from_dict
 from centripush.models.parameters import Case, ParameterError, PushedObject, Scenario
 from centripush.models.planar.case import Motor, Needle, PlanarCase, PlanarPlatform
 
-__all__ = ["bundled_planar_case", "is_planar", "load_any_case", "planar_case_from_dict"]
+__all__ = [
+    "REFERENCE",
+    "bundled_planar_case",
+    "is_planar",
+    "load_any_case",
+    "planar_case_from_dict",
+    "planar_schema",
+]
 
 F, FR = Spec("float"), Spec("float", required=True)
 V2, V3 = "vec2", "vec3"
@@ -67,6 +74,68 @@ OBJECT = {"mass": FR, "friction": FR, "fixed": Spec("bool")}
 SCENARIO = {"gap": F, "duration": F}
 TABLES = ("platform", "actuator", "manipulator", "object", "scenario")
 UNSUPPORTED = ("requirements", "bounds", "base")
+
+
+#: unit, default and meaning of every planar key, table by table (docs/case-file.md,
+#: "Planar cases"; :func:`planar_schema` names the keys the parser accepts, and the
+#: reference generator fails when the two differ)
+REFERENCE: dict[str, dict[str, tuple[str, str, str]]] = {
+    "platform": {
+        "mass": ("kg", "required", "M, the platform body without the eccentric masses"),
+        "friction": ("–", "required", "μ, kinetic Coulomb coefficient at each support"),
+        "friction_static": ("–", "= platform.friction", "μ_s, static coefficient (>= μ)"),
+        "yaw_inertia": ("kg m²", "required", "I_z about the vertical axis through the CM, "
+                        "the whole platform's (rotors included)"),
+        "com_height": ("m", "required", "height of the CM above the ground (only for the "
+                       "size of the omitted d'Alembert tilt)"),
+    },
+    "platform.supports": {
+        name: ("m", "required", f"body-frame [x, y] of support `{name}` (the three not "
+               "collinear, the CM inside their triangle)")
+        for name in SUPPORTS
+    },
+    "actuator.motor": {
+        "position": ("m", "required", "body-frame [x, y, z] of the rotor centre"),
+        "forward": ("–", "[1, 0]", "body-frame horizontal direction of the motor's force "
+                    "at θ = π/2 (normalised)"),
+        "speed": ("rad/s", "required", "ω_j, non-zero; negative: the opposite sense"),
+        "phase": ("rad", "0", "θ0_j: θ_j = ω_j t + θ0_j"),
+        "eccentric_mass": ("kg", "required", "m_j, the motor's eccentric mass"),
+        "eccentricity": ("m", "required", "r_j, the motor's eccentricity"),
+    },
+    "manipulator": {
+        "stiffness": ("N/m", "required", "k of the needle's Kelvin–Voigt contact"),
+        "damping": ("N·s/m", "required", "b of the contact"),
+        "tip": ("m", "required", "body-frame [x, y, z] of the needle tip"),
+        "direction": ("–", "[1, 0]", "body-frame horizontal axis of the needle (normalised); "
+                      "the object's face is normal to it at t = 0"),
+        "tip_friction": ("–", "0", "Coulomb coefficient of the tip sliding along the face"),
+        "natural_length": ("m", "unused", "accepted for 1-D case files, not used"),
+    },
+    "object": {
+        "mass": ("kg", "required", "as in `[object]` of a 1-D case (the face is static)"),
+        "friction": ("–", "required", "as in `[object]` of a 1-D case"),
+        "fixed": ("–", "false", "as in `[object]` of a 1-D case (the face is static anyway)"),
+    },
+    "scenario": {
+        "gap": ("m", "0", "distance of the face in front of the tip at t = 0"),
+        "duration": ("s", "adaptive", "run length; default: settle (0.5 s free, 1.5 s push) "
+                     "plus the steady window, doubled until the window means settle"),
+    },
+}  # fmt: skip
+
+
+def planar_schema() -> dict[str, tuple[str, ...]]:
+    """The keys the planar parser accepts, table by table (``[[actuator.motor]]`` is
+    ``actuator.motor``; ``[object]`` optional, ``[scenario]`` optional)."""
+    return {
+        "platform": tuple(PLATFORM),
+        "platform.supports": SUPPORTS,
+        "actuator.motor": tuple(MOTOR),
+        "manipulator": tuple(MANIPULATOR),
+        "object": tuple(OBJECT),
+        "scenario": tuple(SCENARIO),
+    }
 
 
 def is_planar(data: dict[str, Any]) -> bool:
