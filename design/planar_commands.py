@@ -23,13 +23,14 @@ from typing import Any
 
 import numpy as np
 
-from centripush.design.output import atomic_write, print_json
+from centripush.design.output import atomic_write, print_json, progress
 from centripush.models.parameters import G
 from centripush.models.planar import (
     SUPPORT_NAMES,
     PlanarCase,
     PlanarResult,
     PlanarStatus,
+    default_duration,
     simulate_planar,
     tipping_speed,
 )
@@ -62,8 +63,12 @@ def write_outputs(result: PlanarResult, out_dir: str | Path) -> list[Path]:
 
 def run_simulate(case: PlanarCase, args: argparse.Namespace) -> int:
     """The ``simulate`` subcommand on a planar case."""
+    duration = args.duration if args.duration is not None else case.scenario.duration
     try:
-        result = simulate_planar(case, args.duration)
+        total = duration if duration is not None else default_duration(case)
+        with progress(total, f"simulate {case.name} (planar)") as bar:
+            bar.enabled = bar.enabled and not args.json
+            result = simulate_planar(case, args.duration, progress=bar.update)
     except (ValueError, RuntimeError) as exc:
         import sys
 

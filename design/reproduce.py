@@ -13,12 +13,12 @@ from pathlib import Path
 from types import ModuleType
 
 from centripush.design.report_kit import Section, render_report
-from centripush.design.repro import hybrid, periodic, platform
+from centripush.design.repro import hybrid, periodic, planar, platform
 
 __all__ = ["DEFAULT_OUT", "TITLE", "TOPICS", "reproduction_sections", "write_reproduction"]
 
 #: topic modules of the reproduction report, in report order
-TOPICS: tuple[ModuleType, ...] = (platform, periodic, hybrid)
+TOPICS: tuple[ModuleType, ...] = (platform, periodic, hybrid, planar)
 
 #: where ``centripush reproduce`` writes by default (relative to the working directory)
 DEFAULT_OUT = Path("reports") / "reproduction"
