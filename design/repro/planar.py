@@ -29,8 +29,11 @@ __all__ = ["MAP_SPEEDS", "planar_case", "sections"]
 #: motor speeds of the turning map [rad/s]: multiples of 50 rad/s, so every pair has a
 #: common period of 2π/50 s and the steady window is whole periods of both motors
 MAP_SPEEDS: tuple[float, ...] = (800.0, 850.0, 900.0, 950.0)
-#: s, length of a push run (the needle of Fig. 10 settles within it)
-PUSH_DURATION = 1.5
+#: s, length of a push run (the stiff needle below settles well within it)
+PUSH_DURATION = 1.0
+#: N/m, the needle of the push runs: stiffer than Fig. 10's 100 N/m, so that the push
+#: settles within the run (τ of about 50 ms instead of about 0.5 s)
+PUSH_STIFFNESS = 1000.0
 #: m, the lateral offset of the off-centre needle tip
 NEEDLE_OFFSET = 5e-3
 
@@ -142,7 +145,8 @@ def _map_figure(yaw: np.ndarray, forward: np.ndarray) -> matplotlib.figure.Figur
                        vmin=-lim if lim else None, vmax=lim)  # fmt: skip
         for i, left in enumerate(speeds):
             for j, right in enumerate(speeds):
-                text = "tips" if math.isnan(data[i, j]) else f"{data[i, j]:.3g}"
+                v = float(data[i, j])
+                text = "tips" if math.isnan(v) else ("0" if abs(v) < 1e-9 else f"{v:.3g}")
                 ax.text(right, left, text, ha="center", va="center", fontsize=7)
         ax.set_xlabel("right motor ω_R [rad/s]")
         ax.set_ylabel("left motor ω_L [rad/s]")
@@ -257,7 +261,7 @@ def _needle_section(case: PlanarCase) -> Section:
     rows = []
     runs = []
     for y in (0.0, NEEDLE_OFFSET):
-        c = replace(case, needle=replace(case.needle, tip=(x, y, z)),
+        c = replace(case, needle=replace(case.needle, tip=(x, y, z), stiffness=PUSH_STIFFNESS),
                     scenario=Scenario(duration=PUSH_DURATION))  # fmt: skip
         run = simulate_planar(c)
         m = run.metrics
@@ -277,10 +281,11 @@ def _needle_section(case: PlanarCase) -> Section:
             f"{NEEDLE_OFFSET * 1e3:.0f} mm off the centre line presses with a moment "
             "about the CM, so the platform yaws while it pushes and the tip slides along "
             f"the (frictionless) face. Here the push is {PUSH_DURATION:g} s against a "
-            "static face from first contact, the needle of the paper's Fig. 10 "
-            f"(k = {case.needle.stiffness:g} N/m, b = {case.needle.damping:g} N·s/m); the "
-            f"mean force changes by {100 * (off.mean_force / on.mean_force - 1):+.2f} % "
-            "with the offset.",
+            f"static face from first contact with a needle of k = {PUSH_STIFFNESS:g} N/m, "
+            f"b = {case.needle.damping:g} N·s/m (stiffer than the bundled case's "
+            f"{case.needle.stiffness:g} N/m of Fig. 10, so that the push settles within "
+            "the run); the mean force changes by "
+            f"{100 * (off.mean_force / on.mean_force - 1):+.2f} % with the offset.",
             Table(
                 [
                     "tip offset y [mm]",
