@@ -147,7 +147,10 @@ def _map_figure(yaw: np.ndarray, forward: np.ndarray) -> matplotlib.figure.Figur
             for j, right in enumerate(speeds):
                 v = float(data[i, j])
                 text = "tips" if math.isnan(v) else ("0" if abs(v) < 1e-9 else f"{v:.3g}")
-                ax.text(right, left, text, ha="center", va="center", fontsize=7)
+                shade = float(np.asarray(im.norm(np.array([v])))[0]) if math.isfinite(v) else 0.5
+                dark = shade > 0.8 or shade < 0.2 if cmap == "RdBu_r" else shade < 0.45
+                ax.text(right, left, text, ha="center", va="center", fontsize=7,
+                        color="white" if dark else "black")  # fmt: skip
         ax.set_xlabel("right motor ω_R [rad/s]")
         ax.set_ylabel("left motor ω_L [rad/s]")
         ax.set_xticks(speeds)
