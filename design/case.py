@@ -10,18 +10,18 @@ tables, a case file may give ``name`` (top level, str): the case's name in repor
 
 from __future__ import annotations
 
-import math
-import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+from centripush.design.inputs import clip, number, read_toml, shown
 from centripush.models.materials import MATERIALS
 from centripush.models.parameters import (
     Actuator,
     Base,
     Bounds,
     Case,
+    G,
     Manipulator,
     ParameterError,
     Platform,
@@ -30,7 +30,7 @@ from centripush.models.parameters import (
     Scenario,
     SupportGeometry,
 )
-from centripush.models.platform import liftoff_speed
+from centripush.models.platform import blocking_force, liftoff_speed
 
 __all__ = [
     "REQUIRED_TABLES",
@@ -41,6 +41,7 @@ __all__ = [
     "Spec",
     "bundled_case",
     "case_from_dict",
+    "check_physics",
     "load_case",
     "table_defaults",
 ]
@@ -50,6 +51,7 @@ class CaseError(ValueError):
     """A case (or study) file that cannot be used: ``FILE: KEY: REASON``."""
 
     def __init__(self, path: str | Path, key: str, reason: str) -> None:
+        key, reason = clip(key, 100), clip(reason, 400)  # one line, whatever was echoed
         super().__init__(f"{path}: {key}: {reason}")
         self.path = str(path)
         self.key = key
@@ -204,37 +206,40 @@ def table_defaults(table: str) -> dict[str, object]:
 
 TOP_LEVEL_KEYS = {"name"}
 
+#: the only whole-number key, ``actuator.motors``, lies in [1, MAX_MOTORS]
+MAX_MOTORS = 1000
+
 
 def _check_value(path: str | Path, key: str, spec: Spec, value: Any) -> Any:
     """Type-check one value; returns it converted (ints to float, arrays to tuples)."""
 
-    def number(v: Any, what: str) -> float:
-        if isinstance(v, bool) or not isinstance(v, int | float):
-            raise CaseError(path, key, f"{what} must be a number, got {type(v).__name__} {v!r}")
-        if not math.isfinite(v):
-            raise CaseError(path, key, f"{what} must be finite, got {v!r}")
-        return float(v)
-
     if spec.kind == "float":
-        return number(value, "value")
+        return number(CaseError, path, key, value, "value")
     if spec.kind == "int":
         if isinstance(value, bool) or not isinstance(value, int):
-            raise CaseError(path, key, f"must be a whole number, got {value!r}")
+            raise CaseError(path, key, f"must be a whole number, got {shown(value)}")
+        if not 1 <= value <= MAX_MOTORS:
+            raise CaseError(path, key, f"must lie in [1, {MAX_MOTORS}], got {shown(value)}")
         return value
     if spec.kind == "bool":
         if not isinstance(value, bool):
-            raise CaseError(path, key, f"must be true or false, got {value!r}")
+            raise CaseError(path, key, f"must be true or false, got {shown(value)}")
         return value
     if spec.kind == "str":
         if not isinstance(value, str):
-            raise CaseError(path, key, f"must be a string, got {value!r}")
+            raise CaseError(path, key, f"must be a string, got {shown(value)}")
         if spec.choices and value not in spec.choices:
-            raise CaseError(path, key, f"must be one of {', '.join(spec.choices)}; got {value!r}")
+            raise CaseError(
+                path, key, f"must be one of {', '.join(spec.choices)}; got {shown(value)}"
+            )
         return value
     if spec.kind == "interval":
         if not isinstance(value, list) or len(value) != 2:
-            raise CaseError(path, key, f"must be a two-element array [low, high], got {value!r}")
-        lo, hi = number(value[0], "low"), number(value[1], "high")
+            raise CaseError(
+                path, key, f"must be a two-element array [low, high], got {shown(value)}"
+            )
+        lo = number(CaseError, path, key, value[0], "low")
+        hi = number(CaseError, path, key, value[1], "high")
         if lo > hi:
             raise CaseError(path, key, f"low > high ({lo} > {hi})")
         return (lo, hi)
@@ -281,7 +286,7 @@ def case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> Case:
             raise CaseError(path, name, "missing required table")
     name = data.get("name", Path(str(path)).stem)
     if not isinstance(name, str):
-        raise CaseError(path, "name", f"must be a string, got {name!r}")
+        raise CaseError(path, "name", f"must be a string, got {shown(name)}")
     try:
         values = {t: _table(path, data, t) for t in SCHEMA}
         geometry = (
@@ -302,8 +307,65 @@ def case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> Case:
         )
     except ParameterError as exc:
         raise CaseError(path, exc.key, exc.reason) from None
+    try:
+        check_physics(case)
+    except ParameterError as exc:
+        raise CaseError(path, exc.key, exc.reason) from None
     _check_requirements_against_bounds(case, path)
     return case
+
+
+def check_physics(case: Case) -> None:
+    """The physical validity of a case's derived quantities (``docs/case-file.md``).
+
+    Raises :class:`ParameterError` naming the key to change when the case lies where
+    the models do not apply (the finiteness of M_t, n m_e r, F0 and T is checked by
+    :class:`Case` itself):
+
+    - ``actuator.speed`` at or past the lift-off speed ω_lift = sqrt(M_t g / (n m_e r)):
+      the platform leaves the ground in every cycle and no model of docs/model.md holds
+      (the optimiser's starting point must be valid too; ``bounds.speed`` may reach
+      past lift-off, the design's ω is held below ``liftoff_margin`` · ω_lift);
+    - ``platform.friction = 0``: a frictionless platform never sticks, and every model
+      of docs/model.md is built on its stick phases;
+    - ``manipulator.stiffness`` (with ``natural_length``) so small that the largest
+      mean force the platform can deliver at its speed (the blocking force F_b, or
+      μ_o m_o g for a movable object if smaller) compresses the needle by more than
+      its natural length: F̄/k >= l0.
+
+    Speeds below the slip or motion onset are valid: the commands answer them with
+    a status (``below_onset``) or zero velocities and forces; so is a ``friction_static``
+    so large that the window [ω_slip, ω_lift) is narrower than rounding (the motion onset
+    is then "never", ``null``).
+    """
+    if case.platform.friction == 0.0:
+        raise ParameterError(
+            "platform.friction",
+            "must be > 0: a frictionless platform never sticks, and the models "
+            "(docs/model.md §2) are built on its stick phases",
+        )
+    mt, ub = case.total_mass, case.actuator.unbalance
+    lift = float(liftoff_speed(mt, ub))
+    speed = case.actuator.speed
+    if speed >= lift:
+        raise ParameterError(
+            "actuator.speed",
+            f"{speed:.6g} rad/s is at or past the lift-off speed {lift:.6g} rad/s "
+            "(the platform would leave the ground; the models hold below it)",
+        )
+    l0 = case.manipulator.natural_length
+    if l0 is not None:
+        fmax = float(blocking_force(mt, ub, speed, case.platform.mu_s))
+        if not case.object.fixed:
+            fmax = min(fmax, case.object.friction * case.object.mass * G)
+        k = case.manipulator.stiffness
+        if fmax / k >= l0:
+            raise ParameterError(
+                "manipulator.stiffness",
+                f"{k:.6g} N/m is too soft: the largest mean force at this speed "
+                f"({fmax:.6g} N) would compress the needle by {fmax / k:.6g} m, more than "
+                f"its natural length {l0:.6g} m",
+            )
 
 
 def _check_requirements_against_bounds(case: Case, path: str | Path) -> None:
@@ -341,16 +403,7 @@ def _check_requirements_against_bounds(case: Case, path: str | Path) -> None:
 
 def load_case(path: str | Path) -> Case:
     """Read and validate the case file ``path``; raises :class:`CaseError`."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CaseError(path, "(file)", f"cannot read: {exc.strerror or exc}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise CaseError(path, "(syntax)", f"not valid TOML: {exc}") from None
-    return case_from_dict(data, path)
+    return case_from_dict(read_toml(path, CaseError), path)
 
 
 def bundled_case(name: str) -> Path:

@@ -11,9 +11,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from collections.abc import Sequence
 from types import ModuleType
 from typing import NoReturn
+
+import numpy as np
 
 from centripush.design.case import CaseError
 from centripush.design.commands import (
@@ -25,6 +28,8 @@ from centripush.design.commands import (
     simulate,
     study,
 )
+from centripush.design.inputs import clip
+from centripush.design.output import OutputError
 
 __all__ = ["COMMANDS", "build_parser", "main"]
 
@@ -58,13 +63,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     module = modules[args.command]
     try:
-        return int(module.run(args))
-    except CaseError as exc:
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            # numpy's overflow/invalid warnings are not messages for the user: a
+            # non-finite result is caught where it is used, and a status says why
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return int(module.run(args))
+    except (CaseError, OutputError) as exc:
         print(f"centripush: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("centripush: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:
+        what = getattr(args, "case", None) or getattr(args, "study", None) or args.command
+        kind = "cannot be treated" if isinstance(exc, ValueError | ArithmeticError) else "failed"
+        reason = clip(f"{type(exc).__name__}: {exc}", 300)
+        print(f"centripush: error: {what}: {kind}: {reason}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

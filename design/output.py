@@ -13,7 +13,104 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TextIO
 
-__all__ = ["Progress", "atomic_write", "json_text", "jsonable", "print_json", "progress"]
+__all__ = [
+    "OutputError",
+    "Progress",
+    "atomic_dir",
+    "atomic_write",
+    "check_out_dir",
+    "json_text",
+    "jsonable",
+    "print_json",
+    "progress",
+]
+
+
+class OutputError(ValueError):
+    """An output folder that cannot be used: ``DIR: --out: REASON`` (exit 2)."""
+
+    def __init__(self, path: str | Path, reason: str) -> None:
+        super().__init__(f"{path}: --out: {reason}")
+        self.path = str(path)
+        self.reason = reason
+
+
+def check_out_dir(path: str | Path) -> Path:
+    """Check, before any work, that ``path`` is a directory that exists or can be created
+    and that a file can be written into it; raises :class:`OutputError`.
+
+    Creates nothing: the nearest existing ancestor must be a writable directory (and
+    every existing component a directory), else the reason names what is in the way.
+    """
+    p = Path(path)
+    if str(path) == "":
+        raise OutputError(path, "empty path")
+    if p.exists():
+        if not p.is_dir():
+            raise OutputError(path, "exists and is not a directory")
+        if not os.access(p, os.W_OK | os.X_OK):
+            raise OutputError(path, "directory is not writable")
+        return p
+    parent = p.absolute().parent
+    while not parent.exists():
+        if parent.is_symlink():  # a dangling link
+            raise OutputError(path, f"{parent} is a broken symbolic link")
+        parent = parent.parent
+    if not parent.is_dir():
+        raise OutputError(path, f"{parent} is not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputError(path, f"cannot create it: {parent} is not writable")
+    return p
+
+
+@contextmanager
+def atomic_dir(path: str | Path, marker: str | None = None) -> Iterator[Path]:
+    """Build a folder's content in a temporary sibling, then move it into ``path``.
+
+    Yields the temporary folder to write into; nothing in ``path`` changes until the
+    block has finished.  If ``path`` does not exist, the temporary folder is renamed
+    onto it (atomic).  If it exists (it may hold other files: ``--out .``), each
+    top-level entry written is moved in by a rename (an entry of the same name is
+    replaced), with ``marker`` — the file that says "this folder is complete", e.g.
+    ``result.json`` — deleted first and moved in last: whenever ``marker`` is present,
+    every other entry belongs to the same run.  On failure or interruption inside the
+    block the temporary folder is removed and ``path`` is untouched.
+    """
+    import shutil
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".partial"))
+    try:
+        os.chmod(tmp, 0o777 & ~_umask())
+        yield tmp
+        if not path.exists():
+            os.replace(tmp, path)
+            return
+        names = sorted(e.name for e in tmp.iterdir())
+        if marker is not None:
+            (path / marker).unlink(missing_ok=True)
+            names = [n for n in names if n != marker] + (
+                [marker] if (tmp / marker).exists() else []
+            )
+        for name in names:
+            target = path / name
+            if target.is_dir() and not target.is_symlink():
+                aside = Path(tempfile.mkdtemp(dir=path, prefix=f".{name}.", suffix=".old"))
+                os.rmdir(aside)
+                os.replace(target, aside)
+                os.replace(tmp / name, target)
+                shutil.rmtree(aside, ignore_errors=True)
+            else:
+                os.replace(tmp / name, target)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _umask() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return umask
 
 
 def jsonable(value: Any) -> Any:
@@ -48,9 +145,7 @@ def _file_mode(path: Path) -> int:
     try:
         return path.stat().st_mode & 0o777
     except FileNotFoundError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
+        return 0o666 & ~_umask()
 
 
 def atomic_write(path: str | Path, data: str | bytes) -> Path:

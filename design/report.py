@@ -22,7 +22,7 @@ import numpy as np
 from centripush.design.case import SCHEMA, table_defaults
 from centripush.design.design_report import optimisation_sections
 from centripush.design.hardware import hardware_summary
-from centripush.design.output import atomic_write, json_text
+from centripush.design.output import atomic_dir, atomic_write, json_text
 from centripush.design.report_kit import Figure, Section, Table, render_report
 from centripush.models.limits import limits
 from centripush.models.parameters import Case
@@ -397,11 +397,12 @@ def write_case_report(case: Case, out_dir: str | Path) -> tuple[Path, Path]:
     Returns the paths of the HTML and the Markdown report.
     """
     out = Path(out_dir)
-    html_path, md_path = render_report(
-        f"centripush design report: {case.name}", case_report_sections(case), out
-    )
-    atomic_write(out / "result.json", json_text(case_result(case)))
-    return html_path, md_path
+    with atomic_dir(out, marker="result.json") as tmp:  # complete, or nothing changed
+        html_path, md_path = render_report(
+            f"centripush design report: {case.name}", case_report_sections(case), tmp
+        )
+        atomic_write(tmp / "result.json", json_text(case_result(case)))
+    return out / html_path.name, out / md_path.name
 
 
 def default_out_dir(case: Case) -> Path:

@@ -44,6 +44,11 @@ class DesignStatus(ResultStatus):
         "optimal for the periodic model; not simulated (verification not asked for)",
     )
     INFEASIBLE = "infeasible", False, "no design meets the requirements (see binding)"
+    NO_BASE = (
+        "no_base",
+        False,
+        "k, b, ω were found, but the requested [base] cannot be sized for them (see message)",
+    )
 
 
 @dataclass(frozen=True)
@@ -62,6 +67,8 @@ class DesignOutcome:
         """Verified, not verified, predicted only, or infeasible."""
         if not self.compliance.ok:
             return DesignStatus.INFEASIBLE
+        if self.base is not None and not self.base.ok:
+            return DesignStatus.NO_BASE
         if self.verification is None:
             return DesignStatus.PREDICTED
         return DesignStatus.VERIFIED if self.verification.ok else DesignStatus.NOT_VERIFIED
@@ -98,9 +105,14 @@ class DesignOutcome:
             joint = self.joint.to_dict()
             jv = self.joint_verification
             joint["verified_ok"] = None if jv is None else jv.ok
+        status, message = comp["status"], comp["message"]
+        if self.status == DesignStatus.NO_BASE:
+            assert self.base is not None
+            status = self.status.value
+            message = f"{self.status.message}: {self.base.message}"
         return {
-            "status": comp["status"],
-            "message": comp["message"],
+            "status": status,
+            "message": message,
             "design": design,
             "predicted": comp["predicted"],
             "verified": ver["verified"],

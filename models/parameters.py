@@ -10,6 +10,7 @@ about validation.  Conversion from a TOML file happens only in ``design.case``.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
@@ -41,6 +42,18 @@ def _nonnegative(key: str, value: float) -> None:
     _finite(key, value)
     if value < 0.0:
         raise ParameterError(key, f"must be >= 0, got {value!r}")
+
+
+#: largest friction coefficient accepted (μ, μ_s, μ_o): real coefficients are below ~2;
+#: beyond this the closed forms (μ², μ M_t g) leave the float range long before a
+#: physical question is asked
+MAX_FRICTION = 1e6
+
+
+def _friction(key: str, value: float) -> None:
+    _nonnegative(key, value)
+    if value > MAX_FRICTION:
+        raise ParameterError(key, f"must be <= {MAX_FRICTION:g}, got {value!r}")
 
 
 def _fraction(key: str, value: float) -> None:
@@ -88,9 +101,9 @@ class Platform:
 
     def __post_init__(self) -> None:
         _positive("platform.mass", self.mass)
-        _nonnegative("platform.friction", self.friction)
+        _friction("platform.friction", self.friction)
         if self.friction_static is not None:
-            _nonnegative("platform.friction_static", self.friction_static)
+            _friction("platform.friction_static", self.friction_static)
             if self.friction_static < self.friction:
                 raise ParameterError(
                     "platform.friction_static",
@@ -170,7 +183,7 @@ class PushedObject:
 
     def __post_init__(self) -> None:
         _positive("object.mass", self.mass)
-        _nonnegative("object.friction", self.friction)
+        _friction("object.friction", self.friction)
 
 
 @dataclass(frozen=True)
@@ -321,16 +334,51 @@ class Case:
     name: str = "case"
 
     def __post_init__(self) -> None:
+        self._check_derived()
         m = self.manipulator
         if m.damping_model == "loss_factor":
             assert m.loss_factor is not None
             b = m.loss_factor * m.stiffness / self.actuator.speed
+            if not math.isfinite(b):
+                raise ParameterError(
+                    "manipulator.loss_factor",
+                    f"gives b = η k / ω = {b!r} N·s/m, not a finite damping",
+                )
             object.__setattr__(self, "manipulator", replace(m, damping=b))
         if self.requirements.detachment == "geometric" and self.manipulator.natural_length is None:
             raise ParameterError(
                 "manipulator.natural_length",
                 'is required with requirements.detachment = "geometric" (Eq. 5)',
             )
+
+    def _check_derived(self) -> None:
+        """M_t, n m_e r, F0 = n m_e r ω², T = 2π/ω and ω_lift must be finite and > 0.
+
+        Each value passes its own check, yet products of extreme values can overflow
+        (``speed = 1.79e308``) or underflow to 0 (``eccentric_mass = 5e-324``); the
+        error names the key that makes the product leave the float range.
+        """
+        a = self.actuator
+        derived: tuple[tuple[str, str, Callable[[], float]], ...] = (
+            ("platform.mass", "M_t = M + n m_e", lambda: self.total_mass),
+            ("actuator.eccentric_mass", "n m_e r", lambda: a.unbalance),
+            ("actuator.speed", "F0 = n m_e r ω²", lambda: self.force_amplitude),
+            ("actuator.speed", "T = 2π/ω", lambda: self.period),
+            (
+                "actuator.eccentric_mass",
+                "ω_lift = sqrt(M_t g / (n m_e r))",
+                lambda: math.sqrt(self.total_mass * G / a.unbalance),
+            ),
+        )
+        for key, what, compute in derived:
+            try:
+                value = compute()
+            except (OverflowError, ZeroDivisionError):
+                value = math.inf
+            if not (math.isfinite(value) and value > 0.0):
+                raise ParameterError(
+                    key, f"gives {what} = {value!r}, outside the range of floating-point numbers"
+                )
 
     # -- derived quantities (docs/model.md §1) ------------------------------------------
     @property

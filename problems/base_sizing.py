@@ -86,6 +86,14 @@ class BaseSizingStatus(ResultStatus):
     )
 
 
+#: relative difference below which two GP optima are a tie (the thinnest gauge, the
+#: shortest needle is kept): well above the solver's accuracy (relative gap ~1e-8 in log
+#: space) and far below any mass difference that matters.  Ties are real: with the
+#: stress and stiffness limits both active the mass is 9 ρ E F² / (σ_a² k_req) for every
+#: gauge, so a tighter tolerance lets solver noise (warm starts of the re-solved
+#: parametrised GP) pick the gauge, and the base changes with inputs that cannot matter
+TIE_RTOL = 1e-6
+
 Status = Literal["optimal", "infeasible"]  # of one GP solve (cvxpy)
 
 #: the requirements that can be dropped when diagnosing infeasibility
@@ -467,7 +475,7 @@ def _solve_all(
             sol = problem.solve(t, ln)
             last = sol.solver_status
             if sol.status == "optimal" and (
-                best is None or sol.objective < best[1].objective * (1 - 1e-9)
+                best is None or sol.objective < best[1].objective * (1 - TIE_RTOL)
             ):
                 best = (ln, sol)
         elapsed = time.perf_counter() - start
@@ -616,7 +624,7 @@ def size_base(
         reachable range).  ``gauges`` is the per-gauge table; ``duals`` are the log–log
         sensitivities of the chosen gauge's GP (module docstring); ``relative_margins`` the
         relative slack of every constraint at the chosen design, from ``models.beam``.
-        Among gauges with equal objective (to 1e-9) the thinnest is kept.
+        Among gauges with equal objective (to :data:`TIE_RTOL`) the thinnest is kept.
     """
     start = time.perf_counter()
     s = _setup(base, bounds, target_stiffness, peak_force, speed, objective, needle_samples)
@@ -651,7 +659,7 @@ def size_base(
     gauge, sol = next(
         (g, x)
         for g, x in feasible
-        if g.objective is not None and g.objective <= best_value * (1 + 1e-9)
+        if g.objective is not None and g.objective <= best_value * (1 + TIE_RTOL)
     )
     assert gauge.needle_length is not None and sol is not None
     k_base, k_n, k, margins = _evaluate(

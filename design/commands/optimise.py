@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from centripush.design.case import load_case
+from centripush.design.case import CaseError, load_case
 from centripush.design.output import print_json
 from centripush.design.workflow import DesignOutcome, DesignStatus, design_case_outcome
 
@@ -32,6 +32,8 @@ def exit_status(outcome: DesignOutcome) -> int:
 
 def run(args: argparse.Namespace) -> int:
     case = load_case(args.case)
+    if case.requirements.mean_force is None:
+        raise CaseError(args.case, "requirements.mean_force", "missing: optimise designs for it")
     outcome = design_case_outcome(case)
     if args.json:
         print_json(outcome.to_dict())

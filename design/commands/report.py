@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from centripush.design.case import load_case
-from centripush.design.output import print_json
+from centripush.design.output import check_out_dir, print_json
 from centripush.design.report import default_out_dir, write_case_report
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
@@ -27,6 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     case = load_case(args.case)
     out = args.out if args.out is not None else default_out_dir(case)
+    check_out_dir(out)
     html_path, md_path = write_case_report(case, out)
     if args.json:
         print_json(

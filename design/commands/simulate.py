@@ -17,7 +17,7 @@ from typing import Any
 
 from centripush.design.case import load_case
 from centripush.design.figures import simulation_figure
-from centripush.design.output import atomic_write, print_json, progress
+from centripush.design.output import atomic_write, check_out_dir, print_json, progress
 from centripush.design.report_kit import svg_text
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
 
@@ -62,6 +62,8 @@ def write_outputs(result: SimulationResult, out_dir: str | Path) -> list[Path]:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.out is not None:
+        check_out_dir(args.out)
     case = load_case(args.case)
     duration = args.duration if args.duration is not None else case.scenario.duration
     try:

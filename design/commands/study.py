@@ -18,7 +18,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from centripush.design.output import print_json, progress
+from centripush.design.output import check_out_dir, print_json, progress
 from centripush.design.study import load_study, run_study, write_report
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
@@ -50,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
         print("centripush: error: --workers: must be >= 1", file=sys.stderr)
         return 2
     out = Path(args.out) if args.out else Path("studies") / study.name
+    check_out_dir(out)
     with progress(1, f"study {study.name}") as bar:
 
         def report(done: int, total: int) -> None:

@@ -14,8 +14,6 @@ Every mistake is a :class:`StudyError` ``FILE: KEY: REASON`` on one line.
 
 from __future__ import annotations
 
-import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,6 +22,8 @@ import numpy as np
 from scipy import stats
 
 from centripush.design.case import SCHEMA, CaseError, case_from_dict, load_case
+from centripush.design.inputs import number, read_toml, shown
+from centripush.design.json_keys import COMMAND_KEYS
 from centripush.models.parameters import Case, ParameterError, replace_dotted
 
 __all__ = [
@@ -202,18 +202,22 @@ def _case_key(path: str | Path, where: str, key: str) -> tuple[str, bool]:
 
 
 def _number(path: str | Path, key: str, value: Any, *, integer: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise StudyError(path, key, f"must be a number, got {value!r}")
-    if not math.isfinite(value):
-        raise StudyError(path, key, f"must be finite, got {value!r}")
-    if integer and value != int(value):
-        raise StudyError(path, key, f"must be a whole number, got {value!r}")
-    return float(value)
+    out = number(StudyError, path, key, value, "value")
+    if integer and out != int(out):
+        raise StudyError(path, key, f"must be a whole number, got {shown(value)}")
+    return out
 
 
-def _count(path: str | Path, key: str, value: Any, least: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < least:
-        raise StudyError(path, key, f"must be a whole number >= {least}, got {value!r}")
+#: largest sampling.points, grid count and number of points of a study: each point is
+#: a model run, and a plan beyond this is a typo, not a study
+MAX_POINTS = 100_000
+
+
+def _count(path: str | Path, key: str, value: Any, least: int, most: int = MAX_POINTS) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not least <= value <= most:
+        raise StudyError(
+            path, key, f"must be a whole number in [{least}, {most}], got {shown(value)}"
+        )
     return value
 
 
@@ -230,7 +234,7 @@ def _parameter(path: str | Path, key: str, spec: Any, method: str) -> Parameter:
             )
     scale = spec.get("scale", "linear")
     if scale not in ("linear", "log"):
-        raise StudyError(path, f"{where}.scale", f'must be "linear" or "log", got {scale!r}')
+        raise StudyError(path, f"{where}.scale", f'must be "linear" or "log", got {shown(scale)}')
     log = scale == "log"
     if "distribution" in spec:
         dist = spec["distribution"]
@@ -295,7 +299,11 @@ def study_from_dict(data: dict[str, Any], path: str | Path = "<study>") -> Study
             raise StudyError(path, key, f"unknown key (known: {', '.join(sorted(_TOP_KEYS))})")
     name = data.get("name", Path(str(path)).stem)
     if not isinstance(name, str):
-        raise StudyError(path, "name", f"must be a string, got {name!r}")
+        raise StudyError(path, "name", f"must be a string, got {shown(name)}")
+    if not name or name in (".", "..") or any(c in name for c in "/\\\0") or name != name.strip():
+        raise StudyError(
+            path, "name", f"must be a plain folder name (no /, \\ or ..), got {shown(name)}"
+        )
     # base case: a path relative to the study file, or an inline case table
     if "base" not in data:
         raise StudyError(path, "base", "missing (a case file, relative to the study file)")
@@ -311,7 +319,9 @@ def study_from_dict(data: dict[str, Any], path: str | Path = "<study>") -> Study
         raise StudyError(path, "base", "must be a case file path or an inline case table")
     compute = data.get("compute")
     if compute not in COMPUTES:
-        raise StudyError(path, "compute", f"must be one of {', '.join(COMPUTES)}, got {compute!r}")
+        raise StudyError(
+            path, "compute", f"must be one of {', '.join(COMPUTES)}, got {shown(compute)}"
+        )
     sampling = data.get("sampling", {})
     if not isinstance(sampling, dict):
         raise StudyError(path, "sampling", "must be a table")
@@ -321,7 +331,7 @@ def study_from_dict(data: dict[str, Any], path: str | Path = "<study>") -> Study
     method = sampling.get("method", "grid")
     if method not in METHODS:
         raise StudyError(
-            path, "sampling.method", f"must be one of {', '.join(METHODS)}, got {method!r}"
+            path, "sampling.method", f"must be one of {', '.join(METHODS)}, got {shown(method)}"
         )
     points: int | None = None
     seed: int | None = None
@@ -337,7 +347,7 @@ def study_from_dict(data: dict[str, Any], path: str | Path = "<study>") -> Study
             raise StudyError(
                 path, "sampling.seed", f"missing ({method} needs it to be reproducible)"
             )
-        seed = _count(path, "sampling.seed", sampling["seed"], 0)
+        seed = _count(path, "sampling.seed", sampling["seed"], 0, 2**32 - 1)
     vary = data.get("vary")
     if not isinstance(vary, dict) or not vary:
         raise StudyError(path, "vary", "missing or empty (a table of dotted case keys)")
@@ -359,7 +369,9 @@ def study_from_dict(data: dict[str, Any], path: str | Path = "<study>") -> Study
             raise StudyError(path, f"set.{exc.key}", exc.reason) from None
     critical = data.get("critical_stiffness", False)
     if not isinstance(critical, bool):
-        raise StudyError(path, "critical_stiffness", f"must be true or false, got {critical!r}")
+        raise StudyError(
+            path, "critical_stiffness", f"must be true or false, got {shown(critical)}"
+        )
     if critical and compute != "periodic":
         raise StudyError(path, "critical_stiffness", 'only with compute = "periodic"')
     objectives_raw = data.get("objectives", {})
@@ -368,11 +380,25 @@ def study_from_dict(data: dict[str, Any], path: str | Path = "<study>") -> Study
     objectives = []
     for col, sense in objectives_raw.items():
         if sense not in ("max", "min"):
-            raise StudyError(path, f"objectives.{col}", f'must be "max" or "min", got {sense!r}')
+            raise StudyError(
+                path, f"objectives.{col}", f'must be "max" or "min", got {shown(sense)}'
+            )
         objectives.append((col, sense))
     outputs = data.get("outputs", [])
     if not isinstance(outputs, list) or not all(isinstance(o, str) for o in outputs):
         raise StudyError(path, "outputs", "must be an array of output column names")
+    columns = {k for k, _, _ in COMMAND_KEYS[compute]} | {p.key for p in parameters}
+    for where, col in [
+        *((f"objectives.{c}", c) for c, _ in objectives),
+        *(("outputs", o) for o in outputs),
+    ]:
+        if col not in columns:
+            raise StudyError(
+                path,
+                where,
+                f"{shown(col)} is not a column of a {compute} study "
+                f"(columns: the varied keys and the {compute} JSON keys of docs/json.md)",
+            )
     return Study(
         path=str(path),
         name=name,
@@ -391,16 +417,7 @@ def study_from_dict(data: dict[str, Any], path: str | Path = "<study>") -> Study
 
 def load_study(path: str | Path) -> Study:
     """Read and validate the study file ``path``; raises :class:`StudyError`."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise StudyError(path, "(file)", f"cannot read: {exc.strerror or exc}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise StudyError(path, "(syntax)", f"not valid TOML: {exc}") from None
-    return study_from_dict(data, path)
+    return study_from_dict(read_toml(path, StudyError), path)
 
 
 def bundled_study(name: str) -> Path:

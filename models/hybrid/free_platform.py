@@ -24,7 +24,12 @@ from centripush.models.hybrid.modes import (
 from centripush.models.parameters import Case, G, replace_dotted
 from centripush.models.platform import liftoff_speed, slip_onset_speed
 
-__all__ = ["free_velocity", "mean_velocity_under_load", "motion_onset_speed"]
+__all__ = ["MAX_BISECTIONS", "free_velocity", "mean_velocity_under_load", "motion_onset_speed"]
+
+#: bisection steps of :func:`motion_onset_speed`: the bracket [ω_slip, ω_lift] shrinks
+#: by 2^-60 ≈ 1e-18, below any ``rel_tol`` a float can resolve, so the limit is never
+#: what ends a search with a meaningful tolerance
+MAX_BISECTIONS = 60
 
 
 def mean_velocity_under_load(
@@ -74,7 +79,19 @@ def free_velocity(case: Case) -> float:
     """
     if case.force_amplitude >= case.total_mass * G:
         return math.nan
+    if _never_slips(case):
+        return 0.0
     return mean_velocity_under_load(case, 0.0)
+
+
+def _never_slips(case: Case) -> bool:
+    """Below the slip-onset speed |u| <= μ_s N at every θ: the platform sticks for ever.
+
+    Exact (no simulation), so a speed far below onset (ω = 1e-9 rad/s, a period of
+    years) costs nothing; the mean velocity there is exactly 0.
+    """
+    mt, ub = case.total_mass, case.actuator.unbalance
+    return case.actuator.speed < float(slip_onset_speed(mt, ub, case.platform.mu_s))
 
 
 def motion_onset_speed(case: Case, *, rel_tol: float = 1e-6) -> float:
@@ -102,11 +119,15 @@ def motion_onset_speed(case: Case, *, rel_tol: float = 1e-6) -> float:
         v = mean_velocity_under_load(c, 0.0, max_periods=200)
         return abs(v) > moving_threshold(c.actuator.unbalance, w, mt)
 
+    if not lo * (1 + 1e-9) < hi:
+        return math.inf  # μ_s so large that ω_slip is lift-off to rounding: no window
     if moving(lo * (1 + 1e-9)):
         return lo
     if not moving(hi):
         return math.inf
-    while hi - lo > rel_tol * hi:
+    for _ in range(MAX_BISECTIONS):
+        if hi - lo <= rel_tol * hi:
+            break
         mid = 0.5 * (lo + hi)
         if moving(mid):
             hi = mid
