@@ -33,6 +33,7 @@ from centripush.models.parameters import (
 from centripush.models.platform import blocking_force, liftoff_speed
 
 __all__ = [
+    "BOUNDARY_RULES",
     "REQUIRED_TABLES",
     "SCHEMA",
     "TABLE_CLASSES",
@@ -109,7 +110,11 @@ SCHEMA: dict[str, dict[str, Spec]] = {
         "eccentric_mass": _req("kg", "m_e, eccentric mass of one motor"),
         "eccentricity": _req("m", "r, eccentricity of one motor"),
         "speed": _req("rad/s", "ω, actuation speed (the optimiser's start with bounds.speed)"),
-        "phase": _f("rad", "θ0, phase at t = 0: θ = ω t + θ0"),
+        "phase": _f(
+            "rad",
+            "θ0, phase at t = 0: θ = ω t + θ0 (only the start of a simulated push depends on "
+            "it: the periodic orbit does not, the simulated τ of the verification slightly)",
+        ),
     },
     "manipulator": {
         "stiffness": _req("N/m", "k, manipulator spring (Kelvin–Voigt)"),
@@ -205,6 +210,90 @@ def table_defaults(table: str) -> dict[str, object]:
 
 
 TOP_LEVEL_KEYS = {"name"}
+
+#: how the input boundary treats extreme inputs (``docs/case-file.md``): (input,
+#: decision, why); "rejected" is one ``FILE: KEY: REASON`` line and exit 2
+BOUNDARY_RULES: tuple[tuple[str, str, str], ...] = (
+    (
+        "a file that is not UTF-8 text, holds NUL bytes, exceeds 1 MB or is not TOML",
+        "rejected, key `(file)` or `(syntax)`",
+        "nothing to read",
+    ),
+    (
+        "a whole number too large for a float (a `mass` of 400 digits)",
+        "rejected, the key",
+        "no float holds it",
+    ),
+    (
+        "a value echoed in an error (a 100,000-character string)",
+        "shortened to 60 characters and its length",
+        "the error stays one readable line",
+    ),
+    (
+        "values whose products leave the float range: M_t, n m_e r, F0 = n m_e r ω², "
+        "T = 2π/ω, ω_lift (`speed = 1.79e308`, `eccentric_mass = 5e-324`)",
+        "rejected, the key that makes the product overflow or underflow",
+        "every model divides by or multiplies these",
+    ),
+    (
+        "`platform.friction`, `friction_static` or `object.friction` > 1e6",
+        "rejected",
+        "real coefficients are below ~2; beyond, μ² and μ M_t g leave the float range",
+    ),
+    (
+        "`platform.friction = 0`",
+        "rejected",
+        "a frictionless platform never sticks: no model of docs/model.md applies",
+    ),
+    (
+        "a tiny `platform.friction` (1e-9)",
+        "answered: `limits` as usual; `periodic` status `failed` (no orbit, exit 1); "
+        "`optimise` `infeasible` (exit 1) after a bounded search",
+        "the platform hardly sticks, the periodic model finds no orbit",
+    ),
+    (
+        "`friction_static` so large (1e6) that ω_slip equals ω_lift to rounding",
+        "answered: `motion_onset_speed` null, `free_velocity` 0, `periodic` `below_onset`",
+        "the platform never slides below lift-off",
+    ),
+    (
+        "`actuator.speed` at or past lift-off (1300, 1e12 rad/s on the paper platform)",
+        "rejected, `actuator.speed`",
+        "the platform leaves the ground each cycle; a blocking force there means nothing",
+    ),
+    (
+        "`actuator.speed` below the slip onset (1e-9 rad/s) or the motion onset",
+        "answered: `free_velocity` 0 (exact, no simulation below ω_slip), blocking force "
+        "0, `periodic` `below_onset` (exit 1)",
+        "a valid question with a plain answer",
+    ),
+    (
+        "`manipulator.stiffness` so soft that the largest mean force at the case speed "
+        "(F_b, or μ_o m_o g for a movable object) compresses it past `natural_length`",
+        "rejected, `manipulator.stiffness` (only with `natural_length`)",
+        "a compression longer than the needle is not a push",
+    ),
+    (
+        "`actuator.motors` outside [1, 1000]",
+        "rejected",
+        "no platform carries more; larger counts only overflow products",
+    ),
+    (
+        "a `loss_factor` that makes b = η k / ω non-finite",
+        "rejected, `manipulator.loss_factor`",
+        "the key the user wrote",
+    ),
+    (
+        "`optimise` without `requirements.mean_force`",
+        "rejected, `requirements.mean_force`",
+        "the design is for a mean force",
+    ),
+    (
+        "a `[base]` that cannot be sized (`safety_factor = 1e30`)",
+        "answered: `optimise` status `no_base`, exit 1, the reason in `message`",
+        "k, b, ω without a buildable base is not a design",
+    ),
+)
 
 #: the only whole-number key, ``actuator.motors``, lies in [1, MAX_MOTORS]
 MAX_MOTORS = 1000

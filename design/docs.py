@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import MISSING
 from pathlib import Path
 
-from centripush.design.case import REQUIRED_TABLES, SCHEMA, Spec, table_defaults
+from centripush.design.case import BOUNDARY_RULES, REQUIRED_TABLES, SCHEMA, Spec, table_defaults
 from centripush.design.json_keys import COMMAND_KEYS, EXIT_STATUS
 from centripush.design.study.evaluate import PointStatus
 from centripush.design.study.report import HEADLINE
@@ -94,6 +94,14 @@ def case_file_md() -> str:
             f"## `[{table}]`{note}",
             _table(["key", "type", "unit", "default", "meaning"], rows),
         ]
+    parts += [
+        "## Extreme inputs: rejected or answered",
+        "Past the types and ranges above, the derived quantities are checked too. Each "
+        "input below is either rejected (one `FILE: KEY: REASON` line, exit 2) or answered "
+        "with a status that says why; no command prints a number that does not mean what "
+        "its name says.",
+        _table(["input", "decision", "why"], [list(r) for r in BOUNDARY_RULES]),
+    ]
     return "\n\n".join(parts) + "\n"
 
 

@@ -300,6 +300,14 @@ def _grid(lo: float, hi: float, n: int, log: bool) -> np.ndarray:
     return np.geomspace(lo, hi, n) if log else np.linspace(lo, hi, n)
 
 
+#: solves in a row without any orbit (status "failed") after which the speed search
+#: of one (k, b) gives up
+MAX_FAILED_SOLVES = 6
+#: scan points in a row whose every solve failed after which the rest of the scan is
+#: skipped (scored as "no orbit"): the periodic model finds no orbit for this platform
+MAX_NO_ORBIT_POINTS = 3
+
+
 def _speed_for_force(
     model: Any,
     k: float,
@@ -308,6 +316,7 @@ def _speed_for_force(
     window: SpeedWindow,
     guess: float | None,
     rel_tol: float = 1e-4,
+    statuses: list[str] | None = None,
 ) -> tuple[float, Any, bool]:
     """The speed in the window at which the mean force equals ``target`` for (k, b).
 
@@ -318,13 +327,23 @@ def _speed_for_force(
 
     Returns ``(omega, result, hit)``: ``hit`` is False when the target is not reached
     in the window (``result`` is then the last admissible orbit seen, if any, nearest
-    the target).
+    the target).  At most 40 solves, and the search gives up after
+    :data:`MAX_FAILED_SOLVES` solves in a row that find no orbit at all (status
+    "failed": each costs the periodic model's whole Newton search, and a platform that
+    hardly sticks, μ → 0, fails at every speed).  ``statuses``, if given, receives the
+    status of every solve.
     """
     lo, hi = window.low, window.high
     w = min(max(guess if guess is not None else 0.5 * (lo + hi), lo), hi)
     last: tuple[float, Any] | None = None
+    failed = 0
     for _ in range(40):
         res = solve_safely(model, k, b, w)
+        if statuses is not None:
+            statuses.append(res.status)
+        failed = failed + 1 if res.status == "failed" else 0
+        if failed >= MAX_FAILED_SOLVES:
+            break
         if res.status != "ok":
             if res.status == "liftoff":
                 hi = w
@@ -374,14 +393,24 @@ def _scan(
     assert target is not None
     out = []
     guess: float | None = None
+    no_orbit_points = 0  # consecutive scan points where every solve failed
     for b in axes[1]:
         for k in axes[0]:
+            if no_orbit_points >= MAX_NO_ORBIT_POINTS:
+                design = {"stiffness": float(k), "damping": float(b), "speed": window.low}
+                out.append(_Evaluation(design, _NO_ORBIT, False, math.inf, math.inf))
+                continue
             if window.low == window.high:
                 design = {"stiffness": float(k), "damping": float(b), "speed": window.low}
                 out.append(_evaluate(model, case, design))
                 continue
-            w, res, hit = _speed_for_force(model, float(k), float(b), target, window, guess)
+            statuses: list[str] = []
+            w, res, hit = _speed_for_force(
+                model, float(k), float(b), target, window, guess, statuses=statuses
+            )
             design = {"stiffness": float(k), "damping": float(b), "speed": float(w)}
+            all_failed = res is None and all(st == "failed" for st in statuses)
+            no_orbit_points = no_orbit_points + 1 if all_failed else 0
             if res is None:
                 out.append(_Evaluation(design, _NO_ORBIT, False, math.inf, math.inf))
                 continue

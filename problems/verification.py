@@ -89,8 +89,13 @@ class VerificationResult:
 
 
 def static_push_case(case: Case) -> Case:
-    """The case against a fixed object, touching at t = 0, from rest."""
-    scenario = Scenario(gap=0.0, duration=case.scenario.duration, object_start_velocity=0.0)
+    """The case against a fixed object, touching at t = 0, from rest, run until steady.
+
+    ``scenario.duration`` is the ``simulate`` command's run length, not a property of
+    the design: the verification always runs until the push is steady (the adaptive
+    duration of ``models.hybrid.simulate``), so the design cannot depend on it.
+    """
+    scenario = Scenario(gap=0.0, duration=None, object_start_velocity=0.0)
     return replace(case, object=replace(case.object, fixed=True), scenario=scenario)
 
 

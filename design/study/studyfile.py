@@ -216,7 +216,7 @@ MAX_POINTS = 100_000
 def _count(path: str | Path, key: str, value: Any, least: int, most: int = MAX_POINTS) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not least <= value <= most:
         raise StudyError(
-            path, key, f"must be a whole number in [{least}, {most}], got {shown(value)}"
+            path, key, f"must be a whole number >= {least} and <= {most}, got {shown(value)}"
         )
     return value
 
