@@ -240,3 +240,32 @@ def test_a_failed_report_leaves_the_folder_as_it_was(
     with pytest.raises(RuntimeError):
         report.write_case_report(paper_platform, tmp_path / "r")
     assert not (tmp_path / "r").exists()
+
+
+# -- design outcomes ---------------------------------------------------------------------------
+@pytest.mark.slow
+def test_a_base_that_cannot_be_sized_fails_the_outcome(run_cli: RunCli) -> None:
+    code, out, _ = run_cli("optimise", CORPUS / "safety-factor-1e30.toml", "--json")
+    data = json.loads(out)
+    assert code == 1 and data["status"] == "no_base"
+    assert "cannot be sized" in data["message"] and "infeasible" in data["message"]
+    assert "base_length" not in data["design"]
+
+
+@pytest.mark.slow
+def test_the_design_does_not_depend_on_the_start_or_the_duration(
+    case_paths: dict[str, Path],
+) -> None:
+    """Same k, b, ω and the same base whatever the starting speed (within bounds) or
+    ``scenario.duration``.  Before the fix the gauge changed: six gauges tie on mass
+    (stress and stiffness active, m = 9 ρ E F² / (σ² k_req)) and solver noise chose."""
+    from centripush.design.workflow import design_case_outcome
+
+    worked = load_case(case_paths["worked-example"])
+    ref = design_case_outcome(worked).to_dict()["design"]
+    for change in ({"actuator.speed": 1000.0}, {"scenario.duration": 0.05}):
+        other = design_case_outcome(replace_dotted(worked, change)).to_dict()["design"]
+        assert other["base_thickness"] == ref["base_thickness"], change
+        for key in ref:
+            if isinstance(ref[key], float):
+                assert other[key] == pytest.approx(ref[key], rel=1e-6), (change, key)

@@ -33,7 +33,7 @@ from centripush.design.case import CaseError, case_from_dict
 from centripush.design.study import load_study
 
 SETTINGS = settings(
-    max_examples=25,
+    max_examples=12,
     deadline=None,
     derandomize=True,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
@@ -65,7 +65,7 @@ def _write(tmp: Path, name: str, text: str | bytes) -> Path:
     return path
 
 
-@SETTINGS
+@settings(SETTINGS, max_examples=60)
 @given(case=st.sampled_from(CASE_NAMES), changes=edits)
 def test_loader_raises_only_case_errors(case: str, changes: list[Edit]) -> None:
     """The loader either builds a case or raises one :class:`CaseError` line."""

@@ -39,7 +39,10 @@ def mean_velocity_under_load(
 
     The platform alone (no object, no manipulator), M_t v̇ = u − F − f (docs/model.md §4),
     marched period by period until the displacement per period repeats to 1e-10
-    relative (the orbit is periodic after its first stick phase).
+    relative (the orbit is periodic after its first stick phase), at most
+    ``max_periods`` periods: past them the last period's mean velocity is returned
+    (an orbit that has not repeated by then drifts by less than the difference of the
+    last two periods).
     """
     if not math.isfinite(force):
         raise ValueError(f"force: must be finite, got {force!r}")
@@ -76,6 +79,7 @@ def free_velocity(case: Case) -> float:
     """Steady mean velocity of the free platform (no contact) [m/s] at the case speed.
 
     NaN at or past lift-off (F0 >= M_t g): there is no free orbit on the ground.
+    Exactly 0 below the slip-onset speed (no simulation: the platform never slides).
     """
     if case.force_amplitude >= case.total_mass * G:
         return math.nan
