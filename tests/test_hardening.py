@@ -269,3 +269,44 @@ def test_the_design_does_not_depend_on_the_start_or_the_duration(
         for key in ref:
             if isinstance(ref[key], float):
                 assert other[key] == pytest.approx(ref[key], rel=1e-6), (change, key)
+
+
+def test_an_unexpected_error_is_one_line_and_exit_2(
+    monkeypatch: pytest.MonkeyPatch, run_cli: RunCli
+) -> None:
+    import warnings
+
+    import numpy as np
+
+    from centripush.design.commands import limits as limits_command
+
+    def broken(args: object) -> int:
+        warnings.warn("overflow encountered", RuntimeWarning, stacklevel=1)
+        np.float64(1e308) * np.float64(10.0)  # an overflow numpy would warn about
+        raise ZeroDivisionError("float division by zero\nsecond line")
+
+    monkeypatch.setattr(limits_command, "run", broken)
+    code, out, err = run_cli("limits", CORPUS / "no-requirements.toml")
+    line = one_error_line(err)
+    assert code == 2 and out == ""
+    assert "no-requirements.toml: cannot be treated: ZeroDivisionError" in line
+
+
+def test_a_platform_that_hardly_sticks_is_a_failed_orbit(run_cli: RunCli) -> None:
+    # μ = 1e-12: the free platform's own orbit search failed with a RuntimeError
+    code, out, err = run_cli("periodic", CORPUS / "friction-1e-12.toml", "--json")
+    assert code == 1 and err == ""
+    assert all(v is None for v in json.loads(out).values())
+    res = periodic_orbit(load_case(CORPUS / "friction-1e-12.toml"))
+    assert res.status == "failed" and "free platform" in res.message
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["friction-1e-12.toml", "friction-1e-9-optimise.toml"])
+def test_optimise_of_a_platform_that_hardly_sticks_ends_infeasible(
+    name: str, run_cli: RunCli
+) -> None:
+    # μ = 1e-9 ran past 120 s: the speed search now gives up after MAX_FAILED_SOLVES
+    code, out, _ = run_cli("optimise", CORPUS / name, "--json")
+    data = json.loads(out)
+    assert code == 1 and data["status"] == "infeasible"

@@ -7,6 +7,7 @@ its ``to_dict()`` (``docs/json.md``).
 from __future__ import annotations
 
 import argparse
+import math
 
 from centripush.design.case import load_case
 from centripush.design.output import print_json
@@ -32,12 +33,18 @@ def run(args: argparse.Namespace) -> int:
     w = case.actuator.speed
     print(f"case {case.name} at omega = {w:.1f} rad/s")
     print(f"  slip onset speed      {lim.slip_onset_speed:10.1f} rad/s  (TRO 2008 eq. 7)")
-    print(f"  motion onset speed    {lim.motion_onset_speed:10.1f} rad/s")
+    if math.isfinite(lim.motion_onset_speed):
+        print(f"  motion onset speed    {lim.motion_onset_speed:10.1f} rad/s")
+    else:
+        print("  motion onset speed         never (the platform does not move below lift-off)")
     print(f"  lift-off speed        {lim.liftoff_speed:10.1f} rad/s")
     if lim.tipping_speed is not None:
         print(f"  tipping speed         {lim.tipping_speed:10.1f} rad/s  (support moment balance)")
     print(f"  force amplitude F0    {lim.force_amplitude * 1e3:10.2f} mN")
     print(f"  blocking force        {lim.blocking_force * 1e3:10.2f} mN   (Fig. 4a)")
-    print(f"  max load mass         {lim.max_load_mass * 1e3:10.2f} g    (Fig. 4b)")
+    if math.isfinite(lim.max_load_mass):
+        print(f"  max load mass         {lim.max_load_mass * 1e3:10.2f} g    (Fig. 4b)")
+    else:
+        print("  max load mass          unbounded (object.friction = 0)")
     print(f"  free velocity         {lim.free_velocity * 1e3:10.3f} mm/s")
     return 0

@@ -153,7 +153,12 @@ class SteadyStateModel:
             if res is not None:
                 return res
         # (re-)detect the mode sequence by shooting
-        vfree = _mean_velocity(p, 0.0)
+        try:
+            vfree = _mean_velocity(p, 0.0)
+        except RuntimeError as exc:  # the free platform has no periodic orbit (μ → 0)
+            return PeriodicResult(
+                PeriodicStatus.FAILED, f"no periodic orbit of the free platform: {exc}"
+            )
         if not _advances(p, vfree):
             return PeriodicResult(
                 PeriodicStatus.BELOW_ONSET,
