@@ -50,8 +50,8 @@ from fuzz_inputs import (  # noqa: E402
 _TIMEOUT = 60.0
 
 
-class _Hang(Exception):
-    pass
+class _Hang(BaseException):
+    """The per-file time limit: a BaseException, so no ``except Exception`` swallows it."""
 
 
 def _alarm(signum: int, frame: FrameType | None) -> None:

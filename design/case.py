@@ -246,6 +246,11 @@ BOUNDARY_RULES: tuple[tuple[str, str, str], ...] = (
         "a frictionless platform never sticks: no model of docs/model.md applies",
     ),
     (
+        "`platform.friction` below 1e-9 (1e-300)",
+        "rejected",
+        "ω_slip ≈ sqrt(μ) ω_lift: the motion-onset search would simulate periods of ages",
+    ),
+    (
         "a tiny `platform.friction` (1e-9)",
         "answered: `limits` as usual; `periodic` status `failed` (no orbit, exit 1); "
         "`optimise` `infeasible` (exit 1) after a bounded search",
@@ -272,6 +277,11 @@ BOUNDARY_RULES: tuple[tuple[str, str, str], ...] = (
         "(F_b, or μ_o m_o g for a movable object) compresses it past `natural_length`",
         "rejected, `manipulator.stiffness` (only with `natural_length`)",
         "a compression longer than the needle is not a push",
+    ),
+    (
+        "`manipulator.damping` (or the high end of `bounds.damping`) above 1e6 N·s/m",
+        "rejected",
+        "a rigid link, not a damper; the periodic orbit search does not end (b = 1e12)",
     ),
     (
         "`actuator.motors` outside [1, 1000]",

@@ -56,6 +56,17 @@ def _friction(key: str, value: float) -> None:
         raise ParameterError(key, f"must be <= {MAX_FRICTION:g}, got {value!r}")
 
 
+#: largest manipulator damping b accepted [N·s/m]: the needles of the paper have
+#: 0.1, the stiff pin 200; past this the damper is a rigid link and the periodic
+#: model's orbit search does not end (b = 1e12 ran for minutes)
+MAX_DAMPING = 1e6
+
+#: smallest non-zero platform friction μ accepted: below it the slip onset
+#: ω_slip ≈ sqrt(μ) ω_lift is so low that one period of the motion-onset search lasts
+#: 10^4.5 lift-off periods and more (μ = 1e-300: 10^150), and a product underflows to 0
+MIN_FRICTION = 1e-9
+
+
 def _fraction(key: str, value: float) -> None:
     _finite(key, value)
     if not 0.0 < value <= 1.0:
@@ -102,6 +113,12 @@ class Platform:
     def __post_init__(self) -> None:
         _positive("platform.mass", self.mass)
         _friction("platform.friction", self.friction)
+        if 0.0 < self.friction < MIN_FRICTION:
+            raise ParameterError(
+                "platform.friction",
+                f"must be >= {MIN_FRICTION:g}, got {self.friction!r} (the slip onset would be "
+                "too slow to compute)",
+            )
         if self.friction_static is not None:
             _friction("platform.friction_static", self.friction_static)
             if self.friction_static < self.friction:
@@ -158,6 +175,10 @@ class Manipulator:
     def __post_init__(self) -> None:
         _positive("manipulator.stiffness", self.stiffness)
         _nonnegative("manipulator.damping", self.damping)
+        if self.damping > MAX_DAMPING:
+            raise ParameterError(
+                "manipulator.damping", f"must be <= {MAX_DAMPING:g} N·s/m, got {self.damping!r}"
+            )
         if self.natural_length is not None:
             _positive("manipulator.natural_length", self.natural_length)
         if self.damping_model not in ("viscous", "loss_factor"):
@@ -288,6 +309,8 @@ class Bounds:
         ):
             _interval(f"bounds.{name}", getattr(self, name), positive=True)
         _interval("bounds.damping", self.damping, positive=False)
+        if self.damping is not None and self.damping[1] > MAX_DAMPING:
+            raise ParameterError("bounds.damping", f"high bound must be <= {MAX_DAMPING:g} N·s/m")
 
 
 @dataclass(frozen=True)
@@ -339,10 +362,10 @@ class Case:
         if m.damping_model == "loss_factor":
             assert m.loss_factor is not None
             b = m.loss_factor * m.stiffness / self.actuator.speed
-            if not math.isfinite(b):
+            if not (math.isfinite(b) and b <= MAX_DAMPING):
                 raise ParameterError(
                     "manipulator.loss_factor",
-                    f"gives b = η k / ω = {b!r} N·s/m, not a finite damping",
+                    f"gives b = η k / ω = {b!r} N·s/m, not a finite damping <= {MAX_DAMPING:g}",
                 )
             object.__setattr__(self, "manipulator", replace(m, damping=b))
         if self.requirements.detachment == "geometric" and self.manipulator.natural_length is None:

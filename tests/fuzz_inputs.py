@@ -239,7 +239,7 @@ def physical_problems(command: str, data: Mapping[str, Any]) -> list[str]:
             bad.append(f"slip onset {slip} not in (0, lift-off {lift})")
         if onset is not None and not slip <= onset <= lift:
             bad.append(f"motion onset {onset} outside [slip onset, lift-off]")
-        for k in ("blocking_force", "max_load_mass", "free_velocity"):
+        for k in ("blocking_force", "max_load_mass"):  # v_free < 0 is real (μ_s > μ)
             v = get(k)
             if v is not None and v < 0:
                 bad.append(f"{k} = {v} < 0")

@@ -61,6 +61,9 @@ REJECTED = [
     ("speed-1e12.toml", "actuator.speed"),
     ("stiffness-1e-3.toml", "manipulator.stiffness"),
     ("loss-factor-huge.toml", "manipulator.loss_factor"),
+    ("friction-1e-12.toml", "platform.friction"),
+    ("friction-1e-300.toml", "platform.friction"),
+    ("damping-1e12.toml", "manipulator.damping"),
 ]
 
 
@@ -292,17 +295,8 @@ def test_an_unexpected_error_is_one_line_and_exit_2(
     assert "no-requirements.toml: cannot be treated: ZeroDivisionError" in line
 
 
-def test_a_platform_that_hardly_sticks_is_a_failed_orbit(run_cli: RunCli) -> None:
-    # μ = 1e-12: the free platform's own orbit search failed with a RuntimeError
-    code, out, err = run_cli("periodic", CORPUS / "friction-1e-12.toml", "--json")
-    assert code == 1 and err == ""
-    assert all(v is None for v in json.loads(out).values())
-    res = periodic_orbit(load_case(CORPUS / "friction-1e-12.toml"))
-    assert res.status == "failed" and "free platform" in res.message
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["friction-1e-12.toml", "friction-1e-9-optimise.toml"])
+@pytest.mark.parametrize("name", ["friction-1e-9-optimise.toml"])
 def test_optimise_of_a_platform_that_hardly_sticks_ends_infeasible(
     name: str, run_cli: RunCli
 ) -> None:
