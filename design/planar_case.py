@@ -26,11 +26,11 @@ are errors.  Every mistake is a :class:`~centripush.design.case.CaseError`, one 
 from __future__ import annotations
 
 import math
-import tomllib
 from pathlib import Path
 from typing import Any
 
 from centripush.design.case import CaseError, Spec, _check_value, case_from_dict
+from centripush.design.inputs import read_toml
 from centripush.models.parameters import Case, ParameterError, PushedObject, Scenario
 from centripush.models.planar.case import Motor, Needle, PlanarCase, PlanarPlatform
 
@@ -249,16 +249,12 @@ def planar_case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> 
 
 
 def load_any_case(path: str | Path) -> Case | PlanarCase:
-    """Read a case file: a planar case (§12) when it has the planar tables, else §7's."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise CaseError(path, "(file)", f"cannot read: {exc.strerror or exc}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise CaseError(path, "(syntax)", f"not valid TOML: {exc}") from None
+    """Read a case file: a planar case (§12) when it has the planar tables, else §7's.
+
+    The file is read through the one input boundary (:func:`design.inputs.read_toml`:
+    size, encoding, TOML syntax, huge integers), as every case and study file is.
+    """
+    data = read_toml(path, CaseError)
     if is_planar(data):
         return planar_case_from_dict(data, path)
     return case_from_dict(data, path)

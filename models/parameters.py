@@ -10,6 +10,7 @@ about validation.  Conversion from a TOML file happens only in ``design.case``.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
@@ -41,6 +42,29 @@ def _nonnegative(key: str, value: float) -> None:
     _finite(key, value)
     if value < 0.0:
         raise ParameterError(key, f"must be >= 0, got {value!r}")
+
+
+#: largest friction coefficient accepted (μ, μ_s, μ_o): real coefficients are below ~2;
+#: beyond this the closed forms (μ², μ M_t g) leave the float range long before a
+#: physical question is asked
+MAX_FRICTION = 1e6
+
+
+def _friction(key: str, value: float) -> None:
+    _nonnegative(key, value)
+    if value > MAX_FRICTION:
+        raise ParameterError(key, f"must be <= {MAX_FRICTION:g}, got {value!r}")
+
+
+#: largest manipulator damping b accepted [N·s/m]: the needles of the paper have
+#: 0.1, the stiff pin 200; past this the damper is a rigid link and the periodic
+#: model's orbit search does not end (b = 1e12 ran for minutes)
+MAX_DAMPING = 1e6
+
+#: smallest non-zero platform friction μ accepted: below it the slip onset
+#: ω_slip ≈ sqrt(μ) ω_lift is so low that one period of the motion-onset search lasts
+#: 10^4.5 lift-off periods and more (μ = 1e-300: 10^150), and a product underflows to 0
+MIN_FRICTION = 1e-9
 
 
 def _fraction(key: str, value: float) -> None:
@@ -94,9 +118,15 @@ class Platform:
 
     def __post_init__(self) -> None:
         _positive("platform.mass", self.mass)
-        _nonnegative("platform.friction", self.friction)
+        _friction("platform.friction", self.friction)
+        if 0.0 < self.friction < MIN_FRICTION:
+            raise ParameterError(
+                "platform.friction",
+                f"must be >= {MIN_FRICTION:g}, got {self.friction!r} (the slip onset would be "
+                "too slow to compute)",
+            )
         if self.friction_static is not None:
-            _nonnegative("platform.friction_static", self.friction_static)
+            _friction("platform.friction_static", self.friction_static)
             if self.friction_static < self.friction:
                 raise ParameterError(
                     "platform.friction_static",
@@ -151,6 +181,10 @@ class Manipulator:
     def __post_init__(self) -> None:
         _positive("manipulator.stiffness", self.stiffness)
         _nonnegative("manipulator.damping", self.damping)
+        if self.damping > MAX_DAMPING:
+            raise ParameterError(
+                "manipulator.damping", f"must be <= {MAX_DAMPING:g} N·s/m, got {self.damping!r}"
+            )
         if self.natural_length is not None:
             _positive("manipulator.natural_length", self.natural_length)
         if self.damping_model not in ("viscous", "loss_factor"):
@@ -176,7 +210,7 @@ class PushedObject:
 
     def __post_init__(self) -> None:
         _positive("object.mass", self.mass)
-        _nonnegative("object.friction", self.friction)
+        _friction("object.friction", self.friction)
 
 
 @dataclass(frozen=True)
@@ -301,6 +335,8 @@ class Bounds:
         ):
             _interval(f"bounds.{name}", getattr(self, name), positive=True)
         _interval("bounds.damping", self.damping, positive=False)
+        if self.damping is not None and self.damping[1] > MAX_DAMPING:
+            raise ParameterError("bounds.damping", f"high bound must be <= {MAX_DAMPING:g} N·s/m")
 
 
 @dataclass(frozen=True)
@@ -419,16 +455,51 @@ class Case:
     uncertainty: Uncertainty | None = None  # [uncertainty]: robust design (docs/model.md §10)
 
     def __post_init__(self) -> None:
+        self._check_derived()
         m = self.manipulator
         if m.damping_model == "loss_factor":
             assert m.loss_factor is not None
             b = m.loss_factor * m.stiffness / self.actuator.speed
+            if not (math.isfinite(b) and b <= MAX_DAMPING):
+                raise ParameterError(
+                    "manipulator.loss_factor",
+                    f"gives b = η k / ω = {b!r} N·s/m, not a finite damping <= {MAX_DAMPING:g}",
+                )
             object.__setattr__(self, "manipulator", replace(m, damping=b))
         if self.requirements.detachment == "geometric" and self.manipulator.natural_length is None:
             raise ParameterError(
                 "manipulator.natural_length",
                 'is required with requirements.detachment = "geometric" (Eq. 5)',
             )
+
+    def _check_derived(self) -> None:
+        """M_t, n m_e r, F0 = n m_e r ω², T = 2π/ω and ω_lift must be finite and > 0.
+
+        Each value passes its own check, yet products of extreme values can overflow
+        (``speed = 1.79e308``) or underflow to 0 (``eccentric_mass = 5e-324``); the
+        error names the key that makes the product leave the float range.
+        """
+        a = self.actuator
+        derived: tuple[tuple[str, str, Callable[[], float]], ...] = (
+            ("platform.mass", "M_t = M + n m_e", lambda: self.total_mass),
+            ("actuator.eccentric_mass", "n m_e r", lambda: a.unbalance),
+            ("actuator.speed", "F0 = n m_e r ω²", lambda: self.force_amplitude),
+            ("actuator.speed", "T = 2π/ω", lambda: self.period),
+            (
+                "actuator.eccentric_mass",
+                "ω_lift = sqrt(M_t g / (n m_e r))",
+                lambda: math.sqrt(self.total_mass * G / a.unbalance),
+            ),
+        )
+        for key, what, compute in derived:
+            try:
+                value = compute()
+            except (OverflowError, ZeroDivisionError):
+                value = math.inf
+            if not (math.isfinite(value) and value > 0.0):
+                raise ParameterError(
+                    key, f"gives {what} = {value!r}, outside the range of floating-point numbers"
+                )
 
     # -- derived quantities (docs/model.md §1) ------------------------------------------
     @property

@@ -333,21 +333,33 @@ def test_json_reference_lists_the_new_commands_keys(
 
 
 def test_past_liftoff_statuses_and_exit_codes(
-    run_cli: Callable[..., tuple[int, str, str]], paper_platform_path: Path, tmp_path: Path
+    run_cli: Callable[..., tuple[int, str, str]],
+    paper_platform: Case,
+    paper_platform_path: Path,
+    tmp_path: Path,
 ) -> None:
-    # 1200 rad/s is above the lift-off speed of 1151.2 rad/s (docs/model.md §2)
+    # 1200 rad/s is above the lift-off speed of 1151.2 rad/s (docs/model.md §2): a case
+    # file there is refused at the input boundary (docs/case-file.md, extreme inputs) ...
     path = tmp_path / "fast.toml"
     text = paper_platform_path.read_text()
     path.write_text(re.sub(r"(?m)^speed = .*$", "speed = 1200.0", text))
-    code, data = _json(run_cli, "limits", path)
-    assert code == 0 and data["status"] == "past_liftoff" and data["free_velocity"] is None
-    assert "free velocity does not apply" in data["message"]
-    code, data = _json(run_cli, "simulate", path)
-    assert code == 1 and data["status"] == "liftoff" and data["liftoff"] is True
-    assert data["steady"] is None and data["time_constant"] is None
-    assert "lift-off" in data["message"] and "no steady window" in data["message"]
-    code, data = _json(run_cli, "periodic", path)
-    assert code == 1 and data["status"] == "liftoff" and data["mean_force"] is None
+    for command in ("limits", "simulate", "periodic"):
+        code, out, err = run_cli(command, path, "--json")
+        assert code == 2 and out == "" and ": actuator.speed: " in err
+        assert "lift-off speed 1151.15" in err
+    # ... and a Case built in Python past lift-off is answered with a status and reason
+    from centripush.models.hybrid import simulate
+    from centripush.models.limits import limits
+    from centripush.models.parameters import replace_dotted
+    from centripush.models.periodic import periodic_orbit
+
+    fast = replace_dotted(paper_platform, {"actuator.speed": 1200.0})
+    lim = limits(fast)
+    assert lim.status == "past_liftoff" and math.isnan(lim.free_velocity)
+    assert "free velocity does not apply" in lim.message
+    run = simulate(fast, 0.2)
+    assert run.status == "liftoff" and run.liftoff and run.steady is None
+    assert periodic_orbit(fast).status == "liftoff"
 
 
 def test_every_bundled_file_makes_a_template_that_loads(tmp_path: Path) -> None:

@@ -18,7 +18,7 @@ from typing import Any
 
 from centripush.design.commands._common import read_any_case
 from centripush.design.figures import simulation_figure
-from centripush.design.output import atomic_write, print_json, progress
+from centripush.design.output import atomic_write, check_out_dir, print_json, progress
 from centripush.design.planar_commands import run_simulate
 from centripush.design.report_kit import svg_text
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
@@ -65,6 +65,8 @@ def write_outputs(result: SimulationResult, out_dir: str | Path) -> list[Path]:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.out is not None:
+        check_out_dir(args.out)
     case = read_any_case(args.case)
     if isinstance(case, PlanarCase):  # the planar model, docs/model.md §12
         return run_simulate(case, args)
