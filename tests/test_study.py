@@ -276,6 +276,49 @@ def test_warm_group_matches_cold_points_and_survives_a_failing_point(paper_platf
                 assert vw == vc, key
 
 
+def test_warm_group_across_friction_and_masses_matches_cold_points(paper_platform: Case) -> None:
+    # robustness draws: μ, μ_s, the platform mass and the unbalance change along the
+    # group, with (k, b, ω); the model is carried by SteadyStateModel.for_case
+    case = paper_platform
+    rows = [
+        (0.40, 0.40, 0.090, 1.77e-3, 950.0, 120.0),
+        (0.36, 0.44, 0.090, 1.77e-3, 950.0, 120.0),
+        (0.44, 0.46, 0.095, 1.77e-3, 960.0, 150.0),
+        (0.38, 0.38, 0.100, 1.82e-3, 940.0, 110.0),
+        (0.05, 0.05, 0.100, 1.82e-3, 940.0, 110.0),  # another mode sequence or failure
+        (0.42, 0.45, 0.092, 1.72e-3, 955.0, 130.0),
+    ]
+    pts = [
+        Point(
+            i,
+            "periodic",
+            (
+                ("platform.friction", mu),
+                ("platform.friction_static", mus),
+                ("platform.mass", m),
+                ("actuator.eccentricity", r),
+                ("actuator.speed", w),
+                ("manipulator.stiffness", k),
+            ),
+        )
+        for i, (mu, mus, m, r, w, k) in enumerate(rows)
+    ]
+    warm = evaluate_group(case, pts)
+    cold = [evaluate_point(case, p) for p in pts]
+    assert [r["status"] for r in warm] == [r["status"] for r in cold]
+    assert [r["status"] for r in warm].count("ok") >= 4
+    for w, c in zip(warm, cold, strict=True):
+        if c["outputs"] is None:
+            assert w["outputs"] is None
+            continue
+        for key, vc in c["outputs"].items():
+            vw = w["outputs"][key]
+            if isinstance(vc, float):
+                assert vw == pytest.approx(vc, rel=1e-9, abs=1e-15), key
+            else:
+                assert vw == vc, key
+
+
 def test_warm_groups_cut_grid_lines_by_the_plan_alone() -> None:
     data = _study(
         vary={
@@ -287,10 +330,16 @@ def test_warm_groups_cut_grid_lines_by_the_plan_alone() -> None:
     assert [len(g) for g in groups] == [15] * 9  # 3 lines of 45 in 3 runs of <= 20
     assert [p.index for g in groups for p in g] == list(range(135))
     assert all(len({p.values[0] for p in g}) == 1 for g in groups)  # one speed per group
-    # the last parameter is not one a model re-solves for: one point per task
+    # a platform value of the model's parameter vector last: warm along it too
     data["vary"] = {
         "manipulator.stiffness": {"values": [50.0, 80.0]},
         "platform.friction": {"values": [0.3, 0.4]},
+    }
+    assert [len(g) for g in groups_of(study_from_dict(data))] == [2] * 2
+    # the last parameter is not one the periodic model takes: one point per task
+    data["vary"] = {
+        "manipulator.stiffness": {"values": [50.0, 80.0]},
+        "actuator.phase": {"values": [0.0, 0.5]},
     }
     assert [len(g) for g in groups_of(study_from_dict(data))] == [1] * 4
 

@@ -127,6 +127,11 @@ seed = 3
 """
 
 
+FRICTION_TOML = SOBOL_TOML.replace('"manipulator.damping"', '"platform.friction"').replace(
+    'from = 0.02, to = 0.2, scale = "log"', "from = 0.3, to = 0.5"
+)
+
+
 def test_scattered_periodic_plan_is_cut_into_warm_chains(tmp_path: Path) -> None:
     import numpy as np
 
@@ -150,22 +155,27 @@ def test_scattered_periodic_plan_is_cut_into_warm_chains(tmp_path: Path) -> None
 
     chain = neighbour_chain(values)
     assert chain == flat and length(chain) < 0.6 * length(list(range(48)))
-    # a scattered study over a parameter the periodic model rebuilds for: one point a task
-    other = SOBOL_TOML.replace('"manipulator.damping"', '"platform.friction"').replace(
-        'from = 0.02, to = 0.2, scale = "log"', "from = 0.3, to = 0.5"
+    # friction is in the model's parameter vector: one warm chain too
+    friction = _toml_text(FRICTION_TOML)
+    assert [len(g) for g in groups_of(study_from_dict(friction, tmp_path / "f"))] == [48]
+    # a scattered study over a parameter the periodic model does not take: one point a task
+    other = SOBOL_TOML.replace('"manipulator.damping"', '"actuator.phase"').replace(
+        'from = 0.02, to = 0.2, scale = "log"', "from = 0.0, to = 0.5"
     )
     assert {len(g) for g in groups_of(study_from_dict(_toml_text(other), tmp_path / "o"))} == {1}
 
 
 @pytest.mark.slow
 def test_scattered_study_tables_equal_on_every_executor(tmp_path: Path) -> None:
-    # the warm chains depend on the plan alone: serial, pool and Dask give one table
+    # the warm chains depend on the plan alone: serial, pool and Dask give one table,
+    # over k, b, ω and over friction (the model carried by SteadyStateModel.for_case)
     pytest.importorskip("distributed")
-    text = SOBOL_TOML.replace("points = 48", "points = 120")  # two warm chains
-    study = study_from_dict(_toml_text(text), tmp_path / "s.toml")
-    serial = run_study(study, tmp_path / "serial", workers=1)
-    pool = run_study(study, tmp_path / "pool", workers=2)
-    dask = run_study(study, tmp_path / "dask", workers=2, scheduler="local")
-    ref = _strip(read_results(serial.results))
-    assert _strip(read_results(pool.results)) == ref
-    assert _strip(read_results(dask.results)) == ref
+    for name, toml in (("kbw", SOBOL_TOML), ("friction", FRICTION_TOML)):
+        text = toml.replace("points = 48", "points = 120")  # two warm chains
+        study = study_from_dict(_toml_text(text), tmp_path / f"{name}.toml")
+        serial = run_study(study, tmp_path / name / "serial", workers=1)
+        pool = run_study(study, tmp_path / name / "pool", workers=2)
+        dask = run_study(study, tmp_path / name / "dask", workers=2, scheduler="local")
+        ref = _strip(read_results(serial.results))
+        assert _strip(read_results(pool.results)) == ref, name
+        assert _strip(read_results(dask.results)) == ref, name

@@ -29,6 +29,7 @@ from centripush.models.parameters import Case, ParameterError, replace_dotted
 from centripush.models.periodic import (
     SteadyStateModel,
     critical_stiffness,
+    params_of,
     periodic_json,
     periodic_orbit,
 )
@@ -72,15 +73,26 @@ class Warm:
     """The periodic model carried along one group of points (see :func:`evaluate_group`)."""
 
     model: Any = None  # models.periodic.SteadyStateModel
-    frame: Case | None = None  # the model's case with k, b and ω blanked
+    frame: Case | None = None  # the model's case without its parameter vector (_frame)
 
 
 def _frame(case: Case) -> Case:
-    """``case`` without the parameters a SteadyStateModel re-solves for (k, b, ω)."""
+    """``case`` without what the periodic model takes as parameters (docs/model.md §4:
+    k, b, ω, M_t, n m_e r, μ, μ_s): two cases with one frame share a model's structure
+    (:meth:`SteadyStateModel.for_case`).  Whether μ_s is tied to μ is kept."""
+    platform = case.platform
     return dataclasses.replace(
         case,
         manipulator=dataclasses.replace(case.manipulator, stiffness=1.0, damping=0.0),
-        actuator=dataclasses.replace(case.actuator, speed=1.0),
+        actuator=dataclasses.replace(
+            case.actuator, speed=1.0, motors=1, eccentric_mass=1.0, eccentricity=1.0
+        ),
+        platform=dataclasses.replace(
+            platform,
+            mass=1.0,
+            friction=1.0,
+            friction_static=None if platform.friction_static is None else 1.0,
+        ),
     )
 
 
@@ -91,9 +103,13 @@ def _periodic(
         res = periodic_orbit(case, derivatives=False)
     elif warm.model is not None and warm.frame == _frame(case):
         try:
-            res = warm.model.solve(
-                case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
-            )
+            if params_of(warm.model.case).vector()[3:] == params_of(case).vector()[3:]:
+                res = warm.model.solve(
+                    case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
+                )
+            else:  # other platform values: the same structure, warm at the last orbit
+                warm.model = warm.model.for_case(case)
+                res = warm.model.last
         except Exception:
             warm.model = None  # the next point starts cold
             raise
@@ -101,9 +117,8 @@ def _periodic(
         warm.model, warm.frame = None, None
         model = SteadyStateModel(case, derivatives=False)
         warm.model, warm.frame = model, _frame(case)
-        last = model.last
-        assert last is not None
-        res = last
+        res = model.last
+    assert res is not None
     kc = None
     if critical:
         value = critical_stiffness(case, case.requirements.detachment)

@@ -5,11 +5,12 @@ key varying slowest; lhs and sobol draw ``points`` samples of the unit cube with
 ``scipy.stats.qmc`` (seeded) and map them to the parameters' ranges or distributions
 (:meth:`Parameter.from_unit`).
 
-Warm groups: in a ``periodic`` grid whose last (fastest-varying) parameter is the
-stiffness, the damping or the speed, each grid line is cut into runs of at most
+Warm groups: in a ``periodic`` grid whose last (fastest-varying) parameter is one of
+:data:`WARM_KEYS` (k, b, ω and the platform values of the model's parameter vector:
+masses, unbalance, friction), each grid line is cut into runs of at most
 :data:`WARM_GROUP` consecutive points, solved as one task along which one
 ``SteadyStateModel`` is carried (:func:`centripush.design.study.evaluate.evaluate_group`).
-A scattered (lhs, sobol) ``periodic`` study that varies only k, b and ω is ordered
+A scattered (lhs, sobol) ``periodic`` study that varies only :data:`WARM_KEYS` is ordered
 into a chain of near neighbours (:func:`neighbour_chain`: greedy nearest neighbour in
 per-parameter ranks, from the plan's first point) and the chain cut into runs of
 :data:`WARM_CHAIN` points, so each run is warm as a grid line is (longer runs than a
@@ -41,8 +42,21 @@ __all__ = [
     "points_of",
 ]
 
-#: keys a SteadyStateModel re-solves for without a rebuild (warm along a grid line)
-WARM_KEYS = frozenset({"manipulator.stiffness", "manipulator.damping", "actuator.speed"})
+#: keys that enter the periodic model only through its parameter vector (k, b, ω, M_t,
+#: n m_e r, μ, μ_s): a model is carried across them, warm along a grid line or a chain
+WARM_KEYS = frozenset(
+    {
+        "manipulator.stiffness",
+        "manipulator.damping",
+        "actuator.speed",
+        "actuator.motors",
+        "actuator.eccentric_mass",
+        "actuator.eccentricity",
+        "platform.mass",
+        "platform.friction",
+        "platform.friction_static",
+    }
+)
 #: points per warm group (fixed: the table must not depend on the number of workers)
 WARM_GROUP = 20
 #: points per warm run of a scattered plan's neighbour chain (fixed, as WARM_GROUP)
@@ -94,9 +108,9 @@ def points_of(study: Study) -> list[Point]:
 def groups_of(study: Study) -> list[tuple[Point, ...]]:
     """The plan's points as the tasks ``evaluate.evaluate_group`` solves, in plan order.
 
-    A ``periodic`` grid whose last parameter is k, b or ω: each line along that
+    A ``periodic`` grid whose last parameter is in ``WARM_KEYS``: each line along that
     parameter cut into runs of at most ``WARM_GROUP`` points; a scattered ``periodic``
-    plan over k, b and ω only: its :func:`neighbour_chain` cut into runs of
+    plan over ``WARM_KEYS`` only: its :func:`neighbour_chain` cut into runs of
     ``WARM_CHAIN``; otherwise one point per task.  Fixed by the plan alone.
     """
     points = points_of(study)
