@@ -2,11 +2,13 @@
 
 Runs ``design/studies/speed-stiffness-map.toml`` (the 400-point speed × stiffness map,
 ``docs/study-file.md``) on the local process pool and, with ``--serial``, in one
-process; then a ``--scattered``-point Sobol study over speed, stiffness and damping
-(warm chains of near neighbours, ``design.study.plan.neighbour_chain``) on the pool,
-with ``--serial`` serially too and with ``--dask`` on a local Dask cluster of 1 and 2
-workers (overhead per task: the worker time beyond the serial run, per task, cluster
-start included); points per minute, and whether the tables agree (wall times aside).
+process; then ``--scattered``-point Sobol studies over speed, stiffness and damping,
+and over speed, stiffness and friction, and ``--draws`` draws of
+``design/studies/friction-robustness.toml`` (warm chains of near neighbours,
+``design.study.plan.neighbour_chain``) on the pool, with ``--serial`` serially too and
+with ``--dask`` on a local Dask cluster of 1 and 2 workers (the cluster start, the run
+and the round trip of an empty task apart); points per minute, and whether the tables
+agree (wall times aside).
 Then the warm start of the grid (``evaluate_group``) against cold per-point solves
 (``evaluate_point``): points per second, statuses, the largest relative difference.
 The numbers go to stdout and to the ``bench_study`` section of ``benchmarks/RESULTS.md``
@@ -19,6 +21,7 @@ The numbers go to stdout and to the ``bench_study`` section of ``benchmarks/RESU
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import os
 import sys
@@ -100,31 +103,95 @@ def warm_vs_cold(points: int) -> None:
     )
 
 
-def sobol_study(points: int, method: str = "sobol") -> Study:
-    """A scattered periodic study of the paper platform over speed, stiffness and damping
-    (the ranges of the 400-point map, b from 0.02 to 0.2 N s/m)."""
+#: the third axis of the scattered studies: damping, or friction (robustness draws)
+THIRD = {
+    "damping": ("manipulator.damping", {"from": 0.02, "to": 0.2, "scale": "log"}),
+    "friction": ("platform.friction", {"from": 0.3, "to": 0.5}),
+}
+
+
+def sobol_study(points: int, method: str = "sobol", third: str = "damping") -> Study:
+    """A scattered periodic study of the paper platform over speed, stiffness and the
+    ``third`` axis (the ranges of the 400-point map; b from 0.02 to 0.2 N s/m or μ from
+    0.3 to 0.5)."""
+    key, spec = THIRD[third]
     data = {
-        "name": f"{method}-speed-stiffness-damping",
+        "name": f"{method}-speed-stiffness-{third}",
         "base": "../cases/paper-platform.toml",
         "compute": "periodic",
         "outputs": ["mean_force", "ripple", "min_force", "time_constant"],
         "vary": {
             "actuator.speed": {"from": 750.0, "to": 1120.0},
             "manipulator.stiffness": {"from": 20.0, "to": 1e4, "scale": "log"},
-            "manipulator.damping": {"from": 0.02, "to": 0.2, "scale": "log"},
+            key: spec,
         },
         "sampling": {"method": method, "points": points, "seed": 3},
     }
     return study_from_dict(data, bundled_study("speed-stiffness-map"))
 
 
-def scattered(points: int, workers: int, serial: bool, dask: bool) -> None:
-    """A scattered (Sobol) study on the pool, optionally serial and on local Dask with 1
-    and 2 workers: points per minute, tables compared, Dask's overhead per task."""
-    study = sobol_study(points)
+def robustness_draws(points: int) -> Study:
+    """``design/studies/friction-robustness.toml`` (μ ~ N(0.4, 0.04) by LHS at the
+    worked example's optimised design) with ``points`` draws."""
+    return dataclasses.replace(load_study(bundled_study("friction-robustness")), points=points)
+
+
+def dask_scaling(study: Study, ref: list[dict[str, str]], t_serial: float | None) -> None:
+    """The study on a local Dask cluster of 1 and 2 workers: the cluster start, the run
+    (a client connected to the running cluster) and the round trip of an empty task
+    (submit → result, median of 50) apart."""
+    import logging
+
+    from distributed import Client, LocalCluster
+
     tasks = len(groups_of(study))
-    say(f"{points}-point Sobol periodic study (speed, stiffness, damping), {tasks} tasks, "
-        f"load average {os.getloadavg()[0]:.1f}:")  # fmt: skip
+    points = len(plan(study))
+    walls: dict[int, float] = {}
+    for n in (1, 2):
+        t0 = time.perf_counter()
+        cluster = LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.ERROR,
+        )
+        t_start = time.perf_counter() - t0
+        try:
+            with Client(cluster) as client:
+                trips = []
+                for _ in range(50):
+                    t1 = time.perf_counter()
+                    client.submit(_empty, pure=False).result()
+                    trips.append(time.perf_counter() - t1)
+            trip = sorted(trips)[len(trips) // 2]
+            with tempfile.TemporaryDirectory() as tmp:
+                run = run_study(
+                    study, Path(tmp) / "dask", workers=n, scheduler=cluster.scheduler_address
+                )
+                same = _strip(read_results(run.results)) == ref
+        finally:
+            cluster.close()
+        walls[n] = run.wall_time
+        extra = f"   x{walls[1] / run.wall_time:.2f} of 1 worker" if n > 1 else ""
+        if t_serial is not None:
+            extra += f"   x{t_serial / run.wall_time:.2f} of serial"
+        label = f"dask local {n} worker{'s' if n > 1 else ' '}"
+        say(f"  {label} start {t_start:5.1f} s, run {run.wall_time:6.1f} s "
+            f"{60 * points / run.wall_time:8.0f} points/min ({tasks} tasks), empty task "
+            f"{trip * 1e3:.1f} ms   tables identical: {same}{extra}")  # fmt: skip
+
+
+def _empty() -> None:
+    """An empty Dask task (its round trip is the per-task overhead)."""
+
+
+def scattered(study: Study, label: str, workers: int, serial: bool, dask: bool) -> None:
+    """A scattered study on the pool, optionally serial and on local Dask with 1 and 2
+    workers: points per minute, tables compared, Dask's start, run and per-task cost."""
+    points = len(plan(study))
+    tasks = len(groups_of(study))
+    say(f"{label}, {points} points, {tasks} tasks, load average {os.getloadavg()[0]:.1f}:")
     with tempfile.TemporaryDirectory() as tmp:
         pool = run_study(study, Path(tmp) / "pool", workers=workers)
         ref = _strip(read_results(pool.results))
@@ -138,19 +205,8 @@ def scattered(points: int, workers: int, serial: bool, dask: bool) -> None:
             rate = 60 * points / one.wall_time
             say(f"  serial             {one.wall_time:7.1f} s   {rate:8.0f} points/min   "
                 f"tables identical: {same}")  # fmt: skip
-        if dask:
-            for n in (1, 2):
-                t0 = time.perf_counter()
-                run = run_study(study, Path(tmp) / f"dask{n}", workers=n, scheduler="local")
-                wall = time.perf_counter() - t0
-                same = _strip(read_results(run.results)) == ref
-                extra = ""
-                if t_serial is not None:
-                    per = (wall * n - t_serial) / tasks  # worker time beyond the serial run
-                    extra = f"   overhead {per * 1e3:.1f} ms/task (incl. cluster start)"
-                label = f"dask local {n} worker{'s' if n > 1 else ' '}"
-                say(f"  {label} {wall:6.1f} s   {60 * points / wall:8.0f} points/min   "
-                    f"tables identical: {same}{extra}")  # fmt: skip
+    if dask:
+        dask_scaling(study, ref, t_serial)
 
 
 def main() -> int:
@@ -161,6 +217,7 @@ def main() -> int:
     ap.add_argument("--warm-only", action="store_true", help="only the warm-start test")
     ap.add_argument("--scattered", type=int, default=2000, help="points of the Sobol study")
     ap.add_argument("--dask", action="store_true", help="also run it on local Dask (1, 2)")
+    ap.add_argument("--draws", type=int, default=2000, help="friction-robustness draws")
     args = ap.parse_args()
     if args.warm_only:
         warm_vs_cold(args.warm_points)
@@ -186,7 +243,22 @@ def main() -> int:
                 f"tables identical: {same}"
             )
     if args.scattered > 0:
-        scattered(args.scattered, args.workers, args.serial, args.dask)
+        for third in THIRD:
+            scattered(
+                sobol_study(args.scattered, third=third),
+                f"Sobol periodic study (speed, stiffness, {third})",
+                args.workers,
+                args.serial,
+                args.dask,
+            )
+    if args.draws > 0:
+        scattered(
+            robustness_draws(args.draws),
+            "friction-robustness.toml draws (μ normal, worked-example design)",
+            args.workers,
+            args.serial,
+            args.dask,
+        )
     if args.warm_points > 0:
         warm_vs_cold(min(args.warm_points, n))
     record()
