@@ -5,7 +5,11 @@ transition rules, one smooth ODE per mode integrated by ``scipy.integrate.solve_
 (LSODA, Radau and BDF with the analytic Jacobian; DOP853 too where the modes are not
 stiff), terminal event functions with directions for every switch (restart at each
 one), non-terminal events for the extrema of F_c, and ∫F_c dt carried as an extra state
-for the mean force.
+for the mean force.  The events armed after a restart follow the state there: a tip
+that separates while still compressed (the damper pulled F_c to zero, δ > 0, as the
+stiff pin's impacts do) gets the re-contact event F_c ↑ 0 and the gap-opening event
+δ ↓ 0, and the touch event δ ↑ 0 only once the gap is open (armed at δ > 0 it is a
+false crossing at the restart, which chattered).
 
 Cases: the 2 s soft-needle static push (paper Fig. 14b), the 1 s stiffer needle
 (Fig. 9), the 0.1 s Table 1 approach of the stiff pin (paper Fig. 6–7) and 1 s of the
@@ -179,9 +183,14 @@ def peer_simulate(case: Case, duration: float, rtol: float, method: str = "Radau
             if pm or qm in (1, -1):  # F_c is constant when both bodies rest
                 ev(lambda t, y: _dphi(t, y), "extremum", 0, False)
         elif not cm and not resting:
-            ev(lambda t, y: y[0] - y[2] - eps_x, "touch", 1)
             if y[0] - y[2] > 0:
+                # separated while still compressed (the damper pulled the force to 0):
+                # F_c may return before the gap opens; a touch needs the gap open first
+                # (arming it here would turn δ > 0 into a false crossing at the restart)
                 ev(lambda t, y: phi(y), "recontact", 1)
+                ev(lambda t, y: y[0] - y[2], "gap", -1)
+            else:
+                ev(lambda t, y: y[0] - y[2] - eps_x, "touch", 1)
 
         def _dphi(t: float, y: np.ndarray) -> float:
             d = fun(t, y)
@@ -266,6 +275,8 @@ def peer_simulate(case: Case, duration: float, rtol: float, method: str = "Radau
             q = 1
         elif kind == "off":
             c = False
+        elif kind == "gap":  # the gap opened: same modes, the touch event armed
+            pass
         elif kind in ("touch", "recontact"):
             c = True
             episodes += 1

@@ -133,10 +133,14 @@ method = "grid"                          # grid | lhs | sobol
         "slowest. lhs and sobol draw `sampling.points` samples of the unit cube "
         "(`scipy.stats.qmc`, seeded by `sampling.seed`) and map each coordinate to its "
         "range, log range or distribution (inverse CDF). A `periodic` grid whose last key "
-        "is the stiffness, the damping or the speed is solved in groups of consecutive "
-        "points along a grid line, each point starting from its neighbour's orbit; an lhs "
-        "or sobol `periodic` study that varies only those three is ordered into a chain of "
-        "near neighbours first and cut into runs of 100. The groups depend on the plan "
+        "is one the periodic model takes as a parameter (`manipulator.stiffness`, "
+        "`manipulator.damping`, `actuator.speed`, `actuator.motors`, "
+        "`actuator.eccentric_mass`, `actuator.eccentricity`, `platform.mass`, "
+        "`platform.friction`, `platform.friction_static`) is solved in groups of "
+        "consecutive points along a grid line, each point starting from its neighbour's "
+        "orbit; an lhs or sobol `periodic` study that varies only those keys (robustness "
+        "draws of friction or mass too) is ordered into a chain of near neighbours first "
+        "and cut into runs of 100. The groups depend on the plan "
         "only, so the table does not depend on the workers, the executor or a resume.",
         "## Output folder",
         "- `results.csv`: one row per point in plan order: the varied keys (dotted names), "
