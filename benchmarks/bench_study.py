@@ -35,6 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _results import Section
 
 from centripush.design.study import (
+    RunSummary,
     Study,
     bundled_study,
     evaluate_group,
@@ -66,6 +67,13 @@ def record() -> None:
         section.note(line)
     section.note("```")
     section.write()
+
+
+def _busy(run: RunSummary, workers: int) -> str:
+    """The points' own time (the sum of their ``wall_time``) and its share of
+    ``workers`` × the run's wall time: below 100 % is overhead or waiting for a core."""
+    own = sum(float(r["wall_time"]) for r in run.records)
+    return f"points' own time {own:5.1f} s ({100 * own / (workers * run.wall_time):3.0f} %)"
 
 
 def _strip(rows: list[dict[str, str]]) -> list[dict[str, str]]:
@@ -170,6 +178,7 @@ def dask_scaling(study: Study, ref: list[dict[str, str]], t_serial: float | None
                     study, Path(tmp) / "dask", workers=n, scheduler=cluster.scheduler_address
                 )
                 same = _strip(read_results(run.results)) == ref
+                busy = _busy(run, n)
         finally:
             cluster.close()
         walls[n] = run.wall_time
@@ -179,7 +188,7 @@ def dask_scaling(study: Study, ref: list[dict[str, str]], t_serial: float | None
         label = f"dask local {n} worker{'s' if n > 1 else ' '}"
         say(f"  {label} start {t_start:5.1f} s, run {run.wall_time:6.1f} s "
             f"{60 * points / run.wall_time:8.0f} points/min ({tasks} tasks), empty task "
-            f"{trip * 1e3:.1f} ms   tables identical: {same}{extra}")  # fmt: skip
+            f"{trip * 1e3:.1f} ms   {busy}   tables identical: {same}{extra}")  # fmt: skip
 
 
 def _empty() -> None:
@@ -196,7 +205,8 @@ def scattered(study: Study, label: str, workers: int, serial: bool, dask: bool) 
         pool = run_study(study, Path(tmp) / "pool", workers=workers)
         ref = _strip(read_results(pool.results))
         say(f"  pool ({workers} workers) {pool.wall_time:7.1f} s   "
-            f"{60 * points / pool.wall_time:8.0f} points/min   {pool.counts}")  # fmt: skip
+            f"{60 * points / pool.wall_time:8.0f} points/min   {_busy(pool, workers)}   "
+            f"{pool.counts}")  # fmt: skip
         t_serial = None
         if serial:
             one = run_study(study, Path(tmp) / "serial", workers=1)
@@ -204,7 +214,7 @@ def scattered(study: Study, label: str, workers: int, serial: bool, dask: bool) 
             same = _strip(read_results(one.results)) == ref
             rate = 60 * points / one.wall_time
             say(f"  serial             {one.wall_time:7.1f} s   {rate:8.0f} points/min   "
-                f"tables identical: {same}")  # fmt: skip
+                f"{_busy(one, 1)}   tables identical: {same}")  # fmt: skip
     if dask:
         dask_scaling(study, ref, t_serial)
 

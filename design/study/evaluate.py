@@ -27,6 +27,7 @@ from centripush.models.hybrid import simulate, simulation_json
 from centripush.models.limits import limits
 from centripush.models.parameters import Case, ParameterError, replace_dotted
 from centripush.models.periodic import (
+    PeriodicResult,
     SteadyStateModel,
     critical_stiffness,
     params_of,
@@ -72,7 +73,7 @@ STATUSES: tuple[str, ...] = tuple(s.value for s in PointStatus)
 class Warm:
     """The periodic model carried along one group of points (see :func:`evaluate_group`)."""
 
-    model: Any = None  # models.periodic.SteadyStateModel
+    model: SteadyStateModel | None = None
     frame: Case | None = None  # the model's case without its parameter vector (_frame)
 
 
@@ -99,6 +100,7 @@ def _frame(case: Case) -> Case:
 def _periodic(
     case: Case, critical: bool, warm: Warm | None = None
 ) -> tuple[dict[str, Any], str, str]:
+    res: PeriodicResult | None
     if warm is None:
         res = periodic_orbit(case, derivatives=False)
     elif warm.model is not None and warm.frame == _frame(case):
