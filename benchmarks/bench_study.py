@@ -6,8 +6,9 @@ process; then ``--scattered``-point Sobol studies over speed, stiffness and damp
 and over speed, stiffness and friction, and ``--draws`` draws of
 ``design/studies/friction-robustness.toml`` (warm chains of near neighbours,
 ``design.study.plan.neighbour_chain``) on the pool, with ``--serial`` serially too and
-with ``--dask`` on a local Dask cluster of 1 and 2 workers (the cluster start, the run
-and the round trip of an empty task apart); points per minute, and whether the tables
+with ``--dask`` on a local Dask cluster of 1 and 2 workers (the cluster start, the
+first run, a second run on the same workers and the round trip of an empty task
+apart; the scaling is the second runs'); points per minute, and whether the tables
 agree (wall times aside).
 Then the warm start of the grid (``evaluate_group``) against cold per-point solves
 (``evaluate_point``): points per second, statuses, the largest relative difference.
@@ -174,10 +175,16 @@ def dask_scaling(study: Study, ref: list[dict[str, str]], t_serial: float | None
                     trips.append(time.perf_counter() - t1)
             trip = sorted(trips)[len(trips) // 2]
             with tempfile.TemporaryDirectory() as tmp:
-                run = run_study(
-                    study, Path(tmp) / "dask", workers=n, scheduler=cluster.scheduler_address
+                first = run_study(
+                    study, Path(tmp) / "first", workers=n, scheduler=cluster.scheduler_address
                 )
-                same = _strip(read_results(run.results)) == ref
+                # again on the same workers: imported, CasADi functions of every layout
+                # built (a fresh process builds each layout's functions once)
+                run = run_study(
+                    study, Path(tmp) / "again", workers=n, scheduler=cluster.scheduler_address
+                )
+                same = _strip(read_results(first.results)) == ref
+                same = same and _strip(read_results(run.results)) == ref
                 busy = _busy(run, n)
         finally:
             cluster.close()
@@ -186,9 +193,10 @@ def dask_scaling(study: Study, ref: list[dict[str, str]], t_serial: float | None
         if t_serial is not None:
             extra += f"   x{t_serial / run.wall_time:.2f} of serial"
         label = f"dask local {n} worker{'s' if n > 1 else ' '}"
-        say(f"  {label} start {t_start:5.1f} s, run {run.wall_time:6.1f} s "
-            f"{60 * points / run.wall_time:8.0f} points/min ({tasks} tasks), empty task "
-            f"{trip * 1e3:.1f} ms   {busy}   tables identical: {same}{extra}")  # fmt: skip
+        say(f"  {label} start {t_start:5.1f} s, first run {first.wall_time:5.1f} s, again "
+            f"{run.wall_time:5.1f} s {60 * points / run.wall_time:8.0f} points/min "
+            f"({tasks} tasks), empty task {trip * 1e3:.1f} ms   {busy}   "
+            f"tables identical: {same}{extra}")  # fmt: skip
 
 
 def _empty() -> None:
