@@ -25,6 +25,7 @@ from __future__ import annotations
 from importlib.metadata import PackageNotFoundError, version
 
 from centripush.design.case import CaseError, bundled_case, case_from_dict, load_case
+from centripush.design.commands.identify import write_outputs as write_identification
 from centripush.design.report import write_case_report as write_report
 from centripush.design.study import RunSummary, bundled_study, load_study, run_study
 from centripush.design.trace import load_trace
@@ -36,7 +37,7 @@ from centripush.models.parameters import Case, ParameterError, replace_dotted
 from centripush.models.periodic import PeriodicResult, periodic_orbit
 from centripush.problems.compliance import ComplianceResult
 from centripush.problems.compliance import optimise_compliance as optimise
-from centripush.problems.identification import identify
+from centripush.problems.identification import identify, synthetic_trace
 
 try:
     __version__ = version("centripush")
@@ -68,5 +69,7 @@ __all__ = [
     "replace_dotted",
     "run_study",
     "simulate",
+    "synthetic_trace",
+    "write_identification",
     "write_report",
 ]

@@ -27,7 +27,7 @@ from centripush.problems.compliance import solve_safely, speed_window
 from centripush.problems.robust import RobustResult, retune_speed
 from centripush.problems.sensitivity import PARAMETERS, Sensitivities
 
-__all__ = ["robust_sections"]
+__all__ = ["SCENARIO_HEADERS", "robust_sections", "scenario_table", "yield_sentence"]
 
 #: points of the sweep in the robust figure
 SWEEP_POINTS = 17
@@ -50,6 +50,59 @@ def robust_sections(outcome: DesignOutcome) -> list[Section]:
 
 def _values(values: dict[str, float]) -> str:
     return ", ".join(f"{k} = {v:.4g}" for k, v in values.items())
+
+
+#: the columns of the scenario table (report and ``optimise`` text)
+SCENARIO_HEADERS = (
+    "scenario",
+    "ω [rad/s]",
+    "F̄ pred [mN]",
+    "F̄ sim [mN]",
+    "ripple pred [mN]",
+    "ripple sim [mN]",
+    "τ pred [s]",
+    "τ sim [s]",
+    "verified",
+)
+
+
+def scenario_table(r: RobustResult) -> tuple[list[str], list[list[str]]]:
+    """The headers and rows of the per-scenario table of a robust design: values (the
+    worst marked), ω, predicted (periodic) and verified (hybrid simulation) F̄, ripple
+    and τ, and whether the scenario verified ("–" when not simulated)."""
+    rows = []
+    for i, s in enumerate(r.scenarios):
+        p = s.predicted
+        v = s.verification
+        sim = None if v is None else v.static
+        st = None if sim is None else sim.steady
+        rows.append(
+            [
+                _values(s.values) + (" (worst)" if i == r.worst else ""),
+                _fmt(s.speed, digits=5),
+                _fmt(p.mean_force, 1e3),
+                _fmt(None if st is None else st.mean_force, 1e3),
+                _fmt(p.ripple, 1e3),
+                _fmt(None if st is None else st.ripple, 1e3),
+                _fmt(p.time_constant),
+                _fmt(None if sim is None else sim.time_constant),
+                "–" if v is None else ("yes" if v.ok else "NO"),
+            ]
+        )
+    return list(SCENARIO_HEADERS), rows
+
+
+def yield_sentence(r: RobustResult) -> str | None:
+    """The yield in words (met of drawn, %, Wilson 95 % interval, failures), or None."""
+    if r.yield_ is None:
+        return None
+    y = r.yield_
+    fails = ", ".join(f"{k}: {n}" for k, n in y.failures.items()) or "none"
+    return (
+        f"Yield: {y.met} of {y.draws} seeded draws meet every requirement on the periodic "
+        f"model ({100 * y.value:.1f} %, Wilson 95 % interval {100 * y.low:.1f}–"
+        f"{100 * y.high:.1f} %); failures by first failed requirement: {fails}."
+    )
 
 
 def _robust_section(outcome: DesignOutcome, r: RobustResult) -> Section:
@@ -78,38 +131,10 @@ def _robust_section(outcome: DesignOutcome, r: RobustResult) -> Section:
         )
     else:
         blocks.append("k, b and the motor speed are shared by every scenario.")
-    rows = []
-    for i, s in enumerate(r.scenarios):
-        p = s.predicted
-        v = s.verification
-        sim = None if v is None else v.static
-        st = None if sim is None else sim.steady
-        rows.append(
-            [
-                _values(s.values) + (" (worst)" if i == r.worst else ""),
-                _fmt(s.speed, digits=5),
-                _fmt(p.mean_force, 1e3),
-                _fmt(None if st is None else st.mean_force, 1e3),
-                _fmt(p.ripple, 1e3),
-                _fmt(None if st is None else st.ripple, 1e3),
-                _fmt(p.time_constant),
-                _fmt(None if sim is None else sim.time_constant),
-                "–" if v is None else ("yes" if v.ok else "NO"),
-            ]
-        )
+    headers, rows = scenario_table(r)
     blocks.append(
         Table(
-            [
-                "scenario",
-                "ω [rad/s]",
-                "F̄ pred [mN]",
-                "F̄ sim [mN]",
-                "ripple pred [mN]",
-                "ripple sim [mN]",
-                "τ pred [s]",
-                "τ sim [s]",
-                "verified",
-            ],
+            headers,
             rows,
             f"The {len(r.scenarios)} scenarios used (of {r.candidates} candidates: the centre "
             "and the corners of the box), chosen by the ones that bind; predicted by the "
@@ -122,14 +147,9 @@ def _robust_section(outcome: DesignOutcome, r: RobustResult) -> Section:
             f"Worst case: {case.requirements.objective_label} {_fmt(worst.objective, 1e3)} mN "
             f"at {_values(worst.values)}."
         )
-    if r.yield_ is not None:
-        y = r.yield_
-        fails = ", ".join(f"{k}: {n}" for k, n in y.failures.items()) or "none"
-        blocks.append(
-            f"Yield: {y.met} of {y.draws} seeded draws meet every requirement on the periodic "
-            f"model ({100 * y.value:.1f} %, Wilson 95 % interval {100 * y.low:.1f}–"
-            f"{100 * y.high:.1f} %); failures by first failed requirement: {fails}."
-        )
+    sentence = yield_sentence(r)
+    if sentence is not None:
+        blocks.append(sentence)
     blocks.append(_sweep_figure(outcome, r))
     return Section("Robust design", blocks)
 

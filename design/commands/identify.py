@@ -57,6 +57,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
     parser.add_argument("--out", default=None, help="directory for fitted.toml, fit.svg, report.md")
+    parser.add_argument(
+        "--uncertainty",
+        action="store_true",
+        help="with --out: give fitted.toml a real [uncertainty] table of the fitted platform, "
+        "actuator and object keys over their 95 %% intervals (estimate ± 1.96 std errors), "
+        "for a robust optimise (default: the table is written commented out)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -69,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
         reason = str(exc).removeprefix("fit: ")
         raise CaseError("--fit", ",".join(keys) or "(none)", reason) from None
     if args.out is not None:
-        write_outputs(result, args.case, args.out)
+        write_outputs(result, args.case, args.out, uncertainty=args.uncertainty)
     if args.json:
         print_json(result.to_dict())
     else:
@@ -95,7 +102,7 @@ def text_summary(result: IdentificationResult) -> str:
             continue
         lines.append(
             f"  {key:26s} {value:12.6g} ± {se:.3g} {unit}  "
-            f"(95 %: {value - 1.96 * se:.6g} … {value + 1.96 * se:.6g}; "
+            f"(95 %: {value - INTERVAL_Z * se:.6g} … {value + INTERVAL_Z * se:.6g}; "
             f"start {result.start_values[key]:.6g})"
         )
     lines.append(
@@ -138,14 +145,86 @@ def _toml_tables(data: dict[str, Any], prefix: str, out: list[str]) -> None:
         _toml_tables(value, f"{prefix}.{key}" if prefix else key, out)
 
 
-def fitted_case_toml(result: IdentificationResult, case_path: str | Path) -> str:
+#: the coverage factor of the intervals written to fitted.toml and report.md (95 %, normal)
+INTERVAL_Z = 1.96
+
+
+def fitted_intervals(result: IdentificationResult) -> dict[str, tuple[float, float]]:
+    """The 95 % interval (estimate ± 1.96 std errors) of every identified fitted key."""
+    out = {}
+    for key, value in result.estimates.items():
+        se = result.std_errors[key]
+        if value is not None and se is not None:
+            out[key] = (
+                float(value) - INTERVAL_Z * float(se),
+                float(value) + INTERVAL_Z * float(se),
+            )
+    return out
+
+
+def _uncertainty_lines(
+    result: IdentificationResult, table: dict[str, Any], *, real: bool
+) -> list[str]:
+    """The ``[uncertainty]`` block of fitted.toml: ``table`` (the case's own entries) with
+    the 95 % intervals of the fitted keys that may be uncertain (docs/model.md §10);
+    commented out unless ``real``."""
+    from centripush.design.uncertainty import uncertain_keys
+
+    allowed = set(uncertain_keys())
+    fitted = {k: v for k, v in fitted_intervals(result).items() if k in allowed}
+    skipped = [k for k in result.estimates if k not in fitted]
+    if not result.estimates and not table:
+        return []
+    lines = [
+        "",
+        "# The fitted keys over their 95 % intervals (estimate ± 1.96 std errors), for a",
+        "# robust `centripush optimise` (docs/model.md §10; needs [requirements]).",
+    ]
+    for key in skipped:
+        why = (
+            "not identifiable"
+            if result.estimates[key] is None
+            else "a design variable of optimise; this is the spring on the bench"
+            if key.startswith("manipulator.")
+            else "not an uncertain case key"
+        )
+        lines.append(f"# {key}: not in [uncertainty] ({why})")
+    if not real and fitted:
+        lines.append("# Uncomment the lines (or run identify with --uncertainty) to design for it.")
+
+    def entry(key: str, value: dict[str, Any]) -> str:
+        cells = ", ".join(f"{name} = {_toml_value(v)}" for name, v in value.items())
+        return f"{json.dumps(key)} = {{ {cells} }}"
+
+    own = [entry(k, v) for k, v in table.items() if real is False or k not in fitted]
+    new = [
+        ("" if real else "# ") + entry(k, {"from": float(f"{lo:.6g}"), "to": float(f"{hi:.6g}")})
+        for k, (lo, hi) in fitted.items()
+    ]
+    if not own and not new:
+        return lines
+    header = "[uncertainty]" if real or own else "# [uncertainty]"
+    return [*lines, header, *own, *new]
+
+
+def fitted_case_toml(
+    result: IdentificationResult, case_path: str | Path, *, uncertainty: bool = False
+) -> str:
     """The case file at ``case_path`` with the identified values in (TOML text).
 
     Keys that are not identifiable keep their case values; the header comment gives
-    every estimate with its standard error and the trace it came from.
+    every estimate with its standard error and the trace it came from.  Every other
+    table of the case (``[requirements]``, ``[bounds]``, ``[base]``, ...) is kept.  The
+    file ends with an ``[uncertainty]`` table that puts each identified ``[platform]``,
+    ``[actuator]`` or ``[object]`` key over its 95 % interval (estimate ± 1.96 standard
+    errors), merged with the case's own ``[uncertainty]`` entries; it is written as
+    comments unless ``uncertainty`` is true (then a case with ``[requirements]`` is a
+    robust design problem as it stands).  Manipulator keys get no entry: k and b are
+    design variables of ``optimise``.
     """
     data = tomllib.loads(Path(case_path).read_text(encoding="utf-8"))
     data["name"] = f"{data.get('name', Path(case_path).stem)}-fitted"
+    table = data.pop("uncertainty", {})
     head = [
         f"# Identified from {result.source} by centripush identify ({result.status.value}).",
         f"# {result.message}",
@@ -155,8 +234,8 @@ def fitted_case_toml(result: IdentificationResult, case_path: str | Path) -> str
         if value is None or se is None:
             head.append(f"# {key}: not identifiable, kept at the case value")
             continue
-        table, _, name = key.partition(".")
-        data.setdefault(table, {})[name] = float(value)
+        table_name, _, name = key.partition(".")
+        data.setdefault(table_name, {})[name] = float(value)
         head.append(f"# {key} = {value:.6g} ± {se:.2g} {FIT_KEYS[key].unit} (1 standard error)")
     head.append(
         f"# first contact {_fmt(result.contact_time)} s, sensor offset "
@@ -164,6 +243,7 @@ def fitted_case_toml(result: IdentificationResult, case_path: str | Path) -> str
     )
     body: list[str] = []
     _toml_tables(data, "", body)
+    body += _uncertainty_lines(result, table, real=uncertainty)
     return "\n".join(head) + "\n" + "\n".join(body).lstrip("\n") + "\n"
 
 
@@ -187,7 +267,7 @@ def report_markdown(result: IdentificationResult, case_path: str | Path) -> str:
         if value is None or se is None:
             lines.append(f"| `{key}` | {start} | not identifiable | – | – | {FIT_KEYS[key].unit} |")
         else:
-            lo, hi = value - 1.96 * se, value + 1.96 * se
+            lo, hi = value - INTERVAL_Z * se, value + INTERVAL_Z * se
             lines.append(
                 f"| `{key}` | {start} | {value:.6g} | {se:.3g} | {lo:.6g} … {hi:.6g} | "
                 f"{FIT_KEYS[key].unit} |"
@@ -213,8 +293,18 @@ def report_markdown(result: IdentificationResult, case_path: str | Path) -> str:
     return "\n".join(lines)
 
 
-def write_outputs(result: IdentificationResult, case_path: str | Path, out_dir: str | Path) -> Path:
-    """Write fitted.toml, fit.svg and report.md into ``out_dir`` (through a temporary folder)."""
+def write_outputs(
+    result: IdentificationResult,
+    case_path: str | Path,
+    out_dir: str | Path,
+    *,
+    uncertainty: bool = False,
+) -> Path:
+    """Write fitted.toml, fit.svg and report.md into ``out_dir`` (through a temporary folder).
+
+    ``uncertainty``: fitted.toml's ``[uncertainty]`` table is real, not commented out
+    (:func:`fitted_case_toml`).  Returns ``out_dir`` as a Path.
+    """
     out = Path(out_dir)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp"))
@@ -222,7 +312,9 @@ def write_outputs(result: IdentificationResult, case_path: str | Path, out_dir: 
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes 0700; the outputs must be readable
-        (tmp / "fitted.toml").write_text(fitted_case_toml(result, case_path), encoding="utf-8")
+        (tmp / "fitted.toml").write_text(
+            fitted_case_toml(result, case_path, uncertainty=uncertainty), encoding="utf-8"
+        )
         buf = io.StringIO()
         result.plot().savefig(buf, format="svg")
         (tmp / "fit.svg").write_text(buf.getvalue(), encoding="utf-8")
@@ -240,8 +332,10 @@ def write_outputs(result: IdentificationResult, case_path: str | Path, out_dir: 
 
 
 __all__ = [
+    "INTERVAL_Z",
     "add_arguments",
     "fitted_case_toml",
+    "fitted_intervals",
     "report_markdown",
     "run",
     "text_summary",

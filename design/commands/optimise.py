@@ -5,8 +5,10 @@ The JSON is :meth:`design.workflow.DesignOutcome.to_dict` (docs/json.md): ``stat
 ``reachable``, ``constraints``, ``checks``, ``predicted_rms_ripple`` (N) and ``joint``
 (the joint problem's result, with ``[base]``) as extras.  Exit 0 when optimal and
 verified, 1 when infeasible, failed or not verified, 2 on bad input (also a case
-without ``requirements.mean_force``).  On a terminal a progress line (stage, elapsed
-time) shows on stderr after 2 s unless ``--json``.
+without ``requirements.mean_force``).  For a case with ``[uncertainty]`` (robust design,
+docs/model.md §10) the plain text adds the scenario table (values, ω, predicted and
+verified F̄, ripple, τ, verified), the worst case and the yield.  On a terminal a
+progress line (stage, elapsed time) shows on stderr after 2 s unless ``--json``.
 """
 
 from __future__ import annotations
@@ -16,8 +18,10 @@ import sys
 
 from centripush.design.commands._common import elapsed, read_case, require
 from centripush.design.output import print_json
+from centripush.design.robust_report import scenario_table, yield_sentence
 from centripush.design.workflow import DesignOutcome, DesignStatus, design_case_outcome
 from centripush.models import display
+from centripush.problems.robust import RobustResult
 
 NAME = "optimise"
 HELP = "choose stiffness, damping and speed (and size the base), verify by simulation"
@@ -26,6 +30,37 @@ HELP = "choose stiffness, damping and speed (and size the base), verify by simul
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("case", help="case file (TOML) with [requirements] and [bounds]")
     parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
+
+
+def robust_text(r: RobustResult, objective_label: str = "peak-to-peak ripple") -> list[str]:
+    """The robust block of the plain-text output: mode, the scenario table (values, ω,
+    predicted and verified F̄, ripple, τ, verified), the worst case and the yield."""
+    lines = [f"  robust design ({r.mode}): {r.status}"]
+    if not r.ok:
+        lines.append(
+            f"    binding: {r.binding.get('requirement')} at {r.binding.get('scenario')}; "
+            f"widest feasible box {r.feasible_box}"
+        )
+        return lines
+    if r.retune_force is not None:
+        lines.append(
+            f"    every scenario's speed retuned to a mean force of {r.retune_force * 1e3:.3f} mN"
+        )
+    headers, rows = scenario_table(r)
+    widths = [max(len(h), *(len(row[i]) for row in rows)) for i, h in enumerate(headers)]
+    for row in [headers, *rows]:
+        cells = "  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True))
+        lines.append(f"    {cells}".rstrip())
+    verified = [s.verification is not None and s.verification.ok for s in r.scenarios]
+    lines.append(f"    scenarios verified by hybrid simulation: {sum(verified)} of {len(verified)}")
+    if r.worst is not None:
+        w = r.scenarios[r.worst]
+        values = ", ".join(f"{k} = {v:.4g}" for k, v in w.values.items())
+        lines.append(f"    worst case: {objective_label} {w.objective * 1e3:.3f} mN at {values}")
+    sentence = yield_sentence(r)
+    if sentence is not None:
+        lines.append(f"    {sentence}")
+    return lines
 
 
 def exit_status(outcome: DesignOutcome) -> int:
@@ -56,9 +91,13 @@ def run(args: argparse.Namespace) -> int:
         )
     if outcome.base is not None:
         print(f"  base: {outcome.base.message}")
+    if outcome.robust is not None:
+        for line in robust_text(outcome.robust, case.requirements.objective_label):
+            print(line)
     if outcome.verification is not None:
         v = outcome.verification
-        print(f"  verified by hybrid simulation: {'OK' if v.ok else 'NOT VERIFIED'}")
+        where = " (centre scenario)" if outcome.robust is not None else ""
+        print(f"  verified by hybrid simulation{where}: {'OK' if v.ok else 'NOT VERIFIED'}")
         for c in v.checks:
             print(f"    [{'ok' if c.ok else 'FAIL'}] {c.name}: {c.detail}")
     elif not res.ok:
