@@ -29,7 +29,12 @@ import matplotlib.ticker
 import numpy as np
 
 from centripush.design.report_kit import Figure, Section, Table, display_unit, label, quantity
-from centripush.design.robust_report import robust_sections
+from centripush.design.robust_report import (
+    robust_constraint_blocks,
+    robust_pareto_blocks,
+    robust_sections,
+    robust_summary_text,
+)
 from centripush.design.workflow import DesignOutcome, design_case_outcome
 from centripush.models.hybrid import SimulationResult, simulate
 from centripush.models.parameters import Case
@@ -269,10 +274,12 @@ def _design_summary(outcome: DesignOutcome) -> list[Section]:
     v = outcome.verification
     sim = None if v is None else v.static
     steady = None if sim is None else sim.steady
-    blocks: list[Any] = [
-        head,
-        Table(["design variable", "value", "unit"], _design_rows(d), "The chosen design."),
-    ]
+    blocks: list[Any] = [head]
+    if outcome.robust is not None and outcome.robust.ok:
+        blocks.append(robust_summary_text(outcome))
+    blocks.append(
+        Table(["design variable", "value", "unit"], _design_rows(d), "The chosen design.")
+    )
     base = _base_table(outcome)
     if base is not None:
         blocks.append(base)
@@ -474,46 +481,51 @@ def optimisation_sections(case: Case) -> list[Section]:
     base = outcome.base
     if base is not None:
         sections.append(Section("Base sizing", [_base_text(outcome)]))
-    crow = []
-    for c in res.constraints:
-        unit = _constraint_unit(c.name)
-        crow.append(
-            [
-                c.name,
-                c.sense,
-                quantity(c.bound, unit, unit=False),
-                quantity(c.value, unit, unit=False),
-                quantity(c.margin, unit, unit=False),
-                display_unit(unit),
-                f"{c.multiplier:.4g}",
-                "yes" if c.active else "no",
-            ]
+    if outcome.robust is not None:
+        sections.append(
+            Section("Constraints and margins at every scenario", robust_constraint_blocks(outcome))
         )
-    sections.append(
-        Section(
-            "Constraints, margins and multipliers",
-            [
-                Table(
-                    [
-                        "constraint",
-                        "sense",
-                        "bound",
-                        "value",
-                        "margin",
-                        "unit",
-                        "multiplier",
-                        "active",
-                    ],
-                    crow,
-                    "Bounds, values and margins in the unit of the row. The bounds are the "
-                    "internal ones of the kept design (τ and the force target calibrated by "
-                    "the simulation, see the diagnostics). The multiplier is the objective "
-                    f"({req.objective_label}, N) gained per unit (SI) relaxation of the "
-                    "bound: what each requirement costs.",
-                )
-            ],
+    else:
+        crow = []
+        for c in res.constraints:
+            unit = _constraint_unit(c.name)
+            crow.append(
+                [
+                    c.name,
+                    c.sense,
+                    quantity(c.bound, unit, unit=False),
+                    quantity(c.value, unit, unit=False),
+                    quantity(c.margin, unit, unit=False),
+                    display_unit(unit),
+                    f"{c.multiplier:.4g}",
+                    "yes" if c.active else "no",
+                ]
+            )
+        sections.append(
+            Section(
+                "Constraints, margins and multipliers",
+                [
+                    Table(
+                        [
+                            "constraint",
+                            "sense",
+                            "bound",
+                            "value",
+                            "margin",
+                            "unit",
+                            "multiplier",
+                            "active",
+                        ],
+                        crow,
+                        "Bounds, values and margins in the unit of the row. The bounds are the "
+                        "internal ones of the kept design (τ and the force target calibrated by "
+                        "the simulation, see the diagnostics). The multiplier is the objective "
+                        f"({req.objective_label}, N) gained per unit (SI) relaxation of the "
+                        "bound: what each requirement costs.",
+                    )
+                ],
+            )
         )
-    )
     v = outcome.verification
     if v is not None and v.static.steady is not None:
         s = v.static.steady
@@ -525,9 +537,13 @@ def optimisation_sections(case: Case) -> list[Section]:
             ["min compression", p.min_compression, s.min_compression, "m"],
             ["time constant", p.time_constant, v.static.time_constant, "s"],
         ]
+        where = ""
+        if outcome.robust is not None and outcome.robust.ok:
+            at = ", ".join(f"{k} = {x:.4g}" for k, x in outcome.robust.scenarios[0].values.items())
+            where = f" The centre scenario ({at}); every scenario is in *Robust design*."
         vblocks: list[Any] = [
             f"**Verified: {'yes' if v.ok else 'NO'}** (hybrid simulation against a static "
-            "object from first contact).",
+            "object from first contact)." + where,
             Table(
                 ["metric", "predicted (periodic)", "verified (hybrid)", "unit"],
                 [
@@ -555,7 +571,12 @@ def optimisation_sections(case: Case) -> list[Section]:
             Section("Joint design: manipulator and base together", _joint_blocks(outcome))
         )
     sections += robust_sections(outcome)  # design.robust_report: robust design, sensitivities
-    sections.append(Section("Pareto front: ripple against τ_max", _pareto_blocks(outcome)))
+    if outcome.robust is not None:
+        sections.append(
+            Section("Pareto front: worst-case ripple against τ_max", robust_pareto_blocks(outcome))
+        )
+    else:
+        sections.append(Section("Pareto front: ripple against τ_max", _pareto_blocks(outcome)))
     return sections
 
 
@@ -584,6 +605,7 @@ _DIAGNOSTICS: dict[str, tuple[str, str]] = {
     "note": ("note", "–"),
     "corrections": ("calibrations by the simulation", "–"),
     "target": ("internal force target", "N"),
+    "time_constant_bound": ("internal τ bound of the kept design", "s"),
 }
 
 

@@ -7,6 +7,10 @@
   verified or not), the worst case, the yield with its Wilson 95 % interval, and a
   figure of F̄, ripple and the retuned ω across the first uncertain key (μ where it is
   uncertain) on the periodic model;
+- :func:`robust_summary_text`, :func:`robust_constraint_blocks` and
+  :func:`robust_pareto_blocks` take the place of the nominal summary note, constraint
+  table and Pareto front in a robust report: the requirement rows at every scenario,
+  and the worst-case ripple of the robust optimum against τ_max;
 - a nominal design: the sensitivities of F̄, ripple and τ to μ, μ_s, M, m_e r, k, b, ω
   and the range of μ over which the design meets the force band and τ.
 """
@@ -14,20 +18,32 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any
 
+import matplotlib.figure
 import matplotlib.pyplot as plt
 import numpy as np
 
-from centripush.design.report_kit import Figure, Section, Table
+from centripush.design.report_kit import Figure, Section, Table, display_unit, label, quantity
 from centripush.design.workflow import DesignOutcome
 from centripush.models.parameters import replace_dotted
 from centripush.models.periodic import steady_state_function
+from centripush.problems.base_sizing import size_base
 from centripush.problems.compliance import solve_safely, speed_window
-from centripush.problems.robust import RobustResult, retune_speed
+from centripush.problems.requirements import metric_rows, speed_rows
+from centripush.problems.robust import RobustResult, optimise_robust, retune_speed
 from centripush.problems.sensitivity import PARAMETERS, Sensitivities
 
-__all__ = ["SCENARIO_HEADERS", "robust_sections", "scenario_table", "yield_sentence"]
+__all__ = [
+    "SCENARIO_HEADERS",
+    "robust_constraint_blocks",
+    "robust_pareto_blocks",
+    "robust_sections",
+    "robust_summary_text",
+    "scenario_table",
+    "yield_sentence",
+]
 
 #: points of the sweep in the robust figure
 SWEEP_POINTS = 17
@@ -246,3 +262,184 @@ def _sensitivity_section(s: Sensitivities) -> Section:
             text,
         ],
     )
+
+
+def _spread(outcome: DesignOutcome) -> str:
+    unc = outcome.case.uncertainty
+    assert unc is not None
+    return "; ".join(f"{v.key} in [{v.box[0]:.4g}, {v.box[1]:.4g}]" for v in unc.values)
+
+
+def robust_summary_text(outcome: DesignOutcome) -> str:
+    """The summary's note on a robust design: which scenario the tables show, how many
+    scenarios verified, the worst case and the yield (one paragraph)."""
+    r = outcome.robust
+    assert r is not None and r.ok
+    centre = r.scenarios[0]
+    n_ok = sum(1 for s in r.scenarios if s.verification is not None and s.verification.ok)
+    text = (
+        f"**Robust design ({r.mode})** over {_spread(outcome)}: k and b are shared by "
+        f"{len(r.scenarios)} scenarios"
+        + (", the motor speed retuned per scenario" if r.mode == "retune" else "")
+        + f"; {n_ok} of {len(r.scenarios)} verified by hybrid simulation. The tables below "
+        f"show the centre scenario ({_values(centre.values)}, ω = {centre.speed:.2f} rad/s); "
+        "every scenario is in *Robust design*."
+    )
+    if r.worst is not None:
+        w = r.scenarios[r.worst]
+        text += (
+            f" Worst case: {outcome.case.requirements.objective_label} "
+            f"{_fmt(w.objective, 1e3)} mN at {_values(w.values)}."
+        )
+    if r.yield_ is not None:
+        y = r.yield_
+        text += f" Yield {100 * y.value:.1f} % ({100 * y.low:.1f}–{100 * y.high:.1f} %)."
+    return text
+
+
+def robust_constraint_blocks(outcome: DesignOutcome) -> list[Any]:
+    """The requirement rows of a robust design at every scenario (the user's requirements
+    on the predicted orbit at the scenario's ω, with its speed window), least margin
+    marked per scenario."""
+    r = outcome.robust
+    assert r is not None and r.ok
+    req = outcome.case.requirements
+    rows = []
+    for i, s in enumerate(r.scenarios):
+        sc = replace(s.case, requirements=req)
+        window = speed_window(sc)
+        reqs = metric_rows(
+            req, s.predicted, time_constant=s.predicted.time_constant,
+            tolerance=req.mean_force_tolerance,
+        ) + speed_rows(s.speed, window.low, window.high)  # fmt: skip
+        least = min(range(len(reqs)), key=lambda j: float(reqs[j].margin) / reqs[j].scale)
+        for j, row in enumerate(reqs):
+            unit = row.unit
+            rows.append(
+                [
+                    _values(s.values) + (" (worst)" if i == r.worst else "") if j == 0 else "",
+                    row.name,
+                    row.sense,
+                    quantity(row.bound, unit, unit=False),
+                    quantity(float(row.value), unit, unit=False),
+                    quantity(float(row.margin), unit, unit=False),
+                    display_unit(unit),
+                    "yes" if j == least else "",
+                ]
+            )
+    return [
+        "A robust design has no single constraint set: every requirement holds at every "
+        "scenario of one problem. Below, each scenario's rows on the periodic prediction at "
+        "its own ω, against the requirements as given (the scenario problem holds the "
+        "force band narrower by the verification's share and the τ bound calibrated by the "
+        "simulation, see the diagnostics). The robust solver does not report multipliers.",
+        Table(
+            ["scenario", "requirement", "sense", "bound", "value", "margin", "unit", "least"],
+            rows,
+            "Bounds, values and margins in the unit of the row; *least*: the row with the "
+            "smallest margin (relative to its scale) of the scenario.",
+        ),
+    ]
+
+
+def _robust_base(outcome: DesignOutcome, r: RobustResult) -> str:
+    """The lightest base for a robust point's shared k (as ``robust_workflow`` sizes it)."""
+    case = outcome.case
+    if case.base is None or not r.ok:
+        return "–"
+    sized = size_base(
+        case.base,
+        case.bounds,
+        r.design["stiffness"],
+        peak_force=max(float(s.predicted.max_force) for s in r.scenarios),
+        speed=max(s.speed for s in r.scenarios),
+    )
+    if not sized.ok:
+        return f"not buildable ({sized.status.value})"
+    return quantity(sized.thickness, "m", 3)
+
+
+def robust_pareto_blocks(outcome: DesignOutcome) -> list[Any]:
+    """The worst-case ripple of the robust optimum against τ_max (the other requirements
+    and the uncertainty as given).  Each point other than the chosen design is one
+    :func:`problems.robust.optimise_robust` (not verified), its τ bound scaled by the
+    chosen design's calibration (``diagnostics["time_constant_bound"]`` over τ_max)."""
+    r = outcome.robust
+    assert r is not None and r.ok
+    case = outcome.case
+    req = case.requirements
+    user_tau = req.time_constant_max
+    bound = r.diagnostics.get("time_constant_bound")
+    ratio = bound / user_tau if user_tau and bound else 1.0
+    base_tau = user_tau or float(r.scenarios[0].predicted.time_constant or 0.3)
+    taus = np.geomspace(base_tau / 2, base_tau * 4, 4)
+    assert case.uncertainty is not None
+    centre = replace_dotted(case, {v.key: v.centre for v in case.uncertainty.values})
+    model = steady_state_function(centre)
+    pts: list[tuple[float, RobustResult, str]] = []
+    for tau in taus:
+        if user_tau is not None and math.isclose(tau, user_tau):
+            pts.append((float(tau), r, _robust_base(outcome, r)))
+            continue
+        work = replace(case, requirements=replace(req, time_constant_max=float(tau) * ratio))
+        got = optimise_robust(work, with_yield=False, model=model)
+        pts.append((float(tau), got, _robust_base(outcome, got)))
+    fig = matplotlib.figure.Figure(figsize=(5.5, 3.6))
+    ax = fig.add_subplot()
+    good = [(t, p) for t, p, _ in pts if p.ok and p.worst_objective is not None]
+    xs = [t * 1e3 for t, _ in good]
+    worst = [float(p.worst_objective or math.nan) * 1e3 for _, p in good]
+    ax.plot(xs, worst, "o-", label="robust: k, b shared, ω per scenario")
+    if user_tau is not None and r.worst_objective is not None:
+        ax.plot([user_tau * 1e3], [r.worst_objective * 1e3], "r*", ms=12, label="chosen design")
+    ax.legend()
+    ax.set_xscale("log")
+    ax.set_xticks(xs, [f"{x:.0f}" for x in xs])
+    ax.minorticks_off()
+    ax.set_xlabel(label("τ_max", "s"))
+    ax.set_ylabel(label(f"worst-case {req.objective_label}", "N"))
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    rows = []
+    for t, p, gauge in pts:
+        speeds = [s.speed for s in p.scenarios] if p.ok else []
+        rows.append(
+            [
+                quantity(t, "s", 3, unit=False),
+                p.status.value,
+                quantity(p.worst_objective if p.ok else None, "N", unit=False),
+                quantity(p.design.get("stiffness") if p.ok else None, "N/m", unit=False),
+                f"{min(speeds):.2f} … {max(speeds):.2f}" if speeds else "–",
+                str(len(p.scenarios)) if p.ok else "–",
+                gauge,
+            ]
+        )
+    calibrated = (
+        f" The τ bound of every point is τ_max × {ratio:.4f}, the chosen design's "
+        "calibration by the simulation."
+        if ratio != 1.0
+        else ""
+    )
+    return [
+        f"Each point is a robust optimisation over {_spread(outcome)} with the "
+        "time-constant bound changed: the worst scenario's ripple against τ_max. The point "
+        "at the required τ_max is the chosen design; the others are predicted by the "
+        "periodic model and not verified." + calibrated,
+        Figure(
+            "pareto-ripple-tau",
+            fig,
+            f"Pareto front of the robust design: worst-case {req.objective_label} against τ_max.",
+        ),
+        Table(
+            [
+                label("τ_max", "s"),
+                "status",
+                label(f"worst {req.objective_label}", "N"),
+                "k [N/m]",
+                "ω range [rad/s]",
+                "scenarios",
+                "base gauge",
+            ],
+            rows,
+        ),
+    ]

@@ -105,7 +105,7 @@ def robust_outcome(case: Case, *, verify: bool = True, corrections: int = 3) -> 
     history: list[str] = []
     if verify and result.ok:
         result = verify_scenarios(case, result)
-        best = result
+        best, best_work = result, case
         work = case
         for _ in range(corrections):
             bound = _tau_correction(case, work, result)
@@ -120,8 +120,10 @@ def robust_outcome(case: Case, *, verify: bool = True, corrections: int = 3) -> 
             result = verify_scenarios(case, trial)
             worse = (best.worst_objective or 0.0) < (result.worst_objective or 0.0)
             if _all_verified(result) and (not _all_verified(best) or not worse):
-                best = result
+                best, best_work = result, work
         result = best
+        bound = best_work.requirements.time_constant_max
+        result = replace(result, diagnostics={**result.diagnostics, "time_constant_bound": bound})
     if result.ok:
         yld = yield_estimate(case, result.design, template=model, retune_force=result.retune_force)
         diag = {**result.diagnostics, "corrections": history}

@@ -174,7 +174,7 @@ def test_identify_then_robust_optimise(tmp_path: Path, capsys: pytest.CaptureFix
     code = main(["optimise", str(out / "fitted.toml"), "--json"])
     design = json.loads(capsys.readouterr().out)
     assert code == 0, design["message"]
-    assert design["status"] == "verified" and design["verified_ok"] is True
+    assert design["status"] == "optimal" and design["verified_ok"] is True
     robust = design["robust"]
     assert robust["mode"] == "retune" and len(robust["scenarios"]) >= 2
     values = [s["values"]["platform.friction"] for s in robust["scenarios"]]

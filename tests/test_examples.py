@@ -12,11 +12,16 @@ import pytest
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SCRIPTS = sorted(EXAMPLES.glob("*.py"))
 #: examples that take more than a few seconds
-SLOW = {"design_optimise.py"}
+SLOW = {"design_optimise.py", "calibrate_and_design.py"}
 
 
 def test_there_are_examples() -> None:
-    assert {p.name for p in SCRIPTS} >= {"quick_start.py", "design_optimise.py", "small_study.py"}
+    assert {p.name for p in SCRIPTS} >= {
+        "quick_start.py",
+        "design_optimise.py",
+        "small_study.py",
+        "calibrate_and_design.py",
+    }
 
 
 @pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.name)
@@ -65,6 +70,10 @@ def test_example_runs(
         for name in ("window.png", "orbit.png", "force.png"):
             assert (tmp_path / name).stat().st_size > 1000
         assert out.startswith("OperatingLimits(ok: ")
+    if script.name == "calibrate_and_design.py":
+        assert (tmp_path / "fitted" / "fitted.toml").is_file()
+        assert (tmp_path / "report" / "report.html").stat().st_size > 1000
+        assert "verified True" in out and "verified False" not in out
     if script.name == "small_study.py":
         assert (tmp_path / "speed-sweep" / "results.csv").is_file()
         assert "RunSummary(ok: points = 4" in out

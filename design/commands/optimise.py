@@ -51,8 +51,13 @@ def robust_text(r: RobustResult, objective_label: str = "peak-to-peak ripple") -
     for row in [headers, *rows]:
         cells = "  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True))
         lines.append(f"    {cells}".rstrip())
-    verified = [s.verification is not None and s.verification.ok for s in r.scenarios]
-    lines.append(f"    scenarios verified by hybrid simulation: {sum(verified)} of {len(verified)}")
+    if all(s.verification is None for s in r.scenarios):
+        lines.append("    scenarios not simulated (verification not asked for)")
+    else:
+        verified = [s.verification is not None and s.verification.ok for s in r.scenarios]
+        lines.append(
+            f"    scenarios verified by hybrid simulation: {sum(verified)} of {len(verified)}"
+        )
     if r.worst is not None:
         w = r.scenarios[r.worst]
         values = ", ".join(f"{k} = {v:.4g}" for k, v in w.values.items())

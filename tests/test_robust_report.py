@@ -1,0 +1,74 @@
+"""The robust design in the ``optimise`` text and the design report (docs/model.md §10).
+
+The report of a robust case says which scenario its summary tables show, lists the
+requirement rows at every scenario instead of the nominal constraint table, and draws
+the robust Pareto front (worst-case ripple against τ_max) whose point at the required
+τ_max is the chosen design.  The numbers are checked against the robust result itself
+and against :func:`problems.requirements.metric_rows` (the rows the optimiser holds).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from centripush.design.case import bundled_case, load_case
+from centripush.design.commands.optimise import robust_text
+from centripush.design.design_report import optimisation_sections, outcome_for, summary_sections
+from centripush.design.report_kit import Section, Table
+from centripush.problems.robust import optimise_robust
+
+ROBUST = bundled_case("worked-example-robust")
+
+
+def test_optimise_text_lists_every_scenario() -> None:
+    case = load_case(ROBUST)
+    r = optimise_robust(case, with_yield=False)  # not simulated: the verified column is –
+    assert r.ok, r.message
+    lines = robust_text(r, case.requirements.objective_label)
+    assert lines[0] == "  robust design (retune): optimal"
+    header = next(i for i, line in enumerate(lines) if "ω [rad/s]" in line)
+    rows = lines[header + 1 : header + 1 + len(r.scenarios)]
+    for line, s in zip(rows, r.scenarios, strict=True):
+        assert f"platform.friction = {s.values['platform.friction']:.4g}" in line
+        assert f"{s.speed:.5g}" in line and line.rstrip().endswith("–")
+    assert "    scenarios not simulated (verification not asked for)" in lines
+    worst = r.scenarios[r.worst or 0]
+    assert any(f"peak-to-peak ripple {worst.objective * 1e3:.3f} mN" in line for line in lines)
+
+
+def _section(sections: list[Section], title: str) -> Section:
+    return next(s for s in sections if s.title.startswith(title))
+
+
+def _tables(section: Section) -> list[Table]:
+    return [b for b in section.blocks if isinstance(b, Table)]
+
+
+@pytest.mark.slow
+def test_robust_report_sections_agree_with_the_result() -> None:
+    case = load_case(ROBUST)
+    outcome = outcome_for(case)
+    r = outcome.robust
+    assert r is not None and r.ok and outcome.status.value == "verified"
+    summary = _section(summary_sections(case), "Summary")
+    note = next(b for b in summary.blocks if isinstance(b, str) and "Robust design" in b)
+    n = len(r.scenarios)
+    assert f"{n} of {n} verified" in note and "centre scenario (platform.friction = 0.4" in note
+    assert f"ripple {r.scenarios[r.worst or 0].objective * 1e3:.4g} mN" in note
+    # the summary's design table is the centre scenario's speed
+    design = _tables(summary)[0]
+    assert design.rows[2][1] == f"{r.scenarios[0].speed:.2f}"
+
+    sections = optimisation_sections(case)
+    titles = [s.title for s in sections]
+    assert "Constraints, margins and multipliers" not in titles
+    (rows,) = _tables(_section(sections, "Constraints and margins at every scenario"))
+    firsts = [row[0] for row in rows.rows if row[0]]
+    assert len(firsts) == n and "(worst)" in firsts[r.worst or 0]
+    assert all(float(row[5]) >= 0 for row in rows.rows)  # every row met at every scenario
+    (front,) = _tables(_section(sections, "Pareto front: worst-case ripple"))
+    at_tau = next(row for row in front.rows if row[0] == "200")
+    assert at_tau[2] == f"{r.worst_objective * 1e3:.4g}"  # type: ignore[operator]
+    assert at_tau[3] == f"{r.design['stiffness']:.4g}"
+    ripples = [float(row[2]) for row in front.rows]
+    assert ripples == sorted(ripples, reverse=True)  # a longer τ_max allows less ripple
