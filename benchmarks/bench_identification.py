@@ -14,13 +14,14 @@ with the truth μ = 0.41 and the fit started from μ = 0.40 and 1.15 k:
 
     .venv/bin/python benchmarks/bench_identification.py [--draws N] [--skip-sweep]
 
-Prints the tables and, when ``benchmarks/_results.py`` exists, writes them to
-``benchmarks/RESULTS.md``.
+Prints the tables and writes them, with the verdict of each check of issue 15, to the
+``bench_identification`` section of ``benchmarks/RESULTS.md`` (``benchmarks/_results.py``).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -28,6 +29,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from _results import Section
 
 from centripush import identify, load_case, replace_dotted
 from centripush.design.case import bundled_case
@@ -168,15 +171,18 @@ def main() -> int:
     parser.add_argument("--skip-sweep", action="store_true", help="parts 2 and 3 only")
     args = parser.parse_args()
     ok = True
+    sweep_ok = True
     results: list[tuple[str, list[str], list[list[object]]]] = []
     if not args.skip_sweep:
         print("1. sweep (truth μ = 0.41; start μ = 0.40, k × 1.15)")
         h, rows, good = sweep()
+        sweep_ok = good
         results.append(("Sweep: estimates against the truth", h, rows))
         ok = ok and good
         print(f"   all checks pass: {good}")
     print(f"2. {args.draws} noise draws (ω = 987.2 rad/s, k = 250 N/m, 5 mN, 2 kHz, 2 s)")
     h, rows, good = draws(args.draws)
+    draws_ok = good
     for row in rows:
         print("   " + " | ".join(str(c) for c in row))
     print(f"   spread / se within a factor 1.5: {good}")
@@ -195,20 +201,23 @@ def main() -> int:
         )
     )
     ok = ok and wall <= 30.0
-    try:
-        from benchmarks._results import Section  # type: ignore[import-not-found]
-    except ImportError:
-        Section = None
-    if Section is not None:
-        section = Section("bench_identification", "Identification from noisy force traces")
-        for title, headers, rows in results:
-            section.heading(title)
-            section.table(headers, rows)
-        section.note(
-            "Traces: hybrid simulation, linearly interpolated at jittered sample times, plus "
-            "offset and white noise; |Δ|/se is the error in reported standard errors."
-        )
-        print(f"written to {section.write()}")
+    verdicts = [f"identify on 5 s at 5 kHz within 30 s: {wall <= 30.0} ({wall:.1f} s wall)"]
+    if not args.skip_sweep:
+        verdicts.insert(0, f"sweep, every check of issue 15: {sweep_ok}")
+    verdicts.insert(-1, f"{args.draws} draws, spread / se within a factor 1.5: {draws_ok}")
+    section = Section("bench_identification", "Identification from noisy force traces")
+    for title, headers, rows in results:
+        section.heading(title)
+        section.table(headers, rows)
+    load = os.getloadavg()
+    section.note(
+        "Traces: hybrid simulation, linearly interpolated at jittered sample times, plus "
+        "offset and white noise; |Δ|/se is the error in reported standard errors. Checks: "
+        + "; ".join(verdicts)
+        + f". Load average {load[0]:.2f} (1 min), {load[1]:.2f} (5 min) on "
+        f"{os.cpu_count()} CPUs."
+    )
+    print(f"written to {section.write()}")
     return 0 if ok else 1
 
 
