@@ -21,6 +21,7 @@ import matplotlib
 import matplotlib.figure
 
 from centripush.design.output import atomic_write
+from centripush.models.display import SI_KIND, UNITS
 
 __all__ = [
     "DISPLAY",
@@ -35,16 +36,10 @@ __all__ = [
     "svg_text",
 ]
 
-#: the one display unit of each SI unit in every report, table and figure:
-#: SI unit -> (display unit, factor from SI); units not listed are shown as they are
-DISPLAY: dict[str, tuple[str, float]] = {
-    "N": ("mN", 1e3),
-    "m": ("µm", 1e6),
-    "s": ("ms", 1e3),
-    "m/s": ("mm/s", 1e3),
-    "kg": ("g", 1e3),
-    "Pa": ("MPa", 1e-6),
-}
+#: the display unit of each SI unit in every report, table and figure, from the one
+#: table of display units (:data:`centripush.models.display.UNITS`): SI unit ->
+#: (display unit, factor from SI); units not listed are shown as they are
+DISPLAY: dict[str, tuple[str, float]] = {si: UNITS[kind] for si, kind in SI_KIND.items()}
 
 
 def display_unit(si_unit: str) -> str:

@@ -22,6 +22,7 @@ if TYPE_CHECKING:  # matplotlib is imported only when a figure is made
     import matplotlib.figure
 
 __all__ = [
+    "SI_KIND",
     "UNITS",
     "Row",
     "display_value",
@@ -41,10 +42,22 @@ UNITS: dict[str, tuple[str, float]] = {
     "stiffness": ("N/m", 1.0),
     "damping": ("N·s/m", 1.0),
     "mass": ("g", 1e3),
+    "stress": ("MPa", 1e-6),
     "ratio": ("", 1.0),  # a pure number (relative drift, margins as fractions)
     "count": ("", 1.0),
     "flag": ("", 1.0),  # a bool, shown yes/no
     "text": ("", 1.0),
+}
+
+#: the kind of quantity of each SI unit, for displays that know a quantity by its SI unit
+#: (the reports): SI unit → kind of :data:`UNITS`
+SI_KIND: dict[str, str] = {
+    "N": "force",
+    "m": "length",
+    "s": "time",
+    "m/s": "velocity",
+    "kg": "mass",
+    "Pa": "stress",
 }
 
 #: one displayed quantity: (name, value in SI units or None, kind of :data:`UNITS`)

@@ -17,6 +17,9 @@ from centripush.models.parameters import (
     ParameterError,
     PushedObject,
     Scenario,
+    _finite,
+    _nonnegative,
+    _positive,
 )
 
 __all__ = ["SUPPORT_NAMES", "Motor", "Needle", "PlanarCase", "PlanarPlatform"]
@@ -26,23 +29,6 @@ SUPPORT_NAMES = ("a", "b", "c")
 
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]
-
-
-def _finite(key: str, value: float) -> None:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise ParameterError(key, f"must be a finite number, got {value!r}")
-
-
-def _positive(key: str, value: float) -> None:
-    _finite(key, value)
-    if value <= 0.0:
-        raise ParameterError(key, f"must be > 0, got {value!r}")
-
-
-def _nonnegative(key: str, value: float) -> None:
-    _finite(key, value)
-    if value < 0.0:
-        raise ParameterError(key, f"must be >= 0, got {value!r}")
 
 
 def _vector(key: str, value: tuple[float, ...], n: int) -> None:
