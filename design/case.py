@@ -299,6 +299,12 @@ BOUNDARY_RULES: tuple[tuple[str, str, str], ...] = (
         "a rigid link, not a damper; the periodic orbit search does not end (b = 1e12)",
     ),
     (
+        "a `[base]` dimension (or the high end of its `[bounds]`) above 1 m",
+        "rejected, the key",
+        "a part of a microrobot's manipulator; `base.width = 1.79e308` divided by zero in "
+        "the base-sizing diagnosis",
+    ),
+    (
         "`actuator.motors` outside [1, 1000]",
         "rejected",
         "no platform carries more; larger counts only overflow products",

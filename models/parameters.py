@@ -44,6 +44,12 @@ def _nonnegative(key: str, value: float) -> None:
         raise ParameterError(key, f"must be >= 0, got {value!r}")
 
 
+#: largest dimension of the manipulator hardware accepted (base sheet, needle) [m]: the
+#: beam formulas of docs/model.md §5 stay in the float range and a part of the platform
+#: (a body some 50 mm across) is far below it
+MAX_DIMENSION = 1.0
+_WHY_DIMENSION = "a part of a microrobot's manipulator"
+
 #: largest friction coefficient accepted (μ, μ_s, μ_o): real coefficients are below ~2;
 #: beyond this the closed forms (μ², μ M_t g) leave the float range long before a
 #: physical question is asked
@@ -335,6 +341,13 @@ class Bounds:
         ):
             _interval(f"bounds.{name}", getattr(self, name), positive=True)
         _interval("bounds.damping", self.damping, positive=False)
+        for name in ("base_length", "base_width", "base_thickness", "needle_length"):
+            interval = getattr(self, name)
+            if interval is not None and interval[1] > MAX_DIMENSION:
+                raise ParameterError(
+                    f"bounds.{name}",
+                    f"high bound must be <= {MAX_DIMENSION:g} m ({_WHY_DIMENSION})",
+                )
         if self.damping is not None and self.damping[1] > MAX_DAMPING:
             raise ParameterError("bounds.damping", f"high bound must be <= {MAX_DAMPING:g} N·s/m")
 
@@ -358,12 +371,15 @@ class Base:
     buckling_factor: float = 3.0  # –, needle buckling load >= factor · peak force
 
     def __post_init__(self) -> None:
-        for name in ("length", "width", "thickness"):
+        for name in ("length", "width", "thickness", "needle_diameter", "needle_length"):
             value = getattr(self, name)
             if value is not None:
                 _positive(f"base.{name}", value)
-        _positive("base.needle_diameter", self.needle_diameter)
-        _positive("base.needle_length", self.needle_length)
+                if value > MAX_DIMENSION:
+                    raise ParameterError(
+                        f"base.{name}",
+                        f"must be <= {MAX_DIMENSION:g} m ({_WHY_DIMENSION}), got {value!r}",
+                    )
         for name in ("safety_factor", "frequency_factor", "buckling_factor"):
             _positive(f"base.{name}", getattr(self, name))
 

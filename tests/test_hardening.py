@@ -64,6 +64,7 @@ REJECTED = [
     ("friction-1e-12.toml", "platform.friction"),
     ("friction-1e-300.toml", "platform.friction"),
     ("damping-1e12.toml", "manipulator.damping"),
+    ("base-width-huge.toml", "base.width"),
 ]
 
 
