@@ -112,6 +112,21 @@ def test_oversized_and_nul_files_are_refused(tmp_path: Path) -> None:
         load_case(nul)
 
 
+@pytest.mark.parametrize("command", ["limits", "study"])
+def test_a_deeply_nested_file_is_a_syntax_error(
+    command: str, tmp_path: Path, run_cli: RunCli
+) -> None:
+    deep = tmp_path / "deep.toml"
+    deep.write_text("x = " + "[" * 10_000 + "]" * 10_000 + "\n")
+    with pytest.raises(CaseError) as info:
+        load_case(deep)
+    assert info.value.key == "(syntax)"
+    code, out, err = run_cli(command, deep, "--json")  # the file-kind probe too
+    assert code == 2 and out == ""
+    line = one_error_line(err)
+    assert ": (syntax): " in line and "RecursionError" not in line
+
+
 def test_speed_far_below_onset_is_answered_at_once(run_cli: RunCli) -> None:
     # ω = 1e-9 rad/s (a period of 200 years) hung in free_velocity: below the slip onset
     # the platform sticks for ever, v_free = 0 exactly, without simulating

@@ -11,13 +11,13 @@ from __future__ import annotations
 import sys
 import threading
 import time
-import tomllib
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from centripush.design.case import CaseError, load_case
+from centripush.design.inputs import read_toml
 from centripush.design.output import Progress
 from centripush.design.planar_case import load_any_case
 from centripush.design.study import Study, load_study
@@ -40,10 +40,14 @@ _CASE_ONLY = frozenset({"platform", "actuator", "manipulator", "object"})
 
 
 def file_kind(path: str | Path) -> str | None:
-    """ "case", "study" or None (unreadable, not TOML, or neither) from the top-level keys."""
+    """ "case", "study" or None (unreadable, not TOML, or neither) from the top-level keys.
+
+    The file is read through the input boundary (:func:`~centripush.design.inputs.read_toml`:
+    size, encoding, syntax and nesting depth checked); any failure there gives None.
+    """
     try:
-        data: dict[str, Any] = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        data = read_toml(path, CaseError)
+    except CaseError:
         return None
     keys = set(data)
     if keys & _STUDY_ONLY and not keys & _CASE_ONLY:
