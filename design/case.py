@@ -18,6 +18,7 @@ from centripush.design.inputs import clip, number, read_toml, shown
 from centripush.design.uncertainty import attach_uncertainty
 from centripush.models.materials import MATERIALS
 from centripush.models.parameters import (
+    FRICTIONLESS,
     Actuator,
     Base,
     Bounds,
@@ -465,11 +466,7 @@ def check_physics(case: Case) -> None:
     is then "never", ``null``).
     """
     if case.platform.friction == 0.0:
-        raise ParameterError(
-            "platform.friction",
-            "must be > 0: a frictionless platform never sticks, and the models "
-            "(docs/model.md §2) are built on its stick phases",
-        )
+        raise ParameterError("platform.friction", FRICTIONLESS)
     mt, ub = case.total_mass, case.actuator.unbalance
     lift = float(liftoff_speed(mt, ub))
     speed = case.actuator.speed

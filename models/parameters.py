@@ -72,6 +72,33 @@ MAX_DAMPING = 1e6
 #: 10^4.5 lift-off periods and more (μ = 1e-300: 10^150), and a product underflows to 0
 MIN_FRICTION = 1e-9
 
+#: why a frictionless platform is refused where a case is loaded (docs/case-file.md)
+FRICTIONLESS = (
+    "must be > 0: a frictionless platform never sticks, and the models "
+    "(docs/model.md §2) are built on its stick phases"
+)
+
+
+def _platform_friction(key: str, value: float, *, allow_zero: bool = True) -> None:
+    """The platform's μ: finite, 0 or in [MIN_FRICTION, MAX_FRICTION] (0 refused unless
+    ``allow_zero``; the 1-D case refuses it in ``design.case.check_physical``)."""
+    _friction(key, value)
+    if value == 0.0 and not allow_zero:
+        raise ParameterError(key, FRICTIONLESS)
+    if 0.0 < value < MIN_FRICTION:
+        raise ParameterError(
+            key,
+            f"must be >= {MIN_FRICTION:g}, got {value!r} (the slip onset would be "
+            "too slow to compute)",
+        )
+
+
+def _damping(key: str, value: float) -> None:
+    """A manipulator damping b [N·s/m]: finite, in [0, MAX_DAMPING]."""
+    _nonnegative(key, value)
+    if value > MAX_DAMPING:
+        raise ParameterError(key, f"must be <= {MAX_DAMPING:g} N·s/m, got {value!r}")
+
 
 def _fraction(key: str, value: float) -> None:
     _finite(key, value)
@@ -124,13 +151,7 @@ class Platform:
 
     def __post_init__(self) -> None:
         _positive("platform.mass", self.mass)
-        _friction("platform.friction", self.friction)
-        if 0.0 < self.friction < MIN_FRICTION:
-            raise ParameterError(
-                "platform.friction",
-                f"must be >= {MIN_FRICTION:g}, got {self.friction!r} (the slip onset would be "
-                "too slow to compute)",
-            )
+        _platform_friction("platform.friction", self.friction)
         if self.friction_static is not None:
             _friction("platform.friction_static", self.friction_static)
             if self.friction_static < self.friction:
@@ -186,11 +207,7 @@ class Manipulator:
 
     def __post_init__(self) -> None:
         _positive("manipulator.stiffness", self.stiffness)
-        _nonnegative("manipulator.damping", self.damping)
-        if self.damping > MAX_DAMPING:
-            raise ParameterError(
-                "manipulator.damping", f"must be <= {MAX_DAMPING:g} N·s/m, got {self.damping!r}"
-            )
+        _damping("manipulator.damping", self.damping)
         if self.natural_length is not None:
             _positive("manipulator.natural_length", self.natural_length)
         if self.damping_model not in ("viscous", "loss_factor"):

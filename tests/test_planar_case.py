@@ -82,6 +82,13 @@ def _set(data: dict[str, Any], dotted: str, value: Any) -> dict[str, Any]:
         ("manipulator.tip_friction", -0.1, "manipulator.tip_friction", ">= 0"),
         ("manipulator.direction", [1.0, "x"], "manipulator.direction", "numbers"),
         ("requirements", {"mean_force": 0.05}, "requirements", "not used"),
+        # the input bounds of a 1-D case hold for the planar case (docs/case-file.md)
+        ("platform.friction", 1e7, "platform.friction", "<= 1e+06"),
+        ("platform.friction", 0.0, "platform.friction", "frictionless"),
+        ("platform.friction", 1e-12, "platform.friction", ">= 1e-09"),
+        ("platform.friction_static", 1e7, "platform.friction_static", "<= 1e+06"),
+        ("manipulator.damping", 1e12, "manipulator.damping", "<= 1e+06"),
+        ("manipulator.tip_friction", 1e7, "manipulator.tip_friction", "<= 1e+06"),
     ],
 )  # fmt: skip
 def test_every_error_is_one_line_naming_file_and_key(

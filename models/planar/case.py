@@ -17,8 +17,10 @@ from centripush.models.parameters import (
     ParameterError,
     PushedObject,
     Scenario,
+    _damping,
     _finite,
-    _nonnegative,
+    _friction,
+    _platform_friction,
     _positive,
 )
 
@@ -67,9 +69,9 @@ class PlanarPlatform:
 
     def __post_init__(self) -> None:
         _positive("platform.mass", self.mass)
-        _nonnegative("platform.friction", self.friction)
+        _platform_friction("platform.friction", self.friction, allow_zero=False)
         if self.friction_static is not None:
-            _nonnegative("platform.friction_static", self.friction_static)
+            _friction("platform.friction_static", self.friction_static)
             if self.friction_static < self.friction:
                 raise ParameterError(
                     "platform.friction_static",
@@ -160,12 +162,12 @@ class Needle:
 
     def __post_init__(self) -> None:
         _positive("manipulator.stiffness", self.stiffness)
-        _nonnegative("manipulator.damping", self.damping)
+        _damping("manipulator.damping", self.damping)
         _vector("manipulator.tip", self.tip, 3)
         if self.tip[2] < 0.0:
             raise ParameterError("manipulator.tip", f"height z must be >= 0, got {self.tip[2]}")
         object.__setattr__(self, "direction", _unit("manipulator.direction", self.direction))
-        _nonnegative("manipulator.tip_friction", self.tip_friction)
+        _friction("manipulator.tip_friction", self.tip_friction)
 
 
 @dataclass(frozen=True)
