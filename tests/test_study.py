@@ -14,6 +14,7 @@ from centripush.design.case import bundled_case, load_case
 from centripush.design.cli import main
 from centripush.design.study import (
     HEADLINE,
+    STATUSES,
     Point,
     StudyError,
     bundled_study,
@@ -360,6 +361,31 @@ def test_failing_points_are_rows_with_their_kind(paper_platform: Case) -> None:
     assert lim["outputs"] == limits(replace_dotted(case, {"actuator.speed": 950.0})).to_dict()
 
 
+def test_limits_and_simulate_points_take_their_subcommand_status(paper_platform: Case) -> None:
+    case = paper_platform
+    # above lift-off (≈ 1151 rad/s): limits says past_liftoff, the run lifts off
+    lim = evaluate_point(case, Point(0, "limits", (("actuator.speed", 1200.0),)))
+    assert lim["outputs"]["status"] == "past_liftoff"
+    assert lim["status"] == "infeasible" and lim["message"].startswith("past_liftoff: ")
+    run = evaluate_point(case, Point(1, "simulate", (("actuator.speed", 1200.0),)))
+    assert run["outputs"]["status"] == "liftoff"
+    assert run["status"] == "infeasible" and run["message"].startswith("liftoff: ")
+    # 0.2 s has a steady window (20 periods after contact) but the push has not settled
+    short = evaluate_point(case, Point(2, "simulate", (("scenario.duration", 0.2),)))
+    assert short["outputs"]["status"] == "not_steady"
+    assert short["status"] == "solver_failure" and short["message"].startswith("not_steady: ")
+
+
+def test_every_not_ok_subcommand_word_has_a_point_status() -> None:
+    from centripush.design.study.evaluate import _SUBCOMMAND_POINT_STATUS
+    from centripush.models.hybrid import SimulateStatus
+    from centripush.models.limits import LimitsStatus
+
+    words = {s.value for s in (*SimulateStatus, *LimitsStatus) if not s.ok}
+    assert set(_SUBCOMMAND_POINT_STATUS) == words
+    assert set(_SUBCOMMAND_POINT_STATUS.values()) <= set(STATUSES)
+
+
 # -- running: table, pool vs serial, resume ---------------------------------------------------
 SMALL = {
     "vary": {
@@ -477,3 +503,11 @@ def test_optimise_points_map_the_outcome_statuses() -> None:
     # 2 N is far above the blocking force at the top of bounds.speed (about 0.5 N, Fig. 4a)
     high = evaluate_point(case, Point(1, "optimise", (("requirements.mean_force", 2.0),)))
     assert high["status"] == "infeasible"
+
+
+def test_an_optimise_point_with_an_unsizable_base_is_infeasible() -> None:
+    # k, b, ω are optimal, but no base sheet carries the load with a safety factor of 1e30
+    case = load_case(Path(__file__).parent / "corpus" / "safety-factor-1e30.toml")
+    rec = evaluate_point(case, Point(0, "optimise", ()))
+    assert rec["outputs"]["status"] == "no_base"
+    assert rec["status"] == "infeasible" and "cannot be sized" in rec["message"]

@@ -22,7 +22,7 @@ from typing import Any
 
 from centripush.design.output import jsonable
 from centripush.design.study.plan import Point
-from centripush.design.workflow import design_case_outcome
+from centripush.design.workflow import DesignStatus, design_case_outcome
 from centripush.models.hybrid import simulate, simulation_json
 from centripush.models.limits import limits
 from centripush.models.parameters import Case, ParameterError, replace_dotted
@@ -54,9 +54,15 @@ class PointStatus(ResultStatus):
         "infeasible",
         False,
         "no admissible answer: below motion onset, lift-off or detachment (periodic), "
-        "or an infeasible design (optimise)",
+        "lift-off (simulate), no motion or past lift-off (limits), or an infeasible "
+        "design or an unsizable [base] (optimise)",
     )
-    SOLVER_FAILURE = "solver_failure", False, "a solver failed or the models raised an error"
+    SOLVER_FAILURE = (
+        "solver_failure",
+        False,
+        "a solver failed or the models raised an error; a simulation that stopped early "
+        "(zeno, stalled) or did not reach steady state (not_steady)",
+    )
     VERIFICATION_MISMATCH = (
         "verification_mismatch",
         False,
@@ -137,17 +143,42 @@ def _periodic(
 
 
 def _optimise(case: Case) -> tuple[dict[str, Any], str, str]:
+    """The point status from the design's :class:`DesignStatus` (not the compliance
+    problem's alone: an unsizable ``[base]`` is ``no_base`` with an optimal k, b, ω)."""
     outcome = design_case_outcome(case)
     data = outcome.to_dict()
-    res = outcome.compliance
-    if res.status == "infeasible":
-        return data, "infeasible", res.message
-    if res.status != "optimal":
-        return data, "solver_failure", res.message
-    if not data["verified_ok"]:
+    status = outcome.status
+    if status in (DesignStatus.VERIFIED, DesignStatus.PREDICTED):
+        return data, "ok", data["message"]
+    if status == DesignStatus.NO_BASE:
+        return data, "infeasible", data["message"]
+    if status == DesignStatus.NOT_VERIFIED:
         failed = [c["name"] for c in data["checks"] if not c["ok"]]
-        return data, "verification_mismatch", "not verified: " + ", ".join(failed)
-    return data, "ok", res.message
+        reason = "not verified: " + ", ".join(failed) if failed else data["message"]
+        return data, "verification_mismatch", reason
+    if outcome.compliance.status == "infeasible":
+        return data, "infeasible", data["message"]
+    return data, "solver_failure", data["message"]
+
+
+#: the point status of each not-ok status word of ``simulate`` and ``limits``
+_SUBCOMMAND_POINT_STATUS = {
+    "liftoff": "infeasible",
+    "zeno": "solver_failure",
+    "stalled": "solver_failure",
+    "not_steady": "solver_failure",
+    "no_motion": "infeasible",
+    "past_liftoff": "infeasible",
+}
+
+
+def _status_of(data: dict[str, Any]) -> tuple[dict[str, Any], str, str]:
+    """``data`` (a ``simulate`` or ``limits`` JSON) with its point status and message,
+    as :func:`_periodic` maps the periodic result's status."""
+    word, message = data["status"], data["message"]
+    if word == "ok":
+        return data, "ok", message
+    return data, _SUBCOMMAND_POINT_STATUS[word], f"{word}: {message}"
 
 
 def compute_outputs(
@@ -158,12 +189,11 @@ def compute_outputs(
     ``warm`` (periodic only): the model carried along a group of points.
     """
     if compute == "limits":
-        return limits(case).to_dict(), "ok", ""
+        return _status_of(limits(case).to_dict())
     if compute == "periodic":
         return _periodic(case, critical, warm)
     if compute == "simulate":
-        res = simulate(case)
-        return simulation_json(res), "ok", ""
+        return _status_of(simulation_json(simulate(case)))
     if compute == "optimise":
         return _optimise(case)
     raise ValueError(f"unknown compute {compute!r}")
