@@ -80,9 +80,11 @@ def run_simulate(case: PlanarCase, args: argparse.Namespace) -> int:
         print_json(result.to_dict())
     else:
         _print_simulation(case, result)
-    if not result.status.ok:
-        import sys
+    import sys
 
+    if result.status == PlanarStatus.NOT_STEADY:  # a complete run: exit 0, as in 1-D
+        print(f"centripush: warning: {result.message}", file=sys.stderr)
+    elif not result.status.ok:
         print(f"centripush: {result.status.value}: {result.message}", file=sys.stderr)
         return 1
     return 0

@@ -97,7 +97,7 @@ def test_faster_motor_side_advances() -> None:
 )  # fmt: skip
 def test_energy_balance_closes(case) -> None:
     res = simulate_planar(case, 0.3, steps_per_period=200)
-    assert res.status == "ok"
+    assert res.status in ("ok", "not_steady")  # complete (no tipping); 0.3 s may still drift
     e = energy_balance(case, res)
     assert e.dissipated > 0
     assert e.relative_residual < 1e-4
@@ -138,6 +138,25 @@ def test_json_and_figure_of_a_run() -> None:
     assert any("[" in ax.get_xlabel() for ax in fig.axes)
 
 
+def test_a_run_too_short_to_settle_is_not_steady() -> None:
+    # the bundled push at 0.3 s: its window mean force still drifts by ~50 % against the
+    # window before (the push settles over ~1 s, SETTLE_PUSH), far above STEADY_DRIFT
+    from centripush.design.planar_case import load_any_case
+    from centripush.models.planar import PlanarCase
+    from centripush.models.planar.dynamics import STEADY_DRIFT
+
+    case = load_any_case(bundled_planar_case("paper-robot-planar"))
+    assert isinstance(case, PlanarCase)
+    res = simulate_planar(case, 0.3)
+    assert res.status == PlanarStatus.NOT_STEADY and not res.status.ok
+    assert res.metrics is not None and res.metrics.drift is not None
+    assert res.metrics.drift >= STEADY_DRIFT and "not steady" in res.message
+    data = res.to_dict()
+    assert data["status"] == "not_steady" and data["time_constant"] is None
+    assert data["steady"] is not None  # the last window's, as in 1-D
+    assert data["steady_reached"] is None  # the duration was given
+
+
 @pytest.mark.slow
 def test_cli_simulate_and_limits_on_the_bundled_planar_case() -> None:
     path = str(bundled_planar_case("paper-robot-planar"))
@@ -146,7 +165,9 @@ def test_cli_simulate_and_limits_on_the_bundled_planar_case() -> None:
          "--json"], capture_output=True, text=True, check=True,
     )  # fmt: skip
     data = json.loads(out.stdout)
-    assert data["status"] == "ok" and "planar" in data
+    # 0.3 s is too short for the push to settle: a complete run, not steady (exit 0)
+    assert data["status"] == "not_steady" and "planar" in data
+    assert "warning: not steady" in out.stderr
     out = subprocess.run(
         [sys.executable, "-m", "centripush.design.cli", "limits", path, "--json"],
         capture_output=True, text=True, check=True,

@@ -124,7 +124,11 @@ def simulate_planar(
     if total is not None:
         if not (math.isfinite(total) and total > 0):
             raise ValueError(f"duration: must be a finite number > 0, got {total!r}")
-        return _Stepper(case, h, max(1, round(total / h)), held_force, progress).run()
+        res = _Stepper(case, h, max(1, round(total / h)), held_force, progress).run()
+        m = res.metrics
+        if m is not None and m.drift is not None and m.drift >= STEADY_DRIFT:
+            return _not_steady(res, total)
+        return res
     # adaptive: double the run until the window means are steady (or ADAPTIVE_LIMIT)
     total = default_duration(case)
     while True:
@@ -132,13 +136,23 @@ def simulate_planar(
         m = res.metrics
         steady = m is not None and m.drift is not None and m.drift < STEADY_DRIFT
         if res.status != PlanarStatus.OK or steady or total >= ADAPTIVE_LIMIT:
-            msg = res.message
             if res.status == PlanarStatus.OK and not steady:
-                drift = m.drift if m is not None and m.drift is not None else math.nan
-                msg = (f"not steady after {total:.4g} s (window means drift by {drift:.2g}): "
-                       "metrics of the last window")  # fmt: skip
-            return replace(res, steady_reached=steady, message=msg)
+                return replace(_not_steady(res, total), steady_reached=False)
+            return replace(res, steady_reached=steady)
         total = min(2.0 * total, ADAPTIVE_LIMIT)
+
+
+def _not_steady(res: PlanarResult, total: float) -> PlanarResult:
+    """``res``, a complete run whose window means still drift by STEADY_DRIFT or more
+    against the window before, as :attr:`PlanarStatus.NOT_STEADY`: as the 1-D
+    ``not_steady`` (docs/json.md), the metrics are those of the last window and the JSON's
+    ``time_constant`` is null (:meth:`PlanarResult.to_dict`)."""
+    m = res.metrics
+    assert res.status == PlanarStatus.OK and m is not None
+    drift = math.nan if m.drift is None else m.drift
+    msg = (f"not steady after {total:.4g} s (window means drift by {drift:.2g}): "
+           "metrics of the last window, time_constant null")  # fmt: skip
+    return replace(res, status=PlanarStatus.NOT_STEADY, message=msg)
 
 
 class _State:

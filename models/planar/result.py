@@ -33,6 +33,13 @@ class PlanarStatus(ResultStatus):
         "the three support loads reached zero together (the motors lift the platform); "
         "the run stopped there",
     )
+    NOT_STEADY = (
+        "not_steady",
+        False,
+        "the run completed but its window means still drift (by 1e-4 or more against the "
+        "window before): the metrics are those of the last window, not steady ones, and "
+        "time_constant is null",
+    )
     SHORT = (
         "short",
         False,
@@ -125,7 +132,8 @@ class PlanarResult:
         }
 
     def to_dict(self) -> dict[str, Any]:
-        """The ``simulate --json`` object of a planar case (§8 keys plus ``planar``)."""
+        """The ``simulate --json`` object of a planar case (§8 keys plus ``planar``);
+        ``time_constant`` is null for a run that is ``not_steady``, as in 1-D."""
         m = self.metrics
         steady = None
         if m is not None and m.mean_force is not None:
@@ -148,7 +156,9 @@ class PlanarResult:
             "platform_displacement": disp,
             "object_displacement": 0.0,
             "steady": steady,
-            "time_constant": None if m is None else m.time_constant,
+            "time_constant": None
+            if m is None or self.status == PlanarStatus.NOT_STEADY
+            else m.time_constant,
             "steady_reached": self.steady_reached,
             "drift": None if m is None else m.drift,
             "planar": self.planar_dict(),
