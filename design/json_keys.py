@@ -162,7 +162,12 @@ PLANAR_COMMAND_KEYS: dict[str, tuple[Key, ...]] = {
 }
 
 _OPTIMISE: tuple[Key, ...] = (
-    ("status", "–", '"optimal", "infeasible" or "failed" (the compliance problem)'),
+    (
+        "status",
+        "–",
+        '"optimal" or "infeasible" (the compliance problem), or "no_base" (k, b, ω found, '
+        "but the [base] cannot be sized for them)",
+    ),
     (
         "message",
         "–",
