@@ -227,6 +227,24 @@ def test_bad_out_exits_2_before_any_work(command: str, tmp_path: Path, run_cli: 
         assert ": --out: " in one_error_line(err)
 
 
+def test_identify_bad_out_exits_2_before_the_fit(
+    tmp_path: Path, run_cli: RunCli, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from centripush.design.case import bundled_case
+    from centripush.design.commands import identify as command
+
+    def no_fit(*args: object, **kw: object) -> None:
+        raise AssertionError("the fit ran before --out was checked")
+
+    monkeypatch.setattr(command, "identify", no_fit)
+    case = bundled_case("identify-example")
+    trace = case.with_name("identify-example-trace.csv")
+    for bad in _bad_outs(tmp_path):
+        code, out, err = run_cli("identify", case, trace, "--out", bad, "--json")
+        assert code == 2 and out == ""
+        assert ": --out: " in one_error_line(err)
+
+
 def test_atomic_dir_is_all_or_nothing(tmp_path: Path) -> None:
     target = tmp_path / "report"
     with atomic_dir(target, marker="result.json") as tmp:
