@@ -13,7 +13,6 @@ relative to where the new file goes.
 from __future__ import annotations
 
 import json
-import math
 import os
 import tomllib
 from dataclasses import MISSING
@@ -22,6 +21,7 @@ from typing import Any
 
 from centripush.design.case import REQUIRED_TABLES, SCHEMA, Spec, bundled_case, table_defaults
 from centripush.design.study.studyfile import STUDY_KEYS, VARY_KEYS, bundled_study
+from centripush.design.toml_text import toml_key, toml_value
 
 __all__ = [
     "DEFAULT_CASE",
@@ -39,30 +39,6 @@ def bundled_names(kind: str) -> list[str]:
     """The names of the bundled case (``kind="case"``) or study files."""
     folder = (bundled_case if kind == "case" else bundled_study)("x").parent
     return sorted(p.stem for p in folder.glob("*.toml"))
-
-
-def toml_value(value: Any) -> str:
-    """``value`` as a TOML value: numbers, booleans, strings, arrays, inline tables."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            raise ValueError(f"not a finite number: {value!r}")
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)  # a TOML basic string
-    if isinstance(value, list | tuple):
-        return "[" + ", ".join(toml_value(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{ " + ", ".join(f"{_key(k)} = {toml_value(v)}" for k, v in value.items()) + " }"
-    raise TypeError(f"no TOML form for {type(value).__name__}")
-
-
-def _key(key: str) -> str:
-    bare = key.replace("_", "").replace("-", "").isalnum()
-    return key if bare else json.dumps(key)
 
 
 def _leading_comments(text: str) -> list[str]:
@@ -142,7 +118,7 @@ def case_template(source: str | None = None, name: str = "my-case") -> str:
 
 
 def _inline_table(spec: dict[str, Any]) -> str:
-    return "{ " + ", ".join(f"{_key(k)} = {toml_value(v)}" for k, v in spec.items()) + " }"
+    return "{ " + ", ".join(f"{toml_key(k)} = {toml_value(v)}" for k, v in spec.items()) + " }"
 
 
 def _uncertainty_lines(values: dict[str, Any] | None) -> list[str]:
@@ -224,5 +200,5 @@ def study_template(target: str | Path, source: str | None = None) -> str:
         elif isinstance(value, dict):
             if top == "base":
                 raise ValueError("study_template: an inline base case is not supported")
-            out += [f"{_key(k)} = {toml_value(v)}" for k, v in value.items()]
+            out += [f"{toml_key(k)} = {toml_value(v)}" for k, v in value.items()]
     return "\n".join(out) + "\n"

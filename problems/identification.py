@@ -91,6 +91,7 @@ if TYPE_CHECKING:
 __all__ = [
     "DEFAULT_FIT",
     "FIT_KEYS",
+    "INTERVAL_Z",
     "ForceTrace",
     "IdentificationResult",
     "IdentificationStatus",
@@ -129,8 +130,12 @@ FIT_KEYS: dict[str, FitKey] = {
 RANGE_FACTOR = 10.0
 #: relative finite-difference step of the case keys (in the variables scaled to ~1)
 FD_STEP = 1e-5
+#: the two-sided 95 % quantile of the normal distribution: the coverage factor of the
+#: intervals estimate ± INTERVAL_Z std errors (identify's fitted.toml, report.md, summary)
+INTERVAL_Z = 1.96
 #: a key is identifiable when its standard error is at most this fraction of its value
-IDENTIFIABLE_RELATIVE_ERROR = 1.0 / 1.96
+#: (its 95 % interval does not reach 0)
+IDENTIFIABLE_RELATIVE_ERROR = 1.0 / INTERVAL_Z
 #: singular values below this fraction of the largest (scaled Fisher matrix) are null
 SINGULAR_RATIO = 1e-10
 #: least-squares tolerances (ftol, xtol, gtol) of the averaged start and of the exact fit:

@@ -299,3 +299,20 @@ def test_schema_tables_are_all_reachable(tmp_path: Path) -> None:
     assert case.base.thickness == 100e-6
     assert case.bounds.stiffness == (20.0, 500.0)
     assert case.requirements.mean_force == 0.05
+
+
+def test_the_toml_writer_round_trips_and_refuses_non_finite_numbers() -> None:
+    import tomllib
+
+    from centripush.design.toml_text import toml_key, toml_tables, toml_value
+
+    data: dict[str, Any] = {"name": 'a "b"', "n": 2, "flag": True,
+                            "platform": {"mass": 0.1, "supports": {"a": [0.1, -0.02]}}}  # fmt: skip
+    uncertain = {"platform.friction": {"from": 0.36, "to": 0.44}}
+    out: list[str] = []
+    toml_tables(data, "", out)
+    out.append("[uncertainty]")
+    out += [f"{toml_key(k)} = {toml_value(v)}" for k, v in uncertain.items()]
+    assert tomllib.loads("\n".join(out)) == {**data, "uncertainty": uncertain}
+    with pytest.raises(ValueError, match="finite"):
+        toml_value(float("inf"))

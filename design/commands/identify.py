@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import io
-import json
 import os
 import shutil
 import tempfile
@@ -26,10 +25,12 @@ from typing import Any
 from centripush.design.case import CaseError
 from centripush.design.commands._common import read_case
 from centripush.design.output import check_out_dir, print_json
+from centripush.design.toml_text import toml_key, toml_tables, toml_value
 from centripush.design.trace import DEFAULT_FORCE_COLUMN, DEFAULT_TIME_COLUMN, load_trace
 from centripush.problems.identification import (
     DEFAULT_FIT,
     FIT_KEYS,
+    INTERVAL_Z,
     IdentificationResult,
     identify,
 )
@@ -121,36 +122,6 @@ def text_summary(result: IdentificationResult) -> str:
     return "\n".join(lines)
 
 
-def _toml_value(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    raise TypeError(f"cannot write {type(value).__name__} to TOML")
-
-
-def _toml_tables(data: dict[str, Any], prefix: str, out: list[str]) -> None:
-    scalars = {k: v for k, v in data.items() if not isinstance(v, dict)}
-    tables = {k: v for k, v in data.items() if isinstance(v, dict)}
-    if prefix and (scalars or not tables):
-        out.append(f"\n[{prefix}]")
-    for key, value in scalars.items():
-        name = key if key.replace("_", "").replace("-", "").isalnum() else json.dumps(key)
-        out.append(f"{name} = {_toml_value(value)}")
-    for key, value in tables.items():
-        _toml_tables(value, f"{prefix}.{key}" if prefix else key, out)
-
-
-#: the coverage factor of the intervals written to fitted.toml and report.md (95 %, normal)
-INTERVAL_Z = 1.96
-
-
 def fitted_intervals(result: IdentificationResult) -> dict[str, tuple[float, float]]:
     """The 95 % interval (estimate ± 1.96 std errors) of every identified fitted key."""
     out = {}
@@ -195,8 +166,7 @@ def _uncertainty_lines(
         lines.append("# Uncomment the lines (or run identify with --uncertainty) to design for it.")
 
     def entry(key: str, value: dict[str, Any]) -> str:
-        cells = ", ".join(f"{name} = {_toml_value(v)}" for name, v in value.items())
-        return f"{json.dumps(key)} = {{ {cells} }}"
+        return f"{toml_key(key)} = {toml_value(value)}"
 
     own = [entry(k, v) for k, v in table.items() if real is False or k not in fitted]
     new = [
@@ -244,7 +214,7 @@ def fitted_case_toml(
         f"{_fmt(result.sensor_offset)} N, noise std {_fmt(result.noise_std)} N"
     )
     body: list[str] = []
-    _toml_tables(data, "", body)
+    toml_tables(data, "", body)
     body += _uncertainty_lines(result, table, real=uncertainty)
     return "\n".join(head) + "\n" + "\n".join(body).lstrip("\n") + "\n"
 
