@@ -9,6 +9,7 @@ import cvxpy as cp
 import numpy as np
 import pytest
 from planar_cases import planar
+from planar_oracles import solve_friction
 
 from centripush.models.parameters import G
 from centripush.models.planar import (
@@ -17,7 +18,7 @@ from centripush.models.planar import (
     tipping_speed,
     tipping_speed_closed_form,
 )
-from centripush.models.planar.friction import FrictionBlock, SupportProblem, solve_friction
+from centripush.models.planar.friction import FrictionBlock, SupportProblem
 from centripush.models.planar.loads import tipping_speed_pushing
 
 
