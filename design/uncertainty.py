@@ -16,6 +16,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from centripush.design.inputs import number
 from centripush.models.parameters import (
     Case,
     ParameterError,
@@ -49,10 +50,7 @@ def _number(path: str | Path, key: str, entry: dict[str, Any], name: str) -> flo
 
     if name not in entry:
         raise CaseError(path, key, f"missing {name}")
-    v = entry[name]
-    if isinstance(v, bool) or not isinstance(v, int | float):
-        raise CaseError(path, key, f"{name} must be a number, got {v!r}")
-    return float(v)
+    return number(CaseError, path, key, entry[name], name)
 
 
 def _value(path: str | Path, key: str, entry: Any) -> UncertainValue:

@@ -65,6 +65,7 @@ REJECTED = [
     ("friction-1e-300.toml", "platform.friction"),
     ("damping-1e12.toml", "manipulator.damping"),
     ("base-width-huge.toml", "base.width"),
+    ("uncertainty-401-digits.toml", "uncertainty.platform.friction"),
 ]
 
 
