@@ -60,6 +60,7 @@ from centripush.models.status import ResultStatus
 from centripush.problems.requirements import VERIFICATION_SHARE as VERIFICATION_SHARE
 from centripush.problems.requirements import (
     Requirement,
+    Value,
     band_rows,
     bound_rows,
     metric_rows,
@@ -296,22 +297,49 @@ def _assess(case: Case, design: dict[str, float], res: Any) -> _Evaluation:
     req = case.requirements
     if res.status != "ok":
         return _Evaluation(design, res, False, math.inf, math.inf)
-    viol = sum(r.violation() for r in _performance(case, res, design["speed"]))
+    viol = sum(r.violation() for r in orbit_rows(case, res, design["speed"]))
     viol += _bound_violation(case, design)
     objective = _value(res, req.objective)  # "ripple" or "rms_ripple"
     return _Evaluation(design, res, viol <= FEASIBILITY_TOLERANCE, viol, objective)
 
 
-def _performance(case: Case, res: Any, speed: float) -> list[Requirement]:
-    """The requirement rows of a solved orbit at ``speed``, in the optimiser's band, and
-    the support loads with its force range (with support geometry)."""
+def orbit_rows(
+    case: Case, res: Any, speed: float, tolerance: float | None = None
+) -> list[Requirement]:
+    """The requirement rows of a solved orbit at ``speed`` [rad/s]: the metric rows in the
+    band ``tolerance`` (default: the optimiser's band), and the support loads with the
+    orbit's force range (with support geometry).  The one builder of a design's rows used
+    by the compliance, robust and yield checks."""
     req = case.requirements
-    rows = metric_rows(
-        req, res, time_constant=res.time_constant, tolerance=optimiser_tolerance(req)
-    )
+    band = optimiser_tolerance(req) if tolerance is None else tolerance
+    rows = metric_rows(req, res, time_constant=res.time_constant, tolerance=band)
     return rows + tipping_rows(
         case, speed=speed, min_force=float(res.min_force), max_force=float(res.max_force)
     )
+
+
+def model_rows(
+    case: Case,
+    *,
+    speed: Value,
+    mean_force: Value,
+    min_force: Value,
+    max_force: Value,
+    min_compression: Value,
+    time_constant: Value,
+    tolerance: float,
+) -> list[Requirement]:
+    """The same rows as :func:`orbit_rows` on the periodic model's outputs (CasADi
+    expressions for IPOPT, or floats)."""
+    rows = performance_rows(
+        case.requirements,
+        mean_force=mean_force,
+        min_force=min_force,
+        min_compression=min_compression,
+        time_constant=time_constant,
+        tolerance=tolerance,
+    )
+    return rows + tipping_rows(case, speed=speed, min_force=min_force, max_force=max_force)
 
 
 def _variable_rows(case: Case, design: dict[str, float], window: SpeedWindow) -> list[Requirement]:
@@ -612,17 +640,16 @@ def _ipopt_step(
     # -- constraints ---------------------------------------------------------------
     target = req.mean_force
     assert target is not None
-    rows = performance_rows(
-        req,
+    rows = model_rows(
+        case,
+        speed=w,
         mean_force=mean_force,
         min_force=min_force,
+        max_force=min_force + ripple,  # max F_c = min + ripple
         min_compression=min_compression,
         time_constant=tau,
         tolerance=optimiser_tolerance(req),
     )
-    rows += tipping_rows(
-        case, speed=w, min_force=min_force, max_force=min_force + ripple
-    )  # max F_c = min + ripple
     named: dict[str, Any] = {r.name: r.constraint() for r in rows}
     for c in named.values():
         opti.subject_to(c)
@@ -850,7 +877,7 @@ def _constraint_report(
     req = case.requirements
     target = req.mean_force or 1.0
     out = []
-    for row in _performance(case, ev.result, ev.design["speed"]) + _variable_rows(
+    for row in orbit_rows(case, ev.result, ev.design["speed"]) + _variable_rows(
         case, ev.design, window
     ):
         # multipliers: the problem was scaled by 1/target (objective), each requirement

@@ -73,7 +73,9 @@ from centripush.problems.compliance import (
     UNITS,
     SpeedWindow,
     _speed_for_force,
+    model_rows,
     optimise_compliance,
+    orbit_rows,
     run_ipopt,
     solve_safely,
     speed_window,
@@ -81,9 +83,7 @@ from centripush.problems.compliance import (
 from centripush.problems.requirements import (
     Requirement,
     bound_rows,
-    metric_rows,
     optimiser_tolerance,
-    performance_rows,
     speed_rows,
 )
 
@@ -320,8 +320,7 @@ def _rows(
     case: Case, res: Any, speed: float, window: SpeedWindow, tolerance: float
 ) -> list[Requirement]:
     """Every requirement row of one scenario at a solved orbit (speed window included)."""
-    rows = metric_rows(case.requirements, res, time_constant=res.time_constant, tolerance=tolerance)
-    return rows + speed_rows(speed, window.low, window.high)
+    return orbit_rows(case, res, speed, tolerance) + speed_rows(speed, window.low, window.high)
 
 
 def _kb_rows(case: Case, k: float, b: float) -> list[Requirement]:
@@ -453,10 +452,12 @@ def _ipopt_step(
     for i, sc in enumerate(scs):
         w = ws[0 if mode == "fixed" else i]
         mean_force, ripple, min_force, min_compression, tau, rms = sc.model.function(k, b, w)
-        rows = performance_rows(
-            req,
+        rows = model_rows(
+            sc.case,
+            speed=w,
             mean_force=mean_force,
             min_force=min_force,
+            max_force=min_force + ripple,  # max F_c = min + ripple
             min_compression=min_compression,
             time_constant=tau,
             tolerance=tol,
@@ -797,9 +798,7 @@ def yield_estimate(
         if res.status != "ok":
             failures[res.status] = failures.get(res.status, 0) + 1
             continue
-        rows = metric_rows(
-            req, res, time_constant=res.time_constant, tolerance=req.mean_force_tolerance
-        ) + speed_rows(w, low, high)
+        rows = orbit_rows(dcase, res, w, req.mean_force_tolerance) + speed_rows(w, low, high)
         bad = [r.name for r in rows if not r.met(1e-9)]
         if bad:
             failures[bad[0]] = failures.get(bad[0], 0) + 1

@@ -237,3 +237,56 @@ def test_for_case_warm_copy_matches_a_fresh_model() -> None:
             )
     assert template.structure is not None and before is not None
     assert np.array_equal(template.structure.x, before)
+
+
+# -- the support loads (docs/model.md §2) in every scenario ------------------------------
+def _least_loads(sc_case: Case, speed: float, res: Any) -> tuple[float, float]:
+    """Both supports' least loads [N] of one scenario's orbit, by the closed form of
+    ``models.platform.support_load_minima`` (checked in tests/test_platform.py)."""
+    from centripush.models.platform import support_load_minima
+
+    assert sc_case.platform.geometry is not None
+    front, rear = support_load_minima(sc_case.platform.geometry, sc_case.total_mass,
+                                      sc_case.actuator.unbalance, speed,
+                                      force_min=float(res.min_force),
+                                      force_max=float(res.max_force))  # fmt: skip
+    return float(front), float(rear)
+
+
+def test_a_robust_design_that_tips_is_not_reported_optimal() -> None:
+    """With the needle as high as makes the needle-free robust design's front support
+    unload in a scenario, the robust problem must move away from it or say it cannot:
+    never "optimal" with a support unloaded (the case of tests/test_tipping_design.py)."""
+    from centripush.models.parameters import G, SupportGeometry
+
+    base = load_case(ROBUST)
+    base = replace(base, requirements=replace(base.requirements, mean_force=0.08))
+
+    def with_needle(height: float) -> Case:
+        geometry = SupportGeometry(support_front=0.02, support_rear=-0.02, motor_height=0.005,
+                                   com_height=0.004, needle_height=height)  # fmt: skip
+        return replace(base, platform=replace(base.platform, geometry=geometry))
+
+    def at_height(sc_case: Case, like: Case) -> Case:
+        return replace(sc_case, platform=replace(sc_case.platform, geometry=like.platform.geometry))
+
+    free = optimise_robust(with_needle(0.0), with_yield=False)
+    assert free.ok, free.message
+    span = 0.04
+    # N_f,min falls by h_n F_max / (x_f − x_r): the height that unloads the first support
+    height = min(_least_loads(s.case, s.speed, s.predicted)[0] * span
+                 / float(s.predicted.max_force) for s in free.scenarios)  # fmt: skip
+    tall = with_needle(1.2 * height)
+    weight = tall.total_mass * G
+    # the needle-free design at this height unloads a support: the rows must matter
+    unloaded = [
+        _least_loads(at_height(s.case, tall), s.speed, s.predicted)[0] for s in free.scenarios
+    ]
+    assert min(unloaded) < -1e-3 * weight
+    res = optimise_robust(tall, with_yield=False)
+    if res.status.value == "optimal":
+        for s in res.scenarios:
+            front, rear = _least_loads(s.case, s.speed, s.predicted)
+            assert min(front, rear) >= -1e-6 * weight, (s.values, front, rear)
+    else:
+        assert not res.ok
