@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from centripush.design.workflow import TAU_ACCEPT, TAU_AIM, DesignOutcome
+from centripush.design.outcome import TAU_ACCEPT, TAU_AIM, DesignOutcome
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import steady_state_function
 from centripush.problems.base_sizing import size_base
