@@ -1,14 +1,15 @@
 """What the main job returns: :class:`DesignOutcome`, its :class:`DesignStatus`, and the
-τ calibration constants that the nominal and the robust workflow share.
+calibration of the internal τ bound that the nominal and the robust workflow share.
 
 The nominal workflow (:mod:`design.workflow`) and the robust one
 (:mod:`design.robust_workflow`) both build a :class:`DesignOutcome` and calibrate the
-periodic model's τ by the simulated one with ``TAU_AIM`` and ``TAU_ACCEPT``; this module
+periodic model's τ by the simulated one with :func:`calibrated_tau_bound`; this module
 imports neither, so both import it at module level.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -16,7 +17,7 @@ from centripush.models import display
 from centripush.models.parameters import Case
 from centripush.models.status import ResultStatus
 from centripush.problems.base_sizing import BaseSizingResult
-from centripush.problems.compliance import ComplianceResult
+from centripush.problems.compliance import ACTIVE_MARGIN, ComplianceResult
 from centripush.problems.joint import JointResult
 from centripush.problems.robust import RobustResult
 from centripush.problems.sensitivity import Sensitivities
@@ -27,6 +28,7 @@ __all__ = [
     "TAU_AIM",
     "DesignOutcome",
     "DesignStatus",
+    "calibrated_tau_bound",
 ]
 
 #: the simulated τ is aimed at (1 − TAU_AIM) · τ_max when the τ bound is active: the
@@ -196,3 +198,30 @@ class DesignOutcome:
             "robust": None if self.robust is None else self.robust.to_dict(),
             "sensitivities": None if self.sensitivities is None else self.sensitivities.to_dict(),
         }
+
+
+def calibrated_tau_bound(
+    tau_max: float, internal_max: float, measured: Iterable[tuple[float | None, float | None]]
+) -> float | None:
+    """The calibrated internal τ bound [s], or None when no measurement asks for one.
+
+    ``measured`` holds (predicted τ, simulated τ) [s] of each simulated design point (one
+    for a nominal design, one per scenario for a robust one; pairs with a missing or zero
+    τ are skipped); ``tau_max`` is the user's bound and ``internal_max`` the internal one
+    the design was optimised with.  A point asks for calibration when its simulated τ
+    exceeds τ_max, or when its τ row is active (predicted τ within ``ACTIVE_MARGIN`` of
+    ``internal_max``, the optimiser's own test of an active row) while the simulated τ
+    lies more than ``TAU_ACCEPT`` below τ_max (the model was conservative and the design
+    pays ripple for it).  The bound is then (1 − ``TAU_AIM``) · τ_max times the smallest
+    τ_pred / τ_sim of those points, so that the simulated τ lands just below τ_max.
+    """
+    ratios = []
+    for pred, sim in measured:
+        if not pred or not sim:
+            continue
+        active = pred >= internal_max * (1 - ACTIVE_MARGIN)
+        if sim > tau_max or (active and sim < tau_max * (1 - TAU_ACCEPT)):
+            ratios.append(float(pred) / float(sim))
+    if not ratios:
+        return None
+    return (1 - TAU_AIM) * tau_max * min(ratios)

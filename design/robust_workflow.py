@@ -4,20 +4,21 @@
 (docs/model.md §10): it solves the scenario problem (:mod:`problems.robust`), simulates
 every scenario of the optimum with its own ω (``problems.verification``, the user's
 requirements), and calibrates the internal τ bound by what the simulations measured, as
-the nominal workflow does: when a scenario's simulated τ exceeds τ_max, or a scenario
-whose τ row is active undercuts it by more than ``TAU_ACCEPT``, the internal bound becomes
-(1 − ``TAU_AIM``) τ_max times the smallest τ_pred / τ_sim of those scenarios, and the
-design is re-optimised (at most ``corrections`` times; the verified design of least
-worst-case objective is kept).  The yield is estimated last, for the kept design,
-against the user's requirements.  With ``[base]`` the base is sized for the shared k,
-the largest predicted peak force and the largest speed of the scenarios.
+the nominal workflow does (:func:`design.outcome.calibrated_tau_bound` over the
+scenarios: (1 − TAU_AIM) τ_max times the smallest τ_pred / τ_sim of the scenarios whose
+simulated τ exceeds τ_max or, with the τ row active, undercuts it by more than
+TAU_ACCEPT), and the design is re-optimised (at most ``corrections`` times; the
+verified design of least worst-case objective is kept).  The yield is estimated last,
+for the kept design, against the user's requirements.  With ``[base]`` the base is
+sized for the shared k, the largest predicted peak force and the largest speed of the
+scenarios.
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
 
-from centripush.design.outcome import TAU_ACCEPT, TAU_AIM, DesignOutcome
+from centripush.design.outcome import DesignOutcome, calibrated_tau_bound
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import steady_state_function
 from centripush.problems.base_sizing import size_base
@@ -55,22 +56,15 @@ def _tau_correction(case: Case, work: Case, result: RobustResult) -> float | Non
     work_max = work.requirements.time_constant_max
     if tau_max is None or work_max is None:
         return None
-    ratios = []
+    measured = []
     for s in result.scenarios:
         v = s.verification
         assert v is not None
         failed = {c.name for c in v.checks if not c.ok}
         if failed - {"time constant"}:
             return None  # lift-off, detachment or force band: not a calibration matter
-        sim_tau, pred_tau = v.static.time_constant, s.predicted.time_constant
-        if not sim_tau or not pred_tau:
-            continue
-        active = pred_tau >= work_max * (1 - 1e-4)
-        if sim_tau > tau_max or (active and sim_tau < tau_max * (1 - TAU_ACCEPT)):
-            ratios.append(float(pred_tau) / float(sim_tau))
-    if not ratios:
-        return None
-    return (1 - TAU_AIM) * tau_max * min(ratios)
+        measured.append((s.predicted.time_constant, v.static.time_constant))
+    return calibrated_tau_bound(tau_max, work_max, measured)
 
 
 def _compliance_of(result: RobustResult) -> ComplianceResult:

@@ -10,7 +10,13 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from centripush.design.outcome import TAU_ACCEPT, TAU_AIM, DesignOutcome, DesignStatus
+from centripush.design.outcome import (
+    TAU_ACCEPT,
+    TAU_AIM,
+    DesignOutcome,
+    DesignStatus,
+    calibrated_tau_bound,
+)
 from centripush.design.robust_workflow import robust_outcome
 from centripush.models.parameters import Case, Requirements
 from centripush.models.periodic import steady_state_function
@@ -29,10 +35,10 @@ def _corrected_requirements(
 ) -> tuple[Requirements, str] | None:
     """Internal requirements corrected by what the simulation measured, or None.
 
-    - τ: when the simulated τ exceeds τ_max, or the τ bound is active but the simulated
-      τ lies more than ``TAU_ACCEPT`` below τ_max (the model was conservative and the
-      design pays ripple for it), the internal bound is scaled by τ_pred / τ_sim so that
-      the simulated τ lands at (1 − ``TAU_AIM``) τ_max;
+    - τ: the internal bound of :func:`~centripush.design.outcome.calibrated_tau_bound`
+      (when the simulated τ exceeds τ_max, or the τ row is active but the simulated τ
+      lies more than ``TAU_ACCEPT`` below τ_max, the bound that puts the simulated τ
+      at (1 − ``TAU_AIM``) τ_max);
     - mean force: when the simulated mean force misses the band, the internal target is
       scaled by target / F̄_sim.
     """
@@ -46,21 +52,15 @@ def _corrected_requirements(
     if failed - {"time constant", "mean force"}:
         return None  # lift-off or detachment: not a calibration matter
     tau_max = user.time_constant_max
-    if (
-        tau_max is not None
-        and req.time_constant_max is not None
-        and sim.time_constant
-        and pred.time_constant
-    ):
-        tau_sim = float(sim.time_constant)
-        too_slow = tau_sim > tau_max
-        wasteful = "time_constant" in compliance.binding and tau_sim < tau_max * (1 - TAU_ACCEPT)
-        if too_slow or wasteful:
-            scale = float(pred.time_constant) / tau_sim
-            new = replace(new, time_constant_max=(1 - TAU_AIM) * tau_max * scale)
+    if tau_max is not None and req.time_constant_max is not None:
+        bound = calibrated_tau_bound(
+            tau_max, req.time_constant_max, [(pred.time_constant, sim.time_constant)]
+        )
+        if bound is not None:
+            new = replace(new, time_constant_max=bound)
             notes.append(
-                f"tau bound calibrated to {new.time_constant_max:.5g} s "
-                f"(predicted {pred.time_constant:.5g} s, simulated {tau_sim:.5g} s)"
+                f"tau bound calibrated to {bound:.5g} s "
+                f"(predicted {pred.time_constant:.5g} s, simulated {sim.time_constant:.5g} s)"
             )
     if "mean force" in failed and sim.steady is not None and user.mean_force and req.mean_force:
         new = replace(new, mean_force=req.mean_force * user.mean_force / sim.steady.mean_force)

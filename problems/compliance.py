@@ -82,6 +82,9 @@ VARIABLES = (
 
 #: scaled constraint violation accepted as feasible (IPOPT's own tolerance is 1e-8)
 FEASIBILITY_TOLERANCE = 1e-6
+#: a row is active when its margin is at most this share of its bound (or it has a
+#: nonzero multiplier)
+ACTIVE_MARGIN = 1e-4
 
 #: IPOPT options; the limited-memory Hessian avoids second derivatives through the
 #: periodic model's rootfinder
@@ -909,7 +912,7 @@ def _constraint_report(
                 sense=row.sense,
                 margin=margin,
                 multiplier=abs(mult),
-                active=margin <= 1e-4 * max(abs(row.bound), 1e-12) or abs(mult) > 1e-8,
+                active=margin <= ACTIVE_MARGIN * max(abs(row.bound), 1e-12) or abs(mult) > 1e-8,
             )
         )
     return tuple(out)

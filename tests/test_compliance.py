@@ -279,3 +279,23 @@ def test_main_job_lands_the_simulated_tau_on_its_bound(worked):
     assert (1 - TAU_ACCEPT) * tau_max <= ver.static.time_constant <= tau_max
     # the verified ripple is the periodic prediction of the same design (exact orbit)
     assert ver.static.steady.ripple == pytest.approx(out.compliance.predicted.ripple, rel=2e-3)
+
+
+def test_calibrated_tau_bound_rule():
+    """The one τ calibration rule of both workflows, by hand: (1 − TAU_AIM) τ_max times
+    the smallest τ_pred / τ_sim of the points too slow, or active and wasteful."""
+    from centripush.design.outcome import TAU_ACCEPT, TAU_AIM, calibrated_tau_bound
+
+    aim = 1 - TAU_AIM
+    # too slow: simulated 0.21 s against 0.2 s, predicted at the bound
+    assert calibrated_tau_bound(0.2, 0.2, [(0.2, 0.21)]) == pytest.approx(aim * 0.2 * 0.2 / 0.21)
+    # active and wasteful (simulated 5 % under τ_max): relaxed; inactive: left alone
+    wasteful = 0.2 * (1 - 5 * TAU_ACCEPT)
+    assert calibrated_tau_bound(0.2, 0.19, [(0.19, wasteful)]) == pytest.approx(
+        aim * 0.2 * 0.19 / wasteful
+    )
+    assert calibrated_tau_bound(0.2, 0.19, [(0.15, wasteful)]) is None
+    # close enough, missing τ: nothing asked; several points: the smallest ratio
+    assert calibrated_tau_bound(0.2, 0.2, [(0.2, 0.2 * (1 - TAU_ACCEPT / 2)), (None, 0.3)]) is None
+    both = calibrated_tau_bound(0.2, 0.2, [(0.2, 0.21), (0.2, 0.22)])
+    assert both == pytest.approx(aim * 0.2 * 0.2 / 0.22)
