@@ -27,6 +27,7 @@ import numpy as np
 
 from centripush.design.report_kit import Figure, Section, Table, display_unit, label, quantity
 from centripush.design.workflow import DesignOutcome
+from centripush.models.display import scaled
 from centripush.models.parameters import replace_dotted
 from centripush.models.periodic import steady_state_function
 from centripush.problems.base_sizing import size_base
@@ -72,10 +73,10 @@ def _values(values: dict[str, float]) -> str:
 SCENARIO_HEADERS = (
     "scenario",
     "ω [rad/s]",
-    "F̄ pred [mN]",
-    "F̄ sim [mN]",
-    "ripple pred [mN]",
-    "ripple sim [mN]",
+    label("F̄ pred", "N"),
+    label("F̄ sim", "N"),
+    label("ripple pred", "N"),
+    label("ripple sim", "N"),
     "τ pred [s]",
     "τ sim [s]",
     "verified",
@@ -96,10 +97,10 @@ def scenario_table(r: RobustResult) -> tuple[list[str], list[list[str]]]:
             [
                 _values(s.values) + (" (worst)" if i == r.worst else ""),
                 _fmt(s.speed, digits=5),
-                _fmt(p.mean_force, 1e3),
-                _fmt(None if st is None else st.mean_force, 1e3),
-                _fmt(p.ripple, 1e3),
-                _fmt(None if st is None else st.ripple, 1e3),
+                quantity(p.mean_force, "N", unit=False),
+                quantity(None if st is None else st.mean_force, "N", unit=False),
+                quantity(p.ripple, "N", unit=False),
+                quantity(None if st is None else st.ripple, "N", unit=False),
                 _fmt(p.time_constant),
                 _fmt(None if sim is None else sim.time_constant),
                 "–" if v is None else ("yes" if v.ok else "NO"),
@@ -142,7 +143,7 @@ def _robust_section(outcome: DesignOutcome, r: RobustResult) -> Section:
     if r.mode == "retune":
         blocks.append(
             f"k and b are shared; at each scenario the motor speed is retuned until the mean "
-            f"force reads {_fmt(r.retune_force, 1e3)} mN (the retuning rule; the optimiser "
+            f"force reads {quantity(r.retune_force, 'N')} (the retuning rule; the optimiser "
             "chose this force within the band)."
         )
     else:
@@ -160,7 +161,7 @@ def _robust_section(outcome: DesignOutcome, r: RobustResult) -> Section:
     worst = r.scenarios[r.worst] if r.worst is not None else None
     if worst is not None:
         blocks.append(
-            f"Worst case: {case.requirements.objective_label} {_fmt(worst.objective, 1e3)} mN "
+            f"Worst case: {case.requirements.objective_label} {quantity(worst.objective, 'N')} "
             f"at {_values(worst.values)}."
         )
     sentence = yield_sentence(r)
@@ -193,23 +194,23 @@ def _sweep_figure(outcome: DesignOutcome, r: RobustResult) -> Figure:
         res = solve_safely(m, k, b, w)
         if r.mode == "retune":
             at_centre = solve_safely(m, k, b, r.design["speed"])
-            fixed.append(at_centre.mean_force * 1e3 if at_centre.ok else math.nan)
+            fixed.append(scaled(at_centre.mean_force, "force") if at_centre.ok else math.nan)
         ok = res.status == "ok"
-        fbar.append(res.mean_force * 1e3 if ok else math.nan)
-        ripple.append(res.ripple * 1e3 if ok else math.nan)
+        fbar.append(scaled(res.mean_force, "force") if ok else math.nan)
+        ripple.append(scaled(res.ripple, "force") if ok else math.nan)
         speeds.append(w)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.6))
     ax1.plot(xs, fbar, "o-", ms=3, label="F̄ (periodic model)")
     if fixed:
         ax1.plot(xs, fixed, "-", color="0.5", lw=0.8, label="F̄ without retuning (centre ω)")
-    target = case.requirements.mean_force * 1e3
+    target = scaled(case.requirements.mean_force, "force")
     tol = case.requirements.mean_force_tolerance
     ax1.axhspan(target * (1 - tol), target * (1 + tol), color="0.9", label="force band")
     ax1.set_xlabel(key)
-    ax1.set_ylabel("mean force F̄ [mN]")
+    ax1.set_ylabel(label("mean force F̄", "N"))
     ax1b = ax1.twinx()
     ax1b.plot(xs, ripple, "s--", ms=3, color="C3", label="ripple")
-    ax1b.set_ylabel("ripple (peak to peak) [mN]", color="C3")
+    ax1b.set_ylabel(label("ripple (peak to peak)", "N"), color="C3")
     ax1.legend(loc="lower left", fontsize=7)
     for s in r.scenarios:
         ax1.axvline(s.values[key], color="0.6", lw=0.6, ls=":")
@@ -289,7 +290,7 @@ def robust_summary_text(outcome: DesignOutcome) -> str:
         w = r.scenarios[r.worst]
         text += (
             f" Worst case: {outcome.case.requirements.objective_label} "
-            f"{_fmt(w.objective, 1e3)} mN at {_values(w.values)}."
+            f"{quantity(w.objective, 'N')} at {_values(w.values)}."
         )
     if r.yield_ is not None:
         y = r.yield_
@@ -387,11 +388,13 @@ def robust_pareto_blocks(outcome: DesignOutcome) -> list[Any]:
     fig = matplotlib.figure.Figure(figsize=(5.5, 3.6))
     ax = fig.add_subplot()
     good = [(t, p) for t, p, _ in pts if p.ok and p.worst_objective is not None]
-    xs = [t * 1e3 for t, _ in good]
-    worst = [float(p.worst_objective or math.nan) * 1e3 for _, p in good]
-    ax.plot(xs, worst, "o-", label="robust: k, b shared, ω per scenario")
+    xs = [scaled(t, "time") for t, _ in good]
+    worst = [scaled(float(p.worst_objective or math.nan), "force") for _, p in good]
+    shared = "k, b shared, ω per scenario" if r.mode == "retune" else "k, b and ω shared"
+    ax.plot(xs, worst, "o-", label=f"robust: {shared}")
     if user_tau is not None and r.worst_objective is not None:
-        ax.plot([user_tau * 1e3], [r.worst_objective * 1e3], "r*", ms=12, label="chosen design")
+        chosen = [scaled(r.worst_objective, "force")]
+        ax.plot([scaled(user_tau, "time")], chosen, "r*", ms=12, label="chosen design")
     ax.legend()
     ax.set_xscale("log")
     ax.set_xticks(xs, [f"{x:.0f}" for x in xs])

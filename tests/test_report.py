@@ -297,3 +297,25 @@ def test_infeasible_design_report_says_so_first() -> None:
     # no design: the window and force capability are those of the case file's ω
     window = next(s for s in sections if s.title == "Operating window")
     assert "The case speed 900.0 rad/s" in str(window.blocks[0])
+
+
+@pytest.mark.slow
+def test_robust_pareto_label_follows_the_mode():
+    """The robust Pareto line names what the scenarios share: in "fixed" mode ω too."""
+    import tomllib
+
+    from centripush.design.case import case_from_dict
+    from centripush.design.report_kit import Figure
+    from centripush.design.robust_report import robust_pareto_blocks
+    from centripush.design.workflow import design_case_outcome
+
+    data = tomllib.loads(bundled_case("worked-example-robust").read_text(encoding="utf-8"))
+    data["requirements"]["robust"] = "fixed"  # one ω: a narrower box stays feasible
+    data["uncertainty"]["platform.friction"] = {"from": 0.395, "to": 0.405}
+    case = case_from_dict(data, "fixed.toml")
+    outcome = design_case_outcome(case, verify=False, joint_design=False)
+    assert outcome.robust is not None and outcome.robust.mode == "fixed"
+    (fig,) = [b for b in robust_pareto_blocks(outcome) if isinstance(b, Figure)]
+    labels = [line.get_label() for ax in fig.fig.axes for line in ax.get_lines()]
+    assert "robust: k, b and ω shared" in labels
+    assert not any("ω per scenario" in s for s in labels)
