@@ -414,34 +414,45 @@ class SupportProblem:
             return None
         return (omega * w[0], omega * w[1], omega)
 
+    def _sliding_terms(self, v: Vec3) -> tuple[list[float], list[float]] | None:
+        """Gradient and Hessian (packed as :data:`Sym3`) at ``v`` of the quadratic part
+        plus the dissipation of every sliding support, None where a support's slip
+        velocity is zero (the sliding pattern is not differentiable there).  The tip's
+        term is left to the caller: its pattern decides whether the tip slides."""
+        a, r = self.a, self.r
+        av = mul_sym3(a, v)
+        grad = [av[0] - r[0], av[1] - r[1], av[2] - r[2]]
+        hess = list(a)
+        for (px, py), ci in zip(self.rho, self.c, strict=True):
+            if ci == 0.0:
+                continue
+            ux, uy = v[0] - v[2] * py, v[1] + v[2] * px
+            nu = math.hypot(ux, uy)
+            if nu == 0.0:
+                return None
+            nx, ny = ux / nu, uy / nu
+            grad[0] += ci * nx
+            grad[1] += ci * ny
+            grad[2] += ci * (-py * nx + px * ny)
+            sx, sy = -ny, nx  # I − n nᵀ = s sᵀ
+            s2 = -py * sx + px * sy
+            f = ci / nu
+            hess[0] += f * sx * sx
+            hess[1] += f * sy * sy
+            hess[2] += f * s2 * s2
+            hess[3] += f * sx * sy
+            hess[4] += f * sx * s2
+            hess[5] += f * sy * s2
+        return grad, hess
+
     def slide(self, v0: Vec3, max_iter: int = 25) -> tuple[Vec3, int] | None:
         """Damped Newton for the all-sliding pattern; None unless optimal."""
         v = v0
-        a, r = self.a, self.r
         for it in range(max_iter):
-            av = mul_sym3(a, v)
-            g0, g1, g2 = av[0] - r[0], av[1] - r[1], av[2] - r[2]
-            h00, h11, h22, h01, h02, h12 = a
-            for (px, py), ci in zip(self.rho, self.c, strict=True):
-                if ci == 0.0:
-                    continue
-                ux, uy = v[0] - v[2] * py, v[1] + v[2] * px
-                nu = math.hypot(ux, uy)
-                if nu == 0.0:
-                    return None
-                nx, ny = ux / nu, uy / nu
-                g0 += ci * nx
-                g1 += ci * ny
-                g2 += ci * (-py * nx + px * ny)
-                sx, sy = -ny, nx  # I − n nᵀ = s sᵀ
-                s2 = -py * sx + px * sy
-                f = ci / nu
-                h00 += f * sx * sx
-                h11 += f * sy * sy
-                h22 += f * s2 * s2
-                h01 += f * sx * sy
-                h02 += f * sx * s2
-                h12 += f * sy * s2
+            terms = self._sliding_terms(v)
+            if terms is None:
+                return None
+            (g0, g1, g2), (h00, h11, h22, h01, h02, h12) = terms
             if self.c_tip > 0:
                 g = self.tip
                 s = g[0] * v[0] + g[1] * v[1] + g[2] * v[2]
@@ -525,31 +536,11 @@ class SupportProblem:
         v = (v0[0] - s * n[0], v0[1] - s * n[1], v0[2] - s * n[2])
         if all(v[0] - v[2] * py == 0.0 and v[1] + v[2] * px == 0.0 for px, py in self.rho):
             v = e1
-        a, r = self.a, self.r
         for _ in range(max_iter):
-            av = mul_sym3(a, v)
-            gr = [av[0] - r[0], av[1] - r[1], av[2] - r[2]]
-            hs = list(a)
-            for (px, py), ci in zip(self.rho, self.c, strict=True):
-                if ci == 0.0:
-                    continue
-                ux, uy = v[0] - v[2] * py, v[1] + v[2] * px
-                nu = math.hypot(ux, uy)
-                if nu == 0.0:
-                    return None
-                nx, ny = ux / nu, uy / nu
-                gr[0] += ci * nx
-                gr[1] += ci * ny
-                gr[2] += ci * (-py * nx + px * ny)
-                sx, sy = -ny, nx
-                s2 = -py * sx + px * sy
-                f = ci / nu
-                hs[0] += f * sx * sx
-                hs[1] += f * sy * sy
-                hs[2] += f * s2 * s2
-                hs[3] += f * sx * sy
-                hs[4] += f * sx * s2
-                hs[5] += f * sy * s2
+            terms = self._sliding_terms(v)
+            if terms is None:
+                return None
+            gr, hs = terms
             # the multiplier of the tip: the gradient's part along g must be −λ_t g
             lam_t = -(gr[0] * g[0] + gr[1] * g[1] + gr[2] * g[2]) / gg
             res = (gr[0] + lam_t * g[0], gr[1] + lam_t * g[1], gr[2] + lam_t * g[2])
