@@ -211,3 +211,61 @@ def test_friction_problem_with_the_tip_matches_a_conic_solver(seed: int) -> None
     ref = d * np.array(z.value)
     dv = np.array(v) - ref
     assert math.sqrt(dv @ a @ dv) <= 1e-6 * unit, (pattern, v, ref)
+
+
+def _onset_problem(seed: int) -> tuple[tuple, tuple, tuple]:
+    """(r, rho, c) of a step near the onset of forward slip: unequal loads, |r_F| 0.7 to
+    1.02 of Σc, a small yaw part, supports scattered about the robot's triangle."""
+    rng = np.random.default_rng(seed)
+    base = np.array([(0.02, 0.0), (-0.015, 0.018), (-0.015, -0.018)])
+    rho = tuple((float(x), float(y)) for x, y in base + rng.normal(0, 2e-3, (3, 2)))
+    c = tuple(float(x) for x in rng.uniform(0.5e-6, 8e-6, size=3))
+    ang = float(rng.uniform(-0.2, 0.2))
+    s = sum(c) * float(rng.uniform(0.7, 1.02))
+    r = (s * math.cos(ang), s * math.sin(ang), float(rng.normal(0, 0.2)) * s * 0.02)
+    return r, rho, c
+
+
+# seeds of _onset_problem where the former rotation-centre stick test reported stick
+# although the platform slips (by up to 5 % of the frictionless velocity), plus the
+# momentum of a half step of the turning run that it held stuck (None)
+@pytest.mark.parametrize("seed", [5, 17, 22, 37, 209, 303, 378, 418, 507, 996, 1081, 1099, None])
+def test_stick_test_at_a_slip_onset_with_a_far_rotation_centre(seed: int | None) -> None:
+    # the critical twist of such a step is a rotation about a far-away centre: a search
+    # from the supports stopped short of it and held the platform a few steps too long,
+    # the error the turning runs' convergence showed.  Reference: the conic solver.
+    mt, iz = 0.1, 3e-5
+    if seed is None:
+        mt = 0.10042
+        r = (6.570665192166892e-06, 2.822921702308245e-09, 3.609714004219829e-08)
+        rho = ((0.01999999815422428, 8.592498199876405e-06),
+               (-0.015007731864048099, 0.017993553965151943),
+               (-0.01499226536728832, -0.01800644271245176))  # fmt: skip
+        c = (3.4547845869637377e-06, 3.3436269324536106e-06, 9.123170075745372e-07)
+    else:
+        r, rho, c = _onset_problem(seed)
+    a = np.diag([mt, mt, iz])
+    prob = SupportProblem((mt, mt, iz, 0.0, 0.0, 0.0), r, rho, c, (0.0, 0.0, 0.0), 0.0,
+                          (1 / mt, 1 / mt, 1 / iz))  # fmt: skip
+    assert not prob.stick_exact()
+    v, pattern, _ = prob.solve((0.0, 0.0, 0.0), "stick")
+    ref = _cvxpy_solution(a, np.array(r), rho, c)
+    vf = np.linalg.solve(a, r)
+    dv = np.array(v) - ref
+    assert pattern == "slide"
+    assert math.sqrt(ref @ a @ ref) > 1e-5 * math.sqrt(vf @ a @ vf)  # a real slip
+    assert math.sqrt(dv @ a @ dv) <= 1e-6 * math.sqrt(vf @ a @ vf), (pattern, v, ref)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_stick_test_agrees_with_the_conic_solver_near_the_onset(seed: int) -> None:
+    r, rho, c = _onset_problem(5000 + seed)
+    mt, iz = 0.1, 3e-5
+    a = np.diag([mt, mt, iz])
+    prob = SupportProblem((mt, mt, iz, 0.0, 0.0, 0.0), r, rho, c, (0.0, 0.0, 0.0), 0.0,
+                          (1 / mt, 1 / mt, 1 / iz))  # fmt: skip
+    v, pattern, _ = prob.solve((0.0, 0.0, 0.0), "stick")
+    ref = _cvxpy_solution(a, np.array(r), rho, c)
+    vf = np.linalg.solve(a, r)
+    dv = np.array(v) - ref
+    assert math.sqrt(dv @ a @ dv) <= 1e-6 * math.sqrt(vf @ a @ vf), (pattern, v, ref)

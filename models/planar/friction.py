@@ -18,7 +18,9 @@ minimiser v* has one of: (i) every point sliding, (ii) one support stuck and the
 pivoting about it, (iii) v* = 0.  :class:`SupportProblem` (three supports and the tip, in
 plain floats) has an exact, checkable solution for each:
 
-- (iii) v = 0 is optimal iff some λ with ‖λ_i‖ <= c_i gives Σ G_iᵀ λ_i = r;
+- (iii) v = 0 is optimal iff some λ with ‖λ_i‖ <= c_i gives Σ G_iᵀ λ_i = r, i.e. iff
+  Σ c_i ‖G_i d‖ >= 1 for every twist d on the plane rᵀd = 1 (a 2-D convex minimisation
+  with a finite minimiser: :meth:`SupportProblem.stick_exact`);
 - (ii) on the pivot line v = Ω w_i (G_i w_i = 0) the other points slide at |Ω| ‖G_j w_i‖,
   so J(Ω w_i) = ½ a Ω² − β Ω + C |Ω| and Ω = sgn β (|β| − C)⁺ / a in closed form;
 - (i) J is smooth near v*: damped Newton with Armijo backtracking from a warm start.
@@ -200,7 +202,7 @@ class SupportProblem:
     diagonal of M⁻¹ (M <= A, so ‖x‖_{M⁻¹} bounds ‖x‖_{A⁻¹} in the tolerance).
     """
 
-    __slots__ = ("a", "c", "c_tip", "minv", "r", "rho", "tip", "tol")
+    __slots__ = ("a", "c", "c_tip", "minv", "r", "rho", "tip", "tol", "twist")
 
     def __init__(
         self,
@@ -221,6 +223,7 @@ class SupportProblem:
         if c_tip > 0:
             scale += c_tip * self.mnorm(tip)
         self.tol = TOL * scale
+        self.twist: Vec3 | None = None  # set by stick_exact: a start for the slip patterns
 
     def mnorm(self, x: Vec3) -> float:
         m = self.minv
@@ -255,82 +258,145 @@ class SupportProblem:
     def stick_exact(self) -> bool:
         """v = 0 is optimal iff J'(0; d) = Σ c_i ‖G_i d‖ − rᵀd >= 0 for every twist d.
 
-        Translations (Ω = 0): ‖r_F‖ <= Σ c_i.  Rotations Ω = σ = ±1 about a centre p:
-        ‖G_i d‖ = |ρ_i − p| and rᵀd = σ (r_x p_y − r_y p_x + r_z), so the condition is
-        min_p h_σ(p) >= 0 with h_σ(p) = Σ c_i |ρ_i − p| − σ (r_x p_y − r_y p_x + r_z),
-        convex in p (a Fermat–Weber function plus a linear one).  Its minimiser is a
-        support ρ_i when the other terms' gradient there is within c_i (closed form),
-        else a smooth point, found by damped Newton (h_σ is smooth and strictly convex
-        off the supports).
+        A twist with J'(0; d) < 0 has rᵀd > 0 and can be scaled onto the plane rᵀd = 1,
+        so the condition is  ψ* = min {ψ(d) : rᵀd = 1} >= 1  with ψ(d) = Σ c_i ‖G_i d‖.
+        With two supports loaded ψ is a norm, so the minimum is attained at a finite
+        twist of the plane (a parametrisation by the rotation centre is not: the critical
+        twist of a nearly translating onset has its centre far away, where a search from
+        the supports stops short and wrongly reports stick).  In coordinates z of the
+        plane G_i d = b_i + A_i z; the minimiser is a vertex z_i (A_i z_i = −b_i: the
+        rotation about support i) when the other terms' gradient g there satisfies
+        ‖A_i⁻ᵀ g‖ <= c_i, else a smooth point, found by damped Newton (a convex function,
+        smooth off the vertices); any iterate with ψ < 1 proves slip on the way.
         """
-        r = self.r
-        ctot = sum(self.c)
-        if math.hypot(r[0], r[1]) > ctot * (1.0 + 1e-12):
-            return False
-        for sgn in (1.0, -1.0):
-            lin = (sgn * r[1], -sgn * r[0])  # ∇ of −σ (r_x p_y − r_y p_x)
+        r, rho = self.r, self.rho
+        loaded = [i for i in range(3) if self.c[i] > 0.0]
+        if len(loaded) < 2:  # at most one support: only a force at it can be held
+            if not loaded:
+                return r[0] == 0.0 and r[1] == 0.0 and r[2] == 0.0
+            qx, qy = rho[loaded[0]]
+            moment = r[2] - (-qy * r[0] + qx * r[1])
+            return (math.hypot(r[0], r[1]) <= self.c[loaded[0]] * (1.0 + 1e-12)
+                    and abs(moment) * math.sqrt(self.minv[2]) <= self.tol)  # fmt: skip
+        # scaled twist (d_x, d_y, L Ω): comparable components
+        length = max(math.hypot(qx, qy) for qx, qy in rho)
+        rt = (r[0], r[1], r[2] / length)
+        rn = math.sqrt(rt[0] * rt[0] + rt[1] * rt[1] + rt[2] * rt[2])
+        if rn == 0.0:
+            return True
+        n = (rt[0] / rn, rt[1] / rn, rt[2] / rn)
+        k = (1.0, 0.0, 0.0) if abs(n[0]) < 0.9 else (0.0, 1.0, 0.0)
+        e1 = (n[1] * k[2] - n[2] * k[1], n[2] * k[0] - n[0] * k[2], n[0] * k[1] - n[1] * k[0])
+        l1 = math.sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2])
+        e1 = (e1[0] / l1, e1[1] / l1, e1[2] / l1)
+        e2 = (n[1] * e1[2] - n[2] * e1[1], n[2] * e1[0] - n[0] * e1[2], n[0] * e1[1] - n[1] * e1[0])
+        d0 = (n[0] / rn, n[1] / rn, n[2] / rn)
+        # G_i d = b_i + A_i z, A_i = [[a0, a1], [a2, a3]]
+        terms = []
+        for i in loaded:
+            qx, qy = rho[i]
+            sx, sy = -qy / length, qx / length
+            b = (d0[0] + sx * d0[2], d0[1] + sy * d0[2])
+            am = (e1[0] + sx * e1[2], e2[0] + sx * e2[2], e1[1] + sy * e1[2], e2[1] + sy * e2[2])
+            terms.append((self.c[i], b, am))
+        limit = 1.0 - 1e-12
 
-            def h(px: float, py: float, sgn: float = sgn) -> float:
-                val = -sgn * (r[0] * py - r[1] * px + r[2])
-                for (qx, qy), ci in zip(self.rho, self.c, strict=True):
-                    val += ci * math.hypot(qx - px, qy - py)
-                return val
+        def psi(z1: float, z2: float) -> float:
+            return sum(c * math.hypot(b[0] + am[0] * z1 + am[1] * z2,
+                                      b[1] + am[2] * z1 + am[3] * z2)
+                       for c, b, am in terms)  # fmt: skip
 
-            at_vertex = False
-            for i, (qx, qy) in enumerate(self.rho):
-                gx, gy = lin
-                for j, ((ox, oy), cj) in enumerate(zip(self.rho, self.c, strict=True)):
-                    if j != i:
-                        d = math.hypot(qx - ox, qy - oy)
-                        gx += cj * (qx - ox) / d
-                        gy += cj * (qy - oy) / d
-                if math.hypot(gx, gy) <= self.c[i]:
-                    at_vertex = True
-                    if h(qx, qy) < -self.tol * 1e-3:
-                        return False
+        def gradient(z1: float, z2: float, skip: int) -> tuple[float, float]:
+            gx = gy = 0.0
+            for j, (c, b, am) in enumerate(terms):
+                if j == skip:
+                    continue
+                ux = b[0] + am[0] * z1 + am[1] * z2
+                uy = b[1] + am[2] * z1 + am[3] * z2
+                nu = math.hypot(ux, uy)
+                gx += c * (am[0] * ux + am[2] * uy) / nu
+                gy += c * (am[1] * ux + am[3] * uy) / nu
+            return gx, gy
+
+        # the vertices: rotations about one support
+        best = (0.0, 0.0)
+        best_val = psi(0.0, 0.0)
+        for i, (c, b, am) in enumerate(terms):
+            det = am[0] * am[3] - am[1] * am[2]
+            if det == 0.0:
+                continue  # that rotation is parallel to the plane: no vertex
+            z1 = -(am[3] * b[0] - am[1] * b[1]) / det
+            z2 = -(-am[2] * b[0] + am[0] * b[1]) / det
+            val = psi(z1, z2)
+            if val < best_val:
+                best, best_val = (z1, z2), val
+            gx, gy = gradient(z1, z2, i)
+            # A_i⁻ᵀ g
+            wx = (am[3] * gx - am[2] * gy) / det
+            wy = (-am[1] * gx + am[0] * gy) / det
+            if math.hypot(wx, wy) <= c:  # the minimiser is this vertex
+                return val >= limit or self._slip_start(length, d0, e1, e2, z1, z2, val)
+        # a smooth minimiser: damped Newton from the best point so far (nudged off a vertex)
+        z1, z2 = best
+        if best != (0.0, 0.0):
+            z1, z2 = 0.999 * z1, 0.999 * z2
+        val = psi(z1, z2)
+        for _ in range(100):
+            gx = gy = h11 = h22 = h12 = 0.0
+            for c, b, am in terms:
+                ux = b[0] + am[0] * z1 + am[1] * z2
+                uy = b[1] + am[2] * z1 + am[3] * z2
+                nu = math.hypot(ux, uy)
+                if nu == 0.0:
+                    return False  # on a vertex that is not the minimiser: undecided
+                gx += c * (am[0] * ux + am[2] * uy) / nu
+                gy += c * (am[1] * ux + am[3] * uy) / nu
+                # (I − u uᵀ/|u|²)/|u| = s sᵀ/|u|³ with s ⟂ u; Aᵀ s
+                tx = am[0] * -uy + am[2] * ux
+                ty = am[1] * -uy + am[3] * ux
+                f = c / (nu * nu * nu)
+                h11 += f * tx * tx
+                h22 += f * ty * ty
+                h12 += f * tx * ty
+            det = h11 * h22 - h12 * h12
+            if det <= 1e-14 * (h11 * h22):
+                return False  # degenerate: leave it to the other patterns
+            s1 = -(h22 * gx - h12 * gy) / det
+            s2 = -(h11 * gy - h12 * gx) / det
+            slope = gx * s1 + gy * s2
+            # −slope is the squared Newton decrement, about 2 (ψ − ψ*) near the minimum
+            if -slope <= 1e-14 * val or val + slope >= limit:  # decided: ψ* <= ψ, ψ* >= 1
+                return val + slope >= limit or self._slip_start(length, d0, e1, e2, z1, z2, val)
+            step = 1.0
+            while True:
+                nv = psi(z1 + step * s1, z2 + step * s2)
+                if nv <= val + 1e-4 * step * slope:
                     break
-            if at_vertex:
-                continue
-            # smooth minimiser: damped Newton from the load-weighted centre
-            px = sum(ci * q[0] for q, ci in zip(self.rho, self.c, strict=True)) / ctot
-            py = sum(ci * q[1] for q, ci in zip(self.rho, self.c, strict=True)) / ctot
-            for _ in range(60):
-                gx, gy = lin
-                hxx = hyy = hxy = 0.0
-                for (qx, qy), ci in zip(self.rho, self.c, strict=True):
-                    dx, dy = px - qx, py - qy
-                    d = math.hypot(dx, dy)
-                    if d == 0.0:
-                        break
-                    gx += ci * dx / d
-                    gy += ci * dy / d
-                    f = ci / (d * d * d)
-                    hxx += f * dy * dy
-                    hyy += f * dx * dx
-                    hxy -= f * dx * dy
-                det = hxx * hyy - hxy * hxy
-                if det <= 0.0:
-                    break
-                sx = -(hyy * gx - hxy * gy) / det
-                sy = -(hxx * gy - hxy * gx) / det
-                h0 = h(px, py)
-                if h0 < -self.tol * 1e-3:
-                    return False  # a twist along which friction cannot hold
-                if math.hypot(gx, gy) <= 1e-13 * ctot:
-                    break
-                noise = 1e-13 * (abs(h0) + ctot * (1.0 + math.hypot(px, py)))
-                step = 1.0
-                slope = gx * sx + gy * sy
-                while h(px + step * sx, py + step * sy) > h0 + 1e-4 * step * slope + noise:
-                    step *= 0.5
-                    if step < 1e-6:
-                        break
-                if step < 1e-6:
-                    break  # no further decrease at rounding level: h0 is the minimum
-                px, py = px + step * sx, py + step * sy
-            if h(px, py) < -self.tol * 1e-3:
-                return False
-        return True
+                step *= 0.5
+                if step < 1e-10:  # no decrease at rounding level
+                    if val >= limit:
+                        return val + slope >= limit and -slope <= 1e-10 * val
+                    return self._slip_start(length, d0, e1, e2, z1, z2, val)
+            z1, z2, val = z1 + step * s1, z2 + step * s2, nv
+        # not converged: slip if proven, else undecided (the other patterns and the dual)
+        return False if val >= limit else self._slip_start(length, d0, e1, e2, z1, z2, val)
+
+    def _slip_start(
+        self, length: float, d0: Vec3, e1: Vec3, e2: Vec3, z1: float, z2: float, val: float
+    ) -> bool:
+        """Record, for the slip patterns' Newton, the minimiser of J along the twist at plane
+        coordinates (z1, z2), where ψ = ``val`` < 1: v = t d with t = (1 − ψ) / dᵀA d (J is
+        ½ t² dᵀA d − t (1 − ψ) along it); the best start near a slip onset, where v is
+        tiny and the warm start and A⁻¹ r are far.  Returns False (not stuck)."""
+        d = (
+            d0[0] + z1 * e1[0] + z2 * e2[0],
+            d0[1] + z1 * e1[1] + z2 * e2[1],
+            (d0[2] + z1 * e1[2] + z2 * e2[2]) / length,
+        )
+        ad = mul_sym3(self.a, d)
+        t = (1.0 - val) / (d[0] * ad[0] + d[1] * ad[1] + d[2] * ad[2])
+        self.twist = (t * d[0], t * d[1], t * d[2])
+        return False
 
     def stick_witness(self, tip_weight: float = 1.0) -> bool:
         """Sufficient test of v = 0: λ_i = c_i G_i m, (Σ c_i G_iᵀ G_i) m = r, in the discs
@@ -575,6 +641,8 @@ class SupportProblem:
         """Newton's starts: the warm start, the velocity without friction, and next to each
         pivot line's minimiser (the slide minimiser of a near-pivot lies there)."""
         first = self._start(warm)
+        if self.twist is not None:
+            yield self.twist
         yield first
         vf = solve_sym3(self.a, self.r)
         if first != vf:
