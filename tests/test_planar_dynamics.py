@@ -8,6 +8,7 @@ import subprocess
 import sys
 from functools import cache
 
+import numpy as np
 import pytest
 from planar_cases import mirrored, one_d, planar
 
@@ -177,21 +178,28 @@ def test_cli_simulate_and_limits_on_the_bundled_planar_case() -> None:
 
 
 @pytest.mark.slow
-def test_turning_metrics_converge_with_the_step() -> None:
-    # no closed form for a turning platform: the reference is the run at 800 steps per
-    # period; errors at 100, 200, 400 shrink, at least first order overall (the scheme is
-    # second order where every point slides or sticks, first order through pivots)
+def test_turning_metrics_converge_with_the_step_at_second_order() -> None:
+    # no closed form for a turning platform: the reference is the run at 1600 steps per
+    # period.  The run covers three whole common periods of the motors (2π/50 s), so
+    # every step size ends at the same instant and the window is the same; errors at
+    # 100 … 800 steps fall at about second order (docs/model.md §12: the slip-onset stick
+    # test and the turn-angle refinement make the 2-D transitions second order too)
     case = planar(push=False, left=950.0, right=900.0)
-    runs = {spp: simulate_planar(case, 0.3, steps_per_period=spp).metrics for spp in
-            (100, 200, 400, 800)}  # fmt: skip
-    ref = runs[800]
+    duration = 3 * 2 * math.pi / 50.0
+    spps = [100, 200, 400, 800]
+    runs = {n: simulate_planar(case, duration, steps_per_period=n).metrics
+            for n in [*spps, 1600]}  # fmt: skip
+    ref = runs[1600]
     assert ref is not None
     errs_v, errs_y = [], []
-    for spp in (100, 200, 400):
-        m = runs[spp]
+    for n in spps:
+        m = runs[n]
         assert m is not None
-        errs_v.append(abs(m.velocity_forward - ref.velocity_forward) / ref.velocity_forward)
-        errs_y.append(abs(m.yaw_rate - ref.yaw_rate) / abs(ref.yaw_rate))
-    assert errs_y[2] < errs_y[1] < errs_y[0] and errs_y[0] / errs_y[2] > 4.0
-    assert max(errs_v[1:]) < 0.25 * errs_v[0]
-    assert errs_v[1] < 5e-3 and errs_y[1] < 1e-2  # the default step's accuracy
+        errs_v.append(abs(m.velocity_forward / ref.velocity_forward - 1))
+        errs_y.append(abs(m.yaw_rate / ref.yaw_rate - 1))
+    assert errs_v == sorted(errs_v, reverse=True) and errs_y == sorted(errs_y, reverse=True)
+    # observed order: least-squares slope of log(error) against log(h), h ∝ 1/steps
+    log_h = -np.log(spps)
+    assert np.polyfit(log_h, np.log(errs_v), 1)[0] > 1.8
+    assert np.polyfit(log_h, np.log(errs_y), 1)[0] > 1.8
+    assert errs_v[1] < 2e-3 and errs_y[1] < 3e-3  # the default step's accuracy

@@ -23,18 +23,23 @@ Scheme (one step t_k → t_k + h, midpoint Moreau–Jean):
    throughout (every point sliding at both ends, no slip reversal) takes the direction
    of the step's mean slip velocity instead (:meth:`_Stepper.midpoint_slide`);
 4. q_{k+1} = q_m + (h/2) v_{k+1};
-5. a step whose pattern changes (a point sticks or starts to slip, the slip reverses,
-   the needle touches or leaves) is halved recursively down to h / 2^d, 2^d >= T/h
-   (:meth:`_Stepper.advance`), so that the transition's first-order error falls in a
-   sub-step of about h²/T.
+5. a step whose pattern changes (a point sticks or starts to slip, the needle touches or
+   leaves, the tip sticks on the face or its slip reverses) or in which a sliding
+   support's slip direction turns by more than TURN_ANGLE h/T (a reversal, or a
+   near-stick swinging past) is halved recursively down to h / 2^d, 2^d >= T/h
+   (:meth:`_Stepper.advance`): a transition's first-order error then falls in a
+   sub-step of about h²/T, and a fast turn of the friction direction is followed in
+   sub-steps whose turn shrinks with h.
 
-Order: in 1-D phases (every point sliding one way, or stuck) the velocity update is
-exact and the position update trapezoidal, and with the refinement at transitions the
-scheme is second order (the reduction tests measure about 2 or better); in 2-D the
-midpoint slip direction keeps smooth slip second order, and pivots and near-threshold
-steps leave a first-order part (the turning test and ``benchmarks/bench_planar.py``
-measure it).  The support loads take the needle force of the step's start estimate
-k δ_m + b ġ(v_k).
+Order: second.  In 1-D phases (every point sliding one way, or stuck) the velocity
+update is exact and the position update trapezoidal; the midpoint slip direction keeps
+smooth 2-D slip second order, pivots keep their slip directions, and the refinement
+above keeps the transitions second order (the reduction tests, the turning test and
+``benchmarks/bench_planar.py`` measure it).  Two things this rests on: the stick test of
+:mod:`models.planar.friction` is exact also at a slip onset whose critical twist is a
+rotation about a far-away centre (a false stick there delays the onset by whole steps, a
+first-order error), and the turn-angle criterion scales with h.  The support loads take
+the needle force of the step's start estimate k δ_m + b ġ(v_k).
 
 Tipping: after each step the loads at t_{k+1} are checked; a negative one stops the run
 with status ``tipping`` (or ``liftoff`` when the sum of the loads is 0 there), the
@@ -54,6 +59,7 @@ from centripush.models.planar.friction import (
     PIVOT,
     SLIDE,
     STICK,
+    TIP_STUCK,
     SupportProblem,
     Sym3,
     Vec3,
@@ -75,6 +81,9 @@ SETTLE_PUSH = 1.5
 STEADY_DRIFT = 1e-4
 #: s, the longest adaptive run
 ADAPTIVE_LIMIT = 20.0
+#: rad per (step / period of the fastest motor): a step in which a sliding support's slip
+#: direction turns by more than TURN_ANGLE h / T is refined (0.25 rad at 200 steps)
+TURN_ANGLE = 50.0
 
 
 def default_duration(case: PlanarCase) -> float:
@@ -158,7 +167,7 @@ def _not_steady(res: PlanarResult, total: float) -> PlanarResult:
 class _State:
     """The state at a step boundary, with what the next step needs to know."""
 
-    __slots__ = ("contact", "hint", "impulse", "q", "stuck", "v")
+    __slots__ = ("contact", "hint", "impulse", "q", "stuck", "tip", "v")
 
     def __init__(
         self,
@@ -168,9 +177,12 @@ class _State:
         contact: bool,
         hint: str,
         impulse: float = 0.0,
+        tip: int = 0,
     ) -> None:
         self.q, self.v, self.stuck, self.contact, self.hint = q, v, stuck, contact, hint
         self.impulse = impulse  # N s, needle impulse of the step that ended here
+        # the tip on the face, with tip friction: its slip sense (±1), 0 stuck or else
+        self.tip = tip
 
 
 class _Tipped(Exception):
@@ -224,6 +236,7 @@ class _Stepper:
         self.face = self.normal[0] * self.tip[0] + self.normal[1] * self.tip[1]
         self.face += case.scenario.gap
         self.depth = max(1, math.ceil(math.log2(case.fastest_period / h)))
+        self.turn_cos = math.cos(min(0.5 * math.pi, TURN_ANGLE * h / case.fastest_period))
         self.counts = {STICK: 0, PIVOT: 0, SLIDE: 0, "tip_stuck": 0, "dual": 0, "free": 0}
         self.counts["resolves"] = 0
         self.counts["midpoint"] = 0
@@ -301,17 +314,19 @@ class _Stepper:
         f_est = 0.0
         if self.case.push and delta > 0.0:
             f_est = max(0.0, self.k * delta + self.b * gnv)
-        fbx, fby = -f_est * (c * nx + s * ny), -f_est * (-s * nx + c * ny)
-        for i in range(3):
-            intn[i] += (self.nf[i][0] * fbx + self.nf[i][1] * fby) * h
-        if min(intn) < 0.0:
-            raise _Tipped(t0, h, (fbx, fby))
+        base = intn
         mus, mu = self.mu_s, self.mu
-        cs = (
-            (mus if st.stuck[0] else mu) * intn[0],
-            (mus if st.stuck[1] else mu) * intn[1],
-            (mus if st.stuck[2] else mu) * intn[2],
-        )
+        coef = tuple(mus if st.stuck[i] else mu for i in range(3))
+
+        def bounds(f: float) -> tuple[float, float, float]:
+            """The supports' friction bounds μ ∫N_i dt with the needle force f."""
+            fbx, fby = -f * (c * nx + s * ny), -f * (-s * nx + c * ny)
+            n = [base[i] + (self.nf[i][0] * fbx + self.nf[i][1] * fby) * h for i in range(3)]
+            if min(n) < 0.0:
+                raise _Tipped(t0, h, (fbx, fby))
+            return (coef[0] * n[0], coef[1] * n[1], coef[2] * n[2])
+
+        cs = bounds(f_est)
         mt, iz = self.mt, self.iz
         mv = (mt * v[0] + imp[0], mt * v[1] + imp[1], iz * v[2] + imp[2])
         ctip = self.mu_t * h * f_est
@@ -339,6 +354,7 @@ class _Stepper:
             if fc < 0.0:  # the damper would pull: no contact in this step
                 self.counts["resolves"] += 1
                 contact, fc = False, 0.0
+                cs = bounds(0.0)  # and no needle force in the loads
         if not contact:
             prob = SupportProblem(
                 (mt, mt, iz, 0.0, 0.0, 0.0),
@@ -362,13 +378,20 @@ class _Stepper:
         )
         q1 = (qm[0] + 0.5 * h * v1[0], qm[1] + 0.5 * h * v1[1], qm[2] + 0.5 * h * v1[2])
         hint = pattern if pattern in (STICK, PIVOT, SLIDE) else SLIDE
-        new = _State(q1, v1, stuck, contact, hint, fc * h)  # type: ignore[arg-type]
-        # a reversal of a sliding support within the step is a transition too
+        tip = 0
+        if contact and ctip > 0.0 and pattern not in (STICK, TIP_STUCK):
+            slip = gt[0] * v1[0] + gt[1] * v1[1] + gt[2] * v1[2]
+            tip = 1 if slip > 0.0 else -1 if slip < 0.0 else 0
+        new = _State(q1, v1, stuck, contact, hint, fc * h, tip)  # type: ignore[arg-type]
+        # a sliding support whose slip direction turns by more than TURN_ANGLE h/T
+        # within the step (a reversal, or a near-stick swinging past) is refined too
         if new.stuck == st.stuck and contact == st.contact:
+            lim = self.turn_cos
             for px, py in rho:
                 u0x, u0y = v[0] - v[2] * py, v[1] + v[2] * px
                 u1x, u1y = v1[0] - v1[2] * py, v1[1] + v1[2] * px
-                if u0x * u1x + u0y * u1y < 0.0:
+                dot = u0x * u1x + u0y * u1y
+                if dot < lim * math.sqrt((u0x * u0x + u0y * u0y) * (u1x * u1x + u1y * u1y)):
                     new.hint = "reversal"
                     break
         return new
@@ -412,11 +435,16 @@ class _Stepper:
         return vn
 
     def advance(self, t0: float, h: float, st: _State, depth: int) -> _State:
-        """One step, halved recursively (to h / 2^depth_max) where its pattern changes:
-        the stick/slip, contact or slip-sense transition then falls in a sub-step of
-        about h²/T, which keeps the scheme second order through transitions."""
+        """One step, halved recursively (to h / 2^depth_max) where its pattern changes or
+        a slip direction turns fast: the stick/slip or contact transition then falls in a
+        sub-step of about h²/T, which keeps the scheme second order through transitions."""
         new = self.step(t0, h, st)
-        changed = new.stuck != st.stuck or new.contact != st.contact or new.hint == "reversal"
+        changed = (
+            new.stuck != st.stuck
+            or new.contact != st.contact
+            or new.tip != st.tip
+            or new.hint == "reversal"
+        )
         if new.hint == "reversal":
             new.hint = SLIDE
         if not changed or depth >= self.depth:
