@@ -346,8 +346,8 @@ class _Stepper:
             r = (mv[0] - e * gn[0], mv[1] - e * gn[1], mv[2] - e * gn[2])
             prob = SupportProblem(a, r, rho, cs, gt, ctip, self.minv)
             v1, pattern, piv = prob.solve(v, st.hint)
-            if pattern == SLIDE and st.hint == SLIDE:
-                v1 = self.midpoint_slide(a, r, rho, cs, gt, ctip, v, v1)
+            if pattern == st.hint and pattern in (SLIDE, TIP_STUCK):
+                v1 = self.midpoint_slide(a, r, rho, cs, gt, ctip, v, v1, pattern)
             fc = self.k * delta + self.b * 0.5 * (
                 gnv + gn[0] * v1[0] + gn[1] * v1[1] + gn[2] * v1[2]
             )
@@ -377,7 +377,7 @@ class _Stepper:
             else (False, False, False)
         )
         q1 = (qm[0] + 0.5 * h * v1[0], qm[1] + 0.5 * h * v1[1], qm[2] + 0.5 * h * v1[2])
-        hint = pattern if pattern in (STICK, PIVOT, SLIDE) else SLIDE
+        hint = pattern if pattern in (STICK, PIVOT, SLIDE, TIP_STUCK) else SLIDE
         tip = 0
         if contact and ctip > 0.0 and pattern not in (STICK, TIP_STUCK):
             slip = gt[0] * v1[0] + gt[1] * v1[1] + gt[2] * v1[2]
@@ -406,30 +406,42 @@ class _Stepper:
         ctip: float,
         v: Vec3,
         v1: Vec3,
+        pattern: str = SLIDE,
     ) -> Vec3:
-        """A step that slides throughout: friction along the step's mean slip velocity.
+        """A step that keeps its pattern throughout: friction along the mean slip velocity.
 
-        With every point sliding at both ends the friction force is smooth in v, and the
+        With every support sliding at both ends the friction force is smooth in v, and the
         backward choice of its direction (u at t_{k+1}) is first order where the slip
         directions turn.  The midpoint choice, A (v − v_f) + Σ c_i G_iᵀ n(G_i w) = 0 with
         w = (v_k + v)/2, is the same convex problem in w with r' = A (v_k + v_f)/2 and
-        half the bounds (implicit midpoint rule: second order).  Kept only when every
-        support keeps its slip sense; otherwise the backward solution ``v1`` stands.
+        half the bounds (implicit midpoint rule: second order).  ``pattern`` is SLIDE
+        (the tip, with friction, sliding too) or TIP_STUCK (the tip held on the face:
+        its mean tangential velocity is then zero, so the held tip does not creep as it
+        does when only its end velocity is held).  Kept only when every support (and a
+        sliding tip) keeps its slip sense; otherwise the backward solution ``v1`` stands.
         """
         vf = solve_sym3(a, r)
         wf = (0.5 * (v[0] + vf[0]), 0.5 * (v[1] + vf[1]), 0.5 * (v[2] + vf[2]))
         half = (0.5 * cs[0], 0.5 * cs[1], 0.5 * cs[2])
         pw = SupportProblem(a, mul_sym3(a, wf), rho, half, gt, 0.5 * ctip, self.minv)
         start = (0.5 * (v[0] + v1[0]), 0.5 * (v[1] + v1[1]), 0.5 * (v[2] + v1[2]))
-        res = pw.slide(start, max_iter=8)
-        if res is None:
+        if pattern == SLIDE:
+            res = pw.slide(start, max_iter=8)
+            w = None if res is None else res[0]
+        else:
+            w = pw.tip_stuck(start, max_iter=8)
+        if w is None:
             return v1
-        w = res[0]
         vn = (2.0 * w[0] - v[0], 2.0 * w[1] - v[1], 2.0 * w[2] - v[2])
         for px, py in rho:
             u0x, u0y = v[0] - v[2] * py, v[1] + v[2] * px
             unx, uny = vn[0] - vn[2] * py, vn[1] + vn[2] * px
             if u0x * unx + u0y * uny <= 0.0:
+                return v1
+        if pattern == SLIDE and ctip > 0.0:
+            s0 = gt[0] * v[0] + gt[1] * v[1] + gt[2] * v[2]
+            sn = gt[0] * vn[0] + gt[1] * vn[1] + gt[2] * vn[2]
+            if s0 * sn <= 0.0:
                 return v1
         self.counts["midpoint"] += 1
         return vn

@@ -566,6 +566,10 @@ class SupportProblem:
             s = self.slide(warm, max_iter=6)
             if s is not None:
                 return s[0], SLIDE, -1
+        elif hint == TIP_STUCK and self.c_tip > 0.0 and not self._at_kink(warm):
+            t = self.tip_stuck(warm, max_iter=6)
+            if t is not None:
+                return t, TIP_STUCK, -1
         if self.stick():
             return (0.0, 0.0, 0.0), STICK, -1
         for i in range(3):
