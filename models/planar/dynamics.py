@@ -20,8 +20,10 @@ Scheme (one step t_k → t_k + h, midpoint Moreau–Jean):
    :mod:`models.planar.friction`, solved exactly, with bounds c_i = μ ∫N_i dt (μ_s for a
    support that was stuck at the step start; the tip: μ_t h F_c) and the slip
    direction at t_{k+1} (Moreau's choice, which sticks exactly); a step that slides
-   throughout (every point sliding at both ends, no slip reversal) takes the direction
-   of the step's mean slip velocity instead (:meth:`_Stepper.midpoint_slide`);
+   throughout (every point sliding at both ends, no slip reversal), or that keeps the
+   tip held on the face while the supports slide, takes the direction of the step's
+   mean slip velocity instead, and holds the tip's mean tangential velocity at zero
+   (:meth:`_Stepper.midpoint_slide`);
 4. q_{k+1} = q_m + (h/2) v_{k+1};
 5. a step whose pattern changes (a point sticks or starts to slip, the needle touches or
    leaves, the tip sticks on the face or its slip reverses) or in which a sliding
@@ -33,9 +35,9 @@ Scheme (one step t_k → t_k + h, midpoint Moreau–Jean):
 
 Order: second.  In 1-D phases (every point sliding one way, or stuck) the velocity
 update is exact and the position update trapezoidal; the midpoint slip direction keeps
-smooth 2-D slip second order, pivots keep their slip directions, and the refinement
-above keeps the transitions second order (the reduction tests, the turning test and
-``benchmarks/bench_planar.py`` measure it).  Two things this rests on: the stick test of
+smooth 2-D slip (and a held tip's position) second order, pivots keep their slip
+directions, and the refinement above keeps the transitions second order (the reduction
+tests, the turning test and ``benchmarks/bench_planar.py`` measure it).  Two things this rests on: the stick test of
 :mod:`models.planar.friction` is exact also at a slip onset whose critical twist is a
 rotation about a far-away centre (a false stick there delays the onset by whole steps, a
 first-order error), and the turn-angle criterion scales with h.  The support loads take
