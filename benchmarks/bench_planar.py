@@ -156,8 +156,8 @@ def main() -> list[str]:
     lines += _convergence("turning (850/800 rad/s)", turning, ("velocity_forward", "yaw_rate"))
     lines += _convergence("spinning (900/-900 rad/s)", spinning, ("velocity_lateral", "yaw_rate"))
     # pushing with the needle tip 4 mm off the centre line: the needle's moment yaws the
-    # platform; with a frictionless tip, and with tip friction 0.2 (the tip then holds
-    # on the face, a velocity-level stick whose position drift is first order)
+    # platform; with a frictionless tip, and with tip friction 0.2 (the tip then holds on
+    # the face while the supports slide: the midpoint rule of a held tip)
     nd = replace(straight.needle, tip=(0.025, 0.004, 0.002))
     for mu_t in (0.0, 0.2):
         push = replace(straight, push=True, needle=replace(nd, tip_friction=mu_t))

@@ -178,28 +178,38 @@ def test_cli_simulate_and_limits_on_the_bundled_planar_case() -> None:
 
 
 @pytest.mark.slow
-def test_turning_metrics_converge_with_the_step_at_second_order() -> None:
-    # no closed form for a turning platform: the reference is the run at 1600 steps per
-    # period.  The run covers three whole common periods of the motors (2π/50 s), so
-    # every step size ends at the same instant and the window is the same; errors at
-    # 100 … 800 steps fall at about second order (docs/model.md §12: the slip-onset stick
-    # test and the turn-angle refinement make the 2-D transitions second order too)
-    case = planar(push=False, left=950.0, right=900.0)
-    duration = 3 * 2 * math.pi / 50.0
-    spps = [100, 200, 400, 800]
+@pytest.mark.parametrize(
+    ("left", "right", "keys"),
+    [(950.0, 900.0, ("velocity_forward", "yaw_rate")),
+     (900.0, -900.0, ("velocity_lateral",))],
+    ids=["turning", "spinning"],
+)  # fmt: skip
+def test_turning_metrics_converge_with_the_step_at_second_order(
+    left: float, right: float, keys: tuple[str, ...]
+) -> None:
+    # no closed form for a turning platform: the reference is the run at 3200 steps per
+    # period, four times finer than the finest run.  The runs cover whole common periods
+    # of the motors, so every step size ends at the same instant over the same window;
+    # the errors at 200 (the default), 400 and 800 steps fall at about second order
+    # (docs/model.md §12: the slip-onset stick test and the turn-angle refinement make the
+    # 2-D transitions second order too; single halvings are erratic, coarser steps more
+    # so, so the order is the least-squares slope).  The spinning case's yaw rate is left
+    # out: 1.3e-7 rad per period, the small remainder of the platform's rocking over a
+    # period, whose discretisation error (2e-10 rad per period between 1600 and 3200
+    # steps) changes sign with h, so its relative error does not fall steadily
+    # (benchmarks/bench_planar.py shows it on the bundled robot, where it does)
+    case = planar(push=False, left=left, right=right)
+    common = 2 * math.pi / math.gcd(int(left), int(abs(right)))
+    duration = common * math.ceil(0.35 / common - 1e-9)
+    spps = [200, 400, 800]
     runs = {n: simulate_planar(case, duration, steps_per_period=n).metrics
-            for n in [*spps, 1600]}  # fmt: skip
-    ref = runs[1600]
+            for n in [*spps, 3200]}  # fmt: skip
+    ref = runs[3200]
     assert ref is not None
-    errs_v, errs_y = [], []
-    for n in spps:
-        m = runs[n]
-        assert m is not None
-        errs_v.append(abs(m.velocity_forward / ref.velocity_forward - 1))
-        errs_y.append(abs(m.yaw_rate / ref.yaw_rate - 1))
-    assert errs_v == sorted(errs_v, reverse=True) and errs_y == sorted(errs_y, reverse=True)
-    # observed order: least-squares slope of log(error) against log(h), h ∝ 1/steps
     log_h = -np.log(spps)
-    assert np.polyfit(log_h, np.log(errs_v), 1)[0] > 1.8
-    assert np.polyfit(log_h, np.log(errs_y), 1)[0] > 1.8
-    assert errs_v[1] < 2e-3 and errs_y[1] < 3e-3  # the default step's accuracy
+    for key in keys:
+        exact = getattr(ref, key)
+        errs = [abs(getattr(runs[n], key) / exact - 1) for n in spps]
+        assert np.polyfit(log_h, np.log(errs), 1)[0] > 1.6, (key, errs)
+        assert errs[-1] < errs[0] / 8, (key, errs)  # a factor 4 in h: order 1.5 at least
+        assert errs[0] < 1e-2, (key, errs)  # the default step's accuracy

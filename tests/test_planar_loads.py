@@ -168,7 +168,7 @@ def test_friction_problem_matches_a_conic_solver(seed: int) -> None:
 
 def test_stick_test_is_exact_where_the_witness_fails() -> None:
     # a momentum just inside the friction limit with a yaw part (a step of a turning run):
-    # the load-proportional witness leaves its disc, the rotation-centre test decides
+    # the load-proportional witness leaves its disc, the exact test on the plane decides
     mt, iz = 0.1, 3e-5
     rho = ((0.02, 0.0), (-0.015, 0.018), (-0.015, -0.018))
     c = (8.034140475264448e-06, 4.927902307677258e-06, 4.861773346613821e-06)
@@ -257,15 +257,56 @@ def test_stick_test_at_a_slip_onset_with_a_far_rotation_centre(seed: int | None)
     assert math.sqrt(dv @ a @ dv) <= 1e-6 * math.sqrt(vf @ a @ vf), (pattern, v, ref)
 
 
-@pytest.mark.parametrize("seed", range(20))
-def test_stick_test_agrees_with_the_conic_solver_near_the_onset(seed: int) -> None:
-    r, rho, c = _onset_problem(5000 + seed)
+def _psi_min(r, rho, c) -> float:
+    """min Σ c_i ‖G_i d‖ over twists with rᵀd = 1, by the conic solver (Ω scaled by L;
+    solved for unit r and loads, the minimum scales as max c / ‖r‖)."""
+    length = max(math.hypot(*q) for q in rho)
+    rt = np.array([r[0], r[1], r[2] / length])
+    cmax, rn = max(c), float(np.linalg.norm(rt))
+    d = cp.Variable(3)
+    terms = [ci / cmax * cp.norm(np.array([[1.0, 0, -py / length], [0, 1.0, px / length]]) @ d)
+             for (px, py), ci in zip(rho, c, strict=True) if ci > 0]  # fmt: skip
+    prob = cp.Problem(cp.Minimize(sum(terms)), [rt / rn @ d == 1])
+    prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-9, tol_gap_rel=1e-9, tol_feas=1e-9)
+    assert prob.status == "optimal"
+    return float(prob.value) * cmax / rn
+
+
+def _generic_problem(seed: int) -> tuple[tuple, tuple, tuple]:
+    """(r, rho, c): supports anywhere in a 40 mm square, loads 0 to 20 µN s (one may be
+    0), a momentum of any direction (the 3rd, 5th, … seed a pure yaw, the 4th, … a pure
+    translation)."""
+    rng = np.random.default_rng(seed)
+    rho = tuple((float(x), float(y)) for x, y in rng.uniform(-0.02, 0.02, (3, 2)))
+    c = [float(x) for x in rng.uniform(0.0, 2e-5, 3)]
+    if seed % 7 == 6:
+        c[seed % 3] = 0.0
+    r = rng.normal(size=3) * np.array([1e-5, 1e-5, 2e-7])
+    if seed % 4 == 2:
+        r[:2] = 0.0
+    elif seed % 4 == 3:
+        r[2] = 0.0
+    return tuple(float(x) for x in r), rho, tuple(c)
+
+
+# onset seeds 1819 and 4473: a first plane test stopped its Newton next to a support's
+# kink and reported stick at 0.2 % and 0.55 % slip
+@pytest.mark.parametrize(
+    ("family", "seed"),
+    [("onset", s) for s in (1819, 4473, *range(8))] + [("generic", s) for s in range(16)],
+)
+@pytest.mark.parametrize("margin", [-1e-3, 1e-3])
+def test_stick_test_decides_either_side_of_the_friction_limit(
+    family: str, seed: int, margin: float
+) -> None:
+    # scale the momentum so that min ψ on the plane is 1/(1 + margin): slip for a
+    # positive margin, stick for a negative one (the conic solver gives the scale)
+    r, rho, c = (_onset_problem if family == "onset" else _generic_problem)(seed)
+    scale = _psi_min(r, rho, c) * (1.0 + margin)
+    r = tuple(x * scale for x in r)
     mt, iz = 0.1, 3e-5
-    a = np.diag([mt, mt, iz])
     prob = SupportProblem((mt, mt, iz, 0.0, 0.0, 0.0), r, rho, c, (0.0, 0.0, 0.0), 0.0,
                           (1 / mt, 1 / mt, 1 / iz))  # fmt: skip
-    v, pattern, _ = prob.solve((0.0, 0.0, 0.0), "stick")
-    ref = _cvxpy_solution(a, np.array(r), rho, c)
-    vf = np.linalg.solve(a, r)
-    dv = np.array(v) - ref
-    assert math.sqrt(dv @ a @ dv) <= 1e-6 * math.sqrt(vf @ a @ vf), (pattern, v, ref)
+    assert prob.stick_exact() == (margin < 0)
+    if margin > 0 and prob.twist is not None:  # the recorded start is a slip: J < 0
+        assert prob.objective(prob.twist) < 0.0

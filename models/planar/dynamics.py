@@ -37,11 +37,13 @@ Order: second.  In 1-D phases (every point sliding one way, or stuck) the veloci
 update is exact and the position update trapezoidal; the midpoint slip direction keeps
 smooth 2-D slip (and a held tip's position) second order, pivots keep their slip
 directions, and the refinement above keeps the transitions second order (the reduction
-tests, the turning test and ``benchmarks/bench_planar.py`` measure it).  Two things this rests on: the stick test of
-:mod:`models.planar.friction` is exact also at a slip onset whose critical twist is a
-rotation about a far-away centre (a false stick there delays the onset by whole steps, a
-first-order error), and the turn-angle criterion scales with h.  The support loads take
-the needle force of the step's start estimate k δ_m + b ġ(v_k).
+tests, the turning test and ``benchmarks/bench_planar.py`` measure it).  Two things this
+rests on: the stick test of :mod:`models.planar.friction` is exact also at a slip onset
+whose critical twist is a rotation about a far-away centre (a false stick there delays
+the onset by whole steps, a first-order error), and the turn-angle criterion scales with
+h.  The support loads take the needle force of the step's start estimate
+k δ_m + b ġ(v_k) (its first-order error in the bounds moved the off-centre push's
+metrics by 1e-9 relative when replaced by the step's mean force; left as is).
 
 Tipping: after each step the loads at t_{k+1} are checked; a negative one stops the run
 with status ``tipping`` (or ``liftoff`` when the sum of the loads is 0 there), the
@@ -166,10 +168,16 @@ def _not_steady(res: PlanarResult, total: float) -> PlanarResult:
     return replace(res, status=PlanarStatus.NOT_STEADY, message=msg)
 
 
+def _keeps(pattern: str, hint: str) -> bool:
+    """Did the step keep a smooth sliding pattern (every support sliding, with the tip
+    sliding or held) from the step before: then it takes the midpoint rule."""
+    return pattern == hint and pattern in (SLIDE, TIP_STUCK)
+
+
 class _State:
     """The state at a step boundary, with what the next step needs to know."""
 
-    __slots__ = ("contact", "hint", "impulse", "q", "stuck", "tip", "v")
+    __slots__ = ("contact", "hint", "impulse", "q", "stuck", "tip", "turned", "v")
 
     def __init__(
         self,
@@ -185,6 +193,7 @@ class _State:
         self.impulse = impulse  # N s, needle impulse of the step that ended here
         # the tip on the face, with tip friction: its slip sense (±1), 0 stuck or else
         self.tip = tip
+        self.turned = False  # a slip direction turned by more than the turn angle
 
 
 class _Tipped(Exception):
@@ -348,7 +357,7 @@ class _Stepper:
             r = (mv[0] - e * gn[0], mv[1] - e * gn[1], mv[2] - e * gn[2])
             prob = SupportProblem(a, r, rho, cs, gt, ctip, self.minv)
             v1, pattern, piv = prob.solve(v, st.hint)
-            if pattern == st.hint and pattern in (SLIDE, TIP_STUCK):
+            if _keeps(pattern, st.hint):
                 v1 = self.midpoint_slide(a, r, rho, cs, gt, ctip, v, v1, pattern)
             fc = self.k * delta + self.b * 0.5 * (
                 gnv + gn[0] * v1[0] + gn[1] * v1[1] + gn[2] * v1[2]
@@ -368,7 +377,7 @@ class _Stepper:
                 self.minv,
             )
             v1, pattern, piv = prob.solve(v, st.hint)
-            if pattern == SLIDE and st.hint == SLIDE:
+            if _keeps(pattern, st.hint):
                 v1 = self.midpoint_slide((mt, mt, iz, 0.0, 0.0, 0.0), mv, rho, cs, gt, 0.0, v, v1)
         self.counts[pattern] += 1
         stuck = (
@@ -383,7 +392,9 @@ class _Stepper:
         tip = 0
         if contact and ctip > 0.0 and pattern not in (STICK, TIP_STUCK):
             slip = gt[0] * v1[0] + gt[1] * v1[1] + gt[2] * v1[2]
-            tip = 1 if slip > 0.0 else -1 if slip < 0.0 else 0
+            # (a slip at rounding level of the speed, as a dual solution leaves, is none)
+            noise = 1e-12 * (abs(gt[0] * v1[0]) + abs(gt[1] * v1[1]) + abs(gt[2] * v1[2]))
+            tip = 1 if slip > noise else -1 if slip < -noise else 0
         new = _State(q1, v1, stuck, contact, hint, fc * h, tip)  # type: ignore[arg-type]
         # a sliding support whose slip direction turns by more than TURN_ANGLE h/T
         # within the step (a reversal, or a near-stick swinging past) is refined too
@@ -394,7 +405,7 @@ class _Stepper:
                 u1x, u1y = v1[0] - v1[2] * py, v1[1] + v1[2] * px
                 dot = u0x * u1x + u0y * u1y
                 if dot < lim * math.sqrt((u0x * u0x + u0y * u0y) * (u1x * u1x + u1y * u1y)):
-                    new.hint = "reversal"
+                    new.turned = True
                     break
         return new
 
@@ -454,13 +465,8 @@ class _Stepper:
         sub-step of about h²/T, which keeps the scheme second order through transitions."""
         new = self.step(t0, h, st)
         changed = (
-            new.stuck != st.stuck
-            or new.contact != st.contact
-            or new.tip != st.tip
-            or new.hint == "reversal"
+            new.stuck != st.stuck or new.contact != st.contact or new.tip != st.tip or new.turned
         )
-        if new.hint == "reversal":
-            new.hint = SLIDE
         if not changed or depth >= self.depth:
             return new
         self.counts["substeps"] += 1

@@ -176,6 +176,16 @@ def mul_sym3(a: Sym3, v: Vec3) -> Vec3:
     )
 
 
+def _plane_basis(n: Vec3) -> tuple[Vec3, Vec3]:
+    """An orthonormal basis (e1, e2) of the plane normal to the unit vector n."""
+    k = (1.0, 0.0, 0.0) if abs(n[0]) < 0.9 else (0.0, 1.0, 0.0)
+    e1 = (n[1] * k[2] - n[2] * k[1], n[2] * k[0] - n[0] * k[2], n[0] * k[1] - n[1] * k[0])
+    l1 = math.sqrt(e1[0] ** 2 + e1[1] ** 2 + e1[2] ** 2)
+    e1 = (e1[0] / l1, e1[1] / l1, e1[2] / l1)
+    e2 = (n[1] * e1[2] - n[2] * e1[1], n[2] * e1[0] - n[0] * e1[2], n[0] * e1[1] - n[1] * e1[0])
+    return e1, e2
+
+
 def _dot(a: Vec3, b: Vec3) -> float:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
@@ -247,7 +257,7 @@ class SupportProblem:
 
     # -- patterns ---------------------------------------------------------------------
     def stick(self) -> bool:
-        """Is v = 0 optimal?  The witness test, then the exact rotation-centre test."""
+        """Is v = 0 optimal?  The witness test, then the exact test on the plane rᵀd = 1."""
         # (with tip friction the test without the tip's term is sufficient: that term
         # only adds a non-negative part to J'(0; d))
         if self.stick_witness() or self.stick_exact():
@@ -264,10 +274,19 @@ class SupportProblem:
         twist of the plane (a parametrisation by the rotation centre is not: the critical
         twist of a nearly translating onset has its centre far away, where a search from
         the supports stops short and wrongly reports stick).  In coordinates z of the
-        plane G_i d = b_i + A_i z; the minimiser is a vertex z_i (A_i z_i = −b_i: the
-        rotation about support i) when the other terms' gradient g there satisfies
-        ‖A_i⁻ᵀ g‖ <= c_i, else a smooth point, found by damped Newton (a convex function,
-        smooth off the vertices); any iterate with ψ < 1 proves slip on the way.
+        plane G_i d = b_i + A_i z.  Each answer is proven:
+
+        - slip: a twist with ψ < 1 (then J'(0; d) < 0);
+        - stick at a vertex z_i (A_i z_i = −b_i, the rotation about support i): the
+          other terms' gradient g there has ‖A_i⁻ᵀ g‖ <= c_i, so z_i is the minimiser
+          and ψ* = ψ(z_i) >= 1;
+        - stick elsewhere: a dual certificate from the Newton iterate, the multipliers
+          λ_i = c_i (û_i − G_i m)/(1 + δ) (û_i the slip directions, m = K⁻¹ e removing
+          the residual e of Σ c_i G_iᵀ û_i = κ r, K = Σ c_i G_iᵀ G_i, δ = max ‖G_i m‖)
+          lie in the discs and give Σ G_iᵀ λ_i = r κ/(1 + δ): ψ* >= κ/(1 + δ) >= 1.
+
+        Undecided (False, no twist recorded: the other patterns and the certified dual
+        iteration decide) only where Newton stalls, e.g. at supports that coincide.
         """
         r, rho = self.r, self.rho
         loaded = [i for i in range(3) if self.c[i] > 0.0]
@@ -280,48 +299,42 @@ class SupportProblem:
                     and abs(moment) * math.sqrt(self.minv[2]) <= self.tol)  # fmt: skip
         # scaled twist (d_x, d_y, L Ω): comparable components
         length = max(math.hypot(qx, qy) for qx, qy in rho)
+        if length == 0.0:
+            return False  # every support at the CM: undecided
         rt = (r[0], r[1], r[2] / length)
         rn = math.sqrt(rt[0] * rt[0] + rt[1] * rt[1] + rt[2] * rt[2])
         if rn == 0.0:
             return True
         n = (rt[0] / rn, rt[1] / rn, rt[2] / rn)
-        k = (1.0, 0.0, 0.0) if abs(n[0]) < 0.9 else (0.0, 1.0, 0.0)
-        e1 = (n[1] * k[2] - n[2] * k[1], n[2] * k[0] - n[0] * k[2], n[0] * k[1] - n[1] * k[0])
-        l1 = math.sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2])
-        e1 = (e1[0] / l1, e1[1] / l1, e1[2] / l1)
-        e2 = (n[1] * e1[2] - n[2] * e1[1], n[2] * e1[0] - n[0] * e1[2], n[0] * e1[1] - n[1] * e1[0])
+        e1, e2 = _plane_basis(n)
         d0 = (n[0] / rn, n[1] / rn, n[2] / rn)
-        # G_i d = b_i + A_i z, A_i = [[a0, a1], [a2, a3]]
+        # per loaded support: c, (s_x, s_y) with G d = (d̃_x + s_x d̃_z, d̃_y + s_y d̃_z),
+        # b = G d0 and A = G [e1 e2] = [[a0, a1], [a2, a3]]
         terms = []
+        k00 = k11 = k22 = k01 = k02 = k12 = 0.0  # K = Σ c G̃ᵀ G̃ (scaled coordinates)
         for i in loaded:
             qx, qy = rho[i]
             sx, sy = -qy / length, qx / length
             b = (d0[0] + sx * d0[2], d0[1] + sy * d0[2])
             am = (e1[0] + sx * e1[2], e2[0] + sx * e2[2], e1[1] + sy * e1[2], e2[1] + sy * e2[2])
-            terms.append((self.c[i], b, am))
+            ci = self.c[i]
+            terms.append((ci, b, am, sx, sy))
+            k00 += ci
+            k11 += ci
+            k22 += ci * (sx * sx + sy * sy)
+            k02 += ci * sx
+            k12 += ci * sy
+        kmat = (k00, k11, k22, k01, k02, k12)
         limit = 1.0 - 1e-12
 
         def psi(z1: float, z2: float) -> float:
             return sum(c * math.hypot(b[0] + am[0] * z1 + am[1] * z2,
                                       b[1] + am[2] * z1 + am[3] * z2)
-                       for c, b, am in terms)  # fmt: skip
-
-        def gradient(z1: float, z2: float, skip: int) -> tuple[float, float]:
-            gx = gy = 0.0
-            for j, (c, b, am) in enumerate(terms):
-                if j == skip:
-                    continue
-                ux = b[0] + am[0] * z1 + am[1] * z2
-                uy = b[1] + am[2] * z1 + am[3] * z2
-                nu = math.hypot(ux, uy)
-                gx += c * (am[0] * ux + am[2] * uy) / nu
-                gy += c * (am[1] * ux + am[3] * uy) / nu
-            return gx, gy
+                       for c, b, am, _, _ in terms)  # fmt: skip
 
         # the vertices: rotations about one support
-        best = (0.0, 0.0)
-        best_val = psi(0.0, 0.0)
-        for i, (c, b, am) in enumerate(terms):
+        best, best_val = (0.0, 0.0), math.inf
+        for i, (c, b, am, _, _) in enumerate(terms):
             det = am[0] * am[3] - am[1] * am[2]
             if det == 0.0:
                 continue  # that rotation is parallel to the plane: no vertex
@@ -330,64 +343,164 @@ class SupportProblem:
             val = psi(z1, z2)
             if val < best_val:
                 best, best_val = (z1, z2), val
-            gx, gy = gradient(z1, z2, i)
-            # A_i⁻ᵀ g
-            wx = (am[3] * gx - am[2] * gy) / det
-            wy = (-am[1] * gx + am[0] * gy) / det
-            if math.hypot(wx, wy) <= c:  # the minimiser is this vertex
-                return val >= limit or self._slip_start(length, d0, e1, e2, z1, z2, val)
-        # a smooth minimiser: damped Newton from the best point so far (nudged off a vertex)
-        z1, z2 = best
-        if best != (0.0, 0.0):
-            z1, z2 = 0.999 * z1, 0.999 * z2
-        val = psi(z1, z2)
-        for _ in range(100):
-            gx = gy = h11 = h22 = h12 = 0.0
-            for c, b, am in terms:
-                ux = b[0] + am[0] * z1 + am[1] * z2
-                uy = b[1] + am[2] * z1 + am[3] * z2
+            gx = gy = 0.0
+            for j, (cj, bj, aj, _, _) in enumerate(terms):
+                if j == i:
+                    continue
+                ux = bj[0] + aj[0] * z1 + aj[1] * z2
+                uy = bj[1] + aj[2] * z1 + aj[3] * z2
                 nu = math.hypot(ux, uy)
                 if nu == 0.0:
-                    return False  # on a vertex that is not the minimiser: undecided
-                gx += c * (am[0] * ux + am[2] * uy) / nu
-                gy += c * (am[1] * ux + am[3] * uy) / nu
-                # (I − u uᵀ/|u|²)/|u| = s sᵀ/|u|³ with s ⟂ u; Aᵀ s
-                tx = am[0] * -uy + am[2] * ux
-                ty = am[1] * -uy + am[3] * ux
-                f = c / (nu * nu * nu)
-                h11 += f * tx * tx
-                h22 += f * ty * ty
-                h12 += f * tx * ty
-            det = h11 * h22 - h12 * h12
-            if det <= 1e-14 * (h11 * h22):
-                return False  # degenerate: leave it to the other patterns
-            s1 = -(h22 * gx - h12 * gy) / det
-            s2 = -(h11 * gy - h12 * gx) / det
-            slope = gx * s1 + gy * s2
-            # −slope is the squared Newton decrement, about 2 (ψ − ψ*) near the minimum
-            if -slope <= 1e-14 * val or val + slope >= limit:  # decided: ψ* <= ψ, ψ* >= 1
-                return val + slope >= limit or self._slip_start(length, d0, e1, e2, z1, z2, val)
-            step = 1.0
-            while True:
-                nv = psi(z1 + step * s1, z2 + step * s2)
-                if nv <= val + 1e-4 * step * slope:
-                    break
-                step *= 0.5
-                if step < 1e-10:  # no decrease at rounding level
+                    break  # another support at the same point: no vertex test
+                gx += cj * (aj[0] * ux + aj[2] * uy) / nu
+                gy += cj * (aj[1] * ux + aj[3] * uy) / nu
+            else:
+                wx = (am[3] * gx - am[2] * gy) / det  # A_i⁻ᵀ g
+                wy = (-am[1] * gx + am[0] * gy) / det
+                if math.hypot(wx, wy) <= c:  # the minimiser is this vertex
                     if val >= limit:
-                        return val + slope >= limit and -slope <= 1e-10 * val
-                    return self._slip_start(length, d0, e1, e2, z1, z2, val)
-            z1, z2, val = z1 + step * s1, z2 + step * s2, nv
-        # not converged: slip if proven, else undecided (the other patterns and the dual)
-        return False if val >= limit else self._slip_start(length, d0, e1, e2, z1, z2, val)
+                        return True
+                    return self._slip_start(length, d0, e1, e2, z1, z2, val, False)
+        # a smooth minimiser: damped Newton on ψ_ε = Σ c_i (‖u_i‖² + ε²)^½ with ε going
+        # to 0 (a kink of ψ next to the minimiser otherwise stalls Newton), from the
+        # plane's origin (d ∝ r); the certificates at every iterate, with ψ's own û_i
+        z1 = z2 = 0.0
+        if psi(0.0, 0.0) > 2.0 * best_val:  # far from the minimum: start half-way
+            z1, z2 = 0.5 * best[0], 0.5 * best[1]
+        val = psi(z1, z2)
+        low = (z1, z2, val)  # the lowest ψ met
+        for eps in (1e-2 / rn, 1e-4 / rn, 1e-6 / rn, 1e-9 / rn, 0.0):
+            e2_ = eps * eps
+
+            def psi_eps(a1: float, a2: float, e2_: float = e2_) -> float:
+                return sum(c * math.sqrt((b[0] + am[0] * a1 + am[1] * a2) ** 2
+                                         + (b[1] + am[2] * a1 + am[3] * a2) ** 2 + e2_)
+                           for c, b, am, _, _ in terms)  # fmt: skip
+
+            cur = psi_eps(z1, z2)
+            for _ in range(60):
+                gx = gy = h11 = h22 = h12 = 0.0
+                g3 = [0.0, 0.0, 0.0]  # Σ c G̃ᵀ û (scaled coordinates)
+                units = []
+                val = 0.0
+                for c, b, am, sx, sy in terms:
+                    ux = b[0] + am[0] * z1 + am[1] * z2
+                    uy = b[1] + am[2] * z1 + am[3] * z2
+                    nu = math.hypot(ux, uy)
+                    if nu == 0.0:
+                        if eps == 0.0:
+                            return False  # on a vertex that is not the minimiser: undecided
+                        nx, ny = 1.0, 0.0  # any direction; this iterate certifies nothing
+                    else:
+                        nx, ny = ux / nu, uy / nu
+                        units.append((nx, ny, nu))
+                    val += c * nu
+                    g3[0] += c * nx
+                    g3[1] += c * ny
+                    g3[2] += c * (sx * nx + sy * ny)
+                    q = math.sqrt(nu * nu + e2_)
+                    gx += c * (am[0] * ux + am[2] * uy) / q
+                    gy += c * (am[1] * ux + am[3] * uy) / q
+                    # ∇²(‖u‖² + ε²)^½ = (t tᵀ + (ε/q)² û ûᵀ)/q with t ⟂ û; Aᵀ t, Aᵀ û
+                    tx = am[0] * -ny + am[2] * nx
+                    ty = am[1] * -ny + am[3] * nx
+                    wx = am[0] * nx + am[2] * ny
+                    wy = am[1] * nx + am[3] * ny
+                    f, fe = c / q, c * e2_ / (q * q * q)
+                    h11 += f * tx * tx + fe * wx * wx
+                    h22 += f * ty * ty + fe * wy * wy
+                    h12 += f * tx * ty + fe * wx * wy
+                if val < low[2]:
+                    low = (z1, z2, val)
+                if len(units) == len(terms):
+                    if self._vertex_certificate(terms, units, rt) >= limit:
+                        return True
+                    kappa = (g3[0] * rt[0] + g3[1] * rt[1] + g3[2] * rt[2]) / (rn * rn)
+                    if kappa >= limit:
+                        res = (g3[0] - kappa * rt[0], g3[1] - kappa * rt[1],
+                               g3[2] - kappa * rt[2])  # fmt: skip
+                        try:
+                            m = solve_sym3(kmat, res)
+                        except (ValueError, ZeroDivisionError):
+                            return False  # K singular (supports at one point): undecided
+                        delta = max(math.hypot(m[0] + sx * m[2], m[1] + sy * m[2])
+                                    for _, _, _, sx, sy in terms)  # fmt: skip
+                        if kappa / (1.0 + delta) >= limit:
+                            return True
+                det = h11 * h22 - h12 * h12
+                if det <= 1e-14 * (h11 * h22):
+                    break  # degenerate
+                s1 = -(h22 * gx - h12 * gy) / det
+                s2 = -(h11 * gy - h12 * gx) / det
+                slope = gx * s1 + gy * s2
+                if -slope <= 1e-15 * cur:
+                    break  # this ε converged to rounding
+                step = 1.0
+                while True:
+                    nv = psi_eps(z1 + step * s1, z2 + step * s2)
+                    if nv <= cur + 1e-4 * step * slope:
+                        break
+                    step *= 0.5
+                    if step < 1e-10:
+                        break
+                if step < 1e-10:
+                    break  # no decrease at rounding level
+                z1, z2, cur = z1 + step * s1, z2 + step * s2, nv
+        z1, z2, val = low
+        # slip if proven (with the best twist found), else undecided
+        if val < limit:
+            return self._slip_start(length, d0, e1, e2, z1, z2, val, True)
+        if best_val < limit:
+            return self._slip_start(length, d0, e1, e2, best[0], best[1], best_val, False)
+        return False
+
+    @staticmethod
+    def _vertex_certificate(
+        terms: list[
+            tuple[float, tuple[float, float], tuple[float, float, float, float], float, float]
+        ],
+        units: list[tuple[float, float, float]],
+        rt: Vec3,
+    ) -> float:
+        """A lower bound of ψ* near the vertex of the support slipping slowest: the other
+        supports' multipliers c_j û_j as at the iterate, that support's λ_i and κ solved
+        from G̃_iᵀ λ_i + Σ_j c_j G̃_jᵀ û_j = κ r̃ (three equations), scaled into its disc:
+        ψ* >= κ / max(1, ‖λ_i‖/c_i).  It certifies a minimiser next to a vertex, where
+        the slow support's direction û_i is ill-determined; 0 when it does not apply."""
+        i = min(range(len(units)), key=lambda j: units[j][2])
+        rhs = [0.0, 0.0, 0.0]
+        for j, ((c, _, _, sx, sy), (nx, ny, _)) in enumerate(zip(terms, units, strict=True)):
+            if j != i:
+                rhs[0] -= c * nx
+                rhs[1] -= c * ny
+                rhs[2] -= c * (sx * nx + sy * ny)
+        ci, _, _, sx, sy = terms[i]
+        den = sx * rt[0] + sy * rt[1] - rt[2]
+        if den == 0.0:
+            return 0.0
+        kappa = (rhs[2] - sx * rhs[0] - sy * rhs[1]) / den
+        lam = math.hypot(rhs[0] + kappa * rt[0], rhs[1] + kappa * rt[1])
+        return kappa / max(1.0, lam / ci) if kappa > 0.0 else 0.0
 
     def _slip_start(
-        self, length: float, d0: Vec3, e1: Vec3, e2: Vec3, z1: float, z2: float, val: float
+        self,
+        length: float,
+        d0: Vec3,
+        e1: Vec3,
+        e2: Vec3,
+        z1: float,
+        z2: float,
+        val: float,
+        smooth: bool,
     ) -> bool:
         """Record, for the slip patterns' Newton, the minimiser of J along the twist at plane
         coordinates (z1, z2), where ψ = ``val`` < 1: v = t d with t = (1 − ψ) / dᵀA d (J is
         ½ t² dᵀA d − t (1 − ψ) along it); the best start near a slip onset, where v is
-        tiny and the warm start and A⁻¹ r are far.  Returns False (not stuck)."""
+        tiny and the warm start and A⁻¹ r are far.  A vertex twist (a rotation about a
+        support, not ``smooth``) is a kink of J and no start for the all-sliding Newton:
+        not recorded.  Returns False (not stuck)."""
+        if not smooth:
+            return False
         d = (
             d0[0] + z1 * e1[0] + z2 * e2[0],
             d0[1] + z1 * e1[1] + z2 * e2[1],
@@ -597,11 +710,7 @@ class SupportProblem:
             return None
         # orthonormal basis e1, e2 of the plane g·v = 0
         n = (g[0] / math.sqrt(gg), g[1] / math.sqrt(gg), g[2] / math.sqrt(gg))
-        k = (1.0, 0.0, 0.0) if abs(n[0]) < 0.9 else (0.0, 1.0, 0.0)
-        e1 = (n[1] * k[2] - n[2] * k[1], n[2] * k[0] - n[0] * k[2], n[0] * k[1] - n[1] * k[0])
-        l1 = math.sqrt(e1[0] ** 2 + e1[1] ** 2 + e1[2] ** 2)
-        e1 = (e1[0] / l1, e1[1] / l1, e1[2] / l1)
-        e2 = (n[1] * e1[2] - n[2] * e1[1], n[2] * e1[0] - n[0] * e1[2], n[0] * e1[1] - n[1] * e1[0])
+        e1, e2 = _plane_basis(n)
         s = v0[0] * n[0] + v0[1] * n[1] + v0[2] * n[2]
         v = (v0[0] - s * n[0], v0[1] - s * n[1], v0[2] - s * n[2])
         if all(v[0] - v[2] * py == 0.0 and v[1] + v[2] * px == 0.0 for px, py in self.rho):
@@ -642,8 +751,9 @@ class SupportProblem:
         return None
 
     def _starts(self, warm: Vec3) -> Iterator[Vec3]:
-        """Newton's starts: the warm start, the velocity without friction, and next to each
-        pivot line's minimiser (the slide minimiser of a near-pivot lies there)."""
+        """Newton's starts: the slip twist the stick test found (near an onset), the warm
+        start, the velocity without friction, and next to each pivot line's minimiser (the
+        slide minimiser of a near-pivot lies there)."""
         first = self._start(warm)
         if self.twist is not None:
             yield self.twist
