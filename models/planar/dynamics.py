@@ -42,8 +42,8 @@ rests on: the stick test of :mod:`models.planar.friction` is exact also at a sli
 whose critical twist is a rotation about a far-away centre (a false stick there delays
 the onset by whole steps, a first-order error), and the turn-angle criterion scales with
 h.  The support loads take the needle force of the step's start estimate
-k δ_m + b ġ(v_k) (its first-order error in the bounds moved the off-centre push's
-metrics by 1e-9 relative when replaced by the step's mean force; left as is).
+k δ_m + b ġ(v_k) (replacing it by the step's mean force moved the off-centre push's
+metrics far less than the step error does; left as is).
 
 Tipping: after each step the loads at t_{k+1} are checked; a negative one stops the run
 with status ``tipping`` (or ``liftoff`` when the sum of the loads is 0 there), the
