@@ -21,7 +21,7 @@ def test_map_speeds_have_a_short_common_period() -> None:
 
 @pytest.mark.slow
 def test_planar_topic_sections() -> None:
-    straight, turning, needle = planar.sections()
+    straight, turning, phase, needle = planar.sections()
     table = next(b for b in straight.blocks if isinstance(b, Table))
     rows = {r[0]: r for r in table.rows}
     planar_v, one_d_v = (float(v) for v in rows["forward velocity"][1:3])
@@ -34,3 +34,13 @@ def test_planar_topic_sections() -> None:
     push = next(b for b in needle.blocks if isinstance(b, Table))
     on, off = push.rows
     assert abs(float(on[4])) < 1e-12 < abs(float(off[4]))  # yaw drift only off-centre
+    # the phase sweep at equal speeds: in phase straight (the reduction's row), a phase
+    # offset turns the platform much faster than the speed map does, and at 180° the
+    # motors' forces cancel in the mean (no net motion, no turning radius)
+    sweep = next(b for b in phase.blocks if isinstance(b, Table))
+    rows = {float(r[0]): r for r in sweep.rows}
+    assert float(rows[0.0][2]) == pytest.approx(planar_v, rel=5e-3)  # 3 digits printed
+    assert abs(float(rows[0.0][1])) < 1e-12 and abs(float(rows[180.0][1])) < 1e-9
+    assert rows[180.0][4] == "–"
+    assert max(abs(float(r[1])) for r in sweep.rows if r[1] != "tips") > 10 * max(yaw)
+    assert any(isinstance(b, Figure) for b in phase.blocks)

@@ -2,9 +2,10 @@
 
 Parameter set: the bundled planar case ``paper-robot-planar`` (the paper's motors,
 mass and friction; the support, motor and needle positions are assumed, as its file
-says).  Three parts: straight motion with equal motors against the 1-D model (the
+says).  Four parts: straight motion with equal motors against the 1-D model (the
 reduction of §12), turning over a small map of the two motor speeds and with motors of
-opposite sense, and a push with the needle on and off the centre line.  Every run has
+opposite sense, steering by the motors' phase at equal speeds, and a push with the
+needle on and off the centre line.  Every run has
 a fixed length (the settling time of ``models.planar.default_duration`` plus the
 steady window), so the topic costs a few tens of runs of under a second of motion.
 """
@@ -24,7 +25,7 @@ from centripush.models.hybrid import free_velocity
 from centripush.models.parameters import Scenario, replace_dotted
 from centripush.models.planar import PlanarCase, PlanarResult, default_duration, simulate_planar
 
-__all__ = ["MAP_SPEEDS", "planar_case", "sections"]
+__all__ = ["MAP_SPEEDS", "PHASES_DEG", "planar_case", "sections"]
 
 #: motor speeds of the turning map [rad/s]: multiples of 50 rad/s, so every pair has a
 #: common period of 2π/50 s and the steady window is whole periods of both motors
@@ -36,6 +37,8 @@ PUSH_DURATION = 1.0
 PUSH_STIFFNESS = 1000.0
 #: m, the lateral offset of the off-centre needle tip
 NEEDLE_OFFSET = 5e-3
+#: deg, phases of the right motor against the left one at equal speeds (the phase map)
+PHASES_DEG: tuple[float, ...] = (0.0, 30.0, 60.0, 90.0, 120.0, 150.0, 180.0)
 
 
 def planar_case() -> PlanarCase:
@@ -50,8 +53,13 @@ def _speeds(case: PlanarCase, left: float, right: float) -> PlanarCase:
     return replace(case, motors=motors)
 
 
-def _free(case: PlanarCase, left: float, right: float) -> PlanarResult:
+def _free(case: PlanarCase, left: float, right: float, phase: float = 0.0) -> PlanarResult:
+    """Free motion at motor speeds ``left``, ``right`` [rad/s], the right motor ``phase``
+    [rad] ahead of the left one."""
     c = replace(_speeds(case, left, right), push=False)
+    if phase:
+        right_motor = replace(c.motors[1], phase=c.motors[1].phase + phase)
+        c = replace(c, motors=(c.motors[0], right_motor))
     return simulate_planar(c, default_duration(c))
 
 
@@ -259,6 +267,96 @@ def _turning_section(case: PlanarCase) -> Section:
     return Section("Planar platform: turning with unequal and opposite motor speeds", blocks)
 
 
+def _phase_figure(rows: list[tuple[float, PlanarResult]]) -> matplotlib.figure.Figure:
+    fig = matplotlib.figure.Figure(figsize=(9.0, 3.4))
+    deg = np.array([p for p, _ in rows])
+    metrics = [r.metrics for _, r in rows]
+    for k, (title, unit, value) in enumerate(
+        (
+            ("yaw rate", "deg/s", lambda m: math.degrees(m.yaw_rate)),
+            ("forward velocity", "mm/s", lambda m: m.velocity_forward * 1e3),
+        )
+    ):
+        ax = fig.add_subplot(1, 2, k + 1)
+        ys = np.array([np.nan if m is None else value(m) for m in metrics])
+        ax.plot(deg, ys, "o-", color="C0")
+        for d, y in zip(deg, ys, strict=True):
+            if math.isnan(y):
+                ax.annotate("tips", (d, 0.0), ha="center", va="bottom", fontsize=8, color="C3")
+        ax.axhline(0.0, color="0.7", lw=0.8)
+        ax.set_xlabel("phase of the right motor φ_R − φ_L [deg]")
+        ax.set_ylabel(f"{title} [{unit}]")
+        ax.set_xticks(deg)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def _phase_section(case: PlanarCase) -> Section:
+    w = case.motors[0].speed
+    runs = [(p, _free(case, w, w, math.radians(p))) for p in PHASES_DEG]
+    table = []
+    for p, run in runs:
+        m = run.metrics
+        if m is None:
+            table.append([f"{p:g}", "tips", "–", "–", "–"])
+            continue
+        table.append([f"{p:g}", f"{math.degrees(m.yaw_rate):.3g}", _mm(m.velocity_forward, 3),
+                      _mm(m.velocity_lateral, 3), _mm(m.turning_radius, 3)])  # fmt: skip
+    turning = [(p, r.metrics) for p, r in runs if r.metrics is not None and p > 0]
+    strongest = max(turning, key=lambda pm: abs(pm[1].yaw_rate), default=None)
+    text = (
+        f"At equal speeds ({w:g} rad/s) the two motors keep a constant phase, and a phase "
+        "offset steers: the forward forces no longer peak together, so a yaw moment "
+        "oscillates at the motor frequency, and the friction at the supports rectifies it "
+        "into a steady turn, while the vertical forces, out of phase too, tilt the "
+        "platform from side to side. In phase the platform goes straight (the first row: "
+        "the reduction above). "
+    )
+    if strongest is not None:
+        p, m = strongest
+        side = "right" if m.yaw_rate < 0 else "left"  # the right motor leads by p > 0
+        towards = "towards" if side == "right" else "away from"
+        text += (
+            f"The strongest turn over the sweep is {abs(math.degrees(m.yaw_rate)):.3g} deg/s "
+            f"to the {side} at {p:g}° ({towards} the motor that leads), with the "
+            f"platform moving at {_mm(m.velocity_forward, 3)} mm/s. "
+        )
+        mirror = _free(case, w, w, -math.radians(p)).metrics
+        if mirror is not None:
+            text += (
+                f"A phase of −φ is the mirror image of φ (the case is symmetric about the x "
+                f"axis): at −{p:g}° the yaw rate is {math.degrees(mirror.yaw_rate):+.3g} deg/s "
+                f"and the forward velocity {_mm(mirror.velocity_forward, 3)} mm/s (the runs "
+                "start from rest, which the phase does not shift exactly)."
+            )
+    return Section(
+        "Planar platform: steering by the motors' phase",
+        [
+            text,
+            Figure(
+                "planar-phase-sweep",
+                _phase_figure(runs),
+                f"Free motion at equal speeds ({w:g} rad/s) over the phase of the right "
+                "motor against the left one: yaw rate (left, positive to the left) and "
+                "body-frame forward velocity (right).",
+            ),
+            Table(
+                [
+                    "phase φ_R − φ_L [deg]",
+                    "yaw rate [deg/s]",
+                    "forward [mm/s]",
+                    "lateral [mm/s]",
+                    "turning radius [mm]",
+                ],
+                table,
+                "Each run over the steady window after the settling time of "
+                "models.planar.default_duration.",
+            ),
+        ],
+    )
+
+
 def _needle_section(case: PlanarCase) -> Section:
     x, _, z = case.needle.tip
     rows = []
@@ -314,4 +412,9 @@ def _needle_section(case: PlanarCase) -> Section:
 def sections() -> list[Section]:
     """The planar topic of the reproduction report."""
     case = planar_case()
-    return [_straight_section(case), _turning_section(case), _needle_section(case)]
+    return [
+        _straight_section(case),
+        _turning_section(case),
+        _phase_section(case),
+        _needle_section(case),
+    ]

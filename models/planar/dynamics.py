@@ -636,7 +636,10 @@ class _Stepper:
         yaw = float(q[-1, 2] - q[i0, 2]) / length
         speed = math.hypot(fwd, lat)
         span = float(np.max(np.ptp(np.array(self.supports), axis=0)))
-        straight = abs(yaw) * span <= 1e-9 * max(speed, 1e-300) or yaw == 0.0
+        # no turn: the yaw rate at rounding level of the mean speed, or of the window's
+        # largest speed when the platform does not move on average either
+        vmax = float(np.max(np.hypot(v[i0:, 0], v[i0:, 1])))
+        straight = abs(yaw) * span <= 1e-9 * max(speed, vmax, 1e-300) or yaw == 0.0
         radius = None if straight else speed / abs(yaw)
         mean_f = ripple = fmin = cmin = None
         fdet = gdet = None
