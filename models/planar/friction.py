@@ -283,7 +283,10 @@ class SupportProblem:
         - stick elsewhere: a dual certificate from the Newton iterate, the multipliers
           λ_i = c_i (û_i − G_i m)/(1 + δ) (û_i the slip directions, m = K⁻¹ e removing
           the residual e of Σ c_i G_iᵀ û_i = κ r, K = Σ c_i G_iᵀ G_i, δ = max ‖G_i m‖)
-          lie in the discs and give Σ G_iᵀ λ_i = r κ/(1 + δ): ψ* >= κ/(1 + δ) >= 1.
+          lie in the discs and give Σ G_iᵀ λ_i = r κ/(1 + δ): ψ* >= κ/(1 + δ) >= 1; next
+          to a vertex, with that support's multiplier solved from the equations instead
+          (:meth:`_vertex_certificate`).  Newton runs on the smoothed ψ_ε, ε → 0, so a
+          kink next to the minimiser does not stall it.
 
         Undecided (False, no twist recorded: the other patterns and the certified dual
         iteration decide) only where Newton stalls, e.g. at supports that coincide.
