@@ -86,8 +86,10 @@ STEADY_DRIFT = 1e-4
 #: s, the longest adaptive run
 ADAPTIVE_LIMIT = 20.0
 #: rad per (step / period of the fastest motor): a step in which a sliding support's slip
-#: direction turns by more than TURN_ANGLE h / T is refined (0.25 rad at 200 steps)
-TURN_ANGLE = 50.0
+#: direction turns by more than TURN_ANGLE h / T is refined (0.125 rad at 200 steps; 50 h/T
+#: saved about 5 % of the work of a turning run but left about twice its error at 200
+#: steps; benchmarks/bench_planar.py measures both)
+TURN_ANGLE = 25.0
 
 
 def default_duration(case: PlanarCase) -> float:
