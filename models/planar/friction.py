@@ -361,9 +361,9 @@ class SupportProblem:
                 wx = (am[3] * gx - am[2] * gy) / det  # A_i⁻ᵀ g
                 wy = (-am[1] * gx + am[0] * gy) / det
                 if math.hypot(wx, wy) <= c:  # the minimiser is this vertex
-                    if val >= limit:
-                        return True
-                    return self._slip_start(length, d0, e1, e2, z1, z2, val, False)
+                    # (a slip there is a rotation about the support: a kink of J, no
+                    # start for the all-sliding Newton, so no twist is recorded)
+                    return val >= limit
         # a smooth minimiser: damped Newton on ψ_ε = Σ c_i (‖u_i‖² + ε²)^½ with ε going
         # to 0 (a kink of ψ next to the minimiser otherwise stalls Newton), from the
         # plane's origin (d ∝ r); the certificates at every iterate, with ψ's own û_i
@@ -450,11 +450,9 @@ class SupportProblem:
                     break  # no decrease at rounding level
                 z1, z2, cur = z1 + step * s1, z2 + step * s2, nv
         z1, z2, val = low
-        # slip if proven (with the best twist found), else undecided
+        # slip if proven (a smooth twist found is recorded), else undecided
         if val < limit:
-            return self._slip_start(length, d0, e1, e2, z1, z2, val, True)
-        if best_val < limit:
-            return self._slip_start(length, d0, e1, e2, best[0], best[1], best_val, False)
+            self._slip_start(length, d0, e1, e2, z1, z2, val)
         return False
 
     @staticmethod
@@ -494,16 +492,11 @@ class SupportProblem:
         z1: float,
         z2: float,
         val: float,
-        smooth: bool,
-    ) -> bool:
+    ) -> None:
         """Record, for the slip patterns' Newton, the minimiser of J along the twist at plane
         coordinates (z1, z2), where ψ = ``val`` < 1: v = t d with t = (1 − ψ) / dᵀA d (J is
         ½ t² dᵀA d − t (1 − ψ) along it); the best start near a slip onset, where v is
-        tiny and the warm start and A⁻¹ r are far.  A vertex twist (a rotation about a
-        support, not ``smooth``) is a kink of J and no start for the all-sliding Newton:
-        not recorded.  Returns False (not stuck)."""
-        if not smooth:
-            return False
+        tiny and the warm start and A⁻¹ r are far."""
         d = (
             d0[0] + z1 * e1[0] + z2 * e2[0],
             d0[1] + z1 * e1[1] + z2 * e2[1],
@@ -512,7 +505,6 @@ class SupportProblem:
         ad = mul_sym3(self.a, d)
         t = (1.0 - val) / (d[0] * ad[0] + d[1] * ad[1] + d[2] * ad[2])
         self.twist = (t * d[0], t * d[1], t * d[2])
-        return False
 
     def stick_witness(self, tip_weight: float = 1.0) -> bool:
         """Sufficient test of v = 0: λ_i = c_i G_i m, (Σ c_i G_iᵀ G_i) m = r, in the discs
