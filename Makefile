@@ -3,17 +3,21 @@
 #   make test     - lint, type check and the default test suite
 #   make test-slow - the slow tests (CI runs them too)
 #   make docs     - regenerate docs/case-file.md, study-file.md, json.md from the code
+#   make lock     - move the pins: a fresh environment from pyproject.toml, frozen into
+#                   constraints.txt (then `make clean test` and commit the file)
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+# pip itself is pinned here; every other package of the environment in constraints.txt
+PIP := pip==26.3.1
 
-.PHONY: venv design test test-slow lint bench reproduce docs clean
+.PHONY: venv design test test-slow lint bench reproduce docs clean lock
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	$(BIN)/python -m pip install --quiet '$(PIP)'
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e '.[dev]'
 	touch $(STAMP)
 
 venv: $(STAMP)
@@ -40,6 +44,15 @@ docs: $(STAMP)
 
 bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do $(BIN)/python $$f || exit 1; done
+
+lock:
+	rm -rf .venv-lock
+	$(PY) -m venv .venv-lock
+	.venv-lock/bin/python -m pip install --quiet --upgrade pip
+	.venv-lock/bin/python -m pip install --quiet -e '.[dev]'
+	{ sed -n '/^#/p' constraints.txt; .venv-lock/bin/python -m pip freeze --exclude-editable; } > constraints.txt.new
+	mv constraints.txt.new constraints.txt
+	rm -rf .venv-lock
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache

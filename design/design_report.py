@@ -573,13 +573,13 @@ def optimisation_sections(case: Case) -> list[Section]:
     v = outcome.verification
     if v is not None and v.static.steady is not None:
         s = v.static.steady
-        comp = [
-            ["mean force", p.mean_force, s.mean_force, "N"],
-            ["ripple (p-p)", p.ripple, s.ripple, "N"],
-            ["ripple (RMS)", p.rms_ripple, _simulated_rms(v.static, res.design["speed"]), "N"],
-            ["min force", p.min_force, s.min_force, "N"],
-            ["min compression", p.min_compression, s.min_compression, "m"],
-            ["time constant", p.time_constant, v.static.time_constant, "s"],
+        comp: list[tuple[str, float | None, float | None, str]] = [
+            ("mean force", p.mean_force, s.mean_force, "N"),
+            ("ripple (p-p)", p.ripple, s.ripple, "N"),
+            ("ripple (RMS)", p.rms_ripple, _simulated_rms(v.static, res.design["speed"]), "N"),
+            ("min force", p.min_force, s.min_force, "N"),
+            ("min compression", p.min_compression, s.min_compression, "m"),
+            ("time constant", p.time_constant, v.static.time_constant, "s"),
         ]
         where = ""
         if outcome.robust is not None and outcome.robust.ok:
