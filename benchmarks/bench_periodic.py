@@ -103,7 +103,7 @@ def orbit_table(base: Case, cases: list[tuple[float, float, float, float]]) -> l
         sim = simulate(case, duration=duration, record=False)
         t_sim = time.perf_counter() - t0
         st = sim.steady
-        if sim.status != "ok" or st is None:
+        if not sim.completed or st is None:
             print(f"{k:6.0f} {b:5.2f} {w:6.0f} {mu:4.1f} | sim {sim.status}")
             continue
         assert res.mean_force is not None and res.ripple is not None

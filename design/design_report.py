@@ -35,7 +35,7 @@ from centripush.design.robust_report import (
     robust_sections,
     robust_summary_text,
 )
-from centripush.design.workflow import DesignOutcome, design_case_outcome
+from centripush.design.workflow import DesignOutcome, DesignStatus, design_case_outcome
 from centripush.models.hybrid import SimulationResult, simulate
 from centripush.models.parameters import Case
 from centripush.models.periodic import PeriodicResult, periodic_orbit
@@ -273,12 +273,30 @@ def _check(outcome: DesignOutcome, name: str) -> bool | None:
     return next((c.ok for c in v.checks if c.name == name), None)
 
 
+def _status_head(outcome: DesignOutcome) -> str:
+    """The summary's first line: the status word of ``optimise --json`` and, for an
+    optimal design, whether the hybrid simulation verified it (``verified_ok``)."""
+    status = outcome.status
+    if status == DesignStatus.NO_BASE:
+        return f"**Status: {status.value}** — {outcome.message}."
+    if not status.ok:
+        return f"**Status: {status.value}** — {status.message}."
+    meets = "a (locally) minimum-ripple design meets every requirement on the periodic model"
+    v = outcome.verification
+    word = f"**Status: {status.value}"
+    if v is None:
+        return f"{word}** — {meets}; not simulated (verification not asked for)."
+    if outcome.verified_ok:
+        return f"{word}, verified** — {meets}, and the hybrid simulation verifies it."
+    failed = ", ".join(c.name for c in v.checks if not c.ok) or "a scenario of the robust design"
+    return f"{word}, NOT verified** — {meets}, but the hybrid simulation fails: {failed}."
+
+
 def _design_summary(outcome: DesignOutcome) -> list[Section]:
     case = outcome.case
     res = outcome.compliance
     req = case.requirements
-    status = outcome.status
-    head = f"**Status: {status.value}** — {status.message}."
+    head = _status_head(outcome)
     if not res.ok:
         reach = ", ".join(
             f"{k} = {quantity(v, _constraint_unit(k))}" for k, v in res.reachable.items()
@@ -428,7 +446,7 @@ def _push_summary(case: Case) -> list[Section]:
     ]
     if not p.status.ok:
         blocks.append(f"**Periodic model: {p.status.value}** — {p.message}.")
-    if not sim.ok or steady is None:
+    if not sim.completed or steady is None:
         blocks.append(f"**Simulation: {sim.status.value}** — {sim.message}.")
 
     def sim_value(name: str) -> float | None:

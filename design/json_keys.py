@@ -4,19 +4,20 @@ One row per key, ``(key, unit, meaning)``, nested keys dotted (``steady.mean_for
 ``docs/json.md`` is generated from these tables; a test compares them with the keys
 the commands print, so the reference cannot drift from the code.  Every object starts
 with ``status`` (a word of :data:`STATUS_WORDS`, "ok" when every value is valid; the
-words of ``optimise`` are its compliance problem's) and ``message`` (why a value is null
+words of ``optimise`` are :class:`~centripush.design.outcome.DesignStatus`, beside
+``verified_ok``) and ``message`` (why a value is null
 or the status is not ok).
 """
 
 from __future__ import annotations
 
+from centripush.design.outcome import DesignStatus
 from centripush.design.study_status import StudyStatus
 from centripush.models import limits
 from centripush.models.hybrid import SimulateStatus
 from centripush.models.periodic import PeriodicStatus
 from centripush.models.planar import PlanarStatus
 from centripush.models.status import ResultStatus
-from centripush.problems.compliance import ComplianceStatus
 from centripush.problems.identification import IdentificationStatus
 from centripush.problems.robust import ROBUST_KEYS
 
@@ -162,12 +163,7 @@ PLANAR_COMMAND_KEYS: dict[str, tuple[Key, ...]] = {
 }
 
 _OPTIMISE: tuple[Key, ...] = (
-    (
-        "status",
-        "–",
-        '"optimal" or "infeasible" (the compliance problem), or "no_base" (k, b, ω found, '
-        "but the [base] cannot be sized for them)",
-    ),
+    _status(DesignStatus)[0],
     (
         "message",
         "–",
@@ -182,7 +178,12 @@ _OPTIMISE: tuple[Key, ...] = (
     ),
     ("predicted", "table", "the `periodic` keys of the design (periodic model); null if none"),
     ("verified", "table", "the `simulate` keys of the design (hybrid simulation); null if none"),
-    ("verified_ok", "bool", "every verification check passed"),
+    (
+        "verified_ok",
+        "bool",
+        "the hybrid simulation verified the optimal design (every check passed; a robust "
+        "design: at every scenario); false when not simulated",
+    ),
     ("binding", "list", "names of the binding requirements"),
     ("reachable", "table", "what the requirements can reach when infeasible"),
     (
@@ -203,14 +204,23 @@ _OPTIMISE: tuple[Key, ...] = (
 )
 
 _REPORT: tuple[Key, ...] = (
-    *_WRITTEN,
+    (
+        "status",
+        "–",
+        "the status of `result.json`: with a target, the `optimise` word (exit 1 unless "
+        "the design is optimal and verified, as `optimise`); for the push of a case "
+        "without one, `ok` or the first word of `periodic` and `simulate` that is not ok "
+        "(then exit 1). The report is written either way",
+    ),
+    ("message", "–", "why the status is what it is, and where the report was written"),
     ("report", "path", "the HTML report"),
     ("markdown", "path", "the Markdown report"),
     (
         "result",
         "path",
-        "result.json beside it: `case`, `limits`, `chosen_limits`, `outcome` (the `optimise` "
-        "JSON) or `push` (`predicted`, `simulated`, `motion_onset_speed`) of the case",
+        "result.json beside it: `status` and `message` (as printed here), `case`, `limits`, "
+        "`chosen_limits`, `outcome` (the `optimise` JSON) or `push` (`predicted`, "
+        "`simulated`, `motion_onset_speed`) of the case",
     ),
 )
 
@@ -272,7 +282,7 @@ STATUS_WORDS: dict[str, type[ResultStatus]] = {
     "limits": limits.LimitsStatus,
     "simulate": SimulateStatus,
     "periodic": PeriodicStatus,
-    "optimise": ComplianceStatus,
+    "optimise": DesignStatus,
     "study": StudyStatus,
     "identify": IdentificationStatus,
 }
@@ -282,7 +292,9 @@ EXIT_STATUS: tuple[tuple[int, str], ...] = (
     (0, "success"),
     (
         1,
-        '"infeasible" or "not verified" (optimise), no admissible orbit (periodic: any status '
+        '"infeasible", "no_base" or not verified (optimise and report: `verified_ok` false), '
+        "a push without a valid orbit or run (report of a case without a target), no "
+        "admissible orbit (periodic: any status "
         "but `ok`), a run stopped early (simulate: `liftoff`, `zeno`, `stalled`); `limits`, "
         "`simulate` with `not_steady` and `study` with `failures` exit 0, their status says "
         "which values do not apply",

@@ -40,18 +40,15 @@ TAU_ACCEPT = 0.012
 
 
 class DesignStatus(ResultStatus):
-    """Outcome of the main job (:func:`design_case_outcome`)."""
+    """Outcome of the main job (:func:`design_case_outcome`): the ``status`` word of
+    ``optimise --json``.  Whether the hybrid simulation confirmed an optimal design is
+    :attr:`DesignOutcome.verified_ok`, beside the word, as in the JSON."""
 
-    VERIFIED = "verified", True, "optimal design, verified by hybrid simulation"
-    NOT_VERIFIED = (
-        "not_verified",
-        False,
-        "optimal for the periodic model, but the simulation fails a check (see checks)",
-    )
-    PREDICTED = (
-        "predicted",
+    OPTIMAL = (
+        "optimal",
         True,
-        "optimal for the periodic model; not simulated (verification not asked for)",
+        "a (locally) minimum-ripple design meets every requirement on the periodic model; "
+        "verified_ok says whether the hybrid simulation confirms it",
     )
     INFEASIBLE = "infeasible", False, "no design meets the requirements (see binding)"
     NO_BASE = (
@@ -63,7 +60,12 @@ class DesignStatus(ResultStatus):
 
 @dataclass(frozen=True)
 class DesignOutcome:
-    """Everything the design report shows for one case."""
+    """Everything the design report shows for one case.
+
+    ``status`` is the word of ``optimise --json`` (:class:`DesignStatus`); ``verified_ok``
+    says whether the hybrid simulation confirmed the design, and ``ok`` (exit status 0)
+    asks for both when the design was simulated.
+    """
 
     case: Case
     compliance: ComplianceResult
@@ -76,24 +78,29 @@ class DesignOutcome:
 
     @property
     def status(self) -> DesignStatus:
-        """Verified, not verified, predicted only, or infeasible; a robust design is
-        verified only when every scenario is."""
+        """Optimal, infeasible, or no base: the word of :meth:`to_dict`."""
         if not self.compliance.ok:
             return DesignStatus.INFEASIBLE
         if self.base is not None and not self.base.ok:
             return DesignStatus.NO_BASE
-        if self.verification is None:
-            return DesignStatus.PREDICTED
+        return DesignStatus.OPTIMAL
+
+    @property
+    def verified_ok(self) -> bool:
+        """Did the hybrid simulation verify the optimal design (a robust design: every
+        scenario)?  False when it was not simulated (``verify=False``) or not optimal."""
+        if not self.status.ok or self.verification is None:
+            return False
         if self.robust is not None:
             scenarios = self.robust.scenarios
-            ok = all(s.verification is not None and s.verification.ok for s in scenarios)
-            return DesignStatus.VERIFIED if ok else DesignStatus.NOT_VERIFIED
-        return DesignStatus.VERIFIED if self.verification.ok else DesignStatus.NOT_VERIFIED
+            return all(s.verification is not None and s.verification.ok for s in scenarios)
+        return self.verification.ok
 
     @property
     def ok(self) -> bool:
-        """True for an optimal design (verified, when it was simulated)."""
-        return self.status.ok
+        """True for an optimal design that the simulation verified, or that was not
+        simulated (``verify=False``); what ``optimise`` exits 0 for."""
+        return self.status.ok and (self.verification is None or self.verified_ok)
 
     def _rows(self) -> list[display.Row]:
         comp = self.compliance
@@ -133,9 +140,12 @@ class DesignOutcome:
     def message(self) -> str:
         """The compliance problem's message (and, when not verified, the failed checks)."""
         text = self.compliance.message
-        if self.verification is not None and not self.verification.ok:
+        if self.status == DesignStatus.NO_BASE:
+            assert self.base is not None
+            return f"{self.status.message}: {self.base.message}"
+        if self.verification is not None and not self.verified_ok:
             failed = [c.name for c in self.verification.checks if not c.ok]
-            text += "; not verified: " + ", ".join(failed)
+            text += "; not verified: " + (", ".join(failed) or "a robust scenario fails")
         return text
 
     def __repr__(self) -> str:
@@ -143,11 +153,19 @@ class DesignOutcome:
         rows = [r for r in self._rows() if r[0] in keep]
         if not self.compliance.ok and self.compliance.binding:
             rows = [("binding", ", ".join(self.compliance.binding), "text")]
-        return display.repr_line(f"DesignOutcome[{self.case.name}]", self.status, rows)
+        return display.repr_line(f"DesignOutcome[{self.case.name}]", self._word(), rows)
+
+    def _word(self) -> str:
+        """The status with the verification beside it: ``optimal, verified``."""
+        if not self.status.ok:
+            return self.status.value
+        if self.verification is None:
+            return f"{self.status.value}, not simulated"
+        return f"{self.status.value}, {'verified' if self.verified_ok else 'NOT verified'}"
 
     def _repr_html_(self) -> str:
         return display.html_table(
-            f"Design of {self.case.name}", self.status, self.message, self._rows(), self.ok
+            f"Design of {self.case.name}", self._word(), self.message, self._rows(), self.ok
         )
 
     def to_dict(self) -> dict[str, Any]:
@@ -177,18 +195,13 @@ class DesignOutcome:
             joint = self.joint.to_dict()
             jv = self.joint_verification
             joint["verified_ok"] = None if jv is None else jv.ok
-        status, message = comp["status"], self.message
-        if self.status == DesignStatus.NO_BASE:
-            assert self.base is not None
-            status = self.status.value
-            message = f"{self.status.message}: {self.base.message}"
         return {
-            "status": status,
-            "message": message,
+            "status": self.status.value,
+            "message": self.message,
             "design": design,
             "predicted": comp["predicted"],
             "verified": ver["verified"],
-            "verified_ok": self.status == DesignStatus.VERIFIED,
+            "verified_ok": self.verified_ok,
             "binding": comp["binding"],
             "reachable": comp["reachable"],
             "constraints": comp["constraints"],

@@ -61,6 +61,7 @@ __all__ = [
     "force_capability_sections",
     "hardware_sections",
     "operating_window_sections",
+    "report_status",
     "write_case_report",
 ]
 
@@ -544,11 +545,34 @@ def case_dict(case: Case) -> dict[str, Any]:
     return out
 
 
+def report_status(case: Case) -> tuple[str, str, bool]:
+    """The status word, message and verdict of the report of ``case`` (``result.json``'s
+    ``status`` and ``message``; the verdict is what ``report`` exits 0 for).
+
+    With a target: the ``optimise`` word (:class:`~centripush.design.outcome.DesignStatus`)
+    and message of the outcome, and its ``verified_ok`` as verdict, as ``optimise`` exits.
+    Without one (the push of the case as given): the periodic model's word when its orbit
+    is not ``ok``, else the ``simulate`` word of the static-object run, else ``ok``.
+    """
+    if case.requirements.mean_force is not None:
+        outcome = outcome_for(case)
+        return outcome.status.value, outcome.message, outcome.verified_ok
+    push = push_for(case)
+    if not push.predicted.ok:
+        p = push.predicted
+        return p.status.value, f"periodic model: {p.message}", False
+    sim = push.simulated
+    if not sim.ok:
+        return sim.status.value, f"hybrid simulation: {sim.to_dict()['message']}", False
+    return "ok", "the push of the case as given (nothing optimised)", True
+
+
 def case_result(case: Case) -> dict[str, Any]:
     """The machine-readable result beside the report (``docs/json.md``, ``report``).
 
-    ``case`` (:func:`case_dict`), ``limits`` (the ``limits`` JSON at the case's ω),
-    ``chosen_limits`` (at the chosen design's ω, else null), ``outcome`` (with a target:
+    ``status`` and ``message`` (:func:`report_status`), ``case`` (:func:`case_dict`),
+    ``limits`` (the ``limits`` JSON at the case's ω), ``chosen_limits`` (at the chosen
+    design's ω, else null), ``outcome`` (with a target:
     the ``optimise`` JSON, ``DesignOutcome.to_dict()``: status, design, base, predicted,
     verified, constraints with margins and multipliers, checks; else null) and ``push``
     (without a target: ``predicted``, the ``periodic`` JSON, ``simulated``, the
@@ -556,7 +580,10 @@ def case_result(case: Case) -> dict[str, Any]:
     else null).
     """
     at = chosen_case(case)
+    status, message, _ = report_status(case)
     result: dict[str, Any] = {
+        "status": status,
+        "message": message,
         "case": case_dict(case),
         "limits": limits(case).to_dict(),
         "chosen_limits": None if at is case else limits(at).to_dict(),

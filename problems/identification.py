@@ -245,7 +245,7 @@ def _simulate_push(case: Case, duration: float) -> SimulationResult:
         case, {"object.fixed": True, "scenario.gap": 0.0, "scenario.object_start_velocity": 0.0}
     )
     result = simulate(push, duration)
-    if result.status != "ok":
+    if not result.completed:
         raise ForwardModelError(
             f"the hybrid simulation stopped: {result.status} ({result.message})"
         )

@@ -93,9 +93,10 @@ class VerificationResult:
         return self.status.message
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON types (docs/json.md, ``optimise``): ``verified`` (the static-object run,
+        """JSON types (docs/json.md, ``optimise``): ``status``, ``verified`` (the static-object run,
         ``models.hybrid.simulation_json``), ``verified_ok`` and ``checks``."""
         return {
+            "status": self.status.value,
             "verified": simulation_json(self.static),
             "verified_ok": self.ok,
             "checks": [asdict(c) for c in self.checks],

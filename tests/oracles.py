@@ -156,7 +156,7 @@ class BruteForceSearch:
         ok = bool(
             steady is not None
             and not sim.liftoff
-            and sim.status == "ok"
+            and sim.completed
             and rows_met(band_rows(req, steady.mean_force, tol))
             and not simulated_detached(req, sim, simulated_rows(req, sim))
             and rows_met(speed_rows(w, self.window.low, self.window.high))

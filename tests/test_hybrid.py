@@ -111,7 +111,7 @@ def test_simulation_status_vocabulary_and_no_steady_metrics_under_a_failure() ->
     base = load_case(bundled_case("paper-platform"))
     lift = float(liftoff_speed(base.total_mass, base.actuator.unbalance))
     res = simulate(replace_dotted(base, {"actuator.speed": 1.2 * lift}), 0.05)
-    assert res.status is SimulationStatus.LIFTOFF and not res.ok
+    assert res.run_status is SimulationStatus.LIFTOFF and res.status == "liftoff" and not res.ok
     assert res.steady is None and res.time_constant is None
     assert res.to_dict() == simulation_json(res)
     with pytest.raises(ValueError, match="no steady metrics"):
@@ -370,7 +370,8 @@ def test_unsteady_adaptive_run_says_so(monkeypatch, capsys) -> None:  # type: ig
     monkeypatch.setattr(hy, "SLOW_LIMIT", 1.0)
     case = load_case(bundled_case("tro2008-soft"))
     r = simulate(case, record=False)
-    assert r.status == "ok" and r.steady_reached is False and r.duration == pytest.approx(1.0)
+    assert r.status == "not_steady" and r.completed and r.steady_reached is False
+    assert r.duration == pytest.approx(1.0)
     assert r.message.startswith("not steady after 1 s")
     assert simulate(case, 0.5, record=False).steady_reached is None  # duration given
     assert main(["simulate", str(bundled_case("tro2008-soft")), "--json"]) == 0

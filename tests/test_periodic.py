@@ -69,7 +69,7 @@ def test_agrees_with_hybrid_simulator(base, k, b, w, mu):
     res = periodic_orbit(case)
     assert res.status == "ok", res.message
     sim = simulate(case, record=False)
-    assert sim.status == "ok"
+    assert sim.completed
     _agree(res, sim)
     assert res.free_velocity == pytest.approx(free_velocity(case), rel=1e-9)
     # τ from the modified averaged equation with the first-period offset (the issue's

@@ -70,7 +70,8 @@ def test_result_json_holds_the_case_limits_and_push(
     paper_report: Path, paper_platform: Case
 ) -> None:
     data = json.loads((paper_report / "result.json").read_text())
-    assert set(data) == {"case", "limits", "chosen_limits", "outcome", "push"}
+    assert set(data) == {"status", "message", "case", "limits", "chosen_limits", "outcome", "push"}
+    assert data["status"] == "ok" and "nothing optimised" in data["message"]
     assert data["limits"] == limits(paper_platform).to_dict()
     assert data["case"]["actuator"]["speed"] == 900.0
     assert data["case"]["manipulator"]["stiffness"] == 100.0
@@ -199,7 +200,7 @@ def test_design_report_answers_first_at_the_chosen_design(worked_report: Path) -
     titles = [line[3:] for line in md.splitlines() if line.startswith("## ")]
     assert titles[0] == "Summary" and titles[-1] == "Case file"
     summary = md.split("## Summary", 1)[1].split("\n## ", 1)[0]
-    assert "**Status: verified**" in summary
+    assert "**Status: optimal, verified**" in summary
     assert _close(_row(summary, "stiffness k")[1], d["stiffness"], 4)
     assert _close(_row(summary, "speed ω")[1], d["speed"], 5)
     assert _row(summary, "base (cantilever sheet)")[2] == f"{outcome.base.thickness * 1e6:.3g} µm"
@@ -227,6 +228,7 @@ def test_design_report_answers_first_at_the_chosen_design(worked_report: Path) -
     data = json.loads((worked_report / "result.json").read_text())
     assert data["outcome"] == json.loads(json.dumps(outcome.to_dict()))
     assert data["chosen_limits"]["blocking_force"] != data["limits"]["blocking_force"]
+    assert data["status"] == data["outcome"]["status"] == "optimal"
 
 
 # -- the reproduction report (slow: it runs every topic of the paper) ----------------

@@ -120,7 +120,7 @@ def test_periodic_below_onset_has_no_trace(paper_platform: Case) -> None:
 
 def test_simulation_short_run_is_not_steady_and_has_no_tau(paper_platform: Case) -> None:
     run = cp.simulate(paper_platform, 0.3)
-    assert run.status == "ok" and run.time_constant is not None  # the raw measurement
+    assert run.status == "not_steady" and run.completed and run.time_constant is not None
     data = run.to_dict()
     assert data["status"] == SimulateStatus.NOT_STEADY == "not_steady"
     assert data["steady_reached"] is False and data["drift"] > 1e-3
@@ -172,7 +172,7 @@ def test_compliance_and_design_outcome_reprs(paper_platform: Case) -> None:
     optimal = ComplianceResult(ComplianceStatus.OPTIMAL, "ok", design, orbit)
     text = repr(DesignOutcome(paper_platform, optimal, None, None))
     _short(text)
-    assert "predicted" in text and "100 N/m" in text and "900 rad/s" in text
+    assert "optimal, not simulated" in text and "100 N/m" in text and "900 rad/s" in text
     assert "13.8" in _html(optimal, "optimal", "N/m", "N·s/m", "rad/s")
 
 

@@ -49,7 +49,7 @@ def test_robust_report_sections_agree_with_the_result() -> None:
     case = load_case(ROBUST)
     outcome = outcome_for(case)
     r = outcome.robust
-    assert r is not None and r.ok and outcome.status.value == "verified"
+    assert r is not None and r.ok and outcome.status == "optimal" and outcome.verified_ok
     summary = _section(summary_sections(case), "Summary")
     note = next(b for b in summary.blocks if isinstance(b, str) and "Robust design" in b)
     n = len(r.scenarios)

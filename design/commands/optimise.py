@@ -3,12 +3,14 @@
 The JSON is :meth:`design.workflow.DesignOutcome.to_dict` (docs/json.md): ``status``,
 ``design``, ``predicted``, ``verified``, ``verified_ok``; plus ``message``, ``binding``,
 ``reachable``, ``constraints``, ``checks``, ``predicted_rms_ripple`` (N) and ``joint``
-(the joint problem's result, with ``[base]``) as extras.  Exit 0 when optimal and
-verified, 1 when infeasible, failed or not verified, 2 on bad input (also a case
-without ``requirements.mean_force``).  For a case with ``[uncertainty]`` (robust design,
-docs/model.md §10) the plain text adds the scenario table (values, ω, predicted and
-verified F̄, ripple, τ, verified), the worst case and the yield.  On a terminal a
-progress line (stage, elapsed time) shows on stderr after 2 s unless ``--json``.
+(the joint problem's result, with ``[base]``) as extras.  ``status`` is the word of
+:class:`~centripush.design.outcome.DesignStatus`; exit 0 when optimal and verified
+(``verified_ok``), 1 when infeasible, without a base or not verified, 2 on bad input
+(also a case without ``requirements.mean_force``).  For a case with ``[uncertainty]``
+(robust design, docs/model.md §10) the plain text adds the scenario table (values, ω,
+predicted and verified F̄, ripple, τ, verified), the worst case and the yield.  On a
+terminal a progress line (stage, elapsed time) shows on stderr after 2 s unless
+``--json``.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import sys
 from centripush.design.commands._common import elapsed, read_case, require
 from centripush.design.output import print_json
 from centripush.design.robust_report import scenario_table, yield_sentence
-from centripush.design.workflow import DesignOutcome, DesignStatus, design_case_outcome
+from centripush.design.workflow import DesignOutcome, design_case_outcome
 from centripush.models import display
 from centripush.problems.robust import RobustResult
 
@@ -69,8 +71,9 @@ def robust_text(r: RobustResult, objective_label: str = "peak-to-peak ripple") -
 
 
 def exit_status(outcome: DesignOutcome) -> int:
-    """0 for a verified optimal design, 1 otherwise."""
-    return 0 if outcome.status == DesignStatus.VERIFIED else 1
+    """0 for an optimal design that the hybrid simulation verified, 1 otherwise (also the
+    exit status of ``report`` on a case with a target)."""
+    return 0 if outcome.verified_ok else 1
 
 
 def run(args: argparse.Namespace) -> int:
@@ -82,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         print_json(outcome.to_dict())
         return exit_status(outcome)
     res = outcome.compliance
-    print(f"case {case.name}: {res.status} - {res.message}")
+    print(f"case {case.name}: {outcome.status} - {outcome.message}")
     if res.ok:
         d = res.design
         print(

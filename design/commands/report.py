@@ -1,16 +1,21 @@
 """``centripush report CASE [--out DIR] [--json]``: the design report of one case.
 
-``--json`` prints ``status`` (``ok``), ``message`` and the written paths.  On a terminal
-a progress line (elapsed time) shows on stderr after 2 s unless ``--json``.
+The report is written whatever the answer; the command exits like ``optimise``: 1 when
+the design is infeasible, has no base or is not verified (and, for a case without a
+target, when its push has no valid orbit or run), else 0.  ``--json`` prints the
+``status`` and ``message`` of ``result.json`` (:func:`~centripush.design.report.report_status`)
+and the written paths.  On a terminal a progress line (elapsed time) shows on stderr
+after 2 s unless ``--json``.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 
 from centripush.design.commands._common import elapsed, read_case
 from centripush.design.output import check_out_dir, print_json
-from centripush.design.report import default_out_dir, write_case_report
+from centripush.design.report import default_out_dir, report_status, write_case_report
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
 
@@ -34,11 +39,12 @@ def run(args: argparse.Namespace) -> int:
     check_out_dir(out)
     with elapsed(f"report {case.name}", enabled=not args.json):
         html_path, md_path = write_case_report(case, out)
+    status, message, ok = report_status(case)  # computed once, for the report (cached)
     if args.json:
         print_json(
             {
-                "status": "ok",
-                "message": f"design report written to {html_path.parent}",
+                "status": status,
+                "message": f"{message}; design report written to {html_path.parent}",
                 "report": str(html_path),
                 "markdown": str(md_path),
                 "result": str(html_path.parent / "result.json"),
@@ -46,4 +52,6 @@ def run(args: argparse.Namespace) -> int:
         )
     else:
         print(html_path)
-    return 0
+        if not ok:
+            print(f"centripush: {status}: {message}", file=sys.stderr)
+    return 0 if ok else 1

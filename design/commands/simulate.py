@@ -85,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         print_json(data)
     else:
         _print_text(case.name, result)
-    if result.status != "ok":
+    if not result.completed:
         print(f"centripush: {result.status}: {result.message}", file=sys.stderr)
         return 1
     if not result.steady_state_reached and result.steady is not None:
@@ -97,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _print_text(name: str, r: SimulationResult) -> None:
     c = r.counts
-    print(f"case {name}: {r.json_status} ({r.message}), {r.duration:.4g} s simulated")
+    print(f"case {name}: {r.status} ({r.message}), {r.duration:.4g} s simulated")
     print(
         f"  segments {c.get('segments', 0)}, events {c.get('events', 0)}, "
         f"root calls {c.get('root_calls', 0)}"

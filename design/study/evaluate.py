@@ -143,20 +143,18 @@ def _periodic(
 
 
 def _optimise(case: Case) -> tuple[dict[str, Any], str, str]:
-    """The point status from the design's :class:`DesignStatus` (not the compliance
-    problem's alone: an unsizable ``[base]`` is ``no_base`` with an optimal k, b, ω)."""
+    """The point status from the design's :class:`DesignStatus` and its ``verified_ok``
+    (not the compliance problem's alone: an unsizable ``[base]`` is ``no_base`` with an
+    optimal k, b, ω)."""
     outcome = design_case_outcome(case)
     data = outcome.to_dict()
-    status = outcome.status
-    if status in (DesignStatus.VERIFIED, DesignStatus.PREDICTED):
+    if outcome.ok:
         return data, "ok", data["message"]
-    if status == DesignStatus.NO_BASE:
-        return data, "infeasible", data["message"]
-    if status == DesignStatus.NOT_VERIFIED:
+    if outcome.status == DesignStatus.OPTIMAL:  # optimal, but the simulation disagrees
         failed = [c["name"] for c in data["checks"] if not c["ok"]]
         reason = "not verified: " + ", ".join(failed) if failed else data["message"]
         return data, "verification_mismatch", reason
-    if outcome.compliance.status == "infeasible":
+    if outcome.status in (DesignStatus.NO_BASE, DesignStatus.INFEASIBLE):
         return data, "infeasible", data["message"]
     return data, "solver_failure", data["message"]
 

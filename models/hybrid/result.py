@@ -40,9 +40,9 @@ class SimulationStatus(ResultStatus):
 
 
 class SimulateStatus(ResultStatus):
-    """Status words of the ``simulate`` JSON (:attr:`SimulationResult.json_status`): the
-    run's :class:`SimulationStatus`, with ``not_steady`` for a complete run whose last
-    window is not steady (the result's own status stays ``ok``)."""
+    """Status words of :attr:`SimulationResult.status` and the ``simulate`` JSON: how the
+    run ended (:class:`SimulationStatus`, :attr:`SimulationResult.run_status`), with
+    ``not_steady`` for a complete run whose last window is not steady."""
 
     OK = "ok", True, "the run reached its end in steady state (or without a steady window)"
     NOT_STEADY = (
@@ -72,9 +72,14 @@ class SteadyMetrics:
 @dataclass(frozen=True)
 class SimulationResult:
     """Result of :func:`simulate`.  Arrays are empty when ``record=False``; ``steady`` and
-    ``time_constant`` are None unless ``status.ok``."""
+    ``time_constant`` are None unless the run reached its end (:attr:`completed`).
 
-    status: SimulationStatus
+    ``run_status`` is how the run ended; :attr:`status` is the word of :meth:`to_dict`
+    (the ``simulate`` JSON): ``run_status``, or ``not_steady`` for a complete run whose
+    last window is not steady.
+    """
+
+    run_status: SimulationStatus
     message: str
     t: np.ndarray  # s, sample times (grid points, events, extrema; event instants twice)
     x_platform: np.ndarray  # m, x_M (tip of the manipulator)
@@ -100,16 +105,22 @@ class SimulationResult:
 
     def __post_init__(self) -> None:
         try:
-            status = SimulationStatus(self.status)
+            status = SimulationStatus(self.run_status)
         except ValueError:
-            raise ValueError(f"unknown status {self.status!r}") from None
-        object.__setattr__(self, "status", status)
+            raise ValueError(f"unknown status {self.run_status!r}") from None
+        object.__setattr__(self, "run_status", status)
         if not status.ok and (self.steady is not None or self.time_constant is not None):
             raise ValueError(f"a {status!r} run carries no steady metrics")
 
     @property
+    def completed(self) -> bool:
+        """Did the run reach its end (``run_status`` ok), steady or not?"""
+        return self.run_status.ok
+
+    @property
     def ok(self) -> bool:
-        """Did the run reach its end (the status is ok)?"""
+        """Are the values valid: the run reached its end, in steady state where it has a
+        steady window (the status is ok)?"""
         return self.status.ok
 
     @property
@@ -120,7 +131,7 @@ class SimulationResult:
         through the window) or ``STEADY_DETACHED`` (1e-4, detaching tips) relative
         against the 20 periods before.  False without steady metrics."""
         s = self.steady
-        if s is None or not self.ok:
+        if s is None or not self.completed:
             return False
         if self.steady_reached is not None:
             return self.steady_reached
@@ -128,12 +139,12 @@ class SimulationResult:
         return bool(s.drift < (STEADY_ATTACHED if attached else STEADY_DETACHED))
 
     @property
-    def json_status(self) -> SimulateStatus:
-        """The ``status`` of the ``simulate`` JSON: the run's status, or ``not_steady``
-        for a complete run whose steady window is not steady."""
-        if self.ok and self.steady is not None and not self.steady_state_reached:
+    def status(self) -> SimulateStatus:
+        """The word of :meth:`to_dict` (the ``simulate`` JSON): the run's status, or
+        ``not_steady`` for a complete run whose steady window is not steady."""
+        if self.completed and self.steady is not None and not self.steady_state_reached:
             return SimulateStatus.NOT_STEADY
-        return SimulateStatus(self.status.value)
+        return SimulateStatus(self.run_status.value)
 
     def null_reasons(self) -> list[str]:
         """Why a value of :meth:`to_dict` is null (one line each)."""
@@ -141,7 +152,9 @@ class SimulationResult:
         if self.steady is None:
             notes.append(
                 "steady, drift: no steady window (no contact, or fewer than 20 periods "
-                "after first contact" + ("" if self.ok else ", or the run stopped early") + ")"
+                "after first contact"
+                + ("" if self.completed else ", or the run stopped early")
+                + ")"
             )
         elif not self.steady_state_reached:
             notes.append(
@@ -157,8 +170,8 @@ class SimulationResult:
     def _json_message(self) -> str:
         """The run's message (the status's own when the run gave only its word) and the
         reasons of the null values."""
-        own = self.message if self.message not in ("", self.status.value) else None
-        return "; ".join([own or self.json_status.message, *self.null_reasons()])
+        own = self.message if self.message not in ("", self.run_status.value) else None
+        return "; ".join([own or self.status.message, *self.null_reasons()])
 
     def _rows(self) -> list[display.Row]:
         s = self.steady
@@ -190,13 +203,11 @@ class SimulationResult:
             ("ripple", None if s is None else s.ripple, "force"),
             ("τ", self._reported_time_constant(), "time"),
         ]
-        return display.repr_line("SimulationResult", self.json_status, rows)
+        return display.repr_line("SimulationResult", self.status, rows)
 
     def _repr_html_(self) -> str:
         message = self._json_message()
-        return display.html_table(
-            "Hybrid simulation", self.json_status, message, self._rows(), self.json_status.ok
-        )
+        return display.html_table("Hybrid simulation", self.status, message, self._rows(), self.ok)
 
     def plot(self) -> matplotlib.figure.Figure:
         """The contact force trace F_c [mN] against time [ms], with the steady mean over
@@ -225,7 +236,7 @@ class SimulationResult:
         the reason in ``message``."""
         s = self.steady
         return {
-            "status": self.json_status.value,
+            "status": self.status.value,
             "message": self._json_message(),
             "steady_reached": self.steady_state_reached,
             "drift": None if s is None else s.drift,

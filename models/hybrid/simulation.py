@@ -139,7 +139,7 @@ def simulate(
             ):
                 break
         result = _result(case, sys, logs, record)
-        if not reached and result.status == "ok":
+        if not reached and result.completed:
             d = "n/a" if result.steady is None else f"{result.steady.drift:.2g}"
             result = dataclasses.replace(
                 result,
@@ -231,7 +231,7 @@ def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> Simula
         )
     empty = np.zeros(0)
     return SimulationResult(
-        status=SimulationStatus(log.status),
+        run_status=SimulationStatus(log.status),
         message=log.message or "ok",
         t=t if record else empty,
         x_platform=z[:, XM].copy() if record else empty,

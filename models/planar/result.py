@@ -103,6 +103,11 @@ class PlanarResult:
     steady_reached: bool | None = None
 
     @property
+    def ok(self) -> bool:
+        """Are the values valid (the status is ok)?"""
+        return self.status.ok
+
+    @property
     def tipping(self) -> bool:
         return self.status in (PlanarStatus.TIPPING, PlanarStatus.LIFTOFF)
 
