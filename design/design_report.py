@@ -30,6 +30,7 @@ import numpy as np
 
 from centripush.design.report_kit import Figure, Section, Table, display_unit, label, quantity
 from centripush.design.robust_report import (
+    fragility_text,
     robust_constraint_blocks,
     robust_pareto_blocks,
     robust_sections,
@@ -318,6 +319,8 @@ def _design_summary(outcome: DesignOutcome) -> list[Section]:
     blocks: list[Any] = [head]
     if outcome.robust is not None and outcome.robust.ok:
         blocks.append(robust_summary_text(outcome))
+    if outcome.sensitivities is not None:  # a nominal design: how far may μ and M move?
+        blocks.append(fragility_text(outcome.sensitivities, req))
     blocks.append(
         Table(["design variable", "value", "unit"], _design_rows(d), "The chosen design.")
     )

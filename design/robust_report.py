@@ -12,7 +12,10 @@
   table and Pareto front in a robust report: the requirement rows at every scenario,
   and the worst-case ripple of the robust optimum against τ_max;
 - a nominal design: the sensitivities of F̄, ripple and τ to μ, μ_s, M, m_e r, k, b, ω
-  and the range of μ over which the design meets the force band and τ.
+  and the range of μ over which the design meets the force band and τ;
+  :func:`fragility_text`, the same ranges (μ and the platform mass) in one sentence for
+  the report's summary and the ``optimise`` text, with the pointer to robust design when
+  the design is fragile (``problems.sensitivity.Sensitivities.fragile``).
 """
 
 from __future__ import annotations
@@ -28,16 +31,22 @@ import numpy as np
 from centripush.design.report_kit import Figure, Section, Table, display_unit, label, quantity
 from centripush.design.workflow import DesignOutcome
 from centripush.models.display import scaled
-from centripush.models.parameters import replace_dotted
+from centripush.models.parameters import Requirements, replace_dotted
 from centripush.models.periodic import steady_state_function
 from centripush.problems.base_sizing import size_base
 from centripush.problems.compliance import solve_safely, speed_window
 from centripush.problems.requirements import metric_rows, speed_rows
 from centripush.problems.robust import RobustResult, optimise_robust, retune_speed
-from centripush.problems.sensitivity import PARAMETERS, Sensitivities
+from centripush.problems.sensitivity import (
+    FRICTION_CALIBRATION_WIDTH,
+    PARAMETERS,
+    ParameterRange,
+    Sensitivities,
+)
 
 __all__ = [
     "SCENARIO_HEADERS",
+    "fragility_text",
     "robust_constraint_blocks",
     "robust_pareto_blocks",
     "robust_sections",
@@ -226,6 +235,58 @@ def _sweep_figure(outcome: DesignOutcome, r: RobustResult) -> Figure:
         "at their centre), with the motor speed of each point "
         + ("(retuned to the design's force)" if r.mode == "retune" else "(fixed)")
         + "; dotted lines: the scenarios used.",
+    )
+
+
+def _ends(r: ParameterRange, show: Any) -> str:
+    """``[low, high]`` with ``show`` formatting; an end the search did not close gets ≤/≥."""
+    low = ("≤ " if r.binding_low is None else "") + show(r.low)
+    high = ("≥ " if r.binding_high is None else "") + show(r.high)
+    return f"[{low}, {high}]"
+
+
+def fragility_text(s: Sensitivities, req: Requirements) -> str:
+    """The summary's sentence on how far μ (and the platform mass) may move with k, b, ω
+    unchanged while the design still meets the force band of ``req`` (and τ <= τ_max
+    when it bounds τ) on the periodic model (``problems.sensitivity``) and, for a
+    fragile design, the pointer to robust design."""
+    fr, mr = s.friction, s.mass
+    half = FRICTION_CALIBRATION_WIDTH / 2
+    held = (
+        f"its force band ({quantity(req.mean_force, 'N')} ± {100 * req.mean_force_tolerance:g} %)"
+    )
+    if req.time_constant_max is not None:
+        held += f" and τ ≤ {quantity(req.time_constant_max, 's')}"
+    pointer = (
+        "consider a robust design (docs/robust-design.md): an `[uncertainty]` table over "
+        '`platform.friction` and `requirements.robust = "retune"`.'
+    )
+    if not fr.met:
+        return (
+            f"Fragile: with k, b, ω unchanged the periodic model misses {held} already at "
+            f"the design's μ = {fr.nominal:.4g} ({fr.binding_low} fails); {pointer}"
+        )
+    text = (
+        f"Holds {held} for μ in {_ends(fr, lambda v: f'{v:.3f}')} "
+        f"(Δμ = {fr.width:.2g}: {fr.low - fr.nominal:+.2g} / {fr.high - fr.nominal:+.2g} "
+        f"about the design's μ = {fr.nominal:.4g}) and for a platform mass M in "
+        f"{_ends(mr, lambda v: quantity(v, 'kg', 4, unit=False))} {display_unit('kg')}, "
+        "with k, b, ω unchanged (periodic model)."
+    )
+    if not s.fragile:
+        return text + f" That covers μ = {fr.nominal:.4g} ± {half:g}, what a tilt test calibrates."
+    short = fr.short_sides(half)
+    edges = [
+        f"{word} μ = {edge:.3f} {row} fails"
+        for side, word, edge, row in (
+            ("low", "below", fr.low, fr.binding_low),
+            ("high", "above", fr.high, fr.binding_high),
+        )
+        if side in short
+    ]
+    return text + (
+        f" Fragile: a tilt test calibrates μ to about ± {half:g}, and the design does not "
+        f"hold over μ = {fr.nominal:.4g} ± {half:g} ({'; '.join(edges)}); {pointer}"
     )
 
 

@@ -86,6 +86,7 @@ from centripush.problems.requirements import (
     optimiser_tolerance,
     speed_rows,
 )
+from centripush.problems.sensitivity import FRICTION_CALIBRATION_WIDTH
 
 __all__ = [
     "ROBUST_KEYS",
@@ -148,9 +149,23 @@ ROBUST_KEYS: tuple[tuple[str, str, str], ...] = (
     (
         "sensitivities.friction_range",
         "table",
-        "`nominal`, `low`, `high` μ between which the design meets the force band and τ "
-        "(μ_s shifted alike), `delta` = the largest symmetric Δμ, `binding_low`, "
-        "`binding_high` (the rows that fail beyond)",
+        "`nominal`, `low`, `high` μ between which the design (k, b, ω unchanged) meets the "
+        "force band and τ on the periodic model (μ_s shifted alike), `delta` = the largest "
+        "symmetric Δμ, `width` = high − low, `met` (false: it misses them at its own μ), "
+        "`binding_low`, `binding_high` (the rows that fail beyond)",
+    ),
+    (
+        "sensitivities.mass_range",
+        "table",
+        "the same for the platform mass M (kg): `nominal`, `low`, `high`, `delta`, `width`, "
+        "`met`, `binding_low`, `binding_high`",
+    ),
+    (
+        "sensitivities.fragile",
+        "bool",
+        f"the friction range does not hold the design's μ ± {FRICTION_CALIBRATION_WIDTH / 2:g} "
+        "(what a tilt test calibrates; `problems.sensitivity.FRICTION_CALIBRATION_WIDTH`): "
+        "design robustly (docs/robust-design.md)",
     ),
 )
 

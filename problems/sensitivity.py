@@ -20,12 +20,21 @@ given explicitly (= μ for a tied case; the μ-alone derivative of a tied case i
 one-sided in effect, since μ may not exceed μ_s).  They are checked against central
 finite differences in ``tests/test_sensitivity.py``.
 
-:func:`friction_range` finds the range of μ over which the design (k, b, ω unchanged)
-still meets the mean-force band and τ <= τ_max on the periodic model: from the design's
-μ outwards in steps, then by Brent's method on the smallest scaled margin of those rows
+:func:`parameter_range` finds the range of one case key (:data:`RANGE_SEARCH`: μ and
+the platform mass M) over which the design (k, b, ω unchanged) still meets the
+mean-force band and τ <= τ_max on the periodic model: from the design's value outwards
+in steps, then by Brent's method on the smallest scaled margin of those rows
 (``problems.requirements``, the user's band, met to the optimiser's feasibility
-tolerance ``problems.compliance.FEASIBILITY_TOLERANCE``), to 1e-7 in μ.  μ_s moves with μ (a
-surface change shifts both).  The largest symmetric Δμ is the smaller of the two sides.
+tolerance ``problems.compliance.FEASIBILITY_TOLERANCE``), to 1e-7 in μ (1e-7 M in M).
+:func:`friction_range` and :func:`mass_range` are that search for μ and M.  μ_s moves
+with μ (a surface change shifts both).  The largest symmetric change is the smaller of
+the two sides.
+
+A design is *fragile* (:attr:`Sensitivities.fragile`) when its μ range does not hold
+the interval of width :data:`FRICTION_CALIBRATION_WIDTH` centred on the design's μ: the
+friction a user can calibrate is known only that well, so such a design may miss its
+band on the very surface it was designed for; a robust design (docs/robust-design.md)
+is the remedy.
 """
 
 from __future__ import annotations
@@ -36,18 +45,23 @@ from typing import Any
 
 from scipy.optimize import brentq
 
-from centripush.models.parameters import Case
+from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import PeriodicResult, SteadyStateModel
 from centripush.problems.compliance import FEASIBILITY_TOLERANCE, design_case, solve_safely
 from centripush.problems.requirements import band_rows, time_constant_row
 
 __all__ = [
+    "FRICTION_CALIBRATION_WIDTH",
     "PARAMETERS",
+    "RANGE_SEARCH",
     "SENSITIVE_METRICS",
-    "FrictionRange",
+    "ParameterRange",
+    "RangeSearch",
     "Sensitivities",
     "design_sensitivities",
     "friction_range",
+    "mass_range",
+    "parameter_range",
 ]
 
 #: the metrics whose sensitivities are reported
@@ -63,25 +77,67 @@ PARAMETERS: dict[str, tuple[str, str]] = {
     "damping": ("manipulator.damping", "N·s/m"),
     "speed": ("actuator.speed", "rad/s"),
 }
-#: largest |Δμ| searched on each side of the design's μ
-_SEARCH_SPAN = 0.25
-_MU_TOL = 1e-7
+#: [–] total width of the friction interval a user can calibrate: a tilt test gives μ
+#: to about ±0.01 (issue 20), so a design that does not meet its requirements over the
+#: design's μ ± FRICTION_CALIBRATION_WIDTH / 2 may fail on the surface it was made for
+FRICTION_CALIBRATION_WIDTH = 0.02
 
 
 @dataclass(frozen=True)
-class FrictionRange:
-    """The friction coefficients over which a design meets the force band and τ."""
+class RangeSearch:
+    """How :func:`parameter_range` searches one case key (values in the key's unit, or
+    fractions of the design's value when ``relative``)."""
 
-    nominal: float  # –, the design's μ
-    low: float  # –, smallest μ that still meets them (nominal − span at most)
-    high: float  # –, largest μ that still meets them
+    step: float  # first step outwards from the design's value
+    span: float  # largest change searched on each side
+    tol: float  # Brent's tolerance on the ends
+    floor: float = 0.0  # smallest value tried
+    relative: bool = False
+
+
+#: the case keys :func:`parameter_range` searches, with their search
+RANGE_SEARCH: dict[str, RangeSearch] = {
+    "platform.friction": RangeSearch(step=0.002, span=0.25, tol=1e-7),
+    "platform.mass": RangeSearch(step=0.005, span=0.5, tol=1e-7, relative=True),
+}
+
+
+@dataclass(frozen=True)
+class ParameterRange:
+    """The values of one case key over which a design meets the force band and τ."""
+
+    key: str  # the dotted case key (``platform.friction``, ``platform.mass``)
+    nominal: float  # the design's value, in the key's unit
+    low: float  # smallest value that still meets them (nominal − span at most)
+    high: float  # largest value that still meets them
     binding_low: str | None  # requirement row that fails below ``low`` (None: not found)
     binding_high: str | None  # requirement row that fails above ``high``
+    #: the design meets the rows at its own value (else low = high = nominal and both
+    #: bindings name the row that fails there)
+    met: bool = True
 
     @property
     def delta(self) -> float:
-        """The largest symmetric Δμ: min(nominal − low, high − nominal) [–]."""
+        """The largest symmetric change: min(nominal − low, high − nominal)."""
         return min(self.nominal - self.low, self.high - self.nominal)
+
+    @property
+    def width(self) -> float:
+        """high − low."""
+        return self.high - self.low
+
+    def short_sides(self, half: float) -> tuple[str, ...]:
+        """The sides (``"low"``, ``"high"``) on which a requirement fails within ``half``
+        of the nominal value; an end the search did not close (the span, or μ = 0) holds.
+        Both sides when the design misses the rows at its own value."""
+        if not self.met:
+            return ("low", "high")
+        sides = []
+        if self.binding_low is not None and self.nominal - self.low < half:
+            sides.append("low")
+        if self.binding_high is not None and self.high - self.nominal < half:
+            sides.append("high")
+        return tuple(sides)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -89,6 +145,8 @@ class FrictionRange:
             "low": self.low,
             "high": self.high,
             "delta": self.delta,
+            "width": self.width,
+            "met": self.met,
             "binding_low": self.binding_low,
             "binding_high": self.binding_high,
         }
@@ -101,7 +159,14 @@ class Sensitivities:
     design: dict[str, float]  # stiffness, damping, speed
     values: dict[str, float]  # parameter -> its value at the design
     derivatives: dict[str, dict[str, float]]  # metric -> parameter -> derivative
-    friction: FrictionRange
+    friction: ParameterRange  # of μ (platform.friction)
+    mass: ParameterRange  # of M (platform.mass)
+
+    @property
+    def fragile(self) -> bool:
+        """Does a requirement fail within the design's μ ± FRICTION_CALIBRATION_WIDTH / 2,
+        the friction a user can calibrate (module docstring)?"""
+        return bool(self.friction.short_sides(FRICTION_CALIBRATION_WIDTH / 2))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON types (docs/json.md, ``optimise.sensitivities``)."""
@@ -109,6 +174,8 @@ class Sensitivities:
             "values": dict(self.values),
             **{m: dict(self.derivatives[m]) for m in SENSITIVE_METRICS},
             "friction_range": self.friction.to_dict(),
+            "mass_range": self.mass.to_dict(),
+            "fragile": self.fragile,
         }
 
 
@@ -164,14 +231,17 @@ def design_sensitivities(
         values=values,
         derivatives=derivs,
         friction=friction_range(case, design, model=m),
+        mass=mass_range(case, design, model=m),
     )
 
 
-def _shifted(case: Case, mu: float) -> Case:
-    """``case`` with μ = ``mu`` and μ_s shifted by the same amount."""
+def _shifted(case: Case, key: str, value: float) -> Case:
+    """``case`` with ``key`` = ``value``; for μ, μ_s shifted by the same amount."""
+    if key != "platform.friction":
+        return replace_dotted(case, {key: value})
     p = case.platform
-    static = None if p.friction_static is None else p.friction_static + (mu - p.friction)
-    return replace(case, platform=replace(p, friction=mu, friction_static=static))
+    static = None if p.friction_static is None else p.friction_static + (value - p.friction)
+    return replace(case, platform=replace(p, friction=value, friction_static=static))
 
 
 def _worst_row(case: Case, res: Any) -> tuple[float, str]:
@@ -190,47 +260,66 @@ def _worst_row(case: Case, res: Any) -> tuple[float, str]:
     return min(scaled)
 
 
-def friction_range(
-    case: Case, design: dict[str, float], model: SteadyStateModel | None = None
-) -> FrictionRange:
-    """The range of μ over which ``design`` meets the force band and τ (module docstring)."""
+def parameter_range(
+    case: Case, design: dict[str, float], key: str, model: SteadyStateModel | None = None
+) -> ParameterRange:
+    """The range of the case key ``key`` (one of :data:`RANGE_SEARCH`) over which
+    ``design`` meets the force band and τ (module docstring)."""
+    search = RANGE_SEARCH[key]
     chosen = design_case(case, design)
     base = SteadyStateModel(chosen) if model is None else model
     k, b, w = design["stiffness"], design["damping"], design["speed"]
-    mu0 = case.platform.friction
+    table, _, attr = key.partition(".")
+    x0 = float(getattr(getattr(case, table), attr))
+    unit = abs(x0) if search.relative else 1.0
+    span, tol = search.span * unit, search.tol * unit
     models: dict[float, SteadyStateModel] = {}
 
-    def margin(mu: float) -> tuple[float, str]:
-        shifted = _shifted(chosen, mu)
-        nearest = min(models, key=lambda x: abs(x - mu)) if models else None
+    def margin(x: float) -> tuple[float, str]:
+        shifted = _shifted(chosen, key, x)
+        nearest = min(models, key=lambda y: abs(y - x)) if models else None
         m = base.for_case(shifted) if nearest is None else models[nearest].for_case(shifted)
-        models[mu] = m
+        models[x] = m
         g, row = _worst_row(case, solve_safely(m, k, b, w))
         return g + FEASIBILITY_TOLERANCE, row
 
-    g0, _ = margin(mu0)
+    g0, row0 = margin(x0)
     if g0 < 0:
-        return FrictionRange(mu0, mu0, mu0, None, None)
+        return ParameterRange(key, x0, x0, x0, row0, row0, met=False)
     ends: list[tuple[float, str | None]] = []
     for sign in (-1.0, 1.0):
-        step, inner, edge, name = 0.002, mu0, None, None
-        while abs(inner - mu0) < _SEARCH_SPAN:
-            trial = max(mu0 + sign * min(abs(inner - mu0) + step, _SEARCH_SPAN), 0.0)
+        step, inner, edge, name = search.step * unit, x0, None, None
+        while abs(inner - x0) < span:
+            trial = max(x0 + sign * min(abs(inner - x0) + step, span), search.floor)
             g, row = margin(trial)
             if g < 0:
                 edge, name = trial, row
                 break
             inner = trial
             step *= 1.6
-            if trial == 0.0:
+            if trial == search.floor:
                 break
         if edge is None:
             ends.append((inner, None))
             continue
-        root = brentq(lambda x: margin(x)[0], min(inner, edge), max(inner, edge), xtol=_MU_TOL)
-        # the last μ inside: step back to the side that meets the rows
-        inside = root if margin(root)[0] >= 0 else root - sign * _MU_TOL
+        root = brentq(lambda x: margin(x)[0], min(inner, edge), max(inner, edge), xtol=tol)
+        # the last value inside: step back to the side that meets the rows
+        inside = root if margin(root)[0] >= 0 else root - sign * tol
         inside = max(inside, inner) if sign > 0 else min(inside, inner)
         ends.append((float(inside), name))
     (low, b_low), (high, b_high) = ends
-    return FrictionRange(mu0, low, high, b_low, b_high)
+    return ParameterRange(key, x0, low, high, b_low, b_high)
+
+
+def friction_range(
+    case: Case, design: dict[str, float], model: SteadyStateModel | None = None
+) -> ParameterRange:
+    """The range of μ over which ``design`` meets the force band and τ (module docstring)."""
+    return parameter_range(case, design, "platform.friction", model=model)
+
+
+def mass_range(
+    case: Case, design: dict[str, float], model: SteadyStateModel | None = None
+) -> ParameterRange:
+    """The range of the platform mass M over which ``design`` meets the force band and τ."""
+    return parameter_range(case, design, "platform.mass", model=model)

@@ -231,6 +231,47 @@ def test_design_report_answers_first_at_the_chosen_design(worked_report: Path) -
     assert data["status"] == data["outcome"]["status"] == "optimal"
 
 
+def test_summary_and_optimise_text_say_how_far_mu_may_move(
+    worked_report: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The worked example holds its band for μ in [0.379, 0.402]: only +0.0024 above its
+    μ = 0.4, inside what a tilt test calibrates (± 0.01), so the summary calls it fragile
+    and points to robust design; ``optimise`` prints the same sentence."""
+    from centripush.design.commands import optimise as optimise_command
+    from centripush.design.design_report import outcome_for
+    from centripush.problems.sensitivity import FRICTION_CALIBRATION_WIDTH
+
+    case = load_case(bundled_case("worked-example"))
+    outcome = outcome_for(case)
+    s = outcome.sensitivities
+    assert s is not None
+    fr, mr = s.friction, s.mass
+    assert fr.high - fr.nominal < FRICTION_CALIBRATION_WIDTH / 2 < fr.nominal - fr.low
+    assert s.fragile and fr.width > FRICTION_CALIBRATION_WIDTH  # wide, but off-centre
+    held = f"Holds its force band (50 mN ± 5 %) and τ ≤ 200 ms for μ in [{fr.low:.3f}, "
+    mu = f"{held}{fr.high:.3f}] (Δμ = {fr.width:.2g}: "
+    mass = f"M in [{1e3 * mr.low:.4g}, {1e3 * mr.high:.4g}] g, with k, b, ω unchanged"
+    pointer = "consider a robust design (docs/robust-design.md): an `[uncertainty]` table"
+    md = (worked_report / "report.md").read_text()
+    summary = md.split("## Summary", 1)[1].split("\n## ", 1)[0]
+    edge = f"does not hold over μ = 0.4 ± 0.01 (above μ = {fr.high:.3f} {fr.binding_high} fails)"
+    for text in (mu, mass, "Fragile: a tilt test calibrates μ to about ± 0.01", edge, pointer):
+        assert text in summary, text
+    assert "[0.379, 0.402] (Δμ = 0.023" in summary  # the numbers of the issue
+    data = json.loads((worked_report / "result.json").read_text())
+    sens = data["outcome"]["sensitivities"]
+    assert sens["fragile"] is True and sens["friction_range"]["width"] == pytest.approx(fr.width)
+    assert sens["mass_range"]["low"] == pytest.approx(mr.low)
+    # the optimise text: the same sentence, from the same outcome
+    monkeypatch.setattr(optimise_command, "design_case_outcome", outcome_for)
+    capsys.readouterr()
+    assert main(["optimise", str(bundled_case("worked-example"))]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("case worked-example: optimal - ")
+    for text in (mu, mass, "Fragile:", pointer):
+        assert text in out, text
+
+
 # -- the reproduction report (slow: it runs every topic of the paper) ----------------
 @pytest.fixture(scope="module")
 def reproduction(tmp_path_factory: pytest.TempPathFactory) -> Path:

@@ -36,6 +36,26 @@ def test_optimise_text_lists_every_scenario() -> None:
     assert any(f"peak-to-peak ripple {worst.objective * 1e3:.3f} mN" in line for line in lines)
 
 
+def test_a_robust_design_carries_no_nominal_fragile_note(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The uncertainty is designed for: no nominal sensitivities, no fragile note in the
+    ``optimise`` text (the report's summary is checked in the slow test below)."""
+    from centripush.design.cli import main
+    from centripush.design.commands import optimise as optimise_command
+    from centripush.design.robust_workflow import robust_outcome
+
+    outcome = robust_outcome(load_case(ROBUST), verify=False)  # not simulated: exit 1
+    assert outcome.robust is not None and outcome.sensitivities is None
+    assert outcome.to_dict()["sensitivities"] is None
+    assert outcome.status == outcome.to_dict()["status"] == "optimal"
+    monkeypatch.setattr(optimise_command, "design_case_outcome", lambda case: outcome)
+    assert main(["optimise", str(ROBUST)]) == 1
+    out = capsys.readouterr().out
+    assert "robust design (retune): optimal" in out
+    assert "Holds its force band" not in out and "Fragile" not in out
+
+
 def _section(sections: list[Section], title: str) -> Section:
     return next(s for s in sections if s.title.startswith(title))
 
@@ -51,6 +71,8 @@ def test_robust_report_sections_agree_with_the_result() -> None:
     r = outcome.robust
     assert r is not None and r.ok and outcome.status == "optimal" and outcome.verified_ok
     summary = _section(summary_sections(case), "Summary")
+    text = " ".join(b for b in summary.blocks if isinstance(b, str))
+    assert "Holds its force band" not in text and "Fragile" not in text  # the nominal note
     note = next(b for b in summary.blocks if isinstance(b, str) and "Robust design" in b)
     n = len(r.scenarios)
     assert f"{n} of {n} verified" in note and "centre scenario (platform.friction = 0.4" in note

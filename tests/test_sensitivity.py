@@ -20,9 +20,11 @@ from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import SteadyStateModel
 from centripush.problems.compliance import design_case, optimise_compliance
 from centripush.problems.sensitivity import (
+    FRICTION_CALIBRATION_WIDTH,
     SENSITIVE_METRICS,
     design_sensitivities,
     friction_range,
+    mass_range,
 )
 
 RTOL = 1e-4
@@ -151,3 +153,67 @@ def test_friction_range_edges_meet_and_fail_the_requirements(
     assert failed_tau or failed_band
     assert fr.binding_high == ("time_constant" if failed_tau else "mean_force_low")
     assert math.isfinite(fr.delta)
+
+
+def test_mass_range_edges_meet_and_fail_the_requirements(
+    worked: tuple[Case, dict[str, float]],
+) -> None:
+    """The search of friction_range over the platform mass: just inside each edge the
+    band and τ hold (direct solve), just outside the named row fails."""
+    case, design = worked
+    mr = mass_range(case, design)
+    assert mr.key == "platform.mass" and mr.met and mr.low < mr.nominal == case.platform.mass
+    req = case.requirements
+    assert req.mean_force is not None and req.time_constant_max is not None
+    tol, tau_max = req.mean_force_tolerance, req.time_constant_max * (1 + 1e-6)
+    low, high = req.mean_force * (1 - tol), req.mean_force * (1 + tol)
+
+    def rows(mass: float) -> dict[str, bool]:
+        """Which rows fail at ``mass``."""
+        res = SteadyStateModel(design_case(replace_dotted(case, {"platform.mass": mass}),
+                                           design)).last  # fmt: skip
+        assert res is not None and res.ok
+        f, tau = float(res.mean_force), float(res.time_constant)
+        return {
+            "mean_force_low": f < low,
+            "mean_force_high": f > high,
+            "time_constant": tau > tau_max,
+        }
+
+    h = 1e-5 * mr.nominal
+    assert not any(rows(mr.low + h).values()) and not any(rows(mr.high - h).values())
+    assert rows(mr.low - 10 * h)[str(mr.binding_low)]
+    assert rows(mr.high + 10 * h)[str(mr.binding_high)]
+
+
+def test_fragile_note_follows_the_calibration_width(worked: tuple[Case, dict[str, float]]) -> None:
+    """At the worked example's design: a band narrowed to 4.5 % is fragile and points to
+    robust design; missed at the design's own μ it says so; a 30 % band without the τ
+    bound covers μ ± 0.01 and carries no pointer."""
+    from centripush.design.robust_report import fragility_text
+
+    case, design = worked
+    pointer = "consider a robust design (docs/robust-design.md)"
+    cases = {
+        "narrow": case.with_values(requirements__mean_force_tolerance=0.045),
+        "missed": case.with_values(requirements__mean_force_tolerance=0.01),
+        "wide": case.with_values(
+            requirements__mean_force_tolerance=0.3, requirements__time_constant_max=1.0
+        ),
+    }
+    s = {name: design_sensitivities(c, design) for name, c in cases.items()}
+    texts = {name: fragility_text(s[name], cases[name].requirements) for name in cases}
+    narrow = s["narrow"].friction
+    assert s["narrow"].fragile and narrow.met and narrow.delta < FRICTION_CALIBRATION_WIDTH / 2
+    assert f"μ in [{narrow.low:.3f}, {narrow.high:.3f}]" in texts["narrow"]
+    assert "Fragile: a tilt test calibrates μ to about ± 0.01" in texts["narrow"]
+    assert pointer in texts["narrow"]
+    missed = s["missed"].friction
+    assert s["missed"].fragile and not missed.met and missed.width == 0.0
+    assert texts["missed"].startswith("Fragile: with k, b, ω unchanged the periodic model misses")
+    assert pointer in texts["missed"]
+    wide = s["wide"].friction
+    assert not s["wide"].fragile and wide.delta >= FRICTION_CALIBRATION_WIDTH / 2
+    assert "Fragile" not in texts["wide"] and pointer not in texts["wide"]
+    assert "That covers μ = 0.4 ± 0.01, what a tilt test calibrates." in texts["wide"]
+    assert "(50 mN ± 30 %) and τ ≤ 1000 ms for μ in" in texts["wide"]

@@ -8,8 +8,11 @@ The JSON is :meth:`design.workflow.DesignOutcome.to_dict` (docs/json.md): ``stat
 (``verified_ok``), 1 when infeasible, without a base or not verified, 2 on bad input
 (also a case without ``requirements.mean_force``).  For a case with ``[uncertainty]``
 (robust design, docs/model.md §10) the plain text adds the scenario table (values, ω,
-predicted and verified F̄, ripple, τ, verified), the worst case and the yield.  On a
-terminal a progress line (stage, elapsed time) shows on stderr after 2 s unless
+predicted and verified F̄, ripple, τ, verified), the worst case and the yield; for a
+nominal design it adds the ranges of μ and of the platform mass over which the design
+holds its force band and τ (:func:`~centripush.design.robust_report.fragility_text`,
+the report's summary sentence), with the pointer to robust design when it is fragile.
+On a terminal a progress line (stage, elapsed time) shows on stderr after 2 s unless
 ``--json``.
 """
 
@@ -20,7 +23,7 @@ import sys
 
 from centripush.design.commands._common import elapsed, read_case, require
 from centripush.design.output import print_json
-from centripush.design.robust_report import scenario_table, yield_sentence
+from centripush.design.robust_report import fragility_text, scenario_table, yield_sentence
 from centripush.design.workflow import DesignOutcome, design_case_outcome
 from centripush.models import display
 from centripush.problems.robust import RobustResult
@@ -97,6 +100,8 @@ def run(args: argparse.Namespace) -> int:
             f"  predicted: mean {p.mean_force * 1e3:.3f} mN, ripple {p.ripple * 1e3:.3f} mN, "
             f"min {p.min_force * 1e3:.3f} mN, tau {display.display_value(p.time_constant, 'time')}"
         )
+    if outcome.sensitivities is not None:
+        print(f"  {fragility_text(outcome.sensitivities, case.requirements)}")
     if outcome.base is not None:
         print(f"  base: {outcome.base.message}")
     if outcome.robust is not None:
