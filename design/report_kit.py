@@ -168,17 +168,23 @@ def _html_table(t: Table) -> str:
     body = "".join(
         "<tr>" + "".join(f"<td>{_md_inline(c)}</td>" for c in r) + "</tr>" for r in t.rows
     )
-    cap = f"<caption>{_md_inline(t.caption)}</caption>" if t.caption else ""
-    return f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+    # the box scrolls sideways on a narrow screen instead of squeezing the columns
+    table = f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+    cap = f"<p class='caption'>{_md_inline(t.caption)}</p>" if t.caption else ""
+    return f"<div class='table'>{table}</div>{cap}"
 
 
 _CSS = """
 body{font-family:system-ui,sans-serif;max-width:60rem;margin:2rem auto;padding:0 1rem;
-line-height:1.45;color:#222}
-table{border-collapse:collapse;margin:1rem 0}td,th{border:1px solid #bbb;padding:.25rem .6rem;
-text-align:left}th{background:#eee}caption{caption-side:bottom;font-style:italic;
-text-align:left;padding-top:.3rem}figure{margin:1.5rem 0}figcaption{font-style:italic}
-svg{max-width:100%;height:auto}code{background:#f3f3f3;padding:0 .2rem}
+line-height:1.45;color:#222;overflow-wrap:break-word}
+div.table{overflow-x:auto;margin:1rem 0;max-width:100%}
+table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:.25rem .6rem;
+text-align:left;vertical-align:top}th{background:#eee}td{min-width:3.5rem}
+p.caption,figcaption{font-style:italic;margin-top:.3rem}figure{margin:1.5rem 0}
+svg{max-width:100%;height:auto}code{background:#f3f3f3;padding:0 .2rem;overflow-wrap:anywhere}
+pre{overflow-x:auto;max-width:100%}
+@media (max-width:40rem){body{margin:1rem auto;padding:0 .6rem;font-size:15px}
+td,th{padding:.2rem .35rem}h1{font-size:1.5rem}h2{font-size:1.25rem}}
 """
 
 
@@ -209,7 +215,8 @@ def render_report(title: str, sections: list[Section], out_dir: str | Path) -> t
                 if "matplotlib.pyplot" in sys.modules:  # figures made with pyplot: free them
                     sys.modules["matplotlib.pyplot"].close(block.fig)
     page = (
-        "<!DOCTYPE html><html><head><meta charset='utf-8'>"
+        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+        "<meta name='viewport' content='width=device-width, initial-scale=1'>"
         f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"
         + "\n".join(body)
         + "</body></html>\n"
