@@ -14,7 +14,11 @@ from centripush.models.status import ResultStatus
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["PlanarMetrics", "PlanarResult", "PlanarStatus"]
+__all__ = ["YAW_ROUNDING", "PlanarMetrics", "PlanarResult", "PlanarStatus"]
+
+#: rad, a heading change no larger than this is rounding, not rotation (the figure draws
+#: it as 0): 1e-9 rad moves the edge of a 50 mm platform by 25 pm
+YAW_ROUNDING = 1e-9
 
 
 class PlanarStatus(ResultStatus):
@@ -200,18 +204,26 @@ class PlanarResult:
         ax_xy.set_aspect("equal", adjustable="datalim")
         ax_xy.legend(loc="best")
         ax_xy.set_title("trajectory in the plane")
+        t = self.t * 1e3  # ms, as every time axis of the reports (models.display.UNITS)
         for i, name in enumerate(SUPPORT_NAMES):
-            ax_n.plot(self.t, self.support_loads[:, i], lw=0.8, label=f"$N_{name}$")
+            ax_n.plot(t, self.support_loads[:, i] * 1e3, lw=0.8, label=f"$N_{name}$")
         ax_n.axhline(0.0, color="k", lw=0.5)
-        ax_n.set_ylabel("support load [N]")
-        ax_n.legend(loc="best", ncol=3)
-        ax_yaw.plot(self.t, np.degrees(self.heading), color="C2")
-        ax_yaw.set_ylabel("yaw φ [deg]")
-        ax_f.plot(self.t, self.contact_force * 1e3, color="C3")
+        ax_n.set_ylabel("support load [mN]")
+        ax_n.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncol=3, fontsize=8, frameon=False)
+        yaw = self.heading - self.heading[0]
+        if float(np.max(np.abs(yaw), initial=0.0)) <= YAW_ROUNDING:
+            # a heading change at rounding level is no signal: draw it as the zero it is
+            ax_yaw.plot(t, np.zeros_like(t), color="C2")
+            ax_yaw.set_ylabel("yaw change [deg]\n(rounding level: 0)")
+        else:
+            ax_yaw.plot(t, np.degrees(yaw), color="C2")
+            ax_yaw.set_ylabel("yaw change [deg]")
+        ax_f.plot(t, self.contact_force * 1e3, color="C3")
         ax_f.set_ylabel("needle force [mN]")
-        ax_f.set_xlabel("t [s]")
+        ax_f.set_xlabel("t [ms]")
         if self.metrics is not None:
+            lo, hi = self.metrics.window
             for ax in (ax_n, ax_yaw, ax_f):
-                ax.axvspan(*self.metrics.window, color="0.9", zorder=0)
+                ax.axvspan(lo * 1e3, hi * 1e3, color="0.9", zorder=0)
         fig.tight_layout()
         return fig
