@@ -199,21 +199,24 @@ def _sweep_figure(outcome: DesignOutcome, r: RobustResult) -> Figure:
         fbar.append(scaled(res.mean_force, "force") if ok else math.nan)
         ripple.append(scaled(res.ripple, "force") if ok else math.nan)
         speeds.append(w)
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.6))
+    # three panels, not twin axes: the ripple and the force without retuning are both
+    # near-linear in the key and drew on top of each other on a shared panel
+    fig, (ax1, ax3, ax2) = plt.subplots(1, 3, figsize=(12, 4.0))
     ax1.plot(xs, fbar, "o-", ms=3, label="F̄ (periodic model)")
     if fixed:
-        ax1.plot(xs, fixed, "-", color="0.5", lw=0.8, label="F̄ without retuning (centre ω)")
+        ax1.plot(xs, fixed, ":", color="0.35", lw=1.2, label="F̄ without retuning (centre ω)")
     target = scaled(case.requirements.mean_force, "force")
     tol = case.requirements.mean_force_tolerance
     ax1.axhspan(target * (1 - tol), target * (1 + tol), color="0.9", label="force band")
     ax1.set_xlabel(key)
     ax1.set_ylabel(label("mean force F̄", "N"))
-    ax1b = ax1.twinx()
-    ax1b.plot(xs, ripple, "s--", ms=3, color="C3", label="ripple")
-    ax1b.set_ylabel(label("ripple (peak to peak)", "N"), color="C3")
-    ax1.legend(loc="lower left", fontsize=7)
-    for s in r.scenarios:
-        ax1.axvline(s.values[key], color="0.6", lw=0.6, ls=":")
+    ax1.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
+    ax3.plot(xs, ripple, "s-", ms=3, color="C3")
+    ax3.set_xlabel(key)
+    ax3.set_ylabel(label("ripple (peak to peak)", "N"))
+    for ax in (ax1, ax3, ax2):
+        for used in r.scenarios:
+            ax.axvline(used.values[key], color="0.6", lw=0.6, ls=":")
     ax2.plot(xs, speeds, "o-", ms=3)
     ax2.set_xlabel(key)
     ax2.set_ylabel("speed ω [rad/s]")
