@@ -107,8 +107,8 @@ class DesignOutcome:
             rows += [
                 ("base material", self.base.material, "text"),
                 ("base thickness t", self.base.thickness, "length"),
-                ("base length L", self.base.length, "length"),
-                ("base width w", self.base.width, "length"),
+                ("base length L", self.base.length, "dimension"),
+                ("base width w", self.base.width, "dimension"),
             ]
         if p is not None:
             rows += [

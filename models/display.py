@@ -35,7 +35,9 @@ __all__ = [
 #: kind of quantity → (display unit, factor from SI): the one unit of each kind
 UNITS: dict[str, tuple[str, float]] = {
     "force": ("mN", 1e3),
-    "length": ("µm", 1e6),
+    "length": ("µm", 1e6),  # compressions, displacements, gaps, sheet gauges
+    "dimension": ("mm", 1e3),  # the size of a part: base length and width, needle length
+    "area": ("mm²", 1e6),
     "time": ("ms", 1e3),
     "speed": ("rad/s", 1.0),  # angular speed ω
     "velocity": ("mm/s", 1e3),  # linear velocity

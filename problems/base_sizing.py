@@ -59,6 +59,7 @@ import cvxpy as cp
 import numpy as np
 
 from centripush.models import beam
+from centripush.models.display import display_value
 from centripush.models.materials import MATERIALS, SHEET_GAUGES, Material
 from centripush.models.parameters import Base, Bounds
 from centripush.models.status import ResultStatus
@@ -666,11 +667,13 @@ def size_base(
         s, gauge.thickness, sol.length, sol.width, gauge.needle_length
     )
     active = _active(margins)
-    unit = "kg" if s.objective == "mass" else "m²"
+    kind = "mass" if s.objective == "mass" else "area"
     message = (
-        f"optimal: {s.base_material.name} t = {gauge.thickness * 1e6:g} µm, "
-        f"L = {sol.length * 1e3:.4g} mm, w = {sol.width * 1e3:.4g} mm, "
-        f"needle {gauge.needle_length * 1e3:.4g} mm; {s.objective} = {sol.objective:.4g} {unit}; "
+        f"optimal: {s.base_material.name} t = {display_value(gauge.thickness, 'length')}, "
+        f"L = {display_value(sol.length, 'dimension')}, "
+        f"w = {display_value(sol.width, 'dimension')}, "
+        f"needle {display_value(gauge.needle_length, 'dimension')}; "
+        f"{s.objective} = {display_value(sol.objective, kind)}; "
         f"active: {', '.join(active) or 'none'}"
     )
     return BaseSizingResult(
