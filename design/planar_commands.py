@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from centripush.design.output import atomic_write, print_json, progress
+from centripush.models.display import display_value
 from centripush.models.parameters import G
 from centripush.models.planar import (
     SUPPORT_NAMES,
@@ -91,29 +92,42 @@ def run_simulate(case: PlanarCase, args: argparse.Namespace) -> int:
 
 
 def _print_simulation(case: PlanarCase, r: PlanarResult) -> None:
-    print(f"case {case.name} (planar): {r.status.value} ({r.message}), {r.t[-1]:.4g} s, "
-          f"step {r.step * 1e6:.3g} us")  # fmt: skip
+    span, step = display_value(float(r.t[-1]), "time"), display_value(r.step, "time")
+    print(f"case {case.name} (planar): {r.status.value} ({r.message}), {span}, step {step}")
     m = r.metrics
     loads = np.min(r.support_loads, axis=0)
     print("  min support loads     " + ", ".join(
         f"N_{n} {v * 1e3:.1f} mN" for n, v in zip(SUPPORT_NAMES, loads, strict=True)))  # fmt: skip
     if r.tipping:
-        print(f"  tipping               support {r.tipping_support} at {r.tipping_time:.6g} s")
+        print(f"  tipping               support {r.tipping_support} at "
+              f"{display_value(r.tipping_time, 'time')}")  # fmt: skip
     if m is None:
         return
-    print(f"  steady window         {m.window[0]:.4g} .. {m.window[1]:.4g} s")
+    print(f"  steady window         {display_value(m.window[0], 'time')} .. "
+          f"{display_value(m.window[1], 'time')}")  # fmt: skip
     print(f"  omitted tilt load     {m.omitted_tilt_load * 1e3:10.3f} mN  (d'Alembert moment "
           "at com_height, left out of the support loads)")  # fmt: skip
     print(f"  velocity fwd / lat    {m.velocity_forward * 1e3:10.4f} / "
           f"{m.velocity_lateral * 1e3:.4f} mm/s (body frame)")  # fmt: skip
-    print(f"  yaw rate              {m.yaw_rate:10.4g} rad/s")
-    radius = "straight" if m.turning_radius is None else f"{m.turning_radius * 1e3:.2f} mm"
+    # straight (no turning radius): the yaw rate is at rounding level and shows as 0
+    straight = m.turning_radius is None
+    print(f"  yaw rate              {_yaw(m.yaw_rate, straight):>10}")
+    radius = "straight" if straight else display_value(m.turning_radius, "dimension")
     print(f"  turning radius        {radius:>10}")
     if m.mean_force is not None:
         print(f"  steady mean force     {m.mean_force * 1e3:10.3f} mN")
         print(f"  ripple (peak-peak)    {(m.ripple or 0.0) * 1e3:10.3f} mN")
-        print(f"  yaw drift             {m.yaw_drift:10.4g} rad/s")
-        print(f"  tip slide             {(m.tip_slide or 0.0) * 1e3:10.4g} mm/s")
+        print(f"  yaw drift             {_yaw(m.yaw_drift, straight):>10}")
+        # a slide at rounding level of the platform's mean speed shows as 0
+        slide = m.tip_slide or 0.0
+        if abs(slide) <= 1e-9 * math.hypot(m.velocity_forward, m.velocity_lateral):
+            slide = 0.0
+        print(f"  tip slide             {display_value(slide, 'velocity'):>10}")
+
+
+def _yaw(rate: float | None, straight: bool) -> str:
+    """A yaw rate [rad/s] as shown (deg/s); 0 when the run is straight (rounding level)."""
+    return display_value(0.0 if straight and rate is not None else rate, "yaw_rate")
 
 
 def planar_limits_json(case: PlanarCase) -> dict[str, Any]:
@@ -170,5 +184,6 @@ def run_limits(case: PlanarCase, args: argparse.Namespace) -> int:
     v = data["planar"]["velocity"]
     if v["forward"] is not None:
         print(f"  free velocity fwd/lat {v['forward'] * 1e3:10.4f} / {v['lateral'] * 1e3:.4f} mm/s")
-        print(f"  yaw rate              {data['planar']['yaw_rate']:10.4g} rad/s")
+        yaw = data["planar"]["yaw_rate"]
+        print(f"  yaw rate              {_yaw(yaw, data['planar']['turning_radius'] is None):>10}")
     return 0

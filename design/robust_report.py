@@ -77,8 +77,8 @@ SCENARIO_HEADERS = (
     label("F̄ sim", "N"),
     label("ripple pred", "N"),
     label("ripple sim", "N"),
-    "τ pred [s]",
-    "τ sim [s]",
+    label("τ pred", "s"),
+    label("τ sim", "s"),
     "verified",
 )
 
@@ -101,8 +101,8 @@ def scenario_table(r: RobustResult) -> tuple[list[str], list[list[str]]]:
                 quantity(None if st is None else st.mean_force, "N", unit=False),
                 quantity(p.ripple, "N", unit=False),
                 quantity(None if st is None else st.ripple, "N", unit=False),
-                _fmt(p.time_constant),
-                _fmt(None if sim is None else sim.time_constant),
+                quantity(p.time_constant, "s", unit=False),
+                quantity(None if sim is None else sim.time_constant, "s", unit=False),
                 "–" if v is None else ("yes" if v.ok else "NO"),
             ]
         )

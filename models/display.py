@@ -39,7 +39,8 @@ UNITS: dict[str, tuple[str, float]] = {
     "dimension": ("mm", 1e3),  # the size of a part: base length and width, needle length
     "area": ("mm²", 1e6),
     "time": ("ms", 1e3),
-    "speed": ("rad/s", 1.0),  # angular speed ω
+    "speed": ("rad/s", 1.0),  # angular speed ω of a motor
+    "yaw_rate": ("deg/s", 180.0 / math.pi),  # the platform's slow turn (planar)
     "velocity": ("mm/s", 1e3),  # linear velocity
     "stiffness": ("N/m", 1.0),
     "damping": ("N·s/m", 1.0),
