@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from centripush.design.output import atomic_write, print_json, progress
-from centripush.models.display import display_value
+from centripush.models.display import display_value, rounding_zero
 from centripush.models.parameters import G
 from centripush.models.planar import (
     SUPPORT_NAMES,
@@ -107,8 +107,10 @@ def _print_simulation(case: PlanarCase, r: PlanarResult) -> None:
           f"{display_value(m.window[1], 'time')}")  # fmt: skip
     print(f"  omitted tilt load     {m.omitted_tilt_load * 1e3:10.3f} mN  (d'Alembert moment "
           "at com_height, left out of the support loads)")  # fmt: skip
-    print(f"  velocity fwd / lat    {m.velocity_forward * 1e3:10.4f} / "
-          f"{m.velocity_lateral * 1e3:.4f} mm/s (body frame)")  # fmt: skip
+    speed = math.hypot(m.velocity_forward, m.velocity_lateral)
+    fwd, lat = (rounding_zero(v, speed) for v in (m.velocity_forward, m.velocity_lateral))
+    print(f"  velocity fwd / lat    {display_value(fwd, 'velocity'):>10} / "
+          f"{display_value(lat, 'velocity')} (body frame)")  # fmt: skip
     # straight (no turning radius): the yaw rate is at rounding level and shows as 0
     straight = m.turning_radius is None
     print(f"  yaw rate              {_yaw(m.yaw_rate, straight):>10}")
@@ -119,9 +121,7 @@ def _print_simulation(case: PlanarCase, r: PlanarResult) -> None:
         print(f"  ripple (peak-peak)    {(m.ripple or 0.0) * 1e3:10.3f} mN")
         print(f"  yaw drift             {_yaw(m.yaw_drift, straight):>10}")
         # a slide at rounding level of the platform's mean speed shows as 0
-        slide = m.tip_slide or 0.0
-        if abs(slide) <= 1e-9 * math.hypot(m.velocity_forward, m.velocity_lateral):
-            slide = 0.0
+        slide = rounding_zero(m.tip_slide or 0.0, speed)
         print(f"  tip slide             {display_value(slide, 'velocity'):>10}")
 
 

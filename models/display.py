@@ -22,6 +22,7 @@ if TYPE_CHECKING:  # matplotlib is imported only when a figure is made
     import matplotlib.figure
 
 __all__ = [
+    "ROUNDING",
     "SI_KIND",
     "UNITS",
     "Row",
@@ -29,6 +30,7 @@ __all__ = [
     "html_table",
     "new_figure",
     "repr_line",
+    "rounding_zero",
     "scaled",
 ]
 
@@ -65,6 +67,16 @@ SI_KIND: dict[str, str] = {
 
 #: one displayed quantity: (name, value in SI units or None, kind of :data:`UNITS`)
 Row = tuple[str, float | int | bool | str | None, str]
+
+
+#: relative size below which a value is rounding of a larger one of its kind (shown as 0)
+ROUNDING = 1e-9
+
+
+def rounding_zero(value: float, scale: float) -> float:
+    """``value``, or 0.0 when it is at rounding level of ``scale`` (same unit): a lateral
+    velocity of 1e-19 m/s beside a forward one of 2e-4 m/s is no lateral motion."""
+    return 0.0 if abs(value) <= ROUNDING * abs(scale) else value
 
 
 def scaled(value: float, kind: str) -> float:

@@ -20,3 +20,13 @@ def test_page_has_a_viewport_and_tables_scroll_in_their_box(tmp_path: Path) -> N
     # the caption stays outside the scrolling box, so it wraps with the page
     assert "</table></div><p class='caption'>a <i>wide</i> table</p>" in page
     assert "*a *wide* table*" in md_path.read_text()
+
+
+def test_the_reproduction_report_shows_no_raw_nan() -> None:
+    # a missing number is "–" with its reason (the TRO Fig. 15 row at 885 rad/s on the
+    # 0.12 kg platform is below the motion onset), never a bare nan or inf
+    text = (Path(__file__).parents[1] / "reports/reproduction/report.md").read_text()
+    cells = [
+        c.strip() for line in text.splitlines() if line.startswith("|") for c in line.split("|")
+    ]
+    assert not [c for c in cells if c.lower() in ("nan", "inf", "-inf", "nan mn")]

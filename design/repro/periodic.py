@@ -20,7 +20,12 @@ from centripush.design.report_kit import Figure, Section, Table
 from centripush.models.harmonic import linear_response
 from centripush.models.hybrid import simulate
 from centripush.models.parameters import Case, replace_dotted
-from centripush.models.periodic import critical_stiffness, periodic_orbit, steady_state_function
+from centripush.models.periodic import (
+    PeriodicResult,
+    critical_stiffness,
+    periodic_orbit,
+    steady_state_function,
+)
 
 __all__ = ["sections"]
 
@@ -90,14 +95,24 @@ def _fig8(case: Case) -> tuple[matplotlib.figure.Figure, Table]:
     return fig, table
 
 
-def _curve(case: Case, ws: np.ndarray) -> list[float]:
+def _solves(case: Case, ws: np.ndarray) -> list[PeriodicResult]:
     model = steady_state_function(case, derivatives=False)
     k, b = case.manipulator.stiffness, case.manipulator.damping
-    out = []
-    for w in ws:
-        res = model.solve(k, b, float(w))
-        out.append(res.mean_force if res.status == "ok" and res.mean_force else math.nan)
-    return out
+    return [model.solve(k, b, float(w)) for w in ws]
+
+
+def _curve(case: Case, ws: np.ndarray) -> list[float]:
+    """The mean force at each speed; NaN (a gap in the curve) where there is no orbit."""
+    return [
+        r.mean_force if r.status == "ok" and r.mean_force else math.nan for r in _solves(case, ws)
+    ]
+
+
+def _force_cell(res: PeriodicResult) -> str:
+    """A table cell: the mean force [mN], or the status word where there is no orbit."""
+    if res.status == "ok" and res.mean_force is not None:
+        return f"{res.mean_force * 1e3:.2f}"
+    return f"– ({res.status.value.replace('_', ' ')})"
 
 
 def _mean_force_vs_speed(case: Case, light: Case) -> tuple[matplotlib.figure.Figure, Table]:
@@ -120,9 +135,9 @@ def _mean_force_vs_speed(case: Case, light: Case) -> tuple[matplotlib.figure.Fig
     ax.legend(fontsize=8)
     rows = []
     w_tro = np.array([w for w, _ in TRO_MEAN_FORCE])
-    heavy, lite = _curve(case, w_tro), _curve(light, w_tro)
+    heavy, lite = _solves(case, w_tro), _solves(light, w_tro)
     for (w, f), g1, g2 in zip(TRO_MEAN_FORCE, heavy, lite, strict=True):
-        rows.append([f"{w:.0f}", f"{f * 1e3:.0f}", f"{g1 * 1e3:.2f}", f"{g2 * 1e3:.2f}"])
+        rows.append([f"{w:.0f}", f"{f * 1e3:.0f}", _force_cell(g1), _force_cell(g2)])
     return fig, Table(
         ["ω [rad/s]", "TRO 2008 [mN]", f"orbit, M = {case.platform.mass} kg [mN]",
          f"orbit, M = {light.platform.mass} kg [mN]"],

@@ -21,6 +21,7 @@ import numpy as np
 from centripush.design.case import bundled_case, load_case
 from centripush.design.planar_case import bundled_planar_case, load_any_case
 from centripush.design.report_kit import Figure, Section, Table
+from centripush.models.display import rounding_zero
 from centripush.models.hybrid import free_velocity
 from centripush.models.parameters import Scenario, replace_dotted
 from centripush.models.planar import PlanarCase, PlanarResult, default_duration, simulate_planar
@@ -79,8 +80,20 @@ def _straight_section(case: PlanarCase) -> Section:
     v1 = free_velocity(one_d)
     rows = [
         ["forward velocity", _mm(m.velocity_forward), _mm(v1), "mm/s"],
-        ["lateral velocity", _mm(m.velocity_lateral, 3), "0", "mm/s"],
-        ["yaw rate", f"{m.yaw_rate:.3g}", "0", "rad/s"],
+        # rounding shows as 0: a lateral velocity at rounding level of the forward one, the
+        # yaw rate of a straight run (the stepper's no-turn rule)
+        [
+            "lateral velocity",
+            _mm(rounding_zero(m.velocity_lateral, m.velocity_forward), 3),
+            "0",
+            "mm/s",
+        ],
+        [
+            "yaw rate",
+            "0" if m.turning_radius is None else f"{math.degrees(m.yaw_rate):.3g}",
+            "0",
+            "deg/s",
+        ],
         [
             "least support loads N_a, N_b, N_c",
             ", ".join(f"{v * 1e3:.1f}" for v in m.support_load_min),
