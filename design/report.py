@@ -328,7 +328,12 @@ def force_capability_sections(case: Case) -> list[Section]:
         "mass is the object mass at which platform and object sliding together is "
         "impending: m_max = F_b / (μ_o g). Both are clipped at zero below slip onset; "
         "dotted parts of the curves lie outside the operating window (motion onset to "
-        "upper speed).",
+        "upper speed). F_b is a quasi-static peak, not what a compliant manipulator "
+        "delivers: over a steady cycle the motors' force averages to zero, so the mean "
+        "push equals the mean friction of the ground on the platform, which the stick–slip "
+        "rectification (docs/model.md §4) keeps below μ_s M_t g and, on the bundled cases, "
+        "well below F_b. A mean-force target below F_b can therefore still be out of reach; "
+        "the optimiser's message gives the largest mean force of the speed window.",
         Table(
             ["quantity", "symbol", "value at ω", "unit"], rows, f"At the {word} ω = {w:.1f} rad/s."
         ),

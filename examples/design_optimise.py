@@ -2,10 +2,13 @@
 
 Run: ``python examples/design_optimise.py``.  Uses only ``import centripush``.  The worked
 example asks for 50 mN within 5 % that builds up with tau <= 0.2 s; the compliance
-problem (IPOPT over the periodic model) picks the design of least ripple.  ``verify=True``
-(the default of ``design_case``, and what ``centripush optimise`` does) also checks the
-design by hybrid simulation and sizes the aluminium base; that takes minutes, so this
-example asks for the periodic prediction only.
+problem (IPOPT over the periodic model) picks the design of least ripple.  This example
+asks for the periodic prediction only (``verify=False``).  ``verify=True`` (the default of
+``design_case``, and what ``centripush optimise`` and the report do) also checks the design
+by hybrid simulation, sizes the aluminium base and recalibrates the τ bound against the
+simulated τ, re-optimising once or twice (a few seconds more): that is why the report's
+verified k differs a little from the k printed here, which meets τ on the periodic
+prediction alone.
 """
 
 from __future__ import annotations

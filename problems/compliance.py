@@ -542,7 +542,9 @@ def _infeasibility(
             f"{reachable['mean_force_max'] * 1e3:.2f} mN over speeds "
             f"{window.low:.1f}-{window.high:.1f} rad/s: from onset_margin x motion onset "
             f"{window.motion_onset:.1f} rad/s to the lesser of bounds.speed and "
-            f"liftoff_margin x lift-off {window.upper_limit:.1f} rad/s)"
+            f"liftoff_margin x lift-off {window.upper_limit:.1f} rad/s; a steady push's mean "
+            "force is the cycle mean of the ground friction on the platform, not the "
+            "quasi-static blocking force)"
         )
     elif not band_rows(req, reachable["mean_force_min"], tol)[1].met():  # band below reach
         binding = ("requirements.mean_force",)
