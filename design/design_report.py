@@ -940,6 +940,39 @@ def _pareto_blocks(outcome: DesignOutcome) -> list[Any]:
     ]
 
 
+#: –, the relative improvement of the objective for which the joint design is worth building
+#: instead of the verified sequential one (below it the two are the same design to a user)
+JOINT_GAIN = 0.01
+
+
+def _which_to_build(outcome: DesignOutcome) -> str:
+    """Advice: the build table's (sequential, verified) design or the joint one."""
+    joint, base = outcome.joint, outcome.base
+    assert joint is not None
+    label = outcome.case.requirements.objective_label
+    seq_value = joint.sequential_ripple
+    joint_value = getattr(joint.predicted, outcome.case.requirements.objective)
+    if base is None or not base.ok or seq_value is None:
+        return (
+            "**Which to build:** the joint design (its base above): no base of the "
+            "sequential stiffness can be built."
+        )
+    if joint_value is None or joint_value >= seq_value * (1 - JOINT_GAIN):
+        return (
+            f"**Which to build:** the build table's design. The joint problem reaches the "
+            f"same {label} ({quantity(seq_value, 'N')} sequential, "
+            f"{quantity(joint_value, 'N')} joint, within {100 * JOINT_GAIN:g} %) with "
+            "another base; the build table's design is the one verified by hybrid "
+            "simulation, with the base the base sizing chose for its k."
+        )
+    return (
+        f"**Which to build:** consider the joint design: its {label} is "
+        f"{quantity(joint_value, 'N')} against {quantity(seq_value, 'N')} for the build "
+        "table's, but only the build table's design is verified by hybrid simulation; "
+        "verify the joint one (its k, b, ω and base in a case file) before building it."
+    )
+
+
 def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
     """The joint design (k, b, ω and base in one problem) beside the sequential one."""
     joint = outcome.joint
@@ -1020,6 +1053,7 @@ def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
     return [
         f"**Joint problem: {joint.status}.** {joint.message}.",
         *verified,
+        _which_to_build(outcome),
         Table(["quantity", "sequential", "joint", "unit"], rows, "Sequential against joint."),
         Table(
             ["constraint", "sense", "bound", "value", "margin [%]", "multiplier", "active"],
