@@ -131,7 +131,7 @@ def case_sections(case: Case) -> list[Section]:
         ["quantity", "symbol", "value", "unit"],
         [
             ["total platform mass M + n m_e", "M_t", f"{case.total_mass:.6g}", "kg"],
-            ["unbalance n m_e r", "n m_e r", f"{case.actuator.unbalance:.6g}", "kg·m"],
+            ["unbalance of all motors n m_e r", "n m_e r", f"{case.actuator.unbalance:.6g}", "kg·m"],
             ["force amplitude at ω (Eq. 1)", "F0", f"{lim.force_amplitude:.6g}", "N"],
             ["weight of the platform", "M_t g", f"{case.total_mass * 9.81:.6g}", "N"],
             ["actuation period 2π/ω", "T", f"{case.period:.6g}", "s"],

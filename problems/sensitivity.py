@@ -58,7 +58,8 @@ PARAMETERS: dict[str, tuple[str, str]] = {
     "friction_static": ("platform.friction_static", "–"),
     "friction_tied": ("platform.friction (μ_s = μ)", "–"),
     "mass": ("platform.mass", "kg"),
-    "unbalance": ("actuator.eccentric_mass × actuator.eccentricity", "kg·m"),
+    # one motor's m_e r (the case keys); the derived table's "unbalance n m_e r" is all motors'
+    "unbalance": ("one motor's m_e r: actuator.eccentric_mass × actuator.eccentricity", "kg·m"),
     "stiffness": ("manipulator.stiffness", "N/m"),
     "damping": ("manipulator.damping", "N·s/m"),
     "speed": ("actuator.speed", "rad/s"),
