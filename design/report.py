@@ -131,7 +131,12 @@ def case_sections(case: Case) -> list[Section]:
         ["quantity", "symbol", "value", "unit"],
         [
             ["total platform mass M + n m_e", "M_t", f"{case.total_mass:.6g}", "kg"],
-            ["unbalance of all motors n m_e r", "n m_e r", f"{case.actuator.unbalance:.6g}", "kg·m"],
+            [
+                "unbalance of all motors n m_e r",
+                "n m_e r",
+                f"{case.actuator.unbalance:.6g}",
+                "kg·m",
+            ],
             ["force amplitude at ω (Eq. 1)", "F0", f"{lim.force_amplitude:.6g}", "N"],
             ["weight of the platform", "M_t g", f"{case.total_mass * 9.81:.6g}", "N"],
             ["actuation period 2π/ω", "T", f"{case.period:.6g}", "s"],
@@ -518,10 +523,15 @@ PROVIDERS: tuple[Provider, ...] = (
 )
 
 
-def case_report_sections(case: Case) -> list[Section]:
-    """All sections of the design report of ``case``, provider by provider."""
+def case_report_sections(
+    case: Case, on_stage: Callable[[str], None] | None = None
+) -> list[Section]:
+    """All sections of the design report of ``case``, provider by provider;
+    ``on_stage(name)`` is told each provider's name before it runs (a progress line)."""
     sections: list[Section] = []
     for provider in PROVIDERS:
+        if on_stage is not None:
+            on_stage(provider.__name__.removesuffix("_sections").replace("_", " "))
         sections.extend(provider(case))
     return sections
 
@@ -580,16 +590,20 @@ def case_result(case: Case) -> dict[str, Any]:
     return result
 
 
-def write_case_report(case: Case, out_dir: str | Path) -> tuple[Path, Path]:
+def write_case_report(
+    case: Case, out_dir: str | Path, on_stage: Callable[[str], None] | None = None
+) -> tuple[Path, Path]:
     """Write ``report.html``, ``report.md``, ``figures/`` and ``result.json`` to ``out_dir``.
 
-    Returns the paths of the HTML and the Markdown report.
+    Returns the paths of the HTML and the Markdown report; ``on_stage`` as in
+    :func:`case_report_sections`.
     """
     out = Path(out_dir)
     with atomic_dir(out, marker="result.json") as tmp:  # complete, or nothing changed
-        html_path, md_path = render_report(
-            f"centripush design report: {case.name}", case_report_sections(case), tmp
-        )
+        sections = case_report_sections(case, on_stage)
+        if on_stage is not None:
+            on_stage("rendering")
+        html_path, md_path = render_report(f"centripush design report: {case.name}", sections, tmp)
         atomic_write(tmp / "result.json", json_text(case_result(case)))
     return out / html_path.name, out / md_path.name
 

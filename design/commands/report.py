@@ -32,8 +32,8 @@ def run(args: argparse.Namespace) -> int:
     case = read_case(args.case)
     out = args.out if args.out is not None else default_out_dir(case)
     check_out_dir(out)
-    with elapsed(f"report {case.name}", enabled=not args.json):
-        html_path, md_path = write_case_report(case, out)
+    with elapsed(f"report {case.name}", enabled=not args.json) as line:
+        html_path, md_path = write_case_report(case, out, lambda s: setattr(line, "stage", s))
     if args.json:
         print_json(
             {
