@@ -23,6 +23,7 @@ __all__ = [
     "jsonable",
     "print_json",
     "progress",
+    "say_written",
 ]
 
 
@@ -211,3 +212,18 @@ def progress(total: float, label: str, **kw: Any) -> Iterator[Progress]:
         yield bar
     finally:
         bar.close()
+
+
+def file_size(n_bytes: int) -> str:
+    """A file size as a person reads it: ``812 B``, ``4.1 kB``, ``33.2 MB``."""
+    for unit, size in (("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n_bytes >= size:
+            return f"{n_bytes / size:.3g} {unit}"
+    return f"{n_bytes} B"
+
+
+def say_written(paths: list[Path]) -> None:
+    """Tell (on stderr, so ``--json`` stays one object on stdout) which files a command
+    wrote and how large they are: a 33 MB time series should not arrive unannounced."""
+    shown = ", ".join(f"{p} ({file_size(p.stat().st_size)})" for p in paths)
+    sys.stderr.write(f"centripush: wrote {shown}\n")

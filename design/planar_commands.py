@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from centripush.design.output import atomic_write, print_json, progress
+from centripush.design.output import atomic_write, print_json, progress, say_written
 from centripush.models.display import display_value, rounding_zero
 from centripush.models.parameters import G
 from centripush.models.planar import (
@@ -76,7 +76,7 @@ def run_simulate(case: PlanarCase, args: argparse.Namespace) -> int:
         print(f"centripush: error: {exc}", file=sys.stderr)
         return 2 if isinstance(exc, ValueError) else 1
     if args.out is not None:
-        write_outputs(result, args.out)
+        say_written(write_outputs(result, args.out))
     if args.json:
         print_json(result.to_dict())
     else:

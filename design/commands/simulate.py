@@ -18,7 +18,13 @@ from typing import Any
 
 from centripush.design.commands._common import read_any_case
 from centripush.design.figures import simulation_figure
-from centripush.design.output import atomic_write, check_out_dir, print_json, progress
+from centripush.design.output import (
+    atomic_write,
+    check_out_dir,
+    print_json,
+    progress,
+    say_written,
+)
 from centripush.design.planar_commands import run_simulate
 from centripush.design.report_kit import svg_text
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
@@ -80,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     data: dict[str, Any] = simulation_json(result)
     if args.out is not None:
-        write_outputs(result, args.out)
+        say_written(write_outputs(result, args.out))
     if args.json:
         print_json(data)
     else:
