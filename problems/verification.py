@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from centripush.models.display import display_value
 from centripush.models.hybrid import simulate, simulation_json
 from centripush.models.parameters import Case, Requirements, Scenario
 from centripush.models.platform import support_normal_forces
@@ -233,8 +234,8 @@ def verify_design(
             Check(
                 "time constant",
                 rows_met(time_constant_row(req, tau)),
-                f"tau = {tau if tau is None else f'{tau:.4g}'} s vs max "
-                f"{req.time_constant_max:g} s",
+                f"tau = {display_value(tau, 'time')} vs max "
+                f"{display_value(req.time_constant_max, 'time')}",
             )
         )
     moving_run = None

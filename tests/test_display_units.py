@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
 
+from centripush.design.cli import main
 from centripush.design.output import file_size, say_written
 from centripush.models.display import ROUNDING, UNITS, display_value, rounding_zero
 
@@ -41,3 +43,71 @@ def test_one_display_unit_per_kind() -> None:
 def test_rounding_level_is_zero_and_a_real_value_is_not() -> None:
     assert rounding_zero(-1.32e-22, 2.14e-4) == 0.0  # the planar free run's lateral speed
     assert rounding_zero(10 * ROUNDING * 2.14e-4, 2.14e-4) != 0.0
+
+
+# -- one unit per kind in what the commands print (README: mN, µm, ms, rad/s, mm/s) ----------
+
+#: the units a displayed quantity may carry, by kind: anything else of the kind is a second
+#: unit (length has two kinds of its own: µm for compressions and gauges, mm for part sizes)
+ALLOWED = {
+    "time": {"ms"},
+    "force": {"mN"},
+    "mass": {"g"},
+    "velocity": {"mm/s"},
+    "length": {"µm", "mm"},
+    "angular": {"rad/s", "deg/s"},
+    "stiffness": {"N/m"},
+    "damping": {"N s/m", "N·s/m"},  # one unit, two typographies
+}
+KIND_OF = {
+    "s": "time", "ms": "time", "us": "time", "µs": "time",
+    "N": "force", "mN": "force", "µN": "force",
+    "kg": "mass", "g": "mass", "mg": "mass",
+    "m/s": "velocity", "mm/s": "velocity", "µm/s": "velocity",
+    "m": "length", "mm": "length", "µm": "length", "um": "length", "nm": "length",
+    "rad/s": "angular", "deg/s": "angular",
+    "N/m": "stiffness", "N s/m": "damping", "N·s/m": "damping",
+}  # fmt: skip
+_QUANTITY = re.compile(
+    r"(?<![\w.])[-+−]?\d[\d.,]*(?:e[-+]?\d+)?\s?(" + "|".join(
+        sorted(map(re.escape, KIND_OF), key=len, reverse=True)) + r")(?![\w/²³])"
+)  # fmt: skip
+
+
+def second_units(text: str) -> list[str]:
+    """The displayed quantities of ``text`` whose unit is not the one of their kind."""
+    return [
+        m.group(0)
+        for m in _QUANTITY.finditer(text)
+        if m.group(1) not in ALLOWED[KIND_OF[m.group(1)]]
+    ]
+
+
+def test_the_scanner_finds_a_second_unit() -> None:
+    assert second_units("tau 198 ms, then tau = 0.1992 s and mass = 1.026e-05 kg") == [
+        "0.1992 s",
+        "1.026e-05 kg",
+    ]
+    assert second_units("48 mN at 987.24 rad/s, L = 4.406 mm, t = 50 µm, v 0.2 mm/s") == []
+    assert second_units("time column t_s, 2 × 3 periods, b = 0.1 N s/m, k = 100 N/m") == []
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["limits", "paper-platform"],
+        ["periodic", "paper-platform"],
+        ["simulate", "paper-platform", "--duration", "0.3"],
+        ["optimise", "worked-example"],
+        ["limits", "planar/paper-robot-planar"],
+        ["simulate", "planar/paper-robot-planar", "--duration", "0.2"],
+    ],
+    ids=lambda a: " ".join(a) if isinstance(a, list) else a,
+)
+def test_every_command_text_shows_one_unit_per_kind(
+    argv: list[str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    cases = Path(__file__).parents[1] / "design/cases"
+    main([argv[0], str(cases / f"{argv[1]}.toml"), *argv[2:]])
+    out, err = capsys.readouterr()
+    assert second_units(out + err) == []

@@ -27,6 +27,7 @@ from centripush.design.output import (
 )
 from centripush.design.planar_commands import run_simulate
 from centripush.design.report_kit import svg_text
+from centripush.models.display import display_value
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
 from centripush.models.planar import PlanarCase
 
@@ -103,7 +104,9 @@ def run(args: argparse.Namespace) -> int:
 
 def _print_text(name: str, r: SimulationResult) -> None:
     c = r.counts
-    print(f"case {name}: {r.json_status} ({r.message}), {r.duration:.4g} s simulated")
+    print(
+        f"case {name}: {r.json_status} ({r.message}), {display_value(r.duration, 'time')} simulated"
+    )
     print(
         f"  segments {c.get('segments', 0)}, events {c.get('events', 0)}, "
         f"root calls {c.get('root_calls', 0)}"
