@@ -14,6 +14,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
+from test_display_units import second_units
 
 from centripush.design.case import SCHEMA, bundled_case, load_case
 from centripush.design.cli import main
@@ -319,3 +320,9 @@ def test_robust_pareto_label_follows_the_mode():
     labels = [line.get_label() for ax in fig.fig.axes for line in ax.get_lines()]
     assert "robust: k, b and ω shared" in labels
     assert not any("ω per scenario" in s for s in labels)
+
+
+@pytest.mark.parametrize("which", ["paper_report", "worked_report"])
+def test_design_reports_show_one_unit_per_kind(which: str, request: pytest.FixtureRequest) -> None:
+    text = (request.getfixturevalue(which) / "report.md").read_text()
+    assert second_units(text.split("## Case file")[0]) == []  # the case file itself is SI
