@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from centripush.models import display
 from centripush.models.parameters import Case
@@ -22,6 +22,9 @@ from centripush.problems.joint import JointResult
 from centripush.problems.robust import RobustResult
 from centripush.problems.sensitivity import Sensitivities
 from centripush.problems.verification import VerificationResult
+
+if TYPE_CHECKING:
+    import matplotlib.figure
 
 __all__ = [
     "TAU_ACCEPT",
@@ -149,6 +152,24 @@ class DesignOutcome:
         return display.html_table(
             f"Design of {self.case.name}", self.status, self.message, self._rows(), self.ok
         )
+
+    def plot(self) -> matplotlib.figure.Figure:
+        """The design's force trace (a new Figure, no pyplot state): the verified hybrid
+        run from first contact and its steady state against the periodic prediction, with
+        the required band; the predicted orbit alone when the design was not simulated.
+        Raises ``ValueError`` when there is no design to draw (status and message)."""
+        comp = self.compliance
+        if comp.predicted is None or not comp.predicted.ok:
+            raise ValueError(f"no design to plot: {self.status}: {self.message}")
+        sim = None if self.verification is None else self.verification.static
+        if sim is None or len(sim.t) < 3:
+            return comp.predicted.plot()
+        # the figure code loads matplotlib and the report kit: only when a figure is asked
+        from centripush.design.figures import force_trace_figure
+
+        req = self.case.requirements
+        band = None if req.mean_force is None else (req.mean_force, req.mean_force_tolerance)
+        return force_trace_figure(sim, comp.predicted, comp.design["speed"], band)
 
     def to_dict(self) -> dict[str, Any]:
         """The ``optimise --json`` object (docs/json.md): ``status``, ``message``,

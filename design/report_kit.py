@@ -12,7 +12,6 @@ import html
 import io
 import math
 import re
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -33,6 +32,7 @@ __all__ = [
     "quantity",
     "render_report",
     "scaled",
+    "subplots",
     "svg_text",
 ]
 
@@ -106,6 +106,15 @@ class Section:
 #: SVG settings that make the output reproducible (no date, fixed id salt) and small
 #: (text kept as text, not glyph paths: no duplicate glyph ids between inline figures)
 _SVG_RC: dict[str, Any] = {"svg.hashsalt": "centripush", "svg.fonttype": "none"}
+
+
+def subplots(
+    *args: Any, figsize: tuple[float, float], **kw: Any
+) -> tuple[matplotlib.figure.Figure, Any]:
+    """``pyplot.subplots`` without pyplot: a new Figure and its axes (``Figure.subplots``),
+    so a report or a result's ``plot()`` leaves the user's pyplot state alone."""
+    fig = matplotlib.figure.Figure(figsize=figsize)
+    return fig, fig.subplots(*args, **kw)
 
 
 def svg_text(fig: matplotlib.figure.Figure, name: str) -> str:
@@ -212,8 +221,6 @@ def render_report(title: str, sections: list[Section], out_dir: str | Path) -> t
                 body.append(
                     f"<figure>{svg}<figcaption>{_md_inline(block.caption)}</figcaption></figure>"
                 )
-                if "matplotlib.pyplot" in sys.modules:  # figures made with pyplot: free them
-                    sys.modules["matplotlib.pyplot"].close(block.fig)
     page = (
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
         "<meta name='viewport' content='width=device-width, initial-scale=1'>"

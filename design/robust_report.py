@@ -22,10 +22,17 @@ from dataclasses import replace
 from typing import Any
 
 import matplotlib.figure
-import matplotlib.pyplot as plt
 import numpy as np
 
-from centripush.design.report_kit import Figure, Section, Table, display_unit, label, quantity
+from centripush.design.report_kit import (
+    Figure,
+    Section,
+    Table,
+    display_unit,
+    label,
+    quantity,
+    subplots,
+)
 from centripush.design.workflow import DesignOutcome
 from centripush.models.display import scaled
 from centripush.models.parameters import replace_dotted
@@ -201,7 +208,7 @@ def _sweep_figure(outcome: DesignOutcome, r: RobustResult) -> Figure:
         speeds.append(w)
     # three panels, not twin axes: the ripple and the force without retuning are both
     # near-linear in the key and drew on top of each other on a shared panel
-    fig, (ax1, ax3, ax2) = plt.subplots(1, 3, figsize=(12, 4.0))
+    fig, (ax1, ax3, ax2) = subplots(1, 3, figsize=(12, 4.0))
     ax1.plot(xs, fbar, "o-", ms=3, label="F̄ (periodic model)")
     if fixed:
         ax1.plot(xs, fixed, ":", color="0.35", lw=1.2, label="F̄ without retuning (centre ω)")

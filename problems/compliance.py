@@ -40,7 +40,7 @@ import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 from functools import lru_cache
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -71,6 +71,9 @@ from centripush.problems.requirements import (
     time_constant_row,
     tipping_rows,
 )
+
+if TYPE_CHECKING:
+    import matplotlib.figure
 
 #: names of the design variables, their case keys and bound names
 VARIABLES = (
@@ -188,6 +191,14 @@ class ComplianceResult:
         return display.html_table(
             "Compliance design (k, b, ω)", self.status, self.message, rows, self.ok
         )
+
+    def plot(self) -> matplotlib.figure.Figure:
+        """The predicted periodic orbit at the design (:meth:`PeriodicResult.plot`, a new
+        Figure); ``ValueError`` with the status and message when there is no design."""
+        if self.predicted is None or not self.predicted.ok:
+            raise ValueError(f"no design to plot: {self.status}: {self.message}")
+        fig: matplotlib.figure.Figure = self.predicted.plot()
+        return fig
 
     def to_dict(self) -> dict[str, Any]:
         """The result as JSON types (docs/json.md, ``optimise``): status, message, design,

@@ -208,3 +208,32 @@ def test_importing_and_plotting_changes_no_matplotlib_state() -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
     )
     assert out.stdout.strip() == "svg"
+
+
+def test_every_result_plots_with_the_same_signature(tmp_path: Path, paper_platform: Case) -> None:
+    # issue 24: .plot() with no argument on every result a user meets, a new Figure each,
+    # built without pyplot
+    orbit = cp.periodic_orbit(paper_platform, derivatives=False)
+    design = {"stiffness": 100.0, "damping": 0.1, "speed": 900.0}
+    optimal = ComplianceResult(ComplianceStatus.OPTIMAL, "ok", design, orbit)
+    predicted = DesignOutcome(paper_platform, optimal, None, None)
+    summary = cp.run_study(cp.load_study(cp.bundled_study("fig4-limits")), tmp_path / "s")
+    results = [cp.limits(paper_platform), orbit, optimal, predicted, summary]
+    for result in results:
+        fig = result.plot()
+        assert isinstance(fig, matplotlib.figure.Figure) and fig.axes, type(result).__name__
+    # the orbit drawn without the case is the one drawn with it (the parameters it was solved at)
+    line = orbit.plot().axes[0].lines[0].get_ydata()
+    assert np.array_equal(line, orbit.plot(paper_platform).axes[0].lines[0].get_ydata())
+    with pytest.raises(ValueError, match="no design to plot: infeasible"):
+        ComplianceResult(ComplianceStatus.INFEASIBLE, "too much", {}, None).plot()
+
+
+def test_a_verified_design_plots_its_simulated_trace_with_the_band() -> None:
+    outcome = cp.design_case(cp.load_case(cp.bundled_case("worked-example")), joint_design=False)
+    assert outcome.verification is not None
+    fig = outcome.plot()
+    steady = fig.axes[1]
+    labels = [t.get_text() for t in steady.get_legend().get_texts()]
+    assert "hybrid, last 3 periods" in labels
+    assert any(t.startswith("required mean 50 mN ± 5 %") for t in labels)

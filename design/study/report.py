@@ -25,7 +25,6 @@ from typing import Any
 
 import matplotlib.axes
 import matplotlib.colors
-import matplotlib.pyplot as plt
 import matplotlib.ticker
 import numpy as np
 
@@ -40,6 +39,7 @@ from centripush.design.report_kit import (
     quantity,
     render_report,
     scaled,
+    subplots,
 )
 from centripush.design.study.evaluate import STATUSES
 from centripush.design.study.studyfile import Parameter, Study
@@ -346,7 +346,7 @@ def study_figures(study: Study, records: Sequence[dict[str, Any]]) -> list[Figur
         p = study.parameters[0]
         x = column(records, p.key)
         order = np.argsort(x, kind="stable")
-        fig, axes = plt.subplots(len(outs), 1, figsize=(7.0, 2.4 * len(outs)), sharex=True)
+        fig, axes = subplots(len(outs), 1, figsize=(7.0, 2.4 * len(outs)), sharex=True)
         for ax, name in zip(np.atleast_1d(axes), outs, strict=True):
             y = _shown(study, name, np.where(ok, column(records, name), np.nan))
             ax.plot(
@@ -382,7 +382,7 @@ def study_figures(study: Study, records: Sequence[dict[str, Any]]) -> list[Figur
         gx, gy = np.meshgrid(px.values, py.values, indexing="ij")
         for name in outs:
             z = _shown(study, name, np.where(ok, column(records, name), np.nan)).reshape(nx, ny)
-            fig, ax = plt.subplots(figsize=(7.5, 6.0))
+            fig, ax = subplots(figsize=(7.5, 6.0))
             log = _spans_decades(z, zeros=True)
             zero = log & (z == 0.0)
             mesh = ax.pcolormesh(
@@ -431,7 +431,7 @@ def study_figures(study: Study, records: Sequence[dict[str, Any]]) -> list[Figur
             else column(records, c)
             for c in cols
         ]
-        fig, axes = plt.subplots(n, n, figsize=(2.0 * n + 1, 2.0 * n + 1), squeeze=False)
+        fig, axes = subplots(n, n, figsize=(2.0 * n + 1, 2.0 * n + 1), squeeze=False)
         for i, j in itertools.product(range(n), range(n)):
             ax = axes[i][j]
             if i == j:
@@ -483,7 +483,7 @@ def _pareto_figure(study: Study, records: Sequence[dict[str, Any]]) -> list[Figu
     (c0, _), (c1, _) = study.objectives
     x = _shown(study, c0, column(records, c0)[keep])
     y = _shown(study, c1, column(records, c1)[keep])
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    fig, ax = subplots(figsize=(6.5, 4.5))
     ax.plot(x, y, ".", color="0.6", label="ok points")
     ax.plot(x[front], y[front], "o-", color="C3", label="Pareto front")
     ax.set_xlabel(f"{column_label(study, c0)} ({study.objectives[0][1]})")

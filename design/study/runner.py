@@ -15,9 +15,9 @@ import logging
 import os
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from centripush.design.output import atomic_write
 from centripush.design.study.evaluate import STATUSES, evaluate_group
@@ -27,6 +27,9 @@ from centripush.design.study.studyfile import Study
 from centripush.design.study.table import RESULTS_FILE, results_csv
 from centripush.design.study_status import StudyStatus
 from centripush.models import display
+
+if TYPE_CHECKING:
+    import matplotlib.figure
 
 __all__ = ["RunSummary", "StudyStatus", "run_study"]
 
@@ -42,6 +45,7 @@ class RunSummary:
     skipped: int  # points found finished in the folder
     counts: dict[str, int]  # points per status
     wall_time: float  # s, of this call
+    study: Study | None = field(default=None, repr=False, compare=False)  # what was run
 
     @property
     def status(self) -> StudyStatus:
@@ -95,6 +99,20 @@ class RunSummary:
         return display.html_table(
             f"Study in {self.out_dir}", self.status, self.message, self._rows(), self.ok
         )
+
+    def plot(self) -> matplotlib.figure.Figure:
+        """The study's first figure (a new Figure): the map, the curves or the scatter the
+        study report opens with (``design.study.report.study_figures``).  Raises
+        ``ValueError`` when the study has no figure (no study, or no plottable point)."""
+        if self.study is None:
+            raise ValueError("plot: this summary does not hold its study")
+        # the report's figure code loads matplotlib: only when a figure is asked for
+        from centripush.design.study.report import study_figures
+
+        figures = study_figures(self.study, self.records)
+        if not figures:
+            raise ValueError(f"plot: study {self.study.name} has no figure to show")
+        return figures[0].fig
 
 
 def _dask_executor(scheduler: str, workers: int | None) -> tuple[cf.Executor, Callable[[], None]]:
@@ -189,5 +207,12 @@ def run_study(
     for r in records:
         counts[r["status"]] = counts.get(r["status"], 0) + 1
     return RunSummary(
-        Path(out_dir), results, records, total, skipped, counts, time.perf_counter() - start
+        Path(out_dir),
+        results,
+        records,
+        total,
+        skipped,
+        counts,
+        time.perf_counter() - start,
+        study,
     )

@@ -382,6 +382,7 @@ def _result(
         free_velocity=vfree,
         derivatives=derivs,
         diagnostics=diag,
+        params=p,
     )
 
 

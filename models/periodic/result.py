@@ -20,6 +20,7 @@ if TYPE_CHECKING:
     import matplotlib.figure
 
     from centripush.models.parameters import Case
+    from centripush.models.periodic.segments import Params
 
 __all__ = ["METRICS", "PeriodicResult", "PeriodicStatus", "periodic_json"]
 
@@ -90,6 +91,9 @@ class PeriodicResult:
     #  d(metric)/d(parameter): metric in METRICS, parameter in k, b, omega, total_mass,
     #  unbalance, friction, friction_static (SI units of metric per unit of parameter)
     diagnostics: dict[str, Any] = field(default_factory=dict)
+    #: the parameters (k, b, ω and the platform's) the orbit was solved at: what
+    #: :meth:`force_trace` and :meth:`plot` rebuild the orbit from
+    params: Params | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         try:
@@ -143,21 +147,26 @@ class PeriodicResult:
             notes.append("critical_stiffness: not computed, or no detachment below M_t ω²/2")
         return notes
 
-    def force_trace(self, case: Case, samples: int = 400) -> tuple[np.ndarray, np.ndarray]:
+    def force_trace(
+        self, case: Case | None = None, samples: int = 400
+    ) -> tuple[np.ndarray, np.ndarray]:
         """The contact force F_c [N] over one period of the orbit against the phase θ
         [rad] from the first switching angle: (θ, F_c), ``samples`` points.
 
         Rebuilt from the closed-form segments (docs/model.md §4) of ``case`` at this
         orbit's switching angles and the spring force at each segment start: every
         segment starts at v = 0 (set-valued friction switches there); a stick keeps δ,
-        a slip follows :func:`~centripush.models.periodic.segments.slip_state`.  ``case``
-        must be the case this result was computed for (its k, b and ω)."""
+        a slip follows :func:`~centripush.models.periodic.segments.slip_state`.  The
+        parameters are the ones the orbit was solved at; ``case``, if given, must be the
+        case this result was computed for (its k, b and ω)."""
         from centripush.models.periodic.model import params_of
         from centripush.models.periodic.segments import slip_state
 
         if not self.ok:
             raise ValueError(f"no orbit to trace: {self.status}: {self.message}")
-        p = params_of(case)
+        p = params_of(case) if case is not None else self.params
+        if p is None:
+            raise ValueError("force_trace: give the case this orbit was computed for")
         springs = self.diagnostics["spring_forces"]
         phis = list(self.switching_angles)
         m = self.period_multiple or 1
@@ -175,11 +184,16 @@ class PeriodicResult:
             force[inside] = p.k * delta + p.b * v
         return theta, force
 
-    def plot(self, case: Case) -> matplotlib.figure.Figure:
+    def plot(self, case: Case | None = None) -> matplotlib.figure.Figure:
         """The orbit's contact force [mN] over one period against time [ms] from the first
-        switching angle, its mean and the mode of each segment (:meth:`force_trace`)."""
-        theta, force = self.force_trace(case)
-        w = case.actuator.speed
+        switching angle, its mean and the mode of each segment (:meth:`force_trace`;
+        ``case`` as there)."""
+        theta, force = self.force_trace(case)  # raises when neither is known
+        if case is not None:
+            w = case.actuator.speed
+        else:
+            assert self.params is not None
+            w = self.params.w
         t_ms = display.scaled(1.0, "time") * (theta - theta[0]) / w
         fig = display.new_figure()
         ax = fig.add_subplot()
