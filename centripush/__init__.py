@@ -17,7 +17,10 @@ Quick start (``examples/`` of the repository has more)::
     run.plot().savefig("force.png")  # a matplotlib Figure; no pyplot state is touched
 
 Every result has a short ``repr``, an HTML table in notebooks, ``to_dict()`` (the JSON
-of its command) and a ``status`` with a documented ``message``.
+of its command), ``plot()`` (a new matplotlib Figure) and a ``status`` with a documented
+``message``.  Result types exported: ``OperatingLimits``, ``PeriodicResult``,
+``SimulationResult``, ``ComplianceResult``, ``DesignOutcome``, ``RobustResult``,
+``IdentificationResult``, ``PlanarResult``, ``RunSummary``.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from importlib.metadata import PackageNotFoundError, version
 
 from centripush.design.case import CaseError, bundled_case, case_from_dict, load_case
 from centripush.design.commands.identify import write_outputs as write_identification
+from centripush.design.planar_case import bundled_planar_case, load_any_case
 from centripush.design.report import write_case_report as write_report
 from centripush.design.study import RunSummary, bundled_study, load_study, run_study
 from centripush.design.trace import load_trace
@@ -35,9 +39,11 @@ from centripush.models.hybrid import SimulationResult, simulate
 from centripush.models.limits import OperatingLimits, limits
 from centripush.models.parameters import Case, ParameterError, replace_dotted
 from centripush.models.periodic import PeriodicResult, periodic_orbit
+from centripush.models.planar import PlanarCase, PlanarResult, simulate_planar
 from centripush.problems.compliance import ComplianceResult
 from centripush.problems.compliance import optimise_compliance as optimise
-from centripush.problems.identification import identify, synthetic_trace
+from centripush.problems.identification import IdentificationResult, identify, synthetic_trace
+from centripush.problems.robust import RobustResult, optimise_robust
 
 try:
     __version__ = version("centripush")
@@ -49,26 +55,34 @@ __all__ = [
     "CaseError",
     "ComplianceResult",
     "DesignOutcome",
+    "IdentificationResult",
     "OperatingLimits",
     "ParameterError",
     "PeriodicResult",
+    "PlanarCase",
+    "PlanarResult",
+    "RobustResult",
     "RunSummary",
     "SimulationResult",
     "__version__",
     "bundled_case",
+    "bundled_planar_case",
     "bundled_study",
     "case_from_dict",
     "design_case",
     "identify",
     "limits",
+    "load_any_case",
     "load_case",
     "load_study",
     "load_trace",
     "optimise",
+    "optimise_robust",
     "periodic_orbit",
     "replace_dotted",
     "run_study",
     "simulate",
+    "simulate_planar",
     "synthetic_trace",
     "write_identification",
     "write_report",
