@@ -28,6 +28,7 @@ import matplotlib.figure
 import matplotlib.ticker
 import numpy as np
 
+from centripush.design.figures import force_trace_figure
 from centripush.design.report_kit import Figure, Section, Table, display_unit, label, quantity
 from centripush.design.robust_report import (
     fragility_text,
@@ -510,7 +511,9 @@ def _push_summary(case: Case) -> list[Section]:
         )
     blocks.append(Table(["margin", "value", "detail"], margins, "Margins of the push."))
     if len(sim.t) > 2:
-        blocks.append(_trace_figure(sim, p, w, "push-force-trace", "The push of the case"))
+        blocks.append(
+            _trace_figure(sim, p, w, "push-force-trace", "The push of the case", _band(case))
+        )
     return [Section("Summary: the push of the case", blocks)]
 
 
@@ -627,7 +630,12 @@ def optimisation_sections(case: Case) -> list[Section]:
         vblocks += list(v.notes)
         vblocks.append(
             _trace_figure(
-                v.static, p, res.design["speed"], "design-force-trace", "The chosen design"
+                v.static,
+                p,
+                res.design["speed"],
+                "design-force-trace",
+                "The chosen design",
+                _band(outcome.case),
             )
         )
         sections.append(Section("Predicted against verified", vblocks))
@@ -731,45 +739,27 @@ def _simulated_rms(sim: Any, speed: float) -> float | None:
 
 
 def _trace_figure(
-    sim: SimulationResult, p: PeriodicResult, speed: float, name: str, what: str
+    sim: SimulationResult,
+    p: PeriodicResult,
+    speed: float,
+    name: str,
+    what: str,
+    band: tuple[float, float] | None = None,
 ) -> Figure:
-    """Contact force of a recorded run from first contact and over its last 3 periods,
-    with the periodic prediction's mean, min and max (times in ms, forces in mN)."""
-    fig = matplotlib.figure.Figure(figsize=(10, 3.6))
-    ax1, ax2 = fig.subplots(1, 2)
-    t = np.asarray(sim.t)
-    f = np.asarray(sim.contact_force) * 1e3
-    ax1.plot(t * 1e3, f, lw=0.6, label="hybrid simulation")
-    if p.mean_force is not None:
-        ax1.axhline(p.mean_force * 1e3, color="k", ls="--", lw=0.8, label="predicted mean")
-    ax1.set_xlabel(label("t", "s"))
-    ax1.set_ylabel(label("contact force F_c", "N"))
-    ax1.legend(loc="lower right")
-    ax1.set_title("from first contact")
-    period = 2 * math.pi / speed
-    sel = t >= t[-1] - 3 * period
-    ax2.plot(t[sel] * 1e3, f[sel], label="hybrid, last 3 periods")
-    for y, lab, ls in (
-        (p.mean_force, "predicted mean", "--"),
-        (p.min_force, "predicted min", "--"),
-        (p.max_force, "predicted max", ":"),
-    ):
-        if y is not None:
-            ax2.axhline(
-                y * 1e3, ls=ls, lw=0.8, label=lab, color="k" if lab.endswith("mean") else None
-            )
-    ax2.set_xlabel(label("t", "s"))
-    ax2.set_ylabel(label("contact force F_c", "N"))
-    ax2.legend(fontsize=7, loc="lower right")
-    ax2.set_title("steady state")
-    ax2.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
-    fig.tight_layout()
+    """:func:`~centripush.design.figures.force_trace_figure` with its file stem and caption."""
     return Figure(
         name,
-        fig,
+        force_trace_figure(sim, p, speed, band),
         f"{what}: contact force of the hybrid simulation (static object from first contact) "
-        "and the periodic model's prediction.",
+        "and the periodic model's prediction"
+        + ("; the shaded band is the required mean force and its tolerance." if band else "."),
     )
+
+
+def _band(case: Case) -> tuple[float, float] | None:
+    """The required mean force and its relative tolerance, if the case asks for one."""
+    req = case.requirements
+    return None if req.mean_force is None else (req.mean_force, req.mean_force_tolerance)
 
 
 def _base_gauge(outcome: DesignOutcome) -> str:
@@ -919,6 +909,39 @@ def _pareto_blocks(outcome: DesignOutcome) -> list[Any]:
     ]
 
 
+#: –, the relative improvement of the objective for which the joint design is worth building
+#: instead of the verified sequential one (below it the two are the same design to a user)
+JOINT_GAIN = 0.01
+
+
+def _which_to_build(outcome: DesignOutcome) -> str:
+    """Advice: the build table's (sequential, verified) design or the joint one."""
+    joint, base = outcome.joint, outcome.base
+    assert joint is not None
+    label = outcome.case.requirements.objective_label
+    seq_value = joint.sequential_ripple
+    joint_value = getattr(joint.predicted, outcome.case.requirements.objective)
+    if base is None or not base.ok or seq_value is None:
+        return (
+            "**Which to build:** the joint design (its base above): no base of the "
+            "sequential stiffness can be built."
+        )
+    if joint_value is None or joint_value >= seq_value * (1 - JOINT_GAIN):
+        return (
+            f"**Which to build:** the build table's design. The joint problem reaches the "
+            f"same {label} ({quantity(seq_value, 'N')} sequential, "
+            f"{quantity(joint_value, 'N')} joint, within {100 * JOINT_GAIN:g} %) with "
+            "another base; the build table's design is the one verified by hybrid "
+            "simulation, with the base the base sizing chose for its k."
+        )
+    return (
+        f"**Which to build:** consider the joint design: its {label} is "
+        f"{quantity(joint_value, 'N')} against {quantity(seq_value, 'N')} for the build "
+        "table's, but only the build table's design is verified by hybrid simulation; "
+        "verify the joint one (its k, b, ω and base in a case file) before building it."
+    )
+
+
 def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
     """The joint design (k, b, ω and base in one problem) beside the sequential one."""
     joint = outcome.joint
@@ -999,6 +1022,7 @@ def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
     return [
         f"**Joint problem: {joint.status}.** {joint.message}.",
         *verified,
+        _which_to_build(outcome),
         Table(["quantity", "sequential", "joint", "unit"], rows, "Sequential against joint."),
         Table(
             ["constraint", "sense", "bound", "value", "margin [%]", "multiplier", "active"],

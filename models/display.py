@@ -22,6 +22,7 @@ if TYPE_CHECKING:  # matplotlib is imported only when a figure is made
     import matplotlib.figure
 
 __all__ = [
+    "ROUNDING",
     "SI_KIND",
     "UNITS",
     "Row",
@@ -29,15 +30,19 @@ __all__ = [
     "html_table",
     "new_figure",
     "repr_line",
+    "rounding_zero",
     "scaled",
 ]
 
 #: kind of quantity → (display unit, factor from SI): the one unit of each kind
 UNITS: dict[str, tuple[str, float]] = {
     "force": ("mN", 1e3),
-    "length": ("µm", 1e6),
+    "length": ("µm", 1e6),  # compressions, displacements, gaps, sheet gauges
+    "dimension": ("mm", 1e3),  # the size of a part: base length and width, needle length
+    "area": ("mm²", 1e6),
     "time": ("ms", 1e3),
-    "speed": ("rad/s", 1.0),  # angular speed ω
+    "speed": ("rad/s", 1.0),  # angular speed ω of a motor
+    "yaw_rate": ("deg/s", 180.0 / math.pi),  # the platform's slow turn (planar)
     "velocity": ("mm/s", 1e3),  # linear velocity
     "stiffness": ("N/m", 1.0),
     "damping": ("N·s/m", 1.0),
@@ -62,6 +67,16 @@ SI_KIND: dict[str, str] = {
 
 #: one displayed quantity: (name, value in SI units or None, kind of :data:`UNITS`)
 Row = tuple[str, float | int | bool | str | None, str]
+
+
+#: relative size below which a value is rounding of a larger one of its kind (shown as 0)
+ROUNDING = 1e-9
+
+
+def rounding_zero(value: float, scale: float) -> float:
+    """``value``, or 0.0 when it is at rounding level of ``scale`` (same unit): a lateral
+    velocity of 1e-19 m/s beside a forward one of 2e-4 m/s is no lateral motion."""
+    return 0.0 if abs(value) <= ROUNDING * abs(scale) else value
 
 
 def scaled(value: float, kind: str) -> float:

@@ -18,9 +18,16 @@ from typing import Any
 
 from centripush.design.commands._common import read_any_case
 from centripush.design.figures import simulation_figure
-from centripush.design.output import atomic_write, check_out_dir, print_json, progress
+from centripush.design.output import (
+    atomic_write,
+    check_out_dir,
+    print_json,
+    progress,
+    say_written,
+)
 from centripush.design.planar_commands import run_simulate
 from centripush.design.report_kit import svg_text
+from centripush.models.display import display_value
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
 from centripush.models.planar import PlanarCase
 
@@ -80,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     data: dict[str, Any] = simulation_json(result)
     if args.out is not None:
-        write_outputs(result, args.out)
+        say_written(write_outputs(result, args.out))
     if args.json:
         print_json(data)
     else:
@@ -97,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _print_text(name: str, r: SimulationResult) -> None:
     c = r.counts
-    print(f"case {name}: {r.status} ({r.message}), {r.duration:.4g} s simulated")
+    print(f"case {name}: {r.status} ({r.message}), {display_value(r.duration, 'time')} simulated")
     print(
         f"  segments {c.get('segments', 0)}, events {c.get('events', 0)}, "
         f"root calls {c.get('root_calls', 0)}"
