@@ -16,60 +16,54 @@ so the command prints it on one line and exits with status 2) whose message is
 - a row has a missing or non-numeric value in one of the two columns, or a non-finite
   one (the message gives the line number);
 - the time does not increase strictly (line number and both times);
-- fewer than :data:`MIN_SAMPLES` samples;
+- fewer than :data:`MIN_SAMPLES` samples, or more than :data:`MAX_SAMPLES` (counted
+  while reading, so a huge file is refused before it fills the memory);
 - no contact: the force never rises above the trace's own noise (:func:`has_contact`).
+
+A UTF-8 byte-order mark at the start of the file (as spreadsheets write it) is skipped.
+The checks of the trace against a case (span, sampling rate, force scale) are
+:func:`~centripush.problems.force_trace.check_trace`; :func:`trace_error` turns their
+:class:`~centripush.problems.force_trace.TraceCheckError` into a :class:`TraceError`.
 """
 
 from __future__ import annotations
 
 import csv
 import math
+from array import array
 from pathlib import Path
 
 import numpy as np
 
 from centripush.design.case import CaseError
-from centripush.problems.identification import MIN_SAMPLES, ForceTrace, noise_level
+from centripush.problems.force_trace import (
+    CONTACT_SIGMAS,
+    MAX_SAMPLES,
+    MIN_SAMPLES,
+    ForceTrace,
+    TraceCheckError,
+    check_contact,
+    has_contact,
+)
 
 __all__ = [
+    "CONTACT_SIGMAS",
     "DEFAULT_FORCE_COLUMN",
     "DEFAULT_TIME_COLUMN",
+    "MAX_SAMPLES",
     "TraceError",
     "has_contact",
     "load_trace",
+    "trace_error",
 ]
 
 #: default column names (the ones ``centripush simulate --out`` writes)
 DEFAULT_TIME_COLUMN = "t_s"
 DEFAULT_FORCE_COLUMN = "contact_force_N"
-#: a contact is present when some block mean rises this many standard errors above
-#: the lowest block mean (:func:`has_contact`)
-CONTACT_SIGMAS = 8.0
 
 
 class TraceError(CaseError):
     """A force-trace file that cannot be used: ``FILE: WHAT: REASON`` on one line."""
-
-
-def has_contact(force: np.ndarray) -> bool:
-    """Does the force rise above the trace's noise somewhere?
-
-    The trace is cut into blocks of m = max(5, n/50) samples; a contact is present
-    when the highest block mean exceeds the lowest one *before it* by more than
-    :data:`CONTACT_SIGMAS` standard errors σ/√m (σ from :func:`noise_level`; a noiseless
-    trace needs a rise of 1e-12 of its largest magnitude).  A trace that is in contact
-    from its first sample to its last with a constant mean cannot be told from a sensor
-    offset and counts as no contact.
-    """
-    f = np.asarray(force, dtype=float)
-    m = max(5, len(f) // 50)
-    nb = len(f) // m
-    if nb < 2:
-        return False
-    means = f[: nb * m].reshape(nb, m).mean(axis=1)
-    rise = float(np.max(means - np.minimum.accumulate(means)))
-    floor = max(CONTACT_SIGMAS * noise_level(f) / math.sqrt(m), 1e-12 * float(np.max(np.abs(f))))
-    return rise > floor
 
 
 def _number(path: Path, line: int, column: str, text: str) -> float:
@@ -92,52 +86,71 @@ def load_trace(
 ) -> ForceTrace:
     """Read and check a force trace (module docstring); raises :class:`TraceError`."""
     p = Path(path)
+    t, f = array("d"), array("d")  # 8 bytes a value: MAX_SAMPLES rows fit in 50 MB
+    lines = array("q")
     try:
-        with p.open(newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
+        # utf-8-sig: a byte-order mark (as spreadsheets write) is not part of the header
+        with p.open(newline="", encoding="utf-8-sig") as fh:
+            reader = csv.reader(fh)
+            head = next(reader, None)
+            if head is None:
+                raise TraceError(p, "file", "empty: a header row and samples are needed")
+            header = [h.strip() for h in head]
+            columns = {}
+            for name in (time_column, force_column):
+                if name not in header:
+                    have = ", ".join(repr(h) for h in header) or "none"
+                    raise TraceError(p, "header", f"no column {name!r} (columns: {have})")
+                columns[name] = header.index(name)
+            it, jf = columns[time_column], columns[force_column]
+            for row in reader:
+                line = reader.line_num
+                if not row or all(not c.strip() for c in row):
+                    continue  # blank line
+                if len(t) >= MAX_SAMPLES:  # before the rest is read: memory stays bounded
+                    raise TraceError(
+                        p,
+                        "trace",
+                        f"more than {MAX_SAMPLES:,} samples (the cap MAX_SAMPLES): cut the "
+                        "trace to the push or keep every n-th sample",
+                    )
+                if max(it, jf) >= len(row):
+                    raise TraceError(
+                        p, f"line {line}", f"{len(row)} values, the header has {len(header)}"
+                    )
+                t.append(_number(p, line, time_column, row[it]))
+                f.append(_number(p, line, force_column, row[jf]))
+                lines.append(line)
     except (OSError, UnicodeDecodeError) as exc:
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
         raise TraceError(p, "file", f"cannot read it: {reason}") from None
     except csv.Error as exc:
         raise TraceError(p, "file", f"not a CSV file: {exc}") from None
-    if not rows:
-        raise TraceError(p, "file", "empty: a header row and samples are needed")
-    header = [h.strip() for h in rows[0]]
-    columns = {}
-    for name in (time_column, force_column):
-        if name not in header:
-            have = ", ".join(repr(h) for h in header) or "none"
-            raise TraceError(p, "header", f"no column {name!r} (columns: {have})")
-        columns[name] = header.index(name)
-    it, jf = columns[time_column], columns[force_column]
-    t: list[float] = []
-    f: list[float] = []
-    lines: list[int] = []
-    for line, row in enumerate(rows[1:], start=2):
-        if not row or all(not c.strip() for c in row):
-            continue  # blank line
-        if max(it, jf) >= len(row):
-            raise TraceError(p, f"line {line}", f"{len(row)} values, the header has {len(header)}")
-        t.append(_number(p, line, time_column, row[it]))
-        f.append(_number(p, line, force_column, row[jf]))
-        lines.append(line)
-    time, force = np.array(t), np.array(f)
+    time, force = np.frombuffer(t, dtype=float).copy(), np.frombuffer(f, dtype=float).copy()
     if len(time) >= 2 and np.any(np.diff(time) <= 0.0):
         i = int(np.flatnonzero(np.diff(time) <= 0.0)[0])
+        a, b = float(time[i]), float(time[i + 1])
+        twice = " (the same time twice)" if a == b else ""
         raise TraceError(
             p,
             f"line {lines[i + 1]}",
-            f"{time_column}: time must increase strictly, {time[i + 1]!r} s follows {time[i]!r} s",
+            f"{time_column}: time must increase strictly, {b!r} s follows {a!r} s{twice}",
         )
     if len(time) < MIN_SAMPLES:
         raise TraceError(p, "trace", f"{len(time)} samples, at least {MIN_SAMPLES} are needed")
     trace = ForceTrace(time=time, force=force, source=str(p))
-    if not has_contact(trace.force):
-        hint = "; it falls instead: is the sign reversed?" if has_contact(-trace.force) else ""
-        raise TraceError(
-            p,
-            force_column,
-            "no contact in the trace: the force never rises above its noise "
-            f"(noise about {noise_level(trace.force) * 1e3:.3g} mN){hint}",
-        )
+    try:
+        check_contact(trace.force)
+    except TraceCheckError as exc:
+        raise trace_error(exc, p, time_column, force_column) from None
     return trace
+
+
+def trace_error(
+    exc: TraceCheckError,
+    path: str | Path,
+    time_column: str = DEFAULT_TIME_COLUMN,
+    force_column: str = DEFAULT_FORCE_COLUMN,
+) -> TraceError:
+    """The :class:`TraceError` of a trace check, naming the file and its column."""
+    return TraceError(path, time_column if exc.column == "time" else force_column, exc.reason)

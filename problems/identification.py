@@ -84,6 +84,16 @@ from scipy.optimize import least_squares
 from centripush.models.hybrid import SimulationResult, simulate
 from centripush.models.parameters import Case, ParameterError, replace_dotted
 from centripush.models.status import ResultStatus
+from centripush.problems.force_trace import (
+    MIN_SAMPLES,
+    ContactOnset,
+    ForceTrace,
+    TraceCheckError,
+    check_trace,
+    contact_onset,
+    fit_window,
+    noise_level,
+)
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -92,9 +102,11 @@ __all__ = [
     "DEFAULT_FIT",
     "FIT_KEYS",
     "INTERVAL_Z",
+    "MIN_SAMPLES",
     "ForceTrace",
     "IdentificationResult",
     "IdentificationStatus",
+    "TraceCheckError",
     "TraceForce",
     "identify",
     "noise_level",
@@ -136,6 +148,8 @@ INTERVAL_Z = 1.96
 #: a key is identifiable when its standard error is at most this fraction of its value
 #: (its 95 % interval does not reach 0)
 IDENTIFIABLE_RELATIVE_ERROR = 1.0 / INTERVAL_Z
+#: a fitted variable within this fraction of its range from a bound is on that bound
+BOUND_TOL = 1e-5
 #: singular values below this fraction of the largest (scaled Fisher matrix) are null
 SINGULAR_RATIO = 1e-10
 #: least-squares tolerances (ftol, xtol, gtol) of the averaged start and of the exact fit:
@@ -158,70 +172,19 @@ class IdentificationStatus(ResultStatus):
         "the trace does not determine some fitted keys: they are reported as None and "
         "held at their case values; the other estimates are conditional on those values",
     )
+    MODEL_MISMATCH = (
+        "model_mismatch",
+        False,
+        "the case's model does not reproduce the trace: the residual is above the trace's "
+        "own noise, or an estimate is implausible (on the edge of its range, a contact time "
+        "on the edge of the trace's onset window, an offset that is not the baseline); the "
+        "estimates are not to be built on",
+    )
     FAILED = (
         "failed",
         False,
         "the fit did not converge, or the forward model failed (no push, lift-off)",
     )
-
-
-def noise_level(force: np.ndarray) -> float:
-    """Robust estimate of the white-noise standard deviation of a sampled force [N].
-
-    From the first differences (white noise of std σ gives differences of std σ√2; a
-    force that varies slowly on the sampling step adds little):
-    1.4826 · median|Δ − median Δ| / √2.
-    """
-    d = np.diff(np.asarray(force, dtype=float))
-    if len(d) == 0:
-        return 0.0
-    mad = float(np.median(np.abs(d - np.median(d))))
-    return 1.4826 * mad / math.sqrt(2.0)
-
-
-@dataclass(frozen=True)
-class ForceTrace:
-    """A measured force trace: sample times [s] and forces [N] (checked at construction).
-
-    Raises ``ValueError`` for arrays of different shapes, non-finite values, fewer than
-    :data:`MIN_SAMPLES` samples or times that do not increase strictly.
-    """
-
-    time: np.ndarray  # s, strictly increasing sample times (uneven sampling allowed)
-    force: np.ndarray  # N, measured force (sensor offset and noise included)
-    source: str = "<trace>"  # where it came from (a file name), for messages
-
-    def __post_init__(self) -> None:
-        t = np.asarray(self.time, dtype=float)
-        f = np.asarray(self.force, dtype=float)
-        object.__setattr__(self, "time", t)
-        object.__setattr__(self, "force", f)
-        if t.ndim != 1 or f.shape != t.shape:
-            raise ValueError("time and force must be 1-D arrays of equal length")
-        if len(t) < MIN_SAMPLES:
-            raise ValueError(f"{len(t)} samples, at least {MIN_SAMPLES} are needed")
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(f))):
-            raise ValueError("time and force must be finite")
-        steps = np.diff(t)
-        if np.any(steps <= 0.0):
-            i = int(np.flatnonzero(steps <= 0.0)[0])
-            raise ValueError(
-                f"time must increase strictly: sample {i + 2} at {t[i + 1]!r} s follows {t[i]!r} s"
-            )
-
-    @property
-    def samples(self) -> int:
-        """Number of samples N."""
-        return len(self.time)
-
-    @property
-    def span(self) -> float:
-        """Time from the first to the last sample [s]."""
-        return float(self.time[-1] - self.time[0])
-
-
-#: fewest samples of a trace
-MIN_SAMPLES = 20
 
 
 # -- the forward model -----------------------------------------------------------------
@@ -407,6 +370,9 @@ class IdentificationResult:
     fit: np.ndarray = field(repr=False)  # N, the model force at the estimate (NaN: failed)
     iterations: int = 0  # model evaluations of the optimiser (each one hybrid simulation)
     source: str = "<trace>"
+    on_bound: tuple[str, ...] = ()  # fitted keys that ended on the edge of their range
+    noise_reference: float | None = None  # N, the trace's noise without the model (onset)
+    onset: ContactOnset | None = field(default=None, repr=False)  # the trace's own onset
 
     @property
     def ok(self) -> bool:
@@ -720,35 +686,58 @@ def identify(
     Returns
     -------
     IdentificationResult with status "ok", "not_identifiable" (some keys reported as
-    None, the others valid) or "failed" (module docstring for the estimator and the
-    uncertainty).  Raises ``ValueError`` for keys that cannot be fitted.
+    None, the others valid), "model_mismatch" (the fit is not one the trace supports:
+    residual above the trace's own noise, an estimate on the edge of its range or of
+    the contact window, an offset that is not the baseline) or "failed" (module
+    docstring for the estimator, the checks and the uncertainty).  Raises
+    ``ValueError`` for keys that cannot be fitted and :class:`TraceCheckError` (a
+    ``ValueError``) for a trace that cannot be a push of the case
+    (:func:`~centripush.problems.force_trace.check_trace`).
     """
     if not isinstance(trace, ForceTrace):
         trace = ForceTrace(*trace)
     keys = _check_keys(case, fit)
-    held: list[str] = []
-    result = _identify(case, trace, keys, held)
-    return result
+    check_trace(case, trace)
+    onset = contact_onset(trace, case.period)
+    used, note = fit_window(trace, onset, case.period)
+    result = _identify(case, used, keys, [], onset)
+    if note:
+        result = replace(result, message=f"{result.message}; {note}")
+    if result.status == IdentificationStatus.FAILED:
+        return result
+    return _judge(result, keys, onset)
 
 
 def _identify(
-    case: Case, trace: ForceTrace, keys: tuple[str, ...], held: list[str]
+    case: Case, trace: ForceTrace, keys: tuple[str, ...], held: list[str], onset: ContactOnset
 ) -> IdentificationResult:
     starts = {k: _case_value(case, k) for k in keys}
     free = tuple(k for k in keys if k not in held)
     prob = _problem(case, trace, free)
     th_keys, lower, upper = _bounds(prob)
     T = case.period
-    span = trace.span
-    lo_tc, hi_tc = float(trace.time[0]) - 0.5 * span, float(trace.time[-1]) - 2.0 * T
+    # the contact time stays in the window the trace itself gives (contact_onset)
+    lo_tc, hi_tc = onset.low, onset.high
     lower = np.concatenate([lower, [lo_tc / T, -np.inf]])
     upper = np.concatenate([upper, [hi_tc / T, np.inf]])
     try:
-        # 1. the period-averaged model: a cost without the ripple's local minima every T
+        # 1. the period-averaged model: a cost without the ripple's local minima every T,
+        # started from the best scan point at the case values and from the trace's own
+        # onset when they differ by more than a few periods (a two-point multistart)
         prob.averaged = True
         tc0, c0 = _scan_contact(prob, th_keys, lo_tc, hi_tc, SCAN_POINTS)
-        theta0 = np.clip(np.concatenate([th_keys, [tc0 / T, c0 / prob.sigma0]]), lower, upper)
-        theta1 = _fit(prob, theta0, lower, upper, STAGE1_TOL, _ripple_keys(prob)).x
+        starts_tc = [tc0]
+        if abs(onset.time - tc0) > PHASE_PERIODS * T and lo_tc <= onset.time <= hi_tc:
+            starts_tc.append(onset.time)
+        best1 = None
+        for tc_start in starts_tc:
+            theta0 = np.concatenate([th_keys, [tc_start / T, c0 / prob.sigma0]])
+            one = _fit(prob, np.clip(theta0, lower, upper), lower, upper, STAGE1_TOL,
+                       _ripple_keys(prob))  # fmt: skip
+            if best1 is None or one.cost < best1.cost:
+                best1 = one
+        assert best1 is not None
+        theta1 = best1.x
         # 2. the ripple's phase: scan t_c within a few periods with the exact model
         prob.averaged = False
         tc1 = float(theta1[-2]) * T
@@ -811,8 +800,9 @@ def _identify(
     values = prob.values(theta)
     null_load = (np.abs(vt[null]) > 0.1).any(axis=0) if null.any() else np.zeros(npar, dtype=bool)
     not_id: dict[str, str] = {}
-    at_bound = (theta[: len(free)] <= lower[: len(free)] + 1e-9 * np.abs(upper[: len(free)])) | (
-        theta[: len(free)] >= upper[: len(free)] * (1 - 1e-9)
+    width = upper[: len(free)] - lower[: len(free)]
+    at_bound = (theta[: len(free)] <= lower[: len(free)] + BOUND_TOL * width) | (
+        theta[: len(free)] >= upper[: len(free)] - BOUND_TOL * width
     )
     for i, key in enumerate(free):
         rel = se[i] / abs(values[i]) if values[i] != 0 else math.inf
@@ -836,7 +826,7 @@ def _identify(
             case, trace, keys, starts, f"least squares did not converge: {sol.message}", model.force
         )
     if not_id and len(not_id) < len(free):
-        sub = _identify(case, trace, keys, held + list(not_id))
+        sub = _identify(case, trace, keys, held + list(not_id), onset)
         reasons = "; ".join(
             f"{k} is not identifiable from this trace ({r})" for k, r in not_id.items()
         )
@@ -901,7 +891,189 @@ def _identify(
         fit=model.force,
         iterations=prob.evaluations,
         source=trace.source,
+        on_bound=tuple(k for i, k in enumerate(free) if at_bound[i] and k not in not_id),
     )
+
+
+# -- the verdict: goodness of fit and plausibility --------------------------------------
+#: the gate: a residual (noise_std) more than this factor above the trace's own noise
+#: level is a model mismatch ...
+MISMATCH_RATIO = 1.25
+#: ... or more than this many standard deviations of the ratio's sampling spread above 1
+#: when the noise level rests on few samples (docs/identification.md, "The verdict")
+MISMATCH_SIGMAS = 4.0
+#: a fitted offset further than this many standard errors from the pre-contact baseline
+#: is implausible
+OFFSET_SIGMAS = 5.0
+#: a fixed key is named as a possible cause when freeing it would lower the χ² by this
+#: much (its score statistic, in units of the trace's noise)
+CAUSE_CHI2 = 25.0
+#: the fixed keys the score test of a mismatch looks at (beside the fittable ones)
+CAUSE_KEYS = (*FIT_KEYS, "actuator.speed")
+
+
+def _gate(result: IdentificationResult, onset: ContactOnset) -> tuple[float, float]:
+    """(ratio, limit): noise_std / the trace's own noise, and the largest ratio a right
+    model gives.  ln(ratio) has the sampling spread s² = 1/(2(N − P)) + spread², the
+    second term that of :func:`noise_level` over its samples; the limit is
+    max(MISMATCH_RATIO, exp(MISMATCH_SIGMAS · s))."""
+    assert result.noise_std is not None
+    npar = len(result.parameters)
+    spread = math.sqrt(1.0 / (2.0 * max(result.samples - npar, 1)) + onset.noise_spread**2)
+    limit = max(MISMATCH_RATIO, math.exp(MISMATCH_SIGMAS * spread))
+    return result.noise_std / max(onset.noise, 1e-300), limit
+
+
+def _what_misfits(result: IdentificationResult, onset: ContactOnset) -> str:
+    """Which part of the push the model cannot reproduce: the steady mean level, the
+    transient's shape or the ripple within a period (the largest excess χ²)."""
+    assert result.contact_time is not None
+    case = result.case
+    T = case.period
+    r = result.residuals
+    t = result.time
+    sigma2 = onset.noise**2
+    after = t >= result.contact_time
+    idx = np.floor((t[after] - result.contact_time) / T).astype(np.int64)
+    if len(idx) == 0:
+        return "the push"
+    counts = np.bincount(idx).astype(float)
+    sums = np.bincount(idx, r[after])
+    means = np.where(counts > 0, sums / np.where(counts > 0, counts, 1.0), 0.0)
+    fast = float(np.sum((r[after] - means[idx]) ** 2)) / sigma2 - float(
+        np.sum(counts - (counts > 0))
+    )
+    rise_end = 3.0 * max(onset.rise_time, T)
+    block_t = (np.arange(len(counts)) + 0.5) * T
+    rise = block_t < rise_end
+    slow = counts * means**2 / sigma2 - (counts > 0)
+    parts = {
+        "rise": float(np.sum(slow[rise])),
+        "steady": float(np.sum(slow[~rise])),
+        "ripple": fast,
+    }
+    worst = max(parts, key=lambda k: parts[k])
+    if worst == "steady":
+        mean = float(np.sum(sums[~rise]) / max(np.sum(counts[~rise]), 1.0))
+        side = "below" if mean > 0 else "above"
+        return (
+            f"the steady mean force level (the model lies {abs(mean) * 1e3:.3g} mN {side} "
+            f"the trace over the push after {rise_end:.3g} s of contact)"
+        )
+    if worst == "rise":
+        return f"the transient's shape (the rise over the first {rise_end:.3g} s of contact)"
+    return "the ripple's shape within a period"
+
+
+def _causes(result: IdentificationResult, keys: tuple[str, ...], onset: ContactOnset) -> str:
+    """The fixed case keys whose freeing would explain the residual: the score test.
+
+    For each fixed key q, the Δχ² = (rᵀ P j)² / (σ² jᵀ P j) of its model-force column
+    j = ∂F/∂q (forward difference), P the projection off the fitted columns (the fitted
+    keys, t_c, c); listed when above :data:`CAUSE_CHI2`, largest first.
+    """
+    assert result.contact_time is not None and result.sensor_offset is not None
+    case, t = result.case, result.time
+    tc, c = result.contact_time, result.sensor_offset
+
+    def column(key: str) -> np.ndarray | None:
+        value = _case_value(case, key)
+        step = 1e-4 * max(abs(value), FIT_KEYS[key].floor if key in FIT_KEYS else 0.0, 1e-12)
+        try:
+            moved = replace_dotted(case, {key: value + step})
+            return (trace_force(moved, t, tc, c).force - result.fit) / step
+        except (ForwardModelError, ParameterError, ValueError):
+            return None
+
+    base = trace_force(case, t, tc, c)
+    cols = [-base.slope, np.ones_like(t)]
+    for key in keys:
+        if result.estimates.get(key) is not None:
+            j = column(key)
+            if j is not None:
+                cols.append(j)
+    fitted = np.column_stack(cols)
+    r = result.residuals
+    found = []
+    for key in CAUSE_KEYS:
+        if key in keys or (key == "platform.friction_static" and case.platform.friction_static
+                           is None):  # fmt: skip
+            continue
+        j = column(key)
+        if j is None:
+            continue
+        coef = np.linalg.lstsq(fitted, j, rcond=None)[0]
+        pj = j - fitted @ coef
+        norm2 = float(pj @ pj)
+        if norm2 <= 0.0:
+            continue
+        chi2 = float(r @ pj) ** 2 / (norm2 * onset.noise**2)
+        if chi2 >= CAUSE_CHI2:
+            found.append((chi2, key))
+    if not found:
+        return (
+            "no single fixed case key explains it (something outside the case: a platform "
+            "not at rest at contact, a drifting sensor, a different contact?)"
+        )
+    found.sort(reverse=True)
+    listed = ", ".join(f"{k} (Δχ² {x:,.0f})" for x, k in found)
+    return f"fixed keys that could be the cause, by the χ² their freeing would gain: {listed}"
+
+
+def _judge(
+    result: IdentificationResult, keys: tuple[str, ...], onset: ContactOnset
+) -> IdentificationResult:
+    """The verdict on a fit: the gate against the trace's own noise, then plausibility.
+
+    A residual above the gate, a fitted key on the edge of its range, a contact time on
+    the edge of its window, or an offset that is not the pre-contact baseline give
+    ``model_mismatch`` with the reasons (and, for the gate, what the model misses and
+    which fixed keys could explain it); the estimates stay in the result, but the status
+    says they cannot be built on.
+    """
+    result = replace(result, noise_reference=onset.noise, onset=onset)
+    T = result.case.period
+    assert result.contact_time is not None and result.sensor_offset is not None
+    problems: list[str] = []
+    ratio, limit = _gate(result, onset)
+    if ratio > limit:
+        problems.append(
+            f"the residual ({result.noise_std * 1e3:.3g} mN) is {ratio:.3g} × the trace's own "  # type: ignore[operator]
+            f"noise {onset.noise * 1e3:.3g} mN (from {onset.noise_source}, "
+            f"{onset.noise_samples:,} samples; at most {limit:.3g} × for a right model): the "
+            f"model with its fixed keys cannot reproduce {_what_misfits(result, onset)}; "
+            + _causes(result, keys, onset)
+        )
+    for key in result.on_bound:
+        value = result.estimates[key]
+        problems.append(
+            f"{key} = {value:.6g} ran to the end of its search range (the trace asks for a "
+            "value outside it, or a fixed key is wrong)"
+        )
+    tc = result.contact_time
+    edge = 1e-3 * T
+    if tc <= onset.low + edge or tc >= onset.high - edge:
+        problems.append(
+            f"the contact time {tc:.6g} s ran to the edge of its window "
+            f"[{onset.low:.6g}, {onset.high:.6g}] s around the onset {onset.time:.6g} s the "
+            "trace itself shows"
+        )
+    if onset.baseline is not None and onset.baseline_std is not None:
+        se_c = result.sensor_offset_std or 0.0
+        gap = result.sensor_offset - onset.baseline
+        if abs(gap) > OFFSET_SIGMAS * math.hypot(se_c, onset.baseline_std):
+            problems.append(
+                f"the fitted sensor offset {result.sensor_offset * 1e3:.4g} mN is not the "
+                f"pre-contact baseline {onset.baseline * 1e3:.4g} ± "
+                f"{onset.baseline_std * 1e3:.2g} mN ({onset.pre_samples:,} samples before "
+                f"{onset.low:.6g} s)"
+            )
+    if not problems:
+        return result
+    message = "; ".join(problems)
+    if result.status != IdentificationStatus.OK:
+        message += f"; besides: {result.message}"
+    return replace(result, status=IdentificationStatus.MODEL_MISMATCH, message=message)
 
 
 def _replace_status(

@@ -7,8 +7,10 @@ the known parameters and the starting point.  ``--json`` prints the object of
 docs/model.md §11.  ``--out DIR`` writes ``DIR/fitted.toml`` (the case file with the
 identified values), ``DIR/fit.svg`` (trace, fit and residuals) and ``DIR/report.md``;
 they are written into a temporary folder beside DIR and renamed into place, so DIR
-never holds a half-written set.  Exit status 0 when every key is identified, 1 when
-some key is not identifiable or the fit failed, 2 on bad input (case, trace, keys).
+never holds a half-written set.  Exit status 0 when every key is identified (``ok``),
+1 when some key is not identifiable, the model does not reproduce the trace or the fit
+failed, 2 on bad input (case, trace, keys, or a trace that cannot be a push of the case:
+:func:`~centripush.problems.force_trace.check_trace`).
 """
 
 from __future__ import annotations
@@ -26,12 +28,18 @@ from centripush.design.case import CaseError
 from centripush.design.commands._common import read_case
 from centripush.design.output import check_out_dir, print_json
 from centripush.design.toml_text import toml_key, toml_tables, toml_value
-from centripush.design.trace import DEFAULT_FORCE_COLUMN, DEFAULT_TIME_COLUMN, load_trace
+from centripush.design.trace import (
+    DEFAULT_FORCE_COLUMN,
+    DEFAULT_TIME_COLUMN,
+    load_trace,
+    trace_error,
+)
 from centripush.problems.identification import (
     DEFAULT_FIT,
     FIT_KEYS,
     INTERVAL_Z,
     IdentificationResult,
+    TraceCheckError,
     identify,
 )
 
@@ -75,6 +83,8 @@ def run(args: argparse.Namespace) -> int:
         check_out_dir(args.out)  # a bad --out fails before the fit, not after it
     try:
         result = identify(case, trace, fit=keys)
+    except TraceCheckError as exc:  # the trace cannot be a push of this case
+        raise trace_error(exc, args.trace, args.time_column, args.force_column) from None
     except ValueError as exc:
         reason = str(exc).removeprefix("fit: ")
         raise CaseError("--fit", ",".join(keys) or "(none)", reason) from None

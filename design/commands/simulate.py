@@ -2,7 +2,8 @@
 
 Runs :func:`centripush.models.hybrid.simulate` (exact, event driven) and prints the
 metrics of ``docs/json.md``.  ``--out DIR`` writes ``DIR/timeseries.csv`` (t, x_M, v_M,
-x_o, v_o, F_c) and ``DIR/simulation.svg`` (positions, velocities and contact force).  Exit status 0
+x_o, v_o, F_c; one row per instant, times strictly increasing) and
+``DIR/simulation.svg`` (positions, velocities and contact force).  Exit status 0
 on a complete run (``status`` ``ok``, or ``not_steady`` when the last 20 periods are not
 steady: ``time_constant`` is then null, ``steady_reached`` false, ``drift`` says how far),
 1 when the run stopped early (lift-off, Zeno-like cascade), 2 on bad input.
@@ -43,20 +44,30 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def write_outputs(result: SimulationResult, out_dir: str | Path) -> list[Path]:
-    """Write the time series (CSV) and the figure of a recorded run into ``out_dir``."""
+    """Write the time series (CSV) and the figure of a recorded run into ``out_dir``.
+
+    The simulator records an event's instant twice (the states before and after it);
+    the CSV keeps the last row of every instant, so its times increase strictly and
+    ``centripush identify`` reads it as a trace.
+    """
     out = Path(out_dir)
     buf = io.StringIO()
     buf.write("t_s,x_platform_m,v_platform_m_per_s,x_object_m,v_object_m_per_s,contact_force_N\n")
-    for row in zip(
-        result.t,
-        result.x_platform,
-        result.v_platform,
-        result.x_object,
-        result.v_object,
-        result.contact_force,
-        strict=True,
-    ):
-        buf.write(",".join(f"{v:.12g}" for v in row) + "\n")
+    rows = [
+        [f"{v:.12g}" for v in row]
+        for row in zip(
+            result.t,
+            result.x_platform,
+            result.v_platform,
+            result.x_object,
+            result.v_object,
+            result.contact_force,
+            strict=True,
+        )
+    ]
+    for row, following in zip(rows, [*rows[1:], None], strict=True):
+        if following is None or following[0] != row[0]:  # the last row of its instant
+            buf.write(",".join(row) + "\n")
     paths = [atomic_write(out / "timeseries.csv", buf.getvalue())]
     paths.append(
         atomic_write(out / "simulation.svg", svg_text(simulation_figure(result), "simulation"))
