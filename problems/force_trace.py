@@ -41,12 +41,14 @@ __all__ = [
     "ContactOnset",
     "ForceTrace",
     "TraceCheckError",
+    "case_blocking_force",
     "check_contact",
     "check_trace",
     "contact_onset",
     "fit_window",
     "has_contact",
     "noise_level",
+    "scale_note",
 ]
 
 #: fewest samples of a trace
@@ -69,6 +71,8 @@ CONTACT_SIGMAS = 8.0
 #: a force above this multiple of the case's blocking force cannot come from its
 #: platform (the steady mean force is at most F_b; peaks stay within a few F_b)
 FORCE_SCALE_LIMIT = 20.0
+#: a push below this fraction of the blocking force is named in a mismatch's message
+FORCE_SCALE_LOW = 1e-2
 #: the contact-time window: the template's profile-likelihood interval at this Δχ²
 #: (5 standard deviations of one parameter) ...
 ONSET_CHI2 = 25.0
@@ -357,6 +361,28 @@ def _newtons(x: float) -> str:
     return f"{_n(x * 1e3)} mN" if abs(x) < 1.0 else f"{_n(x)} N"
 
 
+def case_blocking_force(case: Case) -> float:
+    """F_b = F0 sqrt(1+μ_s²) − μ_s M_t g of the case at its speed [N] (Fig. 4a; negative
+    below the slip onset)."""
+    mt, ub = case.total_mass, case.actuator.unbalance
+    return float(blocking_force(mt, ub, case.actuator.speed, case.platform.mu_s))
+
+
+def scale_note(case: Case, onset: ContactOnset) -> str:
+    """A note when the push is far below the case's blocking force ("" otherwise).
+
+    Not an input error: near the motion onset a push is small; but a push below
+    :data:`FORCE_SCALE_LOW` × F_b is more often a force column in another unit.
+    """
+    fb = case_blocking_force(case)
+    if fb <= 0.0 or onset.level >= FORCE_SCALE_LOW * fb:
+        return ""
+    return (
+        f"the push's level ({_newtons(onset.level)}) is 1/{_n(fb / onset.level)} of the "
+        f"blocking force {_newtons(fb)}: is the force column in N?"
+    )
+
+
 def check_trace(case: Case, trace: ForceTrace) -> None:
     """Can ``trace`` be a push of ``case``'s platform?  Raises :class:`TraceCheckError`.
 
@@ -397,8 +423,7 @@ def check_trace(case: Case, trace: ForceTrace) -> None:
         )
     f = trace.force
     check_contact(f)
-    mus = case.platform.mu_s
-    fb = float(blocking_force(case.total_mass, case.actuator.unbalance, case.actuator.speed, mus))
+    fb = case_blocking_force(case)
     low, high = np.percentile(f, [0.1, 99.9])
     rise = float(high - low)
     if fb > 0.0 and rise > FORCE_SCALE_LIMIT * fb:
@@ -430,7 +455,7 @@ def fit_window(trace: ForceTrace, onset: ContactOnset, period: float) -> tuple[F
     if step > 1:
         keep = keep[::step]
         notes.append(
-            f"every {step}th sample fitted, {len(keep):,} in all (the cap MAX_FIT_SAMPLES "
+            f"one sample in {step} fitted, {len(keep):,} in all (the cap MAX_FIT_SAMPLES "
             f"= {MAX_FIT_SAMPLES:,})"
         )
     if not notes:

@@ -93,6 +93,7 @@ from centripush.problems.force_trace import (
     contact_onset,
     fit_window,
     noise_level,
+    scale_note,
 )
 
 if TYPE_CHECKING:
@@ -373,6 +374,9 @@ class IdentificationResult:
     on_bound: tuple[str, ...] = ()  # fitted keys that ended on the edge of their range
     noise_reference: float | None = None  # N, the trace's noise without the model (onset)
     onset: ContactOnset | None = field(default=None, repr=False)  # the trace's own onset
+    causes: tuple[
+        str, ...
+    ] = ()  # model_mismatch: fixed keys that could explain it, likeliest first
 
     @property
     def ok(self) -> bool:
@@ -965,7 +969,9 @@ def _what_misfits(result: IdentificationResult, onset: ContactOnset) -> str:
     return "the ripple's shape within a period"
 
 
-def _causes(result: IdentificationResult, keys: tuple[str, ...], onset: ContactOnset) -> str:
+def _causes(
+    result: IdentificationResult, keys: tuple[str, ...], onset: ContactOnset
+) -> tuple[str, tuple[str, ...]]:
     """The fixed case keys whose freeing would explain the residual: the score test.
 
     For each fixed key q, the Δχ² = (rᵀ P j)² / (σ² jᵀ P j) of its model-force column
@@ -1013,11 +1019,13 @@ def _causes(result: IdentificationResult, keys: tuple[str, ...], onset: ContactO
     if not found:
         return (
             "no single fixed case key explains it (something outside the case: a platform "
-            "not at rest at contact, a drifting sensor, a different contact?)"
+            "not at rest at contact, a drifting sensor, a different contact?)",
+            (),
         )
     found.sort(reverse=True)
     listed = ", ".join(f"{k} (Δχ² {x:,.0f})" for x, k in found)
-    return f"fixed keys that could be the cause, by the χ² their freeing would gain: {listed}"
+    text = f"fixed keys that could be the cause, by the χ² their freeing would gain: {listed}"
+    return text, tuple(k for _, k in found)
 
 
 def _judge(
@@ -1035,14 +1043,15 @@ def _judge(
     T = result.case.period
     assert result.contact_time is not None and result.sensor_offset is not None
     problems: list[str] = []
+    causes: tuple[str, ...] = ()
     ratio, limit = _gate(result, onset)
     if ratio > limit:
+        why, causes = _causes(result, keys, onset)
         problems.append(
             f"the residual ({result.noise_std * 1e3:.3g} mN) is {ratio:.3g} × the trace's own "  # type: ignore[operator]
             f"noise {onset.noise * 1e3:.3g} mN (from {onset.noise_source}, "
             f"{onset.noise_samples:,} samples; at most {limit:.3g} × for a right model): the "
-            f"model with its fixed keys cannot reproduce {_what_misfits(result, onset)}; "
-            + _causes(result, keys, onset)
+            f"model with its fixed keys cannot reproduce {_what_misfits(result, onset)}; {why}"
         )
     for key in result.on_bound:
         value = result.estimates[key]
@@ -1070,10 +1079,13 @@ def _judge(
             )
     if not problems:
         return result
-    message = "; ".join(problems)
+    note = scale_note(result.case, onset)
+    message = "; ".join([*problems, note] if note else problems)
     if result.status != IdentificationStatus.OK:
         message += f"; besides: {result.message}"
-    return replace(result, status=IdentificationStatus.MODEL_MISMATCH, message=message)
+    return replace(
+        result, status=IdentificationStatus.MODEL_MISMATCH, message=message, causes=causes
+    )
 
 
 def _replace_status(
