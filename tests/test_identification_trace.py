@@ -2,15 +2,26 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case
+from centripush.design import trace as trace_module
+from centripush.design.case import bundled_case, load_case
 from centripush.design.cli import main
 from centripush.design.trace import TraceError, has_contact, load_trace
-from centripush.problems.identification import ForceTrace, noise_level
+from centripush.models.parameters import replace_dotted
+from centripush.problems import force_trace
+from centripush.problems.force_trace import TraceCheckError, check_trace
+from centripush.problems.identification import (
+    ForceTrace,
+    IdentificationStatus,
+    identify,
+    noise_level,
+    synthetic_trace,
+)
 
 RNG = np.random.default_rng(5)
 
@@ -168,3 +179,131 @@ def test_bad_fit_keys_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str])
         assert main(["identify", case, str(path), "--fit", fit]) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].startswith("centripush: error: --fit")
+
+
+# -- the trace against the case (check_trace), before any fit ----------------------------
+EXAMPLE = bundled_case("identify-example")
+EXAMPLE_TRACE = EXAMPLE.with_name("identify-example-trace.csv")
+
+
+def _bundled(path: Path, time_scale: float = 1.0, force_scale: float = 1.0) -> Path:
+    trace = load_trace(EXAMPLE_TRACE)
+    rows = [
+        f"{a * time_scale:.7f},{b * force_scale:.6e}"
+        for a, b in zip(trace.time, trace.force, strict=True)
+    ]
+    return _write(path, "t_s,contact_force_N", rows)
+
+
+def _one_error_line(capsys: pytest.CaptureFixture[str], path: Path) -> str:
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1
+    assert lines[0].startswith(f"centripush: error: {path}")
+    assert "np.float64" not in lines[0]
+    return lines[0]
+
+
+@pytest.mark.parametrize(
+    ("time_scale", "force_scale", "fragments"),
+    [
+        (1e3, 1.0, ("t_s:", "sampled at 1 Hz", "below the actuation frequency", "in ms?")),
+        (1.0, 1e3, ("contact_force_N:", "× the blocking force 386 mN", "in mN?")),
+    ],
+)
+def test_unit_mistakes_are_input_errors_that_name_the_unit(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    time_scale: float,
+    force_scale: float,
+    fragments: tuple[str, ...],
+) -> None:
+    # the bundled trace (3 s at 1 kHz, forces of tens of mN) with its time in ms, or its
+    # force in mN: refused before any fit, with the likely mistake named
+    path = _bundled(tmp_path / "units.csv", time_scale, force_scale)
+    assert main(["identify", str(EXAMPLE), str(path), "--json"]) == 2
+    line = _one_error_line(capsys, path)
+    for fragment in fragments:
+        assert fragment in line
+
+
+def test_a_trace_shorter_than_the_push_needs_is_an_input_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # 1.3 actuation periods at 20 kHz with a clear contact
+    period = load_case(EXAMPLE).period
+    t = np.arange(0.0, 1.3 * period, 5e-5)
+    f = np.where(t > 1e-3, 0.04, 0.0) + 1e-4 * RNG.standard_normal(len(t))
+    path = _write(
+        tmp_path / "short.csv",
+        "t_s,contact_force_N",
+        [f"{a:.7f},{b:.6e}" for a, b in zip(t, f, strict=True)],
+    )
+    assert main(["identify", str(EXAMPLE), str(path)]) == 2
+    line = _one_error_line(capsys, path)
+    assert "1.3 actuation periods" in line and "at least 10 periods" in line
+    with pytest.raises(TraceCheckError, match="at least 10 periods"):
+        check_trace(load_case(EXAMPLE), load_trace(path))
+
+
+def test_no_contact_and_all_zero_traces_are_refused_by_the_api_too() -> None:
+    case = load_case(EXAMPLE)
+    t = np.linspace(0.0, 2.0, 2000)
+    for force in (np.zeros_like(t), 0.003 + 0.002 * RNG.standard_normal(len(t))):
+        with pytest.raises(TraceCheckError, match="no contact in the trace"):
+            identify(case, (t, force))
+
+
+@pytest.mark.slow
+def test_a_trace_a_thousand_times_too_small_is_not_ok() -> None:
+    # the bundled trace × 1e-3: a push of tens of µN against a blocking force of 386 mN
+    trace = load_trace(EXAMPLE_TRACE)
+    result = identify(load_case(EXAMPLE), (trace.time, trace.force * 1e-3))
+    assert result.status != IdentificationStatus.OK
+    assert not result.ok
+    assert "of the blocking force" in result.message
+
+
+def test_a_byte_order_mark_is_not_part_of_the_header(tmp_path: Path) -> None:
+    path = tmp_path / "bom.csv"
+    path.write_text("t_s,contact_force_N\n" + "\n".join(_good_rows()) + "\n", encoding="utf-8-sig")
+    assert path.read_bytes()[:3] == b"\xef\xbb\xbf"
+    assert load_trace(path).samples == 500
+
+
+def test_the_sample_cap_is_checked_while_reading(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(trace_module, "MAX_SAMPLES", 100)
+    path = _write(tmp_path / "long.csv", "t_s,contact_force_N", _good_rows(500))
+    with pytest.raises(TraceError, match="more than 100 samples"):
+        load_trace(path)
+
+
+def test_the_fit_keeps_at_most_max_fit_samples(monkeypatch: pytest.MonkeyPatch) -> None:
+    # a 4,000-sample trace with the cap at 2,000: every 2nd sample is fitted, said so
+    monkeypatch.setattr(force_trace, "MAX_FIT_SAMPLES", 2000)
+    truth = replace_dotted(load_case(EXAMPLE), {"platform.friction": 0.41})
+    trace = synthetic_trace(
+        truth, duration=1.0, rate=4000.0, contact_time=0.2, noise_std=0.002, seed=3
+    )
+    result = identify(load_case(EXAMPLE), trace)
+    assert result.samples == 2000
+    assert "one sample in 2 fitted" in result.message and "MAX_FIT_SAMPLES" in result.message
+
+
+def test_simulate_out_is_a_trace_identify_reads(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # the simulator records every event twice; its CSV keeps one row per instant
+    out = tmp_path / "run"
+    assert main(["simulate", str(EXAMPLE), "--duration", "1.0", "--out", str(out), "--json"]) == 0
+    path = out / "timeseries.csv"
+    trace = load_trace(path)
+    assert np.all(np.diff(trace.time) > 0.0)
+    capsys.readouterr()
+    assert main(["identify", str(EXAMPLE), str(path), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["status"] == "ok", data["message"]
+    assert data["estimates"]["platform.friction"] == pytest.approx(0.40, rel=1e-6)
