@@ -17,6 +17,7 @@ from centripush.models.periodic import PeriodicStatus
 from centripush.models.planar import PlanarStatus
 from centripush.models.status import ResultStatus
 from centripush.problems.compliance import ComplianceStatus
+from centripush.problems.force_trace import MAX_FIT_PERIODS, MAX_FIT_SAMPLES
 from centripush.problems.identification import IdentificationStatus
 from centripush.problems.robust import ROBUST_KEYS
 
@@ -242,10 +243,27 @@ _IDENTIFY: tuple[Key, ...] = (
     ("correlation", "–", "correlation matrix of the estimates, rows in the order of estimates"),
     ("contact_time", "s", "first-contact time t_c in the trace's time base"),
     ("sensor_offset", "N", "constant offset of the force sensor"),
-    ("noise_std", "N", "standard deviation of the white measurement noise (maximum likelihood)"),
+    (
+        "noise_std",
+        "N",
+        "standard deviation of the white measurement noise, sqrt(RSS/(N − P)); the gate "
+        "compares it with the trace's own noise (docs/identification.md)",
+    ),
     ("residual_rms", "N", "RMS of trace minus fitted model"),
-    ("samples", "–", "number of trace samples used"),
+    (
+        "samples",
+        "–",
+        f"number of trace samples fitted (at most {MAX_FIT_SAMPLES:,}, every m-th, up to "
+        f"{MAX_FIT_PERIODS:,} periods after the contact window)",
+    ),
     _status(IdentificationStatus)[1],
+    (
+        "traces",
+        "list",
+        "one entry per trace: `file`, `speed` (rad/s), `samples`, `contact_time` (s), "
+        "`sensor_offset` (N), `noise_std` (N), `residual_rms` (N), `status`; with one trace "
+        "the same values as the top-level keys",
+    ),
 )
 
 _NEW: tuple[Key, ...] = (
@@ -283,7 +301,8 @@ EXIT_STATUS: tuple[tuple[int, str], ...] = (
     (
         1,
         '"infeasible" or "not verified" (optimise), no admissible orbit (periodic: any status '
-        "but `ok`), a run stopped early (simulate: `liftoff`, `zeno`, `stalled`); `limits`, "
+        "but `ok`), a run stopped early (simulate: `liftoff`, `zeno`, `stalled`), any status but "
+        "`ok` (identify); `limits`, "
         "`simulate` with `not_steady` and `study` with `failures` exit 0, their status says "
         "which values do not apply",
     ),
@@ -291,6 +310,8 @@ EXIT_STATUS: tuple[tuple[int, str], ...] = (
         2,
         "bad input: a case or study file that cannot be used (one line naming the file and "
         "the key, e.g. `requirements.mean_force: required by optimise`; a case file given "
-        "as a study and the reverse), a bad option (the subcommand's usage)",
+        "as a study and the reverse), a bad option (the subcommand's usage), a trace that "
+        "cannot be read or cannot be a push of the case (identify: e.g. `t_s: the trace "
+        "spans 2,999 s sampled at 1 Hz, ...: is the time column in ms?`)",
     ),
 )

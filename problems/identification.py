@@ -166,7 +166,12 @@ PHASE_PERIODS = 3
 class IdentificationStatus(ResultStatus):
     """Status of an identification (docs/model.md §11)."""
 
-    OK = "ok", True, "every fitted key is determined by the trace"
+    OK = (
+        "ok",
+        True,
+        "every fitted key is determined by the trace, and the model reproduces the trace to "
+        "within the trace's own noise with plausible estimates",
+    )
     NOT_IDENTIFIABLE = (
         "not_identifiable",
         False,
@@ -414,6 +419,18 @@ class IdentificationResult:
             "residual_rms": self.residual_rms,
             "samples": self.samples,
             "message": self.message,
+            "traces": [
+                {
+                    "file": self.source,
+                    "speed": self.case.actuator.speed,
+                    "samples": self.samples,
+                    "contact_time": self.contact_time,
+                    "sensor_offset": self.sensor_offset,
+                    "noise_std": self.noise_std,
+                    "residual_rms": self.residual_rms,
+                    "status": self.status.value,
+                }
+            ],
         }
 
     def plot(self) -> Figure:

@@ -44,6 +44,7 @@ JSON_KEYS = {
     "residual_rms",
     "samples",
     "message",
+    "traces",
 }
 EXAMPLE = bundled_case("identify-example")
 EXAMPLE_TRACE = EXAMPLE.with_name("identify-example-trace.csv")
@@ -147,6 +148,11 @@ def test_default_fit_recovers_mu_and_k_from_a_short_trace() -> None:
     d = result.to_dict()
     assert set(d) == JSON_KEYS
     json.dumps(d, allow_nan=False)
+    (entry,) = d["traces"]  # one trace: its entry repeats the top-level values
+    assert entry["status"] == d["status"] and entry["samples"] == d["samples"]
+    for key in ("contact_time", "sensor_offset", "noise_std", "residual_rms"):
+        assert entry[key] == d[key]
+    assert entry["speed"] == 987.2 and entry["file"] == trace.source
     assert "\n" not in repr(result) and len(repr(result)) < 300
 
 
