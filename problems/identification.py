@@ -25,17 +25,30 @@ smooth, so the interpolation error is O((ω h)⁴) of the ripple, about 1e-7 of 
 Estimator: maximum likelihood under white Gaussian noise, y_i = F(t_i) + ε_i, ε_i ~
 N(0, σ²).  With σ profiled out this is least squares, min Σ (y_i − F(t_i))², solved by
 scipy's trust-region reflective method (``least_squares``, ``trf``) with bounds on the
-physical ranges (:data:`FIT_KEYS`), started from the case values, in three stages:
+physical ranges (:data:`FIT_KEYS`), started from the case values.  First a global step
+from the trace alone (:func:`~centripush.problems.force_trace.contact_onset`): the onset
+of a first-order rise template fitted to the period means, and a window for t_c from
+its profile likelihood; t_c is bounded to that window, so no minimum far from the push
+can win.  Then three stages:
 
 1. the period-averaged model (``trace_force(..., averaged=True)``, the force averaged
-   over one period): t_c from a scan of the trace at the case values (c in closed form,
-   the mean residual), then a fit of keys, t_c and c, the keys that shape only the
-   ripple (:data:`RIPPLE_KEYS`: b, μ_s) held at their start values.  Its cost is smooth
-   in t_c;
+   over one period): t_c from a scan of the window at the case values (c in closed
+   form, the mean residual), then a fit of keys, t_c and c from that scan point and, when
+   it lies more than :data:`PHASE_PERIODS` periods from the template's onset, from the
+   onset too (the better kept); the keys that shape only the ripple
+   (:data:`RIPPLE_KEYS`: b, μ_s) held at their start values.  Its cost is smooth in t_c;
 2. the ripple's phase: a scan of t_c over ±:data:`PHASE_PERIODS` periods with the exact
    model at the stage-1 keys (the exact cost has a local minimum every period T);
 3. the exact model from there; the neighbouring wells t_c ± jT are scanned again at
    the fitted keys and the fit moves to a better one if there is one.
+
+The verdict (:func:`_judge`): the residual against the trace's own noise (the gate,
+:data:`MISMATCH_RATIO`, :data:`MISMATCH_SIGMAS`), a key on the edge of its range, t_c on
+the edge of its window, an offset away from the pre-contact baseline: each gives
+``model_mismatch``, with what the model misses and the fixed keys whose freeing would
+explain it (a score test).  The trace is checked against the case before any of this
+(:func:`~centripush.problems.force_trace.check_trace`) and the fit uses at most the
+capped window of :func:`~centripush.problems.force_trace.fit_window`.
 
 Derivatives: ∂F/∂c = 1 and ∂F/∂t_c = −dF_sim/ds are exact (from the interpolant); the
 derivatives with respect to the case keys are forward finite differences of the hybrid
