@@ -276,6 +276,9 @@ def _interval(
 #: blocks of the coarse onset pass (the whole trace) and the template's τ grid
 _COARSE_BLOCKS = 300
 _TAU_POINTS = 32
+#: most bins and t_o steps of the fine pass (memory: one array of their product)
+_FINE_BLOCKS = 2000
+_FINE_STEPS = 400
 
 
 def contact_onset(trace: ForceTrace, period: float) -> ContactOnset:
@@ -308,10 +311,14 @@ def contact_onset(trace: ForceTrace, period: float) -> ContactOnset:
     if not np.isfinite(rss).any():
         raise TraceCheckError("force", "no rise in the trace: the force never increases")
     _, lo, hi = _interval(tos, rss, sigma_all**2, len(tb) - 4)
-    # fine pass: bins of one period, t_o in steps of T/4 over the coarse interval
-    tb, yb, w = _blocks(t, y, T)
+    # fine pass over the coarse interval, with the data of _COARSE_BLOCKS periods either
+    # side: bins of whole periods (at most _FINE_BLOCKS of them), t_o in steps of T/4 (at
+    # most _FINE_STEPS of them)
     lo, hi = lo - q * T, hi + q * T
-    tos = np.arange(lo, hi + 0.25 * T, 0.25 * T)
+    near = (t >= lo - _COARSE_BLOCKS * T) & (t <= hi + _COARSE_BLOCKS * T)
+    width = T * max(1, math.ceil((hi - lo) / T / _FINE_BLOCKS + 2 * _COARSE_BLOCKS / _FINE_BLOCKS))
+    tb, yb, w = _blocks(t[near], y[near], width)
+    tos = np.arange(lo, hi + 0.25 * T, max(0.25 * T, (hi - lo) / _FINE_STEPS))
     rss, tau, amp = _profile(tb, yb, w, tos, taus)
     if not np.isfinite(rss).any():
         raise TraceCheckError("force", "no rise in the trace: the force never increases")
