@@ -260,9 +260,12 @@ def test_a_trace_a_thousand_times_too_small_is_not_ok() -> None:
     # the bundled trace × 1e-3: a push of tens of µN against a blocking force of 386 mN
     trace = load_trace(EXAMPLE_TRACE)
     result = identify(load_case(EXAMPLE), (trace.time, trace.force * 1e-3))
-    assert result.status != IdentificationStatus.OK
+    assert result.status == IdentificationStatus.MODEL_MISMATCH
     assert not result.ok
     assert "of the blocking force" in result.message
+    # k runs to the end of its range (a tenth of the case value) and says so
+    assert "manipulator.stiffness" in result.message
+    assert "ran to the end of its search range" in result.message
 
 
 def test_a_byte_order_mark_is_not_part_of_the_header(tmp_path: Path) -> None:
