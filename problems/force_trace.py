@@ -59,6 +59,8 @@ MAX_SAMPLES = 2_000_000
 MAX_SPAN = 3600.0
 #: shortest span of a trace, in actuation periods: the push needs its rise to be seen
 MIN_SPAN_PERIODS = 10.0
+#: fewest actuation periods of push after the onset
+MIN_PUSH_PERIODS = 5.0
 #: the fit uses the trace up to this many actuation periods after the contact window
 #: (the steady orbit repeats; later periods add samples, not new behaviour)
 MAX_FIT_PERIODS = 2000
@@ -296,7 +298,8 @@ def contact_onset(trace: ForceTrace, period: float) -> ContactOnset:
     of that segment (:func:`noise_level`) when it holds
     :data:`BASELINE_MIN_SAMPLES` samples, else the noise level of the whole trace (which
     the ripple and the rise can only raise); at least :data:`NOISE_FLOOR` × the rise A.
-    Raises :class:`TraceCheckError` when no rising template fits.
+    Raises :class:`TraceCheckError` when no rising template fits, or when the trace ends
+    less than :data:`MIN_PUSH_PERIODS` periods after the onset.
     """
     t, y = trace.time, trace.force
     T = float(period)
@@ -325,8 +328,15 @@ def contact_onset(trace: ForceTrace, period: float) -> ContactOnset:
     i, lo, hi = _interval(tos, rss, sigma_all**2, len(tb) - 4)
     t_o = float(tos[i])
     margin = ONSET_MARGIN_PERIODS * T
+    if float(t[-1]) - t_o < MIN_PUSH_PERIODS * T:
+        raise TraceCheckError(
+            "time",
+            f"the push starts at about {_n(t_o, 6)} s, {_n((float(t[-1]) - t_o) / T, 2)} "
+            f"actuation periods before the trace ends: at least {_n(MIN_PUSH_PERIODS)} "
+            "periods of push are needed",
+        )
     low = max(min(lo, t_o - margin), float(t[0]) - margin)
-    high = min(max(hi, t_o + margin), float(t[-1]) - 2.0 * T)
+    high = min(max(hi, t_o + margin, low + T), float(t[-1]) - 2.0 * T)
     pre = y[t < low]
     floor = NOISE_FLOOR * float(amp[i])
     if len(pre) >= BASELINE_MIN_SAMPLES:

@@ -247,6 +247,15 @@ def test_a_trace_shorter_than_the_push_needs_is_an_input_error(
         check_trace(load_case(EXAMPLE), load_trace(path))
 
 
+def test_a_push_at_the_very_end_of_the_trace_is_an_input_error() -> None:
+    # contact 3 periods before the last sample: too little push to fit, said so
+    case = load_case(EXAMPLE)
+    t = np.arange(0.0, 1.0, 1e-4)
+    f = np.where(t > 1.0 - 3.0 * case.period, 0.04, 0.0) + 1e-3 * RNG.standard_normal(len(t))
+    with pytest.raises(TraceCheckError, match="at least 5 periods of push are needed"):
+        identify(case, (t, f))
+
+
 def test_no_contact_and_all_zero_traces_are_refused_by_the_api_too() -> None:
     case = load_case(EXAMPLE)
     t = np.linspace(0.0, 2.0, 2000)
