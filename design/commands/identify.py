@@ -39,11 +39,17 @@ from centripush.problems.identification import (
     FIT_KEYS,
     INTERVAL_Z,
     IdentificationResult,
+    IdentificationStatus,
     TraceCheckError,
     identify,
 )
 
 NAME = "identify"
+#: said beside the numbers of a model_mismatch (terminal summary, fitted.toml)
+MISMATCH_NOTE = (
+    "model_mismatch: the values below are the best fit of a model that does not reproduce "
+    "the trace; do not build on them"
+)
 HELP = "fit case keys (default friction and stiffness) to a measured contact-force trace"
 
 
@@ -105,6 +111,8 @@ def _fmt(value: float | None, scale: float = 1.0, spec: str = ".6g") -> str:
 def text_summary(result: IdentificationResult) -> str:
     """The terminal summary: estimates with standard errors and 95 % intervals."""
     lines = [f"identify {result.source}: {result.status.value}", f"  {result.message}"]
+    if result.status == IdentificationStatus.MODEL_MISMATCH:
+        lines.append(f"  {MISMATCH_NOTE}")
     for key, value in result.estimates.items():
         se = result.std_errors[key]
         unit = FIT_KEYS[key].unit
@@ -211,6 +219,8 @@ def fitted_case_toml(
         f"# Identified from {result.source} by centripush identify ({result.status.value}).",
         f"# {result.message}",
     ]
+    if result.status == IdentificationStatus.MODEL_MISMATCH:
+        head.append(f"# {MISMATCH_NOTE}")
     for key, value in result.estimates.items():
         se = result.std_errors[key]
         if value is None or se is None:
