@@ -94,6 +94,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.optimize import least_squares
 
+from centripush.models import display
 from centripush.models.hybrid import SimulationResult, simulate
 from centripush.models.parameters import Case, ParameterError, replace_dotted
 from centripush.models.status import ResultStatus
@@ -122,11 +123,21 @@ __all__ = [
     "IdentificationStatus",
     "TraceCheckError",
     "TraceForce",
+    "display_kind",
     "identify",
     "noise_level",
     "synthetic_trace",
     "trace_force",
 ]
+
+#: the display kind (models.display.UNITS) of a fitted key's SI unit
+_KIND_OF_UNIT = {"N/m": "stiffness", "N·s/m": "damping", "kg": "mass", "m": "length"}
+
+
+def display_kind(key: str) -> str:
+    """The kind of quantity (``models.display.UNITS``) a fitted key is shown in."""
+    return _KIND_OF_UNIT.get(FIT_KEYS[key].unit, "ratio") if key in FIT_KEYS else "ratio"
+
 
 #: the keys fitted when none are named (docs/model.md §11)
 DEFAULT_FIT = ("platform.friction", "manipulator.stiffness")
@@ -406,17 +417,36 @@ class IdentificationResult:
         """y_i − F(t_i) [N]."""
         return self.force - self.fit
 
+    def _rows(self) -> list[display.Row]:
+        rows: list[display.Row] = []
+        for key, value in self.estimates.items():
+            kind = display_kind(key)
+            se = self.std_errors.get(key)
+            shown = display.display_value(value, kind)
+            rows.append(
+                (
+                    key,
+                    shown if se is None else f"{shown} ± {display.display_value(se, kind)}",
+                    "text",
+                )
+            )
+        rows += [
+            ("first contact", self.contact_time, "time"),
+            ("sensor offset", self.sensor_offset, "force"),
+            ("noise std", self.noise_std, "force"),
+            ("residual rms", self.residual_rms, "force"),
+            ("samples", self.samples, "count"),
+        ]
+        return rows
+
     def __repr__(self) -> str:
-        est = ", ".join(
-            f"{k}={'n/a' if v is None else f'{v:.5g}'}"
-            + ("" if self.std_errors.get(k) is None else f"±{self.std_errors[k]:.2g}")
-            for k, v in self.estimates.items()
-        )
-        tc = "n/a" if self.contact_time is None else f"{self.contact_time:.5g} s"
-        sd = "n/a" if self.noise_std is None else f"{self.noise_std * 1e3:.3g} mN"
-        return (
-            f"IdentificationResult(status={self.status.value!r}, {est}, contact_time={tc}, "
-            f"noise_std={sd}, samples={self.samples})"
+        keep = (*self.estimates, "first contact", "noise std")
+        rows = [r for r in self._rows() if r[0] in keep]
+        return display.repr_line("IdentificationResult", self.status, rows)
+
+    def _repr_html_(self) -> str:
+        return display.html_table(
+            f"Identification from {self.source}", self.status, self.message, self._rows(), self.ok
         )
 
     def to_dict(self) -> dict[str, Any]:

@@ -101,6 +101,7 @@ def test_the_scanner_finds_a_second_unit() -> None:
         ["optimise", "worked-example"],
         ["limits", "planar/paper-robot-planar"],
         ["simulate", "planar/paper-robot-planar", "--duration", "0.2"],
+        ["identify", "identify-example", "design/cases/identify-example-trace.csv"],
     ],
     ids=lambda a: " ".join(a) if isinstance(a, list) else a,
 )
@@ -108,6 +109,8 @@ def test_every_command_text_shows_one_unit_per_kind(
     argv: list[str], capsys: pytest.CaptureFixture[str]
 ) -> None:
     cases = Path(__file__).parents[1] / "design/cases"
-    main([argv[0], str(cases / f"{argv[1]}.toml"), *argv[2:]])
+    root = cases.parents[1]
+    rest = [str(root / a) if a.endswith(".csv") else a for a in argv[2:]]
+    main([argv[0], str(cases / f"{argv[1]}.toml"), *rest])
     out, err = capsys.readouterr()
     assert second_units(out + err) == []

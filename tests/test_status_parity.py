@@ -15,7 +15,6 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 from planar_cases import planar
 
@@ -29,7 +28,7 @@ from centripush.models.parameters import Case, replace_dotted
 from centripush.models.planar import simulate_planar
 from centripush.problems.base_sizing import size_base
 from centripush.problems.compliance import ComplianceResult, ComplianceStatus, optimise_compliance
-from centripush.problems.identification import identify
+from centripush.problems.identification import identify, synthetic_trace
 from centripush.problems.joint import optimise_joint
 from centripush.problems.robust import optimise_robust
 from centripush.problems.verification import Check, VerificationResult, VerificationStatus
@@ -91,8 +90,10 @@ def _infeasible_outcome() -> DesignOutcome:
 
 
 def _identification() -> Any:
-    t = np.linspace(0.0, 0.5, 501)
-    return identify(_case("identify-example"), (t, np.zeros_like(t)))  # no push: failed
+    # a short synthetic push (an all-zero trace is an input error now, not a result)
+    case = _case("identify-example")
+    trace = synthetic_trace(case, duration=0.4, rate=5000.0, contact_time=0.05, noise_std=2e-3)
+    return identify(case, trace)
 
 
 def _study(counts: dict[str, int]) -> RunSummary:
@@ -129,7 +130,7 @@ FAMILIES: dict[str, Callable[[], Any]] = {
     "robust infeasible": lambda: optimise_robust(
         _unreachable("worked-example-robust"), with_yield=False
     ),
-    "identification failed": _identification,
+    "identification": _identification,
     "study ok": lambda: _study({"ok": 2}),
     "study failures": lambda: _study({"ok": 1, "infeasible": 1}),
 }

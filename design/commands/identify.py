@@ -34,6 +34,7 @@ from centripush.design.trace import (
     load_trace,
     trace_error,
 )
+from centripush.models.display import UNITS
 from centripush.problems.identification import (
     DEFAULT_FIT,
     FIT_KEYS,
@@ -41,6 +42,7 @@ from centripush.problems.identification import (
     IdentificationResult,
     IdentificationStatus,
     TraceCheckError,
+    display_kind,
     identify,
 )
 
@@ -121,13 +123,17 @@ def text_summary(result: IdentificationResult) -> str:
                 f"  {key:26s} not identifiable (case value {result.start_values[key]:.6g})"
             )
             continue
+        kind = display_kind(key)
+        shown, factor = UNITS[kind]
+        unit = shown or unit.replace("–", "")
         lines.append(
-            f"  {key:26s} {value:12.6g} ± {se:.3g} {unit}  "
-            f"(95 %: {value - INTERVAL_Z * se:.6g} … {value + INTERVAL_Z * se:.6g}; "
-            f"start {result.start_values[key]:.6g})"
+            f"  {key:26s} {value * factor:12.6g} ± {se * factor:.3g} {unit}  "
+            f"(95 %: {(value - INTERVAL_Z * se) * factor:.6g} … "
+            f"{(value + INTERVAL_Z * se) * factor:.6g}; start "
+            f"{result.start_values[key] * factor:.6g})"
         )
     lines.append(
-        f"  {'first contact':26s} {_fmt(result.contact_time, 1.0, '12.6f')} ± "
+        f"  {'first contact':26s} {_fmt(result.contact_time, 1e3, '12.4f')} ± "
         f"{_fmt(result.contact_time_std, 1e3, '.3g')} ms"
     )
     lines.append(
@@ -265,8 +271,8 @@ def report_markdown(result: IdentificationResult, case_path: str | Path) -> str:
                 f"{FIT_KEYS[key].unit} |"
             )
     lines += [
-        f"| first contact t_c | – | {_fmt(result.contact_time)} | "
-        f"{_fmt(result.contact_time_std, 1.0, '.3g')} | – | s |",
+        f"| first contact t_c | – | {_fmt(result.contact_time, 1e3)} | "
+        f"{_fmt(result.contact_time_std, 1e3, '.3g')} | – | ms |",
         f"| sensor offset | – | {_fmt(result.sensor_offset, 1e3)} | "
         f"{_fmt(result.sensor_offset_std, 1e3, '.3g')} | – | mN |",
         f"| noise std σ | – | {_fmt(result.noise_std, 1e3)} | – | – | mN |",
