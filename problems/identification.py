@@ -486,15 +486,14 @@ class IdentificationResult:
 
         fig = Figure(figsize=(8.0, 5.5), layout="constrained")
         top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2.2, 1.0))
-        top.plot(
-            self.time, self.force * 1e3, ".", ms=1.5, color="0.55", label="trace", rasterized=True
-        )
+        t = self.time * 1e3  # ms, the time unit of every display (models.display.UNITS)
+        top.plot(t, self.force * 1e3, ".", ms=1.5, color="0.55", label="trace", rasterized=True)
         if np.all(np.isfinite(self.fit)):
-            top.plot(self.time, self.fit * 1e3, color="C3", lw=0.9, label="fitted model")
-            bottom.plot(self.time, self.residuals * 1e3, ".", ms=1.5, color="C0", rasterized=True)
+            top.plot(t, self.fit * 1e3, color="C3", lw=0.9, label="fitted model")
+            bottom.plot(t, self.residuals * 1e3, ".", ms=1.5, color="C0", rasterized=True)
         if self.contact_time is not None:
             for ax in (top, bottom):
-                ax.axvline(self.contact_time, color="C2", lw=0.8, ls="--")
+                ax.axvline(self.contact_time * 1e3, color="C2", lw=0.8, ls="--")
             top.plot([], [], color="C2", ls="--", lw=0.8, label="first contact $t_c$")
         top.set_ylabel("contact force $F_c$ [mN]")
         top.legend(loc="lower right")
@@ -502,7 +501,7 @@ class IdentificationResult:
         top.set_title(f"{name}: {self.status.value}", fontsize=10)
         bottom.axhline(0.0, color="k", lw=0.6)
         bottom.set_ylabel("residual [mN]")
-        bottom.set_xlabel("time t [s]")
+        bottom.set_xlabel("time t [ms]")
         return fig
 
 
