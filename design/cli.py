@@ -3,8 +3,12 @@
 Each subcommand lives in its own module under ``design/commands/`` that exposes
 ``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``; this file lists
 them in :data:`COMMANDS` and dispatches.  Exit status: 0 success, 1 "infeasible" /
-"not verified", 2 bad input: one line ``centripush: error: FILE: KEY: REASON``, and for a
-mistyped option the usage of the subcommand it was given to.
+"not verified", 2 bad input (the user's): one line ``centripush: error: FILE: KEY: REASON``,
+and for a mistyped option the usage of the subcommand it was given to; 3 an internal
+error (centripush's fault, whatever the input): one line ``centripush: internal error
+...`` with the exception's type and message, and with ``--debug`` (before or after the
+subcommand) its traceback.  Output folders given as ``--out`` are claimed for the run
+(:func:`~centripush.design.output.claim_out_dir`) and released when it ends.
 With ``--json`` a single JSON object goes to stdout and nothing else does.
 ``centripush --version`` prints the installed version.
 """
@@ -13,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import traceback
 import warnings
 from collections.abc import Sequence
 from types import ModuleType
@@ -34,9 +39,9 @@ from centripush.design.commands import (
     study,
 )
 from centripush.design.inputs import clip
-from centripush.design.output import OutputError
+from centripush.design.output import OutputError, release_out_dirs
 
-__all__ = ["COMMANDS", "build_parser", "main"]
+__all__ = ["COMMANDS", "build_parser", "internal_error", "main"]
 
 #: subcommand modules, in the order ``--help`` lists them
 COMMANDS: tuple[ModuleType, ...] = (
@@ -70,16 +75,22 @@ def _parsers() -> tuple[
     parser = _Parser(
         prog="centripush",
         description="Design the compliant manipulator of a centripetal-force microrobot.",
-        epilog="Exit status: 0 success, 1 infeasible or not verified, 2 bad input. "
+        epilog="Exit status: 0 success, 1 infeasible or not verified, 2 bad input, "
+        "3 internal error (--debug shows the traceback). "
         "Keys and units of every --json object: docs/json.md.",
     )
     parser.add_argument("--version", action="version", version=f"centripush {__version__}")
+    parser.add_argument(
+        "--debug", action="store_true", help="show the traceback of an internal error (exit 3)"
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     modules: dict[str, ModuleType] = {}
     subparsers: dict[str, argparse.ArgumentParser] = {}
     for module in COMMANDS:
         p = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
+        hidden = argparse.SUPPRESS  # --debug after the subcommand too, not listed twice
+        p.add_argument("--debug", action="store_true", default=hidden, help=hidden)
         modules[module.NAME] = module
         subparsers[module.NAME] = p
     return parser, modules, subparsers
@@ -97,18 +108,28 @@ def main(argv: Sequence[str] | None = None) -> int:
             # non-finite result is caught where it is used, and a status says why
             warnings.simplefilter("ignore", RuntimeWarning)
             return int(module.run(args))
-    except (CaseError, OutputError) as exc:
+    except (CaseError, OutputError) as exc:  # the user's input: exit 2
         print(f"centripush: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("centripush: interrupted", file=sys.stderr)
         return 130
-    except Exception as exc:
-        what = getattr(args, "case", None) or getattr(args, "study", None) or args.command
-        kind = "cannot be treated" if isinstance(exc, ValueError | ArithmeticError) else "failed"
-        reason = clip(f"{type(exc).__name__}: {exc}", 300)
-        print(f"centripush: error: {what}: {kind}: {reason}", file=sys.stderr)
-        return 2
+    except Exception as exc:  # anything else is centripush's fault: exit 3
+        if getattr(args, "debug", False):
+            traceback.print_exc(file=sys.stderr)
+        print(internal_error(exc, debug=getattr(args, "debug", False)), file=sys.stderr)
+        return 3
+    finally:
+        release_out_dirs()
+
+
+def internal_error(exc: BaseException, *, debug: bool = False) -> str:
+    """The one stderr line of an internal error (exit 3): it is centripush's fault, not
+    the input's; the exception's type and message, and how to see the traceback."""
+    message = str(exc) or ("out of memory" if isinstance(exc, MemoryError) else "no message")
+    reason = clip(f"{type(exc).__name__}: {message}", 300)
+    hint = "" if debug else " (run with --debug for the traceback)"
+    return f"centripush: internal error of centripush, not of the input: {reason}{hint}"
 
 
 if __name__ == "__main__":

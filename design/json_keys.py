@@ -291,6 +291,16 @@ EXIT_STATUS: tuple[tuple[int, str], ...] = (
         2,
         "bad input: a case or study file that cannot be used (one line naming the file and "
         "the key, e.g. `requirements.mean_force: required by optimise`; a case file given "
-        "as a study and the reverse), a bad option (the subcommand's usage)",
+        "as a study and the reverse), a bad option (the subcommand's usage), an output "
+        "folder that cannot be used: `DIR: --out: REASON` (not writable, an empty path, "
+        "in use by another run — one run at a time writes into a folder, the holder's pid "
+        "is named — or holding a symbolic link where an output goes: no link inside it is "
+        "followed)",
+    ),
+    (
+        3,
+        "internal error: centripush failed whatever the input (one line `centripush: "
+        "internal error of centripush ...` with the exception's type and message; "
+        "`centripush --debug ...` shows the traceback)",
     ),
 )

@@ -1,28 +1,54 @@
-"""Shared helpers of the command layer: JSON on stdout, atomic file writes, progress."""
+"""Shared helpers of the command layer: JSON on stdout, output folders, atomic writes,
+progress.
+
+Output folders (docs/json.md, "Output folders"): every writer into a folder — each
+command's ``--out``, :func:`atomic_dir`, a study's point store — first *claims* it
+(:func:`claim_out_dir`, :func:`holding_out_dir`): the folder is checked
+(:func:`check_out_dir`), created, and locked by an exclusive ``flock`` on the folder
+itself, held until the run ends (the kernel drops it when the process dies, even on
+SIGKILL).  A second run into a claimed folder is refused at once with
+:class:`OutputError` naming the holder's pid (kept in :data:`LOCK_FILE` while the claim
+is held).  Claims are re-entrant within a process.  No link inside a claimed folder is
+followed: files are replaced by a rename (which replaces a link, never its target) or
+opened with ``O_NOFOLLOW`` (:func:`open_in_out_dir`), and a link where a folder entry is
+to be written is refused.  Temporary entries left by a killed run (``.NAME.*.partial``,
+``.NAME.*.tmp``, ``.NAME.*.old``) are removed when the folder is next claimed.
+"""
 
 from __future__ import annotations
 
+import errno
+import fcntl
 import json
 import math
 import os
+import re
+import shutil
 import sys
 import tempfile
 import time
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
 __all__ = [
+    "LOCK_FILE",
     "OutputError",
     "Progress",
     "atomic_dir",
     "atomic_write",
     "check_out_dir",
+    "claim_out_dir",
+    "held_out_dirs",
+    "holding_out_dir",
     "json_text",
     "jsonable",
+    "open_in_out_dir",
     "print_json",
     "progress",
+    "release_out_dirs",
 ]
 
 
@@ -65,46 +91,205 @@ def check_out_dir(path: str | Path) -> Path:
 
 @contextmanager
 def atomic_dir(path: str | Path, marker: str | None = None) -> Iterator[Path]:
-    """Build a folder's content in a temporary sibling, then move it into ``path``.
+    """Build a folder's content in a temporary folder, then move it into ``path``.
 
-    Yields the temporary folder to write into; nothing in ``path`` changes until the
-    block has finished.  If ``path`` does not exist, the temporary folder is renamed
-    onto it (atomic).  If it exists (it may hold other files: ``--out .``), each
-    top-level entry written is moved in by a rename (an entry of the same name is
-    replaced), with ``marker`` — the file that says "this folder is complete", e.g.
-    ``result.json`` — deleted first and moved in last: whenever ``marker`` is present,
-    every other entry belongs to the same run.  On failure or interruption inside the
-    block the temporary folder is removed and ``path`` is untouched.
+    Claims ``path`` (:func:`holding_out_dir`) and yields a temporary folder inside it
+    (``.NAME.XXXXXXXX.partial``) to write into; nothing else in ``path`` changes until
+    the block has finished.  Then each top-level entry written is moved in by a rename
+    (an entry of the same name is replaced; ``path`` may hold other files: ``--out .``),
+    with ``marker`` — the file that says "this folder is complete", e.g. ``result.json``
+    — deleted first and moved in last: whenever ``marker`` is present, every other entry
+    belongs to the same run.  On failure or interruption inside the block the temporary
+    folder is removed and ``path`` is untouched (a folder created for the block is
+    removed again); after a kill it is removed when ``path`` is next claimed.  A
+    symbolic link where an entry is to go is refused (:class:`OutputError`), never
+    followed.
     """
-    import shutil
-
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".partial"))
+    with holding_out_dir(path):
+        tmp = Path(tempfile.mkdtemp(dir=path, prefix=f".{path.name}.", suffix=".partial"))
+        try:
+            os.chmod(tmp, 0o777 & ~_umask())
+            yield tmp
+            names = sorted(e.name for e in tmp.iterdir())
+            for name in names:
+                if (path / name).is_symlink():
+                    raise OutputError(path, f"{path / name} is a symbolic link: {_NO_LINKS}")
+            if marker is not None:
+                (path / marker).unlink(missing_ok=True)
+                names = [n for n in names if n != marker] + (
+                    [marker] if (tmp / marker).exists() else []
+                )
+            for name in names:
+                target = path / name
+                if target.is_dir():
+                    aside = Path(tempfile.mkdtemp(dir=path, prefix=f".{name}.", suffix=".old"))
+                    os.rmdir(aside)
+                    os.replace(target, aside)
+                    os.replace(tmp / name, target)
+                    shutil.rmtree(aside, ignore_errors=True)
+                else:
+                    os.replace(tmp / name, target)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+#: the file of a claimed output folder that names the holder's pid (removed on release)
+LOCK_FILE = ".centripush.lock"
+
+_NO_LINKS = "centripush follows no link inside an output folder; remove it"
+
+#: the temporary entries of an interrupted write: mkstemp/mkdtemp names (8 random
+#: characters) with the suffixes used here and by the commands
+_STALE = re.compile(r"^\..+\.[a-z0-9_]{8}\.(partial|tmp|old)$")
+
+
+@dataclass
+class _Claim:
+    fd: int  # the folder, opened and flock-ed
+    count: int  # re-entrant holds in this process
+    created: bool  # this claim created the folder (removed again if left empty)
+    path: Path
+
+
+#: claims held by this process, by the folder's real path
+_CLAIMS: dict[str, _Claim] = {}
+#: claims made by :func:`claim_out_dir`, held until :func:`release_out_dirs`
+_RUN_CLAIMS: list[str] = []
+
+
+def _holder(path: Path) -> str:
+    """Who holds ``path``: "pid N" from its :data:`LOCK_FILE`, or "pid unknown"."""
     try:
-        os.chmod(tmp, 0o777 & ~_umask())
-        yield tmp
-        if not path.exists():
-            os.replace(tmp, path)
-            return
-        names = sorted(e.name for e in tmp.iterdir())
-        if marker is not None:
-            (path / marker).unlink(missing_ok=True)
-            names = [n for n in names if n != marker] + (
-                [marker] if (tmp / marker).exists() else []
-            )
-        for name in names:
-            target = path / name
-            if target.is_dir() and not target.is_symlink():
-                aside = Path(tempfile.mkdtemp(dir=path, prefix=f".{name}.", suffix=".old"))
-                os.rmdir(aside)
-                os.replace(target, aside)
-                os.replace(tmp / name, target)
-                shutil.rmtree(aside, ignore_errors=True)
-            else:
-                os.replace(tmp / name, target)
+        fd = os.open(path / LOCK_FILE, os.O_RDONLY | os.O_NOFOLLOW)
+    except OSError:
+        return "pid unknown"
+    try:
+        text = os.read(fd, 64).decode("ascii", "replace").strip()
     finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+        os.close(fd)
+    return f"pid {text}" if text.isdigit() else "pid unknown"
+
+
+def _clean_stale(path: Path) -> None:
+    """Remove what a killed run left: temporary entries in ``path`` and the
+    ``.NAME.*.partial`` / ``.tmp`` folders an older write left beside it."""
+    places = [(path, _STALE), (path.absolute().parent, None)]
+    for where, pattern in places:
+        if pattern is None:
+            name = re.escape(path.absolute().name)
+            pattern = re.compile(rf"^\.{name}\.[a-z0-9_]{{8}}\.(partial|tmp)$")
+        try:
+            entries = list(os.scandir(where))
+        except OSError:
+            continue
+        for entry in entries:
+            if not pattern.match(entry.name):
+                continue
+            if entry.is_dir(follow_symlinks=False):
+                shutil.rmtree(entry.path, ignore_errors=True)
+            elif where == path:
+                Path(entry.path).unlink(missing_ok=True)
+
+
+def _acquire(path: str | Path) -> Path:
+    p = check_out_dir(path)
+    created = not os.path.lexists(p)
+    p.mkdir(parents=True, exist_ok=True)
+    key = os.path.realpath(p)
+    held = _CLAIMS.get(key)
+    if held is not None:
+        held.count += 1
+        return p
+    fd = os.open(p, os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError as exc:
+        os.close(fd)
+        if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN):
+            raise OutputError(path, f"cannot lock it: {exc.strerror or exc}") from None
+        raise OutputError(
+            path,
+            f"in use by another centripush run ({_holder(p)}); one run at a time writes "
+            "into a folder: wait for it to end or choose another --out",
+        ) from None
+    try:
+        pid = open_in_out_dir(p / LOCK_FILE, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
+        with os.fdopen(pid, "w") as fh:
+            fh.write(f"{os.getpid()}\n")
+        _clean_stale(p)
+    except BaseException:
+        os.close(fd)
+        raise
+    _CLAIMS[key] = _Claim(fd, 1, created, p)
+    return p
+
+
+def _release(path: str | Path) -> None:
+    key = os.path.realpath(path)
+    held = _CLAIMS.get(key)
+    if held is None:
+        return
+    held.count -= 1
+    if held.count > 0:
+        return
+    del _CLAIMS[key]
+    try:
+        (held.path / LOCK_FILE).unlink(missing_ok=True)
+        if held.created:
+            try:
+                held.path.rmdir()  # only if the run left it empty
+            except OSError:
+                pass
+    finally:
+        os.close(held.fd)  # drops the lock
+
+
+def claim_out_dir(path: str | Path) -> Path:
+    """Claim the output folder ``path`` for the rest of this run (module docstring).
+
+    Checks it (:func:`check_out_dir`), creates it and locks it; raises
+    :class:`OutputError` (exit 2) when it cannot be used or another run holds it.
+    The claim lasts until :func:`release_out_dirs` (the command line calls it when the
+    command ends) or the process ends.  Returns ``Path(path)``.
+    """
+    p = _acquire(path)
+    _RUN_CLAIMS.append(os.path.realpath(p))
+    return p
+
+
+def release_out_dirs() -> None:
+    """Release every claim of :func:`claim_out_dir` (a folder left empty is removed)."""
+    while _RUN_CLAIMS:
+        _release(_RUN_CLAIMS.pop())
+
+
+@contextmanager
+def holding_out_dir(path: str | Path) -> Iterator[Path]:
+    """Claim ``path`` for the block (:func:`claim_out_dir`'s checks and lock; re-entrant)."""
+    p = _acquire(path)
+    try:
+        yield p
+    finally:
+        _release(p)
+
+
+def held_out_dirs() -> list[int]:
+    """The descriptors of the folders this process has claimed (a forked worker closes
+    its copies: the lock belongs to the run, not to its workers)."""
+    return [c.fd for c in _CLAIMS.values()]
+
+
+def open_in_out_dir(path: str | Path, flags: int, mode: int = 0o666) -> int:
+    """``os.open`` of a file inside an output folder without following a link there:
+    a symbolic link at ``path`` raises :class:`OutputError` (exit 2)."""
+    try:
+        return os.open(path, flags | os.O_NOFOLLOW | os.O_CLOEXEC, mode)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP or os.path.islink(path):
+            where = Path(path).parent
+            raise OutputError(where, f"{path} is a symbolic link: {_NO_LINKS}") from None
+        raise
 
 
 def _umask() -> int:

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from centripush.design.output import atomic_write, print_json, progress
+from centripush.design.output import atomic_dir, print_json, progress
 from centripush.models.parameters import G
 from centripush.models.planar import (
     SUPPORT_NAMES,
@@ -40,7 +40,8 @@ __all__ = ["planar_limits_json", "run_limits", "run_simulate", "write_outputs"]
 
 
 def write_outputs(result: PlanarResult, out_dir: str | Path) -> list[Path]:
-    """Write the time series (CSV) and the figure of a planar run into ``out_dir``."""
+    """Write the time series (CSV) and the figure of a planar run into ``out_dir``
+    (both or neither: :func:`~centripush.design.output.atomic_dir`)."""
     out = Path(out_dir)
     buf = io.StringIO()
     buf.write(
@@ -53,12 +54,13 @@ def write_outputs(result: PlanarResult, out_dir: str | Path) -> list[Path]:
     )  # fmt: skip
     for row in cols:
         buf.write(",".join(f"{v:.12g}" for v in row) + "\n")
-    paths = [atomic_write(out / "timeseries.csv", buf.getvalue())]
     fig = result.plot()
     svg = io.StringIO()
     fig.savefig(svg, format="svg")
-    paths.append(atomic_write(out / "planar.svg", svg.getvalue()))
-    return paths
+    with atomic_dir(out, marker="timeseries.csv") as tmp:
+        (tmp / "timeseries.csv").write_text(buf.getvalue(), encoding="utf-8")
+        (tmp / "planar.svg").write_text(svg.getvalue(), encoding="utf-8")
+    return [out / "timeseries.csv", out / "planar.svg"]
 
 
 def run_simulate(case: PlanarCase, args: argparse.Namespace) -> int:

@@ -12,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 from types import ModuleType
 
+from centripush.design.output import atomic_dir
 from centripush.design.report_kit import Section, render_report
 from centripush.design.repro import hybrid, periodic, planar, platform
 
@@ -46,5 +47,9 @@ def reproduction_sections() -> list[Section]:
 
 
 def write_reproduction(out_dir: str | Path = DEFAULT_OUT) -> tuple[Path, Path]:
-    """Write the reproduction report (``report.html``, ``report.md``, ``figures/``)."""
-    return render_report(TITLE, reproduction_sections(), out_dir)
+    """Write the reproduction report (``report.html``, ``report.md``, ``figures/``), all
+    or nothing (:func:`~centripush.design.output.atomic_dir`)."""
+    sections = reproduction_sections()
+    with atomic_dir(out_dir, marker="report.html") as tmp:
+        html_path, md_path = render_report(TITLE, sections, tmp)
+    return Path(out_dir) / html_path.name, Path(out_dir) / md_path.name

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
@@ -282,6 +282,143 @@ def test_a_failed_report_leaves_the_folder_as_it_was(
     assert not (tmp_path / "r").exists()
 
 
+# -- output folders: one run at a time, no link followed (issue 26) ------------------------
+_HOLDER = """
+import sys
+from centripush.design.output import claim_out_dir
+claim_out_dir(sys.argv[1])
+print("held", flush=True)
+sys.stdin.read()
+"""
+
+
+@pytest.fixture
+def held_folder(tmp_path: Path) -> Iterator[tuple[Path, int]]:
+    """A folder claimed by another process (its pid) until the test ends."""
+    import subprocess
+    import sys
+
+    folder = tmp_path / "busy"
+    holder = subprocess.Popen(
+        [sys.executable, "-c", _HOLDER, str(folder)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+        cwd=Path(__file__).parents[1],
+    )
+    assert holder.stdout is not None and holder.stdout.readline().strip() == "held"
+    yield folder, holder.pid
+    assert holder.stdin is not None
+    holder.stdin.close()
+    holder.wait()
+    holder.stdout.close()
+
+
+@pytest.mark.parametrize("command", ["study", "simulate", "report", "reproduce", "identify"])
+def test_a_second_run_into_a_folder_is_refused_naming_the_holder(
+    command: str, held_folder: tuple[Path, int], run_cli: RunCli
+) -> None:
+    from centripush.design.case import bundled_case
+
+    folder, pid = held_folder
+    trace = bundled_case("identify-example").with_name("identify-example-trace.csv")
+    argv: dict[str, tuple[str | Path, ...]] = {
+        "study": ("study", CORPUS / "study-speed-1e-9.toml"),
+        "simulate": ("simulate", CORPUS / "no-requirements.toml"),
+        "report": ("report", CORPUS / "no-requirements.toml"),
+        "reproduce": ("reproduce",),
+        "identify": ("identify", bundled_case("identify-example"), trace),
+    }
+    code, out, err = run_cli(*argv[command], "--out", folder, "--json")
+    assert code == 2 and out == ""
+    line = one_error_line(err)
+    assert ": --out: in use by another centripush run" in line and f"pid {pid}" in line
+    assert sorted(p.name for p in folder.iterdir()) == [".centripush.lock"]  # nothing written
+
+
+def test_a_claim_is_released_and_a_folder_left_empty_is_removed(tmp_path: Path) -> None:
+    from centripush.design.output import claim_out_dir, holding_out_dir, release_out_dirs
+
+    folder = tmp_path / "a" / "b"
+    with holding_out_dir(folder), holding_out_dir(tmp_path / "a" / ".." / "a" / "b"):
+        assert (folder / ".centripush.lock").read_text().strip() == str(os.getpid())
+    assert not folder.exists()  # created for the claim and left empty
+    claim_out_dir(folder)
+    (folder / "kept.txt").write_text("x")
+    release_out_dirs()
+    assert sorted(p.name for p in folder.iterdir()) == ["kept.txt"]
+    with pytest.raises(OutputError, match="empty path"):
+        claim_out_dir("")
+
+
+@pytest.mark.parametrize("command", ["study", "reproduce"])
+def test_an_empty_out_is_refused_everywhere(command: str, run_cli: RunCli) -> None:
+    argv = ("study", CORPUS / "study-speed-1e-9.toml") if command == "study" else ("reproduce",)
+    code, out, err = run_cli(*argv, "--out", "", "--json")
+    assert code == 2 and out == ""
+    assert ": --out: empty path" in one_error_line(err)
+
+
+def test_a_link_planted_in_a_study_folder_is_not_followed(tmp_path: Path, run_cli: RunCli) -> None:
+    elsewhere = tmp_path / "precious.txt"
+    elsewhere.write_text("not a study's points: no newline at the end")
+    folder = tmp_path / "s"
+    folder.mkdir()
+    (folder / "points.jsonl").symlink_to(elsewhere)
+    code, out, err = run_cli(
+        "study", CORPUS / "study-speed-1e-9.toml", "--out", folder, "--json", "--workers", "1"
+    )
+    assert code == 2 and out == ""
+    line = one_error_line(err)
+    assert "points.jsonl is a symbolic link" in line and ": --out: " in line
+    assert elsewhere.read_text() == "not a study's points: no newline at the end"
+    (folder / "points.jsonl").unlink()
+    (folder / "figures").symlink_to(tmp_path, target_is_directory=True)
+    code, out, err = run_cli(
+        "study", CORPUS / "study-speed-1e-9.toml", "--out", folder, "--json", "--workers", "1"
+    )
+    assert code == 2 and "figures is a symbolic link" in one_error_line(err)
+    assert not (tmp_path / "report.html").exists() and not list(tmp_path.glob("*.svg"))
+
+
+def test_stale_partial_entries_are_cleaned_on_the_next_run(tmp_path: Path) -> None:
+    beside = tmp_path / ".r.abcd1234.partial"
+    inside = tmp_path / "r" / ".figures.abcd_123.old"
+    for d in (beside, inside):
+        d.mkdir(parents=True)
+        (d / "half.svg").write_text("<svg")
+    torn = tmp_path / "r" / ".report.md.x1y2z3w4.tmp"
+    torn.write_text("half")
+    mine = tmp_path / "r" / ".my-notes"
+    mine.write_text("the user's")
+    with atomic_dir(tmp_path / "r", marker="result.json") as tmp:
+        (tmp / "result.json").write_text("{}")
+    assert not beside.exists() and not inside.exists() and not torn.exists()
+    assert mine.read_text() == "the user's"
+    assert sorted(p.name for p in (tmp_path / "r").iterdir()) == [".my-notes", "result.json"]
+
+
+def test_a_failed_study_report_leaves_no_half_report(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, run_cli: RunCli
+) -> None:
+    from centripush.design.study import report as study_report
+
+    real = study_report.render_report
+
+    def killed_after_the_figures(title: str, sections: list, out: Path) -> None:
+        real(title, sections, out)
+        raise RuntimeError("killed before the rename")
+
+    monkeypatch.setattr(study_report, "render_report", killed_after_the_figures)
+    folder = tmp_path / "s"
+    code, _, _ = run_cli(
+        "study", CORPUS / "study-speed-1e-9.toml", "--out", folder, "--json", "--workers", "1"
+    )
+    assert code == 3
+    names = sorted(p.name for p in folder.iterdir())
+    assert names == ["points.jsonl", "results.csv", "study.json"]  # no report, no figures
+
+
 # -- design outcomes ---------------------------------------------------------------------------
 @pytest.mark.slow
 def test_a_base_that_cannot_be_sized_fails_the_outcome(run_cli: RunCli) -> None:
@@ -311,9 +448,12 @@ def test_the_design_does_not_depend_on_the_start_or_the_duration(
                 assert other[key] == pytest.approx(ref[key], rel=1e-6), (change, key)
 
 
-def test_an_unexpected_error_is_one_line_and_exit_2(
+def test_an_unexpected_error_is_an_internal_error_exit_3(
     monkeypatch: pytest.MonkeyPatch, run_cli: RunCli
 ) -> None:
+    """Issue 26: an exception that is not the input's is exit 3, one line saying it is
+    centripush's own error (type and message), not blaming the case file; ``--debug``
+    (before or after the subcommand) adds the traceback."""
     import warnings
 
     import numpy as np
@@ -327,9 +467,34 @@ def test_an_unexpected_error_is_one_line_and_exit_2(
 
     monkeypatch.setattr(limits_command, "run", broken)
     code, out, err = run_cli("limits", CORPUS / "no-requirements.toml")
-    line = one_error_line(err)
-    assert code == 2 and out == ""
-    assert "no-requirements.toml: cannot be treated: ZeroDivisionError" in line
+    lines = err.strip().splitlines()
+    assert code == 3 and out == "" and len(lines) == 1, err
+    assert lines[0].startswith("centripush: internal error of centripush")
+    assert "ZeroDivisionError: float division by zero second line" in lines[0]
+    assert "no-requirements.toml" not in lines[0] and "--debug" in lines[0]
+    for argv in (("--debug", "limits", CORPUS / "no-requirements.toml"),
+                 ("limits", CORPUS / "no-requirements.toml", "--debug")):  # fmt: skip
+        code, out, err = run_cli(*argv)
+        assert code == 3 and "Traceback (most recent call last)" in err
+        assert err.strip().splitlines()[-1].startswith("centripush: internal error")
+
+
+@pytest.mark.parametrize("exc", [RuntimeError("boom"), MemoryError(), AttributeError("x")])
+def test_every_kind_of_internal_error_is_exit_3(
+    exc: BaseException, monkeypatch: pytest.MonkeyPatch, run_cli: RunCli
+) -> None:
+    from centripush.design.commands import periodic as periodic_command
+
+    def broken(args: object) -> int:
+        raise exc
+
+    monkeypatch.setattr(periodic_command, "run", broken)
+    code, out, err = run_cli("periodic", CORPUS / "no-requirements.toml", "--json")
+    assert code == 3 and out == ""
+    (line,) = err.strip().splitlines()
+    assert line.startswith("centripush: internal error") and type(exc).__name__ in line
+    if isinstance(exc, MemoryError):
+        assert "out of memory" in line
 
 
 @pytest.mark.slow

@@ -24,7 +24,7 @@ from typing import Any
 
 from centripush.design.case import CaseError
 from centripush.design.commands._common import read_case
-from centripush.design.output import check_out_dir, print_json
+from centripush.design.output import claim_out_dir, print_json
 from centripush.design.toml_text import toml_key, toml_tables, toml_value
 from centripush.design.trace import DEFAULT_FORCE_COLUMN, DEFAULT_TIME_COLUMN, load_trace
 from centripush.problems.identification import (
@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
     trace = load_trace(args.trace, time_column=args.time_column, force_column=args.force_column)
     keys = tuple(k.strip() for k in str(args.fit).split(",") if k.strip())
     if args.out is not None:
-        check_out_dir(args.out)  # a bad --out fails before the fit, not after it
+        claim_out_dir(args.out)  # a bad --out fails before the fit, not after it
     try:
         result = identify(case, trace, fit=keys)
     except ValueError as exc:

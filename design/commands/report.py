@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 
 from centripush.design.commands._common import elapsed, read_case
-from centripush.design.output import check_out_dir, print_json
+from centripush.design.output import claim_out_dir, print_json
 from centripush.design.report import default_out_dir, write_case_report
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
@@ -31,7 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     case = read_case(args.case)
     out = args.out if args.out is not None else default_out_dir(case)
-    check_out_dir(out)
+    claim_out_dir(out)
     with elapsed(f"report {case.name}", enabled=not args.json):
         html_path, md_path = write_case_report(case, out)
     if args.json:

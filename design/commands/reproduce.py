@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 
 from centripush.design.commands._common import elapsed
-from centripush.design.output import print_json
+from centripush.design.output import claim_out_dir, print_json
 from centripush.design.reproduce import DEFAULT_OUT, write_reproduction
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
@@ -28,8 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    out = claim_out_dir(args.out if args.out is not None else DEFAULT_OUT)
     with elapsed("reproduce", enabled=not args.json):
-        html_path, md_path = write_reproduction(args.out if args.out is not None else DEFAULT_OUT)
+        html_path, md_path = write_reproduction(out)
     if args.json:
         print_json(
             {

@@ -18,7 +18,7 @@ from typing import Any
 
 from centripush.design.commands._common import read_any_case
 from centripush.design.figures import simulation_figure
-from centripush.design.output import atomic_write, check_out_dir, print_json, progress
+from centripush.design.output import atomic_dir, claim_out_dir, print_json, progress
 from centripush.design.planar_commands import run_simulate
 from centripush.design.report_kit import svg_text
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
@@ -43,7 +43,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def write_outputs(result: SimulationResult, out_dir: str | Path) -> list[Path]:
-    """Write the time series (CSV) and the figure of a recorded run into ``out_dir``."""
+    """Write the time series (CSV) and the figure of a recorded run into ``out_dir``
+    (both or neither: :func:`~centripush.design.output.atomic_dir`)."""
     out = Path(out_dir)
     buf = io.StringIO()
     buf.write("t_s,x_platform_m,v_platform_m_per_s,x_object_m,v_object_m_per_s,contact_force_N\n")
@@ -57,16 +58,16 @@ def write_outputs(result: SimulationResult, out_dir: str | Path) -> list[Path]:
         strict=True,
     ):
         buf.write(",".join(f"{v:.12g}" for v in row) + "\n")
-    paths = [atomic_write(out / "timeseries.csv", buf.getvalue())]
-    paths.append(
-        atomic_write(out / "simulation.svg", svg_text(simulation_figure(result), "simulation"))
-    )
-    return paths
+    svg = svg_text(simulation_figure(result), "simulation")
+    with atomic_dir(out, marker="timeseries.csv") as tmp:
+        (tmp / "timeseries.csv").write_text(buf.getvalue(), encoding="utf-8")
+        (tmp / "simulation.svg").write_text(svg, encoding="utf-8")
+    return [out / "timeseries.csv", out / "simulation.svg"]
 
 
 def run(args: argparse.Namespace) -> int:
     if args.out is not None:
-        check_out_dir(args.out)
+        claim_out_dir(args.out)
     case = read_any_case(args.case)
     if isinstance(case, PlanarCase):  # the planar model, docs/model.md §12
         return run_simulate(case, args)

@@ -21,7 +21,7 @@ import sys
 from pathlib import Path
 
 from centripush.design.commands._common import read_study
-from centripush.design.output import check_out_dir, print_json, progress
+from centripush.design.output import claim_out_dir, print_json, progress
 from centripush.design.study import run_study, write_report
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
@@ -52,8 +52,7 @@ def run(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         print("centripush: error: --workers: must be >= 1", file=sys.stderr)
         return 2
-    out = Path(args.out) if args.out else Path("studies") / study.name
-    check_out_dir(out)
+    out = claim_out_dir(args.out if args.out is not None else Path("studies") / study.name)
     with progress(1, f"study {study.name}") as bar:
         bar.enabled = bar.enabled and not args.json
 

@@ -31,6 +31,7 @@ import numpy as np
 
 from centripush.design.case import SCHEMA
 from centripush.design.json_keys import COMMAND_KEYS
+from centripush.design.output import atomic_dir
 from centripush.design.report_kit import (
     Figure,
     Section,
@@ -668,6 +669,9 @@ def _best_points(study: Study, records: Sequence[dict[str, Any]]) -> Table | str
 
 
 def write_report(study: Study, records: Sequence[dict[str, Any]], out_dir: str | Path) -> Path:
-    """The study report (``report.html`` + ``report.md``) in ``out_dir``; returns the HTML."""
-    html_path, _ = render_report(f"Study {study.name}", study_sections(study, records), out_dir)
-    return html_path
+    """The study report (``report.html`` + ``report.md`` + ``figures/``) in ``out_dir``,
+    all or nothing (:func:`~centripush.design.output.atomic_dir`); returns the HTML."""
+    sections = study_sections(study, records)
+    with atomic_dir(out_dir, marker="report.html") as tmp:
+        html_path = render_report(f"Study {study.name}", sections, tmp)[0]
+    return Path(out_dir) / html_path.name

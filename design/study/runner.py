@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from centripush.design.output import atomic_write
+from centripush.design.output import atomic_write, holding_out_dir
 from centripush.design.study.evaluate import STATUSES, evaluate_group
 from centripush.design.study.plan import groups_of, points_of
 from centripush.design.study.store import PointStore
@@ -142,8 +142,21 @@ def run_study(
     ``workers`` processes (default: the CPU count).  ``scheduler``: a Dask scheduler
     address, or ``"local"`` for a local Dask cluster of ``workers`` processes: the same
     submit / as-completed loop runs on Dask's ``concurrent.futures`` executor.
-    ``on_progress(done, total)`` is called after every finished point.
+    ``on_progress(done, total)`` is called after every finished point.  The folder is
+    claimed for the run (:func:`~centripush.design.output.holding_out_dir`): a second
+    run into it is refused.
     """
+    with holding_out_dir(out_dir):
+        return _run_study(study, out_dir, workers, scheduler, on_progress)
+
+
+def _run_study(
+    study: Study,
+    out_dir: str | Path,
+    workers: int | None,
+    scheduler: str | None,
+    on_progress: Callable[[int, int], None] | None,
+) -> RunSummary:
     start = time.perf_counter()
     points = points_of(study)
     store = PointStore(out_dir, study)

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from centripush.design.output import atomic_write
+from centripush.design.output import atomic_write, open_in_out_dir
 from centripush.design.study.plan import plan
 from centripush.design.study.studyfile import Study, StudyError
 
@@ -36,6 +36,12 @@ def fingerprint(study: Study) -> str:
     return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()
 
 
+def _read_bytes(path: Path) -> bytes:
+    """The bytes of a file of the folder, refusing a symbolic link."""
+    with os.fdopen(open_in_out_dir(path, os.O_RDONLY), "rb") as fh:
+        return fh.read()
+
+
 class PointStore:
     """``DIR/points.jsonl``: one JSON line per finished point, appended and fsynced.
 
@@ -50,8 +56,8 @@ class PointStore:
         self.path = self.dir / POINTS_FILE
         fp = fingerprint(study)
         meta = self.dir / STUDY_FILE
-        if meta.exists():
-            old = json.loads(meta.read_text(encoding="utf-8")).get("fingerprint")
+        if os.path.lexists(meta):
+            old = json.loads(_read_bytes(meta).decode("utf-8")).get("fingerprint")
             if old != fp and self.path.exists() and self.path.stat().st_size > 0:
                 raise StudyError(
                     study.path,
@@ -61,15 +67,17 @@ class PointStore:
                 )
         atomic_write(meta, json.dumps({"study": study.path, "fingerprint": fp}) + "\n")
         self.done: dict[int, dict[str, Any]] = {}
-        if self.path.exists():
+        if os.path.lexists(self.path):
             self._read()
-        self._fh = open(self.path, "ab")
+        # never through a link planted in the folder (docs/json.md, "Output folders")
+        flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT
+        self._fh = os.fdopen(open_in_out_dir(self.path, flags), "ab")
 
     def _read(self) -> None:
-        data = self.path.read_bytes()
+        data = _read_bytes(self.path)
         end = data.rfind(b"\n") + 1
         if end < len(data):  # a torn last line: drop it
-            with open(self.path, "r+b") as fh:
+            with os.fdopen(open_in_out_dir(self.path, os.O_RDWR), "r+b") as fh:
                 fh.truncate(end)
                 fh.flush()
                 os.fsync(fh.fileno())
