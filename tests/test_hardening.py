@@ -419,6 +419,66 @@ def test_a_failed_study_report_leaves_no_half_report(
     assert names == ["points.jsonl", "results.csv", "study.json"]  # no report, no figures
 
 
+# -- processes: a killed study takes its pool workers with it (issue 26) --------------------
+def _children(pid: int) -> set[int]:
+    path = Path(f"/proc/{pid}/task/{pid}/children")
+    return {int(p) for p in path.read_text().split()} if path.exists() else set()
+
+
+def _alive(pid: int) -> bool:
+    """Running (a zombie waiting for a reaper that never comes counts as ended)."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except FileNotFoundError:
+        return False
+    state = next(line for line in status.splitlines() if line.startswith("State:"))
+    return "Z" not in state.split()[1]
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="reads /proc (Linux)")
+def test_sigkill_of_a_study_ends_its_pool_workers(tmp_path: Path) -> None:
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from centripush.design.case import bundled_case
+
+    study = tmp_path / "long.toml"
+    study.write_text(
+        f'base = "{bundled_case("paper-platform")}"\ncompute = "periodic"\n[vary]\n'
+        '"actuator.speed" = { from = 750.0, to = 1120.0, count = 400 }\n'
+    )
+    run = subprocess.Popen(
+        [sys.executable, "-m", "centripush.design.cli", "study", str(study),
+         "--out", str(tmp_path / "s"), "--workers", "2", "--json"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=Path(__file__).parents[1],
+    )  # fmt: skip
+    try:
+        workers: set[int] = set()
+        for _ in range(600):  # until both workers are up (polling, no timing asserted)
+            workers = _children(run.pid)
+            if len(workers) >= 2 or run.poll() is not None:
+                break
+            time.sleep(0.1)
+        assert len(workers) >= 2, "the study did not start its workers"
+        run.send_signal(signal.SIGKILL)
+        run.wait()
+        for _ in range(300):
+            if not any(_alive(w) for w in workers):
+                break
+            time.sleep(0.1)
+        assert not any(_alive(w) for w in workers), "pool workers outlived the study"
+    finally:
+        if run.poll() is None:
+            run.kill()
+            run.wait()
+        for w in workers:
+            if _alive(w):
+                os.kill(w, signal.SIGKILL)
+
+
 # -- design outcomes ---------------------------------------------------------------------------
 @pytest.mark.slow
 def test_a_base_that_cannot_be_sized_fails_the_outcome(run_cli: RunCli) -> None:

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from centripush.design.output import atomic_write, holding_out_dir
+from centripush.design.output import atomic_write, held_out_dirs, holding_out_dir
 from centripush.design.study.evaluate import STATUSES, evaluate_group
 from centripush.design.study.plan import groups_of, points_of
 from centripush.design.study.store import PointStore
@@ -95,6 +95,49 @@ class RunSummary:
         return display.html_table(
             f"Study in {self.out_dir}", self.status, self.message, self._rows(), self.ok
         )
+
+
+#: s, how often a pool worker checks that the study that started it is still alive
+PARENT_POLL = 0.5
+
+
+def _end_with_parent(parent: int) -> None:
+    """Initializer of the study's pool workers: they end with the study process.
+
+    A worker forked by the pool shares nothing it needs with the study's output folder:
+    it closes its copies of the folder locks (the lock belongs to the run).  On Linux it
+    asks the kernel for SIGKILL when its parent dies (``prctl(PR_SET_PDEATHSIG)``: the
+    workers are forked by the thread that runs :func:`run_study`, which outlives them);
+    everywhere a daemon thread polls ``os.getppid()`` every :data:`PARENT_POLL` s and
+    ends the worker once the study is gone (killed with SIGKILL, its workers would
+    otherwise live on, reparented, holding their memory).
+    """
+    import signal
+    import sys
+    import threading
+
+    for fd in held_out_dirs():
+        try:
+            os.close(fd)
+        except OSError:
+            pass
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL)
+        os._exit(1)
+
+    if os.getppid() != parent:  # the study died before this worker started
+        os._exit(1)
+    threading.Thread(target=watch, name="centripush-parent-watch", daemon=True).start()
 
 
 def _dask_executor(scheduler: str, workers: int | None) -> tuple[cf.Executor, Callable[[], None]]:
@@ -186,7 +229,9 @@ def _run_study(
             if scheduler is not None:
                 executor, close = _dask_executor(scheduler, workers)
             else:
-                executor = cf.ProcessPoolExecutor(max_workers=workers)
+                executor = cf.ProcessPoolExecutor(
+                    max_workers=workers, initializer=_end_with_parent, initargs=(os.getpid(),)
+                )
                 close = executor.shutdown
             try:
                 futures = [executor.submit(evaluate_group, study.base, g) for g in todo]
