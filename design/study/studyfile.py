@@ -15,6 +15,7 @@ Every mistake is a :class:`StudyError` ``FILE: KEY: REASON`` on one line.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -45,6 +46,11 @@ COMPUTES = ("limits", "periodic", "simulate", "optimise")
 METHODS = ("grid", "lhs", "sobol")
 DISTRIBUTIONS = ("normal", "uniform")
 
+#: largest sampling.points, grid count and number of points of a study (a grid's
+#: product of counts too, checked before the plan is built): each point is a model run,
+#: and a plan beyond this is a typo, not a study
+MAX_POINTS = 100_000
+
 #: every top-level key of a study file: (key, type, default, meaning)
 STUDY_KEYS: tuple[tuple[str, str, str, str], ...] = (
     ("name", "str", "the file's stem", "the study's name in its report"),
@@ -71,7 +77,12 @@ STUDY_KEYS: tuple[tuple[str, str, str, str], ...] = (
         "dotted case keys (float or int keys) to vary, each a table (see below)",
     ),
     ("sampling.method", "str", "`grid`", "grid, lhs (Latin hypercube) or sobol (scrambled Sobol)"),
-    ("sampling.points", "int >= 1", "required for lhs/sobol", "sample size (lhs, sobol only)"),
+    (
+        "sampling.points",
+        f"int in [1, {MAX_POINTS}]",
+        "required for lhs/sobol",
+        "sample size (lhs, sobol only)",
+    ),
     (
         "sampling.seed",
         "int >= 0",
@@ -112,7 +123,12 @@ VARY_KEYS: tuple[tuple[str, str, str], ...] = (
     ("values", "array of numbers", "explicit grid values (grid only; excludes every other key)"),
     ("from", "number", "low end of a range (grid with `count`; lhs/sobol: uniform range)"),
     ("to", "number", "high end of a range (> from)"),
-    ("count", "int >= 1", "grid points in the range (grid only)"),
+    (
+        "count",
+        f"int in [1, {MAX_POINTS}]",
+        "grid points in the range (grid only); the product of a grid's counts (its "
+        f"number of points) is at most {MAX_POINTS} too",
+    ),
     (
         "scale",
         "str",
@@ -139,7 +155,7 @@ class Parameter:
     """One varied case key and how its values are chosen."""
 
     key: str  # dotted case key, e.g. "actuator.speed"
-    values: tuple[float, ...] = ()  # grid values (explicit or from a range)
+    values: tuple[float, ...] = ()  # grid values (explicit or from a range; ints if integer)
     low: float | None = None  # range, for lhs/sobol (uniform or log-uniform)
     high: float | None = None
     log: bool = False  # geometric spacing / log-uniform sampling
@@ -220,11 +236,6 @@ def _number(path: str | Path, key: str, value: Any, *, integer: bool = False) ->
     return out
 
 
-#: largest sampling.points, grid count and number of points of a study: each point is
-#: a model run, and a plan beyond this is a typo, not a study
-MAX_POINTS = 100_000
-
-
 def _count(path: str | Path, key: str, value: Any, least: int, most: int = MAX_POINTS) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not least <= value <= most:
         raise StudyError(
@@ -277,7 +288,7 @@ def _parameter(path: str | Path, key: str, spec: Any, method: str) -> Parameter:
         if not isinstance(vals, list) or not vals:
             raise StudyError(path, f"{where}.values", "must be a non-empty array of numbers")
         values = tuple(_number(path, f"{where}.values", v, integer=integer) for v in vals)
-        return Parameter(key, values=values, integer=integer)
+        return Parameter(key, values=_typed(values, integer), integer=integer)
     for k in ("from", "to"):
         if k not in spec:
             raise StudyError(path, f"{where}.{k}", "missing (give values, or from, to and count)")
@@ -299,9 +310,13 @@ def _parameter(path: str | Path, key: str, spec: Any, method: str) -> Parameter:
     grid = np.geomspace(lo, hi, n) if log else np.linspace(lo, hi, n)
     if integer:
         grid = np.unique(np.round(grid))
-    return Parameter(
-        key, values=tuple(float(v) for v in grid), low=lo, high=hi, log=log, integer=integer
-    )
+    return Parameter(key, values=_typed(grid, integer), low=lo, high=hi, log=log, integer=integer)
+
+
+def _typed(values: Any, integer: bool) -> tuple[float, ...]:
+    """The values of a varied key as the case schema types the key (``Spec("int")``:
+    ``actuator.motors`` is a whole number, and a point must give it as an int)."""
+    return tuple(int(v) if integer else float(v) for v in values)
 
 
 def study_from_dict(data: dict[str, Any], path: str | Path = "<study>") -> Study:
@@ -368,6 +383,16 @@ def study_from_dict(data: dict[str, Any], path: str | Path = "<study>") -> Study
     if not isinstance(vary, dict) or not vary:
         raise StudyError(path, "vary", "missing or empty (a table of dotted case keys)")
     parameters = tuple(_parameter(path, k, v, method) for k, v in vary.items())
+    if method == "grid":
+        total = math.prod(len(p.values) for p in parameters)
+        if total > MAX_POINTS:
+            counts = " x ".join(str(len(p.values)) for p in parameters)
+            raise StudyError(
+                path,
+                "vary",
+                f"the grid has {counts} = {total} points, more than {MAX_POINTS} "
+                "(a study's largest plan)",
+            )
     fixed_raw = data.get("set", {})
     if not isinstance(fixed_raw, dict):
         raise StudyError(path, "set", "must be a table of dotted case keys")
