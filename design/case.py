@@ -18,7 +18,7 @@ from centripush.design.inputs import clip, number, read_toml, shown
 from centripush.design.uncertainty import attach_uncertainty
 from centripush.models.materials import MATERIALS
 from centripush.models.parameters import (
-    FRICTIONLESS,
+    MAX_SIMULATED_PERIODS,
     Actuator,
     Base,
     Bounds,
@@ -31,6 +31,7 @@ from centripush.models.parameters import (
     Requirements,
     Scenario,
     SupportGeometry,
+    _below_liftoff,
 )
 from centripush.models.platform import blocking_force, liftoff_speed
 
@@ -120,7 +121,8 @@ SCHEMA: dict[str, dict[str, Spec]] = {
         "phase": _f(
             "rad",
             "θ0, phase at t = 0: θ = ω t + θ0 (only the start of a simulated push depends on "
-            "it: the periodic orbit does not, the simulated τ of the verification slightly)",
+            "it: the periodic orbit does not, the simulated τ of the verification slightly); "
+            "beyond ±2π taken modulo 2π",
         ),
     },
     "manipulator": {
@@ -147,7 +149,9 @@ SCHEMA: dict[str, dict[str, Spec]] = {
         "gap": _f("m", "initial distance tip–object (0: touching at t = 0)"),
         "duration": _f(
             "s",
-            "simulated time; unset: until the push is steady (docs/model.md §3)",
+            f"simulated time, at most {MAX_SIMULATED_PERIODS} periods 2π/ω (about 70 s at "
+            "900 rad/s; "
+            "`simulate --duration` too); unset: until the push is steady (docs/model.md §3)",
             "chosen by the simulator",
         ),
         "object_start_velocity": _f("m/s", "initial velocity of the object"),
@@ -250,6 +254,24 @@ BOUNDARY_RULES: tuple[tuple[str, str, str], ...] = (
         "T = 2π/ω, ω_lift (`speed = 1.79e308`, `eccentric_mass = 5e-324`)",
         "rejected, the key that makes the product overflow or underflow",
         "every model divides by or multiplies these",
+    ),
+    (
+        f"`scenario.duration` (or `simulate --duration`) beyond {MAX_SIMULATED_PERIODS} "
+        "periods of the "
+        "(fastest) motor (1e4 s)",
+        "rejected, the key (`--duration` for the option)",
+        "a recorded run's memory grows with its periods: at the bound it stays well under "
+        "2 GB (1e4 s peaked at 23.8 GB); an adaptive run stops there too",
+    ),
+    (
+        "a boolean where a number goes (`mass = true`), in a file or from Python",
+        "rejected, the key",
+        "true is not 1 kg; numpy integers and floats are numbers",
+    ),
+    (
+        "`actuator.phase` (or a planar motor's) beyond ±2π (1e300)",
+        "answered, the phase taken modulo 2π (exactly)",
+        "ω t + θ0 would lose every digit of ω t",
     ),
     (
         "`platform.friction`, `friction_static` or `object.friction` > 1e6",
@@ -447,14 +469,13 @@ def check_physics(case: Case) -> None:
 
     Raises :class:`ParameterError` naming the key to change when the case lies where
     the models do not apply (the finiteness of M_t, n m_e r, F0 and T is checked by
-    :class:`Case` itself):
+    :class:`Case` itself, a frictionless platform by
+    :class:`~centripush.models.parameters.Platform`):
 
     - ``actuator.speed`` at or past the lift-off speed ω_lift = sqrt(M_t g / (n m_e r)):
       the platform leaves the ground in every cycle and no model of docs/model.md holds
       (the optimiser's starting point must be valid too; ``bounds.speed`` may reach
       past lift-off, the design's ω is held below ``liftoff_margin`` · ω_lift);
-    - ``platform.friction = 0``: a frictionless platform never sticks, and every model
-      of docs/model.md is built on its stick phases;
     - ``manipulator.stiffness`` (with ``natural_length``) so small that the largest
       mean force the platform can deliver at its speed (the blocking force F_b, or
       μ_o m_o g for a movable object if smaller) compresses the needle by more than
@@ -465,17 +486,10 @@ def check_physics(case: Case) -> None:
     so large that the window [ω_slip, ω_lift) is narrower than rounding (the motion onset
     is then "never", ``null``).
     """
-    if case.platform.friction == 0.0:
-        raise ParameterError("platform.friction", FRICTIONLESS)
     mt, ub = case.total_mass, case.actuator.unbalance
     lift = float(liftoff_speed(mt, ub))
     speed = case.actuator.speed
-    if speed >= lift:
-        raise ParameterError(
-            "actuator.speed",
-            f"{speed:.6g} rad/s is at or past the lift-off speed {lift:.6g} rad/s "
-            "(the platform would leave the ground; the models hold below it)",
-        )
+    _below_liftoff("actuator.speed", speed, lift)
     l0 = case.manipulator.natural_length
     if l0 is not None:
         fmax = float(blocking_force(mt, ub, speed, case.platform.mu_s))

@@ -16,6 +16,8 @@ import tomllib
 from collections.abc import Callable
 from pathlib import Path
 
+from centripush.models.parameters import plain
+
 __all__ = ["MAX_BYTES", "SHOWN_CHARS", "clip", "number", "read_toml", "shown"]
 
 #: largest input file read [bytes]: a case or study file is a few kilobytes
@@ -28,9 +30,11 @@ ErrorFactory = Callable[[str | Path, str, str], Exception]
 
 
 def shown(value: object) -> str:
-    """``repr(value)`` shortened to :data:`SHOWN_CHARS` characters ("…" and the length)."""
+    """The value as messages show it (:func:`~centripush.models.parameters.plain`: numpy
+    scalars as plain numbers) shortened to :data:`SHOWN_CHARS` characters ("…" and the
+    length)."""
     try:
-        text = repr(value)
+        text = plain(value)
     except (ValueError, OverflowError):  # an int too long for repr (sys.int_info limit)
         text = f"<a whole number of {value.bit_length() if isinstance(value, int) else '?'} bits>"
     return clip(text)

@@ -31,8 +31,20 @@ from typing import Any
 
 from centripush.design.case import CaseError, Spec, _check_value, case_from_dict
 from centripush.design.inputs import read_toml
-from centripush.models.parameters import Case, ParameterError, PushedObject, Scenario
-from centripush.models.planar.case import Motor, Needle, PlanarCase, PlanarPlatform
+from centripush.models.parameters import (
+    MAX_SIMULATED_PERIODS,
+    Case,
+    ParameterError,
+    PushedObject,
+    Scenario,
+)
+from centripush.models.planar.case import (
+    MIN_YAW_INERTIA_RATIO,
+    Motor,
+    Needle,
+    PlanarCase,
+    PlanarPlatform,
+)
 
 __all__ = [
     "REFERENCE",
@@ -85,7 +97,9 @@ REFERENCE: dict[str, dict[str, tuple[str, str, str]]] = {
         "friction": ("–", "required", "μ, kinetic Coulomb coefficient at each support"),
         "friction_static": ("–", "= platform.friction", "μ_s, static coefficient (>= μ)"),
         "yaw_inertia": ("kg m²", "required", "I_z about the vertical axis through the CM, "
-                        "the whole platform's (rotors included)"),
+                        "the whole platform's (rotors included); at least "
+                        f"{MIN_YAW_INERTIA_RATIO:g} M_t d², d the largest distance between "
+                        "two supports (a uniform plate spanning them: about M_t d²/6)"),
         "com_height": ("m", "required", "height of the CM above the ground (only for the "
                        "size of the omitted d'Alembert tilt)"),
     },
@@ -98,8 +112,10 @@ REFERENCE: dict[str, dict[str, tuple[str, str, str]]] = {
         "position": ("m", "required", "body-frame [x, y, z] of the rotor centre"),
         "forward": ("–", "[1, 0]", "body-frame horizontal direction of the motor's force "
                     "at θ = π/2 (normalised)"),
-        "speed": ("rad/s", "required", "ω_j, non-zero; negative: the opposite sense"),
-        "phase": ("rad", "0", "θ0_j: θ_j = ω_j t + θ0_j"),
+        "speed": ("rad/s", "required", "ω_j, non-zero; negative: the opposite sense; the "
+                  "fastest below the lift-off speed (the motors' vertical forces, speeds "
+                  "scaled together, reaching M_t g), as `actuator.speed` of a 1-D case"),
+        "phase": ("rad", "0", "θ0_j: θ_j = ω_j t + θ0_j; beyond ±2π taken modulo 2π"),
         "eccentric_mass": ("kg", "required", "m_j, the motor's eccentric mass"),
         "eccentricity": ("m", "required", "r_j, the motor's eccentricity"),
     },
@@ -119,8 +135,10 @@ REFERENCE: dict[str, dict[str, tuple[str, str, str]]] = {
     },
     "scenario": {
         "gap": ("m", "0", "distance of the face in front of the tip at t = 0"),
-        "duration": ("s", "adaptive", "run length; default: settle (0.5 s free, 1.5 s push) "
-                     "plus the steady window, doubled until the window means settle"),
+        "duration": ("s", "adaptive", "run length, at most "
+                     f"{MAX_SIMULATED_PERIODS} periods of the fastest motor; default: settle "
+                     "(0.5 s free, 1.5 s push) plus the steady window, doubled until the "
+                     "window means settle (one run when the speeds beat slower than 20 s)"),
     },
 }  # fmt: skip
 
@@ -235,7 +253,7 @@ def planar_case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> 
         if "object" in data:
             obj = PushedObject(**_keys(path, "object", data["object"], _specs(OBJECT)))
         scen = Scenario(**_keys(path, "scenario", data.get("scenario", {}), _specs(SCENARIO)))
-        return PlanarCase(
+        case = PlanarCase(
             platform=platform,
             motors=tuple(motors),
             needle=needle,
@@ -244,6 +262,8 @@ def planar_case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> 
             push=obj is not None,
             name=name,
         )
+        case.check_below_liftoff()  # as check_physics does for a 1-D case's speed
+        return case
     except ParameterError as exc:
         raise CaseError(path, exc.key, exc.reason) from None
 

@@ -44,7 +44,7 @@ from centripush.design.report_kit import (
 )
 from centripush.models.hybrid import simulation_json
 from centripush.models.limits import limits
-from centripush.models.parameters import Case
+from centripush.models.parameters import Case, require_case
 from centripush.models.periodic import periodic_json
 from centripush.models.platform import blocking_force, max_load_mass, platform_limits
 
@@ -580,6 +580,7 @@ def write_case_report(case: Case, out_dir: str | Path) -> tuple[Path, Path]:
 
     Returns the paths of the HTML and the Markdown report.
     """
+    require_case(case)
     out = Path(out_dir)
     with atomic_dir(out, marker="result.json") as tmp:  # complete, or nothing changed
         html_path, md_path = render_report(

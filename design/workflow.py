@@ -18,7 +18,7 @@ from centripush.design.outcome import (
     calibrated_tau_bound,
 )
 from centripush.design.robust_workflow import robust_outcome
-from centripush.models.parameters import Case, Requirements
+from centripush.models.parameters import Case, Requirements, require_case, whole_argument
 from centripush.models.periodic import steady_state_function
 from centripush.problems.base_sizing import size_base
 from centripush.problems.compliance import ComplianceResult, optimise_compliance
@@ -87,6 +87,8 @@ def design_case_outcome(
     solved from the kept design and its base; it is reported beside the sequential
     design, which remains the verified one.
     """
+    require_case(case)
+    corrections = whole_argument("corrections", corrections, 0)
     if case.uncertainty is not None and case.requirements.mean_force is not None:
         return robust_outcome(case, verify=verify, corrections=corrections)
     model = steady_state_function(case)

@@ -29,7 +29,7 @@ import numpy as np
 
 from centripush.models import display
 from centripush.models.hybrid import free_velocity, motion_onset_speed
-from centripush.models.parameters import Case
+from centripush.models.parameters import Case, require_case
 from centripush.models.platform import blocking_force, platform_limits
 from centripush.models.status import ResultStatus
 
@@ -203,6 +203,7 @@ class OperatingLimits:
 
 def limits(case: Case) -> OperatingLimits:
     """The operating limits of ``case`` at ``case.actuator.speed``."""
+    require_case(case)
     closed = platform_limits(case)
     return OperatingLimits(
         slip_onset_speed=closed.slip_onset_speed,

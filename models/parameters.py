@@ -10,8 +10,10 @@ about validation.  Conversion from a TOML file happens only in ``design.case``.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from dataclasses import fields as dataclass_fields
 from typing import Literal
 
 #: acceleration of gravity [m/s²] (docs/model.md §1)
@@ -27,21 +29,54 @@ class ParameterError(ValueError):
         self.reason = reason
 
 
+def plain(value: object) -> str:
+    """``value`` as a message shows it: a numpy scalar as the Python number it holds
+    (``1.5``, not ``np.float64(1.5)``), anything else by its ``repr``.  The one
+    formatting of echoed values (:func:`centripush.design.inputs.shown` uses it)."""
+    if type(value).__module__ == "numpy" and getattr(value, "ndim", None) == 0:
+        value = value.item()  # type: ignore[attr-defined]
+    return repr(value)
+
+
+def is_number(value: object) -> bool:
+    """Is ``value`` a real number (int, float or a numpy integer or float), not a bool?"""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def is_whole(value: object) -> bool:
+    """Is ``value`` a whole number (int or a numpy integer), not a bool?"""
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
 def _finite(key: str, value: float) -> None:
+    """The one number check of a parameter: a real number (numpy's too; a bool is not
+    one: ``mass = True`` is not 1 kg) that is finite."""
+    if not is_number(value):
+        raise ParameterError(key, f"must be a number, got {type(value).__name__} {plain(value)}")
     if not math.isfinite(value):
-        raise ParameterError(key, f"must be a finite number, got {value!r}")
+        raise ParameterError(key, f"must be a finite number, got {plain(value)}")
 
 
 def _positive(key: str, value: float) -> None:
     _finite(key, value)
     if value <= 0.0:
-        raise ParameterError(key, f"must be > 0, got {value!r}")
+        raise ParameterError(key, f"must be > 0, got {plain(value)}")
 
 
 def _nonnegative(key: str, value: float) -> None:
     _finite(key, value)
     if value < 0.0:
-        raise ParameterError(key, f"must be >= 0, got {value!r}")
+        raise ParameterError(key, f"must be >= 0, got {plain(value)}")
+
+
+def _plain_numbers(obj: object) -> None:
+    """Store the numpy numbers of a frozen dataclass's fields as Python ints and floats
+    (a result built from them shows and serialises plainly); booleans are left for the
+    checks to refuse."""
+    for f in dataclass_fields(obj):  # type: ignore[arg-type]
+        value = getattr(obj, f.name)
+        if type(value).__module__ == "numpy" and is_number(value):
+            object.__setattr__(obj, f.name, int(value) if is_whole(value) else float(value))
 
 
 #: largest dimension of the manipulator hardware accepted (base sheet, needle) [m]: the
@@ -59,7 +94,7 @@ MAX_FRICTION = 1e6
 def _friction(key: str, value: float) -> None:
     _nonnegative(key, value)
     if value > MAX_FRICTION:
-        raise ParameterError(key, f"must be <= {MAX_FRICTION:g}, got {value!r}")
+        raise ParameterError(key, f"must be <= {MAX_FRICTION:g}, got {plain(value)}")
 
 
 #: largest manipulator damping b accepted [N·s/m]: the needles of the paper have
@@ -79,31 +114,77 @@ FRICTIONLESS = (
 )
 
 
-def _platform_friction(key: str, value: float, *, allow_zero: bool = True) -> None:
-    """The platform's μ: finite, 0 or in [MIN_FRICTION, MAX_FRICTION] (0 refused unless
-    ``allow_zero``; the 1-D case refuses it in ``design.case.check_physical``)."""
+def _platform_friction(key: str, value: float) -> None:
+    """The platform's μ: finite, in [MIN_FRICTION, MAX_FRICTION] (0 refused:
+    :data:`FRICTIONLESS`; the 1-D and the planar platform alike)."""
     _friction(key, value)
-    if value == 0.0 and not allow_zero:
+    if value == 0.0:
         raise ParameterError(key, FRICTIONLESS)
-    if 0.0 < value < MIN_FRICTION:
+    if value < MIN_FRICTION:
         raise ParameterError(
             key,
-            f"must be >= {MIN_FRICTION:g}, got {value!r} (the slip onset would be "
+            f"must be >= {MIN_FRICTION:g}, got {plain(value)} (the slip onset would be "
             "too slow to compute)",
         )
+
+
+def _below_liftoff(key: str, speed: float, liftoff: float) -> None:
+    """A motor speed |ω| [rad/s] strictly below the lift-off speed ``liftoff`` [rad/s]:
+    past it the platform leaves the ground in every cycle and no model of
+    docs/model.md holds (the one speed bound of the 1-D and the planar case)."""
+    _finite(key, speed)
+    if not abs(speed) < liftoff:
+        raise ParameterError(
+            key,
+            f"{abs(speed):.6g} rad/s is at or past the lift-off speed {liftoff:.6g} rad/s "
+            "(the platform would leave the ground; the models hold below it)",
+        )
+
+
+def _angle(key: str, value: float) -> float:
+    """A phase [rad], reduced to one turn: θ0 beyond ±2π is taken modulo 2π (exactly,
+    :func:`math.fmod`), so that ω t + θ0 keeps the digits of ω t (θ0 = 1e300 would leave
+    none); within one turn it is kept as written."""
+    _finite(key, value)
+    return math.fmod(value, 2.0 * math.pi) if abs(value) > 2.0 * math.pi else value
+
+
+#: most periods of the fastest motor one simulation covers: the memory of a recorded run
+#: grows with the simulated periods (benchmarks/RESULTS.md, "Bounded work"); at this
+#: many a run stays well under 2 GB (about 70 s at 900 rad/s)
+MAX_SIMULATED_PERIODS = 10_000
+
+
+def check_duration(key: str, duration: float, period: float) -> float:
+    """A simulated time [s]: finite, > 0 and at most :data:`MAX_SIMULATED_PERIODS`
+    periods ``period`` [s] of the fastest motor; raises :class:`ParameterError` naming
+    ``key`` (``scenario.duration``, ``duration``, ``--duration``)."""
+    if isinstance(duration, bool) or not isinstance(duration, int | float):
+        raise ParameterError(key, f"must be a number of seconds, got {plain(duration)}")
+    d = float(duration)
+    if not math.isfinite(d) or d <= 0.0:
+        raise ParameterError(key, f"must be a finite number > 0, got {plain(duration)}")
+    cap = MAX_SIMULATED_PERIODS * period
+    if d > cap * (1.0 + 1e-12):
+        raise ParameterError(
+            key,
+            f"{d:.6g} s is {d / period:.4g} periods of the fastest motor, more than the "
+            f"{MAX_SIMULATED_PERIODS} one run simulates (at most {cap:.6g} s here)",
+        )
+    return d
 
 
 def _damping(key: str, value: float) -> None:
     """A manipulator damping b [N·s/m]: finite, in [0, MAX_DAMPING]."""
     _nonnegative(key, value)
     if value > MAX_DAMPING:
-        raise ParameterError(key, f"must be <= {MAX_DAMPING:g} N·s/m, got {value!r}")
+        raise ParameterError(key, f"must be <= {MAX_DAMPING:g} N·s/m, got {plain(value)}")
 
 
 def _fraction(key: str, value: float) -> None:
     _finite(key, value)
     if not 0.0 < value <= 1.0:
-        raise ParameterError(key, f"must lie in (0, 1], got {value!r}")
+        raise ParameterError(key, f"must lie in (0, 1], got {plain(value)}")
 
 
 @dataclass(frozen=True)
@@ -124,6 +205,7 @@ class SupportGeometry:
     needle_height: float = 0.0
 
     def __post_init__(self) -> None:
+        _plain_numbers(self)
         p = "platform.geometry"
         names = ("support_front", "support_rear", "motor_height", "com_height", "motor_offset",
                  "needle_height")  # fmt: skip
@@ -150,6 +232,7 @@ class Platform:
     geometry: SupportGeometry | None = None
 
     def __post_init__(self) -> None:
+        _plain_numbers(self)
         _positive("platform.mass", self.mass)
         _platform_friction("platform.friction", self.friction)
         if self.friction_static is not None:
@@ -177,14 +260,12 @@ class Actuator:
     phase: float = 0.0  # rad, θ0: θ = ω t + θ0
 
     def __post_init__(self) -> None:
-        if isinstance(self.motors, bool) or not isinstance(self.motors, int) or self.motors < 1:
-            raise ParameterError(
-                "actuator.motors", f"must be a whole number >= 1, got {self.motors!r}"
-            )
+        _plain_numbers(self)
+        _whole("actuator.motors", self.motors, 1)
         _positive("actuator.eccentric_mass", self.eccentric_mass)
         _positive("actuator.eccentricity", self.eccentricity)
         _positive("actuator.speed", self.speed)
-        _finite("actuator.phase", self.phase)
+        object.__setattr__(self, "phase", _angle("actuator.phase", self.phase))
 
     @property
     def unbalance(self) -> float:
@@ -206,6 +287,7 @@ class Manipulator:
     loss_factor: float | None = None  # –, η, only with damping_model = "loss_factor"
 
     def __post_init__(self) -> None:
+        _plain_numbers(self)
         _positive("manipulator.stiffness", self.stiffness)
         _damping("manipulator.damping", self.damping)
         if self.natural_length is not None:
@@ -232,7 +314,10 @@ class PushedObject:
     fixed: bool = False  # a wall or a force sensor: the object never moves
 
     def __post_init__(self) -> None:
+        _plain_numbers(self)
         _positive("object.mass", self.mass)
+        if not isinstance(self.fixed, bool):
+            raise ParameterError("object.fixed", f"must be True or False, got {plain(self.fixed)}")
         _friction("object.friction", self.friction)
 
 
@@ -245,6 +330,7 @@ class Scenario:
     object_start_velocity: float = 0.0  # m/s
 
     def __post_init__(self) -> None:
+        _plain_numbers(self)
         _nonnegative("scenario.gap", self.gap)
         if self.duration is not None:
             _positive("scenario.duration", self.duration)
@@ -257,8 +343,9 @@ RobustMode = Literal["retune", "fixed"]
 
 
 def _whole(key: str, value: int, low: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise ParameterError(key, f"must be a whole number >= {low}, got {value!r}")
+    """A whole number >= ``low`` (an int or a numpy integer; not a bool, not 2.0)."""
+    if not is_whole(value) or value < low:
+        raise ParameterError(key, f"must be a whole number >= {low}, got {plain(value)}")
 
 
 def _robust_keys(req: Requirements) -> None:
@@ -288,6 +375,7 @@ class Requirements:
     yield_draws: int = 256  # –, Monte Carlo draws of the robust design's yield
 
     def __post_init__(self) -> None:
+        _plain_numbers(self)
         _robust_keys(self)
         if self.mean_force is not None:
             _positive("requirements.mean_force", self.mean_force)
@@ -395,7 +483,7 @@ class Base:
                 if value > MAX_DIMENSION:
                     raise ParameterError(
                         f"base.{name}",
-                        f"must be <= {MAX_DIMENSION:g} m ({_WHY_DIMENSION}), got {value!r}",
+                        f"must be <= {MAX_DIMENSION:g} m ({_WHY_DIMENSION}), got {plain(value)}",
                     )
         for name in ("safety_factor", "frequency_factor", "buckling_factor"):
             _positive(f"base.{name}", getattr(self, name))
@@ -488,7 +576,19 @@ class Case:
     uncertainty: Uncertainty | None = None  # [uncertainty]: robust design (docs/model.md §10)
 
     def __post_init__(self) -> None:
+        for name, kind in (("platform", Platform), ("actuator", Actuator),
+                           ("manipulator", Manipulator), ("object", PushedObject),
+                           ("scenario", Scenario), ("requirements", Requirements),
+                           ("bounds", Bounds)):  # fmt: skip
+            if not isinstance(getattr(self, name), kind):
+                raise TypeError(
+                    f"{name}: must be a {kind.__name__}, got {type(getattr(self, name)).__name__}"
+                )
+        if self.base is not None and not isinstance(self.base, Base):
+            raise TypeError(f"base: must be a Base or None, got {type(self.base).__name__}")
         self._check_derived()
+        if self.scenario.duration is not None:
+            check_duration("scenario.duration", self.scenario.duration, self.period)
         m = self.manipulator
         if m.damping_model == "loss_factor":
             assert m.loss_factor is not None
@@ -559,12 +659,41 @@ class Case:
         return replace_dotted(self, {k.replace("__", "."): v for k, v in dotted.items()})
 
 
+def require_case(value: object, name: str = "case", *kinds: type) -> None:
+    """The argument check of the Python API's case argument: a :class:`Case` (or one of
+    ``kinds``), else a ``TypeError`` naming the argument (``cp.limits(None)``)."""
+    allowed = kinds or (Case,)
+    if not isinstance(value, allowed):
+        what = " or ".join(k.__name__ for k in allowed)
+        raise TypeError(
+            f"{name}: must be a {what} (centripush.load_case reads one from a case file), "
+            f"got {type(value).__name__}"
+        )
+
+
+def whole_argument(name: str, value: object, low: int) -> int:
+    """A whole-number argument of the Python API (an int or numpy integer, not a bool)
+    >= ``low``, as an int; else :class:`ParameterError` (a ``ValueError``) naming it."""
+    _whole(name, value, low)  # type: ignore[arg-type]
+    return int(value)  # type: ignore[call-overload]
+
+
+def number_argument(name: str, value: object, *, positive: bool = False) -> float:
+    """A number argument of the Python API (int, float or numpy's, not a bool), finite
+    (and > 0 if ``positive``), as a float; else :class:`ParameterError` naming it."""
+    (_positive if positive else _finite)(name, value)  # type: ignore[arg-type]
+    return float(value)  # type: ignore[arg-type]
+
+
 def replace_dotted(case: Case, values: dict[str, object]) -> Case:
     """A copy of ``case`` with values replaced by dotted key (``"manipulator.stiffness"``).
 
     The copy is validated like any case; when the stiffness or speed changes under a
     loss-factor damping model the damping follows (b = η k / ω).
     """
+    require_case(case)
+    if not isinstance(values, dict):
+        raise TypeError(f"values: must be a dict of dotted keys, got {type(values).__name__}")
     tables: dict[str, dict[str, object]] = {}
     for key, value in values.items():
         table, _, name = key.partition(".")

@@ -52,7 +52,10 @@ from centripush.models.parameters import (
     Manipulator,
     Platform,
     PushedObject,
+    number_argument,
     replace_dotted,
+    require_case,
+    whole_argument,
 )
 from centripush.models.periodic import periodic_json
 from centripush.models.platform import platform_limits
@@ -732,6 +735,10 @@ def optimise_compliance(
     """
     from centripush.models.periodic import steady_state_function
 
+    require_case(case)
+    grid = _grid_sizes(grid)
+    max_steps = whole_argument("max_steps", max_steps, 1)
+    trust = number_argument("trust", trust, positive=True)
     started = time.perf_counter()
     req = case.requirements
     if req.mean_force is None:
@@ -794,6 +801,15 @@ def optimise_compliance(
         window=window,
         diagnostics=info,
     )
+
+
+def _grid_sizes(grid: object) -> tuple[int, int, int]:
+    """``grid`` of :func:`optimise_compliance`: three whole numbers >= 1 (points of the
+    starting scan in k and b; the third unused); a scan of no point would be no search."""
+    if not isinstance(grid, tuple | list) or len(grid) != 3:
+        raise TypeError(f"grid: must be three whole numbers (k, b, speed), got {grid!r}")
+    k, b, w = (whole_argument(f"grid[{i}]", n, 1) for i, n in enumerate(grid))
+    return (k, b, w)
 
 
 def _box(

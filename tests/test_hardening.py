@@ -479,6 +479,225 @@ def test_sigkill_of_a_study_ends_its_pool_workers(tmp_path: Path) -> None:
                 os.kill(w, signal.SIGKILL)
 
 
+# -- issue 26: input errors, not crashes; bounded work; typed study values -----------------
+#: (corpus file, key the one-line error must name): refused by limits and simulate
+REJECTED_26 = [
+    ("planar-speed-1e150.toml", "actuator.motor[0].speed"),
+    ("planar-yaw-inertia-1e-28.toml", "platform.yaw_inertia"),
+    ("duration-1e4.toml", "scenario.duration"),
+]
+
+
+@pytest.mark.parametrize(("name", "key"), REJECTED_26)
+@pytest.mark.parametrize("command", ["limits", "simulate"])
+def test_issue_26_reproducers_are_input_errors(
+    name: str, key: str, command: str, run_cli: RunCli
+) -> None:
+    code, out, err = run_cli(command, CORPUS / name, "--json")
+    assert code == 2 and out == ""
+    line = one_error_line(err)
+    assert f"{name}: {key}: " in line
+
+
+def test_a_planar_speed_past_lift_off_is_refused_with_the_1d_rule() -> None:
+    from centripush.design.planar_case import load_any_case
+
+    with pytest.raises(CaseError, match="at or past the lift-off speed") as info:
+        load_any_case(CORPUS / "planar-speed-1e150.toml")
+    one_d = load_case(CORPUS / "no-requirements.toml")
+    with pytest.raises(ParameterError, match="at or past the lift-off speed"):
+        from centripush.design.case import check_physics
+
+        check_physics(replace_dotted(one_d, {"actuator.speed": 1e150}))
+    assert "1e+150 rad/s" in str(info.value)
+
+
+def test_a_huge_phase_is_reduced_to_one_turn() -> None:
+    from centripush.design.planar_case import load_any_case
+
+    case = load_any_case(CORPUS / "planar-phase-1e300.toml")
+    phase = case.motors[0].phase  # type: ignore[union-attr]
+    assert phase == math.fmod(1e300, 2 * math.pi) and abs(phase) < 2 * math.pi
+    one_d = replace_dotted(load_case(CORPUS / "no-requirements.toml"), {"actuator.phase": 7.0})
+    assert one_d.actuator.phase == pytest.approx(7.0 - 2 * math.pi, abs=1e-15)
+    within = replace_dotted(one_d, {"actuator.phase": 3.0})
+    assert within.actuator.phase == 3.0  # within one turn: kept as written
+
+
+def test_the_yaw_inertia_bound_is_relative_to_the_support_spread() -> None:
+    from dataclasses import replace
+
+    from centripush.design.planar_case import bundled_planar_case, load_any_case
+    from centripush.models.planar.case import MIN_YAW_INERTIA_RATIO, PlanarCase
+
+    case = load_any_case(bundled_planar_case("paper-robot-planar"))
+    assert isinstance(case, PlanarCase)
+    least = MIN_YAW_INERTIA_RATIO * case.total_mass * case.platform.support_spread**2
+    assert case.platform.yaw_inertia > 100 * least  # the bundled robot is far above
+    ok = replace(case, platform=replace(case.platform, yaw_inertia=1.01 * least))
+    assert ok.platform.yaw_inertia == 1.01 * least
+    with pytest.raises(ParameterError) as info:
+        replace(case, platform=replace(case.platform, yaw_inertia=0.99 * least))
+    assert info.value.key == "platform.yaw_inertia"
+
+
+@pytest.mark.parametrize("planar", [False, True])
+def test_a_long_duration_option_is_refused_before_any_work(planar: bool, run_cli: RunCli) -> None:
+    from centripush.design.planar_case import bundled_planar_case
+    from centripush.models.parameters import MAX_SIMULATED_PERIODS
+
+    case = bundled_planar_case("paper-robot-planar") if planar else CORPUS / "no-requirements.toml"
+    code, out, err = run_cli("simulate", case, "--duration", "1e4", "--json")
+    assert code == 2 and out == ""
+    line = one_error_line(err)
+    assert ": --duration: " in line and f"more than the {MAX_SIMULATED_PERIODS}" in line
+
+
+def test_the_simulated_time_cap_holds_for_the_python_api(paper_platform: Case) -> None:
+    from centripush.models.hybrid import simulate
+    from centripush.models.parameters import MAX_SIMULATED_PERIODS
+
+    cap = MAX_SIMULATED_PERIODS * paper_platform.period
+    with pytest.raises(ValueError, match="duration: "):
+        simulate(paper_platform, 1.01 * cap, record=False)
+    with pytest.raises(ParameterError) as info:
+        replace_dotted(paper_platform, {"scenario.duration": 1.01 * cap})
+    assert info.value.key == "scenario.duration"
+
+
+@pytest.mark.slow
+def test_planar_limits_with_beating_motors_do_not_run_away(run_cli: RunCli) -> None:
+    """900 and 900.0001 rad/s beat with a period of 6e4 s: no window of a run can settle,
+    and the adaptive free run stops after its first run (it doubled to 20 s before)."""
+    from centripush.design.planar_case import load_any_case
+    from centripush.models.planar import simulate_planar
+    from centripush.models.planar.dynamics import ADAPTIVE_LIMIT, beat_period
+
+    case = load_any_case(CORPUS / "planar-beat.toml")
+    assert beat_period([m.speed for m in case.motors]) > ADAPTIVE_LIMIT  # type: ignore[union-attr]
+    free = simulate_planar(case.__class__(**{**case.__dict__, "push": False}))  # type: ignore[arg-type]
+    assert free.status.value == "not_steady" and "beat" in free.message
+    assert free.t[-1] < ADAPTIVE_LIMIT / 4
+    code, out, _ = run_cli("limits", CORPUS / "planar-beat.toml", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["status"] == "not_steady" and data["tipping_speed"] > 900
+
+
+def test_beat_period() -> None:
+    from centripush.models.planar.dynamics import beat_period
+
+    assert beat_period([900.0, -900.0]) == 0.0
+    assert beat_period([900.0, 850.0]) == 0.0  # commensurate: whole common periods
+    assert beat_period([900.0, 900.0001]) == pytest.approx(2 * math.pi / 1e-4, rel=1e-6)
+
+
+def test_a_grid_too_large_is_refused_before_the_plan_is_built(run_cli: RunCli) -> None:
+    from centripush.design.study.studyfile import MAX_POINTS
+
+    with pytest.raises(CaseError) as info:
+        load_study(CORPUS / "study-grid-1e8.toml")
+    assert info.value.key == "vary" and "10000 x 10000 = 100000000" in str(info.value)
+    assert f"more than {MAX_POINTS}" in str(info.value)
+    docs = (Path(__file__).parents[1] / "docs" / "study-file.md").read_text()
+    assert f"is at most {MAX_POINTS}" in docs
+
+
+def test_a_study_varies_the_number_of_motors(run_cli: RunCli, tmp_path: Path) -> None:
+    from centripush.design.study import plan
+
+    study = load_study(CORPUS / "study-motors.toml")
+    assert [p["actuator.motors"] for p in plan(study)] == [1, 2, 3]
+    assert all(type(p["actuator.motors"]) is int for p in plan(study))
+    code, out, err = run_cli(
+        "study", CORPUS / "study-motors.toml", "--out", tmp_path / "m", "--json",
+        "--workers", "1", "--no-report",
+    )  # fmt: skip
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["counts"]["bad_input"] == 0 and data["counts"]["ok"] == 3
+    rows = (tmp_path / "m" / "results.csv").read_text().splitlines()[1:]
+    assert [r.split(",")[0] for r in rows] == ["1", "2", "3"]
+
+
+def test_a_frictionless_study_point_names_the_friction(run_cli: RunCli, tmp_path: Path) -> None:
+    code, _, err = run_cli(
+        "study", CORPUS / "study-friction-0-10.toml", "--out", tmp_path / "f", "--json",
+        "--workers", "1", "--no-report",
+    )  # fmt: skip
+    assert code == 0, err
+    rows = (tmp_path / "f" / "results.csv").read_text().splitlines()
+    first = rows[1]
+    assert first.startswith("0.0,") and ",bad_input," in first
+    assert "platform.friction: must be > 0: a frictionless platform" in first
+    assert "actuator.speed" not in first
+
+
+# -- issue 26: the Python API checks its arguments like the files do -------------------------
+def test_the_api_refuses_what_is_not_a_case(paper_platform: Case) -> None:
+    import centripush as cp
+
+    for call in (cp.limits, cp.periodic_orbit, cp.simulate, cp.optimise, cp.design_case):
+        with pytest.raises(TypeError, match=r"^case: must be a Case"):
+            call(None)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"^case: "):
+        cp.write_report("paper-platform.toml", "out")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"^case: "):
+        cp.replace_dotted("3", {"platform.mass": 1.0})  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"^study: "):
+        cp.run_study(CORPUS / "study-motors.toml", "out")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^workers: must be a whole number >= 1"):
+        cp.run_study(load_study(CORPUS / "study-motors.toml"), "out", workers=0)
+
+
+@pytest.mark.parametrize(
+    ("kw", "name"),
+    [
+        ({"max_steps": 0}, "max_steps"),
+        ({"max_steps": 2.5}, "max_steps"),
+        ({"max_steps": True}, "max_steps"),
+        ({"grid": (0, 0, 0)}, "grid[0]"),
+        ({"grid": (5, 0, 1)}, "grid[1]"),
+        ({"grid": 5}, "grid"),
+        ({"trust": 0.0}, "trust"),
+        ({"trust": math.nan}, "trust"),
+    ],
+)
+def test_optimise_refuses_settings_that_compute_nothing(
+    kw: dict[str, object], name: str, case_paths: dict[str, Path]
+) -> None:
+    import centripush as cp
+
+    case = load_case(case_paths["worked-example"])
+    with pytest.raises((TypeError, ValueError)) as info:
+        cp.optimise(case, **kw)  # type: ignore[arg-type]
+    assert str(info.value).startswith(f"{name}: ")
+
+
+def test_parameters_take_numpy_numbers_and_refuse_booleans() -> None:
+    import numpy as np
+
+    from centripush.models.parameters import Actuator, Platform
+
+    act = Actuator(
+        motors=np.int64(2),  # type: ignore[arg-type]
+        eccentric_mass=np.float64(2.1e-4),
+        eccentricity=np.float32(1.77e-3),  # type: ignore[arg-type]
+        speed=np.float64(900.0),
+    )
+    assert act.motors == 2 and type(act.motors) is int
+    assert type(act.eccentric_mass) is float and type(act.eccentricity) is float
+    for bad in (True, np.bool_(True), "0.1", None):
+        with pytest.raises(ParameterError) as info:
+            Platform(mass=bad, friction=0.4)  # type: ignore[arg-type]
+        assert info.value.key == "platform.mass" and "must be a number" in str(info.value)
+    with pytest.raises(ParameterError, match="whole number"):
+        Actuator(motors=2.0, eccentric_mass=1e-4, eccentricity=1e-3, speed=900.0)  # type: ignore[arg-type]
+    with pytest.raises(ParameterError) as info:
+        Platform(mass=np.float64(-1.0), friction=0.4)
+    assert str(info.value) == "platform.mass: must be > 0, got -1.0"  # not np.float64(-1.0)
+    assert shown(np.float64(2.5)) == "2.5" and shown(np.int64(3)) == "3"
+
+
 # -- design outcomes ---------------------------------------------------------------------------
 @pytest.mark.slow
 def test_a_base_that_cannot_be_sized_fails_the_outcome(run_cli: RunCli) -> None:

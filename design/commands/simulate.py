@@ -16,12 +16,14 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from centripush.design.case import CaseError
 from centripush.design.commands._common import read_any_case
 from centripush.design.figures import simulation_figure
 from centripush.design.output import atomic_dir, claim_out_dir, print_json, progress
 from centripush.design.planar_commands import run_simulate
 from centripush.design.report_kit import svg_text
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
+from centripush.models.parameters import MAX_SIMULATED_PERIODS, ParameterError, check_duration
 from centripush.models.planar import PlanarCase
 
 __all__ = ["HELP", "NAME", "add_arguments", "run", "write_outputs"]
@@ -36,7 +38,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--duration",
         type=float,
         default=None,
-        help="simulated time in s (default: the case's scenario.duration, else until steady)",
+        help="simulated time in s (default: the case's scenario.duration, else until steady); "
+        f"at most {MAX_SIMULATED_PERIODS} periods of the fastest motor",
     )
     parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
     parser.add_argument("--out", default=None, help="directory for timeseries.csv and a figure")
@@ -69,6 +72,12 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         claim_out_dir(args.out)
     case = read_any_case(args.case)
+    if args.duration is not None:  # bounded work: at most MAX_SIMULATED_PERIODS periods
+        period = case.fastest_period if isinstance(case, PlanarCase) else case.period
+        try:
+            check_duration("--duration", args.duration, period)
+        except ParameterError as exc:
+            raise CaseError(args.case, exc.key, exc.reason) from None
     if isinstance(case, PlanarCase):  # the planar model, docs/model.md §12
         return run_simulate(case, args)
     duration = args.duration if args.duration is not None else case.scenario.duration

@@ -27,6 +27,7 @@ from centripush.design.study.studyfile import Study
 from centripush.design.study.table import RESULTS_FILE, results_csv
 from centripush.design.study_status import StudyStatus
 from centripush.models import display
+from centripush.models.parameters import whole_argument
 
 __all__ = ["RunSummary", "StudyStatus", "run_study"]
 
@@ -189,6 +190,12 @@ def run_study(
     claimed for the run (:func:`~centripush.design.output.holding_out_dir`): a second
     run into it is refused.
     """
+    if not isinstance(study, Study):
+        raise TypeError(
+            f"study: must be a Study (centripush.load_study reads one), got {type(study).__name__}"
+        )
+    if workers is not None:
+        workers = whole_argument("workers", workers, 1)
     with holding_out_dir(out_dir):
         return _run_study(study, out_dir, workers, scheduler, on_progress)
 

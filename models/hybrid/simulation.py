@@ -14,8 +14,11 @@ under one period), which is also where the periodic model's τ starts.
 Default duration (``scenario.duration`` unset, no ``duration`` argument): the run is
 extended in steps of 1 s (at least 100 periods) until it is steady (:mod:`.steady`), or
 :data:`ADAPTIVE_LIMIT`; a slow attached push still approaching its limit geometrically
-goes on up to :data:`SLOW_LIMIT`.  A run that stops unsteady says so (``steady_reached``
-False and the message; the metrics are then those of its last 20 periods).
+goes on up to :data:`SLOW_LIMIT`; no run, adaptive or not, covers more than
+:data:`~centripush.models.parameters.MAX_SIMULATED_PERIODS` periods (a ``duration``
+beyond is refused: ``ParameterError``, a ``ValueError``).  A run that stops unsteady says
+so (``steady_reached`` False and the message; the metrics are then those of its last 20
+periods).
 """
 
 from __future__ import annotations
@@ -50,7 +53,13 @@ from centripush.models.hybrid.steady import (
     steady_windows,
     time_constant,
 )
-from centripush.models.parameters import Case
+from centripush.models.parameters import (
+    MAX_SIMULATED_PERIODS,
+    Case,
+    check_duration,
+    is_number,
+    require_case,
+)
 
 __all__ = ["ADAPTIVE_LIMIT", "SLOW_LIMIT", "simulate"]
 
@@ -58,13 +67,6 @@ __all__ = ["ADAPTIVE_LIMIT", "SLOW_LIMIT", "simulate"]
 #: still approaching its steady state geometrically (module docstring)
 ADAPTIVE_LIMIT = 20.0
 SLOW_LIMIT = 200.0
-
-
-def _check_duration(duration: float) -> float:
-    d = float(duration)
-    if not math.isfinite(d) or d <= 0.0:
-        raise ValueError(f"duration: must be a finite number > 0, got {duration!r}")
-    return d
 
 
 # -- simulate --------------------------------------------------------------------------
@@ -91,7 +93,8 @@ def simulate(
     SimulationResult; ``status`` "liftoff" when N reaches 0 (the run stops there),
     "zeno" on a Zeno-like event cascade, "stalled" past the event budget.
     """
-    if not (math.isfinite(rtol) and 0 < rtol < 1):
+    require_case(case)
+    if not (is_number(rtol) and math.isfinite(rtol) and 0 < rtol < 1):
         raise ValueError(f"rtol: must lie in (0, 1), got {rtol!r}")
     sys = System(case)
     z0, m0 = initial_state(case, sys)
@@ -99,7 +102,7 @@ def simulate(
     window = STEADY_PERIODS * T
     fixed_length = duration if duration is not None else case.scenario.duration
     if fixed_length is not None:
-        t_end = _check_duration(fixed_length)
+        t_end = check_duration("duration", fixed_length, T)
         logs = [
             run(
                 sys,
@@ -113,11 +116,13 @@ def simulate(
         ]
     else:
         step = max(1.0, 100 * T)
+        cap = MAX_SIMULATED_PERIODS * T  # the adaptive run stops there too (fast motors)
+        step = min(step, cap)
         logs = []
         t_now, z_now, m_now = 0.0, z0, m0
         reached = False
         while True:
-            t_end = t_now + step
+            t_end = min(t_now + step, cap)
             lg = run(
                 sys, z_now, m_now, t_end, t0=t_now, rtol=rtol,
                 forced_times=steady_windows(t_end, T), progress=progress,
@@ -134,6 +139,8 @@ def simulate(
                 reached = True
                 break
             # past the limit, only a slow push still approaching its steady state goes on
+            if t_now >= cap * (1 - 1e-12):
+                break
             if t_now >= ADAPTIVE_LIMIT * (1 - 1e-12) and (
                 t_now >= SLOW_LIMIT * (1 - 1e-12) or not slow_approach(t, z, c, t_now, window)
             ):

@@ -26,7 +26,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from centripush.models.conventions import moving_threshold
-from centripush.models.parameters import Case
+from centripush.models.parameters import Case, require_case
 from centripush.models.periodic.admissibility import choose_extrema, layout_from_orbit
 from centripush.models.periodic.compiled import Structure, output_index
 from centripush.models.periodic.load_orbit import mean_velocity as _mean_velocity
@@ -393,6 +393,7 @@ def steady_state_function(case: Case, derivatives: bool = True) -> SteadyStateMo
 def periodic_orbit(case: Case, derivatives: bool = True) -> PeriodicResult:
     """The validated exact periodic orbit of ``case`` (object held static, tip attached);
     ``derivatives=False``: without :attr:`PeriodicResult.derivatives` (cheaper build)."""
+    require_case(case)
     res = SteadyStateModel(case, derivatives).last
     assert res is not None
     return res

@@ -17,17 +17,35 @@ from centripush.models.parameters import (
     ParameterError,
     PushedObject,
     Scenario,
+    _angle,
+    _below_liftoff,
     _damping,
     _finite,
     _friction,
+    _plain_numbers,
     _platform_friction,
     _positive,
+    check_duration,
 )
 
-__all__ = ["SUPPORT_NAMES", "Motor", "Needle", "PlanarCase", "PlanarPlatform"]
+__all__ = [
+    "MIN_YAW_INERTIA_RATIO",
+    "SUPPORT_NAMES",
+    "Motor",
+    "Needle",
+    "PlanarCase",
+    "PlanarPlatform",
+]
 
 #: names of the three supports, in the order of every per-support array
 SUPPORT_NAMES = ("a", "b", "c")
+
+#: smallest I_z / (M_t d²) accepted, d the largest distance between two supports: a
+#: rigid body that reaches its three supports has a yaw inertia of that order (a uniform
+#: square plate spanning them: about 1/6; the bundled robot: 0.15); far below it the
+#: "platform" is a point mass on massless legs, and the yaw dynamics stiffen past what
+#: the time step resolves (yaw_inertia = 1e-28 kg m² answered with nonsense)
+MIN_YAW_INERTIA_RATIO = 1e-3
 
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]
@@ -68,8 +86,9 @@ class PlanarPlatform:
     friction_static: float | None = None  # –, μ_s (defaults to μ)
 
     def __post_init__(self) -> None:
+        _plain_numbers(self)
         _positive("platform.mass", self.mass)
-        _platform_friction("platform.friction", self.friction, allow_zero=False)
+        _platform_friction("platform.friction", self.friction)
         if self.friction_static is not None:
             _friction("platform.friction_static", self.friction_static)
             if self.friction_static < self.friction:
@@ -104,6 +123,12 @@ class PlanarPlatform:
                 )
 
     @property
+    def support_spread(self) -> float:
+        """d [m]: the largest distance between two supports."""
+        a, b, c = self.supports
+        return max(math.dist(a, b), math.dist(b, c), math.dist(c, a))
+
+    @property
     def mu_s(self) -> float:
         """Static friction coefficient μ_s [–]: ``friction_static``, else ``friction``."""
         return self.friction if self.friction_static is None else self.friction_static
@@ -127,6 +152,7 @@ class Motor:
     key: str = "actuator.motor[0]"  # the case key of this motor, for messages
 
     def __post_init__(self) -> None:
+        _plain_numbers(self)
         k = self.key
         _vector(f"{k}.position", self.position, 3)
         if self.position[2] < 0.0:
@@ -137,7 +163,12 @@ class Motor:
             raise ParameterError(f"{k}.speed", "must be non-zero (its sign is the sense)")
         _positive(f"{k}.eccentric_mass", self.eccentric_mass)
         _positive(f"{k}.eccentricity", self.eccentricity)
-        _finite(f"{k}.phase", self.phase)
+        object.__setattr__(self, "phase", _angle(f"{k}.phase", self.phase))
+        if not math.isfinite(self.amplitude) or self.amplitude <= 0.0:
+            raise ParameterError(
+                f"{k}.speed",
+                f"gives m r ω² = {self.amplitude!r} N, outside the range of floating-point numbers",
+            )
 
     @property
     def unbalance(self) -> float:
@@ -161,6 +192,7 @@ class Needle:
     tip_friction: float = 0.0  # –, Coulomb coefficient of the tip on the object's face
 
     def __post_init__(self) -> None:
+        _plain_numbers(self)
         _positive("manipulator.stiffness", self.stiffness)
         _damping("manipulator.damping", self.damping)
         _vector("manipulator.tip", self.tip, 3)
@@ -193,6 +225,46 @@ class PlanarCase:
             raise ParameterError("actuator.motor", "needs at least one [[actuator.motor]] table")
         # at rest (no motor force) every support carries load: guaranteed by the CM
         # inside the triangle; past that the loads are checked through the cycle
+        spread = self.platform.support_spread
+        least = MIN_YAW_INERTIA_RATIO * self.total_mass * spread**2
+        if not self.platform.yaw_inertia >= least:
+            raise ParameterError(
+                "platform.yaw_inertia",
+                f"{self.platform.yaw_inertia:.6g} kg m² is below {MIN_YAW_INERTIA_RATIO:g} "
+                f"M_t d² = {least:.6g} kg m² (M_t = {self.total_mass:.6g} kg, d = "
+                f"{spread:.6g} m the largest distance between supports): not the yaw "
+                "inertia of a rigid body that reaches its supports",
+            )
+        if self.scenario.duration is not None:
+            check_duration("scenario.duration", self.scenario.duration, self.fastest_period)
+
+    def check_below_liftoff(self) -> None:
+        """Raise :class:`ParameterError` naming the fastest motor's speed when it is at or
+        past :attr:`liftoff_speed` (the rule of a 1-D case's ``actuator.speed``, checked
+        where a case file is read: models may scan past it, e.g. for the tipping speed)."""
+        fastest = max(self.motors, key=lambda m: abs(m.speed))
+        _below_liftoff(f"{fastest.key}.speed", fastest.speed, self.liftoff_speed)
+
+    @property
+    def liftoff_speed(self) -> float:
+        """The fastest motor's |ω| [rad/s] at which the motors, their speeds scaled
+        together, lift the platform: the sum of their vertical forces
+        −Σ m_j r_j ω_j² cos θ_j reaches the weight M_t g at some instant (§12's N(t) = 0).
+        Equal |speeds|: the sum's amplitude |Σ m_j r_j e^{i s_j θ0_j}| ω² (s_j the sense);
+        otherwise the phases drift through every alignment and the bound is
+        Σ m_j r_j ω_j².  inf when the forces cancel."""
+        wmax = max(abs(m.speed) for m in self.motors)
+        if all(abs(m.speed) == wmax for m in self.motors):
+            re = sum(m.unbalance * math.cos(math.copysign(1.0, m.speed) * m.phase)
+                     for m in self.motors)  # fmt: skip
+            im = sum(m.unbalance * math.sin(math.copysign(1.0, m.speed) * m.phase)
+                     for m in self.motors)  # fmt: skip
+            amplitude = math.hypot(re, im)
+        else:
+            amplitude = sum(m.unbalance * (m.speed / wmax) ** 2 for m in self.motors)
+        if amplitude <= 1e-12 * sum(m.unbalance for m in self.motors):
+            return math.inf
+        return math.sqrt(self.weight / amplitude)
 
     @property
     def total_mass(self) -> float:

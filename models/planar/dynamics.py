@@ -52,12 +52,14 @@ instant located by bisection on the closed-form loads within the step.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
 
+from centripush.models.parameters import MAX_SIMULATED_PERIODS, check_duration
 from centripush.models.planar.case import SUPPORT_NAMES, PlanarCase
 from centripush.models.planar.friction import (
     PIVOT,
@@ -74,7 +76,7 @@ from centripush.models.planar.loads import LoadModel, load_model
 from centripush.models.planar.result import PlanarMetrics, PlanarResult, PlanarStatus
 from centripush.models.planar.window import steady_window
 
-__all__ = ["DEFAULT_STEPS_PER_PERIOD", "default_duration", "simulate_planar"]
+__all__ = ["DEFAULT_STEPS_PER_PERIOD", "beat_period", "default_duration", "simulate_planar"]
 
 #: steps per period of the fastest motor (the step is adjusted to fit the common period)
 DEFAULT_STEPS_PER_PERIOD = 200
@@ -98,7 +100,10 @@ def default_duration(case: PlanarCase) -> float:
     Settling: 0.5 s for free locomotion, 1.5 s for a push.  :func:`simulate_planar`
     then doubles the run until the means of the last two windows (the mean force of a
     push; the body-frame speed and the yaw rate of free motion) differ by less than
-    1e-4 relative, at most 20 s.
+    1e-4 relative, at most 20 s (one run only when the speeds beat slower than that:
+    :func:`beat_period`; and at most
+    :data:`~centripush.models.parameters.MAX_SIMULATED_PERIODS` periods of the fastest
+    motor, the bound of every run; a longer ``duration`` is refused).
     """
     window, _ = steady_window([m.speed for m in case.motors])
     return window + (SETTLE_PUSH if case.push else SETTLE_FREE)
@@ -136,25 +141,47 @@ def simulate_planar(
         raise ValueError(f"steps_per_period: must be >= 8, got {steps_per_period}")
     total = duration if duration is not None else case.scenario.duration
     h = _step_size(case, steps_per_period)
+    cap = MAX_SIMULATED_PERIODS * case.fastest_period  # no run covers more
     if total is not None:
-        if not (math.isfinite(total) and total > 0):
-            raise ValueError(f"duration: must be a finite number > 0, got {total!r}")
+        total = check_duration("duration", total, case.fastest_period)
         res = _Stepper(case, h, max(1, round(total / h)), held_force, progress).run()
         m = res.metrics
         if m is not None and m.drift is not None and m.drift >= STEADY_DRIFT:
             return _not_steady(res, total)
         return res
-    # adaptive: double the run until the window means are steady (or ADAPTIVE_LIMIT)
-    total = default_duration(case)
+    # adaptive: double the run until the window means are steady (or ADAPTIVE_LIMIT);
+    # speeds that beat slower than the longest run cannot settle: one run, not steady
+    total = min(default_duration(case), cap)
+    beat = beat_period([m.speed for m in case.motors])
+    limit = min(ADAPTIVE_LIMIT, cap) if beat <= ADAPTIVE_LIMIT else total
     while True:
         res = _Stepper(case, h, max(1, round(total / h)), held_force, progress).run()
         m = res.metrics
         steady = m is not None and m.drift is not None and m.drift < STEADY_DRIFT
-        if res.status != PlanarStatus.OK or steady or total >= ADAPTIVE_LIMIT:
+        if res.status != PlanarStatus.OK or steady or total >= limit:
             if res.status == PlanarStatus.OK and not steady:
-                return replace(_not_steady(res, total), steady_reached=False)
+                out = _not_steady(res, total)
+                if beat > ADAPTIVE_LIMIT:
+                    out = replace(out, message=out.message + (
+                        f"; the motor speeds beat with a period of {beat:.4g} s, longer "
+                        f"than the longest adaptive run ({ADAPTIVE_LIMIT:g} s): the window "
+                        "means follow the motors' relative phase"))  # fmt: skip
+                return replace(out, steady_reached=False)
             return replace(res, steady_reached=steady)
-        total = min(2.0 * total, ADAPTIVE_LIMIT)
+        total = min(2.0 * total, limit)
+
+
+def beat_period(speeds: list[float]) -> float:
+    """2π / (smallest difference of two distinct |ω_j|) [s]: the time over which the
+    motors' relative phase turns once when the speeds are incommensurate (a window
+    mean drifts on this scale); 0 when every |ω_j| is equal (no beat)."""
+    w = sorted({abs(float(s)) for s in speeds})
+    if len(w) < 2:
+        return 0.0
+    _, common = steady_window(list(w))
+    if common is not None:  # whole common periods: the window holds every phase
+        return 0.0
+    return 2.0 * math.pi / min(b - a for a, b in itertools.pairwise(w))
 
 
 def _not_steady(res: PlanarResult, total: float) -> PlanarResult:
