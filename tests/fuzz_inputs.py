@@ -174,12 +174,14 @@ def damage(text: str, rng: random.Random) -> bytes:
     return raw[:pos] + b"\x00" + raw[pos:]
 
 
-def random_edits(rng: random.Random, n: int | None = None) -> list[Edit]:
+def random_edits(
+    rng: random.Random, n: int | None = None, keys: Sequence[str] = CASE_KEYS
+) -> list[Edit]:
     """1–3 random edits over the case keys (the benchmark's generator): scalings over
     24 decades or within 1.5 decades, extreme values, deletions, unknown keys."""
     edits = []
     for _ in range(n if n is not None else rng.choice((1, 1, 2, 3))):
-        key = rng.choice(CASE_KEYS)
+        key = rng.choice(keys)
         r = rng.random()
         if r < 0.3:
             edits.append(Edit("scale", key, 10.0 ** rng.uniform(-12, 12)))
@@ -192,6 +194,67 @@ def random_edits(rng: random.Random, n: int | None = None) -> list[Edit]:
         else:
             edits.append(Edit("unknown", key, 1.0))
     return edits
+
+
+# -- planar cases (docs/model.md §12) -------------------------------------------------------
+PLANAR_NAMES = ("paper-robot-planar",)
+
+
+def _planar_keys() -> tuple[str, ...]:
+    from centripush.design.planar_case import planar_schema
+
+    keys = []
+    for table, names in planar_schema().items():
+        if table == "actuator.motor":  # the motors are an array of tables: motor[0], [1]
+            keys += [f"actuator.motor.{j}.{k}" for j in (0, 1) for k in names]
+        else:
+            keys += [f"{table}.{k}" for k in names]
+    return tuple(keys)
+
+
+#: the planar case keys (dotted; ``actuator.motor.J.KEY`` for the J-th motor table)
+PLANAR_KEYS: tuple[str, ...] = _planar_keys()
+
+
+def planar_base_data(name: str) -> dict[str, Any]:
+    import tomllib
+
+    from centripush.design.planar_case import bundled_planar_case
+
+    return tomllib.loads(bundled_planar_case(name).read_text(encoding="utf-8"))
+
+
+def apply_planar(data: dict[str, Any], edits: Sequence[Edit]) -> dict[str, Any]:
+    """:func:`apply` for a planar case: ``actuator.motor.J.KEY`` edits the J-th motor."""
+    out = json.loads(json.dumps(data))
+    for e in edits:
+        parts = e.key.split(".")
+        if parts[:2] == ["actuator", "motor"]:
+            motors = out.get("actuator", {}).get("motor", [])
+            j, leaf = int(parts[2]), parts[3]
+            if j < len(motors):
+                motors[j] = apply(motors[j], [Edit(e.kind, leaf, e.value)])
+        else:
+            out = apply(out, [e])
+    return out
+
+
+def planar_toml(data: Mapping[str, Any]) -> str:
+    """TOML text of a parsed planar case (:func:`to_toml`, the motors as
+    ``[[actuator.motor]]`` tables)."""
+    data = json.loads(json.dumps(data))
+    motors = data.get("actuator", {}).pop("motor", [])
+    text = to_toml(data)
+    for m in motors if isinstance(motors, list) else []:
+        text += "\n[[actuator.motor]]\n" + "".join(
+            f"{json.dumps(k)} = {_toml_value(v)}\n" for k, v in m.items()
+        )
+    return text
+
+
+def random_planar_edits(rng: random.Random, n: int | None = None) -> list[Edit]:
+    """:func:`random_edits` over the planar keys."""
+    return random_edits(rng, n, keys=PLANAR_KEYS)
 
 
 # -- running and the invariant -------------------------------------------------------------
@@ -266,14 +329,16 @@ def physical_problems(command: str, data: Mapping[str, Any]) -> list[str]:
 def check_run(command: str, run: Run) -> str | None:
     """The failure class of a ``--json`` run of ``command`` that breaks the invariant, or None.
 
-    Classes: ``traceback``, ``exit N`` (not 0, 1, 2, 130), ``warning`` (anything but
-    the one error line on stderr for exit 2, or a Python warning), ``internal`` (the
-    command line's last-resort catch fired: an exception no layer handled), ``bad
+    Classes: ``traceback``, ``internal`` (exit 3: the command line's last-resort catch
+    fired, an exception no layer handled), ``exit N`` (not 0, 1, 2, 3), ``warning``
+    (anything but the one error line on stderr for exit 2, or a Python warning), ``bad
     error line``, ``non-finite`` and ``non-physical`` (exit 0 with NaN/inf or a number
     that contradicts its name), ``bad json``.
     """
     if "Traceback" in run.err:
         return "traceback"
+    if run.code == 3:
+        return "internal"
     if run.code not in (0, 1, 2):
         return f"exit {run.code}"
     if "Warning" in run.err:
@@ -284,8 +349,6 @@ def check_run(command: str, run: Run) -> str | None:
             # argparse prints a usage line first: allowed only for usage errors
             if not (len(lines) == 2 and lines[0].startswith("usage:")):
                 return "bad error line"
-        if ": cannot be treated: " in run.err or ": failed: " in run.err:
-            return "internal"
         return None
     if run.code == 0 and run.out.strip():
         try:
@@ -307,3 +370,77 @@ def error_class(run: Run) -> str:
     parts = line.split(": ")
     # centripush: error: FILE: KEY: REASON → KEY
     return parts[3] if len(parts) > 3 else line[:40]
+
+
+# -- the Python API (issue 26) -------------------------------------------------------------
+#: argument values a Python caller may pass by mistake (or on purpose: numpy numbers)
+API_VALUES: tuple[Any, ...] = (
+    None, True, False, 0, -1, 0.0, -0.0, 1e-300, 2.5, 1e300, math.nan, math.inf, "3", [], (),
+    (0, 0, 0), (5, 3, 1), (1, 1, 1), (5, 0, 1), 10**400,
+)  # fmt: skip
+
+
+def numpy_values() -> tuple[Any, ...]:
+    import numpy as np
+
+    return (np.int64(2), np.float64(0.5), np.float32(3.0), np.bool_(True), np.array([1.0]))
+
+
+def api_call(rng: random.Random) -> tuple[str, dict[str, Any]]:
+    """A random Python API call: (function name, keyword arguments) on a bundled case or
+    a bad value, with random settings."""
+    values = API_VALUES + numpy_values()
+    name = rng.choice(("limits", "periodic_orbit", "simulate", "optimise", "replace_dotted"))
+    kwargs: dict[str, Any] = {}
+    if rng.random() < 0.2:
+        kwargs["case"] = rng.choice(values)
+    if name == "simulate":
+        kwargs["duration"] = rng.choice((*values, 0.05, 0.2))
+        kwargs["record"] = rng.random() < 0.5
+    elif name == "optimise":
+        for key in ("grid", "max_steps", "trust"):
+            if rng.random() < 0.5:
+                kwargs[key] = rng.choice(values)
+    elif name == "replace_dotted":
+        key = rng.choice(CASE_KEYS)
+        kwargs["values"] = {key: rng.choice((*values, *EXTREMES))}
+    return name, kwargs
+
+
+def run_api(name: str, kwargs: Mapping[str, Any]) -> str | None:
+    """Call :func:`api_call`'s function; the failure class, or None when it kept the
+    contract: it returned a result (whose ``to_dict`` has no NaN or inf for an ``ok``
+    result), or raised ``TypeError``, ``ValueError`` (``ParameterError``) or ``CaseError``
+    naming the argument."""
+    import warnings
+
+    import numpy as np
+
+    import centripush as cp
+
+    args = dict(kwargs)
+    case = (
+        args.pop("case", None)
+        if "case" in args
+        else cp.load_case(
+            bundled_case("worked-example" if name == "optimise" else "paper-platform")
+        )
+    )
+    func = getattr(cp, name)
+    try:
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("error")
+            result = func(case, **args)
+    except (TypeError, ValueError, cp.CaseError) as exc:
+        return None if str(exc) and "\n" not in str(exc) else "bad message"
+    except Warning as w:
+        return f"warning {type(w).__name__}"
+    except Exception as exc:  # the point: anything else is a failure
+        return f"raised {type(exc).__name__}"
+    if name == "replace_dotted":
+        return None
+    ok = getattr(result, "ok", False)
+    data = result.to_dict() if hasattr(result, "to_dict") else {}
+    if ok and _non_finite(data):
+        return "non-finite"
+    return None

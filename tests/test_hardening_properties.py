@@ -3,7 +3,7 @@
 Hypothesis draws edits of a bundled case (values from :data:`fuzz_inputs.EXTREMES`,
 scalings over 24 decades, deletions, unknown keys) or byte-level damage, writes the
 file, runs a command in-process with ``--json`` and checks the invariant of
-:func:`fuzz_inputs.check_run`: exit 0, 1 or 2; never a traceback; exit 2 one line;
+:func:`fuzz_inputs.check_run`: exit 0, 1 or 2 (never 3); never a traceback; exit 2 one line;
 exit 0 with finite, physical numbers.  The number of examples is small so the default
 suite stays fast; the large run is ``benchmarks/bench_fuzz.py``.
 """
