@@ -107,7 +107,8 @@ def atomic_dir(path: str | Path, marker: str | None = None) -> Iterator[Path]:
     """
     path = Path(path)
     with holding_out_dir(path):
-        tmp = Path(tempfile.mkdtemp(dir=path, prefix=f".{path.name}.", suffix=".partial"))
+        label = path.absolute().name or "out"  # "--out .": the folder's own name
+        tmp = Path(tempfile.mkdtemp(dir=path, prefix=f".{label}.", suffix=".partial"))
         try:
             os.chmod(tmp, 0o777 & ~_umask())
             yield tmp

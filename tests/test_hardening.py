@@ -398,6 +398,17 @@ def test_stale_partial_entries_are_cleaned_on_the_next_run(tmp_path: Path) -> No
     assert sorted(p.name for p in (tmp_path / "r").iterdir()) == [".my-notes", "result.json"]
 
 
+def test_out_dot_writes_and_cleans_in_the_current_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    stale = tmp_path / f".{tmp_path.name}.abcd1234.partial"
+    stale.mkdir()
+    with atomic_dir(".", marker="result.json") as tmp:
+        (tmp / "result.json").write_text("{}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result.json"]
+
+
 def test_a_failed_study_report_leaves_no_half_report(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, run_cli: RunCli
 ) -> None:
