@@ -32,6 +32,7 @@ from centripush.models.parameters import (
     Scenario,
     SupportGeometry,
     _below_liftoff,
+    check_duration,
 )
 from centripush.models.platform import blocking_force, liftoff_speed
 
@@ -486,6 +487,8 @@ def check_physics(case: Case) -> None:
     so large that the window [ω_slip, ω_lift) is narrower than rounding (the motion onset
     is then "never", ``null``).
     """
+    if case.scenario.duration is not None:  # bounded work (the simulators check it too)
+        check_duration("scenario.duration", case.scenario.duration, case.period)
     mt, ub = case.total_mass, case.actuator.unbalance
     lift = float(liftoff_speed(mt, ub))
     speed = case.actuator.speed

@@ -53,7 +53,11 @@ def _finite(key: str, value: float) -> None:
     one: ``mass = True`` is not 1 kg) that is finite."""
     if not is_number(value):
         raise ParameterError(key, f"must be a number, got {type(value).__name__} {plain(value)}")
-    if not math.isfinite(value):
+    try:
+        finite = math.isfinite(value)
+    except OverflowError:  # a whole number beyond the float range (10**400)
+        raise ParameterError(key, "is too large for a float") from None
+    if not finite:
         raise ParameterError(key, f"must be a finite number, got {plain(value)}")
 
 
@@ -159,11 +163,8 @@ def check_duration(key: str, duration: float, period: float) -> float:
     """A simulated time [s]: finite, > 0 and at most :data:`MAX_SIMULATED_PERIODS`
     periods ``period`` [s] of the fastest motor; raises :class:`ParameterError` naming
     ``key`` (``scenario.duration``, ``duration``, ``--duration``)."""
-    if isinstance(duration, bool) or not isinstance(duration, int | float):
-        raise ParameterError(key, f"must be a number of seconds, got {plain(duration)}")
+    _positive(key, duration)
     d = float(duration)
-    if not math.isfinite(d) or d <= 0.0:
-        raise ParameterError(key, f"must be a finite number > 0, got {plain(duration)}")
     cap = MAX_SIMULATED_PERIODS * period
     if d > cap * (1.0 + 1e-12):
         raise ParameterError(
@@ -587,8 +588,6 @@ class Case:
         if self.base is not None and not isinstance(self.base, Base):
             raise TypeError(f"base: must be a Base or None, got {type(self.base).__name__}")
         self._check_derived()
-        if self.scenario.duration is not None:
-            check_duration("scenario.duration", self.scenario.duration, self.period)
         m = self.manipulator
         if m.damping_model == "loss_factor":
             assert m.loss_factor is not None

@@ -571,9 +571,16 @@ def test_the_simulated_time_cap_holds_for_the_python_api(paper_platform: Case) -
     cap = MAX_SIMULATED_PERIODS * paper_platform.period
     with pytest.raises(ValueError, match="duration: "):
         simulate(paper_platform, 1.01 * cap, record=False)
+    from centripush.design.case import check_physics
+
+    long = replace_dotted(paper_platform, {"scenario.duration": 1.01 * cap})
     with pytest.raises(ParameterError) as info:
-        replace_dotted(paper_platform, {"scenario.duration": 1.01 * cap})
+        check_physics(long)  # the file boundary; the models may build such copies
     assert info.value.key == "scenario.duration"
+    with pytest.raises(ValueError, match="duration: "):
+        simulate(long, record=False)
+    # a copy at another speed (the motion-onset search) is not refused for its duration
+    assert replace_dotted(long, {"actuator.speed": 2 * paper_platform.actuator.speed})
 
 
 @pytest.mark.slow
@@ -707,6 +714,28 @@ def test_parameters_take_numpy_numbers_and_refuse_booleans() -> None:
         Platform(mass=np.float64(-1.0), friction=0.4)
     assert str(info.value) == "platform.mass: must be > 0, got -1.0"  # not np.float64(-1.0)
     assert shown(np.float64(2.5)) == "2.5" and shown(np.int64(3)) == "3"
+
+
+# -- the reproducers benchmarks/bench_fuzz.py kept ------------------------------------------
+@pytest.mark.parametrize("path", sorted(CORPUS.glob("fuzz-*.toml")), ids=lambda p: p.stem)
+def test_bench_fuzz_reproducers_keep_the_invariant(path: Path, tmp_path: Path) -> None:
+    from fuzz_inputs import check_run, run_command
+
+    command = path.stem.split("-")[1]  # fuzz-COMMAND-SEED
+    if command == "planar":
+        command = path.stem.split("-")[2]
+    args: list[str | Path] = [command, path, "--json"]
+    if command == "study":
+        args += ["--out", tmp_path / "out", "--no-report", "--workers", "1"]
+    run = run_command(args)
+    assert check_run(command, run) is None, run.err
+
+
+def test_api_reproducers_of_bench_fuzz(paper_platform: Case) -> None:
+    from centripush.models.hybrid import simulate
+
+    with pytest.raises(ParameterError, match="too large for a float"):
+        simulate(paper_platform, 10**400, record=False)  # OverflowError before
 
 
 # -- design outcomes ---------------------------------------------------------------------------

@@ -235,15 +235,17 @@ class PlanarCase:
                 f"{spread:.6g} m the largest distance between supports): not the yaw "
                 "inertia of a rigid body that reaches its supports",
             )
-        if self.scenario.duration is not None:
-            check_duration("scenario.duration", self.scenario.duration, self.fastest_period)
 
     def check_below_liftoff(self) -> None:
         """Raise :class:`ParameterError` naming the fastest motor's speed when it is at or
-        past :attr:`liftoff_speed` (the rule of a 1-D case's ``actuator.speed``, checked
-        where a case file is read: models may scan past it, e.g. for the tipping speed)."""
+        past :attr:`liftoff_speed` (the rule of a 1-D case's ``actuator.speed``), or
+        ``scenario.duration`` when it is longer than a run may be; checked where a case
+        file is read, as :func:`~centripush.design.case.check_physics` does for a 1-D
+        case: models may scan past both (the tipping speed, the motion onset)."""
         fastest = max(self.motors, key=lambda m: abs(m.speed))
         _below_liftoff(f"{fastest.key}.speed", fastest.speed, self.liftoff_speed)
+        if self.scenario.duration is not None:
+            check_duration("scenario.duration", self.scenario.duration, self.fastest_period)
 
     @property
     def liftoff_speed(self) -> float:
