@@ -262,7 +262,7 @@ BOUNDARY_RULES: tuple[tuple[str, str, str], ...] = (
         "(fastest) motor (1e4 s)",
         "rejected, the key (`--duration` for the option)",
         "a recorded run's memory grows with its periods: at the bound it stays well under "
-        "2 GB (1e4 s peaked at 23.8 GB); an adaptive run stops there too",
+        "2 GB; an adaptive run stops there too",
     ),
     (
         "a boolean where a number goes (`mass = true`), in a file or from Python",

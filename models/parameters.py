@@ -154,8 +154,8 @@ def _angle(key: str, value: float) -> float:
 
 
 #: most periods of the fastest motor one simulation covers: the memory of a recorded run
-#: grows with the simulated periods (benchmarks/RESULTS.md, "Bounded work"); at this
-#: many a run stays well under 2 GB (about 70 s at 900 rad/s)
+#: (1-D or planar) grows in proportion to its simulated periods, and at this many it stays
+#: well under 2 GB (70 s at 900 rad/s)
 MAX_SIMULATED_PERIODS = 10_000
 
 
