@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
@@ -282,6 +282,462 @@ def test_a_failed_report_leaves_the_folder_as_it_was(
     assert not (tmp_path / "r").exists()
 
 
+# -- output folders: one run at a time, no link followed (issue 26) ------------------------
+_HOLDER = """
+import sys
+from centripush.design.output import claim_out_dir
+claim_out_dir(sys.argv[1])
+print("held", flush=True)
+sys.stdin.read()
+"""
+
+
+@pytest.fixture
+def held_folder(tmp_path: Path) -> Iterator[tuple[Path, int]]:
+    """A folder claimed by another process (its pid) until the test ends."""
+    import subprocess
+    import sys
+
+    folder = tmp_path / "busy"
+    holder = subprocess.Popen(
+        [sys.executable, "-c", _HOLDER, str(folder)],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+        cwd=Path(__file__).parents[1],
+    )
+    assert holder.stdout is not None and holder.stdout.readline().strip() == "held"
+    yield folder, holder.pid
+    assert holder.stdin is not None
+    holder.stdin.close()
+    holder.wait()
+    holder.stdout.close()
+
+
+@pytest.mark.parametrize("command", ["study", "simulate", "report", "reproduce", "identify"])
+def test_a_second_run_into_a_folder_is_refused_naming_the_holder(
+    command: str, held_folder: tuple[Path, int], run_cli: RunCli
+) -> None:
+    from centripush.design.case import bundled_case
+
+    folder, pid = held_folder
+    trace = bundled_case("identify-example").with_name("identify-example-trace.csv")
+    argv: dict[str, tuple[str | Path, ...]] = {
+        "study": ("study", CORPUS / "study-speed-1e-9.toml"),
+        "simulate": ("simulate", CORPUS / "no-requirements.toml"),
+        "report": ("report", CORPUS / "no-requirements.toml"),
+        "reproduce": ("reproduce",),
+        "identify": ("identify", bundled_case("identify-example"), trace),
+    }
+    code, out, err = run_cli(*argv[command], "--out", folder, "--json")
+    assert code == 2 and out == ""
+    line = one_error_line(err)
+    assert ": --out: in use by another centripush run" in line and f"pid {pid}" in line
+    assert sorted(p.name for p in folder.iterdir()) == [".centripush.lock"]  # nothing written
+
+
+def test_a_claim_is_released_and_a_folder_left_empty_is_removed(tmp_path: Path) -> None:
+    from centripush.design.output import claim_out_dir, holding_out_dir, release_out_dirs
+
+    folder = tmp_path / "a" / "b"
+    with holding_out_dir(folder), holding_out_dir(tmp_path / "a" / ".." / "a" / "b"):
+        assert (folder / ".centripush.lock").read_text().strip() == str(os.getpid())
+    assert not folder.exists()  # created for the claim and left empty
+    claim_out_dir(folder)
+    (folder / "kept.txt").write_text("x")
+    release_out_dirs()
+    assert sorted(p.name for p in folder.iterdir()) == ["kept.txt"]
+    with pytest.raises(OutputError, match="empty path"):
+        claim_out_dir("")
+
+
+@pytest.mark.parametrize("command", ["study", "reproduce"])
+def test_an_empty_out_is_refused_everywhere(command: str, run_cli: RunCli) -> None:
+    argv = ("study", CORPUS / "study-speed-1e-9.toml") if command == "study" else ("reproduce",)
+    code, out, err = run_cli(*argv, "--out", "", "--json")
+    assert code == 2 and out == ""
+    assert ": --out: empty path" in one_error_line(err)
+
+
+def test_a_link_planted_in_a_study_folder_is_not_followed(tmp_path: Path, run_cli: RunCli) -> None:
+    elsewhere = tmp_path / "precious.txt"
+    elsewhere.write_text("not a study's points: no newline at the end")
+    folder = tmp_path / "s"
+    folder.mkdir()
+    (folder / "points.jsonl").symlink_to(elsewhere)
+    code, out, err = run_cli(
+        "study", CORPUS / "study-speed-1e-9.toml", "--out", folder, "--json", "--workers", "1"
+    )
+    assert code == 2 and out == ""
+    line = one_error_line(err)
+    assert "points.jsonl is a symbolic link" in line and ": --out: " in line
+    assert elsewhere.read_text() == "not a study's points: no newline at the end"
+    (folder / "points.jsonl").unlink()
+    (folder / "figures").symlink_to(tmp_path, target_is_directory=True)
+    code, out, err = run_cli(
+        "study", CORPUS / "study-speed-1e-9.toml", "--out", folder, "--json", "--workers", "1"
+    )
+    assert code == 2 and "figures is a symbolic link" in one_error_line(err)
+    assert not (tmp_path / "report.html").exists() and not list(tmp_path.glob("*.svg"))
+
+
+def test_stale_partial_entries_are_cleaned_on_the_next_run(tmp_path: Path) -> None:
+    beside = tmp_path / ".r.abcd1234.partial"
+    inside = tmp_path / "r" / ".figures.abcd_123.old"
+    for d in (beside, inside):
+        d.mkdir(parents=True)
+        (d / "half.svg").write_text("<svg")
+    torn = tmp_path / "r" / ".report.md.x1y2z3w4.tmp"
+    torn.write_text("half")
+    mine = tmp_path / "r" / ".my-notes"
+    mine.write_text("the user's")
+    with atomic_dir(tmp_path / "r", marker="result.json") as tmp:
+        (tmp / "result.json").write_text("{}")
+    assert not beside.exists() and not inside.exists() and not torn.exists()
+    assert mine.read_text() == "the user's"
+    assert sorted(p.name for p in (tmp_path / "r").iterdir()) == [".my-notes", "result.json"]
+
+
+def test_out_dot_writes_and_cleans_in_the_current_folder(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    stale = tmp_path / f".{tmp_path.name}.abcd1234.partial"
+    stale.mkdir()
+    with atomic_dir(".", marker="result.json") as tmp:
+        (tmp / "result.json").write_text("{}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result.json"]
+
+
+def test_a_failed_study_report_leaves_no_half_report(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, run_cli: RunCli
+) -> None:
+    from centripush.design.study import report as study_report
+
+    real = study_report.render_report
+
+    def killed_after_the_figures(title: str, sections: list, out: Path) -> None:
+        real(title, sections, out)
+        raise RuntimeError("killed before the rename")
+
+    monkeypatch.setattr(study_report, "render_report", killed_after_the_figures)
+    folder = tmp_path / "s"
+    code, _, _ = run_cli(
+        "study", CORPUS / "study-speed-1e-9.toml", "--out", folder, "--json", "--workers", "1"
+    )
+    assert code == 3
+    names = sorted(p.name for p in folder.iterdir())
+    assert names == ["points.jsonl", "results.csv", "study.json"]  # no report, no figures
+
+
+# -- processes: a killed study takes its pool workers with it (issue 26) --------------------
+def _children(pid: int) -> set[int]:
+    path = Path(f"/proc/{pid}/task/{pid}/children")
+    return {int(p) for p in path.read_text().split()} if path.exists() else set()
+
+
+def _alive(pid: int) -> bool:
+    """Running (a zombie waiting for a reaper that never comes counts as ended)."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except FileNotFoundError:
+        return False
+    state = next(line for line in status.splitlines() if line.startswith("State:"))
+    return "Z" not in state.split()[1]
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="reads /proc (Linux)")
+def test_sigkill_of_a_study_ends_its_pool_workers(tmp_path: Path) -> None:
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from centripush.design.case import bundled_case
+
+    study = tmp_path / "long.toml"
+    study.write_text(
+        f'base = "{bundled_case("paper-platform")}"\ncompute = "periodic"\n[vary]\n'
+        '"actuator.speed" = { from = 750.0, to = 1120.0, count = 400 }\n'
+    )
+    run = subprocess.Popen(
+        [sys.executable, "-m", "centripush.design.cli", "study", str(study),
+         "--out", str(tmp_path / "s"), "--workers", "2", "--json"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=Path(__file__).parents[1],
+    )  # fmt: skip
+    try:
+        workers: set[int] = set()
+        for _ in range(600):  # until both workers are up (polling, no timing asserted)
+            workers = _children(run.pid)
+            if len(workers) >= 2 or run.poll() is not None:
+                break
+            time.sleep(0.1)
+        assert len(workers) >= 2, "the study did not start its workers"
+        run.send_signal(signal.SIGKILL)
+        run.wait()
+        for _ in range(300):
+            if not any(_alive(w) for w in workers):
+                break
+            time.sleep(0.1)
+        assert not any(_alive(w) for w in workers), "pool workers outlived the study"
+    finally:
+        if run.poll() is None:
+            run.kill()
+            run.wait()
+        for w in workers:
+            if _alive(w):
+                os.kill(w, signal.SIGKILL)
+
+
+# -- issue 26: input errors, not crashes; bounded work; typed study values -----------------
+#: (corpus file, key the one-line error must name): refused by limits and simulate
+REJECTED_26 = [
+    ("planar-speed-1e150.toml", "actuator.motor[0].speed"),
+    ("planar-yaw-inertia-1e-28.toml", "platform.yaw_inertia"),
+    ("duration-1e4.toml", "scenario.duration"),
+]
+
+
+@pytest.mark.parametrize(("name", "key"), REJECTED_26)
+@pytest.mark.parametrize("command", ["limits", "simulate"])
+def test_issue_26_reproducers_are_input_errors(
+    name: str, key: str, command: str, run_cli: RunCli
+) -> None:
+    code, out, err = run_cli(command, CORPUS / name, "--json")
+    assert code == 2 and out == ""
+    line = one_error_line(err)
+    assert f"{name}: {key}: " in line
+
+
+def test_a_planar_speed_past_lift_off_is_refused_with_the_1d_rule() -> None:
+    from centripush.design.planar_case import load_any_case
+
+    with pytest.raises(CaseError, match="at or past the lift-off speed") as info:
+        load_any_case(CORPUS / "planar-speed-1e150.toml")
+    one_d = load_case(CORPUS / "no-requirements.toml")
+    with pytest.raises(ParameterError, match="at or past the lift-off speed"):
+        from centripush.design.case import check_physics
+
+        check_physics(replace_dotted(one_d, {"actuator.speed": 1e150}))
+    assert "1e+150 rad/s" in str(info.value)
+
+
+def test_a_huge_phase_is_reduced_to_one_turn() -> None:
+    from centripush.design.planar_case import load_any_case
+
+    case = load_any_case(CORPUS / "planar-phase-1e300.toml")
+    phase = case.motors[0].phase  # type: ignore[union-attr]
+    assert phase == math.fmod(1e300, 2 * math.pi) and abs(phase) < 2 * math.pi
+    one_d = replace_dotted(load_case(CORPUS / "no-requirements.toml"), {"actuator.phase": 7.0})
+    assert one_d.actuator.phase == pytest.approx(7.0 - 2 * math.pi, abs=1e-15)
+    within = replace_dotted(one_d, {"actuator.phase": 3.0})
+    assert within.actuator.phase == 3.0  # within one turn: kept as written
+
+
+def test_the_yaw_inertia_bound_is_relative_to_the_support_spread() -> None:
+    from dataclasses import replace
+
+    from centripush.design.planar_case import bundled_planar_case, load_any_case
+    from centripush.models.planar.case import MIN_YAW_INERTIA_RATIO, PlanarCase
+
+    case = load_any_case(bundled_planar_case("paper-robot-planar"))
+    assert isinstance(case, PlanarCase)
+    least = MIN_YAW_INERTIA_RATIO * case.total_mass * case.platform.support_spread**2
+    assert case.platform.yaw_inertia > 100 * least  # the bundled robot is far above
+    ok = replace(case, platform=replace(case.platform, yaw_inertia=1.01 * least))
+    assert ok.platform.yaw_inertia == 1.01 * least
+    with pytest.raises(ParameterError) as info:
+        replace(case, platform=replace(case.platform, yaw_inertia=0.99 * least))
+    assert info.value.key == "platform.yaw_inertia"
+
+
+@pytest.mark.parametrize("planar", [False, True])
+def test_a_long_duration_option_is_refused_before_any_work(planar: bool, run_cli: RunCli) -> None:
+    from centripush.design.planar_case import bundled_planar_case
+    from centripush.models.parameters import MAX_SIMULATED_PERIODS
+
+    case = bundled_planar_case("paper-robot-planar") if planar else CORPUS / "no-requirements.toml"
+    code, out, err = run_cli("simulate", case, "--duration", "1e4", "--json")
+    assert code == 2 and out == ""
+    line = one_error_line(err)
+    assert ": --duration: " in line and f"more than the {MAX_SIMULATED_PERIODS}" in line
+
+
+def test_the_simulated_time_cap_holds_for_the_python_api(paper_platform: Case) -> None:
+    from centripush.models.hybrid import simulate
+    from centripush.models.parameters import MAX_SIMULATED_PERIODS
+
+    cap = MAX_SIMULATED_PERIODS * paper_platform.period
+    with pytest.raises(ValueError, match="duration: "):
+        simulate(paper_platform, 1.01 * cap, record=False)
+    from centripush.design.case import check_physics
+
+    long = replace_dotted(paper_platform, {"scenario.duration": 1.01 * cap})
+    with pytest.raises(ParameterError) as info:
+        check_physics(long)  # the file boundary; the models may build such copies
+    assert info.value.key == "scenario.duration"
+    with pytest.raises(ValueError, match="duration: "):
+        simulate(long, record=False)
+    # a copy at another speed (the motion-onset search) is not refused for its duration
+    assert replace_dotted(long, {"actuator.speed": 2 * paper_platform.actuator.speed})
+
+
+@pytest.mark.slow
+def test_planar_limits_with_beating_motors_do_not_run_away(run_cli: RunCli) -> None:
+    """900 and 900.0001 rad/s beat with a period of 6e4 s: no window of a run can settle,
+    and the adaptive free run stops after its first run (it doubled to 20 s before)."""
+    from centripush.design.planar_case import load_any_case
+    from centripush.models.planar import simulate_planar
+    from centripush.models.planar.dynamics import ADAPTIVE_LIMIT, beat_period
+
+    case = load_any_case(CORPUS / "planar-beat.toml")
+    assert beat_period([m.speed for m in case.motors]) > ADAPTIVE_LIMIT  # type: ignore[union-attr]
+    free = simulate_planar(case.__class__(**{**case.__dict__, "push": False}))  # type: ignore[arg-type]
+    assert free.status.value == "not_steady" and "beat" in free.message
+    assert free.t[-1] < ADAPTIVE_LIMIT / 4
+    code, out, _ = run_cli("limits", CORPUS / "planar-beat.toml", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["status"] == "not_steady" and data["tipping_speed"] > 900
+
+
+def test_beat_period() -> None:
+    from centripush.models.planar.dynamics import beat_period
+
+    assert beat_period([900.0, -900.0]) == 0.0
+    assert beat_period([900.0, 850.0]) == 0.0  # commensurate: whole common periods
+    assert beat_period([900.0, 900.0001]) == pytest.approx(2 * math.pi / 1e-4, rel=1e-6)
+
+
+def test_a_grid_too_large_is_refused_before_the_plan_is_built(run_cli: RunCli) -> None:
+    from centripush.design.study.studyfile import MAX_POINTS
+
+    with pytest.raises(CaseError) as info:
+        load_study(CORPUS / "study-grid-1e8.toml")
+    assert info.value.key == "vary" and "10000 x 10000 = 100000000" in str(info.value)
+    assert f"more than {MAX_POINTS}" in str(info.value)
+    docs = (Path(__file__).parents[1] / "docs" / "study-file.md").read_text()
+    assert f"is at most {MAX_POINTS}" in docs
+
+
+def test_a_study_varies_the_number_of_motors(run_cli: RunCli, tmp_path: Path) -> None:
+    from centripush.design.study import plan
+
+    study = load_study(CORPUS / "study-motors.toml")
+    assert [p["actuator.motors"] for p in plan(study)] == [1, 2, 3]
+    assert all(type(p["actuator.motors"]) is int for p in plan(study))
+    code, out, err = run_cli(
+        "study", CORPUS / "study-motors.toml", "--out", tmp_path / "m", "--json",
+        "--workers", "1", "--no-report",
+    )  # fmt: skip
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["counts"]["bad_input"] == 0 and data["counts"]["ok"] == 3
+    rows = (tmp_path / "m" / "results.csv").read_text().splitlines()[1:]
+    assert [r.split(",")[0] for r in rows] == ["1", "2", "3"]
+
+
+def test_a_frictionless_study_point_names_the_friction(run_cli: RunCli, tmp_path: Path) -> None:
+    code, _, err = run_cli(
+        "study", CORPUS / "study-friction-0-10.toml", "--out", tmp_path / "f", "--json",
+        "--workers", "1", "--no-report",
+    )  # fmt: skip
+    assert code == 0, err
+    rows = (tmp_path / "f" / "results.csv").read_text().splitlines()
+    first = rows[1]
+    assert first.startswith("0.0,") and ",bad_input," in first
+    assert "platform.friction: must be > 0: a frictionless platform" in first
+    assert "actuator.speed" not in first
+
+
+# -- issue 26: the Python API checks its arguments like the files do -------------------------
+def test_the_api_refuses_what_is_not_a_case(paper_platform: Case) -> None:
+    import centripush as cp
+
+    for call in (cp.limits, cp.periodic_orbit, cp.simulate, cp.optimise, cp.design_case):
+        with pytest.raises(TypeError, match=r"^case: must be a Case"):
+            call(None)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"^case: "):
+        cp.write_report("paper-platform.toml", "out")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"^case: "):
+        cp.replace_dotted("3", {"platform.mass": 1.0})  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match=r"^study: "):
+        cp.run_study(CORPUS / "study-motors.toml", "out")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"^workers: must be a whole number >= 1"):
+        cp.run_study(load_study(CORPUS / "study-motors.toml"), "out", workers=0)
+
+
+@pytest.mark.parametrize(
+    ("kw", "name"),
+    [
+        ({"max_steps": 0}, "max_steps"),
+        ({"max_steps": 2.5}, "max_steps"),
+        ({"max_steps": True}, "max_steps"),
+        ({"grid": (0, 0, 0)}, "grid[0]"),
+        ({"grid": (5, 0, 1)}, "grid[1]"),
+        ({"grid": 5}, "grid"),
+        ({"trust": 0.0}, "trust"),
+        ({"trust": math.nan}, "trust"),
+    ],
+)
+def test_optimise_refuses_settings_that_compute_nothing(
+    kw: dict[str, object], name: str, case_paths: dict[str, Path]
+) -> None:
+    import centripush as cp
+
+    case = load_case(case_paths["worked-example"])
+    with pytest.raises((TypeError, ValueError)) as info:
+        cp.optimise(case, **kw)  # type: ignore[arg-type]
+    assert str(info.value).startswith(f"{name}: ")
+
+
+def test_parameters_take_numpy_numbers_and_refuse_booleans() -> None:
+    import numpy as np
+
+    from centripush.models.parameters import Actuator, Platform
+
+    act = Actuator(
+        motors=np.int64(2),  # type: ignore[arg-type]
+        eccentric_mass=np.float64(2.1e-4),
+        eccentricity=np.float32(1.77e-3),  # type: ignore[arg-type]
+        speed=np.float64(900.0),
+    )
+    assert act.motors == 2 and type(act.motors) is int
+    assert type(act.eccentric_mass) is float and type(act.eccentricity) is float
+    for bad in (True, np.bool_(True), "0.1", None):
+        with pytest.raises(ParameterError) as info:
+            Platform(mass=bad, friction=0.4)  # type: ignore[arg-type]
+        assert info.value.key == "platform.mass" and "must be a number" in str(info.value)
+    with pytest.raises(ParameterError, match="whole number"):
+        Actuator(motors=2.0, eccentric_mass=1e-4, eccentricity=1e-3, speed=900.0)  # type: ignore[arg-type]
+    with pytest.raises(ParameterError) as info:
+        Platform(mass=np.float64(-1.0), friction=0.4)
+    assert str(info.value) == "platform.mass: must be > 0, got -1.0"  # not np.float64(-1.0)
+    assert shown(np.float64(2.5)) == "2.5" and shown(np.int64(3)) == "3"
+
+
+# -- the reproducers benchmarks/bench_fuzz.py kept ------------------------------------------
+@pytest.mark.parametrize("path", sorted(CORPUS.glob("fuzz-*.toml")), ids=lambda p: p.stem)
+def test_bench_fuzz_reproducers_keep_the_invariant(path: Path, tmp_path: Path) -> None:
+    from fuzz_inputs import check_run, run_command
+
+    command = path.stem.split("-")[1]  # fuzz-COMMAND-SEED
+    if command == "planar":
+        command = path.stem.split("-")[2]
+    args: list[str | Path] = [command, path, "--json"]
+    if command == "study":
+        args += ["--out", tmp_path / "out", "--no-report", "--workers", "1"]
+    run = run_command(args)
+    assert check_run(command, run) is None, run.err
+
+
+def test_api_reproducers_of_bench_fuzz(paper_platform: Case) -> None:
+    from centripush.models.hybrid import simulate
+
+    with pytest.raises(ParameterError, match="too large for a float"):
+        simulate(paper_platform, 10**400, record=False)  # OverflowError before
+
+
 # -- design outcomes ---------------------------------------------------------------------------
 @pytest.mark.slow
 def test_a_base_that_cannot_be_sized_fails_the_outcome(run_cli: RunCli) -> None:
@@ -311,9 +767,12 @@ def test_the_design_does_not_depend_on_the_start_or_the_duration(
                 assert other[key] == pytest.approx(ref[key], rel=1e-6), (change, key)
 
 
-def test_an_unexpected_error_is_one_line_and_exit_2(
+def test_an_unexpected_error_is_an_internal_error_exit_3(
     monkeypatch: pytest.MonkeyPatch, run_cli: RunCli
 ) -> None:
+    """Issue 26: an exception that is not the input's is exit 3, one line saying it is
+    centripush's own error (type and message), not blaming the case file; ``--debug``
+    (before or after the subcommand) adds the traceback."""
     import warnings
 
     import numpy as np
@@ -327,9 +786,34 @@ def test_an_unexpected_error_is_one_line_and_exit_2(
 
     monkeypatch.setattr(limits_command, "run", broken)
     code, out, err = run_cli("limits", CORPUS / "no-requirements.toml")
-    line = one_error_line(err)
-    assert code == 2 and out == ""
-    assert "no-requirements.toml: cannot be treated: ZeroDivisionError" in line
+    lines = err.strip().splitlines()
+    assert code == 3 and out == "" and len(lines) == 1, err
+    assert lines[0].startswith("centripush: internal error of centripush")
+    assert "ZeroDivisionError: float division by zero second line" in lines[0]
+    assert "no-requirements.toml" not in lines[0] and "--debug" in lines[0]
+    for argv in (("--debug", "limits", CORPUS / "no-requirements.toml"),
+                 ("limits", CORPUS / "no-requirements.toml", "--debug")):  # fmt: skip
+        code, out, err = run_cli(*argv)
+        assert code == 3 and "Traceback (most recent call last)" in err
+        assert err.strip().splitlines()[-1].startswith("centripush: internal error")
+
+
+@pytest.mark.parametrize("exc", [RuntimeError("boom"), MemoryError(), AttributeError("x")])
+def test_every_kind_of_internal_error_is_exit_3(
+    exc: BaseException, monkeypatch: pytest.MonkeyPatch, run_cli: RunCli
+) -> None:
+    from centripush.design.commands import periodic as periodic_command
+
+    def broken(args: object) -> int:
+        raise exc
+
+    monkeypatch.setattr(periodic_command, "run", broken)
+    code, out, err = run_cli("periodic", CORPUS / "no-requirements.toml", "--json")
+    assert code == 3 and out == ""
+    (line,) = err.strip().splitlines()
+    assert line.startswith("centripush: internal error") and type(exc).__name__ in line
+    if isinstance(exc, MemoryError):
+        assert "out of memory" in line
 
 
 @pytest.mark.slow

@@ -17,16 +17,13 @@ from __future__ import annotations
 
 import argparse
 import io
-import os
-import shutil
-import tempfile
 import tomllib
 from pathlib import Path
 from typing import Any
 
 from centripush.design.case import CaseError
 from centripush.design.commands._common import read_case
-from centripush.design.output import check_out_dir, print_json
+from centripush.design.output import atomic_dir, claim_out_dir, print_json
 from centripush.design.toml_text import toml_key, toml_tables, toml_value
 from centripush.design.trace import (
     DEFAULT_FORCE_COLUMN,
@@ -88,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
     trace = load_trace(args.trace, time_column=args.time_column, force_column=args.force_column)
     keys = tuple(k.strip() for k in str(args.fit).split(",") if k.strip())
     if args.out is not None:
-        check_out_dir(args.out)  # a bad --out fails before the fit, not after it
+        claim_out_dir(args.out)  # a bad --out fails before the fit, not after it
     try:
         result = identify(case, trace, fit=keys)
     except TraceCheckError as exc:  # the trace cannot be a push of this case
@@ -298,34 +295,22 @@ def write_outputs(
     *,
     uncertainty: bool = False,
 ) -> Path:
-    """Write fitted.toml, fit.svg and report.md into ``out_dir`` (through a temporary folder).
+    """Write fitted.toml, fit.svg and report.md into ``out_dir``, all or none
+    (:func:`~centripush.design.output.atomic_dir`, with fitted.toml moved in last: a folder
+    holding a fitted.toml holds the figure and report of the same fit).
 
     ``uncertainty``: fitted.toml's ``[uncertainty]`` table is real, not commented out
     (:func:`fitted_case_toml`).  Returns ``out_dir`` as a Path.
     """
     out = Path(out_dir)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp"))
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes 0700; the outputs must be readable
-        (tmp / "fitted.toml").write_text(
-            fitted_case_toml(result, case_path, uncertainty=uncertainty), encoding="utf-8"
-        )
-        buf = io.StringIO()
-        result.plot().savefig(buf, format="svg")
+    toml = fitted_case_toml(result, case_path, uncertainty=uncertainty)
+    buf = io.StringIO()
+    result.plot().savefig(buf, format="svg")
+    report = report_markdown(result, case_path)
+    with atomic_dir(out, marker="fitted.toml") as tmp:
+        (tmp / "fitted.toml").write_text(toml, encoding="utf-8")
         (tmp / "fit.svg").write_text(buf.getvalue(), encoding="utf-8")
-        (tmp / "report.md").write_text(report_markdown(result, case_path), encoding="utf-8")
-        if out.exists():  # an existing folder: each file replaced atomically
-            for f in tmp.iterdir():
-                os.replace(f, out / f.name)
-            tmp.rmdir()
-        else:
-            os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+        (tmp / "report.md").write_text(report, encoding="utf-8")
     return out
 
 

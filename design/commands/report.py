@@ -14,7 +14,7 @@ import argparse
 import sys
 
 from centripush.design.commands._common import elapsed, read_case
-from centripush.design.output import check_out_dir, print_json
+from centripush.design.output import claim_out_dir, print_json
 from centripush.design.report import default_out_dir, report_status, write_case_report
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
@@ -36,7 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     case = read_case(args.case)
     out = args.out if args.out is not None else default_out_dir(case)
-    check_out_dir(out)
+    claim_out_dir(out)
     with elapsed(f"report {case.name}", enabled=not args.json) as line:
         html_path, md_path = write_case_report(case, out, lambda s: setattr(line, "stage", s))
     status, message, ok = report_status(case)  # computed once, for the report (cached)

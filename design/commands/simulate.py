@@ -17,11 +17,12 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from centripush.design.case import CaseError
 from centripush.design.commands._common import read_any_case
 from centripush.design.figures import simulation_figure
 from centripush.design.output import (
-    atomic_write,
-    check_out_dir,
+    atomic_dir,
+    claim_out_dir,
     print_json,
     progress,
     say_written,
@@ -30,6 +31,7 @@ from centripush.design.planar_commands import run_simulate
 from centripush.design.report_kit import svg_text
 from centripush.models.display import display_value
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
+from centripush.models.parameters import MAX_SIMULATED_PERIODS, ParameterError, check_duration
 from centripush.models.planar import PlanarCase
 
 __all__ = ["HELP", "NAME", "add_arguments", "run", "write_outputs"]
@@ -44,14 +46,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--duration",
         type=float,
         default=None,
-        help="simulated time in s (default: the case's scenario.duration, else until steady)",
+        help="simulated time in s (default: the case's scenario.duration, else until steady); "
+        f"at most {MAX_SIMULATED_PERIODS} periods of the fastest motor",
     )
     parser.add_argument("--json", action="store_true", help="one JSON object on stdout")
     parser.add_argument("--out", default=None, help="directory for timeseries.csv and a figure")
 
 
 def write_outputs(result: SimulationResult, out_dir: str | Path) -> list[Path]:
-    """Write the time series (CSV) and the figure of a recorded run into ``out_dir``.
+    """Write the time series (CSV) and the figure of a recorded run into ``out_dir``
+    (both or neither: :func:`~centripush.design.output.atomic_dir`).
 
     The simulator records an event's instant twice (the states before and after it);
     the CSV keeps the last row of every instant, so its times increase strictly and
@@ -75,17 +79,23 @@ def write_outputs(result: SimulationResult, out_dir: str | Path) -> list[Path]:
     for row, following in zip(rows, [*rows[1:], None], strict=True):
         if following is None or following[0] != row[0]:  # the last row of its instant
             buf.write(",".join(row) + "\n")
-    paths = [atomic_write(out / "timeseries.csv", buf.getvalue())]
-    paths.append(
-        atomic_write(out / "simulation.svg", svg_text(simulation_figure(result), "simulation"))
-    )
-    return paths
+    svg = svg_text(simulation_figure(result), "simulation")
+    with atomic_dir(out, marker="timeseries.csv") as tmp:
+        (tmp / "timeseries.csv").write_text(buf.getvalue(), encoding="utf-8")
+        (tmp / "simulation.svg").write_text(svg, encoding="utf-8")
+    return [out / "timeseries.csv", out / "simulation.svg"]
 
 
 def run(args: argparse.Namespace) -> int:
     if args.out is not None:
-        check_out_dir(args.out)
+        claim_out_dir(args.out)
     case = read_any_case(args.case)
+    if args.duration is not None:  # bounded work: at most MAX_SIMULATED_PERIODS periods
+        period = case.fastest_period if isinstance(case, PlanarCase) else case.period
+        try:
+            check_duration("--duration", args.duration, period)
+        except ParameterError as exc:
+            raise CaseError(args.case, exc.key, exc.reason) from None
     if isinstance(case, PlanarCase):  # the planar model, docs/model.md §12
         return run_simulate(case, args)
     duration = args.duration if args.duration is not None else case.scenario.duration

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from centripush.design.output import atomic_write
+from centripush.design.output import atomic_write, held_out_dirs, holding_out_dir
 from centripush.design.study.evaluate import STATUSES, evaluate_group
 from centripush.design.study.plan import groups_of, points_of
 from centripush.design.study.store import PointStore
@@ -27,6 +27,7 @@ from centripush.design.study.studyfile import Study
 from centripush.design.study.table import RESULTS_FILE, results_csv
 from centripush.design.study_status import StudyStatus
 from centripush.models import display
+from centripush.models.parameters import whole_argument
 
 if TYPE_CHECKING:
     import matplotlib.figure
@@ -115,6 +116,49 @@ class RunSummary:
         return figures[0].fig
 
 
+#: s, how often a pool worker checks that the study that started it is still alive
+PARENT_POLL = 0.5
+
+
+def _end_with_parent(parent: int) -> None:
+    """Initializer of the study's pool workers: they end with the study process.
+
+    A worker forked by the pool shares nothing it needs with the study's output folder:
+    it closes its copies of the folder locks (the lock belongs to the run).  On Linux it
+    asks the kernel for SIGKILL when its parent dies (``prctl(PR_SET_PDEATHSIG)``: the
+    workers are forked by the thread that runs :func:`run_study`, which outlives them);
+    everywhere a daemon thread polls ``os.getppid()`` every :data:`PARENT_POLL` s and
+    ends the worker once the study is gone (killed with SIGKILL, its workers would
+    otherwise live on, reparented, holding their memory).
+    """
+    import signal
+    import sys
+    import threading
+
+    for fd in held_out_dirs():
+        try:
+            os.close(fd)
+        except OSError:
+            pass
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL)
+        os._exit(1)
+
+    if os.getppid() != parent:  # the study died before this worker started
+        os._exit(1)
+    threading.Thread(target=watch, name="centripush-parent-watch", daemon=True).start()
+
+
 def _dask_executor(scheduler: str, workers: int | None) -> tuple[cf.Executor, Callable[[], None]]:
     """A ``concurrent.futures`` executor on a Dask cluster, and how to shut it down.
 
@@ -160,8 +204,27 @@ def run_study(
     ``workers`` processes (default: the CPU count).  ``scheduler``: a Dask scheduler
     address, or ``"local"`` for a local Dask cluster of ``workers`` processes: the same
     submit / as-completed loop runs on Dask's ``concurrent.futures`` executor.
-    ``on_progress(done, total)`` is called after every finished point.
+    ``on_progress(done, total)`` is called after every finished point.  The folder is
+    claimed for the run (:func:`~centripush.design.output.holding_out_dir`): a second
+    run into it is refused.
     """
+    if not isinstance(study, Study):
+        raise TypeError(
+            f"study: must be a Study (centripush.load_study reads one), got {type(study).__name__}"
+        )
+    if workers is not None:
+        workers = whole_argument("workers", workers, 1)
+    with holding_out_dir(out_dir):
+        return _run_study(study, out_dir, workers, scheduler, on_progress)
+
+
+def _run_study(
+    study: Study,
+    out_dir: str | Path,
+    workers: int | None,
+    scheduler: str | None,
+    on_progress: Callable[[int, int], None] | None,
+) -> RunSummary:
     start = time.perf_counter()
     points = points_of(study)
     store = PointStore(out_dir, study)
@@ -191,7 +254,9 @@ def run_study(
             if scheduler is not None:
                 executor, close = _dask_executor(scheduler, workers)
             else:
-                executor = cf.ProcessPoolExecutor(max_workers=workers)
+                executor = cf.ProcessPoolExecutor(
+                    max_workers=workers, initializer=_end_with_parent, initargs=(os.getpid(),)
+                )
                 close = executor.shutdown
             try:
                 futures = [executor.submit(evaluate_group, study.base, g) for g in todo]
