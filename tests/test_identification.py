@@ -308,7 +308,7 @@ def test_command_json_and_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[
     assert fitted.actuator == load_case(EXAMPLE).actuator
     assert fitted.name == "identify-example-fitted"
     svg = (out / "fit.svg").read_text()
-    assert "<svg" in svg and "[mN]" in svg and "[s]" in svg
+    assert "<svg" in svg and "[mN]" in svg and "[ms]" in svg
     report = (out / "report.md").read_text()
     assert "platform.friction" in report and "fit.svg" in report
     # a second run into the existing folder replaces the files; text output without --json
