@@ -28,7 +28,15 @@ import matplotlib.figure
 import matplotlib.ticker
 import numpy as np
 
-from centripush.design.report_kit import Figure, Section, Table, display_unit, label, quantity
+from centripush.design.report_kit import (
+    Figure,
+    Section,
+    Table,
+    display_unit,
+    label,
+    quantity,
+    tau_quantity,
+)
 from centripush.design.robust_report import (
     robust_constraint_blocks,
     robust_pareto_blocks,
@@ -321,8 +329,8 @@ def _design_summary(outcome: DesignOutcome) -> list[Section]:
         ],
         [
             "time constant τ",
-            quantity(p.time_constant, "s", unit=False),
-            quantity(None if sim is None else sim.time_constant, "s", unit=False),
+            tau_quantity(p, unit=False),
+            tau_quantity(sim, unit=False),
             display_unit("s"),
         ],
     ]
@@ -349,7 +357,7 @@ def _design_summary(outcome: DesignOutcome) -> list[Section]:
             [
                 "time constant",
                 f"τ <= {quantity(req.time_constant_max, 's')}",
-                quantity(None if sim is None else sim.time_constant, "s"),
+                tau_quantity(sim),
                 _mark(_check(outcome, "time constant")),
             ]
         )
@@ -434,7 +442,7 @@ def _push_summary(case: Case) -> list[Section]:
     def sim_value(name: str) -> float | None:
         return None if steady is None else getattr(steady, name)
 
-    rows: list[tuple[str, str, float | None, float | None]] = [
+    rows: list[tuple[str, str, float | str | None, float | str | None]] = [
         ("mean force F̄", "N", p.mean_force, sim_value("mean_force")),
         ("ripple (peak to peak)", "N", p.ripple, sim_value("ripple")),
         ("min force (force-detachment margin)", "N", p.min_force, sim_value("min_force")),
@@ -444,15 +452,12 @@ def _push_summary(case: Case) -> list[Section]:
             p.min_compression,
             sim_value("min_compression"),
         ),
-        ("time constant τ", "s", p.time_constant, sim.time_constant),
+        ("time constant τ", "s", tau_quantity(p, unit=False), tau_quantity(sim, unit=False)),
     ]
     blocks.append(
         Table(
             ["metric", "predicted (periodic model)", "simulated (hybrid)", "unit"],
-            [
-                [n, quantity(a, u, unit=False), quantity(b, u, unit=False), display_unit(u)]
-                for n, u, a, b in rows
-            ],
+            [[n, _cell(a, u), _cell(b, u), display_unit(u)] for n, u, a, b in rows],
             "The push of the case as given.",
         )
     )
@@ -535,7 +540,7 @@ def optimisation_sections(case: Case) -> list[Section]:
             unit = _constraint_unit(c.name)
             crow.append(
                 [
-                    c.name,
+                    c.name + (f" ({c.note})" if c.note else ""),
                     c.sense,
                     quantity(c.bound, unit, unit=False),
                     quantity(c.value, unit, unit=False),
@@ -573,13 +578,13 @@ def optimisation_sections(case: Case) -> list[Section]:
     v = outcome.verification
     if v is not None and v.static.steady is not None:
         s = v.static.steady
-        comp: list[tuple[str, float | None, float | None, str]] = [
+        comp: list[tuple[str, float | str | None, float | str | None, str]] = [
             ("mean force", p.mean_force, s.mean_force, "N"),
             ("ripple (p-p)", p.ripple, s.ripple, "N"),
             ("ripple (RMS)", p.rms_ripple, _simulated_rms(v.static, res.design["speed"]), "N"),
             ("min force", p.min_force, s.min_force, "N"),
             ("min compression", p.min_compression, s.min_compression, "m"),
-            ("time constant", p.time_constant, v.static.time_constant, "s"),
+            ("time constant", tau_quantity(p, unit=False), tau_quantity(v.static, unit=False), "s"),
         ]
         where = ""
         if outcome.robust is not None and outcome.robust.ok:
@@ -590,10 +595,7 @@ def optimisation_sections(case: Case) -> list[Section]:
             "object from first contact)." + where,
             Table(
                 ["metric", "predicted (periodic)", "verified (hybrid)", "unit"],
-                [
-                    [n, quantity(a, u, unit=False), quantity(b, u, unit=False), display_unit(u)]
-                    for n, a, b, u in comp
-                ],
+                [[n, _cell(a, u), _cell(b, u), display_unit(u)] for n, a, b, u in comp],
             ),
             Table(
                 ["check", "ok", "detail"],
@@ -681,12 +683,17 @@ def diagnostics_rows(diagnostics: dict[str, Any]) -> list[list[str]]:
     return rows
 
 
+def _cell(value: float | str | None, unit: str) -> str:
+    """A table cell: a number in the column's unit, or text already formatted."""
+    return value if isinstance(value, str) else quantity(value, unit, unit=False)
+
+
 def _detail(name: str, detail: str, outcome: DesignOutcome) -> str:
     """A verification check's detail, the time constant in the report's unit (ms)."""
     v = outcome.verification
     tau_max = outcome.case.requirements.time_constant_max
     if name == "time constant" and v is not None and tau_max is not None:
-        return f"τ = {quantity(v.static.time_constant, 's')} vs max {quantity(tau_max, 's')}"
+        return f"τ = {tau_quantity(v.static)} vs max {quantity(tau_max, 's')}"
     return detail
 
 

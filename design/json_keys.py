@@ -44,7 +44,18 @@ _PERIODIC: tuple[Key, ...] = (
     ("ripple", "N", "max F_c − min F_c over the steady period (peak to peak)"),
     ("min_force", "N", "min F_c over the period: the force non-detachment margin"),
     ("min_compression", "m", "min δ over the period: the geometric non-detachment margin"),
-    ("time_constant", "s", "τ predicted from the v̄(F) characteristic (docs/model.md §4)"),
+    (
+        "time_constant",
+        "s",
+        "τ predicted from the v̄(F) characteristic (docs/model.md §4); null when the push "
+        "settles within one period (`time_constant_below`)",
+    ),
+    (
+        "time_constant_below",
+        "s",
+        "T = 2π/ω when the push settles within one period (τ < T, no τ; the τ requirement "
+        "is met); else null",
+    ),
     ("free_velocity", "m/s", "v_free, mean velocity of the free platform at the case speed"),
     (
         "critical_stiffness",
@@ -88,8 +99,15 @@ _SIMULATE: tuple[Key, ...] = (
     (
         "time_constant",
         "s",
-        "τ measured from the run (docs/model.md §4); null where it does not apply and "
-        "when the run did not reach steady state (`steady_reached` false)",
+        "τ measured from the run (docs/model.md §4); null where it does not apply, "
+        "when the run did not reach steady state (`steady_reached` false) and when the "
+        "push settles within one period (`time_constant_below`)",
+    ),
+    (
+        "time_constant_below",
+        "s",
+        "T = 2π/ω when the push settles within one period (τ < T, no τ; the τ requirement "
+        "is met) in a steady run; else null",
     ),
 )
 
@@ -119,9 +137,29 @@ _PLANAR_SIMULATE: tuple[Key, ...] = (
     ("steady.min_compression", "m", "min penetration δ of the tip into the face"),
     ("steady.force_detached", "bool", "the needle force reached 0 in the steady window"),
     ("steady.geometric_detached", "bool", "δ <= 0 somewhere in the steady window"),
-    ("time_constant", "s", "§4's τ of the push (equal motor speeds only); null otherwise"),
-    ("steady_reached", "bool", "the adaptive duration's test passed; null for a given duration"),
-    ("drift", "– (relative)", "change of the window mean force against the window before"),
+    (
+        "time_constant",
+        "s",
+        "§4's τ of the push (equal motor speeds only); null otherwise, when the run did not "
+        "reach steady state and when the push settles within one period",
+    ),
+    (
+        "time_constant_below",
+        "s",
+        "T = 2π/ω when the push settles within one period (τ < T, no τ) in a steady run; else null",
+    ),
+    (
+        "steady_reached",
+        "bool",
+        "the last window is steady: the adaptive duration's test, or for a given duration "
+        "`drift` below 1e-4; false makes the status `not_steady`",
+    ),
+    (
+        "drift",
+        "– (relative)",
+        "change of the window mean (force of a push, else speed and yaw rate) against the "
+        "window before (at rest before t = 0); null without a window",
+    ),
     *_PLANAR,
     ("planar.support_loads", "table", "min over the run of each support load"),
     ("planar.support_loads.a", "N", "N_a, support `a` of `[platform.supports]`"),
@@ -189,7 +227,8 @@ _OPTIMISE: tuple[Key, ...] = (
         "constraints",
         "list",
         "each constraint at the design: `name`, `value`, `bound` (SI), `sense`, `margin` "
-        "(>= 0 when met), `multiplier` (d ripple / d bound), `active`",
+        "(>= 0 when met), `multiplier` (d ripple / d bound), `active`, `note` (why the value "
+        "is not the quantity itself: a τ below one period shows T)",
     ),
     ("checks", "list", "each verification check: `name`, `ok`, `detail`"),
     ("predicted_rms_ripple", "N", "sqrt((1/T) ∫ (F_c − F̄)² dt) of the predicted orbit"),

@@ -115,6 +115,7 @@ class DesignOutcome:
                 ("predicted mean force", p.mean_force, "force"),
                 ("predicted ripple", p.ripple, "force"),
                 ("predicted τ", p.time_constant, "time"),
+                ("predicted τ below (settles within)", p.time_constant_below, "time"),
             ]
         sim = None if self.verification is None else self.verification.static
         if sim is not None:
@@ -123,6 +124,7 @@ class DesignOutcome:
                 ("verified mean force", None if s is None else s.mean_force, "force"),
                 ("verified ripple", None if s is None else s.ripple, "force"),
                 ("verified τ", sim.time_constant, "time"),
+                ("verified τ below (settles within)", sim.time_constant_below, "time"),
             ]
         if self.verification is not None:
             failed = [c.name for c in self.verification.checks if not c.ok]

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from centripush.design.output import atomic_write, print_json, progress
+from centripush.models.conventions import settles_message
 from centripush.models.parameters import G
 from centripush.models.planar import (
     SUPPORT_NAMES,
@@ -76,22 +77,23 @@ def run_simulate(case: PlanarCase, args: argparse.Namespace) -> int:
         return 2 if isinstance(exc, ValueError) else 1
     if args.out is not None:
         write_outputs(result, args.out)
+    data = result.to_dict()
     if args.json:
-        print_json(result.to_dict())
+        print_json(data)
     else:
-        _print_simulation(case, result)
+        _print_simulation(case, result, data)
     import sys
 
     if result.status == PlanarStatus.NOT_STEADY:  # a complete run: exit 0, as in 1-D
-        print(f"centripush: warning: {result.message}", file=sys.stderr)
+        print(f"centripush: warning: {data['message']}", file=sys.stderr)
     elif not result.status.ok:
-        print(f"centripush: {result.status.value}: {result.message}", file=sys.stderr)
+        print(f"centripush: {result.status.value}: {data['message']}", file=sys.stderr)
         return 1
     return 0
 
 
-def _print_simulation(case: PlanarCase, r: PlanarResult) -> None:
-    print(f"case {case.name} (planar): {r.status.value} ({r.message}), {r.t[-1]:.4g} s, "
+def _print_simulation(case: PlanarCase, r: PlanarResult, data: dict[str, Any]) -> None:
+    print(f"case {case.name} (planar): {r.status.value} ({data['message']}), {r.t[-1]:.4g} s, "
           f"step {r.step * 1e6:.3g} us")  # fmt: skip
     m = r.metrics
     loads = np.min(r.support_loads, axis=0)
@@ -114,6 +116,14 @@ def _print_simulation(case: PlanarCase, r: PlanarResult) -> None:
         print(f"  ripple (peak-peak)    {(m.ripple or 0.0) * 1e3:10.3f} mN")
         print(f"  yaw drift             {m.yaw_drift:10.4g} rad/s")
         print(f"  tip slide             {(m.tip_slide or 0.0) * 1e3:10.4g} mm/s")
+    if m.drift is not None:
+        print(f"  drift vs window before{m.drift:10.2e}")
+    print(f"  steady state reached  {data['steady_reached']!s:>10}")
+    tau, below = data["time_constant"], data["time_constant_below"]
+    if below is not None:
+        print(f"  time constant         {'n/a':>10}  ({settles_message(below)})")
+    elif tau is not None:
+        print(f"  time constant         {tau * 1e3:10.2f} ms")
 
 
 def planar_limits_json(case: PlanarCase) -> dict[str, Any]:

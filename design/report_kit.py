@@ -34,6 +34,7 @@ __all__ = [
     "render_report",
     "scaled",
     "svg_text",
+    "tau_quantity",
 ]
 
 #: the display unit of each SI unit in every report, table and figure, from the one
@@ -66,6 +67,18 @@ def quantity(value: float | None, si_unit: str, digits: int = 4, *, unit: bool =
     text = f"{v:.{digits}g}"
     shown = display_unit(si_unit)
     return f"{text} {shown}" if unit and shown not in ("–", "") else text
+
+
+def tau_quantity(result: Any, digits: int = 4, *, unit: bool = True) -> str:
+    """The time constant of a result (periodic, hybrid or None) as report text: τ, or
+    "< T (settles within one period)" when the push settles within one period
+    (``time_constant_below``, docs/model.md §4), or "–"."""
+    if result is None:
+        return "–"
+    below = getattr(result, "time_constant_below", None)
+    if result.time_constant is None and below is not None:
+        return f"< {quantity(below, 's', digits, unit=unit)} (settles within one period)"
+    return quantity(result.time_constant, "s", digits, unit=unit)
 
 
 def label(name: str, si_unit: str) -> str:

@@ -56,6 +56,15 @@ def _fmt(value: float | None, scale: float = 1.0, digits: int = 4) -> str:
     return f"{value * scale:.{digits}g}"
 
 
+def _tau_cell(result: Any) -> str:
+    """τ [s] of a result, "< T" when it settles within one period (docs/model.md §4)."""
+    if result is None:
+        return "–"
+    if result.time_constant is None and result.time_constant_below is not None:
+        return f"< {_fmt(result.time_constant_below)}"
+    return _fmt(result.time_constant)
+
+
 def robust_sections(outcome: DesignOutcome) -> list[Section]:
     """The robust-design section, or the sensitivities section of a nominal design."""
     if outcome.robust is not None:
@@ -101,8 +110,8 @@ def scenario_table(r: RobustResult) -> tuple[list[str], list[list[str]]]:
                 quantity(None if st is None else st.mean_force, "N", unit=False),
                 quantity(p.ripple, "N", unit=False),
                 quantity(None if st is None else st.ripple, "N", unit=False),
-                _fmt(p.time_constant),
-                _fmt(None if sim is None else sim.time_constant),
+                _tau_cell(p),
+                _tau_cell(sim),
                 "–" if v is None else ("yes" if v.ok else "NO"),
             ]
         )
@@ -312,6 +321,7 @@ def robust_constraint_blocks(outcome: DesignOutcome) -> list[Any]:
         reqs = metric_rows(
             req, s.predicted, time_constant=s.predicted.time_constant,
             tolerance=req.mean_force_tolerance,
+            time_constant_below=s.predicted.time_constant_below,
         ) + speed_rows(s.speed, window.low, window.high)  # fmt: skip
         least = min(range(len(reqs)), key=lambda j: float(reqs[j].margin) / reqs[j].scale)
         for j, row in enumerate(reqs):

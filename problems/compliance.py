@@ -66,7 +66,6 @@ from centripush.problems.requirements import (
     metric_rows,
     optimiser_tolerance,
     performance_rows,
-    rows_met,
     speed_rows,
     time_constant_row,
     tipping_rows,
@@ -111,6 +110,7 @@ class ConstraintReport:
     margin: float  # bound - value for "<=", value - bound for ">=" (>= 0 when satisfied)
     multiplier: float  # Lagrange multiplier: d(ripple)/d(bound) [N per unit of the bound]
     active: bool
+    note: str = ""  # why the value is not the quantity itself (e.g. τ below one period)
 
 
 @dataclass(frozen=True)
@@ -315,7 +315,10 @@ def orbit_rows(
     by the compliance, robust and yield checks."""
     req = case.requirements
     band = optimiser_tolerance(req) if tolerance is None else tolerance
-    rows = metric_rows(req, res, time_constant=res.time_constant, tolerance=band)
+    rows = metric_rows(
+        req, res, time_constant=res.time_constant, tolerance=band,
+        time_constant_below=res.time_constant_below,
+    )  # fmt: skip
     return rows + tipping_rows(
         case, speed=speed, min_force=float(res.min_force), max_force=float(res.max_force)
     )
@@ -560,9 +563,14 @@ def _infeasibility(
         )
     else:
         near = [e for e in ok if abs(_value(e.result, "mean_force") / target - 1) <= 2 * tol]
-        taus = [_value(e.result, "time_constant") for e in near] or [math.inf]
-        tau_min = float(np.nanmin(taus))
-        if not math.isnan(tau_min) and not rows_met(time_constant_row(req, tau_min)):
+        # τ of the near designs where it is known (a τ below one period meets the row)
+        known: list[tuple[float | None, float | None]] = [
+            (e.result.time_constant, e.result.time_constant_below) for e in near
+        ]
+        known = [t for t in known if t != (None, None)] if near else [(math.inf, None)]
+        tau_rows = [r for tau, below in known for r in time_constant_row(req, tau, below)]
+        tau_min = min((float(r.value) for r in tau_rows), default=math.inf)
+        if tau_rows and not any(r.met() for r in tau_rows):
             binding = ("requirements.time_constant_max",)
             reachable["time_constant_min_at_target"] = tau_min
             message = (
@@ -602,7 +610,8 @@ def _tipping_everywhere(case: Case, evaluations: list[_Evaluation]) -> tuple[str
     for e in evaluations:
         res = e.result
         others = metric_rows(case.requirements, res, time_constant=res.time_constant,
-                             tolerance=case.requirements.mean_force_tolerance)  # fmt: skip
+                             tolerance=case.requirements.mean_force_tolerance,
+                             time_constant_below=res.time_constant_below)  # fmt: skip
         if not all(r.met() for r in others if not r.name.startswith("mean_force")):
             continue
         rows = tipping_rows(
@@ -913,6 +922,7 @@ def _constraint_report(
                 margin=margin,
                 multiplier=abs(mult),
                 active=margin <= ACTIVE_MARGIN * max(abs(row.bound), 1e-12) or abs(mult) > 1e-8,
+                note=row.note,
             )
         )
     return tuple(out)

@@ -236,7 +236,10 @@ def _checks(
     """Every constraint at a validated design, as requirement rows."""
     _, k = _stiffness(s, L, w, t)
     fmax = float(res.max_force)
-    rows = metric_rows(s.case.requirements, res, time_constant=res.time_constant, tolerance=s.tol)
+    rows = metric_rows(
+        s.case.requirements, res, time_constant=res.time_constant, tolerance=s.tol,
+        time_constant_below=res.time_constant_below,
+    )  # fmt: skip
     rows += tipping_rows(s.case, speed=omega, min_force=float(res.min_force), max_force=fmax)
     if s.k_bounds is not None:
         rows += bound_rows("stiffness", float(k), *s.k_bounds, "N/m")

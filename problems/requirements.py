@@ -12,7 +12,10 @@ rows the results carry:
   settling accuracy), the verification the user's;
 - **non-detachment**, by the notion ``requirements.detachment`` names: ``force_detachment``
   min F_c >= ``force_margin``, or ``geometric_detachment`` min δ >= 0 (Eq. 5);
-- **build-up time**: ``time_constant`` τ <= τ_max (when τ_max is given);
+- **build-up time**: ``time_constant`` τ <= τ_max (when τ_max is given); a push that
+  settles within one period (τ < T, no τ: ``time_constant_below`` = T, docs/model.md §4)
+  meets it, the row's value then T (τ's bound; τ_max where τ_max < T) and its ``note``
+  "settles within one period (T = … ms)";
 - **speed window**: ``speed_min`` ω >= max(bounds.speed low, onset_margin · ω_onset),
   ``speed_max`` ω <= min(bounds.speed high, liftoff_margin · min(ω_lift, ω_tip))
   (:func:`speed_rows`; the window itself is ``problems.compliance.speed_window``);
@@ -50,6 +53,7 @@ from typing import Literal, Protocol
 
 import casadi as ca
 
+from centripush.models.conventions import settles_message
 from centripush.models.parameters import Case, G, Requirements
 from centripush.models.platform import support_load_minima
 
@@ -98,6 +102,7 @@ class Requirement:
     unit: str
     scale: float  # reference size of the quantity (module docstring), > 0
     ratio: float | None = None  # the normalised bound; bound / scale unless given
+    note: str = ""  # why the value is what it is, where it is not the quantity itself
 
     @property
     def normalised_bound(self) -> float:
@@ -163,12 +168,25 @@ def detachment_row(req: Requirements, min_force: Value, min_compression: Value) 
     )
 
 
-def time_constant_row(req: Requirements, time_constant: Value | None) -> list[Requirement]:
-    """τ <= τ_max (none without τ_max); a missing τ (no build-up) counts as infinite."""
+def time_constant_row(
+    req: Requirements, time_constant: Value | None, below: float | None = None
+) -> list[Requirement]:
+    """τ <= τ_max (none without τ_max).
+
+    ``below`` [s]: the period T of a push that settles within one period (τ < T, no τ;
+    docs/model.md §4): met, the value T (τ_max where τ_max < T) with the reason in the
+    row's ``note``.  Otherwise a missing τ (no build-up) counts as infinite.  In an
+    optimisation the value is the model's τ expression itself: below one period it is
+    below T, so the constraint agrees with the row wherever τ_max >= T (and is stricter
+    where τ_max < T).
+    """
     if req.time_constant_max is None:
         return []
-    tau = math.inf if time_constant is None else time_constant
     tau_max = req.time_constant_max
+    if time_constant is None and below is not None:
+        value, note = min(below, tau_max), settles_message(below)
+        return [Requirement("time_constant", value, tau_max, "<=", "s", tau_max, 1.0, note)]
+    tau = math.inf if time_constant is None else time_constant
     return [Requirement("time_constant", tau, tau_max, "<=", "s", tau_max, 1.0)]
 
 
@@ -180,12 +198,14 @@ def performance_rows(
     min_compression: Value,
     time_constant: Value | None,
     tolerance: float,
+    time_constant_below: float | None = None,
 ) -> list[Requirement]:
-    """Mean-force band (relative half-width ``tolerance``), non-detachment, τ <= τ_max."""
+    """Mean-force band (relative half-width ``tolerance``), non-detachment, τ <= τ_max
+    (``time_constant_below``: :func:`time_constant_row`'s ``below``)."""
     return [
         *band_rows(req, mean_force, tolerance),
         detachment_row(req, min_force, min_compression),
-        *time_constant_row(req, time_constant),
+        *time_constant_row(req, time_constant, time_constant_below),
     ]
 
 
@@ -198,7 +218,12 @@ class Metrics(Protocol):
 
 
 def metric_rows(
-    req: Requirements, metrics: Metrics, *, time_constant: float | None, tolerance: float
+    req: Requirements,
+    metrics: Metrics,
+    *,
+    time_constant: float | None,
+    tolerance: float,
+    time_constant_below: float | None = None,
 ) -> list[Requirement]:
     """:func:`performance_rows` of a solved orbit or a simulated steady window."""
     return performance_rows(
@@ -208,6 +233,7 @@ def metric_rows(
         min_compression=float(metrics.min_compression),
         time_constant=time_constant,
         tolerance=tolerance,
+        time_constant_below=time_constant_below,
     )
 
 

@@ -181,7 +181,7 @@ def _worst_row(case: Case, res: Any) -> tuple[float, str]:
         return -1.0, f"no attached orbit ({res.status})"
     rows = [
         *band_rows(req, float(res.mean_force), req.mean_force_tolerance),
-        *time_constant_row(req, res.time_constant),
+        *time_constant_row(req, res.time_constant, res.time_constant_below),
     ]
     if not rows:
         return math.inf, ""

@@ -119,7 +119,11 @@ def simulated_rows(req: Requirements, sim: Any) -> list[Requirement]:
     ``sim`` is a ``models.hybrid.SimulationResult`` with a steady window.
     """
     return metric_rows(
-        req, sim.steady, time_constant=sim.time_constant, tolerance=req.mean_force_tolerance
+        req,
+        sim.steady,
+        time_constant=sim.time_constant,
+        tolerance=req.mean_force_tolerance,
+        time_constant_below=sim.time_constant_below,
     )
 
 
@@ -229,13 +233,10 @@ def verify_design(
             checks.append(_support_check(chosen, static))
     if req.time_constant_max is not None:
         tau = static.time_constant
+        (row,) = time_constant_row(req, tau, static.time_constant_below)
+        shown = row.note or f"tau = {tau if tau is None else f'{tau:.4g}'} s"
         checks.append(
-            Check(
-                "time constant",
-                rows_met(time_constant_row(req, tau)),
-                f"tau = {tau if tau is None else f'{tau:.4g}'} s vs max "
-                f"{req.time_constant_max:g} s",
-            )
+            Check("time constant", row.met(), f"{shown} vs max {req.time_constant_max:g} s")
         )
     moving_run = None
     notes: list[str] = []

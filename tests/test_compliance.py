@@ -88,11 +88,31 @@ def test_target_above_platform_capability_is_infeasible(worked):
 
 
 def test_time_constant_too_short_is_infeasible(worked):
-    case = replace(worked, requirements=replace(worked.requirements, time_constant_max=1e-3))
+    # springs up to 300 N/m build the 50 mN push up over 0.17 s at best: 20 ms (about
+    # three periods) is out of reach
+    case = replace(
+        worked,
+        requirements=replace(worked.requirements, time_constant_max=0.02),
+        bounds=replace(worked.bounds, stiffness=(20.0, 300.0)),
+    )
     res = optimise_compliance(case)
     assert res.status == "infeasible"
     assert res.binding == ("requirements.time_constant_max",)
-    assert res.reachable["time_constant_min_at_target"] > 1e-3
+    assert res.reachable["time_constant_min_at_target"] > 0.02
+
+
+def test_a_design_that_settles_within_one_period_meets_any_time_constant(worked):
+    # docs/model.md §4: a push whose centred mean reaches 63.2 % within the first period
+    # has no τ and meets the τ requirement, even one shorter than the period (1 ms here,
+    # T about 6 ms): the stiffest spring settles that fast, and its τ row says why
+    case = replace(worked, requirements=replace(worked.requirements, time_constant_max=1e-3))
+    res = optimise_compliance(case)
+    assert res.status == "optimal"
+    p = res.predicted
+    period = 2 * math.pi / res.design["speed"]
+    assert p.time_constant is None and p.time_constant_below == pytest.approx(period)
+    (row,) = [c for c in res.constraints if c.name == "time_constant"]
+    assert row.margin >= 0.0 and "settles within one period" in row.note
 
 
 def test_empty_speed_window_is_infeasible(worked):

@@ -72,9 +72,18 @@ def test_agrees_with_hybrid_simulator(base, k, b, w, mu):
     assert sim.status == "ok"
     _agree(res, sim)
     assert res.free_velocity == pytest.approx(free_velocity(case), rel=1e-9)
+
     # τ from the modified averaged equation with the first-period offset (the issue's
-    # 10 %); the plain quadrature from F = 0 was 20 % high at 1000-2000 N/m, 79 % at 5000
-    assert res.time_constant == pytest.approx(sim.time_constant, rel=0.10)
+    # 10 %); the plain quadrature from F = 0 was 20 % high at 1000-2000 N/m, 79 % at 5000.
+    # A push that settles within one period has no τ: it counts as its bound T here
+    # (5000 N/m at 1000 rad/s settles within the first period in both models)
+    def tau(r):
+        return r.time_constant if r.time_constant is not None else r.time_constant_below
+
+    assert tau(res) == pytest.approx(tau(sim), rel=0.10)
+    if k == 5000.0:
+        assert res.time_constant is None and sim.time_constant is None
+        assert res.time_constant_below == sim.time_constant_below == pytest.approx(case.period)
 
 
 @pytest.mark.slow

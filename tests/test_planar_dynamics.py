@@ -155,7 +155,42 @@ def test_a_run_too_short_to_settle_is_not_steady() -> None:
     data = res.to_dict()
     assert data["status"] == "not_steady" and data["time_constant"] is None
     assert data["steady"] is not None  # the last window's, as in 1-D
-    assert data["steady_reached"] is None  # the duration was given
+    assert data["steady_reached"] is False  # as in 1-D: the drift test of the given duration
+    assert data["drift"] == res.metrics.drift
+
+
+def test_a_run_shorter_than_two_windows_is_not_steady() -> None:
+    # 0.2 s: the window before reaches back past t = 0 (the platform at rest there, as in
+    # 1-D); the push, which settles at 13.8 mN, is at 2.7 mN: not steady, not ok
+    from centripush.design.planar_case import load_any_case
+    from centripush.models.planar import PlanarCase
+
+    case = load_any_case(bundled_planar_case("paper-robot-planar"))
+    assert isinstance(case, PlanarCase)
+    res = simulate_planar(case, 0.2)
+    data = res.to_dict()
+    assert res.status == PlanarStatus.NOT_STEADY and not res.status.ok
+    assert data["status"] == "not_steady" and data["steady_reached"] is False
+    assert data["drift"] is not None and data["drift"] > 0.1
+    assert data["time_constant"] is None and data["time_constant_below"] is None
+    assert "did not reach steady state" in data["message"]
+    assert data["steady"]["mean_force"] < 5e-3
+
+
+def test_a_push_that_never_touches_says_why_its_push_values_are_null() -> None:
+    from dataclasses import replace
+
+    from centripush.design.planar_case import load_any_case
+    from centripush.models.planar import PlanarCase
+
+    case = load_any_case(bundled_planar_case("paper-robot-planar"))
+    assert isinstance(case, PlanarCase)
+    far = replace(case, scenario=replace(case.scenario, gap=0.05))
+    data = simulate_planar(far, 0.3).to_dict()
+    assert data["first_contact_time"] is None and data["steady"] is None
+    assert data["status"] == "ok" and data["steady_reached"] is True  # free motion, steady
+    assert "the tip never touched the object" in data["message"]
+    assert data["planar"]["yaw_drift"] is None and data["time_constant"] is None
 
 
 @pytest.mark.slow
@@ -175,6 +210,31 @@ def test_cli_simulate_and_limits_on_the_bundled_planar_case() -> None:
     )  # fmt: skip
     lim = json.loads(out.stdout)
     assert lim["tipping_speed"] > lim["tipping_speed_pushing"] > 900.0
+
+
+@pytest.mark.slow
+def test_cli_planar_duration_too_short_warns_and_a_long_one_is_steady() -> None:
+    # mirrors 1-D simulate: not_steady is a complete run (exit 0, a warning on stderr)
+    path = str(bundled_planar_case("paper-robot-planar"))
+    out = subprocess.run(
+        [sys.executable, "-m", "centripush.design.cli", "simulate", path, "--duration", "0.2",
+         "--json"], capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    data = json.loads(out.stdout)
+    assert data["status"] == "not_steady" and data["steady_reached"] is False
+    assert data["drift"] > 0.1 and data["time_constant"] is None
+    assert "centripush: warning: not steady after 0.2 s" in out.stderr
+    # four times the default run's first length (window + 1.5 s), where the adaptive run
+    # settles, given as a duration: steady by the drift test (the push takes seconds)
+    from centripush.design.planar_case import load_any_case
+    from centripush.models.planar import PlanarCase, default_duration
+
+    case = load_any_case(bundled_planar_case("paper-robot-planar"))
+    assert isinstance(case, PlanarCase)
+    long = simulate_planar(case, 4 * default_duration(case)).to_dict()
+    assert long["status"] == "ok" and long["steady_reached"] is True
+    assert long["drift"] < 1e-4 and long["time_constant"] > 2 * math.pi / 900.0
+    assert long["steady"]["mean_force"] == pytest.approx(13.8e-3, rel=0.01)
 
 
 @pytest.mark.slow

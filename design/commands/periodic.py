@@ -13,6 +13,7 @@ import math
 
 from centripush.design.commands._common import read_case
 from centripush.design.output import print_json
+from centripush.models.conventions import settles_message
 from centripush.models.periodic import critical_stiffness, periodic_json, periodic_orbit
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
@@ -50,8 +51,13 @@ def run(args: argparse.Namespace) -> int:
         print(f"  ripple (peak-peak)    {res.ripple * 1e3:10.4f} mN")
         print(f"  min force             {res.min_force * 1e3:10.4f} mN")
         print(f"  min compression       {res.min_compression * 1e6:10.3f} µm")
-        tau = res.time_constant
-        print(f"  time constant         {'n/a' if tau is None else f'{tau * 1e3:10.2f} ms':>10}")
+        tau, below = res.time_constant, res.time_constant_below
+        if below is not None:
+            print(f"  time constant         {'n/a':>10}  ({settles_message(below)})")
+        else:
+            print(
+                f"  time constant         {'n/a' if tau is None else f'{tau * 1e3:10.2f} ms':>10}"
+            )
         print(f"  period multiple       {res.period_multiple:10d}")
         seq = ", ".join(
             f"{mode} @ {math.degrees(a):.1f} deg"

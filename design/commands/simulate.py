@@ -21,6 +21,7 @@ from centripush.design.figures import simulation_figure
 from centripush.design.output import atomic_write, check_out_dir, print_json, progress
 from centripush.design.planar_commands import run_simulate
 from centripush.design.report_kit import svg_text
+from centripush.models.conventions import settles_message
 from centripush.models.hybrid import SimulationResult, simulate, simulation_json
 from centripush.models.planar import PlanarCase
 
@@ -120,9 +121,12 @@ def _print_text(name: str, r: SimulationResult) -> None:
         print(f"  force / geom. detach  {s.force_detached!s:>5} / {s.geometric_detached!s}")
         print(f"  drift vs 20 before    {s.drift:10.2e}")
         print(f"  steady state reached  {r.steady_state_reached!s:>10}")
-    tau = r.to_dict()["time_constant"]
-    if tau is None and r.time_constant is not None:
+    data = r.to_dict()
+    tau, below = data["time_constant"], data["time_constant_below"]
+    if tau is None and (r.time_constant is not None or r.time_constant_below is not None):
         text = "n/a (not steady)"
+    elif below is not None:
+        text = f"{'n/a':>10}  ({settles_message(below)})"
     else:
         text = "n/a" if tau is None else f"{tau * 1e3:10.2f} ms"
     print(f"  time constant         {text:>10}")

@@ -138,8 +138,9 @@ def _periodic(
         "detached": "infeasible",
         "failed": "solver_failure",
     }[res.status]
-    message = res.message if res.status == "ok" else f"{res.status}: {res.message}"
-    return periodic_json(res, kc), status, message
+    data = periodic_json(res, kc)  # its message gives the reason of every null value
+    message = data["message"] if res.status == "ok" else f"{res.status}: {res.message}"
+    return data, status, message
 
 
 def _optimise(case: Case) -> tuple[dict[str, Any], str, str]:

@@ -162,6 +162,7 @@ def meets_requirements(study: Study, record: dict[str, Any]) -> bool | None:
         min_compression=min_compression,
         time_constant=out.get("time_constant"),
         tolerance=req.mean_force_tolerance,
+        time_constant_below=out.get("time_constant_below"),
     )
     return all(r.met() for r in rows)
 

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from centripush.models import display
+from centripush.models.conventions import settles_message
 from centripush.models.hybrid.modes import Event, Modes
 from centripush.models.hybrid.steady import STEADY_ATTACHED, STEADY_DETACHED
 from centripush.models.status import ResultStatus
@@ -97,6 +98,9 @@ class SimulationResult:
     #: default (adaptive) duration only: did the run meet the steady test (None: the
     #: duration was given)
     steady_reached: bool | None = None
+    #: s, the period T when the push settles within one period (τ < T, docs/model.md
+    #: §4): ``time_constant`` is then None
+    time_constant_below: float | None = None
 
     def __post_init__(self) -> None:
         try:
@@ -104,8 +108,14 @@ class SimulationResult:
         except ValueError:
             raise ValueError(f"unknown status {self.status!r}") from None
         object.__setattr__(self, "status", status)
-        if not status.ok and (self.steady is not None or self.time_constant is not None):
+        if not status.ok and (
+            self.steady is not None
+            or self.time_constant is not None
+            or self.time_constant_below is not None
+        ):
             raise ValueError(f"a {status!r} run carries no steady metrics")
+        if self.time_constant is not None and self.time_constant_below is not None:
+            raise ValueError("time_constant and time_constant_below exclude each other")
 
     @property
     def ok(self) -> bool:
@@ -148,6 +158,8 @@ class SimulationResult:
                 f"time_constant: null, the run did not reach steady state (drift "
                 f"{self.steady.drift:.2g} relative); run longer, or without --duration"
             )
+        elif self.time_constant_below is not None:
+            notes.append(f"time_constant: {settles_message(self.time_constant_below)}")
         elif self.time_constant is None:
             notes.append("time_constant: applies to a static object pushed after first contact")
         if self.first_contact_time is None:
@@ -177,10 +189,14 @@ class SimulationResult:
             ("drift", None if s is None else s.drift, "ratio"),
             ("steady state reached", self.steady_state_reached, "flag"),
             ("time constant τ", self._reported_time_constant(), "time"),
+            ("τ below (settles within)", self._reported_below(), "time"),
         ]
 
     def _reported_time_constant(self) -> float | None:
         return self.time_constant if self.steady_state_reached else None
+
+    def _reported_below(self) -> float | None:
+        return self.time_constant_below if self.steady_state_reached else None
 
     def __repr__(self) -> str:
         s = self.steady
@@ -221,8 +237,9 @@ class SimulationResult:
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON of the ``simulate`` command (docs/json.md; SI units): ``time_constant``
-        is null unless the run reached steady state (:attr:`steady_state_reached`), with
-        the reason in ``message``."""
+        is null unless the run reached steady state (:attr:`steady_state_reached`), and
+        null with ``time_constant_below`` = T when the push settles within one period,
+        with the reason in ``message``."""
         s = self.steady
         return {
             "status": self.json_status.value,
@@ -246,6 +263,7 @@ class SimulationResult:
                 "geometric_detached": s.geometric_detached,
             },
             "time_constant": self._reported_time_constant(),
+            "time_constant_below": self._reported_below(),
         }
 
 

@@ -26,6 +26,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from centripush.models.conventions import split_time_constant
 from centripush.models.hybrid.engine import RunLog, run
 from centripush.models.hybrid.modes import (
     IFC,
@@ -195,6 +196,7 @@ def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> Simula
     window = STEADY_PERIODS * T
     steady: SteadyMetrics | None = None
     tau: float | None = None
+    tau_below: float | None = None
     if first is not None and log.status == SimulationStatus.OK and t_end - window >= first:
         # exact samples exist at t_end − window (a forced time of the run)
         w = t >= t_end - window * (1 + 1e-12)
@@ -216,7 +218,8 @@ def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> Simula
         # τ (docs/model.md §4) needs a sustained push on a static object: an impulse
         # train (force-detached in the steady window) has no time constant.
         if case.object.fixed and mean > 0 and not steady.force_detached:
-            tau = time_constant(t, z, fc, first, mean, T)
+            # τ < T: the push settles within one period, no τ (docs/model.md §4)
+            tau, tau_below = split_time_constant(time_constant(t, z, fc, first, mean, T), T)
     counts = dict(log.counts)
     counts["samples"] = len(t)
     counts["contact_episodes"] = len(ons)
@@ -242,6 +245,7 @@ def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> Simula
         events=tuple(log.events),
         steady=steady,
         time_constant=tau,
+        time_constant_below=tau_below,
         peak_contact_force=float(fc.max()) if len(fc) else 0.0,
         contact_episodes=len(ons),
         first_contact_time=first,

@@ -25,7 +25,7 @@ import casadi as ca
 import numpy as np
 from scipy.optimize import brentq
 
-from centripush.models.conventions import moving_threshold
+from centripush.models.conventions import moving_threshold, split_time_constant
 from centripush.models.parameters import Case
 from centripush.models.periodic.admissibility import choose_extrema, layout_from_orbit
 from centripush.models.periodic.compiled import Structure, output_index
@@ -337,7 +337,8 @@ def _result(
     n = layout.n
     named = dict(zip(METRICS, (float(v) for v in out), strict=True))
     fbar, fmin, dmin = named["mean_force"], named["min_force"], named["min_compression"]
-    tau = named["time_constant"]
+    # τ < T (the push settles within one period): no τ, its bound T (docs/model.md §4)
+    tau, tau_below = split_time_constant(named["time_constant"], TWO_PI / p.w)
     tied = case.platform.friction_static is None
     derivs: dict[str, dict[str, float]] = {}
     if jac is not None:
@@ -378,7 +379,8 @@ def _result(
         period_multiple=layout.multiple,
         mode_sequence=tuple(MODE_NAMES[m] for m in layout.modes),
         switching_angles=tuple(float(v - shift) for v in phis),
-        time_constant=tau if math.isfinite(tau) else None,
+        time_constant=tau,
+        time_constant_below=tau_below,
         free_velocity=vfree,
         derivatives=derivs,
         diagnostics=diag,

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from centripush.models import display
+from centripush.models.conventions import settles_message
 from centripush.models.status import ResultStatus
 
 if TYPE_CHECKING:
@@ -46,6 +47,7 @@ _ORBIT_FIELDS = (
     "min_compression",
     "period_multiple",
     "time_constant",
+    "time_constant_below",
 )
 
 
@@ -85,6 +87,8 @@ class PeriodicResult:
     mode_sequence: tuple[str, ...] = ()  # "stick" | "slip+" | "slip-", from φ_0
     switching_angles: tuple[float, ...] = ()  # rad, start phase of each mode, in [0, 2π m)
     time_constant: float | None = None  # s, τ predicted from v̄(F) (docs/model.md §4)
+    #: s, the period T when the push settles within one period (τ < T): τ is then None
+    time_constant_below: float | None = None
     free_velocity: float | None = None  # m/s, v̄(0) of the platform alone
     derivatives: dict[str, dict[str, float]] = field(default_factory=dict)
     #  d(metric)/d(parameter): metric in METRICS, parameter in k, b, omega, total_mass,
@@ -116,6 +120,7 @@ class PeriodicResult:
             ("min force", self.min_force, "force"),
             ("min compression", self.min_compression, "length"),
             ("time constant τ", self.time_constant, "time"),
+            ("τ below (settles within)", self.time_constant_below, "time"),
             ("free velocity", self.free_velocity, "velocity"),
             ("period multiple", self.period_multiple, "count"),
         ]
@@ -137,7 +142,9 @@ class PeriodicResult:
         if not self.ok:
             return []
         notes = []
-        if self.time_constant is None:
+        if self.time_constant_below is not None:
+            notes.append(f"time_constant: {settles_message(self.time_constant_below)}")
+        elif self.time_constant is None:
             notes.append("time_constant: not predicted (no load orbit reaches 63.2 % of F̄)")
         if critical_stiffness is None:
             notes.append("critical_stiffness: not computed, or no detachment below M_t ω²/2")
@@ -214,6 +221,7 @@ class PeriodicResult:
             "min_force": self.min_force,
             "min_compression": self.min_compression,
             "time_constant": self.time_constant,
+            "time_constant_below": self.time_constant_below,
             "free_velocity": self.free_velocity,
             "critical_stiffness": critical_stiffness,
             "period_multiple": self.period_multiple,

@@ -58,6 +58,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from centripush.models.conventions import TAU_FRACTION, split_time_constant
 from centripush.models.planar.case import SUPPORT_NAMES, PlanarCase
 from centripush.models.planar.friction import (
     PIVOT,
@@ -72,17 +73,15 @@ from centripush.models.planar.friction import (
 )
 from centripush.models.planar.loads import LoadModel, load_model
 from centripush.models.planar.result import PlanarMetrics, PlanarResult, PlanarStatus
-from centripush.models.planar.window import steady_window
+from centripush.models.planar.window import STEADY_DRIFT, steady_window
 
-__all__ = ["DEFAULT_STEPS_PER_PERIOD", "default_duration", "simulate_planar"]
+__all__ = ["DEFAULT_STEPS_PER_PERIOD", "STEADY_DRIFT", "default_duration", "simulate_planar"]
 
 #: steps per period of the fastest motor (the step is adjusted to fit the common period)
 DEFAULT_STEPS_PER_PERIOD = 200
 #: s, settling time before the steady window when the duration is not given
 SETTLE_FREE = 0.5
 SETTLE_PUSH = 1.5
-#: relative change of the window means (force, or speed and yaw rate) that counts as steady
-STEADY_DRIFT = 1e-4
 #: s, the longest adaptive run
 ADAPTIVE_LIMIT = 20.0
 #: rad per (step / period of the fastest motor): a step in which a sliding support's slip
@@ -140,16 +139,14 @@ def simulate_planar(
         if not (math.isfinite(total) and total > 0):
             raise ValueError(f"duration: must be a finite number > 0, got {total!r}")
         res = _Stepper(case, h, max(1, round(total / h)), held_force, progress).run()
-        m = res.metrics
-        if m is not None and m.drift is not None and m.drift >= STEADY_DRIFT:
+        if res.status == PlanarStatus.OK and not res.steady_state_reached:
             return _not_steady(res, total)
         return res
     # adaptive: double the run until the window means are steady (or ADAPTIVE_LIMIT)
     total = default_duration(case)
     while True:
         res = _Stepper(case, h, max(1, round(total / h)), held_force, progress).run()
-        m = res.metrics
-        steady = m is not None and m.drift is not None and m.drift < STEADY_DRIFT
+        steady = res.steady_state_reached  # the drift test (the duration's own result)
         if res.status != PlanarStatus.OK or steady or total >= ADAPTIVE_LIMIT:
             if res.status == PlanarStatus.OK and not steady:
                 return replace(_not_steady(res, total), steady_reached=False)
@@ -165,8 +162,8 @@ def _not_steady(res: PlanarResult, total: float) -> PlanarResult:
     m = res.metrics
     assert res.status == PlanarStatus.OK and m is not None
     drift = math.nan if m.drift is None else m.drift
-    msg = (f"not steady after {total:.4g} s (window means drift by {drift:.2g}): "
-           "metrics of the last window, time_constant null")  # fmt: skip
+    msg = (f"not steady after {total:.4g} s (window means drift by {drift:.2g} relative): "
+           "the steady metrics are those of the last window")  # fmt: skip
     return replace(res, status=PlanarStatus.NOT_STEADY, message=msg)
 
 
@@ -645,20 +642,20 @@ class _Stepper:
         radius = None if straight else speed / abs(yaw)
         mean_f = ripple = fmin = cmin = None
         fdet = gdet = None
-        yaw_drift = tip_slide = tau = None
-        drift: float | None = None
-        if i0 - nw >= 0:
-            j0 = i0 - nw
-            dq0 = np.diff(q[j0 : i0 + 1], axis=0)
-            ph0 = 0.5 * (q[j0:i0, 2] + q[j0 + 1 : i0 + 1, 2])
-            f0 = float(np.sum(np.cos(ph0) * dq0[:, 0] + np.sin(ph0) * dq0[:, 1])) / length
-            l0 = float(np.sum(-np.sin(ph0) * dq0[:, 0] + np.cos(ph0) * dq0[:, 1])) / length
-            y0 = float(q[i0, 2] - q[j0, 2]) / length
-            scale_v = max(speed, 1e-300)
-            drift = max(
-                math.hypot(fwd - f0, lat - l0) / scale_v,
-                abs(yaw - y0) * span / scale_v if speed > 0 else 0.0,
-            )
+        yaw_drift = tip_slide = tau = tau_below = None
+        # the window before, as in 1-D: where it reaches before t = 0 the platform is
+        # at rest there (no displacement, no force), so a short run drifts by much
+        j0 = max(i0 - nw, 0)
+        dq0 = np.diff(q[j0 : i0 + 1], axis=0)
+        ph0 = 0.5 * (q[j0:i0, 2] + q[j0 + 1 : i0 + 1, 2])
+        f0 = float(np.sum(np.cos(ph0) * dq0[:, 0] + np.sin(ph0) * dq0[:, 1])) / length
+        l0 = float(np.sum(-np.sin(ph0) * dq0[:, 0] + np.cos(ph0) * dq0[:, 1])) / length
+        y0 = float(q[i0, 2] - q[j0, 2]) / length
+        scale_v = max(speed, 1e-300)
+        drift = max(
+            math.hypot(fwd - f0, lat - l0) / scale_v,
+            abs(yaw - y0) * span / scale_v if speed > 0 else 0.0,
+        )
         if self.case.push and np.any(force > 0):
             w = slice(i0, len(t))
             mean_f = float(np.sum(applied[i0:])) * h / length
@@ -670,10 +667,9 @@ class _Stepper:
             gdet = bool(cmin <= 0.0)
             yaw_drift = yaw
             tip_slide = float(slide[-1] - slide[i0]) / length
-            if i0 - nw >= 0:
-                before = float(np.sum(applied[i0 - nw : i0])) * h / length
-                drift = abs(mean_f - before) / mean_f if mean_f > 0 else math.inf
-            tau = self._time_constant(t, applied, mean_f, fdet)
+            before = float(np.sum(applied[j0:i0])) * h / length
+            drift = abs(mean_f - before) / mean_f if mean_f > 0 else math.inf
+            tau, tau_below = self._time_constant(t, applied, mean_f, fdet)
         # the omitted d'Alembert moment (module docstring of loads): −M_t a at com_height
         acc = np.diff(v[:, :2], axis=0) / h
         phs = q[1:, 2]
@@ -699,26 +695,29 @@ class _Stepper:
             tip_slide=tip_slide,
             drift=drift,
             time_constant=tau,
+            time_constant_below=tau_below,
             omitted_tilt_load=shift,
         )
 
     def _time_constant(
         self, t: np.ndarray, applied: np.ndarray, mean: float, detached: bool
-    ) -> float | None:
+    ) -> tuple[float | None, float | None]:
         """§4's τ: first t (after first contact) at which the mean of F_c over
-        [t − T/2, t + T/2] reaches 63.2 % of the steady mean; equal |speeds| only."""
+        [t − T/2, t + T/2] reaches TAU_FRACTION (63.2 %) of the steady mean; equal
+        |speeds| only.  (τ, None), or (None, T) when the push settles within one period
+        (:func:`~centripush.models.conventions.split_time_constant`), or (None, None)."""
         speeds = {abs(m.speed) for m in self.case.motors}
         if len(speeds) != 1 or detached or mean <= 0:
-            return None
+            return None, None
         h = self.h
         period = 2.0 * math.pi / speeds.pop()
         integral = np.concatenate(([0.0], np.cumsum(applied) * h))  # ∫F dt at t_k
         times = np.arange(len(integral)) * h
         nz = np.flatnonzero(applied > 0)
         if len(nz) == 0:
-            return None
+            return None, None
         first = float(times[nz[0]])
-        target = (1.0 - math.exp(-1.0)) * mean
+        target = TAU_FRACTION * mean
         half = 0.5 * period
         tt = times[(times >= first) & (times <= times[-1] - half)]
 
@@ -730,10 +729,10 @@ class _Stepper:
         a = avg(tt)
         above = np.flatnonzero(a >= target)
         if len(above) == 0:
-            return None
+            return None, None
         j = int(above[0])
-        if j == 0:
-            return 0.0
+        if j == 0:  # at first contact already: below one period
+            return split_time_constant(0.0, period)
         lo, hi = float(tt[j - 1]), float(tt[j])
         for _ in range(50):
             mid = 0.5 * (lo + hi)
@@ -741,7 +740,7 @@ class _Stepper:
                 hi = mid
             else:
                 lo = mid
-        return hi - first
+        return split_time_constant(hi - first, period)
 
 
 def with_duration(case: PlanarCase, duration: float) -> PlanarCase:

@@ -8,7 +8,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from centripush.models.conventions import settles_message
 from centripush.models.planar.case import SUPPORT_NAMES
+from centripush.models.planar.window import STEADY_DRIFT
 from centripush.models.status import ResultStatus
 
 if TYPE_CHECKING:
@@ -65,11 +67,15 @@ class PlanarMetrics:
     geometric_detached: bool | None
     yaw_drift: float | None  # rad/s of heading change during the steady push
     tip_slide: float | None  # m/s, mean tip velocity along the face over the window
-    drift: float | None  # –, relative change of the window mean force vs the window before
+    #: –, relative change of the window mean (force of a push, else speed and yaw rate)
+    #: against the window before (the platform at rest before t = 0, as in 1-D)
+    drift: float | None
     time_constant: float | None  # s, §4's τ (equal motor speeds, steady push only)
     #: N, the largest change of a support load the omitted d'Alembert moment would make
     #: (M_t a at com_height, over the run): the size of what the three-point model leaves out
     omitted_tilt_load: float = 0.0
+    #: s, the period T when the push settles within one period (τ < T): τ is then None
+    time_constant_below: float | None = None
 
 
 @dataclass(frozen=True)
@@ -106,6 +112,42 @@ class PlanarResult:
     def tipping(self) -> bool:
         return self.status in (PlanarStatus.TIPPING, PlanarStatus.LIFTOFF)
 
+    @property
+    def steady_state_reached(self) -> bool:
+        """Is the last window steady?  As in 1-D: the adaptive duration's own test
+        (:attr:`steady_reached`) when it ran; for a given duration the drift test (the
+        window means changed by less than ``STEADY_DRIFT``, 1e-4 relative, against the
+        window before).  False without a window or for a run that stopped."""
+        m = self.metrics
+        if m is None or self.status not in (PlanarStatus.OK, PlanarStatus.NOT_STEADY):
+            return False
+        if self.steady_reached is not None:
+            return self.steady_reached
+        return m.drift is not None and m.drift < STEADY_DRIFT
+
+    def null_reasons(self) -> list[str]:
+        """Why a value of :meth:`to_dict` is null (one line each)."""
+        m = self.metrics
+        notes = []
+        if self.push and self.first_contact_time is None:
+            notes.append(
+                "steady, time_constant, yaw_drift, tip_slide: the tip never touched the "
+                "object (no push); first_contact_time: no contact"
+            )
+        elif not self.push:
+            notes.append("steady, time_constant, yaw_drift, tip_slide: no object to push")
+        elif m is None:
+            notes.append("steady, drift, time_constant: no steady window (the run stopped "
+                         "or is shorter than the window)")  # fmt: skip
+        elif not self.steady_state_reached:
+            notes.append("time_constant: null, the run did not reach steady state; run "
+                         "longer, or without --duration")  # fmt: skip
+        elif m.time_constant_below is not None:
+            notes.append(f"time_constant: {settles_message(m.time_constant_below)}")
+        elif m.time_constant is None:
+            notes.append("time_constant: applies to a sustained push with equal motor speeds")
+        return notes
+
     def __repr__(self) -> str:
         m = self.metrics
         v = "n/a" if m is None else f"v=({m.velocity_forward:.4g}, {m.velocity_lateral:.4g}) m/s"
@@ -132,8 +174,11 @@ class PlanarResult:
         }
 
     def to_dict(self) -> dict[str, Any]:
-        """The ``simulate --json`` object of a planar case (§8 keys plus ``planar``);
-        ``time_constant`` is null for a run that is ``not_steady``, as in 1-D."""
+        """The ``simulate --json`` object of a planar case (§8 keys plus ``planar``), as
+        in 1-D: ``steady_reached`` (:attr:`steady_state_reached`) and ``drift``;
+        ``time_constant`` null unless the run reached steady state, and null with
+        ``time_constant_below`` = T when the push settles within one period; the reason of
+        every null value in ``message``."""
         m = self.metrics
         steady = None
         if m is not None and m.mean_force is not None:
@@ -146,9 +191,11 @@ class PlanarResult:
                 "geometric_detached": m.geometric_detached,
             }
         disp = math.hypot(float(self.x[-1] - self.x[0]), float(self.y[-1] - self.y[0]))
+        steady_state = self.steady_state_reached
+        own = self.message if self.message not in ("", "ok") else self.status.message
         return {
             "status": self.status.value,
-            "message": self.message,
+            "message": "; ".join([own, *self.null_reasons()]),
             "peak_contact_force": float(np.max(self.contact_force)) if self.push else 0.0,
             "contact_episodes": self.contact_episodes,
             "first_contact_time": self.first_contact_time,
@@ -156,10 +203,11 @@ class PlanarResult:
             "platform_displacement": disp,
             "object_displacement": 0.0,
             "steady": steady,
-            "time_constant": None
-            if m is None or self.status == PlanarStatus.NOT_STEADY
-            else m.time_constant,
-            "steady_reached": self.steady_reached,
+            "time_constant": m.time_constant if m is not None and steady_state else None,
+            "time_constant_below": m.time_constant_below
+            if m is not None and steady_state
+            else None,
+            "steady_reached": steady_state,
             "drift": None if m is None else m.drift,
             "planar": self.planar_dict(),
         }

@@ -10,10 +10,13 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 
-__all__ = ["STEADY_PERIODS", "common_period", "steady_window"]
+__all__ = ["STEADY_DRIFT", "STEADY_PERIODS", "common_period", "steady_window"]
 
 #: periods of the slower motor the window covers at least
 STEADY_PERIODS = 20
+#: relative change of the window means (force, or speed and yaw rate) against the window
+#: before that counts as steady
+STEADY_DRIFT = 1e-4
 #: s, the window when the speeds are incommensurate or their common period exceeds 1 s
 INCOMMENSURATE_WINDOW = 2.0
 
