@@ -392,8 +392,15 @@ def _table(path: str | Path, data: dict[str, Any], name: str) -> dict[str, Any]:
     return out
 
 
-def case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> Case:
-    """Build and validate a :class:`Case` from the parsed TOML ``data``."""
+def case_from_dict(
+    data: dict[str, Any], path: str | Path = "<case>", *, any_speed: bool = False
+) -> Case:
+    """Build and validate a :class:`Case` from the parsed TOML ``data``.
+
+    ``any_speed``: accept any ``actuator.speed``, past lift-off too (the checks of the
+    case speed in :func:`check_physics` and against ``requirements.liftoff_margin`` are
+    left out): the ``limits`` command answers the window at any speed (docs/model.md §8).
+    """
     from centripush.design.planar_case import is_planar  # planar cases: docs/model.md §12
 
     if is_planar(data):
@@ -435,14 +442,14 @@ def case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> Case:
     except ParameterError as exc:
         raise CaseError(path, exc.key, exc.reason) from None
     try:
-        check_physics(case)
+        check_physics(case, any_speed=any_speed)
     except ParameterError as exc:
         raise CaseError(path, exc.key, exc.reason) from None
-    _check_requirements_against_bounds(case, path)
+    _check_requirements_against_bounds(case, path, any_speed=any_speed)
     return attach_uncertainty(case, data.get("uncertainty"), path)
 
 
-def check_physics(case: Case) -> None:
+def check_physics(case: Case, *, any_speed: bool = False) -> None:
     """The physical validity of a case's derived quantities (``docs/case-file.md``).
 
     Raises :class:`ParameterError` naming the key to change when the case lies where
@@ -461,15 +468,19 @@ def check_physics(case: Case) -> None:
       its natural length: F̄/k >= l0.
 
     Speeds below the slip or motion onset are valid: the commands answer them with
-    a status (``below_onset``) or zero velocities and forces; so is a ``friction_static``
-    so large that the window [ω_slip, ω_lift) is narrower than rounding (the motion onset
-    is then "never", ``null``).
+    a status (``below_onset``, ``no_motion``) or zero velocities and forces; so is a
+    ``friction_static`` so large that the window [ω_slip, ω_lift) is narrower than
+    rounding (the motion onset is then "never", ``null``).  ``any_speed`` accepts a
+    speed at or past lift-off (and then leaves out the needle's compression at the
+    blocking force of that speed): ``limits`` answers any speed.
     """
     if case.platform.friction == 0.0:
         raise ParameterError("platform.friction", FRICTIONLESS)
     mt, ub = case.total_mass, case.actuator.unbalance
     lift = float(liftoff_speed(mt, ub))
     speed = case.actuator.speed
+    if any_speed and speed >= lift:
+        return  # the needle's force at a speed past lift-off has no meaning either
     if speed >= lift:
         raise ParameterError(
             "actuator.speed",
@@ -491,7 +502,9 @@ def check_physics(case: Case) -> None:
             )
 
 
-def _check_requirements_against_bounds(case: Case, path: str | Path) -> None:
+def _check_requirements_against_bounds(
+    case: Case, path: str | Path, *, any_speed: bool = False
+) -> None:
     """Contradictions between requirements and bounds that no design can resolve."""
     req, bounds = case.requirements, case.bounds
     # the case's values are the optimiser's starting point: they must lie in their bounds
@@ -515,7 +528,8 @@ def _check_requirements_against_bounds(case: Case, path: str | Path) -> None:
             f"low bound {bounds.speed[0]:.1f} rad/s exceeds requirements.liftoff_margin "
             f"x lift-off speed = {upper:.1f} rad/s",
         )
-    if bounds.speed is None and case.actuator.speed > upper and req.mean_force is not None:
+    fixed_speed = bounds.speed is None and not any_speed
+    if fixed_speed and case.actuator.speed > upper and req.mean_force is not None:
         raise CaseError(
             path,
             "actuator.speed",
@@ -524,9 +538,10 @@ def _check_requirements_against_bounds(case: Case, path: str | Path) -> None:
         )
 
 
-def load_case(path: str | Path) -> Case:
-    """Read and validate the case file ``path``; raises :class:`CaseError`."""
-    return case_from_dict(read_toml(path, CaseError), path)
+def load_case(path: str | Path, *, any_speed: bool = False) -> Case:
+    """Read and validate the case file ``path``; raises :class:`CaseError`.
+    ``any_speed``: as :func:`case_from_dict`."""
+    return case_from_dict(read_toml(path, CaseError), path, any_speed=any_speed)
 
 
 def bundled_case(name: str) -> Path:

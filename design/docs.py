@@ -245,7 +245,7 @@ def json_md() -> str:
 
 def _planar_json_md() -> list[str]:
     """The planar cases' ``simulate`` and ``limits`` objects (docs/model.md §12)."""
-    from centripush.models.planar import PlanarStatus
+    from centripush.models.planar import PlanarLimitsStatus, PlanarStatus
 
     parts = [
         "## Planar cases",
@@ -258,13 +258,18 @@ def _planar_json_md() -> list[str]:
             f"### `centripush {command}` on a planar case",
             _table(["key", "unit", "meaning"], [[f"`{k}`", u, m] for k, u, m in keys]),
         ]
-    parts += [
-        "Status words of both:",
-        _table(
-            ["status", "values valid", "meaning"],
-            [[f"`{w}`", "yes" if ok else "no", m] for w, ok, m in PlanarStatus.vocabulary()],
-        ),
-    ]
+    for title, words in (
+        ("Status words of `simulate`:", PlanarStatus),
+        ("Status words of `limits` (the tipping speeds are valid under every word):",
+         PlanarLimitsStatus),
+    ):  # fmt: skip
+        parts += [
+            title,
+            _table(
+                ["status", "values valid", "meaning"],
+                [[f"`{w}`", "yes" if ok else "no", m] for w, ok, m in words.vocabulary()],
+            ),
+        ]
     return parts
 
 

@@ -14,7 +14,7 @@ from centripush.design.study_status import StudyStatus
 from centripush.models import limits
 from centripush.models.hybrid import SimulateStatus
 from centripush.models.periodic import PeriodicStatus
-from centripush.models.planar import PlanarStatus
+from centripush.models.planar import PlanarLimitsStatus, PlanarStatus
 from centripush.models.status import ResultStatus
 from centripush.problems.compliance import ComplianceStatus
 from centripush.problems.identification import IdentificationStatus
@@ -173,7 +173,7 @@ _PLANAR_SIMULATE: tuple[Key, ...] = (
 )
 
 _PLANAR_LIMITS: tuple[Key, ...] = (
-    *_status(PlanarStatus),
+    *_status(PlanarLimitsStatus),
     (
         "tipping_speed",
         "rad/s",

@@ -248,16 +248,17 @@ def planar_case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> 
         raise CaseError(path, exc.key, exc.reason) from None
 
 
-def load_any_case(path: str | Path) -> Case | PlanarCase:
+def load_any_case(path: str | Path, *, any_speed: bool = False) -> Case | PlanarCase:
     """Read a case file: a planar case (§12) when it has the planar tables, else §7's.
 
     The file is read through the one input boundary (:func:`design.inputs.read_toml`:
     size, encoding, TOML syntax, huge integers), as every case and study file is.
+    ``any_speed``: a §7 case at any speed (:func:`~centripush.design.case.case_from_dict`).
     """
     data = read_toml(path, CaseError)
     if is_planar(data):
         return planar_case_from_dict(data, path)
-    return case_from_dict(data, path)
+    return case_from_dict(data, path, any_speed=any_speed)
 
 
 def bundled_planar_case(name: str) -> Path:

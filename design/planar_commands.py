@@ -29,6 +29,7 @@ from centripush.models.parameters import G
 from centripush.models.planar import (
     SUPPORT_NAMES,
     PlanarCase,
+    PlanarLimitsStatus,
     PlanarResult,
     PlanarStatus,
     default_duration,
@@ -36,6 +37,7 @@ from centripush.models.planar import (
     tipping_speed,
 )
 from centripush.models.planar.loads import tipping_speed_pushing
+from centripush.models.planar.result import MOTION_RESOLUTION
 
 __all__ = ["planar_limits_json", "run_limits", "run_simulate", "write_outputs"]
 
@@ -143,9 +145,21 @@ def planar_limits_json(case: PlanarCase) -> dict[str, Any]:
     m = free.metrics
     ok = free.status == PlanarStatus.OK and m is not None
     wmax = max(speeds)
+    status = PlanarLimitsStatus(free.status.value)
+    message = f"free run at the case speeds: {free.message}"
+    if ok and m is not None and not free.advances:
+        status = PlanarLimitsStatus.NO_MOTION
+        message = (
+            f"the free platform does not move at the case speeds (mean speed "
+            f"{math.hypot(m.velocity_forward, m.velocity_lateral):.3g} m/s, yaw rate "
+            f"{m.yaw_rate:.3g} rad/s: below {MOTION_RESOLUTION:g} of their largest in the "
+            "window, the time stepping's error; below the motion onset)"
+        )
+    elif ok:
+        message = PlanarLimitsStatus.OK.message
     return {
-        "status": "ok" if ok else free.status.value,
-        "message": "ok" if ok else f"free run at the case speeds: {free.message}",
+        "status": status.value,
+        "message": message,
         "tipping_speed": w_tip,
         "tipping_support": SUPPORT_NAMES[i_tip] if i_tip >= 0 else None,
         "tipping_speed_pushing": None if pushing is None else pushing[0],

@@ -14,6 +14,13 @@
   platform does not move below lift-off) and the free velocity v_free at the case
   speed (NaN at or past lift-off).
 
+The window (slip onset, motion onset, lift-off, tipping) is a property of the platform
+and answered at any case speed (``docs/model.md`` §8).  The values at the case speed
+depend on it: at or past lift-off the blocking force, the max load mass and the free
+velocity have no meaning (NaN, null in the JSON) and the status is ``past_liftoff``;
+below the motion onset they are valid (the platform stands still: v_free = 0) but the
+status is ``no_motion``.
+
 The closed forms are exact; the two dynamic numbers carry the tolerance of their
 search (relative 1e-6 on the onset speed, the steady-state test of the free orbit on
 v_free).
@@ -42,16 +49,19 @@ __all__ = ["JSON_KEYS", "LimitsStatus", "OperatingLimits", "limits"]
 class LimitsStatus(ResultStatus):
     """Status words of :class:`OperatingLimits` (``centripush limits``)."""
 
-    OK = "ok", True, "every value is valid"
+    OK = "ok", True, "every value is valid: the platform moves at the case speed"
     NO_MOTION = (
         "no_motion",
         False,
-        "the free platform does not move at any speed below lift-off: no motion-onset speed",
+        "the free platform does not move at the case speed: it is below the motion onset "
+        "(or there is no motion onset below lift-off); the window and the values at the "
+        "case speed are valid",
     )
     PAST_LIFTOFF = (
         "past_liftoff",
         False,
-        "the case speed is at or above lift-off: the free velocity does not apply",
+        "the case speed is at or above lift-off: blocking_force, max_load_mass and "
+        "free_velocity do not apply (null); the window is valid",
     )
 
 
@@ -67,11 +77,16 @@ JSON_KEYS: tuple[tuple[str, str, str], ...] = (
         "dynamics); null when it never moves below lift-off",
     ),
     ("liftoff_speed", "rad/s", "ω_lift = sqrt(M_t g / (n m_e r)): N reaches 0 in the cycle"),
-    ("blocking_force", "N", "F_b = F0 sqrt(1+μ_s²) − μ_s M_t g at the case speed, clipped at 0"),
+    (
+        "blocking_force",
+        "N",
+        "F_b = F0 sqrt(1+μ_s²) − μ_s M_t g at the case speed, clipped at 0; null past lift-off",
+    ),
     (
         "max_load_mass",
         "kg",
-        "m_max = F_b / (μ_o g) at the case speed, clipped at 0; null (unbounded) when μ_o = 0",
+        "m_max = F_b / (μ_o g) at the case speed, clipped at 0; null (unbounded) when μ_o = 0, "
+        "null past lift-off",
     ),
     (
         "free_velocity",
@@ -91,8 +106,8 @@ class OperatingLimits:
     tipping_speed: float | None  # rad/s, None without [platform.geometry]
     upper_speed: float  # rad/s, min(lift-off, tipping)
     force_amplitude: float  # N, F0 = n m_e r ω² at the case speed
-    blocking_force: float  # N, F_b at the case speed, clipped at 0
-    max_load_mass: float  # kg, F_b / (μ_o g), clipped at 0 (inf for μ_o = 0)
+    blocking_force: float  # N, F_b at the case speed, clipped at 0; NaN past lift-off
+    max_load_mass: float  # kg, F_b / (μ_o g), clipped at 0 (inf for μ_o = 0); NaN past lift-off
     free_velocity: float  # m/s, mean velocity with no load; NaN at or past lift-off
 
     #: the case speed [rad/s] these limits were evaluated at (None: not recorded)
@@ -101,13 +116,22 @@ class OperatingLimits:
     platform_constants: tuple[float, float, float] | None = None
 
     @property
+    def past_liftoff(self) -> bool:
+        """Is the case speed at or above lift-off (the values at it do not apply)?"""
+        if self.speed is None:  # not recorded: the free velocity says it
+            return not math.isfinite(self.free_velocity)
+        return self.speed >= self.liftoff_speed
+
+    @property
     def status(self) -> LimitsStatus:
-        """``no_motion`` when the platform never moves below lift-off, ``past_liftoff``
-        when the case speed is at or above it (free velocity NaN), else ``ok``."""
+        """``past_liftoff`` when the case speed is at or above lift-off, ``no_motion``
+        below the motion onset (or without one), else ``ok``."""
+        if self.past_liftoff:
+            return LimitsStatus.PAST_LIFTOFF
         if not math.isfinite(self.motion_onset_speed):
             return LimitsStatus.NO_MOTION
-        if not math.isfinite(self.free_velocity):
-            return LimitsStatus.PAST_LIFTOFF
+        if self.speed is not None and self.speed < self.motion_onset_speed:
+            return LimitsStatus.NO_MOTION
         return LimitsStatus.OK
 
     @property
@@ -117,12 +141,29 @@ class OperatingLimits:
 
     @property
     def message(self) -> str:
-        """The status's message and the reason of every null value of :meth:`to_dict`."""
-        notes = [self.status.message]
-        if self.status != LimitsStatus.NO_MOTION and not math.isfinite(self.motion_onset_speed):
-            notes.append("motion_onset_speed: the platform never moves below lift-off")
-        if self.status != LimitsStatus.PAST_LIFTOFF and not math.isfinite(self.free_velocity):
-            notes.append("free_velocity: the case speed is at or above lift-off")
+        """Why the status is what it is, and the reason of every null value of
+        :meth:`to_dict`."""
+        status = self.status
+        w = "the case speed" if self.speed is None else f"omega = {self.speed:.1f} rad/s"
+        if status == LimitsStatus.PAST_LIFTOFF:
+            notes = [
+                f"{w} is at or above lift-off ({self.liftoff_speed:.1f} rad/s): the platform "
+                "leaves the ground in every cycle; blocking_force, max_load_mass, "
+                "free_velocity: do not apply there (null); the window is valid"
+            ]
+        elif status == LimitsStatus.NO_MOTION and math.isfinite(self.motion_onset_speed):
+            notes = [
+                f"{w} is below the motion onset ({self.motion_onset_speed:.1f} rad/s): the "
+                "free platform does not advance (free velocity 0)"
+            ]
+        elif status == LimitsStatus.NO_MOTION:
+            notes = [
+                "the free platform does not move at any speed below lift-off: no motion-onset speed"
+            ]
+        else:
+            notes = [status.message]
+        if status != LimitsStatus.NO_MOTION and not math.isfinite(self.motion_onset_speed):
+            notes.append("motion_onset_speed: the platform never moves below lift-off (null)")
         if math.isinf(self.max_load_mass):
             notes.append("max_load_mass: unbounded (object.friction = 0)")
         return "; ".join(notes)
@@ -135,7 +176,7 @@ class OperatingLimits:
             ("lift-off", self.liftoff_speed, "speed"),
             ("tipping", self.tipping_speed, "speed"),
             ("force amplitude F0", self.force_amplitude, "force"),
-            ("blocking force", self.blocking_force, "force"),
+            ("blocking force", _finite(self.blocking_force), "force"),
             ("max load mass", _finite(self.max_load_mass), "mass"),
             ("free velocity", _finite(self.free_velocity), "velocity"),
         ]
@@ -202,8 +243,10 @@ class OperatingLimits:
 
 
 def limits(case: Case) -> OperatingLimits:
-    """The operating limits of ``case`` at ``case.actuator.speed``."""
+    """The operating limits of ``case`` at ``case.actuator.speed``: the window at any
+    speed; at or past lift-off the values at the case speed are NaN (module docstring)."""
     closed = platform_limits(case)
+    past = case.actuator.speed >= closed.liftoff_speed
     return OperatingLimits(
         slip_onset_speed=closed.slip_onset_speed,
         motion_onset_speed=motion_onset_speed(case),
@@ -211,9 +254,9 @@ def limits(case: Case) -> OperatingLimits:
         tipping_speed=closed.tipping_speed,
         upper_speed=closed.upper_speed,
         force_amplitude=closed.force_amplitude,
-        blocking_force=closed.blocking_force,
-        max_load_mass=closed.max_load_mass,
-        free_velocity=free_velocity(case),
+        blocking_force=math.nan if past else closed.blocking_force,
+        max_load_mass=math.nan if past else closed.max_load_mass,
+        free_velocity=math.nan if past else free_velocity(case),
         speed=case.actuator.speed,
         platform_constants=(case.total_mass, case.platform.mu_s, case.actuator.unbalance),
     )

@@ -343,10 +343,14 @@ def test_past_liftoff_statuses_and_exit_codes(
     path = tmp_path / "fast.toml"
     text = paper_platform_path.read_text()
     path.write_text(re.sub(r"(?m)^speed = .*$", "speed = 1200.0", text))
-    for command in ("limits", "simulate", "periodic"):
+    for command in ("simulate", "periodic"):
         code, out, err = run_cli(command, path, "--json")
         assert code == 2 and out == "" and ": actuator.speed: " in err
         assert "lift-off speed 1151.15" in err
+    # ... but not by limits, whose window does not depend on the case speed (§8)
+    code, out, err = run_cli("limits", path, "--json")
+    assert code == 0 and err == ""
+    assert json.loads(out)["status"] == "past_liftoff"
     # ... and a Case built in Python past lift-off is answered with a status and reason
     from centripush.models.hybrid import simulate
     from centripush.models.limits import limits
@@ -356,7 +360,7 @@ def test_past_liftoff_statuses_and_exit_codes(
     fast = replace_dotted(paper_platform, {"actuator.speed": 1200.0})
     lim = limits(fast)
     assert lim.status == "past_liftoff" and math.isnan(lim.free_velocity)
-    assert "free velocity does not apply" in lim.message
+    assert "free_velocity: do not apply" in lim.message
     run = simulate(fast, 0.2)
     assert run.status == "liftoff" and run.liftoff and run.steady is None
     assert periodic_orbit(fast).status == "liftoff"

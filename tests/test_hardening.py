@@ -77,11 +77,20 @@ def test_rejected_reproducers_fail_at_the_boundary_with_one_line(name: str, key:
     assert "\n" not in str(info.value)
 
 
+#: speeds past lift-off: refused by every command but limits, whose window does not
+#: depend on the case speed (docs/model.md §8)
+PAST_LIFTOFF = ("speed-1300.toml", "speed-1e12.toml")
+
+
 @pytest.mark.parametrize(("name", "key"), REJECTED)
 @pytest.mark.parametrize("command", ["limits", "periodic", "simulate", "optimise"])
 def test_rejected_reproducers_exit_2_for_every_command(
     name: str, key: str, command: str, run_cli: RunCli
 ) -> None:
+    if command == "limits" and name in PAST_LIFTOFF:
+        code, out, err = run_cli(command, CORPUS / name, "--json")
+        assert code == 0 and err == "" and json.loads(out)["status"] == "past_liftoff"
+        return
     code, out, err = run_cli(command, CORPUS / name, "--json")
     assert code == 2 and out == ""
     line = one_error_line(err)

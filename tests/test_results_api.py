@@ -75,7 +75,7 @@ def test_limits_status_words(paper_platform: Case) -> None:
     past = cp.limits(replace_dotted(paper_platform, {"actuator.speed": 1.1 * lift}))
     assert past.status is LimitsStatus.PAST_LIFTOFF and not past.ok
     assert past.to_dict()["free_velocity"] != past.to_dict()["free_velocity"]  # NaN: null
-    assert "free velocity does not apply" in past.to_dict()["message"]
+    assert "free_velocity: do not apply" in past.to_dict()["message"]
     never = OperatingLimits(700.0, math.inf, 1151.0, None, 1151.0, 0.3, 0.25, math.inf, 0.0)
     assert never.status is LimitsStatus.NO_MOTION
     assert "unbounded" in never.message and "motion-onset" in never.message

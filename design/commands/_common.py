@@ -74,10 +74,11 @@ def read_case(path: str | Path) -> Case:
         raise _not_a_study(path, exc) from None
 
 
-def read_any_case(path: str | Path) -> Case | PlanarCase:
-    """:func:`read_case` for the commands that also take a planar case (docs/model.md §12)."""
+def read_any_case(path: str | Path, *, any_speed: bool = False) -> Case | PlanarCase:
+    """:func:`read_case` for the commands that also take a planar case (docs/model.md §12);
+    ``any_speed``: accept a speed past lift-off (``limits``)."""
     try:
-        return load_any_case(path)
+        return load_any_case(path, any_speed=any_speed)
     except CaseError as exc:
         raise _not_a_study(path, exc) from None
 

@@ -1,9 +1,11 @@
 """``centripush limits CASE [--json]``: operating window and force capability.
 
 The numbers are :func:`centripush.models.limits.limits` (``docs/model.md`` §2); the JSON is
-its ``to_dict()`` (``docs/json.md``) with ``status`` (``ok``, ``no_motion``,
-``past_liftoff``) and ``message``.  Exit 0 (the status says which values do not apply),
-2 on bad input.
+its ``to_dict()`` (``docs/json.md``) with ``status`` (``ok``, ``no_motion`` below the
+motion onset, ``past_liftoff`` at or past lift-off, where the values at the case speed
+are null) and ``message``.  The window is answered at any case speed, so the case file's
+speed is not checked against lift-off here.  Exit 0 (the status says which values do not
+apply), 2 on bad input.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = read_any_case(args.case)
+    case = read_any_case(args.case, any_speed=True)  # the window at any speed (§8)
     if isinstance(case, PlanarCase):  # the planar model, docs/model.md §12
         return run_limits(case, args)
     lim = limits(case)
@@ -47,11 +49,15 @@ def run(args: argparse.Namespace) -> int:
     if lim.tipping_speed is not None:
         print(f"  tipping speed         {lim.tipping_speed:10.1f} rad/s  (support moment balance)")
     print(f"  force amplitude F0    {lim.force_amplitude * 1e3:10.2f} mN")
-    print(f"  blocking force        {lim.blocking_force * 1e3:10.2f} mN   (Fig. 4a)")
-    if math.isfinite(lim.max_load_mass):
-        print(f"  max load mass         {lim.max_load_mass * 1e3:10.2f} g    (Fig. 4b)")
+    if lim.past_liftoff:
+        print("  blocking force               n/a  (past lift-off)")
+        print("  max load mass                n/a  (past lift-off)")
     else:
-        print("  max load mass          unbounded (object.friction = 0)")
+        print(f"  blocking force        {lim.blocking_force * 1e3:10.2f} mN   (Fig. 4a)")
+        if math.isfinite(lim.max_load_mass):
+            print(f"  max load mass         {lim.max_load_mass * 1e3:10.2f} g    (Fig. 4b)")
+        else:
+            print("  max load mass          unbounded (object.friction = 0)")
     v = lim.free_velocity
     print(f"  free velocity         {'n/a' if math.isnan(v) else f'{v * 1e3:10.3f}':>10} mm/s")
     return 0

@@ -17,7 +17,12 @@ from centripush.models.planar.loads import (
     tipping_speed,
     tipping_speed_closed_form,
 )
-from centripush.models.planar.result import PlanarMetrics, PlanarResult, PlanarStatus
+from centripush.models.planar.result import (
+    PlanarLimitsStatus,
+    PlanarMetrics,
+    PlanarResult,
+    PlanarStatus,
+)
 from centripush.models.planar.window import common_period, steady_window
 
 __all__ = [
@@ -26,6 +31,7 @@ __all__ = [
     "Motor",
     "Needle",
     "PlanarCase",
+    "PlanarLimitsStatus",
     "PlanarMetrics",
     "PlanarPlatform",
     "PlanarResult",

@@ -16,7 +16,13 @@ from centripush.models.status import ResultStatus
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["PlanarMetrics", "PlanarResult", "PlanarStatus"]
+__all__ = [
+    "MOTION_RESOLUTION",
+    "PlanarLimitsStatus",
+    "PlanarMetrics",
+    "PlanarResult",
+    "PlanarStatus",
+]
 
 
 class PlanarStatus(ResultStatus):
@@ -47,6 +53,41 @@ class PlanarStatus(ResultStatus):
         False,
         "the run is shorter than the steady window: no steady metrics",
     )
+
+
+#: –, a free platform whose mean speed over the window is below this fraction of the
+#: window's largest speed does not move: below the motion onset its forward and backward
+#: slips cancel to the time stepping's error (about 2e-5 to 6e-5 of the largest speed on
+#: the bundled robot at 750-825 rad/s; its forward-velocity error at the default step is
+#: about 4e-3 relative at 900 rad/s, 2.5e-4 of the largest speed there)
+MOTION_RESOLUTION = 2e-4
+
+
+class PlanarLimitsStatus(ResultStatus):
+    """Status words of ``limits`` on a planar case: the tipping speeds are valid at any
+    case speed; the words say what the free run at the case speeds gave."""
+
+    OK = "ok", True, "every value is valid: the free platform moves at the case speeds"
+    NO_MOTION = (
+        "no_motion",
+        False,
+        "the free platform does not move at the case speeds (its mean speed and yaw rate "
+        "are rounding noise: below the motion onset); the tipping speeds are valid",
+    )
+    TIPPING = (
+        "tipping",
+        False,
+        "the free run at the case speeds tips (past the tipping speed): its velocities are "
+        "null; the tipping speeds are valid",
+    )
+    LIFTOFF = (
+        "liftoff",
+        False,
+        "the free run at the case speeds lifts off: its velocities are null; the tipping "
+        "speeds are valid",
+    )
+    NOT_STEADY = "not_steady", False, "the free run at the case speeds did not settle"
+    SHORT = "short", False, PlanarStatus.SHORT.message
 
 
 @dataclass(frozen=True)
@@ -124,6 +165,22 @@ class PlanarResult:
         if self.steady_reached is not None:
             return self.steady_reached
         return m.drift is not None and m.drift < STEADY_DRIFT
+
+    @property
+    def advances(self) -> bool | None:
+        """Does the platform move on average over the window?  Its mean CM speed above
+        ``MOTION_RESOLUTION`` of the window's largest CM speed, or, when it turns (a yaw
+        rate above rounding: ``turning_radius`` given), its mean yaw rate above that
+        fraction of the largest |yaw rate|.  None without a window."""
+        m = self.metrics
+        if m is None:
+            return None
+        sel = self.t >= m.window[0]
+        vmax = float(np.max(np.hypot(self.velocity[sel, 0], self.velocity[sel, 1])))
+        wmax = float(np.max(np.abs(self.velocity[sel, 2])))
+        speed = math.hypot(m.velocity_forward, m.velocity_lateral)
+        turns = m.turning_radius is not None and abs(m.yaw_rate) > MOTION_RESOLUTION * wmax
+        return bool(speed > MOTION_RESOLUTION * vmax or turns)
 
     def null_reasons(self) -> list[str]:
         """Why a value of :meth:`to_dict` is null (one line each)."""
