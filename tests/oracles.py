@@ -65,9 +65,21 @@ class SimulatedPoint:
     mean_force: float  # N, steady (nan without a steady state)
     ripple: float  # N, steady peak to peak
     min_force: float  # N
-    time_constant: float  # s (inf where it does not apply)
+    time_constant: float  # s (inf where it does not apply; T when it settles within T)
     ok_except_tau: bool  # every requirement but τ met on the simulation
     simulations: int  # hybrid runs spent on this point (speed correction included)
+    #: the push settles within one period (no τ, docs/model.md §4): it meets any τ_max
+    settles_within_period: bool = False
+
+
+def _simulated_tau(sim: Any) -> float:
+    """τ [s] of a simulation: its bound T when it settles within one period, inf where
+    τ does not apply."""
+    if sim.time_constant is not None:
+        return float(sim.time_constant)
+    if sim.time_constant_below is not None:
+        return float(sim.time_constant_below)
+    return math.inf
 
 
 @dataclass
@@ -169,9 +181,10 @@ class BruteForceSearch:
             mean_force=steady.mean_force if steady else nan,
             ripple=steady.ripple if steady else nan,
             min_force=steady.min_force if steady else nan,
-            time_constant=math.inf if sim.time_constant is None else float(sim.time_constant),
+            time_constant=_simulated_tau(sim),
             ok_except_tau=ok,
             simulations=sims,
+            settles_within_period=sim.time_constant_below is not None,
         )
 
     @staticmethod
@@ -179,7 +192,7 @@ class BruteForceSearch:
         """Whether a simulated point meets every requirement for this τ_max."""
         if p is None or not p.ok_except_tau:
             return False
-        return tau_max is None or p.time_constant <= tau_max
+        return tau_max is None or p.settles_within_period or p.time_constant <= tau_max
 
     # -- the search -----------------------------------------------------------------
     def best(self, tau_max: float | None) -> SimulatedPoint | None:

@@ -93,7 +93,10 @@ class RobustGridSearch:
             res = solve_safely(self._models[i], k, b, w)
             if res.status != "ok":
                 return RobustPoint(k, b, aim, speeds, False, math.inf)
-            rows = metric_rows(req, res, time_constant=res.time_constant, tolerance=tol)
+            rows = metric_rows(
+                req, res, time_constant=res.time_constant, tolerance=tol,
+                time_constant_below=res.time_constant_below,
+            )  # fmt: skip
             rows += speed_rows(w, self.windows[i].low, self.windows[i].high)
             feasible = feasible and all(r.met(1e-9) for r in rows)
             worst = max(worst, float(getattr(res, req.objective)))

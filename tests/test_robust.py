@@ -130,7 +130,10 @@ def _scenario_rows_met(case: Case, values: dict[str, float], k: float, b: float,
     if not res.ok:
         return False, res
     window = speed_window(sc)
-    rows = metric_rows(sc.requirements, res, time_constant=res.time_constant, tolerance=tolerance)
+    rows = metric_rows(
+        sc.requirements, res, time_constant=res.time_constant, tolerance=tolerance,
+        time_constant_below=res.time_constant_below,
+    )  # fmt: skip
     rows += speed_rows(w, window.low, window.high)
     return all(r.met(1e-6) for r in rows), res
 

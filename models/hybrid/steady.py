@@ -13,7 +13,9 @@ whether a slow attached push is still approaching its limit geometrically.
 
 :func:`time_constant` is the first time the window average of F_c over one period
 reaches TAU_FRACTION (63.2 %) of the steady mean force, after first contact
-(docs/model.md §4).  ∫F_c dt is a state of the run, so window means are exact at
+(docs/model.md §4); the run reports one below a period as none (the push settles within
+one period, :func:`~centripush.models.conventions.split_time_constant`).
+∫F_c dt is a state of the run, so window means are exact at
 sampled instants and Hermite-interpolated (I' = F_c) between them.
 """
 

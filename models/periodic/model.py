@@ -422,8 +422,10 @@ def time_constant(case: Case) -> float | None:
     τ = ∫_{F_i}^{0.632 F̄} dF / (k v̄ (1 − (T/2) k v̄')), F_i = k ξ̄.  It assumes a
     quasi-steady push: where (T/2) k |v̄'| approaches 1 (τ below about one period) the
     modified equation and the window-mean picture fail, and the tip may detach during
-    the first periods (the bilateral orbits used here do not model that); F_i >= 0.632 F̄
-    gives τ = 0.  Its agreement with the hybrid simulation is measured by
+    the first periods (the bilateral orbits used here do not model that).  A τ below one
+    period (F_i >= 0.632 F̄ included) is None: the push settles within one period
+    (:attr:`PeriodicResult.time_constant_below` = T, docs/model.md §4).
+    Its agreement with the hybrid simulation is measured by
     ``benchmarks/bench_periodic.py`` and ``benchmarks/bench_crosscheck.py``.
     """
     return periodic_orbit(case, derivatives=False).time_constant

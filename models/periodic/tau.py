@@ -19,7 +19,10 @@ solutions of the load orbits (v̄' by the implicit-function theorem; all differe
 The v̄ nodes are the free platform (F = 0, which also gives v_free and F_i) followed by
 the Gauss nodes.  It assumes a quasi-steady push: where (T/2) k |v̄'| approaches 1 (τ
 below about one period) the modified equation and the window-mean picture fail;
-F_i >= f F̄ gives τ = 0.  Its agreement with the hybrid simulation is measured by
+F_i >= f F̄ gives 0.  The result reports a τ below one period as none: the push
+settles within one period (``time_constant`` None, ``time_constant_below`` = T,
+:func:`~centripush.models.conventions.split_time_constant`).
+Its agreement with the hybrid simulation is measured by
 ``benchmarks/bench_periodic.py`` and ``bench_crosscheck.py`` (``benchmarks/RESULTS.md``).
 """
 
