@@ -229,6 +229,7 @@ def test_json_has_exactly_the_model_keys(soft_run) -> None:  # type: ignore[no-u
         "object_displacement",
         "steady",
         "time_constant",
+        "time_constant_below",  # T when the push settles within one period (§4)
     }
     assert set(data["steady"]) == {
         "mean_force",

@@ -139,7 +139,8 @@ def simulate_planar(
         if not (math.isfinite(total) and total > 0):
             raise ValueError(f"duration: must be a finite number > 0, got {total!r}")
         res = _Stepper(case, h, max(1, round(total / h)), held_force, progress).run()
-        if res.status == PlanarStatus.OK and not res.steady_state_reached:
+        # a held platform (the tipping test) has no push to settle
+        if held_force is None and res.status == PlanarStatus.OK and not res.steady_state_reached:
             return _not_steady(res, total)
         return res
     # adaptive: double the run until the window means are steady (or ADAPTIVE_LIMIT)
