@@ -24,11 +24,13 @@ from typing import Any
 import numpy as np
 
 from centripush.design.output import atomic_dir, print_json, progress, say_written
+from centripush.models.conventions import settles_message
 from centripush.models.display import display_value, rounding_zero
 from centripush.models.parameters import G
 from centripush.models.planar import (
     SUPPORT_NAMES,
     PlanarCase,
+    PlanarLimitsStatus,
     PlanarResult,
     PlanarStatus,
     default_duration,
@@ -36,6 +38,7 @@ from centripush.models.planar import (
     tipping_speed,
 )
 from centripush.models.planar.loads import tipping_speed_pushing
+from centripush.models.planar.result import MOTION_RESOLUTION
 
 __all__ = ["planar_limits_json", "run_limits", "run_simulate", "write_outputs"]
 
@@ -79,23 +82,24 @@ def run_simulate(case: PlanarCase, args: argparse.Namespace) -> int:
         return 2 if isinstance(exc, ValueError) else 1
     if args.out is not None:
         say_written(write_outputs(result, args.out))
+    data = result.to_dict()
     if args.json:
-        print_json(result.to_dict())
+        print_json(data)
     else:
-        _print_simulation(case, result)
+        _print_simulation(case, result, data)
     import sys
 
     if result.status == PlanarStatus.NOT_STEADY:  # a complete run: exit 0, as in 1-D
-        print(f"centripush: warning: {result.message}", file=sys.stderr)
+        print(f"centripush: warning: {data['message']}", file=sys.stderr)
     elif not result.status.ok:
-        print(f"centripush: {result.status.value}: {result.message}", file=sys.stderr)
+        print(f"centripush: {result.status.value}: {data['message']}", file=sys.stderr)
         return 1
     return 0
 
 
-def _print_simulation(case: PlanarCase, r: PlanarResult) -> None:
+def _print_simulation(case: PlanarCase, r: PlanarResult, data: dict[str, Any]) -> None:
     span, step = display_value(float(r.t[-1]), "time"), display_value(r.step, "time")
-    print(f"case {case.name} (planar): {r.status.value} ({r.message}), {span}, step {step}")
+    print(f"case {case.name} (planar): {r.status.value} ({data['message']}), {span}, step {step}")
     m = r.metrics
     loads = np.min(r.support_loads, axis=0)
     print("  min support loads     " + ", ".join(
@@ -125,6 +129,14 @@ def _print_simulation(case: PlanarCase, r: PlanarResult) -> None:
         # a slide at rounding level of the platform's mean speed shows as 0
         slide = rounding_zero(m.tip_slide or 0.0, speed)
         print(f"  tip slide             {display_value(slide, 'velocity'):>10}")
+    if m.drift is not None:
+        print(f"  drift vs window before{m.drift:10.2e}")
+    print(f"  steady state reached  {data['steady_reached']!s:>10}")
+    tau, below = data["time_constant"], data["time_constant_below"]
+    if below is not None:
+        print(f"  time constant         {'n/a':>10}  ({settles_message(below)})")
+    elif tau is not None:
+        print(f"  time constant         {display_value(tau, 'time'):>10}")
 
 
 def _yaw(rate: float | None, straight: bool) -> str:
@@ -149,9 +161,21 @@ def planar_limits_json(case: PlanarCase) -> dict[str, Any]:
     m = free.metrics
     ok = free.status == PlanarStatus.OK and m is not None
     wmax = max(speeds)
+    status = PlanarLimitsStatus(free.status.value)
+    message = f"free run at the case speeds: {free.message}"
+    if ok and m is not None and not free.advances:
+        status = PlanarLimitsStatus.NO_MOTION
+        message = (
+            f"the free platform does not move at the case speeds (mean speed "
+            f"{math.hypot(m.velocity_forward, m.velocity_lateral):.3g} m/s, yaw rate "
+            f"{m.yaw_rate:.3g} rad/s: below {MOTION_RESOLUTION:g} of their largest in the "
+            "window, the time stepping's error; below the motion onset)"
+        )
+    elif ok:
+        message = PlanarLimitsStatus.OK.message
     return {
-        "status": "ok" if ok else free.status.value,
-        "message": "ok" if ok else f"free run at the case speeds: {free.message}",
+        "status": status.value,
+        "message": message,
         "tipping_speed": w_tip,
         "tipping_support": SUPPORT_NAMES[i_tip] if i_tip >= 0 else None,
         "tipping_speed_pushing": None if pushing is None else pushing[0],

@@ -35,6 +35,7 @@ from centripush.design.report_kit import (
     label,
     quantity,
     subplots,
+    tau_quantity,
 )
 from centripush.design.workflow import DesignOutcome
 from centripush.models.display import scaled
@@ -117,8 +118,8 @@ def scenario_table(r: RobustResult) -> tuple[list[str], list[list[str]]]:
                 quantity(None if st is None else st.mean_force, "N", unit=False),
                 quantity(p.ripple, "N", unit=False),
                 quantity(None if st is None else st.ripple, "N", unit=False),
-                quantity(p.time_constant, "s", unit=False),
-                quantity(None if sim is None else sim.time_constant, "s", unit=False),
+                tau_quantity(p, unit=False),
+                tau_quantity(sim, unit=False),
                 "–" if v is None else ("yes" if v.ok else "NO"),
             ]
         )
@@ -383,6 +384,7 @@ def robust_constraint_blocks(outcome: DesignOutcome) -> list[Any]:
         reqs = metric_rows(
             req, s.predicted, time_constant=s.predicted.time_constant,
             tolerance=req.mean_force_tolerance,
+            time_constant_below=s.predicted.time_constant_below,
         ) + speed_rows(s.speed, window.low, window.high)  # fmt: skip
         least = min(range(len(reqs)), key=lambda j: float(reqs[j].margin) / reqs[j].scale)
         for j, row in enumerate(reqs):

@@ -121,7 +121,11 @@ def simulated_rows(req: Requirements, sim: Any) -> list[Requirement]:
     ``sim`` is a ``models.hybrid.SimulationResult`` with a steady window.
     """
     return metric_rows(
-        req, sim.steady, time_constant=sim.time_constant, tolerance=req.mean_force_tolerance
+        req,
+        sim.steady,
+        time_constant=sim.time_constant,
+        tolerance=req.mean_force_tolerance,
+        time_constant_below=sim.time_constant_below,
     )
 
 
@@ -231,12 +235,13 @@ def verify_design(
             checks.append(_support_check(chosen, static))
     if req.time_constant_max is not None:
         tau = static.time_constant
+        (row,) = time_constant_row(req, tau, static.time_constant_below)
+        shown = row.note or f"tau = {display_value(tau, 'time')}"
         checks.append(
             Check(
                 "time constant",
-                rows_met(time_constant_row(req, tau)),
-                f"tau = {display_value(tau, 'time')} vs max "
-                f"{display_value(req.time_constant_max, 'time')}",
+                row.met(),
+                f"{shown} vs max {display_value(req.time_constant_max, 'time')}",
             )
         )
     moving_run = None
