@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from centripush.design import reproduce
 from centripush.design.cli import main
 from centripush.design.output import file_size, say_written
 from centripush.models.display import ROUNDING, UNITS, display_value, rounding_zero
@@ -114,3 +115,17 @@ def test_every_command_text_shows_one_unit_per_kind(
     main([argv[0], str(cases / f"{argv[1]}.toml"), *rest])
     out, err = capsys.readouterr()
     assert second_units(out + err) == []
+
+
+def test_reproduce_checks_its_out_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # issue 24: `reproduce --out FILE` failed only after 35-44 s of work
+    def no_work(*_: object) -> None:
+        raise AssertionError("the report was started before --out was checked")
+
+    monkeypatch.setattr(reproduce, "reproduction_sections", no_work)
+    target = tmp_path / "a-file"
+    target.write_text("x")
+    assert main(["reproduce", "--out", str(target)]) == 2
+    assert "not a directory" in capsys.readouterr().err

@@ -641,7 +641,10 @@ def test_a_study_varies_the_number_of_motors(run_cli: RunCli, tmp_path: Path) ->
     )  # fmt: skip
     assert code == 0, err
     data = json.loads(out)
-    assert data["counts"]["bad_input"] == 0 and data["counts"]["ok"] == 3
+    # every point is read as a case; one motor at 900 rad/s is below its motion onset
+    # (limits says no_motion, a study's infeasible), two and three motors are ok
+    assert data["counts"]["bad_input"] == 0
+    assert data["counts"]["ok"] == 2 and data["counts"]["infeasible"] == 1
     rows = (tmp_path / "m" / "results.csv").read_text().splitlines()[1:]
     assert [r.split(",")[0] for r in rows] == ["1", "2", "3"]
 

@@ -373,10 +373,10 @@ def test_unsteady_adaptive_run_says_so(monkeypatch, capsys) -> None:  # type: ig
     r = simulate(case, record=False)
     assert r.status == "not_steady" and r.completed and r.steady_reached is False
     assert r.duration == pytest.approx(1.0)
-    assert r.message.startswith("not steady after 1 s")
+    assert r.message.startswith("not steady after 1000 ms")
     assert simulate(case, 0.5, record=False).steady_reached is None  # duration given
     assert main(["simulate", str(bundled_case("tro2008-soft")), "--json"]) == 0
-    assert "warning: not steady after 1 s" in capsys.readouterr().err
+    assert "warning: not steady after 1000 ms" in capsys.readouterr().err
     design = {
         "stiffness": case.manipulator.stiffness,
         "damping": case.manipulator.damping,

@@ -223,7 +223,7 @@ def test_cli_planar_duration_too_short_warns_and_a_long_one_is_steady() -> None:
     data = json.loads(out.stdout)
     assert data["status"] == "not_steady" and data["steady_reached"] is False
     assert data["drift"] > 0.1 and data["time_constant"] is None
-    assert "centripush: warning: not steady after 0.2 s" in out.stderr
+    assert "centripush: warning: not steady after 200 ms" in out.stderr
     # four times the default run's first length (window + 1.5 s), where the adaptive run
     # settles, given as a duration: steady by the drift test (the push takes seconds)
     from centripush.design.planar_case import load_any_case

@@ -30,6 +30,7 @@ from collections.abc import Callable
 import numpy as np
 
 from centripush.models.conventions import split_time_constant
+from centripush.models.display import display_value
 from centripush.models.hybrid.engine import RunLog, run
 from centripush.models.hybrid.modes import (
     IFC,
@@ -153,8 +154,9 @@ def simulate(
                 result,
                 steady_reached=False,
                 message=(
-                    f"not steady after {t_now:.4g} s (last two 20-period means differ by "
-                    f"{d} relative): the steady metrics are those of the last 20 periods"
+                    f"not steady after {display_value(t_now, 'time')} (last two 20-period "
+                    f"means differ by {d} relative): the steady metrics are those of the last "
+                    "20 periods"
                 ),
             )
         else:

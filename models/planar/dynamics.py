@@ -60,6 +60,7 @@ from dataclasses import replace
 import numpy as np
 
 from centripush.models.conventions import TAU_FRACTION, split_time_constant
+from centripush.models.display import display_value
 from centripush.models.parameters import MAX_SIMULATED_PERIODS, check_duration
 from centripush.models.planar.case import SUPPORT_NAMES, PlanarCase
 from centripush.models.planar.friction import (
@@ -196,8 +197,8 @@ def _not_steady(res: PlanarResult, total: float) -> PlanarResult:
     m = res.metrics
     assert res.status == PlanarStatus.OK and m is not None
     drift = math.nan if m.drift is None else m.drift
-    msg = (f"not steady after {total:.4g} s (window means drift by {drift:.2g} relative): "
-           "the steady metrics are those of the last window")  # fmt: skip
+    msg = (f"not steady after {display_value(total, 'time')} (window means drift by "
+           f"{drift:.2g} relative): the steady metrics are those of the last window")  # fmt: skip
     return replace(res, status=PlanarStatus.NOT_STEADY, message=msg)
 
 
