@@ -62,6 +62,7 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+from scipy.optimize import minimize, minimize_scalar
 
 from centripush.models.parameters import Case, ParameterError, Uncertainty, replace_dotted
 from centripush.models.periodic import SteadyStateModel, periodic_json, steady_state_function
@@ -80,6 +81,7 @@ from centripush.problems.compliance import (
     solve_safely,
     speed_window,
 )
+from centripush.problems.fixed_speed import SpeedInterval, assess_scenario, speed_interval
 from centripush.problems.requirements import (
     Requirement,
     bound_rows,
@@ -160,6 +162,10 @@ YIELD_SEED = 1
 SCALE_STEPS = 6
 #: relative accuracy of the retuning rule's mean force
 RETUNE_TOL = 1e-6
+#: Nelder–Mead evaluations per start of the "fixed" mode's search for a feasible (k, b)
+FIXED_SEARCH_EVALUATIONS = 60
+#: bounded-Brent iterations choosing the ω of a "fixed" design within its speed interval
+FIXED_SPEED_EVALUATIONS = 20
 #: two-sided 95 % normal quantile (Wilson interval)
 _Z95 = 1.959963984540054
 
@@ -316,13 +322,6 @@ def retune_speed(
     return _speed_for_force(model, k, b, target, window, guess, rel_tol=RETUNE_TOL)
 
 
-def _rows(
-    case: Case, res: Any, speed: float, window: SpeedWindow, tolerance: float
-) -> list[Requirement]:
-    """Every requirement row of one scenario at a solved orbit (speed window included)."""
-    return orbit_rows(case, res, speed, tolerance) + speed_rows(speed, window.low, window.high)
-
-
 def _kb_rows(case: Case, k: float, b: float) -> list[Requirement]:
     rows: list[Requirement] = []
     for name, x in (("stiffness", k), ("damping", b)):
@@ -330,21 +329,6 @@ def _kb_rows(case: Case, k: float, b: float) -> list[Requirement]:
         if bound is not None:
             rows += bound_rows(name, x, bound[0], bound[1], UNITS[name])
     return rows
-
-
-def _assess(
-    sc: _Scenario, k: float, b: float, w: float, tolerance: float
-) -> tuple[Any, float, float, str | None]:
-    """(result, violation, objective, worst row) of one scenario at (k, b, ω)."""
-    res = solve_safely(sc.model, k, b, w)
-    if res.status != "ok":
-        return res, math.inf, math.inf, f"no attached orbit ({res.status})"
-    rows = _rows(sc.case, res, w, sc.window, tolerance)
-    viols = [(r.violation(), r.name) for r in rows]
-    viol = sum(v for v, _ in viols)
-    worst = max(viols)
-    objective = float(getattr(res, sc.case.requirements.objective))
-    return res, viol, objective, (worst[1] if worst[0] > 0 else None)
 
 
 @dataclass
@@ -381,7 +365,7 @@ def _point(
     tolerance: float,
     aim: float = 1.0,
 ) -> _Point:
-    got = [_assess(sc, k, b, w, tolerance) for sc, w in zip(scs, speeds, strict=True)]
+    got = [assess_scenario(sc, k, b, w, tolerance) for sc, w in zip(scs, speeds, strict=True)]
     kbv = sum(r.violation() for r in _kb_rows(case, k, b))
     return _Point(
         k,
@@ -544,6 +528,139 @@ def _refine(
     return current, log
 
 
+def _scan_axes(case: Case) -> list[list[float]]:
+    """The start scan's k and b values: 5 and 3 log-spaced over the bounds (else the case's)."""
+    axes = []
+    for name, n in (("stiffness", 5), ("damping", 3)):
+        bound = getattr(case.bounds, name)
+        x = getattr(case.manipulator, name)
+        axes.append([x] if bound is None else list(np.geomspace(max(bound[0], 1e-9), bound[1], n)))
+    return axes
+
+
+class _Found(Exception):
+    """A feasible point met inside the feasibility search of :func:`_solve_fixed`."""
+
+    def __init__(self, point: _Point):
+        super().__init__("feasible")
+        self.point = point
+
+
+def _best_speed(
+    case: Case, scs: list[_Scenario], p: _Point, iv: SpeedInterval, tol: float
+) -> _Point:
+    """The point at (k, b) whose ω, within the feasible interval, minimises the worst
+    objective (bounded Brent to 1e-3 of the interval's width); ``p`` if that is no better."""
+    if not iv.ok or iv.high - iv.low <= 1e-9 * iv.high:
+        return p
+
+    def worst(w: float) -> float:
+        q = _point(case, scs, p.k, p.b, [w] * len(scs), tol)
+        return q.worst if q.feasible else math.inf
+
+    got = minimize_scalar(
+        worst, bounds=(iv.low, iv.high), method="bounded",
+        options={"xatol": 1e-3 * (iv.high - iv.low), "maxiter": FIXED_SPEED_EVALUATIONS},
+    )  # fmt: skip
+    q = _point(case, scs, p.k, p.b, [float(got.x)] * len(scs), tol)
+    return q if _better(q, p) else p
+
+
+def _solve_fixed(
+    case: Case,
+    scs: list[_Scenario],
+    start: tuple[float, float] | None,
+    feasibility_only: bool = False,
+) -> tuple[_Point, dict[str, Any]]:
+    """The "fixed" scenario problem (module docstring): every (k, b) tried is reduced to
+    its exact interval of admissible speeds (:func:`problems.fixed_speed.speed_interval`);
+    the scan start, a Nelder–Mead search in log k, log b on the least violation over the
+    interval when no scan point is feasible, the best ω within the interval, then the
+    trust-region IPOPT steps."""
+    req = case.requirements
+    tol = optimiser_tolerance(req)
+    target = req.mean_force
+    assert target is not None
+    evaluated: list[tuple[_Point, SpeedInterval]] = []
+    guess: list[float | None] = [None]
+
+    def evaluate(k: float, b: float) -> _Point:
+        iv = speed_interval(scs, k, b, target=target, tolerance=tol, guess=guess[0])
+        p = _point(case, scs, k, b, [iv.speed] * len(scs), tol)
+        evaluated.append((p, iv))
+        if iv.ok:
+            guess[0] = 0.5 * (iv.low + iv.high)
+        return p
+
+    def info(**extra: Any) -> dict[str, Any]:
+        return {
+            "scan_points": len(evaluated),
+            "scan_feasible": sum(p.feasible for p, _ in evaluated),
+            "interval_solves": sum(iv.solves for _, iv in evaluated),
+            "monotone": all(iv.monotone for _, iv in evaluated),
+            **extra,
+        }
+
+    axes = _scan_axes(case)
+    grid = [start] if start is not None else []
+    grid += [(float(k), float(b)) for b in axes[1] for k in axes[0]]
+    pts = []
+    for k, b in grid:
+        pts.append(evaluate(k, b))
+        if feasibility_only and pts[-1].feasible:
+            return pts[-1], info()
+    feasible = [p for p in pts if p.feasible]
+    if not feasible:
+        found = _feasibility_search(case, pts, evaluate)
+        if found is None:
+            return min(evaluated, key=lambda e: e[0].violation)[0], info()
+        feasible = [found]
+        if feasibility_only:
+            return found, info()
+    best = min(feasible, key=lambda p: p.worst)
+    iv = next(iv for p, iv in evaluated if p is best)
+    best = _best_speed(case, scs, best, iv, tol)
+    got, log = _refine(case, scs, "fixed", best, tol, max_steps=8)
+    return (got if _better(got, best) else best), info(ipopt=log)
+
+
+def _feasibility_search(case: Case, pts: list[_Point], evaluate: Any) -> _Point | None:
+    """Nelder–Mead in the free ones of log k, log b on the least violation over the
+    speed interval, from the two least-violating scan points; the first feasible point met
+    (None if none within :data:`FIXED_SEARCH_EVALUATIONS` evaluations per start)."""
+    free = [(i, getattr(case.bounds, name)) for i, name in enumerate(("stiffness", "damping"))]
+    free = [(i, bound) for i, bound in free if bound is not None]
+    if not free:
+        return None
+    starts = sorted((p for p in pts if math.isfinite(p.violation)), key=lambda p: p.violation)
+    for s in starts[:2]:
+        x0 = [math.log(max((s.k, s.b)[i], 1e-12)) for i, _ in free]
+        limits = [(math.log(max(lo, 1e-12)), math.log(hi)) for _, (lo, hi) in free]
+
+        def violation(x: np.ndarray, s: _Point = s) -> float:
+            kb = [s.k, s.b]
+            for (i, _), xi in zip(free, x, strict=True):
+                kb[i] = math.exp(float(xi))
+            p = evaluate(kb[0], kb[1])
+            if p.feasible:
+                raise _Found(p)
+            return p.violation if math.isfinite(p.violation) else 1e6
+
+        simplex = [x0]
+        for j, (_, hi) in enumerate(limits):
+            step = 0.3 if x0[j] + 0.3 <= hi else -0.3
+            simplex.append([x + (step if m == j else 0.0) for m, x in enumerate(x0)])
+        try:
+            minimize(
+                violation, x0, method="Nelder-Mead", bounds=limits,
+                options={"initial_simplex": np.array(simplex), "maxfev": FIXED_SEARCH_EVALUATIONS,
+                         "xatol": 1e-4, "fatol": 0.0},
+            )  # fmt: skip
+        except _Found as found:
+            return found.point
+    return None
+
+
 def _solve_set(
     case: Case,
     scs: list[_Scenario],
@@ -556,16 +673,14 @@ def _solve_set(
     From an infeasible start the refinement takes at most 4 steps per start (3 starts);
     ``feasibility_only``: return the first feasible point found (the bisection of
     :func:`_feasible_scale` asks only whether one exists)."""
+    if mode == "fixed":
+        return _solve_fixed(case, scs, start, feasibility_only)
     tol = optimiser_tolerance(case.requirements)
     pts: list[_Point] = []
     if start is not None:
         k, b = start
         pts.append(_point(case, scs, k, b, _speeds_for(case, scs, mode, k, b, None), tol))
-    axes = []
-    for name, n in (("stiffness", 5), ("damping", 3)):
-        bound = getattr(case.bounds, name)
-        x = getattr(case.manipulator, name)
-        axes.append([x] if bound is None else list(np.geomspace(max(bound[0], 1e-9), bound[1], n)))
+    axes = _scan_axes(case)
     guess: list[float] | None = None
     for b in axes[1]:
         for k in axes[0]:
@@ -612,7 +727,7 @@ def _worst_violator(
         w = design_speed
         if mode == "retune":
             w, _, _ = retune_speed(sc.model, p.k, p.b, p.aim * target, sc.window, design_speed)
-        _, viol, objective, row = _assess(sc, p.k, p.b, w, tol)
+        _, viol, objective, row = assess_scenario(sc, p.k, p.b, w, tol)
         if viol > FEASIBILITY_TOLERANCE and (worst is None or viol > worst[1]):
             worst = (i, viol, row)
         excess = objective / p.worst - 1.0
@@ -641,7 +756,7 @@ def _select_and_solve(
             w = nominal.design["speed"]
             if mode == "retune":
                 w, _, _ = retune_speed(sc.model, start[0], start[1], target, sc.window, w)
-            _, viol, _, _ = _assess(sc, start[0], start[1], w, tol)
+            _, viol, _, _ = assess_scenario(sc, start[0], start[1], w, tol)
             if viol > FEASIBILITY_TOLERANCE:
                 binding.append((viol, i))
         active += [i for _, i in sorted(binding, reverse=True)][: max(limit - 1, 0)]
