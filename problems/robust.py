@@ -25,8 +25,22 @@ functions are exact for the mode sequence they were built for, so the solve is t
 trust-region sequence of :mod:`problems.compliance`: each IPOPT step is boxed around the
 current point, every scenario is re-solved with sequence detection, a step is kept when
 it is feasible and lowers the worst objective (or lowers the violation of an
-infeasible point).  The start is the best point of a 5 x 3 scan over (k, b) with every
-scenario's ω from the retuning rule.
+infeasible point).  In ``"retune"`` mode the start is the best point of a 5 x 3 scan
+over (k, b) with every scenario's ω from the retuning rule.
+
+**One speed** (``"fixed"``).  The speeds at which a (k, b) meets every row at every
+scenario can be a window of a fraction of a rad/s at 1000 rad/s, too thin for a local
+search to be relied on to land in.  So every (k, b) tried is reduced to that window
+exactly (:func:`problems.fixed_speed.speed_interval`: each scenario's band interval,
+their intersection with the speed windows, the other rows checked over it) and scored at
+its best sample; the search over (k, b) is the same 5 x 3 scan, then, when no scan point
+is feasible, Nelder–Mead in the free ones of log k, log b on the least violation over the
+interval (from the two least-violating scan points, :data:`FIXED_SEARCH_EVALUATIONS`
+evaluations each, stopping at the first feasible point); from the best feasible point,
+ω is chosen within its interval to minimise the worst objective (bounded Brent) and the
+trust-region IPOPT steps above polish (k, b, ω) together.  The widest-box bisection of
+an infeasible problem asks the same search, so it never calls a box infeasible for which
+the scan or the Nelder–Mead search holds a point with a non-empty interval.
 
 **Retuning rule.** The design carries one force F_aim (``retune_force``, within the
 optimiser's band, a variable of the problem); for a scenario or a draw, ω is the speed
@@ -381,16 +395,11 @@ def _point(
 
 
 def _speeds_for(
-    case: Case, scs: list[_Scenario], mode: str, k: float, b: float, guess: list[float] | None
+    case: Case, scs: list[_Scenario], k: float, b: float, guess: list[float] | None
 ) -> list[float]:
-    """The scenarios' speeds at (k, b): retuned per scenario, or one (the centre's)."""
+    """The "retune" scenarios' speeds at (k, b): each by the retuning rule for F*."""
     target = case.requirements.mean_force
     assert target is not None
-    if mode == "fixed":
-        w, _, _ = retune_speed(
-            scs[0].model, k, b, target, _common_window(scs), None if guess is None else guess[0]
-        )
-        return [w] * len(scs)
     out = []
     for i, sc in enumerate(scs):
         w, _, _ = retune_speed(
@@ -679,12 +688,12 @@ def _solve_set(
     pts: list[_Point] = []
     if start is not None:
         k, b = start
-        pts.append(_point(case, scs, k, b, _speeds_for(case, scs, mode, k, b, None), tol))
+        pts.append(_point(case, scs, k, b, _speeds_for(case, scs, k, b, None), tol))
     axes = _scan_axes(case)
     guess: list[float] | None = None
     for b in axes[1]:
         for k in axes[0]:
-            speeds = _speeds_for(case, scs, mode, float(k), float(b), guess)
+            speeds = _speeds_for(case, scs, float(k), float(b), guess)
             p = _point(case, scs, float(k), float(b), speeds, tol)
             pts.append(p)
             if all(math.isfinite(v) for v in p.violations):
