@@ -973,6 +973,11 @@ def optimise_robust(
                 else "; even the centre scenario alone is infeasible"
             )
         )
+        if diag.get("monotone") is False:
+            message += (
+                "; F̄ did not rise with ω at every band edge found, so the speed intervals "
+                "(one per scenario) may miss admissible speeds"
+            )
         return RobustResult(
             status=RobustStatus.INFEASIBLE,
             message=message,
