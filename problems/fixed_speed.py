@@ -29,9 +29,12 @@ fraction of one, at about 1000 rad/s.  :func:`speed_interval` finds that window 
   bounded.  Rows that fail and hold again between two samples are not seen: the sampling
   assumes that each such row crosses its bound at most once over the interval.
 
-An empty result carries the least total violation over its samples and the speed where it
-occurs (for a band gap, the ends of the gap and its middle): the measure an outer search
-over (k, b) drives to zero (``problems.robust``).
+Feasible means what it means for every design of the project: every row's scaled
+violation summed below ``FEASIBILITY_TOLERANCE``; a gap between the band intervals so
+narrow that a speed in it meets that is an interval of one speed (a robust optimum whose
+band binds at both ends sits there).  An empty result carries the least total violation
+over its samples and the speed where it occurs (for a band gap, the ends of the gap and
+its middle): the measure an outer search over (k, b) drives to zero (``problems.robust``).
 """
 
 from __future__ import annotations
@@ -201,6 +204,7 @@ def speed_interval(
         unreachable = (not hit_lo and lo == win.high) or (not hit_hi and hi == win.low)
         if math.isnan(lo) or math.isnan(hi) or unreachable:
             lo, hi = win.high, win.low  # the band is out of reach in this window
+            hit_lo = hit_hi = True  # the band rows, not the window, empty it
         band.append((lo, hi))
         lows.append((lo, i, "mean_force_low" if hit_lo else "speed_min"))
         highs.append((hi, i, "mean_force_high" if hit_hi else "speed_max"))
@@ -213,6 +217,8 @@ def speed_interval(
         scored = [_violation_at(scenarios, k, b, w, tolerance) for w in samples]
         n_solves += len(samples) * len(scenarios)
         j = int(np.argmin([s[0] for s in scored]))
+        if scored[j][0] <= FEASIBILITY_TOLERANCE:  # a gap within the feasibility tolerance
+            low = high = samples[j]
         return SpeedInterval(k, b, low, high, tuple(band), (i_lo, row_lo), (i_hi, row_hi),
                              samples[j], scored[j][0], scored[j][1], monotone,
                              n_solves)  # fmt: skip

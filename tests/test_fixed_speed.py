@@ -129,10 +129,11 @@ def _work_case(case: Case, result: Any) -> Case:
 @pytest.mark.slow
 @pytest.mark.parametrize("half_width", [0.010, 0.0116])
 def test_fixed_mode_designs_a_thin_window_and_every_scenario_verifies(half_width: float) -> None:
-    """μ = 0.40 ± 0.010: a window of about 1.4 rad/s; ± 0.0116: a few hundredths of a
-    rad/s, only near the largest damping.  The design's ω lies in the brute-force set of
-    its (k, b), that set is below 0.2 % of ω wide, and every scenario verifies in the
-    simulator."""
+    """μ = 0.40 ± 0.010: a window of about 1.4 rad/s at the least damping; ± 0.0116: at
+    most 0.06 rad/s (b = 1 N·s/m, 6e-5 of ω), and at the least-ripple design, where the
+    damping is as low as keeps a window open, a single speed within the feasibility
+    tolerance.  The design's ω lies in the brute-force set of its (k, b), that set is
+    below 0.2 % of ω wide, and every scenario verifies in the simulator."""
     case = thin_case(half_width)
     outcome = design_case_outcome(case)
     r = outcome.robust
