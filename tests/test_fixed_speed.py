@@ -38,15 +38,31 @@ def thin_case(
     return replace(case, requirements=req, uncertainty=Uncertainty((mu,)))
 
 
-def brute_force_speeds(
+def static_friction_case(tolerance: float = 0.0625) -> Case:
+    """The worked example with μ = 0.40 and one ω for μ_s anywhere in [0.40, 0.50].
+
+    F̄ falls with μ_s ever faster (at k 221 N/m, b 0.005 N·s/m, ω 991 rad/s: 49.70 mN at
+    μ_s = 0.40, 48.4 at 0.45, 44.84 at 0.50), so the speeds that hold the band at both ends
+    of the box lie well above the speed that puts the centre's F̄ on the target."""
+    case = load_case(WORKED)
+    req = replace(case.requirements, mean_force_tolerance=tolerance, time_constant_max=0.25,
+                  robust="fixed")  # fmt: skip
+    mu_s = UncertainValue("platform.friction_static", "interval", 0.40, 0.50)
+    platform = replace(case.platform, friction_static=0.45)
+    return replace(case, platform=platform, requirements=req, uncertainty=Uncertainty((mu_s,)))
+
+
+def brute_force_scan(
     case: Case, k: float, b: float, speeds: np.ndarray, tolerance: float, slack: float = 1e-9
-) -> np.ndarray:
+) -> tuple[np.ndarray, np.ndarray]:
     """The ``speeds`` [rad/s] at which (k, b) meets every requirement row at every
-    candidate scenario to ``slack`` (relative to each row's scale), each scenario solved by
-    its own periodic model (no interval code).  A design is feasible to the optimisers'
-    FEASIBILITY_TOLERANCE: an optimum on its band edge holds the band to that, not to 1e-9."""
+    candidate scenario to ``slack`` (relative to each row's scale), and the worst objective
+    [N] at each, every scenario solved by its own periodic model (no interval code).  A
+    design is feasible to the optimisers' FEASIBILITY_TOLERANCE: an optimum on its band
+    edge holds the band to that, not to 1e-9."""
     assert case.uncertainty is not None
     met = np.ones(speeds.size, dtype=bool)
+    worst = np.zeros(speeds.size)
     for values in candidate_scenarios(case.uncertainty):
         sc = replace_dotted(case, {**values, "manipulator.stiffness": k,
                                    "manipulator.damping": b,
@@ -61,7 +77,16 @@ def brute_force_speeds(
                 sc.requirements, res, time_constant=res.time_constant, tolerance=tolerance
             ) + speed_rows(float(w), window.low, window.high)  # fmt: skip
             met[i] = res.ok and all(r.met(slack) for r in rows)
-    return speeds[met]
+            if met[i]:
+                worst[i] = max(worst[i], float(getattr(res, sc.requirements.objective)))
+    return speeds[met], worst[met]
+
+
+def brute_force_speeds(
+    case: Case, k: float, b: float, speeds: np.ndarray, tolerance: float, slack: float = 1e-9
+) -> np.ndarray:
+    """The speeds of :func:`brute_force_scan` that meet every row."""
+    return brute_force_scan(case, k, b, speeds, tolerance, slack)[0]
 
 
 def _scenarios(case: Case) -> list[Any]:
@@ -72,12 +97,14 @@ def _scenarios(case: Case) -> list[Any]:
 
 
 @pytest.mark.parametrize(
-    ("k", "b", "tau"),
-    [(221.0, 0.005, 0.25),  # the band binds at both ends
-     (221.0, 0.005, 0.2498)],  # τ (falling with ω) cuts the lower end inside the band
+    ("which", "k", "b"),
+    [("mu", 221.0, 0.005),  # the band binds at both ends, 1.36 rad/s
+     ("mu, tau 0.2498 s", 221.0, 0.005),  # τ (falling with ω) cuts the lower end
+     ("mu_s", 230.0, 0.005)],  # about 0.4 rad/s, off the centre's target speed
 )  # fmt: skip
-def test_speed_interval_matches_a_brute_force_scan(k: float, b: float, tau: float) -> None:
-    case = thin_case(0.010, tau=tau)
+def test_speed_interval_matches_a_brute_force_scan(which: str, k: float, b: float) -> None:
+    case = {"mu": thin_case(0.010), "mu, tau 0.2498 s": thin_case(0.010, tau=0.2498),
+            "mu_s": static_friction_case()}[which]  # fmt: skip
     tol = optimiser_tolerance(case.requirements)
     target = case.requirements.mean_force
     assert target is not None
@@ -206,3 +233,33 @@ def test_mean_force_rises_with_speed_across_the_window(mu: float) -> None:
             assert len(forces) > 20, (k, b)  # attached over most of the window
             assert np.all(np.diff(forces) > 0), (k, b)
             assert min(slopes) > 0, (k, b)
+
+
+@pytest.mark.slow
+def test_fixed_mode_off_centre_window_is_not_worse_than_brute_force() -> None:
+    """μ_s in [0.40, 0.50]: the speed that puts the centre's F̄ on the target lies outside
+    every window of good (k, b), about 0.4 rad/s wide (0.04 % of ω).  The design's worst
+    ripple is not above that of the best speed a brute-force scan finds at k = 230 N/m,
+    b = 0.005 N·s/m (a feasible point of the same problem); its ω lies in the brute-force
+    set of its (k, b), below 0.2 % of ω wide; every scenario verifies in the simulator."""
+    case = static_friction_case()
+    tol = optimiser_tolerance(case.requirements)
+    r = optimise_robust(case, with_yield=False)
+    assert r.ok and r.mode == "fixed", r.message
+    grid = np.arange(995.0, 999.0, 0.01)
+    speeds, worst = brute_force_scan(case, 230.0, 0.005, grid, tol)
+    assert 0 < speeds.size < 0.002 * 997.0 / 0.01  # a thin but sampled window
+    assert r.worst_objective is not None
+    assert r.worst_objective <= float(worst.min()) * (1 + 1e-3)
+    outcome = design_case_outcome(case)
+    got = outcome.robust
+    assert got is not None and got.ok, got
+    assert outcome.to_dict()["verified_ok"] is True
+    for s in got.scenarios:
+        assert s.verification is not None and s.verification.ok, (s.values, s.verification)
+    k, b, w = got.design["stiffness"], got.design["damping"], got.design["speed"]
+    coarse, fine = np.arange(w - 2.0, w + 2.0, 0.01), np.arange(w - 0.05, w + 0.05, 5e-4)
+    around = np.unique(np.concatenate([coarse, fine, [w]]))
+    found = brute_force_speeds(_work_case(case, got), k, b, around, tol, FEASIBILITY_TOLERANCE)
+    assert w in found and found[-1] - found[0] < 2e-3 * w
+    assert found[0] > around[0] and found[-1] < around[-1]
