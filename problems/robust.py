@@ -602,9 +602,11 @@ def _solve_fixed(
         return p
 
     def info(**extra: Any) -> dict[str, Any]:
+        scan = evaluated[: len(grid)]
         return {
-            "scan_points": len(evaluated),
-            "scan_feasible": sum(p.feasible for p, _ in evaluated),
+            "scan_points": len(scan),
+            "scan_feasible": sum(p.feasible for p, _ in scan),
+            "search_points": len(evaluated) - len(scan),
             "interval_solves": sum(iv.solves for _, iv in evaluated),
             "monotone": all(iv.monotone for _, iv in evaluated),
             **extra,
