@@ -289,7 +289,14 @@ _IDENTIFY: tuple[Key, ...] = (
         "the fitted case keys: value in the key's unit, null if not identifiable",
     ),
     ("std_errors", "table", "standard error of each estimate (Fisher information), same units"),
-    ("correlation", "–", "correlation matrix of the estimates, rows in the order of estimates"),
+    (
+        "correlation",
+        "–",
+        "correlation matrix of the fit: rows and columns are the keys of `estimates` in "
+        "their order, then the first-contact time and the sensor offset (every estimated "
+        "quantity but the noise); null entries in the row and column of a key that is not "
+        "identifiable",
+    ),
     ("contact_time", "s", "first-contact time t_c in the trace's time base"),
     ("sensor_offset", "N", "constant offset of the force sensor"),
     (

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from centripush.design.case import CaseError
-from centripush.design.commands._common import read_case
+from centripush.design.commands._common import elapsed, read_case
 from centripush.design.output import atomic_dir, claim_out_dir, print_json
 from centripush.design.toml_text import toml_key, toml_tables, toml_value
 from centripush.design.trace import (
@@ -87,7 +87,8 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         claim_out_dir(args.out)  # a bad --out fails before the fit, not after it
     try:
-        result = identify(case, trace, fit=keys)
+        with elapsed(f"identify {case.name}", enabled=not args.json):
+            result = identify(case, trace, fit=keys)
     except TraceCheckError as exc:  # the trace cannot be a push of this case
         raise trace_error(exc, args.trace, args.time_column, args.force_column) from None
     except ValueError as exc:
