@@ -102,8 +102,8 @@ def _print_simulation(case: PlanarCase, r: PlanarResult) -> None:
     if m is None:
         return
     print(f"  steady window         {m.window[0]:.4g} .. {m.window[1]:.4g} s")
-    print(f"  omitted tilt load     {m.omitted_tilt_load * 1e3:10.3f} mN  (d'Alembert moment "
-          "at com_height, left out of the support loads)")  # fmt: skip
+    print(f"  inertial load         {m.inertial_load * 1e3:10.3f} mN  (largest load change by "
+          "the d'Alembert moment at com_height, included)")  # fmt: skip
     print(f"  velocity fwd / lat    {m.velocity_forward * 1e3:10.4f} / "
           f"{m.velocity_lateral * 1e3:.4f} mm/s (body frame)")  # fmt: skip
     print(f"  yaw rate              {m.yaw_rate:10.4g} rad/s")

@@ -87,7 +87,7 @@ def _straight_section(case: PlanarCase) -> Section:
             "–",
             "mN",
         ],
-        ["omitted d'Alembert tilt (largest load change)", _mm(m.omitted_tilt_load, 3), "–", "mN"],
+        ["omitted d'Alembert tilt (largest load change)", _mm(m.inertial_load, 3), "–", "mN"],
     ]
     err = m.velocity_forward / v1 - 1.0
     return Section(

@@ -63,7 +63,7 @@ class PlanarPlatform:
     mass: float  # kg, M: body without the eccentric masses
     friction: float  # –, kinetic Coulomb coefficient μ at each support
     yaw_inertia: float  # kg m², I_z about the vertical axis through the CM
-    com_height: float  # m, height of the CM above the ground (informational, see loads)
+    com_height: float  # m, height of the CM above the ground (the d'Alembert moment, loads)
     supports: tuple[Vec2, Vec2, Vec2]  # m, body-frame (x, y) of the supports a, b, c
     friction_static: float | None = None  # –, μ_s (defaults to μ)
 

@@ -45,9 +45,36 @@ h.  The support loads take the needle force of the step's start estimate
 k δ_m + b ġ(v_k) (replacing it by the step's mean force moved the off-centre push's
 metrics far less than the step error does; left as is).
 
-Tipping: after each step the loads at t_{k+1} are checked; a negative one stops the run
-with status ``tipping`` (or ``liftoff`` when the sum of the loads is 0 there), the
-instant located by bisection on the closed-form loads within the step.
+Support loads with the platform's inertia (docs/model.md §12): the friction bounds are
+μ ∫N_i dt, and the loads carry the d'Alembert part Na a (:mod:`models.planar.loads`),
+whose impulse over the step is exactly Na R(φ_m)ᵀ (v_{k+1} − v_k):
+
+    ∫N_i dt = (weight and motors, closed form) + h (Nf F_n)_i + (Na R(φ_m)ᵀ Δv)_i.
+
+The step's own velocity change is the unknown of the friction problem, so the loads and
+v_{k+1} are a fixed point, solved per step by iteration: guess Δv from the last two
+steps' accelerations extrapolated to the step's midpoint (zero after a stuck step),
+solve, recompute the loads from the new Δv, repeat (with Anderson mixing of the last two
+residuals) until the load impulses change by less than LOAD_TOLERANCE (h/T)² W h, a
+fixed fraction of the scheme's local error.  This keeps the step's impulse form (the
+loads' impulse is exact for the step's Δv, as the motors' is for their phases), hence
+the scheme's order; the map contracts by a factor of a few per cent per iteration
+(about μ h_c / support span, times the yaw coupling).  Where every support slides, a
+load shift that leaves the friction impulse unchanged (all slipping one way: the tilt
+moves load between the supports but keeps Σ N_i, so the friction μ Σ N_i is the same)
+ends the iteration without another solve (:meth:`_Stepper.same_friction`): a straight
+push costs about one solve a step, a turning run about two.  Written instead as the
+moment balance about the CM (the friction at ground level, −h_c below it; the
+d'Alembert force drops out) the coupling is the same: the friction depends on the loads
+that depend on it.
+
+The recorded ``support_loads`` are each step's mean loads, (1/h) ∫N_i dt over the step
+ending at that row (the loads the friction acted with; row 0 the loads at rest).
+
+Tipping: a step whose mean load of a support is negative stops the run with status
+``tipping`` (or ``liftoff`` when the sum of the loads is 0 there), the instant located
+by bisection on the closed-form loads within the step, its needle force and
+acceleration frozen.
 """
 
 from __future__ import annotations
@@ -55,6 +82,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import replace
+from functools import partial
 
 import numpy as np
 
@@ -90,6 +118,12 @@ ADAPTIVE_LIMIT = 20.0
 #: saved about 5 % of the work of a turning run but left about twice its error at 200
 #: steps; benchmarks/bench_planar.py measures both)
 TURN_ANGLE = 25.0
+#: the loads' fixed point per step: at most LOAD_ITERATIONS friction solves, stopped when
+#: the load impulses change by at most LOAD_TOLERANCE (h/T)² of the weight's over the step
+#: (T the fastest motor's period): a fixed fraction of the scheme's local error, O(h³),
+#: so the iteration keeps the scheme's order (benchmarks/bench_planar.py)
+LOAD_ITERATIONS = 12
+LOAD_TOLERANCE = 0.2
 
 
 def default_duration(case: PlanarCase) -> float:
@@ -179,7 +213,10 @@ def _keeps(pattern: str, hint: str) -> bool:
 class _State:
     """The state at a step boundary, with what the next step needs to know."""
 
-    __slots__ = ("contact", "hint", "impulse", "q", "stuck", "tip", "turned", "v")
+    __slots__ = (
+        "acc", "contact", "dv", "h", "hint", "impulse", "loads", "q", "stuck", "tip", "turned",
+        "v",
+    )  # fmt: skip
 
     def __init__(
         self,
@@ -193,16 +230,24 @@ class _State:
     ) -> None:
         self.q, self.v, self.stuck, self.contact, self.hint = q, v, stuck, contact, hint
         self.impulse = impulse  # N s, needle impulse of the step that ended here
+        self.loads = (0.0, 0.0, 0.0)  # N s, ∫N_i dt over the step that ended here
+        self.dv = (0.0, 0.0)  # m/s, ground-frame V_X, V_Y change over that step
+        self.h = 0.0  # s, the length of that step
+        #: m/s², ground-frame (a_X, a_Y) of the step before that one and of that one
+        self.acc = ((0.0, 0.0), (0.0, 0.0))
         # the tip on the face, with tip friction: its slip sense (±1), 0 stuck or else
         self.tip = tip
         self.turned = False  # a slip direction turned by more than the turn angle
 
 
 class _Tipped(Exception):
-    """A support load became negative within the step starting at ``t0``."""
+    """A support load became negative within the step starting at ``t0`` (the step's
+    body-frame needle force and CM acceleration)."""
 
-    def __init__(self, t0: float, h: float, f_body: tuple[float, float]) -> None:
-        self.t0, self.h, self.f_body = t0, h, f_body
+    def __init__(
+        self, t0: float, h: float, f_body: tuple[float, float], acc: tuple[float, float]
+    ) -> None:
+        self.t0, self.h, self.f_body, self.acc = t0, h, f_body, acc
 
 
 class _Stepper:
@@ -241,6 +286,10 @@ class _Stepper:
         ]
         self.n0 = tuple(float(x) for x in self.lm.n0)
         self.nf = tuple((float(a), float(b)) for a, b in self.lm.nf)
+        self.na = tuple((float(a), float(b)) for a, b in self.lm.na)
+        #: N s, convergence of the loads' fixed point (of the step's weight impulse)
+        self.load_tol = LOAD_TOLERANCE * case.weight
+        self.length = max(math.hypot(x, y) for x, y in self.supports)  # m, yaw lever scale
         nd = case.needle
         self.k, self.b, self.mu_t = nd.stiffness, nd.damping, nd.tip_friction
         self.tip = (float(nd.tip[0]), float(nd.tip[1]))
@@ -254,9 +303,15 @@ class _Stepper:
         self.counts["resolves"] = 0
         self.counts["midpoint"] = 0
         self.counts["substeps"] = 0
+        self.counts["load_solves"] = 0
+        self.counts["load_unconverged"] = 0
 
     # -- closed-form pieces ------------------------------------------------------------
-    def loads_at(self, t: float, f_body: tuple[float, float]) -> tuple[float, float, float]:
+    def loads_at(
+        self, t: float, f_body: tuple[float, float], acc: tuple[float, float] = (0.0, 0.0)
+    ) -> tuple[float, float, float]:
+        """The loads of :func:`models.planar.loads.support_loads` at ``t`` with the
+        body-frame needle force ``f_body`` and CM acceleration ``acc`` [N]."""
         n = list(self.n0)
         for w, th0, _, _, _, _, nc, ns in self.motors:
             th = w * t + th0
@@ -265,9 +320,23 @@ class _Stepper:
             n[1] += ct * nc[1] + st * ns[1]
             n[2] += ct * nc[2] + st * ns[2]
         fx, fy = f_body
+        ax, ay = acc
         for i in range(3):
             n[i] += self.nf[i][0] * fx + self.nf[i][1] * fy
+            n[i] += self.na[i][0] * ax + self.na[i][1] * ay
         return (n[0], n[1], n[2])
+
+    def static_impulses(self, t0: float, h: float) -> list[float]:
+        """∫N_i dt over [t0, t0 + h] of the weight and the motors (closed form) [N s]."""
+        intn = [self.n0[0] * h, self.n0[1] * h, self.n0[2] * h]
+        t1 = t0 + h
+        for w, th0, _, _, _, _, nc, ns in self.motors:
+            a0, a1 = w * t0 + th0, w * t1 + th0
+            isin = (math.cos(a0) - math.cos(a1)) / w
+            icos = (math.sin(a1) - math.sin(a0)) / w
+            for i in range(3):
+                intn[i] += icos * nc[i] + isin * ns[i]
+        return intn
 
     def tip_state(self, q: tuple[float, float, float]) -> tuple[float, float, float, float]:
         """(δ, tangential position, tip offset x, y) at pose q."""
@@ -330,57 +399,67 @@ class _Stepper:
         base = intn
         mus, mu = self.mu_s, self.mu
         coef = tuple(mus if st.stuck[i] else mu for i in range(3))
+        # the loads' impulses ∫N_i dt = base_i + h F_c nfc_i + nag_i · Δv (Δv ground frame):
+        # the needle force at the step's start estimate, and the d'Alembert part exactly
+        # M_t ∫a dt = M_t Δv (rotated into the body frame at φ_m)
+        nfc = tuple(-(nx * (c * f0 - s * f1) + ny * (s * f0 + c * f1)) for f0, f1 in self.nf)
+        nag = tuple((c * a0 - s * a1, s * a0 + c * a1) for a0, a1 in self.na)
 
-        def bounds(f: float) -> tuple[float, float, float]:
-            """The supports' friction bounds μ ∫N_i dt with the needle force f."""
-            fbx, fby = -f * (c * nx + s * ny), -f * (-s * nx + c * ny)
-            n = [base[i] + (self.nf[i][0] * fbx + self.nf[i][1] * fby) * h for i in range(3)]
-            if min(n) < 0.0:
-                raise _Tipped(t0, h, (fbx, fby))
-            return (coef[0] * n[0], coef[1] * n[1], coef[2] * n[2])
+        def impulses(f: float, dv: tuple[float, float]) -> list[float]:
+            return [base[i] + nfc[i] * f * h + nag[i][0] * dv[0] + nag[i][1] * dv[1]
+                    for i in range(3)]  # fmt: skip
 
-        cs = bounds(f_est)
         mt, iz = self.mt, self.iz
         mv = (mt * v[0] + imp[0], mt * v[1] + imp[1], iz * v[2] + imp[2])
+        # fixed point of the loads and the step's velocity change (module docstring):
+        # from the last step's acceleration; a stuck step (Δv = 0 again) needs one solve
+        # the guess: the last two steps' accelerations extrapolated to this step's midpoint
+        if st.h == 0.0 or all(st.stuck):
+            dv = (0.0, 0.0)
+        else:
+            # (linear between equal steps; the last acceleration across a change of step)
+            (p0x, p0y), (p1x, p1y) = st.acc
+            lam = 1.0 if abs(h - st.h) <= 1e-9 * h else 0.0
+            dv = ((p1x + lam * (p1x - p0x)) * h, (p1y + lam * (p1y - p0y)) * h)
+        f_load = f_est
+        tol = self.load_tol * h * (h / self.case.fastest_period) ** 2
+        warm = v
+        last: tuple[float, float, float, float] | None = None  # (guess, its image) before
+        for _ in range(LOAD_ITERATIONS):
+            n = [max(x, 0.0) for x in impulses(f_load, dv)]  # as the friction bounds take them
+            v1, pattern, piv, contact, fc = self.solve_step(
+                n, coef, partial(impulses, 0.0, dv), f_est, delta, gn, gnv, gt, rho, mv, v,
+                warm, st.hint, h,
+            )  # fmt: skip
+            self.counts["load_solves"] += 1
+            f_load = f_est if contact else 0.0
+            guess, dv = dv, (v1[0] - v[0], v1[1] - v[1])
+            n_new = impulses(f_load, dv)
+            dn = (n_new[0] - n[0], n_new[1] - n[1], n_new[2] - n[2])
+            if max(abs(dn[0]), abs(dn[1]), abs(dn[2])) <= tol:
+                break
+            if pattern in (SLIDE, TIP_STUCK) and self.same_friction(dn, rho, v, v1, tol):
+                break
+            warm = v1
+            image = dv
+            if last is not None:  # Anderson mixing of the last two residuals
+                r0x, r0y = last[2] - last[0], last[3] - last[1]
+                r1x, r1y = image[0] - guess[0], image[1] - guess[1]
+                ex, ey = r1x - r0x, r1y - r0y
+                den = ex * ex + ey * ey
+                if den > 0.0:
+                    th = (r1x * ex + r1y * ey) / den
+                    dv = (image[0] - th * (image[0] - last[2]),
+                          image[1] - th * (image[1] - last[3]))  # fmt: skip
+            last = (guess[0], guess[1], image[0], image[1])
+        else:
+            self.counts["load_unconverged"] += 1
+        n = n_new
+        if min(n) < 0.0:
+            fbx, fby = -f_load * (c * nx + s * ny), -f_load * (-s * nx + c * ny)
+            ax, ay = c * dv[0] + s * dv[1], -s * dv[0] + c * dv[1]
+            raise _Tipped(t0, h, (fbx, fby), (ax / h, ay / h))
         ctip = self.mu_t * h * f_est
-        contact = f_est > 0.0
-        fc = 0.0
-        if contact:
-            al = 0.5 * h * self.b
-            a = (
-                mt + al * gn[0] * gn[0],
-                mt + al * gn[1] * gn[1],
-                iz + al * gn[2] * gn[2],
-                al * gn[0] * gn[1],
-                al * gn[0] * gn[2],
-                al * gn[1] * gn[2],
-            )
-            e = h * (self.k * delta + 0.5 * self.b * gnv)
-            r = (mv[0] - e * gn[0], mv[1] - e * gn[1], mv[2] - e * gn[2])
-            prob = SupportProblem(a, r, rho, cs, gt, ctip, self.minv)
-            v1, pattern, piv = prob.solve(v, st.hint)
-            if _keeps(pattern, st.hint):
-                v1 = self.midpoint_slide(a, r, rho, cs, gt, ctip, v, v1, pattern)
-            fc = self.k * delta + self.b * 0.5 * (
-                gnv + gn[0] * v1[0] + gn[1] * v1[1] + gn[2] * v1[2]
-            )
-            if fc < 0.0:  # the damper would pull: no contact in this step
-                self.counts["resolves"] += 1
-                contact, fc = False, 0.0
-                cs = bounds(0.0)  # and no needle force in the loads
-        if not contact:
-            prob = SupportProblem(
-                (mt, mt, iz, 0.0, 0.0, 0.0),
-                mv,
-                rho,
-                cs,
-                gt,
-                0.0,
-                self.minv,
-            )
-            v1, pattern, piv = prob.solve(v, st.hint)
-            if _keeps(pattern, st.hint):
-                v1 = self.midpoint_slide((mt, mt, iz, 0.0, 0.0, 0.0), mv, rho, cs, gt, 0.0, v, v1)
         self.counts[pattern] += 1
         stuck = (
             (True, True, True)
@@ -398,6 +477,8 @@ class _Stepper:
             noise = 1e-12 * (abs(gt[0] * v1[0]) + abs(gt[1] * v1[1]) + abs(gt[2] * v1[2]))
             tip = 1 if slip > noise else -1 if slip < -noise else 0
         new = _State(q1, v1, stuck, contact, hint, fc * h, tip)  # type: ignore[arg-type]
+        new.loads, new.dv, new.h = (n[0], n[1], n[2]), dv, h
+        new.acc = (st.acc[1], (dv[0] / h, dv[1] / h))
         # a sliding support whose slip direction turns by more than TURN_ANGLE h/T
         # within the step (a reversal, or a near-stick swinging past) is refined too
         if new.stuck == st.stuck and contact == st.contact:
@@ -410,6 +491,95 @@ class _Stepper:
                     new.turned = True
                     break
         return new
+
+    def solve_step(
+        self,
+        n: list[float],
+        coef: tuple[float, ...],
+        n_free: Callable[[], list[float]],
+        f_est: float,
+        delta: float,
+        gn: Vec3,
+        gnv: float,
+        gt: Vec3,
+        rho: tuple[tuple[float, float], ...],
+        mv: Vec3,
+        v: Vec3,
+        warm: Vec3,
+        hint: str,
+        h: float,
+    ) -> tuple[Vec3, str, int, bool, float]:
+        """The end velocity of one step with the supports' load impulses ``n`` [N s]
+        (>= 0; friction bounds μ n_i), the needle in contact while ``f_est`` > 0: (v1,
+        pattern, pivot, contact, the step's mean needle force).  ``n_free`` gives the
+        impulses without the needle force, for a step whose damper would pull (no contact
+        then); ``warm`` starts the friction problem's search."""
+        cs = (coef[0] * n[0], coef[1] * n[1], coef[2] * n[2])
+        mt, iz = self.mt, self.iz
+        ctip = self.mu_t * h * f_est
+        contact = f_est > 0.0
+        fc = 0.0
+        if contact:
+            al = 0.5 * h * self.b
+            a = (
+                mt + al * gn[0] * gn[0],
+                mt + al * gn[1] * gn[1],
+                iz + al * gn[2] * gn[2],
+                al * gn[0] * gn[1],
+                al * gn[0] * gn[2],
+                al * gn[1] * gn[2],
+            )
+            e = h * (self.k * delta + 0.5 * self.b * gnv)
+            r = (mv[0] - e * gn[0], mv[1] - e * gn[1], mv[2] - e * gn[2])
+            prob = SupportProblem(a, r, rho, cs, gt, ctip, self.minv)
+            v1, pattern, piv = prob.solve(warm, hint)
+            if _keeps(pattern, hint):
+                v1 = self.midpoint_slide(a, r, rho, cs, gt, ctip, v, v1, pattern)
+            fc = self.k * delta + self.b * 0.5 * (
+                gnv + gn[0] * v1[0] + gn[1] * v1[1] + gn[2] * v1[2]
+            )
+            if fc < 0.0:  # the damper would pull: no contact in this step
+                self.counts["resolves"] += 1
+                contact, fc = False, 0.0
+                nf = n_free()  # and no needle force in the loads
+                cs = (coef[0] * max(nf[0], 0.0), coef[1] * max(nf[1], 0.0),
+                      coef[2] * max(nf[2], 0.0))  # fmt: skip
+        if not contact:
+            a0 = (mt, mt, iz, 0.0, 0.0, 0.0)
+            prob = SupportProblem(a0, mv, rho, cs, gt, 0.0, self.minv)
+            v1, pattern, piv = prob.solve(warm, hint)
+            if _keeps(pattern, hint):
+                v1 = self.midpoint_slide(a0, mv, rho, cs, gt, 0.0, v, v1)
+        return v1, pattern, piv, contact, fc
+
+    def same_friction(
+        self,
+        dn: tuple[float, float, float],
+        rho: tuple[tuple[float, float], ...],
+        v: Vec3,
+        v1: Vec3,
+        tol: float,
+    ) -> bool:
+        """With every support sliding, does moving the load impulses by ``dn`` leave the
+        friction impulse unchanged: Σ μ dn_i (n_i, (ρ_i × n_i)_z / L) within μ ``tol``, n_i
+        the slip directions at both ends of the step?  Then the solve would return the
+        same velocity (as when all slide one way: Σ dn_i = 0, the tilt only shifts load),
+        and the fixed point is reached without it."""
+        length = self.length
+        gx = gy = gz = 0.0
+        for w in (v, v1):
+            fx = fy = fz = 0.0
+            for (px, py), d in zip(rho, dn, strict=True):
+                ux, uy = w[0] - w[2] * py, w[1] + w[2] * px
+                norm = math.hypot(ux, uy)
+                if norm == 0.0:
+                    return False
+                nx, ny = ux / norm, uy / norm
+                fx += d * nx
+                fy += d * ny
+                fz += d * (px * ny - py * nx) / length
+            gx, gy, gz = max(gx, abs(fx)), max(gy, abs(fy)), max(gz, abs(fz))
+        return max(gx, gy, gz) <= tol
 
     def midpoint_slide(
         self,
@@ -476,6 +646,8 @@ class _Stepper:
         mid = self.advance(t0, half, st, depth + 1)
         end = self.advance(t0 + half, half, mid, depth + 1)
         end.impulse += mid.impulse
+        end.loads = (end.loads[0] + mid.loads[0], end.loads[1] + mid.loads[1],
+                     end.loads[2] + mid.loads[2])  # fmt: skip
         return end
 
     # -- the run -----------------------------------------------------------------------
@@ -509,21 +681,25 @@ class _Stepper:
             t0 = k * h
             if held is not None:
                 fb = fb0
-                ld = self.loads_at(t0 + h, fb)
+                base = self.static_impulses(t0, h)
+                ld = tuple(base[i] / h + self.nf[i][0] * fb[0] + self.nf[i][1] * fb[1]
+                           for i in range(3))  # fmt: skip
                 force[k + 1] = held
                 applied[k] = held
             else:
                 try:
                     st = self.advance(t0, h, st, 0)
                 except _Tipped as tip:
-                    status, message, tip_time, tip_support = self._stop(tip.t0, tip.h, tip.f_body)
+                    status, message, tip_time, tip_support = self._stop(
+                        tip.t0, tip.h, tip.f_body, tip.acc
+                    )
                     last = k
                     break
                 applied[k] = st.impulse / h
                 fc = self.force_at(st.q, st.v)
                 fb = self.body_force(st.q, fc)
                 force[k + 1] = fc
-                ld = self.loads_at(t0 + h, fb)
+                ld = (st.loads[0] / h, st.loads[1] / h, st.loads[2] / h)
             q_hist[k + 1], v_hist[k + 1] = st.q, st.v
             delta, sl, _, _ = self.tip_state(st.q)
             comp[k + 1], slide[k + 1] = delta, sl
@@ -541,21 +717,26 @@ class _Stepper:
         )  # fmt: skip
 
     def _stop(
-        self, t0: float, h: float, f_body: tuple[float, float]
+        self,
+        t0: float,
+        h: float,
+        f_body: tuple[float, float],
+        acc: tuple[float, float] = (0.0, 0.0),
     ) -> tuple[PlanarStatus, str, float, str]:
         """The first zero of a support load in [t0, t0 + h] (bisection on the closed
-        form, needle force frozen): status, message, time and support."""
+        form, the step's needle force and CM acceleration frozen): status, message, time
+        and support."""
         lo, hi = t0, t0 + h
-        if min(self.loads_at(lo, f_body)) >= 0.0:
+        if min(self.loads_at(lo, f_body, acc)) >= 0.0:
             for _ in range(80):
                 mid = 0.5 * (lo + hi)
-                if min(self.loads_at(mid, f_body)) < 0.0:
+                if min(self.loads_at(mid, f_body, acc)) < 0.0:
                     hi = mid
                 else:
                     lo = mid
         else:
             hi = lo
-        ld = self.loads_at(hi, f_body)
+        ld = self.loads_at(hi, f_body, acc)
         i = int(np.argmin(ld))
         if sum(ld) <= 1e-9 * self.case.weight:
             return PlanarStatus.LIFTOFF, f"lift-off at t = {hi:.6g} s", hi, SUPPORT_NAMES[i]
@@ -674,14 +855,12 @@ class _Stepper:
                 before = float(np.sum(applied[i0 - nw : i0])) * h / length
                 drift = abs(mean_f - before) / mean_f if mean_f > 0 else math.inf
             tau = self._time_constant(t, applied, mean_f, fdet)
-        # the omitted d'Alembert moment (module docstring of loads): −M_t a at com_height
+        # the d'Alembert part of the loads: Na a with each step's mean acceleration
         acc = np.diff(v[:, :2], axis=0) / h
-        phs = q[1:, 2]
+        phs = 0.5 * (q[1:, 2] + q[:-1, 2])
         ax = np.cos(phs) * acc[:, 0] + np.sin(phs) * acc[:, 1]
         ay = -np.sin(phs) * acc[:, 0] + np.cos(phs) * acc[:, 1]
-        hc, mt = self.case.platform.com_height, self.mt
-        rhs = np.stack((np.zeros_like(ax), -hc * mt * ay, hc * mt * ax))
-        shift = float(np.max(np.abs(self.lm.inverse @ rhs))) if len(ax) else 0.0
+        shift = float(np.max(np.abs(np.column_stack((ax, ay)) @ self.lm.na.T))) if len(ax) else 0.0
         return PlanarMetrics(
             window=(float(t[i0]), float(t[-1])),
             velocity_forward=fwd,
@@ -699,7 +878,7 @@ class _Stepper:
             tip_slide=tip_slide,
             drift=drift,
             time_constant=tau,
-            omitted_tilt_load=shift,
+            inertial_load=shift,
         )
 
     def _time_constant(

@@ -5,7 +5,9 @@ the trapezoidal quadrature of its power on the step ends (t_k, q_k, v_k):
 
 - motor power Σ_j m_j r_j ω_j² sin θ_j (e_j · V + (p_j × e_j)_z Ω), e_j in the ground
   frame;
-- support friction Σ_i μ N_i |u_i| (u_i the velocity of support i; 0 while stuck);
+- support friction Σ_i μ N_i |u_i| (u_i the velocity of support i; 0 while stuck), with
+  N_i the step's mean load (the recorded row of the step's end) times the mean of |u_i|
+  at the step's ends (a midpoint rule, second order as the trapezoids);
 - tip friction μ_t F_c |tip velocity along the face|;
 - damper b δ̇² while in contact; spring ½ k δ² while in contact; kinetic
   ½ M_t |V|² + ½ I_z Ω².
@@ -67,7 +69,10 @@ def energy_balance(case: PlanarCase, result: PlanarResult) -> PlanarEnergy:
     for i, (x, y) in enumerate(case.platform.supports):
         rx, ry = c * x - s * y, s * x + c * y
         ux, uy = v[:, 0] - v[:, 2] * ry, v[:, 1] + v[:, 2] * rx
-        p_fric += case.platform.friction * result.support_loads[:, i] * np.hypot(ux, uy)
+        speed = np.hypot(ux, uy)
+        p_fric[1:] += (
+            case.platform.friction * result.support_loads[1:, i] * 0.5 * (speed[1:] + speed[:-1])
+        )
     nd = case.needle
     nx, ny = nd.direction
     rtx = c * nd.tip[0] - s * nd.tip[1]
@@ -85,7 +90,8 @@ def energy_balance(case: PlanarCase, result: PlanarResult) -> PlanarEnergy:
         return float(np.trapezoid(p, t))
 
     w = integral(p_motor)
-    d_s, d_t, d_d = integral(p_fric), integral(p_tip), integral(p_damp)
+    d_s = float(np.sum(p_fric[1:] * np.diff(t)))  # step means: one value per step
+    d_t, d_d = integral(p_tip), integral(p_damp)
     dk = float(e_kin[-1] - e_kin[0])
     ds = float(e_spring[-1] - e_spring[0])
     return PlanarEnergy(

@@ -5,22 +5,29 @@ tilting-moment balances about the body x and y axes through the origin (the CM
 projected on the ground):
 
     Σ N_i                 = M_t g − Σ_j F_zj
-    Σ y_i N_i             = −Σ_j (y_j F_zj − z_j F_yj) + z_t F_ny
-    Σ (−x_i) N_i          = −Σ_j (z_j F_xj − x_j F_zj) − z_t F_nx
+    Σ y_i N_i             = −Σ_j (y_j F_zj − z_j F_yj) + z_t F_ny − h_c M_t a_y
+    Σ (−x_i) N_i          = −Σ_j (z_j F_xj − x_j F_zj) − z_t F_nx + h_c M_t a_x
 
 with the motor forces F_j = m_j r_j ω_j² (sin θ_j e_j − cos θ_j e_z) at their positions
-(x_j, y_j, z_j) and the horizontal needle force F_n on the platform at the tip height
-z_t.  The platform weight acts at the CM (no moment about the origin) and the support
-friction at ground level (no tilting moment).  The d'Alembert moment of the horizontal
-acceleration at ``com_height`` is left out, as the 1-D model leaves out tilting (§12):
-with M_t a the horizontal inertia force it would shift the loads by up to
-M_t |a| com_height / (support span).  The 3×3 matrix is invertible exactly when the
-supports are not collinear (checked by :class:`PlanarPlatform`), so the loads are a
-closed form, linear in cos θ_j, sin θ_j and F_n:
+(x_j, y_j, z_j), the horizontal needle force F_n on the platform at the tip height z_t
+and the d'Alembert force −M_t a of the CM's horizontal acceleration a (body-frame
+components of the ground-frame acceleration) at ``com_height`` h_c.  The platform
+weight acts at the CM (no moment about the origin) and the support friction at ground
+level (no tilting moment: its effect on the loads is through M_t a, which it is part
+of).  Pitch and roll are not dynamic: the platform stays on its three supports, whose
+loads take up the tilting moments, until one reaches zero (tipping).  The 3×3 matrix is
+invertible exactly when the supports are not collinear (checked by
+:class:`PlanarPlatform`), so the loads are a closed form, linear in cos θ_j, sin θ_j,
+F_n and a:
 
-    N = N0 + Σ_j ω_j² (Nc_j cos θ_j + Ns_j sin θ_j) + Nf F_n          (:class:`LoadModel`)
+    N = N0 + Σ_j ω_j² (Nc_j cos θ_j + Ns_j sin θ_j) + Nf F_n + Na a      (:class:`LoadModel`)
 
-Their sum is N(t) = M_t g + Σ_j m_j r_j ω_j² cos θ_j (§2's N for equal motors in phase).
+Their sum is N(t) = M_t g + Σ_j m_j r_j ω_j² cos θ_j (§2's N for equal motors in phase);
+F_n and a only move load between the supports.  :func:`support_loads` evaluates the
+closed form; the stepper of :mod:`models.planar.dynamics` integrates the same
+coefficients over each step (with a the step's Δv / h).  A held platform (a clamp, or
+every support sticking) has a = 0: the tipping speeds below are the held platform's; a
+sliding platform's loads carry M_t a and are those of the planar run.
 """
 
 from __future__ import annotations
@@ -48,14 +55,16 @@ __all__ = [
 class LoadModel:
     """The support loads as a linear function of the motor phases and the needle force.
 
-    ``N = N0 + Σ_j ω_j² (Nc[j] cos θ_j + Ns[j] sin θ_j) + Nf @ F_n`` [N] with F_n the
-    body-frame horizontal needle force on the platform (N).
+    ``N = N0 + Σ_j ω_j² (Nc[j] cos θ_j + Ns[j] sin θ_j) + Nf @ F_n + Na @ a`` [N] with
+    F_n the body-frame horizontal needle force on the platform [N] and a the body-frame
+    horizontal acceleration of the CM [m/s²].
     """
 
     n0: np.ndarray  # (3,) N, weight only
     nc: np.ndarray  # (n_motors, 3) N s², per unit ω²: cos θ_j part
     ns: np.ndarray  # (n_motors, 3) N s², per unit ω²: sin θ_j part
     nf: np.ndarray  # (3, 2) –, per unit body-frame needle force (x, y)
+    na: np.ndarray  # (3, 2) kg, per unit body-frame CM acceleration (x, y): d'Alembert
     inverse: np.ndarray  # (3, 3) the inverse of the balance matrix
 
 
@@ -79,8 +88,16 @@ def load_model(case: PlanarCase) -> LoadModel:
         ns.append(inv @ np.array([0.0, u * z * ey, -u * z * ex]))
     zt = case.needle.tip[2]
     # needle: rhs = [0, z_t F_ny, −z_t F_nx]
-    nf = inv @ np.array([[0.0, 0.0], [0.0, zt], [-zt, 0.0]])
-    return LoadModel(n0=n0, nc=np.array(nc), ns=np.array(ns), nf=nf, inverse=inv)
+    nf = inv @ _tilt(zt)
+    # d'Alembert force −M_t a at the CM height: rhs = [0, −h_c M_t a_y, h_c M_t a_x]
+    na = inv @ _tilt(case.platform.com_height) * -case.total_mass
+    return LoadModel(n0=n0, nc=np.array(nc), ns=np.array(ns), nf=nf, na=na, inverse=inv)
+
+
+def _tilt(height: float) -> np.ndarray:
+    """(3, 2): the balance's right-hand side per unit horizontal body-frame force (x, y)
+    applied at ``height`` [m]: no vertical part, tilting moments (z F_y, −z F_x)."""
+    return np.array([[0.0, 0.0], [0.0, height], [-height, 0.0]])
 
 
 def support_loads(
@@ -88,11 +105,14 @@ def support_loads(
     t: float | np.ndarray,
     needle_force: np.ndarray | tuple[float, float] = (0.0, 0.0),
     model: LoadModel | None = None,
+    acceleration: np.ndarray | tuple[float, float] = (0.0, 0.0),
 ) -> np.ndarray:
-    """Support loads (N_a, N_b, N_c) [N] at time(s) ``t`` [s].
+    """Support loads (N_a, N_b, N_c) [N] at time(s) ``t`` [s] (module docstring).
 
     ``needle_force`` is the body-frame horizontal force of the object on the platform
-    at the tip [N] (shape (2,) or (len(t), 2)).  Returns shape (3,) or (len(t), 3).
+    at the tip [N], ``acceleration`` the body-frame horizontal acceleration of the CM
+    [m/s²] (0: a held platform); each of shape (2,) or (len(t), 2).  Returns shape (3,)
+    or (len(t), 3).
     """
     lm = load_model(case) if model is None else model
     tt = np.asarray(t, dtype=float)
@@ -103,6 +123,7 @@ def support_loads(
         out += w2 * (np.cos(th)[..., None] * lm.nc[j] + np.sin(th)[..., None] * lm.ns[j])
     f = np.asarray(needle_force, dtype=float)
     out += f @ lm.nf.T
+    out += np.asarray(acceleration, dtype=float) @ lm.na.T
     return out
 
 

@@ -67,9 +67,9 @@ class PlanarMetrics:
     tip_slide: float | None  # m/s, mean tip velocity along the face over the window
     drift: float | None  # –, relative change of the window mean force vs the window before
     time_constant: float | None  # s, §4's τ (equal motor speeds, steady push only)
-    #: N, the largest change of a support load the omitted d'Alembert moment would make
-    #: (M_t a at com_height, over the run): the size of what the three-point model leaves out
-    omitted_tilt_load: float = 0.0
+    #: N, the largest change of a support load by the d'Alembert moment of the CM's
+    #: acceleration (−M_t a at com_height, over the run; included in the loads)
+    inertial_load: float = 0.0
 
 
 @dataclass(frozen=True)
