@@ -15,6 +15,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from centripush.models.backend import array_module
 from centripush.models.parameters import Case, G, SupportGeometry
 
@@ -26,6 +28,7 @@ __all__ = [
     "liftoff_speed",
     "max_load_mass",
     "normal_force",
+    "platform_acceleration",
     "platform_limits",
     "slip_onset_speed",
     "support_load_minima",
@@ -84,6 +87,31 @@ def max_load_mass(
     return blocking_force(total_mass, unbalance, speed, friction_static) / (object_friction * G)
 
 
+def platform_acceleration(
+    total_mass: Any,
+    unbalance: Any,
+    speed: Any,
+    theta: Any,
+    contact_force: Any,
+    velocity: Any,
+    friction: float,
+    friction_static: float | None = None,
+) -> Any:
+    """The platform's acceleration a [m/s²] on the 1-D push (Eq. 3, MODEL.md §3), numpy.
+
+    Sliding (v ≠ 0): M_t a = F0 sin θ − F_c − μ N sgn v with N = M_t g + F0 cos θ.  At
+    v = 0 the set-valued law decides: it sticks (a = 0) while the force to hold it,
+    |F0 sin θ − F_c|, is at most μ_s N (``friction_static``, default μ); otherwise it
+    slides off in the sense of that force (a sample at a slip reversal).
+    """
+    n = normal_force(total_mass, unbalance, speed, theta)
+    drive = actuation_force(unbalance, speed, theta) - contact_force
+    v = np.asarray(velocity, dtype=float)
+    mu_s = friction if friction_static is None else friction_static
+    sense = np.where(v != 0.0, np.sign(v), np.where(np.abs(drive) > mu_s * n, np.sign(drive), 0.0))
+    return np.where(sense != 0.0, (drive - friction * n * sense) / total_mass, 0.0)
+
+
 def support_normal_forces(
     geometry: SupportGeometry,
     total_mass: Any,
@@ -92,24 +120,29 @@ def support_normal_forces(
     theta: Any,
     ground_friction: Any | None = None,
     contact_force: Any = 0.0,
+    acceleration: Any = 0.0,
 ) -> tuple[Any, Any]:
     """Front and rear support normal forces (N_f, N_r) [N] from planar moment balance.
 
     Forces on the platform: gravity M_t g at the CoM, the motors' force
     (F0 sin θ, −F0 cos θ) at (motor_offset, motor_height), the object's force −F_c
     (``contact_force`` F_c >= 0, the needle pressing forward) at ``needle_height``, the
-    ground normals at the two support lines and the ground friction ``ground_friction``
-    (horizontal, +x) at ground level.  Without ``ground_friction`` the platform is taken
-    as held (sticking): the friction balances the drive and the contact,
-    f = F_c − F0 sin θ, and the CoM height drops out of the balance, leaving the tilting
-    moment x_m F0 cos θ + h_m F0 sin θ − h_n F_c.  Rotational inertia and the d'Alembert
-    moment M_t a h_c of the platform's acceleration are neglected (quasi-static).
+    ground normals at the two support lines and the ground friction f (horizontal, +x)
+    at ground level.  The platform does not pitch, so the moments about the CoM balance
+    (the d'Alembert force −M_t a of its acceleration a acts there).  The friction is
+    ``ground_friction`` when given; otherwise it follows from the platform's
+    ``acceleration`` a [m/s²] (default 0, a held or sticking platform):
+    f = M_t a + F_c − F0 sin θ.  Written about the ground point below the CoM instead,
+    the friction drops out and the d'Alembert force −M_t a at the CoM height h_c appears:
+    the tilting moment is x_m F0 cos θ + h_m F0 sin θ − h_n F_c − h_c M_t a, the 1-D (x–z)
+    form of ``models.planar.loads`` (MODEL.md §12).  Pitch dynamics are left out: the
+    supports stay on the ground until a load reaches zero.
     """
     xp = _ops(speed, theta)
     f0 = force_amplitude(unbalance, speed)
     s, c = xp.sin(theta), xp.cos(theta)
     if ground_friction is None:
-        ground_friction = contact_force - f0 * s
+        ground_friction = total_mass * acceleration + contact_force - f0 * s
     xf, xr = geometry.support_front, geometry.support_rear
     xm, hm, hc = geometry.motor_offset, geometry.motor_height, geometry.com_height
     hn = geometry.needle_height
@@ -129,21 +162,39 @@ def support_load_minima(
     speed: Any,
     force_min: Any = 0.0,
     force_max: Any = 0.0,
+    friction: float | None = None,
 ) -> tuple[Any, Any]:
-    """Least front and rear loads [N] of the held platform over a cycle of the motors.
+    """Least front and rear loads [N] over a cycle of the motors (MODEL.md §2, §12).
 
     The contact force F_c may take any value in [``force_min``, ``force_max``] at any
     phase θ (a bound that ignores how F_c and θ are correlated on the orbit, so it is
-    conservative).  :func:`support_normal_forces` is linear in F_c at each θ, with
-    slope −h_n / (x_f − x_r) for the front load and +h_n / (x_f − x_r) for the rear, so
-    the worst front load has F_c = force_max and the worst rear load F_c = force_min;
-    minimising the remaining A + F0 (α cos θ + β sin θ) over θ gives A − F0 sqrt(α² + β²):
+    conservative).  :func:`support_normal_forces` is linear in F_c at each θ, so the worst
+    F_c is an end of the range, and the rest, A + F0 (α cos θ + β sin θ), has the least
+    value A − F0 sqrt(α² + β²) over θ.  With W = M_t g, F0 = n m_e r ω², span x_f − x_r:
 
-        N_f,min = (−x_r W − h_n F_max − F0 sqrt((x_m − x_r)² + h_m²)) / (x_f − x_r)
-        N_r,min = ( x_f W + h_n F_min − F0 sqrt((x_f − x_m)² + h_m²)) / (x_f − x_r)
+    - held (sticking, a = 0; ``friction`` None: only this one):
 
-    with W = M_t g and F0 = n m_e r ω².  Floats, arrays and CasADi expressions alike
-    (the compliance problem's tipping rows, ``problems.requirements.tipping_rows``).
+        N_f,min = (−x_r W − h_n F_max − F0 sqrt((x_m − x_r)² + h_m²)) / span
+        N_r,min = ( x_f W + h_n F_min − F0 sqrt((x_f − x_m)² + h_m²)) / span
+
+    - sliding forward or back (σ = ±1) with the kinetic ``friction`` μ: the ground's
+      friction is −σ μ N, N = W + F0 cos θ, so the platform's acceleration is
+      M_t a = F0 sin θ − F_c − σ μ N, whose d'Alembert force −M_t a at the CoM height
+      h_c tilts the platform (the needle's arm becomes h_n − h_c, the motors' h_m − h_c
+      and the friction's lever −h_c, at the CoM):
+
+        N_f,min = ((−x_r + σ μ h_c) W − (h_n − h_c) F_c*
+                   − F0 sqrt((x_m − x_r + σ μ h_c)² + (h_m − h_c)²)) / span
+        N_r,min = ((x_f − σ μ h_c) W + (h_n − h_c) F_c*
+                   − F0 sqrt((x_f − x_m − σ μ h_c)² + (h_m − h_c)²)) / span
+
+      with F_c* the end of the range that lowers each (F_max for the front when
+      h_n >= h_c, else F_min; the reverse for the rear).
+
+    With ``friction`` the result is the least over the three modes, each at any phase: a
+    bound over every periodic orbit with that force range (the orbit sticks and slides
+    either way at phases it decides).  Floats, arrays and CasADi expressions alike (the
+    compliance problem's tipping rows, ``problems.requirements.tipping_rows``).
     """
     xp = _ops(speed, force_min, force_max)
     w = total_mass * G
@@ -153,6 +204,20 @@ def support_load_minima(
     span = xf - xr
     front = (-xr * w - hn * force_max - f0 * xp.sqrt((xm - xr) ** 2 + hm**2)) / span
     rear = (xf * w + hn * force_min - f0 * xp.sqrt((xf - xm) ** 2 + hm**2)) / span
+    if friction is None:
+        return front, rear
+    hc = geometry.com_height
+    arm = hn - hc
+    f_front = force_max if arm >= 0.0 else force_min
+    f_rear = force_min if arm >= 0.0 else force_max
+    for sigma in (1.0, -1.0):
+        lever = sigma * friction * hc
+        amp_front = xp.sqrt((xm - xr + lever) ** 2 + (hm - hc) ** 2)
+        amp_rear = xp.sqrt((xf - xm - lever) ** 2 + (hm - hc) ** 2)
+        slide_front = ((-xr + lever) * w - arm * f_front - f0 * amp_front) / span
+        slide_rear = ((xf - lever) * w + arm * f_rear - f0 * amp_rear) / span
+        front = xp.fmin(front, slide_front)
+        rear = xp.fmin(rear, slide_rear)
     return front, rear
 
 

@@ -55,7 +55,7 @@ from centripush.models.parameters import (
     replace_dotted,
 )
 from centripush.models.periodic import periodic_json
-from centripush.models.platform import platform_limits
+from centripush.models.platform import platform_limits, support_load_minima
 from centripush.models.status import ResultStatus
 from centripush.problems.requirements import VERIFICATION_SHARE as VERIFICATION_SHARE
 from centripush.problems.requirements import (
@@ -571,13 +571,20 @@ def _infeasibility(
                 f"{tau_min:.3g} s"
             )
         elif tipped := _tipping_everywhere(case, near):
-            binding = ("platform.geometry.needle_height",)
+            geometry = case.platform.geometry
+            assert geometry is not None
+            # held, the needle's force alone unloads it; else the d'Alembert force does
+            key = "needle_height" if tipped[2] else "com_height"
+            binding = (f"platform.geometry.{key}",)
             message = (
                 f"every design near the target force unloads the {tipped[0]} support "
                 f"(least load {tipped[1] * 1e3:.3g} mN at best, the contact force at "
-                f"needle_height {case.platform.geometry.needle_height:g} m; "  # type: ignore[union-attr]
-                "docs/model.md §2 tipping)"
-            )
+                f"needle_height {geometry.needle_height:g} m"
+                + ("" if tipped[2] else
+                   f" and the d'Alembert force of the sliding platform at com_height "
+                   f"{geometry.com_height:g} m; held it would keep its load")
+                + "; docs/model.md §2, §12 tipping)"
+            )  # fmt: skip
         else:
             binding = (f"requirements.detachment ({req.detachment})",)
             message = "every design near the target force detaches from the object"
@@ -592,13 +599,19 @@ def _infeasibility(
     )
 
 
-def _tipping_everywhere(case: Case, evaluations: list[_Evaluation]) -> tuple[str, float] | None:
+def _tipping_everywhere(
+    case: Case, evaluations: list[_Evaluation]
+) -> tuple[str, float, bool] | None:
     """The support unloaded at every one of ``evaluations`` that meets the other rows
-    (non-detachment, τ) and its best least load [N] over them; None without geometry,
-    without such evaluations, or where one of them keeps both supports loaded."""
-    if case.platform.geometry is None:
+    (non-detachment, τ), its best least load [N] over them and whether the held
+    platform's (a = 0) least load is negative too at that best one; None without
+    geometry, without such evaluations, or where one of them keeps both supports
+    loaded."""
+    geometry = case.platform.geometry
+    if geometry is None:
         return None
     worst: dict[str, float] = {}
+    held: dict[str, float] = {}
     for e in evaluations:
         res = e.result
         others = metric_rows(case.requirements, res, time_constant=res.time_constant,
@@ -613,12 +626,16 @@ def _tipping_everywhere(case: Case, evaluations: list[_Evaluation]) -> tuple[str
         )
         if all(r.met() for r in rows):
             return None
-        for r in rows:
-            worst[r.name] = max(worst.get(r.name, -math.inf), float(r.value))
+        still = support_load_minima(geometry, case.total_mass, case.actuator.unbalance,
+                                    e.design["speed"], float(res.min_force),
+                                    float(res.max_force))  # fmt: skip
+        for r, h in zip(rows, still, strict=True):
+            if float(r.value) > worst.get(r.name, -math.inf):
+                worst[r.name], held[r.name] = float(r.value), float(h)
     if not worst:
         return None
     name, value = min(worst.items(), key=lambda kv: kv[1])
-    return name.removeprefix("support_").removesuffix("_load"), value
+    return name.removeprefix("support_").removesuffix("_load"), value, held[name] < 0.0
 
 
 def _ipopt_step(

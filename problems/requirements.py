@@ -18,9 +18,11 @@ rows the results carry:
   (:func:`speed_rows`; the window itself is ``problems.compliance.speed_window``);
 - **support loads** (only with ``[platform.geometry]``): ``support_front_load`` and
   ``support_rear_load``, the least load of each support over the cycle with the contact
-  force anywhere in its range [min F_c, max F_c] at the needle's height, >= 0
-  (:func:`tipping_rows`, the closed form ``models.platform.support_load_minima``;
-  docs/model.md §2), scaled by the weight M_t g;
+  force anywhere in its range [min F_c, max F_c] at the needle's height and the platform
+  held or sliding either way (the d'Alembert force of its acceleration at the CoM
+  height), >= 0 (:func:`tipping_rows`, the closed form
+  ``models.platform.support_load_minima``; docs/model.md §2, §12), scaled by the weight
+  M_t g;
 - **bounds** of any design variable (:func:`bound_rows`); the base's structural rows
   (root stress, first bending frequency, needle buckling) are built by the problems that
   size the base, scaled by their bounds.
@@ -228,11 +230,13 @@ def tipping_rows(
     case: Case, *, speed: Value, min_force: Value, max_force: Value
 ) -> list[Requirement]:
     """Each support's least load over the cycle >= 0, the contact force at the needle's
-    height anywhere in [``min_force``, ``max_force``] (none without
+    height anywhere in [``min_force``, ``max_force``] and the platform sticking or sliding
+    either way with its d'Alembert force at the CoM height (none without
     ``[platform.geometry]``).
 
     The values are :func:`centripush.models.platform.support_load_minima` [N] at
-    ``speed``; the rows are scaled by the weight M_t g.
+    ``speed`` with the kinetic friction of the case (the least over the held and the
+    two sliding modes, each at any phase); the rows are scaled by the weight M_t g.
     """
     geometry = case.platform.geometry
     if geometry is None:
@@ -244,6 +248,7 @@ def tipping_rows(
         speed,
         force_min=min_force,
         force_max=max_force,
+        friction=case.platform.friction,
     )
     weight = case.total_mass * G
     return [

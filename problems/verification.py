@@ -7,10 +7,11 @@ on the static-object run, the platform never lifts off, a steady state is reache
 steady mean force is within the user's tolerance of the target, the tip does not detach
 in steady state (by the notion the requirements name: the simulator's detachment flag,
 and min F_c >= ``force_margin`` for the force notion), τ is within its bound and, with
-``[platform.geometry]``, no support unloads in steady state: the held-platform loads
-(``models.platform.support_normal_forces``) along the simulated force trace of the
-steady window stay >= 0, and so do the closed-form rows
-(``requirements.tipping_rows``) with the window's force range.  The
+``[platform.geometry]``, no support unloads in steady state: the support loads
+(``models.platform.support_normal_forces``, with the d'Alembert force of the platform's
+acceleration at the CoM height) along the simulated trace of the steady window stay
+>= 0, and so do the closed-form rows (``requirements.tipping_rows``) with the window's
+force range.  The
 requirement rows are those of :mod:`problems.requirements`, in the user's band.
 """
 
@@ -24,7 +25,7 @@ import numpy as np
 
 from centripush.models.hybrid import simulate, simulation_json
 from centripush.models.parameters import Case, Requirements, Scenario
-from centripush.models.platform import support_normal_forces
+from centripush.models.platform import platform_acceleration, support_normal_forces
 from centripush.models.status import ResultStatus
 from centripush.problems.compliance import design_case
 from centripush.problems.requirements import (
@@ -132,12 +133,14 @@ def simulated_detached(req: Requirements, sim: Any, rows: list[Requirement]) -> 
 
 
 def steady_support_loads(case: Case, sim: Any) -> tuple[float, float]:
-    """Least front and rear loads [N] of the held platform along the simulated force
-    trace of the steady window (the last 20 periods of a recorded run).
+    """Least front and rear loads [N] along the simulated trace of the steady window
+    (the last 20 periods of a recorded run).
 
     The loads are :func:`centripush.models.platform.support_normal_forces` at the
-    samples' phases θ = ω t + θ0 with their contact force; between samples they are not
-    resolved (the closed-form rows bound them).  Requires support geometry.
+    samples' phases θ = ω t + θ0 with their contact force and the platform's acceleration
+    (:func:`centripush.models.platform.platform_acceleration` of the sample's velocity:
+    0 while it sticks); between samples they are not resolved (the closed-form rows bound
+    them).  Requires support geometry.
     """
     geometry = case.platform.geometry
     if geometry is None:
@@ -145,13 +148,14 @@ def steady_support_loads(case: Case, sim: Any) -> tuple[float, float]:
     t = np.asarray(sim.t, dtype=float)
     w = case.actuator.speed
     window = t >= t[-1] - 20 * 2 * math.pi / w
+    theta = w * t[window] + case.actuator.phase
+    force = np.asarray(sim.contact_force, dtype=float)[window]
+    mt, ub = case.total_mass, case.actuator.unbalance
+    velocity = np.asarray(sim.v_platform, dtype=float)[window]
+    acc = platform_acceleration(mt, ub, w, theta, force, velocity, case.platform.friction,
+                                case.platform.mu_s)  # fmt: skip
     front, rear = support_normal_forces(
-        geometry,
-        case.total_mass,
-        case.actuator.unbalance,
-        w,
-        w * t[window] + case.actuator.phase,
-        contact_force=np.asarray(sim.contact_force, dtype=float)[window],
+        geometry, mt, ub, w, theta, contact_force=force, acceleration=acc
     )
     return float(np.min(front)), float(np.min(rear))
 

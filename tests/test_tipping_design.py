@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import pytest
+from scipy.optimize import brentq
 
 from centripush.design.case import bundled_case, load_case
 from centripush.models.parameters import Case, G, SupportGeometry
@@ -46,11 +47,15 @@ def tallest(force_free: tuple[Case, ComplianceResult]) -> tuple[Case, Compliance
     """The needle height at which the force-free optimum's front load reaches zero."""
     case, res = force_free
     p = res.predicted
-    front, _ = support_load_minima(GEOMETRY, case.total_mass, case.actuator.unbalance,
-                                   res.design["speed"], p.min_force, p.max_force)  # fmt: skip
-    span = GEOMETRY.support_front - GEOMETRY.support_rear
-    # N_f,min falls by h_n F_max / (x_f − x_r) from its needle-free value
-    tall = _with_needle(case, float(front) * span / float(p.max_force))
+
+    def front(height: float) -> float:
+        # the rows' closed form: held or sliding either way (the d'Alembert force at h_c)
+        geometry = replace(GEOMETRY, needle_height=height)
+        return float(support_load_minima(geometry, case.total_mass, case.actuator.unbalance,
+                                         res.design["speed"], p.min_force, p.max_force,
+                                         friction=case.platform.friction)[0])  # fmt: skip
+
+    tall = _with_needle(case, brentq(front, 0.0, 0.2, xtol=1e-15, rtol=1e-15))
     return tall, optimise_compliance(tall)
 
 
@@ -79,10 +84,11 @@ def test_verification_confirms_no_support_unloads(tallest: tuple[Case, Complianc
     v = verify_design(case, res.design, movable=False)
     check = next(c for c in v.checks if c.name == "no support unloads")
     assert check.ok, check.detail
-    # along the trace the front support keeps a little load: the closed form's worst
-    # phase and peak force do not coincide on the orbit (it is conservative)
+    # along the trace the front support keeps some load: the closed form's worst phase,
+    # peak force and mode (held, or sliding either way with the d'Alembert force) do not
+    # coincide on the orbit (it is conservative)
     front, rear = steady_support_loads(design_case(case, res.design), v.static)
-    assert 0.0 <= front < 0.01 * case.total_mass * G
+    assert 0.0 <= front < 0.05 * case.total_mass * G
     assert rear > 0.1 * case.total_mass * G
 
 

@@ -175,6 +175,59 @@ class PeriodicResult:
             force[inside] = p.k * delta + p.b * v
         return theta, force
 
+    def trace(self, case: Case, samples: int = 2000) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The orbit over one period, segment by segment: (θ [rad], F_c [N], platform
+        acceleration a [m/s²]), about ``samples`` points, each segment sampled from its
+        start to its end (a switch appears twice: a jumps where a slip ends).
+
+        As :meth:`force_trace`: a stick has a = 0 and F_c its spring force; a slip follows
+        :func:`~centripush.models.periodic.segments.slip_state`, whose
+        a = (F0 sin θ − σ μ N − F_c) / M_t (MODEL.md §3).  ``case`` must be the case this
+        result was computed for (its k, b and ω)."""
+        from centripush.models.periodic.model import params_of
+        from centripush.models.periodic.segments import slip_state
+
+        if not self.ok:
+            raise ValueError(f"no orbit to trace: {self.status}: {self.message}")
+        p = params_of(case)
+        springs = self.diagnostics["spring_forces"]
+        phis = list(self.switching_angles)
+        m = self.period_multiple or 1
+        ends = [*phis[1:], phis[0] + 2.0 * math.pi * m]
+        span = ends[-1] - phis[0]
+        thetas, forces, accs = [], [], []
+        for mode, start, end, spring in zip(self.mode_sequence, phis, ends, springs, strict=True):
+            theta = np.linspace(start, end, max(2, round(samples * (end - start) / span)))
+            if mode == "stick":
+                thetas.append(theta)
+                forces.append(np.full_like(theta, spring))
+                accs.append(np.zeros_like(theta))
+                continue
+            sign = 1.0 if mode == "slip+" else -1.0
+            t = (theta - start) / p.w
+            delta, v, acc = slip_state(p.vector(), sign, start, spring / p.k, 0.0, t)
+            thetas.append(theta)
+            forces.append(p.k * delta + p.b * v)
+            accs.append(acc)
+        return np.concatenate(thetas), np.concatenate(forces), np.concatenate(accs)
+
+    def support_loads(self, case: Case, samples: int = 2000) -> tuple[float, float]:
+        """Least front and rear support loads [N] over the orbit (``[platform.geometry]``):
+        :func:`~centripush.models.platform.support_normal_forces` along :meth:`trace`, the
+        contact force at the needle's height and the d'Alembert force −M_t a at the CoM
+        height (MODEL.md §2, §12).  ``case`` as for :meth:`trace`."""
+        from centripush.models.platform import support_normal_forces
+
+        geometry = case.platform.geometry
+        if geometry is None:
+            raise ValueError("support_loads: the case has no [platform.geometry]")
+        theta, force, acc = self.trace(case, samples)
+        front, rear = support_normal_forces(
+            geometry, case.total_mass, case.actuator.unbalance, case.actuator.speed, theta,
+            contact_force=force, acceleration=acc,
+        )  # fmt: skip
+        return float(np.min(front)), float(np.min(rear))
+
     def plot(self, case: Case) -> matplotlib.figure.Figure:
         """The orbit's contact force [mN] over one period against time [ms] from the first
         switching angle, its mean and the mode of each segment (:meth:`force_trace`)."""
