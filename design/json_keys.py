@@ -139,8 +139,8 @@ _PLANAR_LIMITS: tuple[Key, ...] = (
     (
         "tipping_speed",
         "rad/s",
-        "the fastest motor's |ω| at which a support load of the held platform first reaches "
-        "0, all speeds scaled together, no needle force",
+        "the fastest motor's |ω| at which a support load of the held platform (a = 0, the "
+        "closed form) first reaches 0, all speeds scaled together, no needle force",
     ),
     ("tipping_support", "–", "`a`, `b` or `c`: the support that unloads first"),
     (
@@ -151,6 +151,14 @@ _PLANAR_LIMITS: tuple[Key, ...] = (
     ),
     ("tipping_support_pushing", "–", "the support that unloads first while pushing"),
     ("tipping_margin", "– (relative)", "tipping_speed / the fastest motor's |ω| − 1"),
+    (
+        "tipping_speed_sliding",
+        "rad/s",
+        "the same for the free, sliding platform from the dynamics (its loads with the "
+        "d'Alembert force at com_height): the least |ω| at which a 0.2 s run from rest tips, "
+        "to 0.1 %; null when it does not tip below 1.5 tipping_speed",
+    ),
+    ("tipping_support_sliding", "–", "the support that unloads first while sliding"),
     ("free_velocity", "m/s", "planar.velocity.forward of the free run; null if it stopped"),
     *_PLANAR,
 )

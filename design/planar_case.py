@@ -86,8 +86,9 @@ REFERENCE: dict[str, dict[str, tuple[str, str, str]]] = {
         "friction_static": ("–", "= platform.friction", "μ_s, static coefficient (>= μ)"),
         "yaw_inertia": ("kg m²", "required", "I_z about the vertical axis through the CM, "
                         "the whole platform's (rotors included)"),
-        "com_height": ("m", "required", "height of the CM above the ground (only for the "
-                       "size of the omitted d'Alembert tilt)"),
+        "com_height": ("m", "required", "height of the CM above the ground: where the "
+                       "d'Alembert force −M_t a of its acceleration tilts the platform "
+                       "(support loads)"),
     },
     "platform.supports": {
         name: ("m", "required", f"body-frame [x, y] of support `{name}` (the three not "

@@ -5,11 +5,14 @@
 heading, support loads, yaw, needle force).  Exit 0 on a complete run, 1 when it stopped
 (tipping, lift-off) or is shorter than the steady window.
 
-``limits``: the tipping speed (all motor speeds scaled together; a held platform, no
-needle force), the tipping speed of a held platform whose needle presses with §2's
-blocking force F_b(ω) = F0 sqrt(1+μ_s²) − μ_s M_t g (the largest force it can press
-quasi-statically; equal |speeds| only), and the free locomotion at the case speeds
-(a planar run without the object).
+``limits``: the tipping speed (all motor speeds scaled together; a held platform, a = 0,
+no needle force: the closed form), the tipping speed of a held platform whose needle
+presses with §2's blocking force F_b(ω) = F0 sqrt(1+μ_s²) − μ_s M_t g (the largest force
+it can press quasi-statically; equal |speeds| only), the tipping speed of the free,
+sliding platform from the dynamics (its loads carry the d'Alembert force of its
+acceleration, which the closed form leaves at zero:
+:func:`models.planar.dynamics.tipping_speed_sliding`), and the free locomotion at the
+case speeds (a planar run without the object).
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ from centripush.models.planar import (
     simulate_planar,
     tipping_speed,
 )
+from centripush.models.planar.dynamics import tipping_speed_sliding
 from centripush.models.planar.loads import tipping_speed_pushing
 
 __all__ = ["planar_limits_json", "run_limits", "run_simulate", "write_outputs"]
@@ -129,6 +133,7 @@ def planar_limits_json(case: PlanarCase) -> dict[str, Any]:
             return unbalance * w * w * math.sqrt(1 + mu_s**2) - mu_s * case.total_mass * G
 
         pushing = tipping_speed_pushing(case, blocking)
+    sliding, sliding_support = tipping_speed_sliding(case, w_tip)
     free = simulate_planar(replace(case, push=False), None)
     m = free.metrics
     ok = free.status == PlanarStatus.OK and m is not None
@@ -141,6 +146,8 @@ def planar_limits_json(case: PlanarCase) -> dict[str, Any]:
         "tipping_speed_pushing": None if pushing is None else pushing[0],
         "tipping_support_pushing": None if pushing is None else SUPPORT_NAMES[pushing[1]],
         "tipping_margin": w_tip / wmax - 1.0,
+        "tipping_speed_sliding": sliding,
+        "tipping_support_sliding": sliding_support,
         "free_velocity": m.velocity_forward if ok and m is not None else None,
         "planar": {
             "velocity": {
@@ -162,7 +169,10 @@ def run_limits(case: PlanarCase, args: argparse.Namespace) -> int:
     wmax = max(abs(m.speed) for m in case.motors)
     print(f"case {case.name} (planar) at |omega| max = {wmax:.1f} rad/s")
     print(f"  tipping speed         {data['tipping_speed']:10.1f} rad/s  "
-          f"(support {data['tipping_support']}, no needle force)")  # fmt: skip
+          f"(support {data['tipping_support']}, held: a = 0, no needle force)")  # fmt: skip
+    if data["tipping_speed_sliding"] is not None:
+        print(f"  tipping speed, sliding{data['tipping_speed_sliding']:10.1f} rad/s  "
+              f"(support {data['tipping_support_sliding']}, free run, inertia)")  # fmt: skip
     if data["tipping_speed_pushing"] is not None:
         w_push, s_push = data["tipping_speed_pushing"], data["tipping_support_pushing"]
         print(f"  tipping speed, pushing{w_push:10.1f} rad/s  "

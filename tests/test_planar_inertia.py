@@ -167,3 +167,22 @@ def test_planar_loads_reduce_to_the_one_d_support_forces() -> None:
     scale = case.weight
     assert np.max(np.abs(front - rec[:, 0])) < 2e-3 * scale
     assert np.max(np.abs(rear - rec[:, 1] - rec[:, 2])) < 2e-3 * scale
+
+
+def test_sliding_tipping_speed_from_the_dynamics() -> None:
+    # the held closed form (a = 0) is not the sliding platform's limit: with the CM 15 mm
+    # high the free run tips well below it, at the speed the bisection reports
+    from centripush.models.planar import tipping_speed
+    from centripush.models.planar.dynamics import SLIDING_TIP_DURATION, tipping_speed_sliding
+
+    case = _tall(False, com_height=0.015)
+    held, _ = tipping_speed(case)
+    sliding, support = tipping_speed_sliding(case, held)
+    assert sliding is not None and support in ("a", "b", "c")
+    assert sliding < 0.95 * held
+
+    def run(w: float) -> PlanarResult:
+        c = replace(case, push=False, motors=tuple(replace(m, speed=w) for m in case.motors))
+        return simulate_planar(c, SLIDING_TIP_DURATION)
+
+    assert run(sliding).tipping and not run(0.997 * sliding).tipping

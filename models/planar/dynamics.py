@@ -102,7 +102,13 @@ from centripush.models.planar.loads import LoadModel, load_model
 from centripush.models.planar.result import PlanarMetrics, PlanarResult, PlanarStatus
 from centripush.models.planar.window import steady_window
 
-__all__ = ["DEFAULT_STEPS_PER_PERIOD", "default_duration", "simulate_planar"]
+__all__ = [
+    "DEFAULT_STEPS_PER_PERIOD",
+    "SLIDING_TIP_DURATION",
+    "default_duration",
+    "simulate_planar",
+    "tipping_speed_sliding",
+]
 
 #: steps per period of the fastest motor (the step is adjusted to fit the common period)
 DEFAULT_STEPS_PER_PERIOD = 200
@@ -189,6 +195,58 @@ def simulate_planar(
                 return replace(_not_steady(res, total), steady_reached=False)
             return replace(res, steady_reached=steady)
         total = min(2.0 * total, ADAPTIVE_LIMIT)
+
+
+#: s, the run from rest in which :func:`tipping_speed_sliding` looks for tipping
+SLIDING_TIP_DURATION = 0.2
+
+
+def tipping_speed_sliding(
+    case: PlanarCase, held: float, *, rel_tol: float = 1e-3
+) -> tuple[float | None, str | None]:
+    """Tipping speed of the free, sliding platform [rad/s] from the dynamics, and the
+    support that unloads, or (None, None) when it does not tip below 1.5 ``held``.
+
+    The held platform's tipping speed ``held`` (:func:`models.planar.loads.tipping_speed`,
+    a = 0) is a closed form; a sliding platform's loads carry the d'Alembert force
+    −M_t a at ``com_height`` (docs/model.md §12), which no closed form follows through
+    stick and slip.  Reported: the fastest motor's |ω| (all speeds scaled together, no
+    face) at which a run of :data:`SLIDING_TIP_DURATION` s from rest stops with status
+    ``tipping`` (or ``liftoff``), by bisection to ``rel_tol`` between a speed that does not
+    tip and one that does, bracketed from ``held``.
+    """
+    free = replace(case, push=False)
+    wmax = max(abs(m.speed) for m in case.motors)
+
+    def run(w: float) -> PlanarResult:
+        s = w / wmax
+        c = replace(free, motors=tuple(replace(m, speed=m.speed * s) for m in free.motors))
+        return simulate_planar(c, SLIDING_TIP_DURATION)
+
+    hi_run = run(held)
+    lo, hi = 0.0, held
+    if not hi_run.tipping:
+        lo = held
+        while True:
+            hi = lo * 1.1
+            if hi > 1.5 * held:
+                return None, None
+            hi_run = run(hi)
+            if hi_run.tipping:
+                break
+            lo = hi
+    elif lo == 0.0:
+        lo = 0.5 * held
+        while run(lo).tipping:
+            hi, lo = lo, 0.5 * lo
+    while hi - lo > rel_tol * hi:
+        mid = 0.5 * (lo + hi)
+        r = run(mid)
+        if r.tipping:
+            hi, hi_run = mid, r
+        else:
+            lo = mid
+    return hi, hi_run.tipping_support
 
 
 def _not_steady(res: PlanarResult, total: float) -> PlanarResult:
