@@ -229,6 +229,8 @@ def tipping_speed(
 ) -> float:
     """The smallest ω at which a support's normal force reaches zero in the cycle [rad/s].
 
+    The held platform's (a = 0: no d'Alembert force; a sliding platform's loads are
+    bounded by :func:`support_load_minima` with its friction).
     Closed form of :func:`support_load_minima` for the held platform with the contact
     force in ``force_range`` = (F_min, F_max) [N] at every speed: with W = M_t g,
     N_f >= 0 for all θ iff F0 <= (−x_r W − h_n F_max) / sqrt((x_m − x_r)² + h_m²), and

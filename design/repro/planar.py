@@ -87,7 +87,7 @@ def _straight_section(case: PlanarCase) -> Section:
             "–",
             "mN",
         ],
-        ["omitted d'Alembert tilt (largest load change)", _mm(m.inertial_load, 3), "–", "mN"],
+        ["d'Alembert part of the loads (largest change)", _mm(m.inertial_load, 3), "–", "mN"],
     ]
     err = m.velocity_forward / v1 - 1.0
     return Section(
@@ -109,9 +109,12 @@ def _straight_section(case: PlanarCase) -> Section:
                 f"Free motion, both motors at {w:.0f} rad/s, steady window "
                 f"{m.window[0]:.3g}–{m.window[1]:.3g} s.",
             ),
-            "The support loads leave out the d'Alembert moment of the platform's horizontal "
-            "acceleration at the CM height (as the 1-D model leaves out tilting); its size "
-            "is the last row, against least loads of the order of 0.1 N.",
+            "The support loads include the d'Alembert force −M_t a of the platform's "
+            "horizontal acceleration at the CM height (docs/model.md §12; the 1-D tipping "
+            "rows, §2, include it too): the last row is the largest change of a load it "
+            "makes, against least loads of the order of 0.1 N. What stays left out is the "
+            "pitch and roll dynamics: the supports stay on the ground until a load reaches "
+            "zero.",
         ],
     )
 
