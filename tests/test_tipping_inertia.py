@@ -140,3 +140,31 @@ def test_tall_platform_design_is_infeasible_by_its_com_height() -> None:
     assert res.status == "infeasible", res.message
     assert res.binding == ("platform.geometry.com_height",)
     assert "rear support" in res.message and "com_height" in res.message
+
+
+@pytest.mark.parametrize("com_height", [0.004, 0.025])
+def test_closed_form_with_modes_casadi_gradient_against_finite_differences(
+    com_height: float,
+) -> None:
+    # the optimiser's rows are CasADi expressions of (ω, F_min, F_max): their values are
+    # the float form's and their gradient the finite difference's (away from a kink of
+    # the least over the modes)
+    import casadi as ca
+
+    case = _tall(com_height)
+    g = case.platform.geometry
+    assert g is not None
+    mt, ub, mu = case.total_mass, case.actuator.unbalance, case.platform.friction
+    x = ca.MX.sym("x", 3)
+    front, rear = support_load_minima(g, mt, ub, x[0], x[1], x[2], friction=mu)
+    fn = ca.Function("rows", [x], [ca.vertcat(front, rear)])
+    jac = ca.Function("rows_jacobian", [x], [ca.jacobian(ca.vertcat(front, rear), x)])
+    point = np.array([950.0, 0.03, 0.09])
+    floats = support_load_minima(g, mt, ub, *point, friction=mu)
+    np.testing.assert_allclose(np.array(fn(point)).ravel(), floats, rtol=1e-13)
+    steps = np.array([1e-3, 1e-7, 1e-7])
+    fd = np.column_stack([
+        (np.array(fn(point + e)).ravel() - np.array(fn(point - e)).ravel()) / (2 * e[i])
+        for i, e in enumerate(np.diag(steps))
+    ])  # fmt: skip
+    np.testing.assert_allclose(np.array(jac(point)), fd, rtol=1e-6, atol=1e-9)
