@@ -123,7 +123,12 @@ _PLANAR_SIMULATE: tuple[Key, ...] = (
     ("steady_reached", "bool", "the adaptive duration's test passed; null for a given duration"),
     ("drift", "– (relative)", "change of the window mean force against the window before"),
     *_PLANAR,
-    ("planar.support_loads", "table", "min over the run of each support load"),
+    (
+        "planar.support_loads",
+        "table",
+        "min over the run of each support load (the steps' "
+        "mean loads, with the d'Alembert force of the CM's acceleration at com_height)",
+    ),
     ("planar.support_loads.a", "N", "N_a, support `a` of `[platform.supports]`"),
     ("planar.support_loads.b", "N", "N_b"),
     ("planar.support_loads.c", "N", "N_c"),

@@ -5,7 +5,9 @@
 
 - the closed forms of :func:`centripush.models.platform.platform_limits` — slip-onset
   speed ω_slip (TRO 2008 eq. 7), lift-off speed ω_lift, tipping speed (support moment
-  balance, only with ``[platform.geometry]``), the upper speed min(ω_lift, ω_tip), the
+  balance of the held platform, a = 0, only with ``[platform.geometry]``; a sliding
+  platform's d'Alembert force is in the design's tipping rows, docs/model.md §2), the
+  upper speed min(ω_lift, ω_tip), the
   force amplitude F0 (Eq. 1), the blocking force F_b (Fig. 4a) and the max load mass
   m_max (Fig. 4b);
 - two properties of the free platform's dynamics, from
@@ -88,7 +90,7 @@ class OperatingLimits:
     slip_onset_speed: float  # rad/s, ω_slip (TRO 2008 eq. 7, with μ_s)
     motion_onset_speed: float  # rad/s, from the dynamics; inf when it never moves
     liftoff_speed: float  # rad/s, ω_lift = sqrt(M_t g / (n m_e r))
-    tipping_speed: float | None  # rad/s, None without [platform.geometry]
+    tipping_speed: float | None  # rad/s, held platform (a = 0); None without geometry
     upper_speed: float  # rad/s, min(lift-off, tipping)
     force_amplitude: float  # N, F0 = n m_e r ω² at the case speed
     blocking_force: float  # N, F_b at the case speed, clipped at 0
