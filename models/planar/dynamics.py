@@ -235,9 +235,11 @@ def tipping_speed_sliding(
             if hi_run.tipping:
                 break
             lo = hi
-    elif lo == 0.0:
+    else:  # it tips sliding below the held speed: halve down to one that does not
         lo = 0.5 * held
         while run(lo).tipping:
+            if lo < 1e-3 * held:
+                return lo, hi_run.tipping_support
             hi, lo = lo, 0.5 * lo
     while hi - lo > rel_tol * hi:
         mid = 0.5 * (lo + hi)
