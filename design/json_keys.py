@@ -163,7 +163,12 @@ _PLANAR_SIMULATE: tuple[Key, ...] = (
         "window before (at rest before t = 0); null without a window",
     ),
     *_PLANAR,
-    ("planar.support_loads", "table", "min over the run of each support load"),
+    (
+        "planar.support_loads",
+        "table",
+        "min over the run of each support load (the steps' "
+        "mean loads, with the d'Alembert force of the CM's acceleration at com_height)",
+    ),
     ("planar.support_loads.a", "N", "N_a, support `a` of `[platform.supports]`"),
     ("planar.support_loads.b", "N", "N_b"),
     ("planar.support_loads.c", "N", "N_c"),
@@ -179,8 +184,8 @@ _PLANAR_LIMITS: tuple[Key, ...] = (
     (
         "tipping_speed",
         "rad/s",
-        "the fastest motor's |ω| at which a support load of the held platform first reaches "
-        "0, all speeds scaled together, no needle force",
+        "the fastest motor's |ω| at which a support load of the held platform (a = 0, the "
+        "closed form) first reaches 0, all speeds scaled together, no needle force",
     ),
     ("tipping_support", "–", "`a`, `b` or `c`: the support that unloads first"),
     (
@@ -191,6 +196,14 @@ _PLANAR_LIMITS: tuple[Key, ...] = (
     ),
     ("tipping_support_pushing", "–", "the support that unloads first while pushing"),
     ("tipping_margin", "– (relative)", "tipping_speed / the fastest motor's |ω| − 1"),
+    (
+        "tipping_speed_sliding",
+        "rad/s",
+        "the same for the free, sliding platform from the dynamics (its loads with the "
+        "d'Alembert force at com_height): the least |ω| at which a 0.2 s run from rest tips, "
+        "to 0.1 %; null when it does not tip below 1.5 tipping_speed",
+    ),
+    ("tipping_support_sliding", "–", "the support that unloads first while sliding"),
     ("free_velocity", "m/s", "planar.velocity.forward of the free run; null if it stopped"),
     *_PLANAR,
 )

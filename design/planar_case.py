@@ -100,8 +100,9 @@ REFERENCE: dict[str, dict[str, tuple[str, str, str]]] = {
                         "the whole platform's (rotors included); at least "
                         f"{MIN_YAW_INERTIA_RATIO:g} M_t d², d the largest distance between "
                         "two supports (a uniform plate spanning them: about M_t d²/6)"),
-        "com_height": ("m", "required", "height of the CM above the ground (only for the "
-                       "size of the omitted d'Alembert tilt)"),
+        "com_height": ("m", "required", "height of the CM above the ground: where the "
+                       "d'Alembert force −M_t a of its acceleration tilts the platform "
+                       "(support loads)"),
     },
     "platform.supports": {
         name: ("m", "required", f"body-frame [x, y] of support `{name}` (the three not "

@@ -117,9 +117,9 @@ class PlanarMetrics:
     #: against the window before (the platform at rest before t = 0, as in 1-D)
     drift: float | None
     time_constant: float | None  # s, §4's τ (equal motor speeds, steady push only)
-    #: N, the largest change of a support load the omitted d'Alembert moment would make
-    #: (M_t a at com_height, over the run): the size of what the three-point model leaves out
-    omitted_tilt_load: float = 0.0
+    #: N, the largest change of a support load by the d'Alembert moment of the CM's
+    #: acceleration (−M_t a at com_height, over the run; included in the loads)
+    inertial_load: float = 0.0
     #: s, the period T when the push settles within one period (τ < T): τ is then None
     time_constant_below: float | None = None
 
