@@ -26,32 +26,18 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from types import FrameType
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
+import bench_fuzz  # noqa: E402  (the per-run time limit: _init, _Hang)
 from _results import Section  # noqa: E402
+from bench_fuzz import _Hang, _init  # noqa: E402
 from fuzz_inputs import run_command  # noqa: E402
 from fuzz_traces import CASE, check_identify, trace_text  # noqa: E402
 
 CORPUS = ROOT / "tests" / "corpus"
-_TIMEOUT = 120.0
-
-
-class _Hang(BaseException):
-    """The per-trace time limit: a BaseException, so no ``except Exception`` swallows it."""
-
-
-def _alarm(signum: int, frame: FrameType | None) -> None:
-    raise _Hang
-
-
-def _init(timeout: float) -> None:
-    global _TIMEOUT
-    _TIMEOUT = timeout
-    signal.signal(signal.SIGALRM, _alarm)
 
 
 def _one(seed: int) -> tuple[int, str, bool, int, str | None, float]:
@@ -61,7 +47,7 @@ def _one(seed: int) -> tuple[int, str, bool, int, str | None, float]:
         path = Path(tmp) / f"trace{seed}.csv"
         path.write_bytes(data)
         start = time.perf_counter()
-        signal.setitimer(signal.ITIMER_REAL, _TIMEOUT)
+        signal.setitimer(signal.ITIMER_REAL, bench_fuzz._TIMEOUT)
         try:
             run = run_command(["identify", CASE, path, "--json"])
             code, failure = run.code, check_identify(run, push)

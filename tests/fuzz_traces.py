@@ -20,7 +20,7 @@ import random
 from functools import cache
 
 import numpy as np
-from fuzz_inputs import Run
+from fuzz_inputs import Run, check_run
 
 from centripush.design.case import bundled_case, load_case
 from centripush.problems.identification import synthetic_trace
@@ -164,18 +164,12 @@ def trace_text(seed: int) -> tuple[bytes, str, bool]:
 
 
 def check_identify(run: Run, push: bool) -> str | None:
-    """The failure class of one ``identify --json`` run, or None when it keeps the rules."""
-    if "Traceback" in run.err:
-        return "traceback"
-    if run.code == 3:
-        return "internal"
-    if run.code not in (0, 1, 2):
-        return f"exit {run.code}"
-    if run.code == 2:
-        lines = run.err.strip().splitlines()
-        if len(lines) != 1 or not lines[0].startswith("centripush: error: "):
-            return "bad error line"
-        return None
+    """The failure class of one ``identify --json`` run, or None when it keeps the rules:
+    those of every command (:func:`fuzz_inputs.check_run`), an exit code that agrees with
+    the status (0 for ``ok`` only), and never ``ok`` on a trace without a push."""
+    failure = check_run("identify", run)
+    if failure is not None or run.code == 2:
+        return failure
     try:
         data = json.loads(run.out)
     except ValueError:
