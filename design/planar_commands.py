@@ -161,6 +161,8 @@ def planar_limits_json(case: PlanarCase) -> dict[str, Any]:
             return unbalance * w * w * math.sqrt(1 + mu_s**2) - mu_s * case.total_mass * G
 
         pushing = tipping_speed_pushing(case, blocking)
+        if not math.isfinite(pushing[0]):  # (inf, -1): no support unloads below 1e6 rad/s
+            pushing = None
     sliding, sliding_support = tipping_speed_sliding(case, w_tip)
     free = simulate_planar(replace(case, push=False), None)
     m = free.metrics

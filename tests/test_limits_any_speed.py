@@ -17,6 +17,8 @@ from pathlib import Path
 import pytest
 
 import centripush as cp
+from centripush.design.cli import main
+from centripush.design.planar_case import bundled_planar_case
 from centripush.models.limits import LimitsStatus
 from centripush.models.parameters import Case, replace_dotted
 
@@ -115,3 +117,13 @@ def test_planar_limits_answer_the_tipping_speeds_at_any_speed(speed: float, word
         assert "does not move" in data["message"]
     if word == "tipping":
         assert data["free_velocity"] is None and "tips" in data["message"]
+
+
+@pytest.mark.slow
+def test_planar_limits_of_a_fast_platform_is_answered(tmp_path: Path) -> None:
+    # review: with a tiny unbalance the held tipping speed is 1.6e7 rad/s; the sliding
+    # search ran 0.2 s at that speed, past the simulated-time cap, and exited 3
+    text = bundled_planar_case("paper-robot-planar").read_text()
+    path = tmp_path / "fast.toml"
+    path.write_text(re.sub(r"eccentric_mass = \S+", "eccentric_mass = 1e-12", text))
+    assert main(["limits", str(path), "--json"]) == 0

@@ -158,12 +158,23 @@ class PeriodicResult:
         self, case: Case | None = None, samples: int = 400
     ) -> tuple[np.ndarray, np.ndarray]:
         """The contact force F_c [N] over one period of the orbit against the phase θ
-        [rad] from the first switching angle: (θ, F_c), ``samples`` points.
+        [rad] from the first switching angle: (θ, F_c), about ``samples`` points
+        (:meth:`trace` without the acceleration)."""
+        theta, force, _ = self.trace(case, samples)
+        return theta, force
 
-        Rebuilt from the closed-form segments (docs/model.md §4) of ``case`` at this
-        orbit's switching angles and the spring force at each segment start: every
-        segment starts at v = 0 (set-valued friction switches there); a stick keeps δ,
-        a slip follows :func:`~centripush.models.periodic.segments.slip_state`.  The
+    def trace(
+        self, case: Case | None = None, samples: int = 2000
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The orbit over one period, segment by segment: (θ [rad], F_c [N], platform
+        acceleration a [m/s²]), about ``samples`` points, each segment sampled from its
+        start to its end (a switch appears twice: a jumps where a slip ends).
+
+        A stick has a = 0 and F_c its spring force; a slip follows
+        :func:`~centripush.models.periodic.segments.slip_state`, whose
+        a = (F0 sin θ − σ μ N − F_c) / M_t (MODEL.md §3).  Rebuilt from the closed-form
+        segments at this orbit's switching angles and the spring force at each segment
+        start (every segment starts at v = 0: set-valued friction switches there).  The
         parameters are the ones the orbit was solved at; ``case``, if given, must be the
         case this result was computed for (its k, b and ω)."""
         from centripush.models.periodic.model import params_of
@@ -173,39 +184,7 @@ class PeriodicResult:
             raise ValueError(f"no orbit to trace: {self.status}: {self.message}")
         p = params_of(case) if case is not None else self.params
         if p is None:
-            raise ValueError("force_trace: give the case this orbit was computed for")
-        springs = self.diagnostics["spring_forces"]
-        phis = list(self.switching_angles)
-        m = self.period_multiple or 1
-        ends = [*phis[1:], phis[0] + 2.0 * math.pi * m]
-        theta = np.linspace(phis[0], ends[-1], samples)
-        force = np.empty_like(theta)
-        for mode, start, end, spring in zip(self.mode_sequence, phis, ends, springs, strict=True):
-            inside = (theta >= start) & (theta <= end)
-            if mode == "stick":
-                force[inside] = spring
-                continue
-            sign = 1.0 if mode == "slip+" else -1.0
-            t = (theta[inside] - start) / p.w
-            delta, v, _ = slip_state(p.vector(), sign, start, spring / p.k, 0.0, t)
-            force[inside] = p.k * delta + p.b * v
-        return theta, force
-
-    def trace(self, case: Case, samples: int = 2000) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The orbit over one period, segment by segment: (θ [rad], F_c [N], platform
-        acceleration a [m/s²]), about ``samples`` points, each segment sampled from its
-        start to its end (a switch appears twice: a jumps where a slip ends).
-
-        As :meth:`force_trace`: a stick has a = 0 and F_c its spring force; a slip follows
-        :func:`~centripush.models.periodic.segments.slip_state`, whose
-        a = (F0 sin θ − σ μ N − F_c) / M_t (MODEL.md §3).  ``case`` must be the case this
-        result was computed for (its k, b and ω)."""
-        from centripush.models.periodic.model import params_of
-        from centripush.models.periodic.segments import slip_state
-
-        if not self.ok:
-            raise ValueError(f"no orbit to trace: {self.status}: {self.message}")
-        p = params_of(case)
+            raise ValueError("trace: give the case this orbit was computed for")
         springs = self.diagnostics["spring_forces"]
         phis = list(self.switching_angles)
         m = self.period_multiple or 1

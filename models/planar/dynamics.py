@@ -225,8 +225,11 @@ def beat_period(speeds: list[float]) -> float:
     return 2.0 * math.pi / min(b - a for a, b in itertools.pairwise(w))
 
 
-#: s, the run from rest in which :func:`tipping_speed_sliding` looks for tipping
+#: s, the run from rest in which :func:`tipping_speed_sliding` looks for tipping ...
 SLIDING_TIP_DURATION = 0.2
+#: ... or this many periods of the fastest motor if shorter: a fast platform's run stays
+#: within the simulated-time cap (MAX_SIMULATED_PERIODS) and a few seconds of stepping
+SLIDING_TIP_PERIODS = 200
 
 
 def tipping_speed_sliding(
@@ -239,7 +242,8 @@ def tipping_speed_sliding(
     a = 0) is a closed form; a sliding platform's loads carry the d'Alembert force
     −M_t a at ``com_height`` (docs/model.md §12), which no closed form follows through
     stick and slip.  Reported: the fastest motor's |ω| (all speeds scaled together, no
-    face) at which a run of :data:`SLIDING_TIP_DURATION` s from rest stops with status
+    face) at which a run from rest of :data:`SLIDING_TIP_DURATION` s (or
+    :data:`SLIDING_TIP_PERIODS` periods of the fastest motor if shorter) stops with status
     ``tipping`` (or ``liftoff``), by bisection to ``rel_tol`` between a speed that does not
     tip and one that does, bracketed from ``held``.
     """
@@ -249,7 +253,7 @@ def tipping_speed_sliding(
     def run(w: float) -> PlanarResult:
         s = w / wmax
         c = replace(free, motors=tuple(replace(m, speed=m.speed * s) for m in free.motors))
-        return simulate_planar(c, SLIDING_TIP_DURATION)
+        return simulate_planar(c, min(SLIDING_TIP_DURATION, SLIDING_TIP_PERIODS * 2 * math.pi / w))
 
     hi_run = run(held)
     lo, hi = 0.0, held
@@ -265,10 +269,11 @@ def tipping_speed_sliding(
             lo = hi
     else:  # it tips sliding below the held speed: halve down to one that does not
         lo = 0.5 * held
-        while run(lo).tipping:
+        while (r := run(lo)).tipping:
+            hi, hi_run = lo, r  # the support reported is the one of the speed reported
             if lo < 1e-3 * held:
-                return lo, hi_run.tipping_support
-            hi, lo = lo, 0.5 * lo
+                return lo, r.tipping_support
+            lo = 0.5 * lo
     while hi - lo > rel_tol * hi:
         mid = 0.5 * (lo + hi)
         r = run(mid)
