@@ -72,12 +72,13 @@ import itertools
 import math
 import time
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
 from scipy.optimize import minimize, minimize_scalar
 
+from centripush.models import display
 from centripush.models.parameters import Case, ParameterError, Uncertainty, replace_dotted
 from centripush.models.periodic import SteadyStateModel, periodic_json, steady_state_function
 from centripush.models.platform import platform_limits
@@ -103,6 +104,9 @@ from centripush.problems.requirements import (
     speed_rows,
 )
 from centripush.problems.sensitivity import FRICTION_CALIBRATION_WIDTH
+
+if TYPE_CHECKING:
+    import matplotlib.figure
 
 __all__ = [
     "ROBUST_KEYS",
@@ -287,6 +291,66 @@ class RobustResult:
     def worst_objective(self) -> float | None:
         """N, the largest objective over the scenarios."""
         return None if self.worst is None else self.scenarios[self.worst].objective
+
+    def _rows(self) -> list[display.Row]:
+        d = self.design
+        verified = [s.verification for s in self.scenarios if s.verification is not None]
+        rows: list[display.Row] = [
+            ("mode", self.mode, "text"),
+            ("stiffness k", d.get("stiffness"), "stiffness"),
+            ("damping b", d.get("damping"), "damping"),
+            ("speed ω (centre)", d.get("speed"), "speed"),
+            ("scenarios", len(self.scenarios), "count"),
+            ("worst objective", self.worst_objective, "force"),
+            ("verified", f"{sum(v.ok for v in verified)} of {len(verified)}", "text"),
+        ]
+        if self.yield_ is not None:
+            rows.append(("yield", f"{100 * self.yield_.value:.1f} %", "text"))
+        return rows
+
+    def __repr__(self) -> str:
+        keep = ("stiffness k", "damping b", "speed ω (centre)", "worst objective")
+        rows = [r for r in self._rows() if r[0] in keep] if self.ok else []
+        return display.repr_line("RobustResult", self.status, rows)
+
+    def _repr_html_(self) -> str:
+        return display.html_table(
+            f"Robust design ({self.mode})", self.status, self.message, self._rows(), self.ok
+        )
+
+    def plot(self) -> matplotlib.figure.Figure:
+        """Mean force and ripple of every scenario, predicted (periodic model) and verified
+        (hybrid simulation), with the required force band (a new Figure, no pyplot).
+        ``ValueError`` when there are no scenarios (an infeasible design)."""
+        if not self.scenarios:
+            raise ValueError(f"no scenarios to plot: {self.status}: {self.message}")
+        fig = display.new_figure(9.0, 3.6)
+        ax_f, ax_r = fig.subplots(1, 2)
+        x = np.arange(len(self.scenarios))
+        unit = display.UNITS["force"][0]
+        for ax, metric, name in ((ax_f, "mean_force", "mean force F̄"), (ax_r, "ripple", "ripple")):
+            pred = [getattr(s.predicted, metric) for s in self.scenarios]
+            sims = [
+                None if s.verification is None or s.verification.static.steady is None
+                else getattr(s.verification.static.steady, metric)
+                for s in self.scenarios
+            ]  # fmt: skip
+            show = [math.nan if v is None else display.scaled(v, "force") for v in pred]
+            ax.plot(x, show, "o", label="predicted (periodic)")
+            shown = [math.nan if v is None else display.scaled(v, "force") for v in sims]
+            ax.plot(x, shown, "x", ms=8, label="verified (hybrid)")
+            ax.set_ylabel(f"{name} [{unit}]")
+            ax.set_xlabel("scenario")
+            ax.set_xticks(x)
+        req = self.scenarios[0].case.requirements
+        if req.mean_force is not None:
+            lo, hi = (display.scaled(req.mean_force * (1 + s), "force")
+                      for s in (-req.mean_force_tolerance, req.mean_force_tolerance))  # fmt: skip
+            ax_f.axhspan(lo, hi, color="0.9", zorder=0, label="force band")
+        ax_f.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3,
+                    frameon=False)  # fmt: skip
+        ax_f.set_title(f"robust design ({self.mode})", fontsize=10)
+        return fig
 
     def to_dict(self) -> dict[str, Any]:
         """The ``robust`` block of ``optimise --json`` (docs/json.md)."""

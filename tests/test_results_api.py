@@ -237,3 +237,30 @@ def test_a_verified_design_plots_its_simulated_trace_with_the_band() -> None:
     labels = [t.get_text() for t in steady.get_legend().get_texts()]
     assert "hybrid, last 3 periods" in labels
     assert any(t.startswith("required mean 50 mN ± 5 %") for t in labels)
+
+
+def test_planar_and_robust_results_show_themselves_like_the_others() -> None:
+    # issue 24: every exported result has the one-line repr and the notebook table
+    case = cp.load_any_case(cp.bundled_planar_case("paper-robot-planar"))
+    run = cp.simulate_planar(case, 0.2)  # not steady yet, but with window metrics
+    _short(repr(run))
+    assert repr(run).startswith("PlanarResult(") and "mm/s" in repr(run)
+    _html(run, "forward velocity", "least load N_a", "mN")
+    robust_case = replace_dotted(
+        cp.load_case(cp.bundled_case("worked-example-robust")), {"requirements.mean_force": 2.0}
+    )
+    infeasible = cp.optimise_robust(robust_case, with_yield=False)
+    _short(repr(infeasible))
+    assert repr(infeasible) == "RobustResult(infeasible)"
+    _html(infeasible, "infeasible", "retune")
+    with pytest.raises(ValueError, match="no scenarios to plot"):
+        infeasible.plot()
+
+
+@pytest.mark.slow
+def test_a_robust_design_plots_every_scenario() -> None:
+    r = cp.optimise_robust(cp.load_case(cp.bundled_case("worked-example-robust")), with_yield=False)
+    assert r.ok
+    fig = r.plot()
+    assert len(fig.axes[0].lines[0].get_xdata()) == len(r.scenarios)
+    assert "mN" in fig.axes[0].get_ylabel() and "mN" in fig.axes[1].get_ylabel()

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from centripush.models import display
 from centripush.models.conventions import settles_message
 from centripush.models.planar.case import SUPPORT_NAMES
 from centripush.models.planar.window import STEADY_DRIFT
@@ -215,10 +216,45 @@ class PlanarResult:
             notes.append("time_constant: applies to a sustained push with equal motor speeds")
         return notes
 
-    def __repr__(self) -> str:
+    def _rows(self) -> list[display.Row]:
         m = self.metrics
-        v = "n/a" if m is None else f"v=({m.velocity_forward:.4g}, {m.velocity_lateral:.4g}) m/s"
-        return f"PlanarResult(status={self.status.value!r}, {len(self.t)} samples, {v})"
+        loads = np.min(self.support_loads, axis=0) if len(self.t) else [None] * 3
+        rows: list[display.Row] = [
+            ("run length", float(self.t[-1]) if len(self.t) else None, "time"),
+            ("forward velocity", None if m is None else m.velocity_forward, "velocity"),
+            # rounding shows as 0: a lateral velocity at rounding level of the forward one,
+            # the yaw rate of a straight run (no turning radius)
+            (
+                "lateral velocity",
+                None
+                if m is None
+                else display.rounding_zero(m.velocity_lateral, m.velocity_forward),
+                "velocity",
+            ),
+            (
+                "yaw rate",
+                None if m is None else (0.0 if m.turning_radius is None else m.yaw_rate),
+                "yaw_rate",
+            ),
+            ("mean force", None if m is None else m.mean_force, "force"),
+            ("ripple", None if m is None else m.ripple, "force"),
+        ]
+        rows += [
+            (f"least load N_{n}", float(v) if v is not None else None, "force")
+            for n, v in zip(SUPPORT_NAMES, loads, strict=True)
+        ]
+        return rows
+
+    def __repr__(self) -> str:
+        keep = ("forward velocity", "yaw rate", "mean force")
+        return display.repr_line(
+            "PlanarResult", self.status, [r for r in self._rows() if r[0] in keep]
+        )
+
+    def _repr_html_(self) -> str:
+        return display.html_table(
+            "Planar run", self.status, self.message, self._rows(), self.status.ok
+        )
 
     # -- JSON (docs/model.md §8 and §12) ----------------------------------------------
     def planar_dict(self) -> dict[str, Any]:
