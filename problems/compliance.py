@@ -17,7 +17,8 @@ The problem (CasADi Opti, IPOPT), built in labelled blocks:
   sqrt((1/T) ∫ (F_c − F̄)² dt) (``requirements.objective = "rms_ripple"``).
 
 The periodic function is exact only for the mode sequence (stick/slip pattern) it was
-built for, so the solve is a sequence of trust-region steps: each IPOPT solve is boxed
+built for, so the solve is a sequence of trust-region steps (:mod:`problems.trust_region`,
+shared with the robust and joint problems): each IPOPT solve is boxed
 to a neighbourhood of the current point, the result is re-solved with mode-sequence
 detection (``SteadyStateModel.solve``), and the model is rebuilt when the sequence
 changed.  Local optima are guarded against by starting from the best point of a
@@ -37,7 +38,6 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
@@ -73,6 +73,16 @@ from centripush.problems.requirements import (
     time_constant_row,
     tipping_rows,
 )
+from centripush.problems.trust_region import (
+    IPOPT_OPTIONS,
+    Trial,
+    constrain,
+    log_move,
+    refine,
+    run_ipopt,
+    trust_log,
+    trust_speed,
+)
 
 if TYPE_CHECKING:
     import matplotlib.figure
@@ -90,16 +100,6 @@ FEASIBILITY_TOLERANCE = 1e-6
 #: a row is active when its margin is at most this share of its bound (or it has a
 #: nonzero multiplier)
 ACTIVE_MARGIN = 1e-4
-
-#: IPOPT options; the limited-memory Hessian avoids second derivatives through the
-#: periodic model's rootfinder
-IPOPT_OPTIONS: dict[str, Any] = {
-    "print_level": 0,
-    "sb": "yes",
-    "tol": 1e-10,
-    "max_iter": 60,  # a trust-region step need not converge: the next one continues
-    "hessian_approximation": "limited-memory",
-}
 
 #: SI units of the design variables
 UNITS = {"stiffness": "N/m", "damping": "N·s/m", "speed": "rad/s"}
@@ -292,6 +292,11 @@ class _Evaluation:
     feasible: bool
     violation: float
     ripple: float  # N, the objective: peak-to-peak or RMS ripple (requirements.objective)
+
+    @property
+    def objective(self) -> float:
+        """The minimised ripple [N] (the trust-region driver ranks points by it)."""
+        return self.ripple
 
 
 def _evaluate(model: Any, case: Case, design: dict[str, float]) -> _Evaluation:
@@ -703,11 +708,8 @@ def _ipopt_step(
         lo, hi = box[name]
         if scale == "log":
             lo, hi = math.log(max(lo, 1e-12)), math.log(max(hi, 1e-12))
-        if lo == hi:
-            opti.subject_to(var == lo)
-        else:
-            bound = opti.bounded(lo, var, hi)
-            opti.subject_to(bound)
+        bound = constrain(opti, var, lo, hi)
+        if bound is not None:
             bounds_dual[name] = bound
     # -- objective -----------------------------------------------------------------
     opti.minimize((rms if req.objective == "rms_ripple" else ripple) / target)
@@ -725,25 +727,6 @@ def _ipopt_step(
     for name, c in bounds_dual.items():  # d(ripple/target)/d(log bound) for k, b; per rad/s for ω
         duals[f"{name}_bound"] = float(np.max(np.abs(np.atleast_1d(dual(opti.dual(c))))))
     return design, {"stats": stats, "duals": duals, "target": target}
-
-
-def run_ipopt(
-    opti: ca.Opti, options: dict[str, Any], probe: ca.MX
-) -> tuple[Callable[[Any], Any], dict[str, Any]] | str:
-    """Solve ``opti`` with IPOPT: ``(value, stats)`` of the solution, or of the last
-    iterate when IPOPT stops without success; the first line of the error (prefixed
-    "failed: ") when it failed before a first iterate (``probe`` cannot be evaluated)."""
-    opti.solver("ipopt", {"print_time": False, "show_eval_warnings": False}, options)
-    try:
-        sol = opti.solve()
-        return sol.value, sol.stats()
-    except RuntimeError as exc:
-        try:
-            value, stats = opti.debug.value, opti.stats()
-            float(value(probe))
-            return value, stats
-        except RuntimeError:
-            return f"failed: {str(exc).splitlines()[0]}"
 
 
 def optimise_compliance(
@@ -854,19 +837,17 @@ def _grid_sizes(grid: object) -> tuple[int, int, int]:
 def _box(
     case: Case, window: SpeedWindow, centre: dict[str, float], trust: float
 ) -> dict[str, tuple[float, float]]:
+    """The trust box around ``centre`` (problems.trust_region), a point for a fixed variable."""
     free = _free(case)
     box: dict[str, tuple[float, float]] = {}
     for name, _ in VARIABLES:
         c = centre[name]
         if name == "speed":
-            lo, hi = window.low, window.high
-            box[name] = (max(lo, c * (1 - 0.1 * trust)), min(hi, c * (1 + 0.1 * trust)))
-        elif free[name] is None:
+            box[name] = trust_speed(c, window.low, window.high, trust)
+        elif (bound := free[name]) is None:
             box[name] = (c, c)
         else:
-            lo, hi = free[name]  # type: ignore[misc]
-            f = math.exp(trust)
-            box[name] = (max(lo, c / f), min(hi, c * f))
+            box[name] = trust_log(c, bound[0], bound[1], trust)
     return box
 
 
@@ -878,37 +859,27 @@ def _refine(
     max_steps: int,
     trust: float,
 ) -> tuple[_Evaluation, dict[str, Any]] | None:
-    """Trust-region IPOPT steps from ``start``, re-detecting the mode sequence each time."""
-    current = _evaluate(model, case, start)
-    info: dict[str, Any] = {"steps": 0, "duals": {}, "ipopt": []}
-    for step in range(max_steps):
+    """Trust-region IPOPT steps from ``start`` (problems.trust_region), re-detecting the
+    mode sequence each time.  A step accepted inside the box, or one that barely moved,
+    is a local optimum."""
+
+    def step(current: _Evaluation, trust: float) -> Trial[_Evaluation]:
         box = _box(case, window, current.design, trust)
         design, step_info = _ipopt_step(model, case, current.design, box)
         # an iterate from a failed solve may lie outside the box: bring it back in
         design = {n: min(max(design[n], box[n][0]), box[n][1]) for n, _ in VARIABLES}
-        info["ipopt"].append(step_info["stats"].get("return_status"))
         candidate = _evaluate(model, case, design)  # re-detects the sequence
-        info["steps"] = step + 1
-        better = candidate.feasible and (
-            not current.feasible or candidate.ripple < current.ripple * (1 - 1e-9)
-        )
-        improved_feasibility = not current.feasible and candidate.violation < current.violation
-        if better or improved_feasibility:
-            moved = max(
-                abs(math.log(candidate.design[n] / max(current.design[n], 1e-300)))
-                for n, _ in VARIABLES
-            )
-            current = candidate
-            info["duals"] = step_info["duals"]
-            at_edge = _at_trust_edge(case, window, box, design)
-            if moved < 1e-7 or not at_edge:
-                info["duals"] = step_info["duals"]
-                break
-        else:
-            trust *= 0.5
-            if trust < 1e-3:
-                break
-    return current, info
+        at_edge = _at_trust_edge(case, window, box, design)
+        status = step_info["stats"].get("return_status")
+        return Trial(candidate, status, (step_info["duals"], at_edge))
+
+    def done(trial: Trial[_Evaluation], previous: _Evaluation, trust: float) -> bool:
+        pairs = [(trial.candidate.design[n], previous.design[n]) for n, _ in VARIABLES]
+        return log_move(pairs) < 1e-7 or not trial.info[1]
+
+    out = refine(_evaluate(model, case, start), step, done=done, max_steps=max_steps, trust=trust)
+    duals = out.accepted.info[0] if out.accepted is not None else {}
+    return out.point, {"steps": out.steps, "duals": duals, "ipopt": out.statuses}
 
 
 def _at_trust_edge(

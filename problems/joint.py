@@ -49,7 +49,6 @@ from centripush.problems.compliance import (
     ComplianceResult,
     _speed_for_force,
     optimise_compliance,
-    run_ipopt,
     solve_safely,
     speed_window,
 )
@@ -63,6 +62,17 @@ from centripush.problems.requirements import (
     speed_rows,
     tipping_rows,
 )
+from centripush.problems.trust_region import (
+    WARM_START,
+    Trial,
+    constrain,
+    ipopt_options,
+    log_move,
+    refine,
+    run_ipopt,
+    trust_log,
+    trust_speed,
+)
 
 #: weight of the mass term (relative to ripple / target); small, so ripple comes first
 MASS_WEIGHT = 1e-4
@@ -73,17 +83,6 @@ CHECK_TOL = 1e-6
 #: relative back-off of the base constraints inside the NLP, so that the returned base
 #: passes the strict checks of ``design.hardware`` despite IPOPT's 1e-9 tolerance
 BACKOFF = 1e-6
-#: IPOPT options: a warm start (small initial barrier) from the sequential optimum
-IPOPT_OPTIONS: dict[str, Any] = {
-    "print_level": 0,
-    "sb": "yes",
-    "tol": 1e-9,
-    "max_iter": 200,
-    "mu_init": 1e-6,
-    "bound_push": 1e-9,
-    "bound_frac": 1e-9,
-    "hessian_approximation": "limited-memory",
-}
 
 
 @dataclass(frozen=True)
@@ -334,23 +333,22 @@ def _ipopt(
     for c in named.values():
         opti.subject_to(c)
 
-    def box(var: Any, lo: float, hi: float, centre: float, half: float, log: bool) -> None:
+    def box(var: Any, lo: float, hi: float, centre: float, log: bool) -> None:
+        a, z = trust_log(centre, lo, hi, trust) if log else trust_speed(centre, lo, hi, trust)
         if log:
-            lo, hi, centre = math.log(lo), math.log(hi), math.log(centre)
-        a, z = max(lo, centre - half), min(hi, centre + half)
+            lo, hi, a, z = (math.log(v) for v in (lo, hi, a, z))
         if hi - lo <= 1e-12 * max(1.0, abs(hi)):
-            opti.subject_to(var == lo)
-        else:
-            opti.subject_to(opti.bounded(a, var, z))
+            a = z = lo  # a fixed dimension
+        constrain(opti, var, a, z)
 
-    box(lL, *s.L_bounds, start.L, trust, True)
-    box(lw, *s.w_dim_bounds, start.w, trust, True)
-    box(lb, *s.b_bounds, start.b, trust, True)
-    box(om, *s.w_bounds, start.omega, 0.1 * trust * start.omega, False)
+    box(lL, *s.L_bounds, start.L, True)
+    box(lw, *s.w_dim_bounds, start.w, True)
+    box(lb, *s.b_bounds, start.b, True)
+    box(om, *s.w_bounds, start.omega, False)
     # -- objective -----------------------------------------------------------------------
     chosen = rms if s.case.requirements.objective == "rms_ripple" else ripple
     opti.minimize(chosen / s.target + MASS_WEIGHT * _mass(s, L, w, t) / s.m_n)
-    run = run_ipopt(opti, IPOPT_OPTIONS, om)
+    run = run_ipopt(opti, ipopt_options(**WARM_START), om)
     if isinstance(run, str):  # failed before a first iterate
         return {"L": start.L, "w": start.w, "b": start.b, "omega": start.omega}, {}, run
     value, stats = run
@@ -373,41 +371,38 @@ def _ipopt(
 def _solve_gauge(
     s: _Setup, model: Any, t: float, start: _Point, max_steps: int, trust: float
 ) -> tuple[_Point, dict[str, float], list[str]]:
-    current = start
-    duals: dict[str, float] = {}
-    statuses: list[str] = []
-    for _ in range(max_steps):
+    """Trust-region IPOPT steps for gauge ``t`` (problems.trust_region).  A converged
+    step that changes the objective by at most 1e-7 of it, or one accepted well inside
+    the box, is a local optimum."""
+
+    def step(current: _Point, trust: float) -> Trial[_Point]:
         d, step_duals, status = _ipopt(s, model, t, current, trust)
-        statuses.append(status)
         cand = _assess(s, model, t, d["L"], d["w"], d["b"], d["omega"])
-        converged = (
+        return Trial(cand, status, step_duals)
+
+    def succeeded(trial: Trial[_Point]) -> bool:
+        return trial.status.startswith("Solve_Succeeded")
+
+    def settled(trial: Trial[_Point], current: _Point) -> bool:
+        cand = trial.candidate
+        return (
             current.feasible
             and cand.feasible
-            and status.startswith("Solve_Succeeded")
+            and succeeded(trial)
             and abs(cand.objective - current.objective) <= 1e-7 * current.objective
         )
-        if converged:
-            if cand.objective < current.objective:
-                current, duals = cand, step_duals
-            elif not duals:
-                duals = step_duals  # the multipliers at (practically) the same point
-            break
-        better = cand.feasible and (not current.feasible or cand.objective < current.objective)
-        if better or (not current.feasible and cand.violation < current.violation):
-            moved = max(
-                abs(math.log(cand.L / current.L)),
-                abs(math.log(cand.w / current.w)),
-                abs(math.log(cand.b / current.b)),
-                abs(math.log(cand.omega / current.omega)) * 10.0,
-            )
-            current, duals = cand, step_duals
-            if cand.feasible and moved < 0.9 * trust and status.startswith("Solve_Succeeded"):
-                break  # inside the trust region: a local optimum
-        else:
-            trust *= 0.5
-            if trust < 1e-3:
-                break
-    return current, duals, statuses
+
+    def done(trial: Trial[_Point], previous: _Point, trust: float) -> bool:
+        c = trial.candidate
+        moved = max(
+            log_move([(c.L, previous.L), (c.w, previous.w), (c.b, previous.b)]),
+            log_move([(c.omega, previous.omega)]) * 10.0,
+        )
+        return c.feasible and moved < 0.9 * trust and succeeded(trial)
+
+    out = refine(start, step, done=done, settled=settled, max_steps=max_steps, trust=trust)
+    duals = out.accepted.info if out.accepted is not None else {}
+    return out.point, duals, out.statuses
 
 
 def optimise_joint(

@@ -85,14 +85,12 @@ from centripush.models.platform import platform_limits
 from centripush.models.status import ResultStatus
 from centripush.problems.compliance import (
     FEASIBILITY_TOLERANCE,
-    IPOPT_OPTIONS,
     UNITS,
     SpeedWindow,
     _speed_for_force,
     model_rows,
     optimise_compliance,
     orbit_rows,
-    run_ipopt,
     solve_safely,
     speed_window,
 )
@@ -104,6 +102,17 @@ from centripush.problems.requirements import (
     speed_rows,
 )
 from centripush.problems.sensitivity import FRICTION_CALIBRATION_WIDTH
+from centripush.problems.trust_region import (
+    IPOPT_OPTIONS,
+    Trial,
+    better,
+    constrain,
+    log_move,
+    refine,
+    run_ipopt,
+    trust_log,
+    trust_speed,
+)
 
 if TYPE_CHECKING:
     import matplotlib.figure
@@ -448,6 +457,11 @@ class _Point:
     def worst(self) -> float:
         return max(self.objectives)
 
+    @property
+    def objective(self) -> float:
+        """The worst scenario's ripple [N] (the trust-region driver ranks points by it)."""
+        return self.worst
+
 
 def _point(
     case: Case,
@@ -542,8 +556,7 @@ def _ipopt_step(
         opti.subject_to(objective / target <= t)
     # -- bounds: the trust box (within the bounds and every speed window) ----------------
     for name, var in (("stiffness", lk), ("damping", lb)):
-        lo, hi = (math.log(max(v, 1e-12)) for v in box[name])
-        opti.subject_to(var == lo) if lo == hi else opti.subject_to(opti.bounded(lo, var, hi))
+        constrain(opti, var, *(math.log(max(v, 1e-12)) for v in box[name]))
     for w, (lo, hi) in zip(ws, box["speed"], strict=True):
         opti.subject_to(opti.bounded(lo, w, hi))
     # -- objective -----------------------------------------------------------------------
@@ -565,24 +578,18 @@ def _ipopt_step(
 
 
 def _box(case: Case, scs: list[_Scenario], mode: str, p: _Point, trust: float) -> dict[str, Any]:
+    """The trust box around ``p`` (problems.trust_region): one speed interval per
+    scenario, or one in the scenarios' common window when the speed is fixed."""
     box: dict[str, Any] = {}
-    f = math.exp(trust)
     for name, x in (("stiffness", p.k), ("damping", p.b)):
         bound = getattr(case.bounds, name)
-        box[name] = (x, x) if bound is None else (max(bound[0], x / f), min(bound[1], x * f))
+        box[name] = (x, x) if bound is None else trust_log(x, bound[0], bound[1], trust)
     windows = [_common_window(scs)] if mode == "fixed" else [sc.window for sc in scs]
     speeds = p.speeds[:1] if mode == "fixed" else p.speeds
     box["speed"] = [
-        (max(win.low, w * (1 - 0.1 * trust)), min(win.high, w * (1 + 0.1 * trust)))
-        for win, w in zip(windows, speeds, strict=True)
+        trust_speed(w, win.low, win.high, trust) for win, w in zip(windows, speeds, strict=True)
     ]
     return box
-
-
-def _better(new: _Point, cur: _Point) -> bool:
-    if new.feasible:
-        return not cur.feasible or new.worst < cur.worst * (1 - 1e-9)
-    return not cur.feasible and new.violation < cur.violation
 
 
 def _refine(
@@ -594,26 +601,22 @@ def _refine(
     max_steps: int = 8,
     trust: float = 0.5,
 ) -> tuple[_Point, list[str]]:
-    """Trust-region IPOPT steps from ``start`` (module docstring)."""
-    current = start
-    log: list[str] = []
-    for _ in range(max_steps):
+    """Trust-region IPOPT steps from ``start`` (problems.trust_region); a step that
+    barely moves (k, b) is a local optimum."""
+
+    def step(current: _Point, trust: float) -> Trial[_Point]:
         box = _box(case, scs, mode, current, trust)
         k, b, speeds, aim, status = _ipopt_step(case, scs, mode, current, box)
-        log.append(status)
         k = min(max(k, box["stiffness"][0]), box["stiffness"][1])
         b = min(max(b, box["damping"][0]), box["damping"][1])
-        cand = _point(case, scs, k, b, speeds, tol, aim)
-        if _better(cand, current):
-            moved = max(abs(math.log(cand.k / current.k)), abs(math.log(cand.b / current.b)))
-            current = cand
-            if moved < 1e-7:
-                break
-        else:
-            trust *= 0.5
-            if trust < 1e-3:
-                break
-    return current, log
+        return Trial(_point(case, scs, k, b, speeds, tol, aim), status)
+
+    def done(trial: Trial[_Point], previous: _Point, trust: float) -> bool:
+        new = trial.candidate
+        return log_move([(new.k, previous.k), (new.b, previous.b)]) < 1e-7
+
+    out = refine(start, step, done=done, max_steps=max_steps, trust=trust)
+    return out.point, out.statuses
 
 
 def _scan_axes(case: Case) -> list[list[float]]:
@@ -651,7 +654,7 @@ def _best_speed(
         options={"xatol": 1e-3 * (iv.high - iv.low), "maxiter": FIXED_SPEED_EVALUATIONS},
     )  # fmt: skip
     q = _point(case, scs, p.k, p.b, [float(got.x)] * len(scs), tol)
-    return q if _better(q, p) else p
+    return q if better(q, p) else p
 
 
 def _solve_fixed(
@@ -711,7 +714,7 @@ def _solve_fixed(
     iv = next(iv for p, iv in evaluated if p is best)
     best = _best_speed(case, scs, best, iv, tol)
     got, log = _refine(case, scs, "fixed", best, tol, max_steps=8)
-    return (got if _better(got, best) else best), info(ipopt=log)
+    return (got if better(got, best) else best), info(ipopt=log)
 
 
 def _feasibility_search(case: Case, pts: list[_Point], evaluate: Any) -> _Point | None:
@@ -793,7 +796,7 @@ def _solve_set(
             continue
         got, log = _refine(case, scs, mode, s, tol, max_steps=8 if s.feasible else 4)
         logs += log
-        if best is None or _better(got, best):
+        if best is None or better(got, best):
             best = got
         if best.feasible:
             break
