@@ -782,17 +782,11 @@ def _base_gauge(outcome: DesignOutcome) -> str:
 
 def _pareto_point_base(case: Case, comp: ComplianceResult) -> str:
     """The sized base of a Pareto point's k, or why none can be built."""
-    from centripush.problems.base_sizing import size_base
+    from centripush.problems.base_sizing import size_base_for
 
-    if case.base is None or not comp.ok:
+    sized = size_base_for(case, comp)
+    if sized is None:
         return "–"
-    sized = size_base(
-        case.base,
-        case.bounds,
-        comp.design["stiffness"],
-        peak_force=float(comp.predicted.max_force),
-        speed=comp.design["speed"],
-    )
     if not sized.ok:
         return f"not buildable ({sized.status.value})"
     return quantity(sized.thickness, "m", 3)

@@ -41,7 +41,7 @@ from centripush.design.workflow import DesignOutcome
 from centripush.models.display import scaled
 from centripush.models.parameters import Requirements, replace_dotted
 from centripush.models.periodic import steady_state_function
-from centripush.problems.base_sizing import size_base
+from centripush.problems.base_sizing import size_base_for
 from centripush.problems.compliance import solve_safely, speed_window
 from centripush.problems.requirements import metric_rows, speed_rows
 from centripush.problems.robust import RobustResult, optimise_robust, retune_speed
@@ -418,16 +418,9 @@ def robust_constraint_blocks(outcome: DesignOutcome) -> list[Any]:
 
 def _robust_base(outcome: DesignOutcome, r: RobustResult) -> str:
     """The lightest base for a robust point's shared k (as ``robust_workflow`` sizes it)."""
-    case = outcome.case
-    if case.base is None or not r.ok:
+    sized = size_base_for(outcome.case, r)
+    if sized is None:
         return "–"
-    sized = size_base(
-        case.base,
-        case.bounds,
-        r.design["stiffness"],
-        peak_force=max(float(s.predicted.max_force) for s in r.scenarios),
-        speed=max(s.speed for s in r.scenarios),
-    )
     if not sized.ok:
         return f"not buildable ({sized.status.value})"
     return quantity(sized.thickness, "m", 3)

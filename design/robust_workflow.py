@@ -21,7 +21,7 @@ from dataclasses import replace
 from centripush.design.outcome import DesignOutcome, calibrated_tau_bound
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import steady_state_function
-from centripush.problems.base_sizing import size_base
+from centripush.problems.base_sizing import size_base_for
 from centripush.problems.compliance import ComplianceResult, ComplianceStatus
 from centripush.problems.robust import (
     RobustResult,
@@ -122,15 +122,7 @@ def robust_outcome(case: Case, *, verify: bool = True, corrections: int = 3) -> 
         yld = yield_estimate(case, result.design, template=model, retune_force=result.retune_force)
         diag = {**result.diagnostics, "corrections": history}
         result = replace(result, yield_=yld, diagnostics=diag)
-    base = None
-    if result.ok and case.base is not None:
-        base = size_base(
-            case.base,
-            case.bounds,
-            result.design["stiffness"],
-            peak_force=max(float(s.predicted.max_force) for s in result.scenarios),
-            speed=max(s.speed for s in result.scenarios),
-        )
+    base = size_base_for(case, result)
     compliance = _compliance_of(result)
     verification = result.scenarios[0].verification if result.ok else None
     return DesignOutcome(

@@ -20,7 +20,7 @@ from centripush.design.outcome import (
 from centripush.design.robust_workflow import robust_outcome
 from centripush.models.parameters import Case, Requirements, require_case, whole_argument
 from centripush.models.periodic import steady_state_function
-from centripush.problems.base_sizing import size_base
+from centripush.problems.base_sizing import size_base_for
 from centripush.problems.compliance import ComplianceResult, optimise_compliance
 from centripush.problems.joint import optimise_joint
 from centripush.problems.sensitivity import design_sensitivities
@@ -125,15 +125,7 @@ def design_case_outcome(
         compliance = replace(
             compliance, diagnostics={**compliance.diagnostics, "corrections": history}
         )
-    base = None
-    if compliance.ok and case.base is not None:
-        base = size_base(
-            case.base,
-            case.bounds,
-            compliance.design["stiffness"],
-            peak_force=float(compliance.predicted.max_force),
-            speed=compliance.design["speed"],
-        )
+    base = size_base_for(case, compliance)
     joint = None
     if joint_design and compliance.ok and case.base is not None:
         # the joint problem holds the internal (calibrated) requirements of the kept design

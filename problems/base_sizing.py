@@ -53,7 +53,7 @@ import math
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import cvxpy as cp
 import numpy as np
@@ -64,6 +64,9 @@ from centripush.models.materials import MATERIALS, SHEET_GAUGES, Material
 from centripush.models.parameters import Base, Bounds
 from centripush.models.status import ResultStatus
 from centripush.problems.requirements import Requirement, Sense, bound_rows
+
+if TYPE_CHECKING:
+    from centripush.models.parameters import Case
 
 #: default bounds of the base's free length L [m] and width w [m]
 DEFAULT_LENGTH_BOUNDS = (2e-3, 40e-3)
@@ -696,6 +699,25 @@ def size_base(
 
 
 # -- a fixed base ----------------------------------------------------------------------------
+def size_base_for(case: Case, result: Any) -> BaseSizingResult | None:
+    """The lightest base of ``case.base`` for a design result's k (:func:`size_base`),
+    sized for the largest contact force the manipulator carries at the fastest speed it
+    runs: a nominal result's orbit, or over a robust result's scenarios.  None when the
+    case has no ``[base]`` table or the result is not ok.  The one rule every workflow
+    and report sizes a base by."""
+    if case.base is None or not result.ok:
+        return None
+    scenarios = getattr(result, "scenarios", None)
+    if scenarios:
+        peak = max(float(s.predicted.max_force) for s in scenarios)
+        speed = max(float(s.speed) for s in scenarios)
+    else:
+        peak, speed = float(result.predicted.max_force), float(result.design["speed"])
+    return size_base(
+        case.base, case.bounds, result.design["stiffness"], peak_force=peak, speed=speed
+    )
+
+
 def analyse_base(base: Base, peak_force: float, speed: float) -> BaseAnalysis:
     """Evaluate a base whose dimensions are all given against the sizing requirements.
 

@@ -433,7 +433,7 @@ def optimise_joint(
         How many of the sequentially feasible gauges (lightest first) to solve.
     """
     from centripush.models.periodic import steady_state_function
-    from centripush.problems.base_sizing import size_base
+    from centripush.problems.base_sizing import size_base, size_base_for
 
     started = time.perf_counter()
     if case.base is None:
@@ -450,13 +450,8 @@ def optimise_joint(
         )
     d = compliance.design
     if base is None:
-        base = size_base(
-            case.base,
-            case.bounds,
-            d["stiffness"],
-            peak_force=float(compliance.predicted.max_force),
-            speed=d["speed"],
-        )
+        base = size_base_for(case, compliance)
+        assert base is not None  # the case has a [base] table and the compliance is ok
     s = _setup(case)
     start_note = "sequential base (exact k)"
     gauges = _feasible_gauges(base, gauges_tried)
