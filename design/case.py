@@ -354,7 +354,7 @@ BOUNDARY_RULES: tuple[tuple[str, str, str], ...] = (
 MAX_MOTORS = 1000
 
 
-def _check_value(path: str | Path, key: str, spec: Spec, value: Any) -> Any:
+def check_value(path: str | Path, key: str, spec: Spec, value: Any) -> Any:
     """Type-check one value; returns it converted (ints to float, arrays to tuples)."""
 
     if spec.kind == "float":
@@ -408,7 +408,7 @@ def _table(path: str | Path, data: dict[str, Any], name: str) -> dict[str, Any]:
         if key not in schema:
             known = ", ".join(sorted(schema))
             raise CaseError(path, f"{name}.{key}", f"unknown key (known keys: {known})")
-        out[key] = _check_value(path, f"{name}.{key}", schema[key], value)
+        out[key] = check_value(path, f"{name}.{key}", schema[key], value)
     for key, spec in schema.items():
         if present and spec.required and key not in out:
             raise CaseError(path, f"{name}.{key}", "missing required key")

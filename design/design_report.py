@@ -151,9 +151,9 @@ def platform_onset(case: Case) -> float:
     """Motion-onset speed of the case's platform and motors [rad/s] from the dynamics:
     the optimiser's own (``problems.compliance``), computed once per platform (it does
     not depend on ω, k or b)."""
-    from centripush.problems.compliance import _motion_onset_speed
+    from centripush.problems.compliance import motion_onset_speed
 
-    return _motion_onset_speed(case)
+    return motion_onset_speed(case)
 
 
 @dataclass(frozen=True)

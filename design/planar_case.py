@@ -29,7 +29,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from centripush.design.case import CaseError, Spec, _check_value, case_from_dict
+from centripush.design.case import CaseError, Spec, case_from_dict, check_value
 from centripush.design.inputs import read_toml
 from centripush.models.parameters import (
     MAX_SIMULATED_PERIODS,
@@ -198,7 +198,7 @@ def _keys(
             out[key] = _vector(path, f"{prefix}.{key}", value, 3)
         else:
             assert isinstance(kind, Spec)
-            out[key] = _check_value(path, f"{prefix}.{key}", kind, value)
+            out[key] = check_value(path, f"{prefix}.{key}", kind, value)
     for key, (_, required) in schema.items():
         if required and key not in out:
             raise CaseError(path, f"{prefix}.{key}", "missing required key")

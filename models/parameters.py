@@ -247,7 +247,13 @@ class Platform:
     @property
     def mu_s(self) -> float:
         """Static friction coefficient μ_s [–]: ``friction_static``, else ``friction``."""
-        return self.friction if self.friction_static is None else self.friction_static
+        return static_friction(self.friction, self.friction_static)
+
+
+def static_friction(friction: float, friction_static: float | None) -> float:
+    """μ_s [–]: ``platform.friction_static`` where the case gives it, else the kinetic
+    ``platform.friction`` (MODEL.md §2: one coefficient unless both are given)."""
+    return friction if friction_static is None else friction_static
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from centripush.models.backend import array_module
-from centripush.models.parameters import Case, G, SupportGeometry
+from centripush.models.parameters import Case, G, SupportGeometry, static_friction
 
 __all__ = [
     "PlatformLimits",
@@ -107,7 +107,7 @@ def platform_acceleration(
     n = normal_force(total_mass, unbalance, speed, theta)
     drive = actuation_force(unbalance, speed, theta) - contact_force
     v = np.asarray(velocity, dtype=float)
-    mu_s = friction if friction_static is None else friction_static
+    mu_s = static_friction(friction, friction_static)
     sense = np.where(v != 0.0, np.sign(v), np.where(np.abs(drive) > mu_s * n, np.sign(drive), 0.0))
     return np.where(sense != 0.0, (drive - friction * n * sense) / total_mass, 0.0)
 

@@ -236,7 +236,7 @@ def _onset_of_platform(platform: Platform, actuator: Actuator) -> float:
     return float(motion_onset_speed(case))
 
 
-def _motion_onset_speed(case: Case) -> float:
+def motion_onset_speed(case: Case) -> float:
     """Motion-onset speed from the dynamics [rad/s] (depends on the platform only).
 
     It is a property of the platform and motors alone (the free platform, docs/model.md §2),
@@ -249,7 +249,7 @@ def speed_window(case: Case) -> SpeedWindow:
     """The admissible speed interval for this case's platform and requirements."""
     lim = platform_limits(case)
     req = case.requirements
-    onset = _motion_onset_speed(case)
+    onset = motion_onset_speed(case)
     low = req.onset_margin * onset
     high = req.liftoff_margin * lim.upper_speed
     if case.bounds.speed is not None:
@@ -401,7 +401,7 @@ MAX_FAILED_SOLVES = 6
 MAX_NO_ORBIT_POINTS = 3
 
 
-def _speed_for_force(
+def speed_for_force(
     model: Any,
     k: float,
     b: float,
@@ -498,7 +498,7 @@ def _scan(
                 out.append(_evaluate(model, case, design))
                 continue
             statuses: list[str] = []
-            w, res, hit = _speed_for_force(
+            w, res, hit = speed_for_force(
                 model, float(k), float(b), target, window, guess, statuses=statuses
             )
             design = {"stiffness": float(k), "damping": float(b), "speed": float(w)}

@@ -14,7 +14,7 @@ fraction of one, at about 1000 rad/s.  :func:`speed_interval` finds that window 
   exact dF̄/dω and says so in ``monotone``).  So the band F* (1 − tol) <= F̄ <= F* (1 + tol)
   of a scenario is one interval of speeds, between the speeds at which F̄ equals each end
   of the band.  Each is found by the safeguarded Newton of the retuning rule
-  (``problems.compliance._speed_for_force``, relative :data:`EDGE_TOL` in force) within
+  (``problems.compliance.speed_for_force``, relative :data:`EDGE_TOL` in force) within
   the scenario's speed window; where F̄ stays inside the band up to an end of the window,
   that end of the window is the edge, and where it never reaches the band the scenario
   has no admissible speed.
@@ -50,9 +50,9 @@ from centripush.models.parameters import Case
 from centripush.problems.compliance import (
     FEASIBILITY_TOLERANCE,
     SpeedWindow,
-    _speed_for_force,
     orbit_rows,
     solve_safely,
+    speed_for_force,
 )
 from centripush.problems.requirements import Requirement, speed_rows
 
@@ -150,7 +150,7 @@ def _edge(
     """The speed at which F̄ = ``level`` in the scenario's window: ``(ω, hit, slope_ok)``;
     not hit: the window's low end when F̄ exceeds the level throughout, its high end
     when F̄ stays below it (``hit`` False in both; ``ω`` NaN without any orbit)."""
-    w, res, hit = _speed_for_force(
+    w, res, hit = speed_for_force(
         sc.model, k, b, level, sc.window, guess, rel_tol=EDGE_TOL, statuses=count
     )
     if res is None:

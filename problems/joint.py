@@ -47,9 +47,9 @@ from centripush.models.parameters import Case
 from centripush.models.status import ResultStatus
 from centripush.problems.compliance import (
     ComplianceResult,
-    _speed_for_force,
     optimise_compliance,
     solve_safely,
+    speed_for_force,
     speed_window,
 )
 from centripush.problems.requirements import (
@@ -483,7 +483,7 @@ def optimise_joint(
         omega = d["speed"]
         _, k0 = _stiffness(s, g.length, g.width, g.thickness)
         if abs(float(k0) / d["stiffness"] - 1.0) > 1e-6:
-            omega, _, _ = _speed_for_force(
+            omega, _, _ = speed_for_force(
                 model, float(k0), d["damping"], s.target, speed_window(case), omega
             )
         start = _assess(s, model, g.thickness, g.length, g.width, d["damping"], omega)

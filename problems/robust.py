@@ -87,11 +87,11 @@ from centripush.problems.compliance import (
     FEASIBILITY_TOLERANCE,
     UNITS,
     SpeedWindow,
-    _speed_for_force,
     model_rows,
     optimise_compliance,
     orbit_rows,
     solve_safely,
+    speed_for_force,
     speed_window,
 )
 from centripush.problems.fixed_speed import SpeedInterval, assess_scenario, speed_interval
@@ -421,7 +421,7 @@ def retune_speed(
     guess: float | None = None,
 ) -> tuple[float, Any, bool]:
     """The retuning rule (module docstring): ``(ω, periodic result, hit)``."""
-    return _speed_for_force(model, k, b, target, window, guess, rel_tol=RETUNE_TOL)
+    return speed_for_force(model, k, b, target, window, guess, rel_tol=RETUNE_TOL)
 
 
 def _kb_rows(case: Case, k: float, b: float) -> list[Requirement]:

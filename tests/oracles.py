@@ -35,7 +35,7 @@ from centripush.problems.base_sizing import (
     _required_base_stiffness,
     _setup,
 )
-from centripush.problems.compliance import _speed_for_force, design_case, speed_window
+from centripush.problems.compliance import design_case, speed_for_force, speed_window
 from centripush.problems.requirements import band_rows, rows_met, speed_rows
 from centripush.problems.verification import (
     simulated_detached,
@@ -135,7 +135,7 @@ class BruteForceSearch:
         assert target is not None
         tol = req.mean_force_tolerance
         aim = target * (1 - tol * (1 - 0.02))  # 2 % of the band inside its lower edge
-        w, res, _ = _speed_for_force(self.model, k, b, aim, self.window, None, rel_tol=1e-6)
+        w, res, _ = speed_for_force(self.model, k, b, aim, self.window, None, rel_tol=1e-6)
         if res is None or res.status != "ok":
             self.no_orbit += 1
             return None

@@ -48,7 +48,7 @@ def test_optimum_beats_a_dense_scan_of_the_periodic_model(worked, worked_result)
     force on the lower edge of the optimiser's band (where the ripple at fixed (k, b)
     is least), has a smaller ripple than the optimum; a second, 0.5 %-spaced k grid
     around the grid's best gets within 2 % of it (so the comparison has teeth)."""
-    from centripush.problems.compliance import _speed_for_force
+    from centripush.problems.compliance import speed_for_force
 
     req = worked.requirements
     model = steady_state_function(worked)
@@ -57,7 +57,7 @@ def test_optimum_beats_a_dense_scan_of_the_periodic_model(worked, worked_result)
     aim = req.mean_force * (1 - band) * (1 + 1e-7)
 
     def score(k, b):
-        _, r, hit = _speed_for_force(model, float(k), float(b), aim, window, None, rel_tol=1e-8)
+        _, r, hit = speed_for_force(model, float(k), float(b), aim, window, None, rel_tol=1e-8)
         if not hit or r.status != "ok":
             return math.inf
         if r.time_constant is None or r.time_constant > req.time_constant_max:

@@ -26,6 +26,7 @@ from centripush.models.parameters import (
     _platform_friction,
     _positive,
     check_duration,
+    static_friction,
 )
 
 __all__ = [
@@ -131,7 +132,7 @@ class PlanarPlatform:
     @property
     def mu_s(self) -> float:
         """Static friction coefficient μ_s [–]: ``friction_static``, else ``friction``."""
-        return self.friction if self.friction_static is None else self.friction_static
+        return static_friction(self.friction, self.friction_static)
 
 
 @dataclass(frozen=True)

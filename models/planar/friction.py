@@ -642,19 +642,25 @@ class SupportProblem:
                 d = solve_sym3((h00, h11, h22, h01, h02, h12), (-g0, -g1, -g2))
             except (ValueError, ZeroDivisionError):
                 return None  # Hessian singular to rounding: leave it to the other tests
-            j0 = self.objective(v)
-            slope = g0 * d[0] + g1 * d[1] + g2 * d[2]
-            # decrease tested to the rounding of J (its terms are about |slope| and tol |v|)
-            noise = 1e-13 * (abs(j0) + abs(slope) + self.tol * self.mnorm_dual(v))
-            step = 1.0
-            while True:
-                vn = (v[0] + step * d[0], v[1] + step * d[1], v[2] + step * d[2])
-                if self.objective(vn) <= j0 + 1e-4 * step * slope + noise:
-                    break
-                step *= 0.5
-                if step < 1.0 / 256.0:
-                    return None  # heading for a kink of J: not this pattern (or start)
-            v = vn
+            nv = self._backtrack(v, d, g0 * d[0] + g1 * d[1] + g2 * d[2])
+            if nv is None:
+                return None  # heading for a kink of J: not this pattern (or start)
+            v = nv
+        return None
+
+    def _backtrack(self, v: Vec3, d: Vec3, slope: float) -> Vec3 | None:
+        """Armijo backtracking from ``v`` along the Newton direction ``d`` (directional
+        derivative ``slope`` < 0): the first of the steps 1, 1/2, 1/4, ... that lowers J by
+        1e-4 of the linear prediction, the decrease tested to the rounding of J (its
+        terms are about |slope| and tol |v|); None below a step of 1/256."""
+        j0 = self.objective(v)
+        noise = 1e-13 * (abs(j0) + abs(slope) + self.tol * self.mnorm_dual(v))
+        step = 1.0
+        while step >= 1.0 / 256.0:
+            vn = (v[0] + step * d[0], v[1] + step * d[1], v[2] + step * d[2])
+            if self.objective(vn) <= j0 + 1e-4 * step * slope + noise:
+                return vn
+            step *= 0.5
         return None
 
     def solve(self, warm: Vec3, hint: str) -> tuple[Vec3, str, int]:
@@ -731,18 +737,10 @@ class SupportProblem:
             z1 = -(h22 * b1 - h12 * b2) / det
             z2 = -(h11 * b2 - h12 * b1) / det
             d = (z1 * e1[0] + z2 * e2[0], z1 * e1[1] + z2 * e2[1], z1 * e1[2] + z2 * e2[2])
-            j0 = self.objective(v)
-            slope = _dot(res, d)
-            noise = 1e-13 * (abs(j0) + abs(slope) + self.tol * self.mnorm_dual(v))
-            step = 1.0
-            while True:
-                vn = (v[0] + step * d[0], v[1] + step * d[1], v[2] + step * d[2])
-                if self.objective(vn) <= j0 + 1e-4 * step * slope + noise:
-                    break
-                step *= 0.5
-                if step < 1.0 / 256.0:
-                    return None
-            v = vn
+            nv = self._backtrack(v, d, _dot(res, d))
+            if nv is None:
+                return None
+            v = nv
         return None
 
     def _starts(self, warm: Vec3) -> Iterator[Vec3]:
