@@ -12,43 +12,50 @@ the report and the sizing problem judge a base by the same numbers.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 from centripush.models.parameters import Base
-from centripush.problems.base_sizing import analyse_base
+from centripush.problems.base_sizing import BaseAnalysis, analyse_base
 
 
 @dataclass(frozen=True)
-class HardwareSummary:
-    """Hardware numbers of one base + needle at a given peak force and speed."""
+class HardwareSummary(BaseAnalysis):
+    """Hardware numbers of one base + needle at a given peak force and speed: the
+    sizing problem's own evaluation (:class:`~centripush.problems.base_sizing.BaseAnalysis`,
+    whose fields it carries) with the force, the speed, the required factors and the
+    ratios a report shows."""
 
-    material: str  # key of MATERIALS, the base sheet
-    needle_material: str  # key of MATERIALS, the needle
-    length: float  # m, L (free length of the sheet)
-    width: float  # m, w
-    thickness: float  # m, t
-    needle_diameter: float  # m
-    needle_length: float  # m, L_n
-    base_stiffness: float  # N/m, E w t³ / (4 L³) (TRO 2008 eq. 35)
-    needle_stiffness: float  # N/m, E_n A_n / L_n
-    assembly_stiffness: float  # N/m, base and needle in series
-    peak_force: float  # N, the force the numbers below are evaluated at
-    speed: float  # rad/s, ω
-    root_stress: float  # Pa, 6 F L / (w t²)
-    stress_limit: float  # Pa, fatigue limit / safety factor
-    stress_ratio: float  # –, root_stress / stress_limit (ok when <= 1)
-    natural_frequency: float  # rad/s, ω_1 of the base with the needle as tip mass
-    frequency_ratio: float  # –, ω_1 / ω (ok when >= base.frequency_factor)
-    frequency_factor: float  # –, the required ω_1 / ω
-    buckling_load: float  # N, Euler, clamped–free needle (K = 2)
-    buckling_ratio: float  # –, P_cr / peak force (ok when >= base.buckling_factor)
-    buckling_factor: float  # –, the required P_cr / peak force
-    base_mass: float  # kg, ρ L w t
-    needle_mass: float  # kg
-    stress_ok: bool
-    frequency_ok: bool
-    buckling_ok: bool
-    ok: bool  # all three
+    peak_force: float = 0.0  # N, the force the numbers are evaluated at
+    speed: float = 0.0  # rad/s, ω
+    frequency_factor: float = 0.0  # –, the required ω_1 / ω
+    buckling_factor: float = 0.0  # –, the required P_cr / peak force
+
+    @property
+    def stress_ratio(self) -> float:
+        """root_stress / stress_limit [–] (ok when <= 1)."""
+        return self.root_stress / self.stress_limit
+
+    @property
+    def frequency_ratio(self) -> float:
+        """ω_1 / ω [–] (ok when >= frequency_factor)."""
+        return self.natural_frequency / self.speed
+
+    @property
+    def buckling_ratio(self) -> float:
+        """P_cr / peak force [–] (ok when >= buckling_factor)."""
+        return self.buckling_load / self.peak_force
+
+    @property
+    def stress_ok(self) -> bool:
+        return self.relative_margins["root_stress"] >= 0.0
+
+    @property
+    def frequency_ok(self) -> bool:
+        return self.relative_margins["frequency"] >= 0.0
+
+    @property
+    def buckling_ok(self) -> bool:
+        return self.relative_margins["buckling"] >= 0.0
 
 
 def hardware_summary(base: Base, peak_force: float, speed: float) -> HardwareSummary:
@@ -62,38 +69,10 @@ def hardware_summary(base: Base, peak_force: float, speed: float) -> HardwareSum
         speed is not a positive finite number.
     """
     a = analyse_base(base, peak_force, speed)
-    stress_ratio = a.root_stress / a.stress_limit
-    frequency_ratio = a.natural_frequency / speed
-    buckling_ratio = a.buckling_load / peak_force
-    stress_ok = a.relative_margins["root_stress"] >= 0.0
-    frequency_ok = a.relative_margins["frequency"] >= 0.0
-    buckling_ok = a.relative_margins["buckling"] >= 0.0
     return HardwareSummary(
-        material=a.material,
-        needle_material=a.needle_material,
-        length=a.length,
-        width=a.width,
-        thickness=a.thickness,
-        needle_diameter=a.needle_diameter,
-        needle_length=a.needle_length,
-        base_stiffness=a.base_stiffness,
-        needle_stiffness=a.needle_stiffness,
-        assembly_stiffness=a.assembly_stiffness,
+        **{f.name: getattr(a, f.name) for f in fields(BaseAnalysis)},
         peak_force=peak_force,
         speed=speed,
-        root_stress=a.root_stress,
-        stress_limit=a.stress_limit,
-        stress_ratio=stress_ratio,
-        natural_frequency=a.natural_frequency,
-        frequency_ratio=frequency_ratio,
         frequency_factor=base.frequency_factor,
-        buckling_load=a.buckling_load,
-        buckling_ratio=buckling_ratio,
         buckling_factor=base.buckling_factor,
-        base_mass=a.base_mass,
-        needle_mass=a.needle_mass,
-        stress_ok=stress_ok,
-        frequency_ok=frequency_ok,
-        buckling_ok=buckling_ok,
-        ok=stress_ok and frequency_ok and buckling_ok,
     )
