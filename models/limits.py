@@ -20,7 +20,9 @@ The window (slip onset, motion onset, lift-off, tipping) is a property of the pl
 and answered at any case speed (``docs/model.md`` §8).  The values at the case speed
 depend on it: at or past lift-off the blocking force, the max load mass and the free
 velocity have no meaning (NaN, null in the JSON) and the status is ``past_liftoff``;
-below the motion onset they are valid (the platform stands still: v_free = 0) but the
+at or past the tipping speed (below lift-off) a support of the held platform unloads,
+so the blocking force and the max load mass have none (NaN) and the status is
+``tipping``; below the motion onset they are valid (the platform stands still: v_free = 0) but the
 status is ``no_motion``.
 
 The closed forms are exact; the two dynamic numbers carry the tolerance of their
@@ -65,11 +67,19 @@ class LimitsStatus(ResultStatus):
         "the case speed is at or above lift-off: blocking_force, max_load_mass and "
         "free_velocity do not apply (null); the window is valid",
     )
+    TIPPING = (
+        "tipping",
+        False,
+        "the case speed is at or above the tipping speed (below lift-off): the held "
+        "platform tips over a support in the cycle, so blocking_force and max_load_mass "
+        "do not apply (null); free_velocity is the 1-D model's, which does not tip; the "
+        "window is valid",
+    )
 
 
 #: the keys of :meth:`OperatingLimits.to_dict`: (key, unit, meaning), in output order
 JSON_KEYS: tuple[tuple[str, str, str], ...] = (
-    ("status", "–", "`ok`, `no_motion`, `past_liftoff` (status words below)"),
+    ("status", "–", "`ok`, `no_motion`, `tipping`, `past_liftoff` (status words below)"),
     ("message", "–", "what the status means; the reason of every null value"),
     ("slip_onset_speed", "rad/s", "ω_slip: lowest ω at which u can exceed μ_s N (TRO 2008 eq. 7)"),
     (
@@ -94,6 +104,12 @@ JSON_KEYS: tuple[tuple[str, str, str], ...] = (
         "free_velocity",
         "m/s",
         "v_free: mean velocity with no load at the case speed; null past lift-off",
+    ),
+    (
+        "tipping_speed",
+        "rad/s",
+        "lowest ω at which a support of the held platform unloads in the cycle "
+        "([platform.geometry]); null without geometry",
     ),
 )
 
@@ -125,11 +141,20 @@ class OperatingLimits:
         return self.speed >= self.liftoff_speed
 
     @property
+    def past_tipping(self) -> bool:
+        """Is the case speed at or above the tipping speed (a support unloads)?"""
+        tip = self.tipping_speed
+        return tip is not None and self.speed is not None and self.speed >= tip
+
+    @property
     def status(self) -> LimitsStatus:
-        """``past_liftoff`` when the case speed is at or above lift-off, ``no_motion``
-        below the motion onset (or without one), else ``ok``."""
+        """``past_liftoff`` when the case speed is at or above lift-off, ``tipping`` at or
+        above the tipping speed, ``no_motion`` below the motion onset (or without one),
+        else ``ok``."""
         if self.past_liftoff:
             return LimitsStatus.PAST_LIFTOFF
+        if self.past_tipping:
+            return LimitsStatus.TIPPING
         if not math.isfinite(self.motion_onset_speed):
             return LimitsStatus.NO_MOTION
         if self.speed is not None and self.speed < self.motion_onset_speed:
@@ -152,6 +177,13 @@ class OperatingLimits:
                 f"{w} is at or above lift-off ({self.liftoff_speed:.1f} rad/s): the platform "
                 "leaves the ground in every cycle; blocking_force, max_load_mass, "
                 "free_velocity: do not apply there (null); the window is valid"
+            ]
+        elif status == LimitsStatus.TIPPING:
+            notes = [
+                f"{w} is at or above the tipping speed ({self.tipping_speed:.1f} rad/s): a "
+                "support of the held platform unloads in every cycle; blocking_force, "
+                "max_load_mass: do not apply there (null); free_velocity is the 1-D model's, "
+                "which does not tip"
             ]
         elif status == LimitsStatus.NO_MOTION and math.isfinite(self.motion_onset_speed):
             notes = [
@@ -241,6 +273,7 @@ class OperatingLimits:
             "blocking_force": self.blocking_force,
             "max_load_mass": self.max_load_mass,
             "free_velocity": self.free_velocity,
+            "tipping_speed": self.tipping_speed,
         }
 
 
@@ -250,6 +283,7 @@ def limits(case: Case) -> OperatingLimits:
     require_case(case)
     closed = platform_limits(case)
     past = case.actuator.speed >= closed.liftoff_speed
+    tips = closed.tipping_speed is not None and case.actuator.speed >= closed.tipping_speed
     return OperatingLimits(
         slip_onset_speed=closed.slip_onset_speed,
         motion_onset_speed=motion_onset_speed(case),
@@ -257,8 +291,8 @@ def limits(case: Case) -> OperatingLimits:
         tipping_speed=closed.tipping_speed,
         upper_speed=closed.upper_speed,
         force_amplitude=closed.force_amplitude,
-        blocking_force=math.nan if past else closed.blocking_force,
-        max_load_mass=math.nan if past else closed.max_load_mass,
+        blocking_force=math.nan if past or tips else closed.blocking_force,
+        max_load_mass=math.nan if past or tips else closed.max_load_mass,
         free_velocity=math.nan if past else free_velocity(case),
         speed=case.actuator.speed,
         platform_constants=(case.total_mass, case.platform.mu_s, case.actuator.unbalance),

@@ -127,3 +127,33 @@ def test_planar_limits_of_a_fast_platform_is_answered(tmp_path: Path) -> None:
     path = tmp_path / "fast.toml"
     path.write_text(re.sub(r"eccentric_mass = \S+", "eccentric_mass = 1e-12", text))
     assert main(["limits", str(path), "--json"]) == 0
+
+
+def test_past_the_tipping_speed_is_tipping_with_the_held_values_null(paper_platform: Case) -> None:
+    """With [platform.geometry] the tipping speed of the held platform has the closed form
+    of MODEL.md §2: with the motors at (x_m, h_m) and W = M_t g the rear support unloads at
+    F0 = x_f W / sqrt((x_f − x_m)² + h_m²), i.e. ω_tip = sqrt(F0 / (n m_e r)).  Between it
+    and lift-off the status is ``tipping``; the blocking force and max load mass are null."""
+    from dataclasses import replace
+
+    from centripush.models.parameters import G, SupportGeometry
+
+    geometry = SupportGeometry(
+        support_front=0.010, support_rear=-0.030, motor_height=0.012, com_height=0.004
+    )
+    case = replace(paper_platform, platform=replace(paper_platform.platform, geometry=geometry))
+    w, ub = case.total_mass * G, case.actuator.unbalance
+    rear = 0.010 * w / math.hypot(0.010 - 0.0, 0.012)
+    front = 0.030 * w / math.hypot(0.0 + 0.030, 0.012)
+    expected = math.sqrt(min(rear, front) / ub)
+    assert expected < cp.limits(case).liftoff_speed  # the support unloads before lift-off
+    below = cp.limits(replace_dotted(case, {"actuator.speed": 0.98 * expected}))
+    assert below.tipping_speed == pytest.approx(expected, rel=1e-12)
+    assert below.status is not LimitsStatus.TIPPING and math.isfinite(below.blocking_force)
+    past = cp.limits(replace_dotted(case, {"actuator.speed": 1.01 * expected}))
+    data = past.to_dict()
+    assert data["status"] == "tipping" and not past.ok
+    assert data["tipping_speed"] == pytest.approx(expected, rel=1e-12)
+    assert math.isnan(data["blocking_force"]) and math.isnan(data["max_load_mass"])
+    assert math.isfinite(data["free_velocity"])
+    assert "tipping speed" in data["message"]

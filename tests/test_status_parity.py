@@ -96,6 +96,20 @@ def _identification() -> Any:
     return identify(case, trace)
 
 
+def _tipping_case() -> Case:
+    """The paper's platform with its motors 12 mm high on a short front support: past its
+    tipping speed (921 rad/s) at 1100 rad/s, below lift-off (1151 rad/s)."""
+    from dataclasses import replace as dc_replace
+
+    from centripush.models.parameters import SupportGeometry
+
+    case = replace_dotted(_case("paper-platform"), {"actuator.speed": 1100.0})
+    geometry = SupportGeometry(
+        support_front=0.010, support_rear=-0.030, motor_height=0.012, com_height=0.004
+    )
+    return dc_replace(case, platform=dc_replace(case.platform, geometry=geometry))
+
+
 def _study(counts: dict[str, int]) -> RunSummary:
     n = sum(counts.values())
     return RunSummary(Path("."), Path("results.csv"), [{}] * n, n, 0, counts, 0.1)
@@ -107,6 +121,7 @@ FAMILIES: dict[str, Callable[[], Any]] = {
     "limits past_liftoff": lambda: limits(
         replace_dotted(_case("paper-platform"), {"actuator.speed": 1500.0})
     ),
+    "limits tipping": lambda: limits(_tipping_case()),
     "periodic ok": lambda: cp.periodic_orbit(_case("paper-platform"), derivatives=False),
     "periodic below_onset": lambda: cp.periodic_orbit(
         replace_dotted(_case("paper-platform"), {"actuator.speed": 300.0}), derivatives=False

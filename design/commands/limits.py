@@ -2,8 +2,9 @@
 
 The numbers are :func:`centripush.models.limits.limits` (``docs/model.md`` §2); the JSON is
 its ``to_dict()`` (``docs/json.md``) with ``status`` (``ok``, ``no_motion`` below the
-motion onset, ``past_liftoff`` at or past lift-off, where the values at the case speed
-are null) and ``message``.  The window is answered at any case speed, so the case file's
+motion onset, ``tipping`` at or past the tipping speed, where the blocking force and the
+max load mass are null, ``past_liftoff`` at or past lift-off, where the values at the
+case speed are null) and ``message``.  The window is answered at any case speed, so the case file's
 speed is not checked against lift-off here.  Exit 0 (the status says which values do not
 apply), 2 on bad input.
 """
@@ -49,9 +50,10 @@ def run(args: argparse.Namespace) -> int:
     if lim.tipping_speed is not None:
         print(f"  tipping speed         {lim.tipping_speed:10.1f} rad/s  (support moment balance)")
     print(f"  force amplitude F0    {lim.force_amplitude * 1e3:10.2f} mN")
-    if lim.past_liftoff:
-        print("  blocking force               n/a  (past lift-off)")
-        print("  max load mass                n/a  (past lift-off)")
+    if lim.past_liftoff or lim.past_tipping:
+        why = "past lift-off" if lim.past_liftoff else "past tipping"
+        print(f"  blocking force               n/a  ({why})")
+        print(f"  max load mass                n/a  ({why})")
     else:
         print(f"  blocking force        {lim.blocking_force * 1e3:10.2f} mN   (Fig. 4a)")
         if math.isfinite(lim.max_load_mass):

@@ -168,6 +168,7 @@ _SUBCOMMAND_POINT_STATUS = {
     "not_steady": "solver_failure",
     "no_motion": "infeasible",
     "past_liftoff": "infeasible",
+    "tipping": "infeasible",
 }
 
 
