@@ -173,7 +173,8 @@ ROBUST_KEYS: tuple[tuple[str, str, str], ...] = (
         "of a nominal design: `values` of the parameters, then d`mean_force` (N), "
         "d`ripple` (N), d`time_constant` (s) per unit of `friction`, `friction_static`, "
         "`friction_tied` (μ_s = μ), `mass` (kg), `unbalance` (m_e r, kg·m), `stiffness`, "
-        "`damping`, `speed`; null for a robust design",
+        "`damping`, `speed` (0 where the whole effect is at rounding level; the τ column "
+        "null where the push settles within one period); null for a robust design",
     ),
     (
         "sensitivities.friction_range",

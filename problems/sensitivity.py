@@ -18,7 +18,9 @@ switching equations and the v̄ nodes of τ, ``models.periodic``), exact for the
 sequence of the orbit; the separate μ and μ_s columns come from the model with μ_s
 given explicitly (= μ for a tied case; the μ-alone derivative of a tied case is then
 one-sided in effect, since μ may not exceed μ_s).  They are checked against central
-finite differences in ``tests/test_sensitivity.py``.
+finite differences in ``tests/test_sensitivity.py``.  A derivative whose whole effect is
+at rounding level of its metric is reported as 0; τ's are null where the push settles
+within one period (no τ).
 
 :func:`parameter_range` finds the range of one case key (:data:`RANGE_SEARCH`: μ and
 the platform mass M) over which the design (k, b, ω unchanged) still meets the
@@ -45,6 +47,7 @@ from typing import Any
 
 from scipy.optimize import brentq
 
+from centripush.models.display import rounding_zero
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import PeriodicResult, SteadyStateModel
 from centripush.problems.compliance import FEASIBILITY_TOLERANCE, design_case, solve_safely
@@ -203,6 +206,28 @@ def _columns(res: PeriodicResult, case: Case) -> dict[str, dict[str, float]]:
     return out
 
 
+def _judged(
+    derivs: dict[str, dict[str, float]], values: dict[str, float], res: PeriodicResult
+) -> None:
+    """What the derivatives can say, in place: a derivative whose full effect |d·x| is at
+    rounding level of its metric (``models.display.rounding_zero``) is 0 (dF̄/dμ_s of an
+    orbit that never sticks is 1e-14 N of noise); τ's are NaN (null) where the push
+    settles within one period and has no τ to differentiate."""
+    levels = {
+        "mean_force": res.mean_force,
+        "ripple": res.ripple,
+        "time_constant": res.time_constant,
+    }
+    for metric, column in derivs.items():
+        level = levels[metric]
+        for name, d in column.items():
+            x = values.get(name, values["friction"])  # friction_tied: per unit of μ = μ_s
+            if level is None:
+                column[name] = math.nan
+            elif rounding_zero(d * x, level) == 0.0:
+                column[name] = 0.0
+
+
 def design_sensitivities(
     case: Case, design: dict[str, float], model: SteadyStateModel | None = None
 ) -> Sensitivities:
@@ -227,6 +252,7 @@ def design_sensitivities(
         "unbalance": case.actuator.eccentric_mass * case.actuator.eccentricity,
         **{name: float(design[name]) for name in ("stiffness", "damping", "speed")},
     }
+    _judged(derivs, values, res)
     return Sensitivities(
         design=dict(design),
         values=values,

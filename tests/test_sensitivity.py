@@ -217,3 +217,34 @@ def test_fragile_note_follows_the_calibration_width(worked: tuple[Case, dict[str
     assert "Fragile" not in texts["wide"] and pointer not in texts["wide"]
     assert "That covers μ = 0.4 ± 0.01, what a tilt test calibrates." in texts["wide"]
     assert "(50 mN ± 30 %) and τ ≤ 1000 ms for μ in" in texts["wide"]
+
+
+def test_a_derivative_at_rounding_level_is_zero_and_no_tau_has_no_tau_column(
+    worked: tuple[Case, dict[str, float]],
+) -> None:
+    """At the worked example's design (μ_s = μ = 0.4) F̄ grows only quadratically with μ_s
+    above μ: one-sided slopes over h = 4e-4 and 4e-5 fall tenfold with h, so dF̄/dμ_s is
+    0, and it is reported as exactly 0 (the model gave 1e-14 N of rounding noise).  A
+    needle that settles within one period (k = 5198.7 N/m at 905.8 rad/s, τ null) has no τ
+    to differentiate: its τ column is NaN (null in the JSON), the others are numbers."""
+    case, design = worked
+    sens = design_sensitivities(case, design)
+    chosen = design_case(case, design)
+    model = SteadyStateModel(chosen)
+    base = _metrics(model, chosen)["mean_force"]
+
+    def slope(h: float) -> float:
+        up = replace(chosen, platform=replace(chosen.platform, friction_static=0.4 + h))
+        return (_metrics(model, up)["mean_force"] - base) / h
+
+    coarse, fine = slope(4e-4), slope(4e-5)
+    assert abs(coarse) < 2e-3 * abs(sens.derivatives["mean_force"]["friction"])
+    assert abs(fine) < 0.2 * abs(coarse)  # → 0 with h: the derivative at μ_s = μ is 0
+    assert sens.derivatives["mean_force"]["friction_static"] == 0.0
+    assert sens.derivatives["mean_force"]["friction"] != 0.0
+    stiff = {**design, "stiffness": 5198.7, "speed": 905.8}
+    res = SteadyStateModel(design_case(case, stiff)).last
+    assert res is not None and res.ok and res.time_constant is None
+    quick = design_sensitivities(case, stiff)
+    assert all(math.isnan(d) for d in quick.derivatives["time_constant"].values())
+    assert all(math.isfinite(d) for d in quick.derivatives["mean_force"].values())
