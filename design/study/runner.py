@@ -14,14 +14,14 @@ import concurrent.futures as cf
 import logging
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from centripush.design.output import atomic_write, held_out_dirs, holding_out_dir
 from centripush.design.study.evaluate import STATUSES, evaluate_group
-from centripush.design.study.plan import groups_of, points_of
+from centripush.design.study.plan import Point, groups_of, points_of
 from centripush.design.study.store import PointStore
 from centripush.design.study.studyfile import Study
 from centripush.design.study.table import RESULTS_FILE, results_csv
@@ -159,13 +159,20 @@ def _end_with_parent(parent: int) -> None:
     threading.Thread(target=watch, name="centripush-parent-watch", daemon=True).start()
 
 
-def _dask_executor(scheduler: str, workers: int | None) -> tuple[cf.Executor, Callable[[], None]]:
-    """A ``concurrent.futures`` executor on a Dask cluster, and how to shut it down.
+def _dask_executor(
+    scheduler: str, workers: int | None
+) -> tuple[cf.Executor, Callable[[], None], tuple[type[BaseException], ...]]:
+    """A ``concurrent.futures`` executor on a Dask cluster, how to shut it down, and the
+    error of a task the cluster gave up on because its workers died.
 
     ``scheduler`` is a scheduler address (``tcp://host:8786``) or ``"local"`` for a local
-    cluster of ``workers`` single-threaded worker processes.
+    cluster of ``workers`` single-threaded worker processes.  When a worker dies, the
+    scheduler runs its tasks again on the others (those it was running, and those whose
+    results it held that the client had not fetched yet); a task that was running on
+    ``distributed.scheduler.allowed-failures`` + 1 workers that died (default 3 + 1)
+    ends with ``KilledWorker`` instead of running again (:func:`_killed_records`).
     """
-    from distributed import Client, LocalCluster  # optional: the dask extra
+    from distributed import Client, KilledWorker, LocalCluster  # optional: the dask extra
 
     if scheduler == "local":
         cluster = LocalCluster(
@@ -187,7 +194,25 @@ def _dask_executor(scheduler: str, workers: int | None) -> tuple[cf.Executor, Ca
         def close() -> None:
             client.close()
 
-    return client.get_executor(pure=False), close
+    return client.get_executor(pure=False), close, (KilledWorker,)
+
+
+def _killed_records(group: Sequence[Point], exc: BaseException) -> list[dict[str, Any]]:
+    """The records of a group whose Dask task killed every worker that ran it: failed
+    rows (``solver_failure``), stored like any failed point, so the study ends with every
+    row instead of running the task on one worker after another."""
+    message = f"its Dask task killed every worker that ran it: {type(exc).__name__}: {exc}"
+    return [
+        {
+            "index": p.index,
+            "values": dict(p.values),
+            "outputs": None,
+            "status": "solver_failure",
+            "message": message.replace("\n", " "),
+            "wall_time": 0.0,
+        }
+        for p in group
+    ]
 
 
 def run_study(
@@ -251,17 +276,22 @@ def _run_study(
                 finish(evaluate_group(study.base, group))
         elif todo:
             close: Callable[[], None]
+            killed: tuple[type[BaseException], ...] = ()  # Dask gave up on a task
             if scheduler is not None:
-                executor, close = _dask_executor(scheduler, workers)
+                executor, close, killed = _dask_executor(scheduler, workers)
             else:
                 executor = cf.ProcessPoolExecutor(
                     max_workers=workers, initializer=_end_with_parent, initargs=(os.getpid(),)
                 )
                 close = executor.shutdown
             try:
-                futures = [executor.submit(evaluate_group, study.base, g) for g in todo]
+                futures = {executor.submit(evaluate_group, study.base, g): g for g in todo}
                 for fut in cf.as_completed(futures):
-                    finish(fut.result())
+                    try:
+                        records = fut.result()
+                    except killed as exc:
+                        records = _killed_records(futures[fut], exc)
+                    finish(records)
             finally:
                 close()
     finally:
