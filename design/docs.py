@@ -202,6 +202,40 @@ method = "grid"                          # grid | lhs | sobol
         "objectives), in the reports' units (mN, µm, ms, mm/s), a marker per failure kind "
         "and, when the base case has `requirements.mean_force`, the share of points that "
         "meet the requirements.",
+        "## Running on a Dask cluster",
+        "Start a scheduler, and workers on machines that have centripush installed (the "
+        "same version, with the `dask` extra: `pip install -e '.[dask]'`), then point the "
+        "study at the scheduler:",
+        """```sh
+dask scheduler                                  # prints its address: tcp://HOST:8786
+dask worker tcp://HOST:8786 --nworkers N --nthreads 1   # on each machine, N = its cores
+centripush study STUDY.toml --scheduler tcp://HOST:8786 --out DIR
+```""",
+        "A point holds the Python interpreter while it is solved, so give each worker "
+        "process one thread and start one process per core. The workers need neither the "
+        "study file nor the case file (each task carries the base case and its points), "
+        "nor the output folder: the machine that runs `centripush study` (the client) "
+        "stores every finished point in `DIR/points.jsonl` and writes `results.csv` and "
+        "the report. `--scheduler local` starts a local cluster of `--workers` processes "
+        "instead. Every executor runs the same tasks, so the table is the serial run's.",
+        "- **A worker dies** (its machine is lost, it is killed, it runs out of memory): "
+        "the scheduler runs its tasks again on the other workers, both the tasks it was "
+        "running and the finished ones whose results it still held; the study ends with "
+        "every row and the table of a serial run. A task that was running on "
+        "`distributed.scheduler.allowed-failures` + 1 workers that died (Dask's default: "
+        "3 + 1) is not run again: its points become `solver_failure` rows whose message "
+        "says that the task killed every worker that ran it (Dask's `KilledWorker`), "
+        "stored like any failed point; delete their lines from `points.jsonl` to compute "
+        "them again on the next run.\n"
+        "- **The client dies** (killed, or its session is lost): every point it had "
+        "stored is in `points.jsonl` (a torn last line is cut), and the scheduler drops "
+        "its tasks. Run the same command into the same folder again, on the cluster or on "
+        "any other executor: it keeps the stored rows byte for byte, computes only the "
+        "missing points (a warm group with a missing point is solved whole, and only its "
+        "missing points are stored) and writes the table of a serial run.\n"
+        "- `tests/test_study_dask.py` checks all three on a real cluster (a `dask "
+        "scheduler` and two `dask worker` processes on one machine), and "
+        "`benchmarks/bench_dask.py` measures a study on one and on two of its workers.",
         "## Point statuses",
         "A point that fails is a row with its status and message; it never stops the study.",
         _table(["status", "valid outputs", "meaning"], statuses),

@@ -39,9 +39,7 @@ def process_env() -> dict[str, str]:
     """The environment of a cluster or study process: this checkout's code first on
     ``sys.path`` (so the workers import the code under test), no figure window."""
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(
-        p for p in (str(ROOT), env.get("PYTHONPATH", "")) if p
-    )
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH", "")) if p)
     env.setdefault("MPLBACKEND", "Agg")
     return env
 

@@ -17,27 +17,24 @@ import subprocess
 import sys
 import time
 import tomllib
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
+from dask_cluster import DaskCluster, process_env
 
 from centripush.design.case import bundled_case
 from centripush.design.study import read_results, run_study, study_from_dict
 
-pytest.importorskip(
-    "distributed", reason="dask[distributed] (the dask extra) is not installed"
-)
-
-from dask_cluster import DaskCluster, process_env  # noqa: E402  (after the skip)
+pytest.importorskip("distributed", reason="dask[distributed] (the dask extra) is not installed")
 
 pytestmark = pytest.mark.slow  # a cluster start and several study processes
 
 PLATFORM = str(bundled_case("paper-platform").resolve())
 #: periodic points over speed, stiffness and the motors' phase: a key the periodic model
-#: does not take as a parameter, so every point is its own task (48 tasks of about
+#: does not take as a parameter, so every point is its own task (32 tasks of about
 #: 0.1 s): enough tasks in flight to kill a worker or the client in the middle
-POINTS = 48
+POINTS = 32
 STUDY_TOML = f"""
 base = "{PLATFORM}"
 compute = "periodic"
@@ -105,10 +102,11 @@ def _study_cmd(study_file: Path, out: Path, address: str) -> list[str]:
     ]
 
 
-def _run(cmd: list[str]) -> dict:
-    done = subprocess.run(cmd, capture_output=True, env=process_env(), timeout=STUDY_TIMEOUT)
-    assert done.returncode == 0, done.stderr.decode()
-    return json.loads(done.stdout)
+def _run(run_cli: Callable[..., tuple[int, str, str]], cmd: list[str]) -> dict:
+    """``centripush study ...`` (``cmd`` as for a subprocess) run in this process."""
+    code, out, err = run_cli(*cmd[3:])
+    assert code == 0, err
+    return json.loads(out)
 
 
 def _stored(points: Path) -> int:
@@ -129,13 +127,55 @@ def _indices(points: Path) -> list[int]:
 
 
 def test_study_on_the_cluster_gives_the_serial_table(
-    cluster: DaskCluster, study_file: Path, serial_table: list[dict], tmp_path: Path
+    cluster: DaskCluster,
+    study_file: Path,
+    serial_table: list[dict],
+    tmp_path: Path,
+    run_cli: Callable[..., tuple[int, str, str]],
 ) -> None:
     out = tmp_path / "out"
-    summary = _run(_study_cmd(study_file, out, cluster.address))
+    summary = _run(run_cli, _study_cmd(study_file, out, cluster.address))
     assert (summary["points"], summary["computed"], summary["skipped"]) == (POINTS, POINTS, 0)
     assert _strip(read_results(out / "results.csv")) == serial_table
     assert sorted(_indices(out / "points.jsonl")) == list(range(POINTS))
+
+
+def test_a_killed_client_resumes_on_the_cluster(
+    cluster: DaskCluster,
+    study_file: Path,
+    serial_table: list[dict],
+    tmp_path: Path,
+    run_cli: Callable[..., tuple[int, str, str]],
+) -> None:
+    out = tmp_path / "out"
+    points = out / "points.jsonl"
+    cmd = _study_cmd(study_file, out, cluster.address)
+    proc = subprocess.Popen(
+        cmd,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=process_env(),
+        start_new_session=True,
+    )
+    try:
+        _wait_for_rows(points, proc, KILL_AFTER)
+        os.killpg(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait(timeout=30)
+    assert proc.returncode == -signal.SIGKILL
+    before = points.read_bytes()
+    complete = before[: before.rfind(b"\n") + 1]  # a torn last line is the only loss
+    assert KILL_AFTER <= len(complete.splitlines()) < POINTS, "the kill must land mid-study"
+    assert not (out / "results.csv").exists()
+
+    # the same command resumes: finished rows kept byte for byte, the rest computed once
+    summary = _run(run_cli, cmd)
+    after = points.read_bytes()
+    assert after.startswith(complete)
+    assert sorted(_indices(points)) == list(range(POINTS))  # no row lost or done twice
+    assert summary["skipped"] == len(complete.splitlines())
+    assert summary["computed"] == POINTS - summary["skipped"]
+    assert _strip(read_results(out / "results.csv")) == serial_table
 
 
 def test_a_killed_worker_loses_no_row(
@@ -216,37 +256,3 @@ def test_a_task_that_kills_its_workers_ends_as_failed_rows(
     assert [r for i, r in enumerate(rows) if i not in killed] == [
         r for i, r in enumerate(serial_table) if i not in killed
     ]
-
-
-def test_a_killed_client_resumes_on_the_cluster(
-    cluster: DaskCluster, study_file: Path, serial_table: list[dict], tmp_path: Path
-) -> None:
-    out = tmp_path / "out"
-    points = out / "points.jsonl"
-    cmd = _study_cmd(study_file, out, cluster.address)
-    proc = subprocess.Popen(
-        cmd,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        env=process_env(),
-        start_new_session=True,
-    )
-    try:
-        _wait_for_rows(points, proc, KILL_AFTER)
-        os.killpg(proc.pid, signal.SIGKILL)
-    finally:
-        proc.wait(timeout=30)
-    assert proc.returncode == -signal.SIGKILL
-    before = points.read_bytes()
-    complete = before[: before.rfind(b"\n") + 1]  # a torn last line is the only loss
-    assert KILL_AFTER <= len(complete.splitlines()) < POINTS, "the kill must land mid-study"
-    assert not (out / "results.csv").exists()
-
-    # the same command resumes: finished rows kept byte for byte, the rest computed once
-    summary = _run(cmd)
-    after = points.read_bytes()
-    assert after.startswith(complete)
-    assert sorted(_indices(points)) == list(range(POINTS))  # no row lost or done twice
-    assert summary["skipped"] == len(complete.splitlines())
-    assert summary["computed"] == POINTS - summary["skipped"]
-    assert _strip(read_results(out / "results.csv")) == serial_table

@@ -61,7 +61,8 @@ class PointStatus(ResultStatus):
         "solver_failure",
         False,
         "a solver failed or the models raised an error; a simulation that stopped early "
-        "(zeno, stalled) or did not reach steady state (not_steady)",
+        "(zeno, stalled) or did not reach steady state (not_steady); a Dask task that "
+        "killed every worker that ran it",
     )
     VERIFICATION_MISMATCH = (
         "verification_mismatch",
