@@ -28,7 +28,10 @@ from centripush.design.study import read_results, run_study, study_from_dict
 
 pytest.importorskip("distributed", reason="dask[distributed] (the dask extra) is not installed")
 
-pytestmark = pytest.mark.slow  # a cluster start and several study processes
+pytestmark = [
+    pytest.mark.slow,  # a cluster start and several study processes
+    pytest.mark.skipif(os.name != "posix", reason="the cluster is killed by process group"),
+]
 
 PLATFORM = str(bundled_case("paper-platform").resolve())
 #: periodic points over speed, stiffness and the motors' phase: a key the periodic model
