@@ -140,6 +140,18 @@ class DaskCluster:
         with Client(self.address, timeout=30) as client:
             return len(client.scheduler_info(n_workers=-1)["workers"])
 
+    def processing(self, i: int) -> int:
+        """How many tasks the scheduler has given worker ``i`` that it has not finished."""
+        from distributed import Client
+
+        name = f"worker-{i}"
+
+        def count(dask_scheduler) -> int:  # type: ignore[no-untyped-def]  # on the scheduler
+            return sum(len(w.processing) for w in dask_scheduler.workers.values() if w.name == name)
+
+        with Client(self.address, timeout=30) as client:
+            return int(client.run_on_scheduler(count))
+
     def wait_for_workers(self, n: int, deadline: float | None = None) -> None:
         """Wait until the scheduler reports exactly ``n`` workers."""
         from distributed import Client

@@ -193,6 +193,7 @@ def test_a_killed_worker_loses_no_row(
     )
     try:
         _wait_for_rows(out / "points.jsonl", proc, KILL_AFTER)
+        running = cluster.processing(1)
         cluster.kill_worker(1)  # nanny and worker process: a lost machine
         before = _stored(out / "points.jsonl")
         stdout, stderr = proc.communicate(timeout=STUDY_TIMEOUT)
@@ -201,6 +202,7 @@ def test_a_killed_worker_loses_no_row(
             proc.kill()
             proc.wait()
     assert before < POINTS, "the kill must land in the middle of the study"
+    assert running >= 1, "the killed worker must have had a task to lose"
     assert proc.returncode == 0, stderr.decode()
     summary = json.loads(stdout)
     assert summary["computed"] == POINTS
