@@ -376,6 +376,19 @@ def test_limits_and_simulate_points_take_their_subcommand_status(paper_platform:
     assert short["status"] == "solver_failure" and short["message"].startswith("not_steady: ")
 
 
+def test_resume_of_a_folder_with_no_study_is_refused(tmp_path: Path, capsys: Any) -> None:
+    path = tmp_path / "small.toml"
+    path.write_text(
+        f'base = "{PLATFORM}"\ncompute = "limits"\n'
+        '[vary]\n"actuator.speed" = { values = [900.0] }\n'
+    )
+    out = tmp_path / "nothing-here"
+    assert main(["study", str(path), "--out", str(out), "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert f"--resume: {out} holds no study to resume" in err and len(err.splitlines()) == 1
+    assert not out.exists()
+
+
 def test_every_not_ok_subcommand_word_has_a_point_status() -> None:
     from centripush.design.study.evaluate import _SUBCOMMAND_POINT_STATUS
     from centripush.models.hybrid import SimulateStatus

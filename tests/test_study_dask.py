@@ -171,8 +171,8 @@ def test_a_killed_client_resumes_on_the_cluster(
     assert KILL_AFTER <= len(complete.splitlines()) < POINTS, "the kill must land mid-study"
     assert not (out / "results.csv").exists()
 
-    # the same command resumes: finished rows kept byte for byte, the rest computed once
-    summary = _run(run_cli, cmd)
+    # the same command with --resume: finished rows kept byte for byte, the rest computed once
+    summary = _run(run_cli, [*cmd, "--resume"])
     after = points.read_bytes()
     assert after.startswith(complete)
     assert sorted(_indices(points)) == list(range(POINTS))  # no row lost or done twice

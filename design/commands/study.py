@@ -6,7 +6,8 @@ the study report (``DIR/report.html``, ``DIR/report.md``).  Points run on a loca
 ``--workers`` processes (default: the CPU count; 1 runs them in this process), or on
 Dask: ``--scheduler tcp://HOST:8786`` for a running cluster (its workers need centripush
 installed), ``--scheduler local`` for a local Dask cluster of ``--workers`` processes.
-Re-running into the same ``DIR`` resumes.  ``--json`` prints a summary object
+Re-running into the same ``DIR`` resumes; ``--resume`` says so explicitly and is refused
+when ``DIR`` holds no study.  ``--json`` prints a summary object
 (:meth:`~centripush.design.study.RunSummary.to_dict`): ``status`` (``ok``, or
 ``failures`` when some point failed), ``message``, ``results``, ``report``, ``points``,
 ``computed``, ``skipped``, ``counts`` (points per status) and ``wall_time``.  Exit 0 when
@@ -23,6 +24,7 @@ from pathlib import Path
 from centripush.design.commands._common import read_study
 from centripush.design.output import claim_out_dir, print_json, progress
 from centripush.design.study import run_study, write_report
+from centripush.design.study.store import POINTS_FILE
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
 
@@ -43,6 +45,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="ADDRESS",
         help="Dask scheduler address (tcp://host:8786), or 'local' for a local Dask cluster",
     )
+    parser.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the study already in --out (refused when it holds none); a re-run "
+        "into the same folder resumes anyway",
+    )
     parser.add_argument("--no-report", action="store_true", help="write results.csv only")
     parser.add_argument("--json", action="store_true", help="one JSON summary on stdout")
 
@@ -52,7 +60,15 @@ def run(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         print("centripush: error: --workers: must be >= 1", file=sys.stderr)
         return 2
-    out = claim_out_dir(args.out if args.out is not None else Path("studies") / study.name)
+    out_arg = Path(args.out) if args.out is not None else Path("studies") / study.name
+    if args.resume and not (out_arg / POINTS_FILE).is_file():
+        print(
+            f"centripush: error: --resume: {out_arg} holds no study to resume "
+            f"(no {POINTS_FILE}); run without --resume to start it",
+            file=sys.stderr,
+        )
+        return 2
+    out = claim_out_dir(out_arg)
     with progress(1, f"study {study.name}") as bar:
         bar.enabled = bar.enabled and not args.json
 
