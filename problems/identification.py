@@ -1183,3 +1183,29 @@ def _failed(
         fit=np.full_like(trace.force, np.nan) if fit is None else fit,
         source=trace.source,
     )
+
+
+def force_sensitivities(
+    case: Case, keys: Sequence[str], time: np.ndarray, contact_time: float
+) -> np.ndarray:
+    """∂F/∂(keys, t_c, c) at trace times ``time`` [s]: the columns of identify's Fisher
+    information, for planning (:mod:`centripush.problems.experiment_plan`).
+
+    The forward model of :func:`trace_force` at the case values with first contact at
+    ``contact_time`` [s]; columns: the keys in order (N per case unit, forward
+    differences of the hybrid simulation, :data:`FD_STEP`), t_c (N/s: minus the slope of
+    the period-averaged force, the "wells" rule of the module docstring) and the sensor
+    offset c (1).  Raises :class:`ForwardModelError` when the case does not push.
+    """
+    t = np.asarray(time, dtype=float)
+    prob = _problem(case, ForceTrace(t, np.zeros_like(t)), tuple(keys))
+    n, T = len(prob.keys), case.period
+    theta = np.concatenate([prob.start / prob.scale, [contact_time / T, 0.0]])
+    model = prob.model(theta)  # raises ForwardModelError: the case does not push
+    jac = prob.jacobian(theta) * prob.sigma0  # N per unit θ
+    s_model = t - contact_time + model.start_delay
+    cols = np.empty((len(t), n + 2))
+    cols[:, :n] = jac[:, :n] @ np.linalg.inv(prob.value_jacobian())
+    cols[:, n] = -_averaged(model.simulation, s_model, T)[1]
+    cols[:, n + 1] = 1.0
+    return cols
