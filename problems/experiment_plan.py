@@ -214,7 +214,8 @@ class _Trace:
     def rows(self, duration: float) -> np.ndarray:
         """R factor of the sensitivities up to ``duration`` (same singular values)."""
         m = int(np.searchsorted(self.time, min(duration, self.cap), side="right"))
-        return np.linalg.qr(self.jac[:m], mode="r")
+        r: np.ndarray = np.linalg.qr(self.jac[:m], mode="r")  # type: ignore[assignment]
+        return r
 
 
 def _trace(
@@ -331,11 +332,11 @@ def parse_target(target: Mapping[str, float] | str | None, keys: Sequence[str]) 
     if isinstance(target, str):
         pairs: dict[str, float] = {}
         for item in (s.strip() for s in target.split(",")):
-            key, eq, value = item.partition("=")
+            name, eq, text = item.partition("=")
             try:
                 if not eq:
                     raise ValueError
-                pairs[key.strip()] = float(value)
+                pairs[name.strip()] = float(text)
             except ValueError:
                 raise ValueError(
                     f"target: {item!r} is not KEY=SE (e.g. platform.friction=0.005)"
