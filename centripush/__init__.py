@@ -20,7 +20,7 @@ Every result has a short ``repr``, an HTML table in notebooks, ``to_dict()`` (th
 of its command), ``plot()`` (a new matplotlib Figure) and a ``status`` with a documented
 ``message``.  Result types exported: ``OperatingLimits``, ``PeriodicResult``,
 ``SimulationResult``, ``ComplianceResult``, ``DesignOutcome``, ``RobustResult``,
-``IdentificationResult``, ``PlanarResult``, ``RunSummary``.
+``IdentificationResult``, ``ExperimentPlan``, ``PlanarResult``, ``RunSummary``.
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ from centripush.models.periodic import PeriodicResult, periodic_orbit
 from centripush.models.planar import PlanarCase, PlanarResult, simulate_planar
 from centripush.problems.compliance import ComplianceResult
 from centripush.problems.compliance import optimise_compliance as optimise
+from centripush.problems.experiment_plan import ExperimentPlan, plan_experiment
 from centripush.problems.identification import IdentificationResult, identify, synthetic_trace
 from centripush.problems.robust import RobustResult, optimise_robust
 
@@ -55,6 +56,7 @@ __all__ = [
     "CaseError",
     "ComplianceResult",
     "DesignOutcome",
+    "ExperimentPlan",
     "IdentificationResult",
     "OperatingLimits",
     "ParameterError",
@@ -79,6 +81,7 @@ __all__ = [
     "optimise",
     "optimise_robust",
     "periodic_orbit",
+    "plan_experiment",
     "replace_dotted",
     "run_study",
     "simulate",

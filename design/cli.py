@@ -33,6 +33,7 @@ from centripush.design.commands import (
     new,
     optimise,
     periodic,
+    plan,
     report,
     reproduce,
     simulate,
@@ -53,6 +54,7 @@ COMMANDS: tuple[ModuleType, ...] = (
     reproduce,
     study,
     identify,
+    plan,
     new,
 )
 

@@ -19,6 +19,7 @@ from centripush.models.periodic import PeriodicStatus
 from centripush.models.planar import PlanarLimitsStatus, PlanarStatus
 from centripush.models.status import ResultStatus
 from centripush.problems.force_trace import MAX_FIT_PERIODS, MAX_FIT_SAMPLES
+from centripush.problems.experiment_plan import PlanStatus
 from centripush.problems.identification import IdentificationStatus
 from centripush.problems.robust import ROBUST_KEYS
 
@@ -335,6 +336,35 @@ _IDENTIFY: tuple[Key, ...] = (
     ),
 )
 
+_PLAN: tuple[Key, ...] = (
+    _status(PlanStatus)[0],
+    ("speeds", "rad/s", "the motor speed of each planned trace (recommended without --speeds)"),
+    (
+        "duration",
+        "s",
+        "each trace's length after first contact (with --target: the shortest meeting "
+        "every target)",
+    ),
+    (
+        "predicted_std_errors",
+        "table",
+        "the standard error identify would report for each fitted key (Fisher information "
+        "of the planned traces, contact times and offsets marginalised), the key's unit; "
+        "null if not identifiable",
+    ),
+    (
+        "correlation",
+        "–",
+        "predicted correlation matrix of the fitted keys, rows and columns in the order of "
+        "`parameters`; null in the row and column of a key that is not identifiable",
+    ),
+    ("parameters", "–", "the names of the rows of `correlation` (the fitted keys in order)"),
+    ("sample_rate", "Hz", "sampling rate of the planned traces"),
+    ("noise", "N", "white-noise standard deviation of the planned traces"),
+    ("baseline", "s", "each planned trace's record before first contact (fixes the offset)"),
+    _status(PlanStatus)[1],
+)
+
 _NEW: tuple[Key, ...] = (
     ("status", "–", "`ok`: the template was written (an existing file is an error, exit 2)"),
     ("message", "–", "what was written"),
@@ -351,6 +381,7 @@ COMMAND_KEYS: dict[str, tuple[Key, ...]] = {
     "reproduce": _REPRODUCE,
     "study": _STUDY,
     "identify": _IDENTIFY,
+    "plan": _PLAN,
     "new": _NEW,
 }
 
@@ -362,6 +393,7 @@ STATUS_WORDS: dict[str, type[ResultStatus]] = {
     "optimise": DesignStatus,
     "study": StudyStatus,
     "identify": IdentificationStatus,
+    "plan": PlanStatus,
 }
 
 #: the exit status of every command
@@ -373,7 +405,7 @@ EXIT_STATUS: tuple[tuple[int, str], ...] = (
         "a push without a valid orbit or run (report of a case without a target), no "
         "admissible orbit (periodic: any status "
         "but `ok`), a run stopped early (simulate: `liftoff`, `zeno`, `stalled`), any status but "
-        "`ok` (identify); `limits`, "
+        "`ok` (identify, plan); `limits`, "
         "`simulate` with `not_steady` and `study` with `failures` exit 0, their status says "
         "which values do not apply",
     ),

@@ -2,8 +2,8 @@
 
 Before a trace is recorded, ``centripush plan`` answers which motor speeds and how long
 a trace give the fitted keys to a wanted precision.  The experiment: one trace per speed
-ω_j, each starting :data:`PLAN_LEAD` s before first contact and lasting ``duration`` s
-after it, sampled at ``sample_rate`` Hz with white Gaussian noise of std ``noise`` N.
+ω_j, each starting ``baseline`` s (default :data:`PLAN_BASELINE`) before first contact
+and lasting ``duration`` s after it, sampled at ``sample_rate`` Hz with white Gaussian noise of std ``noise`` N.
 
 The prediction is the Cramér–Rao bound of the fit :func:`~centripush.problems.
 identification.identify` makes, from the same forward model at the case's values:
@@ -76,6 +76,7 @@ from centripush.problems.identification import _case_value as case_value
 from centripush.problems.identification import _check_keys as check_keys
 
 __all__ = [
+    "PLAN_BASELINE",
     "PLAN_DURATION",
     "PLAN_NOISE",
     "PLAN_SAMPLE_RATE",
@@ -91,9 +92,11 @@ PLAN_SAMPLE_RATE = 5000.0
 #: default white-noise std [N]: 2 mN at 5 kHz, the noise level issue 21 sets for the
 #: bundled two-speed bench traces (simulated "with the paper's noise level")
 PLAN_NOISE = 0.002
-#: each planned trace starts this long before first contact [s] (a pre-contact baseline
-#: for the onset and the offset, as identify expects)
-PLAN_LEAD = 0.2
+#: each planned trace starts this long before first contact [s]: the pre-contact baseline
+#: that fixes the sensor offset, and with it the level of the mean force (the
+#: steady-state information on the mean force stops growing with the duration once the
+#: offset's uncertainty dominates: a longer baseline helps then, a longer push does not)
+PLAN_BASELINE = 0.5
 #: a key loads a null direction of the Fisher information when its component in the
 #: singular vector exceeds this (identify's loading test, problems/identification.py)
 NULL_LOADING = 0.1
@@ -144,6 +147,7 @@ class ExperimentPlan:
     duration: float  # s, each trace after first contact
     sample_rate: float  # Hz
     noise: float  # N, white-noise std
+    baseline: float  # s, each trace's record before first contact
     keys: tuple[str, ...]  # the fitted case keys
     values: dict[str, float]  # the case values the prediction is made at
     predicted_std_errors: dict[str, float | None]  # same units as the keys
@@ -196,6 +200,7 @@ class ExperimentPlan:
             "parameters": list(self.parameters),
             "sample_rate": self.sample_rate,
             "noise": self.noise,
+            "baseline": self.baseline,
             "message": self.message,
         }
 
@@ -219,16 +224,22 @@ class _Trace:
 
 
 def _trace(
-    case: Case, keys: tuple[str, ...], speed: float, longest: float, rate: float, noise: float
+    case: Case,
+    keys: tuple[str, ...],
+    speed: float,
+    longest: float,
+    rate: float,
+    noise: float,
+    baseline: float,
 ) -> _Trace:
     at = replace_dotted(case, {"actuator.speed": speed})
     cap = MAX_FIT_PERIODS * at.period
     span = min(longest, cap)
-    t = np.arange(0.0, PLAN_LEAD + span, 1.0 / rate)
+    t = np.arange(0.0, baseline + span, 1.0 / rate)
     step = max(math.ceil(len(t) / MAX_FIT_SAMPLES), 1)
     t = t[::step]
-    jac = force_sensitivities(at, keys, t, PLAN_LEAD) / noise
-    return _Trace(speed, t - PLAN_LEAD, jac, cap, step)
+    jac = force_sensitivities(at, keys, t, baseline) / noise
+    return _Trace(speed, t - baseline, jac, cap, step)
 
 
 @dataclass(frozen=True)
@@ -363,6 +374,7 @@ def plan_experiment(
     duration: float = PLAN_DURATION,
     sample_rate: float = PLAN_SAMPLE_RATE,
     noise: float = PLAN_NOISE,
+    baseline: float = PLAN_BASELINE,
     target: Mapping[str, float] | str | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> ExperimentPlan:
@@ -377,6 +389,7 @@ def plan_experiment(
     duration : each trace's length after first contact [s]; with ``target`` the search
         starts from it only for choosing speeds.
     sample_rate : Hz.  noise : white-noise std [N].
+    baseline : each trace's record before first contact [s] (it fixes the offset).
     target : {key: wanted standard error} or "key=se,...": the duration reaching every
         target is searched.
     progress : called with a short stage name as the search goes (the CLI's progress line).
@@ -391,9 +404,12 @@ def plan_experiment(
     keys = check_keys(case, fit)
     wanted = parse_target(target, keys)
     given = _parse_speeds(speeds)
-    for name, value in (("duration", duration), ("sample_rate", sample_rate), ("noise", noise)):
+    numbers = {"duration": duration, "sample_rate": sample_rate, "noise": noise}
+    for name, value in numbers.items():
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"{name}: {value!r} must be a positive number")
+    if not (math.isfinite(baseline) and baseline >= 0):
+        raise ValueError(f"baseline: {baseline!r} must be a number >= 0")
     lim = limits(case)
     lo, hi = lim.motion_onset_speed, lim.upper_speed
     if not math.isfinite(lo) or lo >= hi:
@@ -423,7 +439,7 @@ def plan_experiment(
     def trace(w: float, span: float) -> _Trace | None:
         if (w, span) not in traces:
             try:
-                traces[w, span] = _trace(case, keys, w, span, sample_rate, noise)
+                traces[w, span] = _trace(case, keys, w, span, sample_rate, noise, baseline)
             except (ForwardModelError, ParameterError):
                 traces[w, span] = None
         return traces[w, span]
@@ -483,7 +499,10 @@ def plan_experiment(
             for k in wanted
             if (pred.se[k] or math.inf) > wanted[k]
         )
-        message = f"the targets are not reached at {duration:.3g} s per trace ({message})"
+        message = (
+            f"the targets are not reached at {duration:.3g} s per trace ({message}); a "
+            f"longer baseline before contact ({baseline:.3g} s) or more speeds may help"
+        )
     else:
         rel = {k: float(pred.se[k]) / abs(values[k]) for k in keys if values[k]}  # type: ignore[arg-type]
         worst = max(rel, key=lambda k: rel[k])
@@ -512,6 +531,7 @@ def plan_experiment(
         duration=float(duration),
         sample_rate=float(sample_rate),
         noise=float(noise),
+        baseline=float(baseline),
         keys=keys,
         values=values,
         predicted_std_errors=pred.se,
