@@ -18,8 +18,8 @@ from centripush.models.hybrid import SimulateStatus
 from centripush.models.periodic import PeriodicStatus
 from centripush.models.planar import PlanarLimitsStatus, PlanarStatus
 from centripush.models.status import ResultStatus
-from centripush.problems.force_trace import MAX_FIT_PERIODS, MAX_FIT_SAMPLES
 from centripush.problems.experiment_plan import PlanStatus
+from centripush.problems.force_trace import MAX_FIT_PERIODS, MAX_FIT_SAMPLES
 from centripush.problems.identification import IdentificationStatus
 from centripush.problems.robust import ROBUST_KEYS
 

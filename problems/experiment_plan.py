@@ -3,7 +3,8 @@
 Before a trace is recorded, ``centripush plan`` answers which motor speeds and how long
 a trace give the fitted keys to a wanted precision.  The experiment: one trace per speed
 ω_j, each starting ``baseline`` s (default :data:`PLAN_BASELINE`) before first contact
-and lasting ``duration`` s after it, sampled at ``sample_rate`` Hz with white Gaussian noise of std ``noise`` N.
+and lasting ``duration`` s after it, sampled at ``sample_rate`` Hz with white Gaussian
+noise of std ``noise`` N.
 
 The prediction is the Cramér–Rao bound of the fit :func:`~centripush.problems.
 identification.identify` makes, from the same forward model at the case's values:
