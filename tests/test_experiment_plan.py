@@ -213,7 +213,7 @@ def test_one_speed_prediction_matches_identify_within_a_factor_3(
 ) -> None:
     plan = plan_experiment(paper_platform, MU_M, (speed,), baseline=BASELINE)
     at = replace_dotted(paper_platform, {"actuator.speed": speed})
-    result = identify(at, _trace(paper_platform, speed, seed=11))
+    result = identify(at, _trace(paper_platform, speed, seed=11), MU_M)
     assert result.status == IdentificationStatus.OK, result.message
     for key in MU_M:
         predicted, reported = plan.predicted_std_errors[key], result.std_errors[key]
@@ -231,7 +231,7 @@ def test_prediction_matches_the_scatter_of_identify_over_noise_draws(
     truth = {"platform.friction": 0.4, "platform.mass": 0.1}
     errors: dict[str, list[float]] = {k: [] for k in MU_M}
     for seed in seeds:
-        result = identify(at, _trace(paper_platform, speed, seed))
+        result = identify(at, _trace(paper_platform, speed, seed), MU_M)
         assert result.status == IdentificationStatus.OK, result.message
         for key in MU_M:
             errors[key].append(float(result.estimates[key]) - truth[key])  # type: ignore[arg-type]
