@@ -56,9 +56,12 @@ import itertools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 from centripush.models import display
 from centripush.models.limits import limits
@@ -158,6 +161,10 @@ class ExperimentPlan:
     recommended: bool = False  # the speeds were chosen by the plan
     target: dict[str, float] = field(default_factory=dict)  # key → wanted std error
     window: tuple[float, float] = (math.nan, math.nan)  # rad/s, the speed window
+    #: s, durations of :attr:`curve_std_errors` (shorter than ``duration`` and up to it)
+    curve_durations: tuple[float, ...] = field(default=(), repr=False)
+    #: the predicted standard errors at :attr:`curve_durations` (None: not identifiable)
+    curve_std_errors: dict[str, tuple[float | None, ...]] = field(default_factory=dict, repr=False)
 
     @property
     def ok(self) -> bool:
@@ -184,6 +191,32 @@ class ExperimentPlan:
 
     def __repr__(self) -> str:
         return display.repr_line("ExperimentPlan", self.status, self._rows())
+
+    def plot(self) -> Figure:
+        """The predicted relative standard error of each key [%] against the duration of
+        each trace [ms] (log-log), the plan's duration and the targets marked."""
+        fig = display.new_figure()
+        ax = fig.add_subplot()
+        ms = display.scaled(1.0, "time")
+        for i, (key, ses) in enumerate(self.curve_std_errors.items()):
+            v = abs(self.values[key]) or 1.0
+            pts = [
+                (d * ms, 100 * se / v)
+                for d, se in zip(self.curve_durations, ses, strict=True)
+                if se
+            ]
+            if pts:
+                x, y = zip(*pts, strict=True)
+                ax.loglog(x, y, marker=".", color=f"C{i}", label=key)
+            if key in self.target:
+                ax.axhline(100 * self.target[key] / v, color=f"C{i}", ls=":", lw=1.0)
+        ax.axvline(self.duration * ms, color="k", lw=0.8, ls="--", label="planned duration")
+        ax.set_xlabel(f"duration of each trace after first contact [{display.UNITS['time'][0]}]")
+        ax.set_ylabel("predicted relative standard error [%]")
+        speeds = ", ".join(f"{w:.0f}" for w in self.speeds)
+        ax.set_title(f"plan at {speeds} rad/s: {self.status.value}", fontsize=10)
+        ax.legend(fontsize="small")
+        return fig
 
     def _repr_html_(self) -> str:
         return display.html_table(
@@ -468,13 +501,19 @@ def plan_experiment(
             if trace(w, duration) is None:
                 raise ValueError(f"speeds: the case does not push at {w:g} rad/s")
     status = PlanStatus.OK
+    span = duration  # the length the traces of the curve below are simulated for
     if wanted:
         if progress:
             progress("searching the duration")
-        duration, met = _duration(lambda d: predict(ws, d, longest), wanted, min_duration, longest)
+        duration, span, met = _duration(
+            lambda d, span: predict(ws, d, span), wanted, duration, min_duration, longest
+        )
         if not met:
             status = PlanStatus.TARGET_NOT_MET
     pred = predict(ws, duration)
+    curve_d = [float(d) for d in np.geomspace(min_duration, duration, 12)]
+    curve = [predict(ws, float(d), span) for d in curve_d]
+    curve_se = {k: tuple(None if c is None else c.se[k] for c in curve) for k in keys}
     assert pred is not None
     used = [traces[w, duration] for w in ws]
     caps = [t.cap for t in used if t is not None]
@@ -542,6 +581,8 @@ def plan_experiment(
         recommended=given is None,
         target=wanted,
         window=(lo, hi),
+        curve_durations=tuple(float(d) for d in curve_d),
+        curve_std_errors=curve_se,
     )
 
 
@@ -602,22 +643,30 @@ def _round_up(x: float, digits: int = DURATION_DIGITS) -> float:
 
 
 def _duration(
-    predict: Callable[[float], _Prediction | None],
+    predict: Callable[[float, float], _Prediction | None],
     wanted: Mapping[str, float],
+    start: float,
     shortest: float,
     longest: float,
-) -> tuple[float, bool]:
-    """The shortest duration in [shortest, longest] meeting every target (bisection on
-    the log of the duration; the information only grows with it), rounded up."""
-    if not _meets(predict(longest), wanted):
-        return longest, False
-    if _meets(predict(shortest), wanted):
-        return _round_up(shortest), True
-    lo, hi = shortest, longest
+) -> tuple[float, float, bool]:
+    """The shortest duration in [shortest, longest] meeting every target, rounded up:
+    (duration, the span simulated, met).  ``predict(d, span)`` uses traces simulated for
+    ``span`` s.  The bracket doubles from ``start`` (each step simulates the longer
+    traces once), then a bisection on the log of the duration within it (the
+    information only grows with the duration)."""
+    hi = min(max(start, shortest), longest)
+    lo = shortest
+    while not _meets(predict(hi, hi), wanted):
+        if hi >= longest:
+            return longest, longest, False
+        lo, hi = hi, min(2.0 * hi, longest)
+    span = hi
+    if lo >= hi or _meets(predict(lo, span), wanted):
+        return _round_up(lo), span, True
     while hi / lo > 1.0 + 10.0 ** (-DURATION_DIGITS):
         mid = math.sqrt(lo * hi)
-        if _meets(predict(mid), wanted):
+        if _meets(predict(mid, span), wanted):
             hi = mid
         else:
             lo = mid
-    return min(_round_up(hi), longest), True
+    return min(_round_up(hi), longest), span, True

@@ -8,6 +8,7 @@ errors and, over noise draws, the scatter of its estimates about the truth.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from collections.abc import Callable
@@ -141,10 +142,17 @@ def test_target_gives_the_shortest_duration_that_meets_it(paper_platform: Case) 
     short = plan_experiment(paper_platform, MU_M, plan.speeds, duration=0.98 * plan.duration)
     se_short = short.predicted_std_errors["platform.friction"]
     assert se_short is not None and se_short > 0.0015
-    # a target no duration identify fits can reach
+
+
+@pytest.mark.slow
+def test_a_target_beyond_identify_s_cap_is_not_met(paper_platform: Case) -> None:
+    # no duration identify fits (2000 periods after contact) reaches it
     far = plan_experiment(paper_platform, MU_M, TWO, target="platform.friction=1e-5")
     assert far.status == PlanStatus.TARGET_NOT_MET and not far.ok
-    assert "platform.friction" in far.message
+    assert "platform.friction" in far.message and "not reached" in far.message
+    assert far.duration == pytest.approx(
+        2000 * 2 * math.pi / limits(paper_platform).motion_onset_speed
+    )
 
 
 def test_plan_shows_itself_and_is_exported(paper_platform: Case) -> None:
@@ -157,6 +165,15 @@ def test_plan_shows_itself_and_is_exported(paper_platform: Case) -> None:
     json.dumps(d, allow_nan=False)
     assert d["status"] == plan.status.value and d["speeds"] == list(TWO)
     assert list(d["predicted_std_errors"]) == list(MU_M)
+    # the curve ends at the plan's duration with the plan's numbers, and falls before it
+    assert plan.curve_durations[-1] == pytest.approx(plan.duration)
+    for key in MU_M:
+        curve = plan.curve_std_errors[key]
+        assert curve[-1] == pytest.approx(plan.predicted_std_errors[key], rel=1e-6)
+        assert all(a >= b for a, b in itertools.pairwise(curve))  # type: ignore[operator]
+    fig = plan.plot()
+    (ax,) = fig.axes
+    assert "[ms]" in ax.get_xlabel() and "[%]" in ax.get_ylabel()
 
 
 # -- the command ---------------------------------------------------------------------------
