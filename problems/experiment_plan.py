@@ -461,7 +461,7 @@ def plan_experiment(
     if duration < min_duration:
         raise ValueError(
             f"duration: {duration:g} s is below {MIN_SPAN_PERIODS:g} periods of the slowest "
-            f"speed ({min_duration:.3g} s)"
+            f"speed ({min_duration * 1e3:.4g} ms)"
         )
     if duration * sample_rate < 20:
         raise ValueError("duration: fewer than 20 samples per trace")
@@ -520,7 +520,7 @@ def plan_experiment(
     if duration > min(caps):
         notes.append(
             f"identify fits at most {MAX_FIT_PERIODS} periods after contact "
-            f"({min(caps):.3g} s at {max(ws):.1f} rad/s): the prediction counts only those"
+            f"({min(caps) * 1e3:.4g} ms at {max(ws):.1f} rad/s): the prediction counts only those"
         )
     steps = max(t.step for t in used if t is not None)
     if steps > 1:
@@ -540,15 +540,16 @@ def plan_experiment(
             if (pred.se[k] or math.inf) > wanted[k]
         )
         message = (
-            f"the targets are not reached at {duration:.3g} s per trace ({message}); a "
-            f"longer baseline before contact ({baseline:.3g} s) or more speeds may help"
+            f"the targets are not reached at {duration * 1e3:.4g} ms per trace ({message}); a "
+            f"longer baseline before contact ({baseline * 1e3:.4g} ms) or more speeds may help"
         )
     else:
         rel = {k: float(pred.se[k]) / abs(values[k]) for k in keys if values[k]}  # type: ignore[arg-type]
         worst = max(rel, key=lambda k: rel[k])
         how = "recommended " if given is None else ""
         message = (
-            f"{len(ws)} trace(s) at the {how}speeds, {duration:.3g} s each: largest relative "
+            f"{len(ws)} trace(s) at the {how}speeds, {duration * 1e3:.4g} ms each: largest "
+            "relative "
             f"standard error {rel[worst]:.3g} ({worst})"
         )
         if wanted:

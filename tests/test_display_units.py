@@ -103,6 +103,14 @@ def test_the_scanner_finds_a_second_unit() -> None:
         ["limits", "planar/paper-robot-planar"],
         ["simulate", "planar/paper-robot-planar", "--duration", "0.2"],
         ["identify", "identify-example", "design/cases/identify-example-trace.csv"],
+        [
+            "plan",
+            "paper-platform",
+            "--speeds",
+            "930,1060",
+            "--fit",
+            "platform.friction,platform.mass",
+        ],
     ],
     ids=lambda a: " ".join(a) if isinstance(a, list) else a,
 )

@@ -131,6 +131,12 @@ FAMILIES: dict[str, Callable[[], Any]] = {
         _unreachable("worked-example-robust"), with_yield=False
     ),
     "identification": _identification,
+    "plan ok": lambda: cp.plan_experiment(
+        _case("paper-platform"), "platform.friction,platform.mass", (930.0, 1060.0)
+    ),
+    "plan not_identifiable": lambda: cp.plan_experiment(
+        _case("paper-platform"), "actuator.eccentric_mass,actuator.eccentricity", (930.0,)
+    ),
     "study ok": lambda: _study({"ok": 2}),
     "study failures": lambda: _study({"ok": 1, "infeasible": 1}),
 }
