@@ -546,11 +546,11 @@ def plan_experiment(
     else:
         rel = {k: float(pred.se[k]) / abs(values[k]) for k in keys if values[k]}  # type: ignore[arg-type]
         worst = max(rel, key=lambda k: rel[k])
-        how = "recommended " if given is None else ""
+        how = "recommended" if given is None else "given"
+        traces_at = "one trace" if len(ws) == 1 else f"{len(ws)} traces"
         message = (
-            f"{len(ws)} trace(s) at the {how}speeds, {duration * 1e3:.4g} ms each: largest "
-            "relative "
-            f"standard error {rel[worst]:.3g} ({worst})"
+            f"{traces_at} at the {how} speeds, {duration * 1e3:.4g} ms each after contact: "
+            f"largest relative standard error {rel[worst]:.3g} ({worst})"
         )
         if wanted:
             message += "; the shortest duration meeting every target"
