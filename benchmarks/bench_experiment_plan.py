@@ -7,9 +7,13 @@ noise (the plan's defaults):
 1. per speed (930 and 1060 rad/s, one trace each), N noise draws of ``synthetic_trace``
    fitted by ``identify``: the rms error of the estimates about the truth and the mean
    reported standard error against the plan's prediction (issue 21: within a factor 3);
-2. the two speeds together: the plan's prediction against the two single-trace fits'
-   covariances combined (each trace has its own contact time and offset, so the keys'
-   information adds), per draw;
+2. the two speeds together, a diagnostic and not a check: the plan's prediction against
+   the two single-trace fits' covariances combined, (C₁⁻¹ + C₂⁻¹)⁻¹ (each trace has its
+   own contact time and offset, so the keys' information adds).  Each C_i is nearly
+   singular along the ridge μ·M_t² and is taken at its own estimate, which lies up to
+   two standard errors along the ridge: the angle between the two ridges, and so the
+   combination, moves a lot from draw to draw.  The check of two speeds is the joint fit
+   of several traces (identify with two traces), not this;
 3. the wall and CPU time of ``plan`` with given speeds, recommending speeds, and with a
    target.
 
@@ -103,13 +107,11 @@ def main() -> int:
         pred = both.predicted_std_errors[k]
         vals = [c[j] for c in combined]
         lo, hi = (min(vals), max(vals)) if vals else (float("nan"), float("nan"))
-        good = pred is not None and bool(vals) and 1 / 3 < lo / pred and hi / pred < 3
-        ok = ok and good
-        rows2.append([k, f"{pred:.4g}", f"{lo:.4g} … {hi:.4g}", n, "yes" if good else "NO"])
-    section.heading("2. Two speeds together (930 and 1060 rad/s)")
+        median = float(np.median(vals)) if vals else float("nan")
+        rows2.append([k, f"{pred:.4g}", f"{median:.4g}", f"{lo:.4g} … {hi:.4g}", n])
+    section.heading("2. Two speeds together (930 and 1060 rad/s): a diagnostic, not a check")
     section.table(
-        ["key", "predicted se", "identify's combined se (range over draws)", "draws",
-         "within ×3"], rows2,
+        ["key", "predicted se", "combined se: median", "range over draws", "draws"], rows2,
     )  # fmt: skip
     for row in rows2:
         print(" | ".join(str(c) for c in row))
@@ -134,7 +136,12 @@ def main() -> int:
         "noise), 0.5 s before and 2 s after contact, 5 kHz, 2 mN; identify started at the "
         "truth (μ = 0.4, M = 0.1 kg). The machine is shared: wall times vary with its load."
     )
-    section.note(f"every check within a factor 3: {'yes' if ok else 'NO'}")
+    section.note(
+        "Part 2 combines two nearly singular covariances taken at estimates that lie apart "
+        "along the ridge μ·M_t²: its spread is that of the ridges' angle, not of the plan "
+        "(the two-speed check is identify's joint fit of both traces)."
+    )
+    section.note(f"every check of part 1 within a factor 3: {'yes' if ok else 'NO'}")
     section.write()
     return 0 if ok else 1
 

@@ -224,29 +224,20 @@ def test_bad_plan_input_is_one_line_and_exit_2(
 
 # -- against identify ------------------------------------------------------------------------
 @pytest.mark.slow
-def test_predictions_match_identify_at_each_speed_and_together(paper_platform: Case) -> None:
-    covariances = []
-    for speed in TWO:
-        plan = plan_experiment(paper_platform, MU_M, (speed,), baseline=BASELINE)
-        at = replace_dotted(paper_platform, {"actuator.speed": speed})
-        result = identify(at, _trace(paper_platform, speed, seed=11), MU_M)
-        assert result.status == IdentificationStatus.OK, result.message
-        se = np.array([result.std_errors[k] for k in MU_M], dtype=float)
-        for key, reported in zip(MU_M, se, strict=True):
-            predicted = plan.predicted_std_errors[key]
-            assert predicted is not None
-            assert 1 / 3 < reported / predicted < 3, (speed, key, reported, predicted)
-        corr = np.array([row[:2] for row in result.correlation[:2]], dtype=float)
-        covariances.append(corr * np.outer(se, se))
-    # each trace has its own contact time and offset, so the keys' information of the two
-    # traces together is the sum of each fit's marginal information: identify's two
-    # covariances combined are the two-speed experiment's, independent of the plan's sum
-    combined = np.linalg.inv(sum(np.linalg.inv(c) for c in covariances))
-    both = plan_experiment(paper_platform, MU_M, TWO, baseline=BASELINE)
-    for i, key in enumerate(MU_M):
-        predicted = both.predicted_std_errors[key]
-        assert predicted is not None
-        assert 1 / 3 < math.sqrt(combined[i, i]) / predicted < 3, (key, combined, predicted)
+@pytest.mark.parametrize("speed", TWO)
+def test_one_speed_prediction_matches_identify_within_a_factor_3(
+    paper_platform: Case, speed: float
+) -> None:
+    # the two-speed experiment needs identify's joint fit of several traces; at one speed
+    # the prediction is checked against identify's own Fisher errors at its estimate
+    plan = plan_experiment(paper_platform, MU_M, (speed,), baseline=BASELINE)
+    at = replace_dotted(paper_platform, {"actuator.speed": speed})
+    result = identify(at, _trace(paper_platform, speed, seed=11), MU_M)
+    assert result.status == IdentificationStatus.OK, result.message
+    for key in MU_M:
+        predicted, reported = plan.predicted_std_errors[key], result.std_errors[key]
+        assert predicted is not None and reported is not None
+        assert 1 / 3 < reported / predicted < 3, (key, reported, predicted)
 
 
 @pytest.mark.slow
