@@ -105,12 +105,6 @@ JSON_KEYS: tuple[tuple[str, str, str], ...] = (
         "m/s",
         "v_free: mean velocity with no load at the case speed; null past lift-off",
     ),
-    (
-        "tipping_speed",
-        "rad/s",
-        "lowest ω at which a support of the held platform unloads in the cycle "
-        "([platform.geometry]); null without geometry",
-    ),
 )
 
 
@@ -273,7 +267,6 @@ class OperatingLimits:
             "blocking_force": self.blocking_force,
             "max_load_mass": self.max_load_mass,
             "free_velocity": self.free_velocity,
-            "tipping_speed": self.tipping_speed,
         }
 
 

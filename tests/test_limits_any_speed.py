@@ -153,7 +153,8 @@ def test_past_the_tipping_speed_is_tipping_with_the_held_values_null(paper_platf
     past = cp.limits(replace_dotted(case, {"actuator.speed": 1.01 * expected}))
     data = past.to_dict()
     assert data["status"] == "tipping" and not past.ok
-    assert data["tipping_speed"] == pytest.approx(expected, rel=1e-12)
+    assert past.tipping_speed == pytest.approx(expected, rel=1e-12)
+    assert f"{expected:.1f} rad/s" in data["message"]
     assert math.isnan(data["blocking_force"]) and math.isnan(data["max_load_mass"])
     assert math.isfinite(data["free_velocity"])
     assert "tipping speed" in data["message"]
