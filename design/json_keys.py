@@ -303,35 +303,61 @@ _IDENTIFY: tuple[Key, ...] = (
     ),
     ("std_errors", "table", "standard error of each estimate (Fisher information), same units"),
     (
+        "intervals",
+        "table",
+        "the 95 % interval [low, high] of each estimate, same units; null if not "
+        "identifiable; found by `interval_method`",
+    ),
+    (
+        "interval_method",
+        "table",
+        "how each interval was found: `fisher` (estimate ± 1.96 std errors) or `profile` "
+        "(profile likelihood, likelihood ratio χ²₁ 3.84: where a key's |correlation| with "
+        "another exceeds 0.95 or it lies within 2 std errors of its search bound); null if "
+        "not identifiable",
+    ),
+    (
         "correlation",
         "–",
         "correlation matrix of the fit: rows and columns are the keys of `estimates` in "
         "their order, then the first-contact time and the sensor offset (every estimated "
-        "quantity but the noise); null entries in the row and column of a key that is not "
-        "identifiable",
+        "quantity but the noise; several traces: `traces[i].contact_time`, "
+        "`traces[i].sensor_offset` for each trace in order); null entries in the row and "
+        "column of a key that is not identifiable",
     ),
-    ("contact_time", "s", "first-contact time t_c in the trace's time base"),
-    ("sensor_offset", "N", "constant offset of the force sensor"),
+    (
+        "contact_time",
+        "s",
+        "first-contact time t_c in the trace's time base (null with several traces: see `traces`)",
+    ),
+    (
+        "sensor_offset",
+        "N",
+        "constant offset of the force sensor (null with several traces: see `traces`)",
+    ),
     (
         "noise_std",
         "N",
         "standard deviation of the white measurement noise, sqrt(RSS/(N − P)); the gate "
-        "compares it with the trace's own noise (docs/identification.md)",
+        "compares it with the trace's own noise (docs/identification.md); null with "
+        "several traces (each has its own: `traces`)",
     ),
-    ("residual_rms", "N", "RMS of trace minus fitted model"),
+    ("residual_rms", "N", "RMS of trace minus fitted model (null with several traces)"),
     (
         "samples",
         "–",
-        f"number of trace samples fitted (at most {MAX_FIT_SAMPLES:,}, every m-th, up to "
-        f"{MAX_FIT_PERIODS:,} periods after the contact window)",
+        f"number of trace samples fitted, over every trace (at most {MAX_FIT_SAMPLES:,} in "
+        f"all, every m-th, up to {MAX_FIT_PERIODS:,} periods after the contact window)",
     ),
     _status(IdentificationStatus)[1],
     (
         "traces",
         "list",
-        "one entry per trace: `file`, `speed` (rad/s), `samples`, `contact_time` (s), "
-        "`sensor_offset` (N), `noise_std` (N), `residual_rms` (N), `status`; with one trace "
-        "the same values as the top-level keys",
+        "one entry per trace, in the order given: `file`, `speed` (rad/s, `--speeds`), "
+        "`samples`, `contact_time` (s), `sensor_offset` (N), `noise_std` (N, sqrt(RSS_i/(n_i "
+        "− 2 − K n_i/N)), K fitted keys), `residual_rms` (N), `status` (the verdict on that "
+        "trace: the gate against its own noise, its contact time and offset; the top-level "
+        "status is the worst); with one trace the same values as the top-level keys",
     ),
 )
 

@@ -96,13 +96,16 @@ class TraceCheckError(ValueError):
     """A trace that cannot be what the case describes: ``column``, ``reason``.
 
     ``column`` is "time" or "force" (the reader names the file's column), ``reason``
-    one line that names the likely mistake.
+    one line that names the likely mistake, ``trace`` the index of the trace among
+    several.
     """
 
     def __init__(self, column: str, reason: str) -> None:
         super().__init__(f"{column}: {reason}")
         self.column = column
         self.reason = reason
+        #: the index of the trace among several (set by ``identify``)
+        self.trace = 0
 
 
 def noise_level(force: np.ndarray) -> float:
@@ -453,12 +456,16 @@ def check_trace(case: Case, trace: ForceTrace) -> None:
         )
 
 
-def fit_window(trace: ForceTrace, onset: ContactOnset, period: float) -> tuple[ForceTrace, str]:
+def fit_window(
+    trace: ForceTrace, onset: ContactOnset, period: float, share: int = 1
+) -> tuple[ForceTrace, str]:
     """The part of the trace the fit uses, and a note for the message ("" when all).
 
     The samples up to :data:`MAX_FIT_PERIODS` periods after the contact window, then
-    every m-th of them so that at most :data:`MAX_FIT_SAMPLES` remain.
+    every m-th of them so that at most :data:`MAX_FIT_SAMPLES` / ``share`` remain (a
+    joint fit of ``share`` traces shares the cap among them).
     """
+    max_samples = MAX_FIT_SAMPLES // max(share, 1)
     t, y = trace.time, trace.force
     end = onset.high + MAX_FIT_PERIODS * period
     keep = np.flatnonzero(t <= end)
@@ -468,12 +475,13 @@ def fit_window(trace: ForceTrace, onset: ContactOnset, period: float) -> tuple[F
             f"fitted up to {_n(end)} s, {MAX_FIT_PERIODS} periods after the contact window "
             f"(the cap MAX_FIT_PERIODS), of a trace to {_n(float(t[-1]))} s"
         )
-    step = math.ceil(len(keep) / MAX_FIT_SAMPLES)
+    step = math.ceil(len(keep) / max_samples)
     if step > 1:
         keep = keep[::step]
+        shared = "" if share <= 1 else f", shared among {share} traces"
         notes.append(
             f"one sample in {step} fitted, {len(keep):,} in all (the cap MAX_FIT_SAMPLES "
-            f"= {MAX_FIT_SAMPLES:,})"
+            f"= {MAX_FIT_SAMPLES:,}{shared})"
         )
     if not notes:
         return trace, ""

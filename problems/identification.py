@@ -406,6 +406,19 @@ class IdentificationResult:
     causes: tuple[
         str, ...
     ] = ()  # model_mismatch: fixed keys that could explain it, likeliest first
+    #: the 95 % interval of each fitted key (None: not identifiable), case units
+    intervals: dict[str, tuple[float, float] | None] = field(default_factory=dict)
+    #: how each interval was found: "fisher" (estimate ± 1.96 std errors) or "profile"
+    #: (the profile likelihood; module docstring, "Intervals")
+    interval_method: dict[str, str | None] = field(default_factory=dict)
+    #: several traces: the fit seen from each trace (its own contact time, offset, noise,
+    #: fit and verdict); () for one trace, whose values are the top-level ones
+    traces: tuple[IdentificationResult, ...] = field(default=(), repr=False)
+
+    @property
+    def trace_results(self) -> tuple[IdentificationResult, ...]:
+        """The fit seen from each trace: :attr:`traces`, or (self,) for one trace."""
+        return self.traces or (self,)
 
     @property
     def ok(self) -> bool:
@@ -455,6 +468,11 @@ class IdentificationResult:
             "status": self.status.value,
             "estimates": dict(self.estimates),
             "std_errors": dict(self.std_errors),
+            "intervals": {
+                k: None if v is None else [float(v[0]), float(v[1])]
+                for k, v in self.intervals.items()
+            },
+            "interval_method": dict(self.interval_method),
             "correlation": [list(row) for row in self.correlation],
             "contact_time": self.contact_time,
             "sensor_offset": self.sensor_offset,
@@ -464,28 +482,38 @@ class IdentificationResult:
             "message": self.message,
             "traces": [
                 {
-                    "file": self.source,
-                    "speed": self.case.actuator.speed,
-                    "samples": self.samples,
-                    "contact_time": self.contact_time,
-                    "sensor_offset": self.sensor_offset,
-                    "noise_std": self.noise_std,
-                    "residual_rms": self.residual_rms,
-                    "status": self.status.value,
+                    "file": view.source,
+                    "speed": view.case.actuator.speed,
+                    "samples": view.samples,
+                    "contact_time": view.contact_time,
+                    "sensor_offset": view.sensor_offset,
+                    "noise_std": view.noise_std,
+                    "residual_rms": view.residual_rms,
+                    "status": view.status.value,
                 }
+                for view in self.trace_results
             ],
         }
 
     def plot(self) -> Figure:
-        """A figure of the trace with the fitted model force, and the residuals (mN).
+        """A figure of every trace with the fitted model force, and its residuals (mN
+        against ms): one pair of panels per trace.
 
         Built on :class:`matplotlib.figure.Figure` directly: pyplot and the global
         backend are left alone.
         """
         from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(8.0, 5.5), layout="constrained")
-        top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(2.2, 1.0))
+        views = self.trace_results
+        fig = Figure(figsize=(8.0, 5.5 * len(views)), layout="constrained")
+        axes = fig.subplots(2 * len(views), 1, height_ratios=(2.2, 1.0) * len(views))
+        for i, view in enumerate(views):
+            view._plot_pair(axes[2 * i], axes[2 * i + 1], several=len(views) > 1)
+        return fig
+
+    def _plot_pair(self, top: Any, bottom: Any, *, several: bool) -> None:
+        """The trace with its fit (``top``) and the residuals (``bottom``)."""
+        bottom.sharex(top)
         t = self.time * 1e3  # ms, the time unit of every display (models.display.UNITS)
         top.plot(t, self.force * 1e3, ".", ms=1.5, color="0.55", label="trace", rasterized=True)
         if np.all(np.isfinite(self.fit)):
@@ -497,32 +525,55 @@ class IdentificationResult:
             top.plot([], [], color="C2", ls="--", lw=0.8, label="first contact $t_c$")
         top.set_ylabel("contact force $F_c$ [mN]")
         top.legend(loc="lower right")
-        name = self.source.replace("\\", "/").rsplit("/", 1)[-1]
-        top.set_title(f"{name}: {self.status.value}", fontsize=10)
+        speed = f" at ω = {self.case.actuator.speed:.5g} rad/s" if several else ""
+        top.set_title(f"{_name(self.source)}{speed}: {self.status.value}", fontsize=10)
         bottom.axhline(0.0, color="k", lw=0.6)
         bottom.set_ylabel("residual [mN]")
         bottom.set_xlabel("time t [ms]")
-        return fig
 
 
 @dataclass
 class _Problem:
-    """Variables θ of the least-squares problem: scaled keys, t_c / T, c / σ̂."""
+    """Variables θ of the least-squares problem: the scaled keys, then per trace t_c / T_i
+    and c / σ̂_i (:meth:`tc_index`).
+
+    The residuals of trace i are (F − y) / (σ̂_i / w_i): σ̂_i the trace's noise level (the
+    scale of its offset), w_i = σ̂_i / σ_i its weight in the joint likelihood, σ_i its
+    noise standard deviation at the current estimate (1 for one trace: the weight does
+    not move the optimum).
+    """
 
     case: Case
-    trace: ForceTrace
+    traces: tuple[ForceTrace, ...]
+    cases: tuple[Case, ...]  # the case at each trace's motor speed
     keys: tuple[str, ...]
     start: np.ndarray  # case units, the start values of the keys
     scale: np.ndarray  # case units per unit of θ
     coupled: int  # index of platform.friction_static fitted as μ_s − μ >= 0, or −1
-    sigma0: float  # N, the residual scale (noise level of the trace)
+    sigma0: np.ndarray  # N per trace, the residual scale (noise level of the trace)
+    weight: np.ndarray  # per trace, w_i = σ̂_i / σ_i
     averaged: bool = False  # the period-averaged (ripple-free) forward model
     evaluations: int = 0
     cache: dict[bytes, TraceForce] = field(default_factory=dict)
 
+    def period(self, i: int) -> float:
+        return self.cases[i].period
+
+    def tc_index(self, i: int) -> int:
+        """Index of trace i's t_c / T_i in θ (its c / σ̂_i follows)."""
+        return len(self.keys) + 2 * i
+
+    def rows(self, i: int) -> slice:
+        """Rows of trace i in the stacked residual vector."""
+        start = sum(tr.samples for tr in self.traces[:i])
+        return slice(start, start + self.traces[i].samples)
+
     @property
-    def period(self) -> float:
-        return self.case.period
+    def samples(self) -> int:
+        return sum(tr.samples for tr in self.traces)
+
+    def residual_scale(self, i: int) -> float:
+        return float(self.sigma0[i] / self.weight[i])
 
     def values(self, theta: np.ndarray) -> np.ndarray:
         """Case-unit values of the keys at θ (μ_s = μ + excess when both are fitted)."""
@@ -539,59 +590,106 @@ class _Problem:
             a[self.coupled, i] = self.scale[i]
         return a
 
-    def case_at(self, theta: np.ndarray) -> Case:
-        return replace_dotted(
-            self.case, dict(zip(self.keys, self.values(theta).tolist(), strict=True))
-        )
+    def case_at(self, theta: np.ndarray, i: int | None = None) -> Case:
+        """The case with the keys at θ (at trace i's speed; the given case for None)."""
+        base = self.case if i is None else self.cases[i]
+        return replace_dotted(base, dict(zip(self.keys, self.values(theta).tolist(), strict=True)))
 
-    def model(self, theta: np.ndarray) -> TraceForce:
-        key = theta.tobytes() + bytes([self.averaged])
+    def model(self, theta: np.ndarray, i: int = 0) -> TraceForce:
+        j = self.tc_index(i)
+        key = theta[: len(self.keys)].tobytes() + theta[j : j + 2].tobytes()
+        key += bytes([self.averaged, i % 256])
         if key not in self.cache:
-            if len(self.cache) > 8:
+            if len(self.cache) > 8 * len(self.traces):
                 self.cache.clear()
             self.evaluations += 1
-            tc = float(theta[-2]) * self.period
-            c = float(theta[-1]) * self.sigma0
+            tc = float(theta[j]) * self.period(i)
+            c = float(theta[j + 1]) * self.sigma0[i]
             self.cache[key] = trace_force(
-                self.case_at(theta), self.trace.time, tc, c, averaged=self.averaged
+                self.case_at(theta, i), self.traces[i].time, tc, c, averaged=self.averaged
             )
         return self.cache[key]
 
+    def rss(self, theta: np.ndarray) -> np.ndarray:
+        """Σ (y − F)² of every trace at θ [N²] (∞ where the forward model fails)."""
+        out = np.full(len(self.traces), np.inf)
+        for i, trace in enumerate(self.traces):
+            try:
+                r = trace.force - self.model(theta, i).force
+            except (ForwardModelError, ParameterError):
+                continue
+            out[i] = float(r @ r)
+        return out
+
     def residuals(self, theta: np.ndarray) -> np.ndarray:
-        try:
-            f = self.model(theta).force
-        except (ForwardModelError, ParameterError):
-            f = np.full_like(self.trace.force, float(theta[-1]) * self.sigma0)
-            f += 10.0 * (np.max(self.trace.force) - np.min(self.trace.force))
-        return (f - self.trace.force) / self.sigma0
+        parts = []
+        for i, trace in enumerate(self.traces):
+            try:
+                f = self.model(theta, i).force
+            except (ForwardModelError, ParameterError):
+                f = np.full_like(trace.force, float(theta[self.tc_index(i) + 1]) * self.sigma0[i])
+                f += 10.0 * (np.max(trace.force) - np.min(trace.force))
+            parts.append((f - trace.force) / self.residual_scale(i))
+        return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
     def jacobian(self, theta: np.ndarray, held: Sequence[int] = ()) -> np.ndarray:
         """∂r/∂θ: forward differences for the keys, exact for t_c and c (``held``: key
         columns left at 0, not simulated)."""
         n = len(self.keys)
-        jac = np.zeros((self.trace.samples, n + 2))
-        try:
-            base = self.model(theta)
-        except (ForwardModelError, ParameterError):
-            return np.zeros((self.trace.samples, n + 2))
-        for i in range(n):
-            if i in held:
+        jac = np.zeros((self.samples, n + 2 * len(self.traces)))
+        for i in range(len(self.traces)):
+            block = jac[self.rows(i)]
+            try:
+                base = self.model(theta, i)
+            except (ForwardModelError, ParameterError):
                 continue
-            step = FD_STEP * max(abs(float(theta[i])), 1.0)
-            for sign in (1.0, -1.0):
-                th = theta.copy()
-                th[i] += sign * step
-                try:
-                    jac[:, i] = sign * (self.model(th).force - base.force) / step
-                    break
-                except (ForwardModelError, ParameterError):
-                    jac[:, i] = 0.0
-        jac[:, n] = -base.slope * self.period
-        jac[:, n + 1] = self.sigma0
-        return jac / self.sigma0
+            for k in range(n):
+                if k in held:
+                    continue
+                step = FD_STEP * max(abs(float(theta[k])), 1.0)
+                for sign in (1.0, -1.0):
+                    th = theta.copy()
+                    th[k] += sign * step
+                    try:
+                        block[:, k] = sign * (self.model(th, i).force - base.force) / step
+                        break
+                    except (ForwardModelError, ParameterError):
+                        block[:, k] = 0.0
+            j = self.tc_index(i)
+            block[:, j] = -base.slope * self.period(i)
+            block[:, j + 1] = self.sigma0[i]
+            block /= self.residual_scale(i)
+        return jac
+
+    def fisher_jacobian(self, theta: np.ndarray) -> np.ndarray:
+        """∂F/∂θ [N per unit θ] at the sample times of every trace, its t_c columns the
+        slope of the period-averaged force (module docstring, "wells")."""
+        jac = self.jacobian(theta)
+        for i, trace in enumerate(self.traces):
+            rows = self.rows(i)
+            jac[rows] *= self.residual_scale(i)
+            model = self.model(theta, i)
+            T = self.period(i)
+            j = self.tc_index(i)
+            s_model = trace.time - float(theta[j]) * T + model.start_delay
+            jac[rows, j] = -_averaged(model.simulation, s_model, T)[1] * T
+        return jac
+
+    def physical_jacobian(self) -> np.ndarray:
+        """∂(keys, t_c, c …)/∂θ: the map from θ to the physical unknowns (case units, s, N)."""
+        npar = len(self.keys) + 2 * len(self.traces)
+        a = np.eye(npar)
+        a[: len(self.keys), : len(self.keys)] = self.value_jacobian()
+        for i in range(len(self.traces)):
+            j = self.tc_index(i)
+            a[j, j] = self.period(i)
+            a[j + 1, j + 1] = self.sigma0[i]
+        return a
 
 
-def _problem(case: Case, trace: ForceTrace, keys: tuple[str, ...]) -> _Problem:
+def _problem(
+    case: Case, cases: Sequence[Case], traces: Sequence[ForceTrace], keys: tuple[str, ...]
+) -> _Problem:
     start = np.array([_case_value(case, k) for k in keys], dtype=float)
     scale = np.array(
         [max(abs(v), FIT_KEYS[k].floor) for k, v in zip(keys, start, strict=True)], dtype=float
@@ -600,10 +698,22 @@ def _problem(case: Case, trace: ForceTrace, keys: tuple[str, ...]) -> _Problem:
     if "platform.friction_static" in keys and "platform.friction" in keys:
         coupled = keys.index("platform.friction_static")
         scale[coupled] = scale[keys.index("platform.friction")]
-    sigma0 = noise_level(trace.force)
-    span = float(np.max(trace.force) - np.min(trace.force))
-    sigma0 = max(sigma0, 1e-6 * span, 1e-12)
-    return _Problem(case, trace, keys, start, scale, coupled, sigma0)
+    sigma0 = []
+    for trace in traces:
+        level = noise_level(trace.force)
+        span = float(np.max(trace.force) - np.min(trace.force))
+        sigma0.append(max(level, 1e-6 * span, 1e-12))
+    return _Problem(
+        case,
+        tuple(traces),
+        tuple(cases),
+        keys,
+        start,
+        scale,
+        coupled,
+        np.array(sigma0),
+        np.ones(len(traces)),
+    )
 
 
 def _case_value(case: Case, key: str) -> float:
@@ -643,19 +753,23 @@ def _bounds(prob: _Problem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _scan_contact(
-    prob: _Problem, theta_keys: np.ndarray, lo: float, hi: float, points: int
+    prob: _Problem, theta: np.ndarray, i: int, lo: float, hi: float, points: int
 ) -> tuple[float, float]:
-    """(t_c, c) minimising the residual over t_c in [lo, hi] at fixed keys: a scan, refined.
+    """(t_c, c) of trace i minimising its residual over t_c in [lo, hi] at the keys of θ:
+    a scan, refined.
 
     The model at the keys is simulated once, for the earliest t_c; each candidate t_c
     then costs one interpolation, the offset c its closed form (the mean residual).
     """
-    t, y = prob.trace.time, prob.trace.force
-    T = prob.period
-    theta = np.concatenate([theta_keys, [lo / T, 0.0]])
-    base = prob.model(theta)
+    trace = prob.traces[i]
+    t, y = trace.time, trace.force
+    T = prob.period(i)
+    j = prob.tc_index(i)
+    theta = theta.copy()
+    theta[j : j + 2] = (lo / T, 0.0)
+    base = prob.model(theta, i)
     sim = base.simulation
-    at = prob.case_at(theta)
+    at = prob.case_at(theta, i)
     k, b = at.manipulator.stiffness, at.manipulator.damping
     s_c = base.start_delay
     integral = _cumulative(sim)
@@ -672,6 +786,18 @@ def _scan_contact(
     fine = np.linspace(max(grid[best] - step, lo), min(grid[best] + step, hi), 21)
     tc = float(fine[int(np.argmin([rss(float(x))[0] for x in fine]))])
     return tc, rss(tc)[1]
+
+
+def _scan_all(
+    prob: _Problem, theta: np.ndarray, windows: Sequence[tuple[float, float]], points: int
+) -> np.ndarray:
+    """θ with every trace's (t_c, c) from :func:`_scan_contact` over its window [s]."""
+    out = theta.copy()
+    for i, (lo, hi) in enumerate(windows):
+        tc, c = _scan_contact(prob, theta, i, lo, hi, points)
+        j = prob.tc_index(i)
+        out[j : j + 2] = (tc / prob.period(i), c / prob.sigma0[i])
+    return out
 
 
 def _fit(
@@ -706,6 +832,43 @@ def _fit(
     return sol
 
 
+#: the per-trace noise levels σ_i of a joint fit are iterated to the maximum-likelihood
+#: fixed point σ_i² = RSS_i / n_i until every weight moves by less than this ...
+WEIGHT_TOL = 1e-3
+#: ... or this many refits have run
+WEIGHT_ITERATIONS = 6
+
+
+def _reweight(
+    prob: _Problem,
+    sol: Any,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    tol: float = 0.0,
+    held: Sequence[int] = (),
+) -> Any:
+    """The joint maximum likelihood with each trace's σ_i profiled out.
+
+    The log-likelihood profiled over σ_i is −Σ n_i/2 · log(RSS_i / n_i); its stationary
+    points are those of the weighted least squares Σ RSS_i / σ_i² at σ_i² = RSS_i / n_i
+    (the gradients agree there), so the weights are iterated to that fixed point, one
+    refit per step (iteratively reweighted least squares).  One trace: nothing to do.
+    """
+    if len(prob.traces) == 1:
+        return sol
+    for _ in range(WEIGHT_ITERATIONS):
+        rss = prob.rss(sol.x)
+        if not np.all(np.isfinite(rss)):
+            return sol
+        n = np.array([tr.samples for tr in prob.traces], dtype=float)
+        weight = prob.sigma0 / np.sqrt(np.maximum(rss / n, 1e-300))
+        if np.max(np.abs(weight / prob.weight - 1.0)) < WEIGHT_TOL:
+            break
+        prob.weight = weight
+        sol = _fit(prob, sol.x, lower, upper, tol or FIT_TOL, held)
+    return sol
+
+
 #: keys that act mainly on the ripple's shape, not on the period-averaged force: held at
 #: their start values in the averaged stage (it cannot see them)
 RIPPLE_KEYS = ("manipulator.damping", "platform.friction_static")
@@ -732,70 +895,149 @@ def _check_keys(case: Case, fit: Sequence[str] | str) -> tuple[str, ...]:
     return keys
 
 
+#: most traces of one joint fit (memory: the fitted samples are shared among them)
+MAX_TRACES = 16
+
+TraceLike = ForceTrace | tuple[np.ndarray, np.ndarray]
+
+
+def _as_traces(trace: TraceLike | Sequence[TraceLike]) -> tuple[ForceTrace, ...]:
+    """One trace (a ForceTrace or ``(time, force)``) or a sequence of them."""
+    if isinstance(trace, ForceTrace):
+        return (trace,)
+    items: list[Any] = list(trace)
+    if items and all(isinstance(x, ForceTrace | tuple) for x in items):
+        out = tuple(x if isinstance(x, ForceTrace) else ForceTrace(*x) for x in items)
+    else:
+        out = (ForceTrace(*items),)
+    if len(out) > MAX_TRACES:
+        raise ValueError(f"traces: {len(out)} traces, at most {MAX_TRACES} in one fit")
+    return out
+
+
+def _check_speeds(case: Case, speeds: Sequence[float] | None, count: int) -> tuple[float, ...]:
+    if speeds is None:
+        return (float(case.actuator.speed),) * count
+    out = tuple(float(w) for w in speeds)
+    if len(out) != count:
+        raise ValueError(
+            f"speeds: {len(out)} speed{'s' if len(out) != 1 else ''} for {count} "
+            f"trace{'s' if count != 1 else ''} (give one per trace, in order)"
+        )
+    for w in out:
+        if not (math.isfinite(w) and w > 0.0):
+            raise ValueError(f"speeds: {w!r} rad/s is not a positive motor speed")
+    return out
+
+
 def identify(
     case: Case,
-    trace: ForceTrace | tuple[np.ndarray, np.ndarray],
+    trace: TraceLike | Sequence[TraceLike],
     fit: Sequence[str] | str = DEFAULT_FIT,
+    *,
+    speeds: Sequence[float] | None = None,
 ) -> IdentificationResult:
-    """Maximum-likelihood estimates of the ``fit`` case keys from a force trace.
+    """Maximum-likelihood estimates of the ``fit`` case keys from one or several force traces.
 
     Parameters
     ----------
     case : the known parameters and the start values of the fitted keys.
-    trace : a :class:`ForceTrace` (or ``(time, force)`` arrays, s and N).
+    trace : a :class:`ForceTrace` (or ``(time, force)`` arrays, s and N), or a sequence
+        of them: one joint fit, the keys shared, each trace with its own first-contact
+        time, sensor offset and noise level.
     fit : dotted case keys among :data:`FIT_KEYS` (default μ and k), or one string of
         them separated by commas.
+    speeds : the motor speed ω [rad/s] of each trace, in order (default: the case's
+        speed for every trace).
 
     Returns
     -------
     IdentificationResult with status "ok", "not_identifiable" (some keys reported as
-    None, the others valid), "model_mismatch" (the fit is not one the trace supports:
-    residual above the trace's own noise, an estimate on the edge of its range or of
+    None, the others valid), "model_mismatch" (the fit is not one the traces support:
+    a residual above a trace's own noise, an estimate on the edge of its range or of
     the contact window, an offset that is not the baseline) or "failed" (module
-    docstring for the estimator, the checks and the uncertainty).  Raises
-    ``ValueError`` for keys that cannot be fitted and :class:`TraceCheckError` (a
-    ``ValueError``) for a trace that cannot be a push of the case
-    (:func:`~centripush.problems.force_trace.check_trace`).
+    docstring for the estimator, the checks and the uncertainty).  With several traces
+    the verdict is given per trace (:attr:`IdentificationResult.traces`) and the status
+    is the worst of them.  Raises ``ValueError`` for keys that cannot be fitted or
+    speeds that do not match the traces ("speeds: ..."), and :class:`TraceCheckError` (a
+    ``ValueError``; its ``trace`` the index of the trace) for a trace that cannot be a
+    push of the case (:func:`~centripush.problems.force_trace.check_trace`).
     """
-    if not isinstance(trace, ForceTrace):
-        trace = ForceTrace(*trace)
+    traces = _as_traces(trace)
     keys = _check_keys(case, fit)
-    check_trace(case, trace)
-    onset = contact_onset(trace, case.period)
-    used, note = fit_window(trace, onset, case.period)
-    result = _identify(case, used, keys, [], onset)
-    if note:
-        result = replace(result, message=f"{result.message}; {note}")
+    omegas = _check_speeds(case, speeds, len(traces))
+    cases = tuple(
+        case if w == case.actuator.speed else replace_dotted(case, {"actuator.speed": w})
+        for w in omegas
+    )
+    onsets, used, notes = [], [], []
+    for i, (tr, at) in enumerate(zip(traces, cases, strict=True)):
+        try:
+            check_trace(at, tr)
+            onset = contact_onset(tr, at.period)
+        except TraceCheckError as exc:
+            exc.trace = i
+            raise
+        window, note = fit_window(tr, onset, at.period, share=len(traces))
+        onsets.append(onset)
+        used.append(window)
+        if note:
+            notes.append(note if len(traces) == 1 else f"{_name(tr.source)}: {note}")
+    base = cases[0] if len(traces) == 1 else case
+    result = _identify(base, cases, used, keys, [], onsets)
+    if notes:
+        result = replace(result, message="; ".join([result.message, *notes]))
     if result.status == IdentificationStatus.FAILED:
         return result
-    return _judge(result, keys, onset)
+    if len(traces) == 1:
+        return _judge(result, keys, onsets[0])
+    return _judge_traces(result, keys, onsets)
+
+
+def _name(source: str) -> str:
+    """The file name of a trace's source (for messages and titles)."""
+    return source.replace("\\", "/").rsplit("/", 1)[-1]
 
 
 def _identify(
-    case: Case, trace: ForceTrace, keys: tuple[str, ...], held: list[str], onset: ContactOnset
+    case: Case,
+    cases: Sequence[Case],
+    traces: Sequence[ForceTrace],
+    keys: tuple[str, ...],
+    held: list[str],
+    onsets: Sequence[ContactOnset],
 ) -> IdentificationResult:
     starts = {k: _case_value(case, k) for k in keys}
     free = tuple(k for k in keys if k not in held)
-    prob = _problem(case, trace, free)
+    prob = _problem(case, cases, traces, free)
     th_keys, lower, upper = _bounds(prob)
-    T = case.period
-    # the contact time stays in the window the trace itself gives (contact_onset)
-    lo_tc, hi_tc = onset.low, onset.high
-    lower = np.concatenate([lower, [lo_tc / T, -np.inf]])
-    upper = np.concatenate([upper, [hi_tc / T, np.inf]])
+    m, nk = len(traces), len(free)
+    # the contact times stay in the windows the traces themselves give (contact_onset)
+    windows = [(o.low, o.high) for o in onsets]
+    periods = [prob.period(i) for i in range(m)]
+    pairs = list(zip(windows, periods, strict=True))
+    lower = np.concatenate([lower, *[[lo / T, -np.inf] for (lo, _), T in pairs]])
+    upper = np.concatenate([upper, *[[hi / T, np.inf] for (_, hi), T in pairs]])
+    theta = np.concatenate([th_keys, np.zeros(2 * m)])
     try:
         # 1. the period-averaged model: a cost without the ripple's local minima every T,
-        # started from the best scan point at the case values and from the trace's own
-        # onset when they differ by more than a few periods (a two-point multistart)
+        # started from the best scan point at the case values and from the traces' own
+        # onsets when they differ by more than a few periods (a two-point multistart)
         prob.averaged = True
-        tc0, c0 = _scan_contact(prob, th_keys, lo_tc, hi_tc, SCAN_POINTS)
-        starts_tc = [tc0]
-        if abs(onset.time - tc0) > PHASE_PERIODS * T and lo_tc <= onset.time <= hi_tc:
-            starts_tc.append(onset.time)
+        theta0 = _scan_all(prob, theta, windows, SCAN_POINTS)
+        starts_theta = [theta0]
+        alt = theta0.copy()
+        for i, onset in enumerate(onsets):
+            j, T = prob.tc_index(i), periods[i]
+            if abs(onset.time - theta0[j] * T) > PHASE_PERIODS * T and (
+                onset.low <= onset.time <= onset.high
+            ):
+                alt[j] = onset.time / T
+        if not np.array_equal(alt, theta0):
+            starts_theta.append(alt)
         best1 = None
-        for tc_start in starts_tc:
-            theta0 = np.concatenate([th_keys, [tc_start / T, c0 / prob.sigma0]])
-            one = _fit(prob, np.clip(theta0, lower, upper), lower, upper, STAGE1_TOL,
+        for start in starts_theta:
+            one = _fit(prob, np.clip(start, lower, upper), lower, upper, STAGE1_TOL,
                        _ripple_keys(prob))  # fmt: skip
             if best1 is None or one.cost < best1.cost:
                 best1 = one
@@ -803,53 +1045,62 @@ def _identify(
         theta1 = best1.x
         # 2. the ripple's phase: scan t_c within a few periods with the exact model
         prob.averaged = False
-        tc1 = float(theta1[-2]) * T
-        lo1, hi1 = max(tc1 - PHASE_PERIODS * T, lo_tc), min(tc1 + PHASE_PERIODS * T, hi_tc)
-        tc2, c2 = _scan_contact(prob, theta1[:-2], lo1, hi1, 40 * PHASE_PERIODS)
+        theta2 = _scan_all(prob, theta1, _near(prob, theta1, windows), 40 * PHASE_PERIODS)
     except (ForwardModelError, ParameterError) as exc:
-        return _failed(case, trace, keys, starts, f"the forward model fails: {exc}")
-    theta2 = np.clip(np.concatenate([theta1[:-2], [tc2 / T, c2 / prob.sigma0]]), lower, upper)
+        return _failed(case, cases, traces, keys, starts, f"the forward model fails: {exc}")
+    theta2 = np.clip(theta2, lower, upper)
     # 3. the exact model; the wells one period apart (the steady orbit repeats, only the
     # slow rise tells them apart) compared at the fitted keys, the fit moved to a better one
-    sol = _fit(prob, theta2, lower, upper, FIT_TOL)
+    sol = _reweight(prob, _fit(prob, theta2, lower, upper, FIT_TOL), lower, upper)
     theta = sol.x
     for _ in range(PHASE_PERIODS):
-        tc = float(theta[-2]) * T
-        lo1, hi1 = max(tc - PHASE_PERIODS * T, lo_tc), min(tc + PHASE_PERIODS * T, hi_tc)
         try:
-            tc3, c3 = _scan_contact(prob, theta[:-2], lo1, hi1, 40 * PHASE_PERIODS)
+            theta3 = _scan_all(prob, theta, _near(prob, theta, windows), 40 * PHASE_PERIODS)
         except (ForwardModelError, ParameterError):
             break
-        if abs(tc3 - tc) < 0.5 * T:
+        moved = [
+            abs(theta3[prob.tc_index(i)] - theta[prob.tc_index(i)]) * periods[i] >= 0.5 * periods[i]
+            for i in range(m)
+        ]
+        if not any(moved):
             break
-        theta3 = np.clip(np.concatenate([theta[:-2], [tc3 / T, c3 / prob.sigma0]]), lower, upper)
+        for i in range(m):  # a trace whose well stays keeps its fitted (t_c, c)
+            if not moved[i]:
+                j = prob.tc_index(i)
+                theta3[j : j + 2] = theta[j : j + 2]
+        theta3 = np.clip(theta3, lower, upper)
         if float(np.sum(prob.residuals(theta3) ** 2)) >= 2.0 * sol.cost:
             break
         better = _fit(prob, theta3, lower, upper, FIT_TOL)
         if better.cost >= sol.cost:
             break
-        sol, theta = better, better.x
+        sol = _reweight(prob, better, lower, upper)
+        theta = sol.x
     try:
-        model = prob.model(theta)
+        models = [prob.model(theta, i) for i in range(m)]
     except (ForwardModelError, ParameterError) as exc:
-        return _failed(case, trace, keys, starts, f"the forward model fails at the estimate: {exc}")
-    if sol.status < 0:
         return _failed(
-            case, trace, keys, starts, f"least squares failed: {sol.message}", model.force
+            case, cases, traces, keys, starts, f"the forward model fails at the estimate: {exc}"
         )
-    res = trace.force - model.force
-    n, npar = trace.samples, len(free) + 2
-    rss = float(res @ res)
-    sigma = math.sqrt(rss / max(n - npar, 1))
-    # Fisher information in θ: J_θᵀ J_θ / σ² with J_θ = ∂F/∂θ (N per unit θ); the t_c
-    # column is the slope of the period-averaged force (module docstring, "wells")
-    j_theta = prob.jacobian(theta) * prob.sigma0
-    s_model = trace.time - float(theta[-2]) * T + model.start_delay
-    j_theta[:, len(free)] = -_averaged(model.simulation, s_model, T)[1] * T
-    a = np.eye(npar)
-    a[: len(free), : len(free)] = prob.value_jacobian()
-    a[len(free), len(free)] = T
-    a[-1, -1] = prob.sigma0
+    fits = [mo.force for mo in models]
+    if sol.status < 0:
+        return _failed(case, cases, traces, keys, starts, f"least squares failed: {sol.message}",
+                       fits)  # fmt: skip
+    n_i = np.array([tr.samples for tr in traces])
+    n, npar = int(n_i.sum()), nk + 2 * m
+    rss_i = np.array(
+        [float((tr.force - f) @ (tr.force - f)) for tr, f in zip(traces, fits, strict=True)]
+    )
+    rss = float(rss_i.sum())
+    # σ_i with the degrees of freedom shared out by samples (one trace: N − P)
+    sigma_i = np.sqrt(rss_i / np.maximum(n_i - 2 - nk * n_i / n, 1))
+    # Fisher information in θ: Σ_i J_iᵀ J_i / σ_i² with J_i = ∂F/∂θ (N per unit θ) of
+    # trace i; its rows scaled to the first trace's σ, which multiplies the inverse back
+    j_theta = prob.fisher_jacobian(theta)
+    for i in range(1, m):
+        j_theta[prob.rows(i)] *= sigma_i[0] / sigma_i[i]
+    sigma = float(sigma_i[0])
+    a = prob.physical_jacobian()
     # scale columns to unit norm for a meaningful singular-value test
     norms = np.linalg.norm(j_theta, axis=0)
     norms = np.where(norms > 0, norms, 1.0)
@@ -863,10 +1114,11 @@ def _identify(
     values = prob.values(theta)
     null_load = (np.abs(vt[null]) > 0.1).any(axis=0) if null.any() else np.zeros(npar, dtype=bool)
     not_id: dict[str, str] = {}
-    width = upper[: len(free)] - lower[: len(free)]
-    at_bound = (theta[: len(free)] <= lower[: len(free)] + BOUND_TOL * width) | (
-        theta[: len(free)] >= upper[: len(free)] - BOUND_TOL * width
+    width = upper[:nk] - lower[:nk]
+    at_bound = (theta[:nk] <= lower[:nk] + BOUND_TOL * width) | (
+        theta[:nk] >= upper[:nk] - BOUND_TOL * width
     )
+    traces_word = "this trace" if m == 1 else "these traces"
     for i, key in enumerate(free):
         rel = se[i] / abs(values[i]) if values[i] != 0 else math.inf
         if i == prob.coupled:  # μ_s fitted with μ: can the trace tell μ_s − μ from 0?
@@ -885,13 +1137,12 @@ def _identify(
             edge = "μ_s = μ" if i == prob.coupled else f"{values[i]:.6g}"
             not_id[key] = f"the fit ran to the end of its range ({edge})"
     if sol.status == 0 and not not_id:  # out of evaluations, and not for want of information
-        return _failed(
-            case, trace, keys, starts, f"least squares did not converge: {sol.message}", model.force
-        )
+        return _failed(case, cases, traces, keys, starts,
+                       f"least squares did not converge: {sol.message}", fits)  # fmt: skip
     if not_id and len(not_id) < len(free):
-        sub = _identify(case, trace, keys, held + list(not_id), onset)
+        sub = _identify(case, cases, traces, keys, held + list(not_id), onsets)
         reasons = "; ".join(
-            f"{k} is not identifiable from this trace ({r})" for k, r in not_id.items()
+            f"{k} is not identifiable from {traces_word} ({r})" for k, r in not_id.items()
         )
         held_txt = ", ".join(f"{k} = {starts[k]:.6g}" for k in not_id)
         msg = f"{reasons}; held at the case value ({held_txt}) while fitting the others"
@@ -899,19 +1150,12 @@ def _identify(
             return sub
         extra = "" if sub.status == IdentificationStatus.OK else "; " + sub.message
         return _replace_status(sub, IdentificationStatus.NOT_IDENTIFIABLE, msg + extra)
-    names = (*keys, "contact_time", "sensor_offset")
-    full_index = {name: i for i, name in enumerate((*free, "contact_time", "sensor_offset"))}
+    nuisance = _nuisance_names(m)
+    names = (*keys, *nuisance)
+    full_index = {name: i for i, name in enumerate((*free, *nuisance))}
     std = np.where(se > 0, se, 1.0)
     corr_free = cov / np.outer(std, std)
-    correlation: list[list[float | None]] = []
-    for ri in names:
-        row: list[float | None] = []
-        for cj in names:
-            if ri in full_index and cj in full_index and ri not in not_id and cj not in not_id:
-                row.append(float(corr_free[full_index[ri], full_index[cj]]))
-            else:
-                row.append(None)
-        correlation.append(row)
+    correlation = _correlation(names, full_index, corr_free, not_id)
     estimates: dict[str, float | None] = {}
     std_errors: dict[str, float | None] = {}
     for key in keys:
@@ -925,37 +1169,284 @@ def _identify(
     if not_id:  # every key: nothing identifiable
         status = IdentificationStatus.NOT_IDENTIFIABLE
         message = "; ".join(
-            f"{k} is not identifiable from this trace ({r})" for k, r in not_id.items()
+            f"{k} is not identifiable from {traces_word} ({r})" for k, r in not_id.items()
         )
+        intervals: dict[str, tuple[float, float] | None] = dict.fromkeys(keys)
+        methods: dict[str, str | None] = dict.fromkeys(keys)
     else:
         status = IdentificationStatus.OK
         message = (
             f"converged after {prob.evaluations} model evaluations; "
             f"residual rms {math.sqrt(rss / n) * 1e3:.3g} mN"
         )
+        intervals, methods, note = _intervals(
+            prob, theta, lower, upper, estimates, std_errors, corr_free, cov_theta
+        )
+        if note:
+            message += f"; {note}"
+    on_bound = tuple(k for i, k in enumerate(free) if at_bound[i] and k not in not_id)
+    views: list[IdentificationResult] = []
+    own = {k: full_index[k] for k in free}
+    for i, trace in enumerate(traces):
+        j = prob.tc_index(i)
+        views.append(
+            IdentificationResult(
+                status=status,
+                message="" if m > 1 else message,
+                estimates=estimates,
+                std_errors=std_errors,
+                correlation=_correlation(
+                    (*keys, "contact_time", "sensor_offset"),
+                    {**own, "contact_time": j, "sensor_offset": j + 1},
+                    corr_free,
+                    not_id,
+                ),
+                contact_time=float(theta[j] * periods[i]),
+                contact_time_std=float(se[j]),
+                sensor_offset=float(theta[j + 1] * prob.sigma0[i]),
+                sensor_offset_std=float(se[j + 1]),
+                noise_std=float(sigma_i[i]),
+                residual_rms=math.sqrt(rss_i[i] / n_i[i]),
+                samples=int(n_i[i]),
+                parameters=(*keys, "contact_time", "sensor_offset"),
+                case=prob.case_at(theta, i) if not not_id else cases[i],
+                start_values=starts,
+                time=trace.time,
+                force=trace.force,
+                fit=fits[i],
+                iterations=prob.evaluations,
+                source=trace.source,
+                on_bound=on_bound,
+                intervals=intervals,
+                interval_method=methods,
+            )
+        )
+    if m == 1:
+        return views[0]
+    return _joint(views, status, message, correlation, names, fitted_case, prob.evaluations)
+
+
+def _near(
+    prob: _Problem, theta: np.ndarray, windows: Sequence[tuple[float, float]]
+) -> list[tuple[float, float]]:
+    """Each trace's t_c ± PHASE_PERIODS periods, inside its window [s]."""
+    out = []
+    for i, (lo, hi) in enumerate(windows):
+        T = prob.period(i)
+        tc = float(theta[prob.tc_index(i)]) * T
+        out.append((max(tc - PHASE_PERIODS * T, lo), min(tc + PHASE_PERIODS * T, hi)))
+    return out
+
+
+def _nuisance_names(count: int) -> tuple[str, ...]:
+    """Names of the per-trace unknowns in the correlation's rows (one trace: as before)."""
+    if count == 1:
+        return ("contact_time", "sensor_offset")
+    return tuple(
+        f"traces[{i}].{name}" for i in range(count) for name in ("contact_time", "sensor_offset")
+    )
+
+
+def _correlation(
+    names: Sequence[str],
+    index: dict[str, int],
+    corr: np.ndarray,
+    not_id: dict[str, str],
+) -> list[list[float | None]]:
+    """The correlation over ``names`` (None in the rows of keys that are not identifiable)."""
+    out: list[list[float | None]] = []
+    for ri in names:
+        row: list[float | None] = []
+        for cj in names:
+            if ri in index and cj in index and ri not in not_id and cj not in not_id:
+                row.append(float(corr[index[ri], index[cj]]))
+            else:
+                row.append(None)
+        out.append(row)
+    return out
+
+
+def _joint(
+    views: Sequence[IdentificationResult],
+    status: IdentificationStatus,
+    message: str,
+    correlation: list[list[float | None]],
+    names: tuple[str, ...],
+    case: Case,
+    evaluations: int,
+) -> IdentificationResult:
+    """The result of a joint fit over several traces from its per-trace views."""
+    first = views[0]
     return IdentificationResult(
         status=status,
         message=message,
-        estimates=estimates,
-        std_errors=std_errors,
+        estimates=first.estimates,
+        std_errors=first.std_errors,
         correlation=correlation,
-        contact_time=float(theta[-2] * T),
-        contact_time_std=float(se[-2]),
-        sensor_offset=float(theta[-1] * prob.sigma0),
-        sensor_offset_std=float(se[-1]),
-        noise_std=sigma,
-        residual_rms=math.sqrt(rss / n),
-        samples=n,
+        contact_time=None,
+        contact_time_std=None,
+        sensor_offset=None,
+        sensor_offset_std=None,
+        noise_std=None,
+        residual_rms=None,
+        samples=sum(v.samples for v in views),
         parameters=names,
-        case=fitted_case,
-        start_values=starts,
-        time=trace.time,
-        force=trace.force,
-        fit=model.force,
-        iterations=prob.evaluations,
-        source=trace.source,
-        on_bound=tuple(k for i, k in enumerate(free) if at_bound[i] and k not in not_id),
+        case=case,
+        start_values=first.start_values,
+        time=np.concatenate([v.time for v in views]),
+        force=np.concatenate([v.force for v in views]),
+        fit=np.concatenate([v.fit for v in views]),
+        iterations=evaluations,
+        source=", ".join(v.source for v in views),
+        on_bound=first.on_bound,
+        intervals=first.intervals,
+        interval_method=first.interval_method,
+        traces=tuple(views),
     )
+
+
+# -- intervals: Fisher, or the profile likelihood where that is poor ---------------------
+#: a key whose |correlation| with another fitted key exceeds this ...
+PROFILE_CORRELATION = 0.95
+#: ... or whose estimate lies within this many standard errors of a search bound gets a
+#: profile-likelihood interval instead of estimate ± 1.96 std errors (the quadratic
+#: approximation of the log-likelihood is poor along a near-confounded direction, and an
+#: interval cannot reach past a bound)
+PROFILE_BOUND_SE = 2.0
+#: the likelihood-ratio threshold of a 95 % interval: the 0.95 quantile of χ² with one
+#: degree of freedom
+PROFILE_CHI2 = 3.841458820694124
+#: the profile's end is accepted when sqrt(Δχ²) is this close to sqrt(PROFILE_CHI2)
+PROFILE_TOL = 0.02
+#: profile refits per side of an interval, at most
+PROFILE_STEPS = 8
+#: least-squares tolerance of a profile refit (a relative cost change of 1e-6 is 0.01 χ²
+#: per 10 000 samples)
+PROFILE_FIT_TOL = 1e-6
+
+
+def _intervals(
+    prob: _Problem,
+    theta: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    estimates: dict[str, float | None],
+    std_errors: dict[str, float | None],
+    corr: np.ndarray,
+    cov_theta: np.ndarray,
+) -> tuple[dict[str, tuple[float, float] | None], dict[str, str | None], str]:
+    """The 95 % interval of every identified key, its method, and a note for the message.
+
+    "fisher": estimate ± 1.96 standard errors.  "profile" where that approximation is
+    poor (:data:`PROFILE_CORRELATION`, :data:`PROFILE_BOUND_SE`): the set of values whose
+    profile likelihood (every other unknown refitted, each trace's σ_i profiled out)
+    lies within :data:`PROFILE_CHI2` of the optimum, −2 log L = Σ n_i log RSS_i.
+    """
+    intervals: dict[str, tuple[float, float] | None] = {}
+    methods: dict[str, str | None] = {}
+    notes: list[str] = []
+    nk = len(prob.keys)
+    for i, key in enumerate(prob.keys):
+        value, se = estimates.get(key), std_errors.get(key)
+        if value is None or se is None:
+            continue
+        intervals[key] = (value - INTERVAL_Z * se, value + INTERVAL_Z * se)
+        methods[key] = "fisher"
+        if i == prob.coupled:  # μ_s = μ + excess: the profile of the excess is not μ_s's
+            continue
+        why = []
+        others = [j for j in range(nk) if j != i and abs(corr[i, j]) > PROFILE_CORRELATION]
+        if others:
+            j = max(others, key=lambda j: abs(corr[i, j]))
+            why.append(f"|correlation| {abs(corr[i, j]):.4g} with {prob.keys[j]}")
+        se_theta = math.sqrt(max(float(cov_theta[i, i]), 0.0))
+        room = min(theta[i] - lower[i], upper[i] - theta[i])
+        if se_theta > 0 and room < PROFILE_BOUND_SE * se_theta:
+            why.append(f"{room / se_theta:.2g} standard errors from its search bound")
+        if not why or se_theta <= 0:
+            continue
+        lo_hi = []
+        closed = True
+        for sign in (-1.0, 1.0):
+            end, shut = _profile_end(prob, theta, lower, upper, i, sign, se_theta)
+            lo_hi.append(end)
+            closed = closed and shut
+        lo_val, hi_val = (float(prob.scale[i] * x) for x in lo_hi)
+        intervals[key] = (lo_val, hi_val)
+        methods[key] = "profile"
+        open_txt = "" if closed else ", open at a search bound"
+        notes.append(f"{key} ({'; '.join(why)}{open_txt})")
+    note = ""
+    if notes:
+        note = (
+            "95 % intervals from the profile likelihood for " + ", ".join(notes)
+            + "; the others estimate ± 1.96 std errors (Fisher)"
+        )  # fmt: skip
+    for key in estimates:
+        intervals.setdefault(key, None)
+        methods.setdefault(key, None)
+    return intervals, methods, note
+
+
+def _neg2_loglik(prob: _Problem, theta: np.ndarray) -> float:
+    """−2 log L with each trace's σ_i profiled out, up to a constant: Σ n_i log RSS_i."""
+    rss = prob.rss(theta)
+    n = np.array([tr.samples for tr in prob.traces], dtype=float)
+    return float(np.sum(n * np.log(np.maximum(rss, 1e-300))))
+
+
+def _profile_end(
+    prob: _Problem,
+    theta: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    i: int,
+    sign: float,
+    se_theta: float,
+) -> tuple[float, bool]:
+    """One end of key i's profile-likelihood interval in θ units, and whether it closed
+    before the search bound.
+
+    Steps d from the optimum: Δ(d) = −2 log L(θ̂_i + sign·d) − (−2 log L(θ̂)), every other
+    unknown refitted from the nearest point inside; the next d from sqrt(Δ), which is
+    linear in d for a quadratic profile (regula falsi once the end is bracketed).
+    """
+    weight = prob.weight.copy()
+    base = _neg2_loglik(prob, theta)
+    bound = upper[i] if sign > 0 else lower[i]
+    room = abs(bound - theta[i])
+    target = math.sqrt(PROFILE_CHI2)
+    inside = (0.0, 0.0, theta)  # (d, sqrt Δ, θ) with Δ below the threshold
+    outside: tuple[float, float] | None = None
+    d = min(INTERVAL_Z * se_theta, room)
+    try:
+        for _ in range(PROFILE_STEPS):
+            th0 = inside[2].copy()
+            th0[i] = theta[i] + sign * d
+            th0 = np.clip(th0, lower, upper)
+            sol = _fit(prob, th0, lower, upper, PROFILE_FIT_TOL, held=(i,))
+            sol = _reweight(prob, sol, lower, upper, PROFILE_FIT_TOL, held=(i,))
+            root = math.sqrt(max(_neg2_loglik(prob, sol.x) - base, 0.0))
+            if abs(root - target) <= PROFILE_TOL * target:
+                return float(theta[i] + sign * d), True
+            if root < target:
+                inside = (d, root, sol.x)
+                if d >= room:
+                    return float(bound), False
+            else:
+                outside = (d, root)
+            if outside is None:  # not bracketed: extrapolate, at least 1.2 × further out
+                step = d * target / max(root, 1e-12)
+                d = min(max(step, 1.2 * d), 4.0 * d, room)
+            else:
+                (d0, r0, _), (d1, r1) = inside, outside
+                d = d0 + (d1 - d0) * (target - r0) / max(r1 - r0, 1e-12)
+        if outside is None:
+            return float(theta[i] + sign * inside[0]), False
+        (d0, r0, _), (d1, r1) = inside, outside
+        return float(theta[i] + sign * (d0 + (d1 - d0) * (target - r0) / max(r1 - r0, 1e-12))), True
+    finally:
+        prob.weight = weight
 
 
 # -- the verdict: goodness of fit and plausibility --------------------------------------
@@ -1140,46 +1631,103 @@ def _judge(
         return result
     note = scale_note(result.case, onset)
     message = "; ".join([*problems, note] if note else problems)
-    if result.status != IdentificationStatus.OK:
+    if result.status != IdentificationStatus.OK and result.message:
         message += f"; besides: {result.message}"
     return replace(
         result, status=IdentificationStatus.MODEL_MISMATCH, message=message, causes=causes
     )
 
 
+#: the order of the verdicts, best first: the joint status is the worst of its traces
+_SEVERITY = (
+    IdentificationStatus.OK,
+    IdentificationStatus.NOT_IDENTIFIABLE,
+    IdentificationStatus.MODEL_MISMATCH,
+    IdentificationStatus.FAILED,
+)
+
+
+def _judge_traces(
+    result: IdentificationResult, keys: tuple[str, ...], onsets: Sequence[ContactOnset]
+) -> IdentificationResult:
+    """The verdict on a joint fit: :func:`_judge` on every trace (the gate against its
+    own noise, its contact time and offset), a fitted key on the edge of its range; the
+    status the worst of them, the message naming each trace that fails."""
+    views = tuple(
+        _judge(replace(view, on_bound=()), keys, onset)
+        for view, onset in zip(result.traces, onsets, strict=True)
+    )
+    problems = [
+        f"{key} = {result.estimates[key]:.6g} ran to the end of its search range (the traces "
+        "ask for a value outside it, or a fixed key is wrong)"
+        for key in result.on_bound
+    ]
+    for i, view in enumerate(views):
+        if view.status == IdentificationStatus.MODEL_MISMATCH:
+            problems.append(f"trace {i + 1} ({_name(view.source)}): {view.message}")
+    status = max((result.status, *(v.status for v in views)), key=_SEVERITY.index)
+    if problems:
+        status = max(status, IdentificationStatus.MODEL_MISMATCH, key=_SEVERITY.index)
+    message = "; ".join(problems)
+    if result.status != IdentificationStatus.OK or not problems:
+        message = "; ".join([*problems, result.message]) if problems else result.message
+    causes = tuple(dict.fromkeys(c for v in views for c in v.causes))
+    return replace(
+        result,
+        status=status,
+        message=message,
+        traces=views,
+        causes=causes,
+        noise_reference=None,
+    )
+
+
 def _replace_status(
     result: IdentificationResult, status: IdentificationStatus, message: str
 ) -> IdentificationResult:
-    return replace(result, status=status, message=message)
+    views = tuple(replace(view, status=status) for view in result.traces)
+    return replace(result, status=status, message=message, traces=views)
 
 
 def _failed(
     case: Case,
-    trace: ForceTrace,
+    cases: Sequence[Case],
+    traces: Sequence[ForceTrace],
     keys: tuple[str, ...],
     starts: dict[str, float],
     message: str,
-    fit: np.ndarray | None = None,
+    fits: Sequence[np.ndarray] | None = None,
 ) -> IdentificationResult:
     names = (*keys, "contact_time", "sensor_offset")
-    return IdentificationResult(
-        status=IdentificationStatus.FAILED,
-        message=message,
-        estimates=dict.fromkeys(keys),
-        std_errors=dict.fromkeys(keys),
-        correlation=[[None] * len(names) for _ in names],
-        contact_time=None,
-        contact_time_std=None,
-        sensor_offset=None,
-        sensor_offset_std=None,
-        noise_std=None,
-        residual_rms=None,
-        samples=trace.samples,
-        parameters=names,
-        case=case,
-        start_values=starts,
-        time=trace.time,
-        force=trace.force,
-        fit=np.full_like(trace.force, np.nan) if fit is None else fit,
-        source=trace.source,
-    )
+    m = len(traces)
+    views = [
+        IdentificationResult(
+            status=IdentificationStatus.FAILED,
+            message=message if m == 1 else "",
+            estimates=dict.fromkeys(keys),
+            std_errors=dict.fromkeys(keys),
+            correlation=[[None] * len(names) for _ in names],
+            contact_time=None,
+            contact_time_std=None,
+            sensor_offset=None,
+            sensor_offset_std=None,
+            noise_std=None,
+            residual_rms=None,
+            samples=trace.samples,
+            parameters=names,
+            case=cases[i],
+            start_values=starts,
+            time=trace.time,
+            force=trace.force,
+            fit=np.full_like(trace.force, np.nan) if fits is None else fits[i],
+            source=trace.source,
+            intervals=dict.fromkeys(keys),
+            interval_method=dict.fromkeys(keys),
+        )
+        for i, trace in enumerate(traces)
+    ]
+    if m == 1:
+        return views[0]
+    every = (*keys, *_nuisance_names(m))
+    empty: list[list[float | None]] = [[None] * len(every) for _ in every]
+    return _joint(views, IdentificationStatus.FAILED, message, empty, every, case, 0)

@@ -37,6 +37,8 @@ JSON_KEYS = {
     "status",
     "estimates",
     "std_errors",
+    "intervals",
+    "interval_method",
     "correlation",
     "contact_time",
     "sensor_offset",

@@ -1,9 +1,12 @@
-"""``centripush identify CASE TRACE``: fit case keys to a measured force trace (docs/model.md §11).
+"""``centripush identify CASE TRACE [TRACE ...]``: fit case keys to measured force traces
+(docs/model.md §11).
 
-``centripush identify CASE TRACE [--fit KEY,KEY,...] [--time-column C] [--force-column C]
-[--json] [--out DIR]`` runs :func:`centripush.problems.identification.identify` on the
-trace (read by :func:`centripush.design.trace.load_trace`) with the case's values as
-the known parameters and the starting point.  ``--json`` prints the object of
+``centripush identify CASE TRACE [TRACE ...] [--speeds W,...] [--fit KEY,KEY,...]
+[--time-column C] [--force-column C] [--json] [--out DIR]`` runs
+:func:`centripush.problems.identification.identify` on the traces (each read by
+:func:`centripush.design.trace.load_trace`; several are one joint fit, ``--speeds``
+their motor speeds in order) with the case's values as the known parameters and the
+starting point.  ``--json`` prints the object of
 docs/model.md §11.  ``--out DIR`` writes ``DIR/fitted.toml`` (the case file with the
 identified values), ``DIR/fit.svg`` (trace, fit and residuals) and ``DIR/report.md``;
 they are written into a temporary folder beside DIR and renamed into place, so DIR
@@ -54,7 +57,17 @@ HELP = "fit case keys (default friction and stiffness) to a measured contact-for
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("case", help="case file (TOML): known parameters and start values")
-    parser.add_argument("trace", help="force trace (CSV with a header row)")
+    parser.add_argument(
+        "trace",
+        nargs="+",
+        help="force trace (CSV with a header row); several traces are one joint fit",
+    )
+    parser.add_argument(
+        "--speeds",
+        default=None,
+        help="comma-separated motor speed of each trace, rad/s, in order (default: the "
+        "case's actuator.speed for every trace)",
+    )
     parser.add_argument(
         "--fit",
         default=",".join(DEFAULT_FIT),
@@ -80,20 +93,50 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _speeds(text: str | None, count: int) -> list[float] | None:
+    """The ``--speeds`` list (None: the case's speed for every trace); exit 2 when bad."""
+    if text is None:
+        return None
+    speeds = []
+    for item in str(text).split(","):
+        try:
+            speeds.append(float(item))
+        except ValueError:
+            raise CaseError("--speeds", text, f"not a number: {item.strip()!r}") from None
+    if len(speeds) != count:
+        raise CaseError(
+            "--speeds",
+            text,
+            f"{len(speeds)} speed{'s' if len(speeds) != 1 else ''} for {count} "
+            f"trace{'s' if count != 1 else ''}: give one per trace, in order",
+        )
+    return speeds
+
+
 def run(args: argparse.Namespace) -> int:
     case = read_case(args.case)
-    trace = load_trace(args.trace, time_column=args.time_column, force_column=args.force_column)
+    paths = list(args.trace)
+    speeds = _speeds(args.speeds, len(paths))
+    traces = [
+        load_trace(path, time_column=args.time_column, force_column=args.force_column)
+        for path in paths
+    ]
     keys = tuple(k.strip() for k in str(args.fit).split(",") if k.strip())
     if args.out is not None:
         claim_out_dir(args.out)  # a bad --out fails before the fit, not after it
     try:
         with elapsed(f"identify {case.name}", enabled=not args.json):
-            result = identify(case, trace, fit=keys)
+            result = identify(case, traces if len(traces) > 1 else traces[0], keys, speeds=speeds)
     except TraceCheckError as exc:  # the trace cannot be a push of this case
-        raise trace_error(exc, args.trace, args.time_column, args.force_column) from None
+        path = paths[exc.trace]
+        raise trace_error(exc, path, args.time_column, args.force_column) from None
     except ValueError as exc:
-        reason = str(exc).removeprefix("fit: ")
-        raise CaseError("--fit", ",".join(keys) or "(none)", reason) from None
+        text = str(exc)
+        if text.startswith("speeds: "):
+            raise CaseError("--speeds", str(args.speeds), text.removeprefix("speeds: ")) from None
+        if text.startswith("traces: "):
+            raise CaseError("TRACE", " ".join(paths), text.removeprefix("traces: ")) from None
+        raise CaseError("--fit", ",".join(keys) or "(none)", text.removeprefix("fit: ")) from None
     if args.out is not None:
         write_outputs(result, args.case, args.out, uncertainty=args.uncertainty)
     if args.json:
@@ -108,11 +151,18 @@ def _fmt(value: float | None, scale: float = 1.0, spec: str = ".6g") -> str:
     return "n/a" if value is None else format(value * scale, spec)
 
 
+def _method(result: IdentificationResult, key: str) -> str:
+    """How the interval of ``key`` was found, for a summary ("profile likelihood" or "")."""
+    return "profile likelihood" if result.interval_method.get(key) == "profile" else "Fisher"
+
+
 def text_summary(result: IdentificationResult) -> str:
-    """The terminal summary: estimates with standard errors and 95 % intervals."""
+    """The terminal summary: estimates with standard errors and 95 % intervals, and the
+    contact time, offset and noise of every trace."""
     lines = [f"identify {result.source}: {result.status.value}", f"  {result.message}"]
     if result.status == IdentificationStatus.MODEL_MISMATCH:
         lines.append(f"  {MISMATCH_NOTE}")
+    intervals = fitted_intervals(result)
     for key, value in result.estimates.items():
         se = result.std_errors[key]
         unit = FIT_KEYS[key].unit
@@ -124,36 +174,53 @@ def text_summary(result: IdentificationResult) -> str:
         kind = display_kind(key)
         shown, factor = UNITS[kind]
         unit = shown or unit.replace("–", "")
+        lo, hi = intervals[key]
         lines.append(
             f"  {key:26s} {value * factor:12.6g} ± {se * factor:.3g} {unit}  "
-            f"(95 %: {(value - INTERVAL_Z * se) * factor:.6g} … "
-            f"{(value + INTERVAL_Z * se) * factor:.6g}; start "
+            f"(95 % {_method(result, key)}: {lo * factor:.6g} … {hi * factor:.6g}; start "
             f"{result.start_values[key] * factor:.6g})"
         )
-    lines.append(
-        f"  {'first contact':26s} {_fmt(result.contact_time, 1e3, '12.4f')} ± "
-        f"{_fmt(result.contact_time_std, 1e3, '.3g')} ms"
-    )
-    lines.append(
-        f"  {'sensor offset':26s} {_fmt(result.sensor_offset, 1e3, '12.4f')} ± "
-        f"{_fmt(result.sensor_offset_std, 1e3, '.3g')} mN"
-    )
-    lines.append(f"  {'noise std':26s} {_fmt(result.noise_std, 1e3, '12.4f')} mN")
-    lines.append(f"  {'residual rms':26s} {_fmt(result.residual_rms, 1e3, '12.4f')} mN")
-    lines.append(f"  {'samples':26s} {result.samples:12d}")
+    views = result.trace_results
+    for i, view in enumerate(views):
+        indent = "  "
+        if len(views) > 1:
+            lines.append(
+                f"  trace {i + 1}: {view.source} at {view.case.actuator.speed:.6g} rad/s: "
+                f"{view.status.value}"
+            )
+            indent = "    "
+        width = 26 if len(views) == 1 else 24
+        lines.append(
+            f"{indent}{'first contact':{width}s} {_fmt(view.contact_time, 1e3, '12.4f')} ± "
+            f"{_fmt(view.contact_time_std, 1e3, '.3g')} ms"
+        )
+        lines.append(
+            f"{indent}{'sensor offset':{width}s} {_fmt(view.sensor_offset, 1e3, '12.4f')} ± "
+            f"{_fmt(view.sensor_offset_std, 1e3, '.3g')} mN"
+        )
+        lines.append(f"{indent}{'noise std':{width}s} {_fmt(view.noise_std, 1e3, '12.4f')} mN")
+        lines.append(
+            f"{indent}{'residual rms':{width}s} {_fmt(view.residual_rms, 1e3, '12.4f')} mN"
+        )
+        lines.append(f"{indent}{'samples':{width}s} {view.samples:12d}")
     return "\n".join(lines)
 
 
 def fitted_intervals(result: IdentificationResult) -> dict[str, tuple[float, float]]:
-    """The 95 % interval (estimate ± 1.96 std errors) of every identified fitted key."""
+    """The 95 % interval of every identified fitted key: ``result.intervals`` (Fisher or
+    profile likelihood), else estimate ± 1.96 std errors."""
     out = {}
     for key, value in result.estimates.items():
         se = result.std_errors[key]
         if value is not None and se is not None:
-            out[key] = (
-                float(value) - INTERVAL_Z * float(se),
-                float(value) + INTERVAL_Z * float(se),
-            )
+            given = result.intervals.get(key)
+            if given is not None:
+                out[key] = (float(given[0]), float(given[1]))
+            else:
+                out[key] = (
+                    float(value) - INTERVAL_Z * float(se),
+                    float(value) + INTERVAL_Z * float(se),
+                )
     return out
 
 
@@ -172,7 +239,7 @@ def _uncertainty_lines(
         return []
     lines = [
         "",
-        "# The fitted keys over their 95 % intervals (estimate ± 1.96 std errors), for a",
+        "# The fitted keys over their 95 % intervals (identify's, Fisher or profile), for a",
         "# robust `centripush optimise` (docs/model.md §10; needs [requirements]).",
     ]
     for key in skipped:
@@ -233,10 +300,14 @@ def fitted_case_toml(
         table_name, _, name = key.partition(".")
         data.setdefault(table_name, {})[name] = float(value)
         head.append(f"# {key} = {value:.6g} ± {se:.2g} {FIT_KEYS[key].unit} (1 standard error)")
-    head.append(
-        f"# first contact {_fmt(result.contact_time)} s, sensor offset "
-        f"{_fmt(result.sensor_offset)} N, noise std {_fmt(result.noise_std)} N"
-    )
+    for view in result.trace_results:
+        where = (
+            "" if not result.traces else f"{view.source} at {view.case.actuator.speed:.6g} rad/s: "
+        )
+        head.append(
+            f"# {where}first contact {_fmt(view.contact_time)} s, sensor offset "
+            f"{_fmt(view.sensor_offset)} N, noise std {_fmt(view.noise_std)} N"
+        )
     body: list[str] = []
     toml_tables(data, "", body)
     body += _uncertainty_lines(result, table, real=uncertainty)
@@ -244,38 +315,54 @@ def fitted_case_toml(
 
 
 def report_markdown(result: IdentificationResult, case_path: str | Path) -> str:
-    """A short report: inputs, estimates with intervals, correlation, the figure."""
+    """A short report: inputs, estimates with intervals, every trace, correlation, the figure."""
+    views = result.trace_results
+    names = ", ".join(Path(v.source).name for v in views)
     lines = [
-        f"# Identification: {Path(case_path).name} from {Path(result.source).name}",
+        f"# Identification: {Path(case_path).name} from {names}",
         "",
         f"Status **{result.status.value}**: {result.message}.",
         "",
-        f"Maximum likelihood under white Gaussian noise over {result.samples} samples; the "
-        "forward model is the hybrid simulation of the case from first contact (platform at "
-        "rest, static object); standard errors from the Fisher information at the optimum.",
+        f"Maximum likelihood under white Gaussian noise over {result.samples} samples"
+        + (f" of {len(views)} traces (one joint fit: the keys shared, each trace with its "
+           "own contact time, offset and noise level)" if len(views) > 1 else "")
+        + "; the forward model is the hybrid simulation of the case from first contact "
+        "(platform at rest, static object); standard errors from the Fisher information at "
+        "the optimum; 95 % intervals from it (estimate ± 1.96 std errors) or, where that "
+        "approximation is poor, from the profile likelihood (column *method*).",
         "",
-        "| parameter | start | estimate | std error | 95 % interval | unit |",
-        "|---|---|---|---|---|---|",
-    ]
+        "| parameter | start | estimate | std error | 95 % interval | method | unit |",
+        "|---|---|---|---|---|---|---|",
+    ]  # fmt: skip
+    intervals = fitted_intervals(result)
     for key, value in result.estimates.items():
         se = result.std_errors[key]
         start = f"{result.start_values[key]:.6g}"
+        unit = FIT_KEYS[key].unit
         if value is None or se is None:
-            lines.append(f"| `{key}` | {start} | not identifiable | – | – | {FIT_KEYS[key].unit} |")
+            lines.append(f"| `{key}` | {start} | not identifiable | – | – | – | {unit} |")
         else:
-            lo, hi = value - INTERVAL_Z * se, value + INTERVAL_Z * se
+            lo, hi = intervals[key]
+            method = result.interval_method.get(key) or "fisher"
             lines.append(
                 f"| `{key}` | {start} | {value:.6g} | {se:.3g} | {lo:.6g} … {hi:.6g} | "
-                f"{FIT_KEYS[key].unit} |"
+                f"{method} | {unit} |"
             )
     lines += [
-        f"| first contact t_c | – | {_fmt(result.contact_time, 1e3)} | "
-        f"{_fmt(result.contact_time_std, 1e3, '.3g')} | – | ms |",
-        f"| sensor offset | – | {_fmt(result.sensor_offset, 1e3)} | "
-        f"{_fmt(result.sensor_offset_std, 1e3, '.3g')} | – | mN |",
-        f"| noise std σ | – | {_fmt(result.noise_std, 1e3)} | – | – | mN |",
         "",
-        f"Residual rms {_fmt(result.residual_rms, 1e3, '.4g')} mN.",
+        "| trace | speed [rad/s] | samples | first contact t_c [ms] | sensor offset c [mN] "
+        "| noise std σ [mN] | residual rms [mN] | status |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for view in views:
+        lines.append(
+            f"| {Path(view.source).name} | {view.case.actuator.speed:.6g} | {view.samples} | "
+            f"{_fmt(view.contact_time, 1e3)} ± {_fmt(view.contact_time_std, 1e3, '.3g')} | "
+            f"{_fmt(view.sensor_offset, 1e3)} ± {_fmt(view.sensor_offset_std, 1e3, '.3g')} | "
+            f"{_fmt(view.noise_std, 1e3)} | {_fmt(view.residual_rms, 1e3, '.4g')} | "
+            f"{view.status.value} |"
+        )
+    lines += [
         "",
         "Correlation matrix:",
         "",
@@ -285,7 +372,7 @@ def report_markdown(result: IdentificationResult, case_path: str | Path) -> str:
     for name, row in zip(result.parameters, result.correlation, strict=True):
         cells = " | ".join("–" if c is None else f"{c:+.3f}" for c in row)
         lines.append(f"| {name} | {cells} |")
-    lines += ["", "![trace, fit and residuals](fit.svg)", ""]
+    lines += ["", "![every trace, its fit and residuals](fit.svg)", ""]
     return "\n".join(lines)
 
 
