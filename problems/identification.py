@@ -123,11 +123,13 @@ __all__ = [
     "IdentificationStatus",
     "TraceCheckError",
     "TraceForce",
+    "TraceSensitivity",
     "display_kind",
     "identify",
     "noise_level",
     "synthetic_trace",
     "trace_force",
+    "trace_sensitivity",
 ]
 
 #: the display kind (models.display.UNITS) of a fitted key's SI unit
@@ -367,6 +369,49 @@ def synthetic_trace(
     force = np.interp(s, result.t, result.contact_force, left=0.0)
     force = force + sensor_offset + noise_std * rng.standard_normal(len(t))
     return ForceTrace(time=t, force=force, source=f"synthetic:{case.name}")
+
+
+@dataclass(frozen=True)
+class TraceSensitivity:
+    """The model force of one trace at one speed and its derivatives
+    (:func:`trace_sensitivity`); SI and case units."""
+
+    force: np.ndarray  # N, F(t_i) including the sensor offset
+    #: (samples, keys + 2): ∂F/∂key (N per case unit of the key), ∂F/∂t_c (N/s: the slope
+    #: of the period-averaged force, as identify's Fisher information), ∂F/∂c (1)
+    jacobian: np.ndarray
+    parameters: tuple[str, ...]  # the columns: the keys, "contact_time", "sensor_offset"
+
+
+def trace_sensitivity(
+    case: Case,
+    time: np.ndarray,
+    contact_time: float,
+    fit: Sequence[str] | str = DEFAULT_FIT,
+    sensor_offset: float = 0.0,
+) -> TraceSensitivity:
+    """The model force at trace times ``time`` [s] and its sensitivities to the ``fit``
+    keys, the contact time and the offset, at ``case``'s values and its speed.
+
+    The very columns :func:`identify` builds its Fisher information from (the forward
+    model :func:`trace_force`; forward differences of the hybrid simulation for the keys,
+    relative step :data:`FD_STEP`; the t_c column the slope of the period-averaged force,
+    module docstring "wells"), so Σ_i J_iᵀ J_i / σ_i² over planned traces (one per speed,
+    each at its own case speed) is the Fisher information ``identify`` reports for them.
+    Raises ``ValueError`` for keys that cannot be fitted, :class:`ForwardModelError` when
+    the case does not push.
+    """
+    keys = _check_keys(case, fit)
+    t = np.asarray(time, dtype=float)
+    prob = _problem(case, [case], [ForceTrace(t, np.zeros_like(t), "<planned>")], keys)
+    th_keys, _, _ = _bounds(prob)
+    theta = np.concatenate([th_keys, [contact_time / case.period, sensor_offset / prob.sigma0[0]]])
+    jac = prob.fisher_jacobian(theta) @ np.linalg.inv(prob.physical_jacobian())
+    return TraceSensitivity(
+        force=prob.model(theta).force,
+        jacobian=jac,
+        parameters=(*keys, "contact_time", "sensor_offset"),
+    )
 
 
 # -- the estimation problem ------------------------------------------------------------
@@ -1378,10 +1423,9 @@ def _intervals(
         notes.append(f"{key} ({'; '.join(why)}{open_txt})")
     note = ""
     if notes:
-        note = (
-            "95 % intervals from the profile likelihood for " + ", ".join(notes)
-            + "; the others estimate ± 1.96 std errors (Fisher)"
-        )  # fmt: skip
+        note = "95 % intervals from the profile likelihood for " + ", ".join(notes)
+        if any(method == "fisher" for method in methods.values()):
+            note += "; the others estimate ± 1.96 std errors (Fisher)"
     for key in estimates:
         intervals.setdefault(key, None)
         methods.setdefault(key, None)
