@@ -10,12 +10,19 @@ with the truth μ = 0.41 and the fit started from μ = 0.40 and 1.15 k:
    noise is at most 5 mN);
 2. 20 noise draws of one trace: the spread (sample standard deviation) of the estimates
    against the mean reported standard error (issue 15: within a factor 1.5);
-3. the wall time of ``identify`` on a 5 s trace at 5 kHz (issue 15: at most 30 s).
+3. the wall time of ``identify`` on a 5 s trace at 5 kHz (issue 15: at most 30 s);
+4. several traces (``--multi``): noise draws of a two-speed experiment (930 and 1060
+   rad/s, μ and the platform mass M fitted jointly; issue 21): per key the spread of
+   the estimates against the mean reported standard error, and the coverage of the
+   reported 95 % intervals (Fisher or profile likelihood, as ``identify`` chose) with
+   its binomial 95 % interval; the same for the 930 rad/s trace alone.
 
     .venv/bin/python benchmarks/bench_identification.py [--draws N] [--skip-sweep]
+    .venv/bin/python benchmarks/bench_identification.py --multi [--multi-draws N]
 
 Prints the tables and writes them, with the verdict of each check of issue 15, to the
-``bench_identification`` section of ``benchmarks/RESULTS.md`` (``benchmarks/_results.py``).
+``bench_identification`` section of ``benchmarks/RESULTS.md`` (``benchmarks/_results.py``);
+part 4 to the ``bench_identification_multi`` section.
 """
 
 from __future__ import annotations
@@ -31,6 +38,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from _results import Section
+from scipy.stats import beta
 
 from centripush import identify, load_case, replace_dotted
 from centripush.design.case import bundled_case
@@ -165,11 +173,128 @@ def wall_time() -> tuple[float, float, IdentificationResult]:
     return wall, time.process_time() - cpu, r
 
 
+#: part 4: the two-speed experiment (issue 21) on the identification example's platform
+MULTI_KEYS = ("platform.friction", "platform.mass")
+MULTI_TRUTH = {"platform.friction": 0.41, "platform.mass": 0.103}
+MULTI_SPEEDS = (930.0, 1060.0)
+#: noise N, rate Hz, duration s of each trace
+MULTI_NOISE, MULTI_RATE, MULTI_DURATION = 0.002, 2000.0, 1.5
+
+
+def _coverage_interval(hits: int, count: int) -> tuple[float, float]:
+    """Clopper–Pearson 95 % interval of a binomial fraction."""
+    lo = 0.0 if hits == 0 else float(beta.ppf(0.025, hits, count - hits + 1))
+    hi = 1.0 if hits == count else float(beta.ppf(0.975, hits + 1, count - hits))
+    return lo, hi
+
+
+def multi_draws(count: int) -> tuple[list[str], list[list[object]], bool, str]:
+    """Noise draws of the two-speed fit and of its first trace alone."""
+    base = load_case(bundled_case("identify-example"))
+    truth = replace_dotted(base, MULTI_TRUTH)
+    start = replace_dotted(truth, {"platform.friction": 0.40, "platform.mass": 0.100})
+    fits: dict[str, list[IdentificationResult]] = {"two speeds": [], "930 rad/s alone": []}
+    walls: list[float] = []
+    for draw in range(count):
+        rng = np.random.default_rng(5000 + draw)
+        traces = [
+            synthetic_trace(
+                replace_dotted(truth, {"actuator.speed": w}),
+                duration=MULTI_DURATION,
+                rate=MULTI_RATE,
+                contact_time=float(rng.uniform(0.3, 0.6)),
+                sensor_offset=float(rng.uniform(-0.005, 0.005)),
+                noise_std=MULTI_NOISE,
+                seed=7000 + 2 * draw + i,
+            )
+            for i, w in enumerate(MULTI_SPEEDS)
+        ]
+        t0 = time.perf_counter()
+        joint = identify(start, traces, MULTI_KEYS, speeds=MULTI_SPEEDS)
+        walls.append(time.perf_counter() - t0)
+        alone = identify(start, traces[0], MULTI_KEYS, speeds=MULTI_SPEEDS[:1])
+        fits["two speeds"].append(joint)
+        fits["930 rad/s alone"].append(alone)
+        print(f"draw {draw}: {joint!r} | alone {alone!r}", flush=True)
+    headers = [
+        "experiment", "parameter", "identified", "mean estimate", "spread (std)",
+        "mean reported se", "ratio", "method", "95 % coverage", "coverage interval",
+    ]  # fmt: skip
+    rows: list[list[object]] = []
+    ok = True
+    for name, results in fits.items():
+        for key in MULTI_KEYS:
+            got = [r for r in results if r.estimates[key] is not None]
+            if not got:
+                rows.append([name, key, f"0/{count}", *["–"] * 7])
+                continue
+            est = np.array([float(r.estimates[key]) for r in got])  # type: ignore[arg-type]
+            se = np.array([float(r.std_errors[key]) for r in got])  # type: ignore[arg-type]
+            hits = sum(
+                1
+                for r in got
+                if r.intervals.get(key) is not None
+                and r.intervals[key][0] <= MULTI_TRUTH[key] <= r.intervals[key][1]  # type: ignore[index]
+            )
+            methods = sorted({str(r.interval_method.get(key)) for r in got})
+            spread = float(est.std(ddof=1)) if len(est) > 1 else float("nan")
+            ratio = spread / float(se.mean())
+            lo, hi = _coverage_interval(hits, len(got))
+            rows.append([
+                name, key, f"{len(got)}/{count}", f"{est.mean():.6g}", f"{spread:.3g}",
+                f"{se.mean():.3g}", f"{ratio:.2f}", "/".join(methods),
+                f"{hits}/{len(got)}", f"{lo:.2f}–{hi:.2f}",
+            ])  # fmt: skip
+            if name == "two speeds":
+                ok = ok and len(got) == count and lo <= 0.95 <= hi and 1 / 1.5 <= ratio <= 1.5
+    joint_se = np.mean([float(r.std_errors["platform.mass"] or np.nan) for r in fits["two speeds"]])
+    alone_se = [r.std_errors["platform.mass"] for r in fits["930 rad/s alone"]]
+    alone_ok = all(s is None or s >= 3.0 * joint_se for s in alone_se)
+    two_ok = ok
+    ok = two_ok and alone_ok
+    verdict = (
+        f"two speeds: every draw identified, the 95 % coverage's interval holds 0.95, spread / "
+        f"se within a factor 1.5: {two_ok}; one speed: mass not identifiable or "
+        f"its se at least 3 × the two-speed one in every draw: {alone_ok}; wall time of the "
+        f"joint fit {np.median(walls):.1f} s median, {max(walls):.1f} s max"
+    )
+    return headers, rows, ok, verdict
+
+
+def main_multi(count: int) -> int:
+    print(f"4. {count} noise draws of the two-speed experiment")
+    headers, rows, ok, verdict = multi_draws(count)
+    for row in rows:
+        print("   " + " | ".join(str(c) for c in row))
+    print("   " + verdict)
+    section = Section(
+        "bench_identification_multi", "Identification from several traces: coverage (issue 21)"
+    )
+    section.heading(f"{count} noise draws: spread, reported standard errors, interval coverage")
+    section.table(headers, rows)
+    load = os.getloadavg()
+    section.note(
+        f"Traces: the identify-example platform with μ = {MULTI_TRUTH['platform.friction']} "
+        f"and M = {MULTI_TRUTH['platform.mass']} kg (fit started from 0.40 and 0.100 kg), "
+        f"{MULTI_DURATION} s at {MULTI_RATE / 1e3:g} kHz with {MULTI_NOISE * 1e3:g} mN of "
+        f"noise at {' and '.join(f'{w:g}' for w in MULTI_SPEEDS)} rad/s, random contact "
+        "times and offsets; coverage: the fraction of draws whose reported 95 % interval "
+        "holds the truth, with its Clopper–Pearson 95 % interval. Checks: "
+        f"{verdict}. Load average {load[0]:.2f} (1 min) on {os.cpu_count()} CPUs."
+    )
+    print(f"written to {section.write()}")
+    return 0 if ok else 1
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--draws", type=int, default=20, help="noise draws of part 2 (20)")
     parser.add_argument("--skip-sweep", action="store_true", help="parts 2 and 3 only")
+    parser.add_argument("--multi", action="store_true", help="part 4 only: several traces")
+    parser.add_argument("--multi-draws", type=int, default=20, help="draws of part 4 (20)")
     args = parser.parse_args()
+    if args.multi:
+        return main_multi(args.multi_draws)
     ok = True
     sweep_ok = True
     results: list[tuple[str, list[str], list[list[object]]]] = []

@@ -12,7 +12,7 @@ import pytest
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SCRIPTS = sorted(EXAMPLES.glob("*.py"))
 #: examples that take more than a few seconds
-SLOW = {"design_optimise.py", "calibrate_and_design.py"}
+SLOW = {"design_optimise.py", "calibrate_and_design.py", "two_speed_identification.py"}
 
 
 def test_there_are_examples() -> None:
@@ -21,6 +21,7 @@ def test_there_are_examples() -> None:
         "design_optimise.py",
         "small_study.py",
         "calibrate_and_design.py",
+        "two_speed_identification.py",
     }
 
 
@@ -74,6 +75,10 @@ def test_example_runs(
         assert (tmp_path / "fitted" / "fitted.toml").is_file()
         assert (tmp_path / "report" / "report.html").stat().st_size > 1000
         assert "verified True" in out and "verified False" not in out
+    if script.name == "two_speed_identification.py":
+        assert (tmp_path / "two-speed" / "fitted.toml").is_file()
+        assert "930 and 1060 rad/s together: ok" in out
+        assert "the second speed shrinks the mass's std error" in out
     if script.name == "small_study.py":
         assert (tmp_path / "speed-sweep" / "results.csv").is_file()
         assert "RunSummary(ok: points = 4" in out
