@@ -1,4 +1,4 @@
-"""Identification of case parameters from a measured force trace (docs/model.md §11).
+"""Identification of case parameters from measured force traces (docs/model.md §11).
 
 The estimation problem
 ----------------------
@@ -79,9 +79,36 @@ standard errors are first-order (Cramér–Rao) values: they hold when the noise
 and the model is right, and understate the error when the residuals are correlated
 (an unmodelled drift, or a platform that was not at rest at contact).
 
+Several traces
+--------------
+Traces i = 1..m, each at its own motor speed ω_i, are one joint fit: θ holds the shared
+keys, then (t_c,i, c_i) per trace; each trace's forward model is the case at ω_i.  The
+likelihood with every σ_i profiled out is −Σ n_i/2 · log(RSS_i / n_i); its stationary
+points are those of Σ RSS_i / σ_i² at σ_i² = RSS_i / n_i, so the weights are iterated
+to that fixed point (:func:`_reweight`, :data:`WEIGHT_TOL`).  The scans of the global
+step run per trace; the period-averaged stage, the exact fit and the well comparison
+are joint.  The Fisher information is Σ_i J_iᵀ J_i / σ_i² with the degrees-of-freedom
+corrected σ_i = sqrt(RSS_i / (n_i − 2 − K n_i / N)) (K keys, N samples in all: one
+trace gives N − P).  The verdict (:func:`_judge`) runs on each trace seen alone
+(:attr:`IdentificationResult.traces`), the joint status is the worst
+(:func:`_judge_traces`).  With one trace every step is the single-trace fit above.
+
+Intervals
+---------
+Each identified key gets a 95 % interval: estimate ± 1.96 standard errors ("fisher"),
+or, where that approximation is poor — an |correlation| with another key above
+:data:`PROFILE_CORRELATION` (the likelihood is not quadratic along a near-confounded
+direction) or an estimate within :data:`PROFILE_BOUND_SE` standard errors of its search
+bound — the profile-likelihood interval ("profile"): the values whose profile
+−2 log L = Σ n_i log RSS_i (every other unknown refitted, σ_i profiled) lies within
+:data:`PROFILE_CHI2` (χ²₁, 95 %) of the optimum, each end found by refits stepping out
+from the estimate (:func:`_profile_end`).  A key that is not identifiable gets none.
+
 Public API: :func:`identify` → :class:`IdentificationResult` (``to_dict()``, ``plot()``),
-:func:`trace_force` (the forward model), :class:`ForceTrace`, :func:`noise_level`,
-:data:`FIT_KEYS`, :data:`DEFAULT_FIT`, :class:`IdentificationStatus`.
+:func:`trace_force` (the forward model), :func:`trace_sensitivity` (the model force of
+one trace at one speed and its sensitivities: the columns of the Fisher information),
+:class:`ForceTrace`, :func:`noise_level`, :data:`FIT_KEYS`, :data:`DEFAULT_FIT`,
+:class:`IdentificationStatus`.
 """
 
 from __future__ import annotations
@@ -422,7 +449,12 @@ class IdentificationResult:
     ``estimates`` and ``std_errors`` map the fitted case keys to their values (None for
     a key that is not identifiable); ``correlation`` is the correlation matrix over
     :attr:`parameters` (the fitted keys in order, then ``contact_time`` and
-    ``sensor_offset``; rows and columns of keys that are not identifiable are None).
+    ``sensor_offset``, or ``traces[i].contact_time`` and ``traces[i].sensor_offset`` per
+    trace of a joint fit; rows and columns of keys that are not identifiable are None).
+    A joint fit of several traces has the per-trace values in :attr:`traces` (each an
+    IdentificationResult seen from that trace, with its own verdict) and None for the
+    top-level ``contact_time``, ``sensor_offset``, ``noise_std`` and ``residual_rms``;
+    its ``time``, ``force`` and ``fit`` are the traces one after the other.
     """
 
     status: IdentificationStatus
