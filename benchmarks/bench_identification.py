@@ -219,6 +219,7 @@ def multi_draws(count: int) -> tuple[list[str], list[list[object]], bool, str]:
     headers = [
         "experiment", "parameter", "identified", "mean estimate", "spread (std)",
         "mean reported se", "ratio", "method", "95 % coverage", "coverage interval",
+        "coverage of ± 1.96 se",
     ]  # fmt: skip
     rows: list[list[object]] = []
     ok = True
@@ -226,7 +227,7 @@ def multi_draws(count: int) -> tuple[list[str], list[list[object]], bool, str]:
         for key in MULTI_KEYS:
             got = [r for r in results if r.estimates[key] is not None]
             if not got:
-                rows.append([name, key, f"0/{count}", *["–"] * 7])
+                rows.append([name, key, f"0/{count}", *["–"] * 8])
                 continue
             est = np.array([float(r.estimates[key]) for r in got])  # type: ignore[arg-type]
             se = np.array([float(r.std_errors[key]) for r in got])  # type: ignore[arg-type]
@@ -236,6 +237,7 @@ def multi_draws(count: int) -> tuple[list[str], list[list[object]], bool, str]:
                 if r.intervals.get(key) is not None
                 and r.intervals[key][0] <= MULTI_TRUTH[key] <= r.intervals[key][1]  # type: ignore[index]
             )
+            fisher = int(np.sum(np.abs(est - MULTI_TRUTH[key]) <= 1.96 * se))
             methods = sorted({str(r.interval_method.get(key)) for r in got})
             spread = float(est.std(ddof=1)) if len(est) > 1 else float("nan")
             ratio = spread / float(se.mean())
@@ -243,7 +245,7 @@ def multi_draws(count: int) -> tuple[list[str], list[list[object]], bool, str]:
             rows.append([
                 name, key, f"{len(got)}/{count}", f"{est.mean():.6g}", f"{spread:.3g}",
                 f"{se.mean():.3g}", f"{ratio:.2f}", "/".join(methods),
-                f"{hits}/{len(got)}", f"{lo:.2f}–{hi:.2f}",
+                f"{hits}/{len(got)}", f"{lo:.2f}–{hi:.2f}", f"{fisher}/{len(got)}",
             ])  # fmt: skip
             if name == "two speeds":
                 ok = ok and len(got) == count and lo <= 0.95 <= hi and 1 / 1.5 <= ratio <= 1.5
@@ -279,7 +281,8 @@ def main_multi(count: int) -> int:
         f"{MULTI_DURATION} s at {MULTI_RATE / 1e3:g} kHz with {MULTI_NOISE * 1e3:g} mN of "
         f"noise at {' and '.join(f'{w:g}' for w in MULTI_SPEEDS)} rad/s, random contact "
         "times and offsets; coverage: the fraction of draws whose reported 95 % interval "
-        "holds the truth, with its Clopper–Pearson 95 % interval. Checks: "
+        "holds the truth, with its Clopper–Pearson 95 % interval, beside that of estimate ± "
+        "1.96 std errors (the Fisher interval, whatever identify chose). Checks: "
         f"{verdict}. Load average {load[0]:.2f} (1 min) on {os.cpu_count()} CPUs."
     )
     print(f"written to {section.write()}")
