@@ -177,6 +177,32 @@ def test_the_verdict_is_given_per_trace() -> None:
     ]
 
 
+@pytest.mark.slow
+def test_each_trace_keeps_its_own_noise_level() -> None:
+    # 2 mN on the first trace, 6 mN on the second: each σ_i is profiled out on its own
+    # (a pooled residual would put about 4.5 mN on both, and the gate would call the
+    # quiet trace a mismatch); both traces pass their own gate
+    truth = replace_dotted(EXAMPLE, TRUTH)
+    traces = [
+        synthetic_trace(
+            replace_dotted(truth, {"actuator.speed": w}),
+            duration=1.5,
+            rate=1000.0,
+            contact_time=tc,
+            noise_std=noise,
+            seed=seed,
+        )
+        for (w, tc, _, seed), noise in zip(RUNS, (0.002, 0.006), strict=True)
+    ]
+    r = identify(_start(), traces, KEYS, speeds=[w for w, *_ in RUNS])
+    assert r.status == IdentificationStatus.OK, r.message
+    assert [v.status for v in r.traces] == [IdentificationStatus.OK] * 2
+    assert r.traces[0].noise_std == pytest.approx(0.002, rel=0.08)
+    assert r.traces[1].noise_std == pytest.approx(0.006, rel=0.08)
+    for key, value in TRUTH.items():
+        assert abs(r.estimates[key] - value) <= 3.0 * r.std_errors[key]  # type: ignore[operator]
+
+
 # -- the inputs ----------------------------------------------------------------------------
 def test_speeds_must_match_the_traces() -> None:
     traces = _traces(duration=0.5, rate=1000.0)
