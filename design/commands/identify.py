@@ -52,7 +52,10 @@ MISMATCH_NOTE = (
     "model_mismatch: the values below are the best fit of a model that does not reproduce "
     "the trace; do not build on them"
 )
-HELP = "fit case keys (default friction and stiffness) to a measured contact-force trace"
+HELP = (
+    "fit case keys (default friction and stiffness) to measured contact-force traces "
+    "(several: one joint fit, each at its --speeds)"
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
