@@ -591,6 +591,7 @@ class IdentificationResult:
     def _plot_pair(self, top: Any, bottom: Any, *, several: bool) -> None:
         """The trace with its fit (``top``) and the residuals (``bottom``)."""
         bottom.sharex(top)
+        top.tick_params(labelbottom=False)
         t = self.time * 1e3  # ms, the time unit of every display (models.display.UNITS)
         top.plot(t, self.force * 1e3, ".", ms=1.5, color="0.55", label="trace", rasterized=True)
         if np.all(np.isfinite(self.fit)):
