@@ -71,13 +71,14 @@ from centripush.problems.force_trace import MAX_FIT_PERIODS, MAX_FIT_SAMPLES, MI
 from centripush.problems.identification import (
     DEFAULT_FIT,
     IDENTIFIABLE_RELATIVE_ERROR,
+    NULL_LOADING,
     SINGULAR_RATIO,
     ForwardModelError,
+    case_value,
+    check_keys,
     display_kind,
     force_sensitivities,
 )
-from centripush.problems.identification import _case_value as case_value
-from centripush.problems.identification import _check_keys as check_keys
 
 __all__ = [
     "PLAN_BASELINE",
@@ -101,9 +102,6 @@ PLAN_NOISE = 0.002
 #: steady-state information on the mean force stops growing with the duration once the
 #: offset's uncertainty dominates: a longer baseline helps then, a longer push does not)
 PLAN_BASELINE = 0.5
-#: a key loads a null direction of the Fisher information when its component in the
-#: singular vector exceeds this (identify's loading test, problems/identification.py)
-NULL_LOADING = 0.1
 #: candidate speeds of the coarse search
 GRID_POINTS = 10
 #: refinement rounds (halving the step) of the recommended speeds
