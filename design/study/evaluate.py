@@ -32,7 +32,6 @@ from centripush.models.periodic import (
     critical_stiffness,
     params_of,
     periodic_json,
-    periodic_orbit,
 )
 from centripush.models.status import ResultStatus
 
@@ -108,7 +107,9 @@ def _periodic(
 ) -> tuple[dict[str, Any], str, str]:
     res: PeriodicResult | None
     if warm is None:
-        res = periodic_orbit(case, derivatives=False)
+        # a model of its own, not periodic_orbit's carried one: the row must not depend
+        # on the points this process solved before
+        res = SteadyStateModel(case, derivatives=False).last
     elif warm.model is not None and warm.frame == _frame(case):
         try:
             if params_of(warm.model.case).vector()[3:] == params_of(case).vector()[3:]:

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import copy
 import math
+import threading
+from collections import OrderedDict
 from typing import Any
 
 import casadi as ca
@@ -32,7 +34,7 @@ from centripush.models.periodic.switching import (
 )
 from centripush.models.periodic.tau import GAUSS_NODES, tau_nodes
 
-__all__ = ["STEADY_OUTPUTS", "Buffered", "Structure", "output_index"]
+__all__ = ["STEADY_OUTPUTS", "Buffered", "Structure", "output_index", "structure"]
 
 #: the outputs of ``SteadyStateModel.function`` (a subset of :data:`.result.METRICS`)
 STEADY_OUTPUTS = (
@@ -179,6 +181,17 @@ class Structure:
         new.tangent = None
         return new
 
+    def at(self, nodes: list[LoadOrbit], x0: np.ndarray) -> Structure:
+        """An independent structure on these compiled functions started at the orbit
+        ``x0`` and the v̄ ``nodes`` (whose sequences must be this structure's): what
+        ``Structure(layout, nodes, x0)`` gives, without building anything."""
+        new = self.copy()
+        new.x = np.array(x0, dtype=float)
+        new.nodes = list(nodes)
+        complete = len(nodes) == 1 + GAUSS_NODES
+        new.node_x = np.array([ph for o in nodes for ph in o.phases] if complete else [])
+        return new
+
     def warm(self, derivatives: bool) -> Buffered:
         """Buffered (x0, node phases0, p) -> (x, outputs, node phases, max |residual| [N],
         admissibility margins, grid max F_c, grid min F_c, node margin[, d outputs/dp,
@@ -280,3 +293,36 @@ class Structure:
             ["k", "b", "omega"],
             list(STEADY_OUTPUTS),
         )
+
+
+#: compiled structures kept per thread (a Buffered call writes into its own arrays, so a
+#: structure's functions are not shared across threads)
+STRUCTURE_CACHE = 64
+_CACHE = threading.local()
+
+
+def _structure_key(layout: Layout, nodes: list[LoadOrbit]) -> tuple[Any, ...]:
+    """What a structure's compiled functions depend on: the layout and the sequences of
+    the v̄ nodes (the parameters, the loads and the phases are inputs)."""
+    return (layout, tuple((o.modes, o.multiple) for o in nodes))
+
+
+def structure(layout: Layout, nodes: list[LoadOrbit], x0: np.ndarray) -> Structure:
+    """``Structure(layout, nodes, x0)`` on the compiled functions of an earlier structure
+    of the same layout and node sequences when this thread built one (the last
+    :data:`STRUCTURE_CACHE` kept): the same expressions, so the same numbers, without
+    the build (the rootfinder, the chain, the buffered calls and the implicit-function
+    jacobian are built once per sequence)."""
+    cache: OrderedDict[tuple[Any, ...], Structure] | None = getattr(_CACHE, "structures", None)
+    if cache is None:
+        cache = _CACHE.structures = OrderedDict()
+    key = _structure_key(layout, nodes)
+    template = cache.get(key)
+    if template is None:
+        template = Structure(layout, nodes, x0)
+        cache[key] = template
+        while len(cache) > STRUCTURE_CACHE:
+            cache.popitem(last=False)
+    else:
+        cache.move_to_end(key)
+    return template.at(nodes, x0)

@@ -19,6 +19,7 @@ The time constant comes from the load orbits without time marching (:mod:`.tau`)
 from __future__ import annotations
 
 import math
+import threading
 from typing import Any
 
 import casadi as ca
@@ -29,6 +30,7 @@ from centripush.models.conventions import moving_threshold, split_time_constant
 from centripush.models.parameters import Case, require_case
 from centripush.models.periodic.admissibility import choose_extrema, layout_from_orbit
 from centripush.models.periodic.compiled import Structure, output_index
+from centripush.models.periodic.compiled import structure as _structure
 from centripush.models.periodic.load_orbit import mean_velocity as _mean_velocity
 from centripush.models.periodic.load_orbit import stall_force as _stall_force
 from centripush.models.periodic.result import METRICS, PeriodicResult, PeriodicStatus
@@ -114,12 +116,14 @@ class SteadyStateModel:
             case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
         )
 
-    def for_case(self, case: Case) -> SteadyStateModel:
+    def for_case(self, case: Case, cold_guess: bool = False) -> SteadyStateModel:
         """A model of ``case`` (other platform values, e.g. a robust-design scenario)
         warm-started at this model's mode sequence and last orbit.
 
         The first solve (at ``case``'s k, b, ω) re-detects the sequence by shooting only
         when this one does not hold there, so a family of nearby cases costs one detection.
+        ``cold_guess``: that detection starts from the stall force, as a new model's does,
+        not from this model's last mean force.
         """
         new = SteadyStateModel.__new__(SteadyStateModel)
         new.case = case
@@ -134,7 +138,7 @@ class SteadyStateModel:
         new._fn = None
         new._fn_x = None
         new.rebuilds = 0
-        new.last = self.last
+        new.last = None if cold_guess else self.last
         new.last = new.solve(
             case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
         )
@@ -210,7 +214,7 @@ class SteadyStateModel:
         layout, x0 = layout_from_orbit(orbit.segments, orbit.multiple, p)
         fbar0 = float(orbit_metrics(layout, x0, p.vector())["mean_force"])
         nodes = detect_nodes(p, fbar0) if fbar0 > 0 else []
-        self._struct = Structure(layout, nodes, x0)
+        self._struct = _structure(layout, nodes, x0)
         self.rebuilds += 1
         res = self._try(p, notes, fresh=True, vfree=vfree)
         if res is None:
@@ -260,7 +264,7 @@ class SteadyStateModel:
                     n2 = 2 * struct.layout.n
                     layout, extra = choose_extrema(struct.layout, x[:n2], p)
                     x0 = np.concatenate([x[:n2], extra])
-                    self._struct = Structure(layout, struct.nodes, x0)
+                    self._struct = _structure(layout, struct.nodes, x0)
                     self.rebuilds += 1
                     return self._try(p, notes, fresh=True, vfree=vfree)
                 bad.append("the tracked force extremum is not the global one")
@@ -275,7 +279,7 @@ class SteadyStateModel:
                 return None
             nodes = detect_nodes(p, float(out[_MEAN]))
             if nodes and not fresh:
-                self._struct = Structure(struct.layout, nodes, x)
+                self._struct = _structure(struct.layout, nodes, x)
                 self.rebuilds += 1
                 return self._try(p, notes, fresh=True, vfree=vfree)
             struct.nodes = nodes
@@ -348,11 +352,23 @@ def _result(
                 row["friction"] = row["friction"] + row["friction_static"]
                 row["friction_static"] = row["friction"]
             derivs[metric] = row
-    phis = x[:n]
+    # the orbit from its first segment start after θ = 0 (mod m T), as shooting finds
+    # it (:func:`.shooting.find_orbit`): a structure carried across designs keeps the
+    # segment it started from, whose start may have moved across θ = 0
+    span = TWO_PI * layout.multiple
+    wrapped = np.mod(x[:n], span)
+    r = int(np.argmin(np.where(wrapped > 0.0, wrapped, span)))
+    order = [(r + i) % n for i in range(n)]
+    phis = np.array([x[j] + (span if j < r else 0.0) for j in order])
+    modes = tuple(layout.modes[j] for j in order)
     shift = math.floor(phis[0] / TWO_PI) * TWO_PI
+
+    def moved(at: tuple[str, int]) -> tuple[str, int]:
+        return (at[0], (at[1] - r) % n)
+
     diag: dict[str, Any] = {
-        "spring_forces": [float(v) for v in x[n : 2 * n]],  # N, k δ at each segment start
-        "extrema": {"max": layout.max_at, "min": layout.min_at},
+        "spring_forces": [float(x[n + j]) for j in order],  # N, k δ at each segment start
+        "extrema": {"max": moved(layout.max_at), "min": moved(layout.min_at)},
         "rebuilds": rebuilds,
         "bilateral": {"min_force": fmin, "min_compression": dmin, "mean_force": fbar},
     }
@@ -377,7 +393,7 @@ def _result(
         min_force=fmin,
         min_compression=dmin,
         period_multiple=layout.multiple,
-        mode_sequence=tuple(MODE_NAMES[m] for m in layout.modes),
+        mode_sequence=tuple(MODE_NAMES[m] for m in modes),
         switching_angles=tuple(float(v - shift) for v in phis),
         time_constant=tau,
         time_constant_below=tau_below,
@@ -393,11 +409,33 @@ def steady_state_function(case: Case, derivatives: bool = True) -> SteadyStateMo
     return SteadyStateModel(case, derivatives)
 
 
+#: the model each thread's :func:`periodic_orbit` carries from call to call (by
+#: ``derivatives``)
+_CARRIED = threading.local()
+
+
 def periodic_orbit(case: Case, derivatives: bool = True) -> PeriodicResult:
     """The validated exact periodic orbit of ``case`` (object held static, tip attached);
-    ``derivatives=False``: without :attr:`PeriodicResult.derivatives` (cheaper build)."""
+    ``derivatives=False``: without :attr:`PeriodicResult.derivatives` (cheaper build).
+
+    Warm from the call before (in this thread): when the mode sequence of the last orbit
+    holds at ``case`` the call is one warm solve from that orbit (the root of the same
+    switching equations, validated as a new model's first solve is); otherwise the
+    sequence is detected by shooting from the stall force, as for a new model, and the
+    compiled functions of a sequence met before are reused (:func:`.compiled.structure`).
+    """
     require_case(case)
-    res = SteadyStateModel(case, derivatives).last
+    carried: dict[bool, SteadyStateModel] | None = getattr(_CARRIED, "models", None)
+    if carried is None:
+        carried = _CARRIED.models = {}
+    last = carried.get(derivatives)
+    if last is not None and last.structure is not None:
+        model = last.for_case(case, cold_guess=True)
+    else:
+        model = SteadyStateModel(case, derivatives)
+    if model.structure is not None:
+        carried[derivatives] = model
+    res = model.last
     assert res is not None
     return res
 
