@@ -11,8 +11,8 @@ masses, unbalance, friction), each grid line is cut into runs of at most
 :data:`WARM_GROUP` consecutive points, solved as one task along which one
 ``SteadyStateModel`` is carried (:func:`centripush.design.study.evaluate.evaluate_group`).
 A scattered (lhs, sobol) ``periodic`` study that varies only :data:`WARM_KEYS` is ordered
-into a chain of near neighbours (:func:`neighbour_chain`: greedy nearest neighbour in
-per-parameter ranks, from the plan's first point) and the chain cut into runs of
+into a chain of near neighbours (:func:`neighbour_chain`: the points along a Hilbert curve
+through their per-parameter ranks) and the chain cut into runs of
 :data:`WARM_CHAIN` points, so each run is warm as a grid line is (longer runs than a
 grid line's: a scattered plan has no lines, and each run's cold start costs as much as
 dozens of warm points).
@@ -138,26 +138,54 @@ def groups_of(study: Study) -> list[tuple[Point, ...]]:
     return groups
 
 
+def _hilbert_keys(cells: np.ndarray, bits: int) -> np.ndarray:
+    """The position of each row of ``cells`` (points × d non-negative integers below
+    2**bits, bits × d <= 63) along the d-dimensional Hilbert curve (Skilling, "Programming
+    the Hilbert curve", AIP Conf. Proc. 707, 381 (2004): axes to transpose, then the
+    transpose's bits interleaved)."""
+    x = cells.astype(np.uint64)
+    d = x.shape[1]
+    q = 1 << (bits - 1)
+    while q > 1:  # inverse undo
+        low = np.uint64(q - 1)
+        for i in range(d):
+            hit = (x[:, i] & np.uint64(q)) != 0
+            x[hit, 0] ^= low
+            miss = ~hit
+            t = (x[miss, 0] ^ x[miss, i]) & low
+            x[miss, 0] ^= t
+            x[miss, i] ^= t
+        q >>= 1
+    for i in range(1, d):  # Gray encode
+        x[:, i] ^= x[:, i - 1]
+    t = np.zeros(len(x), dtype=np.uint64)
+    q = 1 << (bits - 1)
+    while q > 1:
+        t[(x[:, d - 1] & np.uint64(q)) != 0] ^= np.uint64(q - 1)
+        q >>= 1
+    x ^= t[:, None]
+    key = np.zeros(len(x), dtype=np.uint64)
+    for b in range(bits - 1, -1, -1):
+        for i in range(d):
+            key = (key << np.uint64(1)) | ((x[:, i] >> np.uint64(b)) & np.uint64(1))
+    return key
+
+
 def neighbour_chain(values: np.ndarray) -> list[int]:
     """An order of the rows of ``values`` (points × parameters) in which consecutive
-    points are near: greedy nearest neighbour from row 0, distances in per-parameter
-    ranks scaled to [0, 1] (any scale or distribution), ties to the lowest row.
+    points are near: the rows along a Hilbert curve through their per-parameter ranks
+    (any scale or distribution; ties, rows in one cell of the curve, by row).
 
-    O(n²) arithmetic in numpy; a function of ``values`` alone.
+    O(n log n) in numpy (a greedy nearest-neighbour chain is O(n²): seconds at 10⁴
+    points); a function of ``values`` alone.
     """
-    n = len(values)
+    n, d = values.shape if values.ndim == 2 else (len(values), 1)
     if n == 0:
         return []
+    values = values.reshape(n, d)
     ranks = np.argsort(np.argsort(values, axis=0, kind="stable"), axis=0, kind="stable")
-    u = ranks / max(n - 1, 1)
-    left = np.ones(n, dtype=bool)
-    order = [0]
-    left[0] = False
-    cur = 0
-    for _ in range(n - 1):
-        d = np.sum((u - u[cur]) ** 2, axis=1)
-        d[~left] = np.inf
-        cur = int(np.argmin(d))
-        order.append(cur)
-        left[cur] = False
-    return order
+    bits = max(1, min(math.ceil(math.log2(max(n, 2))), 63 // max(d, 1)))
+    cells = (ranks * (2**bits)) // n  # ranks scaled to the curve's grid, 0 .. 2**bits - 1
+    if d == 1:
+        return [int(i) for i in np.argsort(cells[:, 0], kind="stable")]
+    return [int(i) for i in np.argsort(_hilbert_keys(cells, bits), kind="stable")]

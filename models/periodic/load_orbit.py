@@ -52,11 +52,17 @@ from centripush.models.periodic.segments import (
 from centripush.models.periodic.shooting import Stuck, initial_mode
 from centripush.models.platform import blocking_force
 
+#: the types a formula evaluates with :mod:`math` (not numpy's scalar functions)
+_PLAIN = frozenset({float, int, np.float64})
+
 
 def load_slip(p: Any, s: float, force: Any, phi0: Any, v0: Any, theta: Any) -> tuple[Any, Any]:
     """(v [m/s], x [m]) at phase θ of a slip in direction s from (φ0, v0)."""
     w, m, ub, mu = p[2], p[3], p[4], p[5]
-    xp = array_module(w, m, ub, mu, force, phi0, v0, theta)
+    # plain numbers (the scalar calls of Brent's method in the shooting): math, which
+    # is several times faster than numpy's scalar functions
+    plain = all(type(a) in _PLAIN for a in (w, m, ub, mu, force, phi0, v0, theta))
+    xp = math if plain else array_module(w, m, ub, mu, force, phi0, v0, theta)
     f0 = ub * w**2
     c = force + s * mu * m * G
     d = theta - phi0

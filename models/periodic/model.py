@@ -107,6 +107,11 @@ class SteadyStateModel:
             case.platform.friction,
             case.platform.mu_s,
         ]
+        #: the free velocity of every solve by shooting (as a new model's first solve),
+        #: not from the v̄ nodes of a warm solve (which near onset may hold a slowly
+        #: moving free orbit that shooting does not find); periodic_orbit sets it
+        self.shoot_free = False
+        self._free: dict[tuple[float, ...], float] = {}  # v̄(0) by (ω, M_t, n m_e r, μ, μ_s)
         self._struct: Structure | None = None
         self._fn: ca.Function | None = None
         self._fn_x: np.ndarray | None = None
@@ -134,6 +139,8 @@ class SteadyStateModel:
             case.platform.friction,
             case.platform.mu_s,
         ]
+        new.shoot_free = self.shoot_free
+        new._free = self._free  # a function of the platform values alone
         new._struct = None if self._struct is None else self._struct.copy()
         new._fn = None
         new._fn_x = None
@@ -179,12 +186,18 @@ class SteadyStateModel:
             return pre
         notes: list[str] = []
         if self._struct is not None:
-            res = self._try(p, notes)
+            given = None
+            if self.shoot_free:
+                try:
+                    given = self._free_velocity(p)
+                except RuntimeError:  # reported by the detection below
+                    given = None
+            res = self._try(p, notes, vfree=given)
             if res is not None:
                 return res
         # (re-)detect the mode sequence by shooting
         try:
-            vfree = _mean_velocity(p, 0.0)
+            vfree = self._free_velocity(p)
         except RuntimeError as exc:  # the free platform has no periodic orbit (μ → 0)
             return PeriodicResult(
                 PeriodicStatus.FAILED, f"no periodic orbit of the free platform: {exc}"
@@ -225,6 +238,18 @@ class SteadyStateModel:
                 free_velocity=vfree,
             )
         return res
+
+    def _free_velocity(self, p: Params) -> float:
+        """v̄(0) [m/s] of the free platform at ``p`` by shooting, kept by its platform
+        values (it does not depend on k or b)."""
+        key = (p.w, p.m, p.ub, p.mu, p.mus)
+        value = self._free.get(key)
+        if value is None:
+            value = _mean_velocity(p, 0.0)
+            if len(self._free) >= 256:
+                self._free.clear()
+            self._free[key] = value
+        return value
 
     def _try(
         self, p: Params, notes: list[str], fresh: bool = False, vfree: float | None = None
@@ -433,6 +458,7 @@ def periodic_orbit(case: Case, derivatives: bool = True) -> PeriodicResult:
         model = last.for_case(case, cold_guess=True)
     else:
         model = SteadyStateModel(case, derivatives)
+        model.shoot_free = True
     if model.structure is not None:
         carried[derivatives] = model
     res = model.last
