@@ -11,11 +11,12 @@ masses, unbalance, friction), each grid line is cut into runs of at most
 :data:`WARM_GROUP` consecutive points, solved as one task along which one
 ``SteadyStateModel`` is carried (:func:`centripush.design.study.evaluate.evaluate_group`).
 A scattered (lhs, sobol) ``periodic`` study that varies only :data:`WARM_KEYS` is ordered
-into a chain of near neighbours (:func:`neighbour_chain`: the points along a Hilbert curve
-through their per-parameter ranks) and the chain cut into runs of
-:data:`WARM_CHAIN` points, so each run is warm as a grid line is (longer runs than a
+into a chain of near neighbours (:func:`neighbour_chain`: the points along a Hilbert
+curve through their per-parameter ranks) and the chain cut into runs of
+:func:`chain_run` points (:data:`WARM_CHAIN`, longer in a plan of more than
+:data:`CHAIN_RUNS` such runs), so each run is warm as a grid line is (longer runs than a
 grid line's: a scattered plan has no lines, and each run's cold start costs as much as
-dozens of warm points).
+hundreds of warm points).
 The groups depend on the plan alone, so the table does not depend on the workers, the
 executor or a resume.
 """
@@ -32,10 +33,12 @@ from scipy.stats import qmc
 from centripush.design.study.studyfile import Study
 
 __all__ = [
+    "CHAIN_RUNS",
     "WARM_CHAIN",
     "WARM_GROUP",
     "WARM_KEYS",
     "Point",
+    "chain_run",
     "groups_of",
     "neighbour_chain",
     "plan",
@@ -59,8 +62,12 @@ WARM_KEYS = frozenset(
 )
 #: points per warm group (fixed: the table must not depend on the number of workers)
 WARM_GROUP = 20
-#: points per warm run of a scattered plan's neighbour chain (fixed, as WARM_GROUP)
+#: points per warm run of a scattered plan's neighbour chain, at least (fixed, as WARM_GROUP)
 WARM_CHAIN = 100
+#: a scattered plan's chain is cut into at most this many runs (longer runs than
+#: WARM_CHAIN in a large plan: each run's cold start costs as much as hundreds of warm
+#: points; enough runs to keep a few workers busy)
+CHAIN_RUNS = 12
 
 
 def plan(study: Study) -> list[dict[str, float]]:
@@ -111,7 +118,7 @@ def groups_of(study: Study) -> list[tuple[Point, ...]]:
     A ``periodic`` grid whose last parameter is in ``WARM_KEYS``: each line along that
     parameter cut into runs of at most ``WARM_GROUP`` points; a scattered ``periodic``
     plan over ``WARM_KEYS`` only: its :func:`neighbour_chain` cut into runs of
-    ``WARM_CHAIN``; otherwise one point per task.  Fixed by the plan alone.
+    :func:`chain_run` points; otherwise one point per task.  Fixed by the plan alone.
     """
     points = points_of(study)
     last = study.parameters[-1] if study.parameters else None
@@ -122,9 +129,10 @@ def groups_of(study: Study) -> list[tuple[Point, ...]]:
             return [(p,) for p in points]
         values = np.array([[v for _, v in p.values] for p in points], dtype=float)
         chain = neighbour_chain(values)
+        run = chain_run(len(chain))
         return [
-            tuple(points[int(i)] for i in chain[start : start + WARM_CHAIN])
-            for start in range(0, len(chain), WARM_CHAIN)
+            tuple(points[int(i)] for i in chain[start : start + run])
+            for start in range(0, len(chain), run)
         ]
     if last.key not in WARM_KEYS:
         return [(p,) for p in points]
@@ -169,6 +177,12 @@ def _hilbert_keys(cells: np.ndarray, bits: int) -> np.ndarray:
         for i in range(d):
             key = (key << np.uint64(1)) | ((x[:, i] >> np.uint64(b)) & np.uint64(1))
     return key
+
+
+def chain_run(points: int) -> int:
+    """Points per warm run of a scattered plan of ``points`` points: :data:`WARM_CHAIN`,
+    or more so that there are at most :data:`CHAIN_RUNS` runs."""
+    return max(WARM_CHAIN, math.ceil(points / CHAIN_RUNS))
 
 
 def neighbour_chain(values: np.ndarray) -> list[int]:

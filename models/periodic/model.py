@@ -116,6 +116,7 @@ class SteadyStateModel:
         self._fn: ca.Function | None = None
         self._fn_x: np.ndarray | None = None
         self.rebuilds = 0
+        self._below_onset = False  # was the last solve below onset?
         self.last: PeriodicResult | None = None
         self.last = self.solve(
             case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
@@ -145,6 +146,7 @@ class SteadyStateModel:
         new._fn = None
         new._fn_x = None
         new.rebuilds = 0
+        new._below_onset = self._below_onset
         new.last = None if cold_guess else self.last
         new.last = new.solve(
             case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
@@ -180,11 +182,24 @@ class SteadyStateModel:
     # -- solving -------------------------------------------------------------------
     def solve(self, k: float, b: float, omega: float) -> PeriodicResult:
         """Validated periodic orbit at (k [N/m], b [N·s/m], ω [rad/s])."""
-        p = params_of(self.case, k, b, omega)
+        res = self._solve(params_of(self.case, k, b, omega))
+        self._below_onset = res.status == PeriodicStatus.BELOW_ONSET
+        return res
+
+    def _solve(self, p: Params) -> PeriodicResult:
         pre = _precheck(p)
         if pre is not None:
             return pre
         notes: list[str] = []
+        if self._below_onset:
+            # next to a point below onset (a chain crossing the onset): its one shooting
+            # first, not a warm solve that fails below onset
+            try:
+                vfree = self._free_velocity(p)
+            except RuntimeError:
+                vfree = math.inf  # the detection below reports it
+            if not _advances(p, vfree):
+                return _below_onset(p, vfree)
         if self._struct is not None:
             given = None
             if self.shoot_free:
@@ -203,12 +218,7 @@ class SteadyStateModel:
                 PeriodicStatus.FAILED, f"no periodic orbit of the free platform: {exc}"
             )
         if not _advances(p, vfree):
-            return PeriodicResult(
-                PeriodicStatus.BELOW_ONSET,
-                f"the free platform does not advance at {omega:.1f} rad/s "
-                f"(v_free = {vfree:.3g} m/s)",
-                free_velocity=vfree,
-            )
+            return _below_onset(p, vfree)
         guess = math.nan
         if self.last is not None and self.last.mean_force:
             guess = self.last.mean_force
@@ -302,6 +312,10 @@ class SteadyStateModel:
             if fresh and vfree is None:
                 notes.append("the v̄ nodes of τ do not follow their sequences")
                 return None
+            if vfree is None:  # below onset needs no nodes: one shooting, not five
+                vfree = self._free_velocity(p)
+                if not _advances(p, vfree):
+                    return _below_onset(p, vfree)
             nodes = detect_nodes(p, float(out[_MEAN]))
             if nodes and not fresh:
                 self._struct = _structure(struct.layout, nodes, x)
@@ -314,13 +328,9 @@ class SteadyStateModel:
                 jac = struct.jacobian(x, None, pv)
                 dzdp = None
         if vfree is None:
-            vfree = float(out[_FREE]) if math.isfinite(out[_FREE]) else _mean_velocity(p, 0.0)
+            vfree = float(out[_FREE]) if math.isfinite(out[_FREE]) else self._free_velocity(p)
         if not _advances(p, vfree):
-            return PeriodicResult(
-                PeriodicStatus.BELOW_ONSET,
-                f"the free platform does not advance at {p.w:.1f} rad/s (v_free = {vfree:.3g} m/s)",
-                free_velocity=vfree,
-            )
+            return _below_onset(p, vfree)
         struct.x = x
         if math.isfinite(out[_TAU]):  # the nodes held: start from them next time
             struct.node_x = node_ph
@@ -334,6 +344,14 @@ def _advances(p: Params, vfree: float) -> bool:
     :func:`~centripush.models.conventions.moving_threshold` (the test of
     :func:`centripush.models.hybrid.motion_onset_speed`)."""
     return vfree > moving_threshold(p.ub, p.w, p.m)
+
+
+def _below_onset(p: Params, vfree: float) -> PeriodicResult:
+    return PeriodicResult(
+        PeriodicStatus.BELOW_ONSET,
+        f"the free platform does not advance at {p.w:.1f} rad/s (v_free = {vfree:.3g} m/s)",
+        free_velocity=vfree,
+    )
 
 
 def _precheck(p: Params) -> PeriodicResult | None:
