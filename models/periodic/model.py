@@ -31,6 +31,7 @@ from centripush.models.parameters import Case, require_case
 from centripush.models.periodic.admissibility import choose_extrema, layout_from_orbit
 from centripush.models.periodic.compiled import Structure, output_index
 from centripush.models.periodic.compiled import structure as _structure
+from centripush.models.periodic.load_orbit import LoadOrbit, load_solver, platform_orbit
 from centripush.models.periodic.load_orbit import mean_velocity as _mean_velocity
 from centripush.models.periodic.load_orbit import stall_force as _stall_force
 from centripush.models.periodic.result import METRICS, PeriodicResult, PeriodicStatus
@@ -42,7 +43,7 @@ from centripush.models.periodic.segments import (
 )
 from centripush.models.periodic.shooting import Stuck, find_orbit
 from centripush.models.periodic.switching import Layout, orbit_metrics
-from centripush.models.periodic.tau import detect_nodes
+from centripush.models.periodic.tau import detect_nodes, node_function
 from centripush.models.platform import blocking_force, liftoff_speed
 
 __all__ = [
@@ -112,6 +113,7 @@ class SteadyStateModel:
         #: moving free orbit that shooting does not find); periodic_orbit sets it
         self.shoot_free = False
         self._free: dict[tuple[float, ...], float] = {}  # v̄(0) by (ω, M_t, n m_e r, μ, μ_s)
+        self._free_orbit: LoadOrbit | None = None  # the last free orbit (continuation)
         self._struct: Structure | None = None
         self._fn: ca.Function | None = None
         self._fn_x: np.ndarray | None = None
@@ -142,6 +144,7 @@ class SteadyStateModel:
         ]
         new.shoot_free = self.shoot_free
         new._free = self._free  # a function of the platform values alone
+        new._free_orbit = self._free_orbit
         new._struct = None if self._struct is None else self._struct.copy()
         new._fn = None
         new._fn_x = None
@@ -250,15 +253,43 @@ class SteadyStateModel:
         return res
 
     def _free_velocity(self, p: Params) -> float:
-        """v̄(0) [m/s] of the free platform at ``p`` by shooting, kept by its platform
-        values (it does not depend on k or b)."""
+        """v̄(0) [m/s] of the free platform at ``p``, kept by its platform values (it
+        does not depend on k or b): by shooting (``shoot_free``, or when the last free
+        orbit's sequence does not hold here), else by continuation of the last free
+        orbit (its switching equations solved from its phases and validated)."""
         key = (p.w, p.m, p.ub, p.mu, p.mus)
         value = self._free.get(key)
         if value is None:
-            value = _mean_velocity(p, 0.0)
+            value = None if self.shoot_free else self._free_continued(p)
+            if value is None:
+                try:
+                    orbit = platform_orbit(p, 0.0)
+                except Stuck:
+                    orbit = None
+                value = 0.0 if orbit is None else orbit.mean_velocity
+                self._free_orbit = orbit
             if len(self._free) >= 256:
                 self._free.clear()
             self._free[key] = value
+        return value
+
+    def _free_continued(self, p: Params) -> float | None:
+        """v̄(0) [m/s] from the last free orbit's sequence at ``p``: Newton on its
+        switching equations from its phases; None when it does not converge or the
+        root is not an orbit of that sequence (:func:`.load_orbit.load_orbit_margin`)."""
+        orbit = self._free_orbit
+        if orbit is None:
+            return None
+        pv = p.vector()
+        rf, _ = load_solver(orbit.modes, orbit.multiple)
+        phases = np.asarray(rf(ca.DM(orbit.phases), ca.DM([*pv, 0.0]))).ravel()
+        if not np.all(np.isfinite(phases)):
+            return None
+        g, vbar, _, margin, _ = node_function(orbit)(phases, pv, 0.0)
+        if not float(ca.mmax(ca.fabs(g))) <= 1e-9 * p.f0 or not float(margin) <= 0.0:
+            return None
+        value = float(vbar)
+        self._free_orbit = LoadOrbit(0.0, value, orbit.modes, tuple(phases), orbit.multiple)
         return value
 
     def _try(

@@ -46,7 +46,7 @@ from centripush.models.periodic.load_orbit import (
 from centripush.models.periodic.segments import Params
 from centripush.models.periodic.shooting import Stuck
 
-__all__ = ["GAUSS_NODES", "detect_nodes", "tau_nodes"]
+__all__ = ["GAUSS_NODES", "detect_nodes", "node_function", "tau_nodes"]
 
 #: Gauss–Legendre nodes of the τ quadrature (each one load orbit to solve)
 GAUSS_NODES = 4
@@ -73,7 +73,7 @@ def _initial_force(p: Any, orbit: LoadOrbit, phases: Any) -> Any:
 _NODE_FNS: dict[tuple[tuple[int, ...], int], ca.Function] = {}
 
 
-def _node_function(orbit: LoadOrbit) -> ca.Function:
+def node_function(orbit: LoadOrbit) -> ca.Function:
     """SX casadi.Function (phases, p, F) -> (residuals, v̄, dv̄/dF, margin, F_i) of one
     load-orbit sequence, cached by sequence.
 
@@ -108,14 +108,14 @@ def tau_nodes(
     jacobian."""
     free = nodes[0]
     ph0 = phases_of(0, free, 0.0)
-    res0, vfree, _, margin0, f_init = _node_function(free)(ph0, p, 0.0)
+    res0, vfree, _, margin0, f_init = node_function(free)(ph0, p, 0.0)
     upper = TAU_FRACTION * fbar
     lower = ca.fmin(f_init, upper)
     residuals, margins, phases, slopes = [res0], [margin0], [ph0], []
     forces = _node_forces_expr(upper, lower)
     for j, (fj, orbit) in enumerate(zip(forces, nodes[1:], strict=True), start=1):
         ph = phases_of(j, orbit, fj)
-        rj, vj, dvj, mj, _ = _node_function(orbit)(ph, p, fj)
+        rj, vj, dvj, mj, _ = node_function(orbit)(ph, p, fj)
         residuals.append(rj)
         margins.append(mj)
         phases.append(ph)
