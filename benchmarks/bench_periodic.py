@@ -18,15 +18,22 @@ window.  Then warm solves over 200 speeds across the window (in order and shuffl
 stiffnesses: median, mean and 90th percentile per solve, and the cold build time of a new
 structure.  ``--quick``: the first three cases, two sweeps and one k_c case.
 
-Run: ``.venv/bin/python benchmarks/bench_periodic.py [--quick]``.
+``--api``: only the public API's timing (its own section, ``bench_periodic_api``): the
+study engine's warm solve (median, with derivatives and validation) and
+``cp.periodic_orbit`` in a loop over 200 stiffnesses, now (the model carried from call
+to call) and as before (a new model per call, its compiled functions built again), with
+the load average; ``--rounds`` repetitions, best and median of the per-round medians.
+
+Run: ``.venv/bin/python benchmarks/bench_periodic.py [--quick] [--api [--rounds N]]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import time
-from collections import Counter
+from collections import Counter, OrderedDict
 
 import numpy as np
 from _results import Section
@@ -35,7 +42,14 @@ from centripush.design.case import bundled_case, load_case
 from centripush.models.hybrid import simulate
 from centripush.models.limits import limits
 from centripush.models.parameters import Case, replace_dotted
-from centripush.models.periodic import SteadyStateModel, critical_stiffness, steady_state_function
+from centripush.models.periodic import (
+    SteadyStateModel,
+    critical_stiffness,
+    periodic_orbit,
+    steady_state_function,
+)
+from centripush.models.periodic import compiled as compiled_structures
+from centripush.models.periodic import model as periodic_model
 
 CASES = [  # k [N/m], b [N s/m], ω [rad/s], μ
     (50.0, 0.1, 950.0, 0.4),
@@ -206,10 +220,93 @@ def critical_table(base: Case, cases: list[tuple[float, float, float]]) -> list[
     return rows
 
 
+def _median(values: list[float]) -> float:
+    return float(np.median(np.array(values)))
+
+
+def api_table(base: Case, rounds: int, n: int = 200) -> list[list[object]]:
+    """Per-call medians [ms] of ``rounds`` rounds: the warm solve of the study engine
+    (``SteadyStateModel.solve`` with derivatives, new k each call) and
+    ``periodic_orbit`` over ``n`` stiffnesses (20 N/m .. 10 kN/m, log), carried and as
+    before (a new ``SteadyStateModel`` per call with its compiled functions rebuilt)."""
+    stiffnesses = np.geomspace(20.0, 1e4, n)
+    cases = [replace_dotted(base, {"manipulator.stiffness": float(k)}) for k in stiffnesses]
+    rows: list[list[object]] = []
+    print()
+    print(f"{'what':>44} | {'best ms':>8} {'median ms':>9} | load")
+    runs: dict[str, list[float]] = {"warm": [], "api": [], "before": []}
+    statuses: Counter[str] = Counter()
+    for _ in range(rounds):
+        model = steady_state_function(cases[60])
+        k0 = cases[60].manipulator.stiffness
+        b, w = cases[60].manipulator.damping, cases[60].actuator.speed
+        times = []
+        for i in range(200):
+            t0 = time.perf_counter()
+            model.solve(k0 * (1 + 1e-4 * (i % 2)), b, w)
+            times.append(time.perf_counter() - t0)
+        runs["warm"].append(_median(times))
+        periodic_model._CARRIED.models = {}  # a fresh start: the first call detects
+        times = []
+        for case in cases:
+            t0 = time.perf_counter()
+            res = periodic_orbit(case)
+            times.append(time.perf_counter() - t0)
+            statuses[str(res.status)] += 1
+        runs["api"].append(_median(times))
+        times = []
+        for case in cases[:: max(1, n // 50)]:  # as before: 50 of them (each ~0.1 s)
+            compiled_structures._CACHE.structures = OrderedDict()
+            t0 = time.perf_counter()
+            SteadyStateModel(case)  # its first solve is the call
+            times.append(time.perf_counter() - t0)
+        runs["before"].append(_median(times))
+    labels = {
+        "warm": "warm solve (with derivatives, validated)",
+        "api": f"cp.periodic_orbit, {n} stiffnesses, carried",
+        "before": "cp.periodic_orbit as before (new model)",
+    }
+    load = os.getloadavg()[0]
+    for key, label in labels.items():
+        best, med = min(runs[key]) * 1e3, _median(runs[key]) * 1e3
+        rows.append([label, rounds, best, med, f"{load:.1f}"])
+        print(f"{label:>44} | {best:8.3f} {med:9.3f} | {load:.1f}")
+    words = ", ".join(f"{v // rounds} {k}" for k, v in sorted(statuses.items()))
+    rows.append([f"statuses of the {n} stiffnesses: {words}", "", "", "", ""])
+    return rows
+
+
+def api_main(rounds: int) -> None:
+    base = load_case(bundled_case("paper-platform"))
+    section = Section("bench_periodic_api", "the periodic solve through the public API")
+    section.heading("Per call, paper platform (b = 0.1 N s/m, ω = 900 rad/s)")
+    section.table(
+        ["what", "rounds", "best median ms", "median of medians ms", "load average"],
+        api_table(base, rounds),
+    )
+    section.note(
+        "Per-call median of each round; best and median over the rounds. warm solve: "
+        "`SteadyStateModel.solve` with a new k each call (every output, the derivatives "
+        "(8 x 7), the admissibility checks of the orbit and of the v̄ nodes of τ). "
+        "carried: `cp.periodic_orbit` in a loop over 200 stiffnesses 20 N/m .. 10 kN/m "
+        "(log), the model carried from call to call (a warm solve when the mode sequence "
+        "holds, detection by shooting otherwise; the free velocity by shooting, kept per "
+        "platform values). as before: a new `SteadyStateModel` per call with the compiled "
+        "structure cache emptied (detection, CasADi build, τ nodes), 50 of the stiffnesses. "
+        "Load average: 1 min, at the end (2 cores, shared with other engineers' jobs)."
+    )
+    section.write()
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="three orbit cases, one k_c case")
+    ap.add_argument("--api", action="store_true", help="only the public API's timing")
+    ap.add_argument("--rounds", type=int, default=3, help="rounds of the API timing")
     args = ap.parse_args()
+    if args.api:
+        api_main(args.rounds)
+        return
     cases, kc_cases = (CASES[:3], KC_CASES[:1]) if args.quick else (CASES, KC_CASES)
     base = load_case(bundled_case("paper-platform"))
     section = Section("bench_periodic", "periodic orbit against the hybrid simulator")

@@ -15,16 +15,23 @@ Then the warm start of the grid (``evaluate_group``) against cold per-point solv
 The numbers go to stdout and to the ``bench_study`` section of ``benchmarks/RESULTS.md``
 (``benchmarks/_results.py``: date, commit, machine).
 
+``--cli N``: only an N-point Sobol study (speed, stiffness, damping) run end to end from
+the command line (``centripush study FILE --out DIR --no-report --json`` in a new
+process: start-up, plan, pool, table), ``--rounds`` times; points per minute (best and
+median) with the load average, in its own section (``bench_study_cli``).
+
     .venv/bin/python benchmarks/bench_study.py [--workers N] [--serial] [--dask]
-        [--scattered N] [--warm-points N] [--warm-only]
+        [--scattered N] [--warm-points N] [--warm-only] [--cli N [--rounds R]]
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import math
 import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -227,6 +234,64 @@ def scattered(study: Study, label: str, workers: int, serial: bool, dask: bool) 
         dask_scaling(study, ref, t_serial)
 
 
+def cli_study(points: int, rounds: int, workers: int) -> int:
+    """The ``points``-point Sobol study of :func:`sobol_study` (damping) from the command
+    line, ``rounds`` times: wall time of the whole process, points per minute."""
+    root = Path(__file__).resolve().parents[1]
+    base = root / "design" / "cases" / "paper-platform.toml"
+    text = f"""name = "sobol-cli"
+base = "{base}"
+compute = "periodic"
+outputs = ["mean_force", "ripple", "min_force", "time_constant"]
+[vary]
+"actuator.speed" = {{ from = 750.0, to = 1120.0 }}
+"manipulator.stiffness" = {{ from = 20.0, to = 1e4, scale = "log" }}
+"manipulator.damping" = {{ from = 0.02, to = 0.2, scale = "log" }}
+[sampling]
+method = "sobol"
+points = {points}
+seed = 3
+"""
+    walls, loads, counts, tables = [], [], None, []
+    with tempfile.TemporaryDirectory() as tmp:
+        study_file = Path(tmp) / "sobol-cli.toml"
+        study_file.write_text(text)
+        for i in range(rounds):
+            out = Path(tmp) / f"run{i}"
+            cmd = [sys.executable, "-m", "centripush.design.cli", "study", str(study_file)]
+            cmd += ["--out", str(out), "--workers", str(workers), "--no-report", "--json"]
+            t0 = time.perf_counter()
+            done = subprocess.run(cmd, cwd=root, capture_output=True, text=True, check=False)
+            walls.append(time.perf_counter() - t0)
+            loads.append(os.getloadavg()[0])
+            if done.returncode not in (0, 1):  # 1: some points failed (infeasible)
+                print(done.stderr)
+                return 1
+            counts = json.loads(done.stdout)["counts"]
+            tables.append(_strip(read_results(out / "results.csv")))
+    rates = sorted(60 * points / w for w in walls)
+    same = all(t == tables[0] for t in tables)
+    say(f"Sobol periodic study (speed, stiffness, damping), {points} points, {workers} "
+        f"workers, from the command line, {rounds} runs:")  # fmt: skip
+    for w, load in zip(walls, loads, strict=True):
+        say(f"  {w:6.1f} s   {60 * points / w:8.0f} points/min   load average {load:.1f}")
+    say(f"  best {rates[-1]:.0f} points/min, median {rates[len(rates) // 2]:.0f} points/min; "
+        f"tables of the runs identical: {same}; {counts}")  # fmt: skip
+    section = Section("bench_study_cli", "a Sobol study end to end from the command line")
+    section.note("```")
+    for line in _LINES:
+        section.note(line)
+    section.note("```")
+    section.note("")
+    section.note(
+        "Wall time of `centripush study FILE --out DIR --no-report --json` in a new process "
+        "(Python start-up, imports, plan, the pool, points.jsonl and results.csv). "
+        "Load average: 1 min, after each run (2 cores, shared with other engineers' jobs)."
+    )
+    section.write()
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
@@ -236,7 +301,11 @@ def main() -> int:
     ap.add_argument("--scattered", type=int, default=2000, help="points of the Sobol study")
     ap.add_argument("--dask", action="store_true", help="also run it on local Dask (1, 2)")
     ap.add_argument("--draws", type=int, default=2000, help="friction-robustness draws")
+    ap.add_argument("--cli", type=int, default=0, help="only an N-point study from the CLI")
+    ap.add_argument("--rounds", type=int, default=3, help="runs of the --cli study")
     args = ap.parse_args()
+    if args.cli > 0:
+        return cli_study(args.cli, args.rounds, args.workers)
     if args.warm_only:
         warm_vs_cold(args.warm_points)
         record()

@@ -182,7 +182,9 @@ method = "grid"                          # grid | lhs | sobol
         "consecutive points along a grid line, each point starting from its neighbour's "
         "orbit; an lhs or sobol `periodic` study that varies only those keys (robustness "
         "draws of friction or mass too) is ordered into a chain of near neighbours first "
-        "and cut into runs of 100. The groups depend on the plan "
+        "(along a Hilbert curve through the points' ranks) and cut into runs of 100 "
+        "points, or into 12 equal runs when that gives longer ones. The groups depend on "
+        "the plan "
         "only, so the table does not depend on the workers, the executor or a resume.",
         "## Output folder",
         "- `results.csv`: one row per point in plan order: the varied keys (dotted names), "

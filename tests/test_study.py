@@ -31,7 +31,7 @@ from centripush.design.study import (
 )
 from centripush.models.limits import limits
 from centripush.models.parameters import Case, replace_dotted
-from centripush.models.periodic import periodic_json, periodic_orbit
+from centripush.models.periodic import SteadyStateModel, periodic_json, periodic_orbit
 
 PLATFORM = str(bundled_case("paper-platform").resolve())
 
@@ -244,7 +244,9 @@ def test_periodic_point_is_the_periodic_subcommand_json(paper_platform: Case) ->
     case = paper_platform
     values = (("actuator.speed", 950.0), ("manipulator.stiffness", 300.0))
     rec = evaluate_point(case, Point(0, "periodic", values))
-    direct = periodic_json(periodic_orbit(replace_dotted(case, dict(values))))
+    # what the subcommand computes in its own process: a new model (periodic_orbit in
+    # this process is warm from the tests before, equal to ~1e-14, not to the bit)
+    direct = periodic_json(SteadyStateModel(replace_dotted(case, dict(values))).last)
     assert rec["status"] == "ok"
     assert rec["outputs"] == direct
     assert rec["values"] == dict(values)
@@ -420,7 +422,7 @@ def test_table_columns_and_row_order_follow_model_section_9(tmp_path: Path) -> N
     assert summary.counts["ok"] == 3 and summary.counts["infeasible"] == 3
     # exact round trip of every number through the CSV
     direct = periodic_json(
-        periodic_orbit(replace_dotted(load_case(PLATFORM), {"actuator.speed": 925.0}))
+        SteadyStateModel(replace_dotted(load_case(PLATFORM), {"actuator.speed": 925.0})).last
     )
     assert float(rows[2]["mean_force"]) == direct["mean_force"]
     assert rows[1]["mean_force"] == ""  # None is an empty cell

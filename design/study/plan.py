@@ -129,10 +129,10 @@ def groups_of(study: Study) -> list[tuple[Point, ...]]:
             return [(p,) for p in points]
         values = np.array([[v for _, v in p.values] for p in points], dtype=float)
         chain = neighbour_chain(values)
-        run = chain_run(len(chain))
+        size = chain_run(len(chain))
         return [
-            tuple(points[int(i)] for i in chain[start : start + run])
-            for start in range(0, len(chain), run)
+            tuple(points[int(i)] for i in chain[start : start + size])
+            for start in range(0, len(chain), size)
         ]
     if last.key not in WARM_KEYS:
         return [(p,) for p in points]
