@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import threading
+from collections import OrderedDict
 from typing import Any
 
 import casadi as ca
@@ -29,7 +30,7 @@ from scipy.optimize import brentq
 from centripush.models.conventions import moving_threshold, split_time_constant
 from centripush.models.parameters import Case, require_case
 from centripush.models.periodic.admissibility import choose_extrema, layout_from_orbit
-from centripush.models.periodic.compiled import Structure, output_index
+from centripush.models.periodic.compiled import Buffered, Structure, output_index
 from centripush.models.periodic.compiled import structure as _structure
 from centripush.models.periodic.load_orbit import LoadOrbit, load_solver, platform_orbit
 from centripush.models.periodic.load_orbit import mean_velocity as _mean_velocity
@@ -65,6 +66,10 @@ _MEAN, _MAX, _MIN, _TAU, _FREE = (
 )
 #: position of the max |residual| [N] in the warm call's results (:meth:`Structure.warm`)
 _RESIDUAL = 3
+
+
+#: structures a model keeps to try before shooting when its sequence stops holding
+SEEN_STRUCTURES = 4
 
 
 def params_of(
@@ -119,6 +124,9 @@ class SteadyStateModel:
         self._fn_x: np.ndarray | None = None
         self.rebuilds = 0
         self._below_onset = False  # was the last solve below onset?
+        #: the structures this model solved with (a chain crossing sequence boundaries
+        #: back and forth tries them before shooting), by layout and node sequences
+        self._seen: OrderedDict[tuple[Any, ...], Structure] = OrderedDict()
         self.last: PeriodicResult | None = None
         self.last = self.solve(
             case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
@@ -150,6 +158,7 @@ class SteadyStateModel:
         new._fn_x = None
         new.rebuilds = 0
         new._below_onset = self._below_onset
+        new._seen = OrderedDict()
         new.last = None if cold_guess else self.last
         new.last = new.solve(
             case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
@@ -187,7 +196,29 @@ class SteadyStateModel:
         """Validated periodic orbit at (k [N/m], b [N·s/m], ω [rad/s])."""
         res = self._solve(params_of(self.case, k, b, omega))
         self._below_onset = res.status == PeriodicStatus.BELOW_ONSET
+        struct = self._struct
+        if struct is not None and not self.shoot_free:
+            key = (struct.layout, tuple((o.modes, o.multiple) for o in struct.nodes))
+            self._seen[key] = struct
+            self._seen.move_to_end(key)
+            while len(self._seen) > SEEN_STRUCTURES:
+                self._seen.popitem(last=False)
         return res
+
+    def _try_seen(self, p: Params) -> PeriodicResult | None:
+        """The current structure failed: the other structures this model solved with,
+        the most recent first, each warm from its own last orbit; None when none holds
+        (then the sequence is detected by shooting).  Not for ``shoot_free`` models."""
+        current = self._struct
+        for other in reversed(list(self._seen.values())):
+            if other is current:
+                continue
+            self._struct = other
+            res = self._try(p, [])
+            if res is not None:
+                return res
+        self._struct = current
+        return None
 
     def _solve(self, p: Params) -> PeriodicResult:
         pre = _precheck(p)
@@ -211,6 +242,8 @@ class SteadyStateModel:
                 except RuntimeError:  # reported by the detection below
                     given = None
             res = self._try(p, notes, vfree=given)
+            if res is None and not self.shoot_free:
+                res = self._try_seen(p)
             if res is not None:
                 return res
         # (re-)detect the mode sequence by shooting
@@ -280,15 +313,12 @@ class SteadyStateModel:
         orbit = self._free_orbit
         if orbit is None:
             return None
-        pv = p.vector()
-        rf, _ = load_solver(orbit.modes, orbit.multiple)
-        phases = np.asarray(rf(ca.DM(orbit.phases), ca.DM([*pv, 0.0]))).ravel()
+        phases, resid, vbar, margin = _free_solver(orbit)(orbit.phases, p.vector())
         if not np.all(np.isfinite(phases)):
             return None
-        g, vbar, _, margin, _ = node_function(orbit)(phases, pv, 0.0)
-        if not float(ca.mmax(ca.fabs(g))) <= 1e-9 * p.f0 or not float(margin) <= 0.0:
+        if not float(resid[0]) <= 1e-9 * p.f0 or not float(margin[0]) <= 0.0:
             return None
-        value = float(vbar)
+        value = float(vbar[0])
         self._free_orbit = LoadOrbit(0.0, value, orbit.modes, tuple(phases), orbit.multiple)
         return value
 
@@ -368,6 +398,27 @@ class SteadyStateModel:
         ok = dzdp is not None and bool(np.all(np.isfinite(dzdp)))
         struct.tangent = (np.array(pv), dzdp) if ok and dzdp is not None else None
         return _result(struct.layout, x, out, jac, p, vfree, self.case, self.rebuilds)
+
+
+_FREE_SOLVERS = threading.local()
+
+
+def _free_solver(orbit: LoadOrbit) -> Buffered:
+    """Buffered (phases0, p) -> (phases, max |residual| [N], v̄, admissibility margin) of
+    the free platform's orbit of ``orbit``'s sequence (Newton from phases0), built once
+    per sequence and thread."""
+    cache: dict[tuple[tuple[int, ...], int], Buffered] | None = getattr(_FREE_SOLVERS, "fns", None)
+    if cache is None:
+        cache = _FREE_SOLVERS.fns = {}
+    key = (orbit.modes, orbit.multiple)
+    if key not in cache:
+        rf, _ = load_solver(orbit.modes, orbit.multiple)
+        ph0, pm = ca.MX.sym("ph0", len(orbit.modes)), ca.MX.sym("p", 7)
+        ph = rf(ph0, ca.vertcat(pm, 0.0))
+        g, vbar, _, margin, _ = node_function(orbit)(ph, pm, 0.0)
+        fn = ca.Function("free_orbit", [ph0, pm], [ph, ca.mmax(ca.fabs(g)), vbar, margin])
+        cache[key] = Buffered(fn)
+    return cache[key]
 
 
 def _advances(p: Params, vfree: float) -> bool:
