@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from centripush.design.output import jsonable
-from centripush.design.study.plan import Point
+from centripush.design.study.plan import WARM_KEYS, Point
 from centripush.design.workflow import DesignStatus, design_case_outcome
 from centripush.models.hybrid import simulate, simulation_json
 from centripush.models.limits import limits
@@ -80,6 +80,9 @@ class Warm:
 
     model: SteadyStateModel | None = None
     frame: Case | None = None  # the model's case without its parameter vector (_frame)
+    #: the group's points differ only in values of the parameter vector (every other key
+    #: has one value in the group): every case has the model's frame
+    one_frame: bool = False
 
 
 def _frame(case: Case) -> Case:
@@ -110,7 +113,7 @@ def _periodic(
         # a model of its own, not periodic_orbit's carried one: the row must not depend
         # on the points this process solved before
         res = SteadyStateModel(case, derivatives=False).last
-    elif warm.model is not None and warm.frame == _frame(case):
+    elif warm.model is not None and (warm.one_frame or warm.frame == _frame(case)):
         try:
             if params_of(warm.model.case).vector()[3:] == params_of(case).vector()[3:]:
                 res = warm.model.solve(
@@ -249,4 +252,11 @@ def evaluate_group(case: Case, points: Sequence[Point]) -> list[dict[str, Any]]:
     points that differ only in k, b or ω; any other change starts cold again).
     """
     warm = Warm() if len(points) > 1 else None
+    if warm is not None:
+        fixed: dict[str, set[float]] = {}
+        for p in points:
+            for key, value in p.values:
+                if key not in WARM_KEYS:
+                    fixed.setdefault(key, set()).add(value)
+        warm.one_frame = all(len(v) == 1 for v in fixed.values())
     return [evaluate_point(case, p, warm) for p in points]

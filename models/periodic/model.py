@@ -118,7 +118,8 @@ class SteadyStateModel:
         #: moving free orbit that shooting does not find); periodic_orbit sets it
         self.shoot_free = False
         self._free: dict[tuple[float, ...], float] = {}  # v̄(0) by (ω, M_t, n m_e r, μ, μ_s)
-        self._free_orbit: LoadOrbit | None = None  # the last free orbit (continuation)
+        #: the free orbits met, by sequence, the last one last (continuation)
+        self._free_orbits: OrderedDict[tuple[tuple[int, ...], int], LoadOrbit] = OrderedDict()
         self._struct: Structure | None = None
         self._fn: ca.Function | None = None
         self._fn_x: np.ndarray | None = None
@@ -152,7 +153,7 @@ class SteadyStateModel:
         ]
         new.shoot_free = self.shoot_free
         new._free = self._free  # a function of the platform values alone
-        new._free_orbit = self._free_orbit
+        new._free_orbits = OrderedDict(self._free_orbits)
         new._struct = None if self._struct is None else self._struct.copy()
         new._fn = None
         new._fn_x = None
@@ -300,27 +301,36 @@ class SteadyStateModel:
                 except Stuck:
                     orbit = None
                 value = 0.0 if orbit is None else orbit.mean_velocity
-                self._free_orbit = orbit
+                if orbit is not None:
+                    self._keep_free(orbit)
             if len(self._free) >= 256:
                 self._free.clear()
             self._free[key] = value
         return value
 
+    def _keep_free(self, orbit: LoadOrbit) -> None:
+        key = (orbit.modes, orbit.multiple)
+        self._free_orbits[key] = orbit
+        self._free_orbits.move_to_end(key)
+        while len(self._free_orbits) > SEEN_STRUCTURES:
+            self._free_orbits.popitem(last=False)
+
     def _free_continued(self, p: Params) -> float | None:
-        """v̄(0) [m/s] from the last free orbit's sequence at ``p``: Newton on its
-        switching equations from its phases; None when it does not converge or the
-        root is not an orbit of that sequence (:func:`.load_orbit.load_orbit_margin`)."""
-        orbit = self._free_orbit
-        if orbit is None:
-            return None
-        phases, resid, vbar, margin = _free_solver(orbit)(orbit.phases, p.vector())
-        if not np.all(np.isfinite(phases)):
-            return None
-        if not float(resid[0]) <= 1e-9 * p.f0 or not float(margin[0]) <= 0.0:
-            return None
-        value = float(vbar[0])
-        self._free_orbit = LoadOrbit(0.0, value, orbit.modes, tuple(phases), orbit.multiple)
-        return value
+        """v̄(0) [m/s] from the free orbits met (the last one first) at ``p``: Newton on
+        a sequence's switching equations from its phases, the first root that is an
+        orbit of its sequence (:func:`.load_orbit.load_orbit_margin`); None when none
+        is."""
+        pv = p.vector()
+        for orbit in reversed(list(self._free_orbits.values())):
+            phases, resid, vbar, margin = _free_solver(orbit)(orbit.phases, pv)
+            if not np.all(np.isfinite(phases)):
+                continue
+            if not float(resid[0]) <= 1e-9 * p.f0 or not float(margin[0]) <= 0.0:
+                continue
+            value = float(vbar[0])
+            self._keep_free(LoadOrbit(0.0, value, orbit.modes, tuple(phases), orbit.multiple))
+            return value
+        return None
 
     def _try(
         self, p: Params, notes: list[str], fresh: bool = False, vfree: float | None = None
