@@ -15,13 +15,13 @@ Then the warm start of the grid (``evaluate_group``) against cold per-point solv
 The numbers go to stdout and to the ``bench_study`` section of ``benchmarks/RESULTS.md``
 (``benchmarks/_results.py``: date, commit, machine).
 
-``--cli N``: only an N-point Sobol study (speed, stiffness, damping) run end to end from
+``--cli N [N ...]``: only N-point Sobol studies (speed, stiffness, damping) run end to end from
 the command line (``centripush study FILE --out DIR --no-report --json`` in a new
 process: start-up, plan, pool, table), ``--rounds`` times; points per minute (best and
 median) with the load average, in its own section (``bench_study_cli``).
 
     .venv/bin/python benchmarks/bench_study.py [--workers N] [--serial] [--dask]
-        [--scattered N] [--warm-points N] [--warm-only] [--cli N [--rounds R]]
+        [--scattered N] [--warm-points N] [--warm-only] [--cli N [N ...] [--rounds R]]
 """
 
 from __future__ import annotations
@@ -234,6 +234,26 @@ def scattered(study: Study, label: str, workers: int, serial: bool, dask: bool) 
         dask_scaling(study, ref, t_serial)
 
 
+def cli_studies(sizes: list[int], rounds: int, workers: int) -> int:
+    """:func:`cli_study` for every size, then this benchmark's ``bench_study_cli`` section."""
+    for points in sizes:
+        if cli_study(points, rounds, workers):
+            return 1
+    section = Section("bench_study_cli", "a Sobol study end to end from the command line")
+    section.note("```")
+    for line in _LINES:
+        section.note(line)
+    section.note("```")
+    section.note("")
+    section.note(
+        "Wall time of `centripush study FILE --out DIR --no-report --json` in a new process "
+        "(Python start-up, imports, plan, the pool, points.jsonl and results.csv). "
+        "Load average: 1 min, after each run (2 cores, shared with other engineers' jobs)."
+    )
+    section.write()
+    return 0
+
+
 def cli_study(points: int, rounds: int, workers: int) -> int:
     """The ``points``-point Sobol study of :func:`sobol_study` (damping) from the command
     line, ``rounds`` times: wall time of the whole process, points per minute."""
@@ -277,18 +297,6 @@ seed = 3
         say(f"  {w:6.1f} s   {60 * points / w:8.0f} points/min   load average {load:.1f}")
     say(f"  best {rates[-1]:.0f} points/min, median {rates[len(rates) // 2]:.0f} points/min; "
         f"tables of the runs identical: {same}; {counts}")  # fmt: skip
-    section = Section("bench_study_cli", "a Sobol study end to end from the command line")
-    section.note("```")
-    for line in _LINES:
-        section.note(line)
-    section.note("```")
-    section.note("")
-    section.note(
-        "Wall time of `centripush study FILE --out DIR --no-report --json` in a new process "
-        "(Python start-up, imports, plan, the pool, points.jsonl and results.csv). "
-        "Load average: 1 min, after each run (2 cores, shared with other engineers' jobs)."
-    )
-    section.write()
     return 0
 
 
@@ -301,11 +309,13 @@ def main() -> int:
     ap.add_argument("--scattered", type=int, default=2000, help="points of the Sobol study")
     ap.add_argument("--dask", action="store_true", help="also run it on local Dask (1, 2)")
     ap.add_argument("--draws", type=int, default=2000, help="friction-robustness draws")
-    ap.add_argument("--cli", type=int, default=0, help="only an N-point study from the CLI")
+    ap.add_argument(
+        "--cli", type=int, nargs="+", default=[], help="only N-point studies from the CLI"
+    )
     ap.add_argument("--rounds", type=int, default=3, help="runs of the --cli study")
     args = ap.parse_args()
-    if args.cli > 0:
-        return cli_study(args.cli, args.rounds, args.workers)
+    if args.cli:
+        return cli_studies(args.cli, args.rounds, args.workers)
     if args.warm_only:
         warm_vs_cold(args.warm_points)
         record()
