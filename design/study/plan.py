@@ -11,11 +11,12 @@ masses, unbalance, friction), each grid line is cut into runs of at most
 :data:`WARM_GROUP` consecutive points, solved as one task along which one
 ``SteadyStateModel`` is carried (:func:`centripush.design.study.evaluate.evaluate_group`).
 A scattered (lhs, sobol) ``periodic`` study that varies only :data:`WARM_KEYS` is ordered
-into a chain of near neighbours (:func:`neighbour_chain`: greedy nearest neighbour in
-per-parameter ranks, from the plan's first point) and the chain cut into runs of
-:data:`WARM_CHAIN` points, so each run is warm as a grid line is (longer runs than a
+into a chain of near neighbours (:func:`neighbour_chain`: the points along a Hilbert
+curve through their per-parameter ranks) and the chain cut into runs of
+:func:`chain_run` points (:data:`WARM_CHAIN`, longer in a plan of more than
+:data:`CHAIN_RUNS` such runs), so each run is warm as a grid line is (longer runs than a
 grid line's: a scattered plan has no lines, and each run's cold start costs as much as
-dozens of warm points).
+hundreds of warm points).
 The groups depend on the plan alone, so the table does not depend on the workers, the
 executor or a resume.
 """
@@ -32,10 +33,12 @@ from scipy.stats import qmc
 from centripush.design.study.studyfile import Study
 
 __all__ = [
+    "CHAIN_RUNS",
     "WARM_CHAIN",
     "WARM_GROUP",
     "WARM_KEYS",
     "Point",
+    "chain_run",
     "groups_of",
     "neighbour_chain",
     "plan",
@@ -59,8 +62,12 @@ WARM_KEYS = frozenset(
 )
 #: points per warm group (fixed: the table must not depend on the number of workers)
 WARM_GROUP = 20
-#: points per warm run of a scattered plan's neighbour chain (fixed, as WARM_GROUP)
+#: points per warm run of a scattered plan's neighbour chain, at least (fixed, as WARM_GROUP)
 WARM_CHAIN = 100
+#: a scattered plan's chain is cut into at most this many runs (longer runs than
+#: WARM_CHAIN in a large plan: each run's cold start costs as much as hundreds of warm
+#: points; enough runs to keep a few workers busy)
+CHAIN_RUNS = 12
 
 
 def plan(study: Study) -> list[dict[str, float]]:
@@ -111,7 +118,7 @@ def groups_of(study: Study) -> list[tuple[Point, ...]]:
     A ``periodic`` grid whose last parameter is in ``WARM_KEYS``: each line along that
     parameter cut into runs of at most ``WARM_GROUP`` points; a scattered ``periodic``
     plan over ``WARM_KEYS`` only: its :func:`neighbour_chain` cut into runs of
-    ``WARM_CHAIN``; otherwise one point per task.  Fixed by the plan alone.
+    :func:`chain_run` points; otherwise one point per task.  Fixed by the plan alone.
     """
     points = points_of(study)
     last = study.parameters[-1] if study.parameters else None
@@ -122,9 +129,10 @@ def groups_of(study: Study) -> list[tuple[Point, ...]]:
             return [(p,) for p in points]
         values = np.array([[v for _, v in p.values] for p in points], dtype=float)
         chain = neighbour_chain(values)
+        size = chain_run(len(chain))
         return [
-            tuple(points[int(i)] for i in chain[start : start + WARM_CHAIN])
-            for start in range(0, len(chain), WARM_CHAIN)
+            tuple(points[int(i)] for i in chain[start : start + size])
+            for start in range(0, len(chain), size)
         ]
     if last.key not in WARM_KEYS:
         return [(p,) for p in points]
@@ -138,26 +146,60 @@ def groups_of(study: Study) -> list[tuple[Point, ...]]:
     return groups
 
 
+def _hilbert_keys(cells: np.ndarray, bits: int) -> np.ndarray:
+    """The position of each row of ``cells`` (points × d non-negative integers below
+    2**bits, bits × d <= 63) along the d-dimensional Hilbert curve (Skilling, "Programming
+    the Hilbert curve", AIP Conf. Proc. 707, 381 (2004): axes to transpose, then the
+    transpose's bits interleaved)."""
+    x = cells.astype(np.uint64)
+    d = x.shape[1]
+    q = 1 << (bits - 1)
+    while q > 1:  # inverse undo
+        low = np.uint64(q - 1)
+        for i in range(d):
+            hit = (x[:, i] & np.uint64(q)) != 0
+            x[hit, 0] ^= low
+            miss = ~hit
+            t = (x[miss, 0] ^ x[miss, i]) & low
+            x[miss, 0] ^= t
+            x[miss, i] ^= t
+        q >>= 1
+    for i in range(1, d):  # Gray encode
+        x[:, i] ^= x[:, i - 1]
+    t = np.zeros(len(x), dtype=np.uint64)
+    q = 1 << (bits - 1)
+    while q > 1:
+        t[(x[:, d - 1] & np.uint64(q)) != 0] ^= np.uint64(q - 1)
+        q >>= 1
+    x ^= t[:, None]
+    key = np.zeros(len(x), dtype=np.uint64)
+    for b in range(bits - 1, -1, -1):
+        for i in range(d):
+            key = (key << np.uint64(1)) | ((x[:, i] >> np.uint64(b)) & np.uint64(1))
+    return key
+
+
+def chain_run(points: int) -> int:
+    """Points per warm run of a scattered plan of ``points`` points: :data:`WARM_CHAIN`,
+    or more so that there are at most :data:`CHAIN_RUNS` runs."""
+    return max(WARM_CHAIN, math.ceil(points / CHAIN_RUNS))
+
+
 def neighbour_chain(values: np.ndarray) -> list[int]:
     """An order of the rows of ``values`` (points × parameters) in which consecutive
-    points are near: greedy nearest neighbour from row 0, distances in per-parameter
-    ranks scaled to [0, 1] (any scale or distribution), ties to the lowest row.
+    points are near: the rows along a Hilbert curve through their per-parameter ranks
+    (any scale or distribution; ties, rows in one cell of the curve, by row).
 
-    O(n²) arithmetic in numpy; a function of ``values`` alone.
+    O(n log n) in numpy (a greedy nearest-neighbour chain is O(n²): seconds at 10⁴
+    points); a function of ``values`` alone.
     """
-    n = len(values)
+    n, d = values.shape if values.ndim == 2 else (len(values), 1)
     if n == 0:
         return []
+    values = values.reshape(n, d)
     ranks = np.argsort(np.argsort(values, axis=0, kind="stable"), axis=0, kind="stable")
-    u = ranks / max(n - 1, 1)
-    left = np.ones(n, dtype=bool)
-    order = [0]
-    left[0] = False
-    cur = 0
-    for _ in range(n - 1):
-        d = np.sum((u - u[cur]) ** 2, axis=1)
-        d[~left] = np.inf
-        cur = int(np.argmin(d))
-        order.append(cur)
-        left[cur] = False
-    return order
+    bits = max(1, min(math.ceil(math.log2(max(n, 2))), 63 // max(d, 1)))
+    cells = (ranks * (2**bits)) // n  # ranks scaled to the curve's grid, 0 .. 2**bits - 1
+    if d == 1:
+        return [int(i) for i in np.argsort(cells[:, 0], kind="stable")]
+    return [int(i) for i in np.argsort(_hilbert_keys(cells, bits), kind="stable")]

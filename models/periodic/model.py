@@ -19,6 +19,8 @@ The time constant comes from the load orbits without time marching (:mod:`.tau`)
 from __future__ import annotations
 
 import math
+import threading
+from collections import OrderedDict
 from typing import Any
 
 import casadi as ca
@@ -28,7 +30,9 @@ from scipy.optimize import brentq
 from centripush.models.conventions import moving_threshold, split_time_constant
 from centripush.models.parameters import Case, require_case
 from centripush.models.periodic.admissibility import choose_extrema, layout_from_orbit
-from centripush.models.periodic.compiled import Structure, output_index
+from centripush.models.periodic.compiled import Buffered, Structure, output_index
+from centripush.models.periodic.compiled import structure as _structure
+from centripush.models.periodic.load_orbit import LoadOrbit, load_solver, platform_orbit
 from centripush.models.periodic.load_orbit import mean_velocity as _mean_velocity
 from centripush.models.periodic.load_orbit import stall_force as _stall_force
 from centripush.models.periodic.result import METRICS, PeriodicResult, PeriodicStatus
@@ -40,7 +44,7 @@ from centripush.models.periodic.segments import (
 )
 from centripush.models.periodic.shooting import Stuck, find_orbit
 from centripush.models.periodic.switching import Layout, orbit_metrics
-from centripush.models.periodic.tau import detect_nodes
+from centripush.models.periodic.tau import detect_nodes, node_function
 from centripush.models.platform import blocking_force, liftoff_speed
 
 __all__ = [
@@ -62,6 +66,10 @@ _MEAN, _MAX, _MIN, _TAU, _FREE = (
 )
 #: position of the max |residual| [N] in the warm call's results (:meth:`Structure.warm`)
 _RESIDUAL = 3
+
+
+#: structures a model keeps to try before shooting when its sequence stops holding
+SEEN_STRUCTURES = 4
 
 
 def params_of(
@@ -105,21 +113,34 @@ class SteadyStateModel:
             case.platform.friction,
             case.platform.mu_s,
         ]
+        #: the free velocity of every solve by shooting (as a new model's first solve),
+        #: not from the v̄ nodes of a warm solve (which near onset may hold a slowly
+        #: moving free orbit that shooting does not find); periodic_orbit sets it
+        self.shoot_free = False
+        self._free: dict[tuple[float, ...], float] = {}  # v̄(0) by (ω, M_t, n m_e r, μ, μ_s)
+        #: the free orbits met, by sequence, the last one last (continuation)
+        self._free_orbits: OrderedDict[tuple[tuple[int, ...], int], LoadOrbit] = OrderedDict()
         self._struct: Structure | None = None
         self._fn: ca.Function | None = None
         self._fn_x: np.ndarray | None = None
         self.rebuilds = 0
+        self._below_onset = False  # was the last solve below onset?
+        #: the structures this model solved with (a chain crossing sequence boundaries
+        #: back and forth tries them before shooting), by layout and node sequences
+        self._seen: OrderedDict[tuple[Any, ...], Structure] = OrderedDict()
         self.last: PeriodicResult | None = None
         self.last = self.solve(
             case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
         )
 
-    def for_case(self, case: Case) -> SteadyStateModel:
+    def for_case(self, case: Case, cold_guess: bool = False) -> SteadyStateModel:
         """A model of ``case`` (other platform values, e.g. a robust-design scenario)
         warm-started at this model's mode sequence and last orbit.
 
         The first solve (at ``case``'s k, b, ω) re-detects the sequence by shooting only
         when this one does not hold there, so a family of nearby cases costs one detection.
+        ``cold_guess``: that detection starts from the stall force, as a new model's does,
+        not from this model's last mean force.
         """
         new = SteadyStateModel.__new__(SteadyStateModel)
         new.case = case
@@ -130,11 +151,16 @@ class SteadyStateModel:
             case.platform.friction,
             case.platform.mu_s,
         ]
+        new.shoot_free = self.shoot_free
+        new._free = self._free  # a function of the platform values alone
+        new._free_orbits = OrderedDict(self._free_orbits)
         new._struct = None if self._struct is None else self._struct.copy()
         new._fn = None
         new._fn_x = None
         new.rebuilds = 0
-        new.last = self.last
+        new._below_onset = self._below_onset
+        new._seen = OrderedDict()
+        new.last = None if cold_guess else self.last
         new.last = new.solve(
             case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
         )
@@ -169,29 +195,67 @@ class SteadyStateModel:
     # -- solving -------------------------------------------------------------------
     def solve(self, k: float, b: float, omega: float) -> PeriodicResult:
         """Validated periodic orbit at (k [N/m], b [N·s/m], ω [rad/s])."""
-        p = params_of(self.case, k, b, omega)
+        res = self._solve(params_of(self.case, k, b, omega))
+        self._below_onset = res.status == PeriodicStatus.BELOW_ONSET
+        struct = self._struct
+        if struct is not None and not self.shoot_free:
+            key = (struct.layout, tuple((o.modes, o.multiple) for o in struct.nodes))
+            self._seen[key] = struct
+            self._seen.move_to_end(key)
+            while len(self._seen) > SEEN_STRUCTURES:
+                self._seen.popitem(last=False)
+        return res
+
+    def _try_seen(self, p: Params) -> PeriodicResult | None:
+        """The current structure failed: the other structures this model solved with,
+        the most recent first, each warm from its own last orbit; None when none holds
+        (then the sequence is detected by shooting).  Not for ``shoot_free`` models."""
+        current = self._struct
+        for other in reversed(list(self._seen.values())):
+            if other is current:
+                continue
+            self._struct = other
+            res = self._try(p, [])
+            if res is not None:
+                return res
+        self._struct = current
+        return None
+
+    def _solve(self, p: Params) -> PeriodicResult:
         pre = _precheck(p)
         if pre is not None:
             return pre
         notes: list[str] = []
+        if self._below_onset:
+            # next to a point below onset (a chain crossing the onset): its one shooting
+            # first, not a warm solve that fails below onset
+            try:
+                vfree = self._free_velocity(p)
+            except RuntimeError:
+                vfree = math.inf  # the detection below reports it
+            if not _advances(p, vfree):
+                return _below_onset(p, vfree)
         if self._struct is not None:
-            res = self._try(p, notes)
+            given = None
+            if self.shoot_free:
+                try:
+                    given = self._free_velocity(p)
+                except RuntimeError:  # reported by the detection below
+                    given = None
+            res = self._try(p, notes, vfree=given)
+            if res is None and not self.shoot_free:
+                res = self._try_seen(p)
             if res is not None:
                 return res
         # (re-)detect the mode sequence by shooting
         try:
-            vfree = _mean_velocity(p, 0.0)
+            vfree = self._free_velocity(p)
         except RuntimeError as exc:  # the free platform has no periodic orbit (μ → 0)
             return PeriodicResult(
                 PeriodicStatus.FAILED, f"no periodic orbit of the free platform: {exc}"
             )
         if not _advances(p, vfree):
-            return PeriodicResult(
-                PeriodicStatus.BELOW_ONSET,
-                f"the free platform does not advance at {omega:.1f} rad/s "
-                f"(v_free = {vfree:.3g} m/s)",
-                free_velocity=vfree,
-            )
+            return _below_onset(p, vfree)
         guess = math.nan
         if self.last is not None and self.last.mean_force:
             guess = self.last.mean_force
@@ -210,7 +274,7 @@ class SteadyStateModel:
         layout, x0 = layout_from_orbit(orbit.segments, orbit.multiple, p)
         fbar0 = float(orbit_metrics(layout, x0, p.vector())["mean_force"])
         nodes = detect_nodes(p, fbar0) if fbar0 > 0 else []
-        self._struct = Structure(layout, nodes, x0)
+        self._struct = _structure(layout, nodes, x0)
         self.rebuilds += 1
         res = self._try(p, notes, fresh=True, vfree=vfree)
         if res is None:
@@ -221,6 +285,52 @@ class SteadyStateModel:
                 free_velocity=vfree,
             )
         return res
+
+    def _free_velocity(self, p: Params) -> float:
+        """v̄(0) [m/s] of the free platform at ``p``, kept by its platform values (it
+        does not depend on k or b): by shooting (``shoot_free``, or when the last free
+        orbit's sequence does not hold here), else by continuation of the last free
+        orbit (its switching equations solved from its phases and validated)."""
+        key = (p.w, p.m, p.ub, p.mu, p.mus)
+        value = self._free.get(key)
+        if value is None:
+            value = None if self.shoot_free else self._free_continued(p)
+            if value is None:
+                try:
+                    orbit = platform_orbit(p, 0.0)
+                except Stuck:
+                    orbit = None
+                value = 0.0 if orbit is None else orbit.mean_velocity
+                if orbit is not None:
+                    self._keep_free(orbit)
+            if len(self._free) >= 256:
+                self._free.clear()
+            self._free[key] = value
+        return value
+
+    def _keep_free(self, orbit: LoadOrbit) -> None:
+        key = (orbit.modes, orbit.multiple)
+        self._free_orbits[key] = orbit
+        self._free_orbits.move_to_end(key)
+        while len(self._free_orbits) > SEEN_STRUCTURES:
+            self._free_orbits.popitem(last=False)
+
+    def _free_continued(self, p: Params) -> float | None:
+        """v̄(0) [m/s] from the free orbits met (the last one first) at ``p``: Newton on
+        a sequence's switching equations from its phases, the first root that is an
+        orbit of its sequence (:func:`.load_orbit.load_orbit_margin`); None when none
+        is."""
+        pv = p.vector()
+        for orbit in reversed(list(self._free_orbits.values())):
+            phases, resid, vbar, margin = _free_solver(orbit)(orbit.phases, pv)
+            if not np.all(np.isfinite(phases)):
+                continue
+            if not float(resid[0]) <= 1e-9 * p.f0 or not float(margin[0]) <= 0.0:
+                continue
+            value = float(vbar[0])
+            self._keep_free(LoadOrbit(0.0, value, orbit.modes, tuple(phases), orbit.multiple))
+            return value
+        return None
 
     def _try(
         self, p: Params, notes: list[str], fresh: bool = False, vfree: float | None = None
@@ -260,7 +370,7 @@ class SteadyStateModel:
                     n2 = 2 * struct.layout.n
                     layout, extra = choose_extrema(struct.layout, x[:n2], p)
                     x0 = np.concatenate([x[:n2], extra])
-                    self._struct = Structure(layout, struct.nodes, x0)
+                    self._struct = _structure(layout, struct.nodes, x0)
                     self.rebuilds += 1
                     return self._try(p, notes, fresh=True, vfree=vfree)
                 bad.append("the tracked force extremum is not the global one")
@@ -273,9 +383,13 @@ class SteadyStateModel:
             if fresh and vfree is None:
                 notes.append("the v̄ nodes of τ do not follow their sequences")
                 return None
+            if vfree is None:  # below onset needs no nodes: one shooting, not five
+                vfree = self._free_velocity(p)
+                if not _advances(p, vfree):
+                    return _below_onset(p, vfree)
             nodes = detect_nodes(p, float(out[_MEAN]))
             if nodes and not fresh:
-                self._struct = Structure(struct.layout, nodes, x)
+                self._struct = _structure(struct.layout, nodes, x)
                 self.rebuilds += 1
                 return self._try(p, notes, fresh=True, vfree=vfree)
             struct.nodes = nodes
@@ -285,13 +399,9 @@ class SteadyStateModel:
                 jac = struct.jacobian(x, None, pv)
                 dzdp = None
         if vfree is None:
-            vfree = float(out[_FREE]) if math.isfinite(out[_FREE]) else _mean_velocity(p, 0.0)
+            vfree = float(out[_FREE]) if math.isfinite(out[_FREE]) else self._free_velocity(p)
         if not _advances(p, vfree):
-            return PeriodicResult(
-                PeriodicStatus.BELOW_ONSET,
-                f"the free platform does not advance at {p.w:.1f} rad/s (v_free = {vfree:.3g} m/s)",
-                free_velocity=vfree,
-            )
+            return _below_onset(p, vfree)
         struct.x = x
         if math.isfinite(out[_TAU]):  # the nodes held: start from them next time
             struct.node_x = node_ph
@@ -300,11 +410,40 @@ class SteadyStateModel:
         return _result(struct.layout, x, out, jac, p, vfree, self.case, self.rebuilds)
 
 
+_FREE_SOLVERS = threading.local()
+
+
+def _free_solver(orbit: LoadOrbit) -> Buffered:
+    """Buffered (phases0, p) -> (phases, max |residual| [N], v̄, admissibility margin) of
+    the free platform's orbit of ``orbit``'s sequence (Newton from phases0), built once
+    per sequence and thread."""
+    cache: dict[tuple[tuple[int, ...], int], Buffered] | None = getattr(_FREE_SOLVERS, "fns", None)
+    if cache is None:
+        cache = _FREE_SOLVERS.fns = {}
+    key = (orbit.modes, orbit.multiple)
+    if key not in cache:
+        rf, _ = load_solver(orbit.modes, orbit.multiple)
+        ph0, pm = ca.MX.sym("ph0", len(orbit.modes)), ca.MX.sym("p", 7)
+        ph = rf(ph0, ca.vertcat(pm, 0.0))
+        g, vbar, _, margin, _ = node_function(orbit)(ph, pm, 0.0)
+        fn = ca.Function("free_orbit", [ph0, pm], [ph, ca.mmax(ca.fabs(g)), vbar, margin])
+        cache[key] = Buffered(fn)
+    return cache[key]
+
+
 def _advances(p: Params, vfree: float) -> bool:
     """Does the free platform advance?  v_free above the rounding level of
     :func:`~centripush.models.conventions.moving_threshold` (the test of
     :func:`centripush.models.hybrid.motion_onset_speed`)."""
     return vfree > moving_threshold(p.ub, p.w, p.m)
+
+
+def _below_onset(p: Params, vfree: float) -> PeriodicResult:
+    return PeriodicResult(
+        PeriodicStatus.BELOW_ONSET,
+        f"the free platform does not advance at {p.w:.1f} rad/s (v_free = {vfree:.3g} m/s)",
+        free_velocity=vfree,
+    )
 
 
 def _precheck(p: Params) -> PeriodicResult | None:
@@ -348,11 +487,23 @@ def _result(
                 row["friction"] = row["friction"] + row["friction_static"]
                 row["friction_static"] = row["friction"]
             derivs[metric] = row
-    phis = x[:n]
+    # the orbit from its first segment start after θ = 0 (mod m T), as shooting finds
+    # it (:func:`.shooting.find_orbit`): a structure carried across designs keeps the
+    # segment it started from, whose start may have moved across θ = 0
+    span = TWO_PI * layout.multiple
+    wrapped = np.mod(x[:n], span)
+    r = int(np.argmin(np.where(wrapped > 0.0, wrapped, span)))
+    order = [(r + i) % n for i in range(n)]
+    phis = np.array([x[j] + (span if j < r else 0.0) for j in order])
+    modes = tuple(layout.modes[j] for j in order)
     shift = math.floor(phis[0] / TWO_PI) * TWO_PI
+
+    def moved(at: tuple[str, int]) -> tuple[str, int]:
+        return (at[0], (at[1] - r) % n)
+
     diag: dict[str, Any] = {
-        "spring_forces": [float(v) for v in x[n : 2 * n]],  # N, k δ at each segment start
-        "extrema": {"max": layout.max_at, "min": layout.min_at},
+        "spring_forces": [float(x[n + j]) for j in order],  # N, k δ at each segment start
+        "extrema": {"max": moved(layout.max_at), "min": moved(layout.min_at)},
         "rebuilds": rebuilds,
         "bilateral": {"min_force": fmin, "min_compression": dmin, "mean_force": fbar},
     }
@@ -377,7 +528,7 @@ def _result(
         min_force=fmin,
         min_compression=dmin,
         period_multiple=layout.multiple,
-        mode_sequence=tuple(MODE_NAMES[m] for m in layout.modes),
+        mode_sequence=tuple(MODE_NAMES[m] for m in modes),
         switching_angles=tuple(float(v - shift) for v in phis),
         time_constant=tau,
         time_constant_below=tau_below,
@@ -393,11 +544,34 @@ def steady_state_function(case: Case, derivatives: bool = True) -> SteadyStateMo
     return SteadyStateModel(case, derivatives)
 
 
+#: the model each thread's :func:`periodic_orbit` carries from call to call (by
+#: ``derivatives``)
+_CARRIED = threading.local()
+
+
 def periodic_orbit(case: Case, derivatives: bool = True) -> PeriodicResult:
     """The validated exact periodic orbit of ``case`` (object held static, tip attached);
-    ``derivatives=False``: without :attr:`PeriodicResult.derivatives` (cheaper build)."""
+    ``derivatives=False``: without :attr:`PeriodicResult.derivatives` (cheaper build).
+
+    Warm from the call before (in this thread): when the mode sequence of the last orbit
+    holds at ``case`` the call is one warm solve from that orbit (the root of the same
+    switching equations, validated as a new model's first solve is); otherwise the
+    sequence is detected by shooting from the stall force, as for a new model, and the
+    compiled functions of a sequence met before are reused (:func:`.compiled.structure`).
+    """
     require_case(case)
-    res = SteadyStateModel(case, derivatives).last
+    carried: dict[bool, SteadyStateModel] | None = getattr(_CARRIED, "models", None)
+    if carried is None:
+        carried = _CARRIED.models = {}
+    last = carried.get(derivatives)
+    if last is not None and last.structure is not None:
+        model = last.for_case(case, cold_guess=True)
+    else:
+        model = SteadyStateModel(case, derivatives)
+        model.shoot_free = True
+    if model.structure is not None:
+        carried[derivatives] = model
+    res = model.last
     assert res is not None
     return res
 
