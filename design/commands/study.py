@@ -60,8 +60,8 @@ def run(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         print("centripush: error: --workers: must be >= 1", file=sys.stderr)
         return 2
-    out_arg = Path(args.out) if args.out is not None else Path("studies") / study.name
-    if args.resume and not (out_arg / POINTS_FILE).is_file():
+    out_arg = args.out if args.out is not None else Path("studies") / study.name
+    if args.resume and args.out != "" and not (Path(out_arg) / POINTS_FILE).is_file():
         print(
             f"centripush: error: --resume: {out_arg} holds no study to resume "
             f"(no {POINTS_FILE}); run without --resume to start it",
