@@ -28,7 +28,7 @@ import matplotlib.figure
 import matplotlib.ticker
 import numpy as np
 
-from centripush.design.figures import force_trace_figure
+from centripush.design.figures import force_trace_figure, robot_figure
 from centripush.design.report_kit import (
     Figure,
     Section,
@@ -45,10 +45,17 @@ from centripush.design.robust_report import (
     robust_sections,
     robust_summary_text,
 )
-from centripush.design.workflow import DesignOutcome, DesignStatus, design_case_outcome
+from centripush.design.workflow import (
+    DesignOutcome,
+    DesignStatus,
+    design_case_outcome,
+    design_planar_outcome,
+)
 from centripush.models.hybrid import SimulationResult, simulate
 from centripush.models.parameters import Case
 from centripush.models.periodic import PeriodicResult, periodic_orbit
+from centripush.models.planar import SUPPORT_NAMES, PlanarCase
+from centripush.models.planar.reduction import one_d_case
 from centripush.models.platform import platform_limits
 from centripush.problems.compliance import ComplianceResult, design_case
 from centripush.problems.requirements import tipping_rows
@@ -63,6 +70,8 @@ __all__ = [
     "onset_speed",
     "optimisation_sections",
     "outcome_for",
+    "planar_design_case",
+    "planar_sections",
     "platform_onset",
     "push_for",
     "summary_sections",
@@ -107,9 +116,27 @@ def _constraint_unit(name: str) -> str:
     return next((u for prefix, u in CONSTRAINT_UNITS if name.startswith(prefix)), "–")
 
 
+#: the planar case behind each 1-D reduction the report designs (:func:`planar_design_case`)
+_PLANAR: dict[Case, PlanarCase] = {}
+
+
+def planar_design_case(case: PlanarCase) -> Case:
+    """The 1-D reduction of a planar ``case`` (:func:`~centripush.models.planar.reduction.
+    one_d_case`), the case every section of the report is built from; remembered, so that
+    :func:`outcome_for` gives it the planar outcome (the design verified on the planar
+    model too) and :func:`planar_sections` draws the robot."""
+    reduced = one_d_case(case)
+    _PLANAR[reduced] = case
+    return reduced
+
+
 @lru_cache(maxsize=8)
 def outcome_for(case: Case) -> DesignOutcome:
-    """The main job for ``case``, computed once per case for the report and the command."""
+    """The main job for ``case``, computed once per case for the report and the command
+    (for the reduction of a planar case, :func:`planar_design_case`, the planar one)."""
+    planar = _PLANAR.get(case)
+    if planar is not None:
+        return design_planar_outcome(planar)
     return design_case_outcome(case)
 
 
@@ -297,8 +324,12 @@ def _status_head(outcome: DesignOutcome) -> str:
     if v is None:
         return f"{word}** — {meets}; not simulated (verification not asked for)."
     if outcome.verified_ok:
-        return f"{word}, verified** — {meets}, and the hybrid simulation verifies it."
-    failed = ", ".join(c.name for c in v.checks if not c.ok) or "a scenario of the robust design"
+        also = "" if outcome.planar is None else ", and so does the planar push"
+        return f"{word}, verified** — {meets}, and the hybrid simulation verifies it{also}."
+    names = [c.name for c in v.checks if not c.ok]
+    if outcome.planar is not None and not outcome.planar.ok:
+        names.append(f"the planar push ({outcome.planar.status.value})")
+    failed = ", ".join(names) or "a scenario of the robust design"
     return f"{word}, NOT verified** — {meets}, but the hybrid simulation fails: {failed}."
 
 
@@ -1045,4 +1076,113 @@ def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
             f"{quantity(t, 'm', 3)}: {st}" + ("" if r is None else f" ({quantity(r, 'N')})")
             for t, st, r in joint.gauges
         ),
+    ]
+
+
+# -- the robot as built (planar cases, docs/model.md §12) ----------------------------------
+def planar_sections(case: Case) -> list[Section]:
+    """For the reduction of a planar case (:func:`planar_design_case`): the design pushed
+    on the planar model against the 1-D prediction and verification (mean force, ripple,
+    τ), the heading drift and tip slide per second of the push, the least support loads,
+    and the top view of the robot with the push's trajectory.  Nothing for a 1-D case."""
+    planar = _PLANAR.get(case)
+    if planar is None:
+        return []
+    outcome = outcome_for(case)
+    title = "The robot as built: the design pushed on the planar model"
+    intro = (
+        f"This case is a planar robot (docs/model.md §12): {len(planar.motors)} motors at "
+        "their positions and heights, three supports, the needle tip at "
+        f"({', '.join(f'{v * 1e3:.3g}' for v in planar.needle.tip)}) mm. The design was "
+        "chosen on the periodic model of its 1-D reduction (every motor's force along the "
+        "needle, the supports projected on its axis: the tables of this report other than "
+        "this section are the reduction's) and verified by 1-D hybrid simulation; here it "
+        "pushes the face on the planar model, the needle where it is, from first contact "
+        "until steady. An off-centre needle presses with a moment about the CM: the "
+        "platform turns while it pushes and the tip slides along the face."
+    )
+    pv = outcome.planar
+    if pv is None:
+        reason = (
+            "no design to push" if not outcome.status.ok else "not simulated (verification off)"
+        )
+        return [Section(title, [intro, f"The planar push: {reason}."])]
+    m = pv.result.metrics
+    p = outcome.compliance.predicted
+    sim = None if outcome.verification is None else outcome.verification.static
+    steady = None if sim is None else sim.steady
+
+    def cell(value: float | None, unit: str) -> str:
+        return quantity(value, unit, unit=False)
+
+    def rel(value: float | None, ref: float | None) -> str:
+        if value is None or not ref:
+            return "–"
+        return f"{100 * (value / ref - 1):+.2f} %"
+
+    pm = None if m is None else m.mean_force
+    pr = None if m is None else m.ripple
+    tau = pv.to_dict()["time_constant"]
+    rows = [
+        ["mean force F̄", cell(p.mean_force, "N"),
+         cell(None if steady is None else steady.mean_force, "N"), cell(pm, "N"),
+         rel(pm, p.mean_force), display_unit("N")],
+        ["ripple (peak to peak)", cell(p.ripple, "N"),
+         cell(None if steady is None else steady.ripple, "N"), cell(pr, "N"),
+         rel(pr, p.ripple), display_unit("N")],
+        ["time constant τ", tau_quantity(p, unit=False), tau_quantity(sim, unit=False),
+         cell(tau, "s"), rel(tau, p.time_constant), display_unit("s")],
+    ]  # fmt: skip
+    least = pv.support_loads
+    yaw = None if m is None else m.yaw_drift
+    slide = None if m is None else m.tip_slide
+    push_rows = [
+        ["status", pv.status.value, "–", pv.message],
+        ["heading drift", "–" if yaw is None else f"{math.degrees(yaw):.4g}", "deg/s",
+         "heading change per second of steady push (+: to the left)"],
+        ["tip slide", cell(slide, "m/s"), display_unit("m/s"),
+         "tip velocity along the face (+: to the left of the needle)"],
+        ["tip travel along the face", quantity(pv.slide_extent, "m", unit=False),
+         display_unit("m"), f"largest from first contact; the face allows "
+         f"{quantity(pv.case.face_half_width, 'm')} (half of object.face_width)"],
+        *[[f"least load N_{n}", cell(v, "N"), display_unit("N"), "over the push"]
+          for n, v in zip(SUPPORT_NAMES, least, strict=True)],
+        ["tipping", "yes" if pv.result.tipping else "no", "–", "a support load reached 0"],
+    ]  # fmt: skip
+    span = float(pv.result.t[-1])
+    fig = robot_figure(planar, pv.result, title=f"{planar.name}: top view")
+    return [
+        Section(
+            title,
+            [
+                intro,
+                Table(
+                    [
+                        "quantity",
+                        "predicted (1-D periodic)",
+                        "1-D hybrid",
+                        "planar push",
+                        "planar vs predicted",
+                        "unit",
+                    ],
+                    rows,
+                    "The design's steady push: predicted by the periodic model of the 1-D "
+                    "reduction, simulated in 1-D (the verification), and on the planar model.",
+                ),
+                Table(
+                    ["quantity", "value", "unit", "note"],
+                    push_rows,
+                    f"The planar push of the design ({span:.3g} s from first contact): "
+                    "verified only when no support unloads and the tip stays on the face.",
+                ),
+                Figure(
+                    "planar-robot",
+                    fig,
+                    "Top view of the robot drawn from the case file (body frame, mm): plate "
+                    "outline (the hull of its parts), supports a, b, c, motors with their "
+                    "forward directions, the needle and the object's face, the CM; right: "
+                    "the CM and the needle tip during the push, from first contact.",
+                ),
+            ],
+        )
     ]

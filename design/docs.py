@@ -120,12 +120,18 @@ def _planar_case_md() -> list[str]:
     parts = [
         "## Planar cases",
         "A case with a `[platform.supports]` table and one `[[actuator.motor]]` table per "
-        "motor uses the planar platform of docs/model.md §12 (`simulate` and `limits` "
-        "only). Its `[platform]` has no `[platform.geometry]`, its `[actuator]` holds "
-        "nothing but the motor tables, and `[requirements]`, `[bounds]` and `[base]` are "
-        "errors. Vectors are TOML arrays of numbers in the body frame (x forward, y left, "
+        "motor uses the planar platform of docs/model.md §12 (`simulate`, `limits`, and "
+        "with `[requirements]` `optimise` and `report`). Its `[platform]` has no "
+        "`[platform.geometry]`, its `[actuator]` holds nothing but the motor tables, "
+        "`[requirements]` and `[bounds]` are those of a 1-D case (above; `optimise` and "
+        "`report` design the case's 1-D reduction: with `[requirements]` every motor "
+        "must run at the same |speed| with its force along the needle, forward times the "
+        "sign of its speed), and `[base]` and `[uncertainty]` are errors. Vectors "
+        "are TOML arrays of numbers in "
+        "the body frame (x forward, y left, "
         "z up, origin at the CM projected on the ground). The bundled "
-        "`design/cases/planar/paper-robot-planar.toml` is the paper's robot.",
+        "`design/cases/planar/paper-robot-planar.toml` is the paper's robot, and "
+        "`paper-robot-planar-design.toml` a design case on it with an off-centre needle.",
     ]
     for table, keys in planar_schema().items():
         docs = REFERENCE[table]
@@ -246,12 +252,16 @@ def json_md() -> str:
 def _planar_json_md() -> list[str]:
     """The planar cases' ``simulate`` and ``limits`` objects (docs/model.md §12)."""
     from centripush.models.planar import PlanarLimitsStatus, PlanarStatus
+    from centripush.problems.planar_verification import PlanarVerificationStatus
 
     parts = [
         "## Planar cases",
         "On a planar case (docs/model.md §12; `[platform.supports]` and `[[actuator.motor]]` "
-        "tables) `simulate` and `limits` print these objects instead; the other commands "
-        "take 1-D cases only.",
+        "tables) `simulate` and `limits` print these objects instead; `optimise` and "
+        "`report` design its 1-D reduction and push the design on the planar model: "
+        "`optimise` prints the object of a 1-D case (of the reduction) with "
+        "`planar_verification` added, and `report`'s object is that of a 1-D case; "
+        "`periodic`, `study` and `identify` take 1-D cases only.",
     ]
     for command, keys in PLANAR_COMMAND_KEYS.items():
         parts += [
@@ -260,6 +270,7 @@ def _planar_json_md() -> list[str]:
         ]
     for title, words in (
         ("Status words of `simulate`:", PlanarStatus),
+        ("Status words of `optimise`'s `planar_verification`:", PlanarVerificationStatus),
         ("Status words of `limits` (the tipping speeds are valid under every word):",
          PlanarLimitsStatus),
     ):  # fmt: skip

@@ -13,8 +13,15 @@ from centripush.design.report_kit import label
 from centripush.models.display import UNITS
 from centripush.models.hybrid import SimulationResult
 from centripush.models.periodic import PeriodicResult
+from centripush.models.planar import SUPPORT_NAMES, PlanarCase, PlanarResult
 
-__all__ = ["force_trace_figure", "simulation_figure"]
+__all__ = ["force_trace_figure", "robot_figure", "simulation_figure"]
+
+#: m, margin of the drawn outline around the robot's parts (the case file gives the
+#: parts' positions, not the plate's outline)
+OUTLINE_MARGIN = 4e-3
+#: m, length of the drawn needle behind its tip (the case gives the tip, not the base)
+NEEDLE_DRAWN = 8e-3
 
 
 def simulation_figure(
@@ -110,3 +117,139 @@ def force_trace_figure(
     ax2.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
     fig.tight_layout()
     return fig
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull of 2-D points (monotone chain), counter-clockwise, closed."""
+    pts = sorted({(float(x), float(y)) for x, y in points})
+    if len(pts) < 3:
+        return np.array([*pts, pts[0]])
+
+    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[tuple[float, float]] = []
+    upper: list[tuple[float, float]] = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    ring = lower[:-1] + upper[:-1]
+    return np.array([*ring, ring[0]])
+
+
+def _outline(case: PlanarCase) -> np.ndarray:
+    """The drawn plate outline [m]: the hull of supports, motors and needle tip, grown by
+    ``OUTLINE_MARGIN`` (a rounded hull: each vertex moved out along its bisector)."""
+    parts = [*case.platform.supports, *(m.position[:2] for m in case.motors), case.needle.tip[:2]]
+    ring = _hull(np.array(parts))[:-1]
+    out = []
+    for i, p in enumerate(ring):
+        prev, nxt = ring[i - 1], ring[(i + 1) % len(ring)]
+        normals = []
+        for a, b in ((prev, p), (p, nxt)):
+            e = b - a
+            normals.append(np.array([e[1], -e[0]]) / max(float(np.hypot(*e)), 1e-300))
+        for n in normals:  # outward normals of both edges: a chamfered corner
+            out.append(p + OUTLINE_MARGIN * n)
+    out.append(out[0])
+    return np.array(out)
+
+
+def robot_figure(
+    case: PlanarCase,
+    result: PlanarResult | None = None,
+    *,
+    title: str | None = None,
+    size: tuple[float, float] | None = None,
+) -> matplotlib.figure.Figure:
+    """The top view of a planar robot drawn from its case (docs/model.md §12), in mm.
+
+    Body frame (x forward, y left, origin at the CM projected on the ground): the plate
+    outline (the hull of the parts grown by ``OUTLINE_MARGIN``: the case file gives the
+    parts, not the plate), the support triangle with supports a, b, c, the motors with
+    their forward directions e_j (the horizontal force at θ = π/2, times the sense of
+    rotation), the needle (``NEEDLE_DRAWN`` of it behind the tip, along its axis), the
+    object's face (``object.face_width`` wide, or the support spread, normal to the
+    needle and ``scenario.gap`` ahead of the tip) and the CM.  With ``result`` (a push
+    of the case, from t = 0 in the body frame of t = 0) a second panel draws the push's
+    trajectory in the ground frame: the CM and the needle tip from first contact,
+    relative to where they were at first contact (mm; they move by micrometres), with
+    the heading change in the legend.  A new Figure, no pyplot state.
+    """
+    k = 1e3  # m -> mm, the unit of both panels' axes
+    panels = 1 if result is None else 2
+    fig = matplotlib.figure.Figure(figsize=size or ((10.0, 4.8) if panels == 2 else (5.4, 4.8)))
+    axes = fig.subplots(1, panels, squeeze=False)[0]
+    ax = axes[0]
+    outline = _outline(case) * k
+    ax.fill(outline[:, 0], outline[:, 1], color="0.93", zorder=0)
+    ax.plot(outline[:, 0], outline[:, 1], color="0.5", lw=0.8, label="plate (hull of the parts)")
+    sup = np.array(case.platform.supports) * k
+    tri = np.vstack([sup, sup[:1]])
+    ax.plot(tri[:, 0], tri[:, 1], ":", color="0.35", lw=0.8)
+    ax.plot(sup[:, 0], sup[:, 1], "^", color="k", ms=8, label="supports")
+    for name, (x, y) in zip(SUPPORT_NAMES, sup, strict=True):
+        ax.annotate(name, (x, y), xytext=(5, 4), textcoords="offset points", fontsize=9)
+    arrow = 6e-3 * k
+    for j, m in enumerate(case.motors):
+        x, y = m.position[0] * k, m.position[1] * k
+        s = math.copysign(1.0, m.speed)
+        ax.plot(x, y, "o", color="C0", ms=9, mfc="white", mew=1.5,
+                label="motors (forward e_j)" if j == 0 else None)  # fmt: skip
+        head = (x + s * m.forward[0] * arrow, y + s * m.forward[1] * arrow)
+        style = {"arrowstyle": "->", "color": "C0", "lw": 1.4}
+        ax.annotate("", xy=head, xytext=(x, y), arrowprops=style)
+        ax.annotate(f"{j}", (x, y), xytext=(-12, -12), textcoords="offset points", fontsize=8,
+                    color="C0")  # fmt: skip
+    nd = case.needle
+    d = np.array(nd.direction)
+    tip = np.array(nd.tip[:2]) * k
+    base = tip - d * NEEDLE_DRAWN * k
+    ax.plot([base[0], tip[0]], [base[1], tip[1]], color="C3", lw=2.0, label="needle")
+    ax.plot(*tip, "o", color="C3", ms=3)
+    if case.push:
+        normal_t = np.array([-d[1], d[0]])
+        face_c = tip + d * case.scenario.gap * k
+        half = case.face_half_width * k
+        ends = np.array([face_c - normal_t * half, face_c + normal_t * half])
+        ax.plot(ends[:, 0], ends[:, 1], color="C1", lw=3.0, label="object face")
+        depth = 2.5e-3 * k
+        body = np.array([ends[0], ends[1], ends[1] + d * depth, ends[0] + d * depth])
+        ax.fill(body[:, 0], body[:, 1], color="C1", alpha=0.25, lw=0)
+    ax.plot(0.0, 0.0, "P", color="k", ms=9, label="centre of mass")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.set_title(title or f"{case.name}: top view")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, fontsize=7, frameon=False)
+    if result is not None:
+        _push_trajectory(axes[1], case, result)
+    fig.tight_layout()
+    return fig
+
+
+def _push_trajectory(ax: Any, case: PlanarCase, r: PlanarResult) -> None:
+    """The push's CM and tip paths from first contact (ground frame, mm, relative)."""
+    on = np.flatnonzero(r.contact_force > 0)
+    i0 = int(on[0]) if len(on) else 0
+    c, s = np.cos(r.heading), np.sin(r.heading)
+    tx, ty = case.needle.tip[0], case.needle.tip[1]
+    tip_x, tip_y = r.x + c * tx - s * ty, r.y + s * tx + c * ty
+    k = 1e3
+    ax.plot((r.x[i0:] - r.x[i0]) * k, (r.y[i0:] - r.y[i0]) * k, color="k", lw=1.0,
+            label="CM")  # fmt: skip
+    ax.plot((tip_x[i0:] - tip_x[i0]) * k, (tip_y[i0:] - tip_y[i0]) * k, color="C3", lw=1.0,
+            label="needle tip (along the face)")  # fmt: skip
+    ax.plot(0.0, 0.0, "o", color="0.3", ms=4)
+    turn = math.degrees(float(r.heading[-1] - r.heading[i0]))
+    span = float(r.t[-1] - r.t[i0])
+    ax.set_title(f"push from first contact: {span:.3g} s\nheading change {turn:+.3g}°")
+    ax.set_xlabel("X − X(first contact) [mm]")
+    ax.set_ylabel("Y − Y(first contact) [mm]")
+    ax.ticklabel_format(style="sci", scilimits=(-3, 3), useMathText=True)
+    ax.legend(loc="best", fontsize=8)

@@ -20,6 +20,7 @@ from centripush.models.planar import PlanarLimitsStatus, PlanarStatus
 from centripush.models.status import ResultStatus
 from centripush.problems.force_trace import MAX_FIT_PERIODS, MAX_FIT_SAMPLES
 from centripush.problems.identification import IdentificationStatus
+from centripush.problems.planar_verification import PlanarVerificationStatus
 from centripush.problems.robust import ROBUST_KEYS
 
 __all__ = ["COMMAND_KEYS", "EXIT_STATUS", "PLANAR_COMMAND_KEYS", "STATUS_WORDS", "Key"]
@@ -255,6 +256,55 @@ _OPTIMISE: tuple[Key, ...] = (
     ),
     *ROBUST_KEYS,
 )
+
+_PLANAR_VERIFICATION: tuple[Key, ...] = (
+    (
+        "planar_verification",
+        "table",
+        "the design pushed on the planar model (docs/model.md §12: the needle where it is, "
+        "from first contact until steady); null when it was not simulated (no design). "
+        "`verified_ok` is false unless its status is `ok`",
+    ),
+    (
+        "planar_verification.status",
+        "–",
+        ", ".join(f"`{w}`" for w, _, _ in PlanarVerificationStatus.vocabulary())
+        + " (status words below)",
+    ),
+    ("planar_verification.mean_force", "N", "mean needle force over the steady window"),
+    ("planar_verification.ripple", "N", "max − min needle force over the steady window"),
+    (
+        "planar_verification.time_constant",
+        "s",
+        "§4's τ of the planar push; null when it settles within one period or is not steady",
+    ),
+    (
+        "planar_verification.yaw_drift",
+        "rad/s",
+        "heading change per second of steady push (+: to the left, the sign of the needle "
+        "force's moment about the CM)",
+    ),
+    ("planar_verification.tip_slide", "m/s", "mean tip velocity along the face (+: left)"),
+    (
+        "planar_verification.support_loads",
+        "table",
+        "the least of each support load over the push (`a`, `b`, `c`, N; with the "
+        "d'Alembert force at com_height)",
+    ),
+    ("planar_verification.support_loads.a", "N", "least N_a"),
+    ("planar_verification.support_loads.b", "N", "least N_b"),
+    ("planar_verification.support_loads.c", "N", "least N_c"),
+    ("planar_verification.tipping", "bool", "a support load reached zero: the push stopped"),
+    (
+        "planar_verification.message",
+        "–",
+        "what the status means: the least load and the tip's travel along the face against "
+        "half of `object.face_width`",
+    ),
+)
+
+#: ``optimise`` on a planar case: the 1-D keys (of its 1-D reduction) and the planar push
+PLANAR_COMMAND_KEYS["optimise"] = (*_OPTIMISE, *_PLANAR_VERIFICATION)
 
 _REPORT: tuple[Key, ...] = (
     (

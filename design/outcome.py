@@ -19,12 +19,15 @@ from centripush.models.status import ResultStatus
 from centripush.problems.base_sizing import BaseSizingResult
 from centripush.problems.compliance import ACTIVE_MARGIN, ComplianceResult
 from centripush.problems.joint import JointResult
+from centripush.problems.planar_verification import PlanarVerification
 from centripush.problems.robust import RobustResult
 from centripush.problems.sensitivity import Sensitivities
 from centripush.problems.verification import VerificationResult
 
 if TYPE_CHECKING:
     import matplotlib.figure
+
+    from centripush.models.planar import PlanarCase
 
 __all__ = [
     "TAU_ACCEPT",
@@ -78,6 +81,10 @@ class DesignOutcome:
     joint_verification: VerificationResult | None = None  # when no sequential base exists
     robust: RobustResult | None = None  # with [uncertainty] (design.robust_workflow)
     sensitivities: Sensitivities | None = None  # of a nominal design (problems.sensitivity)
+    #: a planar case (docs/model.md §12): the case as given (``case`` is its 1-D
+    #: reduction, what was designed) and the design's planar push (None when not simulated)
+    planar_case: PlanarCase | None = None
+    planar: PlanarVerification | None = None
 
     @property
     def status(self) -> DesignStatus:
@@ -97,6 +104,8 @@ class DesignOutcome:
         if self.robust is not None:
             scenarios = self.robust.scenarios
             return all(s.verification is not None and s.verification.ok for s in scenarios)
+        if self.planar_case is not None and (self.planar is None or not self.planar.ok):
+            return False  # a planar case: its planar push must verify too
         return self.verification.ok
 
     @property
@@ -139,6 +148,14 @@ class DesignOutcome:
         if self.verification is not None:
             failed = [c.name for c in self.verification.checks if not c.ok]
             rows.append(("failed checks", ", ".join(failed) or "none", "text"))
+        if self.planar is not None:
+            m = self.planar.result.metrics
+            rows += [
+                ("planar push", self.planar.status.value, "text"),
+                ("planar mean force", None if m is None else m.mean_force, "force"),
+                ("planar yaw drift", None if m is None else m.yaw_drift, "yaw_rate"),
+                ("planar tip slide", None if m is None else m.tip_slide, "velocity"),
+            ]
         return rows
 
     @property
@@ -150,6 +167,8 @@ class DesignOutcome:
             return f"{self.status.message}: {self.base.message}"
         if self.verification is not None and not self.verified_ok:
             failed = [c.name for c in self.verification.checks if not c.ok]
+            if self.planar is not None and not self.planar.ok:
+                failed.append(f"planar push ({self.planar.status.value}: {self.planar.message})")
             text += "; not verified: " + (", ".join(failed) or "a robust scenario fails")
         return text
 
@@ -196,7 +215,8 @@ class DesignOutcome:
         ``design`` (with the base's material and dimensions [m] when it was sized),
         ``predicted``, ``verified``, ``verified_ok``, ``binding``, ``reachable``,
         ``constraints``, ``checks``, ``predicted_rms_ripple`` [N] and ``joint`` (the joint
-        problem's result with its ``verified_ok`` when it was simulated, or None)."""
+        problem's result with its ``verified_ok`` when it was simulated, or None); a
+        planar case adds ``planar_verification`` (None when not simulated)."""
         comp = self.compliance.to_dict()
         design = comp["design"]
         if self.base is not None and self.base.ok:
@@ -218,7 +238,7 @@ class DesignOutcome:
             joint = self.joint.to_dict()
             jv = self.joint_verification
             joint["verified_ok"] = None if jv is None else jv.ok
-        return {
+        out: dict[str, Any] = {
             "status": self.status.value,
             "message": self.message,
             "design": design,
@@ -234,6 +254,9 @@ class DesignOutcome:
             "robust": None if self.robust is None else self.robust.to_dict(),
             "sensitivities": None if self.sensitivities is None else self.sensitivities.to_dict(),
         }
+        if self.planar_case is not None:  # a planar case only: 1-D output unchanged
+            out["planar_verification"] = None if self.planar is None else self.planar.to_dict()
+        return out
 
 
 def calibrated_tau_bound(

@@ -18,8 +18,15 @@ the planar model.  Schema (SI units; "req." = required):
   face is always static);
 - ``[scenario]``: ``gap`` (m, 0), ``duration`` (s); ``name`` at the top level.
 
-``[requirements]``, ``[bounds]`` and ``[base]`` are not used by the planar model yet and
-are errors.  Every mistake is a :class:`~centripush.design.case.CaseError`, one line
+- ``[requirements]``, ``[bounds]``: as in a 1-D case (§7), for ``optimise`` and
+  ``report``, which design the case's 1-D reduction
+  (:func:`models.planar.reduction.one_d_case`) and verify the design on the planar
+  model; with ``[requirements]`` the motors must reduce (equal |speeds|, every force
+  along the needle), checked here.  ``[object]`` adds ``face_width`` (m): the width of
+  the face the needle pushes, for the verification's "the tip slid off the face".
+
+``[base]`` and ``[uncertainty]`` are not used by the planar model yet and are errors.
+Every mistake is a :class:`~centripush.design.case.CaseError`, one line
 ``FILE: KEY: REASON``.
 """
 
@@ -29,13 +36,22 @@ import math
 from pathlib import Path
 from typing import Any
 
-from centripush.design.case import CaseError, Spec, _check_value, case_from_dict
+from centripush.design.case import (
+    CaseError,
+    Spec,
+    _check_requirements_against_bounds,
+    _check_value,
+    _table,
+    case_from_dict,
+)
 from centripush.design.inputs import read_toml
 from centripush.models.parameters import (
     MAX_SIMULATED_PERIODS,
+    Bounds,
     Case,
     ParameterError,
     PushedObject,
+    Requirements,
     Scenario,
 )
 from centripush.models.planar.case import (
@@ -45,6 +61,7 @@ from centripush.models.planar.case import (
     PlanarCase,
     PlanarPlatform,
 )
+from centripush.models.planar.reduction import one_d_case
 
 __all__ = [
     "REFERENCE",
@@ -82,10 +99,10 @@ MANIPULATOR: dict[str, tuple[str | Spec, bool]] = {
     "tip_friction": (F, False),
     "natural_length": (F, False),
 }
-OBJECT = {"mass": FR, "friction": FR, "fixed": Spec("bool")}
+OBJECT = {"mass": FR, "friction": FR, "fixed": Spec("bool"), "face_width": F}
 SCENARIO = {"gap": F, "duration": F}
-TABLES = ("platform", "actuator", "manipulator", "object", "scenario")
-UNSUPPORTED = ("requirements", "bounds", "base")
+TABLES = ("platform", "actuator", "manipulator", "object", "scenario", "requirements", "bounds")
+UNSUPPORTED = ("base", "uncertainty")
 
 
 #: unit, default and meaning of every planar key, table by table (docs/case-file.md,
@@ -133,6 +150,11 @@ REFERENCE: dict[str, dict[str, tuple[str, str, str]]] = {
         "mass": ("kg", "required", "as in `[object]` of a 1-D case (the face is static)"),
         "friction": ("–", "required", "as in `[object]` of a 1-D case"),
         "fixed": ("–", "false", "as in `[object]` of a 1-D case (the face is static anyway)"),
+        "face_width": ("m", "the support spread", "width of the face along the face, "
+                       "centred on the tip's first contact point: a design's planar push "
+                       "whose tip slides more than half of it from there slid off the face "
+                       "(not verified); default the largest distance between two supports, "
+                       "a face as wide as the robot"),
     },
     "scenario": {
         "gap": ("m", "0", "distance of the face in front of the tip at t = 0"),
@@ -251,9 +273,15 @@ def planar_case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> 
         needle = Needle(**man)
         platform = PlanarPlatform(**plat, supports=(sup["a"], sup["b"], sup["c"]))
         obj = None
+        face_width = None
         if "object" in data:
-            obj = PushedObject(**_keys(path, "object", data["object"], _specs(OBJECT)))
+            obj_keys = _keys(path, "object", data["object"], _specs(OBJECT))
+            face_width = obj_keys.pop("face_width", None)
+            obj = PushedObject(**obj_keys)
         scen = Scenario(**_keys(path, "scenario", data.get("scenario", {}), _specs(SCENARIO)))
+        # [requirements] and [bounds]: the 1-D tables' keys and checks (design.case)
+        requirements = Requirements(**_table(path, data, "requirements"))
+        bounds = Bounds(**_table(path, data, "bounds"))
         case = PlanarCase(
             platform=platform,
             motors=tuple(motors),
@@ -262,11 +290,17 @@ def planar_case_from_dict(data: dict[str, Any], path: str | Path = "<case>") -> 
             object=obj,
             push=obj is not None,
             name=name,
+            requirements=requirements,
+            bounds=bounds,
+            face_width=face_width,
         )
         case.check_below_liftoff()  # as check_physics does for a 1-D case's speed
-        return case
+        reduced = one_d_case(case) if "requirements" in data else None
     except ParameterError as exc:
         raise CaseError(path, exc.key, exc.reason) from None
+    if reduced is not None:  # a design case: its 1-D reduction's requirements and bounds
+        _check_requirements_against_bounds(reduced, path)
+    return case
 
 
 def load_any_case(path: str | Path, *, any_speed: bool = False) -> Case | PlanarCase:

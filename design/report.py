@@ -29,6 +29,8 @@ from centripush.design.design_report import (
     onset_speed,
     optimisation_sections,
     outcome_for,
+    planar_design_case,
+    planar_sections,
     push_for,
     summary_sections,
 )
@@ -46,6 +48,7 @@ from centripush.models.hybrid import simulation_json
 from centripush.models.limits import limits
 from centripush.models.parameters import Case, require_case
 from centripush.models.periodic import periodic_json
+from centripush.models.planar import PlanarCase
 from centripush.models.platform import blocking_force, max_load_mass, platform_limits
 
 __all__ = [
@@ -515,6 +518,7 @@ def hardware_sections(case: Case) -> list[Section]:
 #: the report's providers, in report order; add one function for a new part
 PROVIDERS: tuple[Provider, ...] = (
     summary_sections,
+    planar_sections,
     optimisation_sections,
     operating_window_sections,
     force_capability_sections,
@@ -618,13 +622,16 @@ def case_result(case: Case) -> dict[str, Any]:
 
 
 def write_case_report(
-    case: Case, out_dir: str | Path, on_stage: Callable[[str], None] | None = None
+    case: Case | PlanarCase, out_dir: str | Path, on_stage: Callable[[str], None] | None = None
 ) -> tuple[Path, Path]:
     """Write ``report.html``, ``report.md``, ``figures/`` and ``result.json`` to ``out_dir``.
 
     Returns the paths of the HTML and the Markdown report; ``on_stage`` as in
-    :func:`case_report_sections`.
+    :func:`case_report_sections`.  A planar case is reported through its 1-D reduction
+    (:func:`~centripush.design.design_report.planar_design_case`), with the planar push.
     """
+    if isinstance(case, PlanarCase):  # designed on its 1-D reduction (docs/model.md §12)
+        case = planar_design_case(case)
     require_case(case)
     out = Path(out_dir)
     with atomic_dir(out, marker="result.json") as tmp:  # complete, or nothing changed

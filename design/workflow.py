@@ -20,14 +20,24 @@ from centripush.design.outcome import (
 from centripush.design.robust_workflow import robust_outcome
 from centripush.models.parameters import Case, Requirements, require_case, whole_argument
 from centripush.models.periodic import steady_state_function
+from centripush.models.planar import PlanarCase
+from centripush.models.planar.reduction import one_d_case
 from centripush.problems.base_sizing import size_base
 from centripush.problems.compliance import ComplianceResult, optimise_compliance
 from centripush.problems.joint import optimise_joint
+from centripush.problems.planar_verification import verify_planar
 from centripush.problems.sensitivity import design_sensitivities
 from centripush.problems.verification import VerificationResult, verify_design
 
 #: DesignOutcome, DesignStatus and the τ constants live in design.outcome (re-exported)
-__all__ = ["TAU_ACCEPT", "TAU_AIM", "DesignOutcome", "DesignStatus", "design_case_outcome"]
+__all__ = [
+    "TAU_ACCEPT",
+    "TAU_AIM",
+    "DesignOutcome",
+    "DesignStatus",
+    "design_case_outcome",
+    "design_planar_outcome",
+]
 
 
 def _corrected_requirements(
@@ -155,3 +165,18 @@ def design_case_outcome(
         joint_verification=joint_verification,
         sensitivities=sensitivities,
     )
+
+
+def design_planar_outcome(case: PlanarCase, *, verify: bool = True) -> DesignOutcome:
+    """Design a planar case (docs/model.md §12): k, b and ω on the periodic model of its
+    1-D reduction (:func:`~centripush.models.planar.reduction.one_d_case`), exactly as
+    :func:`design_case_outcome` designs a 1-D case (and verifies it by 1-D hybrid
+    simulation), then the chosen design pushed on the planar model
+    (:func:`~centripush.problems.planar_verification.verify_planar`): its
+    ``DesignOutcome.planar``, which ``verified_ok`` asks for too.  Raises
+    :class:`~centripush.models.parameters.ParameterError` when the case does not reduce."""
+    outcome = design_case_outcome(one_d_case(case), verify=verify)
+    if not verify or not outcome.status.ok:
+        return replace(outcome, planar_case=case)
+    planar = verify_planar(case, outcome.compliance.design)
+    return replace(outcome, planar_case=case, planar=planar)

@@ -98,7 +98,7 @@ def read_study(path: str | Path) -> Study:
         raise
 
 
-def require(case: Case, path: str | Path, command: str, *keys: str) -> None:
+def require(case: Case | PlanarCase, path: str | Path, command: str, *keys: str) -> None:
     """Raise ``FILE: KEY: required by COMMAND`` for the first dotted key left unset."""
     for key in keys:
         table, name = key.split(".")

@@ -13,7 +13,9 @@ nominal design it adds the ranges of μ and of the platform mass over which the 
 holds its force band and τ (:func:`~centripush.design.robust_report.fragility_text`,
 the report's summary sentence), with the pointer to robust design when it is fragile.
 On a terminal a progress line (stage, elapsed time) shows on stderr after 2 s unless
-``--json``.
+``--json``.  A planar case (docs/model.md §12) is designed on its 1-D reduction and the
+design pushed on the planar model (:func:`~centripush.design.workflow.design_planar_outcome`):
+the JSON adds ``planar_verification``, the text its lines, and ``verified_ok`` asks for it.
 """
 
 from __future__ import annotations
@@ -21,11 +23,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from centripush.design.commands._common import elapsed, read_case, require
+from centripush.design.commands._common import elapsed, read_any_case, require
 from centripush.design.output import print_json
 from centripush.design.robust_report import fragility_text, scenario_table, yield_sentence
-from centripush.design.workflow import DesignOutcome, design_case_outcome
+from centripush.design.workflow import DesignOutcome, design_case_outcome, design_planar_outcome
 from centripush.models import display
+from centripush.models.planar import SUPPORT_NAMES, PlanarCase
 from centripush.problems.robust import RobustResult
 
 NAME = "optimise"
@@ -73,6 +76,28 @@ def robust_text(r: RobustResult, objective_label: str = "peak-to-peak ripple") -
     return lines
 
 
+def planar_text(outcome: DesignOutcome) -> list[str]:
+    """The planar push of a planar case's design (docs/model.md §12) as text lines."""
+    pv = outcome.planar
+    assert pv is not None
+    m = pv.result.metrics
+    dv = display.display_value
+    lines = [f"  planar push (the robot as built): {'OK' if pv.ok else 'NOT VERIFIED'} - "
+             f"{pv.status.value}: {pv.message}"]  # fmt: skip
+    if m is not None:
+        tau = pv.to_dict()["time_constant"]
+        lines += [
+            f"    mean force {dv(m.mean_force, 'force')}, ripple {dv(m.ripple, 'force')}, "
+            f"tau {dv(tau, 'time')}",
+            f"    yaw drift {dv(m.yaw_drift, 'yaw_rate')}, tip slide {dv(m.tip_slide, 'velocity')}",
+        ]
+    loads = zip(SUPPORT_NAMES, pv.support_loads, strict=True)
+    lines.append(
+        "    least support loads " + ", ".join(f"N_{n} {dv(v, 'force')}" for n, v in loads)
+    )
+    return lines
+
+
 def exit_status(outcome: DesignOutcome) -> int:
     """0 for an optimal design that the hybrid simulation verified, 1 otherwise (also the
     exit status of ``report`` on a case with a target)."""
@@ -80,10 +105,14 @@ def exit_status(outcome: DesignOutcome) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = read_case(args.case)
-    require(case, args.case, NAME, "requirements.mean_force")
-    with elapsed(f"optimise {case.name}", enabled=not args.json):
-        outcome = design_case_outcome(case)
+    given = read_any_case(args.case)
+    require(given, args.case, NAME, "requirements.mean_force")
+    with elapsed(f"optimise {given.name}", enabled=not args.json):
+        if isinstance(given, PlanarCase):  # its 1-D reduction, verified planar too
+            outcome = design_planar_outcome(given)
+        else:
+            outcome = design_case_outcome(given)
+    case = outcome.case
     if args.json:
         print_json(outcome.to_dict())
         return exit_status(outcome)
@@ -113,6 +142,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"  verified by hybrid simulation{where}: {'OK' if v.ok else 'NOT VERIFIED'}")
         for c in v.checks:
             print(f"    [{'ok' if c.ok else 'FAIL'}] {c.name}: {c.detail}")
+    if outcome.planar is not None:
+        for line in planar_text(outcome):
+            print(line)
     elif not res.ok:
         for name in res.binding:
             print(f"  binding: {name}", file=sys.stdout)

@@ -2,7 +2,10 @@
 
 The report is written whatever the answer; the command exits like ``optimise``: 1 when
 the design is infeasible, has no base or is not verified (and, for a case without a
-target, when its push has no valid orbit or run), else 0.  ``--json`` prints the
+target, when its push has no valid orbit or run), else 0.  A planar case (docs/model.md
+§12, with ``requirements.mean_force``) is designed on its 1-D reduction and its report
+adds the planar push of the design
+(:func:`~centripush.design.design_report.planar_sections`).  ``--json`` prints the
 ``status`` and ``message`` of ``result.json`` (:func:`~centripush.design.report.report_status`)
 and the written paths.  On a terminal a progress line (elapsed time) shows on stderr
 after 2 s unless ``--json``.
@@ -13,9 +16,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from centripush.design.commands._common import elapsed, read_case
+from centripush.design.commands._common import elapsed, read_any_case, require
+from centripush.design.design_report import planar_design_case
 from centripush.design.output import claim_out_dir, print_json
 from centripush.design.report import default_out_dir, report_status, write_case_report
+from centripush.models.planar import PlanarCase
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
 
@@ -34,7 +39,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    case = read_case(args.case)
+    given = read_any_case(args.case)
+    if isinstance(given, PlanarCase):  # designed on its 1-D reduction (docs/model.md §12)
+        require(given, args.case, "report on a planar case", "requirements.mean_force")
+        case = planar_design_case(given)
+    else:
+        case = given
     out = args.out if args.out is not None else default_out_dir(case)
     claim_out_dir(out)
     with elapsed(f"report {case.name}", enabled=not args.json) as line:

@@ -13,9 +13,11 @@ import math
 from dataclasses import dataclass, field
 
 from centripush.models.parameters import (
+    Bounds,
     G,
     ParameterError,
     PushedObject,
+    Requirements,
     Scenario,
     _angle,
     _below_liftoff,
@@ -209,7 +211,12 @@ class PlanarCase:
     The object is a static plane face fixed in the ground frame (§12): normal to the
     needle's axis at t = 0, ``scenario.gap`` in front of the tip.  ``object`` is kept
     for the record (its friction on the ground is not used by the planar model);
-    ``push = False`` removes the face (free locomotion).
+    ``push = False`` removes the face (free locomotion).  ``requirements`` and
+    ``bounds`` are those of a design (§7; the 1-D reduction is designed,
+    :mod:`models.planar.reduction`); ``face_width`` is the width of the object's face
+    along the face, centred on the tip's first contact point: a tip that slides more
+    than half of it from there has slid off the face (None: the largest distance
+    between two supports, a face as wide as the robot; :attr:`face_half_width`).
     """
 
     platform: PlanarPlatform
@@ -219,10 +226,15 @@ class PlanarCase:
     object: PushedObject | None = None
     push: bool = True  # False: no object face (free locomotion)
     name: str = "planar-case"
+    requirements: Requirements = field(default_factory=Requirements)
+    bounds: Bounds = field(default_factory=Bounds)
+    face_width: float | None = None  # m, the object's face along the face (object.face_width)
 
     def __post_init__(self) -> None:
         if len(self.motors) < 1:
             raise ParameterError("actuator.motor", "needs at least one [[actuator.motor]] table")
+        if self.face_width is not None:
+            _positive("object.face_width", self.face_width)
         # at rest (no motor force) every support carries load: guaranteed by the CM
         # inside the triangle; past that the loads are checked through the cycle
         spread = self.platform.support_spread
@@ -267,6 +279,14 @@ class PlanarCase:
         if amplitude <= 1e-12 * sum(m.unbalance for m in self.motors):
             return math.inf
         return math.sqrt(self.weight / amplitude)
+
+    @property
+    def face_half_width(self) -> float:
+        """m, how far the tip may slide along the face from its first contact point before
+        it leaves the face: half of ``face_width``, or half the largest distance between
+        two supports when the case gives none (a face as wide as the robot)."""
+        width = self.platform.support_spread if self.face_width is None else self.face_width
+        return 0.5 * width
 
     @property
     def total_mass(self) -> float:
