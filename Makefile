@@ -1,5 +1,5 @@
 # Bootstrap: a fresh machine with only python3 needs nothing else.
-#   make design   - the main job: design the worked example and write its report
+#   make design   - the main job: design the worked example and the planar design case, write their reports
 #   make test     - lint, type check and the default test suite
 #   make test-slow - the slow tests (CI runs them too)
 #   make docs     - regenerate docs/case-file.md, study-file.md, json.md from the code
@@ -24,6 +24,7 @@ venv: $(STAMP)
 
 design: $(STAMP)
 	$(BIN)/centripush report design/cases/worked-example.toml --out reports/worked-example
+	$(BIN)/centripush report design/cases/planar/paper-robot-planar-design.toml --out reports/paper-robot-planar-design
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -428,7 +428,9 @@ def case_from_dict(
 
     if is_planar(data):
         raise CaseError(
-            path, "platform.supports", "a planar case: only simulate and limits take it"
+            path,
+            "platform.supports",
+            "a planar case: only simulate, limits, optimise and report take it",
         )
     top_tables = {k.split(".")[0] for k in SCHEMA}
     for key, value in data.items():

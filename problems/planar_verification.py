@@ -117,6 +117,21 @@ def _slide_extent(result: PlanarResult) -> float:
     return float(np.max(np.abs(along - along[0])))
 
 
+def _band_note(case: PlanarCase, mean: float | None) -> str:
+    """What the planar mean force is against the required band (information: the band
+    is the 1-D verification's check; the planar push measures the robot as built)."""
+    req = case.requirements
+    if req.mean_force is None or mean is None:
+        return ""
+    lo, hi = (req.mean_force * (1 + s * req.mean_force_tolerance) for s in (-1, 1))
+    where = "inside" if lo <= mean <= hi else "outside"
+    return (
+        f"; its mean force {display_value(mean, 'force')} is {where} the required band "
+        f"[{display_value(lo, 'force')}, {display_value(hi, 'force')}] (the 1-D "
+        "verification's check; shown here, not a planar check)"
+    )
+
+
 def verify_planar(
     case: PlanarCase,
     design: dict[str, float],
@@ -165,6 +180,7 @@ def verify_planar(
         )
         if m.time_constant is None:
             message += "; " + "; ".join(result.null_reasons() or ["time_constant: none"])
+        message += _band_note(designed, m.mean_force)
     if not math.isfinite(extent):  # a run that produced no numbers cannot verify
         status = words.SHORT
     return PlanarVerification(status, message, designed, result, extent)
