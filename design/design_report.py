@@ -1142,9 +1142,9 @@ def planar_sections(case: Case) -> list[Section]:
          "heading change per second of steady push (+: to the left)"],
         ["tip slide", cell(slide, "m/s"), display_unit("m/s"),
          "tip velocity along the face (+: to the left of the needle)"],
-        ["tip travel along the face", quantity(pv.slide_extent, "m", unit=False),
-         display_unit("m"), f"largest from first contact; the face allows "
-         f"{quantity(pv.case.face_half_width, 'm')} (half of object.face_width)"],
+        ["tip travel along the face", f"{pv.slide_extent * 1e3:.4g}", "mm",
+         "largest from first contact; the face allows "
+         f"{pv.case.face_half_width * 1e3:.4g} mm (half of object.face_width)"],
         *[[f"least load N_{n}", cell(v, "N"), display_unit("N"), "over the push"]
           for n, v in zip(SUPPORT_NAMES, least, strict=True)],
         ["tipping", "yes" if pv.result.tipping else "no", "–", "a support load reached 0"],
@@ -1180,7 +1180,7 @@ def planar_sections(case: Case) -> list[Section]:
                     fig,
                     "Top view of the robot drawn from the case file (body frame, mm): plate "
                     "outline (the hull of its parts), supports a, b, c, motors with their "
-                    "forward directions, the needle and the object's face, the CM; right: "
+                    "forward directions, the needle and the object's face, the CM; below: "
                     "the CM and the needle tip during the push, from first contact.",
                 ),
             ],

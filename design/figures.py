@@ -176,15 +176,16 @@ def robot_figure(
     rotation), the needle (``NEEDLE_DRAWN`` of it behind the tip, along its axis), the
     object's face (``object.face_width`` wide, or the support spread, normal to the
     needle and ``scenario.gap`` ahead of the tip) and the CM.  With ``result`` (a push
-    of the case, from t = 0 in the body frame of t = 0) a second panel draws the push's
+    of the case, from t = 0 in the body frame of t = 0) a second panel below draws the push's
     trajectory in the ground frame: the CM and the needle tip from first contact,
     relative to where they were at first contact (mm; they move by micrometres), with
     the heading change in the legend.  A new Figure, no pyplot state.
     """
     k = 1e3  # m -> mm, the unit of both panels' axes
     panels = 1 if result is None else 2
-    fig = matplotlib.figure.Figure(figsize=size or ((10.0, 4.8) if panels == 2 else (5.4, 4.8)))
-    axes = fig.subplots(1, panels, squeeze=False)[0]
+    # the panels stacked: a report page narrower than two panels (a phone) keeps them legible
+    fig = matplotlib.figure.Figure(figsize=size or ((5.6, 10.0) if panels == 2 else (5.6, 5.2)))
+    axes = fig.subplots(panels, 1, squeeze=False)[:, 0]
     ax = axes[0]
     outline = _outline(case) * k
     ax.fill(outline[:, 0], outline[:, 1], color="0.93", zorder=0)
