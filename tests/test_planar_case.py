@@ -81,7 +81,11 @@ def _set(data: dict[str, Any], dotted: str, value: Any) -> dict[str, Any]:
         ("manipulator.tip", None, "manipulator.tip", "missing"),
         ("manipulator.tip_friction", -0.1, "manipulator.tip_friction", ">= 0"),
         ("manipulator.direction", [1.0, "x"], "manipulator.direction", "numbers"),
-        ("requirements", {"mean_force": 0.05}, "requirements", "not used"),
+        ("base", {"material": "Al 6061-T6"}, "base", "not used"),
+        # [requirements] and [bounds] of a design case: the 1-D tables' keys and checks
+        ("requirements", {"mean_force": 0.05, "foo": 1.0}, "requirements.foo", "unknown key"),
+        ("requirements", {"mean_force": -1.0}, "requirements.mean_force", "> 0"),
+        ("object.face_width", 0.0, "object.face_width", "> 0"),
         # the input bounds of a 1-D case hold for the planar case (docs/case-file.md)
         ("platform.friction", 1e7, "platform.friction", "<= 1e+06"),
         ("platform.friction", 0.0, "platform.friction", "frictionless"),
@@ -101,6 +105,26 @@ def test_every_error_is_one_line_naming_file_and_key(
     assert "\n" not in msg
     assert msg.startswith(f"my.toml: {key}: "), msg
     assert reason in msg
+
+
+def test_a_design_case_needs_motors_that_reduce_to_one_d() -> None:
+    # with [requirements] the case is designed on its 1-D reduction (models.planar.reduction)
+    design = tomllib.loads(
+        bundled_planar_case("paper-robot-planar-design").read_text(encoding="utf-8")
+    )
+    assert isinstance(planar_case_from_dict(design, "d.toml"), PlanarCase)
+    data = _set(design, "actuator.motor.1.forward", [0.0, 1.0])
+    with pytest.raises(CaseError) as err:
+        planar_case_from_dict(data, "d.toml")
+    assert str(err.value).startswith("d.toml: actuator.motor[1].forward: ")
+    assert "needle axis" in str(err.value)
+    # the 1-D checks of requirements against bounds, on the reduction
+    with pytest.raises(CaseError) as err:
+        planar_case_from_dict(_set(design, "bounds.speed", [950.0, 1000.0]), "d.toml")
+    assert str(err.value).startswith("d.toml: bounds.speed: ") and "outside" in str(err.value)
+    # without [requirements] (simulate, limits) any motors are fine
+    assert isinstance(planar_case_from_dict(_set(_data(), "actuator.motor.1.forward",
+                                                 [0.0, 1.0]), "s.toml"), PlanarCase)  # fmt: skip
 
 
 def test_without_object_the_platform_moves_freely(tmp_path: Path) -> None:
