@@ -20,7 +20,9 @@ Every result has a short ``repr``, an HTML table in notebooks, ``to_dict()`` (th
 of its command), ``plot()`` (a new matplotlib Figure) and a ``status`` with a documented
 ``message``.  Result types exported: ``OperatingLimits``, ``PeriodicResult``,
 ``SimulationResult``, ``ComplianceResult``, ``DesignOutcome``, ``RobustResult``,
-``IdentificationResult``, ``PlanarResult``, ``RunSummary``.
+``IdentificationResult``, ``PlanarResult``, ``RunSummary``.  A planar case with
+``[requirements]`` is designed by ``design_planar`` (its 1-D reduction, then the design
+pushed on the planar model); ``robot_figure(case)`` draws a planar robot from its case.
 """
 
 from __future__ import annotations
@@ -29,12 +31,14 @@ from importlib.metadata import PackageNotFoundError, version
 
 from centripush.design.case import CaseError, bundled_case, case_from_dict, load_case
 from centripush.design.commands.identify import write_outputs as write_identification
+from centripush.design.figures import robot_figure
 from centripush.design.planar_case import bundled_planar_case, load_any_case
 from centripush.design.report import write_case_report as write_report
 from centripush.design.study import RunSummary, bundled_study, load_study, run_study
 from centripush.design.trace import load_trace
 from centripush.design.workflow import DesignOutcome
 from centripush.design.workflow import design_case_outcome as design_case
+from centripush.design.workflow import design_planar_outcome as design_planar
 from centripush.models.hybrid import SimulationResult, simulate
 from centripush.models.limits import OperatingLimits, limits
 from centripush.models.parameters import Case, ParameterError, replace_dotted
@@ -70,6 +74,7 @@ __all__ = [
     "bundled_study",
     "case_from_dict",
     "design_case",
+    "design_planar",
     "identify",
     "limits",
     "load_any_case",
@@ -80,6 +85,7 @@ __all__ = [
     "optimise_robust",
     "periodic_orbit",
     "replace_dotted",
+    "robot_figure",
     "run_study",
     "simulate",
     "simulate_planar",

@@ -160,27 +160,3 @@ def test_optimise_prints_the_documented_planar_keys(optimised: dict) -> None:
     documented = [k for k, _, _ in PLANAR_COMMAND_KEYS["optimise"]]
     printed = [k for k in _flat(optimised) if k != "_exit"]
     assert set(printed) == set(documented)
-
-
-@pytest.fixture(scope="module")
-def planar_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("planar-report")
-    assert main(["report", str(DESIGN_CASE), "--out", str(out)]) == 0
-    return out
-
-
-@pytest.mark.slow
-def test_report_shows_the_robot_as_built(planar_report: Path) -> None:
-    md = (planar_report / "report.md").read_text(encoding="utf-8")
-    section = md.split("## The robot as built", 1)[1].split("\n## ", 1)[0]
-    for text in ("predicted (1-D periodic)", "planar push", "heading drift", "tip slide",
-                 "least load N_a", "least load N_c", "tipping"):  # fmt: skip
-        assert text in section, text
-    html = (planar_report / "report.html").read_text(encoding="utf-8")
-    assert html.count("<svg") >= 1 and "top view" in html
-    assert "x [mm]" in html and "y [mm]" in html  # the drawing's axes in mm
-    result = json.loads((planar_report / "result.json").read_text(encoding="utf-8"))
-    pv = result["outcome"]["planar_verification"]
-    assert result["status"] == "optimal" and pv["status"] == "ok"
-    # the report's planar numbers are those of result.json
-    assert f"{pv['mean_force'] * 1e3:.4g}" in section

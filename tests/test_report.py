@@ -232,6 +232,48 @@ def test_design_report_answers_first_at_the_chosen_design(worked_report: Path) -
     assert data["status"] == data["outcome"]["status"] == "optimal"
 
 
+@pytest.fixture(scope="module")
+def planar_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    from centripush.design.planar_case import bundled_planar_case
+
+    out = tmp_path_factory.mktemp("planar")
+    case = bundled_planar_case("paper-robot-planar-design")
+    assert main(["report", str(case), "--out", str(out)]) == 0
+    return out
+
+
+@pytest.mark.slow
+def test_planar_design_report_shows_the_robot_as_built(planar_report: Path) -> None:
+    # `make design`'s second report: the planar design case (docs/model.md §12)
+    md = (planar_report / "report.md").read_text(encoding="utf-8")
+    titles = [line[3:] for line in md.splitlines() if line.startswith("## ")]
+    assert titles[0] == "Summary" and titles[1].startswith("The robot as built")
+    summary = md.split("## Summary", 1)[1].split("\n## ", 1)[0]
+    assert "**Status: optimal, verified**" in summary and "the planar push" in summary
+    section = md.split("## The robot as built", 1)[1].split("\n## ", 1)[0]
+    data = json.loads((planar_report / "result.json").read_text(encoding="utf-8"))
+    outcome = data["outcome"]
+    pv = outcome["planar_verification"]
+    assert data["status"] == "optimal" and outcome["verified_ok"] and pv["status"] == "ok"
+    # the report's numbers are those of result.json (predicted, 1-D hybrid, planar)
+    row = _row(section, "mean force")
+    assert _close(row[1], outcome["predicted"]["mean_force"] * 1e3, 4)
+    assert _close(row[2], outcome["verified"]["steady"]["mean_force"] * 1e3, 4)
+    assert _close(row[3], pv["mean_force"] * 1e3, 4)
+    assert _close(_row(section, "time constant")[3], pv["time_constant"] * 1e3, 4)
+    assert _close(_row(section, "heading drift")[1], math.degrees(pv["yaw_drift"]), 4)
+    assert _close(_row(section, "tip slide")[1], pv["tip_slide"] * 1e3, 3)
+    for name in ("a", "b", "c"):
+        assert _close(_row(section, f"least load N_{name}")[1],
+                      pv["support_loads"][name] * 1e3, 4)  # fmt: skip
+    assert _row(section, "tipping")[1] == "no"
+    assert second_units(section) == []
+    # the top view with its axes in mm, inline in the HTML and as a figure file
+    html = (planar_report / "report.html").read_text(encoding="utf-8")
+    assert "top view" in html and "x [mm]" in html and "y [mm]" in html
+    assert (planar_report / "figures" / "planar-robot.svg").is_file()
+
+
 def test_summary_and_optimise_text_say_how_far_mu_may_move(
     worked_report: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
