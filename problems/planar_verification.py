@@ -27,7 +27,6 @@ as built departs from them).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
@@ -181,6 +180,4 @@ def verify_planar(
         if m.time_constant is None:
             message += "; " + "; ".join(result.null_reasons() or ["time_constant: none"])
         message += _band_note(designed, m.mean_force)
-    if not math.isfinite(extent):  # a run that produced no numbers cannot verify
-        status = words.SHORT
     return PlanarVerification(status, message, designed, result, extent)

@@ -272,6 +272,19 @@ def test_planar_design_report_shows_the_robot_as_built(planar_report: Path) -> N
     html = (planar_report / "report.html").read_text(encoding="utf-8")
     assert "top view" in html and "x [mm]" in html and "y [mm]" in html
     assert (planar_report / "figures" / "planar-robot.svg").is_file()
+    # a planar push that fails makes the whole design not verified, and says why
+    from centripush.design.design_report import outcome_for, planar_design_case
+    from centripush.design.planar_case import bundled_planar_case, load_any_case
+    from centripush.problems.planar_verification import PlanarVerificationStatus
+
+    planar = load_any_case(bundled_planar_case("paper-robot-planar-design"))
+    outcome = outcome_for(planar_design_case(planar))  # the report's, cached
+    assert outcome.verified_ok and outcome.planar is not None
+    for word in (PlanarVerificationStatus.OFF_FACE, PlanarVerificationStatus.TIPPING):
+        failed = replace(outcome, planar=replace(outcome.planar, status=word))
+        assert not failed.verified_ok and not failed.ok
+        assert f"not verified: planar push ({word.value}" in failed.message
+        assert failed.to_dict()["verified_ok"] is False
 
 
 def test_summary_and_optimise_text_say_how_far_mu_may_move(
