@@ -157,6 +157,11 @@ def test_optimise_verifies_the_off_centre_design_on_the_planar_model(optimised: 
 
 @pytest.mark.slow
 def test_optimise_prints_the_documented_planar_keys(optimised: dict) -> None:
-    documented = [k for k, _, _ in PLANAR_COMMAND_KEYS["optimise"]]
+    # the top-level keys (a 1-D case's, of the reduction) and every planar_verification key
+    documented = [
+        k
+        for k, _, _ in PLANAR_COMMAND_KEYS["optimise"]
+        if "." not in k or k.startswith("planar_verification.")
+    ]
     printed = [k for k in _flat(optimised) if k != "_exit"]
-    assert set(printed) == set(documented)
+    assert sorted(printed) == sorted(documented)
