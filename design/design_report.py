@@ -1172,7 +1172,8 @@ def planar_sections(case: Case) -> list[Section]:
                 Table(
                     ["quantity", "value", "unit", "note"],
                     push_rows,
-                    f"The planar push of the design ({span:.3g} s from first contact): "
+                    f"The planar push of the design ({quantity(span, 's')} from first "
+                    "contact): "
                     "verified only when no support unloads and the tip stays on the face.",
                 ),
                 Figure(
