@@ -9,7 +9,7 @@ import matplotlib.figure
 import matplotlib.ticker
 import numpy as np
 
-from centripush.design.report_kit import label
+from centripush.design.report_kit import label, quantity
 from centripush.models.display import UNITS
 from centripush.models.hybrid import SimulationResult
 from centripush.models.periodic import PeriodicResult
@@ -249,7 +249,7 @@ def _push_trajectory(ax: Any, case: PlanarCase, r: PlanarResult) -> None:
     ax.plot(0.0, 0.0, "o", color="0.3", ms=4)
     turn = math.degrees(float(r.heading[-1] - r.heading[i0]))
     span = float(r.t[-1] - r.t[i0])
-    ax.set_title(f"push from first contact: {span * 1e3:.4g} ms\nheading change {turn:+.3g}°")
+    ax.set_title(f"push from first contact: {quantity(span, 's')}\nheading change {turn:+.3g}°")
     ax.set_xlabel("X − X(first contact) [mm]")
     ax.set_ylabel("Y − Y(first contact) [mm]")
     ax.ticklabel_format(style="sci", scilimits=(-3, 3), useMathText=True)
