@@ -100,11 +100,13 @@ def test_symmetric_ground_height_push_equals_the_one_d_verification() -> None:
     m, s = pv.result.metrics, ver.static.steady
     assert pv.status == PlanarVerificationStatus.OK
     assert m is not None and s is not None and m.mean_force is not None
-    # the planar stepper's error at its default step against the event-driven 1-D run
-    assert m.mean_force == pytest.approx(s.mean_force, rel=5e-3)
-    assert m.ripple == pytest.approx(s.ripple, rel=2e-2)
+    # within the planar stepper's error at its default step (about 4e-3 relative on the
+    # free velocity, models/planar/result.py) of the event-driven 1-D run; measured
+    # -0.08 %, -0.04 % and -0.21 % (mean force, ripple, τ)
+    assert m.mean_force == pytest.approx(s.mean_force, rel=2e-3)
+    assert m.ripple == pytest.approx(s.ripple, rel=2e-3)
     assert ver.static.time_constant is not None and m.time_constant is not None
-    assert m.time_constant == pytest.approx(ver.static.time_constant, rel=5e-3)
+    assert m.time_constant == pytest.approx(ver.static.time_constant, rel=4e-3)
     assert abs(m.yaw_drift or 0.0) < 1e-12 and abs(m.tip_slide or 0.0) < 1e-12
 
 
