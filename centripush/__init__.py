@@ -20,9 +20,10 @@ Every result has a short ``repr``, an HTML table in notebooks, ``to_dict()`` (th
 of its command), ``plot()`` (a new matplotlib Figure) and a ``status`` with a documented
 ``message``.  Result types exported: ``OperatingLimits``, ``PeriodicResult``,
 ``SimulationResult``, ``ComplianceResult``, ``DesignOutcome``, ``RobustResult``,
-``IdentificationResult``, ``PlanarResult``, ``RunSummary``.  A planar case with
-``[requirements]`` is designed by ``design_planar`` (its 1-D reduction, then the design
-pushed on the planar model); ``robot_figure(case)`` draws a planar robot from its case.
+``IdentificationResult``, ``ExperimentPlan``, ``PlanarResult``, ``RunSummary``.  A planar
+case with ``[requirements]`` is designed by ``design_planar`` (its 1-D reduction, then the
+design pushed on the planar model); ``robot_figure(case)`` draws a planar robot from its
+case.
 """
 
 from __future__ import annotations
@@ -46,6 +47,7 @@ from centripush.models.periodic import PeriodicResult, periodic_orbit
 from centripush.models.planar import PlanarCase, PlanarResult, simulate_planar
 from centripush.problems.compliance import ComplianceResult
 from centripush.problems.compliance import optimise_compliance as optimise
+from centripush.problems.experiment_plan import ExperimentPlan, plan_experiment
 from centripush.problems.identification import IdentificationResult, identify, synthetic_trace
 from centripush.problems.robust import RobustResult, optimise_robust
 
@@ -59,6 +61,7 @@ __all__ = [
     "CaseError",
     "ComplianceResult",
     "DesignOutcome",
+    "ExperimentPlan",
     "IdentificationResult",
     "OperatingLimits",
     "ParameterError",
@@ -84,6 +87,7 @@ __all__ = [
     "optimise",
     "optimise_robust",
     "periodic_orbit",
+    "plan_experiment",
     "replace_dotted",
     "robot_figure",
     "run_study",

@@ -40,9 +40,9 @@ from centripush.design.case import (
     CaseError,
     Spec,
     _check_requirements_against_bounds,
-    _check_value,
     _table,
     case_from_dict,
+    check_value,
 )
 from centripush.design.inputs import read_toml
 from centripush.models.parameters import (
@@ -220,7 +220,7 @@ def _keys(
             out[key] = _vector(path, f"{prefix}.{key}", value, 3)
         else:
             assert isinstance(kind, Spec)
-            out[key] = _check_value(path, f"{prefix}.{key}", kind, value)
+            out[key] = check_value(path, f"{prefix}.{key}", kind, value)
     for key, (_, required) in schema.items():
         if required and key not in out:
             raise CaseError(path, f"{prefix}.{key}", "missing required key")
