@@ -297,7 +297,7 @@ def _planar_json_md() -> list[str]:
         "`report` design its 1-D reduction and push the design on the planar model: "
         "`optimise` prints the object of a 1-D case (of the reduction) with "
         "`planar_verification` added, and `report`'s object is that of a 1-D case; "
-        "`periodic`, `study` and `identify` take 1-D cases only.",
+        "the other commands take 1-D cases only.",
     ]
     for command, keys in PLANAR_COMMAND_KEYS.items():
         parts += [
