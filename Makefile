@@ -28,7 +28,7 @@ design: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/mypy
+	$(BIN)/python tools/typecheck.py
 
 test: lint
 	$(BIN)/python -m pytest -q

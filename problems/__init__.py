@@ -1,0 +1,8 @@
+"""The subpackage ``centripush.problems``: the folder is mapped into the one package ``centripush``
+by the build backend (``[tool.setuptools.package-dir]`` in pyproject.toml)."""
+
+if __name__ != "centripush.problems":  # imported by its folder name, e.g. from the repository root
+    raise ImportError(
+        f"{__name__!r} is the folder of centripush.problems: import centripush.problems "
+        "(a second copy would hold a second copy of every class)"
+    )

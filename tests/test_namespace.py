@@ -5,7 +5,10 @@ from __future__ import annotations
 import importlib.metadata
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
+
+import pytest
 
 import centripush
 
@@ -40,3 +43,69 @@ def test_user_folder_with_models_and_design_does_not_shadow(tmp_path: Path) -> N
         [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True
     )
     assert out.stdout.strip() == "1151.2"
+
+
+def _from_repository(code: str) -> subprocess.CompletedProcess[str]:
+    """Run ``code`` with the repository root as the working directory (first on sys.path,
+    as ``python -m pytest`` and ``python -m centripush.design.cli`` run from a checkout)."""
+    return subprocess.run(
+        [sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, check=True
+    )
+
+
+#: the tests run against the repository's own files (an editable install), not a copy
+EDITABLE = Path(centripush.__file__).parent == REPO / "centripush"
+editable_only = pytest.mark.skipif(not EDITABLE, reason="an installed copy, not the checkout")
+
+
+def test_no_symbolic_link_in_the_repository() -> None:
+    # git's mode 120000 is a link; on Windows (core.symlinks=false) it checks out as a file
+    if not (REPO / ".git").exists():
+        pytest.skip("not a git checkout (an unpacked sdist)")
+    staged = subprocess.run(
+        ["git", "ls-files", "-s"], cwd=REPO, capture_output=True, text=True, check=True
+    ).stdout.splitlines()
+    assert staged and not [line for line in staged if line.startswith("120000")]
+    links = [p for p in (REPO / "centripush").iterdir() if p.is_symlink()]
+    assert not links
+
+
+def test_every_package_folder_is_built() -> None:
+    """Each folder of the mapped subpackages that holds modules or data is a package of
+    pyproject.toml (a folder missed there is missing from the wheel)."""
+    config = tomllib.loads((REPO / "pyproject.toml").read_text(encoding="utf-8"))
+    setuptools = config["tool"]["setuptools"]
+    mapping = setuptools["package-dir"]
+    assert mapping == {f"centripush.{name}": name for name in ("design", "models", "problems")}
+    built = set(setuptools["packages"])
+    for package, folder in mapping.items():
+        for sub in [REPO / folder, *(REPO / folder).rglob("*")]:
+            if sub.is_dir() and sub.name != "__pycache__" and any(sub.glob("*.*")):
+                dotted = ".".join([package, *sub.relative_to(REPO / folder).parts])
+                assert dotted in built, dotted
+
+
+@editable_only
+def test_one_copy_of_every_class_from_the_repository_root() -> None:
+    out = _from_repository(
+        "import centripush as cp, centripush.models.parameters as p, centripush.design.case\n"
+        "print(p.__file__)\n"
+        "print(cp.Case is p.Case is centripush.design.case.Case)\n"
+        "for name in ('models.parameters', 'design.case', 'problems.compliance'):\n"
+        "    try:\n"
+        "        __import__(name)\n"
+        "    except ImportError as exc:\n"
+        "        print(exc)\n"
+    ).stdout.splitlines()
+    assert Path(out[0]) == REPO / "models" / "parameters.py"
+    assert out[1] == "True"
+    # a folder imported by its own name would be a second copy of every class: refused
+    assert len(out) == 5
+    for folder, line in zip(("models", "design", "problems"), out[2:], strict=True):
+        assert f"import centripush.{folder}" in line
+
+
+@editable_only
+def test_docs_generator_finds_the_repository_without_links() -> None:
+    out = _from_repository("from centripush.design import docs; print(docs.REPOSITORY)")
+    assert Path(out.stdout.strip()) == REPO
