@@ -2,6 +2,7 @@
 #   make design   - the main job: design the worked example and write its report
 #   make test     - lint, type check and the default test suite
 #   make test-slow - the slow tests (CI runs them too)
+#   make dist-check - build wheel and sdist, install each in a clean venv, run tests there
 #   make docs     - regenerate docs/case-file.md, study-file.md, json.md from the code
 #   make lock     - move the pins: a fresh environment from pyproject.toml, frozen into
 #                   constraints.txt (then `make clean test` and commit the file)
@@ -12,7 +13,7 @@ STAMP := $(VENV)/.installed
 # pip itself is pinned here; every other package of the environment in constraints.txt
 PIP := pip==26.3.1
 
-.PHONY: venv design test test-slow lint bench reproduce docs clean lock
+.PHONY: venv design test test-slow lint bench reproduce docs clean lock dist-check
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
@@ -39,6 +40,9 @@ test-slow: $(STAMP)
 reproduce: $(STAMP)
 	$(BIN)/centripush reproduce --out reports/reproduction
 
+dist-check: $(STAMP)
+	$(BIN)/python tools/dist_check.py
+
 docs: $(STAMP)
 	$(BIN)/python -m centripush.design.docs
 
@@ -55,4 +59,4 @@ lock:
 	rm -rf .venv-lock
 
 clean:
-	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache build

@@ -10,7 +10,7 @@ Run as a script (not part of the test suite)::
 
 1. **sweep** — on the paper's platform (the worked-example case and its bounds), for
    targets across 15–80 mN and τ_max in {0.1, 0.3, 1} s: the main job
-   (``design.workflow.design_case_outcome``: optimise, calibrate, verify) against a
+   (``design.workflow.design_case``: optimise, calibrate, verify) against a
    brute-force search over (k, b, ω) scored by the hybrid simulator
    (``tests/oracles.py``, ``BruteForceSearch``).  Prints verified_ok, both simulated
    ripples and the gap (optimiser − brute force) / brute force; the worst gap last.
@@ -45,10 +45,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the or
 from oracles import BruteForceSearch
 
 from centripush.design.case import bundled_case, load_case
-from centripush.design.workflow import design_case_outcome
+from centripush.design.workflow import design_case
 from centripush.models.parameters import Case
 from centripush.problems.compliance import optimise_compliance, speed_window
-from centripush.problems.verification import design_case, static_push_case
+from centripush.problems.verification import static_push_case, with_design
 
 TARGETS = (0.015, 0.03, 0.05, 0.08)  # N
 TAUS = (0.1, 0.3, 1.0)  # s
@@ -87,7 +87,7 @@ def sweep(case: Case, targets: tuple[float, ...], taus: tuple[float, ...]) -> fl
         for tau in taus:
             c = _with(case, force, tau)
             t0 = time.perf_counter()
-            out = design_case_outcome(c)
+            out = design_case(c)
             t_opt = time.perf_counter() - t0
             before = search.simulations
             search.case = c
@@ -144,7 +144,7 @@ def onset(case: Case, targets: tuple[float, ...]) -> int:
     disagree = 0
     for force in targets:
         c = _with(case, force, 1.0)
-        out = design_case_outcome(c)
+        out = design_case(c)
         search = BruteForceSearch(c, k_points=6, b_points=2, prune_tau=2.0)
         bf = search.best(1.0)
         ok = out.verification is not None and out.verification.ok
@@ -183,7 +183,7 @@ def speed(case: Case) -> None:
         f"max {max(times):.3f} s over {len(times)} requirement sets (limit 0.5 s)  [{_load()}]"
     )
     t0 = time.perf_counter()
-    out = design_case_outcome(case)
+    out = design_case(case)
     print(
         f"main job (optimise, calibrate, verify, size base): {time.perf_counter() - t0:.2f} s, "
         f"verified_ok = {out.verification is not None and out.verification.ok}  [{_load()}]"
@@ -220,7 +220,7 @@ def scipy_peer(case: Case, maxiter: int) -> None:
         key = tuple(float(v) for v in x)
         if key not in cache:
             d = {"stiffness": math.exp(x[0]), "damping": math.exp(x[1]), "speed": x[2] * 1e3}
-            sim = simulate(static_push_case(design_case(case, d)), duration=duration, record=False)
+            sim = simulate(static_push_case(with_design(case, d)), duration=duration, record=False)
             s = sim.steady
             if s is None or sim.liftoff:
                 cache[key] = (1.0, 0.0, -1.0, 10.0)
@@ -268,7 +268,7 @@ def scipy_peer(case: Case, maxiter: int) -> None:
         f"min {fmin * 1e3:.3f} mN, tau {tau:.4g} s"
     )
     t0 = time.perf_counter()
-    out = design_case_outcome(case)
+    out = design_case(case)
     t_cp = time.perf_counter() - t0
     v = out.verification
     assert v is not None and v.static.steady is not None

@@ -41,7 +41,7 @@ from robust_oracle import RobustGridSearch
 
 from centripush.design.case import bundled_case, load_case
 from centripush.design.robust_workflow import verify_scenarios
-from centripush.design.workflow import design_case_outcome
+from centripush.design.workflow import design_case
 from centripush.models.parameters import Case, Uncertainty, UncertainValue, replace_dotted
 from centripush.models.periodic import steady_state_function
 from centripush.problems.robust import (
@@ -209,7 +209,7 @@ def verify(section: Section) -> None:
     print("\n== robust worked example: scenarios and 20 draws simulated ==")
     case = load_case(bundled_case("worked-example-robust"))
     t0 = time.perf_counter()
-    outcome = design_case_outcome(case)
+    outcome = design_case(case)
     t_job = time.perf_counter() - t0
     r = outcome.robust
     assert r is not None and r.ok

@@ -19,43 +19,113 @@ Quick start (``examples/`` of the repository has more)::
 Every result has a short ``repr``, an HTML table in notebooks, ``to_dict()`` (the JSON
 of its command), ``plot()`` (a new matplotlib Figure) and a ``status`` with a documented
 ``message``.  Result types exported: ``OperatingLimits``, ``PeriodicResult``,
-``SimulationResult``, ``ComplianceResult``, ``DesignOutcome``, ``RobustResult``,
-``IdentificationResult``, ``PlanarResult``, ``RunSummary``.
+``SimulationResult``, ``ComplianceResult``, ``DesignOutcome`` (of :func:`design_case`,
+holding a ``VerificationResult``, a ``JointResult`` and a ``BaseSizingResult``),
+``RobustResult``, ``IdentificationResult``, ``PlanarResult``, ``RunSummary``.  Every
+name is imported on first use, so ``import centripush`` itself is quick.
 """
 
 from __future__ import annotations
 
-from importlib.metadata import PackageNotFoundError, version
+import importlib
+from typing import TYPE_CHECKING, Any
 
-from centripush.design.case import CaseError, bundled_case, case_from_dict, load_case
-from centripush.design.commands.identify import write_outputs as write_identification
-from centripush.design.planar_case import bundled_planar_case, load_any_case
-from centripush.design.report import write_case_report as write_report
-from centripush.design.study import RunSummary, bundled_study, load_study, run_study
-from centripush.design.trace import load_trace
-from centripush.design.workflow import DesignOutcome
-from centripush.design.workflow import design_case_outcome as design_case
-from centripush.models.hybrid import SimulationResult, simulate
-from centripush.models.limits import OperatingLimits, limits
-from centripush.models.parameters import Case, ParameterError, replace_dotted
-from centripush.models.periodic import PeriodicResult, periodic_orbit
-from centripush.models.planar import PlanarCase, PlanarResult, simulate_planar
-from centripush.problems.compliance import ComplianceResult
-from centripush.problems.compliance import optimise_compliance as optimise
-from centripush.problems.identification import IdentificationResult, identify, synthetic_trace
-from centripush.problems.robust import RobustResult, optimise_robust
+if TYPE_CHECKING:  # the names below are imported on first use (start-up time): __getattr__
+    from centripush.design.case import CaseError, bundled_case, case_from_dict, load_case
+    from centripush.design.identification_report import write_identification
+    from centripush.design.planar_case import bundled_planar_case, load_any_case
+    from centripush.design.report import write_case_report as write_report
+    from centripush.design.study import RunSummary, bundled_study, load_study, run_study
+    from centripush.design.trace import load_trace
+    from centripush.design.workflow import DesignOutcome, design_case
+    from centripush.models.hybrid import SimulationResult, simulate
+    from centripush.models.limits import OperatingLimits, limits
+    from centripush.models.parameters import Case, ParameterError, replace_dotted
+    from centripush.models.periodic import PeriodicResult, periodic_orbit
+    from centripush.models.planar import PlanarCase, PlanarResult, simulate_planar
+    from centripush.problems.base_sizing import BaseSizingResult
+    from centripush.problems.compliance import ComplianceResult
+    from centripush.problems.compliance import optimise_compliance as optimise
+    from centripush.problems.identification import IdentificationResult, identify, synthetic_trace
+    from centripush.problems.joint import JointResult
+    from centripush.problems.robust import RobustResult, optimise_robust
+    from centripush.problems.verification import VerificationResult
 
-try:
-    __version__ = version("centripush")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0+unknown"
+    __version__: str
+
+#: public name -> (module, name there); the TYPE_CHECKING imports above say the same
+#: (tests/test_namespace.py checks that they agree)
+_EXPORTS: dict[str, tuple[str, str]] = {
+    "CaseError": ("centripush.design.case", "CaseError"),
+    "bundled_case": ("centripush.design.case", "bundled_case"),
+    "case_from_dict": ("centripush.design.case", "case_from_dict"),
+    "load_case": ("centripush.design.case", "load_case"),
+    "write_identification": ("centripush.design.identification_report", "write_identification"),
+    "bundled_planar_case": ("centripush.design.planar_case", "bundled_planar_case"),
+    "load_any_case": ("centripush.design.planar_case", "load_any_case"),
+    "write_report": ("centripush.design.report", "write_case_report"),
+    "RunSummary": ("centripush.design.study", "RunSummary"),
+    "bundled_study": ("centripush.design.study", "bundled_study"),
+    "load_study": ("centripush.design.study", "load_study"),
+    "run_study": ("centripush.design.study", "run_study"),
+    "load_trace": ("centripush.design.trace", "load_trace"),
+    "DesignOutcome": ("centripush.design.workflow", "DesignOutcome"),
+    "design_case": ("centripush.design.workflow", "design_case"),
+    "SimulationResult": ("centripush.models.hybrid", "SimulationResult"),
+    "simulate": ("centripush.models.hybrid", "simulate"),
+    "OperatingLimits": ("centripush.models.limits", "OperatingLimits"),
+    "limits": ("centripush.models.limits", "limits"),
+    "Case": ("centripush.models.parameters", "Case"),
+    "ParameterError": ("centripush.models.parameters", "ParameterError"),
+    "replace_dotted": ("centripush.models.parameters", "replace_dotted"),
+    "PeriodicResult": ("centripush.models.periodic", "PeriodicResult"),
+    "periodic_orbit": ("centripush.models.periodic", "periodic_orbit"),
+    "PlanarCase": ("centripush.models.planar", "PlanarCase"),
+    "PlanarResult": ("centripush.models.planar", "PlanarResult"),
+    "simulate_planar": ("centripush.models.planar", "simulate_planar"),
+    "BaseSizingResult": ("centripush.problems.base_sizing", "BaseSizingResult"),
+    "ComplianceResult": ("centripush.problems.compliance", "ComplianceResult"),
+    "optimise": ("centripush.problems.compliance", "optimise_compliance"),
+    "IdentificationResult": ("centripush.problems.identification", "IdentificationResult"),
+    "identify": ("centripush.problems.identification", "identify"),
+    "synthetic_trace": ("centripush.problems.identification", "synthetic_trace"),
+    "JointResult": ("centripush.problems.joint", "JointResult"),
+    "RobustResult": ("centripush.problems.robust", "RobustResult"),
+    "optimise_robust": ("centripush.problems.robust", "optimise_robust"),
+    "VerificationResult": ("centripush.problems.verification", "VerificationResult"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    """An exported name, imported from its module on first use (and kept)."""
+    if name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            value: Any = version("centripush")
+        except PackageNotFoundError:  # running from a source tree that is not installed
+            value = "0+unknown"
+    elif name in _EXPORTS:
+        module, attribute = _EXPORTS[name]
+        value = getattr(importlib.import_module(module), attribute)
+    else:
+        raise AttributeError(f"module 'centripush' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
+
 
 __all__ = [
+    "BaseSizingResult",
     "Case",
     "CaseError",
     "ComplianceResult",
     "DesignOutcome",
     "IdentificationResult",
+    "JointResult",
     "OperatingLimits",
     "ParameterError",
     "PeriodicResult",
@@ -64,6 +134,7 @@ __all__ = [
     "RobustResult",
     "RunSummary",
     "SimulationResult",
+    "VerificationResult",
     "__version__",
     "bundled_case",
     "bundled_planar_case",

@@ -45,12 +45,12 @@ from centripush.design.robust_report import (
     robust_sections,
     robust_summary_text,
 )
-from centripush.design.workflow import DesignOutcome, DesignStatus, design_case_outcome
+from centripush.design.workflow import DesignOutcome, DesignStatus, design_case
 from centripush.models.hybrid import SimulationResult, simulate
 from centripush.models.parameters import Case
 from centripush.models.periodic import PeriodicResult, periodic_orbit
 from centripush.models.platform import platform_limits
-from centripush.problems.compliance import ComplianceResult, design_case
+from centripush.problems.compliance import ComplianceResult, with_design
 from centripush.problems.requirements import tipping_rows
 from centripush.problems.verification import steady_support_loads
 
@@ -110,7 +110,7 @@ def _constraint_unit(name: str) -> str:
 @lru_cache(maxsize=8)
 def outcome_for(case: Case) -> DesignOutcome:
     """The main job for ``case``, computed once per case for the report and the command."""
-    return design_case_outcome(case)
+    return design_case(case)
 
 
 def chosen_case(case: Case) -> Case:
@@ -121,7 +121,7 @@ def chosen_case(case: Case) -> Case:
     outcome = outcome_for(case)
     if not outcome.compliance.ok:
         return case
-    chosen = design_case(case, outcome.compliance.design)
+    chosen = with_design(case, outcome.compliance.design)
     base = outcome.base
     if base is not None and base.ok and chosen.base is not None:
         chosen = replace(

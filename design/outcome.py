@@ -43,7 +43,7 @@ TAU_ACCEPT = 0.012
 
 
 class DesignStatus(ResultStatus):
-    """Outcome of the main job (:func:`design_case_outcome`): the ``status`` word of
+    """Outcome of the main job (:func:`design_case`): the ``status`` word of
     ``optimise --json``.  Whether the hybrid simulation confirmed an optimal design is
     :attr:`DesignOutcome.verified_ok`, beside the word, as in the JSON."""
 

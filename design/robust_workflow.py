@@ -1,6 +1,6 @@
 """The main job for a case with ``[uncertainty]``: robust design, every scenario verified.
 
-:func:`robust_outcome` is the robust branch of :func:`design.workflow.design_case_outcome`
+:func:`robust_outcome` is the robust branch of :func:`design.workflow.design_case`
 (docs/model.md §10): it solves the scenario problem (:mod:`problems.robust`), simulates
 every scenario of the optimum with its own ω (``problems.verification``, the user's
 requirements), and calibrates the internal τ bound by what the simulations measured, as

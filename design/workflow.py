@@ -1,6 +1,6 @@
 """The main job as one pure function of a case: optimise, size the base, verify.
 
-``design_case_outcome(case)`` depends on nothing but the case, so a study can ship it to
+``design_case(case)`` depends on nothing but the case, so a study can ship it to
 a worker unchanged and repeat it.  Its :class:`~centripush.design.outcome.DesignOutcome`
 carries a :class:`~centripush.design.outcome.DesignStatus` and gives the ``optimise
 --json`` object (docs/json.md) through ``DesignOutcome.to_dict``.
@@ -27,7 +27,14 @@ from centripush.problems.sensitivity import design_sensitivities
 from centripush.problems.verification import VerificationResult, verify_design
 
 #: DesignOutcome, DesignStatus and the τ constants live in design.outcome (re-exported)
-__all__ = ["TAU_ACCEPT", "TAU_AIM", "DesignOutcome", "DesignStatus", "design_case_outcome"]
+__all__ = [
+    "TAU_ACCEPT",
+    "TAU_AIM",
+    "DesignOutcome",
+    "DesignStatus",
+    "design_case",
+    "design_case_outcome",
+]
 
 
 def _corrected_requirements(
@@ -70,7 +77,7 @@ def _corrected_requirements(
     return new, "; ".join(notes)
 
 
-def design_case_outcome(
+def design_case(
     case: Case, *, verify: bool = True, corrections: int = 3, joint_design: bool = True
 ) -> DesignOutcome:
     """Optimise (k, b, ω), size the base for the chosen k, verify by hybrid simulation.
@@ -155,3 +162,7 @@ def design_case_outcome(
         joint_verification=joint_verification,
         sensitivities=sensitivities,
     )
+
+
+#: deprecated: the former name of :func:`design_case` (``centripush.design_case``)
+design_case_outcome = design_case

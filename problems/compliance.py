@@ -264,7 +264,7 @@ def _free(case: Case) -> dict[str, tuple[float, float] | None]:
     return {name: getattr(case.bounds, name) for name, _ in VARIABLES}
 
 
-def design_case(case: Case, design: dict[str, float]) -> Case:
+def with_design(case: Case, design: dict[str, float]) -> Case:
     """The case with the design's stiffness, damping and speed (keys of :data:`VARIABLES`)."""
     return replace_dotted(case, {key: design[name] for name, key in VARIABLES})
 

@@ -47,7 +47,7 @@ from scipy.optimize import brentq
 
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import PeriodicResult, SteadyStateModel
-from centripush.problems.compliance import FEASIBILITY_TOLERANCE, design_case, solve_safely
+from centripush.problems.compliance import FEASIBILITY_TOLERANCE, solve_safely, with_design
 from centripush.problems.requirements import band_rows, time_constant_row
 
 __all__ = [
@@ -211,7 +211,7 @@ def design_sensitivities(
     ``model``: a periodic model of the case to start from (warm start; optional).
     Raises ValueError when the design has no attached periodic orbit.
     """
-    chosen = _untied(design_case(case, design))
+    chosen = _untied(with_design(case, design))
     m = SteadyStateModel(chosen) if model is None else model.for_case(chosen)
     res = m.last
     if res is None or not res.ok:
@@ -267,7 +267,7 @@ def parameter_range(
     """The range of the case key ``key`` (one of :data:`RANGE_SEARCH`) over which
     ``design`` meets the force band and τ (module docstring)."""
     search = RANGE_SEARCH[key]
-    chosen = design_case(case, design)
+    chosen = with_design(case, design)
     base = SteadyStateModel(chosen) if model is None else model
     k, b, w = design["stiffness"], design["damping"], design["speed"]
     table, _, attr = key.partition(".")

@@ -28,7 +28,7 @@ from centripush.models.hybrid import simulate, simulation_json
 from centripush.models.parameters import Case, Requirements, Scenario
 from centripush.models.platform import platform_acceleration, support_normal_forces
 from centripush.models.status import ResultStatus
-from centripush.problems.compliance import design_case
+from centripush.problems.compliance import with_design
 from centripush.problems.requirements import (
     Requirement,
     band_rows,
@@ -42,12 +42,12 @@ __all__ = [
     "Check",
     "VerificationResult",
     "VerificationStatus",
-    "design_case",
     "simulated_detached",
     "simulated_rows",
     "static_push_case",
     "steady_support_loads",
     "verify_design",
+    "with_design",
 ]
 
 #: relative slack of the mean-force band in the verification (rounding of F̄ / F*)
@@ -203,7 +203,7 @@ def verify_design(
         simulated otherwise).
     """
     req = case.requirements
-    chosen = design_case(case, design)
+    chosen = with_design(case, design)
     if static is None:
         static = simulate(static_push_case(chosen), record=True)
     checks: list[Check] = []

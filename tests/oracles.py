@@ -35,7 +35,7 @@ from centripush.problems.base_sizing import (
     _required_base_stiffness,
     _setup,
 )
-from centripush.problems.compliance import _speed_for_force, design_case, speed_window
+from centripush.problems.compliance import _speed_for_force, speed_window, with_design
 from centripush.problems.requirements import band_rows, rows_met, speed_rows
 from centripush.problems.verification import (
     simulated_detached,
@@ -148,7 +148,7 @@ class BruteForceSearch:
         for _ in range(3):
             sim = simulate(
                 static_push_case(
-                    design_case(self.case, {"stiffness": k, "damping": b, "speed": w})
+                    with_design(self.case, {"stiffness": k, "damping": b, "speed": w})
                 ),
                 record=False,
             )

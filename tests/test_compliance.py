@@ -146,7 +146,7 @@ def test_target_below_what_the_speed_window_allows_is_infeasible(worked):
     and the hybrid simulator agrees that a design at the window's low edge pushes more
     than the band allows."""
     from centripush.models.hybrid import simulate
-    from centripush.problems.verification import design_case, static_push_case
+    from centripush.problems.verification import static_push_case, with_design
 
     case = replace(
         worked,
@@ -160,7 +160,7 @@ def test_target_below_what_the_speed_window_allows_is_infeasible(worked):
     assert low > 5e-4 * 1.05
     w = speed_window(case).low
     sim = simulate(
-        static_push_case(design_case(case, {"stiffness": 200.0, "damping": 0.005, "speed": w})),
+        static_push_case(with_design(case, {"stiffness": 200.0, "damping": 0.005, "speed": w})),
         record=False,
     )
     assert sim.steady is not None
@@ -196,13 +196,13 @@ def test_feasible_target_near_motion_onset_is_verified(worked):
     """1.2 mN needs a speed within a fraction of a per cent of the window's low edge;
     the main job finds it and the hybrid simulation verifies it (tau calibrated: the
     periodic model's tau is about 4 % short so close to onset)."""
-    from centripush.design.workflow import design_case_outcome
+    from centripush.design.workflow import design_case
 
     case = replace(
         worked,
         requirements=replace(worked.requirements, mean_force=1.2e-3, time_constant_max=1.0),
     )
-    out = design_case_outcome(case)
+    out = design_case(case)
     assert out.compliance.ok, out.compliance.message
     assert out.verification is not None and out.verification.ok, out.verification.checks
     assert out.compliance.design["speed"] < 1.01 * speed_window(case).low
@@ -217,12 +217,12 @@ def test_main_job_matches_a_brute_force_search_scored_by_simulation(worked, forc
     the hybrid simulator against the same requirements."""
     from oracles import BruteForceSearch
 
-    from centripush.design.workflow import design_case_outcome
+    from centripush.design.workflow import design_case
 
     case = replace(
         worked, requirements=replace(worked.requirements, mean_force=force, time_constant_max=tau)
     )
-    out = design_case_outcome(case)
+    out = design_case(case)
     assert out.verification is not None and out.verification.ok
     ripple = out.verification.static.steady.ripple
     search = BruteForceSearch(case, k_points=8, b_points=2, prune_tau=2.0 * tau)
@@ -247,7 +247,7 @@ def test_rms_ripple_is_exact_and_matches_the_hybrid_trace(worked, design):
     from oracles import rms_ripple
 
     from centripush.models.hybrid import simulate
-    from centripush.problems.verification import design_case, static_push_case
+    from centripush.problems.verification import static_push_case, with_design
 
     model = steady_state_function(worked)
     res = model.solve(design["stiffness"], design["damping"], design["speed"])
@@ -259,7 +259,7 @@ def test_rms_ripple_is_exact_and_matches_the_hybrid_trace(worked, design):
     assert res.rms_ripple == pytest.approx(fine, rel=1e-10)
     # a sinusoid has RMS = p-p / sqrt(8); the force is close to one, not equal
     assert 0.8 < fine / (res.ripple / math.sqrt(8)) < 1.25
-    sim = simulate(static_push_case(design_case(worked, design)), record=True)
+    sim = simulate(static_push_case(with_design(worked, design)), record=True)
     t, f = np.asarray(sim.t), np.asarray(sim.contact_force)
     sel = t >= t[-1] - 20 * 2 * math.pi / design["speed"]
     span = t[sel][-1] - t[sel][0]
@@ -290,9 +290,9 @@ def test_main_job_lands_the_simulated_tau_on_its_bound(worked):
     simulated one here; the main job calibrates its internal bound so that the
     *simulated* tau (the hybrid run, docs/model.md §4) ends just inside tau_max: neither
     violated nor given away (a conservative bound costs ripple)."""
-    from centripush.design.workflow import TAU_ACCEPT, design_case_outcome
+    from centripush.design.workflow import TAU_ACCEPT, design_case
 
-    out = design_case_outcome(worked, joint_design=False)
+    out = design_case(worked, joint_design=False)
     ver = out.verification
     assert ver is not None and ver.ok
     tau_max = worked.requirements.time_constant_max

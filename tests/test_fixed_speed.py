@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from centripush.design.case import bundled_case, load_case
-from centripush.design.workflow import design_case_outcome
+from centripush.design.workflow import design_case
 from centripush.models.parameters import Case, Uncertainty, UncertainValue, replace_dotted
 from centripush.models.periodic import SteadyStateModel, steady_state_function
 from centripush.problems.compliance import FEASIBILITY_TOLERANCE, speed_window
@@ -162,7 +162,7 @@ def test_fixed_mode_designs_a_thin_window_and_every_scenario_verifies(half_width
     tolerance.  The design's ω lies in the brute-force set of its (k, b), that set is
     below 0.2 % of ω wide, and every scenario verifies in the simulator."""
     case = thin_case(half_width)
-    outcome = design_case_outcome(case)
+    outcome = design_case(case)
     r = outcome.robust
     assert r is not None and r.ok, r.message
     assert r.mode == "fixed" and len({s.speed for s in r.scenarios}) == 1
@@ -251,7 +251,7 @@ def test_fixed_mode_off_centre_window_is_not_worse_than_brute_force() -> None:
     assert 0 < speeds.size < 0.002 * 997.0 / 0.01  # a thin but sampled window
     assert r.worst_objective is not None
     assert r.worst_objective <= float(worst.min()) * (1 + 1e-3)
-    outcome = design_case_outcome(case)
+    outcome = design_case(case)
     got = outcome.robust
     assert got is not None and got.ok, got
     assert outcome.to_dict()["verified_ok"] is True

@@ -767,12 +767,12 @@ def test_the_design_does_not_depend_on_the_start_or_the_duration(
     """Same k, b, ω and the same base whatever the starting speed (within bounds) or
     ``scenario.duration``.  Before the fix the gauge changed: six gauges tie on mass
     (stress and stiffness active, m = 9 ρ E F² / (σ² k_req)) and solver noise chose."""
-    from centripush.design.workflow import design_case_outcome
+    from centripush.design.workflow import design_case
 
     worked = load_case(case_paths["worked-example"])
-    ref = design_case_outcome(worked).to_dict()["design"]
+    ref = design_case(worked).to_dict()["design"]
     for change in ({"actuator.speed": 1000.0}, {"scenario.duration": 0.05}):
-        other = design_case_outcome(replace_dotted(worked, change)).to_dict()["design"]
+        other = design_case(replace_dotted(worked, change)).to_dict()["design"]
         assert other["base_thickness"] == ref["base_thickness"], change
         for key in ref:
             if isinstance(ref[key], float):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import importlib.metadata
 import subprocess
 import sys
@@ -109,3 +110,33 @@ def test_one_copy_of_every_class_from_the_repository_root() -> None:
 def test_docs_generator_finds_the_repository_without_links() -> None:
     out = _from_repository("from centripush.design import docs; print(docs.REPOSITORY)")
     assert Path(out.stdout.strip()) == REPO
+
+
+def test_lazy_exports_agree_with_the_typed_imports() -> None:
+    """``centripush/__init__.py`` imports its names on first use (``_EXPORTS``) and says the
+    same imports under TYPE_CHECKING for mypy: the two and ``__all__`` list the same names."""
+    tree = ast.parse(Path(centripush.__file__).read_text(encoding="utf-8"))
+    typed = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and ast.unparse(node.test) == "TYPE_CHECKING":
+            for imp in node.body:
+                if isinstance(imp, ast.ImportFrom):
+                    for alias in imp.names:
+                        typed[alias.asname or alias.name] = (imp.module, alias.name)
+    assert typed == centripush._EXPORTS
+    assert set(centripush.__all__) == set(typed) | {"__version__"}
+    # one name per thing: an exported name is its definition's name, except the few
+    # short names documented as the user's verbs
+    renamed = {k: v[1] for k, v in typed.items() if k != v[1]}
+    assert renamed == {"optimise": "optimise_compliance", "write_report": "write_case_report"}
+
+
+def test_import_centripush_alone_loads_no_model() -> None:
+    out = subprocess.run(
+        [sys.executable, "-c", "import sys, centripush; print(sorted(sys.modules))"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    loaded = eval(out.stdout)
+    assert not [m for m in loaded if m.startswith("centripush.")]

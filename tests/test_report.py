@@ -264,7 +264,7 @@ def test_summary_and_optimise_text_say_how_far_mu_may_move(
     assert sens["fragile"] is True and sens["friction_range"]["width"] == pytest.approx(fr.width)
     assert sens["mass_range"]["low"] == pytest.approx(mr.low)
     # the optimise text: the same sentence, from the same outcome
-    monkeypatch.setattr(optimise_command, "design_case_outcome", outcome_for)
+    monkeypatch.setattr(optimise_command, "design_case", outcome_for)
     capsys.readouterr()
     assert main(["optimise", str(bundled_case("worked-example"))]) == 0
     out = capsys.readouterr().out
@@ -351,13 +351,13 @@ def test_robust_pareto_label_follows_the_mode():
     from centripush.design.case import case_from_dict
     from centripush.design.report_kit import Figure
     from centripush.design.robust_report import robust_pareto_blocks
-    from centripush.design.workflow import design_case_outcome
+    from centripush.design.workflow import design_case
 
     data = tomllib.loads(bundled_case("worked-example-robust").read_text(encoding="utf-8"))
     data["requirements"]["robust"] = "fixed"  # one ω: a narrower box stays feasible
     data["uncertainty"]["platform.friction"] = {"from": 0.395, "to": 0.405}
     case = case_from_dict(data, "fixed.toml")
-    outcome = design_case_outcome(case, verify=False, joint_design=False)
+    outcome = design_case(case, verify=False, joint_design=False)
     assert outcome.robust is not None and outcome.robust.mode == "fixed"
     (fig,) = [b for b in robust_pareto_blocks(outcome) if isinstance(b, Figure)]
     labels = [line.get_label() for ax in fig.fig.axes for line in ax.get_lines()]

@@ -49,7 +49,7 @@ def test_a_robust_design_carries_no_nominal_fragile_note(
     assert outcome.robust is not None and outcome.sensitivities is None
     assert outcome.to_dict()["sensitivities"] is None
     assert outcome.status == outcome.to_dict()["status"] == "optimal"
-    monkeypatch.setattr(optimise_command, "design_case_outcome", lambda case: outcome)
+    monkeypatch.setattr(optimise_command, "design_case", lambda case: outcome)
     assert main(["optimise", str(ROBUST)]) == 1
     out = capsys.readouterr().out
     assert "robust design (retune): optimal" in out

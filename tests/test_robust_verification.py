@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from centripush.design.case import bundled_case, load_case
-from centripush.design.workflow import design_case_outcome
+from centripush.design.workflow import design_case
 from centripush.models.parameters import replace_dotted
 from centripush.problems.robust import scenario_speed
 from centripush.problems.verification import verify_design
@@ -17,7 +17,7 @@ from centripush.problems.verification import verify_design
 @pytest.mark.slow
 def test_every_scenario_and_twenty_draws_verify_in_the_simulator() -> None:
     case = load_case(bundled_case("worked-example-robust"))
-    outcome = design_case_outcome(case)
+    outcome = design_case(case)
     r = outcome.robust
     assert r is not None and r.ok, outcome.compliance.message
     assert outcome.to_dict()["verified_ok"] is True

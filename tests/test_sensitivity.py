@@ -18,7 +18,7 @@ import pytest
 from centripush.design.case import bundled_case, load_case
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import SteadyStateModel
-from centripush.problems.compliance import design_case, optimise_compliance
+from centripush.problems.compliance import optimise_compliance, with_design
 from centripush.problems.sensitivity import (
     FRICTION_CALIBRATION_WIDTH,
     SENSITIVE_METRICS,
@@ -74,7 +74,7 @@ def _perturbations(case: Case, name: str, h: float) -> tuple[Case, Case, float]:
 
 def _check(case: Case, design: dict[str, float]) -> None:
     sens = design_sensitivities(case, design)
-    chosen = design_case(case, design)
+    chosen = with_design(case, design)
     model = SteadyStateModel(chosen)
     nominal = _metrics(model, chosen)
     tied = case.platform.friction_static is None
@@ -136,7 +136,7 @@ def test_friction_range_edges_meet_and_fail_the_requirements(
     assert fr.delta == min(fr.nominal - fr.low, fr.high - fr.nominal)
 
     def solve(mu: float) -> tuple[float, float]:
-        res = SteadyStateModel(design_case(replace_dotted(case, {"platform.friction": mu}),
+        res = SteadyStateModel(with_design(replace_dotted(case, {"platform.friction": mu}),
                                            design)).last  # fmt: skip
         assert res is not None and res.ok
         return float(res.mean_force), float(res.time_constant)
@@ -170,7 +170,7 @@ def test_mass_range_edges_meet_and_fail_the_requirements(
 
     def rows(mass: float) -> dict[str, bool]:
         """Which rows fail at ``mass``."""
-        res = SteadyStateModel(design_case(replace_dotted(case, {"platform.mass": mass}),
+        res = SteadyStateModel(with_design(replace_dotted(case, {"platform.mass": mass}),
                                            design)).last  # fmt: skip
         assert res is not None and res.ok
         f, tau = float(res.mean_force), float(res.time_constant)

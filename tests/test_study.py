@@ -493,11 +493,11 @@ def test_cli_writes_table_and_report_with_maps_and_pareto(tmp_path: Path, capsys
 
 @pytest.mark.slow
 def test_optimise_points_map_the_outcome_statuses() -> None:
-    from centripush.design.workflow import design_case_outcome
+    from centripush.design.workflow import design_case
 
     case = load_case(bundled_case("worked-example"))
     ok = evaluate_point(case, Point(0, "optimise", (("requirements.mean_force", 0.05),)))
-    direct = design_case_outcome(case).to_dict()
+    direct = design_case(case).to_dict()
     assert ok["outputs"] == json.loads(json.dumps(direct))
     assert ok["status"] == ("ok" if direct["verified_ok"] else "verification_mismatch")
     # 2 N is far above the blocking force at the top of bounds.speed (about 0.5 N, Fig. 4a)

@@ -21,7 +21,7 @@ from scipy.optimize import brentq
 from centripush.design.case import bundled_case, load_case
 from centripush.models.parameters import Case, G, SupportGeometry
 from centripush.models.platform import support_load_minima
-from centripush.problems.compliance import ComplianceResult, design_case, optimise_compliance
+from centripush.problems.compliance import ComplianceResult, optimise_compliance, with_design
 from centripush.problems.verification import steady_support_loads, verify_design
 
 GEOMETRY = SupportGeometry(
@@ -87,7 +87,7 @@ def test_verification_confirms_no_support_unloads(tallest: tuple[Case, Complianc
     # along the trace the front support keeps some load: the closed form's worst phase,
     # peak force and mode (held, or sliding either way with the d'Alembert force) do not
     # coincide on the orbit (it is conservative)
-    front, rear = steady_support_loads(design_case(case, res.design), v.static)
+    front, rear = steady_support_loads(with_design(case, res.design), v.static)
     assert 0.0 <= front < 0.05 * case.total_mass * G
     assert rear > 0.1 * case.total_mass * G
 

@@ -25,7 +25,7 @@ from centripush.models.platform import (
     support_load_minima,
     support_normal_forces,
 )
-from centripush.problems.compliance import ComplianceResult, design_case, optimise_compliance
+from centripush.problems.compliance import ComplianceResult, optimise_compliance, with_design
 from centripush.problems.requirements import tipping_rows
 from centripush.problems.verification import static_push_case, steady_support_loads
 
@@ -118,7 +118,7 @@ def _tall_result() -> ComplianceResult:
 
 def test_tall_platform_passes_held_rows_but_tips_when_sliding() -> None:
     case = _tall()
-    chosen = design_case(case, MAIN_DESIGN)
+    chosen = with_design(case, MAIN_DESIGN)
     res = periodic_orbit(chosen, derivatives=False)
     assert res.ok
     g = case.platform.geometry

@@ -24,7 +24,7 @@ import sys
 from centripush.design.commands._common import elapsed, read_case, require
 from centripush.design.output import print_json
 from centripush.design.robust_report import fragility_text, scenario_table, yield_sentence
-from centripush.design.workflow import DesignOutcome, design_case_outcome
+from centripush.design.workflow import DesignOutcome, design_case
 from centripush.models import display
 from centripush.problems.robust import RobustResult
 
@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     case = read_case(args.case)
     require(case, args.case, NAME, "requirements.mean_force")
     with elapsed(f"optimise {case.name}", enabled=not args.json):
-        outcome = design_case_outcome(case)
+        outcome = design_case(case)
     if args.json:
         print_json(outcome.to_dict())
         return exit_status(outcome)

@@ -22,7 +22,7 @@ from typing import Any
 
 from centripush.design.output import jsonable
 from centripush.design.study.plan import Point
-from centripush.design.workflow import DesignStatus, design_case_outcome
+from centripush.design.workflow import DesignStatus, design_case
 from centripush.models.hybrid import simulate, simulation_json
 from centripush.models.limits import limits
 from centripush.models.parameters import Case, ParameterError, replace_dotted
@@ -147,7 +147,7 @@ def _optimise(case: Case) -> tuple[dict[str, Any], str, str]:
     """The point status from the design's :class:`DesignStatus` and its ``verified_ok``
     (not the compliance problem's alone: an unsizable ``[base]`` is ``no_base`` with an
     optimal k, b, ω)."""
-    outcome = design_case_outcome(case)
+    outcome = design_case(case)
     data = outcome.to_dict()
     if outcome.ok:
         return data, "ok", data["message"]

@@ -465,7 +465,7 @@ def _optimised_base(path: str | Path, base: Case, design: Any) -> tuple[Case, st
     if base.requirements.mean_force is None:
         raise StudyError(path, "design", "needs requirements.mean_force in the base case")
     from centripush.design.design_report import outcome_for
-    from centripush.problems.compliance import design_case
+    from centripush.problems.compliance import with_design
 
     outcome = outcome_for(base)
     if not outcome.compliance.ok:
@@ -478,7 +478,7 @@ def _optimised_base(path: str | Path, base: Case, design: Any) -> tuple[Case, st
         f"({outcome.status.value}): k = {d['stiffness']:.5g} N/m, b = {d['damping']:.5g} N·s/m, "
         f"ω = {d['speed']:.5g} rad/s."
     )
-    return design_case(base, d), note
+    return with_design(base, d), note
 
 
 def load_study(path: str | Path) -> Study:
