@@ -27,8 +27,9 @@ name is imported on first use, so ``import centripush`` itself is quick.
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING, Any
+
+from centripush._lazy import lazy_getattr
 
 if TYPE_CHECKING:  # the names below are imported on first use (start-up time): __getattr__
     from centripush.design.case import CaseError, bundled_case, case_from_dict, load_case
@@ -96,22 +97,21 @@ _EXPORTS: dict[str, tuple[str, str]] = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    """An exported name, imported from its module on first use (and kept)."""
-    if name == "__version__":
-        from importlib.metadata import PackageNotFoundError, version
+if not TYPE_CHECKING:  # for mypy a missing name stays an error, not Any
+    _exported = lazy_getattr(__name__, _EXPORTS)
+
+    def __getattr__(name: str) -> Any:
+        """An exported name, imported from its module on first use (and kept)."""
+        if name != "__version__":
+            return _exported(name)
+        from importlib.metadata import PackageNotFoundError, version  # only for --version
 
         try:
-            value: Any = version("centripush")
+            value = version("centripush")
         except PackageNotFoundError:  # running from a source tree that is not installed
             value = "0+unknown"
-    elif name in _EXPORTS:
-        module, attribute = _EXPORTS[name]
-        value = getattr(importlib.import_module(module), attribute)
-    else:
-        raise AttributeError(f"module 'centripush' has no attribute {name!r}")
-    globals()[name] = value
-    return value
+        globals()[name] = value
+        return value
 
 
 def __dir__() -> list[str]:

@@ -2,7 +2,9 @@
 
 Each subcommand lives in its own module under ``design/commands/`` that exposes
 ``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``; this file lists
-them in :data:`COMMANDS` and dispatches.  Exit status: 0 success, 1 "infeasible" /
+them in :data:`COMMANDS` and dispatches.  Only the chosen subcommand's module is imported
+(all of them for the list of ``centripush --help``): a command's start-up time is the
+import of what it uses.  Exit status: 0 success, 1 "infeasible" /
 "not verified", 2 bad input (the user's): one line ``centripush: error: FILE: KEY: REASON``,
 and for a mistyped option the usage of the subcommand it was given to; 3 an internal
 error (centripush's fault, whatever the input): one line ``centripush: internal error
@@ -16,6 +18,7 @@ With ``--json`` a single JSON object goes to stdout and nothing else does.
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 import traceback
 import warnings
@@ -27,34 +30,36 @@ import numpy as np
 
 from centripush import __version__
 from centripush.design.case import CaseError
-from centripush.design.commands import (
-    identify,
-    limits,
-    new,
-    optimise,
-    periodic,
-    report,
-    reproduce,
-    simulate,
-    study,
-)
 from centripush.design.inputs import clip
 from centripush.design.output import OutputError, release_out_dirs
 
 __all__ = ["COMMANDS", "build_parser", "internal_error", "main"]
 
-#: subcommand modules, in the order ``--help`` lists them
-COMMANDS: tuple[ModuleType, ...] = (
-    limits,
-    simulate,
-    periodic,
-    optimise,
-    report,
-    reproduce,
-    study,
-    identify,
-    new,
+#: subcommands (modules of ``centripush.design.commands``), in the order ``--help`` lists them
+COMMANDS: tuple[str, ...] = (
+    "limits",
+    "simulate",
+    "periodic",
+    "optimise",
+    "report",
+    "reproduce",
+    "study",
+    "identify",
+    "new",
 )
+
+
+def command_module(name: str) -> ModuleType:
+    """The module of subcommand ``name`` (imported now)."""
+    return importlib.import_module(f"centripush.design.commands.{name}")
+
+
+def _chosen(argv: Sequence[str]) -> str | None:
+    """The subcommand ``argv`` names before any option that shows the top-level help."""
+    for arg in argv:
+        if arg in ("-h", "--help", "--version") or not arg.startswith("-"):
+            return arg if arg in COMMANDS else None
+    return None
 
 
 class _Parser(argparse.ArgumentParser):
@@ -65,13 +70,14 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
-    parser, modules, _ = _parsers()
+    """The parser of every subcommand, and their modules by name."""
+    parser, modules, _ = _parsers(None)
     return parser, modules
 
 
-def _parsers() -> tuple[
-    argparse.ArgumentParser, dict[str, ModuleType], dict[str, argparse.ArgumentParser]
-]:
+def _parsers(
+    chosen: str | None,
+) -> tuple[argparse.ArgumentParser, dict[str, ModuleType], dict[str, argparse.ArgumentParser]]:
     parser = _Parser(
         prog="centripush",
         description="Design the compliant manipulator of a centripetal-force microrobot.",
@@ -86,7 +92,11 @@ def _parsers() -> tuple[
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     modules: dict[str, ModuleType] = {}
     subparsers: dict[str, argparse.ArgumentParser] = {}
-    for module in COMMANDS:
+    for name in COMMANDS:
+        if chosen is not None and name != chosen:  # named in usage lines; never imported
+            sub.add_parser(name)
+            continue
+        module = command_module(name)
         p = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
         hidden = argparse.SUPPRESS  # --debug after the subcommand too, not listed twice
@@ -97,8 +107,9 @@ def _parsers() -> tuple[
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser, modules, subparsers = _parsers()
-    args, extras = parser.parse_known_args(argv)
+    arguments = sys.argv[1:] if argv is None else list(argv)
+    parser, modules, subparsers = _parsers(_chosen(arguments))
+    args, extras = parser.parse_known_args(arguments)
     if extras:  # a mistyped option: the usage of the subcommand it was given to
         subparsers[args.command].error(f"unrecognized arguments: {' '.join(extras)}")
     module = modules[args.command]

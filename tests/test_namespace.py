@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import importlib
 import importlib.metadata
 import subprocess
 import sys
@@ -112,10 +113,12 @@ def test_docs_generator_finds_the_repository_without_links() -> None:
     assert Path(out.stdout.strip()) == REPO
 
 
-def test_lazy_exports_agree_with_the_typed_imports() -> None:
-    """``centripush/__init__.py`` imports its names on first use (``_EXPORTS``) and says the
-    same imports under TYPE_CHECKING for mypy: the two and ``__all__`` list the same names."""
-    tree = ast.parse(Path(centripush.__file__).read_text(encoding="utf-8"))
+@pytest.mark.parametrize("package", ["centripush", "centripush.models.planar"])
+def test_lazy_exports_agree_with_the_typed_imports(package: str) -> None:
+    """A package that imports its names on first use (``_EXPORTS``, centripush._lazy) says
+    the same imports under TYPE_CHECKING for mypy: the two and ``__all__`` agree."""
+    module = importlib.import_module(package)
+    tree = ast.parse(Path(str(module.__file__)).read_text(encoding="utf-8"))
     typed = {}
     for node in ast.walk(tree):
         if isinstance(node, ast.If) and ast.unparse(node.test) == "TYPE_CHECKING":
@@ -123,12 +126,19 @@ def test_lazy_exports_agree_with_the_typed_imports() -> None:
                 if isinstance(imp, ast.ImportFrom):
                     for alias in imp.names:
                         typed[alias.asname or alias.name] = (imp.module, alias.name)
-    assert typed == centripush._EXPORTS
-    assert set(centripush.__all__) == set(typed) | {"__version__"}
+    assert typed == module._EXPORTS
+    assert set(module.__all__) == set(typed) | (
+        {"__version__"} if package == "centripush" else set()
+    )
+    for name in module.__all__:
+        assert getattr(module, name) is not None
     # one name per thing: an exported name is its definition's name, except the few
     # short names documented as the user's verbs
     renamed = {k: v[1] for k, v in typed.items() if k != v[1]}
-    assert renamed == {"optimise": "optimise_compliance", "write_report": "write_case_report"}
+    assert package != "centripush" or renamed == {
+        "optimise": "optimise_compliance",
+        "write_report": "write_case_report",
+    }
 
 
 def test_import_centripush_alone_loads_no_model() -> None:
@@ -139,4 +149,4 @@ def test_import_centripush_alone_loads_no_model() -> None:
         check=True,
     )
     loaded = eval(out.stdout)
-    assert not [m for m in loaded if m.startswith("centripush.")]
+    assert [m for m in loaded if m.startswith("centripush.")] == ["centripush._lazy"]

@@ -1,5 +1,5 @@
-"""What the subcommands share: reading a case or a study file, a command's requirements,
-and the elapsed-time progress line of the long commands.
+"""What the subcommands share: reading a case file (telling a study file apart), a
+command's requirements, and the elapsed-time progress line of the long commands.
 
 A case file given where a study is expected (and the reverse) is an input error that
 says so (``FILE: (file): this is a case file, not a study ...``), not the first unknown
@@ -20,7 +20,6 @@ from centripush.design.case import CaseError, load_case
 from centripush.design.inputs import read_toml
 from centripush.design.output import Progress
 from centripush.design.planar_case import load_any_case
-from centripush.design.study import Study, load_study
 from centripush.models.parameters import Case
 from centripush.models.planar import PlanarCase
 
@@ -30,7 +29,6 @@ __all__ = [
     "file_kind",
     "read_any_case",
     "read_case",
-    "read_study",
     "require",
 ]
 
@@ -81,21 +79,6 @@ def read_any_case(path: str | Path, *, any_speed: bool = False) -> Case | Planar
         return load_any_case(path, any_speed=any_speed)
     except CaseError as exc:
         raise _not_a_study(path, exc) from None
-
-
-def read_study(path: str | Path) -> Study:
-    """:func:`~centripush.design.study.load_study`, telling a case file apart."""
-    try:
-        return load_study(path)
-    except CaseError:
-        if file_kind(path) == "case":
-            raise CaseError(
-                path,
-                "(file)",
-                "this is a case file, not a study; a study names a case in `base` "
-                "(docs/study-file.md)",
-            ) from None
-        raise
 
 
 def require(case: Case, path: str | Path, command: str, *keys: str) -> None:

@@ -15,7 +15,6 @@ import math
 
 from centripush.design.commands._common import read_any_case
 from centripush.design.output import print_json
-from centripush.design.planar_commands import run_limits
 from centripush.models.limits import limits
 from centripush.models.planar import PlanarCase
 
@@ -33,6 +32,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     case = read_any_case(args.case, any_speed=True)  # the window at any speed (§8)
     if isinstance(case, PlanarCase):  # the planar model, docs/model.md §12
+        from centripush.design.planar_commands import run_limits  # start-up: planar only
+
         return run_limits(case, args)
     lim = limits(case)
     if args.json:

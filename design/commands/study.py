@@ -20,9 +20,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from centripush.design.commands._common import read_study
+from centripush.design.case import CaseError
+from centripush.design.commands._common import file_kind
 from centripush.design.output import claim_out_dir, print_json, progress
-from centripush.design.study import run_study, write_report
+from centripush.design.study import Study, load_study, run_study, write_report
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
 
@@ -77,3 +78,18 @@ def run(args: argparse.Namespace) -> int:
     if report_path is not None:
         print(f"  report  {report_path}")
     return 0
+
+
+def read_study(path: str | Path) -> Study:
+    """:func:`~centripush.design.study.load_study`, telling a case file apart."""
+    try:
+        return load_study(path)
+    except CaseError:
+        if file_kind(path) == "case":
+            raise CaseError(
+                path,
+                "(file)",
+                "this is a case file, not a study; a study names a case in `base` "
+                "(docs/study-file.md)",
+            ) from None
+        raise
