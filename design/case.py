@@ -47,6 +47,7 @@ __all__ = [
     "bundled_case",
     "case_from_dict",
     "check_physics",
+    "is_planar",
     "load_case",
     "table_defaults",
 ]
@@ -415,6 +416,15 @@ def _table(path: str | Path, data: dict[str, Any], name: str) -> dict[str, Any]:
     return out
 
 
+def is_planar(data: dict[str, Any]) -> bool:
+    """Does the parsed TOML ask for the planar model (docs/model.md §12,
+    :mod:`centripush.design.planar_case`)?"""
+    platform, actuator = data.get("platform"), data.get("actuator")
+    return (isinstance(platform, dict) and "supports" in platform) or (
+        isinstance(actuator, dict) and "motor" in actuator
+    )
+
+
 def case_from_dict(
     data: dict[str, Any], path: str | Path = "<case>", *, any_speed: bool = False
 ) -> Case:
@@ -424,8 +434,6 @@ def case_from_dict(
     case speed in :func:`check_physics` and against ``requirements.liftoff_margin`` are
     left out): the ``limits`` command answers the window at any speed (docs/model.md §8).
     """
-    from centripush.design.planar_case import is_planar  # planar cases: docs/model.md §12
-
     if is_planar(data):
         raise CaseError(
             path, "platform.supports", "a planar case: only simulate and limits take it"

@@ -29,7 +29,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from centripush.design.case import CaseError, Spec, _check_value, case_from_dict
+from centripush.design.case import CaseError, Spec, _check_value, case_from_dict, is_planar
 from centripush.design.inputs import read_toml
 from centripush.models.parameters import (
     MAX_SIMULATED_PERIODS,
@@ -155,14 +155,6 @@ def planar_schema() -> dict[str, tuple[str, ...]]:
         "object": tuple(OBJECT),
         "scenario": tuple(SCENARIO),
     }
-
-
-def is_planar(data: dict[str, Any]) -> bool:
-    """Does the parsed TOML ask for the planar model (§12)?"""
-    platform, actuator = data.get("platform"), data.get("actuator")
-    return (isinstance(platform, dict) and "supports" in platform) or (
-        isinstance(actuator, dict) and "motor" in actuator
-    )
 
 
 def _vector(path: str | Path, key: str, value: Any, n: int) -> tuple[float, ...]:

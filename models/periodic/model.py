@@ -37,6 +37,7 @@ from centripush.models.periodic.segments import (
     PARAM_NAMES,
     TWO_PI,
     Params,
+    params_of,
 )
 from centripush.models.periodic.shooting import Stuck, find_orbit
 from centripush.models.periodic.switching import Layout, orbit_metrics
@@ -62,23 +63,6 @@ _MEAN, _MAX, _MIN, _TAU, _FREE = (
 )
 #: position of the max |residual| [N] in the warm call's results (:meth:`Structure.warm`)
 _RESIDUAL = 3
-
-
-def params_of(
-    case: Case, k: float | None = None, b: float | None = None, w: float | None = None
-) -> Params:
-    """The parameters of ``case`` at (k [N/m], b [N·s/m], ω [rad/s]), each defaulting to
-    the case's value: the vector the switching equations take (:data:`PARAM_NAMES`)."""
-    m = case.manipulator
-    return Params(
-        k=float(m.stiffness if k is None else k),
-        b=float(m.damping if b is None else b),
-        w=float(case.actuator.speed if w is None else w),
-        m=case.total_mass,
-        ub=case.actuator.unbalance,
-        mu=case.platform.friction,
-        mus=case.platform.mu_s,
-    )
 
 
 class SteadyStateModel:

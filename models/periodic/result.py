@@ -177,8 +177,7 @@ class PeriodicResult:
         start (every segment starts at v = 0: set-valued friction switches there).  The
         parameters are the ones the orbit was solved at; ``case``, if given, must be the
         case this result was computed for (its k, b and ω)."""
-        from centripush.models.periodic.model import params_of
-        from centripush.models.periodic.segments import slip_state
+        from centripush.models.periodic.segments import params_of, slip_state  # casadi, scipy
 
         if not self.ok:
             raise ValueError(f"no orbit to trace: {self.status}: {self.message}")

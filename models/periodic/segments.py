@@ -26,7 +26,7 @@ from scipy.optimize import brentq
 
 from centripush.models.backend import array_module
 from centripush.models.conventions import ROUNDING, moving_threshold
-from centripush.models.parameters import G
+from centripush.models.parameters import Case, G
 
 __all__ = [
     "MODE_NAMES",
@@ -35,6 +35,7 @@ __all__ = [
     "TWO_PI",
     "Params",
     "first_velocity_zero",
+    "params_of",
     "slip_impulse",
     "slip_state",
     "stick_excess",
@@ -71,6 +72,23 @@ class Params:
 
     def __getitem__(self, i: int) -> float:
         return self.vector()[i]
+
+
+def params_of(
+    case: Case, k: float | None = None, b: float | None = None, w: float | None = None
+) -> Params:
+    """The parameters of ``case`` at (k [N/m], b [N·s/m], ω [rad/s]), each defaulting to
+    the case's value: the vector the switching equations take (:data:`PARAM_NAMES`)."""
+    m = case.manipulator
+    return Params(
+        k=float(m.stiffness if k is None else k),
+        b=float(m.damping if b is None else b),
+        w=float(case.actuator.speed if w is None else w),
+        m=case.total_mass,
+        ub=case.actuator.unbalance,
+        mu=case.platform.friction,
+        mus=case.platform.mu_s,
+    )
 
 
 PARAM_NAMES = ("k", "b", "omega", "total_mass", "unbalance", "friction", "friction_static")
