@@ -14,8 +14,8 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from centripush.design.inputs import clip, number, read_toml, shown
-from centripush.design.uncertainty import attach_uncertainty
+from centripush.design.inputs import CaseError, number, read_toml, shown
+from centripush.design.uncertainty import EXCLUDED_KEYS, UNCERTAIN_TABLES, attach_uncertainty
 from centripush.models.materials import MATERIALS
 from centripush.models.parameters import (
     MAX_SIMULATED_PERIODS,
@@ -50,18 +50,8 @@ __all__ = [
     "is_planar",
     "load_case",
     "table_defaults",
+    "uncertain_keys",
 ]
-
-
-class CaseError(ValueError):
-    """A case (or study) file that cannot be used: ``FILE: KEY: REASON``."""
-
-    def __init__(self, path: str | Path, key: str, reason: str) -> None:
-        key, reason = clip(key, 100), clip(reason, 400)  # one line, whatever was echoed
-        super().__init__(f"{path}: {key}: {reason}")
-        self.path = str(path)
-        self.key = key
-        self.reason = reason
 
 
 @dataclass(frozen=True)
@@ -425,6 +415,16 @@ def is_planar(data: dict[str, Any]) -> bool:
     )
 
 
+def uncertain_keys() -> tuple[str, ...]:
+    """Every dotted case key that ``[uncertainty]`` accepts (:mod:`.uncertainty`)."""
+    return tuple(
+        f"{table}.{key}"
+        for table in UNCERTAIN_TABLES
+        for key, spec in SCHEMA[table].items()
+        if spec.kind == "float" and f"{table}.{key}" not in EXCLUDED_KEYS
+    )
+
+
 def case_from_dict(
     data: dict[str, Any], path: str | Path = "<case>", *, any_speed: bool = False
 ) -> Case:
@@ -477,7 +477,7 @@ def case_from_dict(
     except ParameterError as exc:
         raise CaseError(path, exc.key, exc.reason) from None
     _check_requirements_against_bounds(case, path, any_speed=any_speed)
-    return attach_uncertainty(case, data.get("uncertainty"), path)
+    return attach_uncertainty(case, data.get("uncertainty"), path, uncertain_keys())
 
 
 def check_physics(case: Case, *, any_speed: bool = False) -> None:

@@ -17,7 +17,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import MISSING
 from pathlib import Path
 
-from centripush.design.case import BOUNDARY_RULES, REQUIRED_TABLES, SCHEMA, Spec, table_defaults
+from centripush.design.case import (
+    BOUNDARY_RULES,
+    REQUIRED_TABLES,
+    SCHEMA,
+    Spec,
+    table_defaults,
+    uncertain_keys,
+)
 from centripush.design.json_keys import (
     COMMAND_KEYS,
     EXIT_STATUS,
@@ -108,7 +115,7 @@ def case_file_md() -> str:
         "its name says.",
         _table(["input", "decision", "why"], [list(r) for r in BOUNDARY_RULES]),
     ]
-    parts += uncertainty_doc()  # design.uncertainty: the [uncertainty] table
+    parts += uncertainty_doc(uncertain_keys())  # design.uncertainty: the [uncertainty] table
     parts += _planar_case_md()
     return "\n\n".join(parts) + "\n"
 

@@ -13,6 +13,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from centripush.design.case import uncertain_keys
 from centripush.design.output import atomic_dir
 from centripush.design.toml_text import toml_key, toml_tables, toml_value
 from centripush.models.display import UNITS
@@ -100,8 +101,6 @@ def _uncertainty_lines(
     """The ``[uncertainty]`` block of fitted.toml: ``table`` (the case's own entries) with
     the 95 % intervals of the fitted keys that may be uncertain (docs/model.md §10);
     commented out unless ``real``."""
-    from centripush.design.uncertainty import uncertain_keys
-
     allowed = set(uncertain_keys())
     fitted = {k: v for k, v in fitted_intervals(result).items() if k in allowed}
     skipped = [k for k in result.estimates if k not in fitted]

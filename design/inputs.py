@@ -18,7 +18,7 @@ from pathlib import Path
 
 from centripush.models.parameters import plain
 
-__all__ = ["MAX_BYTES", "SHOWN_CHARS", "clip", "number", "read_toml", "shown"]
+__all__ = ["MAX_BYTES", "SHOWN_CHARS", "CaseError", "clip", "number", "read_toml", "shown"]
 
 #: largest input file read [bytes]: a case or study file is a few kilobytes
 MAX_BYTES = 1_000_000
@@ -38,6 +38,18 @@ def shown(value: object) -> str:
     except (ValueError, OverflowError):  # an int too long for repr (sys.int_info limit)
         text = f"<a whole number of {value.bit_length() if isinstance(value, int) else '?'} bits>"
     return clip(text)
+
+
+class CaseError(ValueError):
+    """A case (or study) file that cannot be used: ``FILE: KEY: REASON`` (raised at the
+    input boundary; :mod:`centripush.design.case` exports it)."""
+
+    def __init__(self, path: str | Path, key: str, reason: str) -> None:
+        key, reason = clip(key, 100), clip(reason, 400)  # one line, whatever was echoed
+        super().__init__(f"{path}: {key}: {reason}")
+        self.path = str(path)
+        self.key = key
+        self.reason = reason
 
 
 def clip(text: str, limit: int = SHOWN_CHARS) -> str:

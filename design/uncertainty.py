@@ -12,11 +12,12 @@ Mistakes are :class:`~centripush.design.case.CaseError` naming the file and the 
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from centripush.design.inputs import number
+from centripush.design.inputs import CaseError, number
 from centripush.models.parameters import (
     Case,
     ParameterError,
@@ -25,37 +26,21 @@ from centripush.models.parameters import (
     replace_dotted,
 )
 
-__all__ = ["UNCERTAIN_TABLES", "attach_uncertainty", "uncertain_keys", "uncertainty_doc"]
+__all__ = ["EXCLUDED_KEYS", "UNCERTAIN_TABLES", "attach_uncertainty", "uncertainty_doc"]
 
 #: the tables whose numbers may be uncertain
 UNCERTAIN_TABLES = ("platform", "actuator", "object")
 #: numbers of those tables that may not be uncertain (design variables, conventions)
-_EXCLUDED = ("actuator.speed", "actuator.phase", "actuator.motors")
-
-
-def uncertain_keys() -> tuple[str, ...]:
-    """Every dotted case key that ``[uncertainty]`` accepts."""
-    from centripush.design.case import SCHEMA
-
-    return tuple(
-        f"{table}.{key}"
-        for table in UNCERTAIN_TABLES
-        for key, spec in SCHEMA[table].items()
-        if spec.kind == "float" and f"{table}.{key}" not in _EXCLUDED
-    )
+EXCLUDED_KEYS = ("actuator.speed", "actuator.phase", "actuator.motors")
 
 
 def _number(path: str | Path, key: str, entry: dict[str, Any], name: str) -> float:
-    from centripush.design.case import CaseError
-
     if name not in entry:
         raise CaseError(path, key, f"missing {name}")
     return number(CaseError, path, key, entry[name], name)
 
 
 def _value(path: str | Path, key: str, entry: Any) -> UncertainValue:
-    from centripush.design.case import CaseError
-
     dotted = key.removeprefix("uncertainty.")
     if not isinstance(entry, dict):
         raise CaseError(
@@ -79,19 +64,17 @@ def _value(path: str | Path, key: str, entry: Any) -> UncertainValue:
     return UncertainValue(dotted, "normal", mean=mean, std=std)
 
 
-def attach_uncertainty(case: Case, table: Any, path: str | Path = "<case>") -> Case:
-    """``case`` with its ``[uncertainty]`` (the parsed TOML table, or None: unchanged).
+def attach_uncertainty(case: Case, table: Any, path: str | Path, known: Sequence[str]) -> Case:
+    """``case`` with its ``[uncertainty]`` (the parsed TOML table, or None: unchanged);
+    ``known``: the keys that may be uncertain (:func:`centripush.design.case.uncertain_keys`).
 
     Raises :class:`~centripush.design.case.CaseError` for an unknown key, a bad entry, or
     a scenario corner that is not a valid case.
     """
-    from centripush.design.case import CaseError
-
     if table is None:
         return case
     if not isinstance(table, dict):
         raise CaseError(path, "uncertainty", "must be a table, e.g. [uncertainty]")
-    known = uncertain_keys()
     values = []
     for key, entry in table.items():
         if key not in known:
@@ -117,9 +100,10 @@ def attach_uncertainty(case: Case, table: Any, path: str | Path = "<case>") -> C
     return replace(case, uncertainty=unc)
 
 
-def uncertainty_doc() -> list[str]:
-    """The ``[uncertainty]`` section of ``docs/case-file.md`` (Markdown paragraphs)."""
-    keys = ", ".join(f"`{k}`" for k in uncertain_keys())
+def uncertainty_doc(known: Sequence[str]) -> list[str]:
+    """The ``[uncertainty]`` section of ``docs/case-file.md`` (Markdown paragraphs), for
+    the keys that may be uncertain (:func:`centripush.design.case.uncertain_keys`)."""
+    keys = ", ".join(f"`{k}`" for k in known)
     return [
         "## `[uncertainty]` (optional)",
         "Robust design (docs/model.md §10). Each key is a dotted case key, quoted, and its "

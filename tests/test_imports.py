@@ -58,12 +58,18 @@ def _top_level_imports(tree: ast.Module) -> list[ast.Import | ast.ImportFrom]:
     return out
 
 
-def import_graph() -> dict[str, set[str]]:
+def import_graph(everywhere: bool = False) -> dict[str, set[str]]:
+    """Module -> the package modules it imports at module level (``everywhere``: also
+    inside functions and under ``TYPE_CHECKING``)."""
     modules = _modules()
     graph: dict[str, set[str]] = {name: set() for name in modules}
     for name, path in modules.items():
         package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-        for node in _top_level_imports(ast.parse(path.read_text(encoding="utf-8"))):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        nodes = _top_level_imports(tree)
+        if everywhere:
+            nodes = [n for n in ast.walk(tree) if isinstance(n, ast.Import | ast.ImportFrom)]
+        for node in nodes:
             if isinstance(node, ast.Import):
                 targets = [a.name for a in node.names]
             else:
@@ -124,6 +130,8 @@ def test_the_graph_sees_the_package() -> None:
 
 def test_no_import_cycle() -> None:
     assert cycles(import_graph()) == []
+    # nor one hidden by a function-local or TYPE_CHECKING import (issue 22 named three)
+    assert cycles(import_graph(everywhere=True)) == []
 
 
 def test_the_cycle_check_finds_a_cycle() -> None:
