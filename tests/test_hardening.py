@@ -313,7 +313,7 @@ def held_folder(tmp_path: Path) -> Iterator[tuple[Path, int]]:
         stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
         text=True,
-        cwd=Path(__file__).parents[1],
+        cwd=tmp_path,  # not a source tree: its centripush/ would shadow an installed copy
     )
     assert holder.stdout is not None and holder.stdout.readline().strip() == "held"
     yield folder, holder.pid
@@ -473,7 +473,7 @@ def test_sigkill_of_a_study_ends_its_pool_workers(tmp_path: Path) -> None:
     run = subprocess.Popen(
         [sys.executable, "-m", "centripush.design.cli", "study", str(study),
          "--out", str(tmp_path / "s"), "--workers", "2", "--json"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=Path(__file__).parents[1],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path,
     )  # fmt: skip
     try:
         workers: set[int] = set()
