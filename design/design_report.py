@@ -48,7 +48,7 @@ from centripush.design.robust_report import (
 from centripush.design.workflow import (
     DesignOutcome,
     DesignStatus,
-    design_case_outcome,
+    design_case,
     design_planar_outcome,
 )
 from centripush.models.hybrid import SimulationResult, simulate
@@ -57,7 +57,7 @@ from centripush.models.periodic import PeriodicResult, periodic_orbit
 from centripush.models.planar import SUPPORT_NAMES, PlanarCase
 from centripush.models.planar.reduction import one_d_case
 from centripush.models.platform import platform_limits
-from centripush.problems.compliance import ComplianceResult, design_case
+from centripush.problems.compliance import ComplianceResult, with_design
 from centripush.problems.requirements import tipping_rows
 from centripush.problems.verification import steady_support_loads
 
@@ -137,7 +137,7 @@ def outcome_for(case: Case) -> DesignOutcome:
     planar = _PLANAR.get(case)
     if planar is not None:
         return design_planar_outcome(planar)
-    return design_case_outcome(case)
+    return design_case(case)
 
 
 def chosen_case(case: Case) -> Case:
@@ -148,7 +148,7 @@ def chosen_case(case: Case) -> Case:
     outcome = outcome_for(case)
     if not outcome.compliance.ok:
         return case
-    chosen = design_case(case, outcome.compliance.design)
+    chosen = with_design(case, outcome.compliance.design)
     base = outcome.base
     if base is not None and base.ok and chosen.base is not None:
         chosen = replace(

@@ -1,6 +1,6 @@
 """The main job as one pure function of a case: optimise, size the base, verify.
 
-``design_case_outcome(case)`` depends on nothing but the case, so a study can ship it to
+``design_case(case)`` depends on nothing but the case, so a study can ship it to
 a worker unchanged and repeat it.  Its :class:`~centripush.design.outcome.DesignOutcome`
 carries a :class:`~centripush.design.outcome.DesignStatus` and gives the ``optimise
 --json`` object (docs/json.md) through ``DesignOutcome.to_dict``.
@@ -35,6 +35,7 @@ __all__ = [
     "TAU_AIM",
     "DesignOutcome",
     "DesignStatus",
+    "design_case",
     "design_case_outcome",
     "design_planar_outcome",
 ]
@@ -80,7 +81,7 @@ def _corrected_requirements(
     return new, "; ".join(notes)
 
 
-def design_case_outcome(
+def design_case(
     case: Case, *, verify: bool = True, corrections: int = 3, joint_design: bool = True
 ) -> DesignOutcome:
     """Optimise (k, b, ω), size the base for the chosen k, verify by hybrid simulation.
@@ -162,13 +163,17 @@ def design_case_outcome(
 def design_planar_outcome(case: PlanarCase, *, verify: bool = True) -> DesignOutcome:
     """Design a planar case (docs/model.md §12): k, b and ω on the periodic model of its
     1-D reduction (:func:`~centripush.models.planar.reduction.one_d_case`), exactly as
-    :func:`design_case_outcome` designs a 1-D case (and verifies it by 1-D hybrid
+    :func:`design_case` designs a 1-D case (and verifies it by 1-D hybrid
     simulation), then the chosen design pushed on the planar model
     (:func:`~centripush.problems.planar_verification.verify_planar`): its
     ``DesignOutcome.planar``, which ``verified_ok`` asks for too.  Raises
     :class:`~centripush.models.parameters.ParameterError` when the case does not reduce."""
-    outcome = design_case_outcome(one_d_case(case), verify=verify)
+    outcome = design_case(one_d_case(case), verify=verify)
     if not verify or not outcome.status.ok:
         return replace(outcome, planar_case=case)
     planar = verify_planar(case, outcome.compliance.design)
     return replace(outcome, planar_case=case, planar=planar)
+
+
+#: deprecated: the former name of :func:`design_case` (``centripush.design_case``)
+design_case_outcome = design_case

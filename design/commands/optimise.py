@@ -26,7 +26,7 @@ import sys
 from centripush.design.commands._common import elapsed, read_any_case, require
 from centripush.design.output import print_json
 from centripush.design.robust_report import fragility_text, scenario_table, yield_sentence
-from centripush.design.workflow import DesignOutcome, design_case_outcome, design_planar_outcome
+from centripush.design.workflow import DesignOutcome, design_case, design_planar_outcome
 from centripush.models import display
 from centripush.models.planar import SUPPORT_NAMES, PlanarCase
 from centripush.problems.robust import RobustResult
@@ -111,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
         if isinstance(given, PlanarCase):  # its 1-D reduction, verified planar too
             outcome = design_planar_outcome(given)
         else:
-            outcome = design_case_outcome(given)
+            outcome = design_case(given)
     case = outcome.case
     if args.json:
         print_json(outcome.to_dict())
