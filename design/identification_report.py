@@ -293,4 +293,3 @@ def write_identification(
         (tmp / "fit.svg").write_text(buf.getvalue(), encoding="utf-8")
         (tmp / "report.md").write_text(report, encoding="utf-8")
     return out
-
