@@ -42,8 +42,7 @@ if TYPE_CHECKING:  # the names below are imported on first use (start-up time): 
     from centripush.design.report import write_case_report as write_report
     from centripush.design.study import RunSummary, bundled_study, load_study, run_study
     from centripush.design.trace import load_trace
-    from centripush.design.workflow import DesignOutcome, design_case
-    from centripush.design.workflow import design_planar_outcome as design_planar
+    from centripush.design.workflow import DesignOutcome, design_case, design_planar
     from centripush.models.hybrid import SimulationResult, simulate
     from centripush.models.limits import OperatingLimits, limits
     from centripush.models.parameters import Case, ParameterError, replace_dotted
@@ -79,7 +78,7 @@ _EXPORTS: dict[str, tuple[str, str]] = {
     "load_trace": ("centripush.design.trace", "load_trace"),
     "DesignOutcome": ("centripush.design.workflow", "DesignOutcome"),
     "design_case": ("centripush.design.workflow", "design_case"),
-    "design_planar": ("centripush.design.workflow", "design_planar_outcome"),
+    "design_planar": ("centripush.design.workflow", "design_planar"),
     "SimulationResult": ("centripush.models.hybrid", "SimulationResult"),
     "simulate": ("centripush.models.hybrid", "simulate"),
     "OperatingLimits": ("centripush.models.limits", "OperatingLimits"),

@@ -49,7 +49,7 @@ from centripush.design.workflow import (
     DesignOutcome,
     DesignStatus,
     design_case,
-    design_planar_outcome,
+    design_planar,
 )
 from centripush.models.hybrid import SimulationResult, simulate
 from centripush.models.parameters import Case
@@ -136,7 +136,7 @@ def outcome_for(case: Case) -> DesignOutcome:
     (for the reduction of a planar case, :func:`planar_design_case`, the planar one)."""
     planar = _PLANAR.get(case)
     if planar is not None:
-        return design_planar_outcome(planar)
+        return design_planar(planar)
     return design_case(case)
 
 

@@ -37,7 +37,7 @@ __all__ = [
     "DesignStatus",
     "design_case",
     "design_case_outcome",
-    "design_planar_outcome",
+    "design_planar",
 ]
 
 
@@ -160,7 +160,7 @@ def design_case(
     )
 
 
-def design_planar_outcome(case: PlanarCase, *, verify: bool = True) -> DesignOutcome:
+def design_planar(case: PlanarCase, *, verify: bool = True) -> DesignOutcome:
     """Design a planar case (docs/model.md §12): k, b and ω on the periodic model of its
     1-D reduction (:func:`~centripush.models.planar.reduction.one_d_case`), exactly as
     :func:`design_case` designs a 1-D case (and verifies it by 1-D hybrid

@@ -14,7 +14,7 @@ holds its force band and τ (:func:`~centripush.design.robust_report.fragility_t
 the report's summary sentence), with the pointer to robust design when it is fragile.
 On a terminal a progress line (stage, elapsed time) shows on stderr after 2 s unless
 ``--json``.  A planar case (docs/model.md §12) is designed on its 1-D reduction and the
-design pushed on the planar model (:func:`~centripush.design.workflow.design_planar_outcome`):
+design pushed on the planar model (:func:`~centripush.design.workflow.design_planar`):
 the JSON adds ``planar_verification``, the text its lines, and ``verified_ok`` asks for it.
 """
 
@@ -26,7 +26,7 @@ import sys
 from centripush.design.commands._common import elapsed, read_any_case, require
 from centripush.design.output import print_json
 from centripush.design.robust_report import fragility_text, scenario_table, yield_sentence
-from centripush.design.workflow import DesignOutcome, design_case, design_planar_outcome
+from centripush.design.workflow import DesignOutcome, design_case, design_planar
 from centripush.models import display
 from centripush.models.planar import SUPPORT_NAMES, PlanarCase
 from centripush.problems.robust import RobustResult
@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
     require(given, args.case, NAME, "requirements.mean_force")
     with elapsed(f"optimise {given.name}", enabled=not args.json):
         if isinstance(given, PlanarCase):  # its 1-D reduction, verified planar too
-            outcome = design_planar_outcome(given)
+            outcome = design_planar(given)
         else:
             outcome = design_case(given)
     case = outcome.case
