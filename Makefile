@@ -18,7 +18,7 @@ PIP := pip==26.3.1
 $(STAMP): pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet '$(PIP)'
-	$(BIN)/python -m pip install --quiet -c constraints.txt -e '.[dev]'
+	PIP_CONSTRAINT='$(CURDIR)/constraints.txt' $(BIN)/python -m pip install --quiet -c constraints.txt -e '.[dev]'
 	touch $(STAMP)
 
 venv: $(STAMP)

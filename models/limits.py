@@ -32,6 +32,7 @@ v_free).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -275,20 +276,25 @@ def limits(case: Case) -> OperatingLimits:
     speed; at or past lift-off the values at the case speed are NaN (module docstring)."""
     require_case(case)
     closed = platform_limits(case)
-    past = case.actuator.speed >= closed.liftoff_speed
-    tips = closed.tipping_speed is not None and case.actuator.speed >= closed.tipping_speed
-    return OperatingLimits(
+    window = OperatingLimits(
         slip_onset_speed=closed.slip_onset_speed,
         motion_onset_speed=motion_onset_speed(case),
         liftoff_speed=closed.liftoff_speed,
         tipping_speed=closed.tipping_speed,
         upper_speed=closed.upper_speed,
         force_amplitude=closed.force_amplitude,
-        blocking_force=math.nan if past or tips else closed.blocking_force,
-        max_load_mass=math.nan if past or tips else closed.max_load_mass,
-        free_velocity=math.nan if past else free_velocity(case),
+        blocking_force=closed.blocking_force,
+        max_load_mass=closed.max_load_mass,
+        free_velocity=math.nan,
         speed=case.actuator.speed,
         platform_constants=(case.total_mass, case.platform.mu_s, case.actuator.unbalance),
+    )
+    held_void = window.past_liftoff or window.past_tipping  # the held platform's values
+    return dataclasses.replace(
+        window,
+        blocking_force=math.nan if held_void else closed.blocking_force,
+        max_load_mass=math.nan if held_void else closed.max_load_mass,
+        free_velocity=math.nan if window.past_liftoff else free_velocity(case),
     )
 
 

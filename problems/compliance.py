@@ -248,16 +248,21 @@ def motion_onset_speed(case: Case) -> float:
 def speed_window(case: Case) -> SpeedWindow:
     """The admissible speed interval for this case's platform and requirements."""
     lim = platform_limits(case)
-    req = case.requirements
     onset = motion_onset_speed(case)
-    low = req.onset_margin * onset
-    high = req.liftoff_margin * lim.upper_speed
-    if case.bounds.speed is not None:
-        low = max(low, case.bounds.speed[0])
-        high = min(high, case.bounds.speed[1])
-    else:
+    low, high = design_speed_range(case, onset, lim.upper_speed)
+    if case.bounds.speed is None:  # the speed is fixed at the case's: in the range or none
         low = high = case.actuator.speed if low <= case.actuator.speed <= high else math.nan
     return SpeedWindow(low=low, high=high, motion_onset=onset, upper_limit=lim.upper_speed)
+
+
+def design_speed_range(case: Case, onset: float, upper: float) -> tuple[float, float]:
+    """The speeds a design may run at [rad/s]: ``onset_margin`` × the motion onset to
+    ``liftoff_margin`` × min(lift-off, tipping) (``upper``), cut to ``bounds.speed``."""
+    req = case.requirements
+    low, high = req.onset_margin * onset, req.liftoff_margin * upper
+    if case.bounds.speed is not None:
+        low, high = max(low, case.bounds.speed[0]), min(high, case.bounds.speed[1])
+    return low, high
 
 
 def _free(case: Case) -> dict[str, tuple[float, float] | None]:

@@ -10,7 +10,7 @@ The prediction is the Cramér–Rao bound of the fit :func:`~centripush.problems
 identification.identify` makes, from the same forward model at the case's values:
 
 - per trace j the sensitivities J_j = ∂F/∂(p, t_c,j, c_j) at its sample times
-  (:func:`~centripush.problems.identification.force_sensitivities`: forward differences
+  (:func:`~centripush.problems.identification.trace_sensitivity`: forward differences
   of the hybrid simulation for the keys p, the period-averaged slope for the contact
   time t_c,j, 1 for the sensor offset c_j), the columns identify's Fisher information
   is built from;
@@ -34,8 +34,10 @@ predicts for the part identify uses, and says so when the duration goes beyond i
 
 Recommended speeds (no ``speeds`` given): candidates on a grid inside the speed window
 of :func:`~centripush.models.limits.limits` (motion onset to min(lift-off, tipping)),
-narrowed by the case's ``requirements.onset_margin`` and ``liftoff_margin`` as the
-design's speed window is (a push near lift-off is one the model may not hold), every
+narrowed by the case's ``requirements.onset_margin`` and ``liftoff_margin`` and cut to
+``bounds.speed`` as the design's speed window is
+(:func:`~centripush.problems.compliance.design_speed_range`; a push near lift-off is one
+the model may not hold), every
 pair and triple of them scored by the largest relative standard error max_k SE_k/|p_k|
 (with ``target``: the largest SE_k/target_k over the targeted keys), a triple's score
 multiplied by √(3/2) (the same total recording time as a pair: standard errors scale as
@@ -64,10 +66,16 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 from centripush.models import display
-from centripush.models.limits import limits
 from centripush.models.parameters import Case, ParameterError, replace_dotted, require_case
 from centripush.models.status import ResultStatus
-from centripush.problems.force_trace import MAX_FIT_PERIODS, MAX_FIT_SAMPLES, MIN_SPAN_PERIODS
+from centripush.problems.compliance import design_speed_range
+from centripush.problems.force_trace import (
+    MAX_FIT_PERIODS,
+    MAX_FIT_SAMPLES,
+    MIN_SPAN_PERIODS,
+    check_speeds_in_window,
+    parse_speeds,
+)
 from centripush.problems.identification import (
     DEFAULT_FIT,
     IDENTIFIABLE_RELATIVE_ERROR,
@@ -77,7 +85,7 @@ from centripush.problems.identification import (
     case_value,
     check_keys,
     display_kind,
-    force_sensitivities,
+    trace_sensitivity,
 )
 
 __all__ = [
@@ -94,8 +102,9 @@ __all__ = [
 PLAN_DURATION = 2.0
 #: default sampling rate [Hz]
 PLAN_SAMPLE_RATE = 5000.0
-#: default white-noise std [N]: 2 mN at 5 kHz, the noise level issue 21 sets for the
-#: bundled two-speed bench traces (simulated "with the paper's noise level")
+#: default white-noise std [N]: 2 mN at 5 kHz, the bench level issue 21's checks use
+#: (the bundled traces, design/cases/bench-two-speed*.csv, carry 10 mN at 1 kHz, the
+#: strain-gauge level of the paper's Fig. 14a: plan them with --noise 0.01 --sample-rate 1000)
 PLAN_NOISE = 0.002
 #: each planned trace starts this long before first contact [s]: the pre-contact baseline
 #: that fixes the sensor offset, and with it the level of the mean force (the
@@ -247,6 +256,7 @@ class _Trace:
     jac: np.ndarray  # (samples, P + 2), ∂F/∂(p, t_c, c) / σ
     cap: float  # s, the longest duration identify fits of this trace
     step: int  # every step-th sample of the full rate (identify's sample cap)
+    rough: dict[str, str]  # keys the force is not differentiable in at this speed: why
 
     def rows(self, duration: float) -> np.ndarray:
         """R factor of the sensitivities up to ``duration`` (same singular values)."""
@@ -270,8 +280,8 @@ def _trace(
     t = np.arange(0.0, baseline + span, 1.0 / rate)
     step = max(math.ceil(len(t) / MAX_FIT_SAMPLES), 1)
     t = t[::step]
-    jac = force_sensitivities(at, keys, t, baseline) / noise
-    return _Trace(speed, t - baseline, jac, cap, step)
+    sens = trace_sensitivity(at, t, baseline, fit=keys)
+    return _Trace(speed, t - baseline, sens.jacobian / noise, cap, step, sens.rough)
 
 
 @dataclass(frozen=True)
@@ -309,10 +319,14 @@ def _covariance(blocks: Sequence[np.ndarray], cols: Sequence[int]) -> tuple[np.n
 
 
 def _predict(
-    keys: tuple[str, ...], values: Mapping[str, float], blocks: Sequence[np.ndarray]
+    keys: tuple[str, ...],
+    values: Mapping[str, float],
+    blocks: Sequence[np.ndarray],
+    rough: Mapping[str, str] | None = None,
 ) -> _Prediction:
-    """Standard errors with identify's rules: drop what is not identifiable, repeat."""
-    dropped: dict[str, str] = {}
+    """Standard errors with identify's rules: drop what is not identifiable (from the
+    start: the ``rough`` keys the force is not differentiable in), repeat."""
+    dropped: dict[str, str] = dict(rough or {})
     while True:
         kept = tuple(k for k in keys if k not in dropped)
         if not kept:
@@ -353,20 +367,6 @@ def _score(pred: _Prediction, scale: Mapping[str, float]) -> tuple[int, float]:
 
 
 # -- the plan ------------------------------------------------------------------------------
-def _parse_speeds(speeds: Sequence[float] | str | None) -> tuple[float, ...] | None:
-    if speeds is None:
-        return None
-    if isinstance(speeds, str):
-        try:
-            speeds = [float(s) for s in speeds.split(",") if s.strip()]
-        except ValueError:
-            raise ValueError(f"speeds: {speeds!r} is not a comma-separated list of rad/s") from None
-    out = tuple(float(w) for w in speeds)
-    if not out:
-        raise ValueError("speeds: name at least one speed")
-    return out
-
-
 def parse_target(target: Mapping[str, float] | str | None, keys: Sequence[str]) -> dict[str, float]:
     """``KEY=SE,...`` (or a mapping) → {key: wanted standard error}; ValueError naming the
     problem ("target: ...")."""
@@ -435,37 +435,27 @@ def plan_experiment(
     require_case(case)
     keys = check_keys(case, fit)
     wanted = parse_target(target, keys)
-    given = _parse_speeds(speeds)
+    given = parse_speeds(speeds)
     numbers = {"duration": duration, "sample_rate": sample_rate, "noise": noise}
     for name, value in numbers.items():
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"{name}: {value!r} must be a positive number")
     if not (math.isfinite(baseline) and baseline >= 0):
         raise ValueError(f"baseline: {baseline!r} must be a number >= 0")
-    lim = limits(case)
-    lo, hi = lim.motion_onset_speed, lim.upper_speed
-    if not math.isfinite(lo) or lo >= hi:
-        raise ValueError("speeds: the platform does not move below lift-off: nothing to plan")
+    lo, hi = check_speeds_in_window(case, given or ())
     if given is not None:
-        for w in given:
-            if not lo <= w <= hi:
-                raise ValueError(
-                    f"speeds: {w:g} rad/s is outside the speed window {lo:.1f} … {hi:.1f} "
-                    "rad/s (motion onset to lift-off/tipping: centripush limits)"
-                )
         if len(set(given)) != len(given):
             raise ValueError("speeds: a speed is named twice (one trace per speed)")
     min_duration = MIN_SPAN_PERIODS * 2 * math.pi / lo
     if duration < min_duration:
         raise ValueError(
             f"duration: {duration:g} s is below {MIN_SPAN_PERIODS:g} periods of the slowest "
-            f"speed ({min_duration * 1e3:.4g} ms)"
+            f"speed ({min_duration * 1e3:.6g} ms)"
         )
     if duration * sample_rate < 20:
         raise ValueError("duration: fewer than 20 samples per trace")
     values = {k: case_value(case, k) for k in keys}
     scale = wanted or {k: abs(v) if v else 1.0 for k, v in values.items()}
-    longest = MAX_FIT_PERIODS * 2 * math.pi / lo  # no trace is fitted longer
     traces: dict[tuple[float, float], _Trace | None] = {}
 
     def trace(w: float, span: float) -> _Trace | None:
@@ -480,16 +470,20 @@ def plan_experiment(
         got = [trace(w, d if span is None else span) for w in ws]
         if any(t is None for t in got):
             return None
-        return _predict(keys, values, [t.rows(d) for t in got if t is not None])
+        rough = {k: why for t in got if t is not None for k, why in t.rough.items()}
+        return _predict(keys, values, [t.rows(d) for t in got if t is not None], rough)
 
     notes: list[str] = []
     if given is None:
         if progress:
             progress("choosing speeds")
-        req = case.requirements
-        chosen = _recommend(
-            req.onset_margin * lo, req.liftoff_margin * hi, lambda ws: predict(ws, duration), scale
-        )
+        low, high = design_speed_range(case, lo, hi)
+        if not low < high:
+            raise ValueError(
+                f"speeds: the design's speed window is empty ({low:.1f} … {high:.1f} rad/s: "
+                "requirements.onset_margin, liftoff_margin, bounds.speed): none to recommend"
+            )
+        chosen = _recommend(low, high, lambda ws: predict(ws, duration), scale)
         if chosen is None:
             raise ValueError("speeds: the forward model fails at every speed of the window")
         ws = chosen
@@ -498,6 +492,7 @@ def plan_experiment(
         for w in ws:
             if trace(w, duration) is None:
                 raise ValueError(f"speeds: the case does not push at {w:g} rad/s")
+    longest = MAX_FIT_PERIODS * 2 * math.pi / min(ws)  # the slowest trace's fitted span
     status = PlanStatus.OK
     span = duration  # the length the traces of the curve below are simulated for
     if wanted:
@@ -512,13 +507,14 @@ def plan_experiment(
     curve_d = [float(d) for d in np.geomspace(min_duration, duration, 12)]
     curve = [predict(ws, float(d), span) for d in curve_d]
     curve_se = {k: tuple(None if c is None else c.se[k] for c in curve) for k in keys}
-    assert pred is not None
+    if pred is None:
+        raise ValueError(f"duration: the case does not push for {duration:g} s at these speeds")
     used = [traces[w, duration] for w in ws]
     caps = [t.cap for t in used if t is not None]
     if duration > min(caps):
         notes.append(
             f"identify fits at most {MAX_FIT_PERIODS} periods after contact "
-            f"({min(caps) * 1e3:.4g} ms at {max(ws):.1f} rad/s): the prediction counts only those"
+            f"({min(caps) * 1e3:.6g} ms at {max(ws):.1f} rad/s): the prediction counts only those"
         )
     steps = max(t.step for t in used if t is not None)
     if steps > 1:
@@ -538,8 +534,8 @@ def plan_experiment(
             if (pred.se[k] or math.inf) > wanted[k]
         )
         message = (
-            f"the targets are not reached at {duration * 1e3:.4g} ms per trace ({message}); a "
-            f"longer baseline before contact ({baseline * 1e3:.4g} ms) or more speeds may help"
+            f"the targets are not reached at {duration * 1e3:.6g} ms per trace ({message}); a "
+            f"longer baseline before contact ({baseline * 1e3:.6g} ms) or more speeds may help"
         )
     else:
         rel = {k: float(pred.se[k]) / abs(values[k]) for k in keys if values[k]}  # type: ignore[arg-type]
@@ -547,7 +543,7 @@ def plan_experiment(
         how = "recommended" if given is None else "given"
         traces_at = "one trace" if len(ws) == 1 else f"{len(ws)} traces"
         message = (
-            f"{traces_at} at the {how} speeds, {duration * 1e3:.4g} ms each after contact: "
+            f"{traces_at} at the {how} speeds, {duration * 1e3:.6g} ms each after contact: "
             f"largest relative standard error {rel[worst]:.3g} ({worst})"
         )
         if wanted:

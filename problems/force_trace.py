@@ -23,6 +23,7 @@ can judge its fit against numbers the fit did not make.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,11 +44,13 @@ __all__ = [
     "TraceCheckError",
     "case_blocking_force",
     "check_contact",
+    "check_speeds_in_window",
     "check_trace",
     "contact_onset",
     "fit_window",
     "has_contact",
     "noise_level",
+    "parse_speeds",
     "scale_note",
 ]
 
@@ -486,3 +489,44 @@ def fit_window(
     if not notes:
         return trace, ""
     return ForceTrace(time=t[keep], force=y[keep], source=trace.source), "; ".join(notes)
+
+
+# -- the motor speeds of traces (identify --speeds, plan --speeds) -------------------------
+def parse_speeds(speeds: Sequence[float] | str | None) -> tuple[float, ...] | None:
+    """``W,W,...`` [rad/s] (or numbers) → the speeds; None stays None.  ValueError
+    ("speeds: ...") for an item that is not a positive finite number or an empty list."""
+    if speeds is None:
+        return None
+    items = speeds.split(",") if isinstance(speeds, str) else list(speeds)
+    out = []
+    for item in items:
+        try:
+            w = float(item)
+        except (TypeError, ValueError):
+            raise ValueError(f"speeds: not a number: {str(item).strip()!r}") from None
+        if not (math.isfinite(w) and w > 0.0):
+            raise ValueError(f"speeds: {w!r} rad/s is not a positive motor speed")
+        out.append(w)
+    if not out:
+        raise ValueError("speeds: name at least one speed")
+    return tuple(out)
+
+
+def check_speeds_in_window(case: Case, speeds: Sequence[float]) -> tuple[float, float]:
+    """The case's speed window (motion onset, lift-off/tipping: ``centripush limits``)
+    [rad/s], after checking every speed lies in it: a trace at a speed outside it cannot
+    be a push (the platform stands still or leaves the ground).  ValueError ("speeds:
+    ...") naming the speed and the window."""
+    from centripush.models.limits import limits  # the dynamics: only when speeds are checked
+
+    lim = limits(case)
+    lo, hi = lim.motion_onset_speed, lim.upper_speed
+    if not math.isfinite(lo) or lo >= hi:
+        raise ValueError("speeds: the platform does not move below lift-off: no speed pushes")
+    for w in speeds:
+        if not lo <= w <= hi:
+            raise ValueError(
+                f"speeds: {w:g} rad/s is outside the speed window {lo:.1f} … {hi:.1f} rad/s "
+                "(motion onset to lift-off/tipping: centripush limits)"
+            )
+    return lo, hi

@@ -130,10 +130,12 @@ from centripush.problems.force_trace import (
     ContactOnset,
     ForceTrace,
     TraceCheckError,
+    check_speeds_in_window,
     check_trace,
     contact_onset,
     fit_window,
     noise_level,
+    parse_speeds,
     scale_note,
 )
 
@@ -196,6 +198,12 @@ FIT_KEYS: dict[str, FitKey] = {
 RANGE_FACTOR = 10.0
 #: relative finite-difference step of the case keys (in the variables scaled to ~1)
 FD_STEP = 1e-5
+#: the derivative of the model force in a key is checked with a step this many times
+#: larger; where the two forward differences differ by more than ROUGH_TOL of their size,
+#: the force is not differentiable there (a stiff needle's impacts move with the key) and
+#: no standard error can be given for the key
+ROUGH_STEP_FACTOR = 10.0
+ROUGH_TOL = 0.25
 #: the two-sided 95 % quantile of the normal distribution: the coverage factor of the
 #: intervals estimate ± INTERVAL_Z std errors (identify's fitted.toml, report.md, summary)
 INTERVAL_Z = 1.96
@@ -411,6 +419,8 @@ class TraceSensitivity:
     #: of the period-averaged force, as identify's Fisher information), ∂F/∂c (1)
     jacobian: np.ndarray
     parameters: tuple[str, ...]  # the columns: the keys, "contact_time", "sensor_offset"
+    #: keys the force is not differentiable in here (:meth:`_Problem.rough_keys`): why
+    rough: dict[str, str] = field(default_factory=dict)
 
 
 def trace_sensitivity(
@@ -441,6 +451,15 @@ def trace_sensitivity(
         force=prob.model(theta).force,
         jacobian=jac,
         parameters=(*keys, "contact_time", "sensor_offset"),
+        rough={keys[k]: rough_reason(share) for k, share in prob.rough_keys(theta).items()},
+    )
+
+
+def rough_reason(share: float) -> str:
+    """Why a key the force is not differentiable in has no standard error."""
+    return (
+        f"the model force is not smooth in it here: its derivatives at two steps differ by "
+        f"{100 * share:.0f} % (impacts that move with it, e.g. a stiff needle's)"
     )
 
 
@@ -713,9 +732,12 @@ class _Problem:
             parts.append((f - trace.force) / self.residual_scale(i))
         return parts[0] if len(parts) == 1 else np.concatenate(parts)
 
-    def jacobian(self, theta: np.ndarray, held: Sequence[int] = ()) -> np.ndarray:
-        """∂r/∂θ: forward differences for the keys, exact for t_c and c (``held``: key
-        columns left at 0, not simulated)."""
+    def jacobian(
+        self, theta: np.ndarray, held: Sequence[int] = (), step_factor: float = 1.0
+    ) -> np.ndarray:
+        """∂r/∂θ: forward differences for the keys (relative step ``step_factor`` ×
+        :data:`FD_STEP`), exact for t_c and c (``held``: key columns left at 0, not
+        simulated)."""
         n = len(self.keys)
         jac = np.zeros((self.samples, n + 2 * len(self.traces)))
         for i in range(len(self.traces)):
@@ -727,7 +749,7 @@ class _Problem:
             for k in range(n):
                 if k in held:
                     continue
-                step = FD_STEP * max(abs(float(theta[k])), 1.0)
+                step = step_factor * FD_STEP * max(abs(float(theta[k])), 1.0)
                 for sign in (1.0, -1.0):
                     th = theta.copy()
                     th[k] += sign * step
@@ -741,6 +763,22 @@ class _Problem:
             block[:, j + 1] = self.sigma0[i]
             block /= self.residual_scale(i)
         return jac
+
+    def rough_keys(self, theta: np.ndarray) -> dict[int, float]:
+        """The key columns whose forward differences at the step and at
+        :data:`ROUGH_STEP_FACTOR` times it differ by more than :data:`ROUGH_TOL` of their
+        norm, with that share: the model force is not differentiable in them at ``theta``
+        (impacts that move with the key), so their Fisher information means nothing."""
+        fine = self.jacobian(theta)
+        coarse = self.jacobian(theta, step_factor=ROUGH_STEP_FACTOR)
+        out = {}
+        for k in range(len(self.keys)):
+            size = float(np.linalg.norm(fine[:, k]))
+            if size > 0.0:
+                share = float(np.linalg.norm(coarse[:, k] - fine[:, k])) / size
+                if share > ROUGH_TOL:
+                    out[k] = share
+        return out
 
     def fisher_jacobian(self, theta: np.ndarray) -> np.ndarray:
         """∂F/∂θ [N per unit θ] at the sample times of every trace, its t_c columns the
@@ -993,21 +1031,29 @@ def _as_traces(trace: TraceLike | Sequence[TraceLike]) -> tuple[ForceTrace, ...]
         out = (ForceTrace(*items),)
     if len(out) > MAX_TRACES:
         raise ValueError(f"traces: {len(out)} traces, at most {MAX_TRACES} in one fit")
+    for j, b in enumerate(out):
+        for i, a in enumerate(out[:j]):
+            if np.array_equal(a.time, b.time) and np.array_equal(a.force, b.force):
+                raise ValueError(
+                    f"traces: trace {j + 1} is the same recording as trace {i + 1} (a "
+                    "recording counted twice would halve the variances it reports)"
+                )
     return out
 
 
 def _check_speeds(case: Case, speeds: Sequence[float] | None, count: int) -> tuple[float, ...]:
+    """One motor speed per trace [rad/s] (the case's for every trace by default), each in
+    the case's speed window (:func:`~centripush.problems.force_trace.check_speeds_in_window`)."""
     if speeds is None:
         return (float(case.actuator.speed),) * count
-    out = tuple(float(w) for w in speeds)
+    out = parse_speeds(speeds)
+    assert out is not None
     if len(out) != count:
         raise ValueError(
             f"speeds: {len(out)} speed{'s' if len(out) != 1 else ''} for {count} "
             f"trace{'s' if count != 1 else ''} (give one per trace, in order)"
         )
-    for w in out:
-        if not (math.isfinite(w) and w > 0.0):
-            raise ValueError(f"speeds: {w!r} rad/s is not a positive motor speed")
+    check_speeds_in_window(case, out)
     return out
 
 
@@ -1178,6 +1224,7 @@ def _identify(
     # Fisher information in θ: Σ_i J_iᵀ J_i / σ_i² with J_i = ∂F/∂θ (N per unit θ) of
     # trace i; its rows scaled to the first trace's σ, which multiplies the inverse back
     j_theta = prob.fisher_jacobian(theta)
+    rough = prob.rough_keys(theta)
     for i in range(1, m):
         j_theta[prob.rows(i)] *= sigma_i[0] / sigma_i[i]
     sigma = float(sigma_i[0])
@@ -1208,7 +1255,9 @@ def _identify(
             excess = float(theta[i]) * prob.scale[i]
             se_excess = math.sqrt(max(float(cov_theta[i, i]), 0.0)) * prob.scale[i]
             rel = se_excess / excess if excess > 0 else math.inf
-        if null_load[i]:
+        if i in rough:
+            not_id[key] = rough_reason(rough[i])
+        elif null_load[i]:
             not_id[key] = "lies in a singular direction of the Fisher information"
         elif not rel <= IDENTIFIABLE_RELATIVE_ERROR:
             what = "of μ_s − μ " if i == prob.coupled else ""
@@ -1813,12 +1862,3 @@ def _failed(
     every = (*keys, *_nuisance_names(m))
     empty: list[list[float | None]] = [[None] * len(every) for _ in every]
     return _joint(views, IdentificationStatus.FAILED, message, empty, every, case, 0)
-
-
-def force_sensitivities(
-    case: Case, keys: Sequence[str], time: np.ndarray, contact_time: float
-) -> np.ndarray:
-    """∂F/∂(keys, t_c, c) at trace times ``time`` [s]: the columns of identify's Fisher
-    information for one planned trace at the case's speed
-    (:mod:`centripush.problems.experiment_plan`); :func:`trace_sensitivity`'s Jacobian."""
-    return trace_sensitivity(case, time, contact_time, fit=tuple(keys)).jacobian

@@ -130,6 +130,29 @@ def test_without_speeds_two_or_three_are_recommended_inside_the_window(
     assert worst(plan) * math.sqrt(len(plan.speeds) / 2) <= worst(hand) * (1 + 1e-9)
 
 
+def test_recommended_speeds_keep_to_the_design_bounds(paper_platform: Case) -> None:
+    """bounds.speed = [900, 1000] rad/s narrows the window the speeds are chosen in, as
+    the design's own speed window (problems.compliance.design_speed_range)."""
+    from dataclasses import replace
+
+    bounded = replace(paper_platform, bounds=replace(paper_platform.bounds, speed=(900.0, 1000.0)))
+    plan = plan_experiment(bounded, MU_M, duration=1.0, sample_rate=1000.0)
+    assert plan.recommended and all(900.0 <= w <= 1000.0 for w in plan.speeds)
+
+
+def test_a_force_that_is_not_smooth_in_a_key_gives_no_standard_error() -> None:
+    """The stiff pin of Table I (k = 2.5 MN/m) impacts the object: its force jumps
+    as μ moves the impacts, so forward differences at two steps disagree (they scale
+    as 1/step) and the plan says not_identifiable instead of a standard error of 1e-11."""
+    from centripush.design.case import bundled_case, load_case
+
+    pin = load_case(bundled_case("stiff-pin-table1"))
+    plan = plan_experiment(pin, ("platform.friction",), duration=1.0, sample_rate=1000.0)
+    assert plan.status is PlanStatus.NOT_IDENTIFIABLE
+    assert plan.predicted_std_errors["platform.friction"] is None
+    assert "not smooth in it" in plan.message
+
+
 def test_target_gives_the_shortest_duration_that_meets_it(paper_platform: Case) -> None:
     target = {"platform.friction": 0.0015}
     plan = plan_experiment(paper_platform, MU_M, TWO, target=target)
@@ -200,7 +223,7 @@ def test_plan_json_keys_are_the_documented_ones(
     [
         (("--fit", "platform.bogus"), ("--fit", "platform.bogus", "cannot be fitted")),
         (("--speeds", "500"), ("--speeds", "500", "outside the speed window")),
-        (("--speeds", "930,fast"), ("--speeds", "not a comma-separated list")),
+        (("--speeds", "930,fast"), ("--speeds", "not a number: 'fast'")),
         (("--target", "platform.friction"), ("--target", "not KEY=SE")),
         (("--target", "platform.friction=abc"), ("--target", "not KEY=SE")),
         (("--target", "platform.mass=1e-3"), ("--target", "not a fitted key")),

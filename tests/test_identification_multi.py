@@ -223,6 +223,24 @@ def test_speeds_count_mismatch_is_an_input_error(capsys: pytest.CaptureFixture[s
         assert reason in line
 
 
+def test_a_speed_outside_the_window_and_a_repeated_trace_are_input_errors(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """The bench platform moves from 830.3 rad/s (motion onset) to 1151.2 rad/s (lift-off):
+    a trace said to be at 700 or 5000 rad/s cannot be a push of it; the same recording
+    given twice would halve the variances it reports."""
+    one = ["identify", str(BENCH), str(BENCH_TRACES[0])]
+    for speed in ("700", "5000"):
+        assert main([*one, "--speeds", speed]) == 2
+        (line,) = capsys.readouterr().err.strip().splitlines()
+        assert line.startswith(f"centripush: error: --speeds: {speed}: ")
+        assert "outside the speed window 830.3 … 1151.2 rad/s" in line
+    twice = ["identify", str(BENCH), str(BENCH_TRACES[0]), str(BENCH_TRACES[0])]
+    assert main([*twice, "--speeds", "930,930"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "trace 2 is the same recording as trace 1" in line
+
+
 def test_a_bad_second_trace_is_named(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     # the second trace with its time column in ms: refused before any fit, naming that file
     text = BENCH_TRACES[1].read_text(encoding="utf-8").splitlines()

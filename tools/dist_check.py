@@ -12,6 +12,7 @@ wheel, the unpacked sdist's own tests against the sdist.  Exit 0 when all pass.
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -90,6 +91,9 @@ def _use(python: Path, tests_root: Path, outside: Path) -> None:
 
 
 def main() -> int:
+    # pip's isolated build environments (python -m build, pip install) read their pins
+    # from PIP_CONSTRAINT: the build backend at the version of constraints.txt
+    os.environ.setdefault("PIP_CONSTRAINT", str(ROOT / "constraints.txt"))
     shutil.rmtree(WORK, ignore_errors=True)
     dist = WORK / "dist"
     _run([sys.executable, "-m", "build", "--outdir", str(dist), str(ROOT)], ROOT)

@@ -30,6 +30,7 @@ from centripush.design.trace import (
     load_trace,
     trace_error,
 )
+from centripush.problems.force_trace import parse_speeds
 from centripush.problems.identification import DEFAULT_FIT, FIT_KEYS, TraceCheckError, identify
 
 NAME = "identify"
@@ -77,30 +78,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _speeds(text: str | None, count: int) -> list[float] | None:
-    """The ``--speeds`` list (None: the case's speed for every trace); exit 2 when bad."""
-    if text is None:
-        return None
-    speeds = []
-    for item in str(text).split(","):
-        try:
-            speeds.append(float(item))
-        except ValueError:
-            raise CaseError("--speeds", text, f"not a number: {item.strip()!r}") from None
-    if len(speeds) != count:
-        raise CaseError(
-            "--speeds",
-            text,
-            f"{len(speeds)} speed{'s' if len(speeds) != 1 else ''} for {count} "
-            f"trace{'s' if count != 1 else ''}: give one per trace, in order",
-        )
-    return speeds
-
-
 def run(args: argparse.Namespace) -> int:
     case = read_case(args.case)
     paths = list(args.trace)
-    speeds = _speeds(args.speeds, len(paths))
     traces = [
         load_trace(path, time_column=args.time_column, force_column=args.force_column)
         for path in paths
@@ -109,18 +89,22 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         claim_out_dir(args.out)  # a bad --out fails before the fit, not after it
     try:
+        speeds = parse_speeds(args.speeds)
         with elapsed(f"identify {case.name}", enabled=not args.json):
             result = identify(case, traces if len(traces) > 1 else traces[0], keys, speeds=speeds)
     except TraceCheckError as exc:  # the trace cannot be a push of this case
         path = paths[exc.trace]
         raise trace_error(exc, path, args.time_column, args.force_column) from None
-    except ValueError as exc:
+    except ValueError as exc:  # the input errors identify names by prefix; others are ours
         text = str(exc)
-        if text.startswith("speeds: "):
-            raise CaseError("--speeds", str(args.speeds), text.removeprefix("speeds: ")) from None
-        if text.startswith("traces: "):
-            raise CaseError("TRACE", " ".join(paths), text.removeprefix("traces: ")) from None
-        raise CaseError("--fit", ",".join(keys) or "(none)", text.removeprefix("fit: ")) from None
+        for prefix, option, value in (
+            ("speeds: ", "--speeds", str(args.speeds)),
+            ("traces: ", "TRACE", " ".join(paths)),
+            ("fit: ", "--fit", ",".join(keys) or "(none)"),
+        ):
+            if text.startswith(prefix):
+                raise CaseError(option, value, text.removeprefix(prefix)) from None
+        raise
     if args.out is not None:
         write_identification(result, args.case, args.out, uncertainty=args.uncertainty)
     if args.json:

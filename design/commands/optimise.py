@@ -142,10 +142,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"  verified by hybrid simulation{where}: {'OK' if v.ok else 'NOT VERIFIED'}")
         for c in v.checks:
             print(f"    [{'ok' if c.ok else 'FAIL'}] {c.name}: {c.detail}")
-    if outcome.planar is not None:
-        for line in planar_text(outcome):
-            print(line)
     elif not res.ok:
         for name in res.binding:
             print(f"  binding: {name}", file=sys.stdout)
+    if outcome.planar is not None:
+        for line in planar_text(outcome):
+            print(line)
     return exit_status(outcome)
