@@ -376,6 +376,7 @@ _IDENTIFY: tuple[Key, ...] = (
         "`traces[i].sensor_offset` for each trace in order); null entries in the row and "
         "column of a key that is not identifiable",
     ),
+    ("parameters", "–", "the names of the rows of `correlation`, in order"),
     (
         "contact_time",
         "s",

@@ -573,6 +573,7 @@ class IdentificationResult:
             },
             "interval_method": dict(self.interval_method),
             "correlation": [list(row) for row in self.correlation],
+            "parameters": list(self.parameters),
             "contact_time": self.contact_time,
             "sensor_offset": self.sensor_offset,
             "noise_std": self.noise_std,

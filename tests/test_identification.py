@@ -40,6 +40,7 @@ JSON_KEYS = {
     "intervals",
     "interval_method",
     "correlation",
+    "parameters",
     "contact_time",
     "sensor_offset",
     "noise_std",
