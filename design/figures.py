@@ -181,7 +181,7 @@ def robot_figure(
     relative to where they were at first contact (mm; they move by micrometres), with
     the heading change in the legend.  A new Figure, no pyplot state.
     """
-    k = 1e3  # m -> mm, the unit of both panels' axes
+    unit, k = UNITS["dimension"]  # m -> mm: a part's size, the unit of both panels' axes
     panels = 1 if result is None else 2
     # the panels stacked: a report page narrower than two panels (a phone) keeps them legible
     fig = matplotlib.figure.Figure(figsize=size or ((5.6, 10.0) if panels == 2 else (5.6, 5.2)))
@@ -224,8 +224,8 @@ def robot_figure(
         ax.fill(body[:, 0], body[:, 1], color="C1", alpha=0.25, lw=0)
     ax.plot(0.0, 0.0, "P", color="k", ms=9, label="centre of mass")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x [mm]")
-    ax.set_ylabel("y [mm]")
+    ax.set_xlabel(f"x [{unit}]")
+    ax.set_ylabel(f"y [{unit}]")
     ax.set_title(title or f"{case.name}: top view")
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, fontsize=7, frameon=False)
     if result is not None:
@@ -241,7 +241,7 @@ def _push_trajectory(ax: Any, case: PlanarCase, r: PlanarResult) -> None:
     c, s = np.cos(r.heading), np.sin(r.heading)
     tx, ty = case.needle.tip[0], case.needle.tip[1]
     tip_x, tip_y = r.x + c * tx - s * ty, r.y + s * tx + c * ty
-    k = 1e3
+    unit, k = UNITS["dimension"]
     ax.plot((r.x[i0:] - r.x[i0]) * k, (r.y[i0:] - r.y[i0]) * k, color="k", lw=1.0,
             label="CM")  # fmt: skip
     ax.plot((tip_x[i0:] - tip_x[i0]) * k, (tip_y[i0:] - tip_y[i0]) * k, color="C3", lw=1.0,
@@ -250,7 +250,7 @@ def _push_trajectory(ax: Any, case: PlanarCase, r: PlanarResult) -> None:
     turn = math.degrees(float(r.heading[-1] - r.heading[i0]))
     span = float(r.t[-1] - r.t[i0])
     ax.set_title(f"push from first contact: {quantity(span, 's')}\nheading change {turn:+.3g}°")
-    ax.set_xlabel("X − X(first contact) [mm]")
-    ax.set_ylabel("Y − Y(first contact) [mm]")
+    ax.set_xlabel(f"X − X(first contact) [{unit}]")
+    ax.set_ylabel(f"Y − Y(first contact) [{unit}]")
     ax.ticklabel_format(style="sci", scilimits=(-3, 3), useMathText=True)
     ax.legend(loc="best", fontsize=8)
