@@ -3,7 +3,9 @@
 Writes ``docs/case-file.md`` (from :data:`centripush.design.case.SCHEMA` and the
 defaults of :mod:`centripush.models.parameters`), ``docs/study-file.md`` (from the
 tables of :mod:`centripush.design.study.studyfile` and the point statuses) and
-``docs/json.md`` (from :mod:`centripush.design.json_keys`).  ``docs/model.md`` is
+``docs/json.md`` (from :mod:`centripush.design.json_keys`) and the tutorial's picture
+``docs/figures/bench-two-speed-model.svg`` (from :func:`centripush.design.figures.model_figure`).
+``docs/model.md`` is
 written by hand; the generator only checks that it has the sections §1–§12 that code
 cites.  ``--check`` writes nothing and exits 1 when a generated file is missing or
 differs from what the code gives (the test suite runs it), 0 when all are current.
@@ -29,7 +31,16 @@ from centripush.design.study.report import HEADLINE
 from centripush.design.study.studyfile import STUDY_KEYS, VARY_KEYS
 from centripush.design.uncertainty import uncertainty_doc
 
-__all__ = ["GENERATED", "case_file_md", "check", "json_md", "main", "study_file_md", "write"]
+__all__ = [
+    "GENERATED",
+    "case_file_md",
+    "check",
+    "json_md",
+    "main",
+    "model_figure_svg",
+    "study_file_md",
+    "write",
+]
 
 #: the repository this module lives in (docs/ is beside design/) when run from a source
 #: tree or an editable install; the working directory for an installed copy
@@ -312,10 +323,21 @@ def _planar_json_md() -> list[str]:
 
 
 #: the generated files, relative to the repository, and what writes each
+def model_figure_svg(case_name: str = "bench-two-speed") -> str:
+    """``docs/figures/<case>-model.svg``: the tutorial's picture of a bundled case, drawn
+    by :func:`centripush.design.figures.model_figure` (SVG without date, fixed ids)."""
+    from centripush.design.case import bundled_case, load_case
+    from centripush.design.figures import model_figure
+    from centripush.design.report_kit import svg_text
+
+    return svg_text(model_figure(load_case(bundled_case(case_name))), f"{case_name}-model") + "\n"
+
+
 GENERATED: dict[str, Callable[[], str]] = {
     "docs/case-file.md": case_file_md,
     "docs/study-file.md": study_file_md,
     "docs/json.md": json_md,
+    "docs/figures/bench-two-speed-model.svg": model_figure_svg,  # docs/tutorial.md
 }
 
 #: the hand-written model account and the sections code cites

@@ -10,11 +10,12 @@ import matplotlib.ticker
 import numpy as np
 
 from centripush.design.report_kit import label
-from centripush.models.display import UNITS
+from centripush.models.display import UNITS, display_value
 from centripush.models.hybrid import SimulationResult
+from centripush.models.parameters import Case
 from centripush.models.periodic import PeriodicResult
 
-__all__ = ["force_trace_figure", "simulation_figure"]
+__all__ = ["force_trace_figure", "model_figure", "simulation_figure"]
 
 
 def simulation_figure(
@@ -110,3 +111,139 @@ def force_trace_figure(
     ax2.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
     fig.tight_layout()
     return fig
+
+
+# -- model_figure: the side view of a 1-D case (docs/tutorial.md) -------------------------
+# Kept in its own block: robot_figure (the planar top view) lives beside it.
+
+
+def _spring(x0: float, x1: float, y: float, turns: int = 6, height: float = 1.0) -> Any:
+    """The x, y points of a zigzag spring from (x0, y) to (x1, y), straight ends."""
+    lead = 0.12 * (x1 - x0)
+    xs = np.linspace(x0 + lead, x1 - lead, 2 * turns + 1)
+    ys = y + height * np.array([0.0] + [(-1.0) ** i for i in range(2 * turns - 1)] + [0.0])
+    return np.r_[x0, xs, x1], np.r_[y, ys, y]
+
+
+def model_figure(case: Case, size: tuple[float, float] = (8.0, 3.8)) -> matplotlib.figure.Figure:
+    """A side view of the 1-D model of ``case`` (docs/model.md §1–§3), drawn from its keys.
+
+    The platform body with its mass M on two supports (at ``[platform.geometry]``'s
+    support lines, centre of mass and motor axis when the case has that table, else at
+    nominal places), the n motors with their eccentric masses m_e at radius r turning
+    at ω, the ground with its friction μ, the manipulator as the spring k beside the
+    damper b along the needle's axis, and the object (a fixed force sensor, or a block
+    of mass m_o on a floor of friction μ_o).  Labels carry the case's values in the
+    display units of ``models.display.UNITS``.  A schematic: positions follow the
+    geometry's proportions, sizes are not to scale.
+    """
+    import matplotlib.patches as mp
+
+    p, a, m, o = case.platform, case.actuator, case.manipulator, case.object
+    geo = p.geometry
+    half = 15.0  # half length of the body in drawing units
+    if geo is not None:
+        reach = max(geo.support_front, -geo.support_rear, abs(geo.motor_offset)) / 0.8
+        scale = half / reach
+        x_rear, x_front = geo.support_rear * scale, geo.support_front * scale
+        x_motor = geo.motor_offset * scale
+        top = max(geo.com_height, geo.motor_height, geo.needle_height) * 1.4
+        yscale = 12.0 / top
+        y_com, y_motor = geo.com_height * yscale, geo.motor_height * yscale
+        y_needle = geo.needle_height * yscale
+    else:
+        x_rear, x_front, x_motor = -0.75 * half, 0.75 * half, 0.0
+        y_com, y_motor, y_needle = 7.0, 8.5, 5.0
+    foot, body_top, radius = 2.5, 13.0, 2.6
+    # kept where the parts do not overlap: the motor inside the body, the damper above ground
+    y_motor = min(max(y_motor, foot + radius + 0.5), body_top - radius - 0.5)
+    y_com = min(max(y_com, foot + 0.8), body_top - 0.8)
+    y_needle = min(max(y_needle, 4.5), 10.5)
+    fig = matplotlib.figure.Figure(figsize=size)
+    ax = fig.subplots()
+    ax.set_aspect("equal")
+    ax.axis("off")
+    ink: dict[str, Any] = {"color": "0.15", "lw": 1.2}
+    small: dict[str, Any] = {"fontsize": 8, "color": "0.1"}
+    # the ground, hatched, with the platform's friction
+    ax.add_patch(mp.Rectangle((-28, -2.0), 90, 2.0, hatch="////", fill=False, lw=0, color="0.5"))
+    ax.plot([-28, 62], [0, 0], **ink)
+    mu_s = "" if p.friction_static is None else f", μ_s = {p.friction_static:.4g}"
+    ax.text(-27, -3.2, f"ground: μ = {p.friction:.4g}{mu_s}", va="top", **small)
+    # the supports and the body
+    for xs in (x_rear, x_front):
+        ax.add_patch(mp.Polygon([(xs - 1.3, foot), (xs + 1.3, foot), (xs, 0.0)], color="0.35"))
+    ax.add_patch(mp.Rectangle((-half, foot), 2 * half, body_top - foot, fc="#dde6f0", **ink))
+    ax.plot([0], [y_com], marker="o", ms=7, mfc="white", mec="0.15")
+    ax.plot([0], [y_com], marker="+", ms=7, color="0.15")
+    ax.text(1.2, y_com, "CoM", va="center", **small)
+    where = "supports from [platform.geometry]" if geo is not None else "supports (nominal)"
+    ax.text(-half + 0.6, foot + 0.6, f"platform  M = {display_value(p.mass, 'mass')}",
+            va="bottom", **small)  # fmt: skip
+    ax.text(-half, -3.2 - 2.2, where, va="top", **small)
+    # the motors: an eccentric mass on a circle of radius r, turning at ω
+    ax.add_patch(mp.Circle((x_motor, y_motor), radius, fill=False, ls="--", **ink))
+    ex, ey = x_motor + radius * math.cos(0.8), y_motor + radius * math.sin(0.8)
+    ax.plot([x_motor, ex], [y_motor, ey], **ink)
+    ax.plot([ex], [ey], marker="o", ms=6, color="C3")
+    ax.add_patch(
+        mp.FancyArrowPatch(
+            (x_motor + radius + 0.9, y_motor),
+            (x_motor, y_motor + radius + 0.9),
+            connectionstyle="arc3,rad=0.45",
+            arrowstyle="-|>",
+            mutation_scale=8,
+            color="C3",
+        )
+    )
+    motors = (
+        f"{a.motors} motor{'s' if a.motors != 1 else ''}: m_e = "
+        f"{display_value(a.eccentric_mass, 'mass')}, r = "
+        f"{display_value(a.eccentricity, 'dimension')}, ω = {display_value(a.speed, 'speed')}"
+    )
+    ax.text(-half, body_top + 1.2, motors, va="bottom", **small)
+    # the manipulator along the needle's axis: spring k over damper b, then the needle
+    x0, x1, gap = half, half + 16.0, 1.6
+    ax.plot([x0, x0 + 1], [y_needle, y_needle], **ink)
+    ax.plot([x0 + 1, x0 + 1], [y_needle - gap, y_needle + gap], **ink)
+    ax.plot([x1 - 1, x1 - 1], [y_needle - gap, y_needle + gap], **ink)
+    sx, sy = _spring(x0 + 1, x1 - 1, y_needle + gap, height=0.7)
+    ax.plot(sx, sy, **ink)
+    xm = 0.5 * (x0 + x1)
+    lo = y_needle - gap
+    ax.plot([x0 + 1, xm + 1.0], [lo, lo], **ink)
+    ax.plot([xm - 1.0, xm - 1.0, xm + 2.4, xm + 2.4], [lo - 0.9, lo + 0.9, lo + 0.9, lo - 0.9],
+            **ink)  # fmt: skip
+    ax.plot([xm - 1.0, xm + 2.4], [lo - 0.9, lo - 0.9], **ink)
+    ax.plot([xm + 1.0, xm + 1.0], [lo - 0.6, lo + 0.6], lw=2.0, color="0.15")
+    ax.plot([xm + 1.0, x1 - 1], [lo, lo], **ink)
+    ax.text(xm, y_needle + gap + 1.1, f"k = {display_value(m.stiffness, 'stiffness')}",
+            ha="center", va="bottom", **small)  # fmt: skip
+    ax.text(xm, lo - 1.3, f"b = {display_value(m.damping, 'damping')}", ha="center", va="top",
+            **small)  # fmt: skip
+    x_obj = x1 + 8.0
+    ax.plot([x1 - 1, x_obj - 0.4], [y_needle, y_needle], color="0.15", lw=1.8)
+    ax.plot([x_obj - 0.4], [y_needle], marker=">", ms=5, color="0.15")
+    ax.text(x1 + 3.5, y_needle + 0.6, "needle", ha="center", va="bottom", **small)
+    # the object: a fixed force sensor, or a block on its floor
+    if o.fixed:
+        ax.add_patch(mp.Rectangle((x_obj, 0.0), 6.0, 14.0, fc="#f1e3d3", **ink))
+        ax.add_patch(mp.Rectangle((x_obj + 6.0, 0.0), 1.5, 14.0, hatch="////", fill=False,
+                                  color="0.5", lw=0))  # fmt: skip
+        obj = "force sensor\n(fixed object)"
+    else:
+        ax.add_patch(mp.Rectangle((x_obj, 0.0), 7.0, 9.0, fc="#f1e3d3", **ink))
+        obj = f"object\nm_o = {display_value(o.mass, 'mass')}\nμ_o = {o.friction:.4g}"
+    ax.text(x_obj + 3.0, 15.0 if o.fixed else 10.0, obj, ha="center", va="bottom", **small)
+    # the direction of travel
+    ax.annotate("", xy=(-20, 16.5), xytext=(-26, 16.5),
+                arrowprops={"arrowstyle": "-|>", "color": "0.15"})  # fmt: skip
+    ax.text(-26, 17.2, "x", **small)
+    ax.set_xlim(-28, x_obj + 9.0)
+    ax.set_ylim(-7.0, 21.0)
+    ax.set_title(f"{case.name}: the model of the case (side view, not to scale)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+# -- end of model_figure ------------------------------------------------------------------

@@ -32,6 +32,7 @@ from centripush.design.design_report import (
     push_for,
     summary_sections,
 )
+from centripush.design.figures import model_figure
 from centripush.design.hardware import hardware_summary
 from centripush.design.output import atomic_dir, atomic_write, json_text
 from centripush.design.report_kit import (
@@ -153,6 +154,13 @@ def case_sections(case: Case) -> list[Section]:
                 "leaves a key out. The derived quantities are those of the case file's ω.",
                 Table(["key", "value", "unit", "default"], case_rows(case), "The case file."),
                 derived,
+                Figure(
+                    "case-model",
+                    model_figure(case),
+                    "The model of the case as the file gives it (design.figures.model_figure, "
+                    "docs/model.md §1–§3): platform, motors, ground friction, manipulator "
+                    "spring and damper, object.",
+                ),
             ],
         )
     ]
