@@ -42,13 +42,70 @@ def test_identification_doc_commands_run_to_a_design(
     monkeypatch.chdir(tmp_path)
     for argv in commands:
         # the document's /tmp paths go to this test's folder; bundled paths to the repository
-        args = [
-            str(tmp_path / a[len("/tmp/") :])
-            if a.startswith("/tmp/")
-            else str(ROOT / a)
-            if a.startswith("design/")
-            else a
-            for a in argv
-        ]
-        assert main(args) == 0, argv
+        assert main(_in_scratch(argv, tmp_path)) == 0, argv
     assert (tmp_path / "report" / "report.html").exists()
+
+
+def _in_scratch(argv: list[str], scratch: Path) -> list[str]:
+    """A document's command with its /tmp paths in ``scratch`` and its bundled paths
+    (design/...) in the repository; other relative paths stay relative to the cwd."""
+    return [
+        str(scratch / a[len("/tmp/") :])
+        if a.startswith("/tmp/")
+        else str(ROOT / a)
+        if a.startswith("design/")
+        else a
+        for a in argv
+    ]
+
+
+@pytest.mark.slow
+def test_tutorial_commands_run_from_a_bare_robot_to_a_build_table(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import tomllib
+
+    commands = doc_commands(ROOT / "docs/tutorial.md")
+    verbs = [argv[0] for argv in commands]
+    for verb in ("new", "limits", "plan", "identify", "optimise", "report"):
+        assert verb in verbs, verb
+    monkeypatch.chdir(tmp_path)
+    for argv in commands:
+        assert main(_in_scratch(argv, tmp_path)) == 0, argv
+    report = tmp_path / "report"
+    assert (report / "report.html").exists()
+    text = (report / "report.md").read_text(encoding="utf-8")
+    assert "| base (cantilever sheet) | Al 6061-T6 |" in text  # the build table
+    assert "figures/case-model.svg" in text  # the picture of the case's model
+    # the truth the bundled traces were simulated with, as the bundled case states it
+    stated = (ROOT / "design/cases/bench-two-speed.toml").read_text(encoding="utf-8")
+    truth = re.search(r"platform\.friction = ([\d.]+) and platform\.mass = ([\d.]+) kg", stated)
+    assert truth is not None
+    mu, mass = float(truth[1]), float(truth[2])
+    fitted = tomllib.loads((tmp_path / "fitted" / "fitted.toml").read_text(encoding="utf-8"))
+    assert abs(fitted["platform"]["friction"] - mu) <= 0.01  # issue 21: μ within 0.01
+    assert abs(fitted["platform"]["mass"] - mass) <= 0.03 * mass  # and M within 3 %
+    assert set(fitted["uncertainty"]) == {"platform.friction", "platform.mass"}
+
+
+def test_the_model_figure_labels_the_case_values() -> None:
+    from dataclasses import replace
+
+    from centripush.design.case import bundled_case, load_case
+    from centripush.design.figures import model_figure
+
+    case = load_case(bundled_case("bench-two-speed"))
+    fig = model_figure(case)
+    texts = " ".join(t.get_text() for ax in fig.axes for t in ax.texts)
+    # the values of bench-two-speed.toml in the display units (g, mm, rad/s, N/m, N·s/m)
+    shown_values = (
+        *("M = 100 g", "μ = 0.4", "2 motors", "m_e = 0.21 g", "r = 1.77 mm"),
+        *("ω = 1000 rad/s", "k = 271.3 N/m", "b = 0.005 N·s/m", "force sensor"),
+    )
+    for shown in shown_values:
+        assert shown in texts, shown
+    pushed = replace(case, object=replace(case.object, mass=2e-3, friction=0.3, fixed=False))
+    moved = model_figure(pushed)  # a free 2 g object on a floor of μ_o = 0.3
+    moved_texts = " ".join(t.get_text() for ax in moved.axes for t in ax.texts)
+    assert "m_o = 2 g" in moved_texts and "μ_o = 0.3" in moved_texts
+    assert "force sensor" not in moved_texts
