@@ -153,7 +153,7 @@ def model_figure(case: Case, size: tuple[float, float] = (8.0, 3.8)) -> matplotl
         y_needle = geo.needle_height * yscale
     else:
         x_rear, x_front, x_motor = -0.75 * half, 0.75 * half, 0.0
-        y_com, y_motor, y_needle = 7.0, 8.5, 5.0
+        y_com, y_motor, y_needle = 5.0, 9.0, 5.0
     foot, body_top, radius = 2.5, 13.0, 2.6
     # kept where the parts do not overlap: the motor inside the body, the damper above ground
     y_motor = min(max(y_motor, foot + radius + 0.5), body_top - radius - 0.5)
@@ -176,10 +176,11 @@ def model_figure(case: Case, size: tuple[float, float] = (8.0, 3.8)) -> matplotl
     ax.add_patch(mp.Rectangle((-half, foot), 2 * half, body_top - foot, fc="#dde6f0", **ink))
     ax.plot([0], [y_com], marker="o", ms=7, mfc="white", mec="0.15")
     ax.plot([0], [y_com], marker="+", ms=7, color="0.15")
-    ax.text(1.2, y_com, "CoM", va="center", **small)
+    side = 1.0 if x_motor < 0.0 else -1.0  # the label on the side away from the motor
+    ax.text(1.2 * side, y_com, "CoM", ha="left" if side > 0 else "right", va="center", **small)
     where = "supports from [platform.geometry]" if geo is not None else "supports (nominal)"
-    ax.text(-half + 0.6, foot + 0.6, f"platform  M = {display_value(p.mass, 'mass')}",
-            va="bottom", **small)  # fmt: skip
+    ax.text(half - 0.6, foot + 0.6, f"platform  M = {display_value(p.mass, 'mass')}",
+            ha="right", va="bottom", **small)  # fmt: skip
     ax.text(-half, -3.2 - 2.2, where, va="top", **small)
     # the motors: an eccentric mass on a circle of radius r, turning at ω
     ax.add_patch(mp.Circle((x_motor, y_motor), radius, fill=False, ls="--", **ink))
@@ -225,6 +226,13 @@ def model_figure(case: Case, size: tuple[float, float] = (8.0, 3.8)) -> matplotl
     ax.plot([x1 - 1, x_obj - 0.4], [y_needle, y_needle], color="0.15", lw=1.8)
     ax.plot([x_obj - 0.4], [y_needle], marker=">", ms=5, color="0.15")
     ax.text(x1 + 3.5, y_needle + 0.6, "needle", ha="center", va="bottom", **small)
+    if case.base is not None:  # what the spring is built from (docs/model.md §5)
+        built = (
+            f"built as: {case.base.material} sheet\n+ {case.base.needle_material} needle, "
+            f"d = {display_value(case.base.needle_diameter, 'length')}, "
+            f"L_n = {display_value(case.base.needle_length, 'dimension')}"
+        )
+        ax.text(x0 + 1, -3.2, built, va="top", **small)  # under the spring, clear of the wall
     # the object: a fixed force sensor, or a block on its floor
     if o.fixed:
         ax.add_patch(mp.Rectangle((x_obj, 0.0), 6.0, 14.0, fc="#f1e3d3", **ink))

@@ -53,7 +53,12 @@ def test_report_writes_html_markdown_figures_and_result(
     for name in ("report.html", "report.md", "result.json"):
         assert (paper_report / name).is_file()
     svgs = sorted(p.name for p in (paper_report / "figures").glob("*.svg"))
-    assert svgs == ["blocking-force.svg", "max-load-mass.svg", "push-force-trace.svg"]
+    assert svgs == [
+        "blocking-force.svg",
+        "case-model.svg",
+        "max-load-mass.svg",
+        "push-force-trace.svg",
+    ]
     html = (paper_report / "report.html").read_text()
     # self-contained: the figures are inline SVG, nothing is loaded from elsewhere
     assert html.count("<svg") == len(svgs)
