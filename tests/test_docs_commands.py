@@ -59,13 +59,32 @@ def _in_scratch(argv: list[str], scratch: Path) -> list[str]:
     ]
 
 
+def doc_excerpts(doc: Path) -> list[str]:
+    """The lines of the plain fenced blocks (no language) after the first ``sh`` block of
+    ``doc``: the output it quotes; blank lines and lines that elide with "..." left out."""
+    lines: list[str] = []
+    fence: str | None = None  # the open block's language ("" for a plain block)
+    seen_sh = False
+    for line in doc.read_text(encoding="utf-8").splitlines():
+        if line.startswith("```"):
+            if fence is None:
+                fence = line[3:].strip()
+                seen_sh = seen_sh or fence == "sh"
+            else:
+                fence = None
+        elif fence == "" and seen_sh and line.strip() and "..." not in line:
+            lines.append(line.rstrip())
+    return lines
+
+
 @pytest.mark.slow
 def test_tutorial_commands_run_from_a_bare_robot_to_a_build_table(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     import tomllib
 
-    commands = doc_commands(ROOT / "docs/tutorial.md")
+    doc = ROOT / "docs/tutorial.md"
+    commands = doc_commands(doc)
     verbs = [argv[0] for argv in commands]
     for verb in ("new", "limits", "plan", "identify", "optimise", "report"):
         assert verb in verbs, verb
@@ -86,6 +105,14 @@ def test_tutorial_commands_run_from_a_bare_robot_to_a_build_table(
     assert abs(fitted["platform"]["friction"] - mu) <= 0.01  # issue 21: μ within 0.01
     assert abs(fitted["platform"]["mass"] - mass) <= 0.03 * mass  # and M within 3 %
     assert set(fitted["uncertainty"]) == {"platform.friction", "platform.mass"}
+    # every line of output the tutorial quotes is what the commands printed or wrote
+    said = capsys.readouterr()
+    wrote = [report / "report.md", tmp_path / "fitted" / "fitted.toml"]
+    wrote.append(ROOT / "design/cases/bench-two-speed-930.csv")  # the CSV excerpt
+    corpus = "\n".join([said.out, said.err, *(p.read_text(encoding="utf-8") for p in wrote)])
+    corpus = corpus.replace(f"{ROOT}/", "")  # the bundled paths as the document gives them
+    missing = [line for line in doc_excerpts(doc) if line not in corpus]
+    assert not missing, missing
 
 
 def test_the_model_figure_labels_the_case_values() -> None:
