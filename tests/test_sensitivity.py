@@ -18,7 +18,7 @@ import pytest
 from centripush.design.case import bundled_case, load_case
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import SteadyStateModel
-from centripush.problems.compliance import design_case, optimise_compliance
+from centripush.problems.compliance import optimise_compliance, with_design
 from centripush.problems.sensitivity import (
     FRICTION_CALIBRATION_WIDTH,
     SENSITIVE_METRICS,
@@ -74,7 +74,7 @@ def _perturbations(case: Case, name: str, h: float) -> tuple[Case, Case, float]:
 
 def _check(case: Case, design: dict[str, float]) -> None:
     sens = design_sensitivities(case, design)
-    chosen = design_case(case, design)
+    chosen = with_design(case, design)
     model = SteadyStateModel(chosen)
     nominal = _metrics(model, chosen)
     tied = case.platform.friction_static is None
@@ -136,7 +136,7 @@ def test_friction_range_edges_meet_and_fail_the_requirements(
     assert fr.delta == min(fr.nominal - fr.low, fr.high - fr.nominal)
 
     def solve(mu: float) -> tuple[float, float]:
-        res = SteadyStateModel(design_case(replace_dotted(case, {"platform.friction": mu}),
+        res = SteadyStateModel(with_design(replace_dotted(case, {"platform.friction": mu}),
                                            design)).last  # fmt: skip
         assert res is not None and res.ok
         return float(res.mean_force), float(res.time_constant)
@@ -170,7 +170,7 @@ def test_mass_range_edges_meet_and_fail_the_requirements(
 
     def rows(mass: float) -> dict[str, bool]:
         """Which rows fail at ``mass``."""
-        res = SteadyStateModel(design_case(replace_dotted(case, {"platform.mass": mass}),
+        res = SteadyStateModel(with_design(replace_dotted(case, {"platform.mass": mass}),
                                            design)).last  # fmt: skip
         assert res is not None and res.ok
         f, tau = float(res.mean_force), float(res.time_constant)
@@ -229,7 +229,7 @@ def test_a_derivative_at_rounding_level_is_zero_and_no_tau_has_no_tau_column(
     to differentiate: its τ column is NaN (null in the JSON), the others are numbers."""
     case, design = worked
     sens = design_sensitivities(case, design)
-    chosen = design_case(case, design)
+    chosen = with_design(case, design)
     model = SteadyStateModel(chosen)
     base = _metrics(model, chosen)["mean_force"]
 
@@ -243,7 +243,7 @@ def test_a_derivative_at_rounding_level_is_zero_and_no_tau_has_no_tau_column(
     assert sens.derivatives["mean_force"]["friction_static"] == 0.0
     assert sens.derivatives["mean_force"]["friction"] != 0.0
     stiff = {**design, "stiffness": 5198.7, "speed": 905.8}
-    res = SteadyStateModel(design_case(case, stiff)).last
+    res = SteadyStateModel(with_design(case, stiff)).last
     assert res is not None and res.ok and res.time_constant is None
     quick = design_sensitivities(case, stiff)
     assert all(math.isnan(d) for d in quick.derivatives["time_constant"].values())

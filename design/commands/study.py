@@ -21,9 +21,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from centripush.design.commands._common import read_study
+from centripush.design.case import CaseError
+from centripush.design.commands._common import file_kind
 from centripush.design.output import claim_out_dir, print_json, progress
-from centripush.design.study import run_study, write_report
+from centripush.design.study import Study, load_study, run_study, write_report
 from centripush.design.study.store import POINTS_FILE
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
@@ -60,8 +61,8 @@ def run(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         print("centripush: error: --workers: must be >= 1", file=sys.stderr)
         return 2
-    out_arg = Path(args.out) if args.out is not None else Path("studies") / study.name
-    if args.resume and not (out_arg / POINTS_FILE).is_file():
+    out_arg = args.out if args.out is not None else Path("studies") / study.name
+    if args.resume and args.out != "" and not (Path(out_arg) / POINTS_FILE).is_file():
         print(
             f"centripush: error: --resume: {out_arg} holds no study to resume "
             f"(no {POINTS_FILE}); run without --resume to start it",
@@ -93,3 +94,18 @@ def run(args: argparse.Namespace) -> int:
     if report_path is not None:
         print(f"  report  {report_path}")
     return 0
+
+
+def read_study(path: str | Path) -> Study:
+    """:func:`~centripush.design.study.load_study`, telling a case file apart."""
+    try:
+        return load_study(path)
+    except CaseError:
+        if file_kind(path) == "case":
+            raise CaseError(
+                path,
+                "(file)",
+                "this is a case file, not a study; a study names a case in `base` "
+                "(docs/study-file.md)",
+            ) from None
+        raise
