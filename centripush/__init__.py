@@ -24,8 +24,8 @@ holding a ``VerificationResult``, a ``JointResult`` and a ``BaseSizingResult``),
 ``RobustResult``, ``IdentificationResult``, ``ExperimentPlan``, ``PlanarResult``,
 ``RunSummary``.  A planar case with ``[requirements]`` is designed by ``design_planar``
 (its 1-D reduction, then the design pushed on the planar model); ``robot_figure(case)``
-draws a planar robot from its case.  Every name is imported on first use, so
-``import centripush`` itself is quick.
+draws a planar robot from its case, ``model_figure(case)`` the side view of a 1-D one.
+Every name is imported on first use, so ``import centripush`` itself is quick.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from centripush._lazy import lazy_getattr
 
 if TYPE_CHECKING:  # the names below are imported on first use (start-up time): __getattr__
     from centripush.design.case import CaseError, bundled_case, case_from_dict, load_case
-    from centripush.design.figures import robot_figure
+    from centripush.design.figures import model_figure, robot_figure
     from centripush.design.identification_report import write_identification
     from centripush.design.planar_case import bundled_planar_case, load_any_case
     from centripush.design.report import write_case_report as write_report
@@ -67,6 +67,7 @@ _EXPORTS: dict[str, tuple[str, str]] = {
     "bundled_case": ("centripush.design.case", "bundled_case"),
     "case_from_dict": ("centripush.design.case", "case_from_dict"),
     "load_case": ("centripush.design.case", "load_case"),
+    "model_figure": ("centripush.design.figures", "model_figure"),
     "robot_figure": ("centripush.design.figures", "robot_figure"),
     "write_identification": ("centripush.design.identification_report", "write_identification"),
     "bundled_planar_case": ("centripush.design.planar_case", "bundled_planar_case"),
@@ -159,6 +160,7 @@ __all__ = [
     "load_case",
     "load_study",
     "load_trace",
+    "model_figure",
     "optimise",
     "optimise_robust",
     "periodic_orbit",
