@@ -79,6 +79,9 @@ class RunLog:
     t_final: float = 0.0
     z_final: np.ndarray = field(default_factory=lambda: np.zeros(NZ))
     modes_final: Modes | None = None
+    #: (t, z, contact) as :meth:`arrays` returns them, when the run wrote them in one
+    #: piece (:func:`run`: the blocks are then views of these)
+    flat: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def add(self, t: np.ndarray, z: np.ndarray, contact: bool) -> None:
         if len(t):
@@ -91,6 +94,8 @@ class RunLog:
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(t, z, contact) of all samples, in time order (event instants twice)."""
+        if self.flat is not None:
+            return self.flat
         if not self.t_blocks:
             return np.zeros(0), np.zeros((0, NZ)), np.zeros(0, dtype=bool)
         sizes = [len(b) for b in self.t_blocks]
@@ -282,12 +287,13 @@ def _log_of(
             log.t_blocks.append(t[a:b])
             log.z_blocks.append(zz[a:b])
             log.c_blocks.append(bool(c[a]))
+    log.flat = (t, zz, c)
     modes = tab.modes
     names = kernel.KIND_NAMES
-    ev_t, ev_k, ev_b, ev_a = ev
+    ev_t, ev_k, ev_b, ev_a = (a[:nev].tolist() for a in ev)
     log.events = [
-        Event(ev_t[i], names[int(ev_k[i])], modes[int(ev_b[i])], modes[int(ev_a[i])])
-        for i in range(nev)
+        Event(ti, names[k], modes[b], modes[a])
+        for ti, k, b, a in zip(ev_t, ev_k, ev_b, ev_a, strict=True)
     ]
     log.seg_t0 = seg[0][:nseg].tolist()
     log.seg_t1 = seg[1][:nseg].tolist()

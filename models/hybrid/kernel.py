@@ -39,6 +39,7 @@ __all__ = [
     "march",
     "mode_id",
     "mode_of_id",
+    "tau_crossing",
 ]
 
 NZ = 8
@@ -690,3 +691,87 @@ def march(
         if counts[_C_EV] >= max_events:
             return STALLED
     return DONE
+
+
+# -- post-processing: the time constant's window scan ------------------------------------
+@njit(cache=True)
+def _hermite_integral(t, ifc, fc, j, when):
+    """∫F_c dt at ``when`` in the sample interval [t_j, t_j+1] (cubic Hermite, I' = F_c):
+    :func:`.steady.integral_at` once the interval is known."""
+    t0, t1 = t[j], t[j + 1]
+    if t1 <= t0 or when <= t0:
+        return ifc[j]
+    if when >= t1:
+        return ifc[j + 1]
+    h = t1 - t0
+    s = (when - t0) / h
+    s2 = s * s
+    s3 = s2 * s
+    return (
+        (2 * s3 - 3 * s2 + 1) * ifc[j]
+        + (s3 - 2 * s2 + s) * (fc[j] * h)
+        + (-2 * s3 + 3 * s2) * ifc[j + 1]
+        + (s3 - s2) * (fc[j + 1] * h)
+    )
+
+
+@njit(cache=True)
+def _interval(t, when):
+    """The sample interval of ``when``: searchsorted(side="right") − 1, clipped."""
+    j = np.searchsorted(t, when, side="right") - 1
+    return min(max(j, 0), t.shape[0] - 2)
+
+
+@njit(cache=True)
+def _centred_mean(t, ifc, fc, tt, half, period):
+    hi = _hermite_integral(t, ifc, fc, _interval(t, tt + half), tt + half)
+    lo = 0.0
+    if tt - half > t[0]:
+        lo = _hermite_integral(t, ifc, fc, _interval(t, tt - half), tt - half)
+    return (hi - lo) / period
+
+
+@njit(cache=True)
+def tau_crossing(t, ifc, fc, first, target, period):
+    """The first time ≥ ``first`` at which the centred one-period mean of F_c reaches
+    ``target`` (s; NaN if it never does before t_end − T/2): the scan on the sample
+    times of :func:`.steady.time_constant_reference` stopped at the first sample above,
+    then its bisection.  The two window edges walk forward with the scan (no search per
+    sample), so the cost is that of the samples up to the crossing."""
+    n = t.shape[0]
+    half = 0.5 * period
+    t_last = t[n - 1] - half
+    j_hi = 0
+    j_lo = 0
+    prev = math.nan
+    for i in range(n):
+        ts = t[i]
+        if ts < first:
+            continue
+        if ts > t_last:
+            return math.nan
+        w = ts + half
+        while j_hi + 1 < n and t[j_hi + 1] <= w:
+            j_hi += 1
+        hi = _hermite_integral(t, ifc, fc, min(j_hi, n - 2), w)
+        lo = 0.0
+        if ts - half > t[0]:
+            w = ts - half
+            while j_lo + 1 < n and t[j_lo + 1] <= w:
+                j_lo += 1
+            lo = _hermite_integral(t, ifc, fc, min(j_lo, n - 2), w)
+        if (hi - lo) / period >= target:
+            if math.isnan(prev):
+                return ts
+            a, b = prev, ts
+            for _ in range(60):
+                mid = 0.5 * (a + b)
+                if _centred_mean(t, ifc, fc, mid, half, period) >= target:
+                    b = mid
+                else:
+                    a = mid
+                if b - a < 1e-12 * period:
+                    break
+            return b
+        prev = ts
+    return math.nan

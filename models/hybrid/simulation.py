@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections import OrderedDict
 from collections.abc import Callable
 
 import numpy as np
@@ -98,7 +99,7 @@ def simulate(
     require_case(case)
     if not (is_number(rtol) and math.isfinite(rtol) and 0 < rtol < 1):
         raise ValueError(f"rtol: must lie in (0, 1), got {rtol!r}")
-    sys = System(case)
+    sys = _system(case)
     z0, m0 = initial_state(case, sys)
     T = case.period
     window = STEADY_PERIODS * T
@@ -163,6 +164,27 @@ def simulate(
             result = dataclasses.replace(result, steady_reached=reached)
         return result
     return _result(case, sys, logs, record)
+
+
+#: the systems (mode data, compiled slot tables) of the last cases simulated, newest last
+_SYSTEMS: OrderedDict[Case, System] = OrderedDict()
+SYSTEM_CACHE_SIZE = 8
+
+
+def _system(case: Case) -> System:
+    """The :class:`System` of ``case``, reused when the same case (equal in every field)
+    is simulated again: its per-mode propagator data and the kernel's slot tables are
+    built once (they depend on the case alone; a run only fills them lazily)."""
+    try:
+        sys = _SYSTEMS.pop(case)
+    except KeyError:
+        sys = System(case)
+    except TypeError:  # an unhashable case (a field that is a list): no reuse
+        return System(case)
+    _SYSTEMS[case] = sys
+    while len(_SYSTEMS) > SYSTEM_CACHE_SIZE:
+        _SYSTEMS.popitem(last=False)
+    return sys
 
 
 def _merge(logs: list[RunLog]) -> tuple[np.ndarray, np.ndarray, np.ndarray, RunLog]:

@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from centripush.models.conventions import TAU_FRACTION
+from centripush.models.hybrid import kernel
 from centripush.models.hybrid.modes import IFC
 
 __all__ = [
@@ -38,6 +39,7 @@ __all__ = [
     "steady_window_test",
     "steady_windows",
     "time_constant",
+    "time_constant_reference",
 ]
 
 #: number of periods of the steady window (docs/model.md §8)
@@ -129,7 +131,23 @@ def slow_approach(t: np.ndarray, z: np.ndarray, c: np.ndarray, t_end: float, win
 def time_constant(
     t: np.ndarray, z: np.ndarray, fc: np.ndarray, first: float, mean: float, period: float
 ) -> float | None:
-    """First t with (1/T)∫_{t−T/2}^{t+T/2} F_c = TAU_FRACTION F̄, minus the first-contact time."""
+    """First t with (1/T)∫_{t−T/2}^{t+T/2} F_c = TAU_FRACTION F̄, minus the first-contact time.
+
+    :func:`time_constant_reference` compiled (:func:`.kernel.tau_crossing`): the scan
+    stops at the first sample above the target, its window edges walk with it."""
+    if len(t) < 2:
+        return None
+    ifc = np.ascontiguousarray(z[:, IFC])
+    hit = kernel.tau_crossing(t, ifc, np.ascontiguousarray(fc), first, TAU_FRACTION * mean, period)
+    return None if math.isnan(hit) else float(hit - first)
+
+
+def time_constant_reference(
+    t: np.ndarray, z: np.ndarray, fc: np.ndarray, first: float, mean: float, period: float
+) -> float | None:
+    """:func:`time_constant` in numpy (the test oracle): a vectorised scan of the
+    centred one-period mean on every sample time after first contact, then bisection
+    between the last sample below the target and the first above."""
     target = TAU_FRACTION * mean
     half = 0.5 * period
 
