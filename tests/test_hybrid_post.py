@@ -4,8 +4,8 @@ The compiled time-constant scan (steady.time_constant, kernel.tau_crossing) agai
 numpy implementation it replaced (steady.time_constant_reference, kept as the oracle):
 the same crossing to rounding on runs with attached pushes, detaching tips and impulse
 trains, stick phases, crossings at the first sample (pushes that settle within one
-period) and targets never reached.  The reuse of a case's System by ``simulate`` and
-the samples written in one piece by the compiled run change no number.
+period) and targets never reached.  The reuse of a case's System by ``simulate`` changes
+no number.
 """
 
 from __future__ import annotations
@@ -121,17 +121,3 @@ def test_reused_system_changes_no_number() -> None:
     for i in range(simulation.SYSTEM_CACHE_SIZE + 3):
         simulate(_variant("stiff-pin-table1", 1.0 + 0.01 * i), 0.01)
     assert len(simulation._SYSTEMS) == simulation.SYSTEM_CACHE_SIZE
-
-
-def test_flat_samples_are_the_blocks() -> None:
-    # the compiled run hands its samples over in one piece; the per-contact blocks are
-    # views of them and concatenate to the same arrays
-    case = load_case(bundled_case("stiff-pin-table1"))
-    sys = System(case)
-    z0, m0 = initial_state(case, sys)
-    log = engine.run(sys, z0, m0, 0.05)
-    t, z, c = log.arrays()
-    log.flat = None
-    tb, zb, cb = log.arrays()
-    assert len(log.t_blocks) > 2
-    assert np.array_equal(t, tb) and np.array_equal(z, zb) and np.array_equal(c, cb)

@@ -63,7 +63,8 @@ COUNT_KEYS = (
 
 @dataclass
 class RunLog:
-    """Raw output of :func:`run`: samples (in blocks), events, segments and counts."""
+    """Raw output of :func:`run`: samples (in one piece, :attr:`flat`; in blocks from
+    :func:`run_reference`), events, segments and counts."""
 
     t_blocks: list[np.ndarray] = field(default_factory=list)
     z_blocks: list[np.ndarray] = field(default_factory=list)
@@ -80,7 +81,7 @@ class RunLog:
     z_final: np.ndarray = field(default_factory=lambda: np.zeros(NZ))
     modes_final: Modes | None = None
     #: (t, z, contact) as :meth:`arrays` returns them, when the run wrote them in one
-    #: piece (:func:`run`: the blocks are then views of these)
+    #: piece (:func:`run`; the blocks are then empty)
     flat: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def add(self, t: np.ndarray, z: np.ndarray, contact: bool) -> None:
@@ -218,7 +219,9 @@ def run(
     st_i[0] = kernel.mode_id(modes0.platform, modes0.object, modes0.contact)
     counts = np.zeros(len(COUNT_KEYS), dtype=np.int64)
     cap_s = 1024 + 2 * int(max(t_end - t0, 0.0) / sys.period * sys.steps_per_period)
-    cap_e = 256
+    # about four events a period (platform stops and unsticks, contact on and off): the
+    # event buffer grows (a rollback and re-run of one segment) only past that
+    cap_e = 256 + 4 * int(max(t_end - t0, 0.0) / sys.period)
     out_t, out_z, out_c = np.empty(cap_s), np.empty((cap_s, NZ)), np.empty(cap_s, dtype=np.bool_)
     seg = (np.empty(cap_e), np.empty(cap_e), np.empty(cap_e, dtype=np.int64), np.empty((cap_e, NZ)))
     ev = (
@@ -280,14 +283,7 @@ def _log_of(
     log = RunLog()
     ns, nseg, nev = int(st_i[3]), int(st_i[4]), int(st_i[5])
     t, zz, c = out[0][:ns], out[1][:ns], out[2][:ns]
-    if ns:
-        # blocks of equal contact flag (RunLog.arrays repeats the flag per block)
-        cuts = np.flatnonzero(c[1:] != c[:-1]) + 1
-        for a, b in zip(np.r_[0, cuts], np.r_[cuts, ns], strict=True):
-            log.t_blocks.append(t[a:b])
-            log.z_blocks.append(zz[a:b])
-            log.c_blocks.append(bool(c[a]))
-    log.flat = (t, zz, c)
+    log.flat = (t, zz, c)  # in one piece: no blocks (RunLog.arrays returns these)
     modes = tab.modes
     names = kernel.KIND_NAMES
     ev_t, ev_k, ev_b, ev_a = (a[:nev].tolist() for a in ev)
