@@ -17,11 +17,18 @@ free platform (the object out of reach).  The reference is ``centripush.models.h
 at rtol = 1e-12 (its convergence is checked in ``tests/test_hybrid.py``).  For each
 method and tolerance the script prints the largest relative metric error against the
 reference and the best wall time, then for every peer run the speed ratio of our
-fastest run that is at least as accurate, and the smallest such ratio per case; the
+fastest run that is at least as accurate (ours at rtol 1e-6, 1e-9, 1e-11), and the
+smallest such ratio per case; the
 first simulation in a fresh interpreter (the compiled kernel loaded from its cache) is
 timed too.  Everything goes to its section of ``benchmarks/RESULTS.md``.
 
-Run: ``.venv/bin/python benchmarks/bench_hybrid.py``
+Our side is ``cp.simulate`` as a user calls it (time series recorded, the steady
+metrics and τ included), timed with the case's mode data reused (the same case again)
+and built anew (a new case each call).  The whole comparison runs ``--rounds`` times
+(default 3, peers included; the machine is shared) and the summary gives each round's
+smallest ratio, the best and the median, with the load average.
+
+Run: ``.venv/bin/python benchmarks/bench_hybrid.py [--rounds N] [--cases a,b]``
 """
 
 from __future__ import annotations
@@ -40,8 +47,9 @@ import numpy as np
 from _results import Section
 from scipy.integrate import solve_ivp
 
+import centripush as cp
 from centripush.design.case import bundled_case, load_case
-from centripush.models.hybrid import simulate
+from centripush.models.hybrid import simulation
 from centripush.models.parameters import Case, G
 
 _TRACE = False
@@ -311,7 +319,9 @@ def peer_simulate(case: Case, duration: float, rtol: float, method: str = "Radau
 
 # -- comparison ----------------------------------------------------------------------------
 def ours(case: Case, duration: float, rtol: float) -> Metrics:
-    r = simulate(case, duration, rtol=rtol, record=False)
+    """``cp.simulate`` as a user calls it (the time series recorded), its metrics: the
+    post-processing (steady window, τ, result) is in the time."""
+    r = cp.simulate(case, duration, rtol=rtol)
     s = r.steady
     return Metrics(
         peak=r.peak_contact_force,
@@ -322,6 +332,13 @@ def ours(case: Case, duration: float, rtol: float) -> Metrics:
         x_object=r.object_displacement,
         x_platform=r.platform_displacement,
     )
+
+
+def ours_new_case(case: Case, duration: float, rtol: float) -> Metrics:
+    """:func:`ours` on a case not simulated before: ``simulate`` keeps the mode data of
+    recent cases, forgotten here, so the time includes building them (a sweep)."""
+    simulation._SYSTEMS.clear()
+    return ours(case, duration, rtol)
 
 
 def error(m: Metrics, ref: Metrics) -> float:
@@ -357,6 +374,8 @@ def timed(fn, *args, budget: float = 1.0):  # type: ignore[no-untyped-def]
 
 
 Row = tuple[str, float, float, float, int]  # method, rtol, max rel error, wall [s], episodes
+#: our tolerances (the reference is 1e-12; the cost hardly depends on rtol)
+OUR_RTOLS = (1e-6, 1e-9, 1e-11)
 
 
 def _fastest_within(runs: list[Row], error_max: float) -> Row | None:
@@ -371,19 +390,23 @@ SLOW_PEERS = ("Radau", "BDF")
 
 
 def bench(
-    label: str, case: Case, duration: float, methods: tuple[str, ...], section: Section
-) -> float | None:
+    label: str, case: Case, duration: float, methods: tuple[str, ...], section: Section | None
+) -> tuple[float | None, float | None]:
     """One case: the reference, our runs, every peer method at every tolerance; the
     smallest speed ratio over the peer runs at equal or better accuracy (None if no run
-    of ours is as accurate as a peer run)."""
+    of ours is as accurate as a peer run), with the case's mode data reused (the same
+    case simulated again) and built anew (a new case each call).  ``section``: where the
+    tables go (None: printed only)."""
     ours(case, duration, 1e-9)  # the compiled kernel loaded (or compiled) before timing
     ref, t_ref = timed(ours, case, duration, 1e-12)
     print(f"\n== {label}, {duration} s ==  reference: models.hybrid rtol=1e-12 ({t_ref:.4f} s)")
     print(f"   peak {ref.peak:.6e} N, episodes {ref.episodes}, x_M {ref.x_platform:.6e} m")
     rows: list[Row] = []
-    for rtol in (1e-6, 1e-9):
+    new_case: dict[float, float] = {}  # rtol -> wall [s] of a new case
+    for rtol in OUR_RTOLS:
         m, dt = timed(ours, case, duration, rtol)
         rows.append(("centripush", rtol, error(m, ref), dt, m.episodes))
+        new_case[rtol] = timed(ours_new_case, case, duration, rtol)[1]
     failures: list[str] = []
     for method in methods:
         for rtol in PEER_RTOLS[:2] if method in SLOW_PEERS else PEER_RTOLS:
@@ -394,25 +417,37 @@ def bench(
                 failures.append(f"- solve_ivp {method} rtol={rtol:.0e}: FAILED: {exc}")
                 continue
             rows.append((f"solve_ivp {method}", rtol, error(m, ref), dt, m.episodes))
-    section.heading(f"{label}, {duration} s")
-    section.note(f"reference: centripush.models.hybrid at rtol = 1e-12, {t_ref:.4f} s")
-    section.table(
-        ["method", "rtol", "max rel error", "wall s", "contact episodes"],
-        [[meth, f"{rtol:.0e}", f"{err:.3e}", dt, ep] for meth, rtol, err, dt, ep in rows],
-    )
-    for line in failures:
-        section.note(line)
+    load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
+    if section is not None:
+        section.heading(f"{label}, {duration} s")
+        section.note(
+            f"reference: centripush.models.hybrid at rtol = 1e-12, {t_ref:.4f} s; "
+            f"load average {load} (1, 5, 15 min) after the case"
+        )
+        section.table(
+            ["method", "rtol", "max rel error", "wall s", "new case wall s", "contact episodes"],
+            [
+                [meth, f"{rtol:.0e}", f"{err:.3e}", dt, new_case.get(rtol, ""), ep]
+                if meth == "centripush"
+                else [meth, f"{rtol:.0e}", f"{err:.3e}", dt, "", ep]
+                for meth, rtol, err, dt, ep in rows
+            ],
+        )
+        for line in failures:
+            section.note(line)
     print(f"   {'method':<18} {'rtol':>8} {'max rel err':>12} {'wall [s]':>9} {'episodes':>8}")
     for meth, rtol, err, dt, ep in rows:
         print(f"   {meth:<18} {rtol:8.0e} {err:12.3e} {dt:9.4f} {ep:8d}")
 
     def say(line: str) -> None:
         print(line)
-        section.note(f"- {line.strip()}")
+        if section is not None:
+            section.note(f"- {line.strip()}")
 
     mine = [r for r in rows if r[0] == "centripush"]
     peers = [r for r in rows if r[0].startswith("solve_ivp")]
     worst: float | None = None
+    worst_new: float | None = None
     for p in peers:
         # at the accuracy of each peer run: our fastest run that is at least as accurate
         o = _fastest_within(mine, p[2])
@@ -421,13 +456,19 @@ def bench(
             continue
         ratio = p[3] / o[3]
         worst = ratio if worst is None else min(worst, ratio)
+        ratio_new = p[3] / new_case[o[1]]
+        worst_new = ratio_new if worst_new is None else min(worst_new, ratio_new)
         say(
             f"   at {p[0]} rtol={p[1]:.0e} accuracy ({p[2]:.1e}): centripush rtol={o[1]:.0e} "
-            f"({o[2]:.1e}) is {ratio:.1f}x faster ({o[3] * 1e3:.2f} ms vs {p[3] * 1e3:.0f} ms)"
+            f"({o[2]:.1e}) is {ratio:.1f}x faster ({o[3] * 1e3:.2f} ms vs {p[3] * 1e3:.0f} ms; "
+            f"new case {ratio_new:.1f}x, {new_case[o[1]] * 1e3:.2f} ms)"
         )
     if worst is not None:
-        say(f"   smallest ratio at equal or better accuracy, over every peer run: {worst:.1f}x")
-    return worst
+        say(
+            f"   smallest ratio at equal or better accuracy, over every peer run: {worst:.1f}x "
+            f"(a new case each call: {worst_new:.1f}x)"
+        )
+    return worst, worst_new
 
 
 def _free(case: Case) -> Case:
@@ -463,14 +504,57 @@ if __name__ == "__main__":
         ("Table 1 impact approach (stiff-pin-table1)", "stiff-pin-table1", 0.1, stiff, False),
         ("free platform (paper-platform, object out of reach)", "paper-platform", 1.0, every, True),
     ]  # fmt: skip
-    worst: dict[str, float | None] = {}
-    for label, name, duration, methods, free in cases:
-        case = load_case(bundled_case(name))
-        worst[label] = bench(label, _free(case) if free else case, duration, methods, results)
+    rounds = int(sys.argv[sys.argv.index("--rounds") + 1]) if "--rounds" in sys.argv else 3
+    if "--cases" in sys.argv:  # a subset (bundled case names, comma-separated)
+        keep = sys.argv[sys.argv.index("--cases") + 1].split(",")
+        cases = [c for c in cases if c[1] in keep]
+    # every round runs every case again, peers included (the machine is shared: the best
+    # and the median over the rounds are reported); the tables are the last round's
+    ratios: dict[str, list[tuple[float | None, float | None]]] = {c[0]: [] for c in cases}
+    loads: list[str] = []
+    for r in range(rounds):
+        print(f"\n######## round {r + 1} of {rounds}")
+        for label, name, duration, methods, free in cases:
+            case = load_case(bundled_case(name))
+            section = results if r == rounds - 1 else None
+            ratios[label].append(
+                bench(label, _free(case) if free else case, duration, methods, section)
+            )
+        loads.append(", ".join(f"{x:.1f}" for x in os.getloadavg()))
+
+    def cell(v: float | None) -> str:
+        return "n/a" if v is None else f"{v:.0f}x"
+
+    def stats(vs: list[float | None]) -> tuple[str, str]:
+        ok = [v for v in vs if v is not None]
+        return (cell(max(ok)), cell(float(np.median(ok)))) if ok else ("n/a", "n/a")
+
     results.heading("Summary")
+    results.note(
+        f"{rounds} rounds (every case and peer run again); load average (1, 5, 15 min) "
+        f"after each round: {'; '.join(loads)} (2 cores, shared).  Ratio: the smallest, "
+        "over every scipy run, of its wall time over that of our fastest run at equal or "
+        "better accuracy, through ``cp.simulate`` (time series recorded, steady metrics "
+        "and τ included); new case: our time with the case's mode data built anew each call."
+    )
     results.table(
-        ["case", "smallest ratio to any scipy method at equal or better accuracy"],
-        [[k, "n/a" if v is None else f"{v:.1f}x"] for k, v in worst.items()],
+        [
+            "case",
+            *[f"round {r + 1}" for r in range(rounds)],
+            "best",
+            "median",
+            "new case: best",
+            "new case: median",
+        ],
+        [
+            [
+                label,
+                *[cell(w) for w, _ in vs],
+                *stats([w for w, _ in vs]),
+                *stats([n for _, n in vs]),
+            ]
+            for label, vs in ratios.items()
+        ],
     )
     cached = first_call()
     with tempfile.TemporaryDirectory() as empty:
