@@ -220,7 +220,6 @@ def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> Simula
     t_end = log.t_final
     phi = z @ sys.row_phi
     fc = np.where(c, np.maximum(phi, 0.0), 0.0)
-    delta = z[:, XM] - z[:, XO]
     ons = [float(e.time) for e in log.events if e.kind == "contact_on"]
     first = ons[0] if ons else None
     liftoff = log.status == "liftoff"
@@ -230,13 +229,14 @@ def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> Simula
     tau_below: float | None = None
     if first is not None and log.status == SimulationStatus.OK and t_end - window >= first:
         # exact samples exist at t_end − window (a forced time of the run)
-        w = t >= t_end - window * (1 + 1e-12)
+        # the window's samples: the tail of the (sorted) sample times
+        w = slice(int(np.searchsorted(t, t_end - window * (1 + 1e-12), side="left")), None)
         i_a = integral_at(t, z, fc, t_end - window)
         mean = (float(z[-1, IFC]) - i_a) / window
         i_b = integral_at(t, z, fc, t_end - 2 * window) if t_end - 2 * window >= 0 else 0.0
         before = (i_a - i_b) / window
         fmin, fmax = float(fc[w].min()), float(fc[w].max())
-        dmin = float(delta[w].min())
+        dmin = float((z[w, XM] - z[w, XO]).min())
         steady = SteadyMetrics(
             mean_force=mean,
             ripple=fmax - fmin,
