@@ -49,6 +49,7 @@ from centripush.models.hybrid.modes import (
 __all__ = ["COUNT_KEYS", "RunLog", "run", "run_reference"]
 
 #: the counters of a run, in the order of the compiled kernel's counter array
+#: ("grid_points": the grid points marched, up to the first sign change in each chunk)
 COUNT_KEYS = (
     "segments",
     "events",
@@ -501,7 +502,6 @@ def _advance(
             zbuf[1] = d.prop(zc, remaining)(remaining)
             tbuf[1] = remaining
         zs, taus = zbuf[1 : npts + 1], tbuf[1 : npts + 1]
-        log.counts["grid_points"] += npts
         # bodies at rest keep their position exactly (no rounding drift through expm)
         if stick_p:
             zs[:, XM], zs[:, VM] = zc[XM], 0.0
@@ -514,6 +514,11 @@ def _advance(
             # (min-reductions: cheaper than building and reducing boolean masks)
             hit = bool(g.min() < 0)
             first = int((g.min(axis=1) < 0).argmax()) if hit else npts
+            # the points up to the first sign change (those the compiled march computes)
+            log.counts["grid_points"] += min(first + 1, npts)
+        else:
+            log.counts["grid_points"] += npts
+        if na:
             # Hermite check for dips between grid points: slope down, then up
             upto = min(first + 1, npts)  # the intervals up to the first sign change
             turning = bool(np.minimum(gbuf[:upto, 2 * na :], right[:upto, na : 2 * na]).max() > 0)

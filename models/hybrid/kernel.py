@@ -404,48 +404,53 @@ def march(
                 nfull = min(n, int(remaining / h))
                 for k in range(NZ):
                     zbuf[0, k] = zz[k]
+                partial = False  # the chunk ends with a partial step to t_stop
                 if nfull >= 1:
-                    for j in range(nfull):
-                        for r in range(NZ):
-                            s = 0.0
-                            for k in range(NZ):
-                                s += powers[mid, j, r, k] * zz[k]
-                            zbuf[j + 1, r] = s
-                        tbuf[j + 1] = taus[mid, j]
                     npts = nfull
                     if nfull < n and remaining - nfull * h > 1e-13 * h:
                         npts += 1
-                        _prop(trm, nrm, sc, zz, remaining, remaining, zt)
-                        for k in range(NZ):
-                            zbuf[npts, k] = zt[k]
-                        tbuf[npts] = remaining
+                        partial = True
                 else:
                     npts = 1
-                    _prop(trm, nrm, sc, zz, remaining, remaining, zt)
-                    for k in range(NZ):
-                        zbuf[1, k] = zt[k]
-                    tbuf[1] = remaining
-                counts[_C_GRID] += npts
+                    partial = True
                 if ns + npts + 2 > cap_s:
                     overflow = True
                     break
+                # the chunk's points one by one (each from the chunk's left end: the same
+                # products as all at once), up to the first with an event function on
+                # the wrong side: the points past it are never read
+                located = False
+                first = npts
                 for j in range(1, npts + 1):
+                    if partial and j == npts:
+                        _prop(trm, nrm, sc, zz, remaining, remaining, zt)
+                        for k in range(NZ):
+                            zbuf[j, k] = zt[k]
+                        tbuf[j] = remaining
+                    else:
+                        for r in range(NZ):
+                            s = 0.0
+                            for k in range(NZ):
+                                s += powers[mid, j - 1, r, k] * zz[k]
+                            zbuf[j, r] = s
+                        tbuf[j] = taus[mid, j - 1]
                     if stick_p:
                         zbuf[j, XM] = zz[XM]
                         zbuf[j, VM] = 0.0
                     if rest_o:
                         zbuf[j, XO] = zz[XO]
                         zbuf[j, VO] = 0.0
-                located = False
+                    for a in range(na):
+                        i = aidx[a]
+                        gb[j, a] = _dot(rw[i], zbuf[j]) * sgn[i]
+                        dgb[j, a] = _dot(drw[i], zbuf[j]) * sgn[i]
+                        if gb[j, a] < 0 and first == npts:
+                            first = j - 1
+                    if first < npts:
+                        npts = j  # = first + 1
+                        break
+                counts[_C_GRID] += npts
                 if na:
-                    first = npts
-                    for j in range(1, npts + 1):
-                        for a in range(na):
-                            i = aidx[a]
-                            gb[j, a] = _dot(rw[i], zbuf[j]) * sgn[i]
-                            dgb[j, a] = _dot(drw[i], zbuf[j]) * sgn[i]
-                            if gb[j, a] < 0 and first == npts:
-                                first = j - 1
                     hit = first < npts
                     upto = min(first + 1, npts)
                     turning = False
