@@ -49,6 +49,7 @@ from centripush.models.hybrid.modes import (
 __all__ = ["COUNT_KEYS", "RunLog", "run", "run_reference"]
 
 #: the counters of a run, in the order of the compiled kernel's counter array
+#: ("grid_points": the grid points marched, up to the first sign change in each chunk)
 COUNT_KEYS = (
     "segments",
     "events",
@@ -63,7 +64,8 @@ COUNT_KEYS = (
 
 @dataclass
 class RunLog:
-    """Raw output of :func:`run`: samples (in blocks), events, segments and counts."""
+    """Raw output of :func:`run`: samples (in one piece, :attr:`flat`; in blocks from
+    :func:`run_reference`), events, segments and counts."""
 
     t_blocks: list[np.ndarray] = field(default_factory=list)
     z_blocks: list[np.ndarray] = field(default_factory=list)
@@ -79,6 +81,9 @@ class RunLog:
     t_final: float = 0.0
     z_final: np.ndarray = field(default_factory=lambda: np.zeros(NZ))
     modes_final: Modes | None = None
+    #: (t, z, contact) as :meth:`arrays` returns them, when the run wrote them in one
+    #: piece (:func:`run`; the blocks are then empty)
+    flat: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def add(self, t: np.ndarray, z: np.ndarray, contact: bool) -> None:
         if len(t):
@@ -91,6 +96,8 @@ class RunLog:
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(t, z, contact) of all samples, in time order (event instants twice)."""
+        if self.flat is not None:
+            return self.flat
         if not self.t_blocks:
             return np.zeros(0), np.zeros((0, NZ)), np.zeros(0, dtype=bool)
         sizes = [len(b) for b in self.t_blocks]
@@ -213,7 +220,9 @@ def run(
     st_i[0] = kernel.mode_id(modes0.platform, modes0.object, modes0.contact)
     counts = np.zeros(len(COUNT_KEYS), dtype=np.int64)
     cap_s = 1024 + 2 * int(max(t_end - t0, 0.0) / sys.period * sys.steps_per_period)
-    cap_e = 256
+    # about four events a period (platform stops and unsticks, contact on and off): the
+    # event buffer grows (a rollback and re-run of one segment) only past that
+    cap_e = 256 + 4 * int(max(t_end - t0, 0.0) / sys.period)
     out_t, out_z, out_c = np.empty(cap_s), np.empty((cap_s, NZ)), np.empty(cap_s, dtype=np.bool_)
     seg = (np.empty(cap_e), np.empty(cap_e), np.empty(cap_e, dtype=np.int64), np.empty((cap_e, NZ)))
     ev = (
@@ -275,19 +284,13 @@ def _log_of(
     log = RunLog()
     ns, nseg, nev = int(st_i[3]), int(st_i[4]), int(st_i[5])
     t, zz, c = out[0][:ns], out[1][:ns], out[2][:ns]
-    if ns:
-        # blocks of equal contact flag (RunLog.arrays repeats the flag per block)
-        cuts = np.flatnonzero(c[1:] != c[:-1]) + 1
-        for a, b in zip(np.r_[0, cuts], np.r_[cuts, ns], strict=True):
-            log.t_blocks.append(t[a:b])
-            log.z_blocks.append(zz[a:b])
-            log.c_blocks.append(bool(c[a]))
+    log.flat = (t, zz, c)  # in one piece: no blocks (RunLog.arrays returns these)
     modes = tab.modes
     names = kernel.KIND_NAMES
-    ev_t, ev_k, ev_b, ev_a = ev
+    ev_t, ev_k, ev_b, ev_a = (a[:nev].tolist() for a in ev)
     log.events = [
-        Event(ev_t[i], names[int(ev_k[i])], modes[int(ev_b[i])], modes[int(ev_a[i])])
-        for i in range(nev)
+        Event(ti, names[k], modes[b], modes[a])
+        for ti, k, b, a in zip(ev_t, ev_k, ev_b, ev_a, strict=True)
     ]
     log.seg_t0 = seg[0][:nseg].tolist()
     log.seg_t1 = seg[1][:nseg].tolist()
@@ -499,7 +502,6 @@ def _advance(
             zbuf[1] = d.prop(zc, remaining)(remaining)
             tbuf[1] = remaining
         zs, taus = zbuf[1 : npts + 1], tbuf[1 : npts + 1]
-        log.counts["grid_points"] += npts
         # bodies at rest keep their position exactly (no rounding drift through expm)
         if stick_p:
             zs[:, XM], zs[:, VM] = zc[XM], 0.0
@@ -512,6 +514,11 @@ def _advance(
             # (min-reductions: cheaper than building and reducing boolean masks)
             hit = bool(g.min() < 0)
             first = int((g.min(axis=1) < 0).argmax()) if hit else npts
+            # the points up to the first sign change (those the compiled march computes)
+            log.counts["grid_points"] += min(first + 1, npts)
+        else:
+            log.counts["grid_points"] += npts
+        if na:
             # Hermite check for dips between grid points: slope down, then up
             upto = min(first + 1, npts)  # the intervals up to the first sign change
             turning = bool(np.minimum(gbuf[:upto, 2 * na :], right[:upto, na : 2 * na]).max() > 0)

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections import OrderedDict
 from collections.abc import Callable
 
 import numpy as np
@@ -98,7 +99,7 @@ def simulate(
     require_case(case)
     if not (is_number(rtol) and math.isfinite(rtol) and 0 < rtol < 1):
         raise ValueError(f"rtol: must lie in (0, 1), got {rtol!r}")
-    sys = System(case)
+    sys = _system(case)
     z0, m0 = initial_state(case, sys)
     T = case.period
     window = STEADY_PERIODS * T
@@ -165,6 +166,27 @@ def simulate(
     return _result(case, sys, logs, record)
 
 
+#: the systems (mode data, compiled slot tables) of the last cases simulated, newest last
+_SYSTEMS: OrderedDict[Case, System] = OrderedDict()
+SYSTEM_CACHE_SIZE = 8
+
+
+def _system(case: Case) -> System:
+    """The :class:`System` of ``case``, reused when the same case (equal in every field)
+    is simulated again: its per-mode propagator data and the kernel's slot tables are
+    built once (they depend on the case alone; a run only fills them lazily)."""
+    try:
+        sys = _SYSTEMS.pop(case)
+    except KeyError:
+        sys = System(case)
+    except TypeError:  # an unhashable case (a field that is a list): no reuse
+        return System(case)
+    _SYSTEMS[case] = sys
+    while len(_SYSTEMS) > SYSTEM_CACHE_SIZE:
+        _SYSTEMS.popitem(last=False)
+    return sys
+
+
 def _merge(logs: list[RunLog]) -> tuple[np.ndarray, np.ndarray, np.ndarray, RunLog]:
     if len(logs) == 1:
         t, z, c = logs[0].arrays()
@@ -198,7 +220,6 @@ def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> Simula
     t_end = log.t_final
     phi = z @ sys.row_phi
     fc = np.where(c, np.maximum(phi, 0.0), 0.0)
-    delta = z[:, XM] - z[:, XO]
     ons = [float(e.time) for e in log.events if e.kind == "contact_on"]
     first = ons[0] if ons else None
     liftoff = log.status == "liftoff"
@@ -208,13 +229,14 @@ def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> Simula
     tau_below: float | None = None
     if first is not None and log.status == SimulationStatus.OK and t_end - window >= first:
         # exact samples exist at t_end − window (a forced time of the run)
-        w = t >= t_end - window * (1 + 1e-12)
+        # the window's samples: the tail of the (sorted) sample times
+        w = slice(int(np.searchsorted(t, t_end - window * (1 + 1e-12), side="left")), None)
         i_a = integral_at(t, z, fc, t_end - window)
         mean = (float(z[-1, IFC]) - i_a) / window
         i_b = integral_at(t, z, fc, t_end - 2 * window) if t_end - 2 * window >= 0 else 0.0
         before = (i_a - i_b) / window
         fmin, fmax = float(fc[w].min()), float(fc[w].max())
-        dmin = float(delta[w].min())
+        dmin = float((z[w, XM] - z[w, XO]).min())
         steady = SteadyMetrics(
             mean_force=mean,
             ripple=fmax - fmin,
