@@ -283,3 +283,24 @@ def test_prediction_matches_the_scatter_of_identify_over_noise_draws(
         rms = float(np.sqrt(np.mean(np.square(errors[key]))))  # about the truth: bias counts
         # 5 draws: the rms of 5 normal errors is within 0.3 … 1.6 of σ at 99 %
         assert 1 / 3 < rms / predicted < 3, (key, rms, predicted)
+
+
+@pytest.mark.slow
+def test_two_speed_prediction_matches_the_joint_fit_within_a_factor_3(
+    paper_platform: Case,
+) -> None:
+    """Issue 21: ``plan`` for the two-speed experiment (930 and 1060 rad/s, 2 mN at
+    5 kHz) predicts the standard errors the joint ``identify`` of those traces reports
+    within a factor of 3, and the mass's is at least 3× smaller than at one speed."""
+    both = plan_experiment(paper_platform, MU_M, TWO, baseline=BASELINE)
+    one = plan_experiment(paper_platform, MU_M, TWO[:1], baseline=BASELINE)
+    traces = [_trace(paper_platform, w, seed=31 + i) for i, w in enumerate(TWO)]
+    result = identify(paper_platform, traces, MU_M, speeds=TWO)
+    assert result.status == IdentificationStatus.OK, result.message
+    for key in MU_M:
+        predicted, reported = both.predicted_std_errors[key], result.std_errors[key]
+        assert predicted is not None and reported is not None
+        assert 1 / 3 < reported / predicted < 3, (key, reported, predicted)
+    single = one.predicted_std_errors["platform.mass"]
+    together = both.predicted_std_errors["platform.mass"]
+    assert together is not None and (single is None or single >= 3 * together)
