@@ -169,13 +169,12 @@ def test_target_gives_the_shortest_duration_that_meets_it(paper_platform: Case) 
 
 @pytest.mark.slow
 def test_a_target_beyond_identify_s_cap_is_not_met(paper_platform: Case) -> None:
-    # no duration identify fits (2000 periods after contact) reaches it
+    # no duration identify fits (2000 periods after contact of the slowest trace, 930
+    # rad/s: 13.51 s) reaches it
     far = plan_experiment(paper_platform, MU_M, TWO, target="platform.friction=1e-5")
     assert far.status == PlanStatus.TARGET_NOT_MET and not far.ok
     assert "platform.friction" in far.message and "not reached" in far.message
-    assert far.duration == pytest.approx(
-        2000 * 2 * math.pi / limits(paper_platform).motion_onset_speed
-    )
+    assert far.duration == pytest.approx(2000 * 2 * math.pi / min(TWO))
 
 
 def test_plan_shows_itself_and_is_exported(paper_platform: Case) -> None:
