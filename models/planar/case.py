@@ -9,6 +9,7 @@ z up.  Every invariant is checked at construction and raises
 
 from __future__ import annotations
 
+import cmath
 import math
 from dataclasses import dataclass, field
 
@@ -49,6 +50,9 @@ SUPPORT_NAMES = ("a", "b", "c")
 #: "platform" is a point mass on massless legs, and the yaw dynamics stiffen past what
 #: the time step resolves (yaw_inertia = 1e-28 kg m² answered with nonsense)
 MIN_YAW_INERTIA_RATIO = 1e-3
+#: –, the motors' summed force counts as cancelled (their phases) below this share of
+#: Σ m_j r_j
+CANCEL_SHARE = 1e-12
 
 Vec2 = tuple[float, float]
 Vec3 = tuple[float, float, float]
@@ -269,17 +273,35 @@ class PlanarCase:
         otherwise the phases drift through every alignment and the bound is
         Σ m_j r_j ω_j².  inf when the forces cancel."""
         wmax = max(abs(m.speed) for m in self.motors)
-        if all(abs(m.speed) == wmax for m in self.motors):
-            re = sum(m.unbalance * math.cos(math.copysign(1.0, m.speed) * m.phase)
-                     for m in self.motors)  # fmt: skip
-            im = sum(m.unbalance * math.sin(math.copysign(1.0, m.speed) * m.phase)
-                     for m in self.motors)  # fmt: skip
-            amplitude = math.hypot(re, im)
+        if self.equal_speeds:
+            amplitude = abs(self.unbalance_phasor)
         else:
             amplitude = sum(m.unbalance * (m.speed / wmax) ** 2 for m in self.motors)
-        if amplitude <= 1e-12 * sum(m.unbalance for m in self.motors):
+        if self.cancelled(amplitude):
             return math.inf
         return math.sqrt(self.weight / amplitude)
+
+    @property
+    def equal_speeds(self) -> bool:
+        """Do all motors run at one |speed| (to 1e-12 of it; senses may differ)?  Then
+        their phases stay locked: the closed forms of the loads and the 1-D reduction."""
+        w = abs(self.motors[0].speed)
+        return all(abs(abs(m.speed) - w) <= 1e-12 * w for m in self.motors)
+
+    @property
+    def unbalance_phasor(self) -> complex:
+        """Σ m_j r_j e^{i s_j θ0_j} [kg·m] (s_j the sense of motor j): for motors at equal
+        |speeds|, their summed force is |this| ω² with the phase arg(this)."""
+        return sum(
+            (m.unbalance * cmath.exp(1j * math.copysign(1.0, m.speed) * m.phase)
+             for m in self.motors),
+            start=0j,
+        )  # fmt: skip
+
+    def cancelled(self, amplitude: float) -> bool:
+        """Is a combined unbalance of ``amplitude`` [kg·m] the motors cancelling
+        (:data:`CANCEL_SHARE` of Σ m_j r_j)?"""
+        return amplitude <= CANCEL_SHARE * sum(m.unbalance for m in self.motors)
 
     @property
     def face_half_width(self) -> float:

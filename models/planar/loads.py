@@ -127,11 +127,6 @@ def support_loads(
     return out
 
 
-def _equal_speeds(case: PlanarCase) -> bool:
-    w = abs(case.motors[0].speed)
-    return all(abs(abs(m.speed) - w) <= 1e-12 * w for m in case.motors)
-
-
 def tipping_speed_closed_form(
     case: PlanarCase, needle_force: tuple[float, float] = (0.0, 0.0)
 ) -> tuple[float, int]:
@@ -145,7 +140,7 @@ def tipping_speed_closed_form(
     platform [N].  Raises ``ValueError`` when the motor speeds differ in magnitude
     (use :func:`tipping_speed`) or a support is unloaded at rest by the needle force.
     """
-    if not _equal_speeds(case):
+    if not case.equal_speeds:
         raise ValueError("tipping_speed_closed_form: the motors' |speed| differ")
     lm = load_model(case)
     a = lm.n0 + lm.nf @ np.asarray(needle_force, dtype=float)
@@ -174,7 +169,7 @@ def tipping_speed(
     the speeds are incommensurate) refined by golden-section search, and the speed by
     Brent's method on that minimum.
     """
-    if _equal_speeds(case):
+    if case.equal_speeds:
         return tipping_speed_closed_form(case, needle_force)
     lm = load_model(case)
     wmax = max(abs(m.speed) for m in case.motors)
@@ -253,7 +248,7 @@ def tipping_speed_pushing(case: PlanarCase, force: Callable[[float], float]) -> 
 
 def _amplitudes(case: PlanarCase, lm: LoadModel) -> np.ndarray:
     """sqrt(C_i² + S_i²) per unit ω² of each load over a cycle (equal |speeds|)."""
-    if not _equal_speeds(case):
+    if not case.equal_speeds:
         raise ValueError("the motors' |speed| differ")
     cos_part = np.zeros(3)
     sin_part = np.zeros(3)

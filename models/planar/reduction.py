@@ -60,8 +60,7 @@ def _dot(a: tuple[float, ...], b: tuple[float, ...]) -> float:
 
 
 def _check_reducible(case: PlanarCase) -> None:
-    speeds = {abs(m.speed) for m in case.motors}
-    if len(speeds) != 1:
+    if not case.equal_speeds:
         raise ParameterError(
             f"{case.motors[1].key}.speed",
             "the 1-D reduction that designs a planar case needs every motor at the same "
@@ -109,12 +108,10 @@ def one_d_case(case: PlanarCase) -> Case:
     :class:`~centripush.models.parameters.ParameterError` naming the key when the
     motors do not reduce (unequal |speeds|, a force not along the needle, no object)."""
     _check_reducible(case)
-    z = sum(
-        m.unbalance * cmath.exp(1j * math.copysign(1.0, m.speed) * m.phase) for m in case.motors
-    )
+    z = case.unbalance_phasor
     n = len(case.motors)
     masses = sum(m.eccentric_mass for m in case.motors)
-    if abs(z) <= 1e-12 * sum(m.unbalance for m in case.motors):
+    if case.cancelled(abs(z)):
         raise ParameterError(
             "actuator.motor", "the motors' forces cancel (their phases): nothing to reduce"
         )
