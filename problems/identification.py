@@ -446,12 +446,13 @@ def trace_sensitivity(
     prob = _problem(case, [case], [ForceTrace(t, np.zeros_like(t), "<planned>")], keys)
     th_keys, _, _ = _bounds(prob)
     theta = np.concatenate([th_keys, [contact_time / case.period, sensor_offset / prob.sigma0[0]]])
-    jac = prob.fisher_jacobian(theta) @ np.linalg.inv(prob.physical_jacobian())
+    raw = prob.jacobian(theta)
+    jac = prob.fisher_jacobian(theta, raw) @ np.linalg.inv(prob.physical_jacobian())
     return TraceSensitivity(
         force=prob.model(theta).force,
         jacobian=jac,
         parameters=(*keys, "contact_time", "sensor_offset"),
-        rough={keys[k]: rough_reason(share) for k, share in prob.rough_keys(theta).items()},
+        rough={keys[k]: rough_reason(share) for k, share in prob.rough_keys(theta, raw).items()},
     )
 
 
@@ -765,12 +766,12 @@ class _Problem:
             block /= self.residual_scale(i)
         return jac
 
-    def rough_keys(self, theta: np.ndarray) -> dict[int, float]:
-        """The key columns whose forward differences at the step and at
-        :data:`ROUGH_STEP_FACTOR` times it differ by more than :data:`ROUGH_TOL` of their
-        norm, with that share: the model force is not differentiable in them at ``theta``
-        (impacts that move with the key), so their Fisher information means nothing."""
-        fine = self.jacobian(theta)
+    def rough_keys(self, theta: np.ndarray, fine: np.ndarray) -> dict[int, float]:
+        """The key columns whose forward differences at the step (``fine``, this
+        problem's :meth:`jacobian` at ``theta``) and at :data:`ROUGH_STEP_FACTOR` times it
+        differ by more than :data:`ROUGH_TOL` of their norm, with that share: the model
+        force is not differentiable in them at ``theta`` (impacts that move with the key),
+        so their Fisher information means nothing."""
         coarse = self.jacobian(theta, step_factor=ROUGH_STEP_FACTOR)
         out = {}
         for k in range(len(self.keys)):
@@ -781,10 +782,11 @@ class _Problem:
                     out[k] = share
         return out
 
-    def fisher_jacobian(self, theta: np.ndarray) -> np.ndarray:
+    def fisher_jacobian(self, theta: np.ndarray, jac: np.ndarray | None = None) -> np.ndarray:
         """∂F/∂θ [N per unit θ] at the sample times of every trace, its t_c columns the
-        slope of the period-averaged force (module docstring, "wells")."""
-        jac = self.jacobian(theta)
+        slope of the period-averaged force (module docstring, "wells"); ``jac``: this
+        problem's :meth:`jacobian` at ``theta`` when already computed (not changed)."""
+        jac = self.jacobian(theta) if jac is None else jac.copy()
         for i, trace in enumerate(self.traces):
             rows = self.rows(i)
             jac[rows] *= self.residual_scale(i)
@@ -1224,8 +1226,9 @@ def _identify(
     sigma_i = np.sqrt(rss_i / np.maximum(n_i - 2 - nk * n_i / n, 1))
     # Fisher information in θ: Σ_i J_iᵀ J_i / σ_i² with J_i = ∂F/∂θ (N per unit θ) of
     # trace i; its rows scaled to the first trace's σ, which multiplies the inverse back
-    j_theta = prob.fisher_jacobian(theta)
-    rough = prob.rough_keys(theta)
+    raw = prob.jacobian(theta)
+    j_theta = prob.fisher_jacobian(theta, raw)
+    rough = prob.rough_keys(theta, raw)
     for i in range(1, m):
         j_theta[prob.rows(i)] *= sigma_i[0] / sigma_i[i]
     sigma = float(sigma_i[0])
