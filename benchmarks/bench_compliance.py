@@ -10,7 +10,7 @@ Run as a script (not part of the test suite)::
 
 1. **sweep** — on the paper's platform (the worked-example case and its bounds), for
    targets across 15–80 mN and τ_max in {0.1, 0.3, 1} s: the main job
-   (``design.workflow.design_case``: optimise, calibrate, verify) against a
+   (``problems.workflow.main_job.design_case``: optimise, calibrate, verify) against a
    brute-force search over (k, b, ω) scored by the hybrid simulator
    (``tests/oracles.py``, ``BruteForceSearch``).  Prints verified_ok, both simulated
    ripples and the gap (optimiser − brute force) / brute force; the worst gap last.
@@ -44,11 +44,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the or
 
 from oracles import BruteForceSearch
 
-from centripush.design.case import bundled_case, load_case
-from centripush.design.workflow import design_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.parameters import Case
 from centripush.problems.compliance import optimise_compliance, speed_window
 from centripush.problems.verification import static_push_case, with_design
+from centripush.problems.workflow.main_job import design_case
 
 TARGETS = (0.015, 0.03, 0.05, 0.08)  # N
 TAUS = (0.1, 0.3, 1.0)  # s
@@ -162,7 +162,7 @@ def onset(case: Case, targets: tuple[float, ...]) -> int:
 
 # -- 2. speed -------------------------------------------------------------------------------
 def speed(case: Case) -> None:
-    from centripush.design.report import write_case_report
+    from centripush.design.reporting.case_report import write_case_report
     from centripush.models.periodic import steady_state_function
 
     print("\n== speed ==")
@@ -189,7 +189,7 @@ def speed(case: Case) -> None:
         f"verified_ok = {out.verification is not None and out.verification.ok}  [{_load()}]"
     )
     with tempfile.TemporaryDirectory() as tmp:
-        import centripush.design.design_report as dr
+        import centripush.design.reporting.design_sections as dr
 
         dr.outcome_for.cache_clear()
         t0 = time.perf_counter()

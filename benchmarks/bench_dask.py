@@ -39,10 +39,10 @@ from centripush.design.study import (
     bundled_study,
     groups_of,
     load_study,
-    plan,
     read_results,
     run_study,
 )
+from centripush.design.study.plan import plan
 
 _LINES: list[str] = []
 

@@ -37,7 +37,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from _results import Section
 
 from centripush import identify, load_case, plan_experiment, replace_dotted, synthetic_trace
-from centripush.design.case import bundled_case
+from centripush.design.input.case import bundled_case
 
 KEYS = ("platform.friction", "platform.mass")
 SPEEDS = (930.0, 1060.0)

@@ -48,7 +48,7 @@ from _results import Section
 from scipy.integrate import solve_ivp
 
 import centripush as cp
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.hybrid import simulation
 from centripush.models.parameters import Case, G
 
@@ -481,7 +481,7 @@ def first_call(cache_dir: str | None = None) -> float:
     loaded from its cache, or compiled when ``cache_dir`` is a new (empty) numba cache."""
     code = (
         "import time; t=time.perf_counter();"
-        "from centripush.design.case import bundled_case, load_case;"
+        "from centripush.design.input.case import bundled_case, load_case;"
         "from centripush.models.hybrid import simulate;"
         "c=load_case(bundled_case('stiff-pin-table1'));"
         "t1=time.perf_counter(); simulate(c, 0.01, record=False);"

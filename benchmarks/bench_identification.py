@@ -41,7 +41,7 @@ from _results import Section
 from scipy.stats import beta
 
 from centripush import identify, load_case, replace_dotted
-from centripush.design.case import bundled_case
+from centripush.design.input.case import bundled_case
 from centripush.models.parameters import Case
 from centripush.problems.identification import IdentificationResult, synthetic_trace
 

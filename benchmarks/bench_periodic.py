@@ -38,7 +38,7 @@ from collections import Counter, OrderedDict
 import numpy as np
 from _results import Section
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.hybrid import simulate
 from centripush.models.limits import limits
 from centripush.models.parameters import Case, replace_dotted

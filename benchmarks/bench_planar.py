@@ -29,7 +29,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np
 from _results import Section
 
-from centripush.design.planar_case import bundled_planar_case, load_any_case
+from centripush.design.input.planar_case import bundled_planar_case, load_any_case
 from centripush.models import hybrid
 from centripush.models.parameters import (
     Actuator,

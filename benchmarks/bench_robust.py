@@ -39,9 +39,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the or
 from _results import Section
 from robust_oracle import RobustGridSearch
 
-from centripush.design.case import bundled_case, load_case
-from centripush.design.robust_workflow import verify_scenarios
-from centripush.design.workflow import design_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.parameters import Case, Uncertainty, UncertainValue, replace_dotted
 from centripush.models.periodic import steady_state_function
 from centripush.problems.robust import (
@@ -52,6 +50,8 @@ from centripush.problems.robust import (
     scenario_speed,
 )
 from centripush.problems.verification import verify_design
+from centripush.problems.workflow.main_job import design_case
+from centripush.problems.workflow.robust_job import verify_scenarios
 
 #: (label, target N, τ_max s, μ interval, tolerance)
 REQUIREMENT_SETS = (
@@ -152,7 +152,7 @@ def brute(section: Section) -> None:
             "lies on the predicted τ bound, and the simulated τ is a few tenths of a per "
             "cent longer than the periodic model's, so its τ-binding scenario fails in "
             "the simulator; the main job calibrates the internal τ bound for exactly this "
-            "(design.robust_workflow)."
+            "(problems.workflow.robust_job)."
         )
 
 

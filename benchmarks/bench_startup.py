@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).absolute().parent))
 
 from _results import Section
 
-from centripush.design.case import bundled_case
+from centripush.design.input.case import bundled_case
 
 CLI = [sys.executable, "-m", "centripush.design.cli"]
 BASELINE = [sys.executable, "-c", "import numpy, scipy"]

@@ -42,6 +42,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _results import Section
 
+from centripush.design.input.study_file import study_from_dict
 from centripush.design.study import (
     RunSummary,
     Study,
@@ -50,11 +51,10 @@ from centripush.design.study import (
     evaluate_point,
     groups_of,
     load_study,
-    plan,
     read_results,
     run_study,
 )
-from centripush.design.study.studyfile import study_from_dict
+from centripush.design.study.plan import plan
 
 _LINES: list[str] = []
 

@@ -35,14 +35,13 @@ from typing import TYPE_CHECKING, Any
 from centripush._lazy import lazy_getattr
 
 if TYPE_CHECKING:  # the names below are imported on first use (start-up time): __getattr__
-    from centripush.design.case import CaseError, bundled_case, case_from_dict, load_case
-    from centripush.design.figures import model_figure, robot_figure
-    from centripush.design.identification_report import write_identification
-    from centripush.design.planar_case import bundled_planar_case, load_any_case
-    from centripush.design.report import write_case_report as write_report
+    from centripush.design.input.case import CaseError, bundled_case, case_from_dict, load_case
+    from centripush.design.input.planar_case import bundled_planar_case, load_any_case
+    from centripush.design.input.trace import load_trace
+    from centripush.design.reporting.case_report import write_case_report as write_report
+    from centripush.design.reporting.figures import model_figure, robot_figure
+    from centripush.design.reporting.identification import write_identification
     from centripush.design.study import RunSummary, bundled_study, load_study, run_study
-    from centripush.design.trace import load_trace
-    from centripush.design.workflow import DesignOutcome, design_case, design_planar
     from centripush.models.hybrid import SimulationResult, simulate
     from centripush.models.limits import OperatingLimits, limits
     from centripush.models.parameters import Case, ParameterError, replace_dotted
@@ -56,30 +55,31 @@ if TYPE_CHECKING:  # the names below are imported on first use (start-up time): 
     from centripush.problems.joint import JointResult
     from centripush.problems.robust import RobustResult, optimise_robust
     from centripush.problems.verification import VerificationResult
+    from centripush.problems.workflow.main_job import DesignOutcome, design_case, design_planar
 
     __version__: str
 
 #: public name -> (module, name there); the TYPE_CHECKING imports above say the same
 #: (tests/test_namespace.py checks that they agree)
 _EXPORTS: dict[str, tuple[str, str]] = {
-    "CaseError": ("centripush.design.case", "CaseError"),
-    "bundled_case": ("centripush.design.case", "bundled_case"),
-    "case_from_dict": ("centripush.design.case", "case_from_dict"),
-    "load_case": ("centripush.design.case", "load_case"),
-    "model_figure": ("centripush.design.figures", "model_figure"),
-    "robot_figure": ("centripush.design.figures", "robot_figure"),
-    "write_identification": ("centripush.design.identification_report", "write_identification"),
-    "bundled_planar_case": ("centripush.design.planar_case", "bundled_planar_case"),
-    "load_any_case": ("centripush.design.planar_case", "load_any_case"),
-    "write_report": ("centripush.design.report", "write_case_report"),
+    "CaseError": ("centripush.design.input.case", "CaseError"),
+    "bundled_case": ("centripush.design.input.case", "bundled_case"),
+    "case_from_dict": ("centripush.design.input.case", "case_from_dict"),
+    "load_case": ("centripush.design.input.case", "load_case"),
+    "model_figure": ("centripush.design.reporting.figures", "model_figure"),
+    "robot_figure": ("centripush.design.reporting.figures", "robot_figure"),
+    "write_identification": ("centripush.design.reporting.identification", "write_identification"),
+    "bundled_planar_case": ("centripush.design.input.planar_case", "bundled_planar_case"),
+    "load_any_case": ("centripush.design.input.planar_case", "load_any_case"),
+    "write_report": ("centripush.design.reporting.case_report", "write_case_report"),
     "RunSummary": ("centripush.design.study", "RunSummary"),
     "bundled_study": ("centripush.design.study", "bundled_study"),
     "load_study": ("centripush.design.study", "load_study"),
     "run_study": ("centripush.design.study", "run_study"),
-    "load_trace": ("centripush.design.trace", "load_trace"),
-    "DesignOutcome": ("centripush.design.workflow", "DesignOutcome"),
-    "design_case": ("centripush.design.workflow", "design_case"),
-    "design_planar": ("centripush.design.workflow", "design_planar"),
+    "load_trace": ("centripush.design.input.trace", "load_trace"),
+    "DesignOutcome": ("centripush.problems.workflow.main_job", "DesignOutcome"),
+    "design_case": ("centripush.problems.workflow.main_job", "design_case"),
+    "design_planar": ("centripush.problems.workflow.main_job", "design_planar"),
     "SimulationResult": ("centripush.models.hybrid", "SimulationResult"),
     "simulate": ("centripush.models.hybrid", "simulate"),
     "OperatingLimits": ("centripush.models.limits", "OperatingLimits"),

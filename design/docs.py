@@ -1,10 +1,11 @@
 """The generated references in ``docs/``: ``python -m centripush.design.docs [--check]``.
 
-Writes ``docs/case-file.md`` (from :data:`centripush.design.case.SCHEMA` and the
+Writes ``docs/case-file.md`` (from :data:`centripush.design.input.case.SCHEMA` and the
 defaults of :mod:`centripush.models.parameters`), ``docs/study-file.md`` (from the
-tables of :mod:`centripush.design.study.studyfile` and the point statuses) and
-``docs/json.md`` (from :mod:`centripush.design.json_keys`) and the tutorial's picture
-``docs/figures/bench-two-speed-model.svg`` (from :func:`centripush.design.figures.model_figure`).
+tables of :mod:`centripush.design.input.study_file` and the point statuses) and
+``docs/json.md`` (from :mod:`centripush.design.input.json_keys`) and the tutorial's picture
+``docs/figures/bench-two-speed-model.svg`` (from
+:func:`centripush.design.reporting.figures.model_figure`).
 ``docs/model.md`` is
 written by hand; the generator only checks that it has the sections §1–§12 that code
 cites.  ``--check`` writes nothing and exits 1 when a generated file is missing or
@@ -19,7 +20,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import MISSING
 from pathlib import Path
 
-from centripush.design.case import (
+from centripush.design.input.case import (
     BOUNDARY_RULES,
     REQUIRED_TABLES,
     SCHEMA,
@@ -27,16 +28,16 @@ from centripush.design.case import (
     table_defaults,
     uncertain_keys,
 )
-from centripush.design.json_keys import (
+from centripush.design.input.json_keys import (
     COMMAND_KEYS,
     EXIT_STATUS,
     PLANAR_COMMAND_KEYS,
     STATUS_WORDS,
 )
+from centripush.design.input.study_file import STUDY_KEYS, VARY_KEYS
+from centripush.design.input.uncertainty import uncertainty_doc
+from centripush.design.reporting.study_report import HEADLINE
 from centripush.design.study.evaluate import PointStatus
-from centripush.design.study.report import HEADLINE
-from centripush.design.study.studyfile import STUDY_KEYS, VARY_KEYS
-from centripush.design.uncertainty import uncertainty_doc
 
 __all__ = [
     "GENERATED",
@@ -126,14 +127,14 @@ def case_file_md() -> str:
         "its name says.",
         _table(["input", "decision", "why"], [list(r) for r in BOUNDARY_RULES]),
     ]
-    parts += uncertainty_doc(uncertain_keys())  # design.uncertainty: the [uncertainty] table
+    parts += uncertainty_doc(uncertain_keys())  # design.input.uncertainty: the [uncertainty] table
     parts += _planar_case_md()
     return "\n\n".join(parts) + "\n"
 
 
 def _planar_case_md() -> list[str]:
-    """The planar case file (docs/model.md §12), from ``design.planar_case``."""
-    from centripush.design.planar_case import REFERENCE, planar_schema
+    """The planar case file (docs/model.md §12), from ``design.input.planar_case``."""
+    from centripush.design.input.planar_case import REFERENCE, planar_schema
 
     parts = [
         "## Planar cases",
@@ -343,10 +344,10 @@ def _planar_json_md() -> list[str]:
 #: the generated files, relative to the repository, and what writes each
 def model_figure_svg(case_name: str = "bench-two-speed") -> str:
     """``docs/figures/<case>-model.svg``: the tutorial's picture of a bundled case, drawn
-    by :func:`centripush.design.figures.model_figure` (SVG without date, fixed ids)."""
-    from centripush.design.case import bundled_case, load_case
-    from centripush.design.figures import model_figure
-    from centripush.design.report_kit import svg_text
+    by :func:`centripush.design.reporting.figures.model_figure` (SVG without date, fixed ids)."""
+    from centripush.design.input.case import bundled_case, load_case
+    from centripush.design.reporting.figures import model_figure
+    from centripush.design.reporting.kit import svg_text
 
     return svg_text(model_figure(load_case(bundled_case(case_name))), f"{case_name}-model") + "\n"
 

@@ -3,8 +3,8 @@
 Symbols follow docs/model.md §1.  Every field carries its unit in the comment beside it.
 Invariants are checked at construction (``__post_init__``) and raise
 :class:`ParameterError`, a ``ValueError`` that names the dotted case key, so that the
-file layer (``design.case``) can prefix the file name and nothing else has to know
-about validation.  Conversion from a TOML file happens only in ``design.case``.
+file layer (``design.input.case``) can prefix the file name and nothing else has to know
+about validation.  Conversion from a TOML file happens only in ``design.input.case``.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ class ParameterError(ValueError):
 def plain(value: object) -> str:
     """``value`` as a message shows it: a numpy scalar as the Python number it holds
     (``1.5``, not ``np.float64(1.5)``), anything else by its ``repr``.  The one
-    formatting of echoed values (:func:`centripush.design.inputs.shown` uses it)."""
+    formatting of echoed values (:func:`centripush.design.input.files.shown` uses it)."""
     if type(value).__module__ == "numpy" and getattr(value, "ndim", None) == 0:
         value = value.item()  # type: ignore[attr-defined]
     return repr(value)

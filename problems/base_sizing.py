@@ -723,7 +723,7 @@ def analyse_base(base: Base, peak_force: float, speed: float) -> BaseAnalysis:
 
     Used for the TRO 2008 Table III base (:data:`TRO2008_TABLE_III`: eq. 35 gives about
     41 N/m, not the stated :data:`TRO2008_STATED_STIFFNESS` = 130 N/m) and by
-    ``design.hardware``.  Raises ``ValueError`` naming any dimension left ``None``.
+    ``design.reporting.hardware``.  Raises ``ValueError`` naming any dimension left ``None``.
     """
     missing = [f"base.{n}" for n in ("length", "width", "thickness") if getattr(base, n) is None]
     if missing:

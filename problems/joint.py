@@ -81,7 +81,7 @@ GAUGES_TRIED = 3
 #: relative violation accepted when checking a solution (IPOPT's tolerance is far below)
 CHECK_TOL = 1e-6
 #: relative back-off of the base constraints inside the NLP, so that the returned base
-#: passes the strict checks of ``design.hardware`` despite IPOPT's 1e-9 tolerance
+#: passes the strict checks of ``design.reporting.hardware`` despite IPOPT's 1e-9 tolerance
 BACKOFF = 1e-6
 
 

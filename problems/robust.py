@@ -1026,7 +1026,7 @@ def optimise_robust(
     """Minimum worst-case design over the case's [uncertainty] (module docstring).
 
     ``case.requirements.mean_force`` and ``case.uncertainty`` must be set.  The result's
-    scenarios carry no verification (:func:`design.workflow` simulates them).
+    scenarios carry no verification (:func:`problems.workflow.main_job` simulates them).
     """
     started = time.perf_counter()
     unc = case.uncertainty

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from centripush.design.case import bundled_case, load_case
 from centripush.design.cli import main
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.parameters import Case
 
 #: the folder of the bundled case files

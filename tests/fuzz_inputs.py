@@ -22,8 +22,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from centripush.design.case import SCHEMA, bundled_case
 from centripush.design.cli import main
+from centripush.design.input.case import SCHEMA, bundled_case
 
 CASE_NAMES = ("paper-platform", "worked-example", "needle-fig9", "tro2008-soft", "stiff-pin-wall")
 
@@ -201,7 +201,7 @@ PLANAR_NAMES = ("paper-robot-planar",)
 
 
 def _planar_keys() -> tuple[str, ...]:
-    from centripush.design.planar_case import planar_schema
+    from centripush.design.input.planar_case import planar_schema
 
     keys = []
     for table, names in planar_schema().items():
@@ -219,7 +219,7 @@ PLANAR_KEYS: tuple[str, ...] = _planar_keys()
 def planar_base_data(name: str) -> dict[str, Any]:
     import tomllib
 
-    from centripush.design.planar_case import bundled_planar_case
+    from centripush.design.input.planar_case import bundled_planar_case
 
     return tomllib.loads(bundled_planar_case(name).read_text(encoding="utf-8"))
 

@@ -22,7 +22,7 @@ from functools import cache
 import numpy as np
 from fuzz_inputs import Run, check_run
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.problems.identification import synthetic_trace
 
 #: the case every trace is identified against

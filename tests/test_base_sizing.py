@@ -1,4 +1,4 @@
-"""Base sizing by geometric programming (problems/base_sizing.py) and design/hardware.py.
+"""Base sizing by geometric programming (problems/base_sizing.py) and design/reporting/hardware.py.
 
 References: a brute-force enumeration over a grid of dimensions (the feasible-grid
 minimum, evaluated with models.beam and numpy only), closed forms, and finite
@@ -13,7 +13,7 @@ from dataclasses import replace
 import pytest
 from oracles import enumerate_base
 
-from centripush.design.hardware import hardware_summary
+from centripush.design.reporting.hardware import hardware_summary
 from centripush.models import beam
 from centripush.models.materials import MATERIALS, SHEET_GAUGES
 from centripush.models.parameters import Base, Bounds

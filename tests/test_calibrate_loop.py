@@ -18,9 +18,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
 from centripush.design.cli import main
-from centripush.design.identification_report import INTERVAL_Z, fitted_case_toml, fitted_intervals
+from centripush.design.input.case import bundled_case, load_case
+from centripush.design.reporting.identification import (
+    INTERVAL_Z,
+    fitted_case_toml,
+    fitted_intervals,
+)
 from centripush.models.parameters import replace_dotted
 from centripush.problems.identification import (
     IdentificationResult,

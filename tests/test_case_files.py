@@ -16,8 +16,8 @@ from typing import Any
 
 import pytest
 
-from centripush.design.case import SCHEMA, bundled_case, load_case
 from centripush.design.cli import main
+from centripush.design.input.case import SCHEMA, bundled_case, load_case
 
 CASES_DIR = Path(bundled_case("paper-platform")).parent
 BUNDLED = sorted(p.stem for p in CASES_DIR.glob("*.toml"))
@@ -304,7 +304,7 @@ def test_schema_tables_are_all_reachable(tmp_path: Path) -> None:
 def test_the_toml_writer_round_trips_and_refuses_non_finite_numbers() -> None:
     import tomllib
 
-    from centripush.design.toml_text import toml_key, toml_tables, toml_value
+    from centripush.design.input.toml_text import toml_key, toml_tables, toml_value
 
     data: dict[str, Any] = {"name": 'a "b"', "n": 2, "flag": True,
                             "platform": {"mass": 0.1, "supports": {"a": [0.1, -0.02]}}}  # fmt: skip

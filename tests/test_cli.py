@@ -252,7 +252,7 @@ def test_bad_case_files_exit_2_with_one_line(
 def test_new_case_template_loads_and_runs(
     run_cli: Callable[..., tuple[int, str, str]], tmp_path: Path
 ) -> None:
-    from centripush.design.case import SCHEMA, load_case
+    from centripush.design.input.case import SCHEMA, load_case
 
     path = tmp_path / "mine.toml"
     code, data = _json(run_cli, "new", "case", path)
@@ -305,7 +305,7 @@ def test_progress_line_only_on_a_terminal_and_not_with_json(
 ) -> None:
     import time
 
-    from centripush.design.commands._common import elapsed
+    from centripush.design.cli.common import elapsed
 
     with elapsed("optimise x", force=True, delay=0.0) as line:
         line.stage = "verify"
@@ -323,7 +323,7 @@ def test_progress_line_only_on_a_terminal_and_not_with_json(
 def test_json_reference_lists_the_new_commands_keys(
     run_cli: Callable[..., tuple[int, str, str]], tmp_path: Path, case_paths: dict[str, Path]
 ) -> None:
-    from centripush.design.json_keys import COMMAND_KEYS
+    from centripush.design.input.json_keys import COMMAND_KEYS
 
     documented = {c: [k for k, _, _ in keys] for c, keys in COMMAND_KEYS.items()}
     _, data = _json(run_cli, "new", "case", tmp_path / "c.toml")
@@ -371,9 +371,9 @@ def test_every_bundled_file_makes_a_template_that_loads(tmp_path: Path) -> None:
     # defaults); the template of a bundled study the same study, its base re-pointed
     import dataclasses
 
-    from centripush.design.case import bundled_case, load_case
+    from centripush.design.input.case import bundled_case, load_case
+    from centripush.design.input.templates import bundled_names, case_template, study_template
     from centripush.design.study import bundled_study, load_study
-    from centripush.design.templates import bundled_names, case_template, study_template
 
     for name in bundled_names("case"):
         path = tmp_path / f"{name}.toml"

@@ -9,8 +9,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
 from centripush.design.cli import main
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.periodic import steady_state_function
 from centripush.problems.compliance import (
     VERIFICATION_SHARE,
@@ -196,7 +196,7 @@ def test_feasible_target_near_motion_onset_is_verified(worked):
     """1.2 mN needs a speed within a fraction of a per cent of the window's low edge;
     the main job finds it and the hybrid simulation verifies it (tau calibrated: the
     periodic model's tau is about 4 % short so close to onset)."""
-    from centripush.design.workflow import design_case
+    from centripush.problems.workflow.main_job import design_case
 
     case = replace(
         worked,
@@ -217,7 +217,7 @@ def test_main_job_matches_a_brute_force_search_scored_by_simulation(worked, forc
     the hybrid simulator against the same requirements."""
     from oracles import BruteForceSearch
 
-    from centripush.design.workflow import design_case
+    from centripush.problems.workflow.main_job import design_case
 
     case = replace(
         worked, requirements=replace(worked.requirements, mean_force=force, time_constant_max=tau)
@@ -290,7 +290,7 @@ def test_main_job_lands_the_simulated_tau_on_its_bound(worked):
     simulated one here; the main job calibrates its internal bound so that the
     *simulated* tau (the hybrid run, docs/model.md §4) ends just inside tau_max: neither
     violated nor given away (a conservative bound costs ripple)."""
-    from centripush.design.workflow import TAU_ACCEPT, design_case
+    from centripush.problems.workflow.main_job import TAU_ACCEPT, design_case
 
     out = design_case(worked, joint_design=False)
     ver = out.verification
@@ -304,7 +304,7 @@ def test_main_job_lands_the_simulated_tau_on_its_bound(worked):
 def test_calibrated_tau_bound_rule():
     """The one τ calibration rule of both workflows, by hand: (1 − TAU_AIM) τ_max times
     the smallest τ_pred / τ_sim of the points too slow, or active and wasteful."""
-    from centripush.design.outcome import TAU_ACCEPT, TAU_AIM, calibrated_tau_bound
+    from centripush.problems.workflow.outcome import TAU_ACCEPT, TAU_AIM, calibrated_tau_bound
 
     aim = 1 - TAU_AIM
     # too slow: simulated 0.21 s against 0.2 s, predicted at the bound

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from centripush.design import reproduce
 from centripush.design.cli import main
 from centripush.design.output import file_size, say_written
+from centripush.design.reporting import reproduce
 from centripush.models.display import ROUNDING, UNITS, display_value, rounding_zero
 
 

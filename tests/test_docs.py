@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from centripush.design import docs
-from centripush.design.case import SCHEMA
-from centripush.design.json_keys import COMMAND_KEYS
+from centripush.design.input.case import SCHEMA
+from centripush.design.input.json_keys import COMMAND_KEYS
 from centripush.models.hybrid import simulate, simulation_json
 from centripush.models.limits import limits
 from centripush.models.parameters import Case, replace_dotted

@@ -118,8 +118,8 @@ def test_tutorial_commands_run_from_a_bare_robot_to_a_build_table(
 def test_the_model_figure_labels_the_case_values() -> None:
     from dataclasses import replace
 
-    from centripush.design.case import bundled_case, load_case
-    from centripush.design.figures import model_figure
+    from centripush.design.input.case import bundled_case, load_case
+    from centripush.design.reporting.figures import model_figure
 
     case = load_case(bundled_case("bench-two-speed"))
     fig = model_figure(case)

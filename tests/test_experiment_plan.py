@@ -144,7 +144,7 @@ def test_a_force_that_is_not_smooth_in_a_key_gives_no_standard_error() -> None:
     """The stiff pin of Table I (k = 2.5 MN/m) impacts the object: its force jumps
     as μ moves the impacts, so forward differences at two steps disagree (they scale
     as 1/step) and the plan says not_identifiable instead of a standard error of 1e-11."""
-    from centripush.design.case import bundled_case, load_case
+    from centripush.design.input.case import bundled_case, load_case
 
     pin = load_case(bundled_case("stiff-pin-table1"))
     plan = plan_experiment(pin, ("platform.friction",), duration=1.0, sample_rate=1000.0)
@@ -202,7 +202,7 @@ def test_plan_shows_itself_and_is_exported(paper_platform: Case) -> None:
 def test_plan_json_keys_are_the_documented_ones(
     run_cli: Callable[..., tuple[int, str, str]], paper_platform_path: Path
 ) -> None:
-    from centripush.design.json_keys import COMMAND_KEYS
+    from centripush.design.input.json_keys import COMMAND_KEYS
 
     code, out, err = run_cli(
         "plan", paper_platform_path, "--fit", ",".join(MU_M), "--speeds", "930,1060", "--json"

@@ -15,14 +15,14 @@ from typing import Any
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
-from centripush.design.workflow import design_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.parameters import Case, Uncertainty, UncertainValue, replace_dotted
 from centripush.models.periodic import SteadyStateModel, steady_state_function
 from centripush.problems.compliance import FEASIBILITY_TOLERANCE, speed_window
 from centripush.problems.fixed_speed import speed_interval
 from centripush.problems.requirements import metric_rows, optimiser_tolerance, speed_rows
 from centripush.problems.robust import _scenario, candidate_scenarios, optimise_robust
+from centripush.problems.workflow.main_job import design_case
 
 WORKED = bundled_case("worked-example")
 

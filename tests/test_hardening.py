@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from centripush.design.case import CaseError, load_case
-from centripush.design.inputs import SHOWN_CHARS, shown
+from centripush.design.input.case import CaseError, load_case
+from centripush.design.input.files import SHOWN_CHARS, shown
 from centripush.design.output import OutputError, atomic_dir, check_out_dir
 from centripush.design.study import load_study
 from centripush.models.parameters import Case, ParameterError, replace_dotted
@@ -240,8 +240,8 @@ def test_bad_out_exits_2_before_any_work(command: str, tmp_path: Path, run_cli: 
 def test_identify_bad_out_exits_2_before_the_fit(
     tmp_path: Path, run_cli: RunCli, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from centripush.design.case import bundled_case
-    from centripush.design.commands import identify as command
+    from centripush.design.cli import identify as command
+    from centripush.design.input.case import bundled_case
 
     def no_fit(*args: object, **kw: object) -> None:
         raise AssertionError("the fit ran before --out was checked")
@@ -280,7 +280,7 @@ def test_atomic_dir_is_all_or_nothing(tmp_path: Path) -> None:
 def test_a_failed_report_leaves_the_folder_as_it_was(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, paper_platform: Case
 ) -> None:
-    from centripush.design import report
+    from centripush.design.reporting import case_report as report
 
     def boom(case: Case) -> dict[str, float]:
         raise RuntimeError("killed before result.json")
@@ -327,7 +327,7 @@ def held_folder(tmp_path: Path) -> Iterator[tuple[Path, int]]:
 def test_a_second_run_into_a_folder_is_refused_naming_the_holder(
     command: str, held_folder: tuple[Path, int], run_cli: RunCli
 ) -> None:
-    from centripush.design.case import bundled_case
+    from centripush.design.input.case import bundled_case
 
     folder, pid = held_folder
     trace = bundled_case("identify-example").with_name("identify-example-trace.csv")
@@ -421,7 +421,7 @@ def test_out_dot_writes_and_cleans_in_the_current_folder(
 def test_a_failed_study_report_leaves_no_half_report(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, run_cli: RunCli
 ) -> None:
-    from centripush.design.study import report as study_report
+    from centripush.design.reporting import study_report
 
     real = study_report.render_report
 
@@ -463,7 +463,7 @@ def test_sigkill_of_a_study_ends_its_pool_workers(tmp_path: Path) -> None:
     import sys
     import time
 
-    from centripush.design.case import bundled_case
+    from centripush.design.input.case import bundled_case
 
     study = tmp_path / "long.toml"
     study.write_text(
@@ -520,20 +520,20 @@ def test_issue_26_reproducers_are_input_errors(
 
 
 def test_a_planar_speed_past_lift_off_is_refused_with_the_1d_rule() -> None:
-    from centripush.design.planar_case import load_any_case
+    from centripush.design.input.planar_case import load_any_case
 
     with pytest.raises(CaseError, match="at or past the lift-off speed") as info:
         load_any_case(CORPUS / "planar-speed-1e150.toml")
     one_d = load_case(CORPUS / "no-requirements.toml")
     with pytest.raises(ParameterError, match="at or past the lift-off speed"):
-        from centripush.design.case import check_physics
+        from centripush.design.input.case import check_physics
 
         check_physics(replace_dotted(one_d, {"actuator.speed": 1e150}))
     assert "1e+150 rad/s" in str(info.value)
 
 
 def test_a_huge_phase_is_reduced_to_one_turn() -> None:
-    from centripush.design.planar_case import load_any_case
+    from centripush.design.input.planar_case import load_any_case
 
     case = load_any_case(CORPUS / "planar-phase-1e300.toml")
     phase = case.motors[0].phase  # type: ignore[union-attr]
@@ -547,7 +547,7 @@ def test_a_huge_phase_is_reduced_to_one_turn() -> None:
 def test_the_yaw_inertia_bound_is_relative_to_the_support_spread() -> None:
     from dataclasses import replace
 
-    from centripush.design.planar_case import bundled_planar_case, load_any_case
+    from centripush.design.input.planar_case import bundled_planar_case, load_any_case
     from centripush.models.planar.case import MIN_YAW_INERTIA_RATIO, PlanarCase
 
     case = load_any_case(bundled_planar_case("paper-robot-planar"))
@@ -563,7 +563,7 @@ def test_the_yaw_inertia_bound_is_relative_to_the_support_spread() -> None:
 
 @pytest.mark.parametrize("planar", [False, True])
 def test_a_long_duration_option_is_refused_before_any_work(planar: bool, run_cli: RunCli) -> None:
-    from centripush.design.planar_case import bundled_planar_case
+    from centripush.design.input.planar_case import bundled_planar_case
     from centripush.models.parameters import MAX_SIMULATED_PERIODS
 
     case = bundled_planar_case("paper-robot-planar") if planar else CORPUS / "no-requirements.toml"
@@ -580,7 +580,7 @@ def test_the_simulated_time_cap_holds_for_the_python_api(paper_platform: Case) -
     cap = MAX_SIMULATED_PERIODS * paper_platform.period
     with pytest.raises(ValueError, match="duration: "):
         simulate(paper_platform, 1.01 * cap, record=False)
-    from centripush.design.case import check_physics
+    from centripush.design.input.case import check_physics
 
     long = replace_dotted(paper_platform, {"scenario.duration": 1.01 * cap})
     with pytest.raises(ParameterError) as info:
@@ -596,7 +596,7 @@ def test_the_simulated_time_cap_holds_for_the_python_api(paper_platform: Case) -
 def test_planar_limits_with_beating_motors_do_not_run_away(run_cli: RunCli) -> None:
     """900 and 900.0001 rad/s beat with a period of 6e4 s: no window of a run can settle,
     and the adaptive free run stops after its first run (it doubled to 20 s before)."""
-    from centripush.design.planar_case import load_any_case
+    from centripush.design.input.planar_case import load_any_case
     from centripush.models.planar import simulate_planar
     from centripush.models.planar.dynamics import ADAPTIVE_LIMIT, beat_period
 
@@ -619,7 +619,7 @@ def test_beat_period() -> None:
 
 
 def test_a_grid_too_large_is_refused_before_the_plan_is_built(run_cli: RunCli) -> None:
-    from centripush.design.study.studyfile import MAX_POINTS
+    from centripush.design.input.study_file import MAX_POINTS
 
     with pytest.raises(CaseError) as info:
         load_study(CORPUS / "study-grid-1e8.toml")
@@ -630,7 +630,7 @@ def test_a_grid_too_large_is_refused_before_the_plan_is_built(run_cli: RunCli) -
 
 
 def test_a_study_varies_the_number_of_motors(run_cli: RunCli, tmp_path: Path) -> None:
-    from centripush.design.study import plan
+    from centripush.design.study.plan import plan
 
     study = load_study(CORPUS / "study-motors.toml")
     assert [p["actuator.motors"] for p in plan(study)] == [1, 2, 3]
@@ -767,7 +767,7 @@ def test_the_design_does_not_depend_on_the_start_or_the_duration(
     """Same k, b, ω and the same base whatever the starting speed (within bounds) or
     ``scenario.duration``.  Before the fix the gauge changed: six gauges tie on mass
     (stress and stiffness active, m = 9 ρ E F² / (σ² k_req)) and solver noise chose."""
-    from centripush.design.workflow import design_case
+    from centripush.problems.workflow.main_job import design_case
 
     worked = load_case(case_paths["worked-example"])
     ref = design_case(worked).to_dict()["design"]
@@ -789,7 +789,7 @@ def test_an_unexpected_error_is_an_internal_error_exit_3(
 
     import numpy as np
 
-    from centripush.design.commands import limits as limits_command
+    from centripush.design.cli import limits as limits_command
 
     def broken(args: object) -> int:
         warnings.warn("overflow encountered", RuntimeWarning, stacklevel=1)
@@ -814,7 +814,7 @@ def test_an_unexpected_error_is_an_internal_error_exit_3(
 def test_every_kind_of_internal_error_is_exit_3(
     exc: BaseException, monkeypatch: pytest.MonkeyPatch, run_cli: RunCli
 ) -> None:
-    from centripush.design.commands import periodic as periodic_command
+    from centripush.design.cli import periodic as periodic_command
 
     def broken(args: object) -> int:
         raise exc

@@ -29,7 +29,7 @@ from fuzz_inputs import (
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from centripush.design.case import CaseError, case_from_dict
+from centripush.design.input.case import CaseError, case_from_dict
 from centripush.design.study import load_study
 
 SETTINGS = settings(

@@ -10,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
 from centripush.design.cli import main
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.hybrid import (
     energy_balance,
     free_velocity,

@@ -15,7 +15,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.hybrid import engine, simulate, simulation
 from centripush.models.hybrid.modes import IFC, System, initial_state
 from centripush.models.hybrid.steady import time_constant, time_constant_reference

@@ -16,7 +16,7 @@ import math
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.hybrid import mean_velocity_under_load, simulate
 from centripush.models.parameters import Case, G, replace_dotted
 

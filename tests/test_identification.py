@@ -20,9 +20,9 @@ import numpy as np
 import pytest
 
 from centripush import identify
-from centripush.design.case import bundled_case, load_case
 from centripush.design.cli import main
-from centripush.design.trace import load_trace
+from centripush.design.input.case import bundled_case, load_case
+from centripush.design.input.trace import load_trace
 from centripush.models.hybrid import simulate
 from centripush.models.parameters import replace_dotted
 from centripush.problems.identification import (

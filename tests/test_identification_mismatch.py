@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.parameters import Case, replace_dotted
 from centripush.problems.identification import (
     MISMATCH_RATIO,

@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
 from centripush.design.cli import main
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.parameters import Case, replace_dotted
 from centripush.problems.identification import (
     PROFILE_CORRELATION,

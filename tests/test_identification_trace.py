@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from centripush.design import trace as trace_module
-from centripush.design.case import bundled_case, load_case
 from centripush.design.cli import main
-from centripush.design.trace import TraceError, has_contact, load_trace
+from centripush.design.input import trace as trace_module
+from centripush.design.input.case import bundled_case, load_case
+from centripush.design.input.trace import TraceError, has_contact, load_trace
 from centripush.models.parameters import replace_dotted
 from centripush.problems import force_trace
 from centripush.problems.force_trace import TraceCheckError, check_trace

@@ -125,7 +125,7 @@ def test_the_graph_sees_the_package() -> None:
     graph = import_graph()
     assert len(graph) > 90
     assert "centripush.models.parameters" in graph["centripush.models.limits"]
-    assert "centripush.design.case" in graph["centripush.design.commands._common"]
+    assert "centripush.design.input.case" in graph["centripush.design.cli.common"]
 
 
 def test_no_import_cycle() -> None:
@@ -153,3 +153,19 @@ def test_every_module_imports_alone() -> None:
     )
     assert out.stdout.strip() == "[]"
     assert centripush.__name__ == "centripush"
+
+
+def test_no_lazy_export_is_shadowed_by_a_submodule() -> None:
+    """A package that exports names on first use (``EXPORTS``, :mod:`centripush._lazy`)
+    must not export a name its own submodule has: once that submodule is imported, the
+    package's attribute is the module, not the function (``design.study.plan``)."""
+    modules = _modules()
+    for name in modules:
+        if name.endswith(".__main__"):
+            continue  # runs the command
+        module = importlib.import_module(name)
+        exports = getattr(module, "EXPORTS", None)
+        if not isinstance(exports, dict) or not hasattr(module, "__path__"):
+            continue
+        clash = sorted(k for k in exports if f"{name}.{k}" in modules)
+        assert not clash, f"{name}: EXPORTS names its own submodules {clash}"

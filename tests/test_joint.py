@@ -9,8 +9,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
-from centripush.design.hardware import hardware_summary
+from centripush.design.input.case import bundled_case, load_case
+from centripush.design.reporting.hardware import hardware_summary
 from centripush.models import beam
 from centripush.models.materials import MATERIALS
 from centripush.models.periodic import steady_state_function
@@ -80,7 +80,7 @@ def test_joint_base_satisfies_every_constraint(worked, joint):
     )
     assert hw.ok, hw
     # the stiffness in the periodic model is the built base's (eq. 35 in series with the
-    # needle), evaluated independently by design.hardware
+    # needle), evaluated independently by design.reporting.hardware
     assert hw.assembly_stiffness == pytest.approx(d["stiffness"], rel=1e-9)
     lo, hi = worked.bounds.stiffness
     assert lo <= d["stiffness"] <= hi

@@ -18,7 +18,7 @@ import pytest
 
 import centripush as cp
 from centripush.design.cli import main
-from centripush.design.planar_case import bundled_planar_case
+from centripush.design.input.planar_case import bundled_planar_case
 from centripush.models.limits import LimitsStatus
 from centripush.models.parameters import Case, replace_dotted
 
@@ -101,8 +101,8 @@ def test_planar_limits_answer_the_tipping_speeds_at_any_speed(speed: float, word
     # rad/s), 1400 rad/s is past its tipping speed (1139.9 rad/s)
     from dataclasses import replace
 
-    from centripush.design.planar_case import bundled_planar_case, load_any_case
-    from centripush.design.planar_commands import planar_limits_json
+    from centripush.design.cli.planar import planar_limits_json
+    from centripush.design.input.planar_case import bundled_planar_case, load_any_case
     from centripush.models.planar import PlanarCase, PlanarLimitsStatus
 
     case = load_any_case(bundled_planar_case("paper-robot-planar"))

@@ -90,10 +90,10 @@ def test_every_package_folder_is_built() -> None:
 @editable_only
 def test_one_copy_of_every_class_from_the_repository_root() -> None:
     out = _from_repository(
-        "import centripush as cp, centripush.models.parameters as p, centripush.design.case\n"
+        "import centripush as cp, centripush.models.parameters as p, centripush.design.input.case\n"
         "print(p.__file__)\n"
-        "print(cp.Case is p.Case is centripush.design.case.Case)\n"
-        "for name in ('models.parameters', 'design.case', 'problems.compliance'):\n"
+        "print(cp.Case is p.Case is centripush.design.input.case.Case)\n"
+        "for name in ('models.parameters', 'design.input.case', 'problems.compliance'):\n"
         "    try:\n"
         "        __import__(name)\n"
         "    except ImportError as exc:\n"

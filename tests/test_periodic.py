@@ -14,7 +14,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.parameters import replace_dotted
 from centripush.models.periodic import (
     critical_stiffness,

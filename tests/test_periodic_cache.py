@@ -17,7 +17,7 @@ from collections import OrderedDict
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.parameters import replace_dotted
 from centripush.models.periodic import SteadyStateModel, periodic_orbit
 from centripush.models.periodic import compiled as compiled_mod

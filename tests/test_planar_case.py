@@ -1,4 +1,4 @@
-"""Planar case files: parsing and validation (docs/model.md §12; design/planar_case.py)."""
+"""Planar case files: parsing and validation (docs/model.md §12; design/input/planar_case.py)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ from typing import Any
 
 import pytest
 
-from centripush.design.case import CaseError, case_from_dict, load_case
-from centripush.design.planar_case import (
+from centripush.design.input.case import CaseError, case_from_dict, load_case
+from centripush.design.input.planar_case import (
     bundled_planar_case,
     load_any_case,
     planar_case_from_dict,
@@ -42,7 +42,7 @@ def test_one_d_loader_refuses_a_planar_case_in_one_line() -> None:
 
 
 def test_one_d_cases_still_load_through_load_any_case() -> None:
-    from centripush.design.case import bundled_case
+    from centripush.design.input.case import bundled_case
 
     case = load_any_case(bundled_case("paper-platform"))
     assert not isinstance(case, PlanarCase)

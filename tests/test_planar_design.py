@@ -12,8 +12,8 @@ import pytest
 from planar_cases import ME, R, one_d, planar
 
 from centripush.design.cli import main
-from centripush.design.json_keys import PLANAR_COMMAND_KEYS
-from centripush.design.planar_case import bundled_planar_case, load_any_case
+from centripush.design.input.json_keys import PLANAR_COMMAND_KEYS
+from centripush.design.input.planar_case import bundled_planar_case, load_any_case
 from centripush.models.parameters import ParameterError, Requirements
 from centripush.models.planar import PlanarCase
 from centripush.models.planar.reduction import one_d_case, planar_at_design

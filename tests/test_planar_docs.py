@@ -6,14 +6,14 @@ import tomllib
 from dataclasses import replace
 
 from centripush.design import docs
-from centripush.design.json_keys import PLANAR_COMMAND_KEYS
-from centripush.design.planar_case import (
+from centripush.design.cli.planar import planar_limits_json
+from centripush.design.input.json_keys import PLANAR_COMMAND_KEYS
+from centripush.design.input.planar_case import (
     REFERENCE,
     bundled_planar_case,
     load_any_case,
     planar_schema,
 )
-from centripush.design.planar_commands import planar_limits_json
 from centripush.models.parameters import Scenario
 from centripush.models.planar import PlanarCase, simulate_planar
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from planar_cases import mirrored, one_d, planar
 
-from centripush.design.planar_case import bundled_planar_case
+from centripush.design.input.planar_case import bundled_planar_case
 from centripush.models import hybrid
 from centripush.models.planar import PlanarResult, PlanarStatus, simulate_planar
 from centripush.models.planar.energy import energy_balance
@@ -142,7 +142,7 @@ def test_json_and_figure_of_a_run() -> None:
 def test_a_run_too_short_to_settle_is_not_steady() -> None:
     # the bundled push at 0.3 s: its window mean force still drifts by ~50 % against the
     # window before (the push settles over ~1 s, SETTLE_PUSH), far above STEADY_DRIFT
-    from centripush.design.planar_case import load_any_case
+    from centripush.design.input.planar_case import load_any_case
     from centripush.models.planar import PlanarCase
     from centripush.models.planar.dynamics import STEADY_DRIFT
 
@@ -162,7 +162,7 @@ def test_a_run_too_short_to_settle_is_not_steady() -> None:
 def test_a_run_shorter_than_two_windows_is_not_steady() -> None:
     # 0.2 s: the window before reaches back past t = 0 (the platform at rest there, as in
     # 1-D); the push, which settles at 13.8 mN, is at 2.7 mN: not steady, not ok
-    from centripush.design.planar_case import load_any_case
+    from centripush.design.input.planar_case import load_any_case
     from centripush.models.planar import PlanarCase
 
     case = load_any_case(bundled_planar_case("paper-robot-planar"))
@@ -180,7 +180,7 @@ def test_a_run_shorter_than_two_windows_is_not_steady() -> None:
 def test_a_push_that_never_touches_says_why_its_push_values_are_null() -> None:
     from dataclasses import replace
 
-    from centripush.design.planar_case import load_any_case
+    from centripush.design.input.planar_case import load_any_case
     from centripush.models.planar import PlanarCase
 
     case = load_any_case(bundled_planar_case("paper-robot-planar"))
@@ -226,7 +226,7 @@ def test_cli_planar_duration_too_short_warns_and_a_long_one_is_steady() -> None:
     assert "centripush: warning: not steady after 200 ms" in out.stderr
     # four times the default run's first length (window + 1.5 s), where the adaptive run
     # settles, given as a duration: steady by the drift test (the push takes seconds)
-    from centripush.design.planar_case import load_any_case
+    from centripush.design.input.planar_case import load_any_case
     from centripush.models.planar import PlanarCase, default_duration
 
     case = load_any_case(bundled_planar_case("paper-robot-planar"))

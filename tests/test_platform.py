@@ -15,7 +15,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.parameters import Case, G, SupportGeometry
 from centripush.models.platform import (
     actuation_force,

@@ -16,9 +16,9 @@ from pathlib import Path
 import pytest
 from test_display_units import second_units
 
-from centripush.design.case import SCHEMA, bundled_case, load_case
 from centripush.design.cli import main
-from centripush.design.report import UNITS, case_report_sections
+from centripush.design.input.case import SCHEMA, bundled_case, load_case
+from centripush.design.reporting.case_report import UNITS, case_report_sections
 from centripush.models.limits import limits
 from centripush.models.materials import MATERIALS
 from centripush.models.parameters import Case, G, SupportGeometry
@@ -197,7 +197,7 @@ def worked_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_design_report_answers_first_at_the_chosen_design(worked_report: Path) -> None:
-    from centripush.design.design_report import outcome_for
+    from centripush.design.reporting.design_sections import outcome_for
 
     case = load_case(bundled_case("worked-example"))
     outcome = outcome_for(case)
@@ -239,7 +239,7 @@ def test_design_report_answers_first_at_the_chosen_design(worked_report: Path) -
 
 @pytest.fixture(scope="module")
 def planar_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    from centripush.design.planar_case import bundled_planar_case
+    from centripush.design.input.planar_case import bundled_planar_case
 
     out = tmp_path_factory.mktemp("planar")
     case = bundled_planar_case("paper-robot-planar-design")
@@ -278,8 +278,8 @@ def test_planar_design_report_shows_the_robot_as_built(planar_report: Path) -> N
     assert "top view" in html and "x [mm]" in html and "y [mm]" in html
     assert (planar_report / "figures" / "planar-robot.svg").is_file()
     # a planar push that fails makes the whole design not verified, and says why
-    from centripush.design.design_report import outcome_for, planar_design_case
-    from centripush.design.planar_case import bundled_planar_case, load_any_case
+    from centripush.design.input.planar_case import bundled_planar_case, load_any_case
+    from centripush.design.reporting.design_sections import outcome_for, planar_design_case
     from centripush.problems.planar_verification import PlanarVerificationStatus
 
     planar = load_any_case(bundled_planar_case("paper-robot-planar-design"))
@@ -298,8 +298,8 @@ def test_summary_and_optimise_text_say_how_far_mu_may_move(
     """The worked example holds its band for μ in [0.379, 0.402]: only +0.0024 above its
     μ = 0.4, inside what a tilt test calibrates (± 0.01), so the summary calls it fragile
     and points to robust design; ``optimise`` prints the same sentence."""
-    from centripush.design.commands import optimise as optimise_command
-    from centripush.design.design_report import outcome_for
+    from centripush.design.cli import optimise as optimise_command
+    from centripush.design.reporting.design_sections import outcome_for
     from centripush.problems.sensitivity import FRICTION_CALIBRATION_WIDTH
 
     case = load_case(bundled_case("worked-example"))
@@ -408,10 +408,10 @@ def test_robust_pareto_label_follows_the_mode():
     """The robust Pareto line names what the scenarios share: in "fixed" mode ω too."""
     import tomllib
 
-    from centripush.design.case import case_from_dict
-    from centripush.design.report_kit import Figure
-    from centripush.design.robust_report import robust_pareto_blocks
-    from centripush.design.workflow import design_case
+    from centripush.design.input.case import case_from_dict
+    from centripush.design.reporting.kit import Figure
+    from centripush.design.reporting.robust_sections import robust_pareto_blocks
+    from centripush.problems.workflow.main_job import design_case
 
     data = tomllib.loads(bundled_case("worked-example-robust").read_text(encoding="utf-8"))
     data["requirements"]["robust"] = "fixed"  # one ω: a narrower box stays feasible

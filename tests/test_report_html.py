@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from centripush.design.report_kit import Section, Table, render_report
+from centripush.design.reporting.kit import Section, Table, render_report
 
 
 def test_page_has_a_viewport_and_tables_scroll_in_their_box(tmp_path: Path) -> None:

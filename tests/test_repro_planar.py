@@ -1,4 +1,4 @@
-"""The reproduction report's planar topic (design/repro/planar.py)."""
+"""The reproduction report's planar topic (design/reporting/repro/planar.py)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import math
 
 import pytest
 
-from centripush.design.report_kit import Figure, Table
-from centripush.design.repro import planar
+from centripush.design.reporting.kit import Figure, Table
+from centripush.design.reporting.repro import planar
 from centripush.models.planar import common_period
 
 

@@ -18,13 +18,13 @@ import pytest
 
 import centripush as cp
 from centripush.design.study import RunSummary
-from centripush.design.workflow import DesignOutcome, DesignStatus
 from centripush.models import display
 from centripush.models.hybrid import SimulateStatus
 from centripush.models.limits import LimitsStatus, OperatingLimits
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.platform import liftoff_speed
 from centripush.problems.compliance import ComplianceResult, ComplianceStatus
+from centripush.problems.workflow.main_job import DesignOutcome, DesignStatus
 
 #: a repr is one short line
 REPR_MAX = 200
@@ -198,8 +198,10 @@ def test_run_summary(tmp_path: Path) -> None:
 def test_importing_and_plotting_changes_no_matplotlib_state() -> None:
     # a user's backend survives `import centripush`, the report modules and plot()
     code = (
-        "import matplotlib; import centripush as cp; import centripush.design.report; "
-        "import centripush.design.reproduce; import centripush.design.study.report; "
+        "import matplotlib; import centripush as cp; "
+        "import centripush.design.reporting.case_report; "
+        "import centripush.design.reporting.reproduce; "
+        "import centripush.design.reporting.study_report; "
         "c = cp.load_case(cp.bundled_case('paper-platform')); cp.limits(c).plot(); "
         "print(matplotlib.get_backend())"
     )

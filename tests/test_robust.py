@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from robust_oracle import RobustGridSearch
 
-from centripush.design.case import CaseError, bundled_case, case_from_dict, load_case
+from centripush.design.input.case import CaseError, bundled_case, case_from_dict, load_case
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import SteadyStateModel
 from centripush.problems.compliance import speed_window

@@ -11,10 +11,14 @@ from __future__ import annotations
 
 import pytest
 
-from centripush.design.case import bundled_case, load_case
-from centripush.design.commands.optimise import robust_text
-from centripush.design.design_report import optimisation_sections, outcome_for, summary_sections
-from centripush.design.report_kit import Section, Table
+from centripush.design.cli.optimise import robust_text
+from centripush.design.input.case import bundled_case, load_case
+from centripush.design.reporting.design_sections import (
+    optimisation_sections,
+    outcome_for,
+    summary_sections,
+)
+from centripush.design.reporting.kit import Section, Table
 from centripush.problems.robust import optimise_robust
 
 ROBUST = bundled_case("worked-example-robust")
@@ -42,8 +46,8 @@ def test_a_robust_design_carries_no_nominal_fragile_note(
     """The uncertainty is designed for: no nominal sensitivities, no fragile note in the
     ``optimise`` text (the report's summary is checked in the slow test below)."""
     from centripush.design.cli import main
-    from centripush.design.commands import optimise as optimise_command
-    from centripush.design.robust_workflow import robust_outcome
+    from centripush.design.cli import optimise as optimise_command
+    from centripush.problems.workflow.robust_job import robust_outcome
 
     outcome = robust_outcome(load_case(ROBUST), verify=False)  # not simulated: exit 1
     assert outcome.robust is not None and outcome.sensitivities is None

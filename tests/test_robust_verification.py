@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
-from centripush.design.workflow import design_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.parameters import replace_dotted
 from centripush.problems.robust import scenario_speed
 from centripush.problems.verification import verify_design
+from centripush.problems.workflow.main_job import design_case
 
 
 @pytest.mark.slow

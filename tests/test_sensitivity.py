@@ -15,7 +15,7 @@ from dataclasses import replace
 
 import pytest
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import SteadyStateModel
 from centripush.problems.compliance import optimise_compliance, with_design
@@ -190,7 +190,7 @@ def test_fragile_note_follows_the_calibration_width(worked: tuple[Case, dict[str
     """At the worked example's design: a band narrowed to 4.5 % is fragile and points to
     robust design; missed at the design's own μ it says so; a 30 % band without the τ
     bound covers μ ± 0.01 and carries no pointer."""
-    from centripush.design.robust_report import fragility_text
+    from centripush.design.reporting.robust_sections import fragility_text
 
     case, design = worked
     pointer = "consider a robust design (docs/robust-design.md)"

@@ -19,9 +19,8 @@ import pytest
 from planar_cases import planar
 
 import centripush as cp
-from centripush.design.case import bundled_case, load_case
 from centripush.design.cli import main
-from centripush.design.outcome import DesignOutcome, DesignStatus
+from centripush.design.input.case import bundled_case, load_case
 from centripush.design.study.runner import RunSummary
 from centripush.models.limits import limits
 from centripush.models.parameters import Case, replace_dotted
@@ -32,6 +31,7 @@ from centripush.problems.identification import identify, synthetic_trace
 from centripush.problems.joint import optimise_joint
 from centripush.problems.robust import optimise_robust
 from centripush.problems.verification import Check, VerificationResult, VerificationStatus
+from centripush.problems.workflow.outcome import DesignOutcome, DesignStatus
 
 #: a mean force no speed of the window reaches (the blocking force is about 0.1 N)
 UNREACHABLE = 2.0

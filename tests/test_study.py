@@ -10,8 +10,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
 from centripush.design.cli import main
+from centripush.design.input.case import bundled_case, load_case
 from centripush.design.study import (
     HEADLINE,
     STATUSES,
@@ -23,12 +23,12 @@ from centripush.design.study import (
     groups_of,
     load_study,
     pareto_front,
-    plan,
     read_results,
     run_study,
     shape,
     study_from_dict,
 )
+from centripush.design.study.plan import plan
 from centripush.models.limits import limits
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import SteadyStateModel, periodic_json, periodic_orbit
@@ -161,7 +161,7 @@ def test_shipped_studies_load_with_their_plans() -> None:
     assert shipped == set(sizes)
     robust = load_study(bundled_study("friction-robustness"))
     # design = "optimise": the design the main job chooses is in the base case of every point
-    from centripush.design.design_report import outcome_for
+    from centripush.design.reporting.design_sections import outcome_for
 
     chosen = outcome_for(load_case(bundled_case("worked-example"))).compliance.design
     assert robust.design == "optimise"
@@ -508,7 +508,7 @@ def test_cli_writes_table_and_report_with_maps_and_pareto(tmp_path: Path, capsys
 
 @pytest.mark.slow
 def test_optimise_points_map_the_outcome_statuses() -> None:
-    from centripush.design.workflow import design_case
+    from centripush.problems.workflow.main_job import design_case
 
     case = load_case(bundled_case("worked-example"))
     ok = evaluate_point(case, Point(0, "optimise", (("requirements.mean_force", 0.05),)))

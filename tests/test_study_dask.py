@@ -23,7 +23,7 @@ from pathlib import Path
 import pytest
 from dask_cluster import DaskCluster, process_env
 
-from centripush.design.case import bundled_case
+from centripush.design.input.case import bundled_case
 from centripush.design.study import read_results, run_study, study_from_dict
 
 pytest.importorskip("distributed", reason="dask[distributed] (the dask extra) is not installed")

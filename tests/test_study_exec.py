@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from centripush.design.case import bundled_case
+from centripush.design.input.case import bundled_case
 from centripush.design.study import read_results, run_study, study_from_dict
 
 PLATFORM = str(bundled_case("paper-platform").resolve())

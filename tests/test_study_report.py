@@ -8,11 +8,10 @@ from typing import Any
 
 import pytest
 
-from centripush.design.case import bundled_case
 from centripush.design.cli import main
-from centripush.design.report_kit import Section, _html_text, quantity
-from centripush.design.study import StudyError, load_study, study_from_dict
-from centripush.design.study.report import (
+from centripush.design.input.case import bundled_case
+from centripush.design.reporting.kit import Section, _html_text, quantity
+from centripush.design.reporting.study_report import (
     FAILURE_KINDS,
     column_label,
     column_unit,
@@ -20,6 +19,7 @@ from centripush.design.study.report import (
     meets_requirements,
     study_sections,
 )
+from centripush.design.study import StudyError, load_study, study_from_dict
 from centripush.design.study.table import output_columns, read_results
 
 PLATFORM = str(bundled_case("paper-platform").resolve())

@@ -17,10 +17,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
+from centripush.design.input.study_file import study_from_dict
 from centripush.design.study import read_results, run_study
 from centripush.design.study.plan import CHAIN_RUNS, WARM_CHAIN, chain_run, neighbour_chain
-from centripush.design.study.studyfile import study_from_dict
 from centripush.models.conventions import moving_threshold
 from centripush.models.parameters import replace_dotted
 from centripush.models.periodic import SteadyStateModel, free_velocity

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.design.study import read_results, run_study, study_from_dict
 from centripush.models.conventions import settles_message, split_time_constant
 from centripush.models.parameters import Case, replace_dotted

@@ -18,7 +18,7 @@ from dataclasses import replace
 import pytest
 from scipy.optimize import brentq
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.parameters import Case, G, SupportGeometry
 from centripush.models.platform import support_load_minima
 from centripush.problems.compliance import ComplianceResult, optimise_compliance, with_design
@@ -105,8 +105,8 @@ def test_a_taller_needle_makes_the_target_unreachable(
 
 
 def test_push_report_shows_the_margin_per_support() -> None:
-    from centripush.design.design_report import push_for, summary_sections
-    from centripush.design.report_kit import Table
+    from centripush.design.reporting.design_sections import push_for, summary_sections
+    from centripush.design.reporting.kit import Table
     from centripush.problems.requirements import tipping_rows
 
     paper = load_case(bundled_case("paper-platform"))

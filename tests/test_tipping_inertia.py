@@ -15,7 +15,7 @@ from functools import cache
 import numpy as np
 import pytest
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.hybrid import simulate
 from centripush.models.parameters import Case, G, SupportGeometry
 from centripush.models.periodic import periodic_orbit

@@ -6,7 +6,8 @@ folders and cannot follow that mapping (setuptools' editable finder is an import
 mypy does not run), so this script lays the package out as a wheel would, in
 ``build/typecheck/`` (ignored by git; only changed files are copied, so mypy's cache stays
 valid), runs mypy on it with the repository's configuration and prints every reported path
-as the repository's file (``design/case.py``, not ``build/typecheck/centripush/design/case.py``).
+as the repository's file (``design/input/case.py``, not
+``build/typecheck/centripush/design/input/case.py``).
 Extra arguments go to mypy.  The exit status is mypy's.
 """
 

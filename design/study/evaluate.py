@@ -22,7 +22,6 @@ from typing import Any
 
 from centripush.design.output import jsonable
 from centripush.design.study.plan import WARM_KEYS, Point
-from centripush.design.workflow import DesignStatus, design_case
 from centripush.models.hybrid import simulate, simulation_json
 from centripush.models.limits import limits
 from centripush.models.parameters import Case, ParameterError, replace_dotted
@@ -34,6 +33,7 @@ from centripush.models.periodic import (
     periodic_json,
 )
 from centripush.models.status import ResultStatus
+from centripush.problems.workflow.main_job import DesignStatus, design_case
 
 __all__ = [
     "STATUSES",

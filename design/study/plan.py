@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import qmc
 
-from centripush.design.study.studyfile import Study
+from centripush.design.input.study_file import Study
 
 __all__ = [
     "CHAIN_RUNS",

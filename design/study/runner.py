@@ -19,13 +19,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from centripush.design.input.study_file import Study
 from centripush.design.output import atomic_write, held_out_dirs, holding_out_dir
 from centripush.design.study.evaluate import STATUSES, evaluate_group
 from centripush.design.study.plan import Point, groups_of, points_of
+from centripush.design.study.status import StudyStatus
 from centripush.design.study.store import PointStore
-from centripush.design.study.studyfile import Study
 from centripush.design.study.table import RESULTS_FILE, results_csv
-from centripush.design.study_status import StudyStatus
 from centripush.models import display
 from centripush.models.parameters import whole_argument
 
@@ -103,12 +103,12 @@ class RunSummary:
 
     def plot(self) -> matplotlib.figure.Figure:
         """The study's first figure (a new Figure): the map, the curves or the scatter the
-        study report opens with (``design.study.report.study_figures``).  Raises
+        study report opens with (``design.reporting.study_report.study_figures``).  Raises
         ``ValueError`` when the study has no figure (no study, or no plottable point)."""
         if self.study is None:
             raise ValueError("plot: this summary does not hold its study")
         # the report's figure code loads matplotlib: only when a figure is asked for
-        from centripush.design.study.report import study_figures
+        from centripush.design.reporting.study_report import study_figures
 
         figures = study_figures(self.study, self.records)
         if not figures:

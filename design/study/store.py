@@ -15,9 +15,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from centripush.design.input.study_file import Study, StudyError
 from centripush.design.output import atomic_write, open_in_out_dir
 from centripush.design.study.plan import plan
-from centripush.design.study.studyfile import Study, StudyError
 
 __all__ = ["POINTS_FILE", "STUDY_FILE", "PointStore", "fingerprint"]
 

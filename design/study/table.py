@@ -2,7 +2,7 @@
 
 One row per point in plan order: the varied keys first (dotted names), then the keys
 of the computed subcommand's JSON (nested keys joined with dots, e.g.
-``steady.mean_force``) in the order of the JSON reference (``design.json_keys``, so a
+``steady.mean_force``) in the order of the JSON reference (``design.input.json_keys``, so a
 fresh and a resumed run write the same columns in the same order; the JSON's own
 ``status`` and ``message`` are not repeated), then the point's ``status``, ``message``
 and ``wall_time``.  Values are SI (the units of docs/json.md).  Floats are
@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from centripush.design.json_keys import COMMAND_KEYS
-from centripush.design.study.studyfile import Study
+from centripush.design.input.json_keys import COMMAND_KEYS
+from centripush.design.input.study_file import Study
 
 __all__ = [
     "RESULTS_FILE",

@@ -4,7 +4,7 @@ Body frame: origin at the centre of mass projected on the ground, x forward, y l
 z up.  Every invariant is checked at construction and raises
 :class:`~centripush.models.parameters.ParameterError` naming the dotted case key
 (``platform.supports.a``, ``actuator.motor[1].speed``), so that the file layer
-(``design.planar_case``) can prefix the file name.
+(``design.input.planar_case``) can prefix the file name.
 """
 
 from __future__ import annotations
@@ -257,7 +257,7 @@ class PlanarCase:
         """Raise :class:`ParameterError` naming the fastest motor's speed when it is at or
         past :attr:`liftoff_speed` (the rule of a 1-D case's ``actuator.speed``), or
         ``scenario.duration`` when it is longer than a run may be; checked where a case
-        file is read, as :func:`~centripush.design.case.check_physics` does for a 1-D
+        file is read, as :func:`~centripush.design.input.case.check_physics` does for a 1-D
         case: models may scan past both (the tipping speed, the motion onset)."""
         fastest = max(self.motors, key=lambda m: abs(m.speed))
         _below_liftoff(f"{fastest.key}.speed", fastest.speed, self.liftoff_speed)

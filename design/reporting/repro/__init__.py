@@ -1,0 +1,4 @@
+"""Topics of the paper reproduction report (see :mod:`design.reporting.reproduce`).
+
+Each module exposes ``sections() -> list[design.reporting.kit.Section]``.
+"""
