@@ -5,8 +5,9 @@ Output folders (docs/json.md, "Output folders"): every writer into a folder — 
 command's ``--out``, :func:`atomic_dir`, a study's point store — first *claims* it
 (:func:`claim_out_dir`, :func:`holding_out_dir`): the folder is checked
 (:func:`check_out_dir`), created, and locked by an exclusive ``flock`` on the folder
-itself, held until the run ends (the kernel drops it when the process dies, even on
-SIGKILL).  A second run into a claimed folder is refused at once with
+itself (on Windows, which has neither ``flock`` nor folder descriptors, ``msvcrt.locking``
+of a byte of :data:`LOCK_FILE`), held until the run ends (the kernel drops it when the
+process dies, even on SIGKILL).  A second run into a claimed folder is refused at once with
 :class:`OutputError` naming the holder's pid (kept in :data:`LOCK_FILE` while the claim
 is held).  Claims are re-entrant within a process.  No link inside a claimed folder is
 followed: files are replaced by a rename (which replaces a link, never its target) or
@@ -18,7 +19,6 @@ to be written is refused.  Temporary entries left by a killed run (``.NAME.*.par
 from __future__ import annotations
 
 import errno
-import fcntl
 import json
 import math
 import os
@@ -32,6 +32,11 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
+
+if sys.platform == "win32":  # no flock and no folder descriptors: the pid file is locked
+    import msvcrt
+else:
+    import fcntl
 
 __all__ = [
     "LOCK_FILE",
@@ -154,6 +159,13 @@ class _Claim:
     path: Path
 
 
+#: ``O_NOFOLLOW`` where the system has one (Windows' ``os.open`` has no such flag)
+_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
+#: the byte of the pid file locked on Windows: far past the pid, so others can read it
+_WINDOWS_LOCK_OFFSET = 1 << 20
+#: the errors of a lock another process holds
+_HELD = (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES)
+
 #: claims held by this process, by the folder's real path
 _CLAIMS: dict[str, _Claim] = {}
 #: claims made by :func:`claim_out_dir`, held until :func:`release_out_dirs`
@@ -163,7 +175,7 @@ _RUN_CLAIMS: list[str] = []
 def _holder(path: Path) -> str:
     """Who holds ``path``: "pid N" from its :data:`LOCK_FILE`, or "pid unknown"."""
     try:
-        fd = os.open(path / LOCK_FILE, os.O_RDONLY | os.O_NOFOLLOW)
+        fd = os.open(path / LOCK_FILE, os.O_RDONLY | _NOFOLLOW)
     except OSError:
         return "pid unknown"
     try:
@@ -203,12 +215,10 @@ def _acquire(path: str | Path) -> Path:
     if held is not None:
         held.count += 1
         return p
-    fd = os.open(p, os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC)
     try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fd = _lock_folder(p)
     except OSError as exc:
-        os.close(fd)
-        if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN):
+        if exc.errno not in _HELD:
             raise OutputError(path, f"cannot lock it: {exc.strerror or exc}") from None
         raise OutputError(
             path,
@@ -216,15 +226,49 @@ def _acquire(path: str | Path) -> Path:
             "into a folder: wait for it to end or choose another --out",
         ) from None
     try:
-        pid = open_in_out_dir(p / LOCK_FILE, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
-        with os.fdopen(pid, "w") as fh:
-            fh.write(f"{os.getpid()}\n")
+        _write_pid(p, fd)
         _clean_stale(p)
     except BaseException:
         os.close(fd)
         raise
     _CLAIMS[key] = _Claim(fd, 1, created, p)
     return p
+
+
+def _lock_folder(p: Path) -> int:
+    """A descriptor that holds the exclusive lock of folder ``p`` until it is closed:
+    ``flock`` on the folder itself, on Windows ``msvcrt.locking`` of one byte of its
+    :data:`LOCK_FILE`.  Raises ``OSError`` (``errno`` in :data:`_HELD`) when another
+    process holds it."""
+    if sys.platform == "win32":
+        fd = os.open(p / LOCK_FILE, os.O_RDWR | os.O_CREAT | os.O_NOINHERIT)
+        try:
+            os.lseek(fd, _WINDOWS_LOCK_OFFSET, os.SEEK_SET)
+            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
+        except OSError:
+            os.close(fd)
+            raise
+        return fd
+    fd = os.open(p, os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        raise
+    return fd
+
+
+def _write_pid(p: Path, lock_fd: int) -> None:
+    """The holder's pid into :data:`LOCK_FILE` (on Windows through the locked
+    descriptor, which holds that file open)."""
+    text = f"{os.getpid()}\n".encode("ascii")
+    if sys.platform == "win32":
+        os.lseek(lock_fd, 0, os.SEEK_SET)
+        os.write(lock_fd, text)
+        return
+    pid = open_in_out_dir(p / LOCK_FILE, os.O_WRONLY | os.O_CREAT | os.O_TRUNC)
+    with os.fdopen(pid, "wb") as fh:
+        fh.write(text)
 
 
 def _release(path: str | Path) -> None:
@@ -236,6 +280,8 @@ def _release(path: str | Path) -> None:
     if held.count > 0:
         return
     del _CLAIMS[key]
+    if sys.platform == "win32":
+        os.close(held.fd)  # drops the lock; an open file cannot be removed there
     try:
         (held.path / LOCK_FILE).unlink(missing_ok=True)
         if held.created:
@@ -244,7 +290,8 @@ def _release(path: str | Path) -> None:
             except OSError:
                 pass
     finally:
-        os.close(held.fd)  # drops the lock
+        if sys.platform != "win32":
+            os.close(held.fd)  # drops the lock
 
 
 def claim_out_dir(path: str | Path) -> Path:
@@ -286,7 +333,7 @@ def open_in_out_dir(path: str | Path, flags: int, mode: int = 0o666) -> int:
     """``os.open`` of a file inside an output folder without following a link there:
     a symbolic link at ``path`` raises :class:`OutputError` (exit 2)."""
     try:
-        return os.open(path, flags | os.O_NOFOLLOW | os.O_CLOEXEC, mode)
+        return os.open(path, flags | _NOFOLLOW | getattr(os, "O_CLOEXEC", 0), mode)
     except OSError as exc:
         if exc.errno == errno.ELOOP or os.path.islink(path):
             where = Path(path).parent
