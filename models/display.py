@@ -16,7 +16,7 @@ from __future__ import annotations
 import html
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 if TYPE_CHECKING:  # matplotlib is imported only when a figure is made
     import matplotlib.figure
@@ -138,8 +138,11 @@ def html_table(title: str, status: str, message: str, rows: Sequence[Row], ok: b
     )
 
 
-def new_figure(width: float = 6.0, height: float = 3.6) -> matplotlib.figure.Figure:
-    """A matplotlib Figure (inches) made without pyplot: no global state changes."""
-    import matplotlib.figure
+def new_figure(
+    width: float = 6.0, height: float = 3.6, layout: Literal["constrained"] | None = "constrained"
+) -> matplotlib.figure.Figure:
+    """A matplotlib Figure (inches) made without pyplot: no global state changes.
+    ``layout=None`` for a figure laid out by ``tight_layout`` when it is drawn."""
+    import matplotlib.figure  # models load matplotlib only when a figure is asked for
 
-    return matplotlib.figure.Figure(figsize=(width, height), layout="constrained")
+    return matplotlib.figure.Figure(figsize=(width, height), layout=layout)

@@ -28,7 +28,7 @@ import matplotlib.figure
 import matplotlib.ticker
 import numpy as np
 
-from centripush.design.reporting.figures import force_trace_figure, robot_figure
+from centripush.design.reporting.figures import robot_figure
 from centripush.design.reporting.kit import (
     Figure,
     Section,
@@ -46,6 +46,7 @@ from centripush.design.reporting.robust_sections import (
     robust_summary_text,
 )
 from centripush.models.hybrid import SimulationResult, simulate
+from centripush.models.hybrid.result import force_trace_figure
 from centripush.models.parameters import Case
 from centripush.models.periodic import PeriodicResult, periodic_orbit
 from centripush.models.planar import SUPPORT_NAMES, PlanarCase
@@ -789,7 +790,7 @@ def _trace_figure(
     what: str,
     band: tuple[float, float] | None = None,
 ) -> Figure:
-    """:func:`~centripush.design.reporting.figures.force_trace_figure` with its file stem and
+    """:func:`~centripush.models.hybrid.result.force_trace_figure` with its file stem and
     caption."""
     return Figure(
         name,

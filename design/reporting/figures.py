@@ -9,14 +9,13 @@ import matplotlib.figure
 import matplotlib.ticker
 import numpy as np
 
-from centripush.design.reporting.kit import label, quantity
+from centripush.design.reporting.kit import quantity
 from centripush.models.display import UNITS, display_value
 from centripush.models.hybrid import SimulationResult
 from centripush.models.parameters import Case
-from centripush.models.periodic import PeriodicResult
 from centripush.models.planar import SUPPORT_NAMES, PlanarCase, PlanarResult
 
-__all__ = ["force_trace_figure", "model_figure", "robot_figure", "simulation_figure"]
+__all__ = ["model_figure", "robot_figure", "simulation_figure"]
 
 #: m, margin of the drawn outline around the robot's parts (the case file gives the
 #: parts' positions, not the plate's outline)
@@ -53,69 +52,6 @@ def simulation_figure(
     ax[2].plot(t, result.contact_force * k["force"], color="C3")
     ax[2].set_ylabel(f"$F_c$ [{u['force']}]")
     ax[2].set_xlabel(f"t [{u['time']}]")
-    fig.tight_layout()
-    return fig
-
-
-def force_trace_figure(
-    sim: SimulationResult,
-    p: PeriodicResult,
-    speed: float,
-    band: tuple[float, float] | None = None,
-) -> matplotlib.figure.Figure:
-    """Contact force of a recorded run from first contact and over its last 3 periods,
-    with the periodic prediction's mean, min and max and, where the case asks for a mean
-    force, ``band`` = (target [N], relative tolerance) shaded (times in ms, forces in mN).
-    The steady panel's legend sits below its axes, clear of the troughs."""
-    fig = matplotlib.figure.Figure(figsize=(10, 4.2))
-    ax1, ax2 = fig.subplots(1, 2)
-    t = np.asarray(sim.t)
-    f = np.asarray(sim.contact_force) * 1e3
-
-    def shade(ax: Any, keep_limits: bool) -> None:
-        if band is None:
-            return
-        target, tol = band
-        lim = ax.get_ylim()
-        ax.axhspan(
-            target * (1 - tol) * 1e3,
-            target * (1 + tol) * 1e3,
-            color="C2",
-            alpha=0.15,
-            lw=0,
-            label=f"required mean {target * 1e3:.4g} mN ± {100 * tol:.4g} %",
-        )
-        ax.axhline(target * 1e3, color="C2", lw=0.8)
-        if keep_limits:  # the band must not squash the ripple out of view
-            ax.set_ylim(lim)
-
-    ax1.plot(t * 1e3, f, lw=0.6, label="hybrid simulation")
-    if p.mean_force is not None:
-        ax1.axhline(p.mean_force * 1e3, color="k", ls="--", lw=0.8, label="predicted mean")
-    shade(ax1, keep_limits=False)
-    ax1.set_xlabel(label("t", "s"))
-    ax1.set_ylabel(label("contact force F_c", "N"))
-    ax1.legend(loc="lower right", fontsize=8)
-    ax1.set_title("from first contact")
-    period = 2 * math.pi / speed
-    sel = t >= t[-1] - 3 * period
-    ax2.plot(t[sel] * 1e3, f[sel], label="hybrid, last 3 periods")
-    for y, lab, ls in (
-        (p.mean_force, "predicted mean", "--"),
-        (p.min_force, "predicted min", "--"),
-        (p.max_force, "predicted max", ":"),
-    ):
-        if y is not None:
-            ax2.axhline(
-                y * 1e3, ls=ls, lw=0.8, label=lab, color="k" if lab.endswith("mean") else None
-            )
-    ax2.margins(y=0.08)
-    shade(ax2, keep_limits=True)
-    ax2.set_xlabel(label("t", "s"))
-    ax2.set_ylabel(label("contact force F_c", "N"))
-    ax2.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3, frameon=False)
-    ax2.set_title("steady state")
-    ax2.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
     fig.tight_layout()
     return fig
 

@@ -7,6 +7,7 @@ None, and the remaining numbers describe the run up to where it stopped.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -21,12 +22,15 @@ from centripush.models.status import ResultStatus
 if TYPE_CHECKING:
     import matplotlib.figure
 
+    from centripush.models.periodic import PeriodicResult
+
 __all__ = [
     "SegmentLog",
     "SimulateStatus",
     "SimulationResult",
     "SimulationStatus",
     "SteadyMetrics",
+    "force_trace_figure",
     "simulation_json",
 ]
 
@@ -292,3 +296,71 @@ class SegmentLog:
 def simulation_json(result: SimulationResult) -> dict[str, Any]:
     """:meth:`SimulationResult.to_dict`: the JSON of the ``simulate`` command."""
     return result.to_dict()
+
+
+def force_trace_figure(
+    sim: SimulationResult,
+    p: PeriodicResult,
+    speed: float,
+    band: tuple[float, float] | None = None,
+) -> matplotlib.figure.Figure:
+    """Contact force of a recorded run from first contact and over its last 3 periods,
+    with the periodic prediction's mean, min and max and, where the case asks for a mean
+    force, ``band`` = (target [N], relative tolerance) shaded (times in ms, forces in mN).
+    The steady panel's legend sits below its axes, clear of the troughs.  The verified
+    run of a design (``DesignOutcome.plot`` and the design report)."""
+    import matplotlib.ticker  # models load matplotlib only when a figure is asked for
+
+    fu, tu = display.UNITS["force"][0], display.UNITS["time"][0]
+    fs, ts = display.scaled(1.0, "force"), display.scaled(1.0, "time")
+    fig = display.new_figure(10, 4.2, layout=None)
+    ax1, ax2 = fig.subplots(1, 2)
+    t = np.asarray(sim.t)
+    f = np.asarray(sim.contact_force) * fs
+
+    def shade(ax: Any, keep_limits: bool) -> None:
+        if band is None:
+            return
+        target, tol = band
+        lim = ax.get_ylim()
+        ax.axhspan(
+            target * (1 - tol) * fs,
+            target * (1 + tol) * fs,
+            color="C2",
+            alpha=0.15,
+            lw=0,
+            label=f"required mean {target * fs:.4g} {fu} ± {100 * tol:.4g} %",
+        )
+        ax.axhline(target * fs, color="C2", lw=0.8)
+        if keep_limits:  # the band must not squash the ripple out of view
+            ax.set_ylim(lim)
+
+    ax1.plot(t * ts, f, lw=0.6, label="hybrid simulation")
+    if p.mean_force is not None:
+        ax1.axhline(p.mean_force * fs, color="k", ls="--", lw=0.8, label="predicted mean")
+    shade(ax1, keep_limits=False)
+    ax1.set_xlabel(f"t [{tu}]")
+    ax1.set_ylabel(f"contact force F_c [{fu}]")
+    ax1.legend(loc="lower right", fontsize=8)
+    ax1.set_title("from first contact")
+    period = 2 * math.pi / speed
+    sel = t >= t[-1] - 3 * period
+    ax2.plot(t[sel] * ts, f[sel], label="hybrid, last 3 periods")
+    for y, lab, ls in (
+        (p.mean_force, "predicted mean", "--"),
+        (p.min_force, "predicted min", "--"),
+        (p.max_force, "predicted max", ":"),
+    ):
+        if y is not None:
+            ax2.axhline(
+                y * fs, ls=ls, lw=0.8, label=lab, color="k" if lab.endswith("mean") else None
+            )
+    ax2.margins(y=0.08)
+    shade(ax2, keep_limits=True)
+    ax2.set_xlabel(f"t [{tu}]")
+    ax2.set_ylabel(f"contact force F_c [{fu}]")
+    ax2.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3, frameon=False)
+    ax2.set_title("steady state")
+    ax2.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(4))
+    fig.tight_layout()
+    return fig

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from centripush.models import display
+from centripush.models.hybrid.result import force_trace_figure
 from centripush.models.parameters import Case
 from centripush.models.status import ResultStatus
 from centripush.problems.base_sizing import BaseSizingResult
@@ -203,9 +204,6 @@ class DesignOutcome:
         sim = None if self.verification is None else self.verification.static
         if sim is None or len(sim.t) < 3:
             return comp.predicted.plot()
-        # the figure code loads matplotlib and the report kit: only when a figure is asked
-        from centripush.design.reporting.figures import force_trace_figure
-
         req = self.case.requirements
         band = None if req.mean_force is None else (req.mean_force, req.mean_force_tolerance)
         return force_trace_figure(sim, comp.predicted, comp.design["speed"], band)
