@@ -25,6 +25,8 @@ from centripush.design.input.case import (
     REQUIRED_TABLES,
     SCHEMA,
     Spec,
+    bundled_case,
+    load_case,
     table_defaults,
     uncertain_keys,
 )
@@ -34,10 +36,15 @@ from centripush.design.input.json_keys import (
     PLANAR_COMMAND_KEYS,
     STATUS_WORDS,
 )
+from centripush.design.input.planar_case import REFERENCE, planar_schema
 from centripush.design.input.study_file import STUDY_KEYS, VARY_KEYS
 from centripush.design.input.uncertainty import uncertainty_doc
+from centripush.design.reporting.figures import model_figure
+from centripush.design.reporting.kit import svg_text
 from centripush.design.reporting.study_report import HEADLINE
 from centripush.design.study.evaluate import PointStatus
+from centripush.models.planar import PlanarLimitsStatus, PlanarStatus
+from centripush.problems.planar_verification import PlanarVerificationStatus
 
 __all__ = [
     "GENERATED",
@@ -134,8 +141,6 @@ def case_file_md() -> str:
 
 def _planar_case_md() -> list[str]:
     """The planar case file (docs/model.md §12), from ``design.input.planar_case``."""
-    from centripush.design.input.planar_case import REFERENCE, planar_schema
-
     parts = [
         "## Planar cases",
         "A case with a `[platform.supports]` table and one `[[actuator.motor]]` table per "
@@ -308,9 +313,6 @@ def json_md() -> str:
 
 def _planar_json_md() -> list[str]:
     """The planar cases' ``simulate`` and ``limits`` objects (docs/model.md §12)."""
-    from centripush.models.planar import PlanarLimitsStatus, PlanarStatus
-    from centripush.problems.planar_verification import PlanarVerificationStatus
-
     parts = [
         "## Planar cases",
         "On a planar case (docs/model.md §12; `[platform.supports]` and `[[actuator.motor]]` "
@@ -345,10 +347,6 @@ def _planar_json_md() -> list[str]:
 def model_figure_svg(case_name: str = "bench-two-speed") -> str:
     """``docs/figures/<case>-model.svg``: the tutorial's picture of a bundled case, drawn
     by :func:`centripush.design.reporting.figures.model_figure` (SVG without date, fixed ids)."""
-    from centripush.design.input.case import bundled_case, load_case
-    from centripush.design.reporting.figures import model_figure
-    from centripush.design.reporting.kit import svg_text
-
     return svg_text(model_figure(load_case(bundled_case(case_name))), f"{case_name}-model") + "\n"
 
 

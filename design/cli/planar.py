@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import io
 import math
+import sys
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -80,8 +81,6 @@ def run_simulate(case: PlanarCase, args: argparse.Namespace) -> int:
             bar.enabled = bar.enabled and not args.json
             result = simulate_planar(case, args.duration, progress=bar.update)
     except (ValueError, RuntimeError) as exc:
-        import sys
-
         print(f"centripush: error: {exc}", file=sys.stderr)
         return 2 if isinstance(exc, ValueError) else 1
     if args.out is not None:
@@ -91,8 +90,6 @@ def run_simulate(case: PlanarCase, args: argparse.Namespace) -> int:
         print_json(data)
     else:
         _print_simulation(case, result, data)
-    import sys
-
     if result.status == PlanarStatus.NOT_STEADY:  # a complete run: exit 0, as in 1-D
         print(f"centripush: warning: {data['message']}", file=sys.stderr)
     elif not result.status.ok:

@@ -6,6 +6,7 @@ import math
 from typing import Any
 
 import matplotlib.figure
+import matplotlib.patches as mp
 import matplotlib.ticker
 import numpy as np
 
@@ -217,8 +218,6 @@ def model_figure(case: Case, size: tuple[float, float] = (8.0, 3.8)) -> matplotl
     display units of ``models.display.UNITS``.  A schematic: positions follow the
     geometry's proportions, sizes are not to scale.
     """
-    import matplotlib.patches as mp
-
     p, a, m, o = case.platform, case.actuator, case.manipulator, case.object
     geo = p.geometry
     half = 15.0  # half length of the body in drawing units

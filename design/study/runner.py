@@ -11,8 +11,12 @@ pure task function, so every executor gives the same table.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import ctypes
 import logging
 import os
+import signal
+import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -131,10 +135,6 @@ def _end_with_parent(parent: int) -> None:
     ends the worker once the study is gone (killed with SIGKILL, its workers would
     otherwise live on, reparented, holding their memory).
     """
-    import signal
-    import sys
-    import threading
-
     for fd in held_out_dirs():
         try:
             os.close(fd)
@@ -142,8 +142,6 @@ def _end_with_parent(parent: int) -> None:
             pass
     if sys.platform.startswith("linux"):
         try:
-            import ctypes
-
             libc = ctypes.CDLL(None, use_errno=True)
             libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
         except (OSError, AttributeError):
