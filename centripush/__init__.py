@@ -20,11 +20,13 @@ Every result has a short ``repr``, an HTML table in notebooks, ``to_dict()`` (th
 of its command), ``plot()`` (a new matplotlib Figure) and a ``status`` with a documented
 ``message``.  Result types exported: ``OperatingLimits``, ``PeriodicResult``,
 ``SimulationResult``, ``ComplianceResult``, ``DesignOutcome`` (of :func:`design_case`,
-holding a ``VerificationResult``, a ``JointResult`` and a ``BaseSizingResult``),
-``RobustResult``, ``IdentificationResult``, ``ExperimentPlan``, ``PlanarResult``,
-``RunSummary``.  A planar case with ``[requirements]`` is designed by ``design_planar``
-(its 1-D reduction, then the design pushed on the planar model); ``robot_figure(case)``
-draws a planar robot from its case, ``model_figure(case)`` the side view of a 1-D one.
+holding a ``VerificationResult``, a ``JointResult``, a ``BaseSizingResult``, the design's
+``Sensitivities`` and, for a planar case, its ``PlanarVerification``), ``RobustResult``,
+``IdentificationResult``, ``ExperimentPlan``, ``PlanarResult``, ``RunSummary`` (of
+``run_study`` over a ``Study``).  A planar case with ``[requirements]`` is designed by
+``design_planar`` (its 1-D reduction, then the design pushed on the planar model);
+``robot_figure(case)`` draws a planar robot from its case, ``model_figure(case)`` the side
+view of a 1-D one.
 Every name is imported on first use, so ``import centripush`` itself is quick.
 """
 
@@ -37,11 +39,12 @@ from centripush._lazy import lazy_getattr
 if TYPE_CHECKING:  # the names below are imported on first use (start-up time): __getattr__
     from centripush.design.input.case import CaseError, bundled_case, case_from_dict, load_case
     from centripush.design.input.planar_case import bundled_planar_case, load_any_case
+    from centripush.design.input.study_file import Study, bundled_study, load_study
     from centripush.design.input.trace import load_trace
     from centripush.design.reporting.case_report import write_case_report as write_report
     from centripush.design.reporting.figures import model_figure, robot_figure
     from centripush.design.reporting.identification import write_identification
-    from centripush.design.study import RunSummary, bundled_study, load_study, run_study
+    from centripush.design.study.runner import RunSummary, run_study
     from centripush.models.hybrid import SimulationResult, simulate
     from centripush.models.limits import OperatingLimits, limits
     from centripush.models.parameters import Case, ParameterError, replace_dotted
@@ -53,9 +56,12 @@ if TYPE_CHECKING:  # the names below are imported on first use (start-up time): 
     from centripush.problems.experiment_plan import ExperimentPlan, plan_experiment
     from centripush.problems.identification import IdentificationResult, identify, synthetic_trace
     from centripush.problems.joint import JointResult
+    from centripush.problems.planar_verification import PlanarVerification
     from centripush.problems.robust import RobustResult, optimise_robust
+    from centripush.problems.sensitivity import Sensitivities
     from centripush.problems.verification import VerificationResult
-    from centripush.problems.workflow.main_job import DesignOutcome, design_case, design_planar
+    from centripush.problems.workflow.main_job import design_case, design_planar
+    from centripush.problems.workflow.outcome import DesignOutcome
 
     __version__: str
 
@@ -72,12 +78,13 @@ _EXPORTS: dict[str, tuple[str, str]] = {
     "bundled_planar_case": ("centripush.design.input.planar_case", "bundled_planar_case"),
     "load_any_case": ("centripush.design.input.planar_case", "load_any_case"),
     "write_report": ("centripush.design.reporting.case_report", "write_case_report"),
-    "RunSummary": ("centripush.design.study", "RunSummary"),
-    "bundled_study": ("centripush.design.study", "bundled_study"),
-    "load_study": ("centripush.design.study", "load_study"),
-    "run_study": ("centripush.design.study", "run_study"),
+    "RunSummary": ("centripush.design.study.runner", "RunSummary"),
+    "Study": ("centripush.design.input.study_file", "Study"),
+    "bundled_study": ("centripush.design.input.study_file", "bundled_study"),
+    "load_study": ("centripush.design.input.study_file", "load_study"),
+    "run_study": ("centripush.design.study.runner", "run_study"),
     "load_trace": ("centripush.design.input.trace", "load_trace"),
-    "DesignOutcome": ("centripush.problems.workflow.main_job", "DesignOutcome"),
+    "DesignOutcome": ("centripush.problems.workflow.outcome", "DesignOutcome"),
     "design_case": ("centripush.problems.workflow.main_job", "design_case"),
     "design_planar": ("centripush.problems.workflow.main_job", "design_planar"),
     "SimulationResult": ("centripush.models.hybrid", "SimulationResult"),
@@ -101,8 +108,10 @@ _EXPORTS: dict[str, tuple[str, str]] = {
     "identify": ("centripush.problems.identification", "identify"),
     "synthetic_trace": ("centripush.problems.identification", "synthetic_trace"),
     "JointResult": ("centripush.problems.joint", "JointResult"),
+    "PlanarVerification": ("centripush.problems.planar_verification", "PlanarVerification"),
     "RobustResult": ("centripush.problems.robust", "RobustResult"),
     "optimise_robust": ("centripush.problems.robust", "optimise_robust"),
+    "Sensitivities": ("centripush.problems.sensitivity", "Sensitivities"),
     "VerificationResult": ("centripush.problems.verification", "VerificationResult"),
 }
 
@@ -142,9 +151,12 @@ __all__ = [
     "PeriodicResult",
     "PlanarCase",
     "PlanarResult",
+    "PlanarVerification",
     "RobustResult",
     "RunSummary",
+    "Sensitivities",
     "SimulationResult",
+    "Study",
     "VerificationResult",
     "__version__",
     "bundled_case",
