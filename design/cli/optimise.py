@@ -35,6 +35,16 @@ from centripush.models.planar import SUPPORT_NAMES, PlanarCase
 from centripush.problems.robust import RobustResult
 from centripush.problems.workflow.main_job import DesignOutcome, design_case, design_planar
 
+__all__ = [
+    "HELP",
+    "NAME",
+    "add_arguments",
+    "exit_status",
+    "planar_text",
+    "robust_text",
+    "run",
+]
+
 NAME = "optimise"
 HELP = "choose stiffness, damping and speed (and size the base), verify by simulation"
 

@@ -17,6 +17,8 @@ from dataclasses import dataclass, fields
 from centripush.models.parameters import Base
 from centripush.problems.base_sizing import BaseAnalysis, analyse_base
 
+__all__ = ["HardwareSummary", "hardware_summary"]
+
 
 @dataclass(frozen=True)
 class HardwareSummary(BaseAnalysis):

@@ -2,3 +2,5 @@
 
 Each module exposes ``sections() -> list[design.reporting.kit.Section]``.
 """
+
+__all__: list[str] = []
