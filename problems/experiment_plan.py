@@ -79,12 +79,11 @@ from centripush.problems.force_trace import (
 from centripush.problems.identification import (
     DEFAULT_FIT,
     IDENTIFIABLE_RELATIVE_ERROR,
-    NULL_LOADING,
-    SINGULAR_RATIO,
     ForwardModelError,
     case_value,
     check_keys,
     display_kind,
+    fisher_covariance,
     trace_sensitivity,
 )
 
@@ -295,8 +294,8 @@ class _Prediction:
 def _covariance(blocks: Sequence[np.ndarray], cols: Sequence[int]) -> tuple[np.ndarray, ...]:
     """Identify's SVD of the stacked sensitivities (key columns ``cols`` kept).
 
-    Returns the covariance of the kept keys, the null mask per kept key, and the
-    singular values."""
+    Returns the covariance of the kept keys and the null mask per kept key
+    (:func:`~centripush.problems.identification.uncertainty.fisher_covariance`)."""
     p = len(cols)
     m = len(blocks)
     stacked = np.zeros((sum(b.shape[0] for b in blocks), p + 2 * m))
@@ -306,15 +305,7 @@ def _covariance(blocks: Sequence[np.ndarray], cols: Sequence[int]) -> tuple[np.n
         stacked[row : row + n, :p] = r[:, list(cols)]
         stacked[row : row + n, p + 2 * j : p + 2 * j + 2] = r[:, -2:]
         row += n
-    norms = np.linalg.norm(stacked, axis=0)
-    norms = np.where(norms > 0, norms, 1.0)
-    _, sv, vt = np.linalg.svd(stacked / norms, full_matrices=False)
-    null = sv < SINGULAR_RATIO * sv[0]
-    inv = np.where(null, 0.0, 1.0 / np.where(null, 1.0, sv) ** 2)
-    cov = ((vt.T * inv) @ vt) / np.outer(norms, norms)
-    loads = (
-        (np.abs(vt[null]) > NULL_LOADING).any(axis=0) if null.any() else np.zeros(p + 2 * m, bool)
-    )
+    cov, loads = fisher_covariance(stacked)
     return cov[:p, :p], loads[:p]
 
 

@@ -52,6 +52,7 @@ from centripush.problems.identification.uncertainty import (
     NULL_LOADING,
     PROFILE_CORRELATION,
     SINGULAR_RATIO,
+    fisher_covariance,
 )
 from centripush.problems.identification.verdict import MISMATCH_RATIO
 
@@ -75,6 +76,7 @@ __all__ = [
     "case_value",
     "check_keys",
     "display_kind",
+    "fisher_covariance",
     "identify",
     "noise_level",
     "synthetic_trace",

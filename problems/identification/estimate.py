@@ -93,8 +93,7 @@ from centripush.problems.identification.stages import (
 )
 from centripush.problems.identification.uncertainty import (
     IDENTIFIABLE_RELATIVE_ERROR,
-    NULL_LOADING,
-    SINGULAR_RATIO,
+    fisher_covariance,
     key_intervals,
 )
 from centripush.problems.identification.verdict import judge, judge_traces
@@ -311,7 +310,7 @@ def _identify(
         reason = f"least squares failed: {sol.message}"
         return failed_result(case, cases, traces, keys, starts, reason, fits)
     n_i = np.array([tr.samples for tr in traces])
-    n, npar = int(n_i.sum()), nk + 2 * m
+    n = int(n_i.sum())
     rss_i = np.array(
         [float((tr.force - f) @ (tr.force - f)) for tr, f in zip(traces, fits, strict=True)]
     )
@@ -327,20 +326,10 @@ def _identify(
         j_theta[prob.rows(i)] *= sigma_i[0] / sigma_i[i]
     sigma = float(sigma_i[0])
     a = prob.physical_jacobian()
-    # scale columns to unit norm for a meaningful singular-value test
-    norms = np.linalg.norm(j_theta, axis=0)
-    norms = np.where(norms > 0, norms, 1.0)
-    _, sv, vt = np.linalg.svd(j_theta / norms, full_matrices=False)
-    null = sv < SINGULAR_RATIO * sv[0]
-    inv = np.where(null, 0.0, 1.0 / np.where(null, 1.0, sv) ** 2)
-    cov_scaled = (vt.T * inv) @ vt * sigma**2
-    cov_theta = cov_scaled / np.outer(norms, norms)
+    cov_theta, null_load = fisher_covariance(j_theta, sigma**2)
     cov = a @ cov_theta @ a.T
     se = np.sqrt(np.maximum(np.diag(cov), 0.0))
     values = prob.values(theta)
-    null_load = (
-        (np.abs(vt[null]) > NULL_LOADING).any(axis=0) if null.any() else np.zeros(npar, dtype=bool)
-    )
     not_id: dict[str, str] = {}
     width = upper[:nk] - lower[:nk]
     at_bound = (theta[:nk] <= lower[:nk] + BOUND_TOL * width) | (

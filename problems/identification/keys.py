@@ -57,6 +57,8 @@ RANGE_FACTOR = 10.0
 
 
 def case_value(case: Case, key: str) -> float:
+    """The value of the dotted case ``key`` in ``case`` (``platform.friction_static``: μ_s,
+    the kinetic friction where the case gives none)."""
     table, _, name = key.partition(".")
     if key == "platform.friction_static":
         return float(case.platform.mu_s)
@@ -64,6 +66,8 @@ def case_value(case: Case, key: str) -> float:
 
 
 def check_keys(case: Case, fit: Sequence[str] | str) -> tuple[str, ...]:
+    """The ``fit`` keys (a sequence, or one string separated by commas) as a tuple; raises
+    ``ValueError`` ("fit: ...") for none, an unknown key, a repeat, or b under a loss factor."""
     keys = tuple(k.strip() for k in fit.split(",")) if isinstance(fit, str) else tuple(fit)
     if not keys:
         raise ValueError("fit: name at least one case key")

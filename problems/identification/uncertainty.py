@@ -59,6 +59,7 @@ __all__ = [
     "PROFILE_STEPS",
     "PROFILE_TOL",
     "SINGULAR_RATIO",
+    "fisher_covariance",
     "key_intervals",
 ]
 
@@ -76,6 +77,30 @@ SINGULAR_RATIO = 1e-10
 #: a parameter loading a null direction of the Fisher matrix by more than this (in the
 #: unit right singular vector) is one the traces do not determine
 NULL_LOADING = 0.1
+
+
+def fisher_covariance(jac: np.ndarray, variance: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """The covariance variance · (JᵀJ)⁺ over the columns of ``jac`` (J = ∂F/∂θ at the
+    sample times, its rows scaled to one noise level σ, ``variance`` = σ²), and per column
+    whether it loads a null direction (the rule of identify and plan).
+
+    The columns are scaled to unit norm for a meaningful singular-value test: singular
+    values below :data:`SINGULAR_RATIO` of the largest are null (their directions get no
+    variance), and a column loading a null right singular vector by more than
+    :data:`NULL_LOADING` is one the traces do not determine.
+    """
+    norms = np.linalg.norm(jac, axis=0)
+    norms = np.where(norms > 0, norms, 1.0)
+    _, sv, vt = np.linalg.svd(jac / norms, full_matrices=False)
+    null = sv < SINGULAR_RATIO * sv[0]
+    inv = np.where(null, 0.0, 1.0 / np.where(null, 1.0, sv) ** 2)
+    cov = (vt.T * inv) @ vt * variance / np.outer(norms, norms)
+    loads = (
+        (np.abs(vt[null]) > NULL_LOADING).any(axis=0)
+        if null.any()
+        else np.zeros(jac.shape[1], dtype=bool)
+    )
+    return cov, loads
 
 
 #: a key whose |correlation| with another fitted key exceeds this ...
