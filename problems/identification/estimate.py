@@ -225,6 +225,9 @@ def _identify(
     held: list[str],
     onsets: Sequence[ContactOnset],
 ) -> IdentificationResult:
+    """The fit of the keys not ``held`` (the estimator's three stages, then the Fisher
+    information and the identifiability of each key: a key that is not identifiable is
+    held and the others fitted again), before the verdict."""
     starts = {k: case_value(case, k) for k in keys}
     free = tuple(k for k in keys if k not in held)
     prob = fit_problem(case, cases, traces, free)

@@ -234,6 +234,8 @@ class FitProblem:
 def fit_problem(
     case: Case, cases: Sequence[Case], traces: Sequence[ForceTrace], keys: tuple[str, ...]
 ) -> FitProblem:
+    """The problem of fitting ``keys`` to ``traces`` (``cases``: the case at each trace's
+    speed), its variables scaled by the start values and each trace's noise level."""
     start = np.array([case_value(case, k) for k in keys], dtype=float)
     scale = np.array(
         [max(abs(v), FIT_KEYS[k].floor) for k, v in zip(keys, start, strict=True)], dtype=float

@@ -305,6 +305,7 @@ def joint_result(
 def with_status(
     result: IdentificationResult, status: IdentificationStatus, message: str
 ) -> IdentificationResult:
+    """``result`` and each of its per-trace views with ``status``, the result with ``message``."""
     views = tuple(replace(view, status=status) for view in result.traces)
     return replace(result, status=status, message=message, traces=views)
 
@@ -318,6 +319,8 @@ def failed_result(
     message: str,
     fits: Sequence[np.ndarray] | None = None,
 ) -> IdentificationResult:
+    """A failed fit: no estimates, the per-trace views and, for several traces, the joint
+    result (``fits``: the model force at the last estimate, NaN when there is none)."""
     names = (*keys, "contact_time", "sensor_offset")
     m = len(traces)
     views = [

@@ -58,6 +58,8 @@ RIPPLE_KEYS = ("manipulator.damping", "platform.friction_static")
 
 
 def ripple_held(prob: FitProblem) -> tuple[int, ...]:
+    """The key indices the averaged stage holds (:data:`RIPPLE_KEYS`; none when every
+    fitted key is one, so that something is fitted)."""
     held = tuple(i for i, k in enumerate(prob.keys) if k in RIPPLE_KEYS)
     return held if len(held) < len(prob.keys) else ()
 
