@@ -113,7 +113,9 @@ def test_docs_generator_finds_the_repository_without_links() -> None:
     assert Path(out.stdout.strip()) == REPO
 
 
-@pytest.mark.parametrize("package", ["centripush", "centripush.models.planar"])
+@pytest.mark.parametrize(
+    "package", ["centripush", "centripush.models.hybrid", "centripush.models.planar"]
+)
 def test_lazy_exports_agree_with_the_typed_imports(package: str) -> None:
     """A package that imports its names on first use (``_EXPORTS``, centripush._lazy) says
     the same imports under TYPE_CHECKING for mypy: the two and ``__all__`` agree."""
