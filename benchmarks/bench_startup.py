@@ -11,6 +11,7 @@ modules a command imports are counted in one more run with ``-X importtime``.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
@@ -56,6 +57,7 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=7)
     args = ap.parse_args()
     commands = _commands()
+    load_before = os.getloadavg()[0]
     for command in [BASELINE, *commands.values()]:  # warm the caches (bytecode, numba)
         _wall(command)
     times: dict[str, list[float]] = {"baseline": [], **{name: [] for name in commands}}
@@ -77,9 +79,12 @@ def main() -> int:
         ["command", "best s", "median s", "best / baseline", "modules imported"],
         [[r[0], f"{r[1]:.3f}", f"{r[2]:.3f}", f"{r[3]:.2f}", r[4]] for r in rows],
     )
+    load_after = os.getloadavg()[0]
     section.note(
         f"{args.repeat} runs each, alternating with the baseline in the same run; "
-        f"`centripush limits` is {limits[3]:.2f}× the baseline (target ≤ {TARGET:g}×)."
+        f"`centripush limits` is {limits[3]:.2f}× the baseline (target ≤ {TARGET:g}×). "
+        f"Load average (1 min) {load_before:.2f} before, {load_after:.2f} after, on "
+        f"{os.cpu_count()} CPUs shared with other jobs."
     )
     section.write()
     return 0
