@@ -10,11 +10,11 @@
   upper speed min(ω_lift, ω_tip), the
   force amplitude F0 (Eq. 1), the blocking force F_b (Fig. 4a) and the max load mass
   m_max (Fig. 4b);
-- two properties of the free platform's dynamics, from
-  :mod:`centripush.models.hybrid`: the motion-onset speed (the smallest ω with a
-  non-zero mean velocity, found by bisection on the free orbit; ``inf`` when the
-  platform does not move below lift-off) and the free velocity v_free at the case
-  speed (NaN at or past lift-off).
+- two properties of the free platform's dynamics, from the closed forms of
+  :mod:`centripush.models.hybrid.free_platform` (no compiled kernel): the motion-onset
+  speed (the smallest ω with a non-zero mean velocity, found by bisection on the free
+  orbit; ``inf`` when the platform does not move below lift-off) and the free
+  velocity v_free at the case speed (NaN at or past lift-off).
 
 The window (slip onset, motion onset, lift-off, tipping) is a property of the platform
 and answered at any case speed (``docs/model.md`` §8).  The values at the case speed

@@ -202,3 +202,40 @@ def test_free_velocity_is_independent_of_the_phase_origin() -> None:
         other = replace_dotted(case, {"actuator.phase": phase})
         assert fp.free_velocity(other) == pytest.approx(ref, rel=1e-13)
     assert np.isfinite(ref)
+
+
+@pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
+@pytest.mark.parametrize("name", ["paper-platform", "stiff-pin-table1", "tro2008-soft"])
+def test_steady_period_is_the_quadrature_of_the_equation_of_motion(name: str) -> None:
+    # the steady period's segments (their phases from the closed forms): v by quadrature of
+    # M_t ω dv/dθ = u − F − s μ N from each slip's start, x by quadrature of v / ω: a slip
+    # that ends inside the period (into a stick or the reverse slip) ends at v = 0, and
+    # the period's displacement is the quadratures' (stiff-pin-table1, μ = 0.1, never
+    # sticks: slip− → slip+ → slip−)
+    case = _case(name)
+    plat = fp.FreePlatform.of(case, 0.0)
+    theta = case.actuator.phase
+    v, mode = 0.0, plat.mode_at_rest(theta)
+    for _ in range(20):
+        v, mode, _ = fp.advance_period(plat, theta, v, mode)
+    log: list[tuple[int, float]] = []
+    _, _, disp = fp.advance_period(plat, theta, v, mode, log)
+    ends = [phase for _, phase in log[1:]] + [theta + 2 * math.pi]
+    scale = plat.mass * plat.omega
+    total, v0 = 0.0, v
+    for (s, start), end in zip(log, ends, strict=True):
+        if s == 0:
+            v0 = 0.0
+            continue
+
+        def acc(t: float, s: int = s) -> float:
+            return (plat.hold(t) - s * plat.mu * plat.normal(t)) / scale
+
+        def vel(t: float, start: float = start, v0: float = v0) -> float:
+            return v0 + quad(acc, start, t, epsabs=0, epsrel=1e-13, limit=200)[0]
+
+        total += quad(vel, start, end, epsabs=0, epsrel=1e-13, limit=200)[0] / plat.omega
+        v0 = vel(end)
+        if end < ends[-1]:  # a slip that ends inside the period ends at v = 0
+            assert abs(v0) < 1e-13 * _vscale(case)
+    assert disp == pytest.approx(total, rel=1e-12)
