@@ -21,6 +21,7 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from centripush.design.case import bundled_case, load_case
+from centripush.models.conventions import moving_threshold
 from centripush.models.hybrid import free_platform as fp
 from centripush.models.hybrid.free_engine import engine_mean_velocity_under_load
 from centripush.models.parameters import Case, G, replace_dotted
@@ -117,6 +118,23 @@ def test_forward_slip_turns_into_backward_slip_without_a_stick() -> None:
     _agree(case, force)
 
 
+@pytest.mark.parametrize(
+    ("mu", "speed", "force", "phase"),
+    [(0.7176963472011124, 879.1024491940663, 6.6e-5, 1.94), (0.97996, 963.15, 1.17e-4, 3.0)],
+)
+def test_slips_just_above_slip_onset_agree_with_the_engine(mu, speed, force, phase) -> None:  # type: ignore[no-untyped-def]
+    # μ_s = μ, ω within 0.05 % of the window above ω_slip, a small load: each slip starts
+    # with zero acceleration (v grows as (θ − φ0)²) and lasts 0.05 rad; the small load
+    # breaks the mirror symmetry, v̄ ≈ −5e-10 m/s.  Found by a random search: the engine
+    # at rtol = 1e-12 stops at such a start (its zeno guard: v̄ = 0), at its default
+    # rtol = 1e-10 it agrees
+    case = _case(**{"platform.friction": mu, "actuator.speed": speed, "actuator.phase": phase})
+    exact = fp.mean_velocity_under_load(case, force)
+    assert exact < -50 * moving_threshold(case.actuator.unbalance, speed, case.total_mass)
+    engine = engine_mean_velocity_under_load(case, force)
+    assert exact == pytest.approx(engine, rel=AGREE)
+
+
 def test_sticking_for_ever_is_zero_and_past_liftoff_is_refused() -> None:
     case = _case()
     w_slip = float(slip_onset_speed(case.total_mass, case.actuator.unbalance, 0.4))
@@ -155,7 +173,12 @@ def test_motion_onset_agrees_with_the_engine(values, monkeypatch) -> None:  # ty
     assert exact == pytest.approx(by_engine, rel=1e-6)
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=40,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 @given(
     mu=st.floats(0.05, 0.8),
     extra=st.floats(0.0, 0.3),
