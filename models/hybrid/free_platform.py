@@ -177,11 +177,13 @@ class Slip:
         p = self.plat
         return self.s * p.hold(theta) - p.mu * p.normal(theta)
 
-    def extrema(self, stop: float) -> list[float]:
-        """The phases in (φ0, stop] where s v has a maximum or minimum, in order.
+    def extrema(self, stop: float) -> list[tuple[float, bool]]:
+        """The phases in (φ0, stop] where s v has a minimum (True) or a maximum (False),
+        in order.
 
         s F0 sin θ − μ F0 cos θ = F0 √(1+μ²) sin(θ − γ), γ = atan2(μ, s), so the drive
-        vanishes where sin(θ − γ) = (s F + μ M_t g) / (F0 √(1+μ²)).
+        vanishes where sin(θ − γ) = (s F + μ M_t g) / (F0 √(1+μ²)): rising through 0
+        (a minimum of s v) on the sine's rising branch, falling (a maximum) on the other.
         """
         p = self.plat
         amp = p.f0 * math.hypot(1.0, p.mu)
@@ -189,11 +191,11 @@ class Slip:
         if abs(r) >= 1.0:
             return []  # the drive keeps one sign: s v is monotone
         gamma, a = math.atan2(p.mu, self.s), math.asin(r)
-        out: list[float] = []
-        for base in (gamma + a, gamma + math.pi - a):
+        out: list[tuple[float, bool]] = []
+        for base, is_min in ((gamma + a, True), (gamma + math.pi - a, False)):
             at = base + (math.floor((self.phi0 - base) / TWO_PI) + 1) * TWO_PI
             while at <= stop:
-                out.append(at)
+                out.append((at, is_min))
                 at += TWO_PI
         return sorted(out)
 
@@ -201,14 +203,16 @@ class Slip:
         """The first phase in (φ0, stop] where v returns to 0, None if it does not.
 
         s v is monotone between the extrema of :meth:`extrema`: the first of them (or
-        ``stop``) where s v <= 0 closes the bracket of the root.
+        ``stop``) where s v <= 0 closes the bracket of the root.  From rest a minimum at
+        the start (within 1e-12 rad: μ_s = μ, the drive rises through 0 where the stick
+        breaks) is where the slip begins, not where it ends.
         """
         lo, h_lo = self.phi0, self.s * self.v0
-        for at in [*self.extrema(stop), stop]:
-            if at - self.phi0 <= 1e-12 and self.v0 == 0.0:
-                continue  # the slip starts at an extremum of v (μ_s = μ): not an end
+        for at, is_min in [*self.extrema(stop), (stop, False)]:
+            if is_min and self.v0 == 0.0 and at - self.phi0 <= 1e-12:
+                continue
             h = self.s * self.velocity(at)
-            if h <= 0.0:
+            if h <= 0.0:  # from rest a first maximum <= 0: a grazing slip, over there
                 return self._root(lo, at, h_lo) if h_lo > 0.0 else at
             lo, h_lo = at, h
         return None
