@@ -20,7 +20,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-from centripush.design.case import bundled_case, load_case
+from centripush.design.input.case import bundled_case, load_case
 from centripush.models.conventions import moving_threshold
 from centripush.models.hybrid import free_platform as fp
 from centripush.models.hybrid.free_engine import engine_mean_velocity_under_load
