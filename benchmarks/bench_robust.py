@@ -44,13 +44,9 @@ from centripush.design.robust_workflow import verify_scenarios
 from centripush.design.workflow import design_case
 from centripush.models.parameters import Case, Uncertainty, UncertainValue, replace_dotted
 from centripush.models.periodic import steady_state_function
-from centripush.problems.robust import (
-    _scenario,
-    _solve_set,
-    candidate_scenarios,
-    optimise_robust,
-    scenario_speed,
-)
+from centripush.problems.robust import candidate_scenarios, optimise_robust, scenario_speed
+from centripush.problems.robust.optimise import solve_set
+from centripush.problems.robust.scenarios import build_scenario
 from centripush.problems.verification import verify_design
 
 #: (label, target N, τ_max s, μ interval, tolerance)
@@ -175,11 +171,11 @@ def speed(section: Section, repeats: int) -> None:
     assert r is not None
     # the scenario problem over all 5 candidates at once (no selection)
     template = steady_state_function(replace_dotted(case, {**candidate_scenarios(unc)[0]}))
-    scs = [_scenario(case, v, template) for v in candidate_scenarios(unc)]
+    scs = [build_scenario(case, v, template) for v in candidate_scenarios(unc)]
     all5 = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        p5, _ = _solve_set(case, scs, "retune", None)
+        p5, _ = solve_set(case, scs, "retune", None)
         all5.append(time.perf_counter() - t0)
     t0 = time.perf_counter()
     verified = verify_scenarios(case, r) if r.ok else r

@@ -79,7 +79,8 @@ SPEED_TOL = 1e-9
 
 
 class ScenarioLike(Protocol):
-    """What :func:`speed_interval` needs of a scenario (``problems.robust._Scenario``)."""
+    """What :func:`speed_interval` needs of a scenario
+    (:class:`problems.robust.scenarios.ScenarioModel`)."""
 
     case: Case  # the scenario's case
     model: Any  # its warm periodic model (models.periodic.SteadyStateModel)

@@ -12,11 +12,8 @@ import pytest
 from centripush.design.case import bundled_case, load_case
 from centripush.design.cli import main
 from centripush.models.periodic import steady_state_function
-from centripush.problems.compliance import (
-    VERIFICATION_SHARE,
-    optimise_compliance,
-    speed_window,
-)
+from centripush.problems.compliance import optimise_compliance, speed_window
+from centripush.problems.requirements import VERIFICATION_SHARE
 
 
 @pytest.fixture(scope="module")

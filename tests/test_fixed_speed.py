@@ -22,7 +22,8 @@ from centripush.models.periodic import SteadyStateModel, steady_state_function
 from centripush.problems.compliance import FEASIBILITY_TOLERANCE, speed_window
 from centripush.problems.fixed_speed import speed_interval
 from centripush.problems.requirements import metric_rows, optimiser_tolerance, speed_rows
-from centripush.problems.robust import _scenario, candidate_scenarios, optimise_robust
+from centripush.problems.robust import candidate_scenarios, optimise_robust
+from centripush.problems.robust.scenarios import build_scenario
 
 WORKED = bundled_case("worked-example")
 
@@ -93,7 +94,7 @@ def _scenarios(case: Case) -> list[Any]:
     assert case.uncertainty is not None
     values = candidate_scenarios(case.uncertainty)
     template = steady_state_function(replace_dotted(case, {**values[0]}))
-    return [_scenario(case, v, template) for v in values]
+    return [build_scenario(case, v, template) for v in values]
 
 
 @pytest.mark.parametrize(
