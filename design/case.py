@@ -31,7 +31,7 @@ from centripush.models.parameters import (
     Requirements,
     Scenario,
     SupportGeometry,
-    _below_liftoff,
+    check_below_liftoff,
     check_duration,
 )
 from centripush.models.platform import blocking_force, liftoff_speed
@@ -513,7 +513,7 @@ def check_physics(case: Case, *, any_speed: bool = False) -> None:
     speed = case.actuator.speed
     if any_speed and speed >= lift:
         return  # the needle's force at a speed past lift-off has no meaning either
-    _below_liftoff("actuator.speed", speed, lift)
+    check_below_liftoff("actuator.speed", speed, lift)
     l0 = case.manipulator.natural_length
     if l0 is not None:
         fmax = float(blocking_force(mt, ub, speed, case.platform.mu_s))

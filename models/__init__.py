@@ -6,3 +6,5 @@ if __name__ != "centripush.models":  # imported by its folder name, e.g. from th
         f"{__name__!r} is the folder of centripush.models: import centripush.models "
         "(a second copy would hold a second copy of every class)"
     )
+
+__all__: list[str] = []  # the subpackage exports nothing itself: import its modules

@@ -23,6 +23,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+__all__ = [
+    "MATERIALS",
+    "SHEET_GAUGES",
+    "Material",
+]
+
 
 @dataclass(frozen=True)
 class Material:

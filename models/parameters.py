@@ -16,6 +16,52 @@ from dataclasses import dataclass, field, replace
 from dataclasses import fields as dataclass_fields
 from typing import Literal
 
+__all__ = [
+    "FRICTIONLESS",
+    "MAX_DAMPING",
+    "MAX_DIMENSION",
+    "MAX_FRICTION",
+    "MAX_SIMULATED_PERIODS",
+    "MIN_FRICTION",
+    "Actuator",
+    "Base",
+    "Bounds",
+    "Case",
+    "DampingModel",
+    "Detachment",
+    "G",
+    "Interval",
+    "Manipulator",
+    "Objective",
+    "ParameterError",
+    "Platform",
+    "PushedObject",
+    "Requirements",
+    "RobustMode",
+    "Scenario",
+    "Spread",
+    "SupportGeometry",
+    "UncertainValue",
+    "Uncertainty",
+    "check_angle",
+    "check_below_liftoff",
+    "check_damping",
+    "check_duration",
+    "check_finite",
+    "check_friction",
+    "check_platform_friction",
+    "check_positive",
+    "is_number",
+    "is_whole",
+    "number_argument",
+    "plain",
+    "replace_dotted",
+    "require_case",
+    "static_friction",
+    "store_plain_numbers",
+    "whole_argument",
+]
+
 #: acceleration of gravity [m/s²] (docs/model.md §1)
 G = 9.81
 
@@ -48,7 +94,7 @@ def is_whole(value: object) -> bool:
     return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
-def _finite(key: str, value: float) -> None:
+def check_finite(key: str, value: float) -> None:
     """The one number check of a parameter: a real number (numpy's too; a bool is not
     one: ``mass = True`` is not 1 kg) that is finite."""
     if not is_number(value):
@@ -61,19 +107,20 @@ def _finite(key: str, value: float) -> None:
         raise ParameterError(key, f"must be a finite number, got {plain(value)}")
 
 
-def _positive(key: str, value: float) -> None:
-    _finite(key, value)
+def check_positive(key: str, value: float) -> None:
+    """A parameter that is a finite number > 0; raises :class:`ParameterError` naming ``key``."""
+    check_finite(key, value)
     if value <= 0.0:
         raise ParameterError(key, f"must be > 0, got {plain(value)}")
 
 
 def _nonnegative(key: str, value: float) -> None:
-    _finite(key, value)
+    check_finite(key, value)
     if value < 0.0:
         raise ParameterError(key, f"must be >= 0, got {plain(value)}")
 
 
-def _plain_numbers(obj: object) -> None:
+def store_plain_numbers(obj: object) -> None:
     """Store the numpy numbers of a frozen dataclass's fields as Python ints and floats
     (a result built from them shows and serialises plainly); booleans are left for the
     checks to refuse."""
@@ -95,7 +142,8 @@ _WHY_DIMENSION = "a part of a microrobot's manipulator"
 MAX_FRICTION = 1e6
 
 
-def _friction(key: str, value: float) -> None:
+def check_friction(key: str, value: float) -> None:
+    """A friction coefficient: finite, in [0, :data:`MAX_FRICTION`]."""
     _nonnegative(key, value)
     if value > MAX_FRICTION:
         raise ParameterError(key, f"must be <= {MAX_FRICTION:g}, got {plain(value)}")
@@ -118,10 +166,10 @@ FRICTIONLESS = (
 )
 
 
-def _platform_friction(key: str, value: float) -> None:
+def check_platform_friction(key: str, value: float) -> None:
     """The platform's μ: finite, in [MIN_FRICTION, MAX_FRICTION] (0 refused:
     :data:`FRICTIONLESS`; the 1-D and the planar platform alike)."""
-    _friction(key, value)
+    check_friction(key, value)
     if value == 0.0:
         raise ParameterError(key, FRICTIONLESS)
     if value < MIN_FRICTION:
@@ -132,11 +180,11 @@ def _platform_friction(key: str, value: float) -> None:
         )
 
 
-def _below_liftoff(key: str, speed: float, liftoff: float) -> None:
+def check_below_liftoff(key: str, speed: float, liftoff: float) -> None:
     """A motor speed |ω| [rad/s] strictly below the lift-off speed ``liftoff`` [rad/s]:
     past it the platform leaves the ground in every cycle and no model of
     docs/model.md holds (the one speed bound of the 1-D and the planar case)."""
-    _finite(key, speed)
+    check_finite(key, speed)
     if not abs(speed) < liftoff:
         raise ParameterError(
             key,
@@ -145,11 +193,11 @@ def _below_liftoff(key: str, speed: float, liftoff: float) -> None:
         )
 
 
-def _angle(key: str, value: float) -> float:
+def check_angle(key: str, value: float) -> float:
     """A phase [rad], reduced to one turn: θ0 beyond ±2π is taken modulo 2π (exactly,
     :func:`math.fmod`), so that ω t + θ0 keeps the digits of ω t (θ0 = 1e300 would leave
     none); within one turn it is kept as written."""
-    _finite(key, value)
+    check_finite(key, value)
     return math.fmod(value, 2.0 * math.pi) if abs(value) > 2.0 * math.pi else value
 
 
@@ -163,7 +211,7 @@ def check_duration(key: str, duration: float, period: float) -> float:
     """A simulated time [s]: finite, > 0 and at most :data:`MAX_SIMULATED_PERIODS`
     periods ``period`` [s] of the fastest motor; raises :class:`ParameterError` naming
     ``key`` (``scenario.duration``, ``duration``, ``--duration``)."""
-    _positive(key, duration)
+    check_positive(key, duration)
     d = float(duration)
     cap = MAX_SIMULATED_PERIODS * period
     if d > cap * (1.0 + 1e-12):
@@ -175,7 +223,7 @@ def check_duration(key: str, duration: float, period: float) -> float:
     return d
 
 
-def _damping(key: str, value: float) -> None:
+def check_damping(key: str, value: float) -> None:
     """A manipulator damping b [N·s/m]: finite, in [0, MAX_DAMPING]."""
     _nonnegative(key, value)
     if value > MAX_DAMPING:
@@ -183,7 +231,7 @@ def _damping(key: str, value: float) -> None:
 
 
 def _fraction(key: str, value: float) -> None:
-    _finite(key, value)
+    check_finite(key, value)
     if not 0.0 < value <= 1.0:
         raise ParameterError(key, f"must lie in (0, 1], got {plain(value)}")
 
@@ -206,18 +254,18 @@ class SupportGeometry:
     needle_height: float = 0.0
 
     def __post_init__(self) -> None:
-        _plain_numbers(self)
+        store_plain_numbers(self)
         p = "platform.geometry"
         names = ("support_front", "support_rear", "motor_height", "com_height", "motor_offset",
                  "needle_height")  # fmt: skip
         for name in names:
-            _finite(f"{p}.{name}", getattr(self, name))
+            check_finite(f"{p}.{name}", getattr(self, name))
         if self.support_front <= 0.0:
             raise ParameterError(f"{p}.support_front", "must be > 0 (ahead of the CoM)")
         if self.support_rear >= 0.0:
             raise ParameterError(f"{p}.support_rear", "must be < 0 (behind the CoM)")
-        _positive(f"{p}.motor_height", self.motor_height)
-        _positive(f"{p}.com_height", self.com_height)
+        check_positive(f"{p}.motor_height", self.motor_height)
+        check_positive(f"{p}.com_height", self.com_height)
         if not self.support_rear < self.motor_offset < self.support_front:
             raise ParameterError(f"{p}.motor_offset", "must lie between the supports")
         _nonnegative(f"{p}.needle_height", self.needle_height)
@@ -233,11 +281,11 @@ class Platform:
     geometry: SupportGeometry | None = None
 
     def __post_init__(self) -> None:
-        _plain_numbers(self)
-        _positive("platform.mass", self.mass)
-        _platform_friction("platform.friction", self.friction)
+        store_plain_numbers(self)
+        check_positive("platform.mass", self.mass)
+        check_platform_friction("platform.friction", self.friction)
         if self.friction_static is not None:
-            _friction("platform.friction_static", self.friction_static)
+            check_friction("platform.friction_static", self.friction_static)
             if self.friction_static < self.friction:
                 raise ParameterError(
                     "platform.friction_static",
@@ -267,12 +315,12 @@ class Actuator:
     phase: float = 0.0  # rad, θ0: θ = ω t + θ0
 
     def __post_init__(self) -> None:
-        _plain_numbers(self)
+        store_plain_numbers(self)
         _whole("actuator.motors", self.motors, 1)
-        _positive("actuator.eccentric_mass", self.eccentric_mass)
-        _positive("actuator.eccentricity", self.eccentricity)
-        _positive("actuator.speed", self.speed)
-        object.__setattr__(self, "phase", _angle("actuator.phase", self.phase))
+        check_positive("actuator.eccentric_mass", self.eccentric_mass)
+        check_positive("actuator.eccentricity", self.eccentricity)
+        check_positive("actuator.speed", self.speed)
+        object.__setattr__(self, "phase", check_angle("actuator.phase", self.phase))
 
     @property
     def unbalance(self) -> float:
@@ -294,11 +342,11 @@ class Manipulator:
     loss_factor: float | None = None  # –, η, only with damping_model = "loss_factor"
 
     def __post_init__(self) -> None:
-        _plain_numbers(self)
-        _positive("manipulator.stiffness", self.stiffness)
-        _damping("manipulator.damping", self.damping)
+        store_plain_numbers(self)
+        check_positive("manipulator.stiffness", self.stiffness)
+        check_damping("manipulator.damping", self.damping)
         if self.natural_length is not None:
-            _positive("manipulator.natural_length", self.natural_length)
+            check_positive("manipulator.natural_length", self.natural_length)
         if self.damping_model not in ("viscous", "loss_factor"):
             raise ParameterError(
                 "manipulator.damping_model",
@@ -321,11 +369,11 @@ class PushedObject:
     fixed: bool = False  # a wall or a force sensor: the object never moves
 
     def __post_init__(self) -> None:
-        _plain_numbers(self)
-        _positive("object.mass", self.mass)
+        store_plain_numbers(self)
+        check_positive("object.mass", self.mass)
         if not isinstance(self.fixed, bool):
             raise ParameterError("object.fixed", f"must be True or False, got {plain(self.fixed)}")
-        _friction("object.friction", self.friction)
+        check_friction("object.friction", self.friction)
 
 
 @dataclass(frozen=True)
@@ -337,11 +385,11 @@ class Scenario:
     object_start_velocity: float = 0.0  # m/s
 
     def __post_init__(self) -> None:
-        _plain_numbers(self)
+        store_plain_numbers(self)
         _nonnegative("scenario.gap", self.gap)
         if self.duration is not None:
-            _positive("scenario.duration", self.duration)
-        _finite("scenario.object_start_velocity", self.object_start_velocity)
+            check_positive("scenario.duration", self.duration)
+        check_finite("scenario.object_start_velocity", self.object_start_velocity)
 
 
 Detachment = Literal["force", "geometric"]
@@ -382,15 +430,15 @@ class Requirements:
     yield_draws: int = 256  # –, Monte Carlo draws of the robust design's yield
 
     def __post_init__(self) -> None:
-        _plain_numbers(self)
+        store_plain_numbers(self)
         _robust_keys(self)
         if self.mean_force is not None:
-            _positive("requirements.mean_force", self.mean_force)
-        _finite("requirements.mean_force_tolerance", self.mean_force_tolerance)
+            check_positive("requirements.mean_force", self.mean_force)
+        check_finite("requirements.mean_force_tolerance", self.mean_force_tolerance)
         if not 0.0 < self.mean_force_tolerance < 1.0:
             raise ParameterError("requirements.mean_force_tolerance", "must lie in (0, 1)")
         if self.time_constant_max is not None:
-            _positive("requirements.time_constant_max", self.time_constant_max)
+            check_positive("requirements.time_constant_max", self.time_constant_max)
         _fraction("requirements.liftoff_margin", self.liftoff_margin)
         if self.detachment not in ("force", "geometric"):
             raise ParameterError(
@@ -398,7 +446,7 @@ class Requirements:
                 f'must be "force" or "geometric", got {self.detachment!r}',
             )
         _nonnegative("requirements.force_margin", self.force_margin)
-        _finite("requirements.onset_margin", self.onset_margin)
+        check_finite("requirements.onset_margin", self.onset_margin)
         if self.onset_margin < 1.0:
             raise ParameterError("requirements.onset_margin", "must be >= 1")
         if self.objective not in ("ripple", "rms_ripple"):
@@ -420,8 +468,8 @@ def _interval(key: str, value: Interval | None, *, positive: bool) -> None:
     if value is None:
         return
     lo, hi = value
-    _finite(key, lo)
-    _finite(key, hi)
+    check_finite(key, lo)
+    check_finite(key, hi)
     if positive and lo <= 0.0:
         raise ParameterError(key, f"lower bound must be > 0, got {lo}")
     if not positive and lo < 0.0:
@@ -486,14 +534,14 @@ class Base:
         for name in ("length", "width", "thickness", "needle_diameter", "needle_length"):
             value = getattr(self, name)
             if value is not None:
-                _positive(f"base.{name}", value)
+                check_positive(f"base.{name}", value)
                 if value > MAX_DIMENSION:
                     raise ParameterError(
                         f"base.{name}",
                         f"must be <= {MAX_DIMENSION:g} m ({_WHY_DIMENSION}), got {plain(value)}",
                     )
         for name in ("safety_factor", "frequency_factor", "buckling_factor"):
-            _positive(f"base.{name}", getattr(self, name))
+            check_positive(f"base.{name}", getattr(self, name))
 
 
 Spread = Literal["interval", "normal"]
@@ -520,15 +568,15 @@ class UncertainValue:
         if self.spread == "interval":
             if self.low is None or self.high is None:
                 raise ParameterError(k, "an interval needs from and to")
-            _finite(k, self.low)
-            _finite(k, self.high)
+            check_finite(k, self.low)
+            check_finite(k, self.high)
             if self.low > self.high:
                 raise ParameterError(k, f"from > to ({self.low} > {self.high})")
         elif self.spread == "normal":
             if self.mean is None or self.std is None:
                 raise ParameterError(k, "a normal distribution needs mean and std")
-            _finite(k, self.mean)
-            _positive(k, self.std)
+            check_finite(k, self.mean)
+            check_positive(k, self.std)
         else:
             raise ParameterError(k, f'spread must be "interval" or "normal", got {self.spread!r}')
 
@@ -686,7 +734,7 @@ def whole_argument(name: str, value: object, low: int) -> int:
 def number_argument(name: str, value: object, *, positive: bool = False) -> float:
     """A number argument of the Python API (int, float or numpy's, not a bool), finite
     (and > 0 if ``positive``), as a float; else :class:`ParameterError` naming it."""
-    (_positive if positive else _finite)(name, value)  # type: ignore[arg-type]
+    (check_positive if positive else check_finite)(name, value)  # type: ignore[arg-type]
     return float(value)  # type: ignore[arg-type]
 
 

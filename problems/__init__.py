@@ -6,3 +6,5 @@ if __name__ != "centripush.problems":  # imported by its folder name, e.g. from 
         f"{__name__!r} is the folder of centripush.problems: import centripush.problems "
         "(a second copy would hold a second copy of every class)"
     )
+
+__all__: list[str] = []  # the subpackage exports nothing itself: import its modules

@@ -68,6 +68,26 @@ from centripush.problems.requirements import Requirement, Sense, bound_rows
 if TYPE_CHECKING:
     from centripush.models.parameters import Case
 
+__all__ = [
+    "ACTIVE_TOL",
+    "DEFAULT_LENGTH_BOUNDS",
+    "DEFAULT_NEEDLE_SAMPLES",
+    "DEFAULT_WIDTH_BOUNDS",
+    "REQUIREMENTS",
+    "TIE_RTOL",
+    "TRO2008_STATED_STIFFNESS",
+    "TRO2008_TABLE_III",
+    "BaseAnalysis",
+    "BaseSizingResult",
+    "BaseSizingStatus",
+    "GaugeResult",
+    "Objective",
+    "Status",
+    "analyse_base",
+    "size_base",
+    "size_base_for",
+]
+
 #: default bounds of the base's free length L [m] and width w [m]
 DEFAULT_LENGTH_BOUNDS = (2e-3, 40e-3)
 DEFAULT_WIDTH_BOUNDS = (1e-3, 20e-3)

@@ -74,6 +74,18 @@ from centripush.problems.trust_region import (
     trust_speed,
 )
 
+__all__ = [
+    "BACKOFF",
+    "CHECK_TOL",
+    "GAUGES_TRIED",
+    "MASS_WEIGHT",
+    "JointConstraint",
+    "JointResult",
+    "JointStatus",
+    "optimise_joint",
+    "pareto_front",
+]
+
 #: weight of the mass term (relative to ripple / target); small, so ripple comes first
 MASS_WEIGHT = 1e-4
 #: number of sequentially feasible gauges (lightest first) tried by the joint problem

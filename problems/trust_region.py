@@ -30,6 +30,25 @@ from typing import Any, Generic, Protocol, TypeVar
 
 import casadi as ca
 
+__all__ = [
+    "IMPROVEMENT",
+    "IPOPT_OPTIONS",
+    "MIN_TRUST",
+    "SPEED_SHARE",
+    "WARM_START",
+    "Ranked",
+    "Refined",
+    "Trial",
+    "better",
+    "constrain",
+    "ipopt_options",
+    "log_move",
+    "refine",
+    "run_ipopt",
+    "trust_log",
+    "trust_speed",
+]
+
 #: IPOPT options of every trust-region step: the limited-memory Hessian avoids second
 #: derivatives through the periodic model's rootfinder; a step need not converge (the
 #: next one continues from its iterate)

@@ -20,16 +20,16 @@ from centripush.models.parameters import (
     PushedObject,
     Requirements,
     Scenario,
-    _angle,
-    _below_liftoff,
-    _damping,
-    _finite,
-    _friction,
-    _plain_numbers,
-    _platform_friction,
-    _positive,
+    check_angle,
+    check_below_liftoff,
+    check_damping,
     check_duration,
+    check_finite,
+    check_friction,
+    check_platform_friction,
+    check_positive,
     static_friction,
+    store_plain_numbers,
 )
 
 __all__ = [
@@ -62,7 +62,7 @@ def _vector(key: str, value: tuple[float, ...], n: int) -> None:
     if len(value) != n:
         raise ParameterError(key, f"must have {n} components, got {len(value)}")
     for v in value:
-        _finite(key, v)
+        check_finite(key, v)
 
 
 def _unit(key: str, value: Vec2) -> Vec2:
@@ -93,18 +93,18 @@ class PlanarPlatform:
     friction_static: float | None = None  # –, μ_s (defaults to μ)
 
     def __post_init__(self) -> None:
-        _plain_numbers(self)
-        _positive("platform.mass", self.mass)
-        _platform_friction("platform.friction", self.friction)
+        store_plain_numbers(self)
+        check_positive("platform.mass", self.mass)
+        check_platform_friction("platform.friction", self.friction)
         if self.friction_static is not None:
-            _friction("platform.friction_static", self.friction_static)
+            check_friction("platform.friction_static", self.friction_static)
             if self.friction_static < self.friction:
                 raise ParameterError(
                     "platform.friction_static",
                     f"must be >= platform.friction ({self.friction}), got {self.friction_static}",
                 )
-        _positive("platform.yaw_inertia", self.yaw_inertia)
-        _positive("platform.com_height", self.com_height)
+        check_positive("platform.yaw_inertia", self.yaw_inertia)
+        check_positive("platform.com_height", self.com_height)
         if len(self.supports) != 3:
             raise ParameterError("platform.supports", "needs exactly three supports a, b, c")
         for name, s in zip(SUPPORT_NAMES, self.supports, strict=True):
@@ -159,18 +159,18 @@ class Motor:
     key: str = "actuator.motor[0]"  # the case key of this motor, for messages
 
     def __post_init__(self) -> None:
-        _plain_numbers(self)
+        store_plain_numbers(self)
         k = self.key
         _vector(f"{k}.position", self.position, 3)
         if self.position[2] < 0.0:
             raise ParameterError(f"{k}.position", f"height z must be >= 0, got {self.position[2]}")
         object.__setattr__(self, "forward", _unit(f"{k}.forward", self.forward))
-        _finite(f"{k}.speed", self.speed)
+        check_finite(f"{k}.speed", self.speed)
         if self.speed == 0.0:
             raise ParameterError(f"{k}.speed", "must be non-zero (its sign is the sense)")
-        _positive(f"{k}.eccentric_mass", self.eccentric_mass)
-        _positive(f"{k}.eccentricity", self.eccentricity)
-        object.__setattr__(self, "phase", _angle(f"{k}.phase", self.phase))
+        check_positive(f"{k}.eccentric_mass", self.eccentric_mass)
+        check_positive(f"{k}.eccentricity", self.eccentricity)
+        object.__setattr__(self, "phase", check_angle(f"{k}.phase", self.phase))
         if not math.isfinite(self.amplitude) or self.amplitude <= 0.0:
             raise ParameterError(
                 f"{k}.speed",
@@ -199,14 +199,14 @@ class Needle:
     tip_friction: float = 0.0  # –, Coulomb coefficient of the tip on the object's face
 
     def __post_init__(self) -> None:
-        _plain_numbers(self)
-        _positive("manipulator.stiffness", self.stiffness)
-        _damping("manipulator.damping", self.damping)
+        store_plain_numbers(self)
+        check_positive("manipulator.stiffness", self.stiffness)
+        check_damping("manipulator.damping", self.damping)
         _vector("manipulator.tip", self.tip, 3)
         if self.tip[2] < 0.0:
             raise ParameterError("manipulator.tip", f"height z must be >= 0, got {self.tip[2]}")
         object.__setattr__(self, "direction", _unit("manipulator.direction", self.direction))
-        _friction("manipulator.tip_friction", self.tip_friction)
+        check_friction("manipulator.tip_friction", self.tip_friction)
 
 
 @dataclass(frozen=True)
@@ -239,7 +239,7 @@ class PlanarCase:
         if len(self.motors) < 1:
             raise ParameterError("actuator.motor", "needs at least one [[actuator.motor]] table")
         if self.face_width is not None:
-            _positive("object.face_width", self.face_width)
+            check_positive("object.face_width", self.face_width)
         # at rest (no motor force) every support carries load: guaranteed by the CM
         # inside the triangle; past that the loads are checked through the cycle
         spread = self.platform.support_spread
@@ -260,7 +260,7 @@ class PlanarCase:
         file is read, as :func:`~centripush.design.case.check_physics` does for a 1-D
         case: models may scan past both (the tipping speed, the motion onset)."""
         fastest = max(self.motors, key=lambda m: abs(m.speed))
-        _below_liftoff(f"{fastest.key}.speed", fastest.speed, self.liftoff_speed)
+        check_below_liftoff(f"{fastest.key}.speed", fastest.speed, self.liftoff_speed)
         if self.scenario.duration is not None:
             check_duration("scenario.duration", self.scenario.duration, self.fastest_period)
 
