@@ -169,3 +169,23 @@ def test_no_lazy_export_is_shadowed_by_a_submodule() -> None:
             continue
         clash = sorted(k for k in exports if f"{name}.{k}" in modules)
         assert not clash, f"{name}: EXPORTS names its own submodules {clash}"
+
+
+def test_every_module_says_what_it_exports() -> None:
+    """``__all__`` in every module of the package (issue 22): what a module offers to the
+    others is written down, and a star import or a reader gets nothing else."""
+    missing = []
+    for name, path in sorted(_modules().items()):
+        if name.endswith(".__main__"):
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        targets = [
+            t.id
+            for node in tree.body
+            if isinstance(node, ast.Assign | ast.AnnAssign)
+            for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
+            if isinstance(t, ast.Name)
+        ]
+        if "__all__" not in targets:
+            missing.append(name)
+    assert not missing, f"modules without __all__: {missing}"
