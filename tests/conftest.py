@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
@@ -13,6 +13,18 @@ from centripush.models.parameters import Case
 
 #: the folder of the bundled case files
 CASES_DIR = bundled_case("paper-platform").parent
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _interpreted_by_default(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """No test builds C libraries of the periodic model unless it asks for them
+    (``CENTRIPUSH_COMPILE=0``; tests/test_periodic_native.py turns it on), and any
+    library goes to the session's temporary folder, not the user's cache."""
+    patch = pytest.MonkeyPatch()
+    patch.setenv("CENTRIPUSH_COMPILE", "0")
+    patch.setenv("CENTRIPUSH_CACHE", str(tmp_path_factory.mktemp("centripush-cache")))
+    yield
+    patch.undo()
 
 
 @pytest.fixture(scope="session")

@@ -23,6 +23,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from centripush.models.periodic import native
 from centripush.models.periodic.admissibility import admissibility
 from centripush.models.periodic.load_orbit import LoadOrbit, load_solver
 from centripush.models.periodic.result import METRICS
@@ -112,10 +113,72 @@ class Buffered:
             self._buf.set_res(i, r.data)
 
     def __call__(self, *args: Any) -> list[np.ndarray]:
+        return [r.copy() for r in self.views(*args)]
+
+    def views(self, *args: Any) -> list[np.ndarray]:
+        """The results as the arrays the call writes into: valid until the next call
+        (copy what is kept)."""
         for slot, value in zip(self._args, args, strict=True):
             slot[:] = value
         self._eval()
-        return [r.copy() for r in self._res]
+        return self._res
+
+
+class _Verified:
+    """The compiled warm call on probation: its first call at a converged orbit also runs
+    the interpreter's and compares every result (to 1e-8 of each result's largest
+    magnitude, NaN where the interpreter has NaN); agreement installs the library for the
+    structure and its copies, a difference leaves the interpreter (``compiled`` says
+    why)."""
+
+    def __init__(self, owner: Structure, derivatives: bool, fast: Buffered):
+        self.owner, self.derivatives, self.fast = owner, derivatives, fast
+
+    def __call__(self, *args: Any) -> list[np.ndarray]:
+        owner = self.owner
+        ref = owner._warm[self.derivatives](*args)
+        x, out, resid = ref[0], ref[1], ref[3]
+        scale = float(np.max(np.abs(out[np.isfinite(out)]), initial=0.0))
+        if not (np.all(np.isfinite(x)) and resid[0] <= 1e-9 * scale):
+            return ref  # not a converged orbit: decide at the next call
+        got = self.fast(*args)
+        state = owner._native
+        for i, (a, b) in enumerate(zip(got, ref, strict=True)):
+            if i == _RESIDUAL_SLOT or a.size == 0:
+                continue
+            tol = 1e-8 * float(np.max(np.abs(b[np.isfinite(b)]), initial=0.0))
+            if not np.allclose(a, b, rtol=0.0, atol=tol, equal_nan=True):
+                state.error = f"the compiled call differs from the interpreter's (result {i})"
+                state.calls.clear()
+                return ref
+        state.calls[self.derivatives] = self.fast
+        return got
+
+    views = __call__
+
+
+#: position of the max |residual| in the warm call's results
+_RESIDUAL_SLOT = 3
+
+#: options of the orbit's rootfinder (Newton on the switching equations)
+_ROOT_OPTIONS = {
+    "abstol": 1e-12,
+    "abstolStep": 1e-16,
+    "max_iter": 40,
+    "error_on_fail": False,
+    "show_eval_warnings": False,
+}
+
+
+class _Native:
+    """The compiled (C) warm calls of a structure and its copies (:mod:`.native`):
+    warm solves served, the build under way and the loaded library by ``derivatives``."""
+
+    def __init__(self) -> None:
+        self.solves = 0
+        self.builds: dict[bool, native.Build] = {}
+        self.calls: dict[bool, Any] = {}  # Buffered of the library, or _Verified first
+        self.error: str | None = None
 
 
 class Structure:
@@ -127,49 +190,59 @@ class Structure:
         self.residual, self.metric_fn, self.check_fn, self.check_messages = _layout_functions(
             layout
         )
-        xs = ca.SX.sym("x", layout.size)
-        ps = ca.SX.sym("p", 7)
-        self.rootfinder = ca.rootfinder(
-            "orbit",
-            "newton",
-            {"x": xs, "p": ps, "g": self.residual(xs, ps)},
-            {
-                "abstol": 1e-12,
-                "abstolStep": 1e-16,
-                "max_iter": 40,
-                "error_on_fail": False,
-                "show_eval_warnings": False,
-            },
-        )
-        # symbolic chain (x0, node phases0, p) -> x -> metrics, τ, v_free (rootfinders,
-        # warm-started at the last validated orbit and nodes; no derivatives)
-        x0m = ca.MX.sym("x0", layout.size)
-        pm = ca.MX.sym("p", 7)
-        xm = self.rootfinder(x0m, pm)
-        mm = self.metric_fn(xm, pm)
         self._built_nodes = list(nodes)  # the nodes of the chain (self.nodes may be replaced)
         complete = len(nodes) == 1 + GAUSS_NODES
         self.node_x = np.array([ph for o in nodes for ph in o.phases] if complete else [])
+        self.rootfinder = self._rootfinder("newton")
+        # symbolic chain (x0, node phases0, p) -> x -> metrics, τ, v_free (rootfinders,
+        # warm-started at the last validated orbit and nodes; no derivatives)
+        self._chain = self._chain_of("newton")
+        x0m, ph0m, pm, outs = self._chain
+        self.full = ca.Function("steady_full", [x0m, ph0m, pm], outs[:2])
+        self._warm: dict[bool, Buffered] = {}
+        # first-order predictor of the next warm start: z(p') ≈ z(p) + dz/dp (p' − p)
+        self.tangent: tuple[np.ndarray, np.ndarray] | None = None  # (p, dz/dp)
+        self._ift: dict[bool, Buffered] = {}
+        self._native = _Native()
+        self.x = np.array(x0, dtype=float)
+
+    def _rootfinder(self, plugin: str) -> ca.Function:
+        xs = ca.SX.sym("x", self.layout.size)
+        ps = ca.SX.sym("p", 7)
+        problem = {"x": xs, "p": ps, "g": self.residual(xs, ps)}
+        return ca.rootfinder("orbit", plugin, problem, _ROOT_OPTIONS)
+
+    def _chain_of(self, plugin: str) -> tuple[Any, Any, Any, list[Any]]:
+        """(x0, node phases0, p symbols, [x, outputs, node phases, max |residual|,
+        admissibility margins, grid max F_c, grid min F_c, node margin]) with the
+        rootfinders of ``plugin`` (``"newton"``, or ``"fast_newton"`` for C)."""
+        x0m = ca.MX.sym("x0", self.layout.size)
+        pm = ca.MX.sym("p", 7)
+        rootfinder = self.rootfinder if plugin == "newton" else self._rootfinder(plugin)
+        xm = rootfinder(x0m, pm)
+        mm = self.metric_fn(xm, pm)
         ph0m = ca.MX.sym("ph0", self.node_x.size)
-        if complete:
+        if len(self._built_nodes) == 1 + GAUSS_NODES:
             tau, vfree, node_phases, node_margin = self._node_exprs(
-                pm, mm[_METRIC["mean_force"]], ph0m
+                pm, mm[_METRIC["mean_force"]], ph0m, plugin
             )
         else:
             tau, vfree, node_phases = ca.MX(math.nan), ca.MX(math.nan), ca.MX(0, 1)
             node_margin = ca.MX(math.inf)
         out = _outputs(mm, tau, vfree)
-        self.full = ca.Function("steady_full", [x0m, ph0m, pm], [xm, out])
         # the warm path in one call: root, outputs, residual, admissibility margins
         chk, hi, lo = self.check_fn(xm, pm)
         resid = ca.mmax(ca.fabs(self.residual(xm, pm)))
-        outs = [xm, out, ca.densify(node_phases), resid, chk, hi, lo, node_margin]
-        self._chain = (x0m, ph0m, pm, outs)
-        self._warm: dict[bool, Buffered] = {}
-        # first-order predictor of the next warm start: z(p') ≈ z(p) + dz/dp (p' − p)
-        self.tangent: tuple[np.ndarray, np.ndarray] | None = None  # (p, dz/dp)
-        self._ift: dict[bool, Buffered] = {}
-        self.x = np.array(x0, dtype=float)
+        return x0m, ph0m, pm, [xm, out, ca.densify(node_phases), resid, chk, hi, lo, node_margin]
+
+    def _warm_function(self, derivatives: bool, plugin: str) -> ca.Function:
+        x0m, ph0m, pm, outs = self._chain if plugin == "newton" else self._chain_of(plugin)
+        outs = list(outs)
+        if derivatives:
+            with_nodes = len(self._built_nodes) == 1 + GAUSS_NODES
+            z = ca.vertcat(outs[0], outs[2]) if with_nodes else outs[0]
+            outs.extend(self.ift(with_nodes).fn(z, pm))
+        return ca.Function("steady_warm", [x0m, ph0m, pm], [ca.densify(o) for o in outs])
 
     def copy(self) -> Structure:
         """An independent warm start on the same compiled functions (the orbit, the node
@@ -192,36 +265,87 @@ class Structure:
         new.node_x = np.array([ph for o in nodes for ph in o.phases] if complete else [])
         return new
 
-    def warm(self, derivatives: bool) -> Buffered:
+    def warm(self, derivatives: bool) -> Any:
         """Buffered (x0, node phases0, p) -> (x, outputs, node phases, max |residual| [N],
         admissibility margins, grid max F_c, grid min F_c, node margin[, d outputs/dp,
-        dz/dp; column-major]): the warm solve in one CasADi call."""
+        dz/dp; column-major]): the warm solve in one CasADi call; the compiled library
+        of that call once there is one (:meth:`compile`, :mod:`.native`), the
+        interpreter's otherwise."""
+        fast = self._native.calls.get(derivatives)
+        if fast is not None:
+            return fast
         if derivatives not in self._warm:
-            x0m, ph0m, pm, outs = self._chain
-            outs = list(outs)
-            if derivatives:
-                with_nodes = len(self._built_nodes) == 1 + GAUSS_NODES
-                z = ca.vertcat(outs[0], outs[2]) if with_nodes else outs[0]
-                outs.extend(self.ift(with_nodes).fn(z, pm))
-            self._warm[derivatives] = Buffered(
-                ca.Function("steady_warm", [x0m, ph0m, pm], [ca.densify(o) for o in outs])
-            )
-        return self._warm[derivatives]
+            self._warm[derivatives] = Buffered(self._warm_function(derivatives, "newton"))
+        state = self._native
+        state.solves += 1
+        build = state.builds.get(derivatives)
+        if build is None:
+            mode = native.compile_mode()
+            if mode == "on" or (mode == "auto" and state.solves >= native.COMPILE_AFTER):
+                self.compile(derivatives, wait=mode == "on")
+        elif build.done():
+            self._install(derivatives)
+        return state.calls.get(derivatives) or self._warm[derivatives]
 
-    def _node_exprs(self, p: Any, fbar: Any, start: Any) -> tuple[Any, Any, Any, Any]:
+    def compile(self, derivatives: bool, wait: bool = True) -> native.Build | None:
+        """Build (or find in the disk cache) the C library of the warm call
+        (:meth:`warm`) with its rootfinders as ``fast_newton`` (the same Newton
+        iteration, in a form CasADi generates as C); ``wait``: until it is built,
+        else in a background compiler process that :meth:`warm` polls.  Later warm
+        calls use it (shared by this structure's copies); the first compares its results
+        with the interpreter's and falls back to the interpreter when they differ.
+        None when ``CENTRIPUSH_COMPILE`` is off; the build's ``error`` says why there
+        is no library."""
+        if native.compile_mode() == "off":
+            return None
+        state = self._native
+        if derivatives not in state.builds:
+            fn = self._warm_function(derivatives, "fast_newton")
+            state.builds[derivatives] = native.Build(fn, wait=wait)
+        build = state.builds[derivatives]
+        if wait or build.done():
+            build.done()
+            self._install(derivatives)
+        return build
+
+    @property
+    def compiled(self) -> str:
+        """How the warm calls run: ``"compiled"``, ``"building"`` or ``"interpreted"``
+        (with the reason when a build failed)."""
+        state = self._native
+        if state.calls:
+            return "compiled"
+        if any(b.path is None and b.error is None for b in state.builds.values()):
+            return "building"
+        return "interpreted" + (f" ({state.error})" if state.error else "")
+
+    def _install(self, derivatives: bool) -> None:
+        state = self._native
+        build = state.builds[derivatives]
+        if derivatives in state.calls or state.error is not None:
+            return
+        fn = build.load()
+        if fn is None:
+            state.error = build.error
+            return
+        if derivatives not in self._warm:
+            self._warm[derivatives] = Buffered(self._warm_function(derivatives, "newton"))
+        state.calls[derivatives] = _Verified(self, derivatives, Buffered(fn))
+
+    def _node_exprs(self, p: Any, fbar: Any, start: Any, plugin: str) -> tuple[Any, Any, Any, Any]:
         """(τ of :func:`time_constant` (quadrature of the modified averaged equation),
         v_free, the node phases, the largest admissibility violation of the nodes);
         ``start``: the nodes' initial phases, stacked (each node solved by its
         rootfinder from there)."""
         at = [0]
-        for orbit in self.nodes:
+        for orbit in self._built_nodes:
             at.append(at[-1] + len(orbit.modes))
 
         def solved(j: int, orbit: LoadOrbit, force: Any) -> Any:
-            rf, _ = load_solver(orbit.modes, orbit.multiple)
+            rf, _ = load_solver(orbit.modes, orbit.multiple, plugin)
             return rf(start[at[j] : at[j + 1]], ca.vertcat(p, force))
 
-        tau, vfree, _, margins, phases = tau_nodes(p, fbar, self.nodes, solved)
+        tau, vfree, _, margins, phases = tau_nodes(p, fbar, self._built_nodes, solved)
         return tau, vfree, ca.vertcat(*phases), ca.mmax(ca.vertcat(*margins))
 
     def ift(self, with_nodes: bool) -> Buffered:

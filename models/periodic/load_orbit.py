@@ -208,12 +208,16 @@ def load_residuals(
     return res, disp * w / (TWO_PI * multiple)
 
 
-_SOLVERS: dict[tuple[tuple[int, ...], int], tuple[ca.Function, ca.Function]] = {}
+_SOLVERS: dict[tuple[tuple[int, ...], int, str], tuple[ca.Function, ca.Function]] = {}
 
 
-def load_solver(modes: tuple[int, ...], multiple: int) -> tuple[ca.Function, ca.Function]:
-    """(rootfinder (phases0, [p; F]) -> phases, v̄ function (phases, p, F)), cached by sequence."""
-    key = (modes, multiple)
+def load_solver(
+    modes: tuple[int, ...], multiple: int, plugin: str = "newton"
+) -> tuple[ca.Function, ca.Function]:
+    """(rootfinder (phases0, [p; F]) -> phases, v̄ function (phases, p, F)), cached by
+    sequence; ``plugin``: CasADi's rootfinder (``"fast_newton"``: the same Newton
+    iteration in a form CasADi can generate as C, :mod:`.native`)."""
+    key = (modes, multiple, plugin)
     if key not in _SOLVERS:
         n = len(modes)
         ph = ca.SX.sym("ph", n)
@@ -222,7 +226,7 @@ def load_solver(modes: tuple[int, ...], multiple: int) -> tuple[ca.Function, ca.
         res, vbar = load_residuals(ps, fs, modes, ph, multiple)
         rf = ca.rootfinder(
             "vbar_orbit",
-            "newton",
+            plugin,
             {"x": ph, "p": ca.vertcat(ps, fs), "g": ca.vertcat(*res)},
             {
                 "abstol": 1e-13,

@@ -112,6 +112,8 @@ class SteadyStateModel:
         #: the structures this model solved with (a chain crossing sequence boundaries
         #: back and forth tries them before shooting), by layout and node sequences
         self._seen: OrderedDict[tuple[Any, ...], Structure] = OrderedDict()
+        self._seen_mark: tuple[Structure, list[LoadOrbit]] | None = None  # last kept
+        self._precheck_passed: tuple[float, ...] | None = None  # (ω, M_t, n m_e r, μ_s)
         self.last: PeriodicResult | None = None
         self.last = self.solve(
             case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
@@ -144,6 +146,8 @@ class SteadyStateModel:
         new.rebuilds = 0
         new._below_onset = self._below_onset
         new._seen = OrderedDict()
+        new._seen_mark = None
+        new._precheck_passed = None
         new.last = None if cold_guess else self.last
         new.last = new.solve(
             case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
@@ -182,7 +186,11 @@ class SteadyStateModel:
         res = self._solve(params_of(self.case, k, b, omega))
         self._below_onset = res.status == PeriodicStatus.BELOW_ONSET
         struct = self._struct
-        if struct is not None and not self.shoot_free:
+        if struct is None or self.shoot_free:
+            return res
+        mark = self._seen_mark
+        if mark is None or mark[0] is not struct or mark[1] is not struct.nodes:
+            self._seen_mark = (struct, struct.nodes)  # the same again: nothing to move
             key = (struct.layout, tuple((o.modes, o.multiple) for o in struct.nodes))
             self._seen[key] = struct
             self._seen.move_to_end(key)
@@ -206,9 +214,12 @@ class SteadyStateModel:
         return None
 
     def _solve(self, p: Params) -> PeriodicResult:
-        pre = _precheck(p)
-        if pre is not None:
-            return pre
+        platform = (p.w, p.m, p.ub, p.mus)  # what the lift-off and onset checks read
+        if platform != self._precheck_passed:
+            pre = _precheck(p)
+            if pre is not None:
+                return pre
+            self._precheck_passed = platform
         notes: list[str] = []
         if self._below_onset:
             # next to a point below onset (a chain crossing the onset): its one shooting
@@ -335,19 +346,23 @@ class SteadyStateModel:
         warm = struct.warm(self.derivatives)
 
         def attempt(x_start: np.ndarray, n_start: np.ndarray) -> tuple[list[np.ndarray], float]:
-            got = warm(x_start, n_start, pv)  # got[0]: x
-            return got, float(got[_RESIDUAL][0]) if np.all(np.isfinite(got[0])) else math.inf
+            # the call's own arrays (overwritten by its next call): copy what is kept
+            got = warm.views(x_start, n_start, pv)  # got[0]: x
+            return got, float(got[_RESIDUAL][0]) if np.isfinite(got[0]).all() else math.inf
 
+        f0 = p.f0
         got, r = attempt(x0, n0)
-        if not r <= 1e-9 * p.f0 and x0 is not struct.x:  # the prediction overshot
+        if not r <= 1e-9 * f0 and x0 is not struct.x:  # the prediction overshot
             got, r = attempt(struct.x, struct.node_x)
         x, out, node_ph, _, checks, high, low, node_margin = got[:8]
-        if not r <= 1e-9 * p.f0:
+        if not r <= 1e-9 * f0:
             notes.append(f"Newton did not converge (residual {r:.2e} N)")
             return None
-        bad = [msg for msg, c in zip(struct.check_messages, checks, strict=True) if c > 0]
+        bad = []
+        if (checks > 0).any():
+            bad = [msg for msg, c in zip(struct.check_messages, checks, strict=True) if c > 0]
         if not bad:
-            tol = 1e-7 * p.f0
+            tol = 1e-7 * f0
             if high[0] > out[_MAX] + tol or low[0] < out[_MIN] - tol:
                 if not fresh:
                     # same sequence, other extrema: re-layout around this root and retry
@@ -362,7 +377,7 @@ class SteadyStateModel:
             notes.extend(bad)
             return None
         jac = got[8].reshape(7, len(METRICS)).T if self.derivatives else None  # column-major
-        dzdp: np.ndarray | None = got[9].reshape(7, -1).T if self.derivatives else None
+        dzdp: np.ndarray | None = got[9].reshape(7, -1).T.copy() if self.derivatives else None
         if out[_MEAN] > 0 and not node_margin[0] <= 0.0:  # the v̄ nodes left their sequences
             if fresh and vfree is None:
                 notes.append("the v̄ nodes of τ do not follow their sequences")
@@ -386,10 +401,10 @@ class SteadyStateModel:
             vfree = float(out[_FREE]) if math.isfinite(out[_FREE]) else self._free_velocity(p)
         if not _advances(p, vfree):
             return _below_onset(p, vfree)
-        struct.x = x
+        struct.x = x.copy()
         if math.isfinite(out[_TAU]):  # the nodes held: start from them next time
-            struct.node_x = node_ph
-        ok = dzdp is not None and bool(np.all(np.isfinite(dzdp)))
+            struct.node_x = node_ph.copy()
+        ok = dzdp is not None and bool(np.isfinite(dzdp).all())
         struct.tangent = (np.array(pv), dzdp) if ok and dzdp is not None else None
         return _result(struct.layout, x, out, jac, p, vfree, self.case, self.rebuilds)
 
@@ -458,27 +473,29 @@ def _result(
     rebuilds: int,
 ) -> PeriodicResult:
     n = layout.n
-    named = dict(zip(METRICS, (float(v) for v in out), strict=True))
+    values = out.tolist()
+    named = dict(zip(METRICS, values, strict=True))
     fbar, fmin, dmin = named["mean_force"], named["min_force"], named["min_compression"]
     # τ < T (the push settles within one period): no τ, its bound T (docs/model.md §4)
     tau, tau_below = split_time_constant(named["time_constant"], TWO_PI / p.w)
-    tied = case.platform.friction_static is None
     derivs: dict[str, dict[str, float]] = {}
     if jac is not None:
-        for metric, values in zip(METRICS, jac.tolist(), strict=True):
-            row = dict(zip(PARAM_NAMES, values, strict=True))
+        tied = case.platform.friction_static is None
+        for metric, row_values in zip(METRICS, jac.tolist(), strict=True):
+            row = dict(zip(PARAM_NAMES, row_values, strict=True))
             if tied:  # μ_s = μ: one parameter
-                row["friction"] = row["friction"] + row["friction_static"]
-                row["friction_static"] = row["friction"]
+                row["friction"] = row["friction_static"] = row["friction"] + row["friction_static"]
             derivs[metric] = row
     # the orbit from its first segment start after θ = 0 (mod m T), as shooting finds
     # it (:func:`.shooting.find_orbit`): a structure carried across designs keeps the
     # segment it started from, whose start may have moved across θ = 0
     span = TWO_PI * layout.multiple
-    wrapped = np.mod(x[:n], span)
-    r = int(np.argmin(np.where(wrapped > 0.0, wrapped, span)))
+    starts = x[: 2 * n].tolist()
+    wrapped = [math.fmod(v, span) for v in starts[:n]]  # np.mod: the same for v >= 0
+    wrapped = [v + span if v < 0.0 else v for v in wrapped]
+    r = min(range(n), key=lambda j: wrapped[j] if wrapped[j] > 0.0 else span)
     order = [(r + i) % n for i in range(n)]
-    phis = np.array([x[j] + (span if j < r else 0.0) for j in order])
+    phis = [starts[j] + (span if j < r else 0.0) for j in order]
     modes = tuple(layout.modes[j] for j in order)
     shift = math.floor(phis[0] / TWO_PI) * TWO_PI
 
@@ -486,7 +503,7 @@ def _result(
         return (at[0], (at[1] - r) % n)
 
     diag: dict[str, Any] = {
-        "spring_forces": [float(x[n + j]) for j in order],  # N, k δ at each segment start
+        "spring_forces": [starts[n + j] for j in order],  # N, k δ at each segment start
         "extrema": {"max": moved(layout.max_at), "min": moved(layout.min_at)},
         "rebuilds": rebuilds,
         "bilateral": {"min_force": fmin, "min_compression": dmin, "mean_force": fbar},
@@ -513,7 +530,7 @@ def _result(
         min_compression=dmin,
         period_multiple=layout.multiple,
         mode_sequence=tuple(MODE_NAMES[m] for m in modes),
-        switching_angles=tuple(float(v - shift) for v in phis),
+        switching_angles=tuple(v - shift for v in phis),
         time_constant=tau,
         time_constant_below=tau_below,
         free_velocity=vfree,
