@@ -19,7 +19,9 @@ stiffnesses: median, mean and 90th percentile per solve, and the cold build time
 structure.  ``--quick``: the first three cases, two sweeps and one k_c case.
 
 ``--api``: only the public API's timing (its own section, ``bench_periodic_api``): the
-study engine's warm solve (median, with derivatives and validation) and
+study engine's warm solve (median, with derivatives and validation), interpreted and
+with the warm call compiled to C (``models/periodic/native.py``; the one-off build into
+an empty cache is timed too), and
 ``cp.periodic_orbit`` in a loop over 200 stiffnesses, now (the model carried from call
 to call) and as before (a new model per call, its compiled functions built again), with
 the load average; ``--rounds`` repetitions, best and median of the per-round medians.
@@ -32,6 +34,9 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import resource
+import shutil
+import tempfile
 import time
 from collections import Counter, OrderedDict
 
@@ -45,6 +50,7 @@ from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import (
     SteadyStateModel,
     critical_stiffness,
+    native,
     periodic_orbit,
     steady_state_function,
 )
@@ -224,28 +230,30 @@ def _median(values: list[float]) -> float:
     return float(np.median(np.array(values)))
 
 
-def api_table(base: Case, rounds: int, n: int = 200) -> list[list[object]]:
+def api_table(
+    base: Case, rounds: int, n: int = 200
+) -> tuple[list[list[object]], dict[str, object]]:
     """Per-call medians [ms] of ``rounds`` rounds: the warm solve of the study engine
-    (``SteadyStateModel.solve`` with derivatives, new k each call) and
+    (``SteadyStateModel.solve`` with derivatives, new k each call), interpreted and
+    compiled (after the one-off C build, whose figures come second), and
     ``periodic_orbit`` over ``n`` stiffnesses (20 N/m .. 10 kN/m, log), carried and as
     before (a new ``SteadyStateModel`` per call with its compiled functions rebuilt)."""
     stiffnesses = np.geomspace(20.0, 1e4, n)
     cases = [replace_dotted(base, {"manipulator.stiffness": float(k)}) for k in stiffnesses]
     rows: list[list[object]] = []
     print()
-    print(f"{'what':>44} | {'best ms':>8} {'median ms':>9} | load")
-    runs: dict[str, list[float]] = {"warm": [], "api": [], "before": []}
+    print(f"{'what':>56} | {'best ms':>8} {'median ms':>9} | load")
+    runs: dict[str, list[float]] = {"warm": [], "compiled": [], "api": [], "before": []}
     statuses: Counter[str] = Counter()
+    build = _build_warm_call(cases[60])
     for _ in range(rounds):
-        model = steady_state_function(cases[60])
-        k0 = cases[60].manipulator.stiffness
-        b, w = cases[60].manipulator.damping, cases[60].actuator.speed
-        times = []
-        for i in range(200):
-            t0 = time.perf_counter()
-            model.solve(k0 * (1 + 1e-4 * (i % 2)), b, w)
-            times.append(time.perf_counter() - t0)
-        runs["warm"].append(_median(times))
+        for key, mode in (("warm", "0"), ("compiled", "1")):
+            # a new structure each time: compiled calls are shared by a structure's copies
+            compiled_structures._CACHE.structures = OrderedDict()
+            os.environ["CENTRIPUSH_COMPILE"] = mode
+            runs[key].append(_median(_warm_loop(cases[60])))
+        os.environ["CENTRIPUSH_COMPILE"] = "0"  # the API rows as before: interpreted
+        compiled_structures._CACHE.structures = OrderedDict()
         periodic_model._CARRIED.models = {}  # a fresh start: the first call detects
         times = []
         for case in cases:
@@ -262,7 +270,8 @@ def api_table(base: Case, rounds: int, n: int = 200) -> list[list[object]]:
             times.append(time.perf_counter() - t0)
         runs["before"].append(_median(times))
     labels = {
-        "warm": "warm solve (with derivatives, validated)",
+        "warm": "warm solve (with derivatives, validated), interpreted",
+        "compiled": "warm solve (with derivatives, validated), compiled",
         "api": f"cp.periodic_orbit, {n} stiffnesses, carried",
         "before": "cp.periodic_orbit as before (new model)",
     }
@@ -270,19 +279,63 @@ def api_table(base: Case, rounds: int, n: int = 200) -> list[list[object]]:
     for key, label in labels.items():
         best, med = min(runs[key]) * 1e3, _median(runs[key]) * 1e3
         rows.append([label, rounds, best, med, f"{load:.1f}"])
-        print(f"{label:>44} | {best:8.3f} {med:9.3f} | {load:.1f}")
+        print(f"{label:>56} | {best:8.3f} {med:9.3f} | {load:.1f}")
     words = ", ".join(f"{v // rounds} {k}" for k, v in sorted(statuses.items()))
     rows.append([f"statuses of the {n} stiffnesses: {words}", "", "", "", ""])
-    return rows
+    return rows, build
+
+
+def _warm_loop(case: Case, n: int = 200) -> list[float]:
+    """Seconds per ``SteadyStateModel.solve`` with derivatives, a new k each call."""
+    model = steady_state_function(case)
+    k0, b, w = case.manipulator.stiffness, case.manipulator.damping, case.actuator.speed
+    times = []
+    for i in range(n):
+        t0 = time.perf_counter()
+        model.solve(k0 * (1 + 1e-4 * (i % 2)), b, w)
+        times.append(time.perf_counter() - t0)
+    return times
+
+
+def _build_warm_call(case: Case) -> dict[str, object]:
+    """The one-off C build of the warm call of ``case``'s structure, into an empty cache
+    (so a real build, not a cache hit): wall and CPU seconds, flags, library size; then
+    the benchmark's cache is that folder, so the compiled rounds load the library."""
+    os.environ["CENTRIPUSH_CACHE"] = tempfile.mkdtemp(prefix="centripush-bench-")
+    os.environ["CENTRIPUSH_COMPILE"] = "0"
+    compiled_structures._CACHE.structures = OrderedDict()
+    struct = steady_state_function(case).structure
+    assert struct is not None
+    os.environ["CENTRIPUSH_COMPILE"] = "1"
+    cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    build = struct.compile(True, wait=True)
+    wall = time.perf_counter() - t0
+    cpu1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = cpu1.ru_utime - cpu0.ru_utime + cpu1.ru_stime - cpu0.ru_stime
+    assert build is not None
+    if build.error is not None:
+        raise SystemExit(f"bench_periodic: the C build failed: {build.error}")
+    assert build.path is not None
+    info = {
+        "wall": wall,
+        "cpu": cpu,
+        "flags": " ".join(native.FLAGS),
+        "compiler": native.compiler(),
+        "kib": build.path.stat().st_size / 1024,
+    }
+    print(f"C build of the warm call: {wall:.1f} s wall, {cpu:.1f} s CPU ({info['flags']})")
+    return info
 
 
 def api_main(rounds: int) -> None:
     base = load_case(bundled_case("paper-platform"))
     section = Section("bench_periodic_api", "the periodic solve through the public API")
     section.heading("Per call, paper platform (b = 0.1 N s/m, ω = 900 rad/s)")
+    rows, build = api_table(base, rounds)
+    shutil.rmtree(os.environ["CENTRIPUSH_CACHE"], ignore_errors=True)  # the bench's own cache
     section.table(
-        ["what", "rounds", "best median ms", "median of medians ms", "load average"],
-        api_table(base, rounds),
+        ["what", "rounds", "best median ms", "median of medians ms", "load average"], rows
     )
     section.note(
         "Per-call median of each round; best and median over the rounds. warm solve: "
@@ -293,7 +346,14 @@ def api_main(rounds: int) -> None:
         "holds, detection by shooting otherwise; the free velocity by shooting, kept per "
         "platform values). as before: a new `SteadyStateModel` per call with the compiled "
         "structure cache emptied (detection, CasADi build, τ nodes), 50 of the stiffnesses. "
-        "Load average: 1 min, at the end (2 cores, shared with other engineers' jobs)."
+        "Load average: 1 min, at the end (2 cores, shared with other engineers' jobs). "
+        "compiled: the same solves with the warm call as a C library "
+        "(`CENTRIPUSH_COMPILE=1`, models/periodic/native.py; the rootfinders as "
+        "fast_newton, the results equal to the interpreter's); its one-off build "
+        f"(CasADi codegen + {build['compiler']} {build['flags']}, into an empty cache): "
+        f"{build['wall']:.1f} s wall, {build['cpu']:.1f} s CPU, library {build['kib']:.0f} KiB; "
+        "later processes load it from the disk cache. The other rows run interpreted "
+        "(`CENTRIPUSH_COMPILE=0`)."
     )
     section.write()
 
@@ -304,6 +364,7 @@ def main() -> None:
     ap.add_argument("--api", action="store_true", help="only the public API's timing")
     ap.add_argument("--rounds", type=int, default=3, help="rounds of the API timing")
     args = ap.parse_args()
+    os.environ["CENTRIPUSH_COMPILE"] = "0"  # interpreted, as the rows' history (--api: both)
     if args.api:
         api_main(args.rounds)
         return

@@ -10,6 +10,16 @@ implicit-function theorem on the stacked switching equations (:meth:`Structure.i
 The SX functions of a layout and of a load-orbit sequence are built once and cached by
 sequence: building CasADi expressions from Python is slow, evaluating a Function on
 symbols is cheap.
+
+The warm call runs in CasADi's virtual machine, or as a C library of the same function
+once one is built (:meth:`Structure.compile`, :mod:`.native`): the rootfinders there are
+CasADi's ``fast_newton`` (Newton from the same start with the same tolerances, in a
+form CasADi can generate as C; tests/test_periodic_native.py checks that the results
+equal the interpreter's), and the first compiled call of a structure is checked against
+the interpreter's.  ``CENTRIPUSH_COMPILE`` (``auto``: in the background after
+:data:`.native.COMPILE_AFTER` warm solves of a structure; ``1``: at the first warm
+solve; ``0``: never) decides when; a structure's copies share its library.  Switching
+compilation off does not unload a library already in use.
 """
 
 from __future__ import annotations

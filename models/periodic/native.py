@@ -56,7 +56,7 @@ __all__ = [
 #: warm solves of one structure (in this process) after which ``auto`` starts a build
 COMPILE_AFTER = 2000
 #: the C compiler's flags (besides the source, ``-o`` and ``-lm``)
-FLAGS = ("-O1", "-fPIC", "-shared")
+FLAGS = ("-O1", "-ffp-contract=off", "-fPIC", "-shared")
 #: seconds after which a build is abandoned (the interpreter stays)
 BUILD_TIMEOUT = 900.0
 
@@ -153,11 +153,18 @@ class Build:
             self._fail(f"cannot start the build in {folder}: {exc}")
             return
         if wait:
+            self.wait()
+
+    def wait(self) -> Build:
+        """Block until the build has finished (at most :data:`BUILD_TIMEOUT` s in all)."""
+        if self._proc is not None:
+            left = BUILD_TIMEOUT - (time.perf_counter() - self._t0)
             try:
-                self._proc.wait(timeout=BUILD_TIMEOUT)
+                self._proc.wait(timeout=max(left, 0.0))
             except subprocess.TimeoutExpired:
                 pass
-            self.done()
+        self.done()
+        return self
 
     def done(self) -> bool:
         """Has the build finished (successfully or not)?  Cheap: one ``waitpid``."""
