@@ -363,7 +363,8 @@ class SteadyStateModel:
             bad = [msg for msg, c in zip(struct.check_messages, checks, strict=True) if c > 0]
         if not bad:
             tol = 1e-7 * f0
-            if high[0] > out[_MAX] + tol or low[0] < out[_MIN] - tol:
+            fmax, fmin = out[_MAX].item(), out[_MIN].item()
+            if high.item() > fmax + tol or low.item() < fmin - tol:
                 if not fresh:
                     # same sequence, other extrema: re-layout around this root and retry
                     n2 = 2 * struct.layout.n
@@ -378,7 +379,8 @@ class SteadyStateModel:
             return None
         jac = got[8].reshape(7, len(METRICS)).T if self.derivatives else None  # column-major
         dzdp: np.ndarray | None = got[9].reshape(7, -1).T.copy() if self.derivatives else None
-        if out[_MEAN] > 0 and not node_margin[0] <= 0.0:  # the v̄ nodes left their sequences
+        # the v̄ nodes left their sequences
+        if out[_MEAN].item() > 0 and not node_margin.item() <= 0.0:
             if fresh and vfree is None:
                 notes.append("the v̄ nodes of τ do not follow their sequences")
                 return None
@@ -398,11 +400,12 @@ class SteadyStateModel:
                 jac = struct.jacobian(x, None, pv)
                 dzdp = None
         if vfree is None:
-            vfree = float(out[_FREE]) if math.isfinite(out[_FREE]) else self._free_velocity(p)
+            free = out[_FREE].item()
+            vfree = free if math.isfinite(free) else self._free_velocity(p)
         if not _advances(p, vfree):
             return _below_onset(p, vfree)
         struct.x = x.copy()
-        if math.isfinite(out[_TAU]):  # the nodes held: start from them next time
+        if math.isfinite(out[_TAU].item()):  # the nodes held: start from them next time
             struct.node_x = node_ph.copy()
         ok = dzdp is not None and bool(np.isfinite(dzdp).all())
         struct.tangent = (np.array(pv), dzdp) if ok and dzdp is not None else None
@@ -480,12 +483,14 @@ def _result(
     tau, tau_below = split_time_constant(named["time_constant"], TWO_PI / p.w)
     derivs: dict[str, dict[str, float]] = {}
     if jac is not None:
-        tied = case.platform.friction_static is None
-        for metric, row_values in zip(METRICS, jac.tolist(), strict=True):
-            row = dict(zip(PARAM_NAMES, row_values, strict=True))
-            if tied:  # μ_s = μ: one parameter
-                row["friction"] = row["friction_static"] = row["friction"] + row["friction_static"]
-            derivs[metric] = row
+        rows = jac.tolist()  # [metric][parameter], in the orders of METRICS and PARAM_NAMES
+        if case.platform.friction_static is None:  # μ_s = μ: one parameter
+            for row in rows:
+                row[5] = row[6] = row[5] + row[6]
+        derivs = {
+            metric: dict(zip(PARAM_NAMES, row, strict=True))
+            for metric, row in zip(METRICS, rows, strict=True)
+        }
     # the orbit from its first segment start after θ = 0 (mod m T), as shooting finds
     # it (:func:`.shooting.find_orbit`): a structure carried across designs keeps the
     # segment it started from, whose start may have moved across θ = 0

@@ -125,6 +125,7 @@ class Build:
         self._proc: subprocess.Popen[bytes] | None = None
         self._tmp: Path | None = None
         self._t0 = time.perf_counter()
+        self._pid = os.getpid()  # a forked child does not own the compiler process
         cc = compiler()
         if cc is None:
             self.error = "no C compiler found (CC, gcc, cc)"
@@ -170,6 +171,10 @@ class Build:
         """Has the build finished (successfully or not)?  Cheap: one ``waitpid``."""
         proc = self._proc
         if proc is None:
+            return True
+        if os.getpid() != self._pid:  # forked while building: the parent's files, hands off
+            self._proc, self._tmp = None, None
+            self.error = "the build belongs to the process that started it"
             return True
         if proc.poll() is None:
             if time.perf_counter() - self._t0 < BUILD_TIMEOUT:
