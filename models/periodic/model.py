@@ -183,7 +183,8 @@ class SteadyStateModel:
     # -- solving -------------------------------------------------------------------
     def solve(self, k: float, b: float, omega: float) -> PeriodicResult:
         """Validated periodic orbit at (k [N/m], b [N·s/m], ω [rad/s])."""
-        res = self._solve(params_of(self.case, k, b, omega))
+        # params_of(self.case, k, b, omega), the platform's values read once
+        res = self._solve(Params(float(k), float(b), float(omega), *self._platform))
         self._below_onset = res.status == PeriodicStatus.BELOW_ONSET
         struct = self._struct
         if struct is None or self.shoot_free:
