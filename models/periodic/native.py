@@ -10,8 +10,10 @@ disk.
 Switch: the environment variable ``CENTRIPUSH_COMPILE`` (read at each decision):
 
 - ``auto`` (the default): a structure that has served :data:`COMPILE_AFTER` warm solves
-  in this process starts its build as a background compiler process and keeps solving
-  interpreted until the library is there (one already on disk is loaded at once);
+  in this process starts its build (the C source is written in the calling thread, a
+  fraction of a second; the compiler runs as a background process) and keeps solving
+  interpreted until the library is there (one already in the cache is then loaded
+  without a build);
 - ``1`` / ``on``: the first warm solve builds (or loads) the library and waits for it;
 - ``0`` / ``off``: never (the interpreter only).
 
