@@ -27,10 +27,14 @@ the folder is always safe.
 
 Compiler: ``$CC``, else ``gcc``, else ``cc`` on the ``PATH`` (``shutil.which``); none,
 a failed build or a library that does not load leaves the interpreter path (the
-reason in :attr:`Build.error`).  Flags: :data:`FLAGS` (``-O1``: the build time of
-``-O2``/``-O3`` grows several-fold on these long straight-line functions for no gain in
-speed, and ``-O0`` code is barely faster than the interpreter; ``benchmarks/bench_periodic.py``
-measures the build and the speed).
+reason in :attr:`Build.error`).  Flags: :data:`FLAGS`.  ``-O1``: on these long
+straight-line functions ``-O2``/``-O3`` builds take several times longer for no gain in
+speed, and ``-O0`` code is barely faster than the interpreter.  ``-fno-math-errno``: the
+orbit's validation grid evaluates sin and cos of the same angles (about 900 pairs per
+call), which the compiler may then fuse into one ``sincos`` call (the same libm results;
+errno is never read).  ``-ffp-contract=off``: no fused multiply-add, so every operation
+rounds as in CasADi's virtual machine (the default contracts on targets with FMA).
+``benchmarks/bench_periodic.py --api`` measures the build and the speed.
 """
 
 from __future__ import annotations
@@ -58,7 +62,7 @@ __all__ = [
 #: warm solves of one structure (in this process) after which ``auto`` starts a build
 COMPILE_AFTER = 2000
 #: the C compiler's flags (besides the source, ``-o`` and ``-lm``)
-FLAGS = ("-O1", "-ffp-contract=off", "-fPIC", "-shared")
+FLAGS = ("-O1", "-fno-math-errno", "-ffp-contract=off", "-fPIC", "-shared")
 #: seconds after which a build is abandoned (the interpreter stays)
 BUILD_TIMEOUT = 900.0
 
