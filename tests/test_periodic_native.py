@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import os
 import stat
+import time
 from collections import OrderedDict
 from pathlib import Path
 
@@ -97,6 +98,37 @@ def test_build_is_cached_by_function_and_flags(
     monkeypatch.setattr(native, "FLAGS", (*native.FLAGS, "-O0"))
     flagged = native.Build(fn, wait=True)
     assert flagged.path is not None and flagged.path not in (build.path, other.path)
+
+
+@needs_cc
+def test_one_process_builds_the_others_wait(cache: Path) -> None:
+    """A lock file held by another process: no second build; the library it leaves is
+    taken from the cache, and a lock older than the build timeout is taken over."""
+    fn = _tiny(3.0)
+    first = native.Build(fn, wait=True)  # find the names, then start again
+    assert first.path is not None
+    lock = cache / f".{first.path.stem}.lock"
+    first.path.unlink()
+    lock.touch()  # "another process" is building
+    waiting = native.Build(fn)
+    assert not waiting.done() and waiting.path is None and waiting.error is None
+    assert sorted(p.name for p in cache.iterdir()) == [lock.name]  # nothing built here
+    lock.unlink()  # ... and gave up without a library
+    assert waiting.done() and waiting.path is None
+    assert waiting.error is not None and "left no library" in waiting.error
+    lock.touch()
+    waiting = native.Build(fn)
+    lock.unlink()  # the other process finishes: its library appears, its lock goes
+    other = native.Build(fn, wait=True)
+    assert other.path == first.path and not other.cached
+    assert waiting.done() and waiting.cached and waiting.path == first.path
+    first.path.unlink()
+    lock.touch()
+    old = time.time() - 2 * native.BUILD_TIMEOUT
+    os.utime(lock, (old, old))  # a stale lock (its process died): taken over
+    stale = native.Build(fn, wait=True)
+    assert stale.error is None and stale.path == first.path and not stale.cached
+    assert [p.name for p in cache.iterdir()] == [first.path.name]  # lock released
 
 
 def test_no_compiler_or_failed_build_leaves_no_library(

@@ -21,9 +21,10 @@ Cache: ``$CENTRIPUSH_CACHE``, else ``$XDG_CACHE_HOME/centripush``, else
 ``~/.cache/centripush``; one file per library, named by a SHA-256 of the function's
 serialized form (``Function.serialize()``), the CasADi version, the compiler's
 ``--version`` line and the flags.  A library is built in a private temporary folder and
-moved into place with ``os.replace``, so a process never loads a half-written one and
-two processes building the same library at once both end with a whole one.  Deleting
-the folder is always safe.
+moved into place with ``os.replace``, so a process never loads a half-written one; a
+lock file (created exclusively, stale after :data:`BUILD_TIMEOUT`) lets one process
+build a library while the others (a study's workers) wait for it, interpreting.
+Deleting the folder is safe whenever no build is under way.
 
 Compiler: ``$CC``, else ``gcc``, else ``cc`` on the ``PATH`` (``shutil.which``); none,
 a failed build or a library that does not load leaves the interpreter path (the
@@ -138,16 +139,21 @@ class Build:
             return
         folder = cache_dir()
         target = folder / f"{self.name}-{_key(fn, cc)[:32]}.so"
+        self._target = target
+        self._lock: Path | None = None
+        self._elsewhere = False  # another process holds the lock and builds it
         if target.is_file():
             self.path, self.cached = target, True
             return
         try:
             folder.mkdir(parents=True, exist_ok=True)
+            if not self._take_lock(folder / f".{target.stem}.lock"):
+                self._elsewhere = True
+                return
             self._tmp = Path(tempfile.mkdtemp(prefix=f".{self.name}-", dir=folder))
             gen = ca.CodeGenerator(f"{self.name}.c", {"with_header": False})
             gen.add(fn)
             gen.generate(f"{self._tmp}{os.sep}")
-            self._target = target
             with open(self._tmp / "build.log", "wb") as log:
                 self._proc = subprocess.Popen(
                     [cc, *FLAGS, f"{self.name}.c", "-o", "lib.so", "-lm"],
@@ -162,8 +168,29 @@ class Build:
         if wait:
             self.wait()
 
+    def _take_lock(self, lock: Path) -> bool:
+        """Claim the build of this library among processes (a lock file created
+        exclusively; one older than :data:`BUILD_TIMEOUT` is stale and taken over)."""
+        for _ in range(2):
+            try:
+                os.close(os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+            except FileExistsError:
+                try:
+                    age = time.time() - lock.stat().st_mtime
+                except FileNotFoundError:
+                    continue  # released meanwhile: try again
+                if age < BUILD_TIMEOUT:
+                    return False
+                lock.unlink(missing_ok=True)
+                continue
+            self._lock = lock
+            return True
+        return False
+
     def wait(self) -> Build:
         """Block until the build has finished (at most :data:`BUILD_TIMEOUT` s in all)."""
+        while self._elsewhere and not self.done():
+            time.sleep(0.2)
         if self._proc is not None:
             left = BUILD_TIMEOUT - (time.perf_counter() - self._t0)
             try:
@@ -175,11 +202,21 @@ class Build:
 
     def done(self) -> bool:
         """Has the build finished (successfully or not)?  Cheap: one ``waitpid``."""
+        if self._elsewhere:  # built by another process: done when its library is there
+            if self._target.is_file():
+                self.path, self.cached, self._elsewhere = self._target, True, False
+            elif not (self._target.parent / f".{self._target.stem}.lock").exists():
+                self._elsewhere = False
+                self.error = "the build in another process left no library"
+            elif time.perf_counter() - self._t0 > BUILD_TIMEOUT:
+                self._elsewhere = False
+                self.error = f"the build in another process took over {BUILD_TIMEOUT:.0f} s"
+            return not self._elsewhere
         proc = self._proc
         if proc is None:
             return True
         if os.getpid() != self._pid:  # forked while building: the parent's files, hands off
-            self._proc, self._tmp = None, None
+            self._proc, self._tmp, self._lock = None, None, None
             self.error = "the build belongs to the process that started it"
             return True
         if proc.poll() is None:
@@ -226,3 +263,6 @@ class Build:
         if self._tmp is not None:
             shutil.rmtree(self._tmp, ignore_errors=True)
             self._tmp = None
+        if self._lock is not None:
+            self._lock.unlink(missing_ok=True)
+            self._lock = None
