@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from centripush.models.limits import limits
 from centripush.models.parameters import Case
 from centripush.models.platform import blocking_force
 
@@ -517,8 +518,6 @@ def check_speeds_in_window(case: Case, speeds: Sequence[float]) -> tuple[float, 
     [rad/s], after checking every speed lies in it: a trace at a speed outside it cannot
     be a push (the platform stands still or leaves the ground).  ValueError ("speeds:
     ...") naming the speed and the window."""
-    from centripush.models.limits import limits  # the dynamics: only when speeds are checked
-
     lim = limits(case)
     lo, hi = lim.motion_onset_speed, lim.upper_speed
     if not math.isfinite(lo) or lo >= hi:

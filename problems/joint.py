@@ -44,7 +44,14 @@ import numpy as np
 from centripush.models import beam
 from centripush.models.materials import MATERIALS
 from centripush.models.parameters import Case
+from centripush.models.periodic import steady_state_function
 from centripush.models.status import ResultStatus
+from centripush.problems.base_sizing import (
+    DEFAULT_LENGTH_BOUNDS,
+    DEFAULT_WIDTH_BOUNDS,
+    size_base,
+    size_base_for,
+)
 from centripush.problems.compliance import (
     ComplianceResult,
     optimise_compliance,
@@ -181,8 +188,6 @@ class _Setup:
 
 
 def _setup(case: Case) -> _Setup:
-    from centripush.problems.base_sizing import DEFAULT_LENGTH_BOUNDS, DEFAULT_WIDTH_BOUNDS
-
     base = case.base
     assert base is not None
     req = case.requirements
@@ -444,9 +449,6 @@ def optimise_joint(
     gauges_tried
         How many of the sequentially feasible gauges (lightest first) to solve.
     """
-    from centripush.models.periodic import steady_state_function
-    from centripush.problems.base_sizing import size_base, size_base_for
-
     started = time.perf_counter()
     if case.base is None:
         raise ValueError("optimise_joint needs a case with [base]")
@@ -589,8 +591,6 @@ def pareto_front(
     """Minimum ripple against τ_max: per τ_max the compliance optimum and, with
     ``[base]``, the joint optimum (the other requirements as given; the joint problem
     tries the ``gauges_tried`` lightest gauges of the sequential sizing)."""
-    from centripush.models.periodic import steady_state_function
-
     if model is None:
         model = steady_state_function(case)
     out: list[tuple[float, ComplianceResult, JointResult | None]] = []

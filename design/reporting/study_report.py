@@ -44,7 +44,7 @@ from centripush.design.reporting.kit import (
     subplots,
 )
 from centripush.design.study.evaluate import STATUSES
-from centripush.design.study.table import column, output_columns, pareto_front
+from centripush.design.study.table import column, output_columns, pareto_front, table
 from centripush.models.parameters import Case
 from centripush.problems.requirements import performance_rows
 
@@ -632,8 +632,6 @@ def study_sections(study: Study, records: Sequence[dict[str, Any]]) -> list[Sect
 
 def _columns_table(study: Study, records: Sequence[dict[str, Any]]) -> Table:
     """Every column of ``results.csv`` with its SI unit (the file holds SI values)."""
-    from centripush.design.study.table import table
-
     header, _ = table(study, records)
     rows = [[f"`{c}`", column_unit(study, c), display_unit(column_unit(study, c))] for c in header]
     return Table(

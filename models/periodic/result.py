@@ -15,6 +15,8 @@ import numpy as np
 
 from centripush.models import display
 from centripush.models.conventions import settles_message
+from centripush.models.periodic.segments import params_of, slip_state
+from centripush.models.platform import support_normal_forces
 from centripush.models.status import ResultStatus
 
 if TYPE_CHECKING:
@@ -177,8 +179,6 @@ class PeriodicResult:
         start (every segment starts at v = 0: set-valued friction switches there).  The
         parameters are the ones the orbit was solved at; ``case``, if given, must be the
         case this result was computed for (its k, b and ω)."""
-        from centripush.models.periodic.segments import params_of, slip_state  # casadi, scipy
-
         if not self.ok:
             raise ValueError(f"no orbit to trace: {self.status}: {self.message}")
         p = params_of(case) if case is not None else self.params
@@ -210,8 +210,6 @@ class PeriodicResult:
         :func:`~centripush.models.platform.support_normal_forces` along :meth:`trace`, the
         contact force at the needle's height and the d'Alembert force −M_t a at the CoM
         height (MODEL.md §2, §12).  ``case`` as for :meth:`trace`."""
-        from centripush.models.platform import support_normal_forces
-
         geometry = case.platform.geometry
         if geometry is None:
             raise ValueError("support_loads: the case has no [platform.geometry]")

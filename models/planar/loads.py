@@ -40,6 +40,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from centripush.models.planar.case import PlanarCase
+from centripush.models.planar.window import common_period
 
 __all__ = [
     "LoadModel",
@@ -174,8 +175,6 @@ def tipping_speed(
     lm = load_model(case)
     wmax = max(abs(m.speed) for m in case.motors)
     ratios = [m.speed / wmax for m in case.motors]
-    from centripush.models.planar.window import common_period
-
     span = common_period([m.speed for m in case.motors]) or 2.0
     span *= wmax  # in units of the fastest motor's phase: t' = ω_max t
 

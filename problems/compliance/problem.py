@@ -12,6 +12,7 @@ import casadi as ca
 import numpy as np
 
 from centripush.models.parameters import Case, number_argument, require_case, whole_argument
+from centripush.models.periodic import steady_state_function
 from centripush.models.platform import platform_limits
 from centripush.problems.compliance.evaluation import (
     UNITS,
@@ -134,8 +135,6 @@ def optimise_compliance(
         A ``SteadyStateModel`` of this platform to reuse (it is built otherwise); only
         the requirements may differ between the calls that share it.
     """
-    from centripush.models.periodic import steady_state_function
-
     require_case(case)
     grid = _grid_sizes(grid)
     max_steps = whole_argument("max_steps", max_steps, 1)

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, replace
 from functools import lru_cache
 
+from centripush.models.hybrid.free_platform import motion_onset_speed as free_motion_onset_speed
 from centripush.models.parameters import Actuator, Case, Manipulator, Platform, PushedObject
 from centripush.models.platform import platform_limits
 
@@ -41,11 +42,7 @@ def _onset_of_platform(platform: Platform, actuator: Actuator) -> float:
         manipulator=Manipulator(stiffness=1.0, damping=0.0),
         object=PushedObject(mass=1e-3, friction=0.0),
     )
-    try:
-        from centripush.models.hybrid import motion_onset_speed
-    except ImportError:  # pragma: no cover - the simulator is part of the package
-        return platform_limits(case).slip_onset_speed
-    return float(motion_onset_speed(case))
+    return float(free_motion_onset_speed(case))
 
 
 def motion_onset_speed(case: Case) -> float:
