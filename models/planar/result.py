@@ -321,9 +321,7 @@ class PlanarResult:
 
         Uses ``matplotlib.figure.Figure`` directly: the global backend is not touched.
         """
-        from matplotlib.figure import Figure
-
-        fig = Figure(figsize=(9.0, 7.0))
+        fig = display.new_figure(9.0, 7.0, layout=None)
         gs = fig.add_gridspec(3, 2, width_ratios=(1.1, 1.0))
         ax_xy = fig.add_subplot(gs[:, 0])
         ax_n = fig.add_subplot(gs[0, 1])

@@ -199,10 +199,8 @@ class IdentificationResult:
         Built on :class:`matplotlib.figure.Figure` directly: pyplot and the global
         backend are left alone.
         """
-        from matplotlib.figure import Figure
-
         views = self.trace_results
-        fig = Figure(figsize=(8.0, 5.5 * len(views)), layout="constrained")
+        fig = display.new_figure(8.0, 5.5 * len(views))
         axes = fig.subplots(2 * len(views), 1, height_ratios=(2.2, 1.0) * len(views))
         for i, view in enumerate(views):
             view._plot_pair(axes[2 * i], axes[2 * i + 1], several=len(views) > 1)
