@@ -189,10 +189,7 @@ def speed(case: Case) -> None:
         f"verified_ok = {out.verification is not None and out.verification.ok}  [{_load()}]"
     )
     with tempfile.TemporaryDirectory() as tmp:
-        import centripush.design.reporting.design_sections as dr
-
-        dr.outcome_for.cache_clear()
-        t0 = time.perf_counter()
+        t0 = time.perf_counter()  # the report solves its inputs itself: no cache
         write_case_report(case, Path(tmp))
         print(
             f"full design report with verification (in-process, fresh): "

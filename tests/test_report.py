@@ -12,6 +12,7 @@ import os
 import re
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import pytest
 from test_display_units import second_units
@@ -24,6 +25,8 @@ from centripush.models.materials import MATERIALS
 from centripush.models.parameters import Case, G, SupportGeometry
 from centripush.models.periodic import periodic_orbit
 from centripush.models.platform import blocking_force, liftoff_speed, slip_onset_speed
+from centripush.problems.workflow.outcome import DesignOutcome
+from centripush.problems.workflow.report_inputs import ReportInputs, report_inputs
 
 
 def _row(md: str, label: str) -> list[str]:
@@ -189,18 +192,44 @@ def test_hardware_section_without_base_or_dimensions(paper_platform: Case) -> No
     assert "no `[base]` table" in str(section.blocks[0])
 
 
+def _report_and_inputs(case: Path, out: Path) -> tuple[Path, ReportInputs]:
+    """``centripush report CASE --out OUT`` (exit 0) and the inputs it solved, once."""
+    from centripush.design.cli import report as report_command
+
+    seen: list[ReportInputs] = []
+
+    def solve(*args: Any) -> ReportInputs:
+        seen.append(report_inputs(*args))
+        return seen[-1]
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(report_command, "report_inputs", solve)
+        assert main(["report", str(case), "--out", str(out)]) == 0
+    (inputs,) = seen  # solved once for the report, result.json and the exit status
+    return out, inputs
+
+
 @pytest.fixture(scope="module")
-def worked_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("worked")
-    assert main(["report", str(bundled_case("worked-example")), "--out", str(out)]) == 0
-    return out
+def worked(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, ReportInputs]:
+    return _report_and_inputs(bundled_case("worked-example"), tmp_path_factory.mktemp("worked"))
 
 
-def test_design_report_answers_first_at_the_chosen_design(worked_report: Path) -> None:
-    from centripush.design.reporting.design_sections import outcome_for
+@pytest.fixture(scope="module")
+def worked_report(worked: tuple[Path, ReportInputs]) -> Path:
+    return worked[0]
 
-    case = load_case(bundled_case("worked-example"))
-    outcome = outcome_for(case)
+
+@pytest.fixture(scope="module")
+def worked_outcome(worked: tuple[Path, ReportInputs]) -> DesignOutcome:
+    outcome = worked[1].outcome
+    assert outcome is not None
+    return outcome
+
+
+def test_design_report_answers_first_at_the_chosen_design(
+    worked_report: Path, worked_outcome: DesignOutcome
+) -> None:
+    outcome = worked_outcome
     d = outcome.compliance.design
     md = (worked_report / "report.md").read_text()
     titles = [line[3:] for line in md.splitlines() if line.startswith("## ")]
@@ -238,17 +267,18 @@ def test_design_report_answers_first_at_the_chosen_design(worked_report: Path) -
 
 
 @pytest.fixture(scope="module")
-def planar_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def planar(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, ReportInputs]:
     from centripush.design.input.planar_case import bundled_planar_case
 
-    out = tmp_path_factory.mktemp("planar")
     case = bundled_planar_case("paper-robot-planar-design")
-    assert main(["report", str(case), "--out", str(out)]) == 0
-    return out
+    return _report_and_inputs(case, tmp_path_factory.mktemp("planar"))
 
 
 @pytest.mark.slow
-def test_planar_design_report_shows_the_robot_as_built(planar_report: Path) -> None:
+def test_planar_design_report_shows_the_robot_as_built(
+    planar: tuple[Path, ReportInputs],
+) -> None:
+    planar_report, inputs = planar
     # `make design`'s second report: the planar design case (docs/model.md §12)
     md = (planar_report / "report.md").read_text(encoding="utf-8")
     titles = [line[3:] for line in md.splitlines() if line.startswith("## ")]
@@ -278,12 +308,10 @@ def test_planar_design_report_shows_the_robot_as_built(planar_report: Path) -> N
     assert "top view" in html and "x [mm]" in html and "y [mm]" in html
     assert (planar_report / "figures" / "planar-robot.svg").is_file()
     # a planar push that fails makes the whole design not verified, and says why
-    from centripush.design.input.planar_case import bundled_planar_case, load_any_case
-    from centripush.design.reporting.design_sections import outcome_for, planar_design_case
     from centripush.problems.planar_verification import PlanarVerificationStatus
 
-    planar = load_any_case(bundled_planar_case("paper-robot-planar-design"))
-    outcome = outcome_for(planar_design_case(planar))  # the report's, cached
+    outcome = inputs.outcome  # the report's
+    assert outcome is not None and inputs.planar is not None
     assert outcome.verified_ok and outcome.planar is not None
     for word in (PlanarVerificationStatus.OFF_FACE, PlanarVerificationStatus.TIPPING):
         failed = replace(outcome, planar=replace(outcome.planar, status=word))
@@ -293,17 +321,18 @@ def test_planar_design_report_shows_the_robot_as_built(planar_report: Path) -> N
 
 
 def test_summary_and_optimise_text_say_how_far_mu_may_move(
-    worked_report: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+    worked_report: Path,
+    worked_outcome: DesignOutcome,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
 ) -> None:
     """The worked example holds its band for μ in [0.379, 0.402]: only +0.0024 above its
     μ = 0.4, inside what a tilt test calibrates (± 0.01), so the summary calls it fragile
     and points to robust design; ``optimise`` prints the same sentence."""
     from centripush.design.cli import optimise as optimise_command
-    from centripush.design.reporting.design_sections import outcome_for
     from centripush.problems.sensitivity import FRICTION_CALIBRATION_WIDTH
 
-    case = load_case(bundled_case("worked-example"))
-    outcome = outcome_for(case)
+    outcome = worked_outcome
     s = outcome.sensitivities
     assert s is not None
     fr, mr = s.friction, s.mass
@@ -324,7 +353,7 @@ def test_summary_and_optimise_text_say_how_far_mu_may_move(
     assert sens["fragile"] is True and sens["friction_range"]["width"] == pytest.approx(fr.width)
     assert sens["mass_range"]["low"] == pytest.approx(mr.low)
     # the optimise text: the same sentence, from the same outcome
-    monkeypatch.setattr(optimise_command, "design_case", outcome_for)
+    monkeypatch.setattr(optimise_command, "design_case", lambda case: outcome)
     capsys.readouterr()
     assert main(["optimise", str(bundled_case("worked-example"))]) == 0
     out = capsys.readouterr().out
@@ -412,6 +441,7 @@ def test_robust_pareto_label_follows_the_mode():
     from centripush.design.reporting.kit import Figure
     from centripush.design.reporting.robust_sections import robust_pareto_blocks
     from centripush.problems.workflow.main_job import design_case
+    from centripush.problems.workflow.report_inputs import robust_pareto_of
 
     data = tomllib.loads(bundled_case("worked-example-robust").read_text(encoding="utf-8"))
     data["requirements"]["robust"] = "fixed"  # one ω: a narrower box stays feasible
@@ -419,7 +449,8 @@ def test_robust_pareto_label_follows_the_mode():
     case = case_from_dict(data, "fixed.toml")
     outcome = design_case(case, verify=False, joint_design=False)
     assert outcome.robust is not None and outcome.robust.mode == "fixed"
-    (fig,) = [b for b in robust_pareto_blocks(outcome) if isinstance(b, Figure)]
+    blocks = robust_pareto_blocks(outcome, robust_pareto_of(outcome))
+    (fig,) = [b for b in blocks if isinstance(b, Figure)]
     labels = [line.get_label() for ax in fig.fig.axes for line in ax.get_lines()]
     assert "robust: k, b and ω shared" in labels
     assert not any("ω per scenario" in s for s in labels)

@@ -13,13 +13,10 @@ import pytest
 
 from centripush.design.cli.optimise import robust_text
 from centripush.design.input.case import bundled_case, load_case
-from centripush.design.reporting.design_sections import (
-    optimisation_sections,
-    outcome_for,
-    summary_sections,
-)
+from centripush.design.reporting.design_sections import optimisation_sections, summary_sections
 from centripush.design.reporting.kit import Section, Table
 from centripush.problems.robust import optimise_robust
+from centripush.problems.workflow.report_inputs import report_inputs
 
 ROBUST = bundled_case("worked-example-robust")
 
@@ -70,11 +67,12 @@ def _tables(section: Section) -> list[Table]:
 
 @pytest.mark.slow
 def test_robust_report_sections_agree_with_the_result() -> None:
-    case = load_case(ROBUST)
-    outcome = outcome_for(case)
+    inputs = report_inputs(load_case(ROBUST))
+    outcome = inputs.outcome
+    assert outcome is not None
     r = outcome.robust
     assert r is not None and r.ok and outcome.status == "optimal" and outcome.verified_ok
-    summary = _section(summary_sections(case), "Summary")
+    summary = _section(summary_sections(inputs), "Summary")
     text = " ".join(b for b in summary.blocks if isinstance(b, str))
     assert "Holds its force band" not in text and "Fragile" not in text  # the nominal note
     note = next(b for b in summary.blocks if isinstance(b, str) and "Robust design" in b)
@@ -85,7 +83,7 @@ def test_robust_report_sections_agree_with_the_result() -> None:
     design = _tables(summary)[0]
     assert design.rows[2][1] == f"{r.scenarios[0].speed:.2f}"
 
-    sections = optimisation_sections(case)
+    sections = optimisation_sections(inputs)
     titles = [s.title for s in sections]
     assert "Constraints, margins and multipliers" not in titles
     (rows,) = _tables(_section(sections, "Constraints and margins at every scenario"))

@@ -161,9 +161,9 @@ def test_shipped_studies_load_with_their_plans() -> None:
     assert shipped == set(sizes)
     robust = load_study(bundled_study("friction-robustness"))
     # design = "optimise": the design the main job chooses is in the base case of every point
-    from centripush.design.reporting.design_sections import outcome_for
+    from centripush.problems.workflow.main_job import design_case
 
-    chosen = outcome_for(load_case(bundled_case("worked-example"))).compliance.design
+    chosen = design_case(load_case(bundled_case("worked-example"))).compliance.design
     assert robust.design == "optimise"
     assert robust.base.manipulator.stiffness == chosen["stiffness"]
     assert robust.base.manipulator.damping == chosen["damping"]

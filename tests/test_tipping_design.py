@@ -105,16 +105,19 @@ def test_a_taller_needle_makes_the_target_unreachable(
 
 
 def test_push_report_shows_the_margin_per_support() -> None:
-    from centripush.design.reporting.design_sections import push_for, summary_sections
+    from centripush.design.reporting.design_sections import summary_sections
     from centripush.design.reporting.kit import Table
     from centripush.problems.requirements import tipping_rows
+    from centripush.problems.workflow.report_inputs import report_inputs
 
     paper = load_case(bundled_case("paper-platform"))
     case = _with_needle(paper, 0.02)
-    blocks = summary_sections(case)[0].blocks
+    inputs = report_inputs(case)
+    blocks = summary_sections(inputs)[0].blocks
     margins = next(b for b in blocks if isinstance(b, Table) and b.rows[0][0].startswith("ω /"))
     rows = {r[0]: r for r in margins.rows}
-    push = push_for(case)
+    push = inputs.push
+    assert push is not None
     traced = steady_support_loads(case, push.simulated)
     p = push.predicted
     closed = tipping_rows(case, speed=case.actuator.speed, min_force=p.min_force,

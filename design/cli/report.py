@@ -5,7 +5,9 @@ the design is infeasible, has no base or is not verified (and, for a case withou
 target, when its push has no valid orbit or run), else 0.  A planar case (docs/model.md
 §12, with ``requirements.mean_force``) is designed on its 1-D reduction and its report
 adds the planar push of the design
-(:func:`~centripush.design.reporting.design_sections.planar_sections`).  ``--json`` prints the
+(:func:`~centripush.design.reporting.planar_sections.planar_sections`).  What the report
+shows is solved once (:func:`~centripush.problems.workflow.report_inputs.report_inputs`)
+for the report, ``result.json`` and the exit status.  ``--json`` prints the
 ``status`` and ``message`` of ``result.json``
 (:func:`~centripush.design.reporting.case_report.report_status`) and the written paths.
 On a terminal a progress line (elapsed time) shows on stderr after 2 s unless ``--json``.
@@ -23,8 +25,8 @@ from centripush.design.reporting.case_report import (
     report_status,
     write_case_report,
 )
-from centripush.design.reporting.design_sections import planar_design_case
 from centripush.models.planar import PlanarCase
+from centripush.problems.workflow.report_inputs import report_inputs
 
 __all__ = ["HELP", "NAME", "add_arguments", "run"]
 
@@ -43,17 +45,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    given = read_any_case(args.case)
-    if isinstance(given, PlanarCase):  # designed on its 1-D reduction (docs/model.md §12)
-        require(given, args.case, "report on a planar case", "requirements.mean_force")
-        case = planar_design_case(given)
-    else:
-        case = given
+    case = read_any_case(args.case)
+    if isinstance(case, PlanarCase):  # designed on its 1-D reduction (docs/model.md §12)
+        require(case, args.case, "report on a planar case", "requirements.mean_force")
     out = args.out if args.out is not None else default_out_dir(case)
     claim_out_dir(out)
     with elapsed(f"report {case.name}", enabled=not args.json) as line:
-        html_path, md_path = write_case_report(case, out, lambda s: setattr(line, "stage", s))
-    status, message, ok = report_status(case)  # computed once, for the report (cached)
+        inputs = report_inputs(case, lambda s: setattr(line, "stage", s))
+        html_path, md_path = write_case_report(inputs, out, lambda s: setattr(line, "stage", s))
+    status, message, ok = report_status(inputs)  # solved once, for the report
     if args.json:
         print_json(
             {

@@ -27,6 +27,8 @@ from centripush.design.input.case import SCHEMA, CaseError, case_from_dict, load
 from centripush.design.input.files import DESIGN_FOLDER, number, read_toml, shown
 from centripush.design.input.json_keys import COMMAND_KEYS
 from centripush.models.parameters import Case, ParameterError, replace_dotted
+from centripush.problems.compliance import with_design
+from centripush.problems.workflow.main_job import design_case
 
 __all__ = [
     "COMPUTES",
@@ -464,10 +466,7 @@ def _optimised_base(path: str | Path, base: Case, design: Any) -> tuple[Case, st
         raise StudyError(path, "design", f'must be "optimise", got {design!r}')
     if base.requirements.mean_force is None:
         raise StudyError(path, "design", "needs requirements.mean_force in the base case")
-    from centripush.design.reporting.design_sections import outcome_for
-    from centripush.problems.compliance import with_design
-
-    outcome = outcome_for(base)
+    outcome = design_case(base)
     if not outcome.compliance.ok:
         raise StudyError(
             path, "design", f"optimise: {outcome.status.value}: {outcome.compliance.message}"

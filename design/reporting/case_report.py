@@ -4,8 +4,11 @@ The report puts the answer first (a summary of the chosen design or of the case'
 push), then the details, the operating window, force capability and hardware at the
 chosen design, the diagnostics and, last, the case file.  It is a list of
 :class:`~centripush.design.reporting.kit.Section` built by *providers*, each a function
-``(case) -> list[Section]``, listed in report order in :data:`PROVIDERS`; a new part of
-the report is one more function there.
+``(inputs) -> list[Section]``, listed in report order in :data:`PROVIDERS`; a new part
+of the report is one more function there.  The providers render the
+:class:`~centripush.problems.workflow.report_inputs.ReportInputs` of the case, solved
+once by :func:`~centripush.problems.workflow.report_inputs.report_inputs`; they compute
+nothing but closed forms.
 
 :func:`write_case_report` renders the sections to ``report.html`` (figures inline as
 SVG) and ``report.md`` and writes ``result.json`` (:func:`case_result`: the case, its
@@ -25,14 +28,8 @@ import numpy as np
 from centripush.design.input.case import SCHEMA, table_defaults
 from centripush.design.output import atomic_dir, atomic_write, json_text
 from centripush.design.reporting.design_sections import (
-    chosen_case,
     diagnostics_sections,
-    onset_speed,
     optimisation_sections,
-    outcome_for,
-    planar_design_case,
-    planar_sections,
-    push_for,
     summary_sections,
 )
 from centripush.design.reporting.figures import model_figure
@@ -45,12 +42,14 @@ from centripush.design.reporting.kit import (
     quantity,
     render_report,
 )
+from centripush.design.reporting.planar_sections import planar_sections
 from centripush.models.hybrid import simulation_json
 from centripush.models.limits import limits
 from centripush.models.parameters import Case, require_case
 from centripush.models.periodic import periodic_json
 from centripush.models.planar import PlanarCase
 from centripush.models.platform import blocking_force, max_load_mass, platform_limits
+from centripush.problems.workflow.report_inputs import ReportInputs, report_inputs
 
 __all__ = [
     "PROVIDERS",
@@ -65,11 +64,12 @@ __all__ = [
     "force_capability_sections",
     "hardware_sections",
     "operating_window_sections",
+    "report_inputs_of",
     "report_status",
     "write_case_report",
 ]
 
-Provider = Callable[[Case], list[Section]]
+Provider = Callable[[ReportInputs], list[Section]]
 
 #: relative excess of the root stress over its limit still shown as passing: the
 #: rounding of a base sized onto its stress limit (base sizing, docs/model.md §5)
@@ -129,8 +129,9 @@ def case_rows(case: Case) -> list[list[str]]:
     return rows
 
 
-def case_sections(case: Case) -> list[Section]:
+def case_sections(inputs: ReportInputs) -> list[Section]:
     """The case table (every key with its unit) and the derived quantities."""
+    case = inputs.case
     lim = platform_limits(case)
     derived = Table(
         ["quantity", "symbol", "value", "unit"],
@@ -170,20 +171,20 @@ def case_sections(case: Case) -> list[Section]:
     ]
 
 
-def _speed_word(case: Case) -> str:
+def _speed_word(inputs: ReportInputs) -> str:
     """How the report names the speed it evaluates at: the chosen or the case's."""
-    return "chosen speed" if chosen_case(case) is not case else "case speed"
+    return "chosen speed" if inputs.chosen is not inputs.case else "case speed"
 
 
-def operating_window_sections(case: Case) -> list[Section]:
+def operating_window_sections(inputs: ReportInputs) -> list[Section]:
     """Slip onset, motion onset, lift-off, tipping and the speed of the chosen design
     (the case's speed without a target; docs/model.md §2)."""
-    at = chosen_case(case)
-    word = _speed_word(case)
+    case, at = inputs.case, inputs.chosen
+    word = _speed_word(inputs)
     lim = platform_limits(at)
     w = at.actuator.speed
     req = case.requirements
-    onset = onset_speed(case)
+    onset = inputs.onset
     rows = [
         [
             "slip-onset speed (TRO 2008 eq. 7)",
@@ -324,11 +325,11 @@ def _window_plot(
     return fig
 
 
-def force_capability_sections(case: Case) -> list[Section]:
+def force_capability_sections(inputs: ReportInputs) -> list[Section]:
     """Blocking force and max load over the window at the chosen speed (Fig. 4)."""
-    word = _speed_word(case)
-    onset = onset_speed(case)
-    case = chosen_case(case)
+    word = _speed_word(inputs)
+    onset = inputs.onset
+    case = inputs.chosen
     lim = platform_limits(case)
     mt, ub, mu_s = case.total_mass, case.actuator.unbalance, case.platform.mu_s
     mu_o = case.object.friction
@@ -395,7 +396,7 @@ def _verdict(ok: bool) -> str:
     return "ok" if ok else "**fails**"
 
 
-def hardware_sections(case: Case) -> list[Section]:
+def hardware_sections(inputs: ReportInputs) -> list[Section]:
     """Manipulator hardware numbers of the case's ``[base]`` (docs/model.md §5).
 
     The base and needle (the sized base of the chosen design when the case leaves its
@@ -405,9 +406,9 @@ def hardware_sections(case: Case) -> list[Section]:
     can press quasi-statically; F0 when it cannot press at all).
     """
     title = "Manipulator hardware"
-    word = _speed_word(case)
+    word = _speed_word(inputs)
     chosen = word == "chosen speed"
-    given, case = case, chosen_case(case)
+    case = inputs.chosen
     base = case.base
     if base is None:
         return [Section(title, ["The case has no `[base]` table: no hardware numbers."])]
@@ -426,7 +427,8 @@ def hardware_sections(case: Case) -> list[Section]:
         ]
     lim = platform_limits(case)
     w = case.actuator.speed
-    predicted = outcome_for(given).compliance.predicted if chosen else None
+    outcome = inputs.outcome
+    predicted = outcome.compliance.predicted if chosen and outcome is not None else None
     if predicted is not None and predicted.max_force is not None:
         peak = float(predicted.max_force)
         peak_text = "the predicted max contact force of the chosen design (as in the base sizing)"
@@ -537,16 +539,31 @@ PROVIDERS: tuple[Provider, ...] = (
 )
 
 
+def report_inputs_of(
+    case: Case | PlanarCase | ReportInputs, on_stage: Callable[[str], None] | None = None
+) -> ReportInputs:
+    """``case``'s :class:`~centripush.problems.workflow.report_inputs.ReportInputs`: solved
+    here for a case (a planar case: on its 1-D reduction, with the planar push), as given
+    when already solved; ``on_stage`` is told each solve's name."""
+    if isinstance(case, ReportInputs):
+        return case
+    if not isinstance(case, PlanarCase):
+        require_case(case)
+    return report_inputs(case, on_stage)
+
+
 def case_report_sections(
-    case: Case, on_stage: Callable[[str], None] | None = None
+    case: Case | PlanarCase | ReportInputs, on_stage: Callable[[str], None] | None = None
 ) -> list[Section]:
-    """All sections of the design report of ``case``, provider by provider;
-    ``on_stage(name)`` is told each provider's name before it runs (a progress line)."""
+    """All sections of the design report of ``case`` (its solved inputs,
+    :func:`report_inputs_of`), provider by provider; ``on_stage(name)`` is told each
+    solve's and each provider's name before it runs (a progress line)."""
+    inputs = report_inputs_of(case, on_stage)
     sections: list[Section] = []
     for provider in PROVIDERS:
         if on_stage is not None:
             on_stage(provider.__name__.removesuffix("_sections").replace("_", " "))
-        sections.extend(provider(case))
+        sections.extend(provider(inputs))
     return sections
 
 
@@ -573,9 +590,10 @@ def case_dict(case: Case) -> dict[str, Any]:
     return out
 
 
-def report_status(case: Case) -> tuple[str, str, bool]:
-    """The status word, message and verdict of the report of ``case`` (``result.json``'s
-    ``status`` and ``message``; the verdict is what ``report`` exits 0 for).
+def report_status(case: Case | PlanarCase | ReportInputs) -> tuple[str, str, bool]:
+    """The status word, message and verdict of the report of ``case`` (its solved
+    inputs, :func:`report_inputs_of`; ``result.json``'s ``status`` and ``message``; the
+    verdict is what ``report`` exits 0 for).
 
     With a target: the ``optimise`` word
     (:class:`~centripush.problems.workflow.outcome.DesignStatus`) and message of the outcome,
@@ -583,10 +601,12 @@ def report_status(case: Case) -> tuple[str, str, bool]:
     Without one (the push of the case as given): the periodic model's word when its orbit
     is not ``ok``, else the ``simulate`` word of the static-object run, else ``ok``.
     """
-    if case.requirements.mean_force is not None:
-        outcome = outcome_for(case)
+    inputs = report_inputs_of(case)
+    outcome = inputs.outcome
+    if outcome is not None:
         return outcome.status.value, outcome.message, outcome.verified_ok
-    push = push_for(case)
+    push = inputs.push
+    assert push is not None
     if not push.predicted.ok:
         p = push.predicted
         return p.status.value, f"periodic model: {p.message}", False
@@ -596,8 +616,9 @@ def report_status(case: Case) -> tuple[str, str, bool]:
     return "ok", "the push of the case as given (nothing optimised)", True
 
 
-def case_result(case: Case) -> dict[str, Any]:
-    """The machine-readable result beside the report (``docs/json.md``, ``report``).
+def case_result(case: Case | PlanarCase | ReportInputs) -> dict[str, Any]:
+    """The machine-readable result beside the report of ``case`` (its solved inputs,
+    :func:`report_inputs_of`; ``docs/json.md``, ``report``).
 
     ``status`` and ``message`` (:func:`report_status`), ``case`` (:func:`case_dict`),
     ``limits`` (the ``limits`` JSON at the case's ω), ``chosen_limits`` (at the chosen
@@ -608,8 +629,9 @@ def case_result(case: Case) -> dict[str, Any]:
     ``simulate`` JSON of the static-object run, and ``motion_onset_speed`` [rad/s];
     else null).
     """
-    at = chosen_case(case)
-    status, message, _ = report_status(case)
+    inputs = report_inputs_of(case)
+    case, at = inputs.case, inputs.chosen
+    status, message, _ = report_status(inputs)
     result: dict[str, Any] = {
         "status": status,
         "message": message,
@@ -619,10 +641,11 @@ def case_result(case: Case) -> dict[str, Any]:
         "outcome": None,
         "push": None,
     }
-    if case.requirements.mean_force is not None:
-        result["outcome"] = outcome_for(case).to_dict()
+    if inputs.outcome is not None:
+        result["outcome"] = inputs.outcome.to_dict()
     else:
-        push = push_for(case)
+        push = inputs.push
+        assert push is not None
         result["push"] = {
             "predicted": periodic_json(push.predicted),
             "simulated": simulation_json(push.simulated),
@@ -632,28 +655,32 @@ def case_result(case: Case) -> dict[str, Any]:
 
 
 def write_case_report(
-    case: Case | PlanarCase, out_dir: str | Path, on_stage: Callable[[str], None] | None = None
+    case: Case | PlanarCase | ReportInputs,
+    out_dir: str | Path,
+    on_stage: Callable[[str], None] | None = None,
 ) -> tuple[Path, Path]:
     """Write ``report.html``, ``report.md``, ``figures/`` and ``result.json`` to ``out_dir``.
 
     Returns the paths of the HTML and the Markdown report; ``on_stage`` as in
-    :func:`case_report_sections`.  A planar case is reported through its 1-D reduction
-    (:func:`~centripush.design.reporting.design_sections.planar_design_case`), with the planar push.
+    :func:`case_report_sections`.  ``case`` is solved once (:func:`report_inputs_of`;
+    given as its :class:`~centripush.problems.workflow.report_inputs.ReportInputs`, not
+    again); a planar case is reported through its 1-D reduction, with the planar push.
     """
-    if isinstance(case, PlanarCase):  # designed on its 1-D reduction (docs/model.md §12)
-        case = planar_design_case(case)
-    require_case(case)
+    if not isinstance(case, ReportInputs | PlanarCase):
+        require_case(case)
     out = Path(out_dir)
     with atomic_dir(out, marker="result.json") as tmp:  # complete, or nothing changed
-        sections = case_report_sections(case, on_stage)
+        inputs = report_inputs_of(case, on_stage)
+        sections = case_report_sections(inputs, on_stage)
         if on_stage is not None:
             on_stage("rendering")
-        html_path, md_path = render_report(f"centripush design report: {case.name}", sections, tmp)
-        atomic_write(tmp / "result.json", json_text(case_result(case)))
+        title = f"centripush design report: {inputs.case.name}"
+        html_path, md_path = render_report(title, sections, tmp)
+        atomic_write(tmp / "result.json", json_text(case_result(inputs)))
     return out / html_path.name, out / md_path.name
 
 
-def default_out_dir(case: Case) -> Path:
+def default_out_dir(case: Case | PlanarCase) -> Path:
     """``reports/<case name>/``, relative to the working directory."""
     safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in case.name) or "case"
     return Path("reports") / safe

@@ -1,16 +1,18 @@
 """Design-report sections of the answer: the optimised design or the case's push.
 
-For a case with ``requirements.mean_force``, :func:`outcome_for` runs the main job
-(``problems.workflow.main_job``) once and :func:`summary_sections` puts the answer first: status,
-k, b, ω, the base as a build table, predicted against verified mean force, ripple and
-τ, and each requirement passed or failed.  :func:`optimisation_sections` then gives the
-details: predicted against verified with force traces, constraints with margins and
-multipliers, the joint design, the Pareto front of ripple against τ_max (with the
-calibration of the chosen design, each point's base sized) and the solver diagnostics.
+The sections render the :class:`~centripush.problems.workflow.report_inputs.ReportInputs`
+of a case (solved once by :func:`~centripush.problems.workflow.report_inputs.report_inputs`)
+and compute nothing.  For a case with ``requirements.mean_force``,
+:func:`summary_sections` puts the answer first: status, k, b, ω, the base as a build
+table, predicted against verified mean force, ripple and τ, and each requirement passed
+or failed.  :func:`optimisation_sections` then gives the details: predicted against
+verified with force traces, constraints with margins and multipliers, the joint design
+and the Pareto front of ripple against τ_max (``design.reporting.pareto_sections``), and
+:func:`diagnostics_sections` the solver diagnostics.
 
-For a fully specified case (no target), :func:`push_for` computes the push of the case
-as given (periodic prediction and a hybrid run against a static object from first
-contact) and :func:`summary_sections` shows it with its margins.
+For a fully specified case (no target), :func:`summary_sections` shows the push of the
+case as given (periodic prediction and a hybrid run against a static object from first
+contact) with its margins.
 
 Every quantity is shown in the one display unit of its kind
 (:func:`design.reporting.kit.quantity`: mN, µm, ms, rad/s, mm/s); docs/model.md §4, §7, §8.
@@ -20,24 +22,21 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, replace
-from functools import lru_cache
+from dataclasses import replace
 from typing import Any
 
-import matplotlib.figure
-import matplotlib.ticker
 import numpy as np
 
-from centripush.design.reporting.figures import force_trace_figure, robot_figure
+from centripush.design.reporting.figures import force_trace_figure
 from centripush.design.reporting.kit import (
     Figure,
     Section,
     Table,
     display_unit,
-    label,
     quantity,
     tau_quantity,
 )
+from centripush.design.reporting.pareto_sections import joint_blocks, pareto_blocks
 from centripush.design.reporting.robust_sections import (
     fragility_text,
     robust_constraint_blocks,
@@ -45,35 +44,20 @@ from centripush.design.reporting.robust_sections import (
     robust_sections,
     robust_summary_text,
 )
-from centripush.models.hybrid import SimulationResult, simulate
+from centripush.models.hybrid import SimulationResult
 from centripush.models.parameters import Case
-from centripush.models.periodic import PeriodicResult, periodic_orbit
-from centripush.models.planar import SUPPORT_NAMES, PlanarCase
-from centripush.models.planar.reduction import one_d_case
+from centripush.models.periodic import PeriodicResult
 from centripush.models.platform import platform_limits
-from centripush.problems.compliance import ComplianceResult, with_design
 from centripush.problems.requirements import tipping_rows
 from centripush.problems.verification import steady_support_loads
-from centripush.problems.workflow.main_job import (
-    DesignOutcome,
-    DesignStatus,
-    design_case,
-    design_planar,
-)
+from centripush.problems.workflow.outcome import DesignOutcome, DesignStatus
+from centripush.problems.workflow.report_inputs import Push, ReportInputs
 
 __all__ = [
     "CONSTRAINT_UNITS",
-    "Push",
-    "calibrated_case",
-    "chosen_case",
     "diagnostics_rows",
-    "onset_speed",
+    "diagnostics_sections",
     "optimisation_sections",
-    "outcome_for",
-    "planar_design_case",
-    "planar_sections",
-    "platform_onset",
-    "push_for",
     "summary_sections",
 ]
 
@@ -116,122 +100,13 @@ def _constraint_unit(name: str) -> str:
     return next((u for prefix, u in CONSTRAINT_UNITS if name.startswith(prefix)), "–")
 
 
-#: the planar case behind each 1-D reduction the report designs (:func:`planar_design_case`)
-_PLANAR: dict[Case, PlanarCase] = {}
-
-
-def planar_design_case(case: PlanarCase) -> Case:
-    """The 1-D reduction of a planar ``case`` (:func:`~centripush.models.planar.reduction.
-    one_d_case`), the case every section of the report is built from; remembered, so that
-    :func:`outcome_for` gives it the planar outcome (the design verified on the planar
-    model too) and :func:`planar_sections` draws the robot."""
-    reduced = one_d_case(case)
-    _PLANAR[reduced] = case
-    return reduced
-
-
-@lru_cache(maxsize=8)
-def outcome_for(case: Case) -> DesignOutcome:
-    """The main job for ``case``, computed once per case for the report and the command
-    (for the reduction of a planar case, :func:`planar_design_case`, the planar one)."""
-    planar = _PLANAR.get(case)
-    if planar is not None:
-        return design_planar(planar)
-    return design_case(case)
-
-
-def chosen_case(case: Case) -> Case:
-    """The case at the chosen design (k, b, ω of the optimum, the sized base's
-    dimensions); the case itself without a target or when no design was found."""
-    if case.requirements.mean_force is None:
-        return case
-    outcome = outcome_for(case)
-    if not outcome.compliance.ok:
-        return case
-    chosen = with_design(case, outcome.compliance.design)
-    base = outcome.base
-    if base is not None and base.ok and chosen.base is not None:
-        chosen = replace(
-            chosen,
-            base=replace(
-                chosen.base,
-                length=base.length,
-                width=base.width,
-                thickness=base.thickness,
-                needle_length=base.needle_length or chosen.base.needle_length,
-            ),
-        )
-    return chosen
-
-
-def onset_speed(case: Case) -> float | None:
-    """The motion-onset speed [rad/s] where the report computes it: the optimisation's
-    speed window (with a target) or the dynamics of the platform (the push of a fully
-    specified case); None when the optimisation stopped before its speed window."""
-    if case.requirements.mean_force is not None:
-        window = outcome_for(case).compliance.window
-        return None if window is None else window.motion_onset
-    return platform_onset(case)
-
-
-def platform_onset(case: Case) -> float:
-    """Motion-onset speed of the case's platform and motors [rad/s] from the dynamics:
-    the optimiser's own (``problems.compliance``), computed once per platform (it does
-    not depend on ω, k or b)."""
-    from centripush.problems.compliance import motion_onset_speed
-
-    return motion_onset_speed(case)
-
-
-@dataclass(frozen=True)
-class Push:
-    """The push of a fully specified case: periodic prediction and hybrid run."""
-
-    predicted: PeriodicResult
-    simulated: SimulationResult  # static object from first contact, recorded
-    onset: float  # rad/s, motion-onset speed of the platform
-
-
-@lru_cache(maxsize=8)
-def push_for(case: Case) -> Push:
-    """Periodic orbit, a recorded hybrid run against a static object from first contact
-    (``problems.verification.static_push_case``) and the motion-onset speed of ``case``."""
-    from centripush.problems.verification import static_push_case
-
-    return Push(
-        predicted=periodic_orbit(case, derivatives=False),
-        simulated=simulate(static_push_case(case), record=True),
-        onset=platform_onset(case),
-    )
-
-
-def calibrated_case(outcome: DesignOutcome) -> Case:
-    """The case with the internal requirements the kept design was optimised with.
-
-    The main job calibrates the τ bound (and the force target) by what the simulation
-    measured (``problems.workflow.main_job``); the bounds are read back from the kept design's
-    constraint report (``time_constant``, ``mean_force_low``), so that a re-optimisation
-    of this case reproduces the chosen design.
-    """
-    case = outcome.case
-    req = case.requirements
-    by_name = {c.name: c for c in outcome.compliance.constraints}
-    changes: dict[str, Any] = {}
-    tc = by_name.get("time_constant")
-    if tc is not None and req.time_constant_max is not None:
-        changes["time_constant_max"] = float(tc.bound)
-    low = by_name.get("mean_force_low")
-    if low is not None and req.mean_force is not None:
-        changes["mean_force"] = float(low.bound) / (1 - req.mean_force_tolerance)
-    return replace(case, requirements=replace(req, **changes)) if changes else case
-
-
 # -- the summary (answer first) --------------------------------------------------------------
-def summary_sections(case: Case) -> list[Section]:
+def summary_sections(inputs: ReportInputs) -> list[Section]:
     """The answer: the optimised design (with a target) or the case's push (without)."""
-    if case.requirements.mean_force is None:
-        return _push_summary(case)
-    return _design_summary(outcome_for(case))
+    if inputs.outcome is None:
+        assert inputs.push is not None
+        return _push_summary(inputs.case, inputs.push)
+    return _design_summary(inputs.outcome)
 
 
 def _mark(ok: bool | None) -> str:
@@ -466,8 +341,7 @@ def _design_summary(outcome: DesignOutcome) -> list[Section]:
     return [Section("Summary", blocks)]
 
 
-def _push_summary(case: Case) -> list[Section]:
-    push = push_for(case)
+def _push_summary(case: Case, push: Push) -> list[Section]:
     p, sim = push.predicted, push.simulated
     steady = sim.steady
     lim = platform_limits(case)
@@ -554,11 +428,12 @@ def _push_summary(case: Case) -> list[Section]:
 
 
 # -- the details of the optimisation ---------------------------------------------------------
-def optimisation_sections(case: Case) -> list[Section]:
+def optimisation_sections(inputs: ReportInputs) -> list[Section]:
     """Sections of the design report for the optimised design (empty without a target)."""
-    if case.requirements.mean_force is None:
+    outcome = inputs.outcome
+    if outcome is None:
         return []
-    outcome = outcome_for(case)
+    case = inputs.case
     res = outcome.compliance
     req = case.requirements
     sections: list[Section] = []
@@ -587,7 +462,10 @@ def optimisation_sections(case: Case) -> list[Section]:
         sections.append(Section("Base sizing", [_base_text(outcome)]))
     if outcome.robust is not None:
         sections.append(
-            Section("Constraints and margins at every scenario", robust_constraint_blocks(outcome))
+            Section(
+                "Constraints and margins at every scenario",
+                robust_constraint_blocks(outcome, inputs.scenario_windows),
+            )
         )
     else:
         crow = []
@@ -674,25 +552,31 @@ def optimisation_sections(case: Case) -> list[Section]:
         sections.append(Section("Predicted against verified", vblocks))
     if outcome.joint is not None:
         sections.append(
-            Section("Joint design: manipulator and base together", _joint_blocks(outcome))
+            Section("Joint design: manipulator and base together", joint_blocks(outcome))
         )
-    sections += robust_sections(
-        outcome
-    )  # design.reporting.robust_sections: robust design, sensitivities
+    # design.reporting.robust_sections: robust design, sensitivities
+    sections += robust_sections(outcome, inputs.robust_sweep)
     if outcome.robust is not None:
+        assert inputs.robust_pareto is not None
         sections.append(
-            Section("Pareto front: worst-case ripple against τ_max", robust_pareto_blocks(outcome))
+            Section(
+                "Pareto front: worst-case ripple against τ_max",
+                robust_pareto_blocks(outcome, inputs.robust_pareto),
+            )
         )
     else:
-        sections.append(Section("Pareto front: ripple against τ_max", _pareto_blocks(outcome)))
+        assert inputs.pareto is not None
+        sections.append(
+            Section("Pareto front: ripple against τ_max", pareto_blocks(outcome, inputs.pareto))
+        )
     return sections
 
 
-def diagnostics_sections(case: Case) -> list[Section]:
+def diagnostics_sections(inputs: ReportInputs) -> list[Section]:
     """The solver diagnostics of the optimisation, with units (empty without a target)."""
-    if case.requirements.mean_force is None:
+    if inputs.outcome is None:
         return []
-    res = outcome_for(case).compliance
+    res = inputs.outcome.compliance
     if not res.diagnostics:
         return []
     return [
@@ -804,383 +688,3 @@ def _band(case: Case) -> tuple[float, float] | None:
     """The required mean force and its relative tolerance, if the case asks for one."""
     req = case.requirements
     return None if req.mean_force is None else (req.mean_force, req.mean_force_tolerance)
-
-
-def _base_gauge(outcome: DesignOutcome) -> str:
-    """The chosen design's base gauge, or why none can be built."""
-    base = outcome.base
-    if base is None:
-        return "–"
-    return quantity(base.thickness, "m", 3) if base.ok else f"not buildable ({base.status.value})"
-
-
-def _pareto_point_base(case: Case, comp: ComplianceResult) -> str:
-    """The sized base of a Pareto point's k, or why none can be built."""
-    from centripush.problems.base_sizing import size_base_for
-
-    sized = size_base_for(case, comp)
-    if sized is None:
-        return "–"
-    if not sized.ok:
-        return f"not buildable ({sized.status.value})"
-    return quantity(sized.thickness, "m", 3)
-
-
-def _pareto_blocks(outcome: DesignOutcome) -> list[Any]:
-    """Ripple of the optimum as τ_max varies (the other requirements as given).
-
-    The points are optimised with the chosen design's calibration
-    (:func:`calibrated_case`: the internal τ bound is the user's τ_max times the ratio
-    the simulation measured); the point at the user's τ_max is the chosen design itself
-    (and its base), not a re-solve that could stop elsewhere on the flat optimum.
-    Each point's k is given a base (``size_base``) or marked not buildable; with
-    ``[base]`` each point is also solved by the joint problem
-    (``problems.joint.pareto_front``).
-    """
-    from centripush.models.periodic import steady_state_function
-    from centripush.problems.joint import pareto_front
-
-    case = outcome.case
-    res = outcome.compliance
-    req = case.requirements
-    work = calibrated_case(outcome)
-    user_tau = req.time_constant_max
-    base_tau = user_tau or (res.predicted.time_constant if res.predicted is not None else 0.3)
-    taus = np.geomspace(base_tau / 2, base_tau * 4, 4)
-    ratio = 1.0
-    if user_tau is not None and work.requirements.time_constant_max is not None:
-        ratio = work.requirements.time_constant_max / user_tau
-    model = steady_state_function(case)
-    # the point at the required τ_max is the chosen design itself (the optimum of the
-    # calibrated problem); the other points are solved
-    others = [t for t in taus if user_tau is None or not math.isclose(t, user_tau)]
-    solved = {
-        t: (comp, joint)
-        for t, (_, comp, joint) in zip(
-            others, pareto_front(work, np.array(others) * ratio, model=model), strict=True
-        )
-    }
-    pts = []
-    for tau in taus:
-        if tau in solved:
-            comp, joint = solved[tau]
-            gauge_text = _pareto_point_base(case, comp)
-        else:
-            comp, joint = res, outcome.joint
-            gauge_text = _base_gauge(outcome)
-        pts.append(
-            (
-                tau,
-                comp,
-                joint.predicted.ripple if joint is not None and joint.ok else math.nan,
-                joint.design.get("base_thickness") if joint is not None and joint.ok else None,
-                gauge_text,
-            )
-        )
-    fig = matplotlib.figure.Figure(figsize=(5.5, 3.6))
-    ax = fig.add_subplot()
-    good = [(t, c) for t, c, *_ in pts if c.ok]
-    xs = [t * 1e3 for t, _ in good]
-    ax.plot(xs, [c.predicted.ripple * 1e3 for _, c in good], "o-", label="k, b, ω")
-    if case.base is not None:
-        ax.plot(
-            xs,
-            [j * 1e3 for t, c, j, *_ in pts if c.ok],
-            "s--",
-            mfc="none",
-            label="joint (with base)",
-        )
-    if user_tau is not None and res.predicted is not None:
-        ax.plot([user_tau * 1e3], [res.predicted.ripple * 1e3], "r*", ms=12, label="chosen design")
-    ax.legend()
-    ax.set_xscale("log")
-    ax.set_xticks(xs, [f"{x:.0f}" for x in xs])
-    ax.minorticks_off()
-    ax.set_xlabel(label("τ_max", "s"))
-    ax.set_ylabel(label("minimum ripple", "N"))
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    header = [
-        label("τ_max", "s"),
-        "status",
-        label("ripple", "N"),
-        "k [N/m]",
-        "ω [rad/s]",
-        "base gauge",
-    ]
-    if case.base is not None:
-        header += [label("joint ripple", "N"), "joint gauge"]
-    rows = []
-    for t, comp, jr, gauge, gauge_text in pts:
-        row = [
-            quantity(t, "s", 3, unit=False),
-            comp.status.value,
-            quantity(comp.predicted.ripple if comp.ok else None, "N", unit=False),
-            quantity(comp.design.get("stiffness") if comp.ok else None, "N/m", unit=False),
-            quantity(comp.design.get("speed") if comp.ok else None, "rad/s", 5, unit=False),
-            gauge_text,
-        ]
-        if case.base is not None:
-            row += [quantity(jr, "N", unit=False), quantity(gauge, "m", 3)]
-        rows.append(row)
-    calibrated = (
-        f" Every point is optimised with the chosen design's calibration: the internal τ "
-        f"bound is τ_max × {ratio:.4f} (the ratio of predicted to simulated τ the "
-        "verification measured). The point at the required τ_max is the chosen design."
-        if ratio != 1.0
-        else ""
-    )
-    return [
-        "Each point is a full optimisation with the time-constant bound changed: a faster "
-        "build-up needs a stiffer manipulator and costs ripple."
-        + calibrated
-        + (
-            " The base gauge is the lightest sheet the base sizing finds for the point's k "
-            "(or *not buildable*). The joint problem chooses the base dimensions with k, b "
-            "and ω; where the base constraints do not bind, its ripple equals the sequential "
-            "one."
-            if case.base is not None
-            else ""
-        ),
-        Figure("pareto-ripple-tau", fig, "Pareto front: minimum ripple against τ_max."),
-        Table(header, rows),
-    ]
-
-
-#: –, the relative improvement of the objective for which the joint design is worth building
-#: instead of the verified sequential one (below it the two are the same design to a user)
-JOINT_GAIN = 0.01
-
-
-def _which_to_build(outcome: DesignOutcome) -> str:
-    """Advice: the build table's (sequential, verified) design or the joint one."""
-    joint, base = outcome.joint, outcome.base
-    assert joint is not None
-    label = outcome.case.requirements.objective_label
-    seq_value = joint.sequential_ripple
-    joint_value = getattr(joint.predicted, outcome.case.requirements.objective)
-    if base is None or not base.ok or seq_value is None:
-        return (
-            "**Which to build:** the joint design (its base above): no base of the "
-            "sequential stiffness can be built."
-        )
-    if joint_value is None or joint_value >= seq_value * (1 - JOINT_GAIN):
-        return (
-            f"**Which to build:** the build table's design. The joint problem reaches the "
-            f"same {label} ({quantity(seq_value, 'N')} sequential, "
-            f"{quantity(joint_value, 'N')} joint, within {100 * JOINT_GAIN:g} %) with "
-            "another base; the build table's design is the one verified by hybrid "
-            "simulation, with the base the base sizing chose for its k."
-        )
-    return (
-        f"**Which to build:** consider the joint design: its {label} is "
-        f"{quantity(joint_value, 'N')} against {quantity(seq_value, 'N')} for the build "
-        "table's, but only the build table's design is verified by hybrid simulation; "
-        "verify the joint one (its k, b, ω and base in a case file) before building it."
-    )
-
-
-def _joint_blocks(outcome: DesignOutcome) -> list[Any]:
-    """The joint design (k, b, ω and base in one problem) beside the sequential one."""
-    joint = outcome.joint
-    assert joint is not None
-    if not joint.ok:
-        return [f"**Joint problem: {joint.status}.** {joint.message}"]
-    d = joint.design
-    seq = outcome.compliance.design
-    base = outcome.base
-    objective = outcome.case.requirements.objective
-    rows = [
-        [
-            "stiffness k",
-            quantity(seq["stiffness"], "N/m", unit=False),
-            quantity(d["stiffness"], "N/m", unit=False),
-            "N/m",
-        ],
-        [
-            "damping b",
-            quantity(seq["damping"], "N·s/m", unit=False),
-            quantity(d["damping"], "N·s/m", unit=False),
-            "N·s/m",
-        ],
-        [
-            "speed ω",
-            quantity(seq["speed"], "rad/s", 6, unit=False),
-            quantity(d["speed"], "rad/s", 6, unit=False),
-            "rad/s",
-        ],
-        [
-            f"{outcome.case.requirements.objective_label} (predicted)",
-            quantity(joint.sequential_ripple, "N", unit=False),
-            quantity(getattr(joint.predicted, objective), "N", unit=False),
-            display_unit("N"),
-        ],
-    ]
-    if base is not None and base.ok:
-        assert base.length is not None and base.width is not None
-        rows += [
-            [
-                "base thickness t",
-                quantity(base.thickness, "m", unit=False),
-                quantity(d["base_thickness"], "m", unit=False),
-                display_unit("m"),
-            ],
-            ["base length L", f"{base.length * 1e3:.4g}", f"{d['base_length'] * 1e3:.4g}", "mm"],
-            ["base width w", f"{base.width * 1e3:.4g}", f"{d['base_width'] * 1e3:.4g}", "mm"],
-            [
-                "manipulator mass",
-                quantity(base.objective, "kg", unit=False),
-                quantity(joint.base_mass, "kg", unit=False),
-                display_unit("kg"),
-            ],
-        ]
-    crow = [
-        [
-            c.name,
-            c.sense,
-            f"{c.bound:.4g}",
-            f"{c.value:.4g}",
-            f"{100 * c.relative_margin:.3g}",
-            f"{c.multiplier:.4g}",
-            "yes" if c.active else "no",
-        ]
-        for c in joint.constraints
-    ]
-    jv = outcome.joint_verification
-    verified: list[Any] = []
-    if jv is not None:
-        verified = [
-            f"No base of the sequential stiffness can be built, so the joint design was "
-            f"simulated as well: **verified {'yes' if jv.ok else 'NO'}**.",
-            Table(
-                ["check", "ok", "detail"],
-                [[c.name, "yes" if c.ok else "NO", c.detail] for c in jv.checks],
-            ),
-        ]
-    return [
-        f"**Joint problem: {joint.status}.** {joint.message}.",
-        *verified,
-        _which_to_build(outcome),
-        Table(["quantity", "sequential", "joint", "unit"], rows, "Sequential against joint."),
-        Table(
-            ["constraint", "sense", "bound", "value", "margin [%]", "multiplier", "active"],
-            crow,
-            "Constraints of the joint problem (bounds and values in SI units). Multipliers "
-            "are those of the scaled constraints (objective ripple / F*).",
-        ),
-        "Gauges solved: "
-        + ", ".join(
-            f"{quantity(t, 'm', 3)}: {st}" + ("" if r is None else f" ({quantity(r, 'N')})")
-            for t, st, r in joint.gauges
-        ),
-    ]
-
-
-# -- the robot as built (planar cases, docs/model.md §12) ----------------------------------
-def planar_sections(case: Case) -> list[Section]:
-    """For the reduction of a planar case (:func:`planar_design_case`): the design pushed
-    on the planar model against the 1-D prediction and verification (mean force, ripple,
-    τ), the heading drift and tip slide per second of the push, the least support loads,
-    and the top view of the robot with the push's trajectory.  Nothing for a 1-D case."""
-    planar = _PLANAR.get(case)
-    if planar is None:
-        return []
-    outcome = outcome_for(case)
-    title = "The robot as built: the design pushed on the planar model"
-    intro = (
-        f"This case is a planar robot (docs/model.md §12): {len(planar.motors)} motors at "
-        "their positions and heights, three supports, the needle tip at "
-        f"({', '.join(f'{v * 1e3:.3g}' for v in planar.needle.tip)}) mm. The design was "
-        "chosen on the periodic model of its 1-D reduction (every motor's force along the "
-        "needle, the supports projected on its axis: the tables of this report other than "
-        "this section are the reduction's) and verified by 1-D hybrid simulation; here it "
-        "pushes the face on the planar model, the needle where it is, from first contact "
-        "until steady. An off-centre needle presses with a moment about the CM: the "
-        "platform turns while it pushes and the tip slides along the face."
-    )
-    pv = outcome.planar
-    if pv is None:
-        reason = (
-            "no design to push" if not outcome.status.ok else "not simulated (verification off)"
-        )
-        return [Section(title, [intro, f"The planar push: {reason}."])]
-    m = pv.result.metrics
-    p = outcome.compliance.predicted
-    sim = None if outcome.verification is None else outcome.verification.static
-    steady = None if sim is None else sim.steady
-
-    def cell(value: float | None, unit: str) -> str:
-        return quantity(value, unit, unit=False)
-
-    def rel(value: float | None, ref: float | None) -> str:
-        if value is None or not ref:
-            return "–"
-        return f"{100 * (value / ref - 1):+.2f} %"
-
-    pm = None if m is None else m.mean_force
-    pr = None if m is None else m.ripple
-    tau = pv.to_dict()["time_constant"]
-    rows = [
-        ["mean force F̄", cell(p.mean_force, "N"),
-         cell(None if steady is None else steady.mean_force, "N"), cell(pm, "N"),
-         rel(pm, p.mean_force), display_unit("N")],
-        ["ripple (peak to peak)", cell(p.ripple, "N"),
-         cell(None if steady is None else steady.ripple, "N"), cell(pr, "N"),
-         rel(pr, p.ripple), display_unit("N")],
-        ["time constant τ", tau_quantity(p, unit=False), tau_quantity(sim, unit=False),
-         cell(tau, "s"), rel(tau, p.time_constant), display_unit("s")],
-    ]  # fmt: skip
-    least = pv.support_loads
-    yaw = None if m is None else m.yaw_drift
-    slide = None if m is None else m.tip_slide
-    push_rows = [
-        ["status", pv.status.value, "–", pv.message],
-        ["heading drift", "–" if yaw is None else f"{math.degrees(yaw):.4g}", "deg/s",
-         "heading change per second of steady push (+: to the left)"],
-        ["tip slide", cell(slide, "m/s"), display_unit("m/s"),
-         "tip velocity along the face (+: to the left of the needle)"],
-        ["tip travel along the face", f"{pv.slide_extent * 1e3:.4g}", "mm",
-         "largest from first contact; the face allows "
-         f"{pv.case.face_half_width * 1e3:.4g} mm (half of object.face_width)"],
-        *[[f"least load N_{n}", cell(v, "N"), display_unit("N"), "over the push"]
-          for n, v in zip(SUPPORT_NAMES, least, strict=True)],
-        ["tipping", "yes" if pv.result.tipping else "no", "–", "a support load reached 0"],
-    ]  # fmt: skip
-    span = float(pv.result.t[-1])
-    fig = robot_figure(planar, pv.result, title=f"{planar.name}: top view")
-    return [
-        Section(
-            title,
-            [
-                intro,
-                Table(
-                    [
-                        "quantity",
-                        "predicted (1-D periodic)",
-                        "1-D hybrid",
-                        "planar push",
-                        "planar vs predicted",
-                        "unit",
-                    ],
-                    rows,
-                    "The design's steady push: predicted by the periodic model of the 1-D "
-                    "reduction, simulated in 1-D (the verification), and on the planar model.",
-                ),
-                Table(
-                    ["quantity", "value", "unit", "note"],
-                    push_rows,
-                    f"The planar push of the design ({quantity(span, 's')} from first "
-                    "contact): "
-                    "verified only when no support unloads and the tip stays on the face.",
-                ),
-                Figure(
-                    "planar-robot",
-                    fig,
-                    "Top view of the robot drawn from the case file (body frame, mm): plate "
-                    "outline (the hull of its parts), supports a, b, c, motors with their "
-                    "forward directions, the needle and the object's face, the CM; below: "
-                    "the CM and the needle tip during the push, from first contact.",
-                ),
-            ],
-        )
-    ]

@@ -16,16 +16,17 @@
   :func:`fragility_text`, the same ranges (μ and the platform mass) in one sentence for
   the report's summary and the ``optimise`` text, with the pointer to robust design when
   the design is fragile (``problems.sensitivity.Sensitivities.fragile``).
+
+What is solved for them (the sweep, the robust Pareto front, each scenario's speed
+window) comes from :func:`centripush.problems.workflow.report_inputs.report_inputs`.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from typing import Any
 
 import matplotlib.figure
-import numpy as np
 
 from centripush.design.reporting.kit import (
     Figure,
@@ -37,20 +38,20 @@ from centripush.design.reporting.kit import (
     subplots,
     tau_quantity,
 )
+from centripush.design.reporting.pareto_sections import base_gauge
 from centripush.models.display import scaled
-from centripush.models.parameters import Requirements, replace_dotted
-from centripush.models.periodic import steady_state_function
-from centripush.problems.base_sizing import size_base_for
-from centripush.problems.compliance import solve_safely, speed_window
+from centripush.models.parameters import Requirements
+from centripush.problems.compliance import SpeedWindow
 from centripush.problems.requirements import metric_rows, speed_rows
-from centripush.problems.robust import RobustResult, optimise_robust, retune_speed
+from centripush.problems.robust import RobustResult
 from centripush.problems.sensitivity import (
     FRICTION_CALIBRATION_WIDTH,
     PARAMETERS,
     ParameterRange,
     Sensitivities,
 )
-from centripush.problems.workflow.main_job import DesignOutcome
+from centripush.problems.workflow.outcome import DesignOutcome
+from centripush.problems.workflow.report_inputs import RobustParetoFront, RobustSweep
 
 __all__ = [
     "SCENARIO_HEADERS",
@@ -63,9 +64,6 @@ __all__ = [
     "yield_sentence",
 ]
 
-#: points of the sweep in the robust figure
-SWEEP_POINTS = 17
-
 
 def _fmt(value: float | None, scale: float = 1.0, digits: int = 4) -> str:
     if value is None or not math.isfinite(value):
@@ -73,10 +71,12 @@ def _fmt(value: float | None, scale: float = 1.0, digits: int = 4) -> str:
     return f"{value * scale:.{digits}g}"
 
 
-def robust_sections(outcome: DesignOutcome) -> list[Section]:
-    """The robust-design section, or the sensitivities section of a nominal design."""
+def robust_sections(outcome: DesignOutcome, sweep: RobustSweep | None) -> list[Section]:
+    """The robust-design section (with ``sweep``, the design across its first uncertain
+    key, :func:`~centripush.problems.workflow.report_inputs.sweep_of`), or the
+    sensitivities section of a nominal design."""
     if outcome.robust is not None:
-        return [_robust_section(outcome, outcome.robust)]
+        return [_robust_section(outcome, outcome.robust, sweep)]
     if outcome.sensitivities is not None:
         return [_sensitivity_section(outcome.sensitivities)]
     return []
@@ -139,7 +139,7 @@ def yield_sentence(r: RobustResult) -> str | None:
     )
 
 
-def _robust_section(outcome: DesignOutcome, r: RobustResult) -> Section:
+def _robust_section(outcome: DesignOutcome, r: RobustResult, sweep: RobustSweep | None) -> Section:
     case = outcome.case
     assert case.uncertainty is not None
     spread = "; ".join(
@@ -184,38 +184,21 @@ def _robust_section(outcome: DesignOutcome, r: RobustResult) -> Section:
     sentence = yield_sentence(r)
     if sentence is not None:
         blocks.append(sentence)
-    blocks.append(_sweep_figure(outcome, r))
+    assert sweep is not None
+    blocks.append(_sweep_figure(outcome, r, sweep))
     return Section("Robust design", blocks)
 
 
-def _sweep_figure(outcome: DesignOutcome, r: RobustResult) -> Figure:
+def _sweep_figure(outcome: DesignOutcome, r: RobustResult, sweep: RobustSweep) -> Figure:
     """F̄, ripple and ω across the first uncertain key (μ where uncertain)."""
     case = outcome.case
-    assert case.uncertainty is not None and case.requirements.mean_force is not None
-    keys = case.uncertainty.keys
-    key = "platform.friction" if "platform.friction" in keys else keys[0]
-    unc = next(v for v in case.uncertainty.values if v.key == key)
-    centre = {v.key: v.centre for v in case.uncertainty.values}
-    lo, hi = unc.box
-    xs = np.linspace(lo, hi, SWEEP_POINTS)
-    k, b = r.design["stiffness"], r.design["damping"]
-    aim = r.retune_force if r.retune_force is not None else case.requirements.mean_force
-    model = steady_state_function(replace_dotted(case, {**centre}))
-    fbar, ripple, speeds, fixed = [], [], [], []
-    w = r.design["speed"]
-    for x in xs:
-        sc = replace_dotted(case, {**centre, key: float(x)})
-        m = model.for_case(sc)
-        if r.mode == "retune":
-            w, _, _ = retune_speed(m, k, b, aim, speed_window(sc), w)
-        res = solve_safely(m, k, b, w)
-        if r.mode == "retune":
-            at_centre = solve_safely(m, k, b, r.design["speed"])
-            fixed.append(scaled(at_centre.mean_force, "force") if at_centre.ok else math.nan)
-        ok = res.status == "ok"
-        fbar.append(scaled(res.mean_force, "force") if ok else math.nan)
-        ripple.append(scaled(res.ripple, "force") if ok else math.nan)
-        speeds.append(w)
+    assert case.requirements.mean_force is not None
+    key = sweep.key
+    xs = sweep.values
+    fbar = [scaled(v, "force") for v in sweep.mean_force]
+    ripple = [scaled(v, "force") for v in sweep.ripple]
+    fixed = [scaled(v, "force") for v in sweep.fixed_mean_force]
+    speeds = list(sweep.speeds)
     # three panels, not twin axes: the ripple and the force without retuning are both
     # near-linear in the key and drew on top of each other on a shared panel
     fig, (ax1, ax3, ax2) = subplots(1, 3, figsize=(12, 4.0))
@@ -370,17 +353,15 @@ def robust_summary_text(outcome: DesignOutcome) -> str:
     return text
 
 
-def robust_constraint_blocks(outcome: DesignOutcome) -> list[Any]:
+def robust_constraint_blocks(outcome: DesignOutcome, windows: tuple[SpeedWindow, ...]) -> list[Any]:
     """The requirement rows of a robust design at every scenario (the user's requirements
-    on the predicted orbit at the scenario's ω, with its speed window), least margin
-    marked per scenario."""
+    on the predicted orbit at the scenario's ω, with its speed window of ``windows``),
+    least margin marked per scenario."""
     r = outcome.robust
     assert r is not None and r.ok
     req = outcome.case.requirements
     rows = []
-    for i, s in enumerate(r.scenarios):
-        sc = replace(s.case, requirements=req)
-        window = speed_window(sc)
+    for i, (s, window) in enumerate(zip(r.scenarios, windows, strict=True)):
         reqs = metric_rows(
             req, s.predicted, time_constant=s.predicted.time_constant,
             tolerance=req.mean_force_tolerance,
@@ -416,41 +397,18 @@ def robust_constraint_blocks(outcome: DesignOutcome) -> list[Any]:
     ]
 
 
-def _robust_base(outcome: DesignOutcome, r: RobustResult) -> str:
-    """The lightest base for a robust point's shared k (as ``robust_workflow`` sizes it)."""
-    sized = size_base_for(outcome.case, r)
-    if sized is None:
-        return "–"
-    if not sized.ok:
-        return f"not buildable ({sized.status.value})"
-    return quantity(sized.thickness, "m", 3)
-
-
-def robust_pareto_blocks(outcome: DesignOutcome) -> list[Any]:
+def robust_pareto_blocks(outcome: DesignOutcome, front: RobustParetoFront) -> list[Any]:
     """The worst-case ripple of the robust optimum against τ_max (the other requirements
-    and the uncertainty as given).  Each point other than the chosen design is one
-    :func:`problems.robust.optimise_robust` (not verified), its τ bound scaled by the
-    chosen design's calibration (``diagnostics["time_constant_bound"]`` over τ_max)."""
+    and the uncertainty as given), as
+    :func:`~centripush.problems.workflow.report_inputs.robust_pareto_of` solved it: each
+    point other than the chosen design one robust optimisation (not verified), its τ
+    bound scaled by the chosen design's calibration (``front.ratio``)."""
     r = outcome.robust
     assert r is not None and r.ok
-    case = outcome.case
-    req = case.requirements
+    req = outcome.case.requirements
     user_tau = req.time_constant_max
-    bound = r.diagnostics.get("time_constant_bound")
-    ratio = bound / user_tau if user_tau and bound else 1.0
-    base_tau = user_tau or float(r.scenarios[0].predicted.time_constant or 0.3)
-    taus = np.geomspace(base_tau / 2, base_tau * 4, 4)
-    assert case.uncertainty is not None
-    centre = replace_dotted(case, {v.key: v.centre for v in case.uncertainty.values})
-    model = steady_state_function(centre)
-    pts: list[tuple[float, RobustResult, str]] = []
-    for tau in taus:
-        if user_tau is not None and math.isclose(tau, user_tau):
-            pts.append((float(tau), r, _robust_base(outcome, r)))
-            continue
-        work = replace(case, requirements=replace(req, time_constant_max=float(tau) * ratio))
-        got = optimise_robust(work, with_yield=False, model=model)
-        pts.append((float(tau), got, _robust_base(outcome, got)))
+    ratio = front.ratio
+    pts = [(pt.time_constant_max, pt.robust, base_gauge(pt.base)) for pt in front.points]
     fig = matplotlib.figure.Figure(figsize=(5.5, 3.6))
     ax = fig.add_subplot()
     good = [(t, p) for t, p, _ in pts if p.ok and p.worst_objective is not None]

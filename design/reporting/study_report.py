@@ -47,6 +47,7 @@ from centripush.design.study.evaluate import STATUSES
 from centripush.design.study.table import column, output_columns, pareto_front
 from centripush.models.parameters import Case
 from centripush.problems.requirements import performance_rows
+from centripush.problems.workflow.report_inputs import platform_onset
 
 __all__ = [
     "FAILURE_KINDS",
@@ -280,8 +281,6 @@ def _speed_stiffness(study: Study) -> tuple[int, int] | None:
 
 def _onset(base: Case) -> float | None:
     """Motion-onset speed of the base case's platform [rad/s] (hybrid dynamics)."""
-    from centripush.design.reporting.design_sections import platform_onset
-
     try:
         return platform_onset(base)
     except (ValueError, RuntimeError):
