@@ -43,11 +43,88 @@ def _close(text: str, value: float, digits: int) -> bool:
     return math.isclose(float(text), value, rel_tol=0.51 * 10 ** (1 - digits))
 
 
+def _report_and_inputs(case: Path, out: Path) -> tuple[Path, ReportInputs]:
+    """``centripush report CASE --out OUT`` (exit 0) and the inputs it solved, once."""
+    from centripush.design.cli import report as report_command
+
+    seen: list[ReportInputs] = []
+
+    def solve(*args: Any) -> ReportInputs:
+        seen.append(report_inputs(*args))
+        return seen[-1]
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(report_command, "report_inputs", solve)
+        assert main(["report", str(case), "--out", str(out)]) == 0
+    (inputs,) = seen  # solved once for the report, result.json and the exit status
+    return out, inputs
+
+
 @pytest.fixture(scope="module")
-def paper_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("report")
-    assert main(["report", str(bundled_case("paper-platform")), "--out", str(out)]) == 0
-    return out
+def paper(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, ReportInputs]:
+    return _report_and_inputs(bundled_case("paper-platform"), tmp_path_factory.mktemp("report"))
+
+
+@pytest.fixture(scope="module")
+def paper_report(paper: tuple[Path, ReportInputs]) -> Path:
+    return paper[0]
+
+
+#: every solver or simulation a design report shows the result of: its inputs solve them
+#: (problems.workflow.report_inputs); the sections render closed forms only
+SOLVERS = {
+    "centripush.models.periodic": ("periodic_orbit", "steady_state_function"),
+    "centripush.models.hybrid": ("simulate", "motion_onset_speed", "free_velocity"),
+    "centripush.models.limits": ("limits",),
+    "centripush.problems.compliance": (
+        "optimise_compliance", "motion_onset_speed", "speed_window", "solve_safely",
+    ),
+    "centripush.problems.robust": ("optimise_robust", "retune_speed"),
+    "centripush.problems.joint": ("optimise_joint", "pareto_front"),
+    "centripush.problems.base_sizing": ("size_base", "size_base_for"),
+    "centripush.problems.verification": ("verify_design",),
+    "centripush.problems.workflow.main_job": ("design_case", "design_planar"),
+}  # fmt: skip
+
+
+def _render_without_solving(
+    inputs: ReportInputs, out: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The report of ``inputs`` written to ``out`` with every solver of :data:`SOLVERS`
+    replaced, in every module that holds it, by one that fails."""
+    import importlib
+    import sys
+
+    from centripush.design.reporting.case_report import write_case_report
+
+    def boom(*args: Any, **kwargs: Any) -> None:
+        raise AssertionError("the report solved something")
+
+    solvers = {
+        id(getattr(importlib.import_module(m), n)) for m, names in SOLVERS.items() for n in names
+    }
+    for name, module in list(sys.modules.items()):
+        if name.startswith("centripush."):
+            for attr, value in list(vars(module).items()):
+                if id(value) in solvers:
+                    monkeypatch.setattr(module, attr, boom)
+    write_case_report(inputs, out)
+
+
+def test_the_report_renders_its_inputs_and_solves_nothing(
+    paper: tuple[Path, ReportInputs],
+    worked: tuple[Path, ReportInputs],
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Given its solved inputs, the report (the push of a case as given; an optimised
+    design with its Pareto front) is written with every solver failing, and is the one
+    the command wrote, byte for byte."""
+    for i, (written, inputs) in enumerate((paper, worked)):
+        out = tmp_path / str(i)
+        _render_without_solving(inputs, out, monkeypatch)
+        for name in ("report.md", "report.html", "result.json"):
+            assert (out / name).read_bytes() == (written / name).read_bytes(), name
 
 
 def test_report_writes_html_markdown_figures_and_result(
@@ -190,23 +267,6 @@ def test_hardware_section_without_base_or_dimensions(paper_platform: Case) -> No
         s for s in case_report_sections(paper_platform) if s.title == "Manipulator hardware"
     )
     assert "no `[base]` table" in str(section.blocks[0])
-
-
-def _report_and_inputs(case: Path, out: Path) -> tuple[Path, ReportInputs]:
-    """``centripush report CASE --out OUT`` (exit 0) and the inputs it solved, once."""
-    from centripush.design.cli import report as report_command
-
-    seen: list[ReportInputs] = []
-
-    def solve(*args: Any) -> ReportInputs:
-        seen.append(report_inputs(*args))
-        return seen[-1]
-
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(report_command, "report_inputs", solve)
-        assert main(["report", str(case), "--out", str(out)]) == 0
-    (inputs,) = seen  # solved once for the report, result.json and the exit status
-    return out, inputs
 
 
 @pytest.fixture(scope="module")

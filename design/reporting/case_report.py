@@ -44,7 +44,6 @@ from centripush.design.reporting.kit import (
 )
 from centripush.design.reporting.planar_sections import planar_sections
 from centripush.models.hybrid import simulation_json
-from centripush.models.limits import limits
 from centripush.models.parameters import Case, require_case
 from centripush.models.periodic import periodic_json
 from centripush.models.planar import PlanarCase
@@ -630,14 +629,14 @@ def case_result(case: Case | PlanarCase | ReportInputs) -> dict[str, Any]:
     else null).
     """
     inputs = report_inputs_of(case)
-    case, at = inputs.case, inputs.chosen
+    case = inputs.case
     status, message, _ = report_status(inputs)
     result: dict[str, Any] = {
         "status": status,
         "message": message,
         "case": case_dict(case),
-        "limits": limits(case).to_dict(),
-        "chosen_limits": None if at is case else limits(at).to_dict(),
+        "limits": inputs.limits.to_dict(),
+        "chosen_limits": None if inputs.chosen_limits is None else inputs.chosen_limits.to_dict(),
         "outcome": None,
         "push": None,
     }

@@ -7,7 +7,9 @@ push of the case as given (:class:`Push`: periodic orbit, hybrid run against a s
 object, motion onset) for one without; the nominal Pareto front of ripple against
 τ_max (:class:`ParetoFront`, each point's base sized), or for a robust design its
 Pareto front (:class:`RobustParetoFront`), its sweep across the first uncertain key
-(:class:`RobustSweep`) and each scenario's speed window.  The answer,
+(:class:`RobustSweep`) and each scenario's speed window; and the operating limits
+(``models.limits``: free velocity and motion onset from the dynamics) at the case's and
+the chosen speed.  The answer,
 :class:`ReportInputs`, is frozen; the report's sections read it and compute nothing.
 """
 
@@ -21,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from centripush.models.hybrid import SimulationResult, simulate
+from centripush.models.limits import OperatingLimits, limits
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import PeriodicResult, periodic_orbit, steady_state_function
 from centripush.models.planar import PlanarCase
@@ -134,6 +137,8 @@ class ReportInputs:
     pareto: ParetoFront | None  # a nominal optimal design's front
     robust_pareto: RobustParetoFront | None  # a robust optimal design's front
     robust_sweep: RobustSweep | None  # a robust optimal design's sweep
+    limits: OperatingLimits  # the ``limits`` of ``case`` (at the case's ω)
+    chosen_limits: OperatingLimits | None  # the ``limits`` of ``chosen``; None without one
     scenario_windows: tuple[SpeedWindow, ...] = ()  # per robust scenario, as given
 
 
@@ -326,9 +331,11 @@ def report_inputs(
     if reported.requirements.mean_force is None:
         stage("push")
         push = push_of(reported)
+        stage("limits")
         return ReportInputs(
             case=reported, planar=planar, outcome=None, push=push, chosen=reported,
             onset=push.onset, pareto=None, robust_pareto=None, robust_sweep=None,
+            limits=limits(reported), chosen_limits=None,
         )  # fmt: skip
     stage("design")
     outcome = design_planar(planar) if planar is not None else design_case(reported)
@@ -348,15 +355,19 @@ def report_inputs(
     elif res.ok:
         stage("Pareto front")
         pareto = pareto_of(outcome)
+    stage("limits")
+    at = reported if chosen is outcome.case else chosen
     return ReportInputs(
         case=reported,
         planar=planar,
         outcome=outcome,
         push=None,
-        chosen=reported if chosen is outcome.case else chosen,
+        chosen=at,
         onset=None if window is None else window.motion_onset,
         pareto=pareto,
         robust_pareto=robust_pareto,
         robust_sweep=sweep,
+        limits=limits(reported),
+        chosen_limits=None if at is reported else limits(at),
         scenario_windows=windows,
     )
