@@ -546,8 +546,6 @@ def report_inputs_of(
     when already solved; ``on_stage`` is told each solve's name."""
     if isinstance(case, ReportInputs):
         return case
-    if not isinstance(case, PlanarCase):
-        require_case(case)
     return report_inputs(case, on_stage)
 
 

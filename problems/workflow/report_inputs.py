@@ -24,7 +24,7 @@ import numpy as np
 
 from centripush.models.hybrid import SimulationResult, simulate
 from centripush.models.limits import OperatingLimits, limits
-from centripush.models.parameters import Case, replace_dotted
+from centripush.models.parameters import Case, replace_dotted, require_case
 from centripush.models.periodic import PeriodicResult, periodic_orbit, steady_state_function
 from centripush.models.planar import PlanarCase
 from centripush.models.planar.reduction import one_d_case
@@ -326,6 +326,7 @@ def report_inputs(
         if on_stage is not None:
             on_stage(name)
 
+    require_case(case, "case", Case, PlanarCase)
     planar = case if isinstance(case, PlanarCase) else None
     reported = one_d_case(case) if isinstance(case, PlanarCase) else case
     if reported.requirements.mean_force is None:
