@@ -140,8 +140,9 @@ def test_the_cycle_check_finds_a_cycle() -> None:
 
 @pytest.mark.slow
 def test_every_module_imports_alone() -> None:
-    """Each module in a fresh interpreter, alone: no module needs another imported first."""
-    names = sorted(import_graph())
+    """Each module in a fresh interpreter, alone: no module needs another imported first
+    (``__main__`` modules run the command when imported: their import is the command's)."""
+    names = sorted(n for n in import_graph() if not n.endswith(".__main__"))
     code = (
         "import importlib, subprocess, sys\n"
         "bad = [n for n in sys.argv[1:] if subprocess.run([sys.executable, '-c', "
