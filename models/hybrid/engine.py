@@ -41,6 +41,7 @@ from centripush.models.hybrid.modes import (
     XM,
     XO,
     Event,
+    EventLog,
     ModeData,
     Modes,
     System,
@@ -70,7 +71,8 @@ class RunLog:
     t_blocks: list[np.ndarray] = field(default_factory=list)
     z_blocks: list[np.ndarray] = field(default_factory=list)
     c_blocks: list[bool] = field(default_factory=list)  # contact flag per block
-    events: list[Event] = field(default_factory=list)
+    #: a list (:func:`run_reference`) or the compiled run's arrays (:func:`run`)
+    events: list[Event] | EventLog = field(default_factory=list)
     seg_t0: list[float] = field(default_factory=list)
     seg_t1: list[float] = field(default_factory=list)
     seg_modes: list[Modes] = field(default_factory=list)
@@ -84,6 +86,11 @@ class RunLog:
     #: (t, z, contact) as :meth:`arrays` returns them, when the run wrote them in one
     #: piece (:func:`run`; the blocks are then empty)
     flat: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    #: (t0, t1, z0) as :meth:`segment_arrays` returns them, when the run wrote them as
+    #: arrays (:func:`run`; the lists seg_t0, seg_t1 and seg_z0 are then empty)
+    seg_flat: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    #: N, F_c at every sample (:func:`run` computes it with the samples; None: from z)
+    fc: np.ndarray | None = None
 
     def add(self, t: np.ndarray, z: np.ndarray, contact: bool) -> None:
         if len(t):
@@ -106,6 +113,22 @@ class RunLog:
             np.concatenate(self.z_blocks),
             np.repeat(np.array(self.c_blocks, dtype=bool), sizes),
         )
+
+    def segment_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t0, t1, z0) of the segments: start and end times, start states (n, NZ)."""
+        if self.seg_flat is not None:
+            return self.seg_flat
+        return (
+            np.array(self.seg_t0, dtype=float),
+            np.array(self.seg_t1, dtype=float),
+            np.array(self.seg_z0, dtype=float).reshape(-1, NZ),
+        )
+
+    def event_times(self, kind: str) -> np.ndarray:
+        """s, the times of the events of ``kind``, in order."""
+        if isinstance(self.events, EventLog):
+            return self.events.times_of(kind)
+        return np.array([e.time for e in self.events if e.kind == kind], dtype=float)
 
     def bump(self, key: str, n: int = 1) -> None:
         self.counts[key] = self.counts.get(key, 0) + n
@@ -287,19 +310,13 @@ def _log_of(
     log.flat = (t, zz, c)  # in one piece: no blocks (RunLog.arrays returns these)
     modes = tab.modes
     names = kernel.KIND_NAMES
-    ev_t, ev_k, ev_b, ev_a = (a[:nev].tolist() for a in ev)
-    log.events = [
-        Event(ti, names[k], modes[b], modes[a])
-        for ti, k, b, a in zip(ev_t, ev_k, ev_b, ev_a, strict=True)
-    ]
-    log.seg_t0 = seg[0][:nseg].tolist()
-    log.seg_t1 = seg[1][:nseg].tolist()
-    log.seg_modes = [modes[int(i)] for i in seg[2][:nseg]]
-    log.seg_z0 = list(seg[3][:nseg])
+    log.events = EventLog(ev[0][:nev], ev[1][:nev], ev[2][:nev], ev[3][:nev], names, modes)
+    log.seg_flat = (seg[0][:nseg], seg[1][:nseg], seg[3][:nseg])
+    log.seg_modes = list(map(modes.__getitem__, seg[2][:nseg].tolist()))
     log.counts = {k: int(v) for k, v in zip(COUNT_KEYS, counts, strict=True)}
     t_now = float(st_f[0])
     m = modes[int(st_i[0])]
-    last = log.events[-1].kind if log.events else ""
+    last = names[int(ev[1][nev - 1])] if nev else ""
     if code == kernel.LIFTOFF:
         log.status = "liftoff"
         log.message = f"normal force N reached 0 at t = {t_now:.6g} s: lift-off, run stopped"
@@ -337,6 +354,8 @@ def run_reference(
     instants that get an exact sample (the start of the steady window).
     """
     log = RunLog()
+    events: list[Event] = []
+    log.events = events
     for key in COUNT_KEYS:
         log.counts[key] = 0
     xtol = max(rtol, 1e-15) * sys.period
@@ -373,7 +392,7 @@ def run_reference(
         before = m
         log.add_point(t, z, m.contact)
         m, z, kind = _transition(sys, m, z, kind, float(sgn[idx]))
-        log.events.append(Event(t, kind, before, m))
+        events.append(Event(t, kind, before, m))
         log.counts["events"] += 1
         if kind == "liftoff":
             log.status = "liftoff"

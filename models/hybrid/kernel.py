@@ -220,6 +220,16 @@ def _z_coefs(terms, scale, z, nt, cz):
 
 
 @njit(cache=True)
+def _z_at(cz, nt, tau, out):
+    """out = z(τ) from the coefficients of :func:`_z_coefs` (Horner)."""
+    for r in range(NZ):
+        acc = 0.0
+        for jt in range(nt):
+            acc = acc * tau + cz[jt, r]
+        out[r] = acc
+
+
+@njit(cache=True)
 def _row_coefs(cz, nt, row, drow, s, cg, cd):
     """Coefficients (highest power first) of s·row·z(τ) and s·drow·z(τ)."""
     for jt in range(nt):
@@ -230,6 +240,17 @@ def _row_coefs(cz, nt, row, drow, s, cg, cd):
             sd += cz[jt, r] * drow[r]
         cg[jt] = sg * s
         cd[jt] = sd * s
+
+
+@njit(cache=True)
+def _signed_rows(rw, drw, sgn, aidx, na, ar, adr):
+    """ar[a] = sgn·row, adr[a] = sgn·drow of the active rows a < na (the sign is ±1:
+    the products over z round as the unsigned ones, negated)."""
+    for a in range(na):
+        i = aidx[a]
+        for k in range(NZ):
+            ar[a, k] = rw[i, k] * sgn[i]
+            adr[a, k] = drw[i, k] * sgn[i]
 
 
 @njit(cache=True)
@@ -302,6 +323,8 @@ def march(
     tbuf = np.empty(n + 2)
     gb = np.empty((n + 2, MMAX))
     dgb = np.empty((n + 2, MMAX))
+    ar = np.zeros((MMAX, NZ))  # the active rows and their derivatives, signed
+    adr = np.zeros((MMAX, NZ))
     wrong = np.zeros((n + 1, MMAX), dtype=np.bool_)
     rend = np.full((n + 1, MMAX), -1.0)
     zt = np.empty(NZ)
@@ -392,6 +415,7 @@ def march(
             tc = t
             for k in range(NZ):
                 zz[k] = z[k]  # zc
+            _signed_rows(rw, drw, sgn, aidx, na, ar, adr)
             for a in range(na):
                 i = aidx[a]
                 gb[0, a] = _dot(rw[i], zz) * sgn[i]
@@ -429,6 +453,10 @@ def march(
                         tbuf[j] = remaining
                     else:
                         for r in range(NZ):
+                            if (stick_p and (r == XM or r == VM)) or (
+                                rest_o and (r == XO or r == VO)
+                            ):
+                                continue  # a body at rest: set below
                             s = 0.0
                             for k in range(NZ):
                                 s += powers[mid, j - 1, r, k] * zz[k]
@@ -441,10 +469,14 @@ def march(
                         zbuf[j, XO] = zz[XO]
                         zbuf[j, VO] = 0.0
                     for a in range(na):
-                        i = aidx[a]
-                        gb[j, a] = _dot(rw[i], zbuf[j]) * sgn[i]
-                        dgb[j, a] = _dot(drw[i], zbuf[j]) * sgn[i]
-                        if gb[j, a] < 0 and first == npts:
+                        g = 0.0
+                        dg = 0.0
+                        for k in range(NZ):
+                            g += ar[a, k] * zbuf[j, k]
+                            dg += adr[a, k] * zbuf[j, k]
+                        gb[j, a] = g
+                        dgb[j, a] = dg
+                        if g < 0 and first == npts:
                             first = j - 1
                     if first < npts:
                         npts = j  # = first + 1
@@ -495,13 +527,15 @@ def march(
                             series = max(1, math.ceil(nrm * span / 0.5)) == 1
                             nt = nterms[mid]
                             if series:
-                                # Taylor coefficients of z over the interval, then of g and g'
+                                # Taylor coefficients of z over the interval, then of g and
+                                # g' for the functions on the wrong side (those located)
                                 _z_coefs(trm, sc, zl, nt, cz)
                                 for a in range(na):
-                                    i = aidx[a]
-                                    _row_coefs(
-                                        cz, nt, rw[i], drw[i], sgn[i], coef[a], coef[MMAX + a]
-                                    )
+                                    if wrong[jj, a]:
+                                        i = aidx[a]
+                                        _row_coefs(
+                                            cz, nt, rw[i], drw[i], sgn[i], coef[a], coef[MMAX + a]
+                                        )
                             best_tau, best_a = math.inf, -1
                             for a in range(na):
                                 if not wrong[jj, a]:
@@ -540,7 +574,10 @@ def march(
                                     out_z[ns, k] = zbuf[j + 1, k]
                                 out_c[ns] = contact
                                 ns += 1
-                            _prop(trm, nrm, sc, zl, span, best_tau, ze)
+                            if series:  # Horner on the interval's coefficients of z
+                                _z_at(cz, nt, best_tau, ze)
+                            else:
+                                _prop(trm, nrm, sc, zl, span, best_tau, ze)
                             if stick_p:
                                 ze[XM] = zz[XM]
                                 ze[VM] = 0.0
@@ -573,6 +610,7 @@ def march(
                                 tc = t_ev
                                 for k in range(NZ):
                                     zz[k] = ze[k]
+                                _signed_rows(rw, drw, sgn, aidx, na, ar, adr)
                                 for a in range(na):
                                     i2 = aidx[a]
                                     gb[0, a] = _dot(rw[i2], zz) * sgn[i2]

@@ -17,7 +17,9 @@ Non-mode-changing "watch" rows locate the extrema of F_c and of δ exactly.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
+from typing import Any, overload
 
 import numpy as np
 
@@ -47,6 +49,7 @@ __all__ = [
     "XM",
     "XO",
     "Event",
+    "EventLog",
     "ModeData",
     "Modes",
     "System",
@@ -84,6 +87,94 @@ class Event:
     kind: str  # e.g. "contact_on", "contact_off", "platform_stop", "platform_unstick+"
     modes_before: Modes
     modes_after: Modes
+
+
+class EventLog(Sequence[Event]):
+    """The events of a compiled run as the kernel wrote them: times, kind codes and the
+    mode slots before and after, read as an immutable sequence of :class:`Event`.
+
+    The :class:`Event` objects are built on first access (a run of a few seconds logs
+    thousands of events; the metrics need only their arrays, :meth:`times_of`).
+    ``names``: the kind of each code; ``modes``: the :class:`Modes` of each slot.
+    """
+
+    __slots__ = ("_after", "_before", "_codes", "_events", "_modes", "_names", "_times")
+
+    def __init__(
+        self,
+        times: np.ndarray,
+        codes: np.ndarray,
+        before: np.ndarray,
+        after: np.ndarray,
+        names: tuple[str, ...],
+        modes: Sequence[Modes],
+    ):
+        self._times, self._codes, self._before, self._after = times, codes, before, after
+        self._names, self._modes = names, modes
+        self._events: tuple[Event, ...] | None = None
+
+    @classmethod
+    def concat(cls, logs: Sequence[EventLog]) -> EventLog:
+        """The events of consecutive runs of one system, in one log."""
+        first = logs[0]
+        return cls(
+            np.concatenate([lg._times for lg in logs]),
+            np.concatenate([lg._codes for lg in logs]),
+            np.concatenate([lg._before for lg in logs]),
+            np.concatenate([lg._after for lg in logs]),
+            first._names,
+            first._modes,
+        )
+
+    def times_of(self, kind: str) -> np.ndarray:
+        """s, the times of the events of ``kind``, in order."""
+        if kind not in self._names:
+            return self._times[:0]
+        return self._times[self._codes == self._names.index(kind)]
+
+    def _all(self) -> tuple[Event, ...]:
+        if self._events is None:
+            names, modes = self._names, self._modes
+            self._events = tuple(
+                Event(t, names[k], modes[b], modes[a])
+                for t, k, b, a in zip(
+                    self._times.tolist(),
+                    self._codes.tolist(),
+                    self._before.tolist(),
+                    self._after.tolist(),
+                    strict=True,
+                )
+            )
+        return self._events
+
+    def __len__(self) -> int:
+        return len(self._times)
+
+    @overload
+    def __getitem__(self, i: int) -> Event: ...
+    @overload
+    def __getitem__(self, i: slice) -> tuple[Event, ...]: ...
+    def __getitem__(self, i: int | slice) -> Event | tuple[Event, ...]:
+        return self._all()[i]
+
+    def __iter__(self) -> Iterator[Event]:
+        return iter(self._all())
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, EventLog | tuple | list):
+            return tuple(self) == tuple(other)
+        return NotImplemented
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"EventLog({len(self)} events)"
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (
+            EventLog,
+            (self._times, self._codes, self._before, self._after, self._names, self._modes),
+        )
 
 
 @dataclass

@@ -8,6 +8,7 @@ None, and the remaining numbers describe the run up to where it stopped.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -92,7 +93,7 @@ class SimulationResult:
     x_object: np.ndarray  # m
     v_object: np.ndarray  # m/s
     contact_force: np.ndarray  # N, F_c
-    events: tuple[Event, ...]
+    events: Sequence[Event]  # in time order (an EventLog from simulate: built on access)
     steady: SteadyMetrics | None
     time_constant: float | None  # s, after first contact (static object only)
     peak_contact_force: float  # N

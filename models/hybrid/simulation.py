@@ -39,6 +39,8 @@ from centripush.models.hybrid.modes import (
     VO,
     XM,
     XO,
+    EventLog,
+    Modes,
     System,
     initial_state,
 )
@@ -100,7 +102,7 @@ def simulate(
     if not (is_number(rtol) and math.isfinite(rtol) and 0 < rtol < 1):
         raise ValueError(f"rtol: must lie in (0, 1), got {rtol!r}")
     sys = _system(case)
-    z0, m0 = initial_state(case, sys)
+    z0, m0 = _start(case, sys)
     T = case.period
     window = STEADY_PERIODS * T
     fixed_length = duration if duration is not None else case.scenario.duration
@@ -166,8 +168,19 @@ def simulate(
     return _result(case, sys, logs, record)
 
 
+class _Systems(OrderedDict[Case, System]):
+    """Cases and their systems, newest last; :attr:`newest` is the newest entry (found
+    by identity: a case's hash walks all its fields), forgotten by :meth:`clear`."""
+
+    newest: tuple[Case, System] | None = None
+
+    def clear(self) -> None:
+        self.newest = None
+        super().clear()
+
+
 #: the systems (mode data, compiled slot tables) of the last cases simulated, newest last
-_SYSTEMS: OrderedDict[Case, System] = OrderedDict()
+_SYSTEMS = _Systems()
 SYSTEM_CACHE_SIZE = 8
 
 
@@ -175,6 +188,9 @@ def _system(case: Case) -> System:
     """The :class:`System` of ``case``, reused when the same case (equal in every field)
     is simulated again: its per-mode propagator data and the kernel's slot tables are
     built once (they depend on the case alone; a run only fills them lazily)."""
+    last = _SYSTEMS.newest
+    if last is not None and last[0] is case:  # the very object simulated last: no hash
+        return last[1]
     try:
         sys = _SYSTEMS.pop(case)
     except KeyError:
@@ -182,26 +198,47 @@ def _system(case: Case) -> System:
     except TypeError:  # an unhashable case (a field that is a list): no reuse
         return System(case)
     _SYSTEMS[case] = sys
+    _SYSTEMS.newest = (case, sys)
     while len(_SYSTEMS) > SYSTEM_CACHE_SIZE:
         _SYSTEMS.popitem(last=False)
     return sys
 
 
-def _merge(logs: list[RunLog]) -> tuple[np.ndarray, np.ndarray, np.ndarray, RunLog]:
+def _start(case: Case, sys: System) -> tuple[np.ndarray, Modes]:
+    """:func:`.modes.initial_state` of ``case``, kept with its system (the runs copy z0)."""
+    start = sys.__dict__.get("_initial_state")
+    if start is None:
+        start = initial_state(case, sys)
+        sys.__dict__["_initial_state"] = start
+    return start
+
+
+def _merge(logs: list[RunLog]) -> RunLog:
+    """The logs of consecutive runs (the adaptive duration's steps) as one."""
     if len(logs) == 1:
-        t, z, c = logs[0].arrays()
-        return t, z, c, logs[0]
+        return logs[0]
     parts = [lg.arrays() for lg in logs]
-    t = np.concatenate([p[0] for p in parts])
-    z = np.concatenate([p[1] for p in parts])
-    c = np.concatenate([p[2] for p in parts])
     merged = RunLog()
+    merged.flat = (
+        np.concatenate([p[0] for p in parts]),
+        np.concatenate([p[1] for p in parts]),
+        np.concatenate([p[2] for p in parts]),
+    )
+    if all(lg.fc is not None for lg in logs):
+        merged.fc = np.concatenate([lg.fc for lg in logs if lg.fc is not None])
+    segs = [lg.segment_arrays() for lg in logs]
+    merged.seg_flat = (
+        np.concatenate([s[0] for s in segs]),
+        np.concatenate([s[1] for s in segs]),
+        np.concatenate([s[2] for s in segs]),
+    )
+    evs = [lg.events for lg in logs]
+    if all(isinstance(e, EventLog) for e in evs):
+        merged.events = EventLog.concat([e for e in evs if isinstance(e, EventLog)])
+    else:
+        merged.events = [e for lg in logs for e in lg.events]
     for lg in logs:
-        merged.events.extend(lg.events)
-        merged.seg_t0.extend(lg.seg_t0)
-        merged.seg_t1.extend(lg.seg_t1)
         merged.seg_modes.extend(lg.seg_modes)
-        merged.seg_z0.extend(lg.seg_z0)
         for k, v in lg.counts.items():
             merged.counts[k] = merged.counts.get(k, 0) + v
     last = logs[-1]
@@ -211,17 +248,17 @@ def _merge(logs: list[RunLog]) -> tuple[np.ndarray, np.ndarray, np.ndarray, RunL
         last.z_final,
         last.modes_final,
     )
-    return t, z, c, merged
+    return merged
 
 
 def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> SimulationResult:
-    t, z, c, log = _merge(logs)
+    log = _merge(logs)
+    t, z, c = log.arrays()
     T = case.period
     t_end = log.t_final
-    phi = z @ sys.row_phi
-    fc = np.where(c, np.maximum(phi, 0.0), 0.0)
-    ons = [float(e.time) for e in log.events if e.kind == "contact_on"]
-    first = ons[0] if ons else None
+    fc = log.fc if log.fc is not None else np.where(c, np.maximum(z @ sys.row_phi, 0.0), 0.0)
+    ons = log.event_times("contact_on")
+    first = float(ons[0]) if len(ons) else None
     liftoff = log.status == "liftoff"
     window = STEADY_PERIODS * T
     steady: SteadyMetrics | None = None
@@ -256,13 +293,8 @@ def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> Simula
     counts["contact_episodes"] = len(ons)
     seglog = None
     if record:
-        seglog = SegmentLog(
-            t0=np.array(log.seg_t0),
-            t1=np.array(log.seg_t1),
-            modes=tuple(log.seg_modes),
-            z0=np.array(log.seg_z0),
-            load=sys.load,
-        )
+        t0, t1, z0 = log.segment_arrays()
+        seglog = SegmentLog(t0=t0, t1=t1, modes=tuple(log.seg_modes), z0=z0, load=sys.load)
     empty = np.zeros(0)
     return SimulationResult(
         run_status=SimulationStatus(log.status),
@@ -273,7 +305,7 @@ def _result(case: Case, sys: System, logs: list[RunLog], record: bool) -> Simula
         x_object=z[:, XO].copy() if record else empty,
         v_object=z[:, VO].copy() if record else empty,
         contact_force=fc if record else empty,
-        events=tuple(log.events),
+        events=log.events if isinstance(log.events, EventLog) else tuple(log.events),
         steady=steady,
         time_constant=tau,
         time_constant_below=tau_below,
