@@ -246,7 +246,10 @@ def run(
     # about four events a period (platform stops and unsticks, contact on and off): the
     # event buffer grows (a rollback and re-run of one segment) only past that
     cap_e = 256 + 4 * int(max(t_end - t0, 0.0) / sys.period)
-    out_t, out_z, out_c = np.empty(cap_s), np.empty((cap_s, NZ)), np.empty(cap_s, dtype=np.bool_)
+    # the samples: times, states (one row per component: each is contiguous), contact
+    # flags and F_c
+    out_t, out_z = np.empty(cap_s), np.empty((NZ, cap_s))
+    out_c, out_f = np.empty(cap_s, dtype=np.bool_), np.empty(cap_s)
     seg = (np.empty(cap_e), np.empty(cap_e), np.empty(cap_e, dtype=np.int64), np.empty((cap_e, NZ)))
     ev = (
         np.empty(cap_e),
@@ -254,7 +257,8 @@ def run(
         np.empty(cap_e, dtype=np.int64),
         np.empty(cap_e, dtype=np.int64),
     )
-    out_t[0], out_z[0], out_c[0] = t0, z, modes0.contact
+    out_t[0], out_z[:, 0], out_c[0] = t0, z, modes0.contact
+    out_f[0] = sys.contact_force(z, modes0.contact)
     st_i[3] = 1
     budget = 256 if progress is not None else 2**62
     xtol = max(rtol, 1e-15) * sys.period
@@ -266,7 +270,7 @@ def run(
             tab.hold, sys.row_n, sys.row_phi, float(sys.mu_s), float(sys.fo), bool(sys.fixed),
             forced, xtol, 1e-9 * sys.period, zeno_events, max_events, budget,
             st_f, st_i, z, counts,
-            out_t, out_z, out_c, *seg, *ev,
+            out_t, out_z, out_c, out_f, *seg, *ev,
         )  # fmt: skip
         if code == kernel.NEED_MODE:
             tab.fill(sys, int(st_i[0]))
@@ -276,8 +280,9 @@ def run(
                 ev = tuple(np.concatenate([a, np.empty_like(a)]) for a in ev)  # type: ignore[assignment]
             else:  # the samples (a segment that overflowed is rolled back and re-run)
                 out_t = np.concatenate([out_t, np.empty_like(out_t)])
-                out_z = np.concatenate([out_z, np.empty_like(out_z)])
+                out_z = np.concatenate([out_z, np.empty_like(out_z)], axis=1)
                 out_c = np.concatenate([out_c, np.empty_like(out_c)])
+                out_f = np.concatenate([out_f, np.empty_like(out_f)])
         elif code == kernel.YIELD:
             assert progress is not None
             progress(float(st_f[0]))
@@ -285,8 +290,8 @@ def run(
             break
     if progress is not None:
         progress(float(st_f[0]))
-    return _log_of(tab, code, st_f, st_i, z, counts, (out_t, out_z, out_c), seg, ev, max_events,
-                   zeno_events, 1e-9 * sys.period)  # fmt: skip
+    return _log_of(tab, code, st_f, st_i, z, counts, (out_t, out_z, out_c, out_f), seg, ev,
+                   max_events, zeno_events, 1e-9 * sys.period)  # fmt: skip
 
 
 def _log_of(
@@ -296,7 +301,7 @@ def _log_of(
     st_i: np.ndarray,
     z: np.ndarray,
     counts: np.ndarray,
-    out: tuple[np.ndarray, np.ndarray, np.ndarray],
+    out: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     seg: tuple[np.ndarray, ...],
     ev: tuple[np.ndarray, ...],
     max_events: int,
@@ -306,8 +311,10 @@ def _log_of(
     """The :class:`RunLog` of a finished :func:`.kernel.march`."""
     log = RunLog()
     ns, nseg, nev = int(st_i[3]), int(st_i[4]), int(st_i[5])
-    t, zz, c = out[0][:ns], out[1][:ns], out[2][:ns]
-    log.flat = (t, zz, c)  # in one piece: no blocks (RunLog.arrays returns these)
+    # in one piece: no blocks (RunLog.arrays returns these); z as (ns, NZ), its columns
+    # contiguous
+    log.flat = (out[0][:ns], out[1][:, :ns].T, out[2][:ns])
+    log.fc = out[3][:ns]
     modes = tab.modes
     names = kernel.KIND_NAMES
     log.events = EventLog(ev[0][:nev], ev[1][:nev], ev[2][:nev], ev[3][:nev], names, modes)

@@ -254,6 +254,22 @@ def _signed_rows(rw, drw, sgn, aidx, na, ar, adr):
 
 
 @njit(cache=True)
+def _emit(out_t, out_z, out_c, out_f, ns, t, z, contact, row_phi):
+    """Sample ``ns``: time, state (out_z is (NZ, capacity): one row per component),
+    contact flag and F_c = max(kδ + bδ̇, 0) in contact, else 0 (N)."""
+    out_t[ns] = t
+    for k in range(NZ):
+        out_z[k, ns] = z[k]
+    out_c[ns] = contact
+    fc = 0.0
+    if contact:
+        fc = _dot(row_phi, z)
+        if fc < 0.0:
+            fc = 0.0
+    out_f[ns] = fc
+
+
+@njit(cache=True)
 def _hermite_min(g0, g1, d0, d1):
     a = 2 * g0 - 2 * g1 + d0 + d1
     b = -3 * g0 + 3 * g1 - 2 * d0 - d1
@@ -308,7 +324,8 @@ def march(
     # state (updated in place)
     st_f, st_i, z, counts,
     # outputs
-    out_t, out_z, out_c, seg_t0, seg_t1, seg_mode, seg_z0, ev_t, ev_kind, ev_before, ev_after,
+    out_t, out_z, out_c, out_f, seg_t0, seg_t1, seg_mode, seg_z0, ev_t, ev_kind, ev_before,
+    ev_after,
 ):  # fmt: skip
     """Advance the run of :func:`.engine.run` in place; returns a code (module docstring).
 
@@ -569,10 +586,17 @@ def march(
                                     best_tau, best_a = tau_e, a
                             # samples before the interval
                             for j in range(jj):
-                                out_t[ns] = tc + tbuf[j + 1]
-                                for k in range(NZ):
-                                    out_z[ns, k] = zbuf[j + 1, k]
-                                out_c[ns] = contact
+                                _emit(
+                                    out_t,
+                                    out_z,
+                                    out_c,
+                                    out_f,
+                                    ns,
+                                    tc + tbuf[j + 1],
+                                    zbuf[j + 1],
+                                    contact,
+                                    row_phi,
+                                )
                                 ns += 1
                             if series:  # Horner on the interval's coefficients of z
                                 _z_at(cz, nt, best_tau, ze)
@@ -592,10 +616,7 @@ def march(
                             else:
                                 # an extremum of F_c or δ: sample it, march on in this mode
                                 counts[_C_EXT] += 1
-                                out_t[ns] = t_ev
-                                for k in range(NZ):
-                                    out_z[ns, k] = ze[k]
-                                out_c[ns] = contact
+                                _emit(out_t, out_z, out_c, out_f, ns, t_ev, ze, contact, row_phi)
                                 ns += 1
                                 g0 = _dot(rw[i], ze)
                                 dg0 = _dot(drw[i], ze)
@@ -623,10 +644,9 @@ def march(
                         dgb[0, a] = dgb[npts, a]
                 if tc + tbuf[npts] >= t_stop - 1e-13 * h:
                     for j in range(1, npts):
-                        out_t[ns] = tc + tbuf[j]
-                        for k in range(NZ):
-                            out_z[ns, k] = zbuf[j, k]
-                        out_c[ns] = contact
+                        _emit(
+                            out_t, out_z, out_c, out_f, ns, tc + tbuf[j], zbuf[j], contact, row_phi
+                        )
                         ns += 1
                     for k in range(NZ):
                         ze[k] = zbuf[npts, k]
@@ -634,10 +654,7 @@ def march(
                     idx = -1
                     break
                 for j in range(1, npts + 1):
-                    out_t[ns] = tc + tbuf[j]
-                    for k in range(NZ):
-                        out_z[ns, k] = zbuf[j, k]
-                    out_c[ns] = contact
+                    _emit(out_t, out_z, out_c, out_f, ns, tc + tbuf[j], zbuf[j], contact, row_phi)
                     ns += 1
                 tc = tc + tbuf[npts]
                 for k in range(NZ):
@@ -654,10 +671,7 @@ def march(
         st_f[0] = t_ev
         for k in range(NZ):
             z[k] = ze[k]
-        out_t[ns] = t_ev
-        for k in range(NZ):
-            out_z[ns, k] = z[k]
-        out_c[ns] = contact
+        _emit(out_t, out_z, out_c, out_f, ns, t_ev, z, contact, row_phi)
         ns += 1
         st_i[_S_NSAMP] = ns
         if idx < 0:
@@ -716,10 +730,7 @@ def march(
         st_i[_S_MODE] = new
         if kind == _K_LIFTOFF:
             return LIFTOFF
-        out_t[ns] = t_ev
-        for k in range(NZ):
-            out_z[ns, k] = z[k]
-        out_c[ns] = c2
+        _emit(out_t, out_z, out_c, out_f, ns, t_ev, z, c2, row_phi)
         ns += 1
         st_i[_S_NSAMP] = ns
         if t_ev - st_f[1] < zeno_dt:

@@ -221,7 +221,7 @@ def _merge(logs: list[RunLog]) -> RunLog:
     merged = RunLog()
     merged.flat = (
         np.concatenate([p[0] for p in parts]),
-        np.concatenate([p[1] for p in parts]),
+        np.concatenate([p[1].T for p in parts], axis=1).T,  # columns contiguous
         np.concatenate([p[2] for p in parts]),
     )
     if all(lg.fc is not None for lg in logs):
