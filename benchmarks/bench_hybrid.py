@@ -17,7 +17,8 @@ free platform (the object out of reach).  The reference is ``centripush.models.h
 at rtol = 1e-12 (its convergence is checked in ``tests/test_hybrid.py``).  For each
 method and tolerance the script prints the largest relative metric error against the
 reference and the best wall time, then for every peer run the speed ratio of our
-fastest run that is at least as accurate (ours at rtol 1e-6, 1e-9, 1e-11), and the
+fastest run that is at least as accurate (ours at the peers' rtols 1e-6, 1e-8, 1e-10, at
+the default 1e-9 and at 1e-11: a user picks the tolerance that meets the accuracy), and the
 smallest such ratio per case; the
 first simulation in a fresh interpreter (the compiled kernel loaded from its cache) is
 timed too.  Everything goes to its section of ``benchmarks/RESULTS.md``.
@@ -374,8 +375,9 @@ def timed(fn, *args, budget: float = 1.0):  # type: ignore[no-untyped-def]
 
 
 Row = tuple[str, float, float, float, int]  # method, rtol, max rel error, wall [s], episodes
-#: our tolerances (the reference is 1e-12; the cost hardly depends on rtol)
-OUR_RTOLS = (1e-6, 1e-9, 1e-11)
+#: our tolerances: the peers' (PEER_RTOLS), the default 1e-9 and 1e-11 (the reference
+#: is 1e-12; the cost hardly depends on rtol)
+OUR_RTOLS = (1e-6, 1e-8, 1e-9, 1e-10, 1e-11)
 
 
 def _fastest_within(runs: list[Row], error_max: float) -> Row | None:
