@@ -123,6 +123,23 @@ def _dot(row, z):
 
 
 @njit(cache=True)
+def _rdot(m, i, z):
+    """m[i]·z (a row by index: no view)."""
+    s = 0.0
+    for k in range(NZ):
+        s += m[i, k] * z[k]
+    return s
+
+
+@njit(cache=True)
+def _rabsdot(m, i, z):
+    s = 0.0
+    for k in range(NZ):
+        s += abs(m[i, k]) * abs(z[k])
+    return s
+
+
+@njit(cache=True)
 def _absdot(row, z):
     s = 0.0
     for k in range(NZ):
@@ -137,21 +154,23 @@ def _start_side(g0, dg0, tol):
 
 
 @njit(cache=True)
-def _geval(tau, series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s, zt):
-    """(g, g') at τ: Horner on the coefficients (``series``) or the exact propagation."""
+def _geval(tau, series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw, i, s, zt):
+    """(g, g') at τ: Horner on the coefficients coef[a], coef[MMAX + a] (``series``) or
+    the exact propagation and the rows rw[i], drw[i] (arrays and indices, no views: a
+    view costs two atomic reference counts)."""
     if series:
         g = 0.0
         dg = 0.0
         for j in range(nt):
-            g = g * tau + cg[j]
-            dg = dg * tau + cd[j]
+            g = g * tau + coef[a, j]
+            dg = dg * tau + coef[MMAX + a, j]
         return g, dg
     _prop(terms, norm, scale, zl, tau_max, tau, zt)
-    return _dot(row, zt) * s, _dot(drow, zt) * s
+    return _rdot(rw, i, zt) * s, _rdot(drw, i, zt) * s
 
 
 @njit(cache=True)
-def _bracket_root(series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s,
+def _bracket_root(series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw, i, s,
                   dg_left, g_left, hi, has_ghi, g_hi, xtol, counts, zt):  # fmt: skip
     """engine._bracket_root followed by engine._rtsafe (same steps and counters)."""
     lo, flo = 0.0, g_left
@@ -163,7 +182,7 @@ def _bracket_root(series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow
         for _ in range(60):
             tau *= 0.5
             v, _d = _geval(
-                tau, series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s, zt
+                tau, series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw, i, s, zt
             )
             if v > 0:
                 lo, flo = tau, v
@@ -174,7 +193,9 @@ def _bracket_root(series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow
     if has_ghi:
         fhi = g_hi
     else:
-        fhi, _d = _geval(hi, series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s, zt)
+        fhi, _d = _geval(
+            hi, series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw, i, s, zt
+        )
     if fhi > 0:
         return hi
     if not hi - lo > xtol:
@@ -185,7 +206,7 @@ def _bracket_root(series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow
     for _ in range(200):
         if not lo < x < hi:
             x = 0.5 * (lo + hi)
-        g, dg = _geval(x, series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s, zt)
+        g, dg = _geval(x, series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw, i, s, zt)
         counts[_C_RE] += 1
         if g > 0:
             lo = x
@@ -230,16 +251,17 @@ def _z_at(cz, nt, tau, out):
 
 
 @njit(cache=True)
-def _row_coefs(cz, nt, row, drow, s, cg, cd):
-    """Coefficients (highest power first) of s·row·z(τ) and s·drow·z(τ)."""
+def _row_coefs(cz, nt, rw, drw, i, s, coef, a):
+    """Coefficients (highest power first) of s·rw[i]·z(τ) and s·drw[i]·z(τ), into
+    coef[a] and coef[MMAX + a]."""
     for jt in range(nt):
         sg = 0.0
         sd = 0.0
         for r in range(NZ):
-            sg += cz[jt, r] * row[r]
-            sd += cz[jt, r] * drow[r]
-        cg[jt] = sg * s
-        cd[jt] = sd * s
+            sg += cz[jt, r] * rw[i, r]
+            sd += cz[jt, r] * drw[i, r]
+        coef[a, jt] = sg * s
+        coef[MMAX + a, jt] = sd * s
 
 
 @njit(cache=True)
@@ -251,6 +273,24 @@ def _signed_rows(rw, drw, sgn, aidx, na, ar, adr):
         for k in range(NZ):
             ar[a, k] = rw[i, k] * sgn[i]
             adr[a, k] = drw[i, k] * sgn[i]
+
+
+@njit(cache=True)
+def _emit_row(out_t, out_z, out_c, out_f, ns, t, buf, j, contact, row_phi):
+    """:func:`_emit` of the state buf[j] (by index: a view per sample would cost two
+    atomic reference counts)."""
+    out_t[ns] = t
+    phi = 0.0
+    for k in range(NZ):
+        out_z[k, ns] = buf[j, k]
+        phi += row_phi[k] * buf[j, k]
+    out_c[ns] = contact
+    fc = 0.0
+    if contact:
+        fc = phi
+        if fc < 0.0:
+            fc = 0.0
+    out_f[ns] = fc
 
 
 @njit(cache=True)
@@ -390,9 +430,9 @@ def march(
             sgn[i] = nominal[mid, i]
             active[i] = True
         for i in range(m):
-            g0 = _dot(rw[i], z)
-            dg0 = _dot(drw[i], z)
-            tol = 1e-10 * _absdot(rw[i], z) + 1e-300
+            g0 = _rdot(rw, i, z)
+            dg0 = _rdot(drw, i, z)
+            tol = 1e-10 * _rabsdot(rw, i, z) + 1e-300
             if watch[mid, i]:
                 sgn[i] = _start_side(g0, dg0, tol)
                 active[i] = sgn[i] != 0
@@ -404,10 +444,10 @@ def march(
         immediate = -1
         for i in range(m):
             if active[i] and not watch[mid, i]:
-                v0 = _dot(rw[i], z)
-                dv0 = _dot(drw[i], z)
-                tol = 1e-10 * _absdot(rw[i], z) + 1e-300
-                dtol = 1e-10 * _absdot(drw[i], z) + 1e-300
+                v0 = _rdot(rw, i, z)
+                dv0 = _rdot(drw, i, z)
+                tol = 1e-10 * _rabsdot(rw, i, z) + 1e-300
+                dtol = 1e-10 * _rabsdot(drw, i, z) + 1e-300
                 g0, dg0 = v0 * sgn[i], dv0 * sgn[i]
                 near = abs(v0) <= tol
                 if g0 < -tol or (near and dg0 < -dtol):
@@ -435,8 +475,8 @@ def march(
             _signed_rows(rw, drw, sgn, aidx, na, ar, adr)
             for a in range(na):
                 i = aidx[a]
-                gb[0, a] = _dot(rw[i], zz) * sgn[i]
-                dgb[0, a] = _dot(drw[i], zz) * sgn[i]
+                gb[0, a] = _rdot(rw, i, zz) * sgn[i]
+                dgb[0, a] = _rdot(drw, i, zz) * sgn[i]
             tbuf[0] = 0.0
             idx = -1
             t_ev = t_stop
@@ -525,7 +565,7 @@ def march(
                                             counts[_C_DIP] += 1
                                             _prop(trm, nrm, sc, zbuf[j], sm * hh, sm * hh, zt)
                                             i = aidx[a]
-                                            if _dot(rw[i], zt) * sgn[i] <= 0:
+                                            if _rdot(rw, i, zt) * sgn[i] <= 0:
                                                 wrong[j, a] = True
                                                 rend[j, a] = sm * hh
                                                 anydip = True
@@ -550,9 +590,7 @@ def march(
                                 for a in range(na):
                                     if wrong[jj, a]:
                                         i = aidx[a]
-                                        _row_coefs(
-                                            cz, nt, rw[i], drw[i], sgn[i], coef[a], coef[MMAX + a]
-                                        )
+                                        _row_coefs(cz, nt, rw, drw, i, sgn[i], coef, a)
                             best_tau, best_a = math.inf, -1
                             for a in range(na):
                                 if not wrong[jj, a]:
@@ -562,8 +600,8 @@ def march(
                                 hi = rend[jj, a] if dip else span
                                 if series:
                                     tau_e = _bracket_root(
-                                        True, coef[a], coef[MMAX + a], nt, trm, nrm, sc, zl,
-                                        hi, rw[i], drw[i], sgn[i], coef[MMAX + a, nt - 1],
+                                        True, coef, a, nt, trm, nrm, sc, zl,
+                                        hi, rw, drw, i, sgn[i], coef[MMAX + a, nt - 1],
                                         gb[jj, a], hi, not dip, gb[jj + 1, a], xtol, counts, zt,
                                     )  # fmt: skip
                                 else:
@@ -571,32 +609,23 @@ def march(
                                     sub = max(1, math.ceil(nrm * hi / 0.5)) == 1
                                     if sub:
                                         _z_coefs(trm, sc, zl, nt, cz)
-                                        _row_coefs(
-                                            cz, nt, rw[i], drw[i], sgn[i], coef[a], coef[MMAX + a]
-                                        )
+                                        _row_coefs(cz, nt, rw, drw, i, sgn[i], coef, a)
                                         dgl = coef[MMAX + a, nt - 1]
                                     else:
-                                        dgl = _dot(drw[i], zl) * sgn[i]
+                                        dgl = _rdot(drw, i, zl) * sgn[i]
                                     tau_e = _bracket_root(
-                                        sub, coef[a], coef[MMAX + a], nt, trm, nrm, sc, zl,
-                                        hi, rw[i], drw[i], sgn[i], dgl,
+                                        sub, coef, a, nt, trm, nrm, sc, zl,
+                                        hi, rw, drw, i, sgn[i], dgl,
                                         gb[jj, a], hi, False, 0.0, xtol, counts, zt,
                                     )  # fmt: skip
                                 if tau_e < best_tau:
                                     best_tau, best_a = tau_e, a
                             # samples before the interval
                             for j in range(jj):
-                                _emit(
-                                    out_t,
-                                    out_z,
-                                    out_c,
-                                    out_f,
-                                    ns,
-                                    tc + tbuf[j + 1],
-                                    zbuf[j + 1],
-                                    contact,
-                                    row_phi,
-                                )
+                                _emit_row(
+                                    out_t, out_z, out_c, out_f, ns, tc + tbuf[j + 1], zbuf, j + 1,
+                                    contact, row_phi,
+                                )  # fmt: skip
                                 ns += 1
                             if series:  # Horner on the interval's coefficients of z
                                 _z_at(cz, nt, best_tau, ze)
@@ -618,9 +647,9 @@ def march(
                                 counts[_C_EXT] += 1
                                 _emit(out_t, out_z, out_c, out_f, ns, t_ev, ze, contact, row_phi)
                                 ns += 1
-                                g0 = _dot(rw[i], ze)
-                                dg0 = _dot(drw[i], ze)
-                                tol = 1e-10 * _absdot(rw[i], ze) + 1e-300
+                                g0 = _rdot(rw, i, ze)
+                                dg0 = _rdot(drw, i, ze)
+                                tol = 1e-10 * _rabsdot(rw, i, ze) + 1e-300
                                 sgn[i] = _start_side(g0, dg0, tol)
                                 active[i] = sgn[i] != 0
                                 na = 0
@@ -634,8 +663,8 @@ def march(
                                 _signed_rows(rw, drw, sgn, aidx, na, ar, adr)
                                 for a in range(na):
                                     i2 = aidx[a]
-                                    gb[0, a] = _dot(rw[i2], zz) * sgn[i2]
-                                    dgb[0, a] = _dot(drw[i2], zz) * sgn[i2]
+                                    gb[0, a] = _rdot(rw, i2, zz) * sgn[i2]
+                                    dgb[0, a] = _rdot(drw, i2, zz) * sgn[i2]
                                 continue
                     if located:
                         break
@@ -644,8 +673,8 @@ def march(
                         dgb[0, a] = dgb[npts, a]
                 if tc + tbuf[npts] >= t_stop - 1e-13 * h:
                     for j in range(1, npts):
-                        _emit(
-                            out_t, out_z, out_c, out_f, ns, tc + tbuf[j], zbuf[j], contact, row_phi
+                        _emit_row(
+                            out_t, out_z, out_c, out_f, ns, tc + tbuf[j], zbuf, j, contact, row_phi
                         )
                         ns += 1
                     for k in range(NZ):
@@ -654,7 +683,9 @@ def march(
                     idx = -1
                     break
                 for j in range(1, npts + 1):
-                    _emit(out_t, out_z, out_c, out_f, ns, tc + tbuf[j], zbuf[j], contact, row_phi)
+                    _emit_row(
+                        out_t, out_z, out_c, out_f, ns, tc + tbuf[j], zbuf, j, contact, row_phi
+                    )
                     ns += 1
                 tc = tc + tbuf[npts]
                 for k in range(NZ):
