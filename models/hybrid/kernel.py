@@ -43,7 +43,7 @@ __all__ = [
 ]
 
 NZ = 8
-XM, VM, XO, VO = 0, 1, 2, 3
+XM, VM, XO, VO, ONE = 0, 1, 2, 3, 4
 STICK, SLIP_P, SLIP_M, FIXED = 0, 1, -1, 2
 MMAX = 8  # event rows per mode: at most 7 (lift-off, 2 platform, 1 object, 2 contact, 2 watches)
 NMODES = 24  # (platform + 1) * 8 + (object + 1) * 2 + contact
@@ -280,14 +280,12 @@ def _emit_row(out_t, out_z, out_c, out_f, ns, t, buf, j, contact, row_phi):
     """:func:`_emit` of the state buf[j] (by index: a view per sample would cost two
     atomic reference counts)."""
     out_t[ns] = t
-    phi = 0.0
     for k in range(NZ):
         out_z[k, ns] = buf[j, k]
-        phi += row_phi[k] * buf[j, k]
     out_c[ns] = contact
     fc = 0.0
     if contact:
-        fc = phi
+        fc = _rdot(buf, j, row_phi)
         if fc < 0.0:
             fc = 0.0
     out_f[ns] = fc
@@ -510,15 +508,19 @@ def march(
                         tbuf[j] = remaining
                     else:
                         for r in range(NZ):
-                            if (stick_p and (r == XM or r == VM)) or (
-                                rest_o and (r == XO or r == VO)
+                            if (
+                                r == ONE  # z[ONE] = 1 in every mode (a zero row of Ã)
+                                or (stick_p and (r == XM or r == VM))
+                                or (rest_o and (r == XO or r == VO))
                             ):
-                                continue  # a body at rest: set below
+                                continue  # set below
                             s = 0.0
                             for k in range(NZ):
                                 s += powers[mid, j - 1, r, k] * zz[k]
                             zbuf[j, r] = s
                         tbuf[j] = taus[mid, j - 1]
+                    if not (partial and j == npts):
+                        zbuf[j, ONE] = zz[ONE]
                     if stick_p:
                         zbuf[j, XM] = zz[XM]
                         zbuf[j, VM] = 0.0
