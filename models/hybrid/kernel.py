@@ -14,7 +14,10 @@ The algorithm, its tolerances and its counters are those of the pure-Python
 :func:`.engine.run_reference` step for step; the two differ only in the rounding of the
 small matrix–vector products (a loop here, BLAS there), so event times agree to the
 event tolerance and metrics to rounding.  Compiled once per machine (``cache=True``: the
-machine code is kept in ``__pycache__``).
+machine code is kept in ``__pycache__``).  The helpers of the march are inlined into it
+(``inline="always"``): a call of a compiled function takes a reference count of each
+array argument (atomic operations that cost as much as the arithmetic of a grid step),
+and the march's loops address rows by index, never through views, for the same reason.
 """
 
 from __future__ import annotations
@@ -114,7 +117,7 @@ def _prop(terms, norm, scale, z, tau_max, tau, out):
         out[k] = v[k] * scale[k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _dot(row, z):
     s = 0.0
     for k in range(NZ):
@@ -122,7 +125,7 @@ def _dot(row, z):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rdot(m, i, z):
     """m[i]·z (a row by index: no view)."""
     s = 0.0
@@ -131,7 +134,7 @@ def _rdot(m, i, z):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rabsdot(m, i, z):
     s = 0.0
     for k in range(NZ):
@@ -139,7 +142,7 @@ def _rabsdot(m, i, z):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _absdot(row, z):
     s = 0.0
     for k in range(NZ):
@@ -147,13 +150,13 @@ def _absdot(row, z):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _start_side(g0, dg0, tol):
     v = dg0 if abs(g0) <= tol else g0
     return float((v > 0) - (v < 0))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _geval(tau, series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw, i, s, zt):
     """(g, g') at τ: Horner on the coefficients coef[a], coef[MMAX + a] (``series``) or
     the exact propagation and the rows rw[i], drw[i] (arrays and indices, no views: a
@@ -169,7 +172,7 @@ def _geval(tau, series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw, i
     return _rdot(rw, i, zt) * s, _rdot(drw, i, zt) * s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _bracket_root(series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw, i, s,
                   dg_left, g_left, hi, has_ghi, g_hi, xtol, counts, zt):  # fmt: skip
     """engine._bracket_root followed by engine._rtsafe (same steps and counters)."""
@@ -225,7 +228,7 @@ def _bracket_root(series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw,
     return hi
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _z_coefs(terms, scale, z, nt, cz):
     """cz[j] = the coefficient of τ^(nt−1−j) of z(τ) = Σ τ^i (D B^i/i! D⁻¹) z (highest first)."""
     v = np.empty(NZ)
@@ -240,7 +243,7 @@ def _z_coefs(terms, scale, z, nt, cz):
             cz[jt, r] = w * scale[r]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _z_at(cz, nt, tau, out):
     """out = z(τ) from the coefficients of :func:`_z_coefs` (Horner)."""
     for r in range(NZ):
@@ -250,7 +253,7 @@ def _z_at(cz, nt, tau, out):
         out[r] = acc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _row_coefs(cz, nt, rw, drw, i, s, coef, a):
     """Coefficients (highest power first) of s·rw[i]·z(τ) and s·drw[i]·z(τ), into
     coef[a] and coef[MMAX + a]."""
@@ -264,7 +267,7 @@ def _row_coefs(cz, nt, rw, drw, i, s, coef, a):
         coef[MMAX + a, jt] = sd * s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _signed_rows(rw, drw, sgn, aidx, na, ar, adr):
     """ar[a] = sgn·row, adr[a] = sgn·drow of the active rows a < na (the sign is ±1:
     the products over z round as the unsigned ones, negated)."""
@@ -275,7 +278,7 @@ def _signed_rows(rw, drw, sgn, aidx, na, ar, adr):
             adr[a, k] = drw[i, k] * sgn[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _emit_row(out_t, out_z, out_c, out_f, ns, t, buf, j, contact, row_phi):
     """:func:`_emit` of the state buf[j] (by index: a view per sample would cost two
     atomic reference counts)."""
@@ -291,7 +294,7 @@ def _emit_row(out_t, out_z, out_c, out_f, ns, t, buf, j, contact, row_phi):
     out_f[ns] = fc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _emit(out_t, out_z, out_c, out_f, ns, t, z, contact, row_phi):
     """Sample ``ns``: time, state (out_z is (NZ, capacity): one row per component),
     contact flag and F_c = max(kδ + bδ̇, 0) in contact, else 0 (N)."""
@@ -307,7 +310,7 @@ def _emit(out_t, out_z, out_c, out_f, ns, t, z, contact, row_phi):
     out_f[ns] = fc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _hermite_min(g0, g1, d0, d1):
     a = 2 * g0 - 2 * g1 + d0 + d1
     b = -3 * g0 + 3 * g1 - 2 * d0 - d1
@@ -330,7 +333,7 @@ def _hermite_min(g0, g1, d0, d1):
     return best_r, best_v
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rest_platform(z, c, hold, row_n, mu_s):
     r = _dot(hold[1 if c else 0], z)
     n = _dot(row_n, z)
@@ -340,7 +343,7 @@ def _rest_platform(z, c, hold, row_n, mu_s):
     return SLIP_P if r > 0 else SLIP_M
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rest_object(z, c, row_phi, fo, fixed):
     if fixed:
         return FIXED
