@@ -11,14 +11,19 @@ no number.
 from __future__ import annotations
 
 import dataclasses
+import pickle
 
 import numpy as np
 import pytest
 
 from centripush.design.input.case import bundled_case, load_case
 from centripush.models.hybrid import engine, simulate, simulation
-from centripush.models.hybrid.modes import IFC, System, initial_state
-from centripush.models.hybrid.steady import time_constant, time_constant_reference
+from centripush.models.hybrid.modes import IFC, EventLog, System, initial_state
+from centripush.models.hybrid.steady import (
+    steady_windows,
+    time_constant,
+    time_constant_reference,
+)
 from centripush.models.parameters import Case
 
 
@@ -121,3 +126,45 @@ def test_reused_system_changes_no_number() -> None:
     for i in range(simulation.SYSTEM_CACHE_SIZE + 3):
         simulate(_variant("stiff-pin-table1", 1.0 + 0.01 * i), 0.01)
     assert len(simulation._SYSTEMS) == simulation.SYSTEM_CACHE_SIZE
+
+
+def test_event_log_reads_as_the_reference_events() -> None:
+    # simulate's events come as an EventLog over the kernel's arrays (Event objects built
+    # on access): the same sequence as the pure-Python engine's list, indexable from both
+    # ends, sliced, pickled, and its contact times those the metrics read
+    case = load_case(bundled_case("stiff-pin-table1"))
+    r = simulate(case, 0.1)
+    log = r.events
+    assert isinstance(log, EventLog)
+    sys = System(case)
+    z0, m0 = initial_state(case, sys)
+    ref = engine.run_reference(sys, z0, m0, 0.1, forced_times=steady_windows(0.1, case.period))
+    assert len(log) == len(ref.events) > 10
+    assert [(e.kind, e.modes_before, e.modes_after) for e in log] == [
+        (e.kind, e.modes_before, e.modes_after) for e in ref.events
+    ]
+    assert max(abs(a.time - b.time) for a, b in zip(log, ref.events, strict=True)) < 1e-9 * (
+        case.period
+    )
+    assert log[-1] == tuple(log)[-1] and log[1:3] == tuple(log)[1:3]
+    assert pickle.loads(pickle.dumps(log)) == log
+    ons = [e.time for e in ref.events if e.kind == "contact_on"]
+    assert np.allclose(log.times_of("contact_on"), ons, rtol=0, atol=1e-9 * case.period)
+    assert r.contact_episodes == len(ons) and r.first_contact_time == log.times_of("contact_on")[0]
+    assert len(log.times_of("liftoff")) == 0
+
+
+def test_adaptive_run_merges_its_logs() -> None:
+    # the adaptive duration runs in steps; the merged result holds every step's events,
+    # segments and samples in order, as one run of the same length does
+    case = load_case(bundled_case("tro2008-soft"))
+    r = simulate(case)  # steady after seven steps of 1 s
+    assert r.steady_reached and r.duration > 5.0
+    one = simulate(case, r.duration)
+    assert isinstance(r.events, EventLog)  # the steps' logs concatenated
+    assert [e.kind for e in r.events] == [e.kind for e in one.events]
+    assert np.all(np.diff([e.time for e in r.events]) >= 0)
+    assert r.segments is not None and one.segments is not None
+    assert len(r.segments.t0) == len(r.segments.modes) == len(r.segments.z0)
+    assert np.all(np.diff(r.t) >= 0) and len(r.t) == len(r.contact_force)
+    assert r.peak_contact_force == pytest.approx(one.peak_contact_force, rel=1e-9)
