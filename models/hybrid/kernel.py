@@ -135,14 +135,6 @@ def _rdot(m, i, z):
 
 
 @njit(cache=True, inline="always")
-def _rabsdot(m, i, z):
-    s = 0.0
-    for k in range(NZ):
-        s += abs(m[i, k]) * abs(z[k])
-    return s
-
-
-@njit(cache=True, inline="always")
 def _absdot(row, z):
     s = 0.0
     for k in range(NZ):
@@ -268,6 +260,25 @@ def _row_coefs(cz, nt, rw, drw, i, s, coef, a):
 
 
 @njit(cache=True, inline="always")
+def _row_values(rw, drw, m, z, rv):
+    """rv[:, i] = (rw[i]·z, drw[i]·z, |rw[i]|·|z|, |drw[i]|·|z|) for the rows i < m."""
+    for i in range(m):
+        g = 0.0
+        dg = 0.0
+        ag = 0.0
+        adg = 0.0
+        for k in range(NZ):
+            g += rw[i, k] * z[k]
+            dg += drw[i, k] * z[k]
+            ag += abs(rw[i, k]) * abs(z[k])
+            adg += abs(drw[i, k]) * abs(z[k])
+        rv[0, i] = g
+        rv[1, i] = dg
+        rv[2, i] = ag
+        rv[3, i] = adg
+
+
+@njit(cache=True, inline="always")
 def _signed_rows(rw, drw, sgn, aidx, na, ar, adr):
     """ar[a] = sgn·row, adr[a] = sgn·drow of the active rows a < na (the sign is ±1:
     the products over z round as the unsigned ones, negated)."""
@@ -279,19 +290,23 @@ def _signed_rows(rw, drw, sgn, aidx, na, ar, adr):
 
 
 @njit(cache=True, inline="always")
-def _emit_row(out_t, out_z, out_c, out_f, ns, t, buf, j, contact, row_phi):
-    """:func:`_emit` of the state buf[j] (by index: a view per sample would cost two
-    atomic reference counts)."""
-    out_t[ns] = t
-    for k in range(NZ):
-        out_z[k, ns] = buf[j, k]
-    out_c[ns] = contact
-    fc = 0.0
-    if contact:
-        fc = _rdot(buf, j, row_phi)
-        if fc < 0.0:
-            fc = 0.0
-    out_f[ns] = fc
+def _emit_rows(out_t, out_z, out_c, out_f, ns, t0, tbuf, buf, j0, j1, contact, row_phi):
+    """:func:`_emit` of the states buf[j] at t0 + tbuf[j], j0 <= j < j1, from sample
+    ``ns`` on; returns the next sample index.  A chunk in one call: the array arguments'
+    reference counts (atomic) are taken once per chunk, not per sample."""
+    for j in range(j0, j1):
+        out_t[ns] = t0 + tbuf[j]
+        for k in range(NZ):
+            out_z[k, ns] = buf[j, k]
+        out_c[ns] = contact
+        fc = 0.0
+        if contact:
+            fc = _rdot(buf, j, row_phi)
+            if fc < 0.0:
+                fc = 0.0
+        out_f[ns] = fc
+        ns += 1
+    return ns
 
 
 @njit(cache=True, inline="always")
@@ -382,6 +397,7 @@ def march(
     gb = np.empty((n + 2, MMAX))
     dgb = np.empty((n + 2, MMAX))
     ar = np.zeros((MMAX, NZ))  # the active rows and their derivatives, signed
+    rv = np.empty((4, MMAX))  # rows at a state: g, g', |row|·|z|, |drow|·|z|
     adr = np.zeros((MMAX, NZ))
     wrong = np.zeros((n + 1, MMAX), dtype=np.bool_)
     rend = np.full((n + 1, MMAX), -1.0)
@@ -430,10 +446,13 @@ def march(
         for i in range(m):
             sgn[i] = nominal[mid, i]
             active[i] = True
+        # every row's g, g' and rounding scales at z in one call (array arguments are
+        # reference-counted per call)
+        _row_values(rw, drw, m, z, rv)
         for i in range(m):
-            g0 = _rdot(rw, i, z)
-            dg0 = _rdot(drw, i, z)
-            tol = 1e-10 * _rabsdot(rw, i, z) + 1e-300
+            g0 = rv[0, i]
+            dg0 = rv[1, i]
+            tol = 1e-10 * rv[2, i] + 1e-300
             if watch[mid, i]:
                 sgn[i] = _start_side(g0, dg0, tol)
                 active[i] = sgn[i] != 0
@@ -445,10 +464,10 @@ def march(
         immediate = -1
         for i in range(m):
             if active[i] and not watch[mid, i]:
-                v0 = _rdot(rw, i, z)
-                dv0 = _rdot(drw, i, z)
-                tol = 1e-10 * _rabsdot(rw, i, z) + 1e-300
-                dtol = 1e-10 * _rabsdot(drw, i, z) + 1e-300
+                v0 = rv[0, i]
+                dv0 = rv[1, i]
+                tol = 1e-10 * rv[2, i] + 1e-300
+                dtol = 1e-10 * rv[3, i] + 1e-300
                 g0, dg0 = v0 * sgn[i], dv0 * sgn[i]
                 near = abs(v0) <= tol
                 if g0 < -tol or (near and dg0 < -dtol):
@@ -476,8 +495,8 @@ def march(
             _signed_rows(rw, drw, sgn, aidx, na, ar, adr)
             for a in range(na):
                 i = aidx[a]
-                gb[0, a] = _rdot(rw, i, zz) * sgn[i]
-                dgb[0, a] = _rdot(drw, i, zz) * sgn[i]
+                gb[0, a] = rv[0, i] * sgn[i]  # zz = z
+                dgb[0, a] = rv[1, i] * sgn[i]
             tbuf[0] = 0.0
             idx = -1
             t_ev = t_stop
@@ -626,12 +645,10 @@ def march(
                                 if tau_e < best_tau:
                                     best_tau, best_a = tau_e, a
                             # samples before the interval
-                            for j in range(jj):
-                                _emit_row(
-                                    out_t, out_z, out_c, out_f, ns, tc + tbuf[j + 1], zbuf, j + 1,
-                                    contact, row_phi,
-                                )  # fmt: skip
-                                ns += 1
+                            ns = _emit_rows(
+                                out_t, out_z, out_c, out_f, ns, tc, tbuf, zbuf, 1, jj + 1,
+                                contact, row_phi,
+                            )  # fmt: skip
                             if series:  # Horner on the interval's coefficients of z
                                 _z_at(cz, nt, best_tau, ze)
                             else:
@@ -652,9 +669,10 @@ def march(
                                 counts[_C_EXT] += 1
                                 _emit(out_t, out_z, out_c, out_f, ns, t_ev, ze, contact, row_phi)
                                 ns += 1
-                                g0 = _rdot(rw, i, ze)
-                                dg0 = _rdot(drw, i, ze)
-                                tol = 1e-10 * _rabsdot(rw, i, ze) + 1e-300
+                                _row_values(rw, drw, m, ze, rv)
+                                g0 = rv[0, i]
+                                dg0 = rv[1, i]
+                                tol = 1e-10 * rv[2, i] + 1e-300
                                 sgn[i] = _start_side(g0, dg0, tol)
                                 active[i] = sgn[i] != 0
                                 na = 0
@@ -668,8 +686,8 @@ def march(
                                 _signed_rows(rw, drw, sgn, aidx, na, ar, adr)
                                 for a in range(na):
                                     i2 = aidx[a]
-                                    gb[0, a] = _rdot(rw, i2, zz) * sgn[i2]
-                                    dgb[0, a] = _rdot(drw, i2, zz) * sgn[i2]
+                                    gb[0, a] = rv[0, i2] * sgn[i2]  # zz = ze
+                                    dgb[0, a] = rv[1, i2] * sgn[i2]
                                 continue
                     if located:
                         break
@@ -677,21 +695,17 @@ def march(
                         gb[0, a] = gb[npts, a]
                         dgb[0, a] = dgb[npts, a]
                 if tc + tbuf[npts] >= t_stop - 1e-13 * h:
-                    for j in range(1, npts):
-                        _emit_row(
-                            out_t, out_z, out_c, out_f, ns, tc + tbuf[j], zbuf, j, contact, row_phi
-                        )
-                        ns += 1
+                    ns = _emit_rows(
+                        out_t, out_z, out_c, out_f, ns, tc, tbuf, zbuf, 1, npts, contact, row_phi
+                    )
                     for k in range(NZ):
                         ze[k] = zbuf[npts, k]
                     t_ev = t_stop
                     idx = -1
                     break
-                for j in range(1, npts + 1):
-                    _emit_row(
-                        out_t, out_z, out_c, out_f, ns, tc + tbuf[j], zbuf, j, contact, row_phi
-                    )
-                    ns += 1
+                ns = _emit_rows(
+                    out_t, out_z, out_c, out_f, ns, tc, tbuf, zbuf, 1, npts + 1, contact, row_phi
+                )
                 tc = tc + tbuf[npts]
                 for k in range(NZ):
                     zz[k] = zbuf[npts, k]
