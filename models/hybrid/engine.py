@@ -189,6 +189,9 @@ class _Tables:
         self.watch = np.zeros((s, kernel.MMAX), dtype=np.bool_)
         self.i_delta = np.full(s, -1, dtype=np.int64)
         self.i_force = np.full(s, -1, dtype=np.int64)
+        #: the components a mode keeps constant (rows of its propagators that are rows
+        #: of the identity: a zero row of Ã, as z[ONE] in every mode and ∫F_c off contact)
+        self.fixed_rows = np.zeros((s, NZ), dtype=np.bool_)
         self.hold = np.vstack([sys.hold_row(False), sys.hold_row(True)])
         self.modes = [Modes(*kernel.mode_of_id(i)) for i in range(s)]
 
@@ -203,6 +206,8 @@ class _Tables:
         self.kinds[slot, :m] = [kernel.KIND_CODES[k] for k in d.kinds]
         self.nominal[slot, :m], self.watch[slot, :m] = d.nominal, d.is_watch
         self.i_delta[slot], self.i_force[slot] = d.i_delta, d.i_force
+        eye = np.eye(NZ)
+        self.fixed_rows[slot] = [bool((d.powers[:, r, :] == eye[r]).all()) for r in range(NZ)]
         self.built[slot] = True
 
 
@@ -266,7 +271,7 @@ def run(
         code = kernel.march(
             tab.built, tab.terms, tab.norm, tab.scale, tab.h, tab.nterms, tab.powers,
             tab.taus, tab.nrows, tab.rows, tab.drows, tab.kinds, tab.nominal, tab.watch,
-            tab.i_delta, tab.i_force,
+            tab.i_delta, tab.i_force, tab.fixed_rows,
             tab.hold, sys.row_n, sys.row_phi, float(sys.mu_s), float(sys.fo), bool(sys.fixed),
             forced, xtol, 1e-9 * sys.period, zeno_events, max_events, budget,
             st_f, st_i, z, counts,

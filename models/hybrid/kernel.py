@@ -46,7 +46,7 @@ __all__ = [
 ]
 
 NZ = 8
-XM, VM, XO, VO, ONE = 0, 1, 2, 3, 4
+XM, VM, XO, VO = 0, 1, 2, 3
 STICK, SLIP_P, SLIP_M, FIXED = 0, 1, -1, 2
 MMAX = 8  # event rows per mode: at most 7 (lift-off, 2 platform, 1 object, 2 contact, 2 watches)
 NMODES = 24  # (platform + 1) * 8 + (object + 1) * 2 + contact
@@ -372,7 +372,7 @@ def _rest_object(z, c, row_phi, fo, fixed):
 def march(
     # mode tables (slot-indexed)
     built, terms, norm, scale, hstep, nterms, powers, taus, nrows, rows, drows, kinds,
-    nominal, watch, i_delta, i_force,
+    nominal, watch, i_delta, i_force, fixed_rows,
     # system
     hold, row_n, row_phi, mu_s, fo, fixed,
     # run parameters
@@ -531,7 +531,7 @@ def march(
                     else:
                         for r in range(NZ):
                             if (
-                                r == ONE  # z[ONE] = 1 in every mode (a zero row of Ã)
+                                fixed_rows[mid, r]  # a zero row of Ã: z[r] constant
                                 or (stick_p and (r == XM or r == VM))
                                 or (rest_o and (r == XO or r == VO))
                             ):
@@ -542,7 +542,9 @@ def march(
                             zbuf[j, r] = s
                         tbuf[j] = taus[mid, j - 1]
                     if not (partial and j == npts):
-                        zbuf[j, ONE] = zz[ONE]
+                        for r in range(NZ):
+                            if fixed_rows[mid, r]:
+                                zbuf[j, r] = zz[r]
                     if stick_p:
                         zbuf[j, XM] = zz[XM]
                         zbuf[j, VM] = 0.0
