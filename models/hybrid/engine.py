@@ -41,6 +41,7 @@ from centripush.models.hybrid.modes import (
     XM,
     XO,
     Event,
+    EventLog,
     ModeData,
     Modes,
     System,
@@ -70,7 +71,8 @@ class RunLog:
     t_blocks: list[np.ndarray] = field(default_factory=list)
     z_blocks: list[np.ndarray] = field(default_factory=list)
     c_blocks: list[bool] = field(default_factory=list)  # contact flag per block
-    events: list[Event] = field(default_factory=list)
+    #: a list (:func:`run_reference`) or the compiled run's arrays (:func:`run`)
+    events: list[Event] | EventLog = field(default_factory=list)
     seg_t0: list[float] = field(default_factory=list)
     seg_t1: list[float] = field(default_factory=list)
     seg_modes: list[Modes] = field(default_factory=list)
@@ -84,6 +86,11 @@ class RunLog:
     #: (t, z, contact) as :meth:`arrays` returns them, when the run wrote them in one
     #: piece (:func:`run`; the blocks are then empty)
     flat: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    #: (t0, t1, z0) as :meth:`segment_arrays` returns them, when the run wrote them as
+    #: arrays (:func:`run`; the lists seg_t0, seg_t1 and seg_z0 are then empty)
+    seg_flat: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    #: N, F_c at every sample (:func:`run` computes it with the samples; None: from z)
+    fc: np.ndarray | None = None
 
     def add(self, t: np.ndarray, z: np.ndarray, contact: bool) -> None:
         if len(t):
@@ -106,6 +113,22 @@ class RunLog:
             np.concatenate(self.z_blocks),
             np.repeat(np.array(self.c_blocks, dtype=bool), sizes),
         )
+
+    def segment_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t0, t1, z0) of the segments: start and end times, start states (n, NZ)."""
+        if self.seg_flat is not None:
+            return self.seg_flat
+        return (
+            np.array(self.seg_t0, dtype=float),
+            np.array(self.seg_t1, dtype=float),
+            np.array(self.seg_z0, dtype=float).reshape(-1, NZ),
+        )
+
+    def event_times(self, kind: str) -> np.ndarray:
+        """s, the times of the events of ``kind``, in order."""
+        if isinstance(self.events, EventLog):
+            return self.events.times_of(kind)
+        return np.array([e.time for e in self.events if e.kind == kind], dtype=float)
 
     def bump(self, key: str, n: int = 1) -> None:
         self.counts[key] = self.counts.get(key, 0) + n
@@ -166,6 +189,9 @@ class _Tables:
         self.watch = np.zeros((s, kernel.MMAX), dtype=np.bool_)
         self.i_delta = np.full(s, -1, dtype=np.int64)
         self.i_force = np.full(s, -1, dtype=np.int64)
+        #: the components a mode keeps constant (rows of its propagators that are rows
+        #: of the identity: a zero row of Ã, as z[ONE] in every mode and ∫F_c off contact)
+        self.fixed_rows = np.zeros((s, NZ), dtype=np.bool_)
         self.hold = np.vstack([sys.hold_row(False), sys.hold_row(True)])
         self.modes = [Modes(*kernel.mode_of_id(i)) for i in range(s)]
 
@@ -180,6 +206,8 @@ class _Tables:
         self.kinds[slot, :m] = [kernel.KIND_CODES[k] for k in d.kinds]
         self.nominal[slot, :m], self.watch[slot, :m] = d.nominal, d.is_watch
         self.i_delta[slot], self.i_force[slot] = d.i_delta, d.i_force
+        eye = np.eye(NZ)
+        self.fixed_rows[slot] = [bool((d.powers[:, r, :] == eye[r]).all()) for r in range(NZ)]
         self.built[slot] = True
 
 
@@ -223,7 +251,10 @@ def run(
     # about four events a period (platform stops and unsticks, contact on and off): the
     # event buffer grows (a rollback and re-run of one segment) only past that
     cap_e = 256 + 4 * int(max(t_end - t0, 0.0) / sys.period)
-    out_t, out_z, out_c = np.empty(cap_s), np.empty((cap_s, NZ)), np.empty(cap_s, dtype=np.bool_)
+    # the samples: times, states (one row per component: each is contiguous), contact
+    # flags and F_c
+    out_t, out_z = np.empty(cap_s), np.empty((NZ, cap_s))
+    out_c, out_f = np.empty(cap_s, dtype=np.bool_), np.empty(cap_s)
     seg = (np.empty(cap_e), np.empty(cap_e), np.empty(cap_e, dtype=np.int64), np.empty((cap_e, NZ)))
     ev = (
         np.empty(cap_e),
@@ -231,7 +262,8 @@ def run(
         np.empty(cap_e, dtype=np.int64),
         np.empty(cap_e, dtype=np.int64),
     )
-    out_t[0], out_z[0], out_c[0] = t0, z, modes0.contact
+    out_t[0], out_z[:, 0], out_c[0] = t0, z, modes0.contact
+    out_f[0] = sys.contact_force(z, modes0.contact)
     st_i[3] = 1
     budget = 256 if progress is not None else 2**62
     xtol = max(rtol, 1e-15) * sys.period
@@ -239,11 +271,11 @@ def run(
         code = kernel.march(
             tab.built, tab.terms, tab.norm, tab.scale, tab.h, tab.nterms, tab.powers,
             tab.taus, tab.nrows, tab.rows, tab.drows, tab.kinds, tab.nominal, tab.watch,
-            tab.i_delta, tab.i_force,
+            tab.i_delta, tab.i_force, tab.fixed_rows,
             tab.hold, sys.row_n, sys.row_phi, float(sys.mu_s), float(sys.fo), bool(sys.fixed),
             forced, xtol, 1e-9 * sys.period, zeno_events, max_events, budget,
             st_f, st_i, z, counts,
-            out_t, out_z, out_c, *seg, *ev,
+            out_t, out_z, out_c, out_f, *seg, *ev,
         )  # fmt: skip
         if code == kernel.NEED_MODE:
             tab.fill(sys, int(st_i[0]))
@@ -253,8 +285,9 @@ def run(
                 ev = tuple(np.concatenate([a, np.empty_like(a)]) for a in ev)  # type: ignore[assignment]
             else:  # the samples (a segment that overflowed is rolled back and re-run)
                 out_t = np.concatenate([out_t, np.empty_like(out_t)])
-                out_z = np.concatenate([out_z, np.empty_like(out_z)])
+                out_z = np.concatenate([out_z, np.empty_like(out_z)], axis=1)
                 out_c = np.concatenate([out_c, np.empty_like(out_c)])
+                out_f = np.concatenate([out_f, np.empty_like(out_f)])
         elif code == kernel.YIELD:
             assert progress is not None
             progress(float(st_f[0]))
@@ -262,8 +295,8 @@ def run(
             break
     if progress is not None:
         progress(float(st_f[0]))
-    return _log_of(tab, code, st_f, st_i, z, counts, (out_t, out_z, out_c), seg, ev, max_events,
-                   zeno_events, 1e-9 * sys.period)  # fmt: skip
+    return _log_of(tab, code, st_f, st_i, z, counts, (out_t, out_z, out_c, out_f), seg, ev,
+                   max_events, zeno_events, 1e-9 * sys.period)  # fmt: skip
 
 
 def _log_of(
@@ -273,7 +306,7 @@ def _log_of(
     st_i: np.ndarray,
     z: np.ndarray,
     counts: np.ndarray,
-    out: tuple[np.ndarray, np.ndarray, np.ndarray],
+    out: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     seg: tuple[np.ndarray, ...],
     ev: tuple[np.ndarray, ...],
     max_events: int,
@@ -283,23 +316,19 @@ def _log_of(
     """The :class:`RunLog` of a finished :func:`.kernel.march`."""
     log = RunLog()
     ns, nseg, nev = int(st_i[3]), int(st_i[4]), int(st_i[5])
-    t, zz, c = out[0][:ns], out[1][:ns], out[2][:ns]
-    log.flat = (t, zz, c)  # in one piece: no blocks (RunLog.arrays returns these)
+    # in one piece: no blocks (RunLog.arrays returns these); z as (ns, NZ), its columns
+    # contiguous
+    log.flat = (out[0][:ns], out[1][:, :ns].T, out[2][:ns])
+    log.fc = out[3][:ns]
     modes = tab.modes
     names = kernel.KIND_NAMES
-    ev_t, ev_k, ev_b, ev_a = (a[:nev].tolist() for a in ev)
-    log.events = [
-        Event(ti, names[k], modes[b], modes[a])
-        for ti, k, b, a in zip(ev_t, ev_k, ev_b, ev_a, strict=True)
-    ]
-    log.seg_t0 = seg[0][:nseg].tolist()
-    log.seg_t1 = seg[1][:nseg].tolist()
-    log.seg_modes = [modes[int(i)] for i in seg[2][:nseg]]
-    log.seg_z0 = list(seg[3][:nseg])
+    log.events = EventLog(ev[0][:nev], ev[1][:nev], ev[2][:nev], ev[3][:nev], names, modes)
+    log.seg_flat = (seg[0][:nseg], seg[1][:nseg], seg[3][:nseg])
+    log.seg_modes = list(map(modes.__getitem__, seg[2][:nseg].tolist()))
     log.counts = {k: int(v) for k, v in zip(COUNT_KEYS, counts, strict=True)}
     t_now = float(st_f[0])
     m = modes[int(st_i[0])]
-    last = log.events[-1].kind if log.events else ""
+    last = names[int(ev[1][nev - 1])] if nev else ""
     if code == kernel.LIFTOFF:
         log.status = "liftoff"
         log.message = f"normal force N reached 0 at t = {t_now:.6g} s: lift-off, run stopped"
@@ -337,6 +366,8 @@ def run_reference(
     instants that get an exact sample (the start of the steady window).
     """
     log = RunLog()
+    events: list[Event] = []
+    log.events = events
     for key in COUNT_KEYS:
         log.counts[key] = 0
     xtol = max(rtol, 1e-15) * sys.period
@@ -373,7 +404,7 @@ def run_reference(
         before = m
         log.add_point(t, z, m.contact)
         m, z, kind = _transition(sys, m, z, kind, float(sgn[idx]))
-        log.events.append(Event(t, kind, before, m))
+        events.append(Event(t, kind, before, m))
         log.counts["events"] += 1
         if kind == "liftoff":
             log.status = "liftoff"

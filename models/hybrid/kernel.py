@@ -14,7 +14,10 @@ The algorithm, its tolerances and its counters are those of the pure-Python
 :func:`.engine.run_reference` step for step; the two differ only in the rounding of the
 small matrix–vector products (a loop here, BLAS there), so event times agree to the
 event tolerance and metrics to rounding.  Compiled once per machine (``cache=True``: the
-machine code is kept in ``__pycache__``).
+machine code is kept in ``__pycache__``).  The helpers of the march are inlined into it
+(``inline="always"``): a call of a compiled function takes a reference count of each
+array argument (atomic operations that cost as much as the arithmetic of a grid step),
+and the march's loops address rows by index, never through views, for the same reason.
 """
 
 from __future__ import annotations
@@ -114,7 +117,7 @@ def _prop(terms, norm, scale, z, tau_max, tau, out):
         out[k] = v[k] * scale[k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _dot(row, z):
     s = 0.0
     for k in range(NZ):
@@ -122,7 +125,16 @@ def _dot(row, z):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _rdot(m, i, z):
+    """m[i]·z (a row by index: no view)."""
+    s = 0.0
+    for k in range(NZ):
+        s += m[i, k] * z[k]
+    return s
+
+
+@njit(cache=True, inline="always")
 def _absdot(row, z):
     s = 0.0
     for k in range(NZ):
@@ -130,28 +142,30 @@ def _absdot(row, z):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _start_side(g0, dg0, tol):
     v = dg0 if abs(g0) <= tol else g0
     return float((v > 0) - (v < 0))
 
 
-@njit(cache=True)
-def _geval(tau, series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s, zt):
-    """(g, g') at τ: Horner on the coefficients (``series``) or the exact propagation."""
+@njit(cache=True, inline="always")
+def _geval(tau, series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw, i, s, zt):
+    """(g, g') at τ: Horner on the coefficients coef[a], coef[MMAX + a] (``series``) or
+    the exact propagation and the rows rw[i], drw[i] (arrays and indices, no views: a
+    view costs two atomic reference counts)."""
     if series:
         g = 0.0
         dg = 0.0
         for j in range(nt):
-            g = g * tau + cg[j]
-            dg = dg * tau + cd[j]
+            g = g * tau + coef[a, j]
+            dg = dg * tau + coef[MMAX + a, j]
         return g, dg
     _prop(terms, norm, scale, zl, tau_max, tau, zt)
-    return _dot(row, zt) * s, _dot(drow, zt) * s
+    return _rdot(rw, i, zt) * s, _rdot(drw, i, zt) * s
 
 
-@njit(cache=True)
-def _bracket_root(series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s,
+@njit(cache=True, inline="always")
+def _bracket_root(series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw, i, s,
                   dg_left, g_left, hi, has_ghi, g_hi, xtol, counts, zt):  # fmt: skip
     """engine._bracket_root followed by engine._rtsafe (same steps and counters)."""
     lo, flo = 0.0, g_left
@@ -163,7 +177,7 @@ def _bracket_root(series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow
         for _ in range(60):
             tau *= 0.5
             v, _d = _geval(
-                tau, series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s, zt
+                tau, series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw, i, s, zt
             )
             if v > 0:
                 lo, flo = tau, v
@@ -174,7 +188,9 @@ def _bracket_root(series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow
     if has_ghi:
         fhi = g_hi
     else:
-        fhi, _d = _geval(hi, series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s, zt)
+        fhi, _d = _geval(
+            hi, series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw, i, s, zt
+        )
     if fhi > 0:
         return hi
     if not hi - lo > xtol:
@@ -185,7 +201,7 @@ def _bracket_root(series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow
     for _ in range(200):
         if not lo < x < hi:
             x = 0.5 * (lo + hi)
-        g, dg = _geval(x, series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow, s, zt)
+        g, dg = _geval(x, series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw, i, s, zt)
         counts[_C_RE] += 1
         if g > 0:
             lo = x
@@ -204,7 +220,7 @@ def _bracket_root(series, cg, cd, nt, terms, norm, scale, zl, tau_max, row, drow
     return hi
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _z_coefs(terms, scale, z, nt, cz):
     """cz[j] = the coefficient of τ^(nt−1−j) of z(τ) = Σ τ^i (D B^i/i! D⁻¹) z (highest first)."""
     v = np.empty(NZ)
@@ -219,20 +235,97 @@ def _z_coefs(terms, scale, z, nt, cz):
             cz[jt, r] = w * scale[r]
 
 
-@njit(cache=True)
-def _row_coefs(cz, nt, row, drow, s, cg, cd):
-    """Coefficients (highest power first) of s·row·z(τ) and s·drow·z(τ)."""
+@njit(cache=True, inline="always")
+def _z_at(cz, nt, tau, out):
+    """out = z(τ) from the coefficients of :func:`_z_coefs` (Horner)."""
+    for r in range(NZ):
+        acc = 0.0
+        for jt in range(nt):
+            acc = acc * tau + cz[jt, r]
+        out[r] = acc
+
+
+@njit(cache=True, inline="always")
+def _row_coefs(cz, nt, rw, drw, i, s, coef, a):
+    """Coefficients (highest power first) of s·rw[i]·z(τ) and s·drw[i]·z(τ), into
+    coef[a] and coef[MMAX + a]."""
     for jt in range(nt):
         sg = 0.0
         sd = 0.0
         for r in range(NZ):
-            sg += cz[jt, r] * row[r]
-            sd += cz[jt, r] * drow[r]
-        cg[jt] = sg * s
-        cd[jt] = sd * s
+            sg += cz[jt, r] * rw[i, r]
+            sd += cz[jt, r] * drw[i, r]
+        coef[a, jt] = sg * s
+        coef[MMAX + a, jt] = sd * s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _row_values(rw, drw, m, z, rv):
+    """rv[:, i] = (rw[i]·z, drw[i]·z, |rw[i]|·|z|, |drw[i]|·|z|) for the rows i < m."""
+    for i in range(m):
+        g = 0.0
+        dg = 0.0
+        ag = 0.0
+        adg = 0.0
+        for k in range(NZ):
+            g += rw[i, k] * z[k]
+            dg += drw[i, k] * z[k]
+            ag += abs(rw[i, k]) * abs(z[k])
+            adg += abs(drw[i, k]) * abs(z[k])
+        rv[0, i] = g
+        rv[1, i] = dg
+        rv[2, i] = ag
+        rv[3, i] = adg
+
+
+@njit(cache=True, inline="always")
+def _signed_rows(rw, drw, sgn, aidx, na, ar, adr):
+    """ar[a] = sgn·row, adr[a] = sgn·drow of the active rows a < na (the sign is ±1:
+    the products over z round as the unsigned ones, negated)."""
+    for a in range(na):
+        i = aidx[a]
+        for k in range(NZ):
+            ar[a, k] = rw[i, k] * sgn[i]
+            adr[a, k] = drw[i, k] * sgn[i]
+
+
+@njit(cache=True, inline="always")
+def _emit_rows(out_t, out_z, out_c, out_f, ns, t0, tbuf, buf, j0, j1, contact, row_phi):
+    """:func:`_emit` of the states buf[j] at t0 + tbuf[j], j0 <= j < j1, from sample
+    ``ns`` on; returns the next sample index.  A chunk in one call: the array arguments'
+    reference counts (atomic) are taken once per chunk, not per sample."""
+    for j in range(j0, j1):
+        out_t[ns] = t0 + tbuf[j]
+        for k in range(NZ):
+            out_z[k, ns] = buf[j, k]
+        out_c[ns] = contact
+        fc = 0.0
+        if contact:
+            fc = _rdot(buf, j, row_phi)
+            if fc < 0.0:
+                fc = 0.0
+        out_f[ns] = fc
+        ns += 1
+    return ns
+
+
+@njit(cache=True, inline="always")
+def _emit(out_t, out_z, out_c, out_f, ns, t, z, contact, row_phi):
+    """Sample ``ns``: time, state (out_z is (NZ, capacity): one row per component),
+    contact flag and F_c = max(kδ + bδ̇, 0) in contact, else 0 (N)."""
+    out_t[ns] = t
+    for k in range(NZ):
+        out_z[k, ns] = z[k]
+    out_c[ns] = contact
+    fc = 0.0
+    if contact:
+        fc = _dot(row_phi, z)
+        if fc < 0.0:
+            fc = 0.0
+    out_f[ns] = fc
+
+
+@njit(cache=True, inline="always")
 def _hermite_min(g0, g1, d0, d1):
     a = 2 * g0 - 2 * g1 + d0 + d1
     b = -3 * g0 + 3 * g1 - 2 * d0 - d1
@@ -255,7 +348,7 @@ def _hermite_min(g0, g1, d0, d1):
     return best_r, best_v
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rest_platform(z, c, hold, row_n, mu_s):
     r = _dot(hold[1 if c else 0], z)
     n = _dot(row_n, z)
@@ -265,7 +358,7 @@ def _rest_platform(z, c, hold, row_n, mu_s):
     return SLIP_P if r > 0 else SLIP_M
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rest_object(z, c, row_phi, fo, fixed):
     if fixed:
         return FIXED
@@ -279,7 +372,7 @@ def _rest_object(z, c, row_phi, fo, fixed):
 def march(
     # mode tables (slot-indexed)
     built, terms, norm, scale, hstep, nterms, powers, taus, nrows, rows, drows, kinds,
-    nominal, watch, i_delta, i_force,
+    nominal, watch, i_delta, i_force, fixed_rows,
     # system
     hold, row_n, row_phi, mu_s, fo, fixed,
     # run parameters
@@ -287,7 +380,8 @@ def march(
     # state (updated in place)
     st_f, st_i, z, counts,
     # outputs
-    out_t, out_z, out_c, seg_t0, seg_t1, seg_mode, seg_z0, ev_t, ev_kind, ev_before, ev_after,
+    out_t, out_z, out_c, out_f, seg_t0, seg_t1, seg_mode, seg_z0, ev_t, ev_kind, ev_before,
+    ev_after,
 ):  # fmt: skip
     """Advance the run of :func:`.engine.run` in place; returns a code (module docstring).
 
@@ -302,6 +396,9 @@ def march(
     tbuf = np.empty(n + 2)
     gb = np.empty((n + 2, MMAX))
     dgb = np.empty((n + 2, MMAX))
+    ar = np.zeros((MMAX, NZ))  # the active rows and their derivatives, signed
+    rv = np.empty((4, MMAX))  # rows at a state: g, g', |row|·|z|, |drow|·|z|
+    adr = np.zeros((MMAX, NZ))
     wrong = np.zeros((n + 1, MMAX), dtype=np.bool_)
     rend = np.full((n + 1, MMAX), -1.0)
     zt = np.empty(NZ)
@@ -349,10 +446,13 @@ def march(
         for i in range(m):
             sgn[i] = nominal[mid, i]
             active[i] = True
+        # every row's g, g' and rounding scales at z in one call (array arguments are
+        # reference-counted per call)
+        _row_values(rw, drw, m, z, rv)
         for i in range(m):
-            g0 = _dot(rw[i], z)
-            dg0 = _dot(drw[i], z)
-            tol = 1e-10 * _absdot(rw[i], z) + 1e-300
+            g0 = rv[0, i]
+            dg0 = rv[1, i]
+            tol = 1e-10 * rv[2, i] + 1e-300
             if watch[mid, i]:
                 sgn[i] = _start_side(g0, dg0, tol)
                 active[i] = sgn[i] != 0
@@ -364,10 +464,10 @@ def march(
         immediate = -1
         for i in range(m):
             if active[i] and not watch[mid, i]:
-                v0 = _dot(rw[i], z)
-                dv0 = _dot(drw[i], z)
-                tol = 1e-10 * _absdot(rw[i], z) + 1e-300
-                dtol = 1e-10 * _absdot(drw[i], z) + 1e-300
+                v0 = rv[0, i]
+                dv0 = rv[1, i]
+                tol = 1e-10 * rv[2, i] + 1e-300
+                dtol = 1e-10 * rv[3, i] + 1e-300
                 g0, dg0 = v0 * sgn[i], dv0 * sgn[i]
                 near = abs(v0) <= tol
                 if g0 < -tol or (near and dg0 < -dtol):
@@ -392,10 +492,11 @@ def march(
             tc = t
             for k in range(NZ):
                 zz[k] = z[k]  # zc
+            _signed_rows(rw, drw, sgn, aidx, na, ar, adr)
             for a in range(na):
                 i = aidx[a]
-                gb[0, a] = _dot(rw[i], zz) * sgn[i]
-                dgb[0, a] = _dot(drw[i], zz) * sgn[i]
+                gb[0, a] = rv[0, i] * sgn[i]  # zz = z
+                dgb[0, a] = rv[1, i] * sgn[i]
             tbuf[0] = 0.0
             idx = -1
             t_ev = t_stop
@@ -429,11 +530,21 @@ def march(
                         tbuf[j] = remaining
                     else:
                         for r in range(NZ):
+                            if (
+                                fixed_rows[mid, r]  # a zero row of Ã: z[r] constant
+                                or (stick_p and (r == XM or r == VM))
+                                or (rest_o and (r == XO or r == VO))
+                            ):
+                                continue  # set below
                             s = 0.0
                             for k in range(NZ):
                                 s += powers[mid, j - 1, r, k] * zz[k]
                             zbuf[j, r] = s
                         tbuf[j] = taus[mid, j - 1]
+                    if not (partial and j == npts):
+                        for r in range(NZ):
+                            if fixed_rows[mid, r]:
+                                zbuf[j, r] = zz[r]
                     if stick_p:
                         zbuf[j, XM] = zz[XM]
                         zbuf[j, VM] = 0.0
@@ -441,10 +552,14 @@ def march(
                         zbuf[j, XO] = zz[XO]
                         zbuf[j, VO] = 0.0
                     for a in range(na):
-                        i = aidx[a]
-                        gb[j, a] = _dot(rw[i], zbuf[j]) * sgn[i]
-                        dgb[j, a] = _dot(drw[i], zbuf[j]) * sgn[i]
-                        if gb[j, a] < 0 and first == npts:
+                        g = 0.0
+                        dg = 0.0
+                        for k in range(NZ):
+                            g += ar[a, k] * zbuf[j, k]
+                            dg += adr[a, k] * zbuf[j, k]
+                        gb[j, a] = g
+                        dgb[j, a] = dg
+                        if g < 0 and first == npts:
                             first = j - 1
                     if first < npts:
                         npts = j  # = first + 1
@@ -476,7 +591,7 @@ def march(
                                             counts[_C_DIP] += 1
                                             _prop(trm, nrm, sc, zbuf[j], sm * hh, sm * hh, zt)
                                             i = aidx[a]
-                                            if _dot(rw[i], zt) * sgn[i] <= 0:
+                                            if _rdot(rw, i, zt) * sgn[i] <= 0:
                                                 wrong[j, a] = True
                                                 rend[j, a] = sm * hh
                                                 anydip = True
@@ -495,13 +610,13 @@ def march(
                             series = max(1, math.ceil(nrm * span / 0.5)) == 1
                             nt = nterms[mid]
                             if series:
-                                # Taylor coefficients of z over the interval, then of g and g'
+                                # Taylor coefficients of z over the interval, then of g and
+                                # g' for the functions on the wrong side (those located)
                                 _z_coefs(trm, sc, zl, nt, cz)
                                 for a in range(na):
-                                    i = aidx[a]
-                                    _row_coefs(
-                                        cz, nt, rw[i], drw[i], sgn[i], coef[a], coef[MMAX + a]
-                                    )
+                                    if wrong[jj, a]:
+                                        i = aidx[a]
+                                        _row_coefs(cz, nt, rw, drw, i, sgn[i], coef, a)
                             best_tau, best_a = math.inf, -1
                             for a in range(na):
                                 if not wrong[jj, a]:
@@ -511,8 +626,8 @@ def march(
                                 hi = rend[jj, a] if dip else span
                                 if series:
                                     tau_e = _bracket_root(
-                                        True, coef[a], coef[MMAX + a], nt, trm, nrm, sc, zl,
-                                        hi, rw[i], drw[i], sgn[i], coef[MMAX + a, nt - 1],
+                                        True, coef, a, nt, trm, nrm, sc, zl,
+                                        hi, rw, drw, i, sgn[i], coef[MMAX + a, nt - 1],
                                         gb[jj, a], hi, not dip, gb[jj + 1, a], xtol, counts, zt,
                                     )  # fmt: skip
                                 else:
@@ -520,27 +635,26 @@ def march(
                                     sub = max(1, math.ceil(nrm * hi / 0.5)) == 1
                                     if sub:
                                         _z_coefs(trm, sc, zl, nt, cz)
-                                        _row_coefs(
-                                            cz, nt, rw[i], drw[i], sgn[i], coef[a], coef[MMAX + a]
-                                        )
+                                        _row_coefs(cz, nt, rw, drw, i, sgn[i], coef, a)
                                         dgl = coef[MMAX + a, nt - 1]
                                     else:
-                                        dgl = _dot(drw[i], zl) * sgn[i]
+                                        dgl = _rdot(drw, i, zl) * sgn[i]
                                     tau_e = _bracket_root(
-                                        sub, coef[a], coef[MMAX + a], nt, trm, nrm, sc, zl,
-                                        hi, rw[i], drw[i], sgn[i], dgl,
+                                        sub, coef, a, nt, trm, nrm, sc, zl,
+                                        hi, rw, drw, i, sgn[i], dgl,
                                         gb[jj, a], hi, False, 0.0, xtol, counts, zt,
                                     )  # fmt: skip
                                 if tau_e < best_tau:
                                     best_tau, best_a = tau_e, a
                             # samples before the interval
-                            for j in range(jj):
-                                out_t[ns] = tc + tbuf[j + 1]
-                                for k in range(NZ):
-                                    out_z[ns, k] = zbuf[j + 1, k]
-                                out_c[ns] = contact
-                                ns += 1
-                            _prop(trm, nrm, sc, zl, span, best_tau, ze)
+                            ns = _emit_rows(
+                                out_t, out_z, out_c, out_f, ns, tc, tbuf, zbuf, 1, jj + 1,
+                                contact, row_phi,
+                            )  # fmt: skip
+                            if series:  # Horner on the interval's coefficients of z
+                                _z_at(cz, nt, best_tau, ze)
+                            else:
+                                _prop(trm, nrm, sc, zl, span, best_tau, ze)
                             if stick_p:
                                 ze[XM] = zz[XM]
                                 ze[VM] = 0.0
@@ -555,14 +669,12 @@ def march(
                             else:
                                 # an extremum of F_c or δ: sample it, march on in this mode
                                 counts[_C_EXT] += 1
-                                out_t[ns] = t_ev
-                                for k in range(NZ):
-                                    out_z[ns, k] = ze[k]
-                                out_c[ns] = contact
+                                _emit(out_t, out_z, out_c, out_f, ns, t_ev, ze, contact, row_phi)
                                 ns += 1
-                                g0 = _dot(rw[i], ze)
-                                dg0 = _dot(drw[i], ze)
-                                tol = 1e-10 * _absdot(rw[i], ze) + 1e-300
+                                _row_values(rw, drw, m, ze, rv)
+                                g0 = rv[0, i]
+                                dg0 = rv[1, i]
+                                tol = 1e-10 * rv[2, i] + 1e-300
                                 sgn[i] = _start_side(g0, dg0, tol)
                                 active[i] = sgn[i] != 0
                                 na = 0
@@ -573,10 +685,11 @@ def march(
                                 tc = t_ev
                                 for k in range(NZ):
                                     zz[k] = ze[k]
+                                _signed_rows(rw, drw, sgn, aidx, na, ar, adr)
                                 for a in range(na):
                                     i2 = aidx[a]
-                                    gb[0, a] = _dot(rw[i2], zz) * sgn[i2]
-                                    dgb[0, a] = _dot(drw[i2], zz) * sgn[i2]
+                                    gb[0, a] = rv[0, i2] * sgn[i2]  # zz = ze
+                                    dgb[0, a] = rv[1, i2] * sgn[i2]
                                 continue
                     if located:
                         break
@@ -584,23 +697,17 @@ def march(
                         gb[0, a] = gb[npts, a]
                         dgb[0, a] = dgb[npts, a]
                 if tc + tbuf[npts] >= t_stop - 1e-13 * h:
-                    for j in range(1, npts):
-                        out_t[ns] = tc + tbuf[j]
-                        for k in range(NZ):
-                            out_z[ns, k] = zbuf[j, k]
-                        out_c[ns] = contact
-                        ns += 1
+                    ns = _emit_rows(
+                        out_t, out_z, out_c, out_f, ns, tc, tbuf, zbuf, 1, npts, contact, row_phi
+                    )
                     for k in range(NZ):
                         ze[k] = zbuf[npts, k]
                     t_ev = t_stop
                     idx = -1
                     break
-                for j in range(1, npts + 1):
-                    out_t[ns] = tc + tbuf[j]
-                    for k in range(NZ):
-                        out_z[ns, k] = zbuf[j, k]
-                    out_c[ns] = contact
-                    ns += 1
+                ns = _emit_rows(
+                    out_t, out_z, out_c, out_f, ns, tc, tbuf, zbuf, 1, npts + 1, contact, row_phi
+                )
                 tc = tc + tbuf[npts]
                 for k in range(NZ):
                     zz[k] = zbuf[npts, k]
@@ -616,10 +723,7 @@ def march(
         st_f[0] = t_ev
         for k in range(NZ):
             z[k] = ze[k]
-        out_t[ns] = t_ev
-        for k in range(NZ):
-            out_z[ns, k] = z[k]
-        out_c[ns] = contact
+        _emit(out_t, out_z, out_c, out_f, ns, t_ev, z, contact, row_phi)
         ns += 1
         st_i[_S_NSAMP] = ns
         if idx < 0:
@@ -678,10 +782,7 @@ def march(
         st_i[_S_MODE] = new
         if kind == _K_LIFTOFF:
             return LIFTOFF
-        out_t[ns] = t_ev
-        for k in range(NZ):
-            out_z[ns, k] = z[k]
-        out_c[ns] = c2
+        _emit(out_t, out_z, out_c, out_f, ns, t_ev, z, c2, row_phi)
         ns += 1
         st_i[_S_NSAMP] = ns
         if t_ev - st_f[1] < zeno_dt:
