@@ -16,6 +16,7 @@ import numpy as np
 from centripush.design.input.case import bundled_case, load_case
 from centripush.design.reporting.figures import simulation_figure
 from centripush.design.reporting.kit import Figure, Section, Table
+from centripush.models.display import rounding_zero
 from centripush.models.hybrid import SimulationResult, free_velocity, motion_onset_speed, simulate
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.platform import slip_onset_speed
@@ -323,7 +324,9 @@ def _onset() -> Section:
     speeds = (720.0, 800.0, 830.0, 840.0, 870.0, 900.0, 950.0, 1000.0, 1050.0)
     vrows = []
     for w in speeds:
-        v = free_velocity(replace_dotted(base, {"actuator.speed": w}))
+        c = replace_dotted(base, {"actuator.speed": w})
+        # the mirror-image slips cancel to rounding of the velocity scale F0/(M_t ω)
+        v = rounding_zero(free_velocity(c), c.force_amplitude / (c.total_mass * w))
         vrows.append([f"{w:.0f}", f"{v * 1e3:.4f}"])
     return Section(
         "Motion onset from the dynamics (paper Sec. II, TRO 2008 eq. 7)",
