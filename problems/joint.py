@@ -49,6 +49,7 @@ from centripush.models.status import ResultStatus
 from centripush.problems.base_sizing import (
     DEFAULT_LENGTH_BOUNDS,
     DEFAULT_WIDTH_BOUNDS,
+    TIE_RTOL,
     size_base,
     size_base_for,
 )
@@ -83,6 +84,7 @@ from centripush.problems.trust_region import (
 
 __all__ = [
     "BACKOFF",
+    "BASE_CHECKS",
     "CHECK_TOL",
     "GAUGES_TRIED",
     "MASS_WEIGHT",
@@ -99,6 +101,9 @@ MASS_WEIGHT = 1e-4
 GAUGES_TRIED = 3
 #: relative violation accepted when checking a solution (IPOPT's tolerance is far below)
 CHECK_TOL = 1e-6
+#: the rows of :func:`_checks` that the built base's hardware check repeats strictly
+#: (``design.reporting.hardware``: every margin >= 0)
+BASE_CHECKS = ("root_stress", "frequency", "buckling")
 #: relative back-off of the base constraints inside the NLP, so that the returned base
 #: passes the strict checks of ``design.reporting.hardware`` despite IPOPT's 1e-9 tolerance
 BACKOFF = 1e-6
@@ -519,10 +524,22 @@ def optimise_joint(
             sequential_ripple=_objective(s, compliance.predicted),
             gauges=tuple(table),
         )
-    # lexicographic: least ripple (to 1e-6 relative), then least mass
+    # lexicographic: least ripple (to 1e-6 relative), then least mass (to TIE_RTOL), then
+    # a base that passes its checks strictly, then the thinnest sheet: with the stress and
+    # stiffness limits both active every gauge has the same mass (problems.base_sizing,
+    # TIE_RTOL), and the rounding of a solve must not choose between them
     least = min(_objective(s, r[1].res) for r in results)
     close = [r for r in results if _objective(s, r[1].res) <= least * (1 + 1e-6)]
-    t, point, duals, statuses = min(close, key=lambda r: float(_mass(s, r[1].L, r[1].w, r[0])))
+    masses = [float(_mass(s, r[1].L, r[1].w, r[0])) for r in close]
+    lightest = min(masses)
+    ties = [r for r, m in zip(close, masses, strict=True) if m <= lightest * (1 + TIE_RTOL)]
+
+    def strict(r: tuple[float, _Point, Any, Any]) -> bool:
+        t, q = r[0], r[1]
+        rows = _checks(s, q.L, q.w, t, q.b, q.omega, q.res)
+        return all(row.margin >= 0.0 for row in rows if row.name in BASE_CHECKS)
+
+    t, point, duals, statuses = min(ties, key=lambda r: (not strict(r), r[0]))
     solve_safely(model, *_kbw(s, point, t))  # leave the model at the returned design
     _, k = _stiffness(s, point.L, point.w, t)
     rows = []
@@ -573,11 +590,19 @@ def optimise_joint(
 
 
 def _feasible_gauges(base: Any, count: int) -> list[Any]:
-    """The ``count`` lightest gauges of a base-sizing result that have a design."""
-    return sorted(
-        (g for g in base.gauges if g.status == "optimal" and g.length is not None),
-        key=lambda g: g.objective if g.objective is not None else math.inf,
-    )[:count]
+    """The ``count`` lightest gauges of a base-sizing result that have a design, gauges
+    of equal mass (to :data:`~centripush.problems.base_sizing.TIE_RTOL`) thinnest first,
+    as the base sizing keeps its gauge (their order must not follow solver noise)."""
+    left = [g for g in base.gauges if g.status == "optimal" and g.length is not None]
+    left = [g for g in left if g.objective is not None]
+    ordered: list[Any] = []
+    while left and len(ordered) < count:
+        least = min(g.objective for g in left)
+        group = sorted((g for g in left if g.objective <= least * (1 + TIE_RTOL)),
+                       key=lambda g: g.thickness)  # fmt: skip
+        ordered += group
+        left = [g for g in left if g not in group]
+    return ordered[:count]
 
 
 def _kbw(s: _Setup, point: _Point, t: float) -> tuple[float, float, float]:
