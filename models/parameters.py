@@ -49,6 +49,7 @@ __all__ = [
     "check_duration",
     "check_finite",
     "check_friction",
+    "check_platform",
     "check_platform_friction",
     "check_positive",
     "is_number",
@@ -180,6 +181,20 @@ def check_platform_friction(key: str, value: float) -> None:
         )
 
 
+def check_platform(mass: float, friction: float, friction_static: float | None) -> None:
+    """The ``[platform]`` keys a 1-D and a planar platform share: ``mass`` > 0, the
+    friction μ and, when given, μ_s >= μ (ParameterError naming the key)."""
+    check_positive("platform.mass", mass)
+    check_platform_friction("platform.friction", friction)
+    if friction_static is not None:
+        check_friction("platform.friction_static", friction_static)
+        if friction_static < friction:
+            raise ParameterError(
+                "platform.friction_static",
+                f"must be >= platform.friction ({friction}), got {friction_static}",
+            )
+
+
 def check_below_liftoff(key: str, speed: float, liftoff: float) -> None:
     """A motor speed |ω| [rad/s] strictly below the lift-off speed ``liftoff`` [rad/s]:
     past it the platform leaves the ground in every cycle and no model of
@@ -282,15 +297,7 @@ class Platform:
 
     def __post_init__(self) -> None:
         store_plain_numbers(self)
-        check_positive("platform.mass", self.mass)
-        check_platform_friction("platform.friction", self.friction)
-        if self.friction_static is not None:
-            check_friction("platform.friction_static", self.friction_static)
-            if self.friction_static < self.friction:
-                raise ParameterError(
-                    "platform.friction_static",
-                    f"must be >= platform.friction ({self.friction}), got {self.friction_static}",
-                )
+        check_platform(self.mass, self.friction, self.friction_static)
 
     @property
     def mu_s(self) -> float:

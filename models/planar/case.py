@@ -26,7 +26,7 @@ from centripush.models.parameters import (
     check_duration,
     check_finite,
     check_friction,
-    check_platform_friction,
+    check_platform,
     check_positive,
     static_friction,
     store_plain_numbers,
@@ -94,15 +94,7 @@ class PlanarPlatform:
 
     def __post_init__(self) -> None:
         store_plain_numbers(self)
-        check_positive("platform.mass", self.mass)
-        check_platform_friction("platform.friction", self.friction)
-        if self.friction_static is not None:
-            check_friction("platform.friction_static", self.friction_static)
-            if self.friction_static < self.friction:
-                raise ParameterError(
-                    "platform.friction_static",
-                    f"must be >= platform.friction ({self.friction}), got {self.friction_static}",
-                )
+        check_platform(self.mass, self.friction, self.friction_static)
         check_positive("platform.yaw_inertia", self.yaw_inertia)
         check_positive("platform.com_height", self.com_height)
         if len(self.supports) != 3:
