@@ -24,21 +24,12 @@ import pytest
 from centripush.models.parameters import Case, replace_dotted
 from centripush.models.periodic import SteadyStateModel, native
 from centripush.models.periodic import compiled as compiled_structures
-from centripush.models.periodic.result import PeriodicResult
+from centripush.models.periodic.result import METRICS, PeriodicResult
 
 needs_cc = pytest.mark.skipif(native.compiler() is None, reason="no C compiler")
 
-FIELDS = (
-    "mean_force",
-    "ripple",
-    "rms_ripple",
-    "max_force",
-    "min_force",
-    "min_compression",
-    "time_constant",
-    "time_constant_below",
-    "free_velocity",
-)
+#: every number of a result: the model's outputs and τ's bound when τ < T
+FIELDS = (*METRICS, "time_constant_below")
 
 
 @pytest.fixture
