@@ -202,7 +202,7 @@ def test_compiled_admissibility_equals_its_numpy_evaluation(model):
     struct = model.structure
     pv = params_of(model.case, 150.0, 0.05, 950.0).vector()
     checks, high, low = admissibility(struct.layout, struct.x, pv)
-    got = struct.warm(False)(struct.x, struct.node_x, pv)
+    got = struct.warm(False)(struct.x, struct.node_x, pv, pv, struct.no_tangent)
     compiled, c_high, c_low = got[4], got[5][0], got[6][0]
     assert [m for m, _ in checks] == struct.check_messages
     numeric = np.array([float(c) for _, c in checks])

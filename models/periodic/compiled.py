@@ -210,8 +210,11 @@ class Structure:
         x0m, ph0m, pm, outs = self._chain
         self.full = ca.Function("steady_full", [x0m, ph0m, pm], outs[:2])
         self._warm: dict[bool, Buffered] = {}
-        # first-order predictor of the next warm start: z(p') ≈ z(p) + dz/dp (p' − p)
-        self.tangent: tuple[np.ndarray, np.ndarray] | None = None  # (p, dz/dp)
+        # first-order predictor of the next warm start: z(p') ≈ z(p) + dz/dp (p' − p),
+        # applied inside the warm call; (p, dz/dp column-major) or None
+        self.tangent: tuple[list[float], np.ndarray] | None = None
+        #: the tangent input of a warm call that starts at the last orbit itself
+        self.no_tangent = np.zeros((layout.size + self.node_x.size) * 7)
         self._ift: dict[bool, Buffered] = {}
         self._native = _Native()
         self.x = np.array(x0, dtype=float)
@@ -248,11 +251,27 @@ class Structure:
     def _warm_function(self, derivatives: bool, plugin: str) -> ca.Function:
         x0m, ph0m, pm, outs = self._chain if plugin == "newton" else self._chain_of(plugin)
         outs = list(outs)
+        dz_sum = ca.MX(0.0)
         if derivatives:
             with_nodes = len(self._built_nodes) == 1 + GAUSS_NODES
             z = ca.vertcat(outs[0], outs[2]) if with_nodes else outs[0]
-            outs.extend(self.ift(with_nodes).fn(z, pm))
-        return ca.Function("steady_warm", [x0m, ph0m, pm], [ca.densify(o) for o in outs])
+            jac, dz = self.ift(with_nodes).fn(z, pm)
+            outs += [jac, dz]
+            dz_sum = ca.sum1(ca.sum2(dz))
+        # the tests of the result in three numbers, so the caller reads no array: the
+        # largest admissibility margin (> 0: a check fails; fmax skips NaN, as "> 0"
+        # does), and the sums of x and of dz/dp (finite iff every entry is, barring an
+        # overflow)
+        outs.append(ca.vertcat(ca.mmax(outs[4]), ca.sum1(outs[0]), dz_sum))
+        chain = ca.Function("steady_chain", [x0m, ph0m, pm], [ca.densify(o) for o in outs])
+        # the continuation's predictor in the same call: the rootfinders start at
+        # z_last + dz/dp (p − p_last) (at z_last itself when p_last = p, dz/dp = 0)
+        nx, nn = self.layout.size, self.node_x.size
+        x_last, ph_last = ca.MX.sym("x_last", nx), ca.MX.sym("ph_last", nn)
+        p_last, dzdp = ca.MX.sym("p_last", 7), ca.MX.sym("dzdp", nx + nn, 7)
+        step = ca.mtimes(dzdp, pm - p_last)
+        results = chain(x_last + step[:nx], ph_last + step[nx:], pm)
+        return ca.Function("steady_warm", [x_last, ph_last, pm, p_last, dzdp], results)
 
     def copy(self) -> Structure:
         """An independent warm start on the same compiled functions (the orbit, the node
@@ -276,9 +295,12 @@ class Structure:
         return new
 
     def warm(self, derivatives: bool) -> Any:
-        """Buffered (x0, node phases0, p) -> (x, outputs, node phases, max |residual| [N],
-        admissibility margins, grid max F_c, grid min F_c, node margin[, d outputs/dp,
-        dz/dp; column-major]): the warm solve in one CasADi call; the compiled library
+        """Buffered (x_last, node phases_last, p, p_last, dz/dp) -> (x, outputs, node
+        phases, max |residual| [N], admissibility margins, grid max F_c, grid min F_c, node
+        margin[, d outputs/dp, dz/dp; column-major], (largest admissibility margin, sum
+        of x, sum of dz/dp)): the warm solve in one CasADi call,
+        its rootfinders started at z_last + dz/dp (p − p_last) (``p_last = p`` and
+        :attr:`no_tangent`: at z_last); the compiled library
         of that call once there is one (:meth:`compile`, :mod:`.native`), the
         interpreter's otherwise."""
         fast = self._native.calls.get(derivatives)

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 import threading
 from collections import OrderedDict
+from collections.abc import Mapping
 from typing import Any
 
 import casadi as ca
@@ -35,10 +36,9 @@ from centripush.models.periodic.compiled import structure as _structure
 from centripush.models.periodic.load_orbit import LoadOrbit, load_solver, platform_orbit
 from centripush.models.periodic.load_orbit import mean_velocity as _mean_velocity
 from centripush.models.periodic.load_orbit import stall_force as _stall_force
-from centripush.models.periodic.result import METRICS, PeriodicResult, PeriodicStatus
+from centripush.models.periodic.result import METRICS, Derivatives, PeriodicResult, PeriodicStatus
 from centripush.models.periodic.segments import (
     MODE_NAMES,
-    PARAM_NAMES,
     TWO_PI,
     Params,
     params_of,
@@ -337,35 +337,37 @@ class SteadyStateModel:
         pv = p.vector()
         # one call: root, outputs, residual, admissibility margins (and derivatives); a
         # diverged rootfinder returns its last iterate, which the residual rejects
-        x0, n0 = struct.x, struct.node_x
-        if struct.tangent is not None:  # continuation: start from the predicted orbit
-            p_last, tangent = struct.tangent
-            step = tangent @ (np.asarray(pv) - p_last)
-            x0 = x0 + step[: x0.size]
-            if step.size == x0.size + n0.size:
-                n0 = n0 + step[x0.size :]
+        x0, n0, tangent = struct.x, struct.node_x, struct.tangent
         warm = struct.warm(self.derivatives)
 
-        def attempt(x_start: np.ndarray, n_start: np.ndarray) -> tuple[list[np.ndarray], float]:
-            # the call's own arrays (overwritten by its next call): copy what is kept
-            got = warm.views(x_start, n_start, pv)  # got[0]: x
-            return got, float(got[_RESIDUAL][0]) if np.isfinite(got[0]).all() else math.inf
+        def attempt(p_last: list[float], dzdp: np.ndarray) -> tuple[list[np.ndarray], float]:
+            # started at z_last + dz/dp (p − p_last) (continuation); the call's own arrays
+            # (overwritten by its next call): copy what is kept; a NaN or inf in x makes
+            # its sum non-finite (the max |residual| skips NaN)
+            got = warm.views(x0, n0, pv, p_last, dzdp)  # got[0]: x
+            finite = math.isfinite(got[-1][1])  # the sum of x
+            return got, got[_RESIDUAL].item() if finite else math.inf
 
         f0 = p.f0
-        got, r = attempt(x0, n0)
-        if not r <= 1e-9 * f0 and x0 is not struct.x:  # the prediction overshot
-            got, r = attempt(struct.x, struct.node_x)
+        if tangent is not None:  # continuation: start from the predicted orbit
+            got, r = attempt(*tangent)
+            if not r <= 1e-9 * f0:  # the prediction overshot: from the last orbit
+                got, r = attempt(pv, struct.no_tangent)
+        else:
+            got, r = attempt(pv, struct.no_tangent)
         x, out, node_ph, _, checks, high, low, node_margin = got[:8]
         if not r <= 1e-9 * f0:
             notes.append(f"Newton did not converge (residual {r:.2e} N)")
             return None
+        worst, _, dz_sum = got[-1].tolist()
+        values = out.tolist()
         bad = []
-        if (checks > 0).any():
-            bad = [msg for msg, c in zip(struct.check_messages, checks, strict=True) if c > 0]
+        if worst > 0.0:  # the largest margin: some check fails
+            margins = checks.tolist()
+            bad = [msg for msg, c in zip(struct.check_messages, margins, strict=True) if c > 0.0]
         if not bad:
             tol = 1e-7 * f0
-            fmax, fmin = out[_MAX].item(), out[_MIN].item()
-            if high.item() > fmax + tol or low.item() < fmin - tol:
+            if high.item() > values[_MAX] + tol or low.item() < values[_MIN] - tol:
                 if not fresh:
                     # same sequence, other extrema: re-layout around this root and retry
                     n2 = 2 * struct.layout.n
@@ -378,10 +380,11 @@ class SteadyStateModel:
         if bad:
             notes.extend(bad)
             return None
-        jac = got[8].reshape(7, len(METRICS)).T if self.derivatives else None  # column-major
-        dzdp: np.ndarray | None = got[9].reshape(7, -1).T.copy() if self.derivatives else None
+        # column-major [parameter, metric]: kept as [metric, parameter]
+        jac = got[8].copy().reshape(7, len(METRICS)).T if self.derivatives else None
+        dzdp: np.ndarray | None = got[9].copy() if self.derivatives else None  # column-major
         # the v̄ nodes left their sequences
-        if out[_MEAN].item() > 0 and not node_margin.item() <= 0.0:
+        if values[_MEAN] > 0 and not node_margin.item() <= 0.0:
             if fresh and vfree is None:
                 notes.append("the v̄ nodes of τ do not follow their sequences")
                 return None
@@ -389,28 +392,30 @@ class SteadyStateModel:
                 vfree = self._free_velocity(p)
                 if not _advances(p, vfree):
                     return _below_onset(p, vfree)
-            nodes = detect_nodes(p, float(out[_MEAN]))
+            nodes = detect_nodes(p, values[_MEAN])
             if nodes and not fresh:
                 self._struct = _structure(struct.layout, nodes, x)
                 self.rebuilds += 1
                 return self._try(p, notes, fresh=True, vfree=vfree)
             struct.nodes = nodes
-            out[_TAU] = math.nan
-            out[_FREE] = math.nan
+            values[_TAU] = math.nan
+            values[_FREE] = math.nan
             if self.derivatives:
                 jac = struct.jacobian(x, None, pv)
                 dzdp = None
         if vfree is None:
-            free = out[_FREE].item()
+            free = values[_FREE]
             vfree = free if math.isfinite(free) else self._free_velocity(p)
         if not _advances(p, vfree):
             return _below_onset(p, vfree)
         struct.x = x.copy()
-        if math.isfinite(out[_TAU].item()):  # the nodes held: start from them next time
+        if math.isfinite(values[_TAU]):  # the nodes held: start from them next time
             struct.node_x = node_ph.copy()
-        ok = dzdp is not None and bool(np.isfinite(dzdp).all())
-        struct.tangent = (np.array(pv), dzdp) if ok and dzdp is not None else None
-        return _result(struct.layout, x, out, jac, p, vfree, self.case, self.rebuilds)
+        # a usable tangent: every entry finite (their sum is, barring an overflow to inf,
+        # which only drops the predictor)
+        ok = dzdp is not None and math.isfinite(dz_sum)
+        struct.tangent = (pv, dzdp) if ok and dzdp is not None else None
+        return _result(struct.layout, x, values, jac, p, vfree, self.case, self.rebuilds)
 
 
 _FREE_SOLVERS = threading.local()
@@ -469,38 +474,36 @@ def _precheck(p: Params) -> PeriodicResult | None:
 def _result(
     layout: Layout,
     x: np.ndarray,
-    out: np.ndarray,
+    values: list[float],
     jac: np.ndarray | None,
     p: Params,
     vfree: float,
     case: Case,
     rebuilds: int,
 ) -> PeriodicResult:
+    """The result of a validated orbit: ``values`` the outputs in the order of
+    :data:`METRICS`, ``jac`` their derivatives [metric, parameter] (None without)."""
     n = layout.n
-    values = out.tolist()
     named = dict(zip(METRICS, values, strict=True))
     fbar, fmin, dmin = named["mean_force"], named["min_force"], named["min_compression"]
     # τ < T (the push settles within one period): no τ, its bound T (docs/model.md §4)
     tau, tau_below = split_time_constant(named["time_constant"], TWO_PI / p.w)
-    derivs: dict[str, dict[str, float]] = {}
-    if jac is not None:
-        rows = jac.tolist()  # [metric][parameter], in the orders of METRICS and PARAM_NAMES
-        if case.platform.friction_static is None:  # μ_s = μ: one parameter
-            for row in rows:
-                row[5] = row[6] = row[5] + row[6]
-        derivs = {
-            metric: dict(zip(PARAM_NAMES, row, strict=True))
-            for metric, row in zip(METRICS, rows, strict=True)
-        }
+    derivs: Mapping[str, Mapping[str, float]] = {}
+    if jac is not None:  # μ_s = μ (no friction_static given): one friction parameter
+        derivs = Derivatives(jac, tied=case.platform.friction_static is None)
     # the orbit from its first segment start after θ = 0 (mod m T), as shooting finds
     # it (:func:`.shooting.find_orbit`): a structure carried across designs keeps the
     # segment it started from, whose start may have moved across θ = 0
     span = TWO_PI * layout.multiple
     starts = x[: 2 * n].tolist()
-    wrapped = [math.fmod(v, span) for v in starts[:n]]  # np.mod: the same for v >= 0
-    wrapped = [v + span if v < 0.0 else v for v in wrapped]
-    r = min(range(n), key=lambda j: wrapped[j] if wrapped[j] > 0.0 else span)
-    order = [(r + i) % n for i in range(n)]
+    r, first = 0, span  # the segment whose start comes first after 0 (mod span)
+    for j in range(n):
+        at = math.fmod(starts[j], span)  # np.mod: the same for v >= 0
+        if at < 0.0:
+            at += span
+        if 0.0 < at < first:
+            r, first = j, at
+    order = [*range(r, n), *range(r)]
     phis = [starts[j] + (span if j < r else 0.0) for j in order]
     modes = tuple(layout.modes[j] for j in order)
     shift = math.floor(phis[0] / TWO_PI) * TWO_PI

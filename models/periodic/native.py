@@ -30,7 +30,12 @@ Compiler: ``$CC``, else ``gcc``, else ``cc`` on the ``PATH`` (``shutil.which``);
 a failed build or a library that does not load leaves the interpreter path (the
 reason in :attr:`Build.error`).  Flags: :data:`FLAGS`.  ``-O1``: on these long
 straight-line functions ``-O2``/``-O3`` builds take several times longer for no gain in
-speed, and ``-O0`` code is barely faster than the interpreter.  ``-fno-math-errno``: the
+speed, and ``-O0`` code is barely faster than the interpreter.
+``-fno-semantic-interposition`` and ``-finline-small-functions``: the generated helpers
+(``fmax``, ``fabs``, ``sq``, called well over a thousand times per warm call) are
+called directly or inlined instead of through the library's PLT: the same arithmetic
+and results, in less time.
+``-fno-math-errno``: the
 orbit's validation grid evaluates sin and cos of the same angles (about 900 pairs per
 call), which the compiler may then fuse into one ``sincos`` call (the same libm results;
 errno is never read).  ``-ffp-contract=off``: no fused multiply-add, so every operation
@@ -63,7 +68,15 @@ __all__ = [
 #: warm solves of one structure (in this process) after which ``auto`` starts a build
 COMPILE_AFTER = 2000
 #: the C compiler's flags (besides the source, ``-o`` and ``-lm``)
-FLAGS = ("-O1", "-fno-math-errno", "-ffp-contract=off", "-fPIC", "-shared")
+FLAGS = (
+    "-O1",
+    "-fno-semantic-interposition",
+    "-finline-small-functions",
+    "-fno-math-errno",
+    "-ffp-contract=off",
+    "-fPIC",
+    "-shared",
+)
 #: seconds after which a build is abandoned (the interpreter stays)
 BUILD_TIMEOUT = 900.0
 

@@ -8,6 +8,7 @@ velocity, a property of the platform alone, is kept wherever it was computed).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -15,7 +16,7 @@ import numpy as np
 
 from centripush.models import display
 from centripush.models.conventions import settles_message
-from centripush.models.periodic.segments import params_of, slip_state
+from centripush.models.periodic.segments import PARAM_NAMES, params_of, slip_state
 from centripush.models.platform import support_normal_forces
 from centripush.models.status import ResultStatus
 
@@ -25,7 +26,7 @@ if TYPE_CHECKING:
     from centripush.models.parameters import Case
     from centripush.models.periodic.segments import Params
 
-__all__ = ["METRICS", "PeriodicResult", "PeriodicStatus", "periodic_json"]
+__all__ = ["METRICS", "Derivatives", "PeriodicResult", "PeriodicStatus", "periodic_json"]
 
 #: the metrics of the periodic model (the keys of :attr:`PeriodicResult.derivatives`), in
 #: the column order of the compiled model
@@ -52,6 +53,52 @@ _ORBIT_FIELDS = (
     "time_constant",
     "time_constant_below",
 )
+
+
+class Derivatives(Mapping[str, Mapping[str, float]]):
+    """d(metric)/d(parameter) of an orbit as a read-only mapping ``[metric][parameter]``
+    (metrics of :data:`METRICS`, parameters of ``PARAM_NAMES``; SI units of the metric
+    per unit of the parameter), kept as the array the model computed and turned into
+    dicts on first access: a warm solve in a loop that reads no derivative does not
+    pay for 56 dict entries.
+
+    ``array``: [metric, parameter] in those orders; ``tied``: μ_s = μ (one friction
+    parameter): both friction columns then hold their sum, the derivative along the
+    tied friction.  Equal to the dict of dicts it reads as."""
+
+    __slots__ = ("_array", "_rows", "_tied")
+
+    def __init__(self, array: np.ndarray, tied: bool):
+        self._array, self._tied = array, tied
+        self._rows: dict[str, dict[str, float]] | None = None
+
+    def _table(self) -> dict[str, dict[str, float]]:
+        rows = self._rows
+        if rows is None:
+            values = self._array.tolist()
+            if self._tied:
+                for row in values:
+                    row[5] = row[6] = row[5] + row[6]
+            rows = self._rows = {
+                metric: dict(zip(PARAM_NAMES, row, strict=True))
+                for metric, row in zip(METRICS, values, strict=True)
+            }
+        return rows
+
+    def __getitem__(self, metric: str) -> Mapping[str, float]:
+        return self._table()[metric]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(METRICS)
+
+    def __len__(self) -> int:
+        return len(METRICS)
+
+    def __repr__(self) -> str:
+        return repr(self._table())
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (Derivatives, (self._array, self._tied))
 
 
 class PeriodicStatus(ResultStatus):
@@ -93,7 +140,7 @@ class PeriodicResult:
     #: s, the period T when the push settles within one period (τ < T): τ is then None
     time_constant_below: float | None = None
     free_velocity: float | None = None  # m/s, v̄(0) of the platform alone
-    derivatives: dict[str, dict[str, float]] = field(default_factory=dict)
+    derivatives: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
     #  d(metric)/d(parameter): metric in METRICS, parameter in k, b, omega, total_mass,
     #  unbalance, friction, friction_static (SI units of metric per unit of parameter)
     diagnostics: dict[str, Any] = field(default_factory=dict)
@@ -102,11 +149,13 @@ class PeriodicResult:
     params: Params | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        try:
-            status = PeriodicStatus(self.status)
-        except ValueError:
-            raise ValueError(f"unknown status {self.status!r}") from None
-        object.__setattr__(self, "status", status)
+        status = self.status
+        if type(status) is not PeriodicStatus:  # a word: its member
+            try:
+                status = PeriodicStatus(status)
+            except ValueError:
+                raise ValueError(f"unknown status {self.status!r}") from None
+            object.__setattr__(self, "status", status)
         if not status.ok:
             if any(getattr(self, name) is not None for name in _ORBIT_FIELDS):
                 raise ValueError(f"only an 'ok' result carries orbit metrics, not {status!r}")
