@@ -356,9 +356,14 @@ def error(m: Metrics, ref: Metrics) -> float:
     return max(abs(a - b) / abs(b) for a, b in pairs if b != 0)
 
 
+#: the most runs of one timing: enough for a sub-millisecond run to fill the same 1 s
+#: window as the peers (a cap of 100 timed ours over 20–40 ms, one burst of load)
+MAX_RUNS = 20_000
+
+
 def timed(fn, *args, budget: float = 1.0):  # type: ignore[no-untyped-def]
     """(result, best wall time): repeated while the runs total < ``budget`` s (at least
-    once, at most 100 times).
+    once, at most :data:`MAX_RUNS` times).
 
     The shared machine is noisy (bursts of a few tenths of a second that double every
     small numpy call); the best of the runs is the estimate.  Every method gets the same
@@ -366,7 +371,7 @@ def timed(fn, *args, budget: float = 1.0):  # type: ignore[no-untyped-def]
     that all fell in one burst.
     """
     best, spent, runs = math.inf, 0.0, 0
-    while runs == 0 or (spent < budget and runs < 100):
+    while runs == 0 or (spent < budget and runs < MAX_RUNS):
         t0 = time.perf_counter()
         out = fn(*args)
         dt = time.perf_counter() - t0

@@ -315,7 +315,7 @@ def _log_of(
 ) -> RunLog:
     """The :class:`RunLog` of a finished :func:`.kernel.march`."""
     log = RunLog()
-    ns, nseg, nev = int(st_i[3]), int(st_i[4]), int(st_i[5])
+    _, _, _, ns, nseg, nev = st_i.tolist()
     # in one piece: no blocks (RunLog.arrays returns these); z as (ns, NZ), its columns
     # contiguous
     log.flat = (out[0][:ns], out[1][:, :ns].T, out[2][:ns])
@@ -325,10 +325,10 @@ def _log_of(
     log.events = EventLog(ev[0][:nev], ev[1][:nev], ev[2][:nev], ev[3][:nev], names, modes)
     log.seg_flat = (seg[0][:nseg], seg[1][:nseg], seg[3][:nseg])
     log.seg_modes = list(map(modes.__getitem__, seg[2][:nseg].tolist()))
-    log.counts = {k: int(v) for k, v in zip(COUNT_KEYS, counts, strict=True)}
-    t_now = float(st_f[0])
-    m = modes[int(st_i[0])]
-    last = names[int(ev[1][nev - 1])] if nev else ""
+    log.counts = dict(zip(COUNT_KEYS, counts.tolist(), strict=True))
+    t_now = st_f[0].item()
+    m = modes[st_i[0].item()]
+    last = names[ev[1][nev - 1].item()] if nev else ""
     if code == kernel.LIFTOFF:
         log.status = "liftoff"
         log.message = f"normal force N reached 0 at t = {t_now:.6g} s: lift-off, run stopped"
