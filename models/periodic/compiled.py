@@ -270,7 +270,7 @@ class Structure:
         x_last, ph_last = ca.MX.sym("x_last", nx), ca.MX.sym("ph_last", nn)
         p_last, dzdp = ca.MX.sym("p_last", 7), ca.MX.sym("dzdp", nx + nn, 7)
         step = ca.mtimes(dzdp, pm - p_last)
-        results = chain(x_last + step[:nx], ph_last + step[nx:], pm)
+        results = chain.call([x_last + step[:nx], ph_last + step[nx:], pm])
         return ca.Function("steady_warm", [x_last, ph_last, pm, p_last, dzdp], results)
 
     def copy(self) -> Structure:
