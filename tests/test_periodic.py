@@ -193,6 +193,35 @@ def test_implicit_function_jacobian_equals_casadi_ad_through_the_rootfinders(mod
     assert res.derivatives["mean_force"]["omega"] == pytest.approx(ref[0, 2], rel=1e-8)
 
 
+def test_derivatives_read_as_the_jacobian_metric_by_parameter(model):
+    # the result keeps the implicit-function jacobian and reads it as [metric][parameter]
+    # (the orders of METRICS and PARAM_NAMES); μ_s tied to μ (no friction_static): both
+    # friction columns hold their sum; equal to its dict of dicts, also after pickling
+    import pickle
+
+    from centripush.models.periodic import params_of
+    from centripush.models.periodic.result import METRICS
+    from centripush.models.periodic.segments import PARAM_NAMES
+
+    res = model.solve(150.0, 0.05, 950.0)
+    struct = model.structure
+    pv = params_of(model.case, 150.0, 0.05, 950.0).vector()
+    jac = struct.jacobian(struct.x, struct.node_x, pv)
+    assert np.all(np.isfinite(jac))
+    assert model.case.platform.friction_static is None
+    assert list(res.derivatives) == list(METRICS)
+    for i, metric in enumerate(METRICS):
+        row = res.derivatives[metric]
+        assert list(row) == list(PARAM_NAMES)
+        for j, name in enumerate(PARAM_NAMES[:5]):
+            assert row[name] == pytest.approx(jac[i, j], rel=1e-9, abs=1e-300), (metric, name)
+        tied = jac[i, 5] + jac[i, 6]
+        assert row["friction"] == row["friction_static"] == pytest.approx(tied, rel=1e-9)
+    as_dicts = {metric: dict(row) for metric, row in res.derivatives.items()}
+    assert res.derivatives == as_dicts
+    assert pickle.loads(pickle.dumps(res)).derivatives == as_dicts
+
+
 def test_compiled_admissibility_equals_its_numpy_evaluation(model):
     # one source, two backends: the margins the warm call computes are those of numpy
     from centripush.models.periodic import params_of
