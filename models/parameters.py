@@ -87,6 +87,8 @@ def plain(value: object) -> str:
 
 def is_number(value: object) -> bool:
     """Is ``value`` a real number (int, float or a numpy integer or float), not a bool?"""
+    if type(value) is float:  # the common case, without the ABC check
+        return True
     return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
 
