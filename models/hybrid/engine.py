@@ -200,7 +200,8 @@ class _Tables:
         m = len(d.kinds)
         self.terms[slot], self.norm[slot], self.scale[slot] = d.terms, d.norm, d.scale
         self.h[slot], self.nterms[slot] = d.h, d.nterms
-        self.powers[slot], self.taus[slot] = d.powers, d.taus
+        # transposed, [j, k, r]: the march sums over k with the rows r side by side
+        self.powers[slot], self.taus[slot] = d.powers.transpose(0, 2, 1), d.taus
         self.nrows[slot] = m
         self.rows[slot, :m], self.drows[slot, :m] = d.rows, d.drows
         self.kinds[slot, :m] = [kernel.KIND_CODES[k] for k in d.kinds]

@@ -221,9 +221,9 @@ def _bracket_root(series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw,
 
 
 @njit(cache=True, inline="always")
-def _z_coefs(terms, scale, z, nt, cz):
-    """cz[j] = the coefficient of τ^(nt−1−j) of z(τ) = Σ τ^i (D B^i/i! D⁻¹) z (highest first)."""
-    v = np.empty(NZ)
+def _z_coefs(terms, scale, z, nt, cz, v):
+    """cz[j] = the coefficient of τ^(nt−1−j) of z(τ) = Σ τ^i (D B^i/i! D⁻¹) z (highest
+    first); ``v`` a work array of NZ (the march's: no allocation per root)."""
     for k in range(NZ):
         v[k] = z[k] / scale[k]
     for jt in range(nt):
@@ -405,6 +405,8 @@ def march(
     ze = np.empty(NZ)
     zl = np.empty(NZ)
     zz = np.empty(NZ)
+    zw = np.empty(NZ)  # work array of _z_coefs
+    fidx = np.empty(NZ, dtype=np.int64)
     sgn = np.empty(MMAX)
     active = np.zeros(MMAX, dtype=np.bool_)
     aidx = np.empty(MMAX, dtype=np.int64)
@@ -475,6 +477,11 @@ def march(
                     break
         stick_p = p == STICK
         rest_o = q == STICK or q == FIXED
+        nfix = 0  # the mode's constant rows (zero rows of Ã), listed once per segment
+        for r in range(NZ):
+            if fixed_rows[mid, r]:
+                fidx[nfix] = r
+                nfix += 1
         ns = st_i[_S_NSAMP]
         overflow = False
         if immediate >= 0:
@@ -529,22 +536,33 @@ def march(
                             zbuf[j, k] = zt[k]
                         tbuf[j] = remaining
                     else:
-                        for r in range(NZ):
-                            if (
-                                fixed_rows[mid, r]  # a zero row of Ã: z[r] constant
-                                or (stick_p and (r == XM or r == VM))
-                                or (rest_o and (r == XO or r == VO))
-                            ):
-                                continue  # set below
-                            s = 0.0
-                            for k in range(NZ):
-                                s += powers[mid, j - 1, r, k] * zz[k]
-                            zbuf[j, r] = s
+                        # z = P_j zz as eight independent sums side by side (powers is
+                        # stored [j, k, r]), each summed over k in order as a dot product
+                        # would; the rows the mode keeps constant are overwritten below
+                        s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = 0.0
+                        for k in range(NZ):
+                            zk = zz[k]
+                            s0 += powers[mid, j - 1, k, 0] * zk
+                            s1 += powers[mid, j - 1, k, 1] * zk
+                            s2 += powers[mid, j - 1, k, 2] * zk
+                            s3 += powers[mid, j - 1, k, 3] * zk
+                            s4 += powers[mid, j - 1, k, 4] * zk
+                            s5 += powers[mid, j - 1, k, 5] * zk
+                            s6 += powers[mid, j - 1, k, 6] * zk
+                            s7 += powers[mid, j - 1, k, 7] * zk
+                        zbuf[j, 0] = s0
+                        zbuf[j, 1] = s1
+                        zbuf[j, 2] = s2
+                        zbuf[j, 3] = s3
+                        zbuf[j, 4] = s4
+                        zbuf[j, 5] = s5
+                        zbuf[j, 6] = s6
+                        zbuf[j, 7] = s7
                         tbuf[j] = taus[mid, j - 1]
                     if not (partial and j == npts):
-                        for r in range(NZ):
-                            if fixed_rows[mid, r]:
-                                zbuf[j, r] = zz[r]
+                        for f in range(nfix):
+                            r = fidx[f]
+                            zbuf[j, r] = zz[r]
                     if stick_p:
                         zbuf[j, XM] = zz[XM]
                         zbuf[j, VM] = 0.0
@@ -612,7 +630,7 @@ def march(
                             if series:
                                 # Taylor coefficients of z over the interval, then of g and
                                 # g' for the functions on the wrong side (those located)
-                                _z_coefs(trm, sc, zl, nt, cz)
+                                _z_coefs(trm, sc, zl, nt, cz, zw)
                                 for a in range(na):
                                     if wrong[jj, a]:
                                         i = aidx[a]
@@ -634,7 +652,7 @@ def march(
                                     # engine._locate: a fresh propagation over [0, hi]
                                     sub = max(1, math.ceil(nrm * hi / 0.5)) == 1
                                     if sub:
-                                        _z_coefs(trm, sc, zl, nt, cz)
+                                        _z_coefs(trm, sc, zl, nt, cz, zw)
                                         _row_coefs(cz, nt, rw, drw, i, sgn[i], coef, a)
                                         dgl = coef[MMAX + a, nt - 1]
                                     else:
