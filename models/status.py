@@ -13,6 +13,7 @@ message that explains it (``.message``).  A family lists its words once::
 from __future__ import annotations
 
 from enum import StrEnum
+from typing import Self
 
 __all__ = ["ResultStatus"]
 
@@ -29,6 +30,17 @@ class ResultStatus(StrEnum):
         member.ok = ok
         member.message = message
         return member
+
+    @classmethod
+    def of(cls, value: str) -> Self:
+        """The member of ``value``: a member of this family as it is (without the
+        enumeration's lookup), a word as its member; ``ValueError`` naming it otherwise."""
+        if type(value) is cls:
+            return value
+        try:
+            return cls(value)
+        except ValueError:
+            raise ValueError(f"unknown status {value!r}") from None
 
     @classmethod
     def vocabulary(cls) -> list[tuple[str, bool, str]]:

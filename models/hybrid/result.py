@@ -113,13 +113,8 @@ class SimulationResult:
     time_constant_below: float | None = None
 
     def __post_init__(self) -> None:
-        status = self.run_status
-        if type(status) is not SimulationStatus:  # a word: its member
-            try:
-                status = SimulationStatus(status)
-            except ValueError:
-                raise ValueError(f"unknown status {self.run_status!r}") from None
-            object.__setattr__(self, "run_status", status)
+        status = SimulationStatus.of(self.run_status)
+        object.__setattr__(self, "run_status", status)
         if not status.ok and (
             self.steady is not None
             or self.time_constant is not None

@@ -149,13 +149,8 @@ class PeriodicResult:
     params: Params | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        status = self.status
-        if type(status) is not PeriodicStatus:  # a word: its member
-            try:
-                status = PeriodicStatus(status)
-            except ValueError:
-                raise ValueError(f"unknown status {self.status!r}") from None
-            object.__setattr__(self, "status", status)
+        status = PeriodicStatus.of(self.status)
+        object.__setattr__(self, "status", status)
         if not status.ok:
             if any(getattr(self, name) is not None for name in _ORBIT_FIELDS):
                 raise ValueError(f"only an 'ok' result carries orbit metrics, not {status!r}")
