@@ -198,9 +198,11 @@ class _Tables:
     def fill(self, sys: System, slot: int) -> None:
         d = sys.mode_data(self.modes[slot])
         m = len(d.kinds)
-        self.terms[slot], self.norm[slot], self.scale[slot] = d.terms, d.norm, d.scale
+        # the series terms and the powers transposed, [j, k, r]: the march sums over k
+        # with the rows r side by side
+        self.terms[slot] = d.terms.transpose(0, 2, 1)
+        self.norm[slot], self.scale[slot] = d.norm, d.scale
         self.h[slot], self.nterms[slot] = d.h, d.nterms
-        # transposed, [j, k, r]: the march sums over k with the rows r side by side
         self.powers[slot], self.taus[slot] = d.powers.transpose(0, 2, 1), d.taus
         self.nrows[slot] = m
         self.rows[slot, :m], self.drows[slot, :m] = d.rows, d.drows

@@ -89,10 +89,36 @@ def mode_of_id(i: int) -> tuple[int, int, bool]:
     return i // 8 - 1, (i % 8) // 2 - 1, bool(i % 2)
 
 
+@njit(cache=True, inline="always")
+def _series_product(terms, j, v, w):
+    """w = (B^j/j!) v, ``terms`` stored transposed ([j, k, r], :class:`.engine._Tables`):
+    eight independent sums side by side, each over k in order as a dot product would."""
+    s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = 0.0
+    for k in range(NZ):
+        vk = v[k]
+        s0 += terms[j, k, 0] * vk
+        s1 += terms[j, k, 1] * vk
+        s2 += terms[j, k, 2] * vk
+        s3 += terms[j, k, 3] * vk
+        s4 += terms[j, k, 4] * vk
+        s5 += terms[j, k, 5] * vk
+        s6 += terms[j, k, 6] * vk
+        s7 += terms[j, k, 7] * vk
+    w[0] = s0
+    w[1] = s1
+    w[2] = s2
+    w[3] = s3
+    w[4] = s4
+    w[5] = s5
+    w[6] = s6
+    w[7] = s7
+
+
 @njit(cache=True)
 def _prop(terms, norm, scale, z, tau_max, tau, out):
     """out = exp(Ã τ) z by the Taylor series of :class:`.propagator.Propagator`
-    (one series interval when ‖B‖τ_max <= 0.5, else equal sub-steps)."""
+    (one series interval when ‖B‖τ_max <= 0.5, else equal sub-steps); ``terms``
+    transposed, [j, k, r]."""
     nt = terms.shape[0]
     v = np.empty(NZ)
     for k in range(NZ):
@@ -101,18 +127,17 @@ def _prop(terms, norm, scale, z, tau_max, tau, out):
     n = 1 if nsub == 1 else max(1, math.ceil(norm * tau / 0.5))
     ts = tau / n
     w = np.empty(NZ)
+    acc = np.empty(NZ)
     for _ in range(n):
         # Horner over the terms: Σ_j ts^j (B^j/j!) v
         for r in range(NZ):
-            acc = 0.0
-            for j in range(nt - 1, -1, -1):
-                s = 0.0
-                for k in range(NZ):
-                    s += terms[j, r, k] * v[k]
-                acc = acc * ts + s
-            w[r] = acc
+            acc[r] = 0.0
+        for j in range(nt - 1, -1, -1):
+            _series_product(terms, j, v, w)
+            for r in range(NZ):
+                acc[r] = acc[r] * ts + w[r]
         for r in range(NZ):
-            v[r] = w[r]
+            v[r] = acc[r]
     for k in range(NZ):
         out[k] = v[k] * scale[k]
 
@@ -221,18 +246,15 @@ def _bracket_root(series, coef, a, nt, terms, norm, scale, zl, tau_max, rw, drw,
 
 
 @njit(cache=True, inline="always")
-def _z_coefs(terms, scale, z, nt, cz, v):
+def _z_coefs(terms, scale, z, nt, cz, v, w):
     """cz[j] = the coefficient of τ^(nt−1−j) of z(τ) = Σ τ^i (D B^i/i! D⁻¹) z (highest
-    first); ``v`` a work array of NZ (the march's: no allocation per root)."""
+    first); ``v`` and ``w`` work arrays of NZ (the march's: no allocation per root)."""
     for k in range(NZ):
         v[k] = z[k] / scale[k]
     for jt in range(nt):
-        cj = nt - 1 - jt
+        _series_product(terms, nt - 1 - jt, v, w)
         for r in range(NZ):
-            w = 0.0
-            for k in range(NZ):
-                w += terms[cj, r, k] * v[k]
-            cz[jt, r] = w * scale[r]
+            cz[jt, r] = w[r] * scale[r]
 
 
 @njit(cache=True, inline="always")
@@ -405,7 +427,8 @@ def march(
     ze = np.empty(NZ)
     zl = np.empty(NZ)
     zz = np.empty(NZ)
-    zw = np.empty(NZ)  # work array of _z_coefs
+    zw = np.empty(NZ)  # work arrays of _z_coefs
+    zw2 = np.empty(NZ)
     fidx = np.empty(NZ, dtype=np.int64)
     sgn = np.empty(MMAX)
     active = np.zeros(MMAX, dtype=np.bool_)
@@ -630,7 +653,7 @@ def march(
                             if series:
                                 # Taylor coefficients of z over the interval, then of g and
                                 # g' for the functions on the wrong side (those located)
-                                _z_coefs(trm, sc, zl, nt, cz, zw)
+                                _z_coefs(trm, sc, zl, nt, cz, zw, zw2)
                                 for a in range(na):
                                     if wrong[jj, a]:
                                         i = aidx[a]
@@ -652,7 +675,7 @@ def march(
                                     # engine._locate: a fresh propagation over [0, hi]
                                     sub = max(1, math.ceil(nrm * hi / 0.5)) == 1
                                     if sub:
-                                        _z_coefs(trm, sc, zl, nt, cz, zw)
+                                        _z_coefs(trm, sc, zl, nt, cz, zw, zw2)
                                         _row_coefs(cz, nt, rw, drw, i, sgn[i], coef, a)
                                         dgl = coef[MMAX + a, nt - 1]
                                     else:
