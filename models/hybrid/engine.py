@@ -271,7 +271,7 @@ def run(
     budget = 256 if progress is not None else 2**62
     xtol = max(rtol, 1e-15) * sys.period
     while True:
-        code = kernel.march(
+        code = kernel.call_march(
             tab.built, tab.terms, tab.norm, tab.scale, tab.h, tab.nterms, tab.powers,
             tab.taus, tab.nrows, tab.rows, tab.drows, tab.kinds, tab.nominal, tab.watch,
             tab.i_delta, tab.i_force, tab.fixed_rows,

@@ -18,14 +18,27 @@ machine code is kept in ``__pycache__``).  The helpers of the march are inlined 
 (``inline="always"``): a call of a compiled function takes a reference count of each
 array argument (atomic operations that cost as much as the arithmetic of a grid step),
 and the march's loops address rows by index, never through views, for the same reason.
+
+The march is compiled with LLVM's SLP (straight-line) vectoriser on, and only the march
+(:func:`call_march` turns it on for the first call, under numba's compiler lock): the
+march's side-by-side sums (eight state components, the series terms) are written as
+independent scalars for it to pack into vector registers.  numba leaves the SLP pass
+off by default since numba PR #8852 (miscompilations reported in LLVM's SLP pass); the
+compiled march is checked against :func:`.engine.run_reference`, event by event and
+sample by sample, in ``tests/test_hybrid_kernel.py``.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
 
 import numpy as np
 from numba import njit
+from numba.core import config as _numba_config
+from numba.core.compiler_lock import global_compiler_lock
 
 __all__ = [
     "DONE",
@@ -39,6 +52,7 @@ __all__ = [
     "STALLED",
     "YIELD",
     "ZENO",
+    "call_march",
     "march",
     "mode_id",
     "mode_of_id",
@@ -301,14 +315,19 @@ def _row_values(rw, drw, m, z, rv):
 
 
 @njit(cache=True, inline="always")
-def _signed_rows(rw, drw, sgn, aidx, na, ar, adr):
-    """ar[a] = sgn·row, adr[a] = sgn·drow of the active rows a < na (the sign is ±1:
-    the products over z round as the unsigned ones, negated)."""
+def _signed_rows(rw, drw, sgn, aidx, na, art):
+    """art[:, a] = sgn·row, art[:, MMAX + a] = sgn·drow of the active rows a < na and
+    zero columns past them (the sign is ±1: the products over z round as the unsigned
+    ones, negated), stored transposed, [k, column], for the march's sixteen side-by-side
+    sums."""
+    for k in range(NZ):
+        for a in range(2 * MMAX):
+            art[k, a] = 0.0
     for a in range(na):
         i = aidx[a]
         for k in range(NZ):
-            ar[a, k] = rw[i, k] * sgn[i]
-            adr[a, k] = drw[i, k] * sgn[i]
+            art[k, a] = rw[i, k] * sgn[i]
+            art[k, MMAX + a] = drw[i, k] * sgn[i]
 
 
 @njit(cache=True, inline="always")
@@ -418,9 +437,8 @@ def march(
     tbuf = np.empty(n + 2)
     gb = np.empty((n + 2, MMAX))
     dgb = np.empty((n + 2, MMAX))
-    ar = np.zeros((MMAX, NZ))  # the active rows and their derivatives, signed
+    art = np.zeros((NZ, 2 * MMAX))  # the active rows and their derivatives, signed
     rv = np.empty((4, MMAX))  # rows at a state: g, g', |row|·|z|, |drow|·|z|
-    adr = np.zeros((MMAX, NZ))
     wrong = np.zeros((n + 1, MMAX), dtype=np.bool_)
     rend = np.full((n + 1, MMAX), -1.0)
     zt = np.empty(NZ)
@@ -522,7 +540,7 @@ def march(
             tc = t
             for k in range(NZ):
                 zz[k] = z[k]  # zc
-            _signed_rows(rw, drw, sgn, aidx, na, ar, adr)
+            _signed_rows(rw, drw, sgn, aidx, na, art)
             for a in range(na):
                 i = aidx[a]
                 gb[0, a] = rv[0, i] * sgn[i]  # zz = z
@@ -592,15 +610,47 @@ def march(
                     if rest_o:
                         zbuf[j, XO] = zz[XO]
                         zbuf[j, VO] = 0.0
+                    # every row's g and g' as sixteen independent sums (the active
+                    # rows' columns, zero past na), each over k in order as a dot
+                    # product would
+                    g0 = g1 = g2 = g3 = g4 = g5 = g6 = g7 = 0.0
+                    d0 = d1 = d2 = d3 = d4 = d5 = d6 = d7 = 0.0
+                    for k in range(NZ):
+                        zk = zbuf[j, k]
+                        g0 += art[k, 0] * zk
+                        g1 += art[k, 1] * zk
+                        g2 += art[k, 2] * zk
+                        g3 += art[k, 3] * zk
+                        g4 += art[k, 4] * zk
+                        g5 += art[k, 5] * zk
+                        g6 += art[k, 6] * zk
+                        g7 += art[k, 7] * zk
+                        d0 += art[k, 8] * zk
+                        d1 += art[k, 9] * zk
+                        d2 += art[k, 10] * zk
+                        d3 += art[k, 11] * zk
+                        d4 += art[k, 12] * zk
+                        d5 += art[k, 13] * zk
+                        d6 += art[k, 14] * zk
+                        d7 += art[k, 15] * zk
+                    gb[j, 0] = g0
+                    gb[j, 1] = g1
+                    gb[j, 2] = g2
+                    gb[j, 3] = g3
+                    gb[j, 4] = g4
+                    gb[j, 5] = g5
+                    gb[j, 6] = g6
+                    gb[j, 7] = g7
+                    dgb[j, 0] = d0
+                    dgb[j, 1] = d1
+                    dgb[j, 2] = d2
+                    dgb[j, 3] = d3
+                    dgb[j, 4] = d4
+                    dgb[j, 5] = d5
+                    dgb[j, 6] = d6
+                    dgb[j, 7] = d7
                     for a in range(na):
-                        g = 0.0
-                        dg = 0.0
-                        for k in range(NZ):
-                            g += ar[a, k] * zbuf[j, k]
-                            dg += adr[a, k] * zbuf[j, k]
-                        gb[j, a] = g
-                        dgb[j, a] = dg
-                        if g < 0 and first == npts:
+                        if gb[j, a] < 0 and first == npts:
                             first = j - 1
                     if first < npts:
                         npts = j  # = first + 1
@@ -726,7 +776,7 @@ def march(
                                 tc = t_ev
                                 for k in range(NZ):
                                     zz[k] = ze[k]
-                                _signed_rows(rw, drw, sgn, aidx, na, ar, adr)
+                                _signed_rows(rw, drw, sgn, aidx, na, art)
                                 for a in range(na):
                                     i2 = aidx[a]
                                     gb[0, a] = rv[0, i2] * sgn[i2]  # zz = ze
@@ -838,6 +888,33 @@ def march(
         if counts[_C_EV] >= max_events:
             return STALLED
     return DONE
+
+
+@contextmanager
+def _slp_vectorised() -> Iterator[None]:
+    """numba compiles with LLVM's SLP vectoriser on inside this block (the module
+    docstring); the compiler lock keeps any other thread's compilation out of it."""
+    with global_compiler_lock:
+        # numba's configuration attributes are set at run time (getattr: an older or
+        # newer numba without the switch compiles as it would anyway)
+        before = getattr(_numba_config, "SLP_VECTORIZE", None)
+        if before is None:
+            yield
+            return
+        setattr(_numba_config, "SLP_VECTORIZE", 1)  # noqa: B010
+        try:
+            yield
+        finally:
+            setattr(_numba_config, "SLP_VECTORIZE", before)  # noqa: B010
+
+
+def call_march(*args: Any) -> int:
+    """:func:`march` (its arguments as they are); the first call of a process compiles
+    it, or loads it from numba's cache, with the SLP vectoriser on."""
+    if not march.signatures:
+        with _slp_vectorised():
+            return int(march(*args))
+    return int(march(*args))
 
 
 # -- post-processing: the time constant's window scan ------------------------------------
