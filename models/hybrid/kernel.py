@@ -570,6 +570,12 @@ def march(
                 # the wrong side: the points past it are never read
                 located = False
                 first = npts
+                # g' turning from below 0 to above over an interval (a dip candidate),
+                # tested point by point on the sums (the previous point's in p0..p7;
+                # a column past na is zero at the new point, never above)
+                turning = False
+                p0, p1, p2, p3 = dgb[0, 0], dgb[0, 1], dgb[0, 2], dgb[0, 3]
+                p4, p5, p6, p7 = dgb[0, 4], dgb[0, 5], dgb[0, 6], dgb[0, 7]
                 for j in range(1, npts + 1):
                     if partial and j == npts:
                         _prop(trm, nrm, sc, zz, remaining, remaining, zt)
@@ -649,21 +655,30 @@ def march(
                     dgb[j, 5] = d5
                     dgb[j, 6] = d6
                     dgb[j, 7] = d7
-                    for a in range(na):
-                        if gb[j, a] < 0 and first == npts:
-                            first = j - 1
+                    # a row on the wrong side (the columns past na are zero, never
+                    # below): tested on the sums themselves, not re-read from gb
+                    if first == npts and (
+                        g0 < 0 or g1 < 0 or g2 < 0 or g3 < 0 or g4 < 0 or g5 < 0 or g6 < 0 or g7 < 0
+                    ):
+                        first = j - 1
+                    if (
+                        (p0 < 0 and d0 > 0)
+                        or (p1 < 0 and d1 > 0)
+                        or (p2 < 0 and d2 > 0)
+                        or (p3 < 0 and d3 > 0)
+                        or (p4 < 0 and d4 > 0)
+                        or (p5 < 0 and d5 > 0)
+                        or (p6 < 0 and d6 > 0)
+                        or (p7 < 0 and d7 > 0)
+                    ):
+                        turning = True
+                    p0, p1, p2, p3, p4, p5, p6, p7 = d0, d1, d2, d3, d4, d5, d6, d7
                     if first < npts:
                         npts = j  # = first + 1
                         break
                 counts[_C_GRID] += npts
                 if na:
                     hit = first < npts
-                    upto = min(first + 1, npts)
-                    turning = False
-                    for j in range(upto):
-                        for a in range(na):
-                            if dgb[j, a] < 0 and dgb[j + 1, a] > 0:
-                                turning = True
                     if hit or turning:
                         anydip = False
                         for j in range(npts):
