@@ -925,8 +925,10 @@ def _slp_vectorised() -> Iterator[None]:
 
 def call_march(*args: Any) -> int:
     """:func:`march` (its arguments as they are); the first call of a process compiles
-    it, or loads it from numba's cache, with the SLP vectoriser on."""
-    if not march.signatures:
+    it, or loads it from numba's cache, with the SLP vectoriser on.  (The dispatcher's
+    ``overloads`` dict tells whether it has been compiled: ``signatures`` rebuilds a list
+    of types at every read, tens of µs.)"""
+    if not march.overloads:
         with _slp_vectorised():
             return int(march(*args))
     return int(march(*args))
