@@ -209,8 +209,8 @@ class _Tables:
         self.kinds[slot, :m] = [kernel.KIND_CODES[k] for k in d.kinds]
         self.nominal[slot, :m], self.watch[slot, :m] = d.nominal, d.is_watch
         self.i_delta[slot], self.i_force[slot] = d.i_delta, d.i_force
-        eye = np.eye(NZ)
-        self.fixed_rows[slot] = [bool((d.powers[:, r, :] == eye[r]).all()) for r in range(NZ)]
+        # row r of every power is row r of the identity
+        self.fixed_rows[slot] = (d.powers == np.eye(NZ)).all(axis=(0, 2))
         self.built[slot] = True
 
 
