@@ -20,12 +20,13 @@ array argument (atomic operations that cost as much as the arithmetic of a grid 
 and the march's loops address rows by index, never through views, for the same reason.
 
 The march is compiled with LLVM's SLP (straight-line) vectoriser on, and only the march
-(:func:`call_march` turns it on for the first call, under numba's compiler lock): the
-march's side-by-side sums (eight state components, the series terms) are written as
-independent scalars for it to pack into vector registers.  numba leaves the SLP pass
-off by default since numba PR #8852 (miscompilations reported in LLVM's SLP pass); the
-compiled march is checked against :func:`.engine.run_reference`, event by event and
-sample by sample, in ``tests/test_hybrid_kernel.py``.
+(:func:`call_march` turns it on for the first call, under numba's compiler lock): its
+side-by-side sums (a grid point's eight state components and the sixteen g and g' of
+its event rows, the series terms) are written as independent scalars for the pass to
+pack into vector registers.  numba leaves the SLP pass off by default since numba PR
+#8852 (miscompilations reported in LLVM's SLP pass); the compiled march is checked
+against :func:`.engine.run_reference`, event by event and sample by sample, in
+``tests/test_hybrid_kernel.py``.
 """
 
 from __future__ import annotations
